@@ -1,0 +1,66 @@
+// GLSL to SPIR-V through glslang's C++ API.
+//
+// `#include "common/x.glsl"` is resolved against the library root (glsl/ of this checkout by
+// default; another checkout with --library-root or SHADERCONF_LIBRARY_ROOT). A compile error
+// names the library file and line it comes from and keeps glslang's whole message.
+//
+// SPIR-V is cached on disk, keyed by a hash of the source with every include expanded, the
+// defines, the stage, the target and the glslang version. The include expansion is done here,
+// not by glslang's preprocessor: glslang builds its built-in symbol tables (125-150 ms per
+// stage, ../shared/docs/lavapipe.md) even to preprocess, and a warm run must not pay that.
+// A cache entry that cannot be read, is truncated or fails its checksum is ignored and
+// rewritten; a cache directory that cannot be written is skipped. Neither is ever fatal.
+#pragma once
+
+#include <cstdint>
+#include <filesystem>
+#include <string>
+#include <utility>
+#include <vector>
+
+namespace sc {
+
+enum class Stage { vertex, fragment, compute, raygen, closest_hit, miss, any_hit };
+const char* stage_name(Stage s);
+
+struct ShaderSource {
+  std::string name;  // shown in messages for lines of this text ("kernel D_GGX")
+  std::string text;
+  Stage stage = Stage::compute;
+  std::vector<std::pair<std::string, std::string>> defines;  // name, value ("" for none)
+};
+
+struct CompileStats {
+  uint64_t compiles = 0, cache_hits = 0, cache_write_failures = 0;
+  double compile_seconds = 0;
+};
+
+class Compiler {
+ public:
+  // library_root empty: SHADERCONF_LIBRARY_ROOT, then the checkout's glsl/.
+  // cache_dir empty: SHADERCONF_CACHE_DIR, then the build tree's spirv-cache/;
+  // "off" disables the cache.
+  explicit Compiler(std::filesystem::path library_root = {}, std::filesystem::path cache_dir = {});
+
+  std::vector<uint32_t> compile(const ShaderSource& source);
+
+  // The library files `text` includes, directly or not, relative to the root, in first-seen
+  // order. The affected-test selection reads the include graph from here.
+  std::vector<std::string> includes_of(const std::string& text) const;
+
+  const std::filesystem::path& library_root() const { return root_; }
+  const std::filesystem::path& cache_dir() const { return cache_; }
+  const CompileStats& stats() const { return stats_; }
+  static std::string glslang_version();
+
+ private:
+  std::vector<uint32_t> compile_uncached(const ShaderSource& source);
+  std::string cache_key(const ShaderSource& source) const;
+  bool read_cache(const std::string& key, std::vector<uint32_t>* words) const;
+  void write_cache(const std::string& key, const std::vector<uint32_t>& words);
+
+  std::filesystem::path root_, cache_;
+  CompileStats stats_;
+};
+
+}  // namespace sc

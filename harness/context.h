@@ -1,0 +1,97 @@
+// Vulkan instance and device for running kernels.
+//
+// Lavapipe (driverID MESA_LLVMPIPE) is the default; another device is chosen by a name
+// substring or an index, from ContextOptions::device or the SHADERCONF_DEVICE variable. The
+// Khronos validation layer is on whenever it is installed (SHADERCONF_VALIDATION=0 turns it
+// off); its messages are collected, and a test that caused one fails.
+#pragma once
+
+#include <vulkan/vulkan.h>
+
+#include <cstdint>
+#include <mutex>
+#include <string>
+#include <vector>
+
+namespace sc {
+
+struct ContextOptions {
+  std::string device;      // name substring or index; empty: SHADERCONF_DEVICE, then lavapipe
+  bool validation = true;  // when the layer is installed
+};
+
+struct DeviceInfo {
+  std::string name;            // VkPhysicalDeviceProperties::deviceName
+  std::string driver_name;     // VkPhysicalDeviceDriverProperties::driverName
+  std::string driver_info;     // driverInfo (Mesa: "Mesa 22.3.6 (LLVM 15.0.6)")
+  std::string driver_version;  // decoded driverVersion
+  std::string api_version;
+  VkDriverId driver_id = VkDriverId(0);
+  bool is_lavapipe() const { return driver_id == VK_DRIVER_ID_MESA_LLVMPIPE; }
+  std::string label() const;   // "llvmpipe (LLVM 15.0.6, 256 bits) / llvmpipe Mesa 22.3.6"
+};
+
+class Context {
+ public:
+  explicit Context(const ContextOptions& options = {});
+  ~Context();
+  Context(const Context&) = delete;
+  Context& operator=(const Context&) = delete;
+
+  // One context per process, created on first use: instance and device creation cost
+  // 64-84 ms on lavapipe, paid once however many functions a process tests.
+  static Context& shared(const ContextOptions& options = {});
+  static bool shared_exists();
+
+  VkInstance instance() const { return instance_; }
+  VkPhysicalDevice physical_device() const { return physical_; }
+  VkDevice device() const { return device_; }
+  VkQueue queue() const { return queue_; }
+  uint32_t queue_family() const { return queue_family_; }
+  const DeviceInfo& info() const { return info_; }
+  const VkPhysicalDeviceLimits& limits() const { return limits_; }
+  bool validation_enabled() const { return validation_; }
+
+  uint32_t find_memory_type(uint32_t type_bits, VkMemoryPropertyFlags wanted) const;
+
+  // Validation messages (warnings and errors) since the last call.
+  std::vector<std::string> take_validation_messages();
+
+  // A dispatch timed out: the device may still be executing it. Destroying the device (or
+  // letting Mesa join its threads at exit) would then hang, so a poisoned context is never
+  // destroyed and the process should leave with _exit (see exit_process()).
+  void poison() { poisoned_ = true; }
+  bool poisoned() const { return poisoned_; }
+
+  // Lists the devices the loader sees, one "index: name (driver)" per line.
+  static std::vector<std::string> list_devices();
+
+ private:
+  static VKAPI_ATTR VkBool32 VKAPI_CALL on_message(VkDebugUtilsMessageSeverityFlagBitsEXT,
+                                                   VkDebugUtilsMessageTypeFlagsEXT,
+                                                   const VkDebugUtilsMessengerCallbackDataEXT*,
+                                                   void*);
+  VkInstance instance_ = VK_NULL_HANDLE;
+  VkDebugUtilsMessengerEXT messenger_ = VK_NULL_HANDLE;
+  VkPhysicalDevice physical_ = VK_NULL_HANDLE;
+  VkDevice device_ = VK_NULL_HANDLE;
+  VkQueue queue_ = VK_NULL_HANDLE;
+  uint32_t queue_family_ = 0;
+  DeviceInfo info_;
+  VkPhysicalDeviceLimits limits_{};
+  VkPhysicalDeviceMemoryProperties memory_{};
+  bool validation_ = false;
+  bool poisoned_ = false;
+  std::mutex messages_mutex_;
+  std::vector<std::string> messages_;
+};
+
+// Flushes stdout/stderr and ends the process with `code`; skips static destructors when the
+// shared context is poisoned by a hung dispatch.
+[[noreturn]] void exit_process(int code);
+
+// "VK_ERROR_DEVICE_LOST" for a VkResult.
+const char* vk_result_name(VkResult r);
+void vk_check(VkResult r, const char* what);
+
+}  // namespace sc

@@ -1,0 +1,57 @@
+// Input domains of functions under test: cross products of factors.
+//
+// A factor is a list of rows of `width` floats (one row per sample of that factor: a scalar
+// argument has width 1, a vec3 argument width 3). A domain is the cross product of its
+// factors, enumerated in mixed radix with the first factor varying slowest. The grids are
+// deterministic, so a failing input is the same on every run and every machine.
+#pragma once
+
+#include <cstddef>
+#include <cstdint>
+#include <span>
+#include <string>
+#include <vector>
+
+namespace sc {
+
+struct Factor {
+  int width = 1;
+  std::vector<float> values;  // rows.size() * width
+  size_t rows() const { return values.size() / size_t(width); }
+};
+
+class Domain {
+ public:
+  Domain() = default;
+  Domain(std::vector<Factor> factors);  // NOLINT
+  size_t size() const { return size_; }
+  int width() const { return width_; }  // floats per sample
+  // Writes samples [first, first + count) into out (count * width floats).
+  void fill(size_t first, size_t count, std::span<float> out) const;
+  const std::vector<Factor>& factors() const { return factors_; }
+
+ private:
+  std::vector<Factor> factors_;
+  size_t size_ = 0;
+  int width_ = 0;
+};
+
+// Special values of [0, 1]: both edges, the smallest denormal and normal, one ulp inside
+// each edge, the midpoint.
+std::vector<float> unit_special_values();
+
+// n distinct floats covering [0, 1]: the special values, a geometric ramp towards 0 (small
+// roughness) and towards 1 (NdotH -> 1, grazing complements), and a uniform grid for the
+// rest. Sorted ascending.
+std::vector<float> unit_axis(size_t n);
+
+// n distinct floats covering [lo, hi] uniformly, both ends included.
+std::vector<float> uniform_axis(float lo, float hi, size_t n);
+
+// A factor of n rows of `width` components, each component an independent deterministic
+// shuffle of unit_axis(n) (so every component meets every edge value, in different company).
+Factor unit_rows(int width, size_t n, uint32_t seed);
+
+Factor scalar_factor(std::vector<float> values);
+
+}  // namespace sc

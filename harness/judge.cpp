@@ -1,0 +1,146 @@
+#include "harness/judge.h"
+
+#include <algorithm>
+#include <cinttypes>
+#include <cstdio>
+#include <sstream>
+
+namespace sc {
+
+namespace {
+
+bool finite(float x) { return std::isfinite(x); }
+
+// ULP steps from x to the nearest float of [first, last]; 0 when inside.
+uint64_t outside(float x, const AllowedFloats& a) {
+  if (x < a.first) return ulp_distance(x, a.first);
+  if (x > a.last) return ulp_distance(x, a.last);
+  return 0;
+}
+
+std::string num(double x) {
+  char buf[48];
+  std::snprintf(buf, sizeof buf, "%.9g", x);
+  return buf;
+}
+
+}  // namespace
+
+std::string hex(float x) {
+  char buf[16];
+  std::snprintf(buf, sizeof buf, "0x%08" PRIx32, std::bit_cast<uint32_t>(x));
+  return buf;
+}
+
+void Judgement::add_stat(uint64_t sample, int component, const float* inputs, int n_inputs,
+                         float gpu, double reference) {
+  const float ref = nearest_float(reference);
+  if (std::isnan(gpu) || std::isnan(ref)) {
+    if (std::isnan(gpu) && std::isnan(ref)) stats.add_finite(0);
+    else stats.add_nonfinite_mismatch();
+    return;
+  }
+  if (std::isinf(gpu) || std::isinf(ref)) {
+    if (gpu == ref) stats.add_finite(0);
+    else stats.add_nonfinite_mismatch();
+    return;
+  }
+  const uint64_t d = ulp_distance(gpu, ref);
+  stats.add_finite(d);
+  if (d == 0 || (largest.size() == kKeepWorst && d <= largest.back().ulps_from_reference)) return;
+  SampleFailure f;
+  f.sample = sample;
+  f.component = component;
+  f.inputs.assign(inputs, inputs + n_inputs);
+  f.gpu = gpu;
+  f.reference = reference;
+  f.ulps_from_reference = d;
+  keep(largest, std::move(f), false);
+}
+
+void Judgement::add_width(const AllowedFloats& allowed) {
+  ++width_values;
+  if (!allowed.any && finite(allowed.first) && finite(allowed.last))
+    width.add_finite(ulp_distance(allowed.first, allowed.last));
+}
+
+void Judgement::record(uint64_t sample, int component, const float* inputs, int n_inputs,
+                       float gpu, double reference, const AllowedFloats& allowed) {
+  ++values;
+  if (allowed.any) {
+    ++unconstrained;
+    return;
+  }
+  add_stat(sample, component, inputs, n_inputs, gpu, reference);
+  bool ok;
+  uint64_t out_by;
+  if (std::isnan(gpu)) {
+    ok = false;  // NaN is allowed only where the set says so (allowed.any)
+    out_by = UINT64_MAX;
+  } else {
+    ok = gpu >= allowed.first && gpu <= allowed.last;
+    out_by = ok ? 0 : (std::isinf(gpu) ? UINT64_MAX : outside(gpu, allowed));
+  }
+  if (ok) return;
+  ++failed;
+  if (out_by == UINT64_MAX) ++failed_nonfinite;
+  SampleFailure f;
+  f.sample = sample;
+  f.component = component;
+  f.inputs.assign(inputs, inputs + n_inputs);
+  f.gpu = gpu;
+  f.reference = reference;
+  f.allowed = allowed;
+  const float ref = nearest_float(reference);
+  f.ulps_from_reference = (finite(gpu) && finite(ref)) ? ulp_distance(gpu, ref) : UINT64_MAX;
+  f.ulps_outside = out_by;
+  keep(worst, std::move(f), true);
+}
+
+void Judgement::keep(std::vector<SampleFailure>& list, SampleFailure f, bool by_outside) {
+  // Keep the farthest; ties keep the earliest sample, so output is deterministic.
+  auto worse = [by_outside](const SampleFailure& a, const SampleFailure& b) {
+    const uint64_t ka = by_outside ? a.ulps_outside : a.ulps_from_reference;
+    const uint64_t kb = by_outside ? b.ulps_outside : b.ulps_from_reference;
+    if (ka != kb) return ka > kb;
+    return a.sample < b.sample || (a.sample == b.sample && a.component < b.component);
+  };
+  if (list.size() == kKeepWorst && !worse(f, list.back())) return;
+  list.insert(std::upper_bound(list.begin(), list.end(), f, worse), std::move(f));
+  if (list.size() > kKeepWorst) list.pop_back();
+}
+
+void Judgement::merge(const Judgement& o) {
+  stats.merge(o.stats);
+  width.merge(o.width);
+  values += o.values;
+  failed += o.failed;
+  failed_nonfinite += o.failed_nonfinite;
+  unconstrained += o.unconstrained;
+  width_values += o.width_values;
+  for (const auto& f : o.worst) keep(worst, f, true);
+  for (const auto& f : o.largest) keep(largest, f, false);
+}
+
+std::string describe_failure(const std::string& function, const std::vector<std::string>& params,
+                             const SampleFailure& f) {
+  std::ostringstream s;
+  s << function << "(";
+  for (size_t i = 0; i < f.inputs.size(); ++i) {
+    if (i) s << ", ";
+    if (i < params.size()) s << params[i] << "=";
+    s << hex(f.inputs[i]) << " (" << num(f.inputs[i]) << ")";
+  }
+  s << ")";
+  if (f.component || params.size() < f.inputs.size()) s << "[" << f.component << "]";
+  s << "\n      GPU " << hex(f.gpu) << " (" << num(f.gpu) << "), reference " << num(f.reference)
+    << " (" << hex(nearest_float(f.reference)) << "), allowed [" << num(f.allowed.first) << ", "
+    << num(f.allowed.last) << "] ([" << hex(f.allowed.first) << ", " << hex(f.allowed.last)
+    << "])\n      ";
+  if (f.ulps_from_reference == UINT64_MAX) s << "non-finite result";
+  else s << f.ulps_from_reference << " ULP from the reference, " << f.ulps_outside
+         << " ULP outside the allowed set";
+  return s.str();
+}
+
+}  // namespace sc

@@ -1,0 +1,183 @@
+// Verdicts per value, independent of Vulkan.
+//
+// For every input the reference runs twice: in double (the value the ULP statistics are taken
+// from) and on the Interval scalar (the set of results a conformant driver may return, see
+// reference/interval.h). A GPU value passes when it lies in that set; NaN or infinity passes
+// only where the set allows it. The statistics of the distance from the double value are kept
+// for every value whatever the verdict.
+#pragma once
+
+#include <array>
+#include <cstdint>
+#include <cmath>
+#include <functional>
+#include <string>
+#include <vector>
+
+#include <glm/glm.hpp>
+
+#include "harness/stats.h"
+#include "harness/ulp.h"
+#include "reference/interval.h"
+
+namespace sc {
+
+struct SampleFailure {
+  uint64_t sample = 0;   // index into the domain
+  int component = 0;     // of a vector result
+  std::vector<float> inputs;
+  float gpu = 0;
+  double reference = 0;  // the double value
+  AllowedFloats allowed{};
+  uint64_t ulps_from_reference = 0;  // UINT64_MAX when either side is not finite
+  uint64_t ulps_outside = 0;         // from the nearest allowed float; UINT64_MAX: non-finite
+};
+
+class Judgement {
+ public:
+  static constexpr size_t kKeepWorst = 8;
+  // The allowed set's width is measured on every kWidthStride-th sample (all of its values),
+  // a systematic subsample that is not biased towards the values that needed the interval.
+  static constexpr uint64_t kWidthStride = 16;
+
+  // A GPU value equal to the reference rounded to nearest: always inside the allowed set,
+  // which contains the exact value and so both floats around it; needs no interval.
+  void record_exact() {
+    ++values;
+    stats.add_finite(0);
+  }
+  // A GPU value against the reference value and its allowed set: statistics and verdict.
+  // Values whose allowed set is everything (the rules promise nothing there) are counted in
+  // `unconstrained` and kept out of the ULP statistics, which would only measure noise.
+  void record(uint64_t sample, int component, const float* inputs, int n_inputs, float gpu,
+              double reference, const AllowedFloats& allowed);
+  void add_width(const AllowedFloats& allowed);
+
+  void merge(const Judgement& o);
+
+  ErrorStats stats;        // distance from the reference, every constrained value
+  ErrorStats width;        // ULP width of finite allowed sets, on the width subsample
+  uint64_t values = 0, failed = 0, failed_nonfinite = 0;
+  uint64_t unconstrained = 0;        // values whose allowed set is everything
+  uint64_t width_values = 0;         // values in the width subsample
+  std::vector<SampleFailure> worst;    // failures, the farthest outside first
+  std::vector<SampleFailure> largest;  // all values, the farthest from the reference first
+
+  bool passed() const { return failed == 0; }
+
+ private:
+  static void keep(std::vector<SampleFailure>& list, SampleFailure f, bool by_outside);
+  void add_stat(uint64_t sample, int component, const float* inputs, int n_inputs, float gpu,
+                double reference);
+};
+
+// "D_GGX(NdotH=0x3f7ff000 (0.999756), roughness=...)" and the rest of a failure, as lines.
+std::string describe_failure(const std::string& function, const std::vector<std::string>& params,
+                             const SampleFailure& f);
+std::string hex(float x);  // "0x3f800000"
+
+// Type-erased judge of a chunk: inputs (n * width floats), GPU outputs (n * components).
+using JudgeFn = std::function<void(const float* in, const float* gpu, uint64_t first, size_t n,
+                                   Judgement& out)>;
+// The double reference alone for one sample, for tools that only need values.
+using ValueFn = std::function<void(const float* in, double* out)>;
+
+
+namespace detail {
+
+template <class T, int W>
+auto make_arg(const float* x) {
+  if constexpr (W == 1) return T(double(x[0]));
+  else {
+    glm::vec<W, T, glm::defaultp> v;
+    for (int i = 0; i < W; ++i) v[i] = T(double(x[i]));
+    return v;
+  }
+}
+
+template <class T, class R>
+constexpr int result_width_of() {
+  if constexpr (std::is_same_v<std::remove_cvref_t<R>, T>) return 1;
+  else return std::remove_cvref_t<R>::length();
+}
+
+template <class R, class T>
+void store(const R& r, T* out) {
+  if constexpr (std::is_same_v<R, T>) out[0] = r;
+  else
+    for (int i = 0; i < R::length(); ++i) out[i] = r[i];
+}
+
+template <int... W>
+constexpr std::array<int, sizeof...(W)> offsets_of() {
+  std::array<int, sizeof...(W)> w{W...}, o{};
+  int acc = 0;
+  for (size_t k = 0; k < w.size(); ++k) {
+    o[k] = acc;
+    acc += w[k];
+  }
+  return o;
+}
+
+template <class T, int... W, class F, size_t... I>
+auto call(const F& f, const float* x, std::index_sequence<I...>) {
+  constexpr auto offsets = offsets_of<W...>();
+  return f(make_arg<T, W>(x + offsets[I])...);
+}
+
+}  // namespace detail
+
+// The scalar the reference value is computed in. The formulas cancel: D_GGX's
+// NdotH^2 (a2 - 1) + 1 at NdotH = 1 loses all of a2 < 2^-53 in double, and the "reference"
+// would then be off by a factor of 3 at roughness 1e-4. x87 extended precision (64-bit
+// significand) pushes that limit to a2 < 2^-64, below which the rules leave the result
+// unconstrained anyway (d may round to 0 in float).
+using Real = long double;
+
+// Builds the judge of a function from one generic reference lambda; W... are the widths of
+// its parameters (1 for float, 3 for vec3). The lambda is instantiated for Real (the
+// reference value) and for Interval (the allowed set), so the port is written once.
+template <int... W, class F>
+JudgeFn judge_with(F f) {
+  return [f](const float* in, const float* gpu, uint64_t first, size_t n, Judgement& J) {
+    constexpr int width = (W + ...);
+    using Seq = std::make_index_sequence<sizeof...(W)>;
+    using RD = decltype(detail::call<Real, W...>(f, in, Seq{}));
+    constexpr int nout = detail::result_width_of<Real, RD>();
+    for (size_t i = 0; i < n; ++i) {
+      const float* x = in + i * width;
+      const float* g = gpu + i * nout;
+      const uint64_t sample = first + i;
+      Real ref[nout];
+      detail::store(detail::call<Real, W...>(f, x, Seq{}), ref);
+      bool exact = true;
+      for (int c = 0; c < nout; ++c)
+        exact &= std::isfinite(g[c]) && g[c] == nearest_float(double(ref[c]));
+      const bool measure_width = sample % Judgement::kWidthStride == 0;
+      if (exact && !measure_width) {
+        for (int c = 0; c < nout; ++c) J.record_exact();
+        continue;
+      }
+      Interval ivs[nout];
+      detail::store(detail::call<Interval, W...>(f, x, Seq{}), ivs);
+      for (int c = 0; c < nout; ++c) {
+        const AllowedFloats allowed = allowed_floats(ivs[c]);
+        if (measure_width) J.add_width(allowed);
+        J.record(sample, c, x, width, g[c], double(ref[c]), allowed);
+      }
+    }
+  };
+}
+
+template <int... W, class F>
+ValueFn values_of(F f) {
+  return [f](const float* in, double* out) {
+    using Seq = std::make_index_sequence<sizeof...(W)>;
+    const auto r = detail::call<Real, W...>(f, in, Seq{});
+    Real tmp[detail::result_width_of<Real, decltype(r)>()];
+    detail::store(r, tmp);
+    for (int c = 0; c < detail::result_width_of<Real, decltype(r)>(); ++c) out[c] = double(tmp[c]);
+  };
+}
+
+}  // namespace sc

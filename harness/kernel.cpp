@@ -1,0 +1,235 @@
+#include "harness/kernel.h"
+
+#include <cmath>
+#include <cstdlib>
+#include <cstring>
+
+#include "harness/error.h"
+
+namespace sc {
+
+Buffer::Buffer(Context& ctx, VkDeviceSize bytes, VkBufferUsageFlags usage) : ctx_(&ctx), size_(bytes) {
+  VkBufferCreateInfo bi{VK_STRUCTURE_TYPE_BUFFER_CREATE_INFO};
+  bi.size = bytes;
+  bi.usage = usage;
+  if (usage & VK_BUFFER_USAGE_STORAGE_BUFFER_BIT)
+    bi.usage |= VK_BUFFER_USAGE_SHADER_DEVICE_ADDRESS_BIT;
+  bi.sharingMode = VK_SHARING_MODE_EXCLUSIVE;
+  vk_check(vkCreateBuffer(ctx.device(), &bi, nullptr, &buffer_), "vkCreateBuffer");
+  VkMemoryRequirements req;
+  vkGetBufferMemoryRequirements(ctx.device(), buffer_, &req);
+  const auto visible = VK_MEMORY_PROPERTY_HOST_VISIBLE_BIT | VK_MEMORY_PROPERTY_HOST_COHERENT_BIT;
+  uint32_t type = ctx.find_memory_type(req.memoryTypeBits, visible | VK_MEMORY_PROPERTY_HOST_CACHED_BIT);
+  if (type == UINT32_MAX) type = ctx.find_memory_type(req.memoryTypeBits, visible);
+  if (type == UINT32_MAX) throw Error("no host-visible coherent memory for a buffer");
+  VkMemoryAllocateFlagsInfo flags{VK_STRUCTURE_TYPE_MEMORY_ALLOCATE_FLAGS_INFO};
+  flags.flags = VK_MEMORY_ALLOCATE_DEVICE_ADDRESS_BIT;
+  VkMemoryAllocateInfo ai{VK_STRUCTURE_TYPE_MEMORY_ALLOCATE_INFO};
+  ai.allocationSize = req.size;
+  ai.memoryTypeIndex = type;
+  if (bi.usage & VK_BUFFER_USAGE_SHADER_DEVICE_ADDRESS_BIT) ai.pNext = &flags;
+  vk_check(vkAllocateMemory(ctx.device(), &ai, nullptr, &memory_), "vkAllocateMemory");
+  vk_check(vkBindBufferMemory(ctx.device(), buffer_, memory_, 0), "vkBindBufferMemory");
+  vk_check(vkMapMemory(ctx.device(), memory_, 0, VK_WHOLE_SIZE, 0, &mapped_), "vkMapMemory");
+}
+
+Buffer& Buffer::operator=(Buffer&& o) noexcept {
+  if (this != &o) {
+    release();
+    ctx_ = o.ctx_; buffer_ = o.buffer_; memory_ = o.memory_; size_ = o.size_; mapped_ = o.mapped_;
+    o.ctx_ = nullptr; o.buffer_ = VK_NULL_HANDLE; o.memory_ = VK_NULL_HANDLE; o.mapped_ = nullptr;
+    o.size_ = 0;
+  }
+  return *this;
+}
+
+Buffer::~Buffer() { release(); }
+
+void Buffer::release() {
+  if (!ctx_ || ctx_->poisoned()) return;
+  if (buffer_) vkDestroyBuffer(ctx_->device(), buffer_, nullptr);
+  if (memory_) vkFreeMemory(ctx_->device(), memory_, nullptr);
+  buffer_ = VK_NULL_HANDLE;
+  memory_ = VK_NULL_HANDLE;
+}
+
+VkDeviceAddress Buffer::device_address() const {
+  VkBufferDeviceAddressInfo info{VK_STRUCTURE_TYPE_BUFFER_DEVICE_ADDRESS_INFO};
+  info.buffer = buffer_;
+  return vkGetBufferDeviceAddress(ctx_->device(), &info);
+}
+
+Buffer uniform_buffer(Context& ctx, size_t bytes) {
+  return Buffer(ctx, VkDeviceSize(bytes ? bytes : 16), VK_BUFFER_USAGE_UNIFORM_BUFFER_BIT);
+}
+
+double default_timeout_seconds() {
+  if (const char* e = std::getenv("SHADERCONF_TIMEOUT_S")) {
+    const double t = std::atof(e);
+    if (t > 0) return t;
+  }
+  return 30.0;
+}
+
+ComputeKernel::ComputeKernel(Context& ctx, std::string name, const std::vector<uint32_t>& spirv,
+                             std::vector<BufferBinding> bindings, uint32_t push_constant_bytes,
+                             uint32_t local_size_x)
+    : ctx_(ctx), name_(std::move(name)), local_size_x_(local_size_x), push_bytes_(push_constant_bytes) {
+  VkDevice dev = ctx.device();
+  VkShaderModuleCreateInfo mi{VK_STRUCTURE_TYPE_SHADER_MODULE_CREATE_INFO};
+  mi.codeSize = spirv.size() * 4;
+  mi.pCode = spirv.data();
+  vk_check(vkCreateShaderModule(dev, &mi, nullptr, &module_), "vkCreateShaderModule");
+
+  std::vector<VkDescriptorSetLayoutBinding> lb;
+  uint32_t n_storage = 0, n_uniform = 0;
+  for (const auto& b : bindings) {
+    VkDescriptorSetLayoutBinding x{};
+    x.binding = b.binding;
+    x.descriptorType = b.uniform ? VK_DESCRIPTOR_TYPE_UNIFORM_BUFFER : VK_DESCRIPTOR_TYPE_STORAGE_BUFFER;
+    x.descriptorCount = 1;
+    x.stageFlags = VK_SHADER_STAGE_COMPUTE_BIT;
+    lb.push_back(x);
+    (b.uniform ? n_uniform : n_storage)++;
+  }
+  VkDescriptorSetLayoutCreateInfo li{VK_STRUCTURE_TYPE_DESCRIPTOR_SET_LAYOUT_CREATE_INFO};
+  li.bindingCount = uint32_t(lb.size());
+  li.pBindings = lb.data();
+  vk_check(vkCreateDescriptorSetLayout(dev, &li, nullptr, &set_layout_), "vkCreateDescriptorSetLayout");
+
+  VkPushConstantRange pr{VK_SHADER_STAGE_COMPUTE_BIT, 0, push_constant_bytes};
+  VkPipelineLayoutCreateInfo pli{VK_STRUCTURE_TYPE_PIPELINE_LAYOUT_CREATE_INFO};
+  pli.setLayoutCount = 1;
+  pli.pSetLayouts = &set_layout_;
+  pli.pushConstantRangeCount = push_constant_bytes ? 1 : 0;
+  pli.pPushConstantRanges = &pr;
+  vk_check(vkCreatePipelineLayout(dev, &pli, nullptr, &layout_), "vkCreatePipelineLayout");
+
+  VkComputePipelineCreateInfo ci{VK_STRUCTURE_TYPE_COMPUTE_PIPELINE_CREATE_INFO};
+  ci.stage = {VK_STRUCTURE_TYPE_PIPELINE_SHADER_STAGE_CREATE_INFO};
+  ci.stage.stage = VK_SHADER_STAGE_COMPUTE_BIT;
+  ci.stage.module = module_;
+  ci.stage.pName = "main";
+  ci.layout = layout_;
+  vk_check(vkCreateComputePipelines(dev, VK_NULL_HANDLE, 1, &ci, nullptr, &pipeline_),
+           "vkCreateComputePipelines");
+
+  std::vector<VkDescriptorPoolSize> sizes;
+  if (n_storage) sizes.push_back({VK_DESCRIPTOR_TYPE_STORAGE_BUFFER, n_storage});
+  if (n_uniform) sizes.push_back({VK_DESCRIPTOR_TYPE_UNIFORM_BUFFER, n_uniform});
+  VkDescriptorPoolCreateInfo dpi{VK_STRUCTURE_TYPE_DESCRIPTOR_POOL_CREATE_INFO};
+  dpi.maxSets = 1;
+  dpi.poolSizeCount = uint32_t(sizes.size());
+  dpi.pPoolSizes = sizes.data();
+  vk_check(vkCreateDescriptorPool(dev, &dpi, nullptr, &pool_), "vkCreateDescriptorPool");
+  VkDescriptorSetAllocateInfo dai{VK_STRUCTURE_TYPE_DESCRIPTOR_SET_ALLOCATE_INFO};
+  dai.descriptorPool = pool_;
+  dai.descriptorSetCount = 1;
+  dai.pSetLayouts = &set_layout_;
+  vk_check(vkAllocateDescriptorSets(dev, &dai, &set_), "vkAllocateDescriptorSets");
+  std::vector<VkDescriptorBufferInfo> infos(bindings.size());
+  std::vector<VkWriteDescriptorSet> writes(bindings.size());
+  for (size_t i = 0; i < bindings.size(); ++i) {
+    infos[i] = {bindings[i].buffer->handle(), 0, VK_WHOLE_SIZE};
+    writes[i] = {VK_STRUCTURE_TYPE_WRITE_DESCRIPTOR_SET};
+    writes[i].dstSet = set_;
+    writes[i].dstBinding = bindings[i].binding;
+    writes[i].descriptorCount = 1;
+    writes[i].descriptorType = lb[i].descriptorType;
+    writes[i].pBufferInfo = &infos[i];
+  }
+  vkUpdateDescriptorSets(dev, uint32_t(writes.size()), writes.data(), 0, nullptr);
+
+  VkCommandPoolCreateInfo cpi{VK_STRUCTURE_TYPE_COMMAND_POOL_CREATE_INFO};
+  cpi.flags = VK_COMMAND_POOL_CREATE_RESET_COMMAND_BUFFER_BIT;
+  cpi.queueFamilyIndex = ctx.queue_family();
+  vk_check(vkCreateCommandPool(dev, &cpi, nullptr, &command_pool_), "vkCreateCommandPool");
+  VkCommandBufferAllocateInfo cai{VK_STRUCTURE_TYPE_COMMAND_BUFFER_ALLOCATE_INFO};
+  cai.commandPool = command_pool_;
+  cai.level = VK_COMMAND_BUFFER_LEVEL_PRIMARY;
+  cai.commandBufferCount = kInFlight;
+  vk_check(vkAllocateCommandBuffers(dev, &cai, commands_.data()), "vkAllocateCommandBuffers");
+  for (auto& f : fences_) {
+    VkFenceCreateInfo fi{VK_STRUCTURE_TYPE_FENCE_CREATE_INFO};
+    vk_check(vkCreateFence(dev, &fi, nullptr, &f), "vkCreateFence");
+  }
+}
+
+ComputeKernel::~ComputeKernel() {
+  if (ctx_.poisoned()) return;  // the device may still run a hung dispatch of this pipeline
+  VkDevice dev = ctx_.device();
+  for (int i = 0; i < kInFlight; ++i)
+    if (busy_[size_t(i)]) vkWaitForFences(dev, 1, &fences_[size_t(i)], VK_TRUE, UINT64_MAX);
+  for (auto f : fences_) vkDestroyFence(dev, f, nullptr);
+  vkDestroyCommandPool(dev, command_pool_, nullptr);
+  vkDestroyDescriptorPool(dev, pool_, nullptr);
+  vkDestroyPipeline(dev, pipeline_, nullptr);
+  vkDestroyPipelineLayout(dev, layout_, nullptr);
+  vkDestroyDescriptorSetLayout(dev, set_layout_, nullptr);
+  vkDestroyShaderModule(dev, module_, nullptr);
+}
+
+int ComputeKernel::submit(uint64_t invocations, std::span<const std::byte> push) {
+  int slot = -1;
+  for (int i = 0; i < kInFlight; ++i)
+    if (!busy_[size_t(i)]) { slot = i; break; }
+  if (slot < 0) throw Error("kernel " + name_ + ": more than 2 submissions in flight");
+  if (push.size() != push_bytes_)
+    throw Error("kernel " + name_ + ": push constants of " + std::to_string(push.size()) +
+                " bytes, layout has " + std::to_string(push_bytes_));
+  const uint64_t groups = (invocations + local_size_x_ - 1) / local_size_x_;
+  const uint64_t max_x = ctx_.limits().maxComputeWorkGroupCount[0];
+  const uint64_t gx = groups < max_x ? (groups ? groups : 1) : max_x;
+  const uint64_t gy = (groups + gx - 1) / gx;
+  if (gy > ctx_.limits().maxComputeWorkGroupCount[1])
+    throw Error("kernel " + name_ + ": " + std::to_string(invocations) + " invocations exceed the device's grid");
+
+  VkCommandBuffer cb = commands_[size_t(slot)];
+  vk_check(vkResetCommandBuffer(cb, 0), "vkResetCommandBuffer");
+  VkCommandBufferBeginInfo bi{VK_STRUCTURE_TYPE_COMMAND_BUFFER_BEGIN_INFO};
+  bi.flags = VK_COMMAND_BUFFER_USAGE_ONE_TIME_SUBMIT_BIT;
+  vk_check(vkBeginCommandBuffer(cb, &bi), "vkBeginCommandBuffer");
+  vkCmdBindPipeline(cb, VK_PIPELINE_BIND_POINT_COMPUTE, pipeline_);
+  vkCmdBindDescriptorSets(cb, VK_PIPELINE_BIND_POINT_COMPUTE, layout_, 0, 1, &set_, 0, nullptr);
+  if (push_bytes_) vkCmdPushConstants(cb, layout_, VK_SHADER_STAGE_COMPUTE_BIT, 0, push_bytes_, push.data());
+  if (invocations) vkCmdDispatch(cb, uint32_t(gx), uint32_t(gy), 1);
+  // Make the shader's writes visible to the host reading the mapped memory.
+  VkMemoryBarrier mb{VK_STRUCTURE_TYPE_MEMORY_BARRIER};
+  mb.srcAccessMask = VK_ACCESS_SHADER_WRITE_BIT;
+  mb.dstAccessMask = VK_ACCESS_HOST_READ_BIT;
+  vkCmdPipelineBarrier(cb, VK_PIPELINE_STAGE_COMPUTE_SHADER_BIT, VK_PIPELINE_STAGE_HOST_BIT, 0, 1,
+                       &mb, 0, nullptr, 0, nullptr);
+  vk_check(vkEndCommandBuffer(cb), "vkEndCommandBuffer");
+  VkSubmitInfo si{VK_STRUCTURE_TYPE_SUBMIT_INFO};
+  si.commandBufferCount = 1;
+  si.pCommandBuffers = &cb;
+  vk_check(vkQueueSubmit(ctx_.queue(), 1, &si, fences_[size_t(slot)]), "vkQueueSubmit");
+  busy_[size_t(slot)] = true;
+  sizes_[size_t(slot)] = invocations;
+  return slot;
+}
+
+void ComputeKernel::wait(int ticket, double timeout_s) {
+  const size_t i = size_t(ticket);
+  if (ticket < 0 || ticket >= kInFlight || !busy_[i]) throw Error("kernel " + name_ + ": bad ticket");
+  const uint64_t ns = uint64_t(timeout_s * 1e9);
+  const VkResult r = vkWaitForFences(ctx_.device(), 1, &fences_[i], VK_TRUE, ns);
+  if (r == VK_TIMEOUT) {
+    ctx_.poison();
+    char buf[64];
+    std::snprintf(buf, sizeof buf, "%.3g", timeout_s);
+    throw TimeoutError("kernel " + name_ + " did not finish within its time limit of " + buf +
+                       " s (" + std::to_string(sizes_[i]) +
+                       " invocations); the device is left running it and the process will exit "
+                       "without tearing it down");
+  }
+  vk_check(r, "vkWaitForFences");
+  vk_check(vkResetFences(ctx_.device(), 1, &fences_[i]), "vkResetFences");
+  busy_[i] = false;
+}
+
+void ComputeKernel::run(uint64_t invocations, std::span<const std::byte> push, double timeout_s) {
+  wait(submit(invocations, push), timeout_s);
+}
+
+}  // namespace sc

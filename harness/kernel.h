@@ -1,0 +1,113 @@
+// Compute kernels: typed std430 buffers, a uniform buffer, push constants, any dispatch size,
+// readback, and a fence wait with a time limit.
+//
+// Memory is host-visible and mapped for the buffer's lifetime: lavapipe has a single memory
+// type (device-local, host-visible, coherent, cached), so a staging copy would only add time
+// (../shared/docs/lavapipe.md). On a discrete GPU the same code reads device memory over the
+// bus, which is slower but keeps one code path.
+#pragma once
+
+#include <vulkan/vulkan.h>
+
+#include <array>
+#include <cstdint>
+#include <span>
+#include <string>
+#include <vector>
+
+#include "harness/context.h"
+
+namespace sc {
+
+class Buffer {
+ public:
+  Buffer() = default;
+  Buffer(Context& ctx, VkDeviceSize bytes, VkBufferUsageFlags usage);
+  ~Buffer();
+  Buffer(Buffer&& o) noexcept { *this = std::move(o); }
+  Buffer& operator=(Buffer&& o) noexcept;
+  Buffer(const Buffer&) = delete;
+  Buffer& operator=(const Buffer&) = delete;
+
+  VkBuffer handle() const { return buffer_; }
+  VkDeviceSize size() const { return size_; }
+  void* data() const { return mapped_; }
+  template <class T>
+  std::span<T> as() const {
+    return {static_cast<T*>(mapped_), size_t(size_ / sizeof(T))};
+  }
+  VkDeviceAddress device_address() const;
+
+ private:
+  void release();
+  Context* ctx_ = nullptr;
+  VkBuffer buffer_ = VK_NULL_HANDLE;
+  VkDeviceMemory memory_ = VK_NULL_HANDLE;
+  VkDeviceSize size_ = 0;
+  void* mapped_ = nullptr;
+};
+
+// Creates a storage buffer of `count` elements of T (std430: T's layout must match).
+template <class T>
+Buffer storage_buffer(Context& ctx, size_t count) {
+  return Buffer(ctx, VkDeviceSize(count ? count : 1) * sizeof(T),
+                VK_BUFFER_USAGE_STORAGE_BUFFER_BIT);
+}
+Buffer uniform_buffer(Context& ctx, size_t bytes);
+
+struct BufferBinding {
+  uint32_t binding;             // set 0
+  const Buffer* buffer;
+  bool uniform = false;         // uniform buffer instead of storage buffer
+};
+
+double default_timeout_seconds();  // SHADERCONF_TIMEOUT_S, else 30 s
+
+class ComputeKernel {
+ public:
+  // `local_size_x` must equal the shader's; invocations are numbered
+  //   gl_GlobalInvocationID.x + gl_GlobalInvocationID.y * gl_NumWorkGroups.x * local_size_x
+  // so any count fits under the device's per-dimension workgroup limit.
+  ComputeKernel(Context& ctx, std::string name, const std::vector<uint32_t>& spirv,
+                std::vector<BufferBinding> bindings, uint32_t push_constant_bytes = 0,
+                uint32_t local_size_x = 256);
+  ~ComputeKernel();
+  ComputeKernel(const ComputeKernel&) = delete;
+  ComputeKernel& operator=(const ComputeKernel&) = delete;
+
+  // Records and submits one dispatch of `invocations`; returns a ticket for wait().
+  // At most kInFlight submissions may be outstanding.
+  int submit(uint64_t invocations, std::span<const std::byte> push = {});
+  // Waits for a submission; throws TimeoutError after `timeout_s`.
+  void wait(int ticket, double timeout_s = default_timeout_seconds());
+  // submit + wait.
+  void run(uint64_t invocations, std::span<const std::byte> push = {},
+           double timeout_s = default_timeout_seconds());
+
+  const std::string& name() const { return name_; }
+  static constexpr int kInFlight = 2;
+
+ private:
+  Context& ctx_;
+  std::string name_;
+  uint32_t local_size_x_, push_bytes_;
+  VkShaderModule module_ = VK_NULL_HANDLE;
+  VkDescriptorSetLayout set_layout_ = VK_NULL_HANDLE;
+  VkPipelineLayout layout_ = VK_NULL_HANDLE;
+  VkPipeline pipeline_ = VK_NULL_HANDLE;
+  VkDescriptorPool pool_ = VK_NULL_HANDLE;
+  VkDescriptorSet set_ = VK_NULL_HANDLE;
+  VkCommandPool command_pool_ = VK_NULL_HANDLE;
+  std::array<VkCommandBuffer, kInFlight> commands_{};
+  std::array<VkFence, kInFlight> fences_{};
+  std::array<bool, kInFlight> busy_{};
+  std::array<uint64_t, kInFlight> sizes_{};
+};
+
+// Push-constant bytes of a trivially copyable value.
+template <class T>
+std::span<const std::byte> push_bytes(const T& value) {
+  return std::as_bytes(std::span<const T, 1>(&value, 1));
+}
+
+}  // namespace sc

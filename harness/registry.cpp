@@ -1,0 +1,108 @@
+#include "harness/registry.h"
+
+#include <fnmatch.h>
+
+#include <sstream>
+
+#include "harness/error.h"
+
+namespace sc {
+
+int components_of(const std::string& t) {
+  if (t == "float") return 1;
+  if (t == "vec2") return 2;
+  if (t == "vec3") return 3;
+  if (t == "vec4") return 4;
+  throw Error("unsupported GLSL type in a function under test: " + t);
+}
+
+int FunctionUnderTest::input_width() const {
+  int w = 0;
+  for (const auto& p : params) w += components_of(p.type);
+  return w;
+}
+
+int FunctionUnderTest::output_width() const { return components_of(result); }
+
+std::vector<std::string> FunctionUnderTest::input_names() const {
+  std::vector<std::string> names;
+  static const char* xyzw[] = {".x", ".y", ".z", ".w"};
+  for (const auto& p : params) {
+    const int n = components_of(p.type);
+    for (int c = 0; c < n; ++c) names.push_back(n == 1 ? p.name : p.name + xyzw[c]);
+  }
+  return names;
+}
+
+Registry& Registry::global() {
+  static Registry r;
+  return r;
+}
+
+void Registry::add(FunctionUnderTest f) {
+  for (const auto& g : functions_)
+    if (g.name() == f.name()) throw Error("function under test registered twice: " + f.name());
+  functions_.push_back(std::move(f));
+}
+
+std::vector<const FunctionUnderTest*> Registry::match(const std::string& filter) const {
+  std::vector<std::string> patterns;
+  std::stringstream s(filter);
+  for (std::string p; std::getline(s, p, ',');)
+    if (!p.empty()) patterns.push_back(p);
+  std::vector<const FunctionUnderTest*> out;
+  for (const auto& f : functions_) {
+    bool hit = patterns.empty();
+    for (const auto& p : patterns)
+      hit = hit || fnmatch(p.c_str(), f.name().c_str(), 0) == 0 ||
+            fnmatch(p.c_str(), f.function.c_str(), 0) == 0 ||
+            fnmatch(p.c_str(), f.file.c_str(), 0) == 0;
+    if (hit) out.push_back(&f);
+  }
+  return out;
+}
+
+const FunctionUnderTest* Registry::find(const std::string& id) const {
+  for (const auto& f : functions_)
+    if (f.name() == id) return &f;
+  return nullptr;
+}
+
+std::string kernel_source(const FunctionUnderTest& f) {
+  const int win = f.input_width(), wout = f.output_width();
+  std::ostringstream s;
+  s << "#version 460\n";
+  for (const auto& inc : f.includes) s << "#include \"" << inc << "\"\n";
+  s << "#include \"" << f.file << "\"\n"
+    << "layout(local_size_x = 256) in;\n"
+    << "layout(std430, set = 0, binding = 0) readonly buffer ScInputs { float sc_in[]; };\n"
+    << "layout(std430, set = 0, binding = 1) writeonly buffer ScOutputs { float sc_out[]; };\n"
+    << "layout(push_constant) uniform ScPush { uint base; uint count; } sc_push;\n"
+    << "void main() {\n"
+    << "    uint sc_i = gl_GlobalInvocationID.x + gl_GlobalInvocationID.y * gl_NumWorkGroups.x * 256u;\n"
+    << "    if (sc_i >= sc_push.count) return;\n"
+    << "    sc_i += sc_push.base;\n";
+  int off = 0;
+  for (const auto& p : f.params) {
+    const int n = components_of(p.type);
+    s << "    " << p.type << " " << p.name << " = " << p.type << "(";
+    for (int c = 0; c < n; ++c)
+      s << (c ? ", " : "") << "sc_in[sc_i * " << win << "u + " << off + c << "u]";
+    s << ");\n";
+    off += n;
+  }
+  std::string call = f.call;
+  if (call.empty()) {
+    call = f.function + "(";
+    for (size_t i = 0; i < f.params.size(); ++i) call += (i ? ", " : "") + f.params[i].name;
+    call += ")";
+  }
+  s << "    " << f.result << " sc_r = " << call << ";\n";
+  static const char* xyzw[] = {".x", ".y", ".z", ".w"};
+  for (int c = 0; c < wout; ++c)
+    s << "    sc_out[sc_i * " << wout << "u + " << c << "u] = sc_r" << (wout == 1 ? "" : xyzw[c]) << ";\n";
+  s << "}\n";
+  return s.str();
+}
+
+}  // namespace sc

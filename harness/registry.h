@@ -1,0 +1,69 @@
+// "Function under test" declarations, read by ctest and by `shaderconf run` alike.
+//
+// A function of the library is declared once: its GLSL signature, the library file it lives
+// in, its input domain and its reference (a generic lambda over the reference port, run in
+// double and on the Interval scalar). The kernel is generated from the signature, so a new
+// function costs a few lines in suite/<file>.cpp and appears in both places.
+#pragma once
+
+#include <functional>
+#include <string>
+#include <vector>
+
+#include "harness/domain.h"
+#include "harness/judge.h"
+
+namespace sc {
+
+struct Param {
+  std::string type;  // "float", "vec2", "vec3", "vec4"
+  std::string name;
+};
+int components_of(const std::string& glsl_type);  // float 1, vec3 3, ...
+
+struct FunctionUnderTest {
+  std::string function;                 // the GLSL name, e.g. "D_GGX"
+  std::string file;                     // library file, relative to the root: "common/brdf.glsl"
+  std::vector<Param> params;
+  std::string result;                   // GLSL result type
+  std::vector<std::string> includes;    // prerequisites included before `file`
+  std::string call;                     // GLSL expression; default function(params...)
+  std::string domain_note;              // what the inputs cover, for the reader of a failure
+  std::function<Domain()> domain;
+  JudgeFn judge;
+  ValueFn values;                       // the double reference of one sample
+
+  int input_width() const;
+  int output_width() const;
+  std::vector<std::string> input_names() const;  // one per float: "NdotH", "F0.x", ...
+  // A stable identifier for test names: "D_GGX"; overloads get a suffix in `id`.
+  std::string id;
+  const std::string& name() const { return id.empty() ? function : id; }
+};
+
+class Registry {
+ public:
+  static Registry& global();
+  void add(FunctionUnderTest f);
+  const std::vector<FunctionUnderTest>& functions() const { return functions_; }
+  // Comma-separated glob patterns, matched against the id, the GLSL name and the file.
+  std::vector<const FunctionUnderTest*> match(const std::string& filter) const;
+  const FunctionUnderTest* find(const std::string& id) const;
+
+ private:
+  std::vector<FunctionUnderTest> functions_;
+};
+
+// The compute kernel of a function under test: reads its arguments from binding 0, writes
+// its result to binding 1, one invocation per sample.
+std::string kernel_source(const FunctionUnderTest& f);
+
+}  // namespace sc
+
+#define SC_CONCAT_(a, b) a##b
+#define SC_CONCAT(a, b) SC_CONCAT_(a, b)
+// Registers a FunctionUnderTest at static initialisation (suite/ is an object library, so
+// nothing here is dropped by the linker).
+#define SC_REGISTER_FUNCTION(...)                                        \
+  static const bool SC_CONCAT(sc_registered_, __LINE__) [[maybe_unused]] = \
+      (::sc::Registry::global().add(__VA_ARGS__), true)

@@ -1,0 +1,56 @@
+// Error statistics of one function under test, independent of Vulkan.
+//
+// Every judged value contributes its ULP distance from the reference (the exact value rounded
+// to the nearest float): exact counts below 4096 ULP, log-linear buckets above (64 per octave,
+// so a reported percentile above 4096 is at most 1.6 % high). A value that is NaN or infinite
+// where the reference is finite, or the other way round, is a non-finite mismatch, counted on
+// its own and never folded into the ULP numbers.
+#pragma once
+
+#include <array>
+#include <cstdint>
+#include <string>
+#include <vector>
+
+namespace sc {
+
+// Display histogram: bins 0, 1, 2, 3-4, 5-8, 9-16, ... up to 2^32, then "non-finite".
+struct UlpHistogram {
+  static constexpr int kFiniteBins = 34;  // 0, 1, then (2^(k-1), 2^k] for k = 1..32
+  std::array<uint64_t, kFiniteBins> finite{};
+  uint64_t nonfinite = 0;
+
+  static int bin_of(uint64_t ulps);
+  static std::string label(int bin);  // "0", "1", "2", "3-4", "5-8", ...
+  void add(uint64_t ulps) { ++finite[bin_of(ulps)]; }
+  void merge(const UlpHistogram& o);
+  uint64_t total() const;
+};
+
+class ErrorStats {
+ public:
+  // ulps: distance of the GPU value from the reference value.
+  void add_finite(uint64_t ulps);
+  void add_nonfinite_mismatch();
+  void merge(const ErrorStats& o);
+
+  uint64_t count() const { return count_; }  // all judged values, non-finite included
+  uint64_t nonfinite() const { return hist_.nonfinite; }
+  uint64_t max_ulp() const { return max_; }
+  double mean_ulp() const;
+  uint64_t percentile(double p) const;  // over the finite values; p in [0, 1]
+  const UlpHistogram& histogram() const { return hist_; }
+
+ private:
+  static constexpr uint64_t kExact = 4096;
+  static constexpr int kSubBuckets = 64;
+  static int fine_index(uint64_t ulps);
+  static uint64_t fine_upper(int index);
+
+  uint64_t count_ = 0, max_ = 0;
+  double sum_ = 0;
+  std::vector<uint64_t> fine_ = std::vector<uint64_t>(kExact + 64 * kSubBuckets, 0);
+  UlpHistogram hist_;
+};
+
+}  // namespace sc

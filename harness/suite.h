@@ -1,0 +1,48 @@
+// Runs one function under test end to end: inputs into a mapped buffer, the generated kernel
+// compiled (or taken from the SPIR-V cache), dispatched in chunks, each chunk judged on the CPU
+// while the next one runs, statistics and verdict.
+#pragma once
+
+#include <string>
+
+#include "harness/compiler.h"
+#include "harness/context.h"
+#include "harness/judge.h"
+#include "harness/registry.h"
+
+namespace sc {
+
+struct FunctionResult {
+  std::string id, function, file;
+  DeviceInfo device;
+  uint64_t samples = 0;       // input points
+  Judgement judgement;        // per value (components of vector results count separately)
+  std::string verdict;        // "pass", "fail", or "error" (did not compile, timed out, ...)
+  std::string error;          // for "error"
+  double wall_s = 0, compile_s = 0, dispatch_s = 0, judge_s = 0;
+
+  bool passed() const { return verdict == "pass"; }
+  // The failure message: function, worst inputs in hex, GPU value, reference, allowed set,
+  // ULP distances, and how many other values failed.
+  std::string report(const FunctionUnderTest& f) const;
+};
+
+struct SuiteOptions {
+  double timeout_s = 0;       // per dispatch; 0: default_timeout_seconds()
+  size_t chunk = size_t(1) << 18;  // samples per dispatch; judged while the next one runs
+  size_t max_samples = 0;     // 0: the whole domain; else the first max_samples (for quick runs)
+};
+
+class SuiteRunner {
+ public:
+  SuiteRunner(Context& ctx, Compiler& compiler, SuiteOptions options = {})
+      : ctx_(ctx), compiler_(compiler), options_(options) {}
+  FunctionResult run(const FunctionUnderTest& f);
+
+ private:
+  Context& ctx_;
+  Compiler& compiler_;
+  SuiteOptions options_;
+};
+
+}  // namespace sc

@@ -1,0 +1,78 @@
+// glsl/common/brdf.glsl under test.
+//
+// Every function runs over a dense grid of at least 2^20 points of its whole domain: the
+// unit_axis of each argument puts a quarter of its points on a geometric ramp towards 0
+// (roughness -> 0), a quarter towards 1 (NdotH -> 1, the ill-conditioned corner of D_GGX),
+// and the special values 0, 2^-149, 2^-126, 2^-24, 0.5, 1 - 2^-24 and 1 at both edges.
+//
+// The allowed error of each value is not one number per function: it is the set the Vulkan
+// precision rules allow for this input and this formula (reference/interval.h), evaluated
+// per sample. For the BRDF that is:
+//   D_GGX:      7 correctly rounded + - * before the division (alpha, alpha^2, a2 - 1,
+//               NdotH^2, the product, + 1), gamma_7 times the absolute-valued polynomial
+//               |NdotH^2 (a2 + 1)| + 1, then PI * d * d (2 more) and the 2.5-ulp division.
+//               Near NdotH = 1 with small roughness d ~ a2 is a difference of terms near 1,
+//               so the allowed set is wide there by nature (hundreds of ULP at roughness 0.5,
+//               unconstrained below roughness ~0.03 where d may round to 0).
+//   V_SmithGGX: per sqrt argument 5 operations (gamma_5 over NdotV^2 (1 + a2) + a2), the
+//               sqrt as 1/inversesqrt (2 + 2.5 ulp), a product, the sum, the exact max with
+//               EPSILON, the 2.5-ulp division. Well conditioned: all terms are >= 0.
+//   F_Schlick:  pow(1 - VdotH, 5) as exp2(5 * log2(x)): log2's 2^-21 absolute error inside
+//               [0.5, 2] (3 ulp outside), times 5, exp2's 3 + 2|5 log2 x| ulp; then
+//               F0 + (1 - F0) p, 3 operations over non-negative terms.
+//   Fd_Lambert: one correctly rounded product: the nearest float either side.
+#include "harness/registry.h"
+#include "reference/brdf.h"
+
+namespace sc {
+namespace {
+
+SC_REGISTER_FUNCTION(FunctionUnderTest{
+    .function = "D_GGX",
+    .file = "common/brdf.glsl",
+    .params = {{"float", "NdotH"}, {"float", "roughness"}},
+    .result = "float",
+    .domain_note = "NdotH x roughness, 1024 x 1024 points of [0, 1] each",
+    .domain = [] { return Domain({scalar_factor(unit_axis(1024)), scalar_factor(unit_axis(1024))}); },
+    .judge = judge_with<1, 1>([](auto NdotH, auto r) { return ref::D_GGX(NdotH, r); }),
+    .values = values_of<1, 1>([](auto NdotH, auto r) { return ref::D_GGX(NdotH, r); }),
+});
+
+SC_REGISTER_FUNCTION(FunctionUnderTest{
+    .function = "V_SmithGGX",
+    .file = "common/brdf.glsl",
+    .params = {{"float", "NdotV"}, {"float", "NdotL"}, {"float", "roughness"}},
+    .result = "float",
+    .domain_note = "NdotV x NdotL x roughness, 128 x 128 x 64 points of [0, 1]",
+    .domain = [] {
+      return Domain({scalar_factor(unit_axis(128)), scalar_factor(unit_axis(128)),
+                     scalar_factor(unit_axis(64))});
+    },
+    .judge = judge_with<1, 1, 1>([](auto v, auto l, auto r) { return ref::V_SmithGGX(v, l, r); }),
+    .values = values_of<1, 1, 1>([](auto v, auto l, auto r) { return ref::V_SmithGGX(v, l, r); }),
+});
+
+SC_REGISTER_FUNCTION(FunctionUnderTest{
+    .function = "F_Schlick",
+    .file = "common/brdf.glsl",
+    .params = {{"float", "VdotH"}, {"vec3", "F0"}},
+    .result = "vec3",
+    .domain_note = "VdotH (1024 points of [0, 1]) x F0 (1024 rows, each channel a shuffle of [0, 1])",
+    .domain = [] { return Domain({scalar_factor(unit_axis(1024)), unit_rows(3, 1024, 7)}); },
+    .judge = judge_with<1, 3>([](auto v, auto F0) { return ref::F_Schlick(v, F0); }),
+    .values = values_of<1, 3>([](auto v, auto F0) { return ref::F_Schlick(v, F0); }),
+});
+
+SC_REGISTER_FUNCTION(FunctionUnderTest{
+    .function = "Fd_Lambert",
+    .file = "common/brdf.glsl",
+    .params = {{"vec3", "diffuse_color"}},
+    .result = "vec3",
+    .domain_note = "diffuse_color: 1024 (x, y) rows x 1024 z values of [0, 1]",
+    .domain = [] { return Domain({unit_rows(2, 1024, 11), scalar_factor(unit_axis(1024))}); },
+    .judge = judge_with<3>([](auto c) { return ref::Fd_Lambert(c); }),
+    .values = values_of<3>([](auto c) { return ref::Fd_Lambert(c); }),
+});
+
+}  // namespace
+}  // namespace sc
