@@ -50,7 +50,7 @@ inline double ulp_of(double x) {
   if (x < 0x1p-126) return 0x1p-149;
   int e = std::ilogb(x);  // x in [2^e, 2^(e+1))
   if (std::ldexp(1.0, e) == x) --e;  // at a power of two the gap below is the smaller one
-  return std::ldexp(1.0, e - 23);
+  return e - 23 < -149 ? 0x1p-149 : std::ldexp(1.0, e - 23);
 }
 
 }  // namespace sc

@@ -7,7 +7,11 @@
 // `v`, the formula evaluated in double: the reference value the ULP statistics are taken from.
 //
 // How rewrites are covered. A driver may re-associate, commute, distribute and contract (fuse
-// a*b + c) any expression not marked `precise`. Between two non-polynomial operations
+// a*b + c) any expression not marked `precise`. Covered here: every order of the terms of a
+// sum of products and of the factors of a product, fusion into fma, and distribution of a
+// factor over one sum (x*(y - 1) + 1 into (1 - x) + x*y, which lavapipe does). Not covered:
+// multiplying out a product of two sums ((a + b) * (c + d) into four products), which only
+// adds operations and which no compiler we know performs; such a product is closed first. Between two non-polynomial operations
 // (division, inversesqrt, exp2, log2, min/max, ...) an expression is a polynomial in its
 // operands; whatever tree a driver evaluates it with, each monomial of the expanded polynomial
 // passes through at most k rounded operations, k being the number of + - * of the expression as
@@ -38,8 +42,11 @@
 #pragma once
 
 #include <algorithm>
+#include <bit>
 #include <cmath>
+#include <cstdint>
 #include <limits>
+#include <utility>
 
 #include "harness/ulp.h"
 
@@ -65,14 +72,17 @@ class Interval {
   int ops;         // rounded + - * in the open segment
   bool nan;        // the allowed set contains NaN: anything goes
   bool nonneg;     // every monomial of the open segment is >= 0
+  bool sum;        // the open segment contains an addition (it is not a single monomial)
 
   Interval() = default;
   // An exactly known operand (a float input or a float constant of the library).
   Interval(double x)  // NOLINT: literals and float inputs convert implicitly, as in GLSL
-      : v(x), lo(x), hi(x), mag(std::fabs(x)), ops(0), nan(std::isnan(x)), nonneg(x >= 0) {}
+      : v(x), lo(x), hi(x), mag(std::fabs(x)), ops(0), nan(std::isnan(x)), nonneg(x >= 0),
+        sum(false) {}
   static Interval range(double lo, double hi, double v) {
     Interval r(v);
     r.lo = lo; r.hi = hi; r.mag = std::max(std::fabs(lo), std::fabs(hi)); r.nonneg = lo >= 0;
+    r.sum = false;
     return r;
   }
 
@@ -81,24 +91,87 @@ class Interval {
   Interval closed(const FloatFormat& f = kVulkanFloat32) const {
     Interval r = *this;
     if (ops > 0) {
-      const double k = ops;
+      // Whichever operation a driver evaluates last, its result is a float neighbour of its
+      // exact value, and that exact value is within gamma_(k-1) * mag of the segment's exact
+      // value: so k-1 operations take the any-order bound and the last one is rounded outward
+      // to the float line. One operation on exact operands gives precisely "either
+      // neighbour of the exact value, the exact value when representable".
+      const double k = ops - 1;
       const double gamma = k * f.unit / (1 - k * f.unit);
-      const double rnd = up(gamma * mag + k * f.underflow);
-      r.lo = down(lo - rnd);
-      r.hi = up(hi + rnd);
+      const double rnd = k == 0 ? 0.0 : up(gamma * mag + k * f.underflow);
+      r.lo = double(float_down(rnd == 0 ? lo : down(lo - rnd)));
+      r.hi = double(float_up(rnd == 0 ? hi : up(hi + rnd)));
       if (nonneg && r.lo < 0) r.lo = 0;  // sums and products of non-negative terms stay >= 0
+      // A denormal result may be flushed to zero (no DenormPreserve).
+      if (r.lo > 0 && r.lo < 0x1p-126) r.lo = 0;
+      if (r.hi < 0 && r.hi > -0x1p-126) r.hi = 0;
     }
     if (r.hi > f.max_finite) r.hi = std::numeric_limits<double>::infinity();
     if (r.lo < -f.max_finite) r.lo = -std::numeric_limits<double>::infinity();
     r.mag = std::max(std::fabs(r.lo), std::fabs(r.hi));
     r.ops = 0;
     r.nonneg = r.lo >= 0;
+    r.sum = false;
     return r;
   }
 
-  // Doubles are rounded to nearest; these widen a bound by one double ulp (directed rounding).
-  static double down(double x) { return x - (std::fabs(x) * 0x1p-52 + 0x1p-1074); }
-  static double up(double x) { return x + (std::fabs(x) * 0x1p-52 + 0x1p-1074); }
+  // Directed rounding without changing the FPU mode: the double result of + or * rounded to
+  // nearest is stepped one double outward only when the exact error term (TwoSum, or fma for
+  // products) says it was rounded the wrong way; an exact result stays exact.
+  static double next_down(double x) {
+    if (std::isnan(x) || x == -std::numeric_limits<double>::infinity()) return x;
+    if (x == 0) return -0x1p-1074;
+    uint64_t u = std::bit_cast<uint64_t>(x);
+    u = x > 0 ? u - 1 : u + 1;
+    return std::bit_cast<double>(u);
+  }
+  static double next_up(double x) { return -next_down(-x); }
+  static double add_down(double a, double b) {
+    const double s = a + b;
+    if (!std::isfinite(s)) return s;
+    const double bb = s - a, err = (a - (s - bb)) + (b - bb);  // TwoSum (Knuth)
+    return err < 0 ? next_down(s) : s;
+  }
+  static double add_up(double a, double b) { return -add_down(-a, -b); }
+  static double mul_down(double a, double b) {
+    const double p = mul0(a, b);
+    if (!std::isfinite(p)) return p;
+    // A product that underflowed to 0 has a nonzero exact value of the product's sign.
+    if (p == 0) return (a == 0 || b == 0 || (a < 0) == (b < 0)) ? 0.0 : -0x1p-1074;
+    return std::fma(a, b, -p) < 0 ? next_down(p) : p;
+  }
+  static double mul_up(double a, double b) { return -mul_down(-a, b); }
+  // Quotients: the residual a - q*b (exact through fma) says on which side the exact a/b is.
+  static double div_down(double a, double b) {
+    const double q = a / b;
+    if (!std::isfinite(q) || q == 0) return q == 0 && a != 0 && (a < 0) != (b < 0) ? -0x1p-1074 : q;
+    const double r = std::fma(-q, b, a);  // a - q b
+    const bool exact_below = (b > 0) ? r < 0 : r > 0;  // a/b < q
+    return exact_below ? next_down(q) : q;
+  }
+  static double div_up(double a, double b) { return -div_down(-a, b); }
+  // Generic outward slack for results of libm functions, whose rounding is not known exactly.
+  static double down(double x) {
+    return std::isinf(x) ? x : x - (std::fabs(x) * 0x1p-52 + 0x1p-1074);
+  }
+  static double up(double x) { return std::isinf(x) ? x : x + (std::fabs(x) * 0x1p-52 + 0x1p-1074); }
+  // Correctly rounded sqrt (IEEE), directed by the residual q*q - x.
+  static double sqrt_down(double x) {
+    const double q = std::sqrt(x);
+    return (std::isfinite(q) && q > 0 && std::fma(q, q, -x) > 0) ? next_down(q) : q;
+  }
+  static double sqrt_up(double x) {
+    const double q = std::sqrt(x);
+    return (std::isfinite(q) && std::fma(q, q, -x) < 0) ? next_up(q) : q;
+  }
+  // [lo, hi] widened by n binary32 ulp of every exact value inside it. ulp_of is monotone in
+  // |x|, so the ulp at the larger magnitude serves both ends; for a single point it is the
+  // point's own ulp (with the smaller gap at a power of two). Infinities stay.
+  static std::pair<double, double> widen(double lo, double hi, double n) {
+    const double m = std::max(std::fabs(lo), std::fabs(hi));
+    const double u = std::isinf(m) ? 0 : n * ulp_of(m);
+    return {std::isinf(lo) ? lo : lo - u, std::isinf(hi) ? hi : hi + u};
+  }
 
   friend Interval operator-(const Interval& a) {
     Interval r = a;
@@ -109,33 +182,46 @@ class Interval {
   friend Interval operator+(const Interval& a, const Interval& b) {
     Interval r(0.0);
     r.v = a.v + b.v;
-    r.lo = down(a.lo + b.lo);
-    r.hi = up(a.hi + b.hi);
-    r.mag = up(a.mag + b.mag);
+    r.lo = add_down(a.lo, b.lo);
+    r.hi = add_up(a.hi, b.hi);
+    r.mag = add_up(a.mag, b.mag);
     r.ops = a.ops + b.ops + 1;
     r.nan = a.nan || b.nan || std::isnan(r.lo) || std::isnan(r.hi);
     r.nonneg = a.nonneg && b.nonneg;
+    r.sum = true;
     return r;
   }
   friend Interval operator-(const Interval& a, const Interval& b) { return a + (-b); }
-  friend Interval operator*(const Interval& a, const Interval& b) {
+  friend Interval operator*(const Interval& an, const Interval& bn) {
+    // A product of two sums is closed first: multiplying one out would square the magnitude
+    // of the any-order bound, and no compiler distributes a sum over a sum (it only adds
+    // operations). Distributing one factor over one sum stays covered.
+    if (an.sum && bn.sum) {
+      const bool same = &an == &bn;
+      const Interval a = an.closed();
+      return same ? a * a : a * bn.closed();
+    }
+    const Interval& a = an;
+    const Interval& b = bn;
     Interval r(0.0);
     r.v = a.v * b.v;
     if (&a == &b) {
       // x * x of one operand: the square's range, not the product of two independent ranges.
-      const double l2 = mul0(a.lo, a.lo), h2 = mul0(a.hi, a.hi);
-      r.lo = (a.lo <= 0 && a.hi >= 0) ? 0 : down(std::min(l2, h2));
-      r.hi = up(std::max(l2, h2));
+      const double al = std::fabs(a.lo), ah = std::fabs(a.hi);
+      const double small = std::min(al, ah), large = std::max(al, ah);
+      r.lo = (a.lo <= 0 && a.hi >= 0) ? 0 : mul_down(small, small);
+      r.hi = mul_up(large, large);
       r.nonneg = true;
     } else {
-      const double p1 = mul0(a.lo, b.lo), p2 = mul0(a.lo, b.hi), p3 = mul0(a.hi, b.lo),
-                   p4 = mul0(a.hi, b.hi);
-      r.lo = down(std::min(std::min(p1, p2), std::min(p3, p4)));
-      r.hi = up(std::max(std::max(p1, p2), std::max(p3, p4)));
+      r.lo = std::min(std::min(mul_down(a.lo, b.lo), mul_down(a.lo, b.hi)),
+                      std::min(mul_down(a.hi, b.lo), mul_down(a.hi, b.hi)));
+      r.hi = std::max(std::max(mul_up(a.lo, b.lo), mul_up(a.lo, b.hi)),
+                      std::max(mul_up(a.hi, b.lo), mul_up(a.hi, b.hi)));
       r.nonneg = a.nonneg && b.nonneg;
     }
-    r.mag = up(mul0(a.mag, b.mag));
+    r.mag = mul_up(a.mag, b.mag);
     r.ops = a.ops + b.ops + 1;
+    r.sum = a.sum || b.sum;
     r.nan = a.nan || b.nan || ((isinf(a) && contains0(b)) || (isinf(b) && contains0(a)));
     return r;
   }
@@ -144,10 +230,12 @@ class Interval {
     const Interval a = an.closed(), b = bn.closed();
     const double v = a.v / b.v;
     if (a.nan || b.nan || !divisor_in_range(b) || isinf(a)) return anything(v);
-    const double q1 = a.lo / b.lo, q2 = a.lo / b.hi, q3 = a.hi / b.lo, q4 = a.hi / b.hi;
-    double lo = std::min(std::min(q1, q2), std::min(q3, q4));
-    double hi = std::max(std::max(q1, q2), std::max(q3, q4));
-    return finish(v, down(lo - 2.5 * ulp_of(lo)), up(hi + 2.5 * ulp_of(hi)), true);
+    const double lo = std::min(std::min(div_down(a.lo, b.lo), div_down(a.lo, b.hi)),
+                               std::min(div_down(a.hi, b.lo), div_down(a.hi, b.hi)));
+    const double hi = std::max(std::max(div_up(a.lo, b.lo), div_up(a.lo, b.hi)),
+                               std::max(div_up(a.hi, b.lo), div_up(a.hi, b.hi)));
+    const auto [wlo, whi] = widen(lo, hi, 2.5);
+    return finish(v, wlo, whi, true);
   }
 
   friend bool isinf(const Interval& a) { return std::isinf(a.lo) || std::isinf(a.hi); }
@@ -162,14 +250,25 @@ class Interval {
     r.nonneg = false;
     return r;
   }
-  // A closed result [lo, hi] of a non-polynomial operation; denormal results may be flushed.
+  // A closed result of a non-polynomial operation whose rule allows every float within
+  // [lo, hi] ("within N ulp of the exact value", "absolute error below E"). The result is a
+  // float, so the bounds are rounded inward to the float line: no allowed float is lost and
+  // none outside the rule is admitted. Beyond the largest float the result may be infinite;
+  // a denormal result may be flushed to zero.
   static Interval finish(double v, double lo, double hi, bool may_underflow) {
-    if (may_underflow) {
-      if (lo > 0 && lo < 0x1p-126) lo = 0;
-      if (hi < 0 && hi > -0x1p-126) hi = 0;
+    constexpr double inf = std::numeric_limits<double>::infinity();
+    constexpr double big = 0x1.fffffep127;
+    double flo = lo < -big ? -inf : double(float_up(lo));
+    double fhi = hi > big ? inf : double(float_down(hi));
+    if (flo > fhi) {  // no float inside: keep the two around it
+      flo = double(float_down(lo));
+      fhi = double(float_up(hi));
     }
-    Interval r = range(lo, hi, v);
-    return r.closed();
+    if (may_underflow) {
+      if (flo > 0 && flo < 0x1p-126) flo = 0;
+      if (fhi < 0 && fhi > -0x1p-126) fhi = 0;
+    }
+    return range(flo, fhi, v);
   }
 
  private:
@@ -214,8 +313,10 @@ inline Interval inversesqrt(const Interval& xn) {
   const Interval x = xn.closed();
   const double v = 1 / std::sqrt(x.v);
   if (x.nan || x.lo < 0) return Interval::anything(v);
-  const double lo = Interval::down(1 / std::sqrt(x.hi)), hi = Interval::up(1 / std::sqrt(x.lo));
-  return Interval::finish(v, lo - 2 * ulp_of(lo), hi + 2 * ulp_of(hi), true);
+  const double lo = Interval::div_down(1, Interval::sqrt_up(x.hi));
+  const double hi = Interval::div_up(1, Interval::sqrt_down(x.lo));
+  const auto [wlo, whi] = Interval::widen(lo, hi, 2);
+  return Interval::finish(v, wlo, whi, true);
 }
 
 // sqrt: as 1.0 / inversesqrt(x), i.e. inversesqrt's 2 ulp, then a division's 2.5 ulp. The
@@ -225,9 +326,11 @@ inline Interval sqrt(const Interval& xn) {
   const Interval y = inversesqrt(xn);
   const double v = std::sqrt(xn.v);
   if (y.nan) return Interval::anything(v);
-  const double lo = std::isinf(y.hi) ? 0.0 : Interval::down(1 / y.hi);
-  const double hi = Interval::up(1 / y.lo);
-  return Interval::finish(v, lo == 0 ? 0.0 : lo - 2.5 * ulp_of(lo), hi + 2.5 * ulp_of(hi), true);
+  const double lo = std::isinf(y.hi) ? 0.0 : Interval::div_down(1, y.hi);
+  const double hi = std::isinf(y.lo) ? 0.0 : Interval::div_up(1, y.lo);
+  const auto [wlo, whi] = Interval::widen(lo, hi, 2.5);
+  // 1 / inf is taken as exactly 0 (see above); a finite reciprocal gets the 2.5 ulp.
+  return Interval::finish(v, std::isinf(y.hi) ? 0.0 : wlo, std::isinf(y.lo) ? 0.0 : whi, true);
 }
 
 // exp2: 3 + 2|x| ulp. A result whose exact value is below 2^-126 may be flushed to 0; at
@@ -236,12 +339,16 @@ inline Interval exp2(const Interval& xn) {
   const Interval x = xn.closed();
   const double v = std::exp2(x.v);
   if (x.nan) return Interval::anything(v);
-  const double lo0 = std::exp2(x.lo), hi0 = std::exp2(x.hi);
-  const double lo_ulps = std::isinf(x.lo) ? 0 : 3 + 2 * std::fabs(x.lo);
-  const double hi_ulps = 3 + 2 * std::fabs(x.hi);
-  double lo = Interval::down(lo0 * (1 - 0x1p-50)) - lo_ulps * ulp_of(lo0);
+  // libm's exp2 is within a double ulp, and exact at integers (a power of two).
+  auto exact_lo = [](double t) { return t == std::floor(t) ? std::exp2(t) : Interval::down(std::exp2(t)); };
+  auto exact_hi = [](double t) { return t == std::floor(t) ? std::exp2(t) : Interval::up(std::exp2(t)); };
+  const double lo0 = exact_lo(x.lo), hi0 = exact_hi(x.hi);
+  // The rule's 3 + 2|x| ulp, at the larger |x| of the interval; at x = -inf the result is 0.
+  const double far = std::max(std::isinf(x.lo) ? 0 : std::fabs(x.lo), std::isinf(x.hi) ? 0 : std::fabs(x.hi));
+  auto [lo, hi] = Interval::widen(lo0, hi0, 3 + 2 * far);
+  if (std::isinf(x.lo) && x.lo < 0) lo = 0;
+  if (std::isinf(x.hi) && x.hi < 0) hi = 0;
   if (lo < 0) lo = 0;  // exp2 is never negative; a rounded result keeps the sign
-  const double hi = Interval::up(hi0 * (1 + 0x1p-50)) + hi_ulps * ulp_of(hi0);
   return Interval::finish(v, lo, hi, true);
 }
 
@@ -257,7 +364,7 @@ inline Interval log2(const Interval& xn) {
   const double far = std::max(std::isinf(lo0) ? 0 : std::fabs(lo0), std::fabs(hi0));
   if (x.lo < 0.5 || x.hi > 2) err = std::max(err, 3 * ulp_of(far));
   const double lo = std::isinf(lo0) ? lo0 : Interval::down(lo0 - err - std::fabs(lo0) * 0x1p-50);
-  const double hi = Interval::up(hi0 + err + std::fabs(hi0) * 0x1p-50);
+  const double hi = std::isinf(hi0) ? hi0 : Interval::up(hi0 + err + std::fabs(hi0) * 0x1p-50);
   return Interval::finish(v, lo, hi, false);
 }
 

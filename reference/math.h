@@ -26,3 +26,7 @@ template <Plain T> T max(T a, T b) { return std::fmax(a, b); }
 template <Plain T> T clamp(T x, T lo, T hi) { return min(max(x, lo), hi); }
 
 }  // namespace sc::math
+
+// The interval scalar's overloads of the same names, so a port sees all of them at its
+// definition whichever header a translation unit includes first.
+#include "reference/interval.h"  // IWYU pragma: export

@@ -1,0 +1,145 @@
+#include "tests/gpu_test.h"
+
+#include <unistd.h>
+
+#include <fstream>
+#include <memory>
+#include <sstream>
+
+#include "harness/error.h"
+#include "harness/kernel.h"
+
+namespace sc::testing {
+
+namespace fs = std::filesystem;
+
+Context& gpu() { return Context::shared(); }
+
+Compiler& compiler() {
+  static Compiler c;
+  return c;
+}
+
+FunctionResult run_function(const FunctionUnderTest& f, Compiler& with) {
+  SuiteRunner runner(gpu(), with);
+  return runner.run(f);
+}
+
+std::vector<float> evaluate(const FunctionUnderTest& f, const std::vector<float>& inputs,
+                            Compiler& with) {
+  const size_t n = inputs.size() / size_t(f.input_width());
+  const auto spirv = with.compile({"kernel " + f.name(), kernel_source(f), Stage::compute, {}});
+  Buffer in = storage_buffer<float>(gpu(), inputs.size());
+  Buffer out = storage_buffer<float>(gpu(), n * size_t(f.output_width()));
+  std::copy(inputs.begin(), inputs.end(), in.as<float>().begin());
+  ComputeKernel k(gpu(), f.name(), spirv, {{0, &in}, {1, &out}}, 8);
+  const uint32_t push[2] = {0, uint32_t(n)};
+  k.run(n, push_bytes(push));
+  const auto o = out.as<float>();
+  return {o.begin(), o.begin() + long(n * size_t(f.output_width()))};
+}
+
+const FunctionUnderTest& function(const std::string& id) {
+  const FunctionUnderTest* f = Registry::global().find(id);
+  if (!f) throw Error("no function under test named " + id);
+  return *f;
+}
+
+void GpuTest::SetUp() {
+  if (Context::shared_exists() && gpu().poisoned())
+    FAIL() << "the device is still running a hung dispatch of an earlier test in this process";
+}
+
+void GpuTest::TearDown() {
+  if (!Context::shared_exists()) return;
+  for (const auto& m : gpu().take_validation_messages()) ADD_FAILURE() << "validation layer " << m;
+}
+
+namespace {
+
+std::vector<std::pair<std::string, std::string>>& library_files() {
+  static std::vector<std::pair<std::string, std::string>> files;
+  return files;
+}
+
+class FunctionTest : public GpuTest {
+ public:
+  explicit FunctionTest(const FunctionUnderTest* f) : f_(f) {}
+  void TestBody() override {
+    const FunctionResult r = run_function(*f_);
+    EXPECT_EQ(r.verdict, "pass") << r.report(*f_);
+    EXPECT_EQ(r.judgement.stats.count() + r.judgement.unconstrained, r.judgement.values);
+    // The dense-domain requirement: at least 2^20 input points per function.
+    EXPECT_GE(r.samples, uint64_t(1) << 20) << f_->name() << " is tested on too few inputs";
+  }
+
+ private:
+  const FunctionUnderTest* f_;
+};
+
+}  // namespace
+
+bool add_library_file(const std::string& file, const std::string& suite) {
+  library_files().emplace_back(file, suite);
+  return true;
+}
+
+void register_library_file_tests() {
+  for (const auto& [file, suite] : library_files()) {
+    bool any = false;
+    for (const auto& f : Registry::global().functions()) {
+      if (f.file != file) continue;
+      any = true;
+      const FunctionUnderTest* fp = &f;
+      ::testing::RegisterTest(suite.c_str(), f.name().c_str(), nullptr, nullptr, __FILE__,
+                              __LINE__, [fp]() -> GpuTest* { return new FunctionTest(fp); });
+    }
+    if (!any) {
+      const std::string name = file;
+      ::testing::RegisterTest(suite.c_str(), "has_functions_under_test", nullptr, nullptr,
+                              __FILE__, __LINE__, [name]() -> GpuTest* {
+                                struct Missing : GpuTest {
+                                  std::string n;
+                                  void TestBody() override { FAIL() << "no function of " << n << " is registered"; }
+                                };
+                                auto* t = new Missing;
+                                t->n = name;
+                                return t;
+                              });
+    }
+  }
+}
+
+ScratchLibrary::ScratchLibrary() {
+  char tmpl[] = "/tmp/shaderconf-library-XXXXXX";
+  const char* dir = mkdtemp(tmpl);
+  if (!dir) throw Error("mkdtemp failed");
+  root_ = dir;
+  fs::copy(compiler().library_root(), root_, fs::copy_options::recursive);
+}
+
+ScratchLibrary::~ScratchLibrary() {
+  std::error_code ec;
+  fs::remove_all(root_, ec);
+}
+
+void ScratchLibrary::replace(const std::string& file, const std::string& from, const std::string& to) {
+  std::ifstream in(root_ / file);
+  std::stringstream s;
+  s << in.rdbuf();
+  std::string text = s.str();
+  const auto pos = text.find(from);
+  if (pos == std::string::npos) {
+    ADD_FAILURE() << "'" << from << "' not found in " << file;
+    return;
+  }
+  text.replace(pos, from.size(), to);
+  write(file, text);
+}
+
+void ScratchLibrary::write(const std::string& file, const std::string& text) {
+  fs::create_directories((root_ / file).parent_path());
+  std::ofstream(root_ / file, std::ios::trunc) << text;
+}
+
+}  // namespace sc::testing

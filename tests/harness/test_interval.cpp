@@ -1,0 +1,161 @@
+// The interval scalar: each rule of ../shared/docs/precision.md on hand-worked cases, and a
+// property test that the exact value and the float values of several evaluation orders of the
+// library's formulas always lie inside the allowed set.
+#include <gtest/gtest.h>
+
+#include <cmath>
+#include <limits>
+#include <random>
+
+#include "reference/brdf.h"
+#include "reference/interval.h"
+
+namespace sc {
+namespace {
+
+constexpr float kInf = std::numeric_limits<float>::infinity();
+float bits(uint32_t u) { return std::bit_cast<float>(u); }
+uint32_t ubits(float f) { return std::bit_cast<uint32_t>(f); }
+AllowedFloats allowed(const Interval& x) { return allowed_floats(x); }
+bool contains(const AllowedFloats& a, float x) { return a.any || (x >= a.first && x <= a.last); }
+
+TEST(Interval, OneRoundedOperationOnExactOperandsIsEitherNeighbour) {
+  // 1 + 2 = 3 is representable: the rule gives exactly 3.
+  auto a = allowed(Interval(1.0) + Interval(2.0));
+  EXPECT_EQ(a.first, 3.0f);
+  EXPECT_EQ(a.last, 3.0f);
+  // 1 + 2^-30 is not: the two floats around it.
+  a = allowed(Interval(1.0) + Interval(0x1p-30));
+  EXPECT_EQ(a.first, 1.0f);
+  EXPECT_EQ(a.last, 1.0f + 0x1p-23f);
+  // 0.1f * 3: exact product 0x3e99999a * 3 between two floats.
+  a = allowed(Interval(0.1f) * Interval(3.0));
+  EXPECT_EQ(ulp_distance(a.first, a.last), 1u);
+  EXPECT_LE(double(a.first), double(0.1f) * 3);
+  EXPECT_GE(double(a.last), double(0.1f) * 3);
+}
+
+TEST(Interval, DivisionIsTwoAndAHalfUlp) {
+  // 1/3 = 0x3eaaaaaa + 2/3 ulp (ulp = 2^-25 in [0.25, 0.5)). Floats within 2.5 ulp:
+  // 0x3eaaaaa9 (-1.67), ...aa (-0.67), ...ab (+0.33), ...ac (+1.33), ...ad (+2.33).
+  const auto a = allowed(Interval(1.0) / Interval(3.0));
+  EXPECT_EQ(ubits(a.first), 0x3eaaaaa9u);
+  EXPECT_EQ(ubits(a.last), 0x3eaaaaadu);
+  // 1/2 is exact: 2.5 ulp either side, with the smaller gap (2^-25) below and above 0.5.
+  const auto h = allowed(Interval(1.0) / Interval(2.0));
+  EXPECT_EQ(ulp_distance(h.first, 0.5f), 2u);
+  EXPECT_EQ(ulp_distance(h.last, 0.5f), 1u);  // 2.5 * 2^-25 above 0.5 = 1.25 gaps of 2^-24
+}
+
+TEST(Interval, DivisionByAnIntervalAroundZeroAllowsAnything) {
+  EXPECT_TRUE(allowed(Interval(1.0) / (Interval(1.0) - Interval(1.0))).any);
+  // Outside [2^-126, 2^126] the division rule promises nothing either.
+  EXPECT_TRUE(allowed(Interval(1.0) / Interval(0x1p-130)).any);
+}
+
+TEST(Interval, SqrtIsOneOverInversesqrt) {
+  const auto a = allowed(math::sqrt(Interval(4.0)));
+  EXPECT_TRUE(contains(a, 2.0f));
+  EXPECT_LE(ulp_distance(a.first, a.last), 12u);  // 2 ulp then 2.5 ulp, a few floats each side
+  EXPECT_TRUE(allowed(math::sqrt(Interval(-1.0))).any);
+  const auto z = allowed(math::sqrt(Interval(0.0)));
+  EXPECT_EQ(z.first, 0.0f);
+  EXPECT_EQ(z.last, 0.0f);
+  EXPECT_EQ(allowed(math::inversesqrt(Interval(0.0))).last, kInf);
+}
+
+TEST(Interval, Exp2AndLog2FollowTheirBounds) {
+  // exp2(0) = 1 exactly; 3 ulp either side (ulp(1) = 2^-24).
+  const auto e = allowed(math::exp2(Interval(0.0)));
+  EXPECT_EQ(ulp_distance(e.first, 1.0f), 3u);
+  EXPECT_EQ(ulp_distance(e.last, 1.0f), 1u);  // 3 * 2^-24 above 1 is 1.5 gaps of 2^-23
+  // log2 in [0.5, 2]: absolute error 2^-21.
+  const auto l = allowed(math::log2(Interval(1.0)));
+  EXPECT_EQ(l.first, -0x1p-21f);
+  EXPECT_EQ(l.last, 0x1p-21f);
+  EXPECT_TRUE(allowed(math::log2(Interval(-1.0))).any);
+  // pow(0, 5) = exp2(5 * log2(0)) = exp2(-inf) = 0; pow(0, 0) is undefined.
+  const auto p = allowed(math::pow(Interval(0.0), Interval(5.0)));
+  EXPECT_EQ(p.first, 0.0f);
+  EXPECT_EQ(p.last, 0.0f);
+  EXPECT_TRUE(allowed(math::pow(Interval(0.0), Interval(0.0))).any);
+}
+
+TEST(Interval, OverflowMayGiveInfinityOrTheLargestFloat) {
+  const auto a = allowed(Interval(3e38f) * Interval(2.0));
+  EXPECT_EQ(a.last, kInf);
+  EXPECT_EQ(a.first, std::numeric_limits<float>::max());
+}
+
+TEST(Interval, DenormalResultsMayBeFlushed) {
+  const auto a = allowed(Interval(0x1p-140f) * Interval(0x1p-5f));  // 2^-145 exactly
+  EXPECT_EQ(a.first, 0.0f);
+  EXPECT_EQ(a.last, 0x1p-145f);
+}
+
+TEST(Interval, MinMaxClampAreExact) {
+  const auto a = allowed(math::max(Interval(0.25), Interval(0.5)));
+  EXPECT_EQ(a.first, 0.5f);
+  EXPECT_EQ(a.last, 0.5f);
+  const auto c = allowed(math::clamp(Interval(2.0), Interval(0.0), Interval(1.0)));
+  EXPECT_EQ(c.first, 1.0f);
+  EXPECT_EQ(c.last, 1.0f);
+}
+
+TEST(Interval, SquareOfAnIntervalAroundZeroIsNonNegative) {
+  const Interval d = Interval(1.0) - Interval(1.0 + 0x1p-30);  // [-2^-30, -2^-30] before rounding
+  const Interval wide = Interval::range(-1, 1, 0);
+  const Interval sq = wide * wide;
+  EXPECT_EQ(sq.lo, 0.0);
+  EXPECT_GE(allowed(d * d).first, 0.0f);
+}
+
+// The any-order claim, tested: for random inputs over the BRDF domains, the exact value and
+// the float results of the written order, of lavapipe's rewrite of D_GGX into a lerp, and of
+// fused multiply-adds must all lie in the allowed set.
+float D_GGX_lerp_form(float NdotH, float r) {  // what lavapipe compiles (../shared/docs/lavapipe.md)
+  const float a = r * r, a2 = a * a, x = NdotH * NdotH;
+  const float d = (1.0f - x) + x * a2;
+  return a2 / (ref::PI * d * d);
+}
+float D_GGX_fused(float NdotH, float r) {
+  const float a = r * r, a2 = a * a;
+  const float d = std::fma(NdotH * NdotH, a2 - 1.0f, 1.0f);
+  return a2 / (d * (ref::PI * d));
+}
+
+TEST(IntervalProperty, ExactAndRewrittenFloatEvaluationsLieInTheAllowedSet) {
+  std::mt19937 rng(12345);
+  std::uniform_real_distribution<float> unit(0.0f, 1.0f);
+  auto near1 = [&] { return 1.0f - std::ldexp(unit(rng), -int(rng() % 24)); };
+  size_t checked = 0, unconstrained = 0;
+  for (int i = 0; i < 200000; ++i) {
+    const float NdotH = (i % 2) ? unit(rng) : near1();
+    const float r = (i % 3) ? unit(rng) : std::ldexp(unit(rng), -int(rng() % 12));
+    const auto a = allowed(ref::D_GGX(Interval(NdotH), Interval(r)));
+    if (a.any) { ++unconstrained; continue; }
+    ++checked;
+    const float exact = float(ref::D_GGX<long double>(NdotH, r));
+    for (float v : {exact, ref::D_GGX<float>(NdotH, r), D_GGX_lerp_form(NdotH, r), D_GGX_fused(NdotH, r)})
+      ASSERT_TRUE(contains(a, v)) << "D_GGX(" << NdotH << ", " << r << ") = " << v << " ("
+                                  << std::hex << ubits(v) << ") not in [" << a.first << ", " << a.last << "]";
+    const float NdotV = unit(rng), NdotL = unit(rng);
+    const auto b = allowed(ref::V_SmithGGX(Interval(NdotV), Interval(NdotL), Interval(r)));
+    if (!b.any) {
+      ASSERT_TRUE(contains(b, float(ref::V_SmithGGX<long double>(NdotV, NdotL, r))));
+      ASSERT_TRUE(contains(b, ref::V_SmithGGX<float>(NdotV, NdotL, r)));
+    }
+    const ref::vec3<float> F0(unit(rng), unit(rng), unit(rng));
+    const auto f = ref::F_Schlick(Interval(NdotH), ref::vec3<Interval>(Interval(F0.x), Interval(F0.y), Interval(F0.z)));
+    const auto ff = ref::F_Schlick<float>(NdotH, F0);
+    const auto fx = ref::F_Schlick<long double>(NdotH, ref::vec3<long double>(F0));
+    for (int c = 0; c < 3; ++c) {
+      ASSERT_TRUE(contains(allowed(f[c]), ff[c])) << "F_Schlick float order, VdotH=" << NdotH;
+      ASSERT_TRUE(contains(allowed(f[c]), float(fx[c]))) << "F_Schlick exact, VdotH=" << NdotH;
+    }
+  }
+  EXPECT_GT(checked, 150000u) << unconstrained << " unconstrained";
+}
+
+}  // namespace
+}  // namespace sc

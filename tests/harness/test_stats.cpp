@@ -1,0 +1,132 @@
+// ULP distance, ulp(x), the display histogram and the percentile statistics, on cases worked
+// out by hand.
+#include <gtest/gtest.h>
+
+#include <cmath>
+#include <limits>
+
+#include "harness/judge.h"
+#include "harness/stats.h"
+#include "harness/ulp.h"
+
+namespace sc {
+namespace {
+
+constexpr float kInf = std::numeric_limits<float>::infinity();
+float bits(uint32_t u) { return std::bit_cast<float>(u); }
+
+TEST(UlpDistance, SignedZerosAreEqual) {
+  EXPECT_EQ(ordered_int(0.0f), 0);
+  EXPECT_EQ(ordered_int(-0.0f), 0);
+  EXPECT_EQ(ulp_distance(0.0f, -0.0f), 0u);
+}
+
+TEST(UlpDistance, NeighboursAreOneApart) {
+  EXPECT_EQ(ulp_distance(1.0f, std::nextafter(1.0f, 2.0f)), 1u);
+  EXPECT_EQ(ulp_distance(1.0f, std::nextafter(1.0f, 0.0f)), 1u);
+  EXPECT_EQ(ulp_distance(-1.0f, std::nextafter(-1.0f, 0.0f)), 1u);
+}
+
+TEST(UlpDistance, AcrossZeroAndDenormals) {
+  const float tiny = std::numeric_limits<float>::denorm_min();  // 0x00000001
+  EXPECT_EQ(ulp_distance(tiny, -tiny), 2u);
+  EXPECT_EQ(ulp_distance(tiny, 0.0f), 1u);
+  // The largest denormal and the smallest normal are neighbours on the ordered line.
+  EXPECT_EQ(ulp_distance(bits(0x007fffff), bits(0x00800000)), 1u);
+  EXPECT_EQ(ulp_distance(-1.0f, 1.0f), 2u * 0x3f800000u);
+}
+
+TEST(UlpDistance, BinadeEdges) {
+  EXPECT_EQ(ulp_distance(1.0f, 2.0f), 1u << 23);  // one binade = 2^23 floats
+  EXPECT_EQ(ulp_distance(0.5f, 1.0f), 1u << 23);
+  EXPECT_EQ(ulp_distance(std::numeric_limits<float>::max(), kInf), 1u);
+}
+
+TEST(UlpOf, GapAtTheExactValue) {
+  EXPECT_EQ(ulp_of(1.5), 0x1p-23);
+  EXPECT_EQ(ulp_of(1.0), 0x1p-24);  // at a power of two: the smaller gap, the one below
+  EXPECT_EQ(ulp_of(-3.0), 0x1p-22);
+  EXPECT_EQ(ulp_of(0.0), 0x1p-149);
+  EXPECT_EQ(ulp_of(0x1p-130), 0x1p-149);  // denormal spacing
+  EXPECT_EQ(ulp_of(0x1p-126), 0x1p-149);  // the gap below the smallest normal
+  EXPECT_EQ(ulp_of(1.0 + 0x1p-30), 0x1p-23);
+}
+
+TEST(FloatRounding, DirectedToTheFloatLine) {
+  EXPECT_EQ(float_down(1.0), 1.0f);
+  EXPECT_EQ(float_up(1.0), 1.0f);
+  EXPECT_EQ(float_down(1.0 + 0x1p-30), 1.0f);
+  EXPECT_EQ(float_up(1.0 + 0x1p-30), 1.0f + 0x1p-23f);
+  EXPECT_EQ(float_down(-1.0 - 0x1p-30), -1.0f - 0x1p-23f);
+  EXPECT_EQ(float_up(1e39), kInf);
+  EXPECT_EQ(float_down(1e39), std::numeric_limits<float>::max());
+}
+
+TEST(UlpHistogram, BinsAreZeroOneTwoThenPowersOfTwo) {
+  EXPECT_EQ(UlpHistogram::bin_of(0), 0);
+  EXPECT_EQ(UlpHistogram::bin_of(1), 1);
+  EXPECT_EQ(UlpHistogram::bin_of(2), 2);
+  EXPECT_EQ(UlpHistogram::bin_of(3), 3);
+  EXPECT_EQ(UlpHistogram::bin_of(4), 3);
+  EXPECT_EQ(UlpHistogram::bin_of(5), 4);
+  EXPECT_EQ(UlpHistogram::bin_of(8), 4);
+  EXPECT_EQ(UlpHistogram::bin_of(9), 5);
+  EXPECT_EQ(UlpHistogram::bin_of(1u << 31), UlpHistogram::kFiniteBins - 2);
+  EXPECT_EQ(UlpHistogram::bin_of(UINT64_MAX), UlpHistogram::kFiniteBins - 1);
+  EXPECT_EQ(UlpHistogram::label(0), "0");
+  EXPECT_EQ(UlpHistogram::label(2), "2");
+  EXPECT_EQ(UlpHistogram::label(3), "3-4");
+  EXPECT_EQ(UlpHistogram::label(4), "5-8");
+  EXPECT_EQ(UlpHistogram::label(5), "9-16");
+}
+
+TEST(ErrorStats, CountsMaxMeanAndNearestRankPercentiles) {
+  ErrorStats s;
+  for (uint64_t d : {0, 0, 1, 2, 3, 100, 5000}) s.add_finite(d);
+  s.add_nonfinite_mismatch();
+  EXPECT_EQ(s.count(), 8u);
+  EXPECT_EQ(s.nonfinite(), 1u);
+  EXPECT_EQ(s.max_ulp(), 5000u);
+  EXPECT_DOUBLE_EQ(s.mean_ulp(), 5106.0 / 7.0);  // over the finite values only
+  EXPECT_EQ(s.percentile(0.5), 2u);   // rank ceil(3.5) = 4 of [0 0 1 2 3 100 5000]
+  EXPECT_EQ(s.percentile(0.0), 0u);
+  EXPECT_EQ(s.percentile(0.99), 5000u);
+  EXPECT_EQ(s.histogram().finite[0], 2u);
+  EXPECT_EQ(s.histogram().finite[3], 1u);  // 3 in "3-4"
+  EXPECT_EQ(s.histogram().nonfinite, 1u);
+}
+
+TEST(ErrorStats, PercentilesAboveTheExactRangeAreWithinTheirBucket) {
+  ErrorStats s;
+  for (int i = 0; i < 1000; ++i) s.add_finite(100000);
+  s.add_finite(1);
+  const uint64_t p50 = s.percentile(0.5);
+  EXPECT_GE(p50, 100000u);
+  EXPECT_LE(double(p50), 100000 * (1 + 1.0 / 64));
+}
+
+TEST(Judgement, NonFiniteAndOutsideValuesFailWithTheirDistance) {
+  Judgement j;
+  const float in[2] = {0.5f, 0.25f};
+  const AllowedFloats allowed{1.0f, std::nextafter(1.0f, 2.0f), false};
+  j.record(0, 0, in, 2, 1.0f, 1.0, allowed);                                   // inside
+  j.record(1, 0, in, 2, std::nanf(""), 1.0, allowed);                          // NaN
+  j.record(2, 0, in, 2, bits(0x3f800005), 1.0, allowed);                       // 4 outside
+  j.record(3, 0, in, 2, kInf, 1.0, AllowedFloats{-kInf, kInf, true});          // anything goes
+  EXPECT_EQ(j.values, 4u);
+  EXPECT_EQ(j.failed, 2u);
+  EXPECT_EQ(j.failed_nonfinite, 1u);
+  EXPECT_EQ(j.unconstrained, 1u);
+  ASSERT_EQ(j.worst.size(), 2u);
+  EXPECT_EQ(j.worst[0].sample, 1u);  // non-finite ranks first
+  EXPECT_EQ(j.worst[1].ulps_outside, 4u);
+  EXPECT_EQ(j.worst[1].ulps_from_reference, 5u);
+  EXPECT_EQ(j.stats.nonfinite(), 1u);
+  const std::string d = describe_failure("f", {"a", "b"}, j.worst[1]);
+  EXPECT_NE(d.find("f(a=0x3f000000 (0.5), b=0x3e800000 (0.25))"), std::string::npos) << d;
+  EXPECT_NE(d.find("GPU 0x3f800005"), std::string::npos) << d;
+  EXPECT_NE(d.find("5 ULP from the reference, 4 ULP outside the allowed set"), std::string::npos) << d;
+}
+
+}  // namespace
+}  // namespace sc
