@@ -52,6 +52,12 @@ class Judgement {
   void record(uint64_t sample, int component, const float* inputs, int n_inputs, float gpu,
               double reference, const AllowedFloats& allowed);
   void add_width(const AllowedFloats& allowed);
+  // Statistics only, no verdict (for stats_only judges).
+  void record_stat(uint64_t sample, int component, const float* inputs, int n_inputs, float gpu,
+                   double reference) {
+    ++values;
+    add_stat(sample, component, inputs, n_inputs, gpu, reference);
+  }
 
   void merge(const Judgement& o);
 
@@ -164,6 +170,29 @@ JudgeFn judge_with(F f) {
         const AllowedFloats allowed = allowed_floats(ivs[c]);
         if (measure_width) J.add_width(allowed);
         J.record(sample, c, x, width, g[c], double(ref[c]), allowed);
+      }
+    }
+  };
+}
+
+// The statistics alone, without verdicts: the reference value and the ULP distance of every
+// value. The pipeline of the foundation issue (upload, dispatch, readback, reference,
+// compare), kept for the benchmark that compares it with the dispatch alone.
+template <int... W, class F>
+JudgeFn stats_only(F f) {
+  return [f](const float* in, const float* gpu, uint64_t first, size_t n, Judgement& J) {
+    constexpr int width = (W + ...);
+    using Seq = std::make_index_sequence<sizeof...(W)>;
+    using RD = decltype(detail::call<Real, W...>(f, in, Seq{}));
+    constexpr int nout = detail::result_width_of<Real, RD>();
+    for (size_t i = 0; i < n; ++i) {
+      const float* x = in + i * width;
+      Real ref[nout];
+      detail::store(detail::call<Real, W...>(f, x, Seq{}), ref);
+      for (int c = 0; c < nout; ++c) {
+        const float g = gpu[i * nout + c];
+        if (g == nearest_float(double(ref[c])) && std::isfinite(g)) J.record_exact();
+        else J.record_stat(first + i, c, x, width, g, double(ref[c]));
       }
     }
   };

@@ -95,6 +95,7 @@ nlohmann::json to_json(const FunctionResult& r, const FunctionUnderTest& f) {
           {"error", r.error},
           {"wall_s", r.wall_s},
           {"compile_s", r.compile_s},
+          {"setup_s", r.setup_s},
           {"dispatch_s", r.dispatch_s},
           {"judge_s", r.judge_s}};
 }

@@ -4,6 +4,7 @@
 #include <chrono>
 #include <cstdio>
 #include <sstream>
+#include <thread>
 
 #include "harness/error.h"
 #include "harness/kernel.h"
@@ -21,9 +22,51 @@ struct Push {
   uint32_t base, count;
 };
 
+// Judges samples [first, first + count) on every core: the device is idle while the CPU
+// judges (the next chunk's dispatch takes a few ms, the judge of this one far longer), so
+// the judge would otherwise leave a core unused. Each thread fills its own Judgement; they
+// are merged in sample order, so the result does not depend on the thread count.
+void judge_parallel(const JudgeFn& judge, const float* in, const float* out, int win, int wout,
+                    uint64_t first, uint64_t count, Judgement& into) {
+  static const unsigned threads = std::max(1u, std::min(8u, std::thread::hardware_concurrency()));
+  if (threads == 1 || count < 4096) {
+    judge(in + first * uint64_t(win), out + first * uint64_t(wout), first, size_t(count), into);
+    return;
+  }
+  std::vector<Judgement> parts(threads);
+  std::vector<std::thread> pool;
+  const uint64_t per = (count + threads - 1) / threads;
+  for (unsigned t = 0; t < threads; ++t) {
+    const uint64_t a = first + t * per, b = std::min(first + count, a + per);
+    if (a >= b) break;
+    pool.emplace_back([&, t, a, b] {
+      judge(in + a * uint64_t(win), out + a * uint64_t(wout), a, size_t(b - a), parts[t]);
+    });
+  }
+  for (auto& th : pool) th.join();
+  for (const auto& part : parts) into.merge(part);
+}
+
 }  // namespace
 
 FunctionResult SuiteRunner::run(const FunctionUnderTest& f) {
+  const auto t0 = Clock::now();
+  try {
+    const Domain domain = f.domain();
+    FunctionResult r = run(f, domain, f.judge);
+    r.wall_s = seconds_since(t0);
+    return r;
+  } catch (const Error& e) {
+    FunctionResult r;
+    r.id = f.name(); r.function = f.function; r.file = f.file; r.device = ctx_.info();
+    r.verdict = "error";
+    r.error = e.what();
+    r.wall_s = seconds_since(t0);
+    return r;
+  }
+}
+
+FunctionResult SuiteRunner::run(const FunctionUnderTest& f, const Domain& domain, const JudgeFn& judge) {
   const auto t0 = Clock::now();
   FunctionResult r;
   r.id = f.name();
@@ -31,7 +74,6 @@ FunctionResult SuiteRunner::run(const FunctionUnderTest& f) {
   r.file = f.file;
   r.device = ctx_.info();
   try {
-    const Domain domain = f.domain();
     if (domain.width() != f.input_width())
       throw Error(f.name() + ": domain has " + std::to_string(domain.width()) +
                   " floats per sample, the signature " + std::to_string(f.input_width()));
@@ -44,10 +86,12 @@ FunctionResult SuiteRunner::run(const FunctionUnderTest& f) {
     const auto spirv = compiler_.compile({"kernel " + f.name(), kernel_source(f), Stage::compute, {}});
     r.compile_s = seconds_since(tc);
 
+    const auto ts = Clock::now();
     Buffer in = storage_buffer<float>(ctx_, size_t(n) * size_t(win));
     Buffer out = storage_buffer<float>(ctx_, size_t(n) * size_t(wout));
     domain.fill(0, size_t(n), in.as<float>());
     ComputeKernel kernel(ctx_, f.name(), spirv, {{0, &in}, {1, &out}}, sizeof(Push));
+    r.setup_s = seconds_since(ts);
 
     const double timeout = options_.timeout_s > 0 ? options_.timeout_s : default_timeout_seconds();
     const uint64_t chunk = std::max<uint64_t>(options_.chunk, 1);
@@ -70,8 +114,7 @@ FunctionResult SuiteRunner::run(const FunctionUnderTest& f) {
       r.dispatch_s += seconds_since(td);
       if (next < n) { launch(next); next = std::min(next + chunk, n); }
       const auto tj = Clock::now();
-      f.judge(inp + p.first * uint64_t(win), outp + p.first * uint64_t(wout), p.first,
-              size_t(p.count), r.judgement);
+      judge_parallel(judge, inp, outp, win, wout, p.first, p.count, r.judgement);
       r.judge_s += seconds_since(tj);
     }
     r.verdict = r.judgement.passed() ? "pass" : "fail";
@@ -100,7 +143,7 @@ std::string FunctionResult::report(const FunctionUnderTest& f) const {
     << ")";
   if (j.failed_nonfinite) s << ", " << j.failed_nonfinite << " of them NaN or infinite";
   s << "; " << j.unconstrained << " values unconstrained (the rules allow anything there)\n"
-    << "distance from the double reference: max " << j.stats.max_ulp() << " ULP, p99.9 "
+    << "distance from the reference value: max " << j.stats.max_ulp() << " ULP, p99.9 "
     << j.stats.percentile(0.999) << ", p99 " << j.stats.percentile(0.99) << "; "
     << j.stats.nonfinite() << " non-finite mismatches\n";
   if (!f.domain_note.empty()) s << "inputs: " << f.domain_note << "\n";

@@ -19,7 +19,7 @@ struct FunctionResult {
   Judgement judgement;        // per value (components of vector results count separately)
   std::string verdict;        // "pass", "fail", or "error" (did not compile, timed out, ...)
   std::string error;          // for "error"
-  double wall_s = 0, compile_s = 0, dispatch_s = 0, judge_s = 0;
+  double wall_s = 0, compile_s = 0, setup_s = 0, dispatch_s = 0, judge_s = 0;
 
   bool passed() const { return verdict == "pass"; }
   // The failure message: function, worst inputs in hex, GPU value, reference, allowed set,
@@ -38,6 +38,8 @@ class SuiteRunner {
   SuiteRunner(Context& ctx, Compiler& compiler, SuiteOptions options = {})
       : ctx_(ctx), compiler_(compiler), options_(options) {}
   FunctionResult run(const FunctionUnderTest& f);
+  // The same on another domain or with another judge (benchmarks, quick probes).
+  FunctionResult run(const FunctionUnderTest& f, const Domain& domain, const JudgeFn& judge);
 
  private:
   Context& ctx_;

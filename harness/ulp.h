@@ -30,15 +30,21 @@ inline float nearest_float(double x) { return float(x); }
 
 // The largest float <= x and the smallest float >= x ("directed rounding" of a double bound
 // to the float line). Used to turn an interval in double into the set of floats it contains.
+// The float after / before f on the line (f finite or infinite, not NaN).
+inline float float_next_up(float f) {
+  if (f == std::numeric_limits<float>::infinity()) return f;
+  if (f == 0) return std::numeric_limits<float>::denorm_min();
+  const uint32_t u = std::bit_cast<uint32_t>(f);
+  return std::bit_cast<float>(f > 0 ? u + 1 : u - 1);
+}
+inline float float_next_down(float f) { return -float_next_up(-f); }
 inline float float_down(double x) {
-  float f = float(x);
-  if (double(f) > x) f = std::nextafter(f, -std::numeric_limits<float>::infinity());
-  return f;
+  const float f = float(x);
+  return double(f) > x ? float_next_down(f) : f;
 }
 inline float float_up(double x) {
-  float f = float(x);
-  if (double(f) < x) f = std::nextafter(f, std::numeric_limits<float>::infinity());
-  return f;
+  const float f = float(x);
+  return double(f) < x ? float_next_up(f) : f;
 }
 
 // ulp(x) as ../shared/docs/precision.md defines it: the gap between the two finite floats that
@@ -47,10 +53,11 @@ inline float float_up(double x) {
 inline double ulp_of(double x) {
   x = std::fabs(x);
   if (!(x < 0x1p128)) return std::numeric_limits<double>::infinity();
-  if (x < 0x1p-126) return 0x1p-149;
-  int e = std::ilogb(x);  // x in [2^e, 2^(e+1))
-  if (std::ldexp(1.0, e) == x) --e;  // at a power of two the gap below is the smaller one
-  return e - 23 < -149 ? 0x1p-149 : std::ldexp(1.0, e - 23);
+  if (x <= 0x1p-126) return 0x1p-149;  // denormal spacing, also the gap below 2^-126
+  const uint64_t bits = std::bit_cast<uint64_t>(x);
+  int e = int(bits >> 52) - 1023;                         // x in [2^e, 2^(e+1))
+  if ((bits & ((uint64_t(1) << 52) - 1)) == 0) --e;       // a power of two: the gap below
+  return std::bit_cast<double>(uint64_t(e - 23 + 1023) << 52);  // 2^(e-23), a normal double
 }
 
 }  // namespace sc

@@ -50,6 +50,10 @@
 
 #include "harness/ulp.h"
 
+// The operations are small and called once per operation of a formula per sample: inlining
+// them into the port lets the compiler keep the fields in registers (2x on D_GGX).
+#define SC_HOT [[gnu::always_inline]] inline
+
 namespace sc {
 
 // What the float format allows, as dEQP's tcu::FloatFormat describes it: binary32, results
@@ -88,9 +92,10 @@ class Interval {
 
   // Ends the open segment: applies the any-order rounding bound and clamps what the float
   // format cannot represent. The result is an operand of the next segment.
-  Interval closed(const FloatFormat& f = kVulkanFloat32) const {
+  SC_HOT Interval closed(const FloatFormat& f = kVulkanFloat32) const {
+    if (ops == 0) return *this;  // already a float range (leaves are floats; results are closed)
     Interval r = *this;
-    if (ops > 0) {
+    {
       // Whichever operation a driver evaluates last, its result is a float neighbour of its
       // exact value, and that exact value is within gamma_(k-1) * mag of the segment's exact
       // value: so k-1 operations take the any-order bound and the last one is rounded outward
@@ -118,7 +123,7 @@ class Interval {
   // Directed rounding without changing the FPU mode: the double result of + or * rounded to
   // nearest is stepped one double outward only when the exact error term (TwoSum, or fma for
   // products) says it was rounded the wrong way; an exact result stays exact.
-  static double next_down(double x) {
+  SC_HOT static double next_down(double x) {
     if (std::isnan(x) || x == -std::numeric_limits<double>::infinity()) return x;
     if (x == 0) return -0x1p-1074;
     uint64_t u = std::bit_cast<uint64_t>(x);
@@ -126,43 +131,62 @@ class Interval {
     return std::bit_cast<double>(u);
   }
   static double next_up(double x) { return -next_down(-x); }
-  static double add_down(double a, double b) {
+  SC_HOT static double add_down(double a, double b) {
     const double s = a + b;
     if (!std::isfinite(s)) return s;
     const double bb = s - a, err = (a - (s - bb)) + (b - bb);  // TwoSum (Knuth)
     return err < 0 ? next_down(s) : s;
   }
-  static double add_up(double a, double b) { return -add_down(-a, -b); }
-  static double mul_down(double a, double b) {
+  SC_HOT static double add_up(double a, double b) { return -add_down(-a, -b); }
+  // The rounding error of p = fl(a * b), exactly: a*b - p (Dekker's product with Veltkamp's
+  // split; plain double operations, since x86-64's baseline has no FMA instruction and libm's
+  // software fma is ten times slower). Valid while a*b neither overflows nor underflows.
+  SC_HOT static double product_error(double a, double b, double p) {
+    constexpr double split = 134217729.0;  // 2^27 + 1
+    const double ca = split * a, ah = ca - (ca - a), al = a - ah;
+    const double cb = split * b, bh = cb - (cb - b), bl = b - bh;
+    return ((ah * bh - p) + ah * bl + al * bh) + al * bl;
+  }
+  SC_HOT static double mul_down(double a, double b) {
     const double p = mul0(a, b);
     if (!std::isfinite(p)) return p;
     // A product that underflowed to 0 has a nonzero exact value of the product's sign.
     if (p == 0) return (a == 0 || b == 0 || (a < 0) == (b < 0)) ? 0.0 : -0x1p-1074;
-    return std::fma(a, b, -p) < 0 ? next_down(p) : p;
+    if (std::fabs(p) > 0x1p1000 || std::fabs(p) < 0x1p-960) return down(p);
+    return product_error(a, b, p) < 0 ? next_down(p) : p;
   }
-  static double mul_up(double a, double b) { return -mul_down(-a, b); }
-  // Quotients: the residual a - q*b (exact through fma) says on which side the exact a/b is.
-  static double div_down(double a, double b) {
+  SC_HOT static double mul_up(double a, double b) { return -mul_down(-a, b); }
+  // Quotients: the residual a - q*b (exact through product_error) says on which side of q the
+  // exact a/b lies.
+  SC_HOT static double div_down(double a, double b) {
     const double q = a / b;
     if (!std::isfinite(q) || q == 0) return q == 0 && a != 0 && (a < 0) != (b < 0) ? -0x1p-1074 : q;
-    const double r = std::fma(-q, b, a);  // a - q b
+    if (std::fabs(q) > 0x1p1000 || std::fabs(q) < 0x1p-900 || std::fabs(b) > 0x1p1000) return down(q);
+    const double p = q * b;
+    const double r = (a - p) - product_error(q, b, p);  // a - q b; a - p is exact (Sterbenz)
     const bool exact_below = (b > 0) ? r < 0 : r > 0;  // a/b < q
     return exact_below ? next_down(q) : q;
   }
-  static double div_up(double a, double b) { return -div_down(-a, b); }
+  SC_HOT static double div_up(double a, double b) { return -div_down(-a, b); }
   // Generic outward slack for results of libm functions, whose rounding is not known exactly.
-  static double down(double x) {
+  SC_HOT static double down(double x) {
     return std::isinf(x) ? x : x - (std::fabs(x) * 0x1p-52 + 0x1p-1074);
   }
-  static double up(double x) { return std::isinf(x) ? x : x + (std::fabs(x) * 0x1p-52 + 0x1p-1074); }
+  SC_HOT static double up(double x) { return std::isinf(x) ? x : x + (std::fabs(x) * 0x1p-52 + 0x1p-1074); }
   // Correctly rounded sqrt (IEEE), directed by the residual q*q - x.
   static double sqrt_down(double x) {
     const double q = std::sqrt(x);
-    return (std::isfinite(q) && q > 0 && std::fma(q, q, -x) > 0) ? next_down(q) : q;
+    if (!std::isfinite(q) || q == 0) return q;
+    if (x > 0x1p1000 || x < 0x1p-900) return down(q);
+    const double p = q * q;
+    return ((p - x) + product_error(q, q, p)) > 0 ? next_down(q) : q;  // q*q > x
   }
   static double sqrt_up(double x) {
     const double q = std::sqrt(x);
-    return (std::isfinite(q) && std::fma(q, q, -x) < 0) ? next_up(q) : q;
+    if (!std::isfinite(q) || q == 0) return q;
+    if (x > 0x1p1000 || x < 0x1p-900) return up(q);
+    const double p = q * q;
+    return ((p - x) + product_error(q, q, p)) < 0 ? next_up(q) : q;
   }
   // [lo, hi] widened by n binary32 ulp of every exact value inside it. ulp_of is monotone in
   // |x|, so the ulp at the larger magnitude serves both ends; for a single point it is the
@@ -173,13 +197,13 @@ class Interval {
     return {std::isinf(lo) ? lo : lo - u, std::isinf(hi) ? hi : hi + u};
   }
 
-  friend Interval operator-(const Interval& a) {
+  SC_HOT friend Interval operator-(const Interval& a) {
     Interval r = a;
     r.v = -a.v; r.lo = -a.hi; r.hi = -a.lo;
     r.nonneg = a.lo == 0 && a.hi == 0;
     return r;
   }
-  friend Interval operator+(const Interval& a, const Interval& b) {
+  SC_HOT friend Interval operator+(const Interval& a, const Interval& b) {
     Interval r(0.0);
     r.v = a.v + b.v;
     r.lo = add_down(a.lo, b.lo);
@@ -191,21 +215,24 @@ class Interval {
     r.sum = true;
     return r;
   }
-  friend Interval operator-(const Interval& a, const Interval& b) { return a + (-b); }
-  friend Interval operator*(const Interval& an, const Interval& bn) {
+  SC_HOT friend Interval operator-(const Interval& a, const Interval& b) { return a + (-b); }
+  SC_HOT friend Interval operator*(const Interval& an, const Interval& bn) {
     // A product of two sums is closed first: multiplying one out would square the magnitude
     // of the any-order bound, and no compiler distributes a sum over a sum (it only adds
     // operations). Distributing one factor over one sum stays covered.
+    const bool same = &an == &bn;
     if (an.sum && bn.sum) {
-      const bool same = &an == &bn;
       const Interval a = an.closed();
-      return same ? a * a : a * bn.closed();
+      return same ? multiply(a, a, true) : multiply(a, bn.closed(), false);
     }
-    const Interval& a = an;
-    const Interval& b = bn;
+    return multiply(an, bn, same);
+  }
+
+ private:
+  SC_HOT static Interval multiply(const Interval& a, const Interval& b, bool same) {
     Interval r(0.0);
     r.v = a.v * b.v;
-    if (&a == &b) {
+    if (same) {
       // x * x of one operand: the square's range, not the product of two independent ranges.
       const double al = std::fabs(a.lo), ah = std::fabs(a.hi);
       const double small = std::min(al, ah), large = std::max(al, ah);
@@ -213,10 +240,21 @@ class Interval {
       r.hi = mul_up(large, large);
       r.nonneg = true;
     } else {
-      r.lo = std::min(std::min(mul_down(a.lo, b.lo), mul_down(a.lo, b.hi)),
-                      std::min(mul_down(a.hi, b.lo), mul_down(a.hi, b.hi)));
-      r.hi = std::max(std::max(mul_up(a.lo, b.lo), mul_up(a.lo, b.hi)),
-                      std::max(mul_up(a.hi, b.lo), mul_up(a.hi, b.hi)));
+      if (a.lo >= 0 && b.lo >= 0) {  // the common case of the library's [0, 1] quantities
+        r.lo = mul_down(a.lo, b.lo);
+        r.hi = mul_up(a.hi, b.hi);
+      } else if (a.lo >= 0 && b.hi <= 0) {
+        r.lo = mul_down(a.hi, b.lo);
+        r.hi = mul_up(a.lo, b.hi);
+      } else if (a.hi <= 0 && b.lo >= 0) {
+        r.lo = mul_down(a.lo, b.hi);
+        r.hi = mul_up(a.hi, b.lo);
+      } else {
+        r.lo = std::min(std::min(mul_down(a.lo, b.lo), mul_down(a.lo, b.hi)),
+                        std::min(mul_down(a.hi, b.lo), mul_down(a.hi, b.hi)));
+        r.hi = std::max(std::max(mul_up(a.lo, b.lo), mul_up(a.lo, b.hi)),
+                        std::max(mul_up(a.hi, b.lo), mul_up(a.hi, b.hi)));
+      }
       r.nonneg = a.nonneg && b.nonneg;
     }
     r.mag = mul_up(a.mag, b.mag);
@@ -225,15 +263,23 @@ class Interval {
     r.nan = a.nan || b.nan || ((isinf(a) && contains0(b)) || (isinf(b) && contains0(a)));
     return r;
   }
+
+ public:
   // x / y: 2.5 ulp for |y| in [2^-126, 2^126] (precision.md); outside that, nothing is promised.
-  friend Interval operator/(const Interval& an, const Interval& bn) {
+  SC_HOT friend Interval operator/(const Interval& an, const Interval& bn) {
     const Interval a = an.closed(), b = bn.closed();
     const double v = a.v / b.v;
     if (a.nan || b.nan || !divisor_in_range(b) || isinf(a)) return anything(v);
-    const double lo = std::min(std::min(div_down(a.lo, b.lo), div_down(a.lo, b.hi)),
-                               std::min(div_down(a.hi, b.lo), div_down(a.hi, b.hi)));
-    const double hi = std::max(std::max(div_up(a.lo, b.lo), div_up(a.lo, b.hi)),
-                               std::max(div_up(a.hi, b.lo), div_up(a.hi, b.hi)));
+    double lo, hi;
+    if (a.lo >= 0 && b.lo > 0) {  // both positive
+      lo = div_down(a.lo, b.hi);
+      hi = div_up(a.hi, b.lo);
+    } else {
+      lo = std::min(std::min(div_down(a.lo, b.lo), div_down(a.lo, b.hi)),
+                    std::min(div_down(a.hi, b.lo), div_down(a.hi, b.hi)));
+      hi = std::max(std::max(div_up(a.lo, b.lo), div_up(a.lo, b.hi)),
+                    std::max(div_up(a.hi, b.lo), div_up(a.hi, b.hi)));
+    }
     const auto [wlo, whi] = widen(lo, hi, 2.5);
     return finish(v, wlo, whi, true);
   }

@@ -1,0 +1,160 @@
+// Throughput and start-up of the harness on this machine. Run by hand:
+//   build/bench/bench_shaderconf [--benchmark_filter=...]
+// items_per_second is samples per second. The figures to compare with are in
+// ../shared/docs/lavapipe.md (dispatch alone 2.5-4.4e8/s; upload + dispatch + readback
+// 3.4-5.5 ns/element at 2^24).
+#include <benchmark/benchmark.h>
+#include <sys/wait.h>
+#include <unistd.h>
+
+#include <chrono>
+#include <cstdio>
+#include <fstream>
+#include <nlohmann/json.hpp>
+
+#include "harness/compiler.h"
+#include "harness/context.h"
+#include "harness/kernel.h"
+#include "harness/registry.h"
+#include "harness/suite.h"
+#include "reference/brdf.h"
+
+namespace {
+
+using namespace sc;
+
+Context& ctx() { return Context::shared({"", false}); }  // no validation layer in timings
+Compiler& compiler() {
+  static Compiler c;
+  return c;
+}
+const FunctionUnderTest& d_ggx() { return *Registry::global().find("D_GGX"); }
+
+// n samples of D_GGX's domain: a sqrt(n) x sqrt(n) grid of unit_axis points.
+Domain grid(size_t n) {
+  const size_t side = size_t(std::lround(std::sqrt(double(n))));
+  return Domain({scalar_factor(unit_axis(side)), scalar_factor(unit_axis(side))});
+}
+
+// The dispatch alone: inputs already in the buffer, outputs left there.
+void BM_DispatchAlone(benchmark::State& state) {
+  const size_t n = size_t(state.range(0));
+  const auto spirv = compiler().compile({"kernel D_GGX", kernel_source(d_ggx()), Stage::compute, {}});
+  Buffer in = storage_buffer<float>(ctx(), 2 * n), out = storage_buffer<float>(ctx(), n);
+  grid(n).fill(0, n, in.as<float>());
+  ComputeKernel k(ctx(), "D_GGX", spirv, {{0, &in}, {1, &out}}, 8);
+  const uint32_t push[2] = {0, uint32_t(n)};
+  k.run(n, push_bytes(push));  // the first dispatch compiles the pipeline
+  for (auto _ : state) k.run(n, push_bytes(push));
+  state.SetItemsProcessed(int64_t(state.iterations() * n));
+}
+BENCHMARK(BM_DispatchAlone)->Arg(1 << 20)->Arg(1 << 24)->Unit(benchmark::kMillisecond)->UseRealTime();
+
+// End to end as the foundation issue defines it: inputs written, dispatch, readback, the
+// reference value and the ULP comparison with statistics (no interval verdict).
+void BM_EndToEndStatistics(benchmark::State& state) {
+  const size_t n = size_t(state.range(0));
+  const Domain d = grid(n);
+  SuiteRunner runner(ctx(), compiler());
+  const JudgeFn judge = stats_only<1, 1>([](auto x, auto r) { return ref::D_GGX(x, r); });
+  for (auto _ : state) benchmark::DoNotOptimize(runner.run(d_ggx(), d, judge));
+  state.SetItemsProcessed(int64_t(state.iterations() * n));
+}
+BENCHMARK(BM_EndToEndStatistics)->Arg(1 << 20)->Arg(1 << 24)->Unit(benchmark::kMillisecond)->UseRealTime();
+
+// End to end with the interval judge, as `shaderconf run` does it.
+void BM_EndToEndJudged(benchmark::State& state) {
+  const size_t n = size_t(state.range(0));
+  const Domain d = grid(n);
+  SuiteRunner runner(ctx(), compiler());
+  for (auto _ : state) benchmark::DoNotOptimize(runner.run(d_ggx(), d, d_ggx().judge));
+  state.SetItemsProcessed(int64_t(state.iterations() * n));
+}
+BENCHMARK(BM_EndToEndJudged)->Arg(1 << 20)->Arg(1 << 24)->Unit(benchmark::kMillisecond)->UseRealTime();
+
+// The reference alone, per sample, on one core.
+template <class T>
+void BM_Reference(benchmark::State& state) {
+  const Domain d = grid(1 << 16);
+  std::vector<float> in(2 << 16);
+  d.fill(0, 1 << 16, in);
+  for (auto _ : state)
+    for (size_t i = 0; i < (1 << 16); ++i) benchmark::DoNotOptimize(ref::D_GGX(T(in[2 * i]), T(in[2 * i + 1])));
+  state.SetItemsProcessed(int64_t(state.iterations() << 16));
+}
+BENCHMARK(BM_Reference<float>)->Name("BM_Reference/D_GGX/float");
+BENCHMARK(BM_Reference<long double>)->Name("BM_Reference/D_GGX/long_double");
+BENCHMARK(BM_Reference<Interval>)->Name("BM_Reference/D_GGX/interval");
+
+void BM_ReferenceInterval(benchmark::State& state, const char* id) {
+  const FunctionUnderTest& f = *Registry::global().find(id);
+  const Domain d = f.domain();
+  const size_t n = 1 << 16;
+  std::vector<float> in(n * size_t(f.input_width())), gpu(n * size_t(f.output_width()), -1.0f);
+  d.fill(0, n, in);
+  for (auto _ : state) {
+    Judgement j;  // GPU values of -1 are never exact: every sample takes the interval path
+    f.judge(in.data(), gpu.data(), 0, n, j);
+    benchmark::DoNotOptimize(j.failed);
+  }
+  state.SetItemsProcessed(int64_t(state.iterations() * n));
+}
+BENCHMARK_CAPTURE(BM_ReferenceInterval, D_GGX, "D_GGX");
+BENCHMARK_CAPTURE(BM_ReferenceInterval, V_SmithGGX, "V_SmithGGX");
+BENCHMARK_CAPTURE(BM_ReferenceInterval, F_Schlick, "F_Schlick");
+BENCHMARK_CAPTURE(BM_ReferenceInterval, Fd_Lambert, "Fd_Lambert");
+
+// A compile that misses the SPIR-V cache (glslang already warm in this process).
+void BM_CompileUncached(benchmark::State& state) {
+  Compiler c({}, "off");
+  const ShaderSource s{"kernel D_GGX", kernel_source(d_ggx()), Stage::compute, {}};
+  c.compile(s);
+  for (auto _ : state) benchmark::DoNotOptimize(c.compile(s));
+}
+BENCHMARK(BM_CompileUncached)->Unit(benchmark::kMillisecond);
+
+void BM_CompileCacheHit(benchmark::State& state) {
+  const ShaderSource s{"kernel D_GGX", kernel_source(d_ggx()), Stage::compute, {}};
+  compiler().compile(s);
+  for (auto _ : state) benchmark::DoNotOptimize(compiler().compile(s));
+}
+BENCHMARK(BM_CompileCacheHit)->Unit(benchmark::kMicrosecond);
+
+// Pipeline creation and the first dispatch (where lavapipe compiles with LLVM, or takes
+// Mesa's on-disk shader cache).
+void BM_PipelineAndFirstDispatch(benchmark::State& state) {
+  const auto spirv = compiler().compile({"kernel D_GGX", kernel_source(d_ggx()), Stage::compute, {}});
+  Buffer in = storage_buffer<float>(ctx(), 512), out = storage_buffer<float>(ctx(), 256);
+  const uint32_t push[2] = {0, 256};
+  for (auto _ : state) {
+    ComputeKernel k(ctx(), "D_GGX", spirv, {{0, &in}, {1, &out}}, 8);
+    k.run(256, push_bytes(push));
+  }
+}
+BENCHMARK(BM_PipelineAndFirstDispatch)->Unit(benchmark::kMillisecond);
+
+// A whole `shaderconf run --filter D_GGX` process: its own report of the time from process
+// start to the first judged result (a full 2^20 verdict of D_GGX), and the process wall time.
+void BM_ProcessStartToFirstResult(benchmark::State& state) {
+  const std::string out = "/tmp/shaderconf-bench-" + std::to_string(getpid()) + ".json";
+  double startup = 0;
+  for (auto _ : state) {
+    const pid_t pid = fork();
+    if (pid == 0) {
+      freopen("/dev/null", "w", stdout);
+      execl(SHADERCONF_TOOL, SHADERCONF_TOOL, "run", "--filter", "D_GGX", "--output", out.c_str(), nullptr);
+      _exit(127);
+    }
+    int status = 0;
+    waitpid(pid, &status, 0);
+    std::ifstream f(out);
+    startup += nlohmann::json::parse(f)["summary"]["startup_s"].get<double>();
+  }
+  state.counters["start_to_first_result_s"] = startup / double(state.iterations());
+  std::remove(out.c_str());
+}
+BENCHMARK(BM_ProcessStartToFirstResult)->Unit(benchmark::kMillisecond)->Iterations(5)->UseRealTime();
+
+}  // namespace
+
+BENCHMARK_MAIN();
