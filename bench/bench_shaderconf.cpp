@@ -57,7 +57,14 @@ void BM_EndToEndStatistics(benchmark::State& state) {
   const Domain d = grid(n);
   SuiteRunner runner(ctx(), compiler());
   const JudgeFn judge = stats_only<1, 1>([](auto x, auto r) { return ref::D_GGX(x, r); });
-  for (auto _ : state) benchmark::DoNotOptimize(runner.run(d_ggx(), d, judge));
+  double setup = 0, wait = 0, judged = 0;
+  for (auto _ : state) {
+    const FunctionResult r = runner.run(d_ggx(), d, judge);
+    setup += r.setup_s; wait += r.dispatch_s; judged += r.judge_s;
+  }
+  state.counters["setup_s"] = setup / double(state.iterations());
+  state.counters["wait_s"] = wait / double(state.iterations());
+  state.counters["judge_s"] = judged / double(state.iterations());
   state.SetItemsProcessed(int64_t(state.iterations() * n));
 }
 BENCHMARK(BM_EndToEndStatistics)->Arg(1 << 20)->Arg(1 << 24)->Unit(benchmark::kMillisecond)->UseRealTime();
@@ -100,6 +107,33 @@ void BM_ReferenceInterval(benchmark::State& state, const char* id) {
   state.SetItemsProcessed(int64_t(state.iterations() * n));
 }
 BENCHMARK_CAPTURE(BM_ReferenceInterval, D_GGX, "D_GGX");
+
+// The statistics judge alone (reference value, ULP distance, histogram), one thread, on GPU
+// values of the float port (which, like lavapipe, differs from the reference in the last bits
+// on part of the domain).
+void BM_StatisticsJudge(benchmark::State& state) {
+  const size_t n = 1 << 16;
+  std::vector<float> in(2 * n), gpu(n);
+  grid(n).fill(0, n, in);
+  for (size_t i = 0; i < n; ++i) gpu[i] = ref::D_GGX<float>(in[2 * i], in[2 * i + 1]);
+  const JudgeFn judge = stats_only<1, 1>([](auto x, auto r) { return ref::D_GGX(x, r); });
+  for (auto _ : state) {
+    Judgement j;
+    judge(in.data(), gpu.data(), 0, n, j);
+    benchmark::DoNotOptimize(j.values);
+  }
+  state.SetItemsProcessed(int64_t(state.iterations() * n));
+}
+BENCHMARK(BM_StatisticsJudge);
+
+void BM_DomainFill(benchmark::State& state) {
+  const size_t n = 1 << 20;
+  const Domain d = grid(n);
+  std::vector<float> in(2 * n);
+  for (auto _ : state) d.fill(0, n, in);
+  state.SetItemsProcessed(int64_t(state.iterations() * n));
+}
+BENCHMARK(BM_DomainFill);
 BENCHMARK_CAPTURE(BM_ReferenceInterval, V_SmithGGX, "V_SmithGGX");
 BENCHMARK_CAPTURE(BM_ReferenceInterval, F_Schlick, "F_Schlick");
 BENCHMARK_CAPTURE(BM_ReferenceInterval, Fd_Lambert, "Fd_Lambert");

@@ -19,6 +19,7 @@ Domain::Domain(std::vector<Factor> factors) : factors_(std::move(factors)) {
 void Domain::fill(size_t first, size_t count, std::span<float> out) const {
   if (out.size() < count * size_t(width_)) throw std::out_of_range("Domain::fill: span too small");
   const size_t nf = factors_.size();
+  if (nf == 0 || count == 0) return;
   std::vector<size_t> digit(nf);
   // Mixed-radix digits of `first`, last factor fastest.
   size_t rest = first;
@@ -26,14 +27,28 @@ void Domain::fill(size_t first, size_t count, std::span<float> out) const {
     digit[k] = rest % factors_[k].rows();
     rest /= factors_[k].rows();
   }
+  const Factor& last = factors_[nf - 1];
+  const size_t lw = size_t(last.width), prefix = size_t(width_) - lw;
+  std::vector<float> head(prefix);
   float* o = out.data();
-  for (size_t i = 0; i < count; ++i) {
-    for (size_t k = 0; k < nf; ++k) {
+  size_t done = 0;
+  while (done < count) {
+    // The row of every factor but the last, then a run of the last factor's rows.
+    float* h = head.data();
+    for (size_t k = 0; k + 1 < nf; ++k) {
       const auto& f = factors_[k];
       const float* row = f.values.data() + digit[k] * size_t(f.width);
-      for (int c = 0; c < f.width; ++c) *o++ = row[c];
+      for (int c = 0; c < f.width; ++c) *h++ = row[c];
     }
-    for (size_t k = nf; k-- > 0;) {
+    const size_t run = std::min(last.rows() - digit[nf - 1], count - done);
+    const float* lrow = last.values.data() + digit[nf - 1] * lw;
+    for (size_t i = 0; i < run; ++i) {
+      for (size_t c = 0; c < prefix; ++c) *o++ = head[c];
+      for (size_t c = 0; c < lw; ++c) *o++ = lrow[i * lw + c];
+    }
+    done += run;
+    digit[nf - 1] = 0;
+    for (size_t k = nf - 1; k-- > 0;) {
       if (++digit[k] < factors_[k].rows()) break;
       digit[k] = 0;
     }

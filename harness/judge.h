@@ -7,6 +7,7 @@
 // for every value whatever the verdict.
 #pragma once
 
+#include <algorithm>
 #include <array>
 #include <cstdint>
 #include <cmath>
@@ -22,10 +23,24 @@
 
 namespace sc {
 
+// The inputs of one sample, without an allocation (kept for the worst values, which change
+// often while a run's errors grow).
+struct InputValues {
+  static constexpr int kMax = 16;
+  std::array<float, kMax> v{};
+  int n = 0;
+  void assign(const float* first, const float* last) {
+    n = int(std::min<std::ptrdiff_t>(last - first, kMax));
+    std::copy(first, first + n, v.begin());
+  }
+  size_t size() const { return size_t(n); }
+  float operator[](size_t i) const { return v[i]; }
+};
+
 struct SampleFailure {
   uint64_t sample = 0;   // index into the domain
   int component = 0;     // of a vector result
-  std::vector<float> inputs;
+  InputValues inputs;
   float gpu = 0;
   double reference = 0;  // the double value
   AllowedFloats allowed{};

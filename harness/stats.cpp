@@ -5,13 +5,6 @@
 
 namespace sc {
 
-int UlpHistogram::bin_of(uint64_t ulps) {
-  if (ulps <= 1) return int(ulps);
-  // (2^(k-1), 2^k] -> bin k + 1: 2 -> 2, 3..4 -> 3, 5..8 -> 4.
-  const int k = 64 - std::countl_zero(ulps - 1);
-  return k + 1 < kFiniteBins ? k + 1 : kFiniteBins - 1;
-}
-
 std::string UlpHistogram::label(int bin) {
   if (bin <= 2) return std::to_string(bin);
   if (bin == kFiniteBins - 1) return ">" + std::to_string(uint64_t(1) << 31);
@@ -45,14 +38,6 @@ uint64_t ErrorStats::fine_upper(int index) {
   if (octave >= 63) return UINT64_MAX;
   // Values in this bucket are [2^o + sub*2^(o-6), 2^o + (sub+1)*2^(o-6)).
   return (uint64_t(1) << octave) + (uint64_t(sub + 1) << (octave - 6)) - 1;
-}
-
-void ErrorStats::add_finite(uint64_t ulps) {
-  ++count_;
-  sum_ += double(ulps);
-  if (ulps > max_) max_ = ulps;
-  ++fine_[fine_index(ulps)];
-  hist_.add(ulps);
 }
 
 void ErrorStats::add_nonfinite_mismatch() {

@@ -8,6 +8,7 @@
 #pragma once
 
 #include <array>
+#include <bit>
 #include <cstdint>
 #include <string>
 #include <vector>
@@ -20,7 +21,12 @@ struct UlpHistogram {
   std::array<uint64_t, kFiniteBins> finite{};
   uint64_t nonfinite = 0;
 
-  static int bin_of(uint64_t ulps);
+  static int bin_of(uint64_t ulps) {
+    if (ulps <= 1) return int(ulps);
+    // (2^(k-1), 2^k] -> bin k + 1: 2 -> 2, 3..4 -> 3, 5..8 -> 4.
+    const int k = 64 - std::countl_zero(ulps - 1);
+    return k + 1 < kFiniteBins ? k + 1 : kFiniteBins - 1;
+  }
   static std::string label(int bin);  // "0", "1", "2", "3-4", "5-8", ...
   void add(uint64_t ulps) { ++finite[bin_of(ulps)]; }
   void merge(const UlpHistogram& o);
@@ -29,8 +35,14 @@ struct UlpHistogram {
 
 class ErrorStats {
  public:
-  // ulps: distance of the GPU value from the reference value.
-  void add_finite(uint64_t ulps);
+  // ulps: distance of the GPU value from the reference value. Inline: called per value.
+  void add_finite(uint64_t ulps) {
+    ++count_;
+    sum_ += double(ulps);
+    if (ulps > max_) max_ = ulps;
+    ++fine_[size_t(ulps < kExact ? int(ulps) : fine_index(ulps))];
+    hist_.add(ulps);
+  }
   void add_nonfinite_mismatch();
   void merge(const ErrorStats& o);
 
