@@ -42,7 +42,7 @@ void BM_DispatchAlone(benchmark::State& state) {
   const auto spirv = compiler().compile({"kernel D_GGX", kernel_source(d_ggx()), Stage::compute, {}});
   Buffer in = storage_buffer<float>(ctx(), 2 * n), out = storage_buffer<float>(ctx(), n);
   grid(n).fill(0, n, in.as<float>());
-  ComputeKernel k(ctx(), "D_GGX", spirv, {{0, &in}, {1, &out}}, 8);
+  ComputeKernel k(ctx(), "D_GGX", spirv, {{0, &in, false, kHarnessSet}, {1, &out, false, kHarnessSet}}, 8);
   const uint32_t push[2] = {0, uint32_t(n)};
   k.run(n, push_bytes(push));  // the first dispatch compiles the pipeline
   for (auto _ : state) k.run(n, push_bytes(push));
@@ -161,7 +161,7 @@ void BM_PipelineAndFirstDispatch(benchmark::State& state) {
   Buffer in = storage_buffer<float>(ctx(), 512), out = storage_buffer<float>(ctx(), 256);
   const uint32_t push[2] = {0, 256};
   for (auto _ : state) {
-    ComputeKernel k(ctx(), "D_GGX", spirv, {{0, &in}, {1, &out}}, 8);
+    ComputeKernel k(ctx(), "D_GGX", spirv, {{0, &in, false, kHarnessSet}, {1, &out, false, kHarnessSet}}, 8);
     k.run(256, push_bytes(push));
   }
 }

@@ -1,5 +1,6 @@
 #include "harness/kernel.h"
 
+#include <algorithm>
 #include <cmath>
 #include <cstdlib>
 #include <cstring>
@@ -81,26 +82,36 @@ ComputeKernel::ComputeKernel(Context& ctx, std::string name, const std::vector<u
   mi.pCode = spirv.data();
   vk_check(vkCreateShaderModule(dev, &mi, nullptr, &module_), "vkCreateShaderModule");
 
-  std::vector<VkDescriptorSetLayoutBinding> lb;
-  uint32_t n_storage = 0, n_uniform = 0;
+  uint32_t n_sets = 0, n_storage = 0, n_uniform = 0;
   for (const auto& b : bindings) {
-    VkDescriptorSetLayoutBinding x{};
-    x.binding = b.binding;
-    x.descriptorType = b.uniform ? VK_DESCRIPTOR_TYPE_UNIFORM_BUFFER : VK_DESCRIPTOR_TYPE_STORAGE_BUFFER;
-    x.descriptorCount = 1;
-    x.stageFlags = VK_SHADER_STAGE_COMPUTE_BIT;
-    lb.push_back(x);
+    n_sets = std::max(n_sets, b.set + 1);
     (b.uniform ? n_uniform : n_storage)++;
   }
-  VkDescriptorSetLayoutCreateInfo li{VK_STRUCTURE_TYPE_DESCRIPTOR_SET_LAYOUT_CREATE_INFO};
-  li.bindingCount = uint32_t(lb.size());
-  li.pBindings = lb.data();
-  vk_check(vkCreateDescriptorSetLayout(dev, &li, nullptr, &set_layout_), "vkCreateDescriptorSetLayout");
+  // One layout per set index up to the highest used: a kernel whose library declarations sit
+  // in set 0 and whose harness I/O sits in set 3 gets empty layouts for sets 1 and 2.
+  for (uint32_t set = 0; set < n_sets; ++set) {
+    std::vector<VkDescriptorSetLayoutBinding> lb;
+    for (const auto& b : bindings) {
+      if (b.set != set) continue;
+      VkDescriptorSetLayoutBinding x{};
+      x.binding = b.binding;
+      x.descriptorType = b.uniform ? VK_DESCRIPTOR_TYPE_UNIFORM_BUFFER : VK_DESCRIPTOR_TYPE_STORAGE_BUFFER;
+      x.descriptorCount = 1;
+      x.stageFlags = VK_SHADER_STAGE_COMPUTE_BIT;
+      lb.push_back(x);
+    }
+    VkDescriptorSetLayoutCreateInfo li{VK_STRUCTURE_TYPE_DESCRIPTOR_SET_LAYOUT_CREATE_INFO};
+    li.bindingCount = uint32_t(lb.size());
+    li.pBindings = lb.data();
+    VkDescriptorSetLayout layout = VK_NULL_HANDLE;
+    vk_check(vkCreateDescriptorSetLayout(dev, &li, nullptr, &layout), "vkCreateDescriptorSetLayout");
+    set_layouts_.push_back(layout);
+  }
 
   VkPushConstantRange pr{VK_SHADER_STAGE_COMPUTE_BIT, 0, push_constant_bytes};
   VkPipelineLayoutCreateInfo pli{VK_STRUCTURE_TYPE_PIPELINE_LAYOUT_CREATE_INFO};
-  pli.setLayoutCount = 1;
-  pli.pSetLayouts = &set_layout_;
+  pli.setLayoutCount = uint32_t(set_layouts_.size());
+  pli.pSetLayouts = set_layouts_.data();
   pli.pushConstantRangeCount = push_constant_bytes ? 1 : 0;
   pli.pPushConstantRanges = &pr;
   vk_check(vkCreatePipelineLayout(dev, &pli, nullptr, &layout_), "vkCreatePipelineLayout");
@@ -114,28 +125,31 @@ ComputeKernel::ComputeKernel(Context& ctx, std::string name, const std::vector<u
   vk_check(vkCreateComputePipelines(dev, VK_NULL_HANDLE, 1, &ci, nullptr, &pipeline_),
            "vkCreateComputePipelines");
 
-  std::vector<VkDescriptorPoolSize> sizes;
-  if (n_storage) sizes.push_back({VK_DESCRIPTOR_TYPE_STORAGE_BUFFER, n_storage});
-  if (n_uniform) sizes.push_back({VK_DESCRIPTOR_TYPE_UNIFORM_BUFFER, n_uniform});
-  VkDescriptorPoolCreateInfo dpi{VK_STRUCTURE_TYPE_DESCRIPTOR_POOL_CREATE_INFO};
-  dpi.maxSets = 1;
-  dpi.poolSizeCount = uint32_t(sizes.size());
-  dpi.pPoolSizes = sizes.data();
-  vk_check(vkCreateDescriptorPool(dev, &dpi, nullptr, &pool_), "vkCreateDescriptorPool");
-  VkDescriptorSetAllocateInfo dai{VK_STRUCTURE_TYPE_DESCRIPTOR_SET_ALLOCATE_INFO};
-  dai.descriptorPool = pool_;
-  dai.descriptorSetCount = 1;
-  dai.pSetLayouts = &set_layout_;
-  vk_check(vkAllocateDescriptorSets(dev, &dai, &set_), "vkAllocateDescriptorSets");
+  if (n_sets > 0) {
+    std::vector<VkDescriptorPoolSize> sizes;
+    if (n_storage) sizes.push_back({VK_DESCRIPTOR_TYPE_STORAGE_BUFFER, n_storage});
+    if (n_uniform) sizes.push_back({VK_DESCRIPTOR_TYPE_UNIFORM_BUFFER, n_uniform});
+    VkDescriptorPoolCreateInfo dpi{VK_STRUCTURE_TYPE_DESCRIPTOR_POOL_CREATE_INFO};
+    dpi.maxSets = n_sets;
+    dpi.poolSizeCount = uint32_t(sizes.size());
+    dpi.pPoolSizes = sizes.data();
+    vk_check(vkCreateDescriptorPool(dev, &dpi, nullptr, &pool_), "vkCreateDescriptorPool");
+    sets_.resize(n_sets);
+    VkDescriptorSetAllocateInfo dai{VK_STRUCTURE_TYPE_DESCRIPTOR_SET_ALLOCATE_INFO};
+    dai.descriptorPool = pool_;
+    dai.descriptorSetCount = n_sets;
+    dai.pSetLayouts = set_layouts_.data();
+    vk_check(vkAllocateDescriptorSets(dev, &dai, sets_.data()), "vkAllocateDescriptorSets");
+  }
   std::vector<VkDescriptorBufferInfo> infos(bindings.size());
   std::vector<VkWriteDescriptorSet> writes(bindings.size());
   for (size_t i = 0; i < bindings.size(); ++i) {
     infos[i] = {bindings[i].buffer->handle(), 0, VK_WHOLE_SIZE};
     writes[i] = {VK_STRUCTURE_TYPE_WRITE_DESCRIPTOR_SET};
-    writes[i].dstSet = set_;
+    writes[i].dstSet = sets_[bindings[i].set];
     writes[i].dstBinding = bindings[i].binding;
     writes[i].descriptorCount = 1;
-    writes[i].descriptorType = lb[i].descriptorType;
+    writes[i].descriptorType = bindings[i].uniform ? VK_DESCRIPTOR_TYPE_UNIFORM_BUFFER : VK_DESCRIPTOR_TYPE_STORAGE_BUFFER;
     writes[i].pBufferInfo = &infos[i];
   }
   vkUpdateDescriptorSets(dev, uint32_t(writes.size()), writes.data(), 0, nullptr);
@@ -162,10 +176,10 @@ ComputeKernel::~ComputeKernel() {
     if (busy_[size_t(i)]) vkWaitForFences(dev, 1, &fences_[size_t(i)], VK_TRUE, UINT64_MAX);
   for (auto f : fences_) vkDestroyFence(dev, f, nullptr);
   vkDestroyCommandPool(dev, command_pool_, nullptr);
-  vkDestroyDescriptorPool(dev, pool_, nullptr);
+  if (pool_) vkDestroyDescriptorPool(dev, pool_, nullptr);
   vkDestroyPipeline(dev, pipeline_, nullptr);
   vkDestroyPipelineLayout(dev, layout_, nullptr);
-  vkDestroyDescriptorSetLayout(dev, set_layout_, nullptr);
+  for (auto l : set_layouts_) vkDestroyDescriptorSetLayout(dev, l, nullptr);
   vkDestroyShaderModule(dev, module_, nullptr);
 }
 
@@ -190,7 +204,9 @@ int ComputeKernel::submit(uint64_t invocations, std::span<const std::byte> push)
   bi.flags = VK_COMMAND_BUFFER_USAGE_ONE_TIME_SUBMIT_BIT;
   vk_check(vkBeginCommandBuffer(cb, &bi), "vkBeginCommandBuffer");
   vkCmdBindPipeline(cb, VK_PIPELINE_BIND_POINT_COMPUTE, pipeline_);
-  vkCmdBindDescriptorSets(cb, VK_PIPELINE_BIND_POINT_COMPUTE, layout_, 0, 1, &set_, 0, nullptr);
+  if (!sets_.empty())
+    vkCmdBindDescriptorSets(cb, VK_PIPELINE_BIND_POINT_COMPUTE, layout_, 0, uint32_t(sets_.size()),
+                            sets_.data(), 0, nullptr);
   if (push_bytes_) vkCmdPushConstants(cb, layout_, VK_SHADER_STAGE_COMPUTE_BIT, 0, push_bytes_, push.data());
   if (invocations) vkCmdDispatch(cb, uint32_t(gx), uint32_t(gy), 1);
   // Make the shader's writes visible to the host reading the mapped memory.

@@ -56,9 +56,10 @@ Buffer storage_buffer(Context& ctx, size_t count) {
 Buffer uniform_buffer(Context& ctx, size_t bytes);
 
 struct BufferBinding {
-  uint32_t binding;             // set 0
+  uint32_t binding;
   const Buffer* buffer;
   bool uniform = false;         // uniform buffer instead of storage buffer
+  uint32_t set = 0;
 };
 
 double default_timeout_seconds();  // SHADERCONF_TIMEOUT_S, else 30 s
@@ -92,11 +93,11 @@ class ComputeKernel {
   std::string name_;
   uint32_t local_size_x_, push_bytes_;
   VkShaderModule module_ = VK_NULL_HANDLE;
-  VkDescriptorSetLayout set_layout_ = VK_NULL_HANDLE;
+  std::vector<VkDescriptorSetLayout> set_layouts_;  // sets 0..max used; unused ones empty
   VkPipelineLayout layout_ = VK_NULL_HANDLE;
   VkPipeline pipeline_ = VK_NULL_HANDLE;
   VkDescriptorPool pool_ = VK_NULL_HANDLE;
-  VkDescriptorSet set_ = VK_NULL_HANDLE;
+  std::vector<VkDescriptorSet> sets_;
   VkCommandPool command_pool_ = VK_NULL_HANDLE;
   std::array<VkCommandBuffer, kInFlight> commands_{};
   std::array<VkFence, kInFlight> fences_{};

@@ -75,8 +75,8 @@ std::string kernel_source(const FunctionUnderTest& f) {
   for (const auto& inc : f.includes) s << "#include \"" << inc << "\"\n";
   s << "#include \"" << f.file << "\"\n"
     << "layout(local_size_x = 256) in;\n"
-    << "layout(std430, set = 0, binding = 0) readonly buffer ScInputs { float sc_in[]; };\n"
-    << "layout(std430, set = 0, binding = 1) writeonly buffer ScOutputs { float sc_out[]; };\n"
+    << "layout(std430, set = " << kHarnessSet << ", binding = 0) readonly buffer ScInputs { float sc_in[]; };\n"
+    << "layout(std430, set = " << kHarnessSet << ", binding = 1) writeonly buffer ScOutputs { float sc_out[]; };\n"
     << "layout(push_constant) uniform ScPush { uint base; uint count; } sc_push;\n"
     << "void main() {\n"
     << "    uint sc_i = gl_GlobalInvocationID.x + gl_GlobalInvocationID.y * gl_NumWorkGroups.x * 256u;\n"

@@ -21,6 +21,20 @@ struct Param {
 };
 int components_of(const std::string& glsl_type);  // float 1, vec3 3, ...
 
+// Data a kernel reads through the library's own declarations, e.g. GlobalUBO at set 0,
+// binding 0 filled from the C++ struct of scene_data.h.
+struct BoundData {
+  uint32_t set = 0, binding = 0;
+  bool uniform = true;            // uniform buffer; false: storage buffer
+  std::vector<std::byte> bytes;
+};
+
+// The descriptor set of a generated kernel's own inputs (binding 0) and outputs (binding 1):
+// set 0 belongs to bindings.glsl, sets 1 and 2 to its textures, and Vulkan guarantees only
+// four sets (maxBoundDescriptorSets >= 4). pt_common.glsl's Sobol table shares set 3 at
+// binding 3.
+inline constexpr uint32_t kHarnessSet = 3;
+
 struct FunctionUnderTest {
   std::string function;                 // the GLSL name, e.g. "D_GGX"
   std::string file;                     // library file, relative to the root: "common/brdf.glsl"
@@ -30,6 +44,7 @@ struct FunctionUnderTest {
   std::string call;                     // GLSL expression; default function(params...)
   std::string domain_note;              // what the inputs cover, for the reader of a failure
   std::function<Domain()> domain;
+  std::function<std::vector<BoundData>()> bound;  // optional: buffers the library declares
   JudgeFn judge;
   ValueFn values;                       // the double reference of one sample
 

@@ -1,6 +1,7 @@
 #include "harness/suite.h"
 
 #include <algorithm>
+#include <cstring>
 #include <chrono>
 #include <cstdio>
 #include <sstream>
@@ -20,6 +21,26 @@ double seconds_since(Clock::time_point t) {
 
 struct Push {
   uint32_t base, count;
+};
+
+// The buffers of a function's kernel: the library-declared data it reads (BoundData) and the
+// harness's inputs and outputs in kHarnessSet.
+struct BoundBuffers {
+  std::vector<Buffer> owned;
+  std::vector<BufferBinding> bindings;
+  BoundBuffers(Context& ctx, const FunctionUnderTest& f, const Buffer* in, const Buffer* out) {
+    std::vector<BoundData> data;
+    if (f.bound) data = f.bound();
+    owned.reserve(data.size());
+    for (const auto& d : data) {
+      owned.push_back(d.uniform ? uniform_buffer(ctx, d.bytes.size())
+                                : Buffer(ctx, d.bytes.size(), VK_BUFFER_USAGE_STORAGE_BUFFER_BIT));
+      std::memcpy(owned.back().data(), d.bytes.data(), d.bytes.size());
+      bindings.push_back({d.binding, &owned.back(), d.uniform, d.set});
+    }
+    bindings.push_back({0, in, false, kHarnessSet});
+    bindings.push_back({1, out, false, kHarnessSet});
+  }
 };
 
 // Judges samples [first, first + count) on every core: the device is idle while the CPU
@@ -90,7 +111,8 @@ FunctionResult SuiteRunner::run(const FunctionUnderTest& f, const Domain& domain
     Buffer in = storage_buffer<float>(ctx_, size_t(n) * size_t(win));
     Buffer out = storage_buffer<float>(ctx_, size_t(n) * size_t(wout));
     domain.fill(0, size_t(n), in.as<float>());
-    ComputeKernel kernel(ctx_, f.name(), spirv, {{0, &in}, {1, &out}}, sizeof(Push));
+    BoundBuffers bound(ctx_, f, &in, &out);
+    ComputeKernel kernel(ctx_, f.name(), spirv, bound.bindings, sizeof(Push));
     r.setup_s = seconds_since(ts);
 
     const double timeout = options_.timeout_s > 0 ? options_.timeout_s : default_timeout_seconds();
@@ -124,6 +146,20 @@ FunctionResult SuiteRunner::run(const FunctionUnderTest& f, const Domain& domain
   }
   r.wall_s = seconds_since(t0);
   return r;
+}
+
+std::vector<float> SuiteRunner::evaluate(const FunctionUnderTest& f, const std::vector<float>& inputs) {
+  const size_t n = inputs.size() / size_t(f.input_width());
+  const auto spirv = compiler_.compile({"kernel " + f.name(), kernel_source(f), Stage::compute, {}});
+  Buffer in = storage_buffer<float>(ctx_, inputs.size());
+  Buffer out = storage_buffer<float>(ctx_, n * size_t(f.output_width()));
+  std::copy(inputs.begin(), inputs.end(), in.as<float>().begin());
+  BoundBuffers bound(ctx_, f, &in, &out);
+  ComputeKernel k(ctx_, f.name(), spirv, bound.bindings, sizeof(Push));
+  const Push push{0, uint32_t(n)};
+  k.run(n, push_bytes(push), options_.timeout_s > 0 ? options_.timeout_s : default_timeout_seconds());
+  const auto o = out.as<float>();
+  return {o.begin(), o.begin() + long(n * size_t(f.output_width()))};
 }
 
 std::string FunctionResult::report(const FunctionUnderTest& f) const {

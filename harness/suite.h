@@ -40,6 +40,8 @@ class SuiteRunner {
   FunctionResult run(const FunctionUnderTest& f);
   // The same on another domain or with another judge (benchmarks, quick probes).
   FunctionResult run(const FunctionUnderTest& f, const Domain& domain, const JudgeFn& judge);
+  // f's kernel on the given inputs (f.input_width() floats per sample): the GPU outputs.
+  std::vector<float> evaluate(const FunctionUnderTest& f, const std::vector<float>& inputs);
 
  private:
   Context& ctx_;

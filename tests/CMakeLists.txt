@@ -4,9 +4,10 @@ include(GoogleTest)
 add_library(shaderconf_test_support STATIC gpu_test.cpp main.cpp)
 target_link_libraries(shaderconf_test_support PUBLIC shaderconf_harness GTest::gtest)
 
-# One binary per library file under test, labelled with the file's name (ctest -L brdf), and
-# one for the harness's own tests. ctest runs each test in its own process; the SPIR-V cache
-# and Mesa's shader cache keep the per-process start-up to one Vulkan instance.
+# One binary per tests/test_<name>.cpp, labelled <name> (ctest -L brdf): one for each library
+# file, plus the harness's own tests (tests/harness/*.cpp, label harness). ctest runs each
+# test in its own process; the SPIR-V cache and Mesa's shader cache keep the per-process
+# start-up to one Vulkan instance.
 function(shaderconf_test name label)
   add_executable(${name} ${ARGN})
   target_link_libraries(${name} PRIVATE shaderconf_suite shaderconf_test_support)
@@ -16,8 +17,15 @@ function(shaderconf_test name label)
     XML_OUTPUT_DIR ${CMAKE_BINARY_DIR}/test-results)
 endfunction()
 
-shaderconf_test(test_brdf brdf test_brdf.cpp)
-shaderconf_test(test_harness harness
-  harness/test_stats.cpp harness/test_interval.cpp harness/test_compiler.cpp
-  harness/test_kernel.cpp harness/test_context.cpp)
+file(GLOB library_tests CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/test_*.cpp)
+foreach(source ${library_tests})
+  get_filename_component(name ${source} NAME_WE)
+  string(REGEX REPLACE "^test_" "" label ${name})
+  shaderconf_test(${name} ${label} ${source})
+endforeach()
+
+# The hung-shader test has a binary of its own: after it the device is busy for good.
+file(GLOB harness_tests CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/harness/test_*.cpp)
+list(FILTER harness_tests EXCLUDE REGEX "test_hang\\.cpp$")
+shaderconf_test(test_harness harness ${harness_tests})
 shaderconf_test(test_hang harness harness/test_hang.cpp)

@@ -27,16 +27,8 @@ FunctionResult run_function(const FunctionUnderTest& f, Compiler& with) {
 
 std::vector<float> evaluate(const FunctionUnderTest& f, const std::vector<float>& inputs,
                             Compiler& with) {
-  const size_t n = inputs.size() / size_t(f.input_width());
-  const auto spirv = with.compile({"kernel " + f.name(), kernel_source(f), Stage::compute, {}});
-  Buffer in = storage_buffer<float>(gpu(), inputs.size());
-  Buffer out = storage_buffer<float>(gpu(), n * size_t(f.output_width()));
-  std::copy(inputs.begin(), inputs.end(), in.as<float>().begin());
-  ComputeKernel k(gpu(), f.name(), spirv, {{0, &in}, {1, &out}}, 8);
-  const uint32_t push[2] = {0, uint32_t(n)};
-  k.run(n, push_bytes(push));
-  const auto o = out.as<float>();
-  return {o.begin(), o.begin() + long(n * size_t(f.output_width()))};
+  SuiteRunner runner(gpu(), with);
+  return runner.evaluate(f, inputs);
 }
 
 const FunctionUnderTest& function(const std::string& id) {
