@@ -73,8 +73,9 @@ std::string kernel_source(const FunctionUnderTest& f) {
   std::ostringstream s;
   s << "#version 460\n";
   for (const auto& inc : f.includes) s << "#include \"" << inc << "\"\n";
-  s << "#include \"" << f.file << "\"\n"
-    << "layout(local_size_x = 256) in;\n"
+  s << "#include \"" << f.file << "\"\n";
+  if (!f.preamble.empty()) s << f.preamble << "\n";
+  s << "layout(local_size_x = 256) in;\n"
     << "layout(std430, set = " << kHarnessSet << ", binding = 0) readonly buffer ScInputs { float sc_in[]; };\n"
     << "layout(std430, set = " << kHarnessSet << ", binding = 1) writeonly buffer ScOutputs { float sc_out[]; };\n"
     << "layout(push_constant) uniform ScPush { uint base; uint count; } sc_push;\n"

@@ -42,6 +42,11 @@ struct FunctionUnderTest {
   std::string result;                   // GLSL result type
   std::vector<std::string> includes;    // prerequisites included before `file`
   std::string call;                     // GLSL expression; default function(params...)
+  // GLSL placed after the includes, before main(): wrappers for functions with out
+  // parameters or integer arguments, e.g.
+  //   vec2 sc_select_cascade(float d) { float b; int c = select_cascade(d, b); return vec2(c, b); }
+  // used through `call`. The kernel's inputs and outputs are floats.
+  std::string preamble;
   std::string domain_note;              // what the inputs cover, for the reader of a failure
   std::function<Domain()> domain;
   std::function<std::vector<BoundData>()> bound;  // optional: buffers the library declares
