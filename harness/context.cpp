@@ -61,7 +61,8 @@ std::string version_string(uint32_t v) {
 }
 
 DeviceInfo describe(VkPhysicalDevice pd) {
-  VkPhysicalDeviceDriverProperties driver{VK_STRUCTURE_TYPE_PHYSICAL_DEVICE_DRIVER_PROPERTIES};
+  VkPhysicalDeviceFloatControlsProperties controls{VK_STRUCTURE_TYPE_PHYSICAL_DEVICE_FLOAT_CONTROLS_PROPERTIES};
+  VkPhysicalDeviceDriverProperties driver{VK_STRUCTURE_TYPE_PHYSICAL_DEVICE_DRIVER_PROPERTIES, &controls};
   VkPhysicalDeviceProperties2 props{VK_STRUCTURE_TYPE_PHYSICAL_DEVICE_PROPERTIES_2, &driver};
   vkGetPhysicalDeviceProperties2(pd, &props);
   DeviceInfo info;
@@ -69,6 +70,7 @@ DeviceInfo describe(VkPhysicalDevice pd) {
   info.driver_name = driver.driverName;
   info.driver_info = driver.driverInfo;
   info.driver_id = driver.driverID;
+  info.signed_zero_inf_nan_preserve_float32 = controls.shaderSignedZeroInfNanPreserveFloat32;
   info.api_version = version_string(props.properties.apiVersion);
   const uint32_t v = props.properties.driverVersion;
   std::ostringstream s;

@@ -27,6 +27,7 @@ struct DeviceInfo {
   std::string driver_version;  // decoded driverVersion
   std::string api_version;
   VkDriverId driver_id = VkDriverId(0);
+  bool signed_zero_inf_nan_preserve_float32 = false;  // the strict judge's execution mode
   bool is_lavapipe() const { return driver_id == VK_DRIVER_ID_MESA_LLVMPIPE; }
   std::string label() const;   // "llvmpipe (LLVM 15.0.6, 256 bits) / llvmpipe Mesa 22.3.6"
 };

@@ -72,6 +72,15 @@ void Judgement::record(uint64_t sample, int component, const float* inputs, int 
     return;
   }
   add_stat(sample, component, inputs, n_inputs, gpu, reference);
+  {
+    const float ref = nearest_float(reference);
+    if (finite(gpu) && finite(ref) && finite(allowed.first) && finite(allowed.last)) {
+      const uint64_t d = ulp_distance(gpu, ref);
+      const uint64_t edge = gpu >= ref ? (allowed.last > ref ? ulp_distance(ref, allowed.last) : 0)
+                                       : (allowed.first < ref ? ulp_distance(ref, allowed.first) : 0);
+      usage.add_finite(d == 0 ? 0 : edge == 0 ? 1000 : std::min<uint64_t>(1000, (100 * d + edge - 1) / edge));
+    }
+  }
   bool ok;
   uint64_t out_by;
   if (std::isnan(gpu)) {
@@ -113,6 +122,7 @@ void Judgement::keep(std::vector<SampleFailure>& list, SampleFailure f, bool by_
 void Judgement::merge(const Judgement& o) {
   stats.merge(o.stats);
   width.merge(o.width);
+  usage.merge(o.usage);
   values += o.values;
   failed += o.failed;
   failed_nonfinite += o.failed_nonfinite;

@@ -20,6 +20,7 @@
 #include "harness/stats.h"
 #include "harness/ulp.h"
 #include "reference/interval.h"
+#include "reference/strict.h"
 
 namespace sc {
 
@@ -60,6 +61,7 @@ class Judgement {
   void record_exact() {
     ++values;
     stats.add_finite(0);
+    usage.add_finite(0);
   }
   // A GPU value against the reference value and its allowed set: statistics and verdict.
   // Values whose allowed set is everything (the rules promise nothing there) are counted in
@@ -78,6 +80,10 @@ class Judgement {
 
   ErrorStats stats;        // distance from the reference, every constrained value
   ErrorStats width;        // ULP width of finite allowed sets, on the width subsample
+  // How much of the allowed set the driver used, in percent: the GPU value's distance from
+  // the reference over the distance from the reference to the set's edge on the same side
+  // (above 100: outside).
+  ErrorStats usage;
   uint64_t values = 0, failed = 0, failed_nonfinite = 0;
   uint64_t unconstrained = 0;        // values whose allowed set is everything
   uint64_t width_values = 0;         // values in the width subsample
@@ -208,6 +214,29 @@ JudgeFn stats_only(F f) {
         const float g = gpu[i * nout + c];
         if (g == nearest_float(double(ref[c])) && std::isfinite(g)) J.record_exact();
         else J.record_stat(first + i, c, x, width, g, double(ref[c]));
+      }
+    }
+  };
+}
+
+// The strict judge (lavapipe only): the float port in the written order against a kernel
+// built with SignedZeroInfNanPreserve; see reference/strict.h.
+template <int... W, class F>
+JudgeFn strict_with(F f) {
+  return [f](const float* in, const float* gpu, uint64_t first, size_t n, Judgement& J) {
+    constexpr int width = (W + ...);
+    using Seq = std::make_index_sequence<sizeof...(W)>;
+    using RS = decltype(detail::call<StrictFloat, W...>(f, in, Seq{}));
+    constexpr int nout = detail::result_width_of<StrictFloat, RS>();
+    for (size_t i = 0; i < n; ++i) {
+      const float* x = in + i * width;
+      StrictFloat mirror[nout];
+      detail::store(detail::call<StrictFloat, W...>(f, x, Seq{}), mirror);
+      for (int c = 0; c < nout; ++c) {
+        const float g = gpu[i * nout + c];
+        if (strict_allows(mirror[c], g)) J.record_exact();
+        else J.record(first + i, c, x, width, g, double(mirror[c].lo),
+                      AllowedFloats{mirror[c].lo, mirror[c].hi, false});
       }
     }
   };

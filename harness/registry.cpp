@@ -68,10 +68,13 @@ const FunctionUnderTest* Registry::find(const std::string& id) const {
   return nullptr;
 }
 
-std::string kernel_source(const FunctionUnderTest& f) {
+std::string kernel_source(const FunctionUnderTest& f, bool strict) {
   const int win = f.input_width(), wout = f.output_width();
   std::ostringstream s;
   s << "#version 460\n";
+  if (strict)  // capability SignedZeroInfNanPreserve (4466), execution mode 4461, 32-bit floats
+    s << "#extension GL_EXT_spirv_intrinsics : require\n"
+      << "spirv_execution_mode(capabilities = [4466], 4461, 32);\n";
   for (const auto& inc : f.includes) s << "#include \"" << inc << "\"\n";
   s << "#include \"" << f.file << "\"\n";
   if (!f.preamble.empty()) s << f.preamble << "\n";

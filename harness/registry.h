@@ -51,6 +51,9 @@ struct FunctionUnderTest {
   std::function<Domain()> domain;
   std::function<std::vector<BoundData>()> bound;  // optional: buffers the library declares
   JudgeFn judge;
+  // Optional, lavapipe only: the float port in the written order against a kernel built with
+  // SignedZeroInfNanPreserve (strict_with in harness/judge.h).
+  JudgeFn strict;
   ValueFn values;                       // the double reference of one sample
 
   int input_width() const;
@@ -76,7 +79,9 @@ class Registry {
 
 // The compute kernel of a function under test: reads its arguments from binding 0, writes
 // its result to binding 1, one invocation per sample.
-std::string kernel_source(const FunctionUnderTest& f);
+// strict: with the SignedZeroInfNanPreserve execution mode, under which lavapipe evaluates as
+// written (../shared/docs/lavapipe.md).
+std::string kernel_source(const FunctionUnderTest& f, bool strict = false);
 
 }  // namespace sc
 

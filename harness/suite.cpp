@@ -68,6 +68,34 @@ void judge_parallel(const JudgeFn& judge, const float* in, const float* out, int
   for (const auto& part : parts) into.merge(part);
 }
 
+// Dispatches the whole domain in chunks; chunk k+1 runs on the device while chunk k is judged.
+void dispatch_and_judge(ComputeKernel& kernel, const Buffer& in, const Buffer& out, int win, int wout,
+                        uint64_t n, double timeout, const JudgeFn& judge, Judgement& into,
+                        FunctionResult& r, uint64_t chunk) {
+  chunk = std::max<uint64_t>(chunk, 1);
+  const float* inp = in.as<float>().data();
+  const float* outp = out.as<float>().data();
+  struct Pending { int ticket; uint64_t first, count; };
+  std::vector<Pending> queue;
+  auto launch = [&](uint64_t first) {
+    const Push push{uint32_t(first), uint32_t(std::min(chunk, n - first))};
+    queue.push_back({kernel.submit(push.count, push_bytes(push)), first, push.count});
+  };
+  uint64_t next = 0;
+  if (n) { launch(0); next = std::min(chunk, n); }
+  while (!queue.empty()) {
+    const Pending p = queue.front();
+    queue.erase(queue.begin());
+    const auto td = Clock::now();
+    kernel.wait(p.ticket, timeout);
+    r.dispatch_s += seconds_since(td);
+    if (next < n) { launch(next); next = std::min(next + chunk, n); }
+    const auto tj = Clock::now();
+    judge_parallel(judge, inp, outp, win, wout, p.first, p.count, into);
+    r.judge_s += seconds_since(tj);
+  }
+}
+
 }  // namespace
 
 FunctionResult SuiteRunner::run(const FunctionUnderTest& f) {
@@ -116,30 +144,24 @@ FunctionResult SuiteRunner::run(const FunctionUnderTest& f, const Domain& domain
     r.setup_s = seconds_since(ts);
 
     const double timeout = options_.timeout_s > 0 ? options_.timeout_s : default_timeout_seconds();
-    const uint64_t chunk = std::max<uint64_t>(options_.chunk, 1);
-    const float* inp = in.as<float>().data();
-    const float* outp = out.as<float>().data();
-    // Chunk k+1 runs on the device while chunk k is judged here.
-    struct Pending { int ticket; uint64_t first, count; };
-    std::vector<Pending> queue;
-    auto launch = [&](uint64_t first) {
-      const Push push{uint32_t(first), uint32_t(std::min(chunk, n - first))};
-      queue.push_back({kernel.submit(push.count, push_bytes(push)), first, push.count});
-    };
-    uint64_t next = 0;
-    if (n) { launch(0); next = std::min(chunk, n); }
-    while (!queue.empty()) {
-      const Pending p = queue.front();
-      queue.erase(queue.begin());
-      const auto td = Clock::now();
-      kernel.wait(p.ticket, timeout);
-      r.dispatch_s += seconds_since(td);
-      if (next < n) { launch(next); next = std::min(next + chunk, n); }
-      const auto tj = Clock::now();
-      judge_parallel(judge, inp, outp, win, wout, p.first, p.count, r.judgement);
-      r.judge_s += seconds_since(tj);
+    dispatch_and_judge(kernel, in, out, win, wout, n, timeout, judge, r.judgement, r, options_.chunk);
+    r.spec_verdict = r.judgement.passed() ? "pass" : "fail";
+
+    // The strict judge: lavapipe's evaluation as written, against the float port.
+    r.strict_verdict = "skipped";
+    if (!f.strict) r.strict_note = "no strict model declared";
+    else if (!ctx_.info().is_lavapipe()) r.strict_note = "the strict judge is lavapipe's alone (spec judge only on " + ctx_.info().driver_name + ")";
+    else if (!ctx_.info().signed_zero_inf_nan_preserve_float32) r.strict_note = "device lacks SignedZeroInfNanPreserve for 32-bit floats";
+    else if (options_.spec_only) r.strict_note = "disabled";
+    else {
+      const auto tc2 = Clock::now();
+      const auto strict_spirv = compiler_.compile({"strict kernel " + f.name(), kernel_source(f, true), Stage::compute, {}});
+      r.compile_s += seconds_since(tc2);
+      ComputeKernel strict_kernel(ctx_, f.name() + " (strict)", strict_spirv, bound.bindings, sizeof(Push));
+      dispatch_and_judge(strict_kernel, in, out, win, wout, n, timeout, f.strict, r.strict, r, options_.chunk);
+      r.strict_verdict = r.strict.passed() ? "pass" : "fail";
     }
-    r.verdict = r.judgement.passed() ? "pass" : "fail";
+    r.verdict = (r.spec_verdict == "pass" && r.strict_verdict != "fail") ? "pass" : "fail";
   } catch (const Error& e) {
     r.verdict = "error";
     r.error = e.what();
@@ -170,6 +192,7 @@ std::string FunctionResult::report(const FunctionUnderTest& f) const {
     return s.str();
   }
   const Judgement& j = judgement;
+  s << "spec judge: ";
   const auto pct = [&](uint64_t k) {
     char buf[32];
     std::snprintf(buf, sizeof buf, "%.3g%%", j.values ? 100.0 * double(k) / double(j.values) : 0.0);
@@ -183,6 +206,8 @@ std::string FunctionResult::report(const FunctionUnderTest& f) const {
     << j.stats.percentile(0.999) << ", p99 " << j.stats.percentile(0.99) << "; "
     << j.stats.nonfinite() << " non-finite mismatches\n";
   if (!f.domain_note.empty()) s << "inputs: " << f.domain_note << "\n";
+  s << "spec judge: " << spec_verdict << "; strict judge: " << strict_verdict
+    << (strict_note.empty() ? "" : " (" + strict_note + ")") << "\n";
   if (!j.worst.empty()) {
     s << "worst values:\n";
     const auto names = f.input_names();
@@ -190,6 +215,18 @@ std::string FunctionResult::report(const FunctionUnderTest& f) const {
       s << "  " << i + 1 << ". " << describe_failure(function, names, j.worst[i]) << "\n";
     if (j.failed > j.worst.size())
       s << "and " << j.failed - j.worst.size() << " other values failed\n";
+  }
+  if (strict_verdict == "fail") {
+    // The kernel built with SignedZeroInfNanPreserve evaluates the GLSL as written; its values
+    // differ from the float port in the written order: the GLSL changed in a way the reference
+    // did not follow (or the reverse).
+    s << "strict judge (lavapipe as written vs the float port): " << strict.failed << " of "
+      << strict.values << " values differ\n";
+    const auto names = f.input_names();
+    for (size_t i = 0; i < strict.worst.size(); ++i)
+      s << "  " << i + 1 << ". " << describe_failure(function, names, strict.worst[i]) << "\n";
+    if (strict.failed > strict.worst.size())
+      s << "and " << strict.failed - strict.worst.size() << " other values differ\n";
   }
   return s.str();
 }

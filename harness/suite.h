@@ -17,7 +17,13 @@ struct FunctionResult {
   DeviceInfo device;
   uint64_t samples = 0;       // input points
   Judgement judgement;        // per value (components of vector results count separately)
-  std::string verdict;        // "pass", "fail", or "error" (did not compile, timed out, ...)
+  Judgement strict;           // the strict judge, where it ran
+  // "pass", "fail", or "error" (did not compile, timed out, ...): fail when the spec judge or
+  // (on lavapipe) the strict judge rejects a value. The spec judge alone says "conformant".
+  std::string verdict;
+  std::string spec_verdict;   // "pass" / "fail"
+  std::string strict_verdict; // "pass" / "fail" / "skipped"
+  std::string strict_note;    // why skipped
   std::string error;          // for "error"
   double wall_s = 0, compile_s = 0, setup_s = 0, dispatch_s = 0, judge_s = 0;
 
@@ -31,6 +37,7 @@ struct SuiteOptions {
   double timeout_s = 0;       // per dispatch; 0: default_timeout_seconds()
   size_t chunk = size_t(1) << 18;  // samples per dispatch; judged while the next one runs
   size_t max_samples = 0;     // 0: the whole domain; else the first max_samples (for quick runs)
+  bool spec_only = false;     // skip the strict judge
 };
 
 class SuiteRunner {

@@ -30,3 +30,4 @@ template <Plain T> T clamp(T x, T lo, T hi) { return min(max(x, lo), hi); }
 // The interval scalar's overloads of the same names, so a port sees all of them at its
 // definition whichever header a translation unit includes first.
 #include "reference/interval.h"  // IWYU pragma: export
+#include "reference/strict.h"    // IWYU pragma: export

@@ -27,6 +27,13 @@
 namespace sc {
 namespace {
 
+// The reference of each function, once: instantiated for long double (the value), Interval
+// (the spec judge) and StrictFloat (the strict judge).
+constexpr auto d_ggx = [](auto NdotH, auto r) { return ref::D_GGX(NdotH, r); };
+constexpr auto v_smith = [](auto v, auto l, auto r) { return ref::V_SmithGGX(v, l, r); };
+constexpr auto f_schlick = [](auto v, auto F0) { return ref::F_Schlick(v, F0); };
+constexpr auto fd_lambert = [](auto c) { return ref::Fd_Lambert(c); };
+
 SC_REGISTER_FUNCTION(FunctionUnderTest{
     .function = "D_GGX",
     .file = "common/brdf.glsl",
@@ -34,8 +41,9 @@ SC_REGISTER_FUNCTION(FunctionUnderTest{
     .result = "float",
     .domain_note = "NdotH x roughness, 1024 x 1024 points of [0, 1] each",
     .domain = [] { return Domain({scalar_factor(unit_axis(1024)), scalar_factor(unit_axis(1024))}); },
-    .judge = judge_with<1, 1>([](auto NdotH, auto r) { return ref::D_GGX(NdotH, r); }),
-    .values = values_of<1, 1>([](auto NdotH, auto r) { return ref::D_GGX(NdotH, r); }),
+    .judge = judge_with<1, 1>(d_ggx),
+    .strict = strict_with<1, 1>(d_ggx),
+    .values = values_of<1, 1>(d_ggx),
 });
 
 SC_REGISTER_FUNCTION(FunctionUnderTest{
@@ -48,8 +56,9 @@ SC_REGISTER_FUNCTION(FunctionUnderTest{
       return Domain({scalar_factor(unit_axis(128)), scalar_factor(unit_axis(128)),
                      scalar_factor(unit_axis(64))});
     },
-    .judge = judge_with<1, 1, 1>([](auto v, auto l, auto r) { return ref::V_SmithGGX(v, l, r); }),
-    .values = values_of<1, 1, 1>([](auto v, auto l, auto r) { return ref::V_SmithGGX(v, l, r); }),
+    .judge = judge_with<1, 1, 1>(v_smith),
+    .strict = strict_with<1, 1, 1>(v_smith),
+    .values = values_of<1, 1, 1>(v_smith),
 });
 
 SC_REGISTER_FUNCTION(FunctionUnderTest{
@@ -59,8 +68,9 @@ SC_REGISTER_FUNCTION(FunctionUnderTest{
     .result = "vec3",
     .domain_note = "VdotH (1024 points of [0, 1]) x F0 (1024 rows, each channel a shuffle of [0, 1])",
     .domain = [] { return Domain({scalar_factor(unit_axis(1024)), unit_rows(3, 1024, 7)}); },
-    .judge = judge_with<1, 3>([](auto v, auto F0) { return ref::F_Schlick(v, F0); }),
-    .values = values_of<1, 3>([](auto v, auto F0) { return ref::F_Schlick(v, F0); }),
+    .judge = judge_with<1, 3>(f_schlick),
+    .strict = strict_with<1, 3>(f_schlick),
+    .values = values_of<1, 3>(f_schlick),
 });
 
 SC_REGISTER_FUNCTION(FunctionUnderTest{
@@ -70,8 +80,9 @@ SC_REGISTER_FUNCTION(FunctionUnderTest{
     .result = "vec3",
     .domain_note = "diffuse_color: 1024 (x, y) rows x 1024 z values of [0, 1]",
     .domain = [] { return Domain({unit_rows(2, 1024, 11), scalar_factor(unit_axis(1024))}); },
-    .judge = judge_with<3>([](auto c) { return ref::Fd_Lambert(c); }),
-    .values = values_of<3>([](auto c) { return ref::Fd_Lambert(c); }),
+    .judge = judge_with<3>(fd_lambert),
+    .strict = strict_with<3>(fd_lambert),
+    .values = values_of<3>(fd_lambert),
 });
 
 }  // namespace

@@ -3,6 +3,7 @@ include(GoogleTest)
 # Test support shared by every test binary.
 add_library(shaderconf_test_support STATIC gpu_test.cpp main.cpp)
 target_link_libraries(shaderconf_test_support PUBLIC shaderconf_harness GTest::gtest)
+target_compile_definitions(shaderconf_test_support PUBLIC SHADERCONF_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
 
 # One binary per tests/test_<name>.cpp, labelled <name> (ctest -L brdf): one for each library
 # file, plus the harness's own tests (tests/harness/*.cpp, label harness). ctest runs each

@@ -71,12 +71,23 @@ class FunctionTest : public GpuTest {
 
 }  // namespace
 
+std::vector<void (*)()>& registrars() {
+  static std::vector<void (*)()> list;
+  return list;
+}
+
+bool add_test_registrar(void (*registrar)()) {
+  registrars().push_back(registrar);
+  return true;
+}
+
 bool add_library_file(const std::string& file, const std::string& suite) {
   library_files().emplace_back(file, suite);
   return true;
 }
 
 void register_library_file_tests() {
+  for (auto r : registrars()) r();
   for (const auto& [file, suite] : library_files()) {
     bool any = false;
     for (const auto& f : Registry::global().functions()) {

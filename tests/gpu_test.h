@@ -34,6 +34,9 @@ class GpuTest : public ::testing::Test {
 // function, named <suite>.<function>). Call at namespace scope through SC_TEST_LIBRARY_FILE.
 bool add_library_file(const std::string& file, const std::string& suite);
 void register_library_file_tests();  // called by main() before RUN_ALL_TESTS
+// Registers a callback that main() runs before RUN_ALL_TESTS, for tests made from data
+// (::testing::RegisterTest); call at namespace scope.
+bool add_test_registrar(void (*registrar)());
 
 // A copy of this checkout's glsl/ in a temporary directory, for tests that change the library.
 class ScratchLibrary {

@@ -49,19 +49,22 @@ std::string compact(uint64_t x) {
   return fmt("%.3g", double(x));
 }
 
+// Columns: the distance from the reference (max, p99.9), the allowed set's width (median and
+// p99, in ULP), how much of it the driver used (p99, percent of the way to the edge), the
+// failures of the spec judge, the strict judge's verdict, and the overall verdict.
 void print_header() {
-  std::printf("%-14s %-20s %9s %9s %8s %15s %9s %-7s %7s\n", "function", "file", "samples",
-              "max ULP", "p99.9", "allowed p50/max", "failed", "verdict", "time");
+  std::printf("%-16s %-18s %8s %8s %7s %13s %6s %8s %-7s %-7s %6s\n", "function", "file", "samples",
+              "max ULP", "p99.9", "width p50/99", "used", "failed", "strict", "verdict", "time");
 }
 
 void print_row(const sc::FunctionResult& r) {
   const auto& j = r.judgement;
-  const std::string allowed =
-      compact(j.width.percentile(0.5)) + " / " + compact(j.width.max_ulp());
-  std::printf("%-14s %-20s %9llu %9s %8s %15s %9llu %-7s %6.2fs\n", r.id.c_str(), r.file.c_str(),
+  const std::string width = compact(j.width.percentile(0.5)) + "/" + compact(j.width.percentile(0.99));
+  const std::string used = std::to_string(j.usage.percentile(0.99)) + "%";
+  std::printf("%-16s %-18s %8llu %8s %7s %13s %6s %8llu %-7s %-7s %5.2fs\n", r.id.c_str(), r.file.c_str(),
               (unsigned long long)r.samples, compact(j.stats.max_ulp()).c_str(),
-              compact(j.stats.percentile(0.999)).c_str(), allowed.c_str(),
-              (unsigned long long)j.failed, r.verdict.c_str(), r.wall_s);
+              compact(j.stats.percentile(0.999)).c_str(), width.c_str(), used.c_str(),
+              (unsigned long long)j.failed, r.strict_verdict.c_str(), r.verdict.c_str(), r.wall_s);
   std::fflush(stdout);
 }
 
@@ -107,6 +110,8 @@ int run(const std::string& output, const std::string& library_root, const std::s
   info.wall_s = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
   for (const auto& [f, r] : results)
     if (!r.passed()) std::printf("\nFAILED %s\n", r.report(*f).c_str());
+  if (!results.empty() && results.front().second.strict_verdict == "skipped")
+    std::printf("\nstrict judge skipped: %s\n", results.front().second.strict_note.c_str());
   std::printf("\n%zu functions, %zu passed, %d not; %.2f s (first result %.2f s after start)\n",
               results.size(), results.size() - size_t(bad), bad, info.wall_s, info.startup_s);
   if (!output.empty()) {
