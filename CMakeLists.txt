@@ -22,6 +22,7 @@ find_package(OpenImageIO REQUIRED)
 find_package(nlohmann_json REQUIRED)
 find_package(CLI11 REQUIRED)
 find_package(Threads REQUIRED)
+find_package(SQLite3 REQUIRED)  # the run history (harness/history.cpp)
 
 # The library under test; kernels include its files relative to this root unless
 # --library-root / SHADERCONF_LIBRARY_ROOT points at another checkout.

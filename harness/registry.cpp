@@ -72,6 +72,7 @@ std::string kernel_source(const FunctionUnderTest& f, bool strict) {
   const int win = f.input_width(), wout = f.output_width();
   std::ostringstream s;
   s << "#version 460\n";
+  for (const auto& [name, value] : f.defines) s << "#define " << name << " " << value << "\n";
   if (strict)  // capability SignedZeroInfNanPreserve (4466), execution mode 4461, 32-bit floats
     s << "#extension GL_EXT_spirv_intrinsics : require\n"
       << "spirv_execution_mode(capabilities = [4466], 4461, 32);\n";

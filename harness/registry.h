@@ -8,6 +8,7 @@
 
 #include <functional>
 #include <string>
+#include <utility>
 #include <vector>
 
 #include "harness/domain.h"
@@ -62,6 +63,10 @@ struct FunctionUnderTest {
   // A stable identifier for test names: "D_GGX"; overloads get a suffix in `id`.
   std::string id;
   const std::string& name() const { return id.empty() ? function : id; }
+  // Macros defined at the top of the kernel, before the includes, e.g. HIMALAYA_STAGE_FREE
+  // (shadow.glsl without its fragment-only functions) or HIMALAYA_BINDLESS_CAPACITY
+  // (bindings.glsl's bindless arrays sized for a device without descriptor indexing).
+  std::vector<std::pair<std::string, std::string>> defines;
 };
 
 class Registry {

@@ -48,6 +48,8 @@
 #include <limits>
 #include <utility>
 
+#include <glm/glm.hpp>
+
 #include "harness/ulp.h"
 
 // The operations are small and called once per operation of a formula per sample: inlining
@@ -437,5 +439,161 @@ inline AllowedFloats allowed_floats(const Interval& xn) {
                      std::numeric_limits<float>::infinity(), true};
   return {float_down(x.lo), float_up(x.hi), false};
 }
+
+
+// ---------------------------------------------------------------------------------------------
+// Built-ins of the rest of the library (normal, noise, transform, path-tracing sampling), each
+// with its precision.md rule. Vector forms take glm::vec<N, Interval, defaultp>, the type the
+// ports and the judge use (fixing the qualifier keeps them more specialised than glm's own
+// dot/cross/..., which argument-dependent lookup also finds).
+namespace math {
+
+// floor: correctly rounded, and floor of a float is a float, so exact. Monotone: the bounds'
+// floors bound the set.
+inline Interval floor(const Interval& xn) {
+  const Interval x = xn.closed();
+  Interval r = Interval::range(std::floor(x.lo), std::floor(x.hi), std::floor(x.v));
+  r.nan = x.nan;
+  return r;
+}
+
+// fract(x) = x - floor(x), correctly rounded (either float neighbour of the exact value).
+// For x >= 0 the exact value is a float; for x < 0 it may not be (fract(-2^-30) = 1 - 2^-30),
+// and rounding up can then give 1.0, so 1.0 is a possible result.
+//
+// fract is discontinuous at every integer. Over an interval [lo, hi] with no integer in
+// (lo, hi] the allowed set is one range; with one integer n in (lo, hi] it is the union
+// [fract(lo), fract(largest float < n)] U [0, hi - n] of two ranges that an interval cannot
+// hold. `fract_pieces` returns the pieces, so a judge that knows its value is circular (noise)
+// keeps both; `fract` returns their hull, which is honest (a superset) but loose. An interval
+// spanning two or more integers gives the whole [0, 1].
+struct FractPieces {
+  Interval piece[2];
+  int count;  // 1 or 2
+};
+inline FractPieces fract_pieces(const Interval& xn) {
+  const Interval x = xn.closed();
+  const double v = x.v - std::floor(x.v);
+  FractPieces p;
+  p.count = 1;
+  if (x.nan || isinf(x)) {  // fract(inf) is NaN
+    p.piece[0] = Interval::anything(v);
+    return p;
+  }
+  // The exact fract of a float bound, computed in double: exact, since a float's fraction
+  // bits fit a double's significand. Rounded outward to the float line (either neighbour).
+  auto piece = [v](double a, double b) {
+    Interval r = Interval::range(double(float_down(a)), double(float_up(b)), v);
+    return r;
+  };
+  const double fl = std::floor(x.lo), fh = std::floor(x.hi);
+  if (fl == fh) {
+    p.piece[0] = piece(x.lo - fl, x.hi - fl);
+  } else if (fh == fl + 1) {
+    // The floats of [lo, fh) and of [fh, hi]; the largest float below fh is the step below it.
+    const double below = double(float_next_down(float(fh)));
+    p.piece[0] = piece(x.lo - fl, below - fl);
+    p.piece[1] = piece(0.0, x.hi - fh);
+    p.count = 2;
+  } else {
+    p.piece[0] = Interval::range(0.0, 1.0, v);
+  }
+  return p;
+}
+inline Interval fract(const Interval& x) {
+  const FractPieces p = fract_pieces(x);
+  if (p.count == 1) return p.piece[0];
+  Interval r = Interval::range(std::min(p.piece[0].lo, p.piece[1].lo),
+                               std::max(p.piece[0].hi, p.piece[1].hi), p.piece[0].v);
+  return r;
+}
+
+// sin, cos: absolute error <= 2^-11, and only for arguments in [-pi, pi]; outside, nothing is
+// promised (anything). The float nearest pi, 3.14159274, is above pi, so sin(float(PI)) is
+// already unconstrained: the library keeps its angles inside with the float below pi.
+// The exact range over [lo, hi] comes from the endpoints and the extrema inside (double libm
+// within a double ulp, widened by `down`/`up`), then 2^-11 either side. The result is not
+// clamped to [-1, 1]: the rule allows 1 + 2^-11.
+namespace detail {
+inline bool in_sin_domain(const Interval& x) {
+  // Floats are never within 1e-7 of pi, so double pi (below the real pi by 1.2e-16) decides
+  // membership of every float exactly.
+  return !x.nan && x.lo >= -3.141592653589793 && x.hi <= 3.141592653589793;
+}
+inline Interval trig_finish(double v, double lo, double hi) {
+  return Interval::finish(v, Interval::down(lo) - 0x1p-11, Interval::up(hi) + 0x1p-11, false);
+}
+}  // namespace detail
+inline Interval sin(const Interval& xn) {
+  const Interval x = xn.closed();
+  const double v = std::sin(x.v);
+  if (!detail::in_sin_domain(x)) return Interval::anything(v);
+  constexpr double half_pi = 1.5707963267948966;
+  double lo = std::min(std::sin(x.lo), std::sin(x.hi)), hi = std::max(std::sin(x.lo), std::sin(x.hi));
+  if (x.lo <= half_pi && x.hi >= half_pi) hi = 1;
+  if (x.lo <= -half_pi && x.hi >= -half_pi) lo = -1;
+  return detail::trig_finish(v, lo, hi);
+}
+inline Interval cos(const Interval& xn) {
+  const Interval x = xn.closed();
+  const double v = std::cos(x.v);
+  if (!detail::in_sin_domain(x)) return Interval::anything(v);
+  double lo = std::min(std::cos(x.lo), std::cos(x.hi)), hi = std::max(std::cos(x.lo), std::cos(x.hi));
+  if (x.lo <= 0 && x.hi >= 0) hi = 1;
+  return detail::trig_finish(v, lo, hi);
+}
+
+// mix(x, y, a): as x * (1 - a) + y * a, a polynomial: the segment bound covers every order
+// and the lerp forms a driver may rewrite it to.
+inline Interval mix(const Interval& x, const Interval& y, const Interval& a) {
+  return x * (Interval(1.0) - a) + y * a;
+}
+
+// smoothstep(e0, e1, x): as t * t * (3 - 2 t) with t = clamp((x - e0) / (e1 - e0), 0, 1);
+// undefined for e0 >= e1 (anything). t appears in both factors: interval arithmetic loses that
+// correlation, so the set is a superset of the reachable values (wider, never narrower).
+inline Interval smoothstep(const Interval& e0, const Interval& e1, const Interval& x) {
+  const Interval a = e0.closed(), b = e1.closed();
+  const double v = [&] {
+    const double t = std::clamp((x.v - a.v) / (b.v - a.v), 0.0, 1.0);
+    return t * t * (3 - 2 * t);
+  }();
+  if (a.nan || b.nan || a.hi >= b.lo) return Interval::anything(v);
+  const Interval t = clamp((x - a) / (b - a), Interval(0.0), Interval(1.0));
+  Interval r = t * t * (Interval(3.0) - Interval(2.0) * t);
+  r.v = v;
+  return r;
+}
+
+// dot(x, y): as the sum of x_i * y_i in any order: one polynomial segment of 2N - 1 rounded
+// operations, whose gamma bound covers every summation order and fusion. dot(x, x) squares
+// each component (the same operand), so its monomials are known non-negative.
+template <int N>
+Interval dot(const glm::vec<N, Interval, glm::defaultp>& x, const glm::vec<N, Interval, glm::defaultp>& y) {
+  Interval s = x[0] * y[0];
+  for (int i = 1; i < N; ++i) s = s + x[i] * y[i];
+  return s;
+}
+// length(x): as sqrt(dot(x, x)).
+template <int N>
+Interval length(const glm::vec<N, Interval, glm::defaultp>& x) {
+  return sqrt(dot(x, x));
+}
+// normalize(x): as x * inversesqrt(dot(x, x)); undefined at x = 0 (inversesqrt(0) = inf,
+// times 0: the product's NaN flag says anything).
+template <int N>
+glm::vec<N, Interval, glm::defaultp> normalize(const glm::vec<N, Interval, glm::defaultp>& x) {
+  const Interval r = inversesqrt(dot(x, x));
+  glm::vec<N, Interval, glm::defaultp> out;
+  for (int i = 0; i < N; ++i) out[i] = x[i] * r;
+  return out;
+}
+// cross(x, y): as differences of products, x.y * y.z - y.y * x.z, ...
+inline glm::vec<3, Interval, glm::defaultp> cross(const glm::vec<3, Interval, glm::defaultp>& x,
+                                                  const glm::vec<3, Interval, glm::defaultp>& y) {
+  return {x.y * y.z - y.y * x.z, x.z * y.x - y.z * x.x, x.x * y.y - y.x * x.y};
+}
+
+}  // namespace math
 
 }  // namespace sc

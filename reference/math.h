@@ -9,6 +9,8 @@
 #include <cmath>
 #include <type_traits>
 
+#include <glm/glm.hpp>
+
 namespace sc::math {
 
 template <class T>
@@ -24,6 +26,34 @@ template <Plain T> T abs(T x) { return std::fabs(x); }
 template <Plain T> T min(T a, T b) { return std::fmin(a, b); }
 template <Plain T> T max(T a, T b) { return std::fmax(a, b); }
 template <Plain T> T clamp(T x, T lo, T hi) { return min(max(x, lo), hi); }
+
+// The built-ins of normal, noise, transform and the path-tracing sampling, as GLSL defines
+// them (the interval forms in interval.h carry the precision rules). In long double they are
+// the reference value; in float, a GPU that evaluates them as written.
+template <Plain T> T floor(T x) { return std::floor(x); }
+template <Plain T> T fract(T x) { return x - std::floor(x); }
+template <Plain T> T sin(T x) { return std::sin(x); }
+template <Plain T> T cos(T x) { return std::cos(x); }
+template <Plain T> T mix(T x, T y, T a) { return x * (T(1) - a) + y * a; }
+template <Plain T> T smoothstep(T e0, T e1, T x) {
+  const T t = clamp((x - e0) / (e1 - e0), T(0), T(1));
+  return t * t * (T(3) - T(2) * t);
+}
+// Vector forms on glm::vec<N, T, defaultp>: the fixed qualifier makes them more specialised
+// than glm's own templates, which argument-dependent lookup also finds.
+template <int N, Plain T> T dot(const glm::vec<N, T, glm::defaultp>& x, const glm::vec<N, T, glm::defaultp>& y) {
+  T s = x[0] * y[0];
+  for (int i = 1; i < N; ++i) s += x[i] * y[i];
+  return s;
+}
+template <int N, Plain T> T length(const glm::vec<N, T, glm::defaultp>& x) { return sqrt(dot(x, x)); }
+template <int N, Plain T> glm::vec<N, T, glm::defaultp> normalize(const glm::vec<N, T, glm::defaultp>& x) {
+  return x * inversesqrt(dot(x, x));
+}
+template <Plain T> glm::vec<3, T, glm::defaultp> cross(const glm::vec<3, T, glm::defaultp>& x,
+                                                      const glm::vec<3, T, glm::defaultp>& y) {
+  return {x.y * y.z - y.y * x.z, x.z * y.x - y.z * x.x, x.x * y.y - y.x * x.y};
+}
 
 }  // namespace sc::math
 

@@ -3,9 +3,11 @@
 //   shaderconf run [--output FILE] [--library-root DIR] [--device NAME] [--filter PATTERN]
 //   shaderconf list [--filter PATTERN]
 //   shaderconf devices
+//   shaderconf gate | baseline update | affected | history | dashboard   (tools/commands.h)
 #include <unistd.h>
 
 #include <CLI/CLI.hpp>
+#include <algorithm>
 #include <chrono>
 #include <cstdio>
 #include <ctime>
@@ -13,12 +15,17 @@
 #include <iostream>
 #include <sstream>
 
+#include "harness/affected.h"
 #include "harness/compiler.h"
 #include "harness/context.h"
 #include "harness/error.h"
+#include "harness/gate.h"
+#include "harness/history.h"
+#include "harness/junit.h"
 #include "harness/registry.h"
 #include "harness/results.h"
 #include "harness/suite.h"
+#include "tools/commands.h"
 
 namespace {
 
@@ -68,87 +75,193 @@ void print_row(const sc::FunctionResult& r) {
   std::fflush(stdout);
 }
 
-int run(const std::string& output, const std::string& library_root, const std::string& device,
-        const std::string& filter, size_t max_samples, bool validation) {
+// The worst of repeated results of one function: error, then fail, then pass; among equals the
+// larger max error (the same order as sc::merge_repeats, which merges their records).
+size_t worst_of(const std::vector<sc::FunctionResult>& reps) {
+  auto rank = [](const sc::FunctionResult& r) { return r.verdict == "pass" ? 0 : r.verdict == "fail" ? 1 : 2; };
+  size_t w = 0;
+  for (size_t k = 1; k < reps.size(); ++k)
+    if (rank(reps[k]) > rank(reps[w]) ||
+        (rank(reps[k]) == rank(reps[w]) && reps[k].judgement.stats.max_ulp() > reps[w].judgement.stats.max_ulp()))
+      w = k;
+  return w;
+}
+
+}  // namespace
+
+int sc::tool::run_suite(const RunOptions& o, nlohmann::json* doc_out) {
   const auto t0 = std::chrono::steady_clock::now();
   sc::RunInfo info;
   info.started = sc::iso_time_now();
-  const auto selected = sc::Registry::global().match(filter);
+  std::vector<const sc::FunctionUnderTest*> selected;
+  for (const auto* f : sc::Registry::global().match(o.filter))
+    if (!o.only || std::find(o.only_ids.begin(), o.only_ids.end(), f->name()) != o.only_ids.end()) selected.push_back(f);
   if (selected.empty()) {
-    std::fprintf(stderr, "shaderconf: no function matches '%s' (see `shaderconf list`)\n", filter.c_str());
+    std::fprintf(stderr, "shaderconf: no function matches '%s' (see `shaderconf list`)\n", o.filter.c_str());
     return 2;
   }
-  sc::Context& ctx = sc::Context::shared({device, validation});
-  sc::Compiler compiler(library_root);
+  const int repeat = std::max(1, o.repeat);
+  sc::Context& ctx = sc::Context::shared({o.device, o.validation});
+  sc::Compiler compiler(o.library_root);
   info.library_root = compiler.library_root().string();
   sc::SuiteOptions options;
-  options.max_samples = max_samples;
+  options.max_samples = o.max_samples;
   sc::SuiteRunner runner(ctx, compiler, options);
 
-  std::printf("shaderconf run: %zu functions on %s (%s), library %s\n", selected.size(),
+  std::printf("shaderconf run: %zu functions on %s (%s), library %s%s\n", selected.size(),
               ctx.info().name.c_str(), (ctx.info().driver_name + " " + ctx.info().driver_info).c_str(),
-              info.library_root.c_str());
+              info.library_root.c_str(), repeat > 1 ? (", each run " + std::to_string(repeat) + " times").c_str() : "");
   print_header();
   const bool tty = isatty(fileno(stderr));
   std::vector<std::pair<const sc::FunctionUnderTest*, sc::FunctionResult>> results;
+  std::vector<std::vector<sc::FunctionResult>> repeats;
+  std::vector<std::string> flaky;
   int bad = 0;
   for (size_t i = 0; i < selected.size(); ++i) {
     const auto* f = selected[i];
-    if (tty) std::fprintf(stderr, "[%zu/%zu] %s ...\r", i + 1, selected.size(), f->name().c_str());
-    sc::FunctionResult r = runner.run(*f);
-    if (i == 0) info.startup_s = seconds_since_process_start();
-    if (tty) std::fprintf(stderr, "\033[K");
-    for (const auto& m : ctx.take_validation_messages()) {
-      r.verdict = "error";
-      r.error += "validation layer: " + m + "\n";
+    std::vector<sc::FunctionResult> reps;
+    for (int k = 0; k < repeat && !ctx.poisoned(); ++k) {
+      if (tty) std::fprintf(stderr, "[%zu/%zu] %s ...\r", i + 1, selected.size(), f->name().c_str());
+      sc::FunctionResult r = runner.run(*f);
+      if (i == 0 && k == 0) info.startup_s = seconds_since_process_start();
+      if (tty) std::fprintf(stderr, "\033[K");
+      for (const auto& m : ctx.take_validation_messages()) {
+        r.verdict = "error";
+        r.error += "validation layer: " + m + "\n";
+      }
+      print_row(r);
+      reps.push_back(std::move(r));
     }
-    print_row(r);
-    if (!r.passed()) ++bad;
+    bool differs = false;
+    for (const auto& r : reps) differs = differs || r.verdict != reps.front().verdict;
+    if (differs) flaky.push_back(f->name());
+    sc::FunctionResult r = reps[worst_of(reps)];
+    if (!r.passed() || differs) ++bad;
     results.emplace_back(f, std::move(r));
+    repeats.push_back(std::move(reps));
     if (ctx.poisoned()) break;  // a hung dispatch: the device cannot run anything else
   }
   info.wall_s = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
   for (const auto& [f, r] : results)
     if (!r.passed()) std::printf("\nFAILED %s\n", r.report(*f).c_str());
+  for (const auto& id : flaky)
+    std::printf("\nFLAKY %s: its verdict differs between %d identical runs (never counted as a pass)\n", id.c_str(), repeat);
   if (!results.empty() && results.front().second.strict_verdict == "skipped")
     std::printf("\nstrict judge skipped: %s\n", results.front().second.strict_note.c_str());
   std::printf("\n%zu functions, %zu passed, %d not; %.2f s (first result %.2f s after start)\n",
               results.size(), results.size() - size_t(bad), bad, info.wall_s, info.startup_s);
-  if (!output.empty()) {
-    sc::write_file_atomically(output, sc::results_document(info, ctx.info(), results).dump(2) + "\n");
-    std::printf("results: %s\n", output.c_str());
+
+  nlohmann::json doc = sc::results_document(info, ctx.info(), results);
+  // Added keys (the results file's keys only grow): what was selected, so that the gate can
+  // tell a function that disappeared from one that was not asked for; the commit; repeats.
+  nlohmann::json ids = nlohmann::json::array();
+  for (const auto* f : selected) ids.push_back(f->name());
+  doc["selection"] = {{"filter", o.filter}, {"functions", ids}, {"max_samples", o.max_samples}};
+  const sc::GitInfo git = sc::git_info(compiler.library_root());
+  doc["git"] = {{"commit", git.commit}, {"branch", git.branch}, {"dirty", git.dirty}};
+  doc["repeat"] = repeat;
+  doc["summary"]["flaky"] = flaky.size();
+  if (repeat > 1)
+    for (size_t i = 0; i < repeats.size(); ++i) {
+      std::vector<nlohmann::json> records;
+      for (const auto& r : repeats[i]) records.push_back(sc::to_json(r, *results[i].first));
+      doc["functions"][i] = sc::merge_repeats(records);
+    }
+  if (!o.output.empty()) {
+    sc::write_file_atomically(o.output, doc.dump(2) + "\n");
+    std::printf("results: %s\n", o.output.c_str());
   }
+  if (!o.junit.empty()) {
+    std::vector<sc::JUnitCase> cases;
+    for (size_t i = 0; i < results.size(); ++i) {
+      const auto& [f, r] = results[i];
+      const bool is_flaky = std::find(flaky.begin(), flaky.end(), f->name()) != flaky.end();
+      sc::JUnitCase c{r.file, r.id, r.wall_s, is_flaky ? "fail" : r.verdict, "", ""};
+      if (is_flaky) {
+        c.message = "flaky: the verdict differs between identical runs";
+        for (const auto& rep : repeats[i]) c.details += rep.verdict + "\n";
+      } else if (!r.passed()) {
+        c.message = r.verdict == "error" ? r.error : std::to_string(r.judgement.failed) + " values outside the allowed set";
+        c.details = r.report(*f);
+      }
+      cases.push_back(std::move(c));
+    }
+    sc::write_file_atomically(o.junit, sc::junit_xml("shaderconf", cases, info.started));
+    std::printf("junit: %s\n", o.junit.c_str());
+  }
+  const auto history = sc::history_path(o.history, default_history());
+  if (!history.empty()) {
+    // The history is a record, not the result: a database that cannot be written is reported
+    // and the run's status stands.
+    try {
+      sc::History h(history);
+      const auto rec = h.record(doc, "run");
+      std::printf("history: %s (run %lld)\n", history.c_str(), (long long)rec.run_id);
+    } catch (const sc::Error& e) {
+      std::fprintf(stderr, "shaderconf: not recorded in the history: %s\n", e.what());
+    }
+  }
+  if (doc_out) *doc_out = std::move(doc);
   return bad ? 1 : 0;
 }
 
+void sc::tool::add_run_options(CLI::App* cmd, RunOptions& o) {
+  cmd->add_option("--library-root", o.library_root,
+                  "judge another checkout of the library (default: this checkout's glsl/, or SHADERCONF_LIBRARY_ROOT)");
+  cmd->add_option("--device", o.device, "Vulkan device: name substring or index (default: SHADERCONF_DEVICE, then lavapipe)");
+  cmd->add_option("--filter", o.filter, "comma-separated globs over function names and files, e.g. 'D_*,common/brdf.glsl'");
+  cmd->add_option("--max-samples", o.max_samples, "judge only the first N samples of each domain (quick runs)");
+  cmd->add_flag("--no-validation", [&o](int64_t) { o.validation = false; }, "do not load the validation layer");
+  cmd->add_option("--junit", o.junit, "also write JUnit XML, one testcase per function");
+  cmd->add_option("--history", o.history,
+                  "run history database (default: SHADERCONF_HISTORY, then <build>/history.sqlite; 'off': none)");
+  cmd->add_option("--repeat", o.repeat, "run each function N times; a verdict that differs is reported as flaky");
+}
+
+std::filesystem::path sc::tool::source_dir() { return SHADERCONF_SOURCE_DIR; }
+std::filesystem::path sc::tool::default_history() {
+  return std::filesystem::path(SHADERCONF_BINARY_DIR) / "history.sqlite";
+}
+
+nlohmann::json sc::tool::read_json_file(const std::filesystem::path& path) {
+  std::ifstream in(path);
+  if (!in) throw sc::Error("cannot read " + path.string());
+  try {
+    return nlohmann::json::parse(in);
+  } catch (const nlohmann::json::exception& e) {
+    throw sc::Error(path.string() + " is not JSON: " + e.what());
+  }
+}
+
+namespace {
 }  // namespace
 
 int main(int argc, char** argv) {
   CLI::App app{"shaderconf: conformance of the Himalaya common shader library on Vulkan drivers"};
   app.require_subcommand(1);
 
-  std::string output, library_root, device, filter;
-  size_t max_samples = 0;
-  bool no_validation = false;
+  sc::tool::RunOptions run_options;
+  std::string filter;
   auto* run_cmd = app.add_subcommand("run", "run every function under test, print the table, write the results file");
-  run_cmd->add_option("--output,-o", output, "results file (JSON)");
-  run_cmd->add_option("--library-root", library_root,
-                      "judge another checkout of the library (default: this checkout's glsl/, or SHADERCONF_LIBRARY_ROOT)");
-  run_cmd->add_option("--device", device,
-                      "Vulkan device: name substring or index (default: SHADERCONF_DEVICE, then lavapipe)");
-  run_cmd->add_option("--filter", filter, "comma-separated globs over function names and files, e.g. 'D_*,common/brdf.glsl'");
-  run_cmd->add_option("--max-samples", max_samples, "judge only the first N samples of each domain (quick runs)");
-  run_cmd->add_flag("--no-validation", no_validation, "do not load the validation layer");
+  run_cmd->add_option("--output,-o", run_options.output, "results file (JSON)");
+  sc::tool::add_run_options(run_cmd, run_options);
 
   auto* list_cmd = app.add_subcommand("list", "list the functions under test");
   list_cmd->add_option("--filter", filter, "comma-separated globs");
   app.add_subcommand("devices", "list the Vulkan devices the loader sees");
 
+  std::vector<sc::tool::Command> commands;
+  for (auto add : {sc::tool::add_gate_commands, sc::tool::add_history_commands, sc::tool::add_dashboard_commands})
+    for (auto& c : add(app)) commands.push_back(std::move(c));
+
   CLI11_PARSE(app, argc, argv);
   int rc = 0;
   try {
+    const auto chosen = std::find_if(commands.begin(), commands.end(), [](const auto& c) { return bool(*c.app); });
     if (*run_cmd) {
-      rc = run(output, library_root, device, filter, max_samples, !no_validation);
+      rc = sc::tool::run_suite(run_options, nullptr);
+    } else if (chosen != commands.end()) {
+      rc = chosen->run();
     } else if (*list_cmd) {
       for (const auto* f : sc::Registry::global().match(filter))
         std::printf("%-16s %-22s %s\n", f->name().c_str(), f->file.c_str(), f->domain_note.c_str());

@@ -1,0 +1,83 @@
+// The run history: every results document recorded in an SQLite database (default
+// <build>/history.sqlite; --history or SHADERCONF_HISTORY; "off" records nothing).
+//
+// One transaction per run (BEGIN IMMEDIATE ... COMMIT): a run interrupted half-way, by an
+// exception or by the process dying, leaves no partial record, because SQLite rolls back an
+// uncommitted transaction when the connection closes or, after a crash, when the database is
+// next opened. Several writers at once: the database is in WAL mode and waits up to
+// kBusyTimeoutMs for a lock instead of failing; BEGIN IMMEDIATE takes the write lock before
+// the first read, so two writers never deadlock upgrading a read lock.
+//
+// A document is recorded once: its digest (of the whole JSON) is unique, so importing the
+// same results file twice, or a file a run already recorded, adds nothing.
+#pragma once
+
+#include <cstdint>
+#include <filesystem>
+#include <functional>
+#include <string>
+#include <vector>
+
+#include <nlohmann/json.hpp>
+
+struct sqlite3;
+
+namespace sc {
+
+inline constexpr int kBusyTimeoutMs = 10000;
+
+struct HistoryRun {
+  int64_t id = 0;
+  std::string digest, source;  // source: "run", or the imported file's path
+  std::string commit, branch;
+  bool dirty = false;
+  std::string driver_key, driver_name, driver_info, driver_version, device;
+  std::string created, recorded;  // ISO 8601 UTC: when the run started, when it was recorded
+};
+
+struct HistoryFunction {
+  int64_t run_id = 0;
+  std::string id, function, file, verdict;
+  bool flaky = false;
+  uint64_t samples = 0, values = 0, failed = 0, nonfinite = 0;
+  uint64_t max_ulp = 0, p50_ulp = 0, p99_ulp = 0, p999_ulp = 0;
+  double mean_ulp = 0;
+  std::vector<std::string> bins;  // histogram bin labels
+  std::vector<uint64_t> counts;   // and counts
+  uint64_t hist_nonfinite = 0;
+};
+
+class History {
+ public:
+  // Opens or creates the database (and its directory). Throws sc::Error naming the path.
+  explicit History(const std::filesystem::path& path);
+  ~History();
+  History(const History&) = delete;
+  History& operator=(const History&) = delete;
+
+  struct Recorded {
+    int64_t run_id = 0;
+    bool duplicate = false;  // this document was already recorded; nothing added
+  };
+  // Records one results document in one transaction. `after_function` (tests only) is
+  // called after each function's row is written, inside the transaction: a test makes it
+  // throw, or kill the process, to interrupt the recording half-way.
+  Recorded record(const nlohmann::json& results, const std::string& source,
+                  const std::function<void(size_t)>& after_function = {});
+
+  std::vector<HistoryRun> runs() const;  // oldest first
+  std::vector<HistoryFunction> functions(int64_t run_id) const;
+  std::vector<HistoryFunction> all_functions() const;  // every run's, by run then function
+  std::string integrity_check() const;                 // "ok" when sound
+  const std::filesystem::path& path() const { return path_; }
+
+ private:
+  void exec(const std::string& sql);
+  sqlite3* db_ = nullptr;
+  std::filesystem::path path_;
+};
+
+// The history path: `option`, else SHADERCONF_HISTORY, else `default_path`; empty for "off".
+std::filesystem::path history_path(const std::string& option, const std::filesystem::path& default_path);
+
+}  // namespace sc

@@ -1,0 +1,191 @@
+// The dashboard (harness/dashboard.h): its panels, charts and golden images from a history made
+// by hand, and the page of two real runs in headless Chromium, which must load it with no
+// console error and find every function's panel and charts.
+#include <gtest/gtest.h>
+
+#include <fstream>
+#include <regex>
+
+#include "harness/dashboard.h"
+#include "harness/history.h"
+#include "tests/tool_run.h"
+
+namespace sc::testing {
+namespace {
+
+using nlohmann::json;
+namespace fs = std::filesystem;
+
+json doc(const std::string& driver_id, const std::string& created, const std::vector<std::pair<std::string, uint64_t>>& fns) {
+  json f = json::array();
+  for (const auto& [id, max] : fns)
+    f.push_back({{"id", id},
+                 {"function", id},
+                 {"file", "common/brdf.glsl"},
+                 {"samples", 1 << 20},
+                 {"values", 1 << 20},
+                 {"verdict", "pass"},
+                 {"stats", {{"max_ulp", max}, {"p999_ulp", max / 2}, {"nonfinite", 0}}},
+                 {"histogram", {{"bins", {"0", "1", "2", "3-4"}}, {"counts", {100, 10, 1, 0}}, {"nonfinite", 2}}}});
+  return {{"format", "shaderconf-results"},
+          {"created", created},
+          {"driver", {{"driver_id", driver_id}, {"driver_name", driver_id == "MESA_LLVMPIPE" ? "llvmpipe" : "radv"},
+                      {"driver_info", "Mesa 22.3.6"}}},
+          {"functions", f}};
+}
+
+size_t count(const std::string& text, const std::string& what) {
+  size_t n = 0;
+  for (size_t at = text.find(what); at != std::string::npos; at = text.find(what, at + 1)) ++n;
+  return n;
+}
+
+TEST(Dashboard, OnePanelPerFunctionWithEachDriverSideBySideAndTheTrendOfEveryRun) {
+  TempDir tmp;
+  History h(tmp.path() / "h.sqlite");
+  h.record(doc("MESA_LLVMPIPE", "2026-12-12T10:00:00Z", {{"D_GGX", 2807}, {"F<&>", 9}}), "run");
+  h.record(doc("MESA_RADV", "2026-12-12T10:30:00Z", {{"D_GGX", 12}}), "radv.json");
+  h.record(doc("MESA_LLVMPIPE", "2026-12-12T11:00:00Z", {{"D_GGX", 2900}, {"F<&>", 9}}), "run");
+  const fs::path page = write_dashboard(h, tmp.path() / "out", {tmp.path() / "no-golden"});
+  const std::string html = read_text(page);
+  EXPECT_EQ(count(html, "<section class=\"panel\""), 2u);
+  EXPECT_NE(html.find("<section class=\"panel\" id=\"fn-D_GGX\""), std::string::npos);
+  // A name is escaped in the page and reduced to [A-Za-z0-9_-] in its anchor.
+  EXPECT_NE(html.find("id=\"fn-F___\""), std::string::npos);
+  EXPECT_NE(html.find("F&lt;&amp;&gt;"), std::string::npos);
+  EXPECT_EQ(html.find("F<&>"), std::string::npos);
+  // D_GGX: both drivers side by side; lavapipe's trend has two points per series, radv's one.
+  EXPECT_NE(html.find("id=\"fn-D_GGX--MESA_LLVMPIPE\""), std::string::npos);
+  EXPECT_NE(html.find("id=\"fn-D_GGX--MESA_RADV\""), std::string::npos);
+  EXPECT_NE(html.find("class=\"trend\" data-function=\"D_GGX\" data-driver=\"MESA_LLVMPIPE\" data-points=\"2\""),
+            std::string::npos);
+  EXPECT_NE(html.find("class=\"trend\" data-function=\"D_GGX\" data-driver=\"MESA_RADV\" data-points=\"1\""),
+            std::string::npos);
+  EXPECT_NE(html.find("max 2900 ULP"), std::string::npos) << "the histogram is of the latest run";
+  // F<&> never ran on radv: said so rather than left out.
+  EXPECT_NE(html.find("never run on this driver"), std::string::npos);
+  // 4 finite bins + the non-finite one.
+  EXPECT_NE(html.find("<rect class=\"bar nonfinite\""), std::string::npos);
+  EXPECT_NE(html.find("non-finite: 2 values"), std::string::npos);
+  // Self-contained: nothing fetched from the network.
+  EXPECT_EQ(html.find("http://"), std::string::npos);
+  EXPECT_EQ(html.find("https://"), std::string::npos);
+  EXPECT_NE(html.find("none yet"), std::string::npos);
+}
+
+TEST(Dashboard, GoldenImagesOfAFunctionAreCopiedBesideThePageAndShown) {
+  TempDir tmp;
+  const fs::path golden = tmp.path() / "golden";
+  fs::create_directories(golden / "D_GGX");
+  fs::create_directories(golden / "MESA_LLVMPIPE");
+  fs::create_directories(golden / "baseline");
+  std::ofstream(golden / "D_GGX" / "heatmap.png") << "png";
+  std::ofstream(golden / "MESA_LLVMPIPE" / "D_GGX_reference.svg") << "<svg xmlns='http://www.w3.org/2000/svg'/>";
+  std::ofstream(golden / "D_GGXother.png") << "not D_GGX's";
+  std::ofstream(golden / "baseline" / "D_GGX.png") << "baselines are not images of the page";
+  History h(tmp.path() / "h.sqlite");
+  h.record(doc("MESA_LLVMPIPE", "2026-12-12T10:00:00Z", {{"D_GGX", 2807}}), "run");
+  const fs::path out = tmp.path() / "out";
+  const std::string html = read_text(write_dashboard(h, out, {golden}));
+  EXPECT_NE(html.find("<img src=\"golden/D_GGX/heatmap.png\""), std::string::npos) << html;
+  EXPECT_NE(html.find("<img src=\"golden/MESA_LLVMPIPE/D_GGX_reference.svg\""), std::string::npos);
+  EXPECT_EQ(html.find("D_GGXother"), std::string::npos);
+  EXPECT_EQ(html.find("baseline/D_GGX.png"), std::string::npos);
+  EXPECT_TRUE(fs::exists(out / "golden" / "D_GGX" / "heatmap.png"));
+}
+
+// --- headless Chromium -----------------------------------------------------------------
+
+std::string chromium_binary() {
+  for (const char* c : {"/usr/bin/chromium", "/usr/bin/chromium-browser"})
+    if (fs::exists(c)) return c;
+  return {};
+}
+
+// One headless Chromium call: a fresh profile, nothing in the background that could reach
+// the network, root-safe (--no-sandbox).
+ToolRun chromium(const std::string& args, const fs::path& profile) {
+  return run_command(chromium_binary() +
+                     " --headless --no-sandbox --disable-gpu --no-first-run --disable-background-networking"
+                     " --disable-component-update --disable-sync --user-data-dir=" +
+                     profile.string() + " " + args);
+}
+
+// The data-console-errors attribute the page's first script keeps on <html>.
+std::string console_errors(const std::string& dom) {
+  std::smatch m;
+  if (!std::regex_search(dom, m, std::regex("<html[^>]*data-console-errors=\"([^\"]*)\""))) return "(attribute missing)";
+  return m[1];
+}
+
+class DashboardInChromium : public ::testing::Test {
+ protected:
+  void SetUp() override {
+    if (chromium_binary().empty())
+      GTEST_SKIP() << "chromium is not installed (tools/bootstrap installs it; Debian package 'chromium'): "
+                      "the dashboard is not tested in a browser";
+  }
+};
+
+// Two recorded runs of the suite, the dashboard of them, the page in Chromium.
+TEST_F(DashboardInChromium, ThePageOfTwoRunsLoadsCleanlyWithEveryPanelAndChart) {
+  TempDir tmp;
+  const fs::path db = tmp.path() / "h.sqlite", out = tmp.path() / "dashboard", res = tmp.path() / "r.json";
+  for (int i = 0; i < 2; ++i) {
+    // The functions of brdf.glsl: the page, not the whole suite, is under test here.
+    const ToolRun r = run_tool("run --filter common/brdf.glsl --history " + db.string() + " -o " + res.string());
+    ASSERT_LE(r.rc, 1) << r.output;  // a failing function still has a panel
+  }
+  const ToolRun d = run_tool("dashboard --history " + db.string() + " -o " + out.string());
+  ASSERT_EQ(d.rc, 0) << d.output;
+  const fs::path page = out / "index.html";
+
+  const ToolRun dom = chromium("--dump-dom file://" + page.string(), tmp.path() / "profile1");
+  ASSERT_EQ(dom.rc, 0) << dom.output;
+  EXPECT_EQ(console_errors(dom.output), "[]") << "console errors while loading " << page;
+
+  const json latest = json::parse(read_text(res));
+  const size_t n = latest["functions"].size();
+  ASSERT_GT(n, 0u);
+  EXPECT_NE(dom.output.find("data-panels-drawn=\"" + std::to_string(n) + "\""), std::string::npos)
+      << "the page's script counts the panels with a histogram and a trend; expected " << n;
+  for (const auto& f : latest["functions"]) {
+    const std::string id = f["id"];
+    const std::string anchor = dashboard_anchor(id);
+    EXPECT_NE(dom.output.find("<section class=\"panel\" id=\"" + anchor + "\""), std::string::npos) << id;
+    EXPECT_NE(dom.output.find("class=\"histogram\" data-function=\"" + id + "\""), std::string::npos) << id;
+    EXPECT_NE(dom.output.find("class=\"trend\" data-function=\"" + id + "\" data-driver=\"MESA_LLVMPIPE\" data-points=\"2\""),
+              std::string::npos)
+        << id << ": two recorded runs are two points of its trend";
+  }
+
+  fs::create_directories(test_results_dir());
+  const fs::path shot = test_results_dir() / "dashboard.png";
+  fs::remove(shot);
+  const ToolRun s = chromium("--window-size=1280,2400 --screenshot=" + shot.string() + " file://" + page.string(),
+                             tmp.path() / "profile2");
+  ASSERT_EQ(s.rc, 0) << s.output;
+  ASSERT_TRUE(fs::exists(shot)) << s.output;
+  EXPECT_GT(fs::file_size(shot), 10000u) << "a blank screenshot? " << shot;
+  std::printf("screenshot: %s\n", shot.c_str());
+}
+
+// The check itself: a page that throws and logs an error is caught.
+TEST_F(DashboardInChromium, ConsoleErrorsAreCaught) {
+  TempDir tmp;
+  History h(tmp.path() / "h.sqlite");
+  h.record(doc("MESA_LLVMPIPE", "2026-12-12T10:00:00Z", {{"D_GGX", 2807}}), "run");
+  const fs::path page = write_dashboard(h, tmp.path() / "out", {});
+  std::string html = read_text(page);
+  html.replace(html.find("</body>"), 7,
+               "<script>console.error('deliberate'); no_such_function();</script><img src=\"missing.png\"></body>");
+  std::ofstream(page, std::ios::trunc) << html;
+  const ToolRun dom = chromium("--dump-dom file://" + page.string(), tmp.path() / "profile");
+  ASSERT_EQ(dom.rc, 0) << dom.output;
+  const std::string errors = console_errors(dom.output);
+  EXPECT_NE(errors.find("console.error: deliberate"), std::string::npos) << errors;
+  EXPECT_NE(errors.find("no_such_function"), std::string::npos) << errors;
+}
+
+}  // namespace
+}  // namespace sc::testing

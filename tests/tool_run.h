@@ -1,0 +1,74 @@
+// Test support for tests that drive the shaderconf tool as CI does: a temporary directory, the
+// tool run with its output captured, a file read whole.
+#pragma once
+
+#include <gtest/gtest.h>
+#include <sys/wait.h>
+#include <unistd.h>
+
+#include <cstdio>
+#include <cstdlib>
+#include <filesystem>
+#include <fstream>
+#include <sstream>
+#include <string>
+
+namespace sc::testing {
+
+class TempDir {
+ public:
+  TempDir() {
+    char tmpl[] = "/tmp/shaderconf-test-XXXXXX";
+    const char* d = mkdtemp(tmpl);
+    if (!d) throw std::runtime_error("mkdtemp failed");
+    path_ = d;
+  }
+  ~TempDir() {
+    std::error_code ec;
+    if (!std::getenv("SHADERCONF_KEEP_TEST_DIRS")) std::filesystem::remove_all(path_, ec);
+  }
+  const std::filesystem::path& path() const { return path_; }
+
+ private:
+  std::filesystem::path path_;
+};
+
+// The tool of this build tree: SHADERCONF_TOOL, else <build>/tools/shaderconf beside this
+// test binary's <build>/tests/.
+inline std::filesystem::path tool_path() {
+  if (const char* t = std::getenv("SHADERCONF_TOOL")) return t;
+  return std::filesystem::read_symlink("/proc/self/exe").parent_path().parent_path() / "tools" / "shaderconf";
+}
+
+// Where test artefacts (screenshots) go: <build>/test-results, beside ctest's JUnit files.
+inline std::filesystem::path test_results_dir() {
+  return std::filesystem::read_symlink("/proc/self/exe").parent_path().parent_path() / "test-results";
+}
+
+struct ToolRun {
+  int rc = -1;
+  std::string output;  // stdout and stderr, with the command line first
+};
+
+inline ToolRun run_command(const std::string& cmd) {
+  ToolRun r;
+  r.output = "$ " + cmd + "\n";
+  FILE* p = popen((cmd + " 2>&1").c_str(), "r");
+  if (!p) return r;
+  char buf[4096];
+  for (size_t n; (n = fread(buf, 1, sizeof buf, p)) > 0;) r.output.append(buf, n);
+  const int status = pclose(p);
+  r.rc = WIFEXITED(status) ? WEXITSTATUS(status) : 128 + (WIFSIGNALED(status) ? WTERMSIG(status) : 0);
+  return r;
+}
+
+inline ToolRun run_tool(const std::string& args) { return run_command(tool_path().string() + " " + args); }
+
+inline std::string read_text(const std::filesystem::path& p) {
+  std::ifstream in(p);
+  std::stringstream s;
+  s << in.rdbuf();
+  return s.str();
+}
+
+}  // namespace sc::testing

@@ -1,0 +1,48 @@
+// The subcommands beyond `run`, each in its own file (gate.cpp: gate, baseline, affected;
+// history.cpp: history; dashboard.cpp: dashboard). Their logic lives in harness/ (gate,
+// affected, history, dashboard, junit), where the tests reach it; these files only parse
+// options, read and write files and print.
+#pragma once
+
+#include <CLI/CLI.hpp>
+#include <filesystem>
+#include <functional>
+#include <memory>
+#include <string>
+#include <vector>
+
+#include <nlohmann/json.hpp>
+
+namespace sc::tool {
+
+// Options of one suite run, shared by `run`, `gate` and `baseline update`.
+struct RunOptions {
+  std::string output, library_root, device, filter, junit, history;
+  size_t max_samples = 0;
+  bool validation = true;
+  int repeat = 1;
+  // Set by the caller when the selection is not the user's filter (gate --since).
+  std::vector<std::string> only_ids;
+  bool only = false;
+};
+void add_run_options(CLI::App* cmd, RunOptions& o);
+
+// Runs the suite, prints the table, writes --output and --junit, records the run in the
+// history. *doc receives the results document. Returns the exit status of `run`.
+int run_suite(const RunOptions& o, nlohmann::json* doc);
+
+struct Command {
+  CLI::App* app = nullptr;
+  std::function<int()> run;
+};
+
+std::vector<Command> add_gate_commands(CLI::App& app);       // gate, baseline update, affected
+std::vector<Command> add_history_commands(CLI::App& app);    // history import, history list
+std::vector<Command> add_dashboard_commands(CLI::App& app);  // dashboard
+
+// Where things are by default: the source tree's golden/ and the build tree's history.
+std::filesystem::path source_dir();
+std::filesystem::path default_history();
+nlohmann::json read_json_file(const std::filesystem::path& path);
+
+}  // namespace sc::tool

@@ -1,0 +1,55 @@
+// shaderconf history import | list: the run history (harness/history.h).
+#include <cstdio>
+
+#include "harness/error.h"
+#include "harness/history.h"
+#include "tools/commands.h"
+
+namespace sc::tool {
+
+namespace {
+
+History open_history(const std::string& option) {
+  const auto path = history_path(option, default_history());
+  if (path.empty()) throw Error("the history is off (SHADERCONF_HISTORY=off): give --history PATH");
+  return History(path);
+}
+
+}  // namespace
+
+std::vector<Command> add_history_commands(CLI::App& app) {
+  struct Opts {
+    std::string history;
+    std::vector<std::string> files;
+  };
+  auto o = std::make_shared<Opts>();
+  auto* hist = app.add_subcommand("history", "the run history (SQLite; default <build>/history.sqlite)");
+  hist->require_subcommand(1);
+  hist->add_option("--history", o->history, "history database (default: SHADERCONF_HISTORY, then <build>/history.sqlite)");
+  auto* imp = hist->add_subcommand("import", "record results files from other machines");
+  imp->add_option("files", o->files, "results files")->required();
+  auto* list = hist->add_subcommand("list", "the recorded runs");
+  std::vector<Command> out;
+  out.push_back({imp, [o]() -> int {
+                   History h = open_history(o->history);
+                   for (const auto& f : o->files) {
+                     const auto rec = h.record(read_json_file(f), f);
+                     std::printf("%s: %s run %lld\n", f.c_str(), rec.duplicate ? "already recorded as" : "recorded as",
+                                 (long long)rec.run_id);
+                   }
+                   return 0;
+                 }});
+  out.push_back({list, [o]() -> int {
+                   History h = open_history(o->history);
+                   std::printf("%-5s %-21s %-12s %-10s %-16s %-36s %s\n", "run", "created", "commit", "branch", "driver",
+                               "driver version", "source");
+                   for (const auto& r : h.runs())
+                     std::printf("%-5lld %-21s %-12s %-10s %-16s %-36s %s\n", (long long)r.id, r.created.c_str(),
+                                 (r.commit.substr(0, 10) + (r.dirty ? "+" : "")).c_str(), r.branch.c_str(),
+                                 r.driver_key.c_str(), r.driver_info.c_str(), r.source.c_str());
+                   return 0;
+                 }});
+  return out;
+}
+
+}  // namespace sc::tool
