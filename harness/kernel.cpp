@@ -72,46 +72,100 @@ double default_timeout_seconds() {
   return 30.0;
 }
 
+DescriptorSets::DescriptorSets(Context& ctx, const std::vector<BufferBinding>& buffers,
+                               const std::vector<ImageBinding>& images, VkShaderStageFlags stages)
+    : ctx_(ctx) {
+  VkDevice dev = ctx.device();
+  uint32_t n_sets = 0, n_storage = 0, n_uniform = 0;
+  for (const auto& b : buffers) {
+    n_sets = std::max(n_sets, b.set + 1);
+    (b.uniform ? n_uniform : n_storage)++;
+  }
+  for (const auto& i : images) n_sets = std::max(n_sets, i.set + 1);
+  auto buffer_type = [](const BufferBinding& b) {
+    return b.uniform ? VK_DESCRIPTOR_TYPE_UNIFORM_BUFFER : VK_DESCRIPTOR_TYPE_STORAGE_BUFFER;
+  };
+  for (uint32_t set = 0; set < n_sets; ++set) {
+    std::vector<VkDescriptorSetLayoutBinding> lb;
+    for (const auto& b : buffers)
+      if (b.set == set) lb.push_back({b.binding, buffer_type(b), 1, stages, nullptr});
+    for (const auto& i : images)
+      if (i.set == set) lb.push_back({i.binding, VK_DESCRIPTOR_TYPE_COMBINED_IMAGE_SAMPLER, 1, stages, nullptr});
+    VkDescriptorSetLayoutCreateInfo li{VK_STRUCTURE_TYPE_DESCRIPTOR_SET_LAYOUT_CREATE_INFO};
+    li.bindingCount = uint32_t(lb.size());
+    li.pBindings = lb.data();
+    VkDescriptorSetLayout layout = VK_NULL_HANDLE;
+    vk_check(vkCreateDescriptorSetLayout(dev, &li, nullptr, &layout), "vkCreateDescriptorSetLayout");
+    layouts_.push_back(layout);
+  }
+  if (n_sets == 0) return;
+  std::vector<VkDescriptorPoolSize> sizes;
+  if (n_storage) sizes.push_back({VK_DESCRIPTOR_TYPE_STORAGE_BUFFER, n_storage});
+  if (n_uniform) sizes.push_back({VK_DESCRIPTOR_TYPE_UNIFORM_BUFFER, n_uniform});
+  if (!images.empty()) sizes.push_back({VK_DESCRIPTOR_TYPE_COMBINED_IMAGE_SAMPLER, uint32_t(images.size())});
+  VkDescriptorPoolCreateInfo dpi{VK_STRUCTURE_TYPE_DESCRIPTOR_POOL_CREATE_INFO};
+  dpi.maxSets = n_sets;
+  dpi.poolSizeCount = uint32_t(sizes.size());
+  dpi.pPoolSizes = sizes.data();
+  vk_check(vkCreateDescriptorPool(dev, &dpi, nullptr, &pool_), "vkCreateDescriptorPool");
+  sets_.resize(n_sets);
+  VkDescriptorSetAllocateInfo dai{VK_STRUCTURE_TYPE_DESCRIPTOR_SET_ALLOCATE_INFO};
+  dai.descriptorPool = pool_;
+  dai.descriptorSetCount = n_sets;
+  dai.pSetLayouts = layouts_.data();
+  vk_check(vkAllocateDescriptorSets(dev, &dai, sets_.data()), "vkAllocateDescriptorSets");
+  std::vector<VkDescriptorBufferInfo> binfo(buffers.size());
+  std::vector<VkDescriptorImageInfo> iinfo(images.size());
+  std::vector<VkWriteDescriptorSet> writes;
+  for (size_t i = 0; i < buffers.size(); ++i) {
+    binfo[i] = {buffers[i].buffer->handle(), 0, VK_WHOLE_SIZE};
+    VkWriteDescriptorSet w{VK_STRUCTURE_TYPE_WRITE_DESCRIPTOR_SET};
+    w.dstSet = sets_[buffers[i].set];
+    w.dstBinding = buffers[i].binding;
+    w.descriptorCount = 1;
+    w.descriptorType = buffer_type(buffers[i]);
+    w.pBufferInfo = &binfo[i];
+    writes.push_back(w);
+  }
+  for (size_t i = 0; i < images.size(); ++i) {
+    iinfo[i] = {images[i].sampler->handle(), images[i].image->view(), VK_IMAGE_LAYOUT_SHADER_READ_ONLY_OPTIMAL};
+    VkWriteDescriptorSet w{VK_STRUCTURE_TYPE_WRITE_DESCRIPTOR_SET};
+    w.dstSet = sets_[images[i].set];
+    w.dstBinding = images[i].binding;
+    w.descriptorCount = 1;
+    w.descriptorType = VK_DESCRIPTOR_TYPE_COMBINED_IMAGE_SAMPLER;
+    w.pImageInfo = &iinfo[i];
+    writes.push_back(w);
+  }
+  vkUpdateDescriptorSets(dev, uint32_t(writes.size()), writes.data(), 0, nullptr);
+}
+
+DescriptorSets::~DescriptorSets() {
+  if (ctx_.poisoned()) return;
+  if (pool_) vkDestroyDescriptorPool(ctx_.device(), pool_, nullptr);
+  for (auto l : layouts_) vkDestroyDescriptorSetLayout(ctx_.device(), l, nullptr);
+}
+
+void DescriptorSets::bind(VkCommandBuffer cb, VkPipelineBindPoint point, VkPipelineLayout layout) const {
+  if (!sets_.empty())
+    vkCmdBindDescriptorSets(cb, point, layout, 0, uint32_t(sets_.size()), sets_.data(), 0, nullptr);
+}
+
 ComputeKernel::ComputeKernel(Context& ctx, std::string name, const std::vector<uint32_t>& spirv,
                              std::vector<BufferBinding> bindings, uint32_t push_constant_bytes,
-                             uint32_t local_size_x)
-    : ctx_(ctx), name_(std::move(name)), local_size_x_(local_size_x), push_bytes_(push_constant_bytes) {
+                             uint32_t local_size_x, std::vector<ImageBinding> images)
+    : ctx_(ctx), name_(std::move(name)), local_size_x_(local_size_x), push_bytes_(push_constant_bytes),
+      sets_(ctx, bindings, images, VK_SHADER_STAGE_COMPUTE_BIT) {
   VkDevice dev = ctx.device();
   VkShaderModuleCreateInfo mi{VK_STRUCTURE_TYPE_SHADER_MODULE_CREATE_INFO};
   mi.codeSize = spirv.size() * 4;
   mi.pCode = spirv.data();
   vk_check(vkCreateShaderModule(dev, &mi, nullptr, &module_), "vkCreateShaderModule");
 
-  uint32_t n_sets = 0, n_storage = 0, n_uniform = 0;
-  for (const auto& b : bindings) {
-    n_sets = std::max(n_sets, b.set + 1);
-    (b.uniform ? n_uniform : n_storage)++;
-  }
-  // One layout per set index up to the highest used: a kernel whose library declarations sit
-  // in set 0 and whose harness I/O sits in set 3 gets empty layouts for sets 1 and 2.
-  for (uint32_t set = 0; set < n_sets; ++set) {
-    std::vector<VkDescriptorSetLayoutBinding> lb;
-    for (const auto& b : bindings) {
-      if (b.set != set) continue;
-      VkDescriptorSetLayoutBinding x{};
-      x.binding = b.binding;
-      x.descriptorType = b.uniform ? VK_DESCRIPTOR_TYPE_UNIFORM_BUFFER : VK_DESCRIPTOR_TYPE_STORAGE_BUFFER;
-      x.descriptorCount = 1;
-      x.stageFlags = VK_SHADER_STAGE_COMPUTE_BIT;
-      lb.push_back(x);
-    }
-    VkDescriptorSetLayoutCreateInfo li{VK_STRUCTURE_TYPE_DESCRIPTOR_SET_LAYOUT_CREATE_INFO};
-    li.bindingCount = uint32_t(lb.size());
-    li.pBindings = lb.data();
-    VkDescriptorSetLayout layout = VK_NULL_HANDLE;
-    vk_check(vkCreateDescriptorSetLayout(dev, &li, nullptr, &layout), "vkCreateDescriptorSetLayout");
-    set_layouts_.push_back(layout);
-  }
-
   VkPushConstantRange pr{VK_SHADER_STAGE_COMPUTE_BIT, 0, push_constant_bytes};
   VkPipelineLayoutCreateInfo pli{VK_STRUCTURE_TYPE_PIPELINE_LAYOUT_CREATE_INFO};
-  pli.setLayoutCount = uint32_t(set_layouts_.size());
-  pli.pSetLayouts = set_layouts_.data();
+  pli.setLayoutCount = uint32_t(sets_.layouts().size());
+  pli.pSetLayouts = sets_.layouts().data();
   pli.pushConstantRangeCount = push_constant_bytes ? 1 : 0;
   pli.pPushConstantRanges = &pr;
   vk_check(vkCreatePipelineLayout(dev, &pli, nullptr, &layout_), "vkCreatePipelineLayout");
@@ -124,35 +178,6 @@ ComputeKernel::ComputeKernel(Context& ctx, std::string name, const std::vector<u
   ci.layout = layout_;
   vk_check(vkCreateComputePipelines(dev, VK_NULL_HANDLE, 1, &ci, nullptr, &pipeline_),
            "vkCreateComputePipelines");
-
-  if (n_sets > 0) {
-    std::vector<VkDescriptorPoolSize> sizes;
-    if (n_storage) sizes.push_back({VK_DESCRIPTOR_TYPE_STORAGE_BUFFER, n_storage});
-    if (n_uniform) sizes.push_back({VK_DESCRIPTOR_TYPE_UNIFORM_BUFFER, n_uniform});
-    VkDescriptorPoolCreateInfo dpi{VK_STRUCTURE_TYPE_DESCRIPTOR_POOL_CREATE_INFO};
-    dpi.maxSets = n_sets;
-    dpi.poolSizeCount = uint32_t(sizes.size());
-    dpi.pPoolSizes = sizes.data();
-    vk_check(vkCreateDescriptorPool(dev, &dpi, nullptr, &pool_), "vkCreateDescriptorPool");
-    sets_.resize(n_sets);
-    VkDescriptorSetAllocateInfo dai{VK_STRUCTURE_TYPE_DESCRIPTOR_SET_ALLOCATE_INFO};
-    dai.descriptorPool = pool_;
-    dai.descriptorSetCount = n_sets;
-    dai.pSetLayouts = set_layouts_.data();
-    vk_check(vkAllocateDescriptorSets(dev, &dai, sets_.data()), "vkAllocateDescriptorSets");
-  }
-  std::vector<VkDescriptorBufferInfo> infos(bindings.size());
-  std::vector<VkWriteDescriptorSet> writes(bindings.size());
-  for (size_t i = 0; i < bindings.size(); ++i) {
-    infos[i] = {bindings[i].buffer->handle(), 0, VK_WHOLE_SIZE};
-    writes[i] = {VK_STRUCTURE_TYPE_WRITE_DESCRIPTOR_SET};
-    writes[i].dstSet = sets_[bindings[i].set];
-    writes[i].dstBinding = bindings[i].binding;
-    writes[i].descriptorCount = 1;
-    writes[i].descriptorType = bindings[i].uniform ? VK_DESCRIPTOR_TYPE_UNIFORM_BUFFER : VK_DESCRIPTOR_TYPE_STORAGE_BUFFER;
-    writes[i].pBufferInfo = &infos[i];
-  }
-  vkUpdateDescriptorSets(dev, uint32_t(writes.size()), writes.data(), 0, nullptr);
 
   VkCommandPoolCreateInfo cpi{VK_STRUCTURE_TYPE_COMMAND_POOL_CREATE_INFO};
   cpi.flags = VK_COMMAND_POOL_CREATE_RESET_COMMAND_BUFFER_BIT;
@@ -176,10 +201,8 @@ ComputeKernel::~ComputeKernel() {
     if (busy_[size_t(i)]) vkWaitForFences(dev, 1, &fences_[size_t(i)], VK_TRUE, UINT64_MAX);
   for (auto f : fences_) vkDestroyFence(dev, f, nullptr);
   vkDestroyCommandPool(dev, command_pool_, nullptr);
-  if (pool_) vkDestroyDescriptorPool(dev, pool_, nullptr);
   vkDestroyPipeline(dev, pipeline_, nullptr);
   vkDestroyPipelineLayout(dev, layout_, nullptr);
-  for (auto l : set_layouts_) vkDestroyDescriptorSetLayout(dev, l, nullptr);
   vkDestroyShaderModule(dev, module_, nullptr);
 }
 
@@ -204,9 +227,7 @@ int ComputeKernel::submit(uint64_t invocations, std::span<const std::byte> push)
   bi.flags = VK_COMMAND_BUFFER_USAGE_ONE_TIME_SUBMIT_BIT;
   vk_check(vkBeginCommandBuffer(cb, &bi), "vkBeginCommandBuffer");
   vkCmdBindPipeline(cb, VK_PIPELINE_BIND_POINT_COMPUTE, pipeline_);
-  if (!sets_.empty())
-    vkCmdBindDescriptorSets(cb, VK_PIPELINE_BIND_POINT_COMPUTE, layout_, 0, uint32_t(sets_.size()),
-                            sets_.data(), 0, nullptr);
+  sets_.bind(cb, VK_PIPELINE_BIND_POINT_COMPUTE, layout_);
   if (push_bytes_) vkCmdPushConstants(cb, layout_, VK_SHADER_STAGE_COMPUTE_BIT, 0, push_bytes_, push.data());
   if (invocations) vkCmdDispatch(cb, uint32_t(gx), uint32_t(gy), 1);
   // Make the shader's writes visible to the host reading the mapped memory.

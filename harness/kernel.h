@@ -16,6 +16,7 @@
 #include <vector>
 
 #include "harness/context.h"
+#include "harness/texture.h"
 
 namespace sc {
 
@@ -64,6 +65,25 @@ struct BufferBinding {
 
 double default_timeout_seconds();  // SHADERCONF_TIMEOUT_S, else 30 s
 
+// Descriptor set layouts, pool and sets for buffers and combined image samplers, one layout per
+// set index up to the highest used (unused ones empty): shared by compute and fragment kernels.
+class DescriptorSets {
+ public:
+  DescriptorSets(Context& ctx, const std::vector<BufferBinding>& buffers,
+                 const std::vector<ImageBinding>& images, VkShaderStageFlags stages);
+  ~DescriptorSets();
+  DescriptorSets(const DescriptorSets&) = delete;
+  DescriptorSets& operator=(const DescriptorSets&) = delete;
+  const std::vector<VkDescriptorSetLayout>& layouts() const { return layouts_; }
+  void bind(VkCommandBuffer cb, VkPipelineBindPoint point, VkPipelineLayout layout) const;
+
+ private:
+  Context& ctx_;
+  std::vector<VkDescriptorSetLayout> layouts_;
+  VkDescriptorPool pool_ = VK_NULL_HANDLE;
+  std::vector<VkDescriptorSet> sets_;
+};
+
 class ComputeKernel {
  public:
   // `local_size_x` must equal the shader's; invocations are numbered
@@ -71,7 +91,7 @@ class ComputeKernel {
   // so any count fits under the device's per-dimension workgroup limit.
   ComputeKernel(Context& ctx, std::string name, const std::vector<uint32_t>& spirv,
                 std::vector<BufferBinding> bindings, uint32_t push_constant_bytes = 0,
-                uint32_t local_size_x = 256);
+                uint32_t local_size_x = 256, std::vector<ImageBinding> images = {});
   ~ComputeKernel();
   ComputeKernel(const ComputeKernel&) = delete;
   ComputeKernel& operator=(const ComputeKernel&) = delete;
@@ -93,11 +113,9 @@ class ComputeKernel {
   std::string name_;
   uint32_t local_size_x_, push_bytes_;
   VkShaderModule module_ = VK_NULL_HANDLE;
-  std::vector<VkDescriptorSetLayout> set_layouts_;  // sets 0..max used; unused ones empty
+  DescriptorSets sets_;
   VkPipelineLayout layout_ = VK_NULL_HANDLE;
   VkPipeline pipeline_ = VK_NULL_HANDLE;
-  VkDescriptorPool pool_ = VK_NULL_HANDLE;
-  std::vector<VkDescriptorSet> sets_;
   VkCommandPool command_pool_ = VK_NULL_HANDLE;
   std::array<VkCommandBuffer, kInFlight> commands_{};
   std::array<VkFence, kInFlight> fences_{};

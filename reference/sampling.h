@@ -1,0 +1,101 @@
+// Vulkan texture sampling, independent of Vulkan: texel addressing and wrap modes, nearest and
+// linear filtering, and depth comparison. A result is a range [lo, hi]: what a conformant
+// driver may return.
+//
+// Rules (Vulkan spec, "Texel Filtering" and "Depth Compare Operation"; ../shared/docs/precision.md):
+// - Linear filtering at unnormalised coordinate u = s * width: i0 = floor(u - 0.5), weight
+//   alpha = frac(u - 0.5), with alpha kept to subTexelPrecisionBits fraction bits. Whether the
+//   driver truncates or rounds is not said, and lavapipe keeps full float precision (finer than
+//   its advertised 8 bits, lavapipe.md): every alpha' in [floor(alpha 2^b), ceil(alpha 2^b)] / 2^b
+//   and alpha itself are allowed.
+// - Each texel of a depth comparison gives 0 or 1; the filtered result is their weighted sum
+//   and must lie in [0, 1]. The sum is bilinear in (alpha, beta), so over the allowed weights
+//   its extremes sit at the corners of the allowed (alpha, beta) box.
+// - D32_SFLOAT references are not clamped (lavapipe.md; the spec clamps only for UNORM).
+// - Nearest: i = floor(u); array layer = round-half-to-even(r), clamped to the layers.
+#pragma once
+
+#include <algorithm>
+#include <cmath>
+#include <vector>
+
+namespace sc::ref {
+
+enum class Address { clamp_to_edge, clamp_to_border };
+enum class Compare { greater_or_equal, less_or_equal, greater, less };
+
+struct Texture2DArray {
+  int width = 1, height = 1, layers = 1;
+  std::vector<float> texels;  // layer-major, then rows, then texels
+  float border = 1.0f;        // FLOAT_OPAQUE_WHITE's depth / red
+  float fetch(int x, int y, int layer, Address a) const {
+    if (x < 0 || y < 0 || x >= width || y >= height) {
+      if (a == Address::clamp_to_border) return border;
+      x = std::clamp(x, 0, width - 1);
+      y = std::clamp(y, 0, height - 1);
+    }
+    return texels[(size_t(layer) * height + size_t(y)) * width + size_t(x)];
+  }
+};
+
+struct SampleRange {
+  double lo, hi;
+  bool contains(double v, double slack = 0) const { return v >= lo - slack && v <= hi + slack; }
+};
+
+inline int array_layer(const Texture2DArray& t, float r) {
+  return std::clamp(int(std::nearbyint(r)), 0, t.layers - 1);  // FE_TONEAREST: half to even
+}
+
+inline double compare(Compare op, double ref, double texel) {
+  switch (op) {
+    case Compare::greater_or_equal: return ref >= texel ? 1 : 0;
+    case Compare::less_or_equal: return ref <= texel ? 1 : 0;
+    case Compare::greater: return ref > texel ? 1 : 0;
+    case Compare::less: return ref < texel ? 1 : 0;
+  }
+  return 0;
+}
+
+// The allowed linear weights for a fractional position: [lo, hi].
+inline std::pair<double, double> allowed_weight(double frac, int sub_texel_bits) {
+  const double scale = std::ldexp(1.0, sub_texel_bits);
+  return {std::floor(frac * scale) / scale, std::min(1.0, std::ceil(frac * scale) / scale)};
+}
+
+// Bilinear filtering of f(texel) over the 2x2 footprint at (s, t), as a range over the allowed
+// weights. f maps a texel value to the filtered quantity (identity, or a depth comparison).
+template <class F>
+SampleRange linear(const Texture2DArray& tex, double s, double t, float layer, Address a,
+                   int sub_texel_bits, F f) {
+  const int l = array_layer(tex, layer);
+  const double u = s * tex.width - 0.5, v = t * tex.height - 0.5;
+  const int i0 = int(std::floor(u)), j0 = int(std::floor(v));
+  const double fa = u - i0, fb = v - j0;
+  const double c00 = f(tex.fetch(i0, j0, l, a)), c10 = f(tex.fetch(i0 + 1, j0, l, a));
+  const double c01 = f(tex.fetch(i0, j0 + 1, l, a)), c11 = f(tex.fetch(i0 + 1, j0 + 1, l, a));
+  const auto [alo, ahi] = allowed_weight(fa, sub_texel_bits);
+  const auto [blo, bhi] = allowed_weight(fb, sub_texel_bits);
+  double lo = INFINITY, hi = -INFINITY;
+  for (double al : {alo, ahi, fa})
+    for (double be : {blo, bhi, fb}) {
+      const double r = (1 - al) * (1 - be) * c00 + al * (1 - be) * c10 + (1 - al) * be * c01 + al * be * c11;
+      lo = std::min(lo, r);
+      hi = std::max(hi, r);
+    }
+  return {lo, hi};
+}
+
+inline SampleRange nearest(const Texture2DArray& tex, double s, double t, float layer, Address a) {
+  const double v = tex.fetch(int(std::floor(s * tex.width)), int(std::floor(t * tex.height)),
+                             array_layer(tex, layer), a);
+  return {v, v};
+}
+
+// texture(sampler2DArrayShadow, vec4(s, t, layer, ref)) with linear filtering.
+inline SampleRange shadow_linear(const Texture2DArray& tex, double s, double t, float layer, float ref,
+                                 Compare op, Address a, int sub_texel_bits) {
+  return linear(tex, s, t, layer, a, sub_texel_bits, [&](float texel) { return compare(op, ref, texel); });
+}
+
+}  // namespace sc::ref
