@@ -25,6 +25,10 @@ foreach(source ${library_tests})
   shaderconf_test(${name} ${label} ${source})
 endforeach()
 
+# The golden-image test also needs OpenImageIO (tools/CMakeLists.txt: shaderconf_golden).
+target_link_libraries(test_golden PRIVATE shaderconf_golden)
+target_compile_definitions(test_golden PRIVATE SHADERCONF_BINARY_DIR="${CMAKE_BINARY_DIR}")
+
 # The hung-shader test has a binary of its own: after it the device is busy for good.
 file(GLOB harness_tests CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/harness/test_*.cpp)
 list(FILTER harness_tests EXCLUDE REGEX "test_hang\\.cpp$")
