@@ -77,17 +77,32 @@ std::vector<float> unit_axis(size_t n) {
     s.insert(float(std::exp2(-t)));
     s.insert(float(1.0 - std::exp2(-t)));
   }
-  // Uniform fill; if rounding made duplicates, top up with midpoints of the widest gaps.
+  // Uniform fill. Near 1 the ramp's points collide (floats there are 2^-24 apart), so the
+  // set may come out short: top up with ever finer uniform grids (O(n log n), where filling
+  // the widest gap one point at a time was quadratic: 5 s for 2^20 points).
   const size_t want_uniform = n > s.size() ? n - s.size() : 0;
   for (size_t i = 1; i <= want_uniform; ++i) s.insert(float(double(i) / double(want_uniform + 1)));
+  for (size_t k = 2 * n + 1; s.size() < n; k = 2 * k + 1)  // midpoints of finer and finer grids
+    for (size_t i = 0; i < k && s.size() < n; ++i) s.insert(float((double(i) + 0.5) / double(k)));
   std::vector<float> v(s.begin(), s.end());
-  while (v.size() < n) {
-    size_t best = 0;
-    for (size_t i = 1; i + 1 < v.size(); ++i)
-      if (v[i + 1] - v[i] > v[best + 1] - v[best]) best = i;
-    v.insert(v.begin() + long(best) + 1, 0.5f * (v[best] + v[best + 1]));
+  // Drop the surplus evenly from the interior, keeping both ends and the special values.
+  if (v.size() > n) {
+    const auto special = unit_special_values();
+    std::vector<float> kept;
+    const size_t surplus = v.size() - n;
+    const double every = double(v.size()) / double(surplus);
+    size_t dropped = 0;
+    for (size_t i = 0; i < v.size(); ++i) {
+      const bool is_special = std::find(special.begin(), special.end(), v[i]) != special.end();
+      if (!is_special && dropped < surplus && double(i) + 0.5 >= double(dropped) * every + every / 2) {
+        ++dropped;
+        continue;
+      }
+      kept.push_back(v[i]);
+    }
+    v.swap(kept);
+    while (v.size() > n) v.erase(v.begin() + long(v.size() / 2));
   }
-  while (v.size() > n) v.erase(v.begin() + long(v.size() / 2));  // drop from the uniform middle
   return v;
 }
 
