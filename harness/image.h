@@ -2,8 +2,9 @@
 // texel, the driver's float-to-UNORM conversion included) and sampled images read with
 // texelFetch (the blue-noise texture of rand_pt).
 //
-// kernel.h's ComputeKernel binds buffers only; ImageKernel is the same flow for kernels that
-// also bind images: each image's host copy (a mapped staging buffer) is copied into the image
+// kernel.h's ComputeKernel binds buffers and sampled images (texture.h) that stay on the device;
+// run_image_kernel is the flow for kernels that write or read images the host must see: each
+// image's host copy (a mapped staging buffer) is copied into the image
 // before the dispatch and back after it, in one command buffer, so a test writes texels,
 // dispatches, and reads texels.
 #pragma once
