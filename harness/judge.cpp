@@ -45,7 +45,11 @@ void Judgement::add_stat(uint64_t sample, int component, const float* inputs, in
     else stats.add_nonfinite_mismatch();
     return;
   }
-  const uint64_t d = ulp_distance(gpu, ref);
+  uint64_t d;
+  if (abs_floor > 0 && std::fabs(reference) < abs_floor)
+    d = uint64_t(std::ceil(std::fabs(double(gpu) - reference) / ulp_of(abs_floor)));
+  else
+    d = ulp_distance(gpu, ref);
   stats.add_finite(d);
   if (d == 0 || (largest.size() == kKeepWorst && d <= largest.back().ulps_from_reference)) return;
   SampleFailure f;

@@ -78,6 +78,11 @@ class Judgement {
 
   void merge(const Judgement& o);
 
+  // Absolute-error mode: where |reference| < abs_floor the distance is counted in ulp(abs_floor)
+  // instead of the reference's own ulp. For components of unit vectors and quantities in
+  // [0, 1] the error that matters is absolute: a normal's x of 1e-30 against 0 is not
+  // "1e9 ULP" off. 0: plain ULP everywhere.
+  double abs_floor = 0;
   ErrorStats stats;        // distance from the reference, every constrained value
   ErrorStats width;        // ULP width of finite allowed sets, on the width subsample
   // How much of the allowed set the driver used, in percent: the GPU value's distance from

@@ -38,6 +38,9 @@ inline constexpr uint32_t kHarnessSet = 3;
 
 struct FunctionUnderTest {
   std::string function;                 // the GLSL name, e.g. "D_GGX"
+  // Statistics in absolute error below this magnitude (Judgement::abs_floor); verdicts are
+  // unaffected. 1 for unit-vector components and [0, 1] quantities.
+  double abs_floor = 0;
   std::string file;                     // library file, relative to the root: "common/brdf.glsl"
   std::vector<Param> params;
   std::string result;                   // GLSL result type

@@ -78,6 +78,7 @@ nlohmann::json to_json(const FunctionResult& r, const FunctionUnderTest& f) {
           {"samples", r.samples},
           {"values", j.values},
           {"stats", stats_json(j.stats)},
+          {"abs_floor", j.abs_floor},
           {"histogram", histogram_json(j.stats.histogram())},
           {"allowed",
            {{"judge", "interval"},

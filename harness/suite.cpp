@@ -55,6 +55,7 @@ void judge_parallel(const JudgeFn& judge, const float* in, const float* out, int
     return;
   }
   std::vector<Judgement> parts(threads);
+  for (auto& part : parts) part.abs_floor = into.abs_floor;
   std::vector<std::thread> pool;
   const uint64_t per = (count + threads - 1) / threads;
   for (unsigned t = 0; t < threads; ++t) {
@@ -144,6 +145,7 @@ FunctionResult SuiteRunner::run(const FunctionUnderTest& f, const Domain& domain
     r.setup_s = seconds_since(ts);
 
     const double timeout = options_.timeout_s > 0 ? options_.timeout_s : default_timeout_seconds();
+    r.judgement.abs_floor = f.abs_floor;
     dispatch_and_judge(kernel, in, out, win, wout, n, timeout, judge, r.judgement, r, options_.chunk);
     r.spec_verdict = r.judgement.passed() ? "pass" : "fail";
 

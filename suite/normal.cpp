@@ -71,6 +71,7 @@ auto decode = [](auto e) { return ref::decode_normal_r10g10b10a2(e); };
 
 SC_REGISTER_FUNCTION(FunctionUnderTest{
     .function = "get_shading_normal",
+    .abs_floor = 1.0,  // unit-vector components / [0, 1] values: absolute error near 0
     .file = "common/normal.glsl",
     .params = {{"vec3", "N"}, {"vec4", "tangent"}, {"vec2", "normal_rg"}, {"float", "normal_scale"}},
     .result = "vec3",
@@ -94,6 +95,7 @@ SC_REGISTER_FUNCTION(FunctionUnderTest{
 
 SC_REGISTER_FUNCTION(FunctionUnderTest{
     .function = "decode_normal_r10g10b10a2",
+    .abs_floor = 1.0,  // unit-vector components / [0, 1] values: absolute error near 0
     .file = "common/normal.glsl",
     .params = {{"vec4", "encoded"}},
     .result = "vec3",

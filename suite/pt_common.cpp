@@ -149,6 +149,7 @@ SC_REGISTER_FUNCTION(FunctionUnderTest{
 
 SC_REGISTER_FUNCTION(FunctionUnderTest{
     .function = "sample_cosine_hemisphere",
+    .abs_floor = 1.0,  // unit-vector components / [0, 1] values: absolute error near 0
     .file = "rt/pt_sampling.glsl",
     .params = {{"vec2", "xi"}},
     .result = "vec3",
@@ -177,6 +178,7 @@ SC_REGISTER_FUNCTION(FunctionUnderTest{
 
 SC_REGISTER_FUNCTION(FunctionUnderTest{
     .function = "sample_ggx_vndf",
+    .abs_floor = 1.0,  // unit-vector components / [0, 1] values: absolute error near 0
     .file = "rt/pt_sampling.glsl",
     .params = {{"vec3", "Ve"}, {"float", "roughness"}, {"vec2", "xi"}},
     .result = "vec3",

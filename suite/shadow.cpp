@@ -95,6 +95,7 @@ FunctionUnderTest select_cascade_for(int count) {
   note += ", blend width 0.1; result (cascade, blend_factor)";
   return FunctionUnderTest{
       .function = "select_cascade",
+    .abs_floor = 1.0,  // unit-vector components / [0, 1] values: absolute error near 0
       .file = "common/shadow.glsl",
       .params = {{"float", "view_depth"}},
       .result = "vec2",
@@ -116,6 +117,7 @@ FunctionUnderTest shadow_distance_fade_for(const std::string& id, float fade_wid
   auto f = [g](auto d) { return ref::shadow_distance_fade(d, g); };
   return FunctionUnderTest{
       .function = "shadow_distance_fade",
+    .abs_floor = 1.0,  // unit-vector components / [0, 1] values: absolute error near 0
       .file = "common/shadow.glsl",
       .params = {{"float", "view_depth"}},
       .result = "float",

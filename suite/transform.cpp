@@ -28,6 +28,7 @@ auto rotate = [](auto d, auto s, auto c) { return ref::rotate_y(d, s, c); };
 
 SC_REGISTER_FUNCTION(FunctionUnderTest{
     .function = "rotate_y",
+    .abs_floor = 1.0,  // unit-vector components / [0, 1] values: absolute error near 0
     .file = "common/transform.glsl",
     .params = {{"vec3", "d"}, {"float", "s"}, {"float", "c"}},
     .result = "vec3",

@@ -56,11 +56,13 @@ std::string compact(uint64_t x) {
   return fmt("%.3g", double(x));
 }
 
+int id_width = 16;  // widened to the longest function id of the run
+
 // Columns: the distance from the reference (max, p99.9), the allowed set's width (median and
 // p99, in ULP), how much of it the driver used (p99, percent of the way to the edge), the
 // failures of the spec judge, the strict judge's verdict, and the overall verdict.
 void print_header() {
-  std::printf("%-16s %-18s %8s %8s %7s %13s %6s %8s %-7s %-7s %6s\n", "function", "file", "samples",
+  std::printf("%-*s %-20s %8s %8s %7s %13s %6s %8s %-7s %-7s %6s\n", id_width, "function", "file", "samples",
               "max ULP", "p99.9", "width p50/99", "used", "failed", "strict", "verdict", "time");
 }
 
@@ -68,7 +70,7 @@ void print_row(const sc::FunctionResult& r) {
   const auto& j = r.judgement;
   const std::string width = compact(j.width.percentile(0.5)) + "/" + compact(j.width.percentile(0.99));
   const std::string used = std::to_string(j.usage.percentile(0.99)) + "%";
-  std::printf("%-16s %-18s %8llu %8s %7s %13s %6s %8llu %-7s %-7s %5.2fs\n", r.id.c_str(), r.file.c_str(),
+  std::printf("%-*s %-20s %8llu %8s %7s %13s %6s %8llu %-7s %-7s %5.2fs\n", id_width, r.id.c_str(), r.file.c_str(),
               (unsigned long long)r.samples, compact(j.stats.max_ulp()).c_str(),
               compact(j.stats.percentile(0.999)).c_str(), width.c_str(), used.c_str(),
               (unsigned long long)j.failed, r.strict_verdict.c_str(), r.verdict.c_str(), r.wall_s);
@@ -111,6 +113,7 @@ int sc::tool::run_suite(const RunOptions& o, nlohmann::json* doc_out) {
   std::printf("shaderconf run: %zu functions on %s (%s), library %s%s\n", selected.size(),
               ctx.info().name.c_str(), (ctx.info().driver_name + " " + ctx.info().driver_info).c_str(),
               info.library_root.c_str(), repeat > 1 ? (", each run " + std::to_string(repeat) + " times").c_str() : "");
+  for (const auto* f : selected) id_width = std::max(id_width, int(f->name().size()));
   print_header();
   const bool tty = isatty(fileno(stderr));
   std::vector<std::pair<const sc::FunctionUnderTest*, sc::FunctionResult>> results;
