@@ -149,17 +149,26 @@ class Interval {
     const double cb = split * b, bh = cb - (cb - b), bl = b - bh;
     return ((ah * bh - p) + ah * bl + al * bh) + al * bl;
   }
+  // True when x has at most 26 significant bits: a product of two such doubles is exact.
+  static bool short_significand(double x) {
+    return (std::bit_cast<uint64_t>(x) & ((uint64_t(1) << 27) - 1)) == 0;
+  }
   SC_HOT static double mul_down(double a, double b) {
     const double p = mul0(a, b);
     if (!std::isfinite(p)) return p;
     // A product that underflowed to 0 has a nonzero exact value of the product's sign.
     if (p == 0) return (a == 0 || b == 0 || (a < 0) == (b < 0)) ? 0.0 : -0x1p-1074;
-    if (std::fabs(p) > 0x1p1000 || std::fabs(p) < 0x1p-960) return down(p);
-    return product_error(a, b, p) < 0 ? next_down(p) : p;
+    // Floats (24 bits) and their closed results multiply exactly in double: no rounding to
+    // direct, and an exact one-operation result stays exact. Other products take one double
+    // ulp of outward slack instead of the exact error term: beside the gamma_k bound of a
+    // segment of two or more operations, that one ulp of double never shows in a float.
+    if (short_significand(a) && short_significand(b)) return p;
+    return down(p);
   }
   SC_HOT static double mul_up(double a, double b) { return -mul_down(-a, b); }
   // Quotients: the residual a - q*b (exact through product_error) says on which side of q the
-  // exact a/b lies.
+  // exact a/b lies. Exactness matters here: at an exact power-of-two quotient the 2.5-ulp
+  // widening that follows must use the smaller gap (tests/harness/test_interval.cpp).
   SC_HOT static double div_down(double a, double b) {
     const double q = a / b;
     if (!std::isfinite(q) || q == 0) return q == 0 && a != 0 && (a < 0) != (b < 0) ? -0x1p-1074 : q;
@@ -210,7 +219,7 @@ class Interval {
     r.v = a.v + b.v;
     r.lo = add_down(a.lo, b.lo);
     r.hi = add_up(a.hi, b.hi);
-    r.mag = add_up(a.mag, b.mag);
+    r.mag = (a.mag + b.mag) * (1 + 0x1p-52);  // a bound: outward slack, no exact rounding needed
     r.ops = a.ops + b.ops + 1;
     r.nan = a.nan || b.nan || std::isnan(r.lo) || std::isnan(r.hi);
     r.nonneg = a.nonneg && b.nonneg;
@@ -259,7 +268,7 @@ class Interval {
       }
       r.nonneg = a.nonneg && b.nonneg;
     }
-    r.mag = mul_up(a.mag, b.mag);
+    r.mag = mul0(a.mag, b.mag) * (1 + 0x1p-52);
     r.ops = a.ops + b.ops + 1;
     r.sum = a.sum || b.sum;
     r.nan = a.nan || b.nan || ((isinf(a) && contains0(b)) || (isinf(b) && contains0(a)));
