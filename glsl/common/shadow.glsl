@@ -40,7 +40,11 @@ const float SHADOW_MAX_RECEIVER_PLANE_GRADIENT = 0.01;
 // leaking from distant casters).
 const float SHADOW_MAX_PENUMBRA_TEXELS = 64.0;
 
-const float SHADOW_TWO_PI = 6.28318530717958647692;
+// The rotation of the Poisson disks spans one full turn centred on 0: cos and sin are only
+// bounded for arguments in [-pi, pi] (precision.md: nothing is promised outside), and
+// (noise - 0.5) * this stays within +-3.14159226 (this is the float below 2 pi, so half of it
+// is below pi, and rounding cannot carry a product past that float).
+const float SHADOW_ROTATION_TURN = 6.28318453;
 
 struct ShadowProjData {
     vec2  shadow_uv;   // in the cascade's layer, [0, 1]
@@ -243,7 +247,8 @@ vec2 shadow_disk_tap(vec2 sample_point, vec2 rotation_cs, float radius, int casc
 // angular size projected at the cascade's scale -- over pcss_blocker_samples taps of
 // kBlockerSearchSamples. A tap is a blocker when its stored depth is nearer the light than
 // the receiver's plane there (Reverse-Z: greater). num_blockers is a float count, as the
-// interface declares it.
+// interface declares it. `rotation` must lie in [-pi, pi], the only range where cos and sin
+// are bounded (precision.md); sample_shadow_pcss passes one.
 void blocker_search(ShadowProjData proj, int cascade, float rotation, out float avg_blocker, out float num_blockers) {
     int taps = clamp(int(global.pcss_blocker_samples), 1, 32);
     float radius = global.cascade_light_size_uv[cascade];
@@ -304,12 +309,12 @@ ShadowProjData prepare_shadow_proj(vec3 world_pos, vec3 world_normal, int cascad
 // PCSS: blocker search, penumbra estimate, PCF over pcss_pcf_samples taps of kPCFSamples.
 // The disks are rotated per pixel by interleaved gradient noise of gl_FragCoord.xy (the
 // spatial variant: without TAA a per-frame rotation would flicker), which turns banding
-// into noise. Penumbra width in UV: the blocker-receiver depth difference times
-// cascade_pcss_scale (the light size and the cascade's depth range folded into one factor on
-// the CPU), clamped to [1, SHADOW_MAX_PENUMBRA_TEXELS] texels. Each tap compares against the
+// into noise; the angle is taken in [-pi, pi), where cos and sin are defined. Penumbra
+// width in UV: the blocker-receiver depth difference times cascade_pcss_scale (the light
+// size and the cascade's depth range folded into one factor on the CPU), clamped to [1, SHADOW_MAX_PENUMBRA_TEXELS] texels. Each tap compares against the
 // receiver plane at that tap.
 float sample_shadow_pcss(ShadowProjData proj, int cascade) {
-    float rotation = interleaved_gradient_noise(gl_FragCoord.xy) * SHADOW_TWO_PI;
+    float rotation = (interleaved_gradient_noise(gl_FragCoord.xy) - 0.5) * SHADOW_ROTATION_TURN;
     float avg_blocker, num_blockers;
     blocker_search(proj, cascade, rotation, avg_blocker, num_blockers);
     if (num_blockers == 0.0) return 1.0;
