@@ -7,7 +7,9 @@ set(CMAKE_CXX_EXTENSIONS OFF)
 if(NOT CMAKE_BUILD_TYPE)
   set(CMAKE_BUILD_TYPE Release)
 endif()
-add_compile_options(-Wall -Wextra)
+# Vulkan structs are written `VkFoo x{VK_STRUCTURE_TYPE_FOO}`: the rest zero-initialised on
+# purpose, which -Wmissing-field-initializers would flag 700 times.
+add_compile_options(-Wall -Wextra -Wno-missing-field-initializers)
 
 # Every dependency is a Debian package (tools/bootstrap installs them).
 find_package(Vulkan REQUIRED)

@@ -19,6 +19,8 @@
 #include <cmath>
 #include <limits>
 
+#include <glm/glm.hpp>
+
 #include "reference/interval.h"
 
 namespace sc {
@@ -87,12 +89,53 @@ StrictFloat approximate(StrictFloat x, F rule) {
   if (a.any || b.any) return StrictFloat::range(-INFINITY, INFINITY);
   return StrictFloat::range(std::min(a.first, b.first), std::max(a.last, b.last));
 }
+// The same for a non-monotone rule (sin, cos): the union over the range's endpoints holds only
+// for a single float, so a wider range allows anything.
+template <class F>
+StrictFloat approximate_any(StrictFloat x, F rule) {
+  if (!x.point()) return StrictFloat::range(-INFINITY, INFINITY);
+  return approximate(x, rule);
+}
 inline StrictFloat exp2(StrictFloat x) { return approximate(x, [](const Interval& v) { return exp2(v); }); }
 inline StrictFloat log2(StrictFloat x) { return approximate(x, [](const Interval& v) { return log2(v); }); }
 // pow with a constant exponent (the library's only use): monotone in x on x >= 0.
 inline StrictFloat pow(StrictFloat x, StrictFloat y) {
   const float e = y.lo;
   return approximate(x, [e](const Interval& v) { return pow(v, Interval(e)); });
+}
+
+// floor and fract are exact (fract(x) = x - floor(x) is representable for every float x).
+inline StrictFloat floor(StrictFloat x) { return StrictFloat::range(std::floor(x.lo), std::floor(x.hi)); }
+inline StrictFloat fract(StrictFloat x) {
+  if (std::floor(x.lo) == std::floor(x.hi)) return StrictFloat::range(x.lo - std::floor(x.lo), x.hi - std::floor(x.hi));
+  return StrictFloat::range(0.0f, 0x1.fffffep-1f);  // the range wraps: any fraction
+}
+inline StrictFloat sin(StrictFloat x) { return approximate_any(x, [](const Interval& v) { return sin(v); }); }
+inline StrictFloat cos(StrictFloat x) { return approximate_any(x, [](const Interval& v) { return cos(v); }); }
+inline StrictFloat mix(StrictFloat x, StrictFloat y, StrictFloat a) { return x * (StrictFloat(1.0) - a) + y * a; }
+inline StrictFloat smoothstep(StrictFloat e0, StrictFloat e1, StrictFloat x) {
+  const StrictFloat t = clamp((x - e0) / (e1 - e0), StrictFloat(0.0), StrictFloat(1.0));
+  return t * (t * (StrictFloat(3.0) - StrictFloat(2.0) * t));
+}
+// dot in GLM's order, which lavapipe's matches: ((x0 y0 + x1 y1) + x2 y2) + ...
+template <int N>
+StrictFloat dot(const glm::vec<N, StrictFloat, glm::defaultp>& a, const glm::vec<N, StrictFloat, glm::defaultp>& b) {
+  StrictFloat s = a[0] * b[0];
+  for (int i = 1; i < N; ++i) s = s + a[i] * b[i];
+  return s;
+}
+template <int N>
+StrictFloat length(const glm::vec<N, StrictFloat, glm::defaultp>& a) { return sqrt(dot(a, a)); }
+template <int N>
+glm::vec<N, StrictFloat, glm::defaultp> normalize(const glm::vec<N, StrictFloat, glm::defaultp>& a) {
+  const StrictFloat l = length(a);
+  glm::vec<N, StrictFloat, glm::defaultp> r;
+  for (int i = 0; i < N; ++i) r[i] = a[i] / l;  // lavapipe: v / length(v)
+  return r;
+}
+inline glm::vec<3, StrictFloat, glm::defaultp> cross(const glm::vec<3, StrictFloat, glm::defaultp>& x,
+                                                     const glm::vec<3, StrictFloat, glm::defaultp>& y) {
+  return {x.y * y.z - y.y * x.z, x.z * y.x - y.z * x.x, x.x * y.y - y.x * x.y};
 }
 
 }  // namespace math

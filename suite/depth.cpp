@@ -69,6 +69,7 @@ FunctionUnderTest linearize_depth_for(const std::string& id, const std::string& 
       .domain = [] { return Domain({scalar_factor(reverse_z_depths(size_t(1) << 20))}); },
       .bound = [bytes] { return std::vector<BoundData>{{0, 0, true, bytes}}; },
       .judge = judge_with<1>(f),
+      .strict = strict_with<1>(f),
       .values = values_of<1>(f),
       .id = id,
   };

@@ -122,6 +122,9 @@ SC_REGISTER_FUNCTION(FunctionUnderTest{
       return Domain({xs, ys});
     },
     .judge = circular_judge(false),
+    // As written (SignedZeroInfNanPreserve) lavapipe's noise is the float port bit for bit
+    // (../shared/docs/lavapipe.md): no circular distance is needed for equality.
+    .strict = strict_with<2>([](auto p) { return ref::interleaved_gradient_noise(p); }),
     .values = values_of<2>([](auto p) { return ref::interleaved_gradient_noise(p); }),
     .id = "interleaved_gradient_noise",
 });

@@ -36,6 +36,7 @@ SC_REGISTER_FUNCTION(FunctionUnderTest{
                    "and the four exact quarter turns",
     .domain = [] { return Domain({domains::rows_of(domains::signed_axis(1024), 3, 17), yaws()}); },
     .judge = judge_with<3, 1, 1>(rotate),
+    .strict = strict_with<3, 1, 1>(rotate),
     .values = values_of<3, 1, 1>(rotate),
 });
 

@@ -165,7 +165,9 @@ TEST_F(BrdfProperty, V_SmithGGX_is_symmetric_in_NdotV_and_NdotL) {
       ADD_FAILURE() << "V_SmithGGX(" << hex(v) << ", " << hex(l) << ", " << hex(r) << ") = "
                     << hex(a[i]) << " but swapped " << hex(b[i]);
   }
-  if (gpu().info().is_lavapipe()) EXPECT_EQ(asym, 0u);
+  if (gpu().info().is_lavapipe()) {
+    EXPECT_EQ(asym, 0u);
+  }
 }
 
 // Done-means of the foundation: the classic slip of using linear roughness as alpha in D_GGX

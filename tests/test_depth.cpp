@@ -71,7 +71,9 @@ TEST_F(DepthProperty, linearize_depth_decreases_with_depth) {
         ADD_FAILURE() << c.f->name() << ": linearize_depth(" << hex(d[i - 1]) << ") = " << hex(out[i - 1])
                       << " < linearize_depth(" << hex(d[i]) << ") = " << hex(out[i]);
     }
-    if (gpu().info().is_lavapipe()) EXPECT_EQ(increases, 0u) << c.f->name() << " over " << d.size() << " depths";
+    if (gpu().info().is_lavapipe()) {
+      EXPECT_EQ(increases, 0u) << c.f->name() << " over " << d.size() << " depths";
+    }
   }
 }
 
@@ -121,7 +123,9 @@ TEST_F(DepthProperty, infinite_far_plane_is_n_over_d) {
       const float exact = std::ldexp(c.P[3][2], int(i));
       const AllowedFloats a = allowed_floats(ref::linearize_depth(Interval(in[i]), Interval(c.P[3][2]), Interval(0.0)));
       EXPECT_TRUE(out[i] >= a.first && out[i] <= a.last) << c.f->name() << "(2^-" << i << ") = " << hex(out[i]);
-      if (gpu().info().is_lavapipe()) EXPECT_EQ(out[i], exact) << c.f->name() << "(2^-" << i << ")";
+      if (gpu().info().is_lavapipe()) {
+        EXPECT_EQ(out[i], exact) << c.f->name() << "(2^-" << i << ")";
+      }
     }
   }
 }

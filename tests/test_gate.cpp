@@ -55,7 +55,6 @@ const GateChange* find_change(const GateReport& r, const std::string& id, const 
   return nullptr;
 }
 
-std::string all_of(const GateReport& r) { return r.table() + "\n" + r.markdown("dash.html"); }
 
 TEST(Gate, IdenticalResultsPass) {
   const GateReport r = gate(base(), base_results());

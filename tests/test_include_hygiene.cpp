@@ -121,8 +121,9 @@ TEST(IncludeHygiene, every_file_has_the_include_guard_named_after_it) {
     const std::string text = s.str();
     const auto ifndef = text.find("#ifndef " + guard + "\n");
     EXPECT_NE(ifndef, std::string::npos) << file << " lacks #ifndef " << guard;
-    if (ifndef != std::string::npos)
+    if (ifndef != std::string::npos) {
       EXPECT_NE(text.find("#define " + guard + "\n", ifndef), std::string::npos) << file << " lacks #define " << guard;
+    }
   }
 }
 

@@ -42,9 +42,10 @@ class MutationTest : public GpuTest {
     } else {
       if (!strict_available) GTEST_SKIP() << "strict judge unavailable: " << r.strict_note;
       EXPECT_TRUE(strict) << m_.name << " must be rejected by the strict judge; " << summary << "\n" << r.report(f);
-      if (m_.caught_by == "strict_only")
+      if (m_.caught_by == "strict_only") {
         EXPECT_FALSE(spec) << m_.name << " is a rewrite the Vulkan rules allow; the spec judge must accept it\n"
                            << r.report(f);
+      }
     }
   }
 

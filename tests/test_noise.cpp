@@ -108,11 +108,17 @@ TEST_F(NoiseProperty, temporal_variant_shifts_with_the_frame) {
     size_t differ = 0, changed = 0;
     for (size_t i = 0; i < t.size(); ++i) {
       differ += std::bit_cast<uint32_t>(t[i]) != std::bit_cast<uint32_t>(s[i]);
-      if (frame == 0) EXPECT_EQ(t[i], base[i]) << i;
+      if (frame == 0) {
+        EXPECT_EQ(t[i], base[i]) << i;
+      }
       if (frame == 1) changed += t[i] != prev[i];
     }
-    if (gpu().info().is_lavapipe()) EXPECT_EQ(differ, 0u) << "frame " << frame;
-    if (frame == 1) EXPECT_GE(changed, t.size() * 99 / 100);
+    if (gpu().info().is_lavapipe()) {
+      EXPECT_EQ(differ, 0u) << "frame " << frame;
+    }
+    if (frame == 1) {
+      EXPECT_GE(changed, t.size() * 99 / 100);
+    }
     prev = t;
   }
 }

@@ -105,8 +105,9 @@ TEST_F(ShadowProperty, blend_and_fade_do_not_decrease_on_lavapipe) {
     const auto d = edges_of(global_of(*f));
     const auto out = evaluate(*f, d);
     for (size_t i = 1; i < d.size(); ++i)
-      if (out[2 * i] == out[2 * i - 2])
+      if (out[2 * i] == out[2 * i - 2]) {
         ASSERT_GE(out[2 * i + 1], out[2 * i - 1]) << f->name() << " between " << hex(d[i - 1]) << " and " << hex(d[i]);
+      }
   }
   for (const auto* f : registered("shadow_distance_fade")) {
     const auto d = edges_of(global_of(*f));

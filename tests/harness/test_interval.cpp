@@ -14,7 +14,6 @@ namespace sc {
 namespace {
 
 constexpr float kInf = std::numeric_limits<float>::infinity();
-float bits(uint32_t u) { return std::bit_cast<float>(u); }
 uint32_t ubits(float f) { return std::bit_cast<uint32_t>(f); }
 AllowedFloats allowed(const Interval& x) { return allowed_floats(x); }
 bool contains(const AllowedFloats& a, float x) { return a.any || (x >= a.first && x <= a.last); }
