@@ -36,9 +36,11 @@
 // do not say so), and cancellation-free sign reasoning is applied only where every monomial is
 // non-negative (`nonneg`).
 //
-// The double arithmetic inside is rounded to nearest; every bound is widened outward by one
-// double ulp per step (`down`/`up`), which is what directed rounding would give, without
-// changing the FPU mode.
+// The double arithmetic inside is rounded to nearest. A segment of one operation on closed
+// operands rounds its bounds outward exactly (TwoSum, exact float products): they alone decide
+// "either neighbour". A longer segment propagates its bounds to nearest and `closed()` adds
+// ops * 2^-52 * mag for those roundings (a bound far below the gamma_k one). Results of
+// libm functions are widened by one double ulp (`down`/`up`). No FPU mode is changed.
 #pragma once
 
 #include <algorithm>
@@ -67,6 +69,52 @@ struct FloatFormat {
   double max_finite = 0x1.fffffep127;
 };
 inline constexpr FloatFormat kVulkanFloat32{};
+
+namespace interval_detail {
+// gamma_(ops-1) = k u / (1 - k u), the any-order bound of a closed segment of `ops` rounded
+// operations, plus ops * 2^-52 for the double roundings of its bounds, which a segment of two
+// or more operations propagates to nearest (Interval::operator+). Tabulated for binary32.
+constexpr double gamma_plus_slack(int ops, double unit) {
+  const double k = ops - 1;
+  return k * unit / (1 - k * unit) + ops * 0x1p-52;
+}
+inline constexpr int kGammaTable = 64;
+struct GammaTable {
+  double g[kGammaTable];
+  constexpr GammaTable() : g{} {
+    for (int i = 0; i < kGammaTable; ++i) g[i] = gamma_plus_slack(i, kVulkanFloat32.unit);
+  }
+};
+inline constexpr GammaTable kGamma{};
+// double(float_down(x)) and double(float_up(x)) on the bits of x: a double with the low 29
+// bits of its significand clear is a float, so in the normal float range rounding to the float
+// line towards zero is clearing them, and away from zero adds one float step when any was set
+// (a carry into the exponent gives the next binade's first float, still <= the largest float
+// for |x| <= the largest float). Branch-free there; zero, denormal, overflowing, infinite and
+// NaN x take ulp.h's functions.
+inline constexpr uint64_t kLow29 = (uint64_t(1) << 29) - 1;
+inline constexpr uint64_t kFloatMinBits = 0x3810000000000000;  // 2^-126
+inline constexpr uint64_t kFloatMaxBits = 0x47efffffe0000000;  // 0x1.fffffep127
+[[gnu::always_inline]] inline bool in_float_normal_range(uint64_t u) {
+  return (u & ~(uint64_t(1) << 63)) - kFloatMinBits <= kFloatMaxBits - kFloatMinBits;
+}
+[[gnu::always_inline]] inline double to_float_down(double x) {
+  const uint64_t u = std::bit_cast<uint64_t>(x);
+  if (!in_float_normal_range(u)) [[unlikely]] return double(float_down(x));
+  const uint64_t away = uint64_t((u & kLow29) != 0) & (u >> 63);  // negative and inexact
+  return std::bit_cast<double>((u & ~kLow29) + (away << 29));
+}
+[[gnu::always_inline]] inline double to_float_up(double x) {
+  const uint64_t u = std::bit_cast<uint64_t>(x);
+  if (!in_float_normal_range(u)) [[unlikely]] return double(float_up(x));
+  const uint64_t away = uint64_t((u & kLow29) != 0) & ~(u >> 63);  // positive and inexact
+  return std::bit_cast<double>((u & ~kLow29) + (away << 29));
+}
+[[gnu::always_inline]] inline double rounding_factor(int ops, const FloatFormat& f) {
+  if (ops < kGammaTable && f.unit == kVulkanFloat32.unit) [[likely]] return kGamma.g[ops];
+  return gamma_plus_slack(ops, f.unit);
+}
+}  // namespace interval_detail
 
 class Interval {
  public:
@@ -103,11 +151,17 @@ class Interval {
       // value: so k-1 operations take the any-order bound and the last one is rounded outward
       // to the float line. One operation on exact operands gives precisely "either
       // neighbour of the exact value, the exact value when representable".
-      const double k = ops - 1;
-      const double gamma = k * f.unit / (1 - k * f.unit);
-      const double rnd = k == 0 ? 0.0 : up(gamma * mag + k * f.underflow);
-      r.lo = double(float_down(rnd == 0 ? lo : down(lo - rnd)));
-      r.hi = double(float_up(rnd == 0 ? hi : up(hi + rnd)));
+      //
+      // A segment of two or more operations propagates its bounds rounded to nearest (see
+      // `segment_slack`): its bound adds ops * 2^-52 * mag for those double roundings.
+      double rlo = lo, rhi = hi;
+      if (ops > 1) {
+        const double rnd = up(mag * interval_detail::rounding_factor(ops, f) + (ops - 1) * f.underflow);
+        rlo = down(lo - rnd);
+        rhi = up(hi + rnd);
+      }
+      r.lo = interval_detail::to_float_down(rlo);
+      r.hi = interval_detail::to_float_up(rhi);
       if (nonneg && r.lo < 0) r.lo = 0;  // sums and products of non-negative terms stay >= 0
       // A denormal result may be flushed to zero (no DenormPreserve).
       if (r.lo > 0 && r.lo < 0x1p-126) r.lo = 0;
@@ -154,6 +208,13 @@ class Interval {
     return (std::bit_cast<uint64_t>(x) & ((uint64_t(1) << 27) - 1)) == 0;
   }
   SC_HOT static double mul_down(double a, double b) {
+    // The common case first, with one branch: floats (or closed results), a normal product.
+    {
+      const double p = a * b, m = std::fabs(p);
+      if ((short_significand(a) & short_significand(b) & (m >= 0x1p-1022) & (m <= 0x1.fffffffffffffp1023)) != 0)
+          [[likely]]
+        return p;
+    }
     const double p = mul0(a, b);
     if (!std::isfinite(p)) return p;
     // A product that underflowed to 0 has a nonzero exact value of the product's sign.
@@ -214,15 +275,30 @@ class Interval {
     r.nonneg = a.lo == 0 && a.hi == 0;
     return r;
   }
+  // Inside a segment. The bounds of a result of one operation on closed operands (ops == 1) are
+  // rounded outward exactly: closing it applies no any-order bound, so they decide the floats
+  // "either neighbour of the exact value" allows. A result of two or more operations is closed
+  // with gamma_(ops-1) * mag >= 2^-23 mag: its bounds are propagated rounded to nearest, which
+  // is branch-free, and `closed()` adds ops * 2^-52 * mag for those roundings. That covers
+  // them: each rounding of a bound is below 2^-53 of a magnitude that mag dominates (every
+  // |bound| <= mag of its operation), and an error carried into a sum or product grows by
+  // the other operand's magnitude no more than mag does (Higham's argument again, for the
+  // double roundings), so a bound of `ops` operations is within ops * 2^-52 * mag of the
+  // exact interval bound (second-order terms included in the factor 2).
   SC_HOT friend Interval operator+(const Interval& a, const Interval& b) {
-    Interval r(0.0);
+    Interval r;
     r.v = a.v + b.v;
-    r.lo = add_down(a.lo, b.lo);
-    r.hi = add_up(a.hi, b.hi);
+    if (a.ops + b.ops == 0) {
+      r.lo = add_down(a.lo, b.lo);
+      r.hi = add_up(a.hi, b.hi);
+    } else {
+      r.lo = a.lo + b.lo;
+      r.hi = a.hi + b.hi;
+    }
     r.mag = (a.mag + b.mag) * (1 + 0x1p-52);  // a bound: outward slack, no exact rounding needed
     r.ops = a.ops + b.ops + 1;
-    r.nan = a.nan || b.nan || std::isnan(r.lo) || std::isnan(r.hi);
-    r.nonneg = a.nonneg && b.nonneg;
+    r.nan = a.nan | b.nan | std::isnan(r.lo) | std::isnan(r.hi);
+    r.nonneg = a.nonneg & b.nonneg;
     r.sum = true;
     return r;
   }
@@ -241,17 +317,54 @@ class Interval {
 
  private:
   SC_HOT static Interval multiply(const Interval& a, const Interval& b, bool same) {
-    Interval r(0.0);
+    if (a.ops + b.ops == 0) return multiply_directed(a, b, same);
+    Interval r;
     r.v = a.v * b.v;
     if (same) {
       // x * x of one operand: the square's range, not the product of two independent ranges.
+      const double al = std::fabs(a.lo), ah = std::fabs(a.hi);
+      const double small = std::min(al, ah), large = std::max(al, ah);
+      r.lo = (a.lo <= 0) & (a.hi >= 0) ? 0 : mul0n(small, small);
+      r.hi = mul0n(large, large);
+      r.nonneg = true;
+    } else {
+      if (a.lo >= 0 && b.lo >= 0) {  // the common case of the library's [0, 1] quantities
+        r.lo = mul0n(a.lo, b.lo);
+        r.hi = mul0n(a.hi, b.hi);
+      } else if (a.lo >= 0 && b.hi <= 0) {
+        r.lo = mul0n(a.hi, b.lo);
+        r.hi = mul0n(a.lo, b.hi);
+      } else if (a.hi <= 0 && b.lo >= 0) {
+        r.lo = mul0n(a.lo, b.hi);
+        r.hi = mul0n(a.hi, b.lo);
+      } else {
+        // Rounding to nearest is monotone: the extreme rounded products are the rounded
+        // extreme products.
+        const double p0 = mul0n(a.lo, b.lo), p1 = mul0n(a.lo, b.hi);
+        const double p2 = mul0n(a.hi, b.lo), p3 = mul0n(a.hi, b.hi);
+        r.lo = std::min(std::min(p0, p1), std::min(p2, p3));
+        r.hi = std::max(std::max(p0, p1), std::max(p2, p3));
+      }
+      r.nonneg = a.nonneg & b.nonneg;
+    }
+    r.mag = mul0n(a.mag, b.mag) * (1 + 0x1p-52);
+    r.ops = a.ops + b.ops + 1;
+    r.sum = a.sum | b.sum;
+    r.nan = a.nan | b.nan | (isinf(a) & contains0(b)) | (isinf(b) & contains0(a));
+    return r;
+  }
+  // One product of closed operands: bounds rounded outward exactly (see operator+).
+  SC_HOT static Interval multiply_directed(const Interval& a, const Interval& b, bool same) {
+    Interval r;
+    r.v = a.v * b.v;
+    if (same) {
       const double al = std::fabs(a.lo), ah = std::fabs(a.hi);
       const double small = std::min(al, ah), large = std::max(al, ah);
       r.lo = (a.lo <= 0 && a.hi >= 0) ? 0 : mul_down(small, small);
       r.hi = mul_up(large, large);
       r.nonneg = true;
     } else {
-      if (a.lo >= 0 && b.lo >= 0) {  // the common case of the library's [0, 1] quantities
+      if (a.lo >= 0 && b.lo >= 0) {
         r.lo = mul_down(a.lo, b.lo);
         r.hi = mul_up(a.hi, b.hi);
       } else if (a.lo >= 0 && b.hi <= 0) {
@@ -266,12 +379,12 @@ class Interval {
         r.hi = std::max(std::max(mul_up(a.lo, b.lo), mul_up(a.lo, b.hi)),
                         std::max(mul_up(a.hi, b.lo), mul_up(a.hi, b.hi)));
       }
-      r.nonneg = a.nonneg && b.nonneg;
+      r.nonneg = a.nonneg & b.nonneg;
     }
     r.mag = mul0(a.mag, b.mag) * (1 + 0x1p-52);
-    r.ops = a.ops + b.ops + 1;
-    r.sum = a.sum || b.sum;
-    r.nan = a.nan || b.nan || ((isinf(a) && contains0(b)) || (isinf(b) && contains0(a)));
+    r.ops = 1;
+    r.sum = a.sum | b.sum;
+    r.nan = a.nan | b.nan | ((isinf(a) && contains0(b)) || (isinf(b) && contains0(a)));
     return r;
   }
 
@@ -295,8 +408,8 @@ class Interval {
     return finish(v, wlo, whi, true);
   }
 
-  friend bool isinf(const Interval& a) { return std::isinf(a.lo) || std::isinf(a.hi); }
-  friend bool contains0(const Interval& a) { return a.lo <= 0 && a.hi >= 0; }
+  friend bool isinf(const Interval& a) { return std::isinf(a.lo) | std::isinf(a.hi); }
+  friend bool contains0(const Interval& a) { return (a.lo <= 0) & (a.hi >= 0); }
 
   // An interval whose allowed set is everything (NaN possible, or a rule gives no bound).
   static Interval anything(double v) {
@@ -315,11 +428,11 @@ class Interval {
   static Interval finish(double v, double lo, double hi, bool may_underflow) {
     constexpr double inf = std::numeric_limits<double>::infinity();
     constexpr double big = 0x1.fffffep127;
-    double flo = lo < -big ? -inf : double(float_up(lo));
-    double fhi = hi > big ? inf : double(float_down(hi));
-    if (flo > fhi) {  // no float inside: keep the two around it
-      flo = double(float_down(lo));
-      fhi = double(float_up(hi));
+    double flo = lo < -big ? -inf : interval_detail::to_float_up(lo);
+    double fhi = hi > big ? inf : interval_detail::to_float_down(hi);
+    if (flo > fhi) [[unlikely]] {  // no float inside: keep the two around it
+      flo = interval_detail::to_float_down(lo);
+      fhi = interval_detail::to_float_up(hi);
     }
     if (may_underflow) {
       if (flo > 0 && flo < 0x1p-126) flo = 0;
@@ -331,6 +444,13 @@ class Interval {
  private:
   // Products of bounds where 0 * inf means 0 (an endpoint 0 is an exact zero).
   static double mul0(double x, double y) { return (x == 0 || y == 0) ? 0.0 : x * y; }
+  // The same without a branch, for bounds propagated to nearest: a NaN product of bounds is
+  // 0 * inf (mul0's 0) or comes from a NaN bound, which has set `nan` already. The sign of a
+  // zero bound may differ from mul0's, which no comparison sees.
+  SC_HOT static double mul0n(double x, double y) {
+    const double p = x * y;
+    return p == p ? p : 0.0;
+  }
   // The division rule holds for |y| in [2^-126, 2^126]: the divisor's whole interval must be.
   static bool divisor_in_range(const Interval& b) {
     return (b.lo >= 0x1p-126 && b.hi <= 0x1p126) || (b.hi <= -0x1p-126 && b.lo >= -0x1p126);
