@@ -25,7 +25,7 @@ int main(int argc, char** argv) {
       const auto r = sc::golden::render(runner, g);
       sc::golden::write_exr(dir / (g.name + ".exr"), r.width, r.height, r.gpu);
       sc::golden::write_png_view(dir / (g.name + ".png"), r.width, r.height,
-                                 std::vector<double>(r.gpu.begin(), r.gpu.end()), false);
+                                 std::vector<double>(r.gpu.begin(), r.gpu.end()), false, g.linear_view);
       sc::golden::write_png_view(dir / (g.name + "_ulp.png"), r.width, r.height, r.ulp_error, true);
       std::printf("%s: %s (%s)\n", g.name.c_str(), (dir / (g.name + ".exr")).c_str(), g.caption.c_str());
     }

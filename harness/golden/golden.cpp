@@ -25,6 +25,11 @@ const std::vector<GoldenImage>& images() {
       {"V_SmithGGX_lobe", "V_SmithGGX", 256, 256,
        [](int x, int y) { return std::vector<float>{(x + 0.5f) / 256, 1.0f - (y + 0.5f) / 256, 0.5f}; },
        "V_SmithGGX at roughness 0.5: NdotV along x, NdotL up y"},
+      // The noise people judge by eye: no visible structure, no banding, at pixel centres of
+      // a 256 x 256 corner of the screen.
+      {"interleaved_gradient_noise", "interleaved_gradient_noise", 256, 256,
+       [](int x, int y) { return std::vector<float>{x + 0.5f, y + 0.5f}; },
+       "interleaved_gradient_noise at the pixel centres of a 256 x 256 screen corner", true},
   };
   return list;
 }
@@ -116,7 +121,8 @@ std::vector<float> read_exr(const fs::path& p, int* w, int* h) {
   return data;
 }
 
-void write_png_view(const fs::path& p, int w, int h, const std::vector<double>& values, bool heatmap) {
+void write_png_view(const fs::path& p, int w, int h, const std::vector<double>& values, bool heatmap,
+                    bool linear) {
   fs::create_directories(p.parent_path());
   std::vector<unsigned char> rgb(size_t(w) * h * 3);
   // Heatmaps (ULP errors) on log(1 + e) from 0; lobes on log10 between the smallest positive
@@ -135,8 +141,9 @@ void write_png_view(const fs::path& p, int w, int h, const std::vector<double>& 
       px[0] = 255; px[1] = 0; px[2] = 255;
       continue;
     }
-    const double t = heatmap ? (top > 0 ? std::log1p(std::max(v, 0.0)) / std::log1p(top) : 0)
-                     : (v <= bottom || top <= bottom ? 0 : std::log(v / bottom) / std::log(top / bottom));
+    const double t = heatmap  ? (top > 0 ? std::log1p(std::max(v, 0.0)) / std::log1p(top) : 0)
+                     : linear ? std::clamp(v, 0.0, 1.0)
+                              : (v <= bottom || top <= bottom ? 0 : std::log(v / bottom) / std::log(top / bottom));
     if (heatmap) {  // black -> red -> yellow -> white
       px[0] = (unsigned char)(255 * std::clamp(3 * t, 0.0, 1.0));
       px[1] = (unsigned char)(255 * std::clamp(3 * t - 1, 0.0, 1.0));

@@ -26,6 +26,7 @@ struct GoldenImage {
   int width = 256, height = 256;
   std::function<std::vector<float>(int x, int y)> inputs;
   std::string caption;   // what the axes are, for the dashboard
+  bool linear_view = false;  // PNG view on a linear scale (values in [0, 1]) instead of log10
 };
 const std::vector<GoldenImage>& images();
 
@@ -52,7 +53,8 @@ Comparison compare(const std::vector<float>& golden, const Rendered& actual);
 void write_exr(const std::filesystem::path& p, int w, int h, const std::vector<float>& data);
 std::vector<float> read_exr(const std::filesystem::path& p, int* w, int* h);
 // A PNG for people: values mapped to grey by log scale (lobe), or ULP errors to a colour ramp.
-void write_png_view(const std::filesystem::path& p, int w, int h, const std::vector<double>& values, bool heatmap);
+void write_png_view(const std::filesystem::path& p, int w, int h, const std::vector<double>& values, bool heatmap,
+                    bool linear = false);
 
 std::filesystem::path golden_dir();  // <checkout>/golden/images
 
