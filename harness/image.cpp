@@ -1,5 +1,7 @@
 #include "harness/image.h"
 
+#include <memory>
+
 #include <algorithm>
 #include <functional>
 #include <map>
@@ -91,36 +93,18 @@ void run_image_kernel(Context& ctx, const std::string& name, const std::vector<u
   vk_check(vkCreateSampler(dev, &si, nullptr, &sampler), "vkCreateSampler");
   cleanup.push_back([=] { vkDestroySampler(dev, sampler, nullptr); });
 
-  uint32_t n_sets = 0;
-  for (const auto& b : buffers) n_sets = std::max(n_sets, b.set + 1);
-  for (const auto& b : images) n_sets = std::max(n_sets, b.set + 1);
-  auto type_of_buffer = [](const BufferBinding& b) {
-    return b.uniform ? VK_DESCRIPTOR_TYPE_UNIFORM_BUFFER : VK_DESCRIPTOR_TYPE_STORAGE_BUFFER;
-  };
-  auto type_of_image = [](const HostImageBinding& b) {
-    return b.sampled ? VK_DESCRIPTOR_TYPE_COMBINED_IMAGE_SAMPLER : VK_DESCRIPTOR_TYPE_STORAGE_IMAGE;
-  };
-  std::vector<VkDescriptorSetLayout> layouts;
-  std::map<VkDescriptorType, uint32_t> counts;
-  for (uint32_t set = 0; set < n_sets; ++set) {
-    std::vector<VkDescriptorSetLayoutBinding> lb;
-    for (const auto& b : buffers)
-      if (b.set == set) lb.push_back({b.binding, type_of_buffer(b), 1, VK_SHADER_STAGE_COMPUTE_BIT, nullptr});
-    for (const auto& b : images)
-      if (b.set == set) lb.push_back({b.binding, type_of_image(b), 1, VK_SHADER_STAGE_COMPUTE_BIT, nullptr});
-    for (const auto& x : lb) ++counts[x.descriptorType];
-    VkDescriptorSetLayoutCreateInfo li{VK_STRUCTURE_TYPE_DESCRIPTOR_SET_LAYOUT_CREATE_INFO};
-    li.bindingCount = uint32_t(lb.size());
-    li.pBindings = lb.data();
-    VkDescriptorSetLayout layout;
-    vk_check(vkCreateDescriptorSetLayout(dev, &li, nullptr, &layout), "vkCreateDescriptorSetLayout");
-    layouts.push_back(layout);
-    cleanup.push_back([=] { vkDestroyDescriptorSetLayout(dev, layout, nullptr); });
-  }
+  // Storage images, or sampled ones read with texelFetch, all in GENERAL (they are uploaded
+  // and read back around the dispatch).
+  std::vector<ImageDescriptor> descriptors;
+  for (const auto& b : images)
+    descriptors.push_back({b.set, b.binding,
+                           b.sampled ? VK_DESCRIPTOR_TYPE_COMBINED_IMAGE_SAMPLER : VK_DESCRIPTOR_TYPE_STORAGE_IMAGE,
+                           b.image->view(), b.sampled ? sampler : VK_NULL_HANDLE, VK_IMAGE_LAYOUT_GENERAL});
+  auto sets = std::make_unique<DescriptorSets>(ctx, buffers, descriptors, VK_SHADER_STAGE_COMPUTE_BIT);
   VkPushConstantRange pr{VK_SHADER_STAGE_COMPUTE_BIT, 0, uint32_t(push.size())};
   VkPipelineLayoutCreateInfo pli{VK_STRUCTURE_TYPE_PIPELINE_LAYOUT_CREATE_INFO};
-  pli.setLayoutCount = uint32_t(layouts.size());
-  pli.pSetLayouts = layouts.data();
+  pli.setLayoutCount = uint32_t(sets->layouts().size());
+  pli.pSetLayouts = sets->layouts().data();
   pli.pushConstantRangeCount = push.empty() ? 0 : 1;
   pli.pPushConstantRanges = &pr;
   VkPipelineLayout pipeline_layout;
@@ -135,48 +119,6 @@ void run_image_kernel(Context& ctx, const std::string& name, const std::vector<u
   VkPipeline pipeline;
   vk_check(vkCreateComputePipelines(dev, VK_NULL_HANDLE, 1, &ci, nullptr, &pipeline), "vkCreateComputePipelines");
   cleanup.push_back([=] { vkDestroyPipeline(dev, pipeline, nullptr); });
-
-  std::vector<VkDescriptorSet> sets(n_sets);
-  if (n_sets) {
-    std::vector<VkDescriptorPoolSize> sizes;
-    for (auto [t, n] : counts) sizes.push_back({t, n});
-    VkDescriptorPoolCreateInfo dpi{VK_STRUCTURE_TYPE_DESCRIPTOR_POOL_CREATE_INFO};
-    dpi.maxSets = n_sets;
-    dpi.poolSizeCount = uint32_t(sizes.size());
-    dpi.pPoolSizes = sizes.data();
-    VkDescriptorPool pool;
-    vk_check(vkCreateDescriptorPool(dev, &dpi, nullptr, &pool), "vkCreateDescriptorPool");
-    cleanup.push_back([=] { vkDestroyDescriptorPool(dev, pool, nullptr); });
-    VkDescriptorSetAllocateInfo dai{VK_STRUCTURE_TYPE_DESCRIPTOR_SET_ALLOCATE_INFO};
-    dai.descriptorPool = pool;
-    dai.descriptorSetCount = n_sets;
-    dai.pSetLayouts = layouts.data();
-    vk_check(vkAllocateDescriptorSets(dev, &dai, sets.data()), "vkAllocateDescriptorSets");
-  }
-  std::vector<VkDescriptorBufferInfo> binfos(buffers.size());
-  std::vector<VkDescriptorImageInfo> iinfos(images.size());
-  std::vector<VkWriteDescriptorSet> writes;
-  for (size_t i = 0; i < buffers.size(); ++i) {
-    binfos[i] = {buffers[i].buffer->handle(), 0, VK_WHOLE_SIZE};
-    VkWriteDescriptorSet w{VK_STRUCTURE_TYPE_WRITE_DESCRIPTOR_SET};
-    w.dstSet = sets[buffers[i].set];
-    w.dstBinding = buffers[i].binding;
-    w.descriptorCount = 1;
-    w.descriptorType = type_of_buffer(buffers[i]);
-    w.pBufferInfo = &binfos[i];
-    writes.push_back(w);
-  }
-  for (size_t i = 0; i < images.size(); ++i) {
-    iinfos[i] = {images[i].sampled ? sampler : VK_NULL_HANDLE, images[i].image->view(), VK_IMAGE_LAYOUT_GENERAL};
-    VkWriteDescriptorSet w{VK_STRUCTURE_TYPE_WRITE_DESCRIPTOR_SET};
-    w.dstSet = sets[images[i].set];
-    w.dstBinding = images[i].binding;
-    w.descriptorCount = 1;
-    w.descriptorType = type_of_image(images[i]);
-    w.pImageInfo = &iinfos[i];
-    writes.push_back(w);
-  }
-  vkUpdateDescriptorSets(dev, uint32_t(writes.size()), writes.data(), 0, nullptr);
 
   VkCommandPoolCreateInfo cpi{VK_STRUCTURE_TYPE_COMMAND_POOL_CREATE_INFO};
   cpi.queueFamilyIndex = ctx.queue_family();
@@ -205,8 +147,7 @@ void run_image_kernel(Context& ctx, const std::string& name, const std::vector<u
             VK_PIPELINE_STAGE_TRANSFER_BIT, VK_PIPELINE_STAGE_COMPUTE_SHADER_BIT);
   }
   vkCmdBindPipeline(cb, VK_PIPELINE_BIND_POINT_COMPUTE, pipeline);
-  if (n_sets)
-    vkCmdBindDescriptorSets(cb, VK_PIPELINE_BIND_POINT_COMPUTE, pipeline_layout, 0, n_sets, sets.data(), 0, nullptr);
+  sets->bind(cb, VK_PIPELINE_BIND_POINT_COMPUTE, pipeline_layout);
   if (!push.empty()) vkCmdPushConstants(cb, pipeline_layout, VK_SHADER_STAGE_COMPUTE_BIT, 0, uint32_t(push.size()), push.data());
   const uint64_t groups = (invocations + 255) / 256;
   const uint64_t max_x = ctx.limits().maxComputeWorkGroupCount[0];
@@ -241,6 +182,7 @@ void run_image_kernel(Context& ctx, const std::string& name, const std::vector<u
   if (r == VK_TIMEOUT) {
     ctx.poison();
     cleanup.clear();  // nothing may be destroyed while the device still runs the kernel
+    (void)sets.release();
     throw TimeoutError("kernel " + name + " did not finish within its time limit");
   }
   vk_check(r, "vkWaitForFences");

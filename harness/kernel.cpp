@@ -72,8 +72,16 @@ double default_timeout_seconds() {
   return 30.0;
 }
 
+std::vector<ImageDescriptor> descriptors_of(const std::vector<ImageBinding>& images) {
+  std::vector<ImageDescriptor> d;
+  for (const auto& i : images)
+    d.push_back({i.set, i.binding, VK_DESCRIPTOR_TYPE_COMBINED_IMAGE_SAMPLER, i.image->view(),
+                 i.sampler->handle(), VK_IMAGE_LAYOUT_SHADER_READ_ONLY_OPTIMAL});
+  return d;
+}
+
 DescriptorSets::DescriptorSets(Context& ctx, const std::vector<BufferBinding>& buffers,
-                               const std::vector<ImageBinding>& images, VkShaderStageFlags stages)
+                               const std::vector<ImageDescriptor>& images, VkShaderStageFlags stages)
     : ctx_(ctx) {
   VkDevice dev = ctx.device();
   uint32_t n_sets = 0, n_storage = 0, n_uniform = 0;
@@ -90,7 +98,7 @@ DescriptorSets::DescriptorSets(Context& ctx, const std::vector<BufferBinding>& b
     for (const auto& b : buffers)
       if (b.set == set) lb.push_back({b.binding, buffer_type(b), 1, stages, nullptr});
     for (const auto& i : images)
-      if (i.set == set) lb.push_back({i.binding, VK_DESCRIPTOR_TYPE_COMBINED_IMAGE_SAMPLER, 1, stages, nullptr});
+      if (i.set == set) lb.push_back({i.binding, i.type, 1, stages, nullptr});
     VkDescriptorSetLayoutCreateInfo li{VK_STRUCTURE_TYPE_DESCRIPTOR_SET_LAYOUT_CREATE_INFO};
     li.bindingCount = uint32_t(lb.size());
     li.pBindings = lb.data();
@@ -102,7 +110,10 @@ DescriptorSets::DescriptorSets(Context& ctx, const std::vector<BufferBinding>& b
   std::vector<VkDescriptorPoolSize> sizes;
   if (n_storage) sizes.push_back({VK_DESCRIPTOR_TYPE_STORAGE_BUFFER, n_storage});
   if (n_uniform) sizes.push_back({VK_DESCRIPTOR_TYPE_UNIFORM_BUFFER, n_uniform});
-  if (!images.empty()) sizes.push_back({VK_DESCRIPTOR_TYPE_COMBINED_IMAGE_SAMPLER, uint32_t(images.size())});
+  for (const VkDescriptorType t : {VK_DESCRIPTOR_TYPE_COMBINED_IMAGE_SAMPLER, VK_DESCRIPTOR_TYPE_STORAGE_IMAGE}) {
+    const auto n = uint32_t(std::count_if(images.begin(), images.end(), [t](const ImageDescriptor& i) { return i.type == t; }));
+    if (n) sizes.push_back({t, n});
+  }
   VkDescriptorPoolCreateInfo dpi{VK_STRUCTURE_TYPE_DESCRIPTOR_POOL_CREATE_INFO};
   dpi.maxSets = n_sets;
   dpi.poolSizeCount = uint32_t(sizes.size());
@@ -128,12 +139,12 @@ DescriptorSets::DescriptorSets(Context& ctx, const std::vector<BufferBinding>& b
     writes.push_back(w);
   }
   for (size_t i = 0; i < images.size(); ++i) {
-    iinfo[i] = {images[i].sampler->handle(), images[i].image->view(), VK_IMAGE_LAYOUT_SHADER_READ_ONLY_OPTIMAL};
+    iinfo[i] = {images[i].sampler, images[i].view, images[i].layout};
     VkWriteDescriptorSet w{VK_STRUCTURE_TYPE_WRITE_DESCRIPTOR_SET};
     w.dstSet = sets_[images[i].set];
     w.dstBinding = images[i].binding;
     w.descriptorCount = 1;
-    w.descriptorType = VK_DESCRIPTOR_TYPE_COMBINED_IMAGE_SAMPLER;
+    w.descriptorType = images[i].type;
     w.pImageInfo = &iinfo[i];
     writes.push_back(w);
   }

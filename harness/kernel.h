@@ -65,12 +65,26 @@ struct BufferBinding {
 
 double default_timeout_seconds();  // SHADERCONF_TIMEOUT_S, else 30 s
 
-// Descriptor set layouts, pool and sets for buffers and combined image samplers, one layout per
-// set index up to the highest used (unused ones empty): shared by compute and fragment kernels.
+// An image descriptor of any kind: a combined image sampler or a storage image, in the
+// layout the kernel finds it in.
+struct ImageDescriptor {
+  uint32_t set, binding;
+  VkDescriptorType type;  // COMBINED_IMAGE_SAMPLER or STORAGE_IMAGE
+  VkImageView view;
+  VkSampler sampler;      // VK_NULL_HANDLE for storage images
+  VkImageLayout layout;
+};
+std::vector<ImageDescriptor> descriptors_of(const std::vector<ImageBinding>& images);
+
+// Descriptor set layouts, pool and sets for buffers and images, one layout per set index up to
+// the highest used (unused ones empty): shared by compute, fragment and image kernels.
 class DescriptorSets {
  public:
   DescriptorSets(Context& ctx, const std::vector<BufferBinding>& buffers,
-                 const std::vector<ImageBinding>& images, VkShaderStageFlags stages);
+                 const std::vector<ImageBinding>& images, VkShaderStageFlags stages)
+      : DescriptorSets(ctx, buffers, descriptors_of(images), stages) {}
+  DescriptorSets(Context& ctx, const std::vector<BufferBinding>& buffers,
+                 const std::vector<ImageDescriptor>& images, VkShaderStageFlags stages);
   ~DescriptorSets();
   DescriptorSets(const DescriptorSets&) = delete;
   DescriptorSets& operator=(const DescriptorSets&) = delete;
