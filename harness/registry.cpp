@@ -69,10 +69,15 @@ const FunctionUnderTest* Registry::find(const std::string& id) const {
 }
 
 std::string kernel_source(const FunctionUnderTest& f, bool strict) {
-  const int win = f.input_width(), wout = f.output_width();
   std::ostringstream s;
   s << "#version 460\n";
   for (const auto& [name, value] : f.defines) s << "#define " << name << " " << value << "\n";
+  if (f.scene) {  // its kernels are its own; this unit stands for what they include
+    for (const auto& inc : f.includes) s << "#include \"" << inc << "\"\n";
+    s << "#include \"" << f.file << "\"\nvoid main() {}\n";
+    return s.str();
+  }
+  const int win = f.input_width(), wout = f.output_width();
   if (strict)  // capability SignedZeroInfNanPreserve (4466), execution mode 4461, 32-bit floats
     s << "#extension GL_EXT_spirv_intrinsics : require\n"
       << "spirv_execution_mode(capabilities = [4466], 4461, 32);\n";

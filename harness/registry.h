@@ -16,6 +16,9 @@
 
 namespace sc {
 
+class Context;
+class Compiler;
+
 struct Param {
   std::string type;  // "float", "vec2", "vec3", "vec4"
   std::string name;
@@ -35,6 +38,14 @@ struct BoundData {
 // four sets (maxBoundDescriptorSets >= 4). pt_common.glsl's Sobol table shares set 3 at
 // binding 3.
 inline constexpr uint32_t kHarnessSet = 3;
+
+// What a scene function (FunctionUnderTest::scene) runs with: the device, the compiler (the
+// library root of the run) and the Judgement it records every value into.
+struct SceneRun {
+  Context& ctx;
+  Compiler& compiler;
+  Judgement& into;
+};
 
 struct FunctionUnderTest {
   std::string function;                 // the GLSL name, e.g. "D_GGX"
@@ -66,6 +77,14 @@ struct FunctionUnderTest {
   // A stable identifier for test names: "D_GGX"; overloads get a suffix in `id`.
   std::string id;
   const std::string& name() const { return id.empty() ? function : id; }
+  // Functions that a grid of floats through a generated compute kernel cannot exercise: those
+  // that sample shadow maps or textures, run in the fragment stage (derivatives,
+  // gl_FragCoord) or read through device addresses. They run their own kernels over their own
+  // scenes and judge every value into SceneRun::into, as a generated kernel's judge does;
+  // `params` then name the inputs each recorded value carries (for the failure message),
+  // `result` its components, and `domain` stays empty. The kernel_source of the declaration
+  // still stands for the function's includes (affected tests). No strict judge.
+  std::function<void(const SceneRun&)> scene;
   // Macros defined at the top of the kernel, before the includes, e.g. HIMALAYA_STAGE_FREE
   // (shadow.glsl without its fragment-only functions) or HIMALAYA_BINDLESS_CAPACITY
   // (bindings.glsl's bindless arrays sized for a device without descriptor indexing).

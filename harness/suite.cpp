@@ -99,7 +99,37 @@ void dispatch_and_judge(ComputeKernel& kernel, const Buffer& in, const Buffer& o
 
 }  // namespace
 
+FunctionResult SuiteRunner::result_of(const FunctionUnderTest& f) const {
+  FunctionResult r;
+  r.id = f.name();
+  r.function = f.function;
+  r.file = f.file;
+  r.device = ctx_.info();
+  return r;
+}
+
+FunctionResult SuiteRunner::run_scene(const FunctionUnderTest& f) {
+  const auto t0 = Clock::now();
+  FunctionResult r = result_of(f);
+  try {
+    r.judgement.abs_floor = f.abs_floor;
+    f.scene({ctx_, compiler_, r.judgement});
+    r.dispatch_s = seconds_since(t0);
+    r.samples = r.judgement.values;
+    r.spec_verdict = r.judgement.passed() ? "pass" : "fail";
+    r.strict_verdict = "skipped";
+    r.strict_note = "a scene function: judged by its reference's allowed sets alone";
+    r.verdict = r.spec_verdict;
+  } catch (const Error& e) {
+    r.verdict = "error";
+    r.error = e.what();
+  }
+  r.wall_s = seconds_since(t0);
+  return r;
+}
+
 FunctionResult SuiteRunner::run(const FunctionUnderTest& f) {
+  if (f.scene) return run_scene(f);
   const auto t0 = Clock::now();
   try {
     const Domain domain = f.domain();
@@ -107,8 +137,7 @@ FunctionResult SuiteRunner::run(const FunctionUnderTest& f) {
     r.wall_s = seconds_since(t0);
     return r;
   } catch (const Error& e) {
-    FunctionResult r;
-    r.id = f.name(); r.function = f.function; r.file = f.file; r.device = ctx_.info();
+    FunctionResult r = result_of(f);
     r.verdict = "error";
     r.error = e.what();
     r.wall_s = seconds_since(t0);
@@ -118,12 +147,9 @@ FunctionResult SuiteRunner::run(const FunctionUnderTest& f) {
 
 FunctionResult SuiteRunner::run(const FunctionUnderTest& f, const Domain& domain, const JudgeFn& judge) {
   const auto t0 = Clock::now();
-  FunctionResult r;
-  r.id = f.name();
-  r.function = f.function;
-  r.file = f.file;
-  r.device = ctx_.info();
+  FunctionResult r = result_of(f);
   try {
+    if (f.scene) throw Error(f.name() + " runs its own scenes: it has no generated kernel to run on a domain");
     if (domain.width() != f.input_width())
       throw Error(f.name() + ": domain has " + std::to_string(domain.width()) +
                   " floats per sample, the signature " + std::to_string(f.input_width()));
@@ -173,6 +199,7 @@ FunctionResult SuiteRunner::run(const FunctionUnderTest& f, const Domain& domain
 }
 
 std::vector<float> SuiteRunner::evaluate(const FunctionUnderTest& f, const std::vector<float>& inputs) {
+  if (f.scene) throw Error(f.name() + " runs its own scenes: it has no generated kernel to evaluate");
   const size_t n = inputs.size() / size_t(f.input_width());
   const auto spirv = compiler_.compile({"kernel " + f.name(), kernel_source(f), Stage::compute, {}});
   Buffer in = storage_buffer<float>(ctx_, inputs.size());

@@ -51,6 +51,8 @@ class SuiteRunner {
   std::vector<float> evaluate(const FunctionUnderTest& f, const std::vector<float>& inputs);
 
  private:
+  FunctionResult result_of(const FunctionUnderTest& f) const;  // the identity fields filled
+  FunctionResult run_scene(const FunctionUnderTest& f);
   Context& ctx_;
   Compiler& compiler_;
   SuiteOptions options_;
