@@ -13,7 +13,10 @@
 #include <cmath>
 #include <cstring>
 
+#include "generated/blue_noise.h"
 #include "generated/sobol_directions.h"
+#include "harness/compiler.h"
+#include "harness/image.h"
 #include "harness/registry.h"
 #include "reference/pt_sampling.h"
 #include "suite/domains.h"
@@ -236,6 +239,70 @@ SC_REGISTER_FUNCTION(FunctionUnderTest{
     .bound = [] { return std::vector<BoundData>{sobol_buffer()}; },
     .judge = judge_with<1, 1>(mis),
     .values = values_of<1, 1>(mis),
+});
+
+// rand_pt in its renderer form (textures[] of bindings.glsl, texelFetch), with the bindless
+// array sized 1 by HIMALAYA_BINDLESS_CAPACITY as on every device without descriptor indexing,
+// and the generated texture in a real R32_SFLOAT image: 8 dimensions at each pixel of a
+// 256 x 256 screen, frame seeds 0 and 77. u + offset is one correctly rounded addition (either
+// float neighbour of the exact sum), fract of a value in [0, 2) is exact: the result must be
+// fract of one of the two, and so in [0, 1).
+void rand_pt_scene(const SceneRun& run) {
+  const auto spirv = run.compiler.compile(
+      {"rand_pt kernel",
+       "#version 460\n#include \"common/bindings.glsl\"\n#include \"rt/pt_sampling.glsl\"\n"
+       "layout(local_size_x = 256) in;\n"
+       "layout(std430, set = 3, binding = 1) writeonly buffer Out { float r[]; };\n"
+       "layout(push_constant) uniform P { uint count; uint frame_seed; } p;\n"
+       "void main() {\n"
+       "  uint i = gl_GlobalInvocationID.x + gl_GlobalInvocationID.y * gl_NumWorkGroups.x * 256u;\n"
+       "  if (i >= p.count) return;\n"
+       "  uint dim = i % 8u, px = i / 8u;\n"
+       "  r[i] = rand_pt(dim, 5u + dim, ivec2(int(px % 256u), int(px / 256u)), p.frame_seed, 0u);\n"
+       "}\n",
+       Stage::compute,
+       {{"HIMALAYA_BINDLESS_CAPACITY", "1"}}});
+  HostImage noise(run.ctx, VK_FORMAT_R32_SFLOAT, 128, 128, 4);
+  for (int i = 0; i < 128 * 128; ++i) noise.texels<float>()[size_t(i)] = (generated::kBlueNoiseRank[i] + 0.5f) / 16384.0f;
+  Buffer table = storage_buffer<uint32_t>(run.ctx, 128 * 32);
+  std::copy(std::begin(generated::kSobolDirections), std::end(generated::kSobolDirections), table.as<uint32_t>().begin());
+  const uint32_t count = 8 * 256 * 256;
+  Buffer out = storage_buffer<float>(run.ctx, count);
+  const auto fr = [](float x) { return x >= 1.0f ? x - 1.0f : x; };
+  for (uint32_t frame_seed : {0u, 77u}) {
+    const uint32_t push[2] = {count, frame_seed};
+    run_image_kernel(run.ctx, "rand_pt", spirv, {{3, &table, false, 3}, {1, &out, false, 3}}, {{1, 0, &noise, true}},
+                     count, push_bytes(push));
+    for (uint32_t i = 0; i < count; ++i) {
+      const uint32_t dim = i % 8, px = i / 8;
+      const glm::ivec2 pixel{int(px % 256), int(px / 256)};
+      const float u = ref::sobol_sample(sobol_table(), dim, 5 + dim);
+      const glm::ivec2 t = ref::blue_noise_texel(dim, pixel, frame_seed);
+      const double sum = double(u) + double(noise.texels<float>()[size_t(t.y * 128 + t.x)]);
+      const float a = fr(float_down(sum)), b = fr(float_up(sum)), g = out.as<float>()[i];
+      // The allowed set is {a, b}: two neighbours, or 0 and the float below 1 where the sum
+      // rounds to either side of 1; as a range, the one the GPU matched (else the nearer to
+      // the sum's fract).
+      const float match = g == b ? b : a;
+      const AllowedFloats allowed{match, match, false};
+      const float in[4] = {float(dim), float(pixel.x), float(pixel.y), float(frame_seed)};
+      if (i % Judgement::kWidthStride == 0) run.into.add_width(allowed);
+      run.into.record(uint64_t(frame_seed) * count + i, 0, in, 4, g, fr(float(sum)), allowed);
+    }
+  }
+}
+
+SC_REGISTER_FUNCTION(FunctionUnderTest{
+    .function = "rand_pt",
+    .file = "rt/pt_sampling.glsl",
+    .params = {{"float", "dim"}, {"float", "pixel_x"}, {"float", "pixel_y"}, {"float", "frame_seed"}},
+    .result = "float",
+    .includes = {"common/bindings.glsl"},
+    .domain_note = "dimensions 0-7 (sample index 5 + dim) at every pixel of a 256 x 256 screen, frame seeds 0 and 77, "
+                   "the blue-noise texture in a real R32_SFLOAT image read with texelFetch: exactly fract of either "
+                   "float neighbour of sobol + noise",
+    .scene = rand_pt_scene,
+    .defines = {{"HIMALAYA_BINDLESS_CAPACITY", "1"}},
 });
 
 }  // namespace

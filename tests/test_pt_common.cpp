@@ -149,46 +149,8 @@ TEST(BlueNoise, power_spectrum_is_low_at_low_frequencies) {
   EXPECT_GT(low_frequency_power(white), 0.25);
 }
 
-// rand_pt in its renderer form (textures[] of bindings.glsl, texelFetch), with the bindless
-// array sized 1 by HIMALAYA_BINDLESS_CAPACITY as on every device without descriptor indexing,
-// and the generated texture in a real R32_SFLOAT image. u + offset is one correctly rounded
-// addition (either float neighbour of the exact sum), fract of a value in [0, 2) is exact:
-// the result must be fract of one of the two.
-TEST_F(PtSamplingProperty, rand_pt_rotates_sobol_by_the_blue_noise_texture) {
-  const auto spirv = compile_kernel(R"(
-    layout(std430, set = 3, binding = 1) writeonly buffer Out { float r[]; };
-    layout(push_constant) uniform P { uint count; uint frame_seed; } p;
-    void main() {
-      uint i = gl_GlobalInvocationID.x + gl_GlobalInvocationID.y * gl_NumWorkGroups.x * 256u;
-      if (i >= p.count) return;
-      uint dim = i % 8u, px = i / 8u;
-      r[i] = rand_pt(dim, 5u + dim, ivec2(int(px % 256u), int(px / 256u)), p.frame_seed, 0u);
-    })", {{"HIMALAYA_BINDLESS_CAPACITY", "1"}},
-    "#include \"common/bindings.glsl\"\n#include \"rt/pt_sampling.glsl\"\n");
-  HostImage noise(gpu(), VK_FORMAT_R32_SFLOAT, 128, 128, 4);
-  for (int i = 0; i < 16384; ++i) noise.texels<float>()[size_t(i)] = (generated::kBlueNoiseRank[i] + 0.5f) / 16384.0f;
-  Buffer table = sobol_table_buffer();
-  const uint32_t count = 8 * 256 * 256;
-  Buffer out = storage_buffer<float>(gpu(), count);
-  for (uint32_t frame_seed : {0u, 77u}) {
-    const uint32_t push[2] = {count, frame_seed};
-    run_image_kernel(gpu(), "rand_pt", spirv, {{3, &table, false, 3}, {1, &out, false, 3}},
-                     {{1, 0, &noise, true}}, count, push_bytes(push));
-    size_t bad = 0;
-    for (uint32_t i = 0; i < count; ++i) {
-      const uint32_t dim = i % 8, px = i / 8;
-      const float u = ref::sobol_sample(generated::kSobolDirections, dim, 5 + dim);
-      const glm::ivec2 t = ref::blue_noise_texel(dim, {int(px % 256), int(px / 256)}, frame_seed);
-      const double sum = double(u) + double(noise.texels<float>()[size_t(t.y * 128 + t.x)]);
-      const auto fr = [](float x) { return x >= 1.0f ? x - 1.0f : x; };
-      const float a = fr(float_down(sum)), b = fr(float_up(sum)), g = out.as<float>()[i];
-      if (g != a && g != b && ++bad <= 5)
-        ADD_FAILURE() << "rand_pt(dim " << dim << ", pixel " << px << ") = " << g << ", expected " << a << " or " << b;
-      if (!(g >= 0.0f && g < 1.0f)) ++bad;
-    }
-    EXPECT_EQ(bad, 0u) << "frame_seed " << frame_seed;
-  }
-}
+// rand_pt through a real blue-noise image: the registered scene function (suite/pt_common.cpp),
+// run by this binary as PtSampling.rand_pt.
 
 // ---- Distributions -------------------------------------------------------------------------
 
