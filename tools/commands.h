@@ -36,7 +36,7 @@ struct Command {
   std::function<int()> run;
 };
 
-std::vector<Command> add_gate_commands(CLI::App& app);       // gate, baseline update, affected
+std::vector<Command> add_gate_commands(CLI::App& app);       // gate, baseline update, affected, drivers
 std::vector<Command> add_history_commands(CLI::App& app);    // history import, history list
 std::vector<Command> add_dashboard_commands(CLI::App& app);  // dashboard
 

@@ -1,11 +1,14 @@
-// shaderconf gate | baseline update | affected: the pull-request gate (harness/gate.h), its
-// baselines under golden/baseline/, and the selection of the functions a change affects
-// (harness/affected.h).
+// shaderconf gate | baseline update | affected | drivers: the pull-request gate
+// (harness/gate.h), its baselines under golden/baseline/, the selection of the functions a
+// change affects (harness/affected.h), and results of several drivers side by side
+// (harness/drivers.h).
+#include <algorithm>
 #include <cstdio>
 #include <fstream>
 
 #include "harness/affected.h"
 #include "harness/compiler.h"
+#include "harness/drivers.h"
 #include "harness/error.h"
 #include "harness/gate.h"
 #include "harness/registry.h"
@@ -201,6 +204,22 @@ std::vector<Command> add_gate_commands(CLI::App& app) {
                          std::printf("ctest -L '%s'\n", a.label_regex().c_str());
                        }
                      }
+                     return 0;
+                   }});
+  }
+  {
+    auto files = std::make_shared<std::vector<std::string>>();
+    auto* cmd = app.add_subcommand("drivers", "results files of several drivers side by side (Markdown): max, p99.9, allowed set used");
+    cmd->add_option("files", *files, "results files (default: the committed golden/results/*.json, one per driver)");
+    out.push_back({cmd, [files]() -> int {
+                     std::vector<std::string> paths = *files;
+                     if (paths.empty())
+                       for (const auto& e : fs::directory_iterator(source_dir() / "golden" / "results"))
+                         if (e.path().extension() == ".json") paths.push_back(e.path().string());
+                     std::sort(paths.begin(), paths.end());
+                     std::vector<json> docs;
+                     for (const auto& p : paths) docs.push_back(read_json_file(p));
+                     std::printf("%s", driver_table_markdown(docs).c_str());
                      return 0;
                    }});
   }

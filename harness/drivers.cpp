@@ -1,0 +1,81 @@
+#include "harness/drivers.h"
+
+#include <cstdio>
+#include <map>
+#include <sstream>
+
+#include "harness/error.h"
+
+namespace sc {
+
+namespace {
+
+std::string compact(double v) {
+  char buf[32];
+  if (v < 1e5) std::snprintf(buf, sizeof buf, "%.0f", v);
+  else std::snprintf(buf, sizeof buf, "%.3g", v);
+  return buf;
+}
+
+// The driver's short name: the results file's driver_id ("MESA_LLVMPIPE", "NVIDIA_PROPRIETARY")
+// and its version, which is what distinguishes two runs of one device.
+std::string driver_label(const nlohmann::json& doc) {
+  const auto& d = doc.at("driver");
+  return d.value("driver_id", std::string("?")) + " " + d.value("driver_info", std::string());
+}
+
+}  // namespace
+
+std::string driver_table_markdown(const std::vector<nlohmann::json>& results) {
+  if (results.empty()) throw Error("drivers: no results files");
+  std::vector<std::string> ids;
+  std::vector<std::map<std::string, const nlohmann::json*>> by_id(results.size());
+  for (size_t k = 0; k < results.size(); ++k) {
+    if (results[k].value("format", std::string()) != "shaderconf-results")
+      throw Error("drivers: document " + std::to_string(k + 1) + " is not a shaderconf results file");
+    for (const auto& f : results[k].at("functions")) {
+      const std::string id = f.at("id").get<std::string>();
+      if (!by_id[k].count(id)) {
+        bool known = false;
+        for (const auto& i : ids) known = known || i == id;
+        if (!known) ids.push_back(id);
+      }
+      by_id[k][id] = &f;
+    }
+  }
+  std::ostringstream s;
+  s << "| function |";
+  for (const auto& doc : results) {
+    const std::string l = driver_label(doc);
+    s << " " << l << " max | " << l << " p99.9 | " << l << " used |";
+  }
+  s << "\n|---|";
+  for (size_t k = 0; k < results.size(); ++k) s << "--:|--:|--:|";
+  s << "\n";
+  for (const auto& id : ids) {
+    s << "| " << id << " |";
+    for (size_t k = 0; k < results.size(); ++k) {
+      const auto it = by_id[k].find(id);
+      if (it == by_id[k].end()) {
+        s << " - | - | - |";
+        continue;
+      }
+      const auto& f = *it->second;
+      const std::string verdict = f.value("verdict", std::string("?"));
+      const std::string mark = verdict == "pass" ? "" : " (" + verdict + ")";
+      if (!f.contains("stats")) {
+        s << " -" << mark << " | - | - |";
+        continue;
+      }
+      const auto& st = f.at("stats");
+      s << " " << compact(st.value("max_ulp", 0.0)) << mark << " | " << compact(st.value("p999_ulp", 0.0)) << " | ";
+      if (f.contains("used")) s << f.at("used").value("p99_pct", 0.0) << "%";
+      else s << "-";
+      s << " |";
+    }
+    s << "\n";
+  }
+  return s.str();
+}
+
+}  // namespace sc
