@@ -7,6 +7,8 @@
 #include <set>
 #include <sstream>
 
+#include <nlohmann/json.hpp>
+
 #include "harness/error.h"
 #include "harness/results.h"
 
@@ -140,15 +142,57 @@ bool is_image(const fs::path& p) {
   return e == ".png" || e == ".jpg" || e == ".jpeg" || e == ".svg" || e == ".webp" || e == ".gif";
 }
 
-// Golden images of `id`, relative to the golden directory.
-std::vector<fs::path> golden_images(const fs::path& golden, const std::string& id) {
+// A golden image's JSON sidecar (harness/golden/golden.h writes them): the function it
+// shows, its caption, and each PNG view with its scale, the legend drawn under it.
+struct GoldenView {
+  fs::path file;  // relative to the golden directory
+  std::string kind, mapping, ramp;
+  double lo = 0, hi = 0;
+};
+struct GoldenSidecar {
+  std::string name, function, caption;
+  std::vector<GoldenView> views;
+};
+
+bool under_baseline(const fs::path& rel) { return rel.begin() != rel.end() && *rel.begin() == "baseline"; }
+
+// Every sidecar under the golden directory (baseline/ aside). A file that is not one (another
+// JSON, or unreadable) is not a sidecar; a sidecar that names a missing view is an error, as a
+// broken image in the page would be.
+std::vector<GoldenSidecar> golden_sidecars(const fs::path& golden) {
+  std::vector<GoldenSidecar> out;
+  std::error_code ec;
+  if (golden.empty() || !fs::is_directory(golden, ec)) return out;
+  for (auto it = fs::recursive_directory_iterator(golden, ec); it != fs::recursive_directory_iterator(); it.increment(ec)) {
+    if (ec) break;
+    const fs::path rel = fs::relative(it->path(), golden, ec);
+    if (under_baseline(rel) || !it->is_regular_file(ec) || it->path().extension() != ".json") continue;
+    std::ifstream in(it->path());
+    const nlohmann::json j = nlohmann::json::parse(in, nullptr, false);
+    if (j.is_discarded() || !j.is_object() || j.value("format", "") != "shaderconf-golden-image") continue;
+    GoldenSidecar s{j.value("name", ""), j.value("function", ""), j.value("caption", ""), {}};
+    for (const auto& v : j.value("views", nlohmann::json::array())) {
+      GoldenView gv{rel.parent_path() / v.value("file", ""), v.value("kind", ""), v.value("mapping", ""),
+                    v.value("ramp", ""), v.value("lo", 0.0), v.value("hi", 0.0)};
+      if (!fs::is_regular_file(golden / gv.file, ec))
+        throw Error("golden sidecar " + (golden / rel).string() + " names " + gv.file.string() + ", which is missing");
+      s.views.push_back(std::move(gv));
+    }
+    out.push_back(std::move(s));
+  }
+  std::sort(out.begin(), out.end(), [](const auto& a, const auto& b) { return a.name < b.name; });
+  return out;
+}
+
+// Other golden images of `id` (no sidecar claims them), relative to the golden directory.
+std::vector<fs::path> golden_images(const fs::path& golden, const std::string& id, const std::set<fs::path>& claimed) {
   std::vector<fs::path> out;
   std::error_code ec;
   if (golden.empty() || !fs::is_directory(golden, ec)) return out;
   for (auto it = fs::recursive_directory_iterator(golden, ec); it != fs::recursive_directory_iterator(); it.increment(ec)) {
     if (ec) break;
     const fs::path rel = fs::relative(it->path(), golden, ec);
-    if (rel.begin() != rel.end() && *rel.begin() == "baseline") continue;
+    if (under_baseline(rel) || claimed.count(rel)) continue;
     if (!it->is_regular_file(ec) || !is_image(it->path())) continue;
     const std::string name = it->path().filename().string();
     bool mine = name.size() > id.size() && name.compare(0, id.size(), id) == 0 &&
@@ -158,6 +202,24 @@ std::vector<fs::path> golden_images(const fs::path& golden, const std::string& i
   }
   std::sort(out.begin(), out.end());
   return out;
+}
+
+std::string num(double x) {
+  char buf[32];
+  std::snprintf(buf, sizeof buf, "%.4g", x);
+  return buf;
+}
+
+// The legend of one view: the colour ramp from lo to hi and the mapping between.
+std::string legend_html(const GoldenView& v) {
+  std::ostringstream s;
+  const bool ulp = v.kind == "ulp";
+  // The heatmap's ramp (black, red, yellow, white at thirds of the mapped range) or grey.
+  const std::string ramp = ulp ? "linear-gradient(to right,#000,#f00,#ff0,#fff)" : "linear-gradient(to right,#000,#fff)";
+  s << "<div class=\"legend-bar\" data-kind=\"" << esc(v.kind) << "\"><span>" << esc(num(v.lo)) << (ulp ? " ULP" : "")
+    << "</span><i style=\"background:" << ramp << "\"></i><span>" << esc(num(v.hi)) << (ulp ? " ULP" : "")
+    << "</span> <small>" << esc(v.mapping) << (v.ramp.empty() ? "" : "; " + v.ramp) << "</small></div>";
+  return s.str();
 }
 
 const char* kStyle = R"css(
@@ -174,7 +236,9 @@ svg{display:block;background:#fff} .axis{stroke:#444} .tick{font-size:9px;fill:#
 .bar{fill:#4a78b0} .bar.nonfinite{fill:#c0392b}
 .series{fill:none;stroke-width:1.5} .series.max{stroke:#b3261e} .series.p999{stroke:#4a78b0;stroke-dasharray:4 3}
 .pt.max{fill:#b3261e} .pt.p999{fill:#4a78b0} .legend text{font-size:10px}
-.golden img{max-width:320px;border:1px solid #ccc;margin-right:.5em} .none{color:#777;font-style:italic}
+.golden img{max-width:320px;border:1px solid #ccc;margin-right:.5em;image-rendering:pixelated} .none{color:#777;font-style:italic}
+.golden figure{display:inline-block;vertical-align:top;margin:0 1em .8em 0;max-width:340px} .golden .set{margin-bottom:.6em}
+.legend-bar{font-size:11px;display:flex;align-items:center;gap:4px;flex-wrap:wrap} .legend-bar i{display:inline-block;width:120px;height:10px;border:1px solid #999}
 #filter{margin-bottom:1em;padding:3px 6px}
 )css";
 
@@ -254,6 +318,11 @@ fs::path write_dashboard(const History& history, const fs::path& out_dir, const 
     return r->driver_name + " " + r->driver_info + " (" + d + ")";
   };
 
+  const std::vector<GoldenSidecar> sidecars = golden_sidecars(options.golden_dir);
+  std::set<fs::path> claimed;
+  for (const auto& sc : sidecars)
+    for (const auto& v : sc.views) claimed.insert(v.file);
+
   std::error_code ec;
   fs::create_directories(out_dir, ec);
   if (ec) throw Error("cannot create the dashboard directory " + out_dir.string() + ": " + ec.message());
@@ -311,16 +380,32 @@ fs::path write_dashboard(const History& history, const fs::path& out_dir, const 
           if (g->id == id) pts.push_back({r, g});
       h << "<h3>Max and p99.9 over the history</h3>\n" << trend_svg(id, d, pts) << "\n</div>\n";
     }
-    h << "</div>\n<div class=\"golden\"><h3>Golden images and heatmaps</h3>";
-    const auto images = golden_images(options.golden_dir, id);
-    if (images.empty())
+    std::vector<const GoldenSidecar*> sets;
+    for (const auto& sc : sidecars)
+      if (sc.function == id) sets.push_back(&sc);
+    const auto images = golden_images(options.golden_dir, id, claimed);
+    size_t shown = images.size();
+    for (const auto* sc : sets) shown += sc->views.size();
+    h << "</div>\n<div class=\"golden\" data-golden-images=\"" << shown << "\"><h3>Golden images and heatmaps</h3>";
+    if (shown == 0)
       h << "<p class=\"none\">none yet (golden/" << esc(id) << "/*.png or golden/**/" << esc(id) << "_*.png)</p>";
-    for (const auto& rel : images) {
+    auto copy_in = [&](const fs::path& rel) {
       const fs::path dst = out_dir / "golden" / rel;
       fs::create_directories(dst.parent_path(), ec);
       fs::copy_file(options.golden_dir / rel, dst, fs::copy_options::overwrite_existing, ec);
       if (ec) throw Error("cannot copy the golden image " + (options.golden_dir / rel).string() + ": " + ec.message());
-      const std::string src = ("golden" / rel).generic_string();
+      return ("golden" / rel).generic_string();
+    };
+    for (const auto* sc : sets) {
+      h << "<div class=\"set\" data-golden=\"" << esc(sc->name) << "\"><p>" << esc(sc->caption) << "</p>";
+      for (const auto& v : sc->views)
+        h << "<figure><img src=\"" << esc(copy_in(v.file)) << "\" alt=\"" << esc(v.file.generic_string())
+          << "\"><figcaption>" << esc(v.kind == "ulp" ? "ULP error per pixel" : "value") << ": "
+          << esc(v.file.filename().string()) << legend_html(v) << "</figcaption></figure>";
+      h << "</div>";
+    }
+    for (const auto& rel : images) {
+      const std::string src = copy_in(rel);
       h << "<figure><img src=\"" << esc(src) << "\" alt=\"" << esc(rel.generic_string()) << "\"><figcaption>"
         << esc(rel.generic_string()) << "</figcaption></figure>";
     }

@@ -64,6 +64,7 @@ void Judgement::add_stat(uint64_t sample, int component, const float* inputs, in
 
 void Judgement::add_width(const AllowedFloats& allowed) {
   ++width_values;
+  if (allowed_log) allowed_log->push_back(allowed);
   if (!allowed.any && finite(allowed.first) && finite(allowed.last))
     width.add_finite(ulp_distance(allowed.first, allowed.last));
 }

@@ -83,6 +83,10 @@ class Judgement {
   // [0, 1] the error that matters is absolute: a normal's x of 1e-30 against 0 is not
   // "1e9 ULP" off. 0: plain ULP everywhere.
   double abs_floor = 0;
+  // Optional: every allowed set given to add_width, in order (one per component of a sample
+  // when the judge measures its width). The golden images take per-component tolerances from
+  // it, judging one sample at a time.
+  std::vector<AllowedFloats>* allowed_log = nullptr;
   ErrorStats stats;        // distance from the reference, every constrained value
   ErrorStats width;        // ULP width of finite allowed sets, on the width subsample
   // How much of the allowed set the driver used, in percent: the GPU value's distance from

@@ -7,6 +7,7 @@
 #include <regex>
 
 #include "harness/dashboard.h"
+#include "harness/error.h"
 #include "harness/history.h"
 #include "tests/tool_run.h"
 
@@ -92,6 +93,47 @@ TEST(Dashboard, GoldenImagesOfAFunctionAreCopiedBesideThePageAndShown) {
   EXPECT_EQ(html.find("D_GGXother"), std::string::npos);
   EXPECT_EQ(html.find("baseline/D_GGX.png"), std::string::npos);
   EXPECT_TRUE(fs::exists(out / "golden" / "D_GGX" / "heatmap.png"));
+}
+
+// A sidecar attributes its views to the function it names, with its caption and legends, and
+// only to it: f_long's images are not f's although their names start with "f_".
+TEST(Dashboard, SidecarsAttributeGoldenImagesToTheirFunctionWithALegend) {
+  TempDir tmp;
+  const fs::path golden = tmp.path() / "golden";
+  fs::create_directories(golden / "images");
+  for (const char* f : {"f_long_heatmap.png", "f_long_heatmap_ulp.png", "f_old.png"})
+    std::ofstream(golden / "images" / f) << "png";
+  std::ofstream(golden / "images" / "f_long_heatmap.json") << json{
+      {"format", "shaderconf-golden-image"},
+      {"name", "f_long_heatmap"},
+      {"function", "f_long"},
+      {"caption", "x <along> y"},
+      {"views",
+       {{{"file", "f_long_heatmap.png"}, {"kind", "value"}, {"mapping", "linear"}, {"lo", 0}, {"hi", 1}},
+        {{"file", "f_long_heatmap_ulp.png"}, {"kind", "ulp"}, {"mapping", "log(1 + ulp)"}, {"lo", 0}, {"hi", 72}}}}}.dump();
+  std::ofstream(golden / "images" / "other.json") << R"({"not": "a sidecar"})";
+  History h(tmp.path() / "h.sqlite");
+  h.record(doc("MESA_LLVMPIPE", "2026-12-12T10:00:00Z", {{"f", 1}, {"f_long", 2}}), "run");
+  const fs::path out = tmp.path() / "out";
+  const std::string html = read_text(write_dashboard(h, out, {golden}));
+  const size_t f_panel = html.find("<section class=\"panel\" id=\"fn-f\""),
+               long_panel = html.find("<section class=\"panel\" id=\"fn-f_long\"");
+  ASSERT_NE(f_panel, std::string::npos);
+  ASSERT_NE(long_panel, std::string::npos);
+  const size_t f_end = html.find("</section>", f_panel), long_end = html.find("</section>", long_panel);
+  const std::string f_html = html.substr(f_panel, f_end - f_panel), long_html = html.substr(long_panel, long_end - long_panel);
+  EXPECT_NE(long_html.find("<img src=\"golden/images/f_long_heatmap_ulp.png\""), std::string::npos) << long_html;
+  EXPECT_NE(long_html.find("<img src=\"golden/images/f_long_heatmap.png\""), std::string::npos) << long_html;
+  EXPECT_NE(long_html.find("data-golden-images=\"2\""), std::string::npos) << long_html;
+  EXPECT_NE(long_html.find("x &lt;along&gt; y"), std::string::npos) << "the caption, escaped";
+  EXPECT_NE(long_html.find("<span>72 ULP</span>"), std::string::npos) << "the heatmap's scale in its legend";
+  EXPECT_EQ(f_html.find("f_long_heatmap"), std::string::npos) << "claimed by f_long's sidecar: " << f_html;
+  EXPECT_NE(f_html.find("<img src=\"golden/images/f_old.png\""), std::string::npos) << "unclaimed: by its name";
+  EXPECT_TRUE(fs::exists(out / "golden" / "images" / "f_long_heatmap_ulp.png"));
+
+  // A sidecar naming a missing view is an error, not a broken image in the page.
+  fs::remove(golden / "images" / "f_long_heatmap_ulp.png");
+  EXPECT_THROW(write_dashboard(h, out, {golden}), Error);
 }
 
 // --- headless Chromium -----------------------------------------------------------------

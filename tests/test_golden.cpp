@@ -1,11 +1,31 @@
 // Golden images (golden/images/, written only by `shaderconf-golden --update`): a fresh render
-// of each must match its stored EXR within each pixel's tolerance, the width of the allowed set
-// there (two conformant results can differ by that much), with a budget of no failing pixel.
+// of each must match its stored EXR, component by component, within that value's tolerance,
+// with a budget of no failing pixel.
+//
+// The tolerance of a value is the width, in ULP, of the set of results the Vulkan precision
+// rules allow for its formula and its input (reference/interval.h, the same set the suite's
+// verdicts use): two conformant runs may return any two members of that set, so they can be
+// that far apart and no farther; a driver update, another LLVM, another evaluation order or
+// fusion into fma legitimately moves a value inside it. Where the set is everything
+// (unconstrained) the value is not compared. The budget is 0 because the bound is per value
+// and exact: a value outside it is not a conformant difference. What it catches: a relative
+// change of 1e-4 in F_Schlick's pow term or in get_shading_normal's final normalisation
+// (~800 ULP) fails ~60 % and ~100 % of the pixels; a change below a value's width (a few ULP
+// in the BRDFs, hundreds in the normal's frame, whose allowed sets follow five dependent
+// roundings) is by design one this record cannot tell from a conformant difference; the
+// suite's interval judge catches it where it leaves the allowed set. The distance is counted in the float's own ULP even for unit-vector components (whose
+// statistics use abs_floor), as the width is: the two are in the same units.
+//
 // A failure writes the actual image and a difference heatmap under the build tree's
 // test-output/ and names them.
 #include <gtest/gtest.h>
 
+#include <fstream>
+#include <nlohmann/json.hpp>
+
+#include "harness/dashboard.h"
 #include "harness/golden/golden.h"
+#include "harness/history.h"
 #include "tests/gpu_test.h"
 
 #ifndef SHADERCONF_BINARY_DIR
@@ -19,26 +39,30 @@ class GoldenImageTest : public GpuTest {
  public:
   explicit GoldenImageTest(const golden::GoldenImage* g) : g_(g) {}
   void TestBody() override {
-    int w = 0, h = 0;
-    const auto stored = golden::read_exr(golden::golden_dir() / (g_->name + ".exr"), &w, &h);
+    int w = 0, h = 0, ch = 0;
+    const auto stored = golden::read_exr(golden::golden_dir() / (g_->name + ".exr"), &w, &h, &ch);
     ASSERT_EQ(w, g_->width);
     ASSERT_EQ(h, g_->height);
     SuiteRunner runner(gpu(), compiler());
     const auto actual = golden::render(runner, *g_);
+    ASSERT_EQ(ch, actual.channels) << g_->name << ": the stored EXR has " << ch << " channels, " << g_->function
+                                   << " returns " << actual.channels << " components (regenerate on purpose)";
     const auto c = golden::compare(stored, actual);
     if (c.passed()) return;
     const std::filesystem::path out = std::filesystem::path(SHADERCONF_BINARY_DIR) / "test-output";
     const auto actual_exr = out / (g_->name + "_actual.exr"), diff_png = out / (g_->name + "_diff.png");
-    golden::write_exr(actual_exr, w, h, actual.gpu);
-    std::vector<double> diff(stored.size());
-    for (size_t i = 0; i < diff.size(); ++i)
-      diff[i] = std::isfinite(stored[i]) && std::isfinite(actual.gpu[i]) ? double(ulp_distance(stored[i], actual.gpu[i])) : NAN;
+    golden::write_exr(actual_exr, w, h, actual.gpu, ch);
+    std::vector<double> diff(size_t(w) * size_t(h), 0.0);  // per pixel, the largest over its components
+    for (size_t i = 0; i < stored.size(); ++i)
+      diff[i / size_t(ch)] = std::max(diff[i / size_t(ch)], std::isfinite(stored[i]) && std::isfinite(actual.gpu[i])
+                                                               ? double(ulp_distance(stored[i], actual.gpu[i]))
+                                                               : INFINITY);
     golden::write_png_view(diff_png, w, h, diff, true);
     ADD_FAILURE() << g_->name << " (" << g_->caption << "): " << c.failed << " of " << c.pixels
                   << " pixels moved beyond their tolerance (budget " << c.budget << "); worst at pixel ("
-                  << c.worst_x << ", " << c.worst_y << "): golden " << c.worst_golden << " (" << hex(c.worst_golden)
+                  << c.worst_x << ", " << c.worst_y << ") component " << c.worst_channel << ": golden " << c.worst_golden << " (" << hex(c.worst_golden)
                   << "), now " << c.worst_actual << " (" << hex(c.worst_actual) << "), " << c.worst_ulps
-                  << " ULP apart, tolerance " << actual.tolerance[size_t(c.worst_y) * size_t(w) + size_t(c.worst_x)]
+                  << " ULP apart, tolerance " << actual.tolerance[(size_t(c.worst_y) * size_t(w) + size_t(c.worst_x)) * size_t(ch) + size_t(c.worst_channel)]
                   << " ULP\n  actual: " << actual_exr.string() << "\n  difference: " << diff_png.string();
   }
 
@@ -54,6 +78,47 @@ void register_golden_tests() {
   }
 }
 const bool registered [[maybe_unused]] = add_test_registrar(&register_golden_tests);
+
+// Every golden image is committed with its views and its sidecar, and the dashboard shows
+// both views, with their legends, in the panel of the function the image belongs to.
+TEST(GoldenFiles, EveryImageIsCommittedWithItsViewsAndShownInItsFunctionsPanel) {
+  const auto dir = golden::golden_dir();
+  nlohmann::json functions = nlohmann::json::array();
+  for (const auto& g : golden::images()) {
+    for (const std::string suffix : {".exr", ".png", "_ulp.png", ".json"})
+      EXPECT_TRUE(std::filesystem::exists(dir / (g.name + suffix))) << g.name << suffix << ": run shaderconf-golden --update";
+    ASSERT_NE(Registry::global().find(g.function), nullptr) << g.function;
+    bool listed = false;
+    for (const auto& f : functions) listed = listed || f["id"] == g.function;
+    if (!listed)
+      functions.push_back({{"id", g.function}, {"function", g.function}, {"file", "x.glsl"}, {"verdict", "pass"},
+                         {"stats", {{"max_ulp", 1}, {"p999_ulp", 1}, {"nonfinite", 0}}},
+                         {"histogram", {{"bins", {"0"}}, {"counts", {1}}, {"nonfinite", 0}}}});
+  }
+  const auto tmp = std::filesystem::path(SHADERCONF_BINARY_DIR) / "test-output" / "golden-dashboard";
+  std::filesystem::remove_all(tmp);
+  std::filesystem::create_directories(tmp);
+  {
+    History h(tmp / "h.sqlite");
+    h.record({{"format", "shaderconf-results"}, {"created", "2026-12-15T00:00:00Z"},
+              {"driver", {{"driver_id", "MESA_LLVMPIPE"}, {"driver_name", "llvmpipe"}, {"driver_info", "Mesa"}}},
+              {"functions", functions}},
+             "golden test");
+    DashboardOptions o;
+    o.golden_dir = dir.parent_path();  // <checkout>/golden, as `shaderconf dashboard` passes it
+    std::ifstream in(write_dashboard(h, tmp / "page", o));
+    const std::string html((std::istreambuf_iterator<char>(in)), std::istreambuf_iterator<char>());
+    for (const auto& g : golden::images()) {
+      const size_t at = html.find("<section class=\"panel\" id=\"" + dashboard_anchor(g.function) + "\"");
+      ASSERT_NE(at, std::string::npos) << g.function;
+      const std::string panel = html.substr(at, html.find("</section>", at) - at);
+      for (const std::string view : {".png", "_ulp.png"})
+        EXPECT_NE(panel.find("<img src=\"golden/images/" + g.name + view + "\""), std::string::npos)
+            << g.name << view << " is not in the panel of " << g.function;
+      EXPECT_NE(panel.find("data-golden=\"" + g.name + "\""), std::string::npos) << g.name << ": no caption and legend";
+    }
+  }
+}
 
 // The comparison bites: one pixel moved beyond its tolerance fails and is named.
 TEST(GoldenCompare, APixelBeyondItsToleranceIsNamed) {

@@ -1,8 +1,9 @@
 // shaderconf-golden: regenerates the golden images on purpose (tests never write golden/).
-//   shaderconf-golden --update            rewrite golden/images/*.exr and their PNG views
+//   shaderconf-golden --update            rewrite golden/images/*.exr, their PNG views and JSON sidecars
 //   shaderconf-golden --output DIR        write the current renders elsewhere, golden/ untouched
 #include <CLI/CLI.hpp>
 #include <cstdio>
+#include <cstring>
 
 #include "harness/golden/golden.h"
 
@@ -21,13 +22,26 @@ int main(int argc, char** argv) {
   try {
     sc::Compiler compiler;
     sc::SuiteRunner runner(sc::Context::shared(), compiler);
+    const auto& info = sc::Context::shared().info();
+    const std::string device = info.name + " (" + info.driver_name + " " + info.driver_info + ")";
     for (const auto& g : sc::golden::images()) {
       const auto r = sc::golden::render(runner, g);
-      sc::golden::write_exr(dir / (g.name + ".exr"), r.width, r.height, r.gpu);
-      sc::golden::write_png_view(dir / (g.name + ".png"), r.width, r.height,
-                                 std::vector<double>(r.gpu.begin(), r.gpu.end()), false, g.linear_view);
-      sc::golden::write_png_view(dir / (g.name + "_ulp.png"), r.width, r.height, r.ulp_error, true);
-      std::printf("%s: %s (%s)\n", g.name.c_str(), (dir / (g.name + ".exr")).c_str(), g.caption.c_str());
+      // An EXR whose pixels did not change is left alone: OpenImageIO stamps the time into the
+      // file, and a regeneration must not rewrite every image's bytes for nothing.
+      const auto exr = dir / (g.name + ".exr");
+      bool same = false;
+      if (std::filesystem::exists(exr)) {
+        int w = 0, h = 0, ch = 0;
+        const auto old = sc::golden::read_exr(exr, &w, &h, &ch);
+        same = w == r.width && h == r.height && ch == r.channels && old.size() == r.gpu.size() &&
+               std::memcmp(old.data(), r.gpu.data(), old.size() * sizeof(float)) == 0;
+      }
+      if (!same) sc::golden::write_exr(exr, r.width, r.height, r.gpu, r.channels);
+      const auto value = sc::golden::write_value_view(dir / (g.name + ".png"), r, g.view);
+      const auto ulp = sc::golden::write_png_view(dir / (g.name + "_ulp.png"), r.width, r.height, r.ulp_error, true);
+      sc::golden::write_sidecar(dir / (g.name + ".json"), g, r, value, ulp, device);
+      std::printf("%s: %s%s (%s); max %g ULP\n", g.name.c_str(), exr.c_str(), same ? " unchanged" : "",
+                  g.caption.c_str(), ulp.hi);
     }
   } catch (const std::exception& e) {
     std::fprintf(stderr, "shaderconf-golden: %s\n", e.what());
