@@ -115,12 +115,8 @@ namespace sc::testing {
 namespace {
 
 // BC5 blocks of random endpoints and codes (both endpoint orders, so both BC4 modes), sampled
-// with nearest filtering at every texel centre, against the C++ decoder of the same blocks.
-// Tolerance: the Data Format Specification gives the interpolated values as exact fractions of
-// the 8-bit endpoints; decoders work in 8-bit integers and may round or truncate the fraction
-// (lavapipe's truncates: (6 e0 + e1) / 7 in integers, measured 68/255 where the exact value is
-// 68.857/255). Either way the result is within one code, 1/255, of the exact value; the float
-// conversion adds one rounding of 2^-24.
+// with nearest filtering at every texel centre, against the C++ decoder of the same blocks,
+// within the decode freedom of reference/bc5.h (one code; two on lavapipe, an open finding).
 TEST_F(Texture, Bc5DecodesAsTheDataFormatSpecificationSays) {
   const int w = 64, h = 64, bw = w / 4, bh = h / 4;
   std::vector<uint8_t> blocks(size_t(bw) * bh * 16);
@@ -137,12 +133,7 @@ TEST_F(Texture, Bc5DecodesAsTheDataFormatSpecificationSays) {
     for (int x = 0; x < w; ++x)
       for (int c = 0; c < 2; ++c) q.insert(q.end(), {(x + 0.5f) / w, (y + 0.5f) / h, 0.0f, float(c)});
   const auto r = sample_with("sampler2DArray", "textureLod(tex, c.xyz, 0.0)[int(c.w)]", img, smp, q);
-  // Lavapipe (Mesa 22.3) is further off: up to 1.6 codes below the exact value in the
-  // 6-value mode (endpoints 48, 167, code 5: exact 143.2/255, lavapipe 142/255), not explained
-  // by truncation. Whether the DFS allows that is not settled here; the bound pins lavapipe's
-  // measured behaviour below 2 codes, so it cannot get worse unseen, and every other driver is
-  // held to the one code above. Recorded as an open finding in the README.
-  const double tol = (gpu().info().is_lavapipe() ? 2.0 : 1.0) / 255 + 0x1p-24;
+  const double tol = ref::bc4_decode_codes(gpu().info().is_lavapipe()) / 255 + 0x1p-24;
   double worst = 0;
   size_t bad = 0;
   for (int y = 0; y < h; ++y)
