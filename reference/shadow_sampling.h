@@ -159,12 +159,13 @@ struct BlockerRange {
 // count is a range. The average is sum / count in float (gamma_(n-1) and 2.5 ULP); where the
 // set of blockers is not known it is bounded by the smallest and largest depth any possible
 // blocker has.
+// The rotation may be an Interval itself (sample_shadow_pcss's, from the noise's allowed arcs).
 inline BlockerRange blocker_search(const Texture2DArray& tex, const GlobalUniformData& g, const ShadowProjInput& proj,
-                                   int cascade, float rotation) {
+                                   int cascade, const Interval& rotation) {
   static const std::vector<glm::vec2> disk = poisson_disk(kPoissonDisks[0]);
   const int taps = std::clamp(int(g.pcss_blocker_samples), 1, 32);
   const Interval radius(g.cascade_light_size_uv[cascade]), scale_y(g.cascade_uv_scale_y[cascade]);
-  const Interval c = sc::math::cos(Interval(rotation)), s = sc::math::sin(Interval(rotation));
+  const Interval c = sc::math::cos(rotation), s = sc::math::sin(rotation);
   BlockerRange out;
   Interval sum(0.0);
   double possible_lo = INFINITY, possible_hi = -INFINITY;
@@ -210,6 +211,11 @@ inline BlockerRange blocker_search(const Texture2DArray& tex, const GlobalUnifor
     if (out.count_lo == 0) out.avg_lo = 0;  // no blocker at all is possible: avg 0
   }
   return out;
+}
+
+inline BlockerRange blocker_search(const Texture2DArray& tex, const GlobalUniformData& g, const ShadowProjInput& proj,
+                                   int cascade, float rotation) {
+  return blocker_search(tex, g, proj, cascade, Interval(rotation));
 }
 
 // ---- prepare_shadow_proj's receiver-plane solve ------------------------------------------------

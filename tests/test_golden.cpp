@@ -16,6 +16,15 @@
 // suite's interval judge catches it where it leaves the allowed set. The distance is counted in the float's own ULP even for unit-vector components (whose
 // statistics use abs_floor), as the width is: the two are in the same units.
 //
+// The shadow pictures (harness/golden/shadow_images.cpp) take the same rule with the allowed
+// ranges of reference/shadow_sampling.h: for PCF the range of every tap's bilinear comparison
+// over the subTexelPrecisionBits weights and the rounded projection; for PCSS, built on the
+// GPU's own ShadowProjData, the noise rotation over its allowed arcs, the blocker search, the
+// penumbra and the 49 taps at Interval coordinates (pixels whose blocker count may or may not
+// be 0 are unconstrained). Measured: a one-texel shift of the PCF grid moves 669 (radius 1) and
+// 1832 (radius 3) pixels out of it, a penumbra 25 % wider moves the PCSS picture out.
+// Every fresh render must also lie in its allowed sets (a non-conformant render is no record).
+//
 // A failure writes the actual image and a difference heatmap under the build tree's
 // test-output/ and names them.
 #include <gtest/gtest.h>
@@ -43,8 +52,8 @@ class GoldenImageTest : public GpuTest {
     const auto stored = golden::read_exr(golden::golden_dir() / (g_->name + ".exr"), &w, &h, &ch);
     ASSERT_EQ(w, g_->width);
     ASSERT_EQ(h, g_->height);
-    SuiteRunner runner(gpu(), compiler());
-    const auto actual = golden::render(runner, *g_);
+    const auto actual = golden::render(gpu(), compiler(), *g_);
+    EXPECT_EQ(actual.outside_allowed, 0u) << g_->name << ": the fresh render has values outside their allowed set";
     ASSERT_EQ(ch, actual.channels) << g_->name << ": the stored EXR has " << ch << " channels, " << g_->function
                                    << " returns " << actual.channels << " components (regenerate on purpose)";
     const auto c = golden::compare(stored, actual);

@@ -42,7 +42,8 @@ target_link_libraries(shaderconf_suite PUBLIC Boost::headers)
 # CMake refuses a target whose include directory is missing: link the libraries it imports.
 get_target_property(oiio_lib OpenImageIO::OpenImageIO IMPORTED_LOCATION_NONE)
 get_target_property(oiio_util_lib OpenImageIO::OpenImageIO_Util IMPORTED_LOCATION_NONE)
-add_library(shaderconf_golden STATIC ${PROJECT_SOURCE_DIR}/harness/golden/golden.cpp)
+add_library(shaderconf_golden STATIC ${PROJECT_SOURCE_DIR}/harness/golden/golden.cpp
+                                     ${PROJECT_SOURCE_DIR}/harness/golden/shadow_images.cpp)
 target_link_libraries(shaderconf_golden PUBLIC shaderconf_harness ${oiio_lib} ${oiio_util_lib})
 target_compile_definitions(shaderconf_golden PRIVATE SHADERCONF_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
 add_executable(shaderconf-golden golden.cpp)

@@ -5,6 +5,7 @@
 #include <cstdio>
 #include <cstring>
 
+#include "harness/error.h"
 #include "harness/golden/golden.h"
 
 int main(int argc, char** argv) {
@@ -21,11 +22,13 @@ int main(int argc, char** argv) {
   const std::filesystem::path dir = update ? sc::golden::golden_dir() : std::filesystem::path(output);
   try {
     sc::Compiler compiler;
-    sc::SuiteRunner runner(sc::Context::shared(), compiler);
     const auto& info = sc::Context::shared().info();
     const std::string device = info.name + " (" + info.driver_name + " " + info.driver_info + ")";
     for (const auto& g : sc::golden::images()) {
-      const auto r = sc::golden::render(runner, g);
+      const auto r = sc::golden::render(sc::Context::shared(), compiler, g);
+      if (r.outside_allowed)
+        throw sc::Error(g.name + ": " + std::to_string(r.outside_allowed) +
+                        " values outside their allowed set; a non-conformant render is no golden image");
       // An EXR whose pixels did not change is left alone: OpenImageIO stamps the time into the
       // file, and a regeneration must not rewrite every image's bytes for nothing.
       const auto exr = dir / (g.name + ".exr");

@@ -9,6 +9,7 @@
 #include <nlohmann/json.hpp>
 
 #include "harness/error.h"
+#include "harness/golden/shadow_images.h"
 #include "harness/results.h"
 #include "harness/ulp.h"
 
@@ -119,13 +120,29 @@ const std::vector<GoldenImage>& images() {
        "russian_roulette at bounce 2, rand_val 0.5: throughput.r along x, throughput.g up y (0 to 1), "
        "throughput.b 0.25; channels (survival probability, survive)",
        ValueView::linear_grey},
+      // The occluder scene of suite/shadow_scene.h from above, one pixel per shadow-map texel.
+      {"sample_shadow_pcf_occluder_r1", "sample_shadow_pcf", 128, 128, nullptr,
+       "sample_shadow_pcf, radius 1, of the occluder scene from above: texels 48-175 along x, 64-191 down y of "
+       "the 256-texel map (a box at depth 0.6, a bar at 0.8 over a receiver at 0.4); error absolute in ulp(1)",
+       ValueView::linear_grey, [](Context& c, Compiler& k) { return shadow_pcf_image(c, k, 1); }},
+      {"sample_shadow_pcf_occluder_r3", "sample_shadow_pcf", 128, 128, nullptr,
+       "sample_shadow_pcf, radius 3, of the occluder scene from above: texels 48-175 along x, 64-191 down y of "
+       "the 256-texel map (a box at depth 0.6, a bar at 0.8 over a receiver at 0.4); error absolute in ulp(1)",
+       ValueView::linear_grey, [](Context& c, Compiler& k) { return shadow_pcf_image(c, k, 3); }},
+      {"sample_shadow_pcss_occluder", "sample_shadow_pcss", 128, 128, nullptr,
+       "sample_shadow_pcss of the same window (search radius 0.03 UV, penumbra (blocker - receiver) / 8 UV: "
+       "6.4 texels under the box, 12.8 under the bar), rotated per pixel by the noise of gl_FragCoord; error "
+       "absolute in ulp(1) from the middle of the allowed range; magenta: unconstrained",
+       ValueView::linear_grey, [](Context& c, Compiler& k) { return shadow_pcss_image(c, k); }},
   };
   return list;
 }
 
 fs::path golden_dir() { return fs::path(SHADERCONF_SOURCE_DIR) / "golden" / "images"; }
 
-Rendered render(SuiteRunner& runner, const GoldenImage& g) {
+Rendered render(Context& ctx, Compiler& compiler, const GoldenImage& g) {
+  if (g.scene) return g.scene(ctx, compiler);
+  SuiteRunner runner(ctx, compiler);
   const FunctionUnderTest* f = Registry::global().find(g.function);
   if (!f) throw Error("golden image " + g.name + ": no function " + g.function);
   const int win = f->input_width(), wout = f->output_width();
@@ -155,6 +172,7 @@ Rendered render(SuiteRunner& runner, const GoldenImage& g) {
     j.allowed_log = &allowed;
     f->judge(&in[i * size_t(win)], &out[i * size_t(wout)], 0, 1, j);
     f->values(&in[i * size_t(win)], &r.reference[i * size_t(wout)]);
+    r.outside_allowed += j.failed;
     const bool unconstrained = j.unconstrained > 0, nonfinite = j.stats.nonfinite() > 0;
     r.ulp_error.push_back(unconstrained || nonfinite ? NAN : double(j.stats.max_ulp()));
     for (int c = 0; c < wout; ++c) {

@@ -19,6 +19,8 @@
 #include <string>
 #include <vector>
 
+#include "harness/compiler.h"
+#include "harness/context.h"
 #include "harness/suite.h"
 
 namespace sc::golden {
@@ -32,6 +34,7 @@ enum class ValueView {
 
 // A 2D picture of a function under test: pixel (x, y) evaluates `function` at inputs(x, y).
 // Row 0 is the top of the picture.
+struct Rendered;
 struct GoldenImage {
   std::string name;      // file stem: golden/images/<name>.exr, <name>.png, <name>_ulp.png, <name>.json
   std::string function;  // registry id
@@ -39,6 +42,9 @@ struct GoldenImage {
   std::function<std::vector<float>(int x, int y)> inputs;
   std::string caption;   // what the axes are and what is held fixed, for the dashboard
   ValueView view = ValueView::log_grey;
+  // Instead of `inputs`: a picture that runs its own kernels (the shadow scenes) and judges
+  // each pixel itself.
+  std::function<Rendered(Context&, Compiler&)> scene;
 };
 const std::vector<GoldenImage>& images();
 
@@ -53,8 +59,11 @@ struct Rendered {
   // Per value (channels per pixel): the width of the component's allowed set in ULP, +inf
   // where unconstrained: two conformant drivers can be that far apart.
   std::vector<double> tolerance;
+  // Values outside their allowed set: a render that is not conformant is no golden record
+  // (shaderconf-golden refuses to write it, the test fails on it).
+  size_t outside_allowed = 0;
 };
-Rendered render(SuiteRunner& runner, const GoldenImage& g);
+Rendered render(Context& ctx, Compiler& compiler, const GoldenImage& g);
 
 struct Comparison {
   size_t failed = 0, budget = 0, pixels = 0;
