@@ -47,6 +47,12 @@ float code10(double unit) { return float(std::nearbyint((unit * 0.5 + 0.5) * 102
 //     function (six discrete cameras), not an axis a picture can sweep.
 //   pcg_hash, sobol_sample: integer maths judged bit for bit on every value: the error is 0
 //     by contract everywhere, and the value picture is white noise.
+//   prepare_shadow_proj, blocker_search, blend_cascade_shadow: scene functions whose checks
+//     (suite/shadow_scene.h) have no per-pixel value over an interpretable 2D picture yet:
+//     the projection's gradients are constant per plane and cascade, the blocker search runs
+//     at random receivers, the cascade blend is judged on the step between 48 draws. A
+//     picture of each needs a scene of its own; not done yet. sample_shadow_pcf and
+//     sample_shadow_pcss have theirs: the occluder scene below, with ULP heatmaps.
 //   interleaved_gradient_noise_temporal: its golden record is the spatial pattern's; its
 //     frame axis is judged on the circle by the suite, and a raw-float golden of it would be
 //     compared in raw ULP near the wrap at 0, stricter than the circular width allows.
