@@ -125,13 +125,7 @@ FragmentKernel::FragmentKernel(Context& ctx, std::string name, const std::vector
   fb.layers = 1;
   vk_check(vkCreateFramebuffer(dev, &fb, nullptr, &framebuffer_), "vkCreateFramebuffer");
 
-  VkPushConstantRange pr{VK_SHADER_STAGE_FRAGMENT_BIT, 0, push_constant_bytes};
-  VkPipelineLayoutCreateInfo pli{VK_STRUCTURE_TYPE_PIPELINE_LAYOUT_CREATE_INFO};
-  pli.setLayoutCount = uint32_t(sets_.layouts().size());
-  pli.pSetLayouts = sets_.layouts().data();
-  pli.pushConstantRangeCount = push_constant_bytes ? 1 : 0;
-  pli.pPushConstantRanges = &pr;
-  vk_check(vkCreatePipelineLayout(dev, &pli, nullptr, &layout_), "vkCreatePipelineLayout");
+  layout_ = create_pipeline_layout(ctx, sets_, VK_SHADER_STAGE_FRAGMENT_BIT, push_constant_bytes);
 
   VkPipelineShaderStageCreateInfo stages[2] = {{VK_STRUCTURE_TYPE_PIPELINE_SHADER_STAGE_CREATE_INFO},
                                                {VK_STRUCTURE_TYPE_PIPELINE_SHADER_STAGE_CREATE_INFO}};

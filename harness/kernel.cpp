@@ -9,7 +9,8 @@
 
 namespace sc {
 
-Buffer::Buffer(Context& ctx, VkDeviceSize bytes, VkBufferUsageFlags usage) : ctx_(&ctx), size_(bytes) {
+Buffer::Buffer(Context& ctx, VkDeviceSize bytes, VkBufferUsageFlags usage, bool host_visible)
+    : ctx_(&ctx), size_(bytes) {
   VkBufferCreateInfo bi{VK_STRUCTURE_TYPE_BUFFER_CREATE_INFO};
   bi.size = bytes;
   bi.usage = usage;
@@ -20,9 +21,16 @@ Buffer::Buffer(Context& ctx, VkDeviceSize bytes, VkBufferUsageFlags usage) : ctx
   VkMemoryRequirements req;
   vkGetBufferMemoryRequirements(ctx.device(), buffer_, &req);
   const auto visible = VK_MEMORY_PROPERTY_HOST_VISIBLE_BIT | VK_MEMORY_PROPERTY_HOST_COHERENT_BIT;
-  uint32_t type = ctx.find_memory_type(req.memoryTypeBits, visible | VK_MEMORY_PROPERTY_HOST_CACHED_BIT);
-  if (type == UINT32_MAX) type = ctx.find_memory_type(req.memoryTypeBits, visible);
-  if (type == UINT32_MAX) throw Error("no host-visible coherent memory for a buffer");
+  uint32_t type = UINT32_MAX;
+  if (host_visible) {
+    type = ctx.find_memory_type(req.memoryTypeBits, visible | VK_MEMORY_PROPERTY_HOST_CACHED_BIT);
+    if (type == UINT32_MAX) type = ctx.find_memory_type(req.memoryTypeBits, visible);
+    if (type == UINT32_MAX) throw Error("no host-visible coherent memory for a buffer");
+  } else {
+    type = ctx.find_memory_type(req.memoryTypeBits, VK_MEMORY_PROPERTY_DEVICE_LOCAL_BIT);
+    if (type == UINT32_MAX) type = ctx.find_memory_type(req.memoryTypeBits, 0);
+    if (type == UINT32_MAX) throw Error("no memory type for a device-local buffer");
+  }
   VkMemoryAllocateFlagsInfo flags{VK_STRUCTURE_TYPE_MEMORY_ALLOCATE_FLAGS_INFO};
   flags.flags = VK_MEMORY_ALLOCATE_DEVICE_ADDRESS_BIT;
   VkMemoryAllocateInfo ai{VK_STRUCTURE_TYPE_MEMORY_ALLOCATE_INFO};
@@ -31,7 +39,7 @@ Buffer::Buffer(Context& ctx, VkDeviceSize bytes, VkBufferUsageFlags usage) : ctx
   if (bi.usage & VK_BUFFER_USAGE_SHADER_DEVICE_ADDRESS_BIT) ai.pNext = &flags;
   vk_check(vkAllocateMemory(ctx.device(), &ai, nullptr, &memory_), "vkAllocateMemory");
   vk_check(vkBindBufferMemory(ctx.device(), buffer_, memory_, 0), "vkBindBufferMemory");
-  vk_check(vkMapMemory(ctx.device(), memory_, 0, VK_WHOLE_SIZE, 0, &mapped_), "vkMapMemory");
+  if (host_visible) vk_check(vkMapMemory(ctx.device(), memory_, 0, VK_WHOLE_SIZE, 0, &mapped_), "vkMapMemory");
 }
 
 Buffer& Buffer::operator=(Buffer&& o) noexcept {
@@ -81,7 +89,8 @@ std::vector<ImageDescriptor> descriptors_of(const std::vector<ImageBinding>& ima
 }
 
 DescriptorSets::DescriptorSets(Context& ctx, const std::vector<BufferBinding>& buffers,
-                               const std::vector<ImageDescriptor>& images, VkShaderStageFlags stages)
+                               const std::vector<ImageDescriptor>& images, VkShaderStageFlags stages,
+                               const std::vector<AccelerationStructureDescriptor>& structures)
     : ctx_(ctx) {
   VkDevice dev = ctx.device();
   uint32_t n_sets = 0, n_storage = 0, n_uniform = 0;
@@ -90,6 +99,7 @@ DescriptorSets::DescriptorSets(Context& ctx, const std::vector<BufferBinding>& b
     (b.uniform ? n_uniform : n_storage)++;
   }
   for (const auto& i : images) n_sets = std::max(n_sets, i.set + 1);
+  for (const auto& a : structures) n_sets = std::max(n_sets, a.set + 1);
   auto buffer_type = [](const BufferBinding& b) {
     return b.uniform ? VK_DESCRIPTOR_TYPE_UNIFORM_BUFFER : VK_DESCRIPTOR_TYPE_STORAGE_BUFFER;
   };
@@ -99,6 +109,8 @@ DescriptorSets::DescriptorSets(Context& ctx, const std::vector<BufferBinding>& b
       if (b.set == set) lb.push_back({b.binding, buffer_type(b), 1, stages, nullptr});
     for (const auto& i : images)
       if (i.set == set) lb.push_back({i.binding, i.type, 1, stages, nullptr});
+    for (const auto& a : structures)
+      if (a.set == set) lb.push_back({a.binding, VK_DESCRIPTOR_TYPE_ACCELERATION_STRUCTURE_KHR, 1, stages, nullptr});
     VkDescriptorSetLayoutCreateInfo li{VK_STRUCTURE_TYPE_DESCRIPTOR_SET_LAYOUT_CREATE_INFO};
     li.bindingCount = uint32_t(lb.size());
     li.pBindings = lb.data();
@@ -114,6 +126,8 @@ DescriptorSets::DescriptorSets(Context& ctx, const std::vector<BufferBinding>& b
     const auto n = uint32_t(std::count_if(images.begin(), images.end(), [t](const ImageDescriptor& i) { return i.type == t; }));
     if (n) sizes.push_back({t, n});
   }
+  if (!structures.empty())
+    sizes.push_back({VK_DESCRIPTOR_TYPE_ACCELERATION_STRUCTURE_KHR, uint32_t(structures.size())});
   VkDescriptorPoolCreateInfo dpi{VK_STRUCTURE_TYPE_DESCRIPTOR_POOL_CREATE_INFO};
   dpi.maxSets = n_sets;
   dpi.poolSizeCount = uint32_t(sizes.size());
@@ -127,6 +141,7 @@ DescriptorSets::DescriptorSets(Context& ctx, const std::vector<BufferBinding>& b
   vk_check(vkAllocateDescriptorSets(dev, &dai, sets_.data()), "vkAllocateDescriptorSets");
   std::vector<VkDescriptorBufferInfo> binfo(buffers.size());
   std::vector<VkDescriptorImageInfo> iinfo(images.size());
+  std::vector<VkWriteDescriptorSetAccelerationStructureKHR> ainfo(structures.size());
   std::vector<VkWriteDescriptorSet> writes;
   for (size_t i = 0; i < buffers.size(); ++i) {
     binfo[i] = {buffers[i].buffer->handle(), 0, VK_WHOLE_SIZE};
@@ -148,6 +163,15 @@ DescriptorSets::DescriptorSets(Context& ctx, const std::vector<BufferBinding>& b
     w.pImageInfo = &iinfo[i];
     writes.push_back(w);
   }
+  for (size_t i = 0; i < structures.size(); ++i) {
+    ainfo[i] = {VK_STRUCTURE_TYPE_WRITE_DESCRIPTOR_SET_ACCELERATION_STRUCTURE_KHR, nullptr, 1, &structures[i].handle};
+    VkWriteDescriptorSet w{VK_STRUCTURE_TYPE_WRITE_DESCRIPTOR_SET, &ainfo[i]};
+    w.dstSet = sets_[structures[i].set];
+    w.dstBinding = structures[i].binding;
+    w.descriptorCount = 1;
+    w.descriptorType = VK_DESCRIPTOR_TYPE_ACCELERATION_STRUCTURE_KHR;
+    writes.push_back(w);
+  }
   vkUpdateDescriptorSets(dev, uint32_t(writes.size()), writes.data(), 0, nullptr);
 }
 
@@ -162,6 +186,19 @@ void DescriptorSets::bind(VkCommandBuffer cb, VkPipelineBindPoint point, VkPipel
     vkCmdBindDescriptorSets(cb, point, layout, 0, uint32_t(sets_.size()), sets_.data(), 0, nullptr);
 }
 
+VkPipelineLayout create_pipeline_layout(Context& ctx, const DescriptorSets& sets, VkShaderStageFlags stages,
+                                        uint32_t push_constant_bytes) {
+  VkPushConstantRange pr{stages, 0, push_constant_bytes};
+  VkPipelineLayoutCreateInfo pli{VK_STRUCTURE_TYPE_PIPELINE_LAYOUT_CREATE_INFO};
+  pli.setLayoutCount = uint32_t(sets.layouts().size());
+  pli.pSetLayouts = sets.layouts().data();
+  pli.pushConstantRangeCount = push_constant_bytes ? 1 : 0;
+  pli.pPushConstantRanges = &pr;
+  VkPipelineLayout layout = VK_NULL_HANDLE;
+  vk_check(vkCreatePipelineLayout(ctx.device(), &pli, nullptr, &layout), "vkCreatePipelineLayout");
+  return layout;
+}
+
 ComputeKernel::ComputeKernel(Context& ctx, std::string name, const std::vector<uint32_t>& spirv,
                              std::vector<BufferBinding> bindings, uint32_t push_constant_bytes,
                              uint32_t local_size_x, std::vector<ImageBinding> images)
@@ -173,13 +210,7 @@ ComputeKernel::ComputeKernel(Context& ctx, std::string name, const std::vector<u
   mi.pCode = spirv.data();
   vk_check(vkCreateShaderModule(dev, &mi, nullptr, &module_), "vkCreateShaderModule");
 
-  VkPushConstantRange pr{VK_SHADER_STAGE_COMPUTE_BIT, 0, push_constant_bytes};
-  VkPipelineLayoutCreateInfo pli{VK_STRUCTURE_TYPE_PIPELINE_LAYOUT_CREATE_INFO};
-  pli.setLayoutCount = uint32_t(sets_.layouts().size());
-  pli.pSetLayouts = sets_.layouts().data();
-  pli.pushConstantRangeCount = push_constant_bytes ? 1 : 0;
-  pli.pPushConstantRanges = &pr;
-  vk_check(vkCreatePipelineLayout(dev, &pli, nullptr, &layout_), "vkCreatePipelineLayout");
+  layout_ = create_pipeline_layout(ctx, sets_, VK_SHADER_STAGE_COMPUTE_BIT, push_constant_bytes);
 
   VkComputePipelineCreateInfo ci{VK_STRUCTURE_TYPE_COMPUTE_PIPELINE_CREATE_INFO};
   ci.stage = {VK_STRUCTURE_TYPE_PIPELINE_SHADER_STAGE_CREATE_INFO};

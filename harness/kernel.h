@@ -23,7 +23,9 @@ namespace sc {
 class Buffer {
  public:
   Buffer() = default;
-  Buffer(Context& ctx, VkDeviceSize bytes, VkBufferUsageFlags usage);
+  // host_visible = false: device-local memory, never mapped (data() is null), for what only
+  // the device touches: acceleration structures and their build scratch (harness/raytracing.h).
+  Buffer(Context& ctx, VkDeviceSize bytes, VkBufferUsageFlags usage, bool host_visible = true);
   ~Buffer();
   Buffer(Buffer&& o) noexcept { *this = std::move(o); }
   Buffer& operator=(Buffer&& o) noexcept;
@@ -76,6 +78,12 @@ struct ImageDescriptor {
 };
 std::vector<ImageDescriptor> descriptors_of(const std::vector<ImageBinding>& images);
 
+// An acceleration-structure descriptor (bindings.glsl's `tlas`), for ray-tracing kernels.
+struct AccelerationStructureDescriptor {
+  uint32_t set, binding;
+  VkAccelerationStructureKHR handle;
+};
+
 // Descriptor set layouts, pool and sets for buffers and images, one layout per set index up to
 // the highest used (unused ones empty): shared by compute, fragment and image kernels.
 class DescriptorSets {
@@ -84,7 +92,8 @@ class DescriptorSets {
                  const std::vector<ImageBinding>& images, VkShaderStageFlags stages)
       : DescriptorSets(ctx, buffers, descriptors_of(images), stages) {}
   DescriptorSets(Context& ctx, const std::vector<BufferBinding>& buffers,
-                 const std::vector<ImageDescriptor>& images, VkShaderStageFlags stages);
+                 const std::vector<ImageDescriptor>& images, VkShaderStageFlags stages,
+                 const std::vector<AccelerationStructureDescriptor>& structures = {});
   ~DescriptorSets();
   DescriptorSets(const DescriptorSets&) = delete;
   DescriptorSets& operator=(const DescriptorSets&) = delete;
@@ -97,6 +106,11 @@ class DescriptorSets {
   VkDescriptorPool pool_ = VK_NULL_HANDLE;
   std::vector<VkDescriptorSet> sets_;
 };
+
+// A pipeline layout over `sets` with one push-constant range of `push_constant_bytes` for
+// `stages` (none when 0).
+VkPipelineLayout create_pipeline_layout(Context& ctx, const DescriptorSets& sets, VkShaderStageFlags stages,
+                                        uint32_t push_constant_bytes);
 
 class ComputeKernel {
  public:

@@ -43,32 +43,6 @@ struct BoundBuffers {
   }
 };
 
-// Judges samples [first, first + count) on every core: the device is idle while the CPU
-// judges (the next chunk's dispatch takes a few ms, the judge of this one far longer), so
-// the judge would otherwise leave a core unused. Each thread fills its own Judgement; they
-// are merged in sample order, so the result does not depend on the thread count.
-void judge_parallel(const JudgeFn& judge, const float* in, const float* out, int win, int wout,
-                    uint64_t first, uint64_t count, Judgement& into) {
-  static const unsigned threads = std::max(1u, std::min(8u, std::thread::hardware_concurrency()));
-  if (threads == 1 || count < 4096) {
-    judge(in + first * uint64_t(win), out + first * uint64_t(wout), first, size_t(count), into);
-    return;
-  }
-  std::vector<Judgement> parts(threads);
-  for (auto& part : parts) part.abs_floor = into.abs_floor;
-  std::vector<std::thread> pool;
-  const uint64_t per = (count + threads - 1) / threads;
-  for (unsigned t = 0; t < threads; ++t) {
-    const uint64_t a = first + t * per, b = std::min(first + count, a + per);
-    if (a >= b) break;
-    pool.emplace_back([&, t, a, b] {
-      judge(in + a * uint64_t(win), out + a * uint64_t(wout), a, size_t(b - a), parts[t]);
-    });
-  }
-  for (auto& th : pool) th.join();
-  for (const auto& part : parts) into.merge(part);
-}
-
 // Dispatches the whole domain in chunks; chunk k+1 runs on the device while chunk k is judged.
 void dispatch_and_judge(ComputeKernel& kernel, const Buffer& in, const Buffer& out, int win, int wout,
                         uint64_t n, double timeout, const JudgeFn& judge, Judgement& into,
@@ -98,6 +72,32 @@ void dispatch_and_judge(ComputeKernel& kernel, const Buffer& in, const Buffer& o
 }
 
 }  // namespace
+
+// Judges samples [first, first + count) on every core: the device is idle while the CPU
+// judges (the next chunk's dispatch takes a few ms, the judge of this one far longer), so
+// the judge would otherwise leave a core unused. Each thread fills its own Judgement; they
+// are merged in sample order, so the result does not depend on the thread count.
+void judge_parallel(const JudgeFn& judge, const float* in, const float* out, int win, int wout,
+                    uint64_t first, uint64_t count, Judgement& into) {
+  static const unsigned threads = std::max(1u, std::min(8u, std::thread::hardware_concurrency()));
+  if (threads == 1 || count < 4096) {
+    judge(in + first * uint64_t(win), out + first * uint64_t(wout), first, size_t(count), into);
+    return;
+  }
+  std::vector<Judgement> parts(threads);
+  for (auto& part : parts) part.abs_floor = into.abs_floor;
+  std::vector<std::thread> pool;
+  const uint64_t per = (count + threads - 1) / threads;
+  for (unsigned t = 0; t < threads; ++t) {
+    const uint64_t a = first + t * per, b = std::min(first + count, a + per);
+    if (a >= b) break;
+    pool.emplace_back([&, t, a, b] {
+      judge(in + a * uint64_t(win), out + a * uint64_t(wout), a, size_t(b - a), parts[t]);
+    });
+  }
+  for (auto& th : pool) th.join();
+  for (const auto& part : parts) into.merge(part);
+}
 
 FunctionResult SuiteRunner::run(const FunctionUnderTest& f) {
   const auto t0 = Clock::now();

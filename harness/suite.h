@@ -40,6 +40,12 @@ struct SuiteOptions {
   bool spec_only = false;     // skip the strict judge
 };
 
+// Judges samples [first, first + count) of a chunk on up to 8 cores (in: `win` floats per
+// sample, out: `wout`), merged in sample order into `into`: the result does not depend on the
+// thread count. The ray-tracing tests judge their readback with it too.
+void judge_parallel(const JudgeFn& judge, const float* in, const float* out, int win, int wout,
+                    uint64_t first, uint64_t count, Judgement& into);
+
 class SuiteRunner {
  public:
   SuiteRunner(Context& ctx, Compiler& compiler, SuiteOptions options = {})

@@ -60,7 +60,8 @@ void record_upload(VkCommandBuffer cb, void* user) {
 
 }  // namespace
 
-void submit_and_wait(Context& ctx, void (*record)(VkCommandBuffer, void*), void* user) {
+void submit_and_wait(Context& ctx, void (*record)(VkCommandBuffer, void*), void* user, const std::string& what,
+                     double timeout_s) {
   VkCommandPoolCreateInfo pi{VK_STRUCTURE_TYPE_COMMAND_POOL_CREATE_INFO};
   pi.queueFamilyIndex = ctx.queue_family();
   VkCommandPool pool;
@@ -83,11 +84,13 @@ void submit_and_wait(Context& ctx, void (*record)(VkCommandBuffer, void*), void*
   si.commandBufferCount = 1;
   si.pCommandBuffers = &cb;
   vk_check(vkQueueSubmit(ctx.queue(), 1, &si, fence), "vkQueueSubmit");
-  const VkResult r = vkWaitForFences(ctx.device(), 1, &fence, VK_TRUE, uint64_t(default_timeout_seconds() * 1e9));
+  if (timeout_s <= 0) timeout_s = default_timeout_seconds();
+  const VkResult r = vkWaitForFences(ctx.device(), 1, &fence, VK_TRUE, uint64_t(timeout_s * 1e9));
   if (r == VK_TIMEOUT) {
     ctx.poison();
-    throw TimeoutError("an upload did not finish within its time limit");
+    throw TimeoutError(what + " did not finish within its time limit");
   }
+  vk_check(r, "vkWaitForFences");
   vkDestroyFence(ctx.device(), fence, nullptr);
   vkDestroyCommandPool(ctx.device(), pool, nullptr);
 }

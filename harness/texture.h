@@ -71,7 +71,9 @@ struct ImageBinding {
   const Sampler* sampler;
 };
 
-// Runs `record` in a one-time command buffer and waits for it.
-void submit_and_wait(Context& ctx, void (*record)(VkCommandBuffer, void*), void* user);
+// Runs `record` in a one-time command buffer and waits for it, at most timeout_s (0: the
+// default time limit); on a timeout the context is poisoned and TimeoutError names `what`.
+void submit_and_wait(Context& ctx, void (*record)(VkCommandBuffer, void*), void* user,
+                     const std::string& what = "an upload", double timeout_s = 0);
 
 }  // namespace sc
