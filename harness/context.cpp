@@ -10,6 +10,7 @@
 #include <sstream>
 
 #include "harness/error.h"
+#include "harness/raytracing.h"
 
 namespace sc {
 
@@ -216,6 +217,26 @@ Context::Context(const ContextOptions& options) {
   want.features.textureCompressionBC = f2.features.textureCompressionBC;
   want.features.imageCubeArray = f2.features.imageCubeArray;
 
+  // Ray-tracing pipelines, on request and only where the device offers all they need: the
+  // extensions and features are chained in front of the Vulkan 1.2 features; a device
+  // without them (lavapipe) is created exactly as without the request.
+  std::vector<const char*> extensions;
+  VkPhysicalDeviceAccelerationStructureFeaturesKHR want_as{VK_STRUCTURE_TYPE_PHYSICAL_DEVICE_ACCELERATION_STRUCTURE_FEATURES_KHR};
+  VkPhysicalDeviceRayTracingPipelineFeaturesKHR want_rt{VK_STRUCTURE_TYPE_PHYSICAL_DEVICE_RAY_TRACING_PIPELINE_FEATURES_KHR};
+  if (options.ray_tracing) {
+    const RayTracingSupport rt = query_ray_tracing(physical_);
+    ray_tracing_missing_ = rt.missing;
+    if (rt.available) {
+      extensions.assign(kRayTracingExtensions.begin(), kRayTracingExtensions.end());
+      want_as.accelerationStructure = VK_TRUE;
+      want_rt.rayTracingPipeline = VK_TRUE;
+      want_as.pNext = &want_rt;
+      want12.pNext = &want_as;
+      want12.bufferDeviceAddress = VK_TRUE;  // query_ray_tracing checked that it is offered
+      ray_tracing_ = true;
+    }
+  }
+
   const float priority = 1.0f;
   VkDeviceQueueCreateInfo qi{VK_STRUCTURE_TYPE_DEVICE_QUEUE_CREATE_INFO};
   qi.queueFamilyIndex = queue_family_;
@@ -224,6 +245,8 @@ Context::Context(const ContextOptions& options) {
   VkDeviceCreateInfo di{VK_STRUCTURE_TYPE_DEVICE_CREATE_INFO, &want};
   di.queueCreateInfoCount = 1;
   di.pQueueCreateInfos = &qi;
+  di.enabledExtensionCount = uint32_t(extensions.size());
+  di.ppEnabledExtensionNames = extensions.data();
   vk_check(vkCreateDevice(physical_, &di, nullptr, &device_), "vkCreateDevice");
   vkGetDeviceQueue(device_, queue_family_, 0, &queue_);
 }

@@ -18,6 +18,11 @@ namespace sc {
 struct ContextOptions {
   std::string device;      // name substring or index; empty: SHADERCONF_DEVICE, then lavapipe
   bool validation = true;  // when the layer is installed
+  // Ray-tracing pipelines (harness/raytracing.h): the device gets VK_KHR_acceleration_structure,
+  // VK_KHR_ray_tracing_pipeline, VK_KHR_deferred_host_operations and their features where it
+  // offers all of them, and nothing more where it does not (lavapipe). Off by default, so the
+  // suite's devices are created as they always were.
+  bool ray_tracing = false;
 };
 
 struct DeviceInfo {
@@ -52,6 +57,10 @@ class Context {
   const DeviceInfo& info() const { return info_; }
   const VkPhysicalDeviceLimits& limits() const { return limits_; }
   bool validation_enabled() const { return validation_; }
+  // Whether the device was created with ray-tracing pipelines (ContextOptions::ray_tracing and
+  // the device offers them); if not, why, as one line of text.
+  bool ray_tracing_enabled() const { return ray_tracing_; }
+  const std::string& ray_tracing_missing() const { return ray_tracing_missing_; }
 
   uint32_t find_memory_type(uint32_t type_bits, VkMemoryPropertyFlags wanted) const;
 
@@ -82,6 +91,8 @@ class Context {
   VkPhysicalDeviceLimits limits_{};
   VkPhysicalDeviceMemoryProperties memory_{};
   bool validation_ = false;
+  bool ray_tracing_ = false;
+  std::string ray_tracing_missing_ = "not requested (ContextOptions::ray_tracing)";
   bool poisoned_ = false;
   std::mutex messages_mutex_;
   std::vector<std::string> messages_;

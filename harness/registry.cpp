@@ -68,10 +68,16 @@ const FunctionUnderTest* Registry::find(const std::string& id) const {
   return nullptr;
 }
 
-std::string kernel_source(const FunctionUnderTest& f, bool strict) {
+namespace {
+
+// The kernel of a function in one of two stages: a compute shader of 256-wide workgroups, or
+// a ray-generation shader with one launch index per sample (index = x + y * launch width).
+// Everything else (inputs, call, outputs, push constants) is the same text.
+std::string generated_kernel(const FunctionUnderTest& f, bool strict, bool raygen) {
   const int win = f.input_width(), wout = f.output_width();
   std::ostringstream s;
   s << "#version 460\n";
+  if (raygen) s << "#extension GL_EXT_ray_tracing : require\n";
   for (const auto& [name, value] : f.defines) s << "#define " << name << " " << value << "\n";
   if (strict)  // capability SignedZeroInfNanPreserve (4466), execution mode 4461, 32-bit floats
     s << "#extension GL_EXT_spirv_intrinsics : require\n"
@@ -79,13 +85,16 @@ std::string kernel_source(const FunctionUnderTest& f, bool strict) {
   for (const auto& inc : f.includes) s << "#include \"" << inc << "\"\n";
   s << "#include \"" << f.file << "\"\n";
   if (!f.preamble.empty()) s << f.preamble << "\n";
-  s << "layout(local_size_x = 256) in;\n"
-    << "layout(std430, set = " << kHarnessSet << ", binding = 0) readonly buffer ScInputs { float sc_in[]; };\n"
+  if (!raygen) s << "layout(local_size_x = 256) in;\n";
+  s << "layout(std430, set = " << kHarnessSet << ", binding = 0) readonly buffer ScInputs { float sc_in[]; };\n"
     << "layout(std430, set = " << kHarnessSet << ", binding = 1) writeonly buffer ScOutputs { float sc_out[]; };\n"
     << "layout(push_constant) uniform ScPush { uint base; uint count; } sc_push;\n"
-    << "void main() {\n"
-    << "    uint sc_i = gl_GlobalInvocationID.x + gl_GlobalInvocationID.y * gl_NumWorkGroups.x * 256u;\n"
-    << "    if (sc_i >= sc_push.count) return;\n"
+    << "void main() {\n";
+  if (raygen)
+    s << "    uint sc_i = gl_LaunchIDEXT.x + gl_LaunchIDEXT.y * gl_LaunchSizeEXT.x;\n";
+  else
+    s << "    uint sc_i = gl_GlobalInvocationID.x + gl_GlobalInvocationID.y * gl_NumWorkGroups.x * 256u;\n";
+  s << "    if (sc_i >= sc_push.count) return;\n"
     << "    sc_i += sc_push.base;\n";
   int off = 0;
   for (const auto& p : f.params) {
@@ -109,5 +118,11 @@ std::string kernel_source(const FunctionUnderTest& f, bool strict) {
   s << "}\n";
   return s.str();
 }
+
+}  // namespace
+
+std::string kernel_source(const FunctionUnderTest& f, bool strict) { return generated_kernel(f, strict, false); }
+
+std::string raygen_kernel_source(const FunctionUnderTest& f) { return generated_kernel(f, false, true); }
 
 }  // namespace sc

@@ -90,6 +90,10 @@ class Registry {
 // strict: with the SignedZeroInfNanPreserve execution mode, under which lavapipe evaluates as
 // written (../shared/docs/lavapipe.md).
 std::string kernel_source(const FunctionUnderTest& f, bool strict = false);
+// The same kernel as a ray-generation shader (devices with ray-tracing pipelines,
+// harness/raytracing.h): sample gl_LaunchIDEXT.x + gl_LaunchIDEXT.y * gl_LaunchSizeEXT.x, the
+// same bindings and push constants.
+std::string raygen_kernel_source(const FunctionUnderTest& f);
 
 }  // namespace sc
 
