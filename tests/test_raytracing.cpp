@@ -233,8 +233,11 @@ struct HitVerdict {
   int kind_front = -1, kind_reversed = -1;  // gl_HitKindEXT of the other / the reversed triangles
   size_t hits_judged = 0;
   Judgement J;                 // the interpolated values
+  // Every input is well conditioned (no zero-length normal, no degenerate triangle), so no
+  // allowed set may be "anything": an unconstrained value would pass vacuously.
   bool passed() const {
-    return bad == 0 && J.failed == 0 && kind_front >= 0 && kind_reversed >= 0 && kind_front != kind_reversed;
+    return bad == 0 && J.failed == 0 && J.unconstrained == 0 && kind_front >= 0 && kind_reversed >= 0 &&
+           kind_front != kind_reversed;
   }
   std::string report() const {
     std::ostringstream s;
@@ -242,6 +245,7 @@ struct HitVerdict {
     if (!(kind_front >= 0 && kind_reversed >= 0 && kind_front != kind_reversed))
       s << "the reversed triangle must report the other facing: gl_HitKindEXT " << kind_front
         << " (counter-clockwise) vs " << kind_reversed << " (reversed)\n";
+    if (J.unconstrained) s << J.unconstrained << " values had no constraint at all (the interval port allowed anything)\n";
     if (J.failed) {
       s << J.failed << " of " << J.values << " interpolated values outside the allowed set; worst:\n";
       for (const auto& f : J.worst)
@@ -310,9 +314,11 @@ HitVerdict judge_hits(const std::vector<std::vector<RtGeometry>>& blases, const 
     const auto ref_value = ref::interpolate_hit<long double>(vs, ix, {(long double)bx, (long double)by}, int(a.primitive));
     const auto allowed = ref::interpolate_hit<Interval>(vs, ix, {Interval(bx), Interval(by)}, int(a.primitive));
     const float inputs[4] = {float(g), float(a.primitive), bx, by};
-    for (int c = 0; c < ref::HitAttributes<float>::kScalars; ++c)
-      out.J.record(i, c, inputs, 4, word_float(r, kAttributes + uint32_t(c)), double(ref_value[c]),
-                   allowed_floats(allowed[c]));
+    for (int c = 0; c < ref::HitAttributes<float>::kScalars; ++c) {
+      const AllowedFloats set = allowed_floats(allowed[c]);
+      out.J.add_width(set);
+      out.J.record(i, c, inputs, 4, word_float(r, kAttributes + uint32_t(c)), double(ref_value[c]), set);
+    }
     ++out.hits_judged;
   }
   return out;
@@ -345,7 +351,8 @@ TEST_F(RayTracing, interpolate_hit_on_an_acceleration_structure_matches_the_refe
   EXPECT_GT(v.hits_judged, 1000u);
   std::cout << "interpolate_hit on " << ctx.info().name << ": " << v.hits_judged << " hits, " << v.J.values
             << " values, max " << v.J.stats.max_ulp() << " ULP from the reference (absolute below 1), p99.9 "
-            << v.J.stats.percentile(0.999) << "; gl_HitKindEXT " << v.kind_front << " counter-clockwise, "
+            << v.J.stats.percentile(0.999) << "; allowed set median " << v.J.width.percentile(0.5) << " / max "
+            << v.J.width.max_ulp() << " ULP wide; gl_HitKindEXT " << v.kind_front << " counter-clockwise, "
             << v.kind_reversed << " reversed\n";
 }
 
@@ -398,6 +405,9 @@ TEST(RayTracingShaders, the_hit_judge_passes_a_float_model_of_the_shaders_and_fa
   EXPECT_TRUE(good.passed()) << good.report();
   EXPECT_EQ(good.hits_judged, rays.size() - 3);
   EXPECT_EQ(good.J.values, good.hits_judged * ref::HitAttributes<float>::kScalars);
+  std::cout << "float model: " << good.J.values << " values, max " << good.J.stats.max_ulp()
+            << " ULP from the reference; allowed set median " << good.J.width.percentile(0.5) << " / max "
+            << good.J.width.max_ulp() << " ULP wide\n";
   for (Slip slip : {Slip::weights_swapped, Slip::normal_not_normalized, Slip::face_normal_flipped,
                     Slip::tangent_w_of_vertex_1, Slip::uv_channels_swapped, Slip::same_hit_kind,
                     Slip::miss_not_written, Slip::wrong_geometry_info}) {
