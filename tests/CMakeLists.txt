@@ -6,7 +6,9 @@ target_link_libraries(shaderconf_test_support PUBLIC shaderconf_harness GTest::g
 target_compile_definitions(shaderconf_test_support PUBLIC SHADERCONF_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
 
 # One binary per tests/test_<name>.cpp, labelled <name> (ctest -L brdf): one for each library
-# file, plus the harness's own tests (tests/harness/*.cpp, label harness). ctest runs each
+# file, plus the harness's own tests (tests/harness/*.cpp, label harness). test_raytracing
+# (label raytracing) runs its GPU tests only on a device with ray-tracing pipelines and skips
+# them elsewhere; its compile and judge tests run everywhere. ctest runs each
 # test in its own process; the SPIR-V cache and Mesa's shader cache keep the per-process
 # start-up to one Vulkan instance.
 function(shaderconf_test name label)

@@ -46,6 +46,30 @@ class RayTracing : public GpuTest {
   }
 };
 
+// On any device: the query and the context agree, a device without ray tracing says what it
+// lacks, and one with it reports shader-binding-table properties the runner can lay out.
+TEST(RayTracingSupport, the_query_and_the_context_agree) {
+  const Context& c = rt_gpu();
+  const RayTracingSupport s = query_ray_tracing(c.physical_device());
+  EXPECT_EQ(s.available, c.ray_tracing_enabled());
+  if (!s.available) {
+    EXPECT_FALSE(s.missing.empty());
+    EXPECT_EQ(s.missing, c.ray_tracing_missing());
+    return;
+  }
+  EXPECT_TRUE(s.missing.empty()) << s.missing;
+  const auto& p = s.pipeline;
+  EXPECT_GT(p.shaderGroupHandleSize, 0u);
+  EXPECT_GE(p.maxRayRecursionDepth, 1u);
+  EXPECT_GT(p.shaderGroupBaseAlignment, 0u);
+  EXPECT_GT(p.shaderGroupHandleAlignment, 0u);
+  EXPECT_GT(s.structures.minAccelerationStructureScratchOffsetAlignment, 0u);
+  std::cout << c.info().name << ": shader group handle " << p.shaderGroupHandleSize << " bytes, handle alignment "
+            << p.shaderGroupHandleAlignment << ", base alignment " << p.shaderGroupBaseAlignment
+            << ", max recursion " << p.maxRayRecursionDepth << ", scratch alignment "
+            << s.structures.minAccelerationStructureScratchOffsetAlignment << "\n";
+}
+
 // ---- interpolate_hit on an acceleration structure -------------------------------------------
 
 // One record of 32 words per ray, written by the closest-hit or the miss shader.
