@@ -257,7 +257,8 @@ RayTracingScene::RayTracingScene(Context& ctx, const std::vector<std::vector<RtG
     if (in.blas >= blas_.size()) throw Error("instance " + std::to_string(i) + " names BLAS " + std::to_string(in.blas));
     VkAccelerationStructureInstanceKHR vi{};
     std::memcpy(&vi.transform.matrix[0][0], in.transform.data(), sizeof vi.transform.matrix);
-    vi.instanceCustomIndex = first_geometry_[in.blas] & 0xffffffu;
+    if (first_geometry_[in.blas] > 0xffffffu) throw Error("more geometries than a 24-bit instance custom index holds");
+    vi.instanceCustomIndex = first_geometry_[in.blas];
     vi.mask = 0xff;
     vi.instanceShaderBindingTableRecordOffset = 0;
     vi.flags = VK_GEOMETRY_INSTANCE_TRIANGLE_FACING_CULL_DISABLE_BIT_KHR;
