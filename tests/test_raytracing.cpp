@@ -190,6 +190,7 @@ struct Aim {
   uint32_t instance = 0, geometry = 0, primitive = 0;  // geometry: index within the BLAS
   double u = 0, v = 0;                                 // barycentrics aimed at
   glm::vec4 origin_tmin, direction_tmax;
+  double t = 0, t_tolerance = 0;                       // the hit distance expected, and how far off
 };
 
 D3 to_world(const std::array<float, 12>& m, const D3& p) {
@@ -217,6 +218,15 @@ std::vector<Aim> aims(const std::vector<std::vector<RtGeometry>>& blases, const 
             const D3 w = to_world(instances[i].transform, p0 * (1 - aim.u - aim.v) + p1 * aim.u + p2 * aim.v);
             aim.origin_tmin = glm::vec4(float(w.x), float(w.y), float(w.z + 10), 0.0f);
             aim.direction_tmax = glm::vec4(0, 0, -1, 100);
+            // The ray is vertical, so the hit distance is the origin's height above the
+            // triangle there. A hit anywhere within the barycentric margin the test allows
+            // (kStep / 2 in each weight) changes it by at most that margin times the
+            // triangle's rise along its edges (instance transforms here keep z directions);
+            // 1e-4 covers the float rounding of the origin (ulp(10) = 2^-20) many times over.
+            const D3 q0 = to_world(instances[i].transform, p0), q1 = to_world(instances[i].transform, p1),
+                     q2 = to_world(instances[i].transform, p2);
+            aim.t = double(aim.origin_tmin.z) - w.z;
+            aim.t_tolerance = kStep / 2 * (std::fabs(q1.z - q0.z) + std::fabs(q2.z - q0.z)) + 1e-4;
             out.push_back(aim);
           }
   }
@@ -319,9 +329,12 @@ HitVerdict judge_hits(const std::vector<std::vector<RtGeometry>>& blases, const 
     // hardware reports the point aimed at, in the attribute convention (weights of vertices
     // 1 and 2): closer to it than half the grid spacing, which leaves no other grid point,
     // and no swap of the two weights, within reach.
-    if (!(std::fabs(bx - a.u) < kStep / 2 && std::fabs(by - a.v) < kStep / 2))
+    // gl_HitTEXT checks the instance transforms (instance 2 is rotated and raised).
+    const float t = word_float(r, kHitT);
+    if (!(std::fabs(bx - a.u) < kStep / 2 && std::fabs(by - a.v) < kStep / 2 && std::fabs(t - a.t) <= a.t_tolerance))
       fail(a, "hit attribute (" + std::to_string(bx) + ", " + std::to_string(by) + "), gl_HitTEXT " +
-                  std::to_string(word_float(r, kHitT)) + ": not the point aimed at");
+                  std::to_string(t) + " (expected " + std::to_string(a.t) + " +- " + std::to_string(a.t_tolerance) +
+                  "): not the point aimed at");
     const bool reversed = is_reversed(instances, a);
     int& kind = reversed ? out.kind_reversed : out.kind_front;
     if (kind < 0) kind = int(r[kHitKind]);
@@ -384,7 +397,8 @@ TEST_F(RayTracing, interpolate_hit_on_an_acceleration_structure_matches_the_refe
 // the written order, the barycentrics aimed at, the facing from the winding) must pass it,
 // and each slip a driver or the library could make must fail it.
 enum class Slip { none, weights_swapped, normal_not_normalized, face_normal_flipped, tangent_w_of_vertex_1,
-                  uv_channels_swapped, same_hit_kind, miss_not_written, wrong_geometry_info };
+                  uv_channels_swapped, same_hit_kind, miss_not_written, wrong_geometry_info,
+                  instance_transform_ignored };
 
 std::vector<uint32_t> model_records(const std::vector<std::vector<RtGeometry>>& blases,
                                     const std::vector<RtInstance>& instances, const std::vector<Aim>& rays, Slip slip) {
@@ -408,7 +422,9 @@ std::vector<uint32_t> model_records(const std::vector<std::vector<RtGeometry>>& 
     const glm::vec2 bary(float(a.u), float(a.v));
     r[kBaryX] = std::bit_cast<uint32_t>(bary.x);
     r[kBaryY] = std::bit_cast<uint32_t>(bary.y);
-    r[kHitT] = std::bit_cast<uint32_t>(10.0f);
+    // A TLAS built without instance 2's transform: that instance's hits come 0.5 farther.
+    const double t_shift = slip == Slip::instance_transform_ignored && a.instance == 2 ? 0.5 : 0.0;
+    r[kHitT] = std::bit_cast<uint32_t>(float(a.t + t_shift));
     const uint32_t* ix = &g.indices[3 * a.primitive];
     const ref::PtVertex &v0 = g.vertices[ix[0]], &v1 = g.vertices[ix[1]], &v2 = g.vertices[ix[2]];
     auto h = ref::interpolate_hit<float>(v0, v1, v2, slip == Slip::weights_swapped ? glm::vec2(bary.y, bary.x) : bary);
@@ -434,7 +450,7 @@ TEST(RayTracingShaders, the_hit_judge_passes_a_float_model_of_the_shaders_and_fa
             << good.J.width.max_ulp() << " ULP wide\n";
   for (Slip slip : {Slip::weights_swapped, Slip::normal_not_normalized, Slip::face_normal_flipped,
                     Slip::tangent_w_of_vertex_1, Slip::uv_channels_swapped, Slip::same_hit_kind,
-                    Slip::miss_not_written, Slip::wrong_geometry_info}) {
+                    Slip::miss_not_written, Slip::wrong_geometry_info, Slip::instance_transform_ignored}) {
     const HitVerdict v = judge_hits(blases, instances, rays, model_records(blases, instances, rays, slip));
     EXPECT_FALSE(v.passed()) << "slip " << int(slip) << " went unnoticed";
   }
