@@ -8,7 +8,7 @@ target_compile_definitions(shaderconf_harness PRIVATE
 target_link_libraries(shaderconf_harness
   PUBLIC Vulkan::Vulkan shaderconf_reference nlohmann_json::nlohmann_json
   PRIVATE glslang::glslang glslang::SPIRV glslang::glslang-default-resource-limits
-          SPIRV-Tools-static Threads::Threads SQLite::SQLite3)
+          SPIRV-Tools-opt SPIRV-Tools-static Threads::Threads SQLite::SQLite3)
 
 # The suite's definitions (suite/<library file>.cpp), as objects so that their static
 # registrations are never dropped by the linker.

@@ -3,6 +3,7 @@
 #include <glslang/Public/ResourceLimits.h>
 #include <glslang/Public/ShaderLang.h>
 #include <glslang/SPIRV/GlslangToSpv.h>
+#include <spirv-tools/optimizer.hpp>
 #include <glslang/build_info.h>
 #include <unistd.h>
 
@@ -310,6 +311,16 @@ std::vector<uint32_t> Compiler::compile_uncached(const ShaderSource& source) {
   stats_.compile_seconds +=
       std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
   return words;
+}
+
+std::vector<uint32_t> strip_dead_code(const std::vector<uint32_t>& spirv) {
+  spvtools::Optimizer opt(SPV_ENV_VULKAN_1_2);
+  opt.RegisterPass(spvtools::CreateAggressiveDCEPass());
+  spvtools::OptimizerOptions options;
+  options.set_run_validator(false);  // the input is invalid until the pass has run
+  std::vector<uint32_t> out;
+  if (!opt.Run(spirv.data(), spirv.size(), &out, options)) throw Error("dead-code elimination of a SPIR-V module failed");
+  return out;
 }
 
 }  // namespace sc

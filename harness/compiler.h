@@ -63,4 +63,12 @@ class Compiler {
   CompileStats stats_;
 };
 
+// The module without the declarations nothing reads (SPIRV-Tools' aggressive dead-code
+// elimination, which removes instructions and globals and never rewrites arithmetic). For a
+// kernel that includes a file for some of its declarations: bindings.glsl under HIMALAYA_RT
+// declares the TLAS, whose OpTypeAccelerationStructureKHR glslang emits even where nothing
+// reads it, without the ray-tracing capability that type needs, so the module is invalid in a
+// compute stage until the unused type is gone.
+std::vector<uint32_t> strip_dead_code(const std::vector<uint32_t>& spirv);
+
 }  // namespace sc

@@ -20,6 +20,7 @@
 #include "tests/gpu_test.h"
 
 SC_TEST_LIBRARY_FILE("rt/pt_sampling.glsl", "PtSampling");
+SC_TEST_LIBRARY_FILE("rt/pt_common.glsl", "PtCommon");  // interpolate_hit (suite/pt_hit.cpp)
 
 namespace sc::testing {
 namespace {
