@@ -79,19 +79,52 @@ void BM_EndToEndJudged(benchmark::State& state) {
 }
 BENCHMARK(BM_EndToEndJudged)->Arg(1 << 20)->Arg(1 << 24)->Unit(benchmark::kMillisecond)->UseRealTime();
 
-// The reference alone, per sample, on one core.
+// The reference alone, per sample, on one core, called as the judge calls it (judge.h:
+// detail::call_inlined, the port inlined into the loop).
 template <class T>
 void BM_Reference(benchmark::State& state) {
   const Domain d = grid(1 << 16);
   std::vector<float> in(2 << 16);
   d.fill(0, 1 << 16, in);
+  const auto port = [](auto NdotH, auto r) { return ref::D_GGX(NdotH, r); };
   for (auto _ : state)
-    for (size_t i = 0; i < (1 << 16); ++i) benchmark::DoNotOptimize(ref::D_GGX(T(in[2 * i]), T(in[2 * i + 1])));
+    for (size_t i = 0; i < (1 << 16); ++i)
+      benchmark::DoNotOptimize(detail::call_inlined<T, 1, 1>(port, &in[2 * i], std::make_index_sequence<2>{}));
   state.SetItemsProcessed(int64_t(state.iterations() << 16));
 }
 BENCHMARK(BM_Reference<float>)->Name("BM_Reference/D_GGX/float");
 BENCHMARK(BM_Reference<long double>)->Name("BM_Reference/D_GGX/long_double");
 BENCHMARK(BM_Reference<Interval>)->Name("BM_Reference/D_GGX/interval");
+
+// The interval evaluation alone of each BRDF function over its own domain, as the judge
+// calls it (no reference value, no verdict).
+template <int... W, class F>
+void interval_eval(benchmark::State& state, const char* id, F port) {
+  const FunctionUnderTest& f = *Registry::global().find(id);
+  const size_t n = 1 << 16, width = size_t(f.input_width());
+  std::vector<float> in(n * width);
+  f.domain().fill(0, n, in);
+  for (auto _ : state)
+    for (size_t i = 0; i < n; ++i)
+      benchmark::DoNotOptimize(detail::call_inlined<Interval, W...>(port, &in[i * width], std::make_index_sequence<sizeof...(W)>{}));
+  state.SetItemsProcessed(int64_t(state.iterations() * n));
+}
+void BM_IntervalEval_D_GGX(benchmark::State& s) {
+  interval_eval<1, 1>(s, "D_GGX", [](auto x, auto r) { return ref::D_GGX(x, r); });
+}
+void BM_IntervalEval_V_SmithGGX(benchmark::State& s) {
+  interval_eval<1, 1, 1>(s, "V_SmithGGX", [](auto v, auto l, auto r) { return ref::V_SmithGGX(v, l, r); });
+}
+void BM_IntervalEval_F_Schlick(benchmark::State& s) {
+  interval_eval<1, 3>(s, "F_Schlick", [](auto v, auto F0) { return ref::F_Schlick(v, F0); });
+}
+void BM_IntervalEval_Fd_Lambert(benchmark::State& s) {
+  interval_eval<3>(s, "Fd_Lambert", [](auto c) { return ref::Fd_Lambert(c); });
+}
+BENCHMARK(BM_IntervalEval_D_GGX);
+BENCHMARK(BM_IntervalEval_V_SmithGGX);
+BENCHMARK(BM_IntervalEval_F_Schlick);
+BENCHMARK(BM_IntervalEval_Fd_Lambert);
 
 void BM_ReferenceInterval(benchmark::State& state, const char* id) {
   const FunctionUnderTest& f = *Registry::global().find(id);

@@ -97,6 +97,15 @@ void Judgement::record(uint64_t sample, int component, const float* inputs, int 
   if (ok) return;
   ++failed;
   if (out_by == UINT64_MAX) ++failed_nonfinite;
+  // A failing function fails on most of its samples: build the record only for one that
+  // enters the list (the same order as keep()'s: farther outside first, then earlier).
+  if (worst.size() == kKeepWorst) {
+    const SampleFailure& last = worst.back();
+    if (out_by < last.ulps_outside) return;
+    if (out_by == last.ulps_outside &&
+        !(sample < last.sample || (sample == last.sample && component < last.component)))
+      return;
+  }
   SampleFailure f;
   f.sample = sample;
   f.component = component;

@@ -157,6 +157,15 @@ auto call(const F& f, const float* x, std::index_sequence<I...>) {
   return f(make_arg<T, W>(x + offsets[I])...);
 }
 
+// The same, with the whole port inlined into this call (its interval operations are inlined
+// into the port already). An Interval that crosses a call boundary by value is copied with
+// 16-byte loads of fields just written with narrower stores, which the CPU cannot forward:
+// D_GGX on Interval cost 86 ns per sample called, 43 ns inlined (bench_shaderconf).
+template <class T, int... W, class F, size_t... I>
+[[gnu::flatten]] auto call_inlined(const F& f, const float* x, std::index_sequence<I...> s) {
+  return call<T, W...>(f, x, s);
+}
+
 }  // namespace detail
 
 // The scalar the reference value is computed in. The formulas cancel: D_GGX's
@@ -191,7 +200,7 @@ JudgeFn judge_with(F f) {
         continue;
       }
       Interval ivs[nout];
-      detail::store(detail::call<Interval, W...>(f, x, Seq{}), ivs);
+      detail::store(detail::call_inlined<Interval, W...>(f, x, Seq{}), ivs);
       for (int c = 0; c < nout; ++c) {
         const AllowedFloats allowed = allowed_floats(ivs[c]);
         if (measure_width) J.add_width(allowed);

@@ -9,23 +9,35 @@
 // How rewrites are covered. A driver may re-associate, commute, distribute and contract (fuse
 // a*b + c) any expression not marked `precise`. Covered here: every order of the terms of a
 // sum of products and of the factors of a product, fusion into fma, and distribution of a
-// factor over one sum (x*(y - 1) + 1 into (1 - x) + x*y, which lavapipe does). Not covered:
+// factor over a sum (x*(y - 1) + 1 into (1 - x) + x*y, which lavapipe does). Not covered:
 // multiplying out a product of two sums ((a + b) * (c + d) into four products), which only
-// adds operations and which no compiler we know performs; such a product is closed first. Between two non-polynomial operations
-// (division, inversesqrt, exp2, log2, min/max, ...) an expression is a polynomial in its
-// operands; whatever tree a driver evaluates it with, each monomial of the expanded polynomial
-// passes through at most k rounded operations, k being the number of + - * of the expression as
-// written (a rewrite by re-association or distribution does not lengthen the path of a
-// monomial; fusing removes roundings). Each rounding multiplies by (1 + d), |d| <= u, so
-// (Higham, "Accuracy and Stability of Numerical Algorithms", 2nd ed., sec. 3.1 and 3.5):
+// adds operations and which no compiler we know performs; such a product is closed first.
+// Between two non-polynomial operations (division, inversesqrt, exp2, log2, min/max, ...) an
+// expression is a polynomial in its operands (the "segment"). Expand it formally, without
+// merging like terms, into T monomials m_i, m_i a product of f_i leaves (operands and
+// constants, a shared subexpression counted as often as it is used). Whatever tree a driver
+// evaluates the segment with, each rounding multiplies the exact result of its node by
+// (1 + d), |d| <= u, so the computed value is sum_i m_i * prod (1 + d) over the nodes that
+// form m_i (Higham, "Accuracy and Stability of Numerical Algorithms", 2nd ed., sec. 3.1, 3.5).
+// Those nodes are f_i - 1 products (a product of f leaves takes f - 1 multiplications in any
+// tree) and at most T - 1 additions: every addition that helps form m_i joins a subtree that
+// contributes another monomial, so T >= 1 + (additions forming m_i); T is the same in every
+// tree that re-association, commutation and distribution reach (a * (b + c) and a*b + a*c both
+// expand to n_a * (n_b + n_c) monomials); fusing removes roundings. So with
+// k_i = (f_i - 1) + (T - 1),
 //
-//     |computed - exact| <= gamma_k * |E|,   gamma_k = k u / (1 - k u),
+//     |computed - exact| <= sum_i gamma_(k_i) |m_i| <= u / (1 - K u) * sum_i k_i |m_i|,
 //
-// where |E| (`mag`) is the polynomial evaluated with the absolute value of every monomial. That
-// bound holds for every evaluation order at once. So inside such a "segment" [lo, hi] is
-// propagated without rounding (exact interval arithmetic over the operands' own intervals),
-// `mag` and `ops` are accumulated, and the rounding term gamma_k * mag is applied once, when
-// the segment ends (`close()`), at a non-polynomial operation or at the result.
+// gamma_k = k u / (1 - k u), K = max k_i: one bound for every evaluation order at once. It is
+// tracked as mag = sum |m_i| and gmag = sum f_i |m_i| (sum k_i |m_i| = gmag + (T - 2) mag):
+// a monomial pays for the products that form it, not for every operation of the segment (a
+// 3-term dot product is 2 roundings before the last, where the operation count would say 4).
+// K <= ops, the operations of the segment as written with shared operands counted per use:
+// the f_i - 1 products and the T - 1 additions of k_i are distinct nodes of that tree (T - 1
+// is its number of additions, since products of two sums are closed first).
+// Inside a segment [lo, hi] is propagated without rounding (exact interval arithmetic over the
+// operands' own intervals) and the rounding term is applied once, when the segment ends
+// (`close()`), at a non-polynomial operation or at the result.
 //
 // u = 2^-23: precision.md lets a correctly rounded operation return either neighbour of the
 // exact value, an error below 1 ulp <= 2^-23 |x|. Denormals may be flushed in every
@@ -71,48 +83,56 @@ struct FloatFormat {
 inline constexpr FloatFormat kVulkanFloat32{};
 
 namespace interval_detail {
-// gamma_(ops-1) = k u / (1 - k u), the any-order bound of a closed segment of `ops` rounded
-// operations, plus ops * 2^-52 for the double roundings of its bounds, which a segment of two
-// or more operations propagates to nearest (Interval::operator+). Tabulated for binary32.
-constexpr double gamma_plus_slack(int ops, double unit) {
-  const double k = ops - 1;
-  return k * unit / (1 - k * unit) + ops * 0x1p-52;
-}
-inline constexpr int kGammaTable = 64;
-struct GammaTable {
-  double g[kGammaTable];
-  constexpr GammaTable() : g{} {
-    for (int i = 0; i < kGammaTable; ++i) g[i] = gamma_plus_slack(i, kVulkanFloat32.unit);
-  }
-};
-inline constexpr GammaTable kGamma{};
+// u / (1 - k u): gamma_k / k, the factor of sum k_i |m_i| when no monomial of a segment
+// passes through more than k roundings (see the top of this file). For binary32 and
+// k <= 128, k u <= 2^-16 and the factor is below u (1 + 2^-15): one constant for the
+// segments of the library, which are far shorter.
+constexpr double unit_gamma(int k, double unit) { return unit / (1 - k * unit); }
 // double(float_down(x)) and double(float_up(x)) on the bits of x: a double with the low 29
 // bits of its significand clear is a float, so in the normal float range rounding to the float
-// line towards zero is clearing them, and away from zero adds one float step when any was set
-// (a carry into the exponent gives the next binade's first float, still <= the largest float
-// for |x| <= the largest float). Branch-free there; zero, denormal, overflowing, infinite and
-// NaN x take ulp.h's functions.
+// line towards zero is clearing them, and away from zero is adding 2^29 - 1 first (a carry
+// into the exponent gives the next binade's first float, still <= the largest float for
+// |x| <= the largest float, a float itself). The sign bit is untouched, so for negative x
+// "down" is away from zero. Branch-free there; zero, denormal, overflowing, infinite and NaN
+// x take ulp.h's functions.
 inline constexpr uint64_t kLow29 = (uint64_t(1) << 29) - 1;
 inline constexpr uint64_t kFloatMinBits = 0x3810000000000000;  // 2^-126
 inline constexpr uint64_t kFloatMaxBits = 0x47efffffe0000000;  // 0x1.fffffep127
 [[gnu::always_inline]] inline bool in_float_normal_range(uint64_t u) {
   return (u & ~(uint64_t(1) << 63)) - kFloatMinBits <= kFloatMaxBits - kFloatMinBits;
 }
+// The rare paths stay out of line: inlined everywhere they made D_GGX's interval evaluation
+// 43 KB of code, more than the instruction cache holds.
+[[gnu::noinline, gnu::cold]] inline double to_float_down_slow(double x) { return double(float_down(x)); }
+[[gnu::noinline, gnu::cold]] inline double to_float_up_slow(double x) { return double(float_up(x)); }
+// In the normal range only: negative x (sign bit set) rounds away from zero.
+[[gnu::always_inline]] inline double float_down_bits(uint64_t u) {
+  return std::bit_cast<double>((u + (kLow29 & (uint64_t(0) - (u >> 63)))) & ~kLow29);
+}
+[[gnu::always_inline]] inline double float_up_bits(uint64_t u) {
+  return std::bit_cast<double>((u + (kLow29 & ((u >> 63) - 1))) & ~kLow29);
+}
 [[gnu::always_inline]] inline double to_float_down(double x) {
   const uint64_t u = std::bit_cast<uint64_t>(x);
-  if (!in_float_normal_range(u)) [[unlikely]] return double(float_down(x));
-  const uint64_t away = uint64_t((u & kLow29) != 0) & (u >> 63);  // negative and inexact
-  return std::bit_cast<double>((u & ~kLow29) + (away << 29));
+  if (!in_float_normal_range(u)) [[unlikely]] return to_float_down_slow(x);
+  return float_down_bits(u);
 }
 [[gnu::always_inline]] inline double to_float_up(double x) {
   const uint64_t u = std::bit_cast<uint64_t>(x);
-  if (!in_float_normal_range(u)) [[unlikely]] return double(float_up(x));
-  const uint64_t away = uint64_t((u & kLow29) != 0) & ~(u >> 63);  // positive and inexact
-  return std::bit_cast<double>((u & ~kLow29) + (away << 29));
+  if (!in_float_normal_range(u)) [[unlikely]] return to_float_up_slow(x);
+  return float_up_bits(u);
 }
-[[gnu::always_inline]] inline double rounding_factor(int ops, const FloatFormat& f) {
-  if (ops < kGammaTable && f.unit == kVulkanFloat32.unit) [[likely]] return kGamma.g[ops];
-  return gamma_plus_slack(ops, f.unit);
+// Both ends at once with one test, for [lo, hi] rounded outward: true (and the bounds set)
+// when both are in the normal float range, where no flush to zero and no overflow can follow.
+[[gnu::always_inline]] inline bool outward_fast(double lo, double hi, double& flo, double& fhi) {
+  const uint64_t ul = std::bit_cast<uint64_t>(lo), uh = std::bit_cast<uint64_t>(hi);
+  flo = float_down_bits(ul);
+  fhi = float_up_bits(uh);
+  return in_float_normal_range(ul) & in_float_normal_range(uh);
+}
+[[gnu::always_inline]] inline double rounding_factor(int k, const FloatFormat& f) {
+  if ((k <= 128) & (f.unit == kVulkanFloat32.unit)) [[likely]] return kVulkanFloat32.unit * (1 + 0x1p-15);
+  return unit_gamma(k, f.unit);
 }
 }  // namespace interval_detail
 
@@ -122,21 +142,21 @@ class Interval {
   // trivially constructible T. Every constructor below sets every field.
   double v;        // the formula in double
   double lo, hi;   // enclosure, rounding of the open segment not yet applied
-  double mag;      // |E| of the open segment
-  int ops;         // rounded + - * in the open segment
+  double mag;      // sum |m_i| over the monomials of the open segment
+  double gmag;     // sum f_i |m_i|: each monomial weighted by its number of leaves
+  int ops;         // rounded + - * in the open segment (shared operands counted per use)
+  int terms;       // T, the number of monomials of the open segment (1: a single product)
   bool nan;        // the allowed set contains NaN: anything goes
   bool nonneg;     // every monomial of the open segment is >= 0
-  bool sum;        // the open segment contains an addition (it is not a single monomial)
 
   Interval() = default;
   // An exactly known operand (a float input or a float constant of the library).
   Interval(double x)  // NOLINT: literals and float inputs convert implicitly, as in GLSL
-      : v(x), lo(x), hi(x), mag(std::fabs(x)), ops(0), nan(std::isnan(x)), nonneg(x >= 0),
-        sum(false) {}
+      : v(x), lo(x), hi(x), mag(std::fabs(x)), gmag(std::fabs(x)), ops(0), terms(1),
+        nan(std::isnan(x)), nonneg(x >= 0) {}
   static Interval range(double lo, double hi, double v) {
     Interval r(v);
-    r.lo = lo; r.hi = hi; r.mag = std::max(std::fabs(lo), std::fabs(hi)); r.nonneg = lo >= 0;
-    r.sum = false;
+    r.lo = lo; r.hi = hi; r.mag = r.gmag = std::max(std::fabs(lo), std::fabs(hi)); r.nonneg = lo >= 0;
     return r;
   }
 
@@ -144,35 +164,65 @@ class Interval {
   // format cannot represent. The result is an operand of the next segment.
   SC_HOT Interval closed(const FloatFormat& f = kVulkanFloat32) const {
     if (ops == 0) return *this;  // already a float range (leaves are floats; results are closed)
-    Interval r = *this;
-    {
-      // Whichever operation a driver evaluates last, its result is a float neighbour of its
-      // exact value, and that exact value is within gamma_(k-1) * mag of the segment's exact
-      // value: so k-1 operations take the any-order bound and the last one is rounded outward
-      // to the float line. One operation on exact operands gives precisely "either
-      // neighbour of the exact value, the exact value when representable".
-      //
-      // A segment of two or more operations propagates its bounds rounded to nearest (see
-      // `segment_slack`): its bound adds ops * 2^-52 * mag for those double roundings.
-      double rlo = lo, rhi = hi;
-      if (ops > 1) {
-        const double rnd = up(mag * interval_detail::rounding_factor(ops, f) + (ops - 1) * f.underflow);
-        rlo = down(lo - rnd);
-        rhi = up(hi + rnd);
-      }
-      r.lo = interval_detail::to_float_down(rlo);
-      r.hi = interval_detail::to_float_up(rhi);
-      if (nonneg && r.lo < 0) r.lo = 0;  // sums and products of non-negative terms stay >= 0
-      // A denormal result may be flushed to zero (no DenormPreserve).
-      if (r.lo > 0 && r.lo < 0x1p-126) r.lo = 0;
-      if (r.hi < 0 && r.hi > -0x1p-126) r.hi = 0;
+    // Whichever operation a driver evaluates last, it is a node of every monomial's tree,
+    // and its result is a float neighbour of its exact value; that exact value is within
+    // sum_i gamma_(k_i - 1) |m_i| of the segment's exact value. So each monomial takes the
+    // any-order bound of its k_i - 1 other roundings,
+    //     sum (k_i - 1) |m_i| = sum (f_i + T - 3) |m_i| = gmag + (T - 3) mag,
+    // and the last rounding is the outward rounding to the float line. One operation on
+    // exact operands gives precisely "either neighbour of the exact value, the exact value
+    // when representable". (With T <= 2 every monomial has f_i + T >= 3 here, since a
+    // segment of two or more operations has either two additions or a product of three.)
+    //
+    // Slack, all of it proportional to mag: the bounds of a segment of two or more
+    // operations are propagated rounded to nearest (see operator+), within ops * 2^-52 mag;
+    // mag and gmag are rounded to nearest (at most 3 roundings per operation), which leaves
+    // gmag + (T - 3) mag within ops * 2^-51 * (2 ops + 1) mag of its exact value and the
+    // rounding term within ops * 2^-52 mag of its own (u (2 ops + 1) < 2^-1 for ops < 2^21);
+    // rnd and lo - rnd, hi + rnd are three more roundings to nearest, below 2^-51 mag. So
+    // ops * 2^-50 mag covers them all (ops >= 2). Denormals flushed in the inner operations
+    // add (ops - 1) * 2^-126 (precision.md: in every intermediate).
+    double rlo = lo, rhi = hi;
+    if (ops > 1) {
+      const double w = std::max(0.0, gmag + double(terms - 3) * mag);  // max: 0 for inf - inf
+      const double rnd = w * interval_detail::rounding_factor(ops - 1, f) +
+                         (double(ops) * 0x1p-50 * mag + double(ops - 1) * f.underflow);
+      rlo = lo - rnd;
+      rhi = hi + rnd;
     }
+    Interval r;
+    r.v = v;
+    // A NaN bound comes from inf - inf or 0 * inf in the bounds or magnitudes, where `nan` is
+    // normally set already; where it is not (a magnitude that overflowed double), anything.
+    r.nan = nan | (rlo != rlo) | (rhi != rhi);
+    if (!interval_detail::outward_fast(rlo, rhi, r.lo, r.hi) || f.max_finite != kVulkanFloat32.max_finite)
+        [[unlikely]] {
+      const Bounds b = outward_slow(rlo, rhi, f);
+      r.lo = b.lo;
+      r.hi = b.hi;
+    }
+    if (nonneg) r.lo = std::max(r.lo, 0.0);  // sums and products of non-negative terms stay >= 0
+    r.mag = r.gmag = std::max(std::fabs(r.lo), std::fabs(r.hi));
+    r.ops = 0;
+    r.terms = 1;
+    r.nonneg = r.lo >= 0;
+    return r;
+  }
+
+  // Outward to the float line where a bound is zero, denormal, beyond the largest float or
+  // not finite.
+  // The out-of-line helpers take and return plain doubles: a reference to an Interval would
+  // keep the caller's intervals in memory instead of registers.
+  struct Bounds {
+    double lo, hi;
+  };
+  [[gnu::noinline]] static Bounds outward_slow(double rlo, double rhi, const FloatFormat& f) {
+    Bounds r{interval_detail::to_float_down(rlo), interval_detail::to_float_up(rhi)};
+    // A denormal result may be flushed to zero (no DenormPreserve).
+    if (r.lo > 0 && r.lo < 0x1p-126) r.lo = 0;
+    if (r.hi < 0 && r.hi > -0x1p-126) r.hi = 0;
     if (r.hi > f.max_finite) r.hi = std::numeric_limits<double>::infinity();
     if (r.lo < -f.max_finite) r.lo = -std::numeric_limits<double>::infinity();
-    r.mag = std::max(std::fabs(r.lo), std::fabs(r.hi));
-    r.ops = 0;
-    r.nonneg = r.lo >= 0;
-    r.sum = false;
     return r;
   }
 
@@ -215,6 +265,9 @@ class Interval {
           [[likely]]
         return p;
     }
+    return mul_down_slow(a, b);
+  }
+  [[gnu::noinline, gnu::cold]] static double mul_down_slow(double a, double b) {
     const double p = mul0(a, b);
     if (!std::isfinite(p)) return p;
     // A product that underflowed to 0 has a nonzero exact value of the product's sign.
@@ -231,13 +284,35 @@ class Interval {
   // exact a/b lies. Exactness matters here: at an exact power-of-two quotient the 2.5-ulp
   // widening that follows must use the smaller gap (tests/harness/test_interval.cpp).
   SC_HOT static double div_down(double a, double b) {
-    const double q = a / b;
-    if (!std::isfinite(q) || q == 0) return q == 0 && a != 0 && (a < 0) != (b < 0) ? -0x1p-1074 : q;
-    if (std::fabs(q) > 0x1p1000 || std::fabs(q) < 0x1p-900 || std::fabs(b) > 0x1p1000) return down(q);
+    const double q = a / b, aq = std::fabs(q);
+    // Away from overflow and underflow of the residual's products and of the split of q.
+    if (!((aq >= 0x1p-900) & (aq <= 0x1p995) & (std::fabs(b) <= 0x1p995))) [[unlikely]]
+      return div_down_slow(a, b, q);
+    const double r = residual_sign(a, b, q);  // the sign of a - q b
+    // a/b < q: one double step towards -inf, on the bits and without a branch (which side
+    // the residual falls is data, a coin toss for the branch predictor). q is normal here.
+    const uint64_t below = uint64_t((b > 0) ? r < 0 : r > 0), u = std::bit_cast<uint64_t>(q);
+    const uint64_t neg = u >> 63;  // towards -inf: magnitude down for q > 0, up for q < 0
+    return std::bit_cast<double>(u + (below & neg) - (below & (neg ^ 1)));
+  }
+  // A double of the sign of a - q b (zero when it is zero), q = fl(a / b). For a divisor of at
+  // most 26 significant bits (floats, closed results): q = qh + ql with qh of 26 bits
+  // (Veltkamp), qh b and ql b are exact (<= 53 bits, far from underflow for |q| >= 2^-900
+  // and a normal), a - qh b is exact (Sterbenz: qh b is within 2^-25 of a), and the
+  // difference of two exact doubles rounded to nearest keeps the sign of the exact one.
+  // Other divisors take Dekker's exact product error.
+  SC_HOT static double residual_sign(double a, double b, double q) {
+    if (short_significand(b)) [[likely]] {
+      constexpr double split = 134217729.0;  // 2^27 + 1
+      const double c = split * q, qh = c - (c - q), ql = q - qh;
+      return (a - qh * b) - ql * b;
+    }
     const double p = q * b;
-    const double r = (a - p) - product_error(q, b, p);  // a - q b; a - p is exact (Sterbenz)
-    const bool exact_below = (b > 0) ? r < 0 : r > 0;  // a/b < q
-    return exact_below ? next_down(q) : q;
+    return (a - p) - product_error(q, b, p);  // a - p is exact (Sterbenz)
+  }
+  [[gnu::noinline, gnu::cold]] static double div_down_slow(double a, double b, double q) {
+    if (!std::isfinite(q) || q == 0) return q == 0 && a != 0 && (a < 0) != (b < 0) ? -0x1p-1074 : q;
+    return down(q);
   }
   SC_HOT static double div_up(double a, double b) { return -div_down(-a, b); }
   // Generic outward slack for results of libm functions, whose rounding is not known exactly.
@@ -259,6 +334,29 @@ class Interval {
     if (x > 0x1p1000 || x < 0x1p-900) return up(q);
     const double p = q * q;
     return ((p - x) + product_error(q, q, p)) < 0 ? next_up(q) : q;
+  }
+  // 1/sqrt(x) bounded below / above. In double, y = 1 / sqrt(x) is two correctly rounded
+  // operations, within 2^-52 (1 + 2^-52) of the exact value, so y (1 -+ 2^-51), itself
+  // rounded to nearest, is on the right side. The exact value is a double only where x is an
+  // even power of two (1/sqrt(x) is rational only for a square, and a binary fraction only
+  // for a power of 4): there y is exact and kept, so that the 2-ulp widening that follows
+  // takes the smaller gap at the power of two. Elsewhere y (1 -+ 2^-51) may admit one float
+  // more than the exact bound would, at an edge that falls within 2^-51 of a float: a
+  // superset, never a subset. Far from 1 (where the scaled terms could underflow) and at 0
+  // and inf, the residual-directed sqrt and division.
+  SC_HOT static double rsqrt_down(double x) { return rsqrt_bound(x, -0x1p-51); }
+  SC_HOT static double rsqrt_up(double x) { return rsqrt_bound(x, 0x1p-51); }
+  SC_HOT static double rsqrt_bound(double x, double side) {
+    if ((x >= 0x1p-1000) & (x <= 0x1p1000)) [[likely]] {
+      const double y = 1 / std::sqrt(x);
+      const uint64_t u = std::bit_cast<uint64_t>(x);
+      const bool power_of_4 = ((u & ((uint64_t(1) << 52) - 1)) == 0) & (((u >> 52) & 1) == 1);
+      return power_of_4 ? y : y + y * side;
+    }
+    return rsqrt_slow(x, side);
+  }
+  [[gnu::noinline]] static double rsqrt_slow(double x, double side) {
+    return side < 0 ? div_down(1, sqrt_up(x)) : div_up(1, sqrt_down(x));
   }
   // [lo, hi] widened by n binary32 ulp of every exact value inside it. ulp_of is monotone in
   // |x|, so the ulp at the larger magnitude serves both ends; for a single point it is the
@@ -295,11 +393,13 @@ class Interval {
       r.lo = a.lo + b.lo;
       r.hi = a.hi + b.hi;
     }
-    r.mag = (a.mag + b.mag) * (1 + 0x1p-52);  // a bound: outward slack, no exact rounding needed
+    // The monomials of both, as they were (magnitudes to nearest: see closed()).
+    r.mag = a.mag + b.mag;
+    r.gmag = a.gmag + b.gmag;
     r.ops = a.ops + b.ops + 1;
+    r.terms = a.terms + b.terms;
     r.nan = a.nan | b.nan | std::isnan(r.lo) | std::isnan(r.hi);
     r.nonneg = a.nonneg & b.nonneg;
-    r.sum = true;
     return r;
   }
   SC_HOT friend Interval operator-(const Interval& a, const Interval& b) { return a + (-b); }
@@ -308,7 +408,7 @@ class Interval {
     // of the any-order bound, and no compiler distributes a sum over a sum (it only adds
     // operations). Distributing one factor over one sum stays covered.
     const bool same = &an == &bn;
-    if (an.sum && bn.sum) {
+    if ((an.terms > 1) & (bn.terms > 1)) {
       const Interval a = an.closed();
       return same ? multiply(a, a, true) : multiply(a, bn.closed(), false);
     }
@@ -317,75 +417,97 @@ class Interval {
 
  private:
   SC_HOT static Interval multiply(const Interval& a, const Interval& b, bool same) {
-    if (a.ops + b.ops == 0) return multiply_directed(a, b, same);
     Interval r;
     r.v = a.v * b.v;
-    if (same) {
+    const bool closed_operands = (a.ops + b.ops) == 0;
+    // Floats multiply exactly in double (24 + 24 bits; magnitudes within 2^-298 and 2^256), so
+    // for closed operands and leaves that are floats the products to nearest are the exact
+    // ones: the "either neighbour" bounds of a one-operation segment need no directed
+    // rounding. Other closed operands (a double that is not a float) take it.
+    if (closed_operands && !floats_only(a, b)) [[unlikely]] {
+      const Bounds d = directed_bounds(a.lo, a.hi, b.lo, b.hi, same);
+      r.lo = d.lo;
+      r.hi = d.hi;
+      r.nonneg = same | (a.nonneg & b.nonneg);
+    } else if (same) {
       // x * x of one operand: the square's range, not the product of two independent ranges.
       const double al = std::fabs(a.lo), ah = std::fabs(a.hi);
       const double small = std::min(al, ah), large = std::max(al, ah);
-      r.lo = (a.lo <= 0) & (a.hi >= 0) ? 0 : mul0n(small, small);
-      r.hi = mul0n(large, large);
+      r.lo = (a.lo <= 0) & (a.hi >= 0) ? 0 : small * small;
+      r.hi = large * large;
       r.nonneg = true;
     } else {
+      // Products of bounds to nearest, no 0 * inf guard: a NaN bound needs a 0 bound times an
+      // infinite one, and then `nan` is set below (contains0 and an infinite magnitude).
       if (a.lo >= 0 && b.lo >= 0) {  // the common case of the library's [0, 1] quantities
-        r.lo = mul0n(a.lo, b.lo);
-        r.hi = mul0n(a.hi, b.hi);
+        r.lo = a.lo * b.lo;
+        r.hi = a.hi * b.hi;
       } else if (a.lo >= 0 && b.hi <= 0) {
-        r.lo = mul0n(a.hi, b.lo);
-        r.hi = mul0n(a.lo, b.hi);
+        r.lo = a.hi * b.lo;
+        r.hi = a.lo * b.hi;
       } else if (a.hi <= 0 && b.lo >= 0) {
-        r.lo = mul0n(a.lo, b.hi);
-        r.hi = mul0n(a.hi, b.lo);
+        r.lo = a.lo * b.hi;
+        r.hi = a.hi * b.lo;
       } else {
-        // Rounding to nearest is monotone: the extreme rounded products are the rounded
-        // extreme products.
-        const double p0 = mul0n(a.lo, b.lo), p1 = mul0n(a.lo, b.hi);
-        const double p2 = mul0n(a.hi, b.lo), p3 = mul0n(a.hi, b.hi);
-        r.lo = std::min(std::min(p0, p1), std::min(p2, p3));
-        r.hi = std::max(std::max(p0, p1), std::max(p2, p3));
+        const Bounds h = nearest_hull(a.lo, a.hi, b.lo, b.hi);
+        r.lo = h.lo;
+        r.hi = h.hi;
       }
       r.nonneg = a.nonneg & b.nonneg;
     }
-    r.mag = mul0n(a.mag, b.mag) * (1 + 0x1p-52);
+    if (closed_operands) {
+      r.mag = mul0(a.mag, b.mag);
+      r.gmag = 2 * r.mag;  // one monomial of two leaves
+      r.terms = 1;
+    } else {
+      product_counts(a, b, r);
+    }
     r.ops = a.ops + b.ops + 1;
-    r.sum = a.sum | b.sum;
-    r.nan = a.nan | b.nan | (isinf(a) & contains0(b)) | (isinf(b) & contains0(a));
+    // 0 * inf may be in the set: an infinite magnitude (a superset of an infinite bound) times
+    // an operand containing 0.
+    constexpr double inf = std::numeric_limits<double>::infinity();
+    r.nan = a.nan | b.nan;
+    if (std::max(a.mag, b.mag) == inf) [[unlikely]]
+      r.nan |= ((a.mag == inf) & contains0(b)) | ((b.mag == inf) & contains0(a));
     return r;
   }
-  // One product of closed operands: bounds rounded outward exactly (see operator+).
-  SC_HOT static Interval multiply_directed(const Interval& a, const Interval& b, bool same) {
-    Interval r;
-    r.v = a.v * b.v;
+  // An operand that straddles 0 (rare in the library): all four products of bounds.
+  [[gnu::noinline]] static Bounds nearest_hull(double alo, double ahi, double blo, double bhi) {
+    // Rounding to nearest is monotone: the extreme rounded products are the rounded
+    // extreme products.
+    const double p0 = mul0n(alo, blo), p1 = mul0n(alo, bhi);
+    const double p2 = mul0n(ahi, blo), p3 = mul0n(ahi, bhi);
+    return {std::min(std::min(p0, p1), std::min(p2, p3)), std::max(std::max(p0, p1), std::max(p2, p3))};
+  }
+  [[gnu::noinline]] static Bounds directed_hull(double alo, double ahi, double blo, double bhi) {
+    return {std::min(std::min(mul_down(alo, blo), mul_down(alo, bhi)), std::min(mul_down(ahi, blo), mul_down(ahi, bhi))),
+            std::max(std::max(mul_up(alo, blo), mul_up(alo, bhi)), std::max(mul_up(ahi, blo), mul_up(ahi, bhi)))};
+  }
+  // The monomials of a product are the products m_i n_j, of f_i + f_j leaves:
+  // sum (f_i + f_j) |m_i n_j| = gmag_a mag_b + mag_a gmag_b (to nearest: see closed()).
+  SC_HOT static void product_counts(const Interval& a, const Interval& b, Interval& r) {
+    // 0 * inf gives a NaN magnitude, and closed() a NaN bound and `nan` (anything): it needs
+    // an infinite magnitude, where `nan` is set already or the set is beyond double anyway.
+    r.mag = a.mag * b.mag;
+    r.gmag = a.gmag * b.mag + a.mag * b.gmag;
+    r.terms = a.terms * b.terms;
+  }
+  SC_HOT static bool floats_only(const Interval& a, const Interval& b) {
+    const uint64_t low = (std::bit_cast<uint64_t>(a.lo) | std::bit_cast<uint64_t>(a.hi) |
+                          std::bit_cast<uint64_t>(b.lo) | std::bit_cast<uint64_t>(b.hi)) & interval_detail::kLow29;
+    return (low == 0) & (a.mag <= 0x1.fffffep127) & (b.mag <= 0x1.fffffep127);
+  }
+  // One product of closed operands that are not all floats: bounds rounded outward exactly.
+  [[gnu::noinline]] static Bounds directed_bounds(double alo, double ahi, double blo, double bhi, bool same) {
     if (same) {
-      const double al = std::fabs(a.lo), ah = std::fabs(a.hi);
+      const double al = std::fabs(alo), ah = std::fabs(ahi);
       const double small = std::min(al, ah), large = std::max(al, ah);
-      r.lo = (a.lo <= 0 && a.hi >= 0) ? 0 : mul_down(small, small);
-      r.hi = mul_up(large, large);
-      r.nonneg = true;
-    } else {
-      if (a.lo >= 0 && b.lo >= 0) {
-        r.lo = mul_down(a.lo, b.lo);
-        r.hi = mul_up(a.hi, b.hi);
-      } else if (a.lo >= 0 && b.hi <= 0) {
-        r.lo = mul_down(a.hi, b.lo);
-        r.hi = mul_up(a.lo, b.hi);
-      } else if (a.hi <= 0 && b.lo >= 0) {
-        r.lo = mul_down(a.lo, b.hi);
-        r.hi = mul_up(a.hi, b.lo);
-      } else {
-        r.lo = std::min(std::min(mul_down(a.lo, b.lo), mul_down(a.lo, b.hi)),
-                        std::min(mul_down(a.hi, b.lo), mul_down(a.hi, b.hi)));
-        r.hi = std::max(std::max(mul_up(a.lo, b.lo), mul_up(a.lo, b.hi)),
-                        std::max(mul_up(a.hi, b.lo), mul_up(a.hi, b.hi)));
-      }
-      r.nonneg = a.nonneg & b.nonneg;
+      return {(alo <= 0 && ahi >= 0) ? 0 : mul_down(small, small), mul_up(large, large)};
     }
-    r.mag = mul0(a.mag, b.mag) * (1 + 0x1p-52);
-    r.ops = 1;
-    r.sum = a.sum | b.sum;
-    r.nan = a.nan | b.nan | ((isinf(a) && contains0(b)) || (isinf(b) && contains0(a)));
-    return r;
+    if (alo >= 0 && blo >= 0) return {mul_down(alo, blo), mul_up(ahi, bhi)};
+    if (alo >= 0 && bhi <= 0) return {mul_down(ahi, blo), mul_up(alo, bhi)};
+    if (ahi <= 0 && blo >= 0) return {mul_down(alo, bhi), mul_up(ahi, blo)};
+    return directed_hull(alo, ahi, blo, bhi);
   }
 
  public:
@@ -399,17 +521,20 @@ class Interval {
       lo = div_down(a.lo, b.hi);
       hi = div_up(a.hi, b.lo);
     } else {
-      lo = std::min(std::min(div_down(a.lo, b.lo), div_down(a.lo, b.hi)),
-                    std::min(div_down(a.hi, b.lo), div_down(a.hi, b.hi)));
-      hi = std::max(std::max(div_up(a.lo, b.lo), div_up(a.lo, b.hi)),
-                    std::max(div_up(a.hi, b.lo), div_up(a.hi, b.hi)));
+      const Bounds h = quotient_hull(a.lo, a.hi, b.lo, b.hi);
+      lo = h.lo;
+      hi = h.hi;
     }
     const auto [wlo, whi] = widen(lo, hi, 2.5);
     return finish(v, wlo, whi, true);
   }
+  [[gnu::noinline]] static Bounds quotient_hull(double alo, double ahi, double blo, double bhi) {
+    return {std::min(std::min(div_down(alo, blo), div_down(alo, bhi)), std::min(div_down(ahi, blo), div_down(ahi, bhi))),
+            std::max(std::max(div_up(alo, blo), div_up(alo, bhi)), std::max(div_up(ahi, blo), div_up(ahi, bhi)))};
+  }
 
-  friend bool isinf(const Interval& a) { return std::isinf(a.lo) | std::isinf(a.hi); }
-  friend bool contains0(const Interval& a) { return (a.lo <= 0) & (a.hi >= 0); }
+  SC_HOT friend bool isinf(const Interval& a) { return std::isinf(a.lo) | std::isinf(a.hi); }
+  SC_HOT friend bool contains0(const Interval& a) { return (a.lo <= 0) & (a.hi >= 0); }
 
   // An interval whose allowed set is everything (NaN possible, or a rule gives no bound).
   static Interval anything(double v) {
@@ -425,7 +550,19 @@ class Interval {
   // float, so the bounds are rounded inward to the float line: no allowed float is lost and
   // none outside the rule is admitted. Beyond the largest float the result may be infinite;
   // a denormal result may be flushed to zero.
-  static Interval finish(double v, double lo, double hi, bool may_underflow) {
+  SC_HOT static Interval finish(double v, double lo, double hi, bool may_underflow) {
+    {
+      // Inward in the normal float range: lo up, hi down; nothing to flush or clamp there.
+      const uint64_t ul = std::bit_cast<uint64_t>(lo), uh = std::bit_cast<uint64_t>(hi);
+      const double flo = interval_detail::float_up_bits(ul), fhi = interval_detail::float_down_bits(uh);
+      if (interval_detail::in_float_normal_range(ul) & interval_detail::in_float_normal_range(uh) & (flo <= fhi))
+          [[likely]]
+        return range(flo, fhi, v);
+    }
+    const Bounds b = finish_slow(lo, hi, may_underflow);
+    return range(b.lo, b.hi, v);
+  }
+  [[gnu::noinline]] static Bounds finish_slow(double lo, double hi, bool may_underflow) {
     constexpr double inf = std::numeric_limits<double>::infinity();
     constexpr double big = 0x1.fffffep127;
     double flo = lo < -big ? -inf : interval_detail::to_float_up(lo);
@@ -438,12 +575,12 @@ class Interval {
       if (flo > 0 && flo < 0x1p-126) flo = 0;
       if (fhi < 0 && fhi > -0x1p-126) fhi = 0;
     }
-    return range(flo, fhi, v);
+    return {flo, fhi};
   }
 
  private:
   // Products of bounds where 0 * inf means 0 (an endpoint 0 is an exact zero).
-  static double mul0(double x, double y) { return (x == 0 || y == 0) ? 0.0 : x * y; }
+  SC_HOT static double mul0(double x, double y) { return (x == 0 || y == 0) ? 0.0 : x * y; }
   // The same without a branch, for bounds propagated to nearest: a NaN product of bounds is
   // 0 * inf (mul0's 0) or comes from a NaN bound, which has set `nan` already. The sign of a
   // zero bound may differ from mul0's, which no comparison sees.
@@ -490,8 +627,7 @@ inline Interval inversesqrt(const Interval& xn) {
   const Interval x = xn.closed();
   const double v = 1 / std::sqrt(x.v);
   if (x.nan || x.lo < 0) return Interval::anything(v);
-  const double lo = Interval::div_down(1, Interval::sqrt_up(x.hi));
-  const double hi = Interval::div_up(1, Interval::sqrt_down(x.lo));
+  const double lo = Interval::rsqrt_down(x.hi), hi = Interval::rsqrt_up(x.lo);
   const auto [wlo, whi] = Interval::widen(lo, hi, 2);
   return Interval::finish(v, wlo, whi, true);
 }

@@ -3,9 +3,11 @@
 // library's formulas always lie inside the allowed set.
 #include <gtest/gtest.h>
 
+#include <cfenv>
 #include <cmath>
 #include <limits>
 #include <random>
+#include <vector>
 
 #include "reference/brdf.h"
 #include "reference/interval.h"
@@ -154,6 +156,163 @@ TEST(IntervalProperty, ExactAndRewrittenFloatEvaluationsLieInTheAllowedSet) {
     }
   }
   EXPECT_GT(checked, 150000u) << unconstrained << " unconstrained";
+}
+
+// The per-monomial bound on a hand-worked case: 1*4 + 2*5 + 3*6 = 32, three monomials of two
+// leaves, so whatever the order each passes through at most 1 product and 2 additions, 2
+// roundings before the last: 2 u * 32 = 2^-17 either side, then the last rounding outward
+// to the float line. Below 32 the floats are 2^-19 apart (4 steps), above 2^-18 (2 steps);
+// the double-rounding slack (5 * 2^-50 * 32) pushes each end one float further out.
+TEST(Interval, DotProductPaysTwoRoundingsPerMonomial) {
+  const Interval d = Interval(1.0) * Interval(4.0) + Interval(2.0) * Interval(5.0) + Interval(3.0) * Interval(6.0);
+  const auto a = allowed(d);
+  EXPECT_EQ(ulp_distance(a.first, 32.0f), 5u);
+  EXPECT_EQ(ulp_distance(a.last, 32.0f), 3u);
+}
+
+// Division by a float: the residual's sign decides the side of the exact quotient, so the
+// allowed set is exactly the floats within 2.5 ulp of the exact a/b (the exact quotient in
+// long double, whose 64-bit significand holds it to 2^-64; inputs where a candidate lies that
+// close to the edge of the bound are skipped).
+TEST(IntervalProperty, QuotientOfFloatsIsExactlyTheFloatsWithinTwoAndAHalfUlp) {
+  std::mt19937 rng(77);
+  std::uniform_real_distribution<float> mant(1.0f, 2.0f);
+  for (int i = 0; i < 100000; ++i) {
+    const float a = std::ldexp(mant(rng), int(rng() % 40) - 20), b = std::ldexp(mant(rng), int(rng() % 40) - 20);
+    const auto al = allowed(Interval(a) / Interval(b));
+    const long double q = (long double)a / (long double)b;
+    const long double bound = 2.5L * (long double)ulp_of(double(q));
+    float c = float(q);
+    for (int k = 0; k < 4; ++k) c = float_next_down(c);
+    for (int k = 0; k < 9; ++k, c = float_next_up(c)) {
+      const long double dist = std::fabs((long double)c - q);
+      if (std::fabs(dist - bound) < bound * 0x1p-50L) continue;
+      ASSERT_EQ(contains(al, c), dist <= bound) << a << " / " << b << ", candidate " << c;
+    }
+  }
+}
+
+// The any-order claim for sums of products, tested on random polynomials: n terms, each a
+// product of 1 to 4 random floats. The interval is computed once in the written order (left
+// to right); the floats are evaluated in random trees of the products and of the sum, with
+// random fusion of a product into the addition that consumes it, and the long-double value
+// too; all must lie inside. "Either neighbour" lets a driver round every operation the same
+// way, so most trials run with the FPU rounding upward or downward; with factors just above
+// +-1 (1 + k 2^-23, whose products lie just above a float) each product then errs by almost
+// a whole ulp, near the worst case the bound must cover: with the bound scaled by 3/4 this
+// test fails (tried by hand).
+TEST(IntervalProperty, RandomOrdersAndFusionsOfSumsOfProductsLieInside) {
+  std::mt19937 rng(4242);
+  std::uniform_real_distribution<float> val(-2.0f, 2.0f);
+  auto near_one = [&] {
+    const float x = 1.0f + float(1 + rng() % 64) * 0x1p-23f;
+    return (rng() & 3) ? x : -x;
+  };
+  struct Item {
+    float v;          // the value, when not a pending product
+    bool pending;     // a product a * b not yet rounded (may be fused into an addition)
+    float a, b;
+  };
+  auto value = [](const Item& it) { return it.pending ? it.a * it.b : it.v; };
+  for (int i = 0; i < 20000; ++i) {
+    const int n = 1 + int(rng() % 5);
+    std::vector<std::vector<float>> terms(static_cast<size_t>(n));
+    const bool ones = i % 2;
+    for (auto& t : terms) {
+      t.resize(1 + rng() % 4);
+      for (float& x : t) x = ones ? near_one() : val(rng);
+    }
+    Interval iv(0.0);
+    long double exact = 0;
+    for (int k = 0; k < n; ++k) {
+      Interval p(terms[size_t(k)][0]);
+      long double pe = terms[size_t(k)][0];
+      for (size_t j = 1; j < terms[size_t(k)].size(); ++j) {
+        p = p * Interval(terms[size_t(k)][j]);
+        pe *= terms[size_t(k)][j];
+      }
+      iv = k == 0 ? p : iv + p;
+      exact += pe;
+    }
+    const auto al = allowed(iv);
+    ASSERT_TRUE(contains(al, float(exact)));
+    for (int trial = 0; trial < 8; ++trial) {
+      static constexpr int kModes[3] = {FE_TONEAREST, FE_UPWARD, FE_DOWNWARD};
+      std::fesetround(kModes[trial % 3]);
+      std::vector<Item> sum;
+      for (const auto& t : terms) {
+        // Read through volatile after the mode is set, so no product is computed before.
+        std::vector<float> f(t.size());
+        for (size_t j = 0; j < t.size(); ++j) f[j] = static_cast<const volatile float&>(t[j]);
+        std::shuffle(f.begin(), f.end(), rng);
+        // A random product tree: combine two random factors until two remain, keep those two
+        // pending (the last product, a candidate for fusion).
+        while (f.size() > 2) {
+          const size_t x = rng() % f.size();
+          const float fx = f[x];
+          f.erase(f.begin() + long(x));
+          const size_t y = rng() % f.size();
+          f[y] = fx * f[y];
+        }
+        sum.push_back(f.size() == 1 ? Item{f[0], false, 0, 0} : Item{0, true, f[0], f[1]});
+      }
+      while (sum.size() > 1) {
+        const size_t x = rng() % sum.size();
+        const Item ix = sum[x];
+        sum.erase(sum.begin() + long(x));
+        const size_t y = rng() % sum.size();
+        const Item iy = sum[y];
+        float r;
+        if (ix.pending && (rng() & 1)) r = std::fma(ix.a, ix.b, value(iy));
+        else if (iy.pending && (rng() & 1)) r = std::fma(iy.a, iy.b, value(ix));
+        else r = value(ix) + value(iy);
+        sum[y] = Item{r, false, 0, 0};
+      }
+      const float got = value(sum[0]);
+      std::fesetround(FE_TONEAREST);
+      ASSERT_TRUE(contains(al, got)) << "polynomial " << i << " trial " << trial << ": " << got << " not in ["
+                                     << al.first << ", " << al.last << "], exact " << double(exact);
+    }
+  }
+}
+
+// D_GGX in the orders and fusions a driver may choose: the product r^4 in any tree, d by
+// distribution (lavapipe's lerp) and re-association, fused or not, PI distributed over d,
+// the two d factors of the denominator evaluated differently, and the division correctly
+// rounded. All inside the interval computed from the written order.
+TEST(IntervalProperty, DGGXInEveryRewriteLiesInside) {
+  std::mt19937 rng(999);
+  std::uniform_real_distribution<float> unit(0.0f, 1.0f);
+  auto near1 = [&] { return 1.0f - std::ldexp(unit(rng), -int(rng() % 24)); };
+  const float PI = ref::PI;
+  size_t checked = 0;
+  for (int i = 0; i < 100000; ++i) {
+    const float N = (i % 2) ? unit(rng) : near1();
+    const float r = (i % 3) ? unit(rng) : std::ldexp(unit(rng), -int(rng() % 12));
+    const auto al = allowed(ref::D_GGX(Interval(N), Interval(r)));
+    if (al.any) continue;
+    ++checked;
+    const float a = r * r;
+    const float a2s[3] = {a * a, r * (r * (r * r)), ((r * r) * r) * r};
+    const float x = N * N;
+    for (float a2 : a2s) {
+      const float ds[8] = {x * (a2 - 1.0f) + 1.0f,      (1.0f - x) + x * a2,
+                           x * a2 + (1.0f - x),          (x * a2 - x) + 1.0f,
+                           (x * a2 + 1.0f) - x,          std::fma(x, a2, 1.0f - x),
+                           std::fma(x, a2 - 1.0f, 1.0f), std::fma(N, N * (a2 - 1.0f), 1.0f)};
+      for (float d1 : ds) {
+        const float d2 = ds[rng() % 8];
+        const float pd[3] = {PI * d1, std::fma(PI * x, a2 - 1.0f, PI), (PI * x) * a2 + (PI - PI * x)};
+        for (float p : pd)
+          for (float den : {p * d2, PI * (d1 * d2)}) {
+            const float q = a2 / den;
+            ASSERT_TRUE(contains(al, q)) << "D_GGX(" << N << ", " << r << "): " << q << " not in [" << al.first
+                                         << ", " << al.last << "]";
+          }
+      }
+    }
+  }
+  EXPECT_GT(checked, 80000u);
 }
 
 }  // namespace
