@@ -50,8 +50,8 @@
 //
 // The double arithmetic inside is rounded to nearest. A segment of one operation on closed
 // operands rounds its bounds outward exactly (TwoSum, exact float products): they alone decide
-// "either neighbour". A longer segment propagates its bounds to nearest and `closed()` adds
-// ops * 2^-52 * mag for those roundings (a bound far below the gamma_k one). Results of
+// "either neighbour". A longer segment propagates its bounds and magnitudes to nearest and
+// `closed()` adds ops * 2^-50 * mag for those roundings (far below the rounding bound). Results of
 // libm functions are widened by one double ulp (`down`/`up`). No FPU mode is changed.
 #pragma once
 
@@ -286,7 +286,7 @@ class Interval {
   SC_HOT static double div_down(double a, double b) {
     const double q = a / b, aq = std::fabs(q);
     // Away from overflow and underflow of the residual's products and of the split of q.
-    if (!((aq >= 0x1p-900) & (aq <= 0x1p995) & (std::fabs(b) <= 0x1p995))) [[unlikely]]
+    if (!((aq >= 0x1p-900) & (aq <= 0x1p995) & (std::fabs(b) <= 0x1p995) & (std::fabs(a) >= 0x1p-900))) [[unlikely]]
       return div_down_slow(a, b, q);
     const double r = residual_sign(a, b, q);  // the sign of a - q b
     // a/b < q: one double step towards -inf, on the bits and without a branch (which side
@@ -297,8 +297,8 @@ class Interval {
   }
   // A double of the sign of a - q b (zero when it is zero), q = fl(a / b). For a divisor of at
   // most 26 significant bits (floats, closed results): q = qh + ql with qh of 26 bits
-  // (Veltkamp), qh b and ql b are exact (<= 53 bits, far from underflow for |q| >= 2^-900
-  // and a normal), a - qh b is exact (Sterbenz: qh b is within 2^-25 of a), and the
+  // (Veltkamp), qh b and ql b are exact (<= 53 bits, far from underflow for |a| >= 2^-900),
+  // a - qh b is exact (Sterbenz: qh b is within 2^-25 of a), and the
   // difference of two exact doubles rounded to nearest keeps the sign of the exact one.
   // Other divisors take Dekker's exact product error.
   SC_HOT static double residual_sign(double a, double b, double q) {
@@ -361,8 +361,16 @@ class Interval {
   // [lo, hi] widened by n binary32 ulp of every exact value inside it. ulp_of is monotone in
   // |x|, so the ulp at the larger magnitude serves both ends; for a single point it is the
   // point's own ulp (with the smaller gap at a power of two). Infinities stay.
-  static std::pair<double, double> widen(double lo, double hi, double n) {
+  SC_HOT static std::pair<double, double> widen(double lo, double hi, double n) {
     const double m = std::max(std::fabs(lo), std::fabs(hi));
+    const uint64_t mb = std::bit_cast<uint64_t>(m);
+    if ((mb > interval_detail::kFloatMinBits) & (mb < 0x47f0000000000000)) [[likely]] {
+      // m in (2^-126, 2^128), both bounds finite: ulp_of(m) = 2^(e - 23) for m in [2^e, 2^(e+1)),
+      // the gap below (2^(e - 24)) at a power of two, on the exponent bits.
+      const uint64_t pow2 = (mb & ((uint64_t(1) << 52) - 1)) == 0;
+      const double u = n * std::bit_cast<double>(((mb >> 52) - 23 - pow2) << 52);
+      return {lo - u, hi + u};
+    }
     const double u = std::isinf(m) ? 0 : n * ulp_of(m);
     return {std::isinf(lo) ? lo : lo - u, std::isinf(hi) ? hi : hi + u};
   }
@@ -456,7 +464,7 @@ class Interval {
       r.nonneg = a.nonneg & b.nonneg;
     }
     if (closed_operands) {
-      r.mag = mul0(a.mag, b.mag);
+      r.mag = a.mag * b.mag;  // 0 * inf: see product_counts
       r.gmag = 2 * r.mag;  // one monomial of two leaves
       r.terms = 1;
     } else {
@@ -830,8 +838,9 @@ inline Interval smoothstep(const Interval& e0, const Interval& e1, const Interva
   return r;
 }
 
-// dot(x, y): as the sum of x_i * y_i in any order: one polynomial segment of 2N - 1 rounded
-// operations, whose gamma bound covers every summation order and fusion. dot(x, x) squares
+// dot(x, y): as the sum of x_i * y_i in any order: one polynomial segment of N monomials of
+// two leaves, each through at most 1 + (N - 1) roundings in any summation order or fusion
+// (the bound at the top of this file: 2 before the last for N = 3). dot(x, x) squares
 // each component (the same operand), so its monomials are known non-negative.
 template <int N>
 Interval dot(const glm::vec<N, Interval, glm::defaultp>& x, const glm::vec<N, Interval, glm::defaultp>& y) {

@@ -5,7 +5,7 @@
 // How a result is bounded:
 // - The arithmetic before a texture lookup (normal offset, matrix x vector, * 0.5 + 0.5, the
 //   tap offset) is one polynomial segment of the Interval scalar (reference/interval.h): every
-//   evaluation order at once, gamma_k times the formula with absolute values.
+//   evaluation order at once, each monomial's |value| times gamma of its most roundings.
 // - A lookup at an Interval coordinate is the union of sampling.h's ranges over the corners of
 //   the coordinate box and over both sides of every texel-centre line inside it: within one
 //   2x2 footprint the bilinear sum is bilinear in (alpha, beta), so its extremes over a box of

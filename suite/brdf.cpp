@@ -8,13 +8,18 @@
 // The allowed error of each value is not one number per function: it is the set the Vulkan
 // precision rules allow for this input and this formula (reference/interval.h), evaluated
 // per sample. For the BRDF that is:
-//   D_GGX:      7 correctly rounded + - * before the division (alpha, alpha^2, a2 - 1,
-//               NdotH^2, the product, + 1), gamma_7 times the absolute-valued polynomial
-//               |NdotH^2 (a2 + 1)| + 1, then PI * d * d (2 more) and the 2.5-ulp division.
+//   D_GGX:      d = NdotH^2 (a2 - 1) + 1 is one polynomial of three monomials,
+//               NdotH^2 r^4 (6 leaves), -NdotH^2 (3, with the constant) and 1: in any order,
+//               fused or distributed (lavapipe's lerp), each passes through at most
+//               (leaves - 1) + 2 roundings, so d is within (7 NdotH^2 r^4 + 4 NdotH^2 + 2) u of
+//               exact (the last rounding to the float line included); PI * d continues the
+//               segment (PI may be distributed over d), times d (a second, independent
+//               evaluation), and the 2.5-ulp division.
 //               Near NdotH = 1 with small roughness d ~ a2 is a difference of terms near 1,
 //               so the allowed set is wide there by nature (hundreds of ULP at roughness 0.5,
 //               unconstrained below roughness ~0.03 where d may round to 0).
-//   V_SmithGGX: per sqrt argument 5 operations (gamma_5 over NdotV^2 (1 + a2) + a2), the
+//   V_SmithGGX: per sqrt argument NdotV^2 (1 - a2) + a2, monomials through at most 7, 4 and
+//               5 roundings (NdotV^2 r^4 of 6 leaves, NdotV^2 of 3, r^4 of 4, T = 3), the
 //               sqrt as 1/inversesqrt (2 + 2.5 ulp), a product, the sum, the exact max with
 //               EPSILON, the 2.5-ulp division. Well conditioned: all terms are >= 0.
 //   F_Schlick:  pow(1 - VdotH, 5) as exp2(5 * log2(x)): log2's 2^-21 absolute error inside

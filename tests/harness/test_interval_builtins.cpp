@@ -97,7 +97,7 @@ TEST(IntervalBuiltins, MixSmoothstepAndTheirUndefinedCases) {
 
 TEST(IntervalBuiltins, DotLengthNormalizeCross) {
   // dot of exact small integers: 4 + 10 + 18 = 32, every order exact, and the any-order
-  // bound (gamma_4 over |E| = 32) stays within a few ulp.
+  // bound (2 roundings before the last for each monomial: 2 u * 32) stays within a few ulp.
   const auto d = allowed(math::dot(iv({1, 2, 3}), iv({4, 5, 6})));
   EXPECT_TRUE(contains(d, 32.0f));
   EXPECT_LE(ulp_distance(d.first, d.last), 16u);
@@ -186,7 +186,8 @@ TEST(IntervalBuiltinsProperty, ExactAndFloatEvaluationsLieInTheAllowedSet) {
       ASSERT_TRUE(contains(ci[k], cf[k]) && contains(ci[k], float(cx[k]))) << "cross component " << k;
     }
     ASSERT_TRUE(contains(ci.x, std::fma(a.y, b.z, -(b.y * a.z))));
-    // A dot product off by far more than its any-order bound (gamma_4 * |E|) is rejected.
+    // A dot product off by far more than its any-order bound (3 u * |E| with the last
+    // rounding) is rejected.
     const double mag = std::fabs(a.x * b.x) + std::fabs(a.y * b.y) + std::fabs(a.z * b.z);
     ASSERT_FALSE(contains(di, float(double(math::dot(ld(a), ld(b))) + 1e-5 * mag + 1e-30)));
   }
