@@ -279,7 +279,10 @@ TEST(IntervalProperty, RandomOrdersAndFusionsOfSumsOfProductsLieInside) {
 // D_GGX in the orders and fusions a driver may choose: the product r^4 in any tree, d by
 // distribution (lavapipe's lerp) and re-association, fused or not, PI distributed over d,
 // the two d factors of the denominator evaluated differently, and the division correctly
-// rounded. All inside the interval computed from the written order.
+// rounded; each with the FPU rounding to nearest, upward and downward (either neighbour,
+// the same way every time). All inside the interval computed from the written order. (Less
+// sharp than the polynomial test above: it fails with the segment bounds scaled by 1/4, not
+// by 1/2, since the division's 2.5 ulp and the closings are not scaled.)
 TEST(IntervalProperty, DGGXInEveryRewriteLiesInside) {
   std::mt19937 rng(999);
   std::uniform_real_distribution<float> unit(0.0f, 1.0f);
@@ -287,11 +290,14 @@ TEST(IntervalProperty, DGGXInEveryRewriteLiesInside) {
   const float PI = ref::PI;
   size_t checked = 0;
   for (int i = 0; i < 100000; ++i) {
-    const float N = (i % 2) ? unit(rng) : near1();
-    const float r = (i % 3) ? unit(rng) : std::ldexp(unit(rng), -int(rng() % 12));
-    const auto al = allowed(ref::D_GGX(Interval(N), Interval(r)));
+    const float N0 = (i % 2) ? unit(rng) : near1();
+    const float r0 = (i % 3) ? unit(rng) : std::ldexp(unit(rng), -int(rng() % 12));
+    const auto al = allowed(ref::D_GGX(Interval(N0), Interval(r0)));
     if (al.any) continue;
     ++checked;
+    for (int mode : {FE_TONEAREST, FE_UPWARD, FE_DOWNWARD}) {
+    std::fesetround(mode);
+    const float N = static_cast<const volatile float&>(N0), r = static_cast<const volatile float&>(r0);
     const float a = r * r;
     const float a2s[3] = {a * a, r * (r * (r * r)), ((r * r) * r) * r};
     const float x = N * N;
@@ -306,10 +312,13 @@ TEST(IntervalProperty, DGGXInEveryRewriteLiesInside) {
         for (float p : pd)
           for (float den : {p * d2, PI * (d1 * d2)}) {
             const float q = a2 / den;
+            if (!contains(al, q)) std::fesetround(FE_TONEAREST);
             ASSERT_TRUE(contains(al, q)) << "D_GGX(" << N << ", " << r << "): " << q << " not in [" << al.first
-                                         << ", " << al.last << "]";
+                                         << ", " << al.last << "], rounding mode " << mode;
           }
       }
+    }
+    std::fesetround(FE_TONEAREST);
     }
   }
   EXPECT_GT(checked, 80000u);
