@@ -656,9 +656,10 @@ inline Interval sqrt(const Interval& xn) {
 
 // exp2: 3 + 2|x| ulp. A result whose exact value is below 2^-126 may be flushed to 0; at
 // x = -inf the rule's bound is infinite, and the IEEE and GLSL value 0 is taken instead.
-inline Interval exp2(const Interval& xn) {
-  const Interval x = xn.closed();
-  const double v = std::exp2(x.v);
+// The bounds of each rule are computed by *_of(closed x, v), v being the value the result
+// carries: pow passes its own and skips the libm calls of the inner values.
+namespace detail {
+inline Interval exp2_of(const Interval& x, double v) {
   if (x.nan) return Interval::anything(v);
   // libm's exp2 is within a double ulp, and exact at integers (a power of two).
   auto exact_lo = [](double t) { return t == std::floor(t) ? std::exp2(t) : Interval::down(std::exp2(t)); };
@@ -672,14 +673,9 @@ inline Interval exp2(const Interval& xn) {
   if (lo < 0) lo = 0;  // exp2 is never negative; a rounded result keeps the sign
   return Interval::finish(v, lo, hi, true);
 }
-
-// log2: absolute error < 2^-21 for x in [0.5, 2], 3 ulp outside. Undefined for x < 0;
-// log2(0) = -inf.
-inline Interval log2(const Interval& xn) {
-  const Interval x = xn.closed();
-  const double v = std::log2(x.v);
+inline Interval log2_of(const Interval& x, double v) {
   if (x.nan || x.lo < 0) return Interval::anything(v);
-  const double lo0 = std::log2(x.lo), hi0 = std::log2(x.hi);
+  const double lo0 = std::log2(x.lo), hi0 = x.hi == x.lo ? lo0 : std::log2(x.hi);
   double err = 0;
   if (x.lo <= 2 && x.hi >= 0.5) err = 0x1p-21;
   const double far = std::max(std::isinf(lo0) ? 0 : std::fabs(lo0), std::fabs(hi0));
@@ -688,15 +684,28 @@ inline Interval log2(const Interval& xn) {
   const double hi = std::isinf(hi0) ? hi0 : Interval::up(hi0 + err + std::fabs(hi0) * 0x1p-50);
   return Interval::finish(v, lo, hi, false);
 }
+}  // namespace detail
+
+inline Interval exp2(const Interval& xn) {
+  const Interval x = xn.closed();
+  return detail::exp2_of(x, std::exp2(x.v));
+}
+
+// log2: absolute error < 2^-21 for x in [0.5, 2], 3 ulp outside. Undefined for x < 0;
+// log2(0) = -inf.
+inline Interval log2(const Interval& xn) {
+  const Interval x = xn.closed();
+  return detail::log2_of(x, std::log2(x.v));
+}
 
 // pow: as exp2(y * log2(x)). Undefined for x < 0, and for x = 0 with y <= 0.
 inline Interval pow(const Interval& x, const Interval& y) {
   const Interval yc = y.closed();
   const double v = std::pow(x.v, y.v);
-  if (x.closed().lo <= 0 && yc.lo <= 0) return Interval::anything(v);
-  Interval r = exp2(yc * log2(x));
-  r.v = v;
-  return r;
+  const Interval xc = x.closed();
+  if (xc.lo <= 0 && yc.lo <= 0) return Interval::anything(v);
+  // The inner values are never read (the result carries v): 0 spares their libm calls.
+  return detail::exp2_of((yc * detail::log2_of(xc, 0)).closed(), v);
 }
 
 }  // namespace math
