@@ -4,6 +4,7 @@
 #include <cstring>
 #include <chrono>
 #include <cstdio>
+#include <limits>
 #include <sstream>
 #include <thread>
 
@@ -99,6 +100,14 @@ void judge_parallel(const JudgeFn& judge, const float* in, const float* out, int
   for (const auto& part : parts) into.merge(part);
 }
 
+Buffer& SuiteRunner::reusable(Buffer& b, size_t floats) {
+  if (b.size() < floats * sizeof(float)) {
+    b = Buffer();  // free the old one before the larger one is allocated
+    b = storage_buffer<float>(ctx_, std::max<size_t>(floats, 1));
+  }
+  return b;
+}
+
 FunctionResult SuiteRunner::result_of(const FunctionUnderTest& f) const {
   FunctionResult r;
   r.id = f.name();
@@ -163,9 +172,16 @@ FunctionResult SuiteRunner::run(const FunctionUnderTest& f, const Domain& domain
     r.compile_s = seconds_since(tc);
 
     const auto ts = Clock::now();
-    Buffer in = storage_buffer<float>(ctx_, size_t(n) * size_t(win));
-    Buffer out = storage_buffer<float>(ctx_, size_t(n) * size_t(wout));
-    domain.fill(0, size_t(n), in.as<float>());
+    // The input and output buffers are kept from one function to the next and grown when a
+    // domain needs more: allocating (and first touching) hundreds of MB per function would
+    // cost more than filling them.
+    Buffer& in = reusable(in_, size_t(n) * size_t(win));
+    Buffer& out = reusable(out_, size_t(n) * size_t(wout));
+    domain.fill(0, size_t(n), in.as<float>().first(size_t(n) * size_t(win)));
+    // An output the kernel does not write reads as NaN (a failure), never as a value left
+    // over from the previous function.
+    const auto outs = out.as<float>().first(size_t(n) * size_t(wout));
+    std::fill(outs.begin(), outs.end(), std::numeric_limits<float>::quiet_NaN());
     BoundBuffers bound(ctx_, f, &in, &out);
     ComputeKernel kernel(ctx_, f.name(), spirv, bound.bindings, sizeof(Push));
     r.setup_s = seconds_since(ts);

@@ -7,6 +7,7 @@
 
 #include "harness/compiler.h"
 #include "harness/context.h"
+#include "harness/kernel.h"
 #include "harness/judge.h"
 #include "harness/registry.h"
 
@@ -58,10 +59,12 @@ class SuiteRunner {
 
  private:
   FunctionResult result_of(const FunctionUnderTest& f) const;  // the identity fields filled
+  Buffer& reusable(Buffer& b, size_t floats);  // b, grown to hold `floats` where smaller
   FunctionResult run_scene(const FunctionUnderTest& f);
   Context& ctx_;
   Compiler& compiler_;
   SuiteOptions options_;
+  Buffer in_, out_;  // the generated kernels' inputs and outputs, reused across functions
 };
 
 }  // namespace sc
