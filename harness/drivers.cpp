@@ -2,6 +2,7 @@
 
 #include <cstdio>
 #include <map>
+#include <set>
 #include <sstream>
 
 #include "harness/error.h"
@@ -28,18 +29,15 @@ std::string driver_label(const nlohmann::json& doc) {
 
 std::string driver_table_markdown(const std::vector<nlohmann::json>& results) {
   if (results.empty()) throw Error("drivers: no results files");
-  std::vector<std::string> ids;
+  std::vector<std::string> ids;  // first-seen order
+  std::set<std::string> seen;
   std::vector<std::map<std::string, const nlohmann::json*>> by_id(results.size());
   for (size_t k = 0; k < results.size(); ++k) {
     if (results[k].value("format", std::string()) != "shaderconf-results")
       throw Error("drivers: document " + std::to_string(k + 1) + " is not a shaderconf results file");
     for (const auto& f : results[k].at("functions")) {
       const std::string id = f.at("id").get<std::string>();
-      if (!by_id[k].count(id)) {
-        bool known = false;
-        for (const auto& i : ids) known = known || i == id;
-        if (!known) ids.push_back(id);
-      }
+      if (seen.insert(id).second) ids.push_back(id);
       by_id[k][id] = &f;
     }
   }

@@ -69,6 +69,13 @@ class Judgement {
   void record(uint64_t sample, int component, const float* inputs, int n_inputs, float gpu,
               double reference, const AllowedFloats& allowed);
   void add_width(const AllowedFloats& allowed);
+  // record() with the width of every kWidthStride-th recorded value measured, for judges
+  // that record values one by one rather than over a domain's samples.
+  void record_sampling_width(uint64_t sample, int component, const float* inputs, int n_inputs, float gpu,
+                             double reference, const AllowedFloats& allowed) {
+    if (values % kWidthStride == 0) add_width(allowed);
+    record(sample, component, inputs, n_inputs, gpu, reference, allowed);
+  }
   // Statistics only, no verdict (for stats_only judges).
   void record_stat(uint64_t sample, int component, const float* inputs, int n_inputs, float gpu,
                    double reference) {

@@ -13,6 +13,15 @@
 
 namespace sc::domains {
 
+// The linear congruential generator of the suite's constructed scenes (Numerical Recipes'
+// constants): deterministic, so a scene is the same on every machine.
+struct Lcg {
+  uint32_t s;
+  uint32_t next() { return s = s * 1664525u + 1013904223u; }
+  float unit() { return float(next() >> 8) * 0x1p-24f; }  // [0, 1), exactly representable
+  float in(float lo, float hi) { return lo + (hi - lo) * unit(); }
+};
+
 // n points of the unit sphere on a Fibonacci spiral (evenly spread, no pole clustering).
 inline std::vector<glm::dvec3> fibonacci_sphere(int n) {
   std::vector<glm::dvec3> v;

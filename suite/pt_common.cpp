@@ -286,8 +286,7 @@ void rand_pt_scene(const SceneRun& run) {
       const float match = g == b ? b : a;
       const AllowedFloats allowed{match, match, false};
       const float in[4] = {float(dim), float(pixel.x), float(pixel.y), float(frame_seed)};
-      if (i % Judgement::kWidthStride == 0) run.into.add_width(allowed);
-      run.into.record(uint64_t(frame_seed) * count + i, 0, in, 4, g, fr(float(sum)), allowed);
+      run.into.record_sampling_width(uint64_t(frame_seed) * count + i, 0, in, 4, g, fr(float(sum)), allowed);
     }
   }
 }

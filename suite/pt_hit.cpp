@@ -23,20 +23,27 @@
 #include "harness/compiler.h"
 #include "harness/kernel.h"
 #include "harness/registry.h"
+#include "suite/pt_hit.h"
 #include "reference/pt_common.h"
 #include "reference/scene_data.h"
+#include "suite/domains.h"
 
 namespace sc {
+
+void judge_interpolate_hit(Judgement& into, uint64_t sample, std::span<const ref::PtVertex> vertices,
+                           std::span<const uint32_t> indices, uint32_t geometry, int primitive, glm::vec2 bary,
+                           const float* gpu) {
+  const auto value = ref::interpolate_hit<long double>(vertices, indices, {(long double)bary.x, (long double)bary.y},
+                                                       primitive);
+  const auto allowed = ref::interpolate_hit<Interval>(vertices, indices, {Interval(bary.x), Interval(bary.y)}, primitive);
+  const float inputs[4] = {float(geometry), float(primitive), bary.x, bary.y};
+  for (int c = 0; c < ref::HitAttributes<float>::kScalars; ++c)
+    into.record_sampling_width(sample, c, inputs, 4, gpu[c], double(value[c]), allowed_floats(allowed[c]));
+}
+
 namespace {
 
-struct Lcg {
-  uint32_t s;
-  float unit() {
-    s = s * 1664525u + 1013904223u;
-    return float(s >> 8) * 0x1p-24f;
-  }
-  float in(float lo, float hi) { return lo + (hi - lo) * unit(); }
-};
+using domains::Lcg;
 
 struct HitScene {
   std::vector<std::vector<ref::PtVertex>> vertices;  // per geometry
@@ -131,17 +138,9 @@ void interpolate_hit_scene(const SceneRun& run) {
   const float* gpu = out.as<float>().data();
   for (size_t i = 0; i < n; ++i) {
     const float* x = &records[i * 4];
-    const size_t g = size_t(x[0]);
-    const int prim = int(x[1]);
-    const auto value = ref::interpolate_hit<long double>(scene.vertices[g], scene.indices[g],
-                                                         {(long double)x[2], (long double)x[3]}, prim);
-    const auto allowed = ref::interpolate_hit<Interval>(scene.vertices[g], scene.indices[g],
-                                                        {Interval(x[2]), Interval(x[3])}, prim);
-    for (int c = 0; c < ref::HitAttributes<float>::kScalars; ++c) {
-      const AllowedFloats a = allowed_floats(allowed[c]);
-      if ((i * 17 + size_t(c)) % Judgement::kWidthStride == 0) run.into.add_width(a);
-      run.into.record(i, c, x, 4, gpu[i * 17 + size_t(c)], double(value[c]), a);
-    }
+    const uint32_t g = uint32_t(x[0]);
+    judge_interpolate_hit(run.into, i, scene.vertices[g], scene.indices[g], g, int(x[1]), {x[2], x[3]},
+                          gpu + i * ref::HitAttributes<float>::kScalars);
   }
 }
 

@@ -161,9 +161,9 @@ void Report::fail(const std::string& message, double by) {
 
 double Report::judge(uint64_t sample, int component, const std::vector<float>& inputs, float gpu, double reference,
                      double lo, double hi) {
-  const AllowedFloats allowed{float_down(lo), float_up(hi), false};
-  if (checked++ % Judgement::kWidthStride == 0) judgement.add_width(allowed);
-  judgement.record(sample, component, inputs.data(), int(inputs.size()), gpu, reference, allowed);
+  ++checked;
+  judgement.record_sampling_width(sample, component, inputs.data(), int(inputs.size()), gpu, reference,
+                                  AllowedFloats{float_down(lo), float_up(hi), false});
   return std::isnan(gpu) ? INFINITY : outside_by(gpu, lo, hi);
 }
 

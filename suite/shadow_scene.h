@@ -32,6 +32,7 @@
 #include "harness/kernel.h"
 #include "harness/texture.h"
 #include "reference/shadow_sampling.h"
+#include "suite/domains.h"
 
 namespace sc::scene {
 
@@ -57,14 +58,7 @@ GlobalUniformData shadow_global(int cascades, const LightFrame& light);
 enum class MapKind { step_edge, tilted_plane, random_field, occluder };
 const char* name_of(MapKind k);
 
-struct Lcg {
-  uint32_t s;
-  float unit() {  // [0, 1), exactly representable
-    s = s * 1664525u + 1013904223u;
-    return float(s >> 8) * 0x1p-24f;
-  }
-  float in(float lo, float hi) { return lo + (hi - lo) * unit(); }
-};
+using domains::Lcg;
 
 // Depths are multiples of 2^-24 or small dyadic fractions: exact in D32.
 ref::Texture2DArray make_map(MapKind kind, int layers, uint32_t seed);

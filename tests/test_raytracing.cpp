@@ -23,6 +23,7 @@
 #include "harness/suite.h"
 #include "reference/pt_common.h"
 #include "reference/scene_data.h"
+#include "suite/pt_hit.h"
 #include "tests/gpu_test.h"
 
 namespace sc::testing {
@@ -342,20 +343,11 @@ HitVerdict judge_hits(const std::vector<std::vector<RtGeometry>>& blases, const 
       fail(a, "gl_HitKindEXT " + std::to_string(r[kHitKind]) + " differs from " + std::to_string(kind) +
                   " of the other " + (reversed ? "reversed" : "counter-clockwise") + " triangles");
 
-    // The interpolation, at the GPU's own barycentrics: long double for the reference value,
-    // the interval port for the allowed set (precision.md's rules for + - *, inversesqrt
-    // in normalize, cross as differences of products, in every evaluation order).
+    // The interpolation, at the GPU's own barycentrics (suite/pt_hit.h).
     const uint32_t g = first + a.geometry;
-    const std::span<const ref::PtVertex> vs(geometry[g]->vertices);
-    const std::span<const uint32_t> ix(geometry[g]->indices);
-    const auto ref_value = ref::interpolate_hit<long double>(vs, ix, {(long double)bx, (long double)by}, int(a.primitive));
-    const auto allowed = ref::interpolate_hit<Interval>(vs, ix, {Interval(bx), Interval(by)}, int(a.primitive));
-    const float inputs[4] = {float(g), float(a.primitive), bx, by};
-    for (int c = 0; c < ref::HitAttributes<float>::kScalars; ++c) {
-      const AllowedFloats set = allowed_floats(allowed[c]);
-      out.J.add_width(set);
-      out.J.record(i, c, inputs, 4, word_float(r, kAttributes + uint32_t(c)), double(ref_value[c]), set);
-    }
+    float gpu[ref::HitAttributes<float>::kScalars];
+    for (int c = 0; c < ref::HitAttributes<float>::kScalars; ++c) gpu[c] = word_float(r, kAttributes + uint32_t(c));
+    judge_interpolate_hit(out.J, i, geometry[g]->vertices, geometry[g]->indices, g, int(a.primitive), {bx, by}, gpu);
     ++out.hits_judged;
   }
   return out;
