@@ -1,6 +1,6 @@
 // glsl/common/shadow.glsl under test: the two functions of it that need no shadow map,
-// select_cascade and shadow_distance_fade (the texture and fragment-stage functions are only
-// compiled, tests/test_include_hygiene.cpp and tests/test_shadow.cpp). The kernels define
+// select_cascade and shadow_distance_fade (the texture and fragment-stage functions run on
+// shadow maps as scene functions, suite/shadow_maps.cpp). The kernels define
 // HIMALAYA_STAGE_FREE, which leaves out the fragment-only functions of the file, and read the
 // GlobalUBO through bindings.glsl, filled from GlobalUniformData.
 //

@@ -15,9 +15,9 @@
 // Each property has a companion test that applies the wrong change the property exists to
 // catch (a one-texel shift of the PCF grid, a wrong sign in the receiver-plane solve, the
 // blocker test inverted, the cascade cross-fade reversed) to a scratch copy of glsl/ and
-// demands that the same check fails, printing the first failure it reports. The mutation
-// machinery of tests/mutations.json cannot express these: it runs registered functions,
-// whose generated compute kernels bind no images.
+// demands that the same check fails on a stated share of its values, printing the first
+// failure it reports. tests/mutations.json applies the same four changes to the registered
+// scene functions (suite/shadow_maps.cpp) and demands only that the spec judge rejects them.
 #include <gtest/gtest.h>
 
 #include <cmath>
