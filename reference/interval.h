@@ -526,8 +526,14 @@ class Interval {
     if (a.nan || b.nan || !divisor_in_range(b) || isinf(a)) return anything(v);
     double lo, hi;
     if (a.lo >= 0 && b.lo > 0) {  // both positive
-      lo = div_down(a.lo, b.hi);
-      hi = div_up(a.hi, b.lo);
+      if (floats_only(a, b)) [[likely]] {
+        // Quotients of floats need no directed rounding here (see quotient_hull).
+        lo = a.lo / b.hi;
+        hi = a.hi / b.lo;
+      } else {
+        lo = div_down(a.lo, b.hi);
+        hi = div_up(a.hi, b.lo);
+      }
     } else {
       const Bounds h = quotient_hull(a.lo, a.hi, b.lo, b.hi);
       lo = h.lo;
@@ -536,6 +542,21 @@ class Interval {
     const auto [wlo, whi] = widen(lo, hi, 2.5);
     return finish(v, wlo, whi, true);
   }
+  // Why a quotient of two floats, rounded to nearest, gives the same allowed floats as the
+  // exact quotient once it is widened by 2.5 ulp and rounded inward (finish). Let q = a/b,
+  // a = A 2^p, b = B 2^q' with integers A < 2^24 and 2^23 <= B < 2^24 (b is normal: the
+  // rule's range), q in [2^e, 2^(e+1)). The bound q - 2.5 ulp turns into a different float
+  // only if a float F lies between the exact and the computed bound, i.e. q is within the
+  // computing error of F + 2.5 ulp, a point of the grid k 2^(e-24) (F's own ulp is ulp or
+  // ulp / 2). But q - k 2^(e-24) = (A 2^(p - q' - e + 24) - k B) 2^(e-24) / B, and
+  // 2^(p - q' - e) >= B / A > 1/2 makes p - q' - e + 24 >= 24, so the bracket is an
+  // integer: q is either on the grid (then it has at most 25 significant bits, the division
+  // and the subtraction of 2.5 ulp are exact) or at least 2^(e-24) / 2^24 = 2^-48 q away
+  // from it. The computed bound is within 2^-52 q (the division and the subtraction, 2^-53
+  // each) of the exact one: never across a float. The same keeps it on the right side of a
+  // power of two, where widen's ulp changes. The same holds for 1 / y in sqrt.
+  // (inversesqrt has no such gap: 1 / sqrt(a) can come within 2^-72 of a float, so its
+  // bounds keep their directed slack.)
   [[gnu::noinline]] static Bounds quotient_hull(double alo, double ahi, double blo, double bhi) {
     return {std::min(std::min(div_down(alo, blo), div_down(alo, bhi)), std::min(div_down(ahi, blo), div_down(ahi, bhi))),
             std::max(std::max(div_up(alo, blo), div_up(alo, bhi)), std::max(div_up(ahi, blo), div_up(ahi, bhi)))};
@@ -631,24 +652,32 @@ inline Interval clamp(const Interval& x, const Interval& lo, const Interval& hi)
 }
 
 // inversesqrt: 2 ulp. Undefined for x < 0 (NaN allowed); inversesqrt(0) is +inf.
-inline Interval inversesqrt(const Interval& xn) {
-  const Interval x = xn.closed();
-  const double v = 1 / std::sqrt(x.v);
+// inversesqrt_of(closed x, v) gives the bounds with v as the value carried: sqrt passes its
+// own and spares the division and square root of an inner value it never reads.
+namespace detail {
+SC_HOT Interval inversesqrt_of(const Interval& x, double v) {
   if (x.nan || x.lo < 0) return Interval::anything(v);
   const double lo = Interval::rsqrt_down(x.hi), hi = Interval::rsqrt_up(x.lo);
   const auto [wlo, whi] = Interval::widen(lo, hi, 2);
   return Interval::finish(v, wlo, whi, true);
+}
+}  // namespace detail
+inline Interval inversesqrt(const Interval& xn) {
+  const Interval x = xn.closed();
+  return detail::inversesqrt_of(x, 1 / std::sqrt(x.v));
 }
 
 // sqrt: as 1.0 / inversesqrt(x), i.e. inversesqrt's 2 ulp, then a division's 2.5 ulp. The
 // division by inversesqrt(0) = +inf is outside the 2.5-ulp range of the rule; it is taken as
 // IEEE's 1 / inf = 0, the value every driver returns for sqrt(0).
 inline Interval sqrt(const Interval& xn) {
-  const Interval y = inversesqrt(xn);
   const double v = std::sqrt(xn.v);
+  const Interval y = detail::inversesqrt_of(xn.closed(), v);
   if (y.nan) return Interval::anything(v);
-  const double lo = std::isinf(y.hi) ? 0.0 : Interval::div_down(1, y.hi);
-  const double hi = std::isinf(y.lo) ? 0.0 : Interval::div_up(1, y.lo);
+  // y's bounds are normal floats (finish flushes denormals): their reciprocals to nearest
+  // are as good as exact here (Interval::quotient_hull's comment says why).
+  const double lo = std::isinf(y.hi) ? 0.0 : 1 / y.hi;
+  const double hi = std::isinf(y.lo) ? 0.0 : 1 / y.lo;
   const auto [wlo, whi] = Interval::widen(lo, hi, 2.5);
   // 1 / inf is taken as exactly 0 (see above); a finite reciprocal gets the 2.5 ulp.
   return Interval::finish(v, std::isinf(y.hi) ? 0.0 : wlo, std::isinf(y.lo) ? 0.0 : whi, true);
