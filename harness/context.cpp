@@ -264,7 +264,14 @@ Context::~Context() {
 
 Context& Context::shared(const ContextOptions& options) {
   auto& slot = shared_slot();
-  if (!slot) slot = std::make_unique<Context>(options);
+  if (!slot) {
+    slot = std::make_unique<Context>(options);
+    // Destroyed by an exit handler registered now, after the driver was loaded: exit runs its
+    // handlers in reverse order, so this one runs before the driver's own clean-up. As a plain
+    // static (registered before the driver loaded) the device was destroyed after NVIDIA's
+    // driver had torn itself down, and every program segfaulted on its way out.
+    std::atexit([] { shared_slot().reset(); });
+  }
   return *slot;
 }
 

@@ -11,12 +11,17 @@
 
 namespace sc::ref {
 
+// The 3-bit code of texel (x, y) of one BC4 channel block of 8 bytes.
+inline int bc4_code(const uint8_t* block, int x, int y) {
+  uint64_t bits = 0;
+  for (int i = 0; i < 6; ++i) bits |= uint64_t(block[2 + i]) << (8 * i);
+  return int((bits >> (3 * (4 * y + x))) & 7);
+}
+
 // The exact decoded value (in [0, 1]) of texel (x, y) of one BC4 channel block of 8 bytes.
 inline double bc4_unorm(const uint8_t* block, int x, int y) {
   const int e0 = block[0], e1 = block[1];
-  uint64_t bits = 0;
-  for (int i = 0; i < 6; ++i) bits |= uint64_t(block[2 + i]) << (8 * i);
-  const int code = int((bits >> (3 * (4 * y + x))) & 7);
+  const int code = bc4_code(block, x, y);
   double v;
   if (code == 0) v = e0;
   else if (code == 1) v = e1;

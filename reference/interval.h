@@ -150,10 +150,18 @@ class Interval {
   bool nonneg;     // every monomial of the open segment is >= 0
 
   Interval() = default;
-  // An exactly known operand (a float input or a float constant of the library).
+  // An exactly known operand (a float input or a float constant of the library). A denormal
+  // one may be read as zero: "Denormals may be flushed to zero on input" (precision.md; NVIDIA
+  // does, and returns sample_cosine_hemisphere(2^-149, y) = 0 where the unflushed value is
+  // -3.7e-23), so it stands for [min(x, 0), max(x, 0)].
   Interval(double x)  // NOLINT: literals and float inputs convert implicitly, as in GLSL
       : v(x), lo(x), hi(x), mag(std::fabs(x)), gmag(std::fabs(x)), ops(0), terms(1),
-        nan(std::isnan(x)), nonneg(x >= 0) {}
+        nan(std::isnan(x)), nonneg(x >= 0) {
+    if ((mag < 0x1p-126) & (mag != 0)) [[unlikely]] {
+      lo = std::min(x, 0.0);
+      hi = std::max(x, 0.0);
+    }
+  }
   static Interval range(double lo, double hi, double v) {
     Interval r(v);
     r.lo = lo; r.hi = hi; r.mag = r.gmag = std::max(std::fabs(lo), std::fabs(hi)); r.nonneg = lo >= 0;

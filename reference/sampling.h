@@ -8,6 +8,14 @@
 //   driver truncates or rounds is not said, and lavapipe keeps full float precision (finer than
 //   its advertised 8 bits, lavapipe.md): every alpha' in [floor(alpha 2^b), ceil(alpha 2^b)] / 2^b
 //   and alpha itself are allowed.
+// - "Linear filtering weights keep subTexelPrecisionBits fraction bits" (precision.md) also
+//   reads as the four bilinear weights (1 - alpha)(1 - beta), ... themselves on the 2^-b grid,
+//   and NVIDIA's filter does that: its single-tap depth comparisons come back as multiples of
+//   2^-8 (3/256 where the snapped position gives 3.40/256; golden/results/NVIDIA_PROPRIETARY.json
+//   has the run). So each weight may also be either 2^-b neighbour of its exact value, with the
+//   four still summing to 1 (a weighted average: a fully lit or fully shadowed footprint stays
+//   exactly 1 or 0, as both drivers return). The range over those weights is a small linear
+//   programme, solved exactly by weighted_range.
 // - Each texel of a depth comparison gives 0 or 1; the filtered result is their weighted sum
 //   and must lie in [0, 1]. The sum is bilinear in (alpha, beta), so over the allowed weights
 //   its extremes sit at the corners of the allowed (alpha, beta) box.
@@ -17,6 +25,8 @@
 
 #include <algorithm>
 #include <cmath>
+#include <iterator>
+#include <utility>
 #include <vector>
 
 namespace sc::ref {
@@ -63,6 +73,34 @@ inline std::pair<double, double> allowed_weight(double frac, int sub_texel_bits)
   return {std::floor(frac * scale) / scale, std::min(1.0, std::ceil(frac * scale) / scale)};
 }
 
+// min and max of sum w_i c_i over weights w_i in [floor(x_i 2^b), ceil(x_i 2^b)] / 2^b with
+// sum w_i = 1, for exact weights x_i that sum to 1 (so the set is not empty, and contains x).
+// Start from every weight at its lower end; the mass left, 1 - sum of the lower ends, goes to
+// the smallest c first for the minimum (each weight up to its upper end) and to the largest
+// first for the maximum: the greedy solution of this one-constraint box programme.
+inline std::pair<double, double> weighted_range(const double (&x)[4], const double (&c)[4], int sub_texel_bits) {
+  const double scale = std::ldexp(1.0, sub_texel_bits);
+  double lo_w[4], room[4], base = 0, mass = 1;
+  for (int i = 0; i < 4; ++i) {
+    lo_w[i] = std::floor(x[i] * scale) / scale;
+    room[i] = std::ceil(x[i] * scale) / scale - lo_w[i];
+    base += lo_w[i] * c[i];
+    mass -= lo_w[i];
+  }
+  int order[4] = {0, 1, 2, 3};
+  std::sort(order, order + 4, [&](int a, int b) { return c[a] < c[b]; });
+  auto fill = [&](auto first, auto last) {
+    double left = mass, sum = base;
+    for (auto it = first; it != last && left > 0; ++it) {
+      const double take = std::min(left, room[*it]);
+      sum += take * c[*it];
+      left -= take;
+    }
+    return sum;
+  };
+  return {fill(order, order + 4), fill(std::reverse_iterator<int*>(order + 4), std::reverse_iterator<int*>(order))};
+}
+
 // Bilinear filtering of f(texel) over the 2x2 footprint at (s, t), as a range over the allowed
 // weights. f maps a texel value to the filtered quantity (identity, or a depth comparison).
 template <class F>
@@ -79,9 +117,12 @@ SampleRange linear(const Texture2DArray& tex, double s, double t, float layer, A
   double lo = INFINITY, hi = -INFINITY;
   for (double al : {alo, ahi, fa})
     for (double be : {blo, bhi, fb}) {
-      const double r = (1 - al) * (1 - be) * c00 + al * (1 - be) * c10 + (1 - al) * be * c01 + al * be * c11;
-      lo = std::min(lo, r);
-      hi = std::max(hi, r);
+      const double x[4] = {(1 - al) * (1 - be), al * (1 - be), (1 - al) * be, al * be};
+      const double c[4] = {c00, c10, c01, c11};
+      const double r = x[0] * c00 + x[1] * c10 + x[2] * c01 + x[3] * c11;
+      const auto [wlo, whi] = weighted_range(x, c, sub_texel_bits);
+      lo = std::min({lo, r, wlo});
+      hi = std::max({hi, r, whi});
     }
   return {lo, hi};
 }

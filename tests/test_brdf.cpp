@@ -121,7 +121,10 @@ TEST_F(BrdfProperty, F_Schlick_at_normal_and_grazing_incidence) {
         const long double r = ref::F_Schlick<long double>(VdotH, vec3<long double>(f0))[0];
         if (VdotH == 1.0f) {
           EXPECT_EQ(r, (long double)f0);
-          if (gpu != f0 && ++bad <= 5)
+          // A denormal F0 may be read as 0 ("Denormals may be flushed to zero on input",
+          // precision.md; NVIDIA does), and F_Schlick(1, 0) is 0.
+          const bool flushed = gpu == 0.0f && std::fabs(f0) < 0x1p-126f;
+          if (gpu != f0 && !flushed && ++bad <= 5)
             ADD_FAILURE() << "F_Schlick(1, F0." << "xyz"[c] << "=" << hex(f0) << ") = " << hex(gpu);
         } else {
           EXPECT_NEAR(double(r), 1.0, 1e-15);

@@ -4,6 +4,7 @@
 
 #include <cstring>
 
+#include "harness/judge.h"
 #include "harness/kernel.h"
 #include "harness/texture.h"
 #include "reference/bc5.h"
@@ -91,6 +92,31 @@ TEST_F(Texture, HardwarePcfLiesInTheAllowedRange) {
 
 // A one-texel shift of the lookup must leave the range: the reference is not so loose that it
 // accepts any neighbour.
+// The filter weights on the 2^-b grid (reference/sampling.h, weighted_range), by hand: one
+// passing texel of exact weight 3.40/256 may weigh 3/256 or 4/256 (NVIDIA returns 3/256); a
+// fully passing or fully failing footprint stays exactly 1 or 0, since the weights sum to 1;
+// weights already on the grid leave no freedom.
+TEST(FilterWeights, EachWeightMayTakeEitherGridNeighbourAndTheySumToOne) {
+  const double x[4] = {3.4 / 256, 0.5 - 3.4 / 256, 0.25, 0.25};
+  const auto one = ref::weighted_range(x, {1, 0, 0, 0}, 8);
+  EXPECT_EQ(one.first, 3.0 / 256);
+  EXPECT_EQ(one.second, 4.0 / 256);
+  const auto all = ref::weighted_range(x, {1, 1, 1, 1}, 8);
+  EXPECT_EQ(all.first, 1.0);
+  EXPECT_EQ(all.second, 1.0);
+  const auto none = ref::weighted_range(x, {0, 0, 0, 0}, 8);
+  EXPECT_EQ(none.first, 0.0);
+  EXPECT_EQ(none.second, 0.0);
+  // Three of four passing: 1 minus the one failing weight, which is 3/256 or 4/256.
+  const auto three = ref::weighted_range(x, {0, 1, 1, 1}, 8);
+  EXPECT_EQ(three.first, 1 - 4.0 / 256);
+  EXPECT_EQ(three.second, 1 - 3.0 / 256);
+  const double grid[4] = {0.25, 0.25, 0.25, 0.25};
+  const auto exact = ref::weighted_range(grid, {1, 0, 1, 0}, 8);
+  EXPECT_EQ(exact.first, 0.5);
+  EXPECT_EQ(exact.second, 0.5);
+}
+
 TEST_F(Texture, AOneTexelShiftIsCaught) {
   const int w = 8, h = 8;
   const auto tex = random_depths(w, h, 1, 7);
@@ -135,22 +161,36 @@ TEST_F(Texture, Bc5DecodesAsTheDataFormatSpecificationSays) {
   const auto r = sample_with("sampler2DArray", "textureLod(tex, c.xyz, 0.0)[int(c.w)]", img, smp, q);
   const double tol = ref::bc4_decode_codes(gpu().info().is_lavapipe()) / 255 + 0x1p-24;
   double worst = 0;
+  double worst_by_code[2][8] = {};  // [e0 > e1][code], in codes of 1/255
   size_t bad = 0;
   for (int y = 0; y < h; ++y)
     for (int x = 0; x < w; ++x) {
       const uint8_t* block = &blocks[(size_t(y / 4) * bw + size_t(x / 4)) * 16];
       const auto expect = ref::bc5_unorm(block, x % 4, y % 4);
       for (int c = 0; c < 2; ++c) {
-        const double d = std::fabs(r[(size_t(y) * w + size_t(x)) * 2 + size_t(c)] - expect[size_t(c)]);
+        const float g = r[(size_t(y) * w + size_t(x)) * 2 + size_t(c)];
+        const int e0 = block[8 * c], e1 = block[8 * c + 1], code = ref::bc4_code(block + 8 * c, x % 4, y % 4);
+        const double d = std::fabs(g - expect[size_t(c)]);
         worst = std::max(worst, d);
+        double& by_code = worst_by_code[e0 > e1][code];
+        by_code = std::max(by_code, d * 255);
+        // The weight of e0 the GPU's value implies, beside the DFS's (8 - code) / 7 or
+        // (6 - code) / 5: a decoder with its own palette shows here.
         if (d > tol && ++bad <= 5)
-          ADD_FAILURE() << "BC5 texel (" << x << ", " << y << ") channel " << c << ": GPU "
-                        << r[(size_t(y) * w + size_t(x)) * 2 + size_t(c)] << ", decoder " << expect[size_t(c)]
-                        << " (endpoints " << int(block[8 * c]) << ", " << int(block[8 * c + 1]) << ")";
+          ADD_FAILURE() << "BC5 texel (" << x << ", " << y << ") channel " << c << ": GPU " << g << " (" << hex(g)
+                        << ", " << g * 255 << "/255), decoder " << expect[size_t(c)] << " (" << expect[size_t(c)] * 255
+                        << "/255), " << d * 255 << " codes off, allowed " << tol * 255 << " (endpoints " << e0 << ", "
+                        << e1 << ", code " << code << ", implied weight of e0 "
+                        << (e0 == e1 ? 0.0 : (g * 255 - e1) / (e0 - e1)) << ")";
       }
     }
   EXPECT_EQ(bad, 0u) << bad << " texels off; worst " << worst * 255 << " codes";
   std::printf("BC5: worst difference from the exact decode %.3f codes of 1/255\n", worst * 255);
+  for (int mode = 1; mode >= 0; --mode) {
+    std::printf("BC5 worst by code, %s:", mode ? "e0 > e1 (8 values)" : "e0 <= e1 (6 values)");
+    for (int code = 0; code < 8; ++code) std::printf(" %d:%.2f", code, worst_by_code[mode][code]);
+    std::printf("\n");
+  }
 }
 
 }  // namespace
