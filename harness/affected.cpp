@@ -4,6 +4,7 @@
 
 #include <algorithm>
 #include <cstdio>
+#include <cstdlib>
 #include <set>
 #include <sstream>
 
@@ -237,6 +238,16 @@ std::vector<ChangedPath> classify_paths(const std::vector<std::string>& paths, c
 
 GitInfo git_info(const fs::path& dir) {
   GitInfo g;
+  // A tree copied to another machine (the device tool's) may carry no repository, or a stale
+  // one: tools/device-pack records the commit the binaries were built from, and device-run
+  // hands it over as "COMMIT BRANCH DIRTY(0/1)".
+  if (const char* src = std::getenv("SHADERCONF_SOURCE_GIT"); src && *src) {
+    std::istringstream in(src);
+    int dirty = 0;
+    in >> g.commit >> g.branch >> dirty;
+    g.dirty = dirty != 0;
+    return g;
+  }
   int rc = 0;
   g.commit = trim(git(dir, "rev-parse HEAD", &rc));
   if (rc != 0) return {};
