@@ -50,6 +50,7 @@ struct Texture2DArray {
 
 struct SampleRange {
   double lo, hi;
+  double exact = 0;  // the weighted sum with the exact weights: the filter's ideal value
   bool contains(double v, double slack = 0) const { return v >= lo - slack && v <= hi + slack; }
 };
 
@@ -114,7 +115,7 @@ SampleRange linear(const Texture2DArray& tex, double s, double t, float layer, A
   const double c01 = f(tex.fetch(i0, j0 + 1, l, a)), c11 = f(tex.fetch(i0 + 1, j0 + 1, l, a));
   const auto [alo, ahi] = allowed_weight(fa, sub_texel_bits);
   const auto [blo, bhi] = allowed_weight(fb, sub_texel_bits);
-  double lo = INFINITY, hi = -INFINITY;
+  double lo = INFINITY, hi = -INFINITY, exact = 0;
   for (double al : {alo, ahi, fa})
     for (double be : {blo, bhi, fb}) {
       const double x[4] = {(1 - al) * (1 - be), al * (1 - be), (1 - al) * be, al * be};
@@ -123,14 +124,15 @@ SampleRange linear(const Texture2DArray& tex, double s, double t, float layer, A
       const auto [wlo, whi] = weighted_range(x, c, sub_texel_bits);
       lo = std::min({lo, r, wlo});
       hi = std::max({hi, r, whi});
+      if (al == fa && be == fb) exact = r;
     }
-  return {lo, hi};
+  return {lo, hi, exact};
 }
 
 inline SampleRange nearest(const Texture2DArray& tex, double s, double t, float layer, Address a) {
   const double v = tex.fetch(int(std::floor(s * tex.width)), int(std::floor(t * tex.height)),
                              array_layer(tex, layer), a);
-  return {v, v};
+  return {v, v, v};
 }
 
 // texture(sampler2DArrayShadow, vec4(s, t, layer, ref)) with linear filtering.

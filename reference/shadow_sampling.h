@@ -98,6 +98,9 @@ inline SampleRange shadow_linear_box(const Texture2DArray& tex, const Interval& 
       r.lo = std::min(r.lo, lo.lo);
       r.hi = std::max(r.hi, hi.hi);
     }
+  // The reference value: exact weights at the coordinates and depth evaluated in double.
+  r.exact = shadow_linear(tex, s.v, t.v, float(layer), float(ref.v), Compare::greater_or_equal,
+                          Address::clamp_to_edge, sub_texel_bits).exact;
   return r;
 }
 
@@ -106,7 +109,7 @@ inline Interval pcf_tap(const Texture2DArray& tex, const Interval& s, const Inte
                         const Interval& ref, int sub_texel_bits) {
   const auto r = shadow_linear_box(tex, s, t, layer, ref, sub_texel_bits);
   const double lo = std::max(0.0, r.lo - kHardwarePcfSlack), hi = std::min(1.0, r.hi + kHardwarePcfSlack);
-  return Interval::range(lo, hi, 0.5 * (r.lo + r.hi));
+  return Interval::range(lo, hi, r.exact);
 }
 
 // sample_shadow_pcf(world_pos, world_normal, cascade): radius 0 is one lookup; radius r a
