@@ -248,6 +248,7 @@ Context::Context(const ContextOptions& options) {
   di.enabledExtensionCount = uint32_t(extensions.size());
   di.ppEnabledExtensionNames = extensions.data();
   vk_check(vkCreateDevice(physical_, &di, nullptr, &device_), "vkCreateDevice");
+  buffer_device_address_ = want12.bufferDeviceAddress == VK_TRUE;
   vkGetDeviceQueue(device_, queue_family_, 0, &queue_);
 }
 

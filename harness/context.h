@@ -62,6 +62,10 @@ class Context {
   bool ray_tracing_enabled() const { return ray_tracing_; }
   const std::string& ray_tracing_missing() const { return ray_tracing_missing_; }
 
+  // Whether bufferDeviceAddress was enabled (where the device offers it): storage buffers then
+  // carry SHADER_DEVICE_ADDRESS usage, which interpolate_hit's GeometryInfo pointers need.
+  bool buffer_device_address() const { return buffer_device_address_; }
+
   uint32_t find_memory_type(uint32_t type_bits, VkMemoryPropertyFlags wanted) const;
 
   // Validation messages (warnings and errors) since the last call.
@@ -92,6 +96,7 @@ class Context {
   VkPhysicalDeviceMemoryProperties memory_{};
   bool validation_ = false;
   bool ray_tracing_ = false;
+  bool buffer_device_address_ = false;
   std::string ray_tracing_missing_ = "not requested (ContextOptions::ray_tracing)";
   bool poisoned_ = false;
   std::mutex messages_mutex_;

@@ -14,7 +14,8 @@ Buffer::Buffer(Context& ctx, VkDeviceSize bytes, VkBufferUsageFlags usage, bool 
   VkBufferCreateInfo bi{VK_STRUCTURE_TYPE_BUFFER_CREATE_INFO};
   bi.size = bytes;
   bi.usage = usage;
-  if (usage & VK_BUFFER_USAGE_STORAGE_BUFFER_BIT)
+  // Only where the feature is on: the usage bit without it is invalid usage.
+  if ((usage & VK_BUFFER_USAGE_STORAGE_BUFFER_BIT) && ctx.buffer_device_address())
     bi.usage |= VK_BUFFER_USAGE_SHADER_DEVICE_ADDRESS_BIT;
   bi.sharingMode = VK_SHARING_MODE_EXCLUSIVE;
   vk_check(vkCreateBuffer(ctx.device(), &bi, nullptr, &buffer_), "vkCreateBuffer");
@@ -63,6 +64,8 @@ void Buffer::release() {
 }
 
 VkDeviceAddress Buffer::device_address() const {
+  if (!ctx_->buffer_device_address())
+    throw Error("device " + ctx_->info().name + " has no bufferDeviceAddress: buffer pointers (GeometryInfo) cannot be made");
   VkBufferDeviceAddressInfo info{VK_STRUCTURE_TYPE_BUFFER_DEVICE_ADDRESS_INFO};
   info.buffer = buffer_;
   return vkGetBufferDeviceAddress(ctx_->device(), &info);
