@@ -738,15 +738,14 @@ inline Interval log2(const Interval& xn) {
 
 // pow: as exp2(y * log2(x)). Undefined for x < 0, and for x = 0 with y <= 0.
 namespace detail {
-// The double value of pow: for the small positive integer exponents the library writes
-// (pow(1 - VdotH, 5)), by squaring: three double roundings where libm's pow has one, at a
+// The double value of pow: for the exponent the library writes (pow(1 - VdotH, 5)), by
+// squaring: three double roundings where libm's pow has one, at a
 // tenth of its cost; a value the ULP statistics never see at float resolution.
 inline double pow_value(double x, double y) {
   if (y == 5) {
     const double x2 = x * x;
     return x2 * x2 * x;
   }
-  if (y == 2) return x * x;
   return std::pow(x, y);
 }
 }  // namespace detail

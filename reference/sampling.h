@@ -102,31 +102,47 @@ inline std::pair<double, double> weighted_range(const double (&x)[4], const doub
   return {fill(order, order + 4), fill(std::reverse_iterator<int*>(order + 4), std::reverse_iterator<int*>(order))};
 }
 
+// The 2x2 footprint of linear filtering at (s, t): the fractional position (alpha, beta) and
+// f of its four texels, in the order of bilinear_weights.
+struct Footprint {
+  double fa, fb;
+  double c[4];  // f(t00), f(t10), f(t01), f(t11)
+};
+template <class F>
+Footprint footprint(const Texture2DArray& tex, double s, double t, float layer, Address a, F f) {
+  const int l = array_layer(tex, layer);
+  const double u = s * tex.width - 0.5, v = t * tex.height - 0.5;
+  const int i0 = int(std::floor(u)), j0 = int(std::floor(v));
+  return {u - i0, v - j0,
+          {f(tex.fetch(i0, j0, l, a)), f(tex.fetch(i0 + 1, j0, l, a)), f(tex.fetch(i0, j0 + 1, l, a)),
+           f(tex.fetch(i0 + 1, j0 + 1, l, a))}};
+}
+struct BilinearWeights {
+  double w[4];
+  double sum(const double (&c)[4]) const { return w[0] * c[0] + w[1] * c[1] + w[2] * c[2] + w[3] * c[3]; }
+};
+inline BilinearWeights bilinear_weights(double al, double be) {
+  return {{(1 - al) * (1 - be), al * (1 - be), (1 - al) * be, al * be}};
+}
+
 // Bilinear filtering of f(texel) over the 2x2 footprint at (s, t), as a range over the allowed
 // weights. f maps a texel value to the filtered quantity (identity, or a depth comparison).
 template <class F>
 SampleRange linear(const Texture2DArray& tex, double s, double t, float layer, Address a,
                    int sub_texel_bits, F f) {
-  const int l = array_layer(tex, layer);
-  const double u = s * tex.width - 0.5, v = t * tex.height - 0.5;
-  const int i0 = int(std::floor(u)), j0 = int(std::floor(v));
-  const double fa = u - i0, fb = v - j0;
-  const double c00 = f(tex.fetch(i0, j0, l, a)), c10 = f(tex.fetch(i0 + 1, j0, l, a));
-  const double c01 = f(tex.fetch(i0, j0 + 1, l, a)), c11 = f(tex.fetch(i0 + 1, j0 + 1, l, a));
-  const auto [alo, ahi] = allowed_weight(fa, sub_texel_bits);
-  const auto [blo, bhi] = allowed_weight(fb, sub_texel_bits);
-  double lo = INFINITY, hi = -INFINITY, exact = 0;
-  for (double al : {alo, ahi, fa})
-    for (double be : {blo, bhi, fb}) {
-      const double x[4] = {(1 - al) * (1 - be), al * (1 - be), (1 - al) * be, al * be};
-      const double c[4] = {c00, c10, c01, c11};
-      const double r = x[0] * c00 + x[1] * c10 + x[2] * c01 + x[3] * c11;
-      const auto [wlo, whi] = weighted_range(x, c, sub_texel_bits);
+  const Footprint p = footprint(tex, s, t, layer, a, f);
+  const auto [alo, ahi] = allowed_weight(p.fa, sub_texel_bits);
+  const auto [blo, bhi] = allowed_weight(p.fb, sub_texel_bits);
+  double lo = INFINITY, hi = -INFINITY;
+  for (double al : {alo, ahi, p.fa})
+    for (double be : {blo, bhi, p.fb}) {
+      const BilinearWeights x = bilinear_weights(al, be);
+      const double r = x.sum(p.c);
+      const auto [wlo, whi] = weighted_range(x.w, p.c, sub_texel_bits);
       lo = std::min({lo, r, wlo});
       hi = std::max({hi, r, whi});
-      if (al == fa && be == fb) exact = r;
     }
-  return {lo, hi, exact};
+  return {lo, hi, bilinear_weights(p.fa, p.fb).sum(p.c)};
 }
 
 inline SampleRange nearest(const Texture2DArray& tex, double s, double t, float layer, Address a) {
@@ -139,6 +155,12 @@ inline SampleRange nearest(const Texture2DArray& tex, double s, double t, float 
 inline SampleRange shadow_linear(const Texture2DArray& tex, double s, double t, float layer, float ref,
                                  Compare op, Address a, int sub_texel_bits) {
   return linear(tex, s, t, layer, a, sub_texel_bits, [&](float texel) { return compare(op, ref, texel); });
+}
+// Its ideal value alone: the exact weights, no allowed range (SampleRange::exact).
+inline double shadow_linear_exact(const Texture2DArray& tex, double s, double t, float layer, float ref,
+                                  Compare op, Address a) {
+  const Footprint p = footprint(tex, s, t, layer, a, [&](float texel) { return compare(op, ref, texel); });
+  return bilinear_weights(p.fa, p.fb).sum(p.c);
 }
 
 }  // namespace sc::ref

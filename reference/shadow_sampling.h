@@ -99,8 +99,8 @@ inline SampleRange shadow_linear_box(const Texture2DArray& tex, const Interval& 
       r.hi = std::max(r.hi, hi.hi);
     }
   // The reference value: exact weights at the coordinates and depth evaluated in double.
-  r.exact = shadow_linear(tex, s.v, t.v, float(layer), float(ref.v), Compare::greater_or_equal,
-                          Address::clamp_to_edge, sub_texel_bits).exact;
+  r.exact = shadow_linear_exact(tex, s.v, t.v, float(layer), float(ref.v), Compare::greater_or_equal,
+                                Address::clamp_to_edge);
   return r;
 }
 

@@ -90,8 +90,6 @@ TEST_F(Texture, HardwarePcfLiesInTheAllowedRange) {
   EXPECT_EQ(bad, 0u) << bad << " of " << r.size() << " lookups outside the allowed range";
 }
 
-// A one-texel shift of the lookup must leave the range: the reference is not so loose that it
-// accepts any neighbour.
 // The filter weights on the 2^-b grid (reference/sampling.h, weighted_range), by hand: one
 // passing texel of exact weight 3.40/256 may weigh 3/256 or 4/256 (NVIDIA returns 3/256); a
 // fully passing or fully failing footprint stays exactly 1 or 0, since the weights sum to 1;
@@ -117,6 +115,8 @@ TEST(FilterWeights, EachWeightMayTakeEitherGridNeighbourAndTheySumToOne) {
   EXPECT_EQ(exact.second, 0.5);
 }
 
+// A one-texel shift of the lookup must leave the range: the reference is not so loose that it
+// accepts any neighbour.
 TEST_F(Texture, AOneTexelShiftIsCaught) {
   const int w = 8, h = 8;
   const auto tex = random_depths(w, h, 1, 7);
