@@ -10,6 +10,29 @@ endif()
 # Vulkan structs are written `VkFoo x{VK_STRUCTURE_TYPE_FOO}`: the rest zero-initialised on
 # purpose, which -Wmissing-field-initializers would flag 700 times.
 add_compile_options(-Wall -Wextra -Wno-missing-field-initializers)
+# Floating point as written. GCC contracts a*b + c into an fma in C++ wherever the target has
+# one (-ffp-contract=fast is its default outside ISO C), which would change the float mirror of
+# the strict judge (reference/strict.h) and break the error-free transformations the interval
+# code rounds with (TwoSum, Dekker's product: reference/interval.h).
+add_compile_options(-ffp-contract=off)
+# The instruction set: by default the highest x86-64 level this machine runs, for the interval
+# judge's lanes (reference/interval_lanes.h: 8 samples at once with AVX-512, 4 with AVX2). The
+# results do not depend on it (no contraction, libm picks its code at run time either way).
+# A build for another machine names a level it has: -DSHADERCONF_ARCH=x86-64-v3 (or x86-64).
+set(SHADERCONF_ARCH "auto" CACHE STRING "-march of the build: auto (this machine's x86-64 level) or a level")
+if(SHADERCONF_ARCH STREQUAL "auto")
+  try_run(arch_run arch_compiled ${CMAKE_BINARY_DIR}/arch-probe ${CMAKE_SOURCE_DIR}/tools/arch_level.cpp
+          RUN_OUTPUT_VARIABLE arch_level)
+  string(STRIP "${arch_level}" arch_level)
+  set(SHADERCONF_ARCH_LEVEL "${arch_level}")
+else()
+  set(SHADERCONF_ARCH_LEVEL "${SHADERCONF_ARCH}")
+endif()
+if(SHADERCONF_ARCH_LEVEL)
+  add_compile_options(-march=${SHADERCONF_ARCH_LEVEL})
+  message(STATUS "shaderconf: -march=${SHADERCONF_ARCH_LEVEL}")
+endif()
+set(SHADERCONF_ARCH_LEVEL "${SHADERCONF_ARCH_LEVEL}" CACHE INTERNAL "the -march the build uses (tools/device-pack)")
 
 # Every dependency is a Debian package (tools/bootstrap installs them).
 find_package(Vulkan REQUIRED)

@@ -109,22 +109,46 @@ void interval_eval(benchmark::State& state, const char* id, F port) {
       benchmark::DoNotOptimize(detail::call_inlined<Interval, W...>(port, &in[i * width], std::make_index_sequence<sizeof...(W)>{}));
   state.SetItemsProcessed(int64_t(state.iterations() * n));
 }
-void BM_IntervalEval_D_GGX(benchmark::State& s) {
-  interval_eval<1, 1>(s, "D_GGX", [](auto x, auto r) { return ref::D_GGX(x, r); });
+// The same on IntervalLanes, kLanes samples per evaluation, as judge_lanes calls it (the
+// judge of the BRDF functions): the cost per sample.
+template <int... W, class F>
+void interval_eval_lanes(benchmark::State& state, const char* id, F port) {
+  const FunctionUnderTest& f = *Registry::global().find(id);
+  const size_t n = 1 << 16, width = size_t(f.input_width());
+  constexpr int L = IntervalLanes::kLanes;
+  std::vector<float> in(n * width);
+  f.domain().fill(0, n, in);
+  for (auto _ : state)
+    for (size_t i = 0; i < n; i += L) {
+      const float* x[L];
+      for (int l = 0; l < L; ++l) x[l] = &in[(i + size_t(l)) * width];
+      benchmark::DoNotOptimize(detail::call_lanes<W...>(port, x, std::make_index_sequence<sizeof...(W)>{}));
+    }
+  state.SetItemsProcessed(int64_t(state.iterations() * n));
+  state.counters["lanes"] = L;
 }
-void BM_IntervalEval_V_SmithGGX(benchmark::State& s) {
-  interval_eval<1, 1, 1>(s, "V_SmithGGX", [](auto v, auto l, auto r) { return ref::V_SmithGGX(v, l, r); });
+constexpr auto d_ggx_port = [](auto x, auto r) { return ref::D_GGX(x, r); };
+constexpr auto v_smith_port = [](auto v, auto l, auto r) { return ref::V_SmithGGX(v, l, r); };
+constexpr auto f_schlick_port = [](auto v, auto F0) { return ref::F_Schlick(v, F0); };
+constexpr auto fd_lambert_port = [](auto c) { return ref::Fd_Lambert(c); };
+void BM_IntervalEval_D_GGX(benchmark::State& s) { interval_eval<1, 1>(s, "D_GGX", d_ggx_port); }
+void BM_IntervalEval_V_SmithGGX(benchmark::State& s) { interval_eval<1, 1, 1>(s, "V_SmithGGX", v_smith_port); }
+void BM_IntervalEval_F_Schlick(benchmark::State& s) { interval_eval<1, 3>(s, "F_Schlick", f_schlick_port); }
+void BM_IntervalEval_Fd_Lambert(benchmark::State& s) { interval_eval<3>(s, "Fd_Lambert", fd_lambert_port); }
+void BM_IntervalEvalLanes_D_GGX(benchmark::State& s) { interval_eval_lanes<1, 1>(s, "D_GGX", d_ggx_port); }
+void BM_IntervalEvalLanes_V_SmithGGX(benchmark::State& s) {
+  interval_eval_lanes<1, 1, 1>(s, "V_SmithGGX", v_smith_port);
 }
-void BM_IntervalEval_F_Schlick(benchmark::State& s) {
-  interval_eval<1, 3>(s, "F_Schlick", [](auto v, auto F0) { return ref::F_Schlick(v, F0); });
-}
-void BM_IntervalEval_Fd_Lambert(benchmark::State& s) {
-  interval_eval<3>(s, "Fd_Lambert", [](auto c) { return ref::Fd_Lambert(c); });
-}
+void BM_IntervalEvalLanes_F_Schlick(benchmark::State& s) { interval_eval_lanes<1, 3>(s, "F_Schlick", f_schlick_port); }
+void BM_IntervalEvalLanes_Fd_Lambert(benchmark::State& s) { interval_eval_lanes<3>(s, "Fd_Lambert", fd_lambert_port); }
 BENCHMARK(BM_IntervalEval_D_GGX);
 BENCHMARK(BM_IntervalEval_V_SmithGGX);
 BENCHMARK(BM_IntervalEval_F_Schlick);
 BENCHMARK(BM_IntervalEval_Fd_Lambert);
+BENCHMARK(BM_IntervalEvalLanes_D_GGX);
+BENCHMARK(BM_IntervalEvalLanes_V_SmithGGX);
+BENCHMARK(BM_IntervalEvalLanes_F_Schlick);
+BENCHMARK(BM_IntervalEvalLanes_Fd_Lambert);
 
 void BM_ReferenceInterval(benchmark::State& state, const char* id) {
   const FunctionUnderTest& f = *Registry::global().find(id);

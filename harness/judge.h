@@ -20,6 +20,7 @@
 #include "harness/stats.h"
 #include "harness/ulp.h"
 #include "reference/interval.h"
+#include "reference/interval_lanes.h"
 #include "reference/strict.h"
 
 namespace sc {
@@ -186,39 +187,132 @@ template <class T, int... W, class F, size_t... I>
 // unconstrained anyway (d may round to 0 in float).
 using Real = long double;
 
+namespace detail {
+// The lanes' form of make_arg: component c of parameter p of sample l is x[l][offset + c].
+template <int W>
+auto make_lanes_arg(const float* const* x, int offset) {
+  auto leaves = [&](int c) {
+    lanes::F64 f;
+    for (int l = 0; l < IntervalLanes::kLanes; ++l) f[l] = double(x[l][offset + c]);
+    return IntervalLanes::leaves(f);
+  };
+  if constexpr (W == 1) return leaves(0);
+  else {
+    glm::vec<W, IntervalLanes, glm::defaultp> v;
+    for (int c = 0; c < W; ++c) v[c] = leaves(c);
+    return v;
+  }
+}
+template <int... W, class F, size_t... I>
+[[gnu::flatten]] auto call_lanes(const F& f, const float* const* x, std::index_sequence<I...>) {
+  constexpr auto offsets = offsets_of<W...>();
+  return f(make_lanes_arg<W>(x, offsets[I])...);
+}
+
+// The judge of judge_with and judge_lanes: per sample the reference value; a GPU value equal
+// to it rounded to nearest needs no interval (unless the sample is in the width subsample);
+// the others are handed to `intervals`, which returns each one's allowed sets through
+// `verdict(sample index, Interval*)`, in the order they were handed over.
+template <int... W, class F, class Intervals>
+JudgeFn judge_by(F f, Intervals intervals) {
+  return [f, intervals](const float* in, const float* gpu, uint64_t first, size_t n, Judgement& J) {
+    constexpr int width = (W + ...);
+    using Seq = std::make_index_sequence<sizeof...(W)>;
+    using RD = decltype(detail::call<Real, W...>(f, in, Seq{}));
+    constexpr int nout = detail::result_width_of<Real, RD>();
+    auto reference = [&](size_t i, Real* ref) { detail::store(detail::call<Real, W...>(f, in + i * width, Seq{}), ref); };
+    auto verdict = [&](size_t i, const Real* ref, const Interval* ivs) {
+      const bool measure_width = (first + i) % Judgement::kWidthStride == 0;
+      for (int c = 0; c < nout; ++c) {
+        const AllowedFloats allowed = allowed_floats(ivs[c]);
+        if (measure_width) J.add_width(allowed);
+        J.record(first + i, c, in + i * width, width, gpu[i * nout + c], double(ref[c]), allowed);
+      }
+    };
+    auto needs_interval = [&](size_t i, const Real* ref) {
+      bool exact = true;
+      for (int c = 0; c < nout; ++c) {
+        const float g = gpu[i * nout + c];
+        exact &= std::isfinite(g) && g == nearest_float(double(ref[c]));
+      }
+      if (exact && (first + i) % Judgement::kWidthStride != 0) {
+        for (int c = 0; c < nout; ++c) J.record_exact();
+        return false;
+      }
+      return true;
+    };
+    intervals.template run<nout>(f, in, width, n, reference, needs_interval, verdict);
+  };
+}
+
+// One sample at a time on the scalar Interval.
+template <int... W>
+struct ScalarIntervals {
+  template <int nout, class F, class Ref, class Needs, class Verdict>
+  void run(const F& f, const float* in, int width, size_t n, Ref reference, Needs needs, Verdict verdict) const {
+    for (size_t i = 0; i < n; ++i) {
+      Real ref[nout];
+      reference(i, ref);
+      if (!needs(i, ref)) continue;
+      Interval ivs[nout];
+      store(call_inlined<Interval, W...>(f, in + i * width, std::make_index_sequence<sizeof...(W)>{}), ivs);
+      verdict(i, ref, ivs);
+    }
+  }
+};
+
+// The samples that need an interval, IntervalLanes::kLanes at a time (reference/
+// interval_lanes.h); a lane that left the mirrored path is evaluated again on the scalar
+// Interval. Verdicts are recorded in sample order, as ScalarIntervals records them.
+template <int... W>
+struct LaneIntervals {
+  template <int nout, class F, class Ref, class Needs, class Verdict>
+  void run(const F& f, const float* in, int width, size_t n, Ref reference, Needs needs, Verdict verdict) const {
+    using Seq = std::make_index_sequence<sizeof...(W)>;
+    constexpr int L = IntervalLanes::kLanes;
+    size_t index[L];
+    Real ref[L][nout];
+    int count = 0;
+    auto flush = [&] {
+      const float* x[L];
+      for (int l = 0; l < L; ++l) x[l] = in + index[l < count ? l : 0] * width;  // idle lanes repeat the first
+      IntervalLanes out[nout];
+      store(call_lanes<W...>(f, x, Seq{}), out);
+      for (int l = 0; l < count; ++l) {
+        bool slow = false;
+        for (int c = 0; c < nout; ++c) slow |= out[c].is_slow(l);
+        Interval ivs[nout];
+        if (slow) store(call_inlined<Interval, W...>(f, x[l], Seq{}), ivs);
+        else
+          for (int c = 0; c < nout; ++c) ivs[c] = out[c].lane(l);
+        verdict(index[l], ref[l], ivs);
+      }
+      count = 0;
+    };
+    for (size_t i = 0; i < n; ++i) {
+      reference(i, ref[count]);
+      if (!needs(i, ref[count])) continue;
+      index[count++] = i;
+      if (count == L) flush();
+    }
+    if (count > 0) flush();
+  }
+};
+
+}  // namespace detail
+
 // Builds the judge of a function from one generic reference lambda; W... are the widths of
 // its parameters (1 for float, 3 for vec3). The lambda is instantiated for Real (the
 // reference value) and for Interval (the allowed set), so the port is written once.
 template <int... W, class F>
 JudgeFn judge_with(F f) {
-  return [f](const float* in, const float* gpu, uint64_t first, size_t n, Judgement& J) {
-    constexpr int width = (W + ...);
-    using Seq = std::make_index_sequence<sizeof...(W)>;
-    using RD = decltype(detail::call<Real, W...>(f, in, Seq{}));
-    constexpr int nout = detail::result_width_of<Real, RD>();
-    for (size_t i = 0; i < n; ++i) {
-      const float* x = in + i * width;
-      const float* g = gpu + i * nout;
-      const uint64_t sample = first + i;
-      Real ref[nout];
-      detail::store(detail::call<Real, W...>(f, x, Seq{}), ref);
-      bool exact = true;
-      for (int c = 0; c < nout; ++c)
-        exact &= std::isfinite(g[c]) && g[c] == nearest_float(double(ref[c]));
-      const bool measure_width = sample % Judgement::kWidthStride == 0;
-      if (exact && !measure_width) {
-        for (int c = 0; c < nout; ++c) J.record_exact();
-        continue;
-      }
-      Interval ivs[nout];
-      detail::store(detail::call_inlined<Interval, W...>(f, x, Seq{}), ivs);
-      for (int c = 0; c < nout; ++c) {
-        const AllowedFloats allowed = allowed_floats(ivs[c]);
-        if (measure_width) J.add_width(allowed);
-        J.record(sample, c, x, width, g[c], double(ref[c]), allowed);
-      }
-    }
-  };
+  return detail::judge_by<W...>(f, detail::ScalarIntervals<W...>{});
+}
+// The same verdicts, the intervals evaluated several samples at once (IntervalLanes): for
+// ports whose built-ins interval_lanes.h has (the BRDF functions).
+template <int... W, class F>
+JudgeFn judge_lanes(F f) {
+  return detail::judge_by<W...>(f, detail::LaneIntervals<W...>{});
 }
 
 // The statistics alone, without verdicts: the reference value and the ULP distance of every

@@ -26,6 +26,8 @@
 //               [0.5, 2] (3 ulp outside), times 5, exp2's 3 + 2|5 log2 x| ulp; then
 //               F0 + (1 - F0) p, 3 operations over non-negative terms.
 //   Fd_Lambert: one correctly rounded product: the nearest float either side.
+// The intervals are evaluated several samples at once (judge_lanes, reference/
+// interval_lanes.h), with the scalar Interval's results bit for bit.
 #include "harness/registry.h"
 #include "reference/brdf.h"
 
@@ -33,7 +35,7 @@ namespace sc {
 namespace {
 
 // The reference of each function, once: instantiated for long double (the value), Interval
-// (the spec judge) and StrictFloat (the strict judge).
+// and IntervalLanes (the spec judge) and StrictFloat (the strict judge).
 constexpr auto d_ggx = [](auto NdotH, auto r) { return ref::D_GGX(NdotH, r); };
 constexpr auto v_smith = [](auto v, auto l, auto r) { return ref::V_SmithGGX(v, l, r); };
 constexpr auto f_schlick = [](auto v, auto F0) { return ref::F_Schlick(v, F0); };
@@ -46,7 +48,7 @@ SC_REGISTER_FUNCTION(FunctionUnderTest{
     .result = "float",
     .domain_note = "NdotH x roughness, 1024 x 1024 points of [0, 1] each",
     .domain = [] { return Domain({scalar_factor(unit_axis(1024)), scalar_factor(unit_axis(1024))}); },
-    .judge = judge_with<1, 1>(d_ggx),
+    .judge = judge_lanes<1, 1>(d_ggx),
     .strict = strict_with<1, 1>(d_ggx),
     .values = values_of<1, 1>(d_ggx),
 });
@@ -61,7 +63,7 @@ SC_REGISTER_FUNCTION(FunctionUnderTest{
       return Domain({scalar_factor(unit_axis(128)), scalar_factor(unit_axis(128)),
                      scalar_factor(unit_axis(64))});
     },
-    .judge = judge_with<1, 1, 1>(v_smith),
+    .judge = judge_lanes<1, 1, 1>(v_smith),
     .strict = strict_with<1, 1, 1>(v_smith),
     .values = values_of<1, 1, 1>(v_smith),
 });
@@ -73,7 +75,7 @@ SC_REGISTER_FUNCTION(FunctionUnderTest{
     .result = "vec3",
     .domain_note = "VdotH (1024 points of [0, 1]) x F0 (1024 rows, each channel a shuffle of [0, 1])",
     .domain = [] { return Domain({scalar_factor(unit_axis(1024)), unit_rows(3, 1024, 7)}); },
-    .judge = judge_with<1, 3>(f_schlick),
+    .judge = judge_lanes<1, 3>(f_schlick),
     .strict = strict_with<1, 3>(f_schlick),
     .values = values_of<1, 3>(f_schlick),
 });
@@ -85,7 +87,7 @@ SC_REGISTER_FUNCTION(FunctionUnderTest{
     .result = "vec3",
     .domain_note = "diffuse_color: 1024 (x, y) rows x 1024 z values of [0, 1]",
     .domain = [] { return Domain({unit_rows(2, 1024, 11), scalar_factor(unit_axis(1024))}); },
-    .judge = judge_with<3>(fd_lambert),
+    .judge = judge_lanes<3>(fd_lambert),
     .strict = strict_with<3>(fd_lambert),
     .values = values_of<3>(fd_lambert),
 });

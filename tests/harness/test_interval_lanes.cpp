@@ -1,0 +1,210 @@
+// IntervalLanes (reference/interval_lanes.h) against the scalar Interval it mirrors. Every lane
+// it does not hand back as slow must hold the scalar Interval's fields bit for bit, on every
+// sample of the BRDF domains and on inputs chosen to leave the fast path (zeros, denormals,
+// infinities, NaN, negatives, huge values); and the judge on lanes (judge_lanes) must reach
+// the same judgement as the judge on the scalar (judge_with) for the same GPU values.
+#include <gtest/gtest.h>
+
+#include <bit>
+#include <cmath>
+#include <cstdio>
+#include <limits>
+#include <random>
+#include <string>
+#include <vector>
+
+#include "harness/judge.h"
+#include "harness/registry.h"
+#include "reference/brdf.h"
+#include "reference/interval_lanes.h"
+
+namespace sc {
+namespace {
+
+constexpr int L = IntervalLanes::kLanes;
+
+uint64_t dbits(double x) { return std::bit_cast<uint64_t>(x); }
+bool same_double(double a, double b) { return dbits(a) == dbits(b) || (std::isnan(a) && std::isnan(b)); }
+
+// The fields of the allowed set bit for bit (NaN as NaN); the double value may differ only in
+// the sign of a zero (interval_lanes.h says why).
+std::string mismatch(const Interval& s, const Interval& l) {
+  std::string out;
+  auto field = [&](const char* name, double a, double b) {
+    if (same_double(a, b)) return;
+    char line[160];
+    std::snprintf(line, sizeof line, " %s: scalar %a, lanes %a;", name, a, b);
+    out += line;
+  };
+  if (!(s.v == 0 && l.v == 0)) field("v", s.v, l.v);
+  field("lo", s.lo, l.lo);
+  field("hi", s.hi, l.hi);
+  field("mag", s.mag, l.mag);
+  field("gmag", s.gmag, l.gmag);
+  if (s.ops != l.ops || s.terms != l.terms) out += " ops/terms differ;";
+  if (s.nan != l.nan) out += " nan differs;";
+  if (s.nonneg != l.nonneg) out += " nonneg differs;";
+  return out;
+}
+
+std::string hex_inputs(const float* x, int n) {
+  std::string s;
+  for (int i = 0; i < n; ++i) s += (i ? ", " : "") + hex(x[i]);
+  return s;
+}
+
+struct Coverage {
+  size_t compared = 0, slow = 0, failures = 0;
+};
+
+// Evaluates `n` samples of `in` (width floats each) L at a time on lanes and one at a time on
+// the scalar Interval, and compares every lane that is not slow.
+template <int... W, class F>
+Coverage compare(const char* name, F f, const std::vector<float>& in) {
+  constexpr int width = (W + ...);
+  using Seq = std::make_index_sequence<sizeof...(W)>;
+  using R = decltype(detail::call<Interval, W...>(f, in.data(), Seq{}));
+  constexpr int nout = detail::result_width_of<Interval, R>();
+  const size_t n = in.size() / width;
+  Coverage c;
+  for (size_t i = 0; i < n; i += L) {
+    const float* x[L];
+    for (int l = 0; l < L; ++l) x[l] = &in[std::min(i + l, n - 1) * width];
+    IntervalLanes out[nout];
+    detail::store(detail::call_lanes<W...>(f, x, Seq{}), out);
+    for (int l = 0; l < L && i + l < n; ++l) {
+      bool slow = false;
+      for (int k = 0; k < nout; ++k) slow |= out[k].is_slow(l);
+      if (slow) {
+        ++c.slow;
+        continue;
+      }
+      ++c.compared;
+      Interval s[nout];
+      detail::store(detail::call<Interval, W...>(f, x[l], Seq{}), s);
+      for (int k = 0; k < nout; ++k) {
+        // The open result, and the allowed floats of it closed.
+        std::string m = mismatch(s[k], out[k].lane(l)) + mismatch(s[k].closed(), out[k].lane(l).closed());
+        if (m.empty()) continue;
+        if (++c.failures <= 8)
+          ADD_FAILURE() << name << "(" << hex_inputs(x[l], width) << ") component " << k << ":" << m;
+      }
+    }
+  }
+  if (c.failures > 8) ADD_FAILURE() << name << ": " << c.failures - 8 << " more samples differ";
+  return c;
+}
+
+std::vector<float> domain_inputs(const char* id) {
+  const FunctionUnderTest& f = *Registry::global().find(id);
+  const Domain d = f.domain();
+  std::vector<float> in(d.size() * size_t(d.width()));
+  d.fill(0, d.size(), in);
+  return in;
+}
+
+// Every combination of `width` values from a list that takes the slow paths of interval.h.
+std::vector<float> edge_inputs(int width) {
+  const float inf = std::numeric_limits<float>::infinity();
+  const std::vector<float> v = {0.0f, -0.0f, 0x1p-149f, -0x1p-140f, 0x1p-126f, 0x1p-64f, 0.5f, 0.99999994f,
+                                1.0f, 1.00000012f, 2.0f, 1e30f, inf, -1.0f, std::nanf("")};
+  std::vector<float> out;
+  size_t count = 1;
+  for (int i = 0; i < width; ++i) count *= v.size();
+  for (size_t k = 0; k < count; ++k)
+    for (size_t j = k, i = 0; i < size_t(width); ++i, j /= v.size()) out.push_back(v[j % v.size()]);
+  return out;
+}
+
+constexpr auto d_ggx = [](auto NdotH, auto r) { return ref::D_GGX(NdotH, r); };
+constexpr auto v_smith = [](auto v, auto l, auto r) { return ref::V_SmithGGX(v, l, r); };
+constexpr auto f_schlick = [](auto v, auto F0) { return ref::F_Schlick(v, F0); };
+constexpr auto fd_lambert = [](auto c) { return ref::Fd_Lambert(c); };
+
+// On a domain nearly every sample must take the lanes: a lanes type that marked everything
+// slow would pass the comparison without comparing anything.
+void expect_mostly_lanes(const char* name, const Coverage& c) {
+  const double share = double(c.compared) / double(c.compared + c.slow);
+  std::printf("%s: %zu samples compared, %zu slow (%.2f%% on lanes)\n", name, c.compared, c.slow, 100 * share);
+  EXPECT_GT(share, 0.95) << name;
+}
+
+TEST(IntervalLanes, EqualsTheScalarIntervalOnTheBrdfDomains) {
+  expect_mostly_lanes("D_GGX", compare<1, 1>("D_GGX", d_ggx, domain_inputs("D_GGX")));
+  expect_mostly_lanes("V_SmithGGX", compare<1, 1, 1>("V_SmithGGX", v_smith, domain_inputs("V_SmithGGX")));
+  expect_mostly_lanes("F_Schlick", compare<1, 3>("F_Schlick", f_schlick, domain_inputs("F_Schlick")));
+  expect_mostly_lanes("Fd_Lambert", compare<3>("Fd_Lambert", fd_lambert, domain_inputs("Fd_Lambert")));
+}
+
+TEST(IntervalLanes, EqualsTheScalarIntervalWhereInputsLeaveTheFastPath) {
+  const Coverage d = compare<1, 1>("D_GGX", d_ggx, edge_inputs(2));
+  const Coverage v = compare<1, 1, 1>("V_SmithGGX", v_smith, edge_inputs(3));
+  const Coverage f = compare<1, 3>("F_Schlick", f_schlick, edge_inputs(4));
+  const Coverage c = compare<3>("Fd_Lambert", fd_lambert, edge_inputs(3));
+  // Both kinds occur: lanes that stay (compared) and lanes handed back (slow).
+  for (const Coverage& k : {d, v, f, c}) {
+    EXPECT_GT(k.compared, 0u);
+    EXPECT_GT(k.slow, 0u);
+  }
+}
+
+// The same judgement, field by field, from judge_lanes (the registered judge of the BRDF
+// functions) and judge_with (the scalar) for GPU values a few ULP around the reference, some
+// far off and some NaN.
+void expect_same_judgement(const char* id, const JudgeFn& scalar) {
+  const FunctionUnderTest& f = *Registry::global().find(id);
+  const Domain d = f.domain();
+  const int width = d.width(), nout = f.output_width();
+  std::mt19937 rng(7);
+  for (const size_t first : {size_t(0), d.size() / 3, d.size() - (1 << 15)}) {
+    const size_t n = 1 << 15;
+    std::vector<float> in(n * size_t(width)), gpu(n * size_t(nout));
+    d.fill(first, n, in);
+    std::vector<double> value(static_cast<size_t>(nout));
+    for (size_t i = 0; i < n; ++i) {
+      f.values(&in[i * size_t(width)], value.data());
+      for (int c = 0; c < nout; ++c) {
+        const uint32_t r = rng();
+        float g = nearest_float(value[size_t(c)]);
+        if (r % 1000 == 0) g = std::nanf("");
+        else if (r % 1000 == 1) g = g * 1.5f + 1.0f;
+        else if (std::isfinite(g)) g = std::bit_cast<float>(std::bit_cast<uint32_t>(g) + (r >> 8) % 9 - 4);
+        gpu[i * size_t(nout) + size_t(c)] = g;
+      }
+    }
+    Judgement a, b;
+    f.judge(in.data(), gpu.data(), first, n, a);
+    scalar(in.data(), gpu.data(), first, n, b);
+    SCOPED_TRACE(std::string(id) + " from sample " + std::to_string(first));
+    EXPECT_EQ(a.values, b.values);
+    EXPECT_EQ(a.failed, b.failed);
+    EXPECT_EQ(a.failed_nonfinite, b.failed_nonfinite);
+    EXPECT_EQ(a.unconstrained, b.unconstrained);
+    EXPECT_EQ(a.width_values, b.width_values);
+    for (const auto& [x, y] : {std::pair{&a.stats, &b.stats}, {&a.width, &b.width}, {&a.usage, &b.usage}}) {
+      EXPECT_EQ(x->count(), y->count());
+      EXPECT_EQ(x->max_ulp(), y->max_ulp());
+      EXPECT_EQ(x->percentile(0.5), y->percentile(0.5));
+      EXPECT_EQ(x->percentile(0.99), y->percentile(0.99));
+      EXPECT_EQ(x->mean_ulp(), y->mean_ulp());
+    }
+    ASSERT_EQ(a.worst.size(), b.worst.size());
+    for (size_t k = 0; k < a.worst.size(); ++k) {
+      EXPECT_EQ(a.worst[k].sample, b.worst[k].sample);
+      EXPECT_EQ(a.worst[k].component, b.worst[k].component);
+      EXPECT_EQ(a.worst[k].allowed.first, b.worst[k].allowed.first);
+      EXPECT_EQ(a.worst[k].allowed.last, b.worst[k].allowed.last);
+    }
+    EXPECT_GT(a.failed, 0u);  // the far-off and NaN values fail: the verdicts were exercised
+  }
+}
+
+TEST(IntervalLanes, JudgeOnLanesReachesTheScalarJudgement) {
+  expect_same_judgement("D_GGX", judge_with<1, 1>(d_ggx));
+  expect_same_judgement("V_SmithGGX", judge_with<1, 1, 1>(v_smith));
+  expect_same_judgement("F_Schlick", judge_with<1, 3>(f_schlick));
+  expect_same_judgement("Fd_Lambert", judge_with<3>(fd_lambert));
+}
+
+}  // namespace
+}  // namespace sc
