@@ -18,7 +18,20 @@ concept Plain = std::is_floating_point_v<T>;
 
 template <Plain T> T inversesqrt(T x) { return T(1) / std::sqrt(x); }
 template <Plain T> T sqrt(T x) { return std::sqrt(x); }
-template <Plain T> T pow(T x, T y) { return std::pow(x, y); }
+// pow. The reference value (long double) of the one exponent the library writes,
+// pow(1 - VdotH, 5), is x^5 by squaring: three roundings of a 64-bit significand, within
+// 4 * 2^-64 relative of the exact value, far below the float ULP the statistics count in,
+// where glibc's powl costs ~490 ns a call (it was 90 % of F_Schlick's judge). NaN, infinities,
+// signed zeros and negative x come out as pow's.
+template <Plain T> T pow(T x, T y) {
+  if constexpr (std::is_same_v<T, long double>) {
+    if (y == 5) {
+      const T x2 = x * x;
+      return x2 * x2 * x;
+    }
+  }
+  return std::pow(x, y);
+}
 template <Plain T> T exp2(T x) { return std::exp2(x); }
 template <Plain T> T log2(T x) { return std::log2(x); }
 template <Plain T> T abs(T x) { return std::fabs(x); }
