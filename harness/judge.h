@@ -211,8 +211,8 @@ template <int... W, class F, size_t... I>
 
 // The judge of judge_with and judge_lanes: per sample the reference value; a GPU value equal
 // to it rounded to nearest needs no interval (unless the sample is in the width subsample);
-// the others are handed to `intervals`, which returns each one's allowed sets through
-// `verdict(sample index, Interval*)`, in the order they were handed over.
+// the others are handed to `intervals`, which evaluates their intervals and passes them to
+// `verdict(sample index, reference values, intervals)` in sample order.
 template <int... W, class F, class Intervals>
 JudgeFn judge_by(F f, Intervals intervals) {
   return [f, intervals](const float* in, const float* gpu, uint64_t first, size_t n, Judgement& J) {
