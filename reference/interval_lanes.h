@@ -13,13 +13,9 @@
 // would leave it (a bound that is zero, denormal or beyond the float range, an operand that
 // is not a float, a divisor around zero, ...), the lane is marked `slow` and its sample is
 // evaluated again on the scalar Interval (the judge does that, judge.h: judge_lanes). So the
-// allowed set of every sample is the scalar one, bit for bit; tests/harness/test_interval_lanes
-// checks it over the BRDF domains and over inputs chosen to take every slow path.
-//
-// One field may differ: `v`, the formula in double, where it is a zero, by its sign (min/max
-// of +0 and -0). `v` is not part of the allowed set; it decides `nan` only where it is NaN,
-// and the sign of a zero does not make a NaN in the operations here except through a
-// division by that zero, whose divisor interval then contains 0 and allows anything anyway.
+// allowed set of every sample is the scalar one, bit for bit (and so is `v`, the value
+// carried: max's goes through std::fmax lane by lane); tests/harness/test_interval_lanes.cpp
+// checks every field over the BRDF domains and over inputs that take the slow paths.
 //
 // The operations are those of the BRDF ports (+, -, *, /, sqrt, max, pow, constants and
 // float inputs). A port that uses another built-in does not compile on IntervalLanes; it

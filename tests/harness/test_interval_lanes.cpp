@@ -26,8 +26,7 @@ constexpr int L = IntervalLanes::kLanes;
 uint64_t dbits(double x) { return std::bit_cast<uint64_t>(x); }
 bool same_double(double a, double b) { return dbits(a) == dbits(b) || (std::isnan(a) && std::isnan(b)); }
 
-// The fields of the allowed set bit for bit (NaN as NaN); the double value may differ only in
-// the sign of a zero (interval_lanes.h says why).
+// Every field bit for bit (a NaN as any NaN).
 std::string mismatch(const Interval& s, const Interval& l) {
   std::string out;
   auto field = [&](const char* name, double a, double b) {
@@ -36,7 +35,7 @@ std::string mismatch(const Interval& s, const Interval& l) {
     std::snprintf(line, sizeof line, " %s: scalar %a, lanes %a;", name, a, b);
     out += line;
   };
-  if (!(s.v == 0 && l.v == 0)) field("v", s.v, l.v);
+  field("v", s.v, l.v);
   field("lo", s.lo, l.lo);
   field("hi", s.hi, l.hi);
   field("mag", s.mag, l.mag);
