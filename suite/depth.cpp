@@ -47,6 +47,13 @@ std::vector<float> reverse_z_depths(size_t n) {
   return v;
 }
 
+// The 2^20 depths of every linearize_depth camera, built once: its two sorts of a million
+// floats were 5 % of the CPU time of a whole `shaderconf run`, rebuilt for each camera.
+const std::vector<float>& domain_depths() {
+  static const std::vector<float> depths = reverse_z_depths(size_t(1) << 20);
+  return depths;
+}
+
 constexpr float kFovY = 1.0471975512f;  // 60 degrees
 constexpr float kAspect = 16.0f / 9.0f;
 
@@ -66,7 +73,7 @@ FunctionUnderTest linearize_depth_for(const std::string& id, const std::string& 
       .result = "float",
       .includes = {"common/bindings.glsl"},
       .domain_note = "d: 2^20 Reverse-Z depths of (0, 1]; " + camera,
-      .domain = [] { return Domain({scalar_factor(reverse_z_depths(size_t(1) << 20))}); },
+      .domain = [] { return Domain({scalar_factor(domain_depths())}); },
       .bound = [bytes] { return std::vector<BoundData>{{0, 0, true, bytes}}; },
       .judge = judge_with<1>(f),
       .strict = strict_with<1>(f),
