@@ -105,13 +105,18 @@ inline constexpr uint64_t kFloatMaxBits = 0x47efffffe0000000;  // 0x1.fffffep127
 // 43 KB of code, more than the instruction cache holds.
 [[gnu::noinline, gnu::cold]] inline double to_float_down_slow(double x) { return double(float_down(x)); }
 [[gnu::noinline, gnu::cold]] inline double to_float_up_slow(double x) { return double(float_up(x)); }
-// In the normal range only: negative x (sign bit set) rounds away from zero.
-[[gnu::always_inline]] inline double float_down_bits(uint64_t u) {
-  return std::bit_cast<double>((u + (kLow29 & (uint64_t(0) - (u >> 63)))) & ~kLow29);
+// In the normal range only: negative x (sign bit set) rounds away from zero. On the bits, for
+// uint64_t and for the lanes' vectors of them alike (interval_lanes.h).
+template <class U>
+[[gnu::always_inline]] inline U float_down_u(U u) {
+  return (u + (kLow29 & (uint64_t(0) - (u >> 63)))) & ~kLow29;
 }
-[[gnu::always_inline]] inline double float_up_bits(uint64_t u) {
-  return std::bit_cast<double>((u + (kLow29 & ((u >> 63) - 1))) & ~kLow29);
+template <class U>
+[[gnu::always_inline]] inline U float_up_u(U u) {
+  return (u + (kLow29 & ((u >> 63) - 1))) & ~kLow29;
 }
+[[gnu::always_inline]] inline double float_down_bits(uint64_t u) { return std::bit_cast<double>(float_down_u(u)); }
+[[gnu::always_inline]] inline double float_up_bits(uint64_t u) { return std::bit_cast<double>(float_up_u(u)); }
 [[gnu::always_inline]] inline double to_float_down(double x) {
   const uint64_t u = std::bit_cast<uint64_t>(x);
   if (!in_float_normal_range(u)) [[unlikely]] return to_float_down_slow(x);
@@ -738,12 +743,16 @@ inline Interval log2(const Interval& xn) {
 
 // pow: as exp2(y * log2(x)). Undefined for x < 0, and for x = 0 with y <= 0.
 namespace detail {
-// The double value of pow: for the exponent the library writes (pow(1 - VdotH, 5)), by
-// squaring: three double roundings where libm's pow has one, at a
-// tenth of its cost; a value the ULP statistics never see at float resolution.
-inline double pow_value(double x, double y) {
+// The value of pow in double (the interval's v) and in long double (the reference, through
+// math.h's pow): for the exponent the library writes (pow(1 - VdotH, 5)), by squaring. Three
+// roundings, within 4 units of the type's last place relative, where libm's pow has one:
+// at a tenth of pow's cost in double and 1/200 of powl's (490 ns a call) in long double, and
+// never visible at float resolution. NaN, infinities, signed zeros and negative x come out as
+// pow's.
+template <class T>
+T pow_value(T x, T y) {
   if (y == 5) {
-    const double x2 = x * x;
+    const T x2 = x * x;
     return x2 * x2 * x;
   }
   return std::pow(x, y);

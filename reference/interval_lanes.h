@@ -86,14 +86,8 @@ SC_HOT I64 in_float_normal_range(F64 x) {
   const F64 m = fabs(x);
   return (m >= 0x1p-126) & (m <= 0x1.fffffep127);
 }
-SC_HOT F64 float_down_bits(F64 x) {
-  const U64 u = bits(x);
-  return from_bits((u + (kLow29 & (uint64_t(0) - (u >> 63)))) & ~kLow29);
-}
-SC_HOT F64 float_up_bits(F64 x) {
-  const U64 u = bits(x);
-  return from_bits((u + (kLow29 & ((u >> 63) - 1))) & ~kLow29);
-}
+SC_HOT F64 float_down_bits(F64 x) { return from_bits(interval_detail::float_down_u(bits(x))); }
+SC_HOT F64 float_up_bits(F64 x) { return from_bits(interval_detail::float_up_u(bits(x))); }
 // Interval::floats_only's test of bounds: their low 29 bits clear.
 SC_HOT I64 low29_clear(U64 u) { return (u & kLow29) == 0; }
 }  // namespace lanes

@@ -11,6 +11,10 @@
 
 #include <glm/glm.hpp>
 
+// The interval scalar's overloads of the same names (it needs nothing of this file), before
+// the plain forms: pow below takes its value from interval.h's detail::pow_value.
+#include "reference/interval.h"  // IWYU pragma: export
+
 namespace sc::math {
 
 template <class T>
@@ -18,19 +22,11 @@ concept Plain = std::is_floating_point_v<T>;
 
 template <Plain T> T inversesqrt(T x) { return T(1) / std::sqrt(x); }
 template <Plain T> T sqrt(T x) { return std::sqrt(x); }
-// pow. The reference value (long double) of the one exponent the library writes,
-// pow(1 - VdotH, 5), is x^5 by squaring: three roundings of a 64-bit significand, within
-// 4 * 2^-64 relative of the exact value, far below the float ULP the statistics count in,
-// where glibc's powl costs ~490 ns a call (it was 90 % of F_Schlick's judge). NaN, infinities,
-// signed zeros and negative x come out as pow's.
+// pow. The reference value (long double) of the exponent the library writes is x^5 by
+// squaring (math::detail::pow_value in interval.h says why); float and double keep libm's.
 template <Plain T> T pow(T x, T y) {
-  if constexpr (std::is_same_v<T, long double>) {
-    if (y == 5) {
-      const T x2 = x * x;
-      return x2 * x2 * x;
-    }
-  }
-  return std::pow(x, y);
+  if constexpr (std::is_same_v<T, long double>) return detail::pow_value(x, y);
+  else return std::pow(x, y);
 }
 template <Plain T> T exp2(T x) { return std::exp2(x); }
 template <Plain T> T log2(T x) { return std::log2(x); }
@@ -70,7 +66,6 @@ template <Plain T> glm::vec<3, T, glm::defaultp> cross(const glm::vec<3, T, glm:
 
 }  // namespace sc::math
 
-// The interval scalar's overloads of the same names, so a port sees all of them at its
+// The strict judge's overloads of the same names, so a port sees all of them at its
 // definition whichever header a translation unit includes first.
-#include "reference/interval.h"  // IWYU pragma: export
-#include "reference/strict.h"    // IWYU pragma: export
+#include "reference/strict.h"  // IWYU pragma: export
