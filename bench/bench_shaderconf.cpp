@@ -14,6 +14,7 @@
 
 #include "harness/compiler.h"
 #include "harness/context.h"
+#include "harness/judge_lanes.h"
 #include "harness/kernel.h"
 #include "harness/registry.h"
 #include "harness/suite.h"

@@ -28,6 +28,7 @@
 //   Fd_Lambert: one correctly rounded product: the nearest float either side.
 // The intervals are evaluated several samples at once (judge_lanes, reference/
 // interval_lanes.h), with the scalar Interval's results bit for bit.
+#include "harness/judge_lanes.h"
 #include "harness/registry.h"
 #include "reference/brdf.h"
 

@@ -14,6 +14,7 @@
 #include <vector>
 
 #include "harness/judge.h"
+#include "harness/judge_lanes.h"
 #include "harness/registry.h"
 #include "reference/brdf.h"
 #include "reference/interval_lanes.h"
