@@ -12,8 +12,8 @@
 // double operations in the same order, so the same bits), and only that path. Where a lane
 // would leave it (a bound that is zero, denormal or beyond the float range, an operand that
 // is not a float, a divisor around zero, ...), the lane is marked `slow` and its sample is
-// evaluated again on the scalar Interval (the judge does that: judge_lanes, harness/judge_lanes.h). So the
-// allowed set of every sample is the scalar one, bit for bit (and so is `v`, the value
+// evaluated again on the scalar Interval (judge_lanes in harness/judge_lanes.h does that). So
+// the allowed set of every sample is the scalar one, bit for bit (and so is `v`, the value
 // carried: max's goes through std::fmax lane by lane); tests/harness/test_interval_lanes.cpp
 // checks every field over the BRDF domains and over inputs that take the slow paths.
 //
