@@ -99,7 +99,14 @@ ChangedPath classify_repo_path(const std::string& p, const std::string& library_
 Affected affected_by(const std::vector<KernelIncludes>& graph, const std::vector<ChangedPath>& changed) {
   std::set<std::string> hit;
   Affected a;
-  for (const auto& c : changed) {
+  for (const auto& given : changed) {
+    ChangedPath c = given;
+    if (c.kind != ChangedPath::library && !c.absolute.empty())
+      for (const auto& k : graph)
+        if (std::find(k.includes.begin(), k.includes.end(), c.absolute) != k.includes.end()) {
+          c = {ChangedPath::library, c.absolute, {}, c.absolute};
+          break;
+        }
     std::vector<std::string> ids;
     switch (c.kind) {
       case ChangedPath::library:
@@ -198,7 +205,10 @@ std::vector<ChangedPath> changed_since(const std::string& rev, const fs::path& l
   if (rc != 0) throw Error("git diff " + rev + " failed in " + top.string());
   for (const auto& l : lines_of(git(top, "ls-files --others --exclude-standard", &rc))) paths.insert(l);
   std::vector<ChangedPath> out;
-  for (const auto& p : paths) out.push_back(classify_repo_path(p, prefix));
+  for (const auto& p : paths) {
+    out.push_back(classify_repo_path(p, prefix));
+    out.back().absolute = (top / p).lexically_normal().generic_string();
+  }
   return out;
 }
 
@@ -227,6 +237,7 @@ std::vector<ChangedPath> classify_paths(const std::vector<std::string>& paths, c
       const std::string in_repo = fs::relative(abs, fs::weakly_canonical(repo.first)).generic_string();
       if (!in_repo.empty() && !starts_with(in_repo, "..")) {
         out.push_back(classify_repo_path(in_repo, repo.second));
+        out.back().absolute = abs.generic_string();
         continue;
       }
     }

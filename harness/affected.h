@@ -2,8 +2,9 @@
 // (Compiler::includes_of on each function's generated kernel), and the git facts of a run.
 //
 // A changed path is one of:
-//   - a library file (under the library root): every function whose kernel includes it,
-//     directly or not, is affected;
+//   - a library file (under the library root, or any file the kernels include from an
+//     include directory): every function whose kernel includes it, directly or not, is
+//     affected;
 //   - the C++ side of one library file, by its stem: reference/<stem>.h, suite/<stem>.cpp,
 //     tests/test_<stem>.cpp affect the functions of <dir>/<stem>.glsl;
 //   - the harness (harness/, the rest of reference/ and suite/, tests/gpu_test.*,
@@ -33,6 +34,9 @@ struct ChangedPath {
   enum Kind { library, companion, harness, other } kind = other;
   std::string path;
   std::string stem;  // companion: the library file stem it belongs to
+  // The absolute path where known: a file of an include directory outside the library root
+  // is in the include graph by its absolute path.
+  std::string absolute;
 };
 ChangedPath classify_repo_path(const std::string& repo_relative, const std::string& library_prefix);
 

@@ -7,16 +7,17 @@
 #include <glslang/build_info.h>
 #include <unistd.h>
 
+#include <algorithm>
 #include <chrono>
 #include <cstdlib>
 #include <cstring>
 #include <fstream>
 #include <memory>
-#include <regex>
 #include <set>
 #include <sstream>
 
 #include "harness/error.h"
+#include "harness/includes.h"
 
 #ifndef SHADERCONF_DEFAULT_LIBRARY_ROOT
 #define SHADERCONF_DEFAULT_LIBRARY_ROOT "glsl"
@@ -87,40 +88,60 @@ EShLanguage to_glslang(Stage s) {
   return EShLangCompute;
 }
 
-const std::regex& include_line() {
-  static const std::regex re(R"re(^[ \t]*#[ \t]*include[ \t]*"([^"]+)")re");
-  return re;
-}
-
-// Resolves `#include "x"` against the library root for glslang.
+// Resolves includes for glslang by the one rule (harness/includes.h), and stops an include
+// cycle. glslang itself has no limit: a file that includes itself before its include guard is
+// defined is expanded again and again, ~100 MB a second, until the process dies. A guarded
+// file may legitimately be entered a second time while it is open (a includes b, b includes a:
+// the second a is empty because the guard is defined); a file entered a third time while open
+// has included something again on its second entry, so its guard did not stop it: a cycle.
 class LibraryIncluder : public glslang::TShader::Includer {
  public:
-  explicit LibraryIncluder(fs::path root) : root_(std::move(root)) {}
-  IncludeResult* includeLocal(const char* header, const char*, size_t) override {
-    return include(header);
+  explicit LibraryIncluder(const IncludeResolver& resolver) : resolver_(resolver) {}
+  IncludeResult* includeLocal(const char* header, const char*, size_t depth) override {
+    return include({header, true, 0}, depth);
   }
-  IncludeResult* includeSystem(const char* header, const char*, size_t) override {
-    return include(header);
+  IncludeResult* includeSystem(const char* header, const char*, size_t depth) override {
+    return include({header, false, 0}, depth);
   }
   void releaseInclude(IncludeResult* r) override {
     if (!r) return;
     delete static_cast<std::string*>(r->userData);
     delete r;
   }
+  // Set when an include was refused as a cycle: the chain of files, by name.
+  const std::string& cycle() const { return cycle_; }
 
  private:
-  IncludeResult* include(const char* header) {
-    const fs::path p = root_ / header;
-    auto* text = new std::string;
-    if (!read_file(p, text)) {
-      delete text;
-      return nullptr;  // glslang reports "cannot find include file" at the including line
+  IncludeResult* include(const IncludeDirective& d, size_t depth) {
+    // glslang passes the depth of the new file: 1 for an include of the kernel itself. The
+    // files open at that moment are those of depths 1 .. depth - 1.
+    if (depth == 0) depth = 1;
+    open_.resize(std::min(open_.size(), depth - 1));
+    const fs::path includer = open_.empty() ? fs::path() : open_.back();
+    const auto r = resolver_.resolve(d, includer);
+    if (!r) return nullptr;  // glslang reports "cannot find include file" at the including line
+    const auto first = std::find(open_.begin(), open_.end(), r->path);
+    if (std::count(open_.begin(), open_.end(), r->path) >= 2 || open_.size() >= kMaxDepth) {
+      const auto from = first != open_.end() ? first : open_.begin();
+      const auto second = first != open_.end() ? std::find(first + 1, open_.end(), r->path) : open_.end();
+      for (auto it = from; it != second && it != open_.end(); ++it) cycle_ += resolver_.name_of(*it) + " -> ";
+      cycle_ += r->name;
+      return nullptr;
     }
-    // The name glslang prints in messages for lines of this file: the path as written in the
-    // #include, under the root it was found in.
-    return new IncludeResult(p.string(), text->data(), text->size(), text);
+    auto* text = new std::string;
+    if (!read_file(r->path, text)) {
+      delete text;
+      return nullptr;
+    }
+    open_.push_back(r->path);
+    // The name glslang prints in messages for lines of this file, and passes back as the
+    // includer of the file's own includes: its absolute path.
+    return new IncludeResult(r->path.string(), text->data(), text->size(), text);
   }
-  fs::path root_;
+  static constexpr size_t kMaxDepth = 64;  // no library nests deeper; beyond it, a cycle
+  const IncludeResolver& resolver_;
+  std::vector<fs::path> open_;
+  std::string cycle_;
 };
 
 struct GlslangProcess {
@@ -156,7 +177,7 @@ std::string Compiler::glslang_version() {
          "." + std::to_string(GLSLANG_VERSION_PATCH) + GLSLANG_VERSION_FLAVOR;
 }
 
-Compiler::Compiler(fs::path library_root, fs::path cache_dir) {
+Compiler::Compiler(fs::path library_root, fs::path cache_dir, std::vector<fs::path> include_dirs) {
   if (library_root.empty()) {
     const char* e = std::getenv("SHADERCONF_LIBRARY_ROOT");
     library_root = e && *e ? fs::path(e) : fs::path(SHADERCONF_DEFAULT_LIBRARY_ROOT);
@@ -166,6 +187,10 @@ Compiler::Compiler(fs::path library_root, fs::path cache_dir) {
   if (ec) root_ = library_root;
   if (!fs::is_directory(root_))
     throw Error("library root " + root_.string() + " is not a directory");
+  if (include_dirs.empty()) include_dirs = include_path_from_environment();
+  for (const auto& d : include_dirs)
+    if (!fs::is_directory(d)) throw Error("include directory " + d.string() + " is not a directory");
+  resolver_ = IncludeResolver(root_, std::move(include_dirs));
   if (cache_dir.empty()) {
     const char* e = std::getenv("SHADERCONF_CACHE_DIR");
     cache_dir = e && *e ? fs::path(e) : fs::path(SHADERCONF_DEFAULT_CACHE_DIR);
@@ -173,27 +198,29 @@ Compiler::Compiler(fs::path library_root, fs::path cache_dir) {
   if (cache_dir != "off") cache_ = cache_dir;
 }
 
-std::vector<std::string> Compiler::includes_of(const std::string& text) const {
-  std::vector<std::string> order;
-  std::set<std::string> seen;
-  std::vector<std::string> pending{text};
+std::vector<IncludeResolver::Resolved> Compiler::resolved_includes(const std::string& text) const {
+  std::vector<IncludeResolver::Resolved> order;
+  std::set<fs::path> seen;
+  // Depth first, each file's directives resolved against that file.
+  std::vector<std::pair<std::string, fs::path>> pending{{text, {}}};
   while (!pending.empty()) {
-    const std::string src = std::move(pending.back());
+    auto [src, includer] = std::move(pending.back());
     pending.pop_back();
-    std::istringstream in(src);
-    std::string line;
-    std::smatch m;
-    while (std::getline(in, line)) {
-      if (line.find("include") == std::string::npos) continue;
-      if (!std::regex_search(line, m, include_line())) continue;
-      const std::string name = m[1];
-      if (!seen.insert(name).second) continue;
-      order.push_back(name);
+    for (const auto& d : include_directives(src)) {
+      const auto r = resolver_.resolve(d, includer);
+      if (!r || !seen.insert(r->path).second) continue;
+      order.push_back(*r);
       std::string body;
-      if (read_file(root_ / name, &body)) pending.push_back(std::move(body));
+      if (read_file(r->path, &body)) pending.emplace_back(std::move(body), r->path);
     }
   }
   return order;
+}
+
+std::vector<std::string> Compiler::includes_of(const std::string& text) const {
+  std::vector<std::string> names;
+  for (const auto& r : resolved_includes(text)) names.push_back(r.name);
+  return names;
 }
 
 std::string Compiler::cache_key(const ShaderSource& s) const {
@@ -206,12 +233,14 @@ std::string Compiler::cache_key(const ShaderSource& s) const {
     h.add(k);
     h.add(v);
   }
-  // Every included file's name and content: a change anywhere in the library below this
-  // kernel gives a new key.
-  for (const auto& name : includes_of(s.text)) {
+  // The include directories (they decide which file a directive names), then every file the
+  // kernel includes, directly or not, by path and content: a change to any file the compiler
+  // may read gives a new key.
+  for (const auto& dir : resolver_.dirs()) h.add(dir.string());
+  for (const auto& r : resolved_includes(s.text)) {
     std::string body;
-    h.add(name);
-    h.add(read_file(root_ / name, &body) ? body : std::string("\x01missing"));
+    h.add(r.path.string());
+    h.add(read_file(r.path, &body) ? body : std::string("\x01unreadable"));
   }
   return h.hex();
 }
@@ -289,10 +318,15 @@ std::vector<uint32_t> Compiler::compile_uncached(const ShaderSource& source) {
   shader.setEnvInput(glslang::EShSourceGlsl, lang, glslang::EShClientVulkan, 100);
   shader.setEnvClient(glslang::EShClientVulkan, glslang::EShTargetVulkan_1_2);
   shader.setEnvTarget(glslang::EShTargetSpv, glslang::EShTargetSpv_1_5);
-  LibraryIncluder includer(root_);
+  LibraryIncluder includer(resolver_);
   const auto messages = EShMessages(EShMsgSpvRules | EShMsgVulkanRules);
   if (!shader.parse(GetDefaultResources(), 460, false, messages, includer)) {
     const std::string log = shader.getInfoLog();
+    if (!includer.cycle().empty())
+      throw CompileError(first_error(log) + "\ninclude cycle: " + includer.cycle() +
+                         " (a file included again while it is open, before its include guard is "
+                         "defined or without one)\n(compiling " + source.name + ", library root " +
+                         root_.string() + ")");
     throw CompileError(first_error(log) + "\n(compiling " + source.name + ", " +
                        stage_name(source.stage) + " stage, library root " + root_.string() +
                        ")\nglslang said:\n" + log);

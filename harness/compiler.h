@@ -1,8 +1,10 @@
 // GLSL to SPIR-V through glslang's C++ API.
 //
-// `#include "common/x.glsl"` is resolved against the library root (glsl/ of this checkout by
-// default; another checkout with --library-root or SHADERCONF_LIBRARY_ROOT). A compile error
-// names the library file and line it comes from and keeps glslang's whole message.
+// `#include "x"` and `#include <x>` are resolved by one rule (harness/includes.h): the including
+// file's directory first for "x", then the library root (glsl/ of this checkout by default;
+// another checkout with --library-root or SHADERCONF_LIBRARY_ROOT), then the include path.
+// A compile error names the library file and line it comes from and keeps glslang's whole
+// message; an include cycle names its chain of files.
 //
 // SPIR-V is cached on disk, keyed by a hash of the source with every include expanded, the
 // defines, the stage, the target and the glslang version. The include expansion is done here,
@@ -17,6 +19,8 @@
 #include <string>
 #include <utility>
 #include <vector>
+
+#include "harness/includes.h"
 
 namespace sc {
 
@@ -40,13 +44,19 @@ class Compiler {
   // library_root empty: SHADERCONF_LIBRARY_ROOT, then the checkout's glsl/.
   // cache_dir empty: SHADERCONF_CACHE_DIR, then the build tree's spirv-cache/;
   // "off" disables the cache.
-  explicit Compiler(std::filesystem::path library_root = {}, std::filesystem::path cache_dir = {});
+  // include_dirs empty: SHADERCONF_INCLUDE_PATH; they are searched after the library root
+  // (harness/includes.h has the rule).
+  explicit Compiler(std::filesystem::path library_root = {}, std::filesystem::path cache_dir = {},
+                    std::vector<std::filesystem::path> include_dirs = {});
 
   std::vector<uint32_t> compile(const ShaderSource& source);
 
-  // The library files `text` includes, directly or not, relative to the root, in first-seen
-  // order. The affected-test selection reads the include graph from here.
+  // The library files `text` includes, directly or not, in first-seen order, by name
+  // (relative to the root below it, else absolute): resolved by the rule the compiler uses.
+  // The affected-test selection reads the include graph from here.
   std::vector<std::string> includes_of(const std::string& text) const;
+  std::vector<IncludeResolver::Resolved> resolved_includes(const std::string& text) const;
+  const IncludeResolver& resolver() const { return resolver_; }
 
   const std::filesystem::path& library_root() const { return root_; }
   const std::filesystem::path& cache_dir() const { return cache_; }
@@ -60,6 +70,7 @@ class Compiler {
   void write_cache(const std::string& key, const std::vector<uint32_t>& words);
 
   std::filesystem::path root_, cache_;
+  IncludeResolver resolver_{"."};
   CompileStats stats_;
 };
 

@@ -25,6 +25,15 @@ std::unique_ptr<Context>& shared_slot() {
   static std::unique_ptr<Context> slot;
   return slot;
 }
+ContextOptions& shared_options() {
+  static ContextOptions options;
+  return options;
+}
+// Contexts abandoned by renew_shared(): never destroyed.
+bool& abandoned_any() {
+  static bool any = false;
+  return any;
+}
 
 bool env_false(const char* name) {
   const char* v = std::getenv(name);
@@ -266,6 +275,7 @@ Context::~Context() {
 Context& Context::shared(const ContextOptions& options) {
   auto& slot = shared_slot();
   if (!slot) {
+    shared_options() = options;
     slot = std::make_unique<Context>(options);
     // Destroyed by an exit handler registered now, after the driver was loaded: exit runs its
     // handlers in reverse order, so this one runs before the driver's own clean-up. As a plain
@@ -277,6 +287,17 @@ Context& Context::shared(const ContextOptions& options) {
 }
 
 bool Context::shared_exists() { return bool(shared_slot()); }
+
+Context& Context::renew_shared() {
+  auto& slot = shared_slot();
+  if (slot && !slot->poisoned()) return *slot;
+  if (slot) {
+    (void)slot.release();  // abandoned on purpose: see the header
+    abandoned_any() = true;
+  }
+  slot = std::make_unique<Context>(shared_options());
+  return *slot;
+}
 
 uint32_t Context::find_memory_type(uint32_t type_bits, VkMemoryPropertyFlags wanted) const {
   for (uint32_t i = 0; i < memory_.memoryTypeCount; ++i)
@@ -318,7 +339,7 @@ std::vector<std::string> Context::list_devices() {
 void exit_process(int code) {
   std::fflush(stdout);
   std::fflush(stderr);
-  if (Context::shared_exists() && Context::shared().poisoned()) _exit(code);
+  if (abandoned_any() || (Context::shared_exists() && Context::shared().poisoned())) _exit(code);
   std::exit(code);
 }
 

@@ -48,6 +48,13 @@ class Context {
   // 64-84 ms on lavapipe, paid once however many functions a process tests.
   static Context& shared(const ContextOptions& options = {});
   static bool shared_exists();
+  // After a hung dispatch poisoned the shared context: a new one, made with the options of
+  // the first, takes its place, so that the rest of a suite can run. The poisoned one is
+  // abandoned, never destroyed (its device may still be executing the dispatch, and
+  // destroying it would wait for that), and the process leaves with _exit (exit_process()).
+  // Everything made on the old context must be dropped first, without destroying it either
+  // (Buffer and the kernels skip their destruction on a poisoned context).
+  static Context& renew_shared();
 
   VkInstance instance() const { return instance_; }
   VkPhysicalDevice physical_device() const { return physical_; }

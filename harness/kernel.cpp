@@ -3,6 +3,8 @@
 #include <algorithm>
 #include <cmath>
 #include <cstdlib>
+#include <cerrno>
+#include <chrono>
 #include <cstring>
 
 #include "harness/error.h"
@@ -75,12 +77,41 @@ Buffer uniform_buffer(Context& ctx, size_t bytes) {
   return Buffer(ctx, VkDeviceSize(bytes ? bytes : 16), VK_BUFFER_USAGE_UNIFORM_BUFFER_BIT);
 }
 
+double time_limit_seconds() {
+  const char* e = std::getenv("SHADERCONF_TIMEOUT_S");
+  if (!e) return 30.0;
+  char* end = nullptr;
+  errno = 0;
+  const double t = std::strtod(e, &end);
+  if (end == e || *end != '\0' || errno != 0 || !std::isfinite(t) || t <= 0)
+    throw Error("SHADERCONF_TIMEOUT_S='" + std::string(e) + "' is not a positive number of seconds");
+  return t;
+}
+
+namespace {
+// The deadline of the innermost TimeLimit of this thread, in steady-clock seconds; 0: none.
+thread_local double active_deadline = 0, active_limit = 0;
+double steady_seconds() {
+  return std::chrono::duration<double>(std::chrono::steady_clock::now().time_since_epoch()).count();
+}
+}  // namespace
+
+TimeLimit::TimeLimit(double seconds) : previous_deadline_(active_deadline), previous_limit_(active_limit) {
+  const double deadline = steady_seconds() + seconds;
+  // A nested limit never extends the outer one.
+  active_deadline = previous_deadline_ > 0 ? std::min(previous_deadline_, deadline) : deadline;
+  active_limit = seconds;
+}
+TimeLimit::~TimeLimit() {
+  active_deadline = previous_deadline_;
+  active_limit = previous_limit_;
+}
+bool TimeLimit::active() { return active_deadline > 0; }
+double TimeLimit::limit() { return active_limit; }
+
 double default_timeout_seconds() {
-  if (const char* e = std::getenv("SHADERCONF_TIMEOUT_S")) {
-    const double t = std::atof(e);
-    if (t > 0) return t;
-  }
-  return 30.0;
+  if (active_deadline > 0) return std::max(0.0, active_deadline - steady_seconds());
+  return time_limit_seconds();
 }
 
 std::vector<ImageDescriptor> descriptors_of(const std::vector<ImageBinding>& images) {

@@ -2,6 +2,7 @@
 
 #include <algorithm>
 #include <cstring>
+#include <exception>
 #include <chrono>
 #include <cstdio>
 #include <limits>
@@ -45,9 +46,9 @@ struct BoundBuffers {
 };
 
 // Dispatches the whole domain in chunks; chunk k+1 runs on the device while chunk k is judged.
+// Each wait gets what is left of the function's TimeLimit (default_timeout_seconds()).
 void dispatch_and_judge(ComputeKernel& kernel, const Buffer& in, const Buffer& out, int win, int wout,
-                        uint64_t n, double timeout, const JudgeFn& judge, Judgement& into,
-                        FunctionResult& r, uint64_t chunk) {
+                        uint64_t n, const JudgeFn& judge, Judgement& into, FunctionResult& r, uint64_t chunk) {
   chunk = std::max<uint64_t>(chunk, 1);
   const float* inp = in.as<float>().data();
   const float* outp = out.as<float>().data();
@@ -63,7 +64,7 @@ void dispatch_and_judge(ComputeKernel& kernel, const Buffer& in, const Buffer& o
     const Pending p = queue.front();
     queue.erase(queue.begin());
     const auto td = Clock::now();
-    kernel.wait(p.ticket, timeout);
+    kernel.wait(p.ticket, default_timeout_seconds());
     r.dispatch_s += seconds_since(td);
     if (next < n) { launch(next); next = std::min(next + chunk, n); }
     const auto tj = Clock::now();
@@ -88,15 +89,24 @@ void judge_parallel(const JudgeFn& judge, const float* in, const float* out, int
   std::vector<Judgement> parts(threads);
   for (auto& part : parts) part.abs_floor = into.abs_floor;
   std::vector<std::thread> pool;
+  // An exception escaping a std::thread ends the process: each thread keeps its own, and the
+  // first is rethrown here, on the caller's thread, after every thread is joined.
+  std::vector<std::exception_ptr> errors(threads);
   const uint64_t per = (count + threads - 1) / threads;
   for (unsigned t = 0; t < threads; ++t) {
     const uint64_t a = first + t * per, b = std::min(first + count, a + per);
     if (a >= b) break;
     pool.emplace_back([&, t, a, b] {
-      judge(in + a * uint64_t(win), out + a * uint64_t(wout), a, size_t(b - a), parts[t]);
+      try {
+        judge(in + a * uint64_t(win), out + a * uint64_t(wout), a, size_t(b - a), parts[t]);
+      } catch (...) {
+        errors[t] = std::current_exception();
+      }
     });
   }
   for (auto& th : pool) th.join();
+  for (const auto& e : errors)
+    if (e) std::rethrow_exception(e);
   for (const auto& part : parts) into.merge(part);
 }
 
@@ -117,10 +127,48 @@ FunctionResult SuiteRunner::result_of(const FunctionUnderTest& f) const {
   return r;
 }
 
+double SuiteRunner::limit_seconds() const {
+  return options_.timeout_s > 0 ? options_.timeout_s : time_limit_seconds();
+}
+
+// The verdict of a function whose run threw (called in a catch block): "error", with what
+// happened. Any exception, not only the harness's own: a std::out_of_range in a judge is one
+// function's error, and the suite goes on with the next function.
+void SuiteRunner::record_error(FunctionResult& r, const FunctionUnderTest& f, double limit) const {
+  r.verdict = "error";
+  try {
+    throw;
+  } catch (const TimeoutError& e) {
+    char buf[32];
+    std::snprintf(buf, sizeof buf, "%.3g", limit);
+    r.error = "time limit: " + f.name() + " did not finish within its time limit of " + buf +
+              " s (SHADERCONF_TIMEOUT_S; one limit for the whole function, every dispatch of it): " + e.what();
+  } catch (const CompileError& e) {
+    // A kernel that calls a function its library file no longer declares fails in the
+    // generated kernel's text; say which library file was expected to have it.
+    const std::string msg = e.what(), first = msg.substr(0, msg.find('\n'));
+    const bool in_kernel = first.rfind("kernel ", 0) == 0 || first.rfind("strict kernel ", 0) == 0;
+    if (in_kernel && first.find("'" + f.function + "'") != std::string::npos)
+      r.error = f.function + " is not defined by " + f.file + " in the library root " +
+                compiler_.library_root().string() + " (removed, renamed or its signature changed?):\n" + msg;
+    else
+      r.error = msg;
+  } catch (const Error& e) {
+    r.error = e.what();
+  } catch (const std::exception& e) {
+    r.error = std::string("harness error (a bug of shaderconf, not of the library): ") + e.what();
+  } catch (...) {
+    r.error = "harness error: an unknown exception";
+  }
+}
+
 FunctionResult SuiteRunner::run_scene(const FunctionUnderTest& f) {
   const auto t0 = Clock::now();
   FunctionResult r = result_of(f);
+  double limit = 0;
   try {
+    limit = limit_seconds();
+    const TimeLimit scope(limit);
     r.judgement.abs_floor = f.abs_floor;
     f.scene({ctx_, compiler_, r.judgement});
     r.dispatch_s = seconds_since(t0);
@@ -129,9 +177,8 @@ FunctionResult SuiteRunner::run_scene(const FunctionUnderTest& f) {
     r.strict_verdict = "skipped";
     r.strict_note = "a scene function: judged by its reference's allowed sets alone";
     r.verdict = r.spec_verdict;
-  } catch (const Error& e) {
-    r.verdict = "error";
-    r.error = e.what();
+  } catch (...) {
+    record_error(r, f, limit);
   }
   r.wall_s = seconds_since(t0);
   return r;
@@ -140,15 +187,17 @@ FunctionResult SuiteRunner::run_scene(const FunctionUnderTest& f) {
 FunctionResult SuiteRunner::run(const FunctionUnderTest& f) {
   if (f.scene) return run_scene(f);
   const auto t0 = Clock::now();
+  double limit = 0;
   try {
+    limit = limit_seconds();
+    const TimeLimit scope(limit);  // the domain's generation counts too
     const Domain domain = f.domain();
     FunctionResult r = run(f, domain, f.judge);
     r.wall_s = seconds_since(t0);
     return r;
-  } catch (const Error& e) {
+  } catch (...) {
     FunctionResult r = result_of(f);
-    r.verdict = "error";
-    r.error = e.what();
+    record_error(r, f, limit);
     r.wall_s = seconds_since(t0);
     return r;
   }
@@ -157,7 +206,10 @@ FunctionResult SuiteRunner::run(const FunctionUnderTest& f) {
 FunctionResult SuiteRunner::run(const FunctionUnderTest& f, const Domain& domain, const JudgeFn& judge) {
   const auto t0 = Clock::now();
   FunctionResult r = result_of(f);
+  double limit = 0;
   try {
+    limit = limit_seconds();
+    const TimeLimit scope(limit);  // nested in run(f)'s: it never extends it
     if (f.scene) throw Error(f.name() + " runs its own scenes: it has no generated kernel to run on a domain");
     if (domain.width() != f.input_width())
       throw Error(f.name() + ": domain has " + std::to_string(domain.width()) +
@@ -186,9 +238,8 @@ FunctionResult SuiteRunner::run(const FunctionUnderTest& f, const Domain& domain
     ComputeKernel kernel(ctx_, f.name(), spirv, bound.bindings, sizeof(Push));
     r.setup_s = seconds_since(ts);
 
-    const double timeout = options_.timeout_s > 0 ? options_.timeout_s : default_timeout_seconds();
     r.judgement.abs_floor = f.abs_floor;
-    dispatch_and_judge(kernel, in, out, win, wout, n, timeout, judge, r.judgement, r, options_.chunk);
+    dispatch_and_judge(kernel, in, out, win, wout, n, judge, r.judgement, r, options_.chunk);
     r.spec_verdict = r.judgement.passed() ? "pass" : "fail";
 
     // The strict judge: lavapipe's evaluation as written, against the float port.
@@ -202,13 +253,12 @@ FunctionResult SuiteRunner::run(const FunctionUnderTest& f, const Domain& domain
       const auto strict_spirv = compiler_.compile({"strict kernel " + f.name(), kernel_source(f, true), Stage::compute, {}});
       r.compile_s += seconds_since(tc2);
       ComputeKernel strict_kernel(ctx_, f.name() + " (strict)", strict_spirv, bound.bindings, sizeof(Push));
-      dispatch_and_judge(strict_kernel, in, out, win, wout, n, timeout, f.strict, r.strict, r, options_.chunk);
+      dispatch_and_judge(strict_kernel, in, out, win, wout, n, f.strict, r.strict, r, options_.chunk);
       r.strict_verdict = r.strict.passed() ? "pass" : "fail";
     }
     r.verdict = (r.spec_verdict == "pass" && r.strict_verdict != "fail") ? "pass" : "fail";
-  } catch (const Error& e) {
-    r.verdict = "error";
-    r.error = e.what();
+  } catch (...) {
+    record_error(r, f, limit);
   }
   r.wall_s = seconds_since(t0);
   return r;
@@ -224,7 +274,8 @@ std::vector<float> SuiteRunner::evaluate(const FunctionUnderTest& f, const std::
   BoundBuffers bound(ctx_, f, &in, &out);
   ComputeKernel k(ctx_, f.name(), spirv, bound.bindings, sizeof(Push));
   const Push push{0, uint32_t(n)};
-  k.run(n, push_bytes(push), options_.timeout_s > 0 ? options_.timeout_s : default_timeout_seconds());
+  const TimeLimit scope(limit_seconds());
+  k.run(n, push_bytes(push), default_timeout_seconds());
   const auto o = out.as<float>();
   return {o.begin(), o.begin() + long(n * size_t(f.output_width()))};
 }

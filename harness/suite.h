@@ -35,7 +35,7 @@ struct FunctionResult {
 };
 
 struct SuiteOptions {
-  double timeout_s = 0;       // per dispatch; 0: default_timeout_seconds()
+  double timeout_s = 0;       // per function (TimeLimit); 0: time_limit_seconds()
   size_t chunk = size_t(1) << 18;  // samples per dispatch; judged while the next one runs
   size_t max_samples = 0;     // 0: the whole domain; else the first max_samples (for quick runs)
   bool spec_only = false;     // skip the strict judge
@@ -61,6 +61,8 @@ class SuiteRunner {
   FunctionResult result_of(const FunctionUnderTest& f) const;  // the identity fields filled
   Buffer& reusable(Buffer& b, size_t floats);  // b, grown to hold `floats` where smaller
   FunctionResult run_scene(const FunctionUnderTest& f);
+  double limit_seconds() const;
+  void record_error(FunctionResult& r, const FunctionUnderTest& f, double limit) const;
   Context& ctx_;
   Compiler& compiler_;
   SuiteOptions options_;
