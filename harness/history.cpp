@@ -152,10 +152,15 @@ fs::path history_path(const std::string& option, const fs::path& default_path) {
   return p;
 }
 
-History::History(const fs::path& path) : path_(path) {
+History::History(const fs::path& path, Mode mode) : path_(path) {
   std::error_code ec;
-  if (path.has_parent_path()) fs::create_directories(path.parent_path(), ec);
-  if (sqlite3_open_v2(path.c_str(), &db_, SQLITE_OPEN_READWRITE | SQLITE_OPEN_CREATE, nullptr) != SQLITE_OK) {
+  const fs::file_status st = fs::status(path, ec);
+  if (mode == Mode::read_only && !fs::exists(st))
+    throw Error("no history at " + path.string() + ": `shaderconf run` or `shaderconf history import` records one");
+  if (fs::exists(st) && !fs::is_regular_file(st)) throw Error("the history " + path.string() + " is not a file");
+  if (mode == Mode::create && path.has_parent_path()) fs::create_directories(path.parent_path(), ec);
+  const int flags = mode == Mode::create ? SQLITE_OPEN_READWRITE | SQLITE_OPEN_CREATE : SQLITE_OPEN_READONLY;
+  if (sqlite3_open_v2(path.c_str(), &db_, flags, nullptr) != SQLITE_OK) {
     const std::string msg = db_ ? sqlite3_errmsg(db_) : "out of memory";
     sqlite3_close(db_);
     db_ = nullptr;
@@ -163,6 +168,12 @@ History::History(const fs::path& path) : path_(path) {
   }
   sqlite3_busy_timeout(db_, kBusyTimeoutMs);
   try {
+    // Before anything writes: a results file or a damaged database is refused untouched.
+    const bool has_schema = check_sound();
+    if (mode == Mode::read_only) {
+      if (!has_schema) throw HistoryCorrupt(path.string() + " is not a shaderconf history (it has no table runs)");
+      return;
+    }
     // WAL: readers never block the writer and a writer's commit is one append; the mode is
     // stored in the file, so every later connection gets it too.
     exec("PRAGMA journal_mode=WAL");
@@ -177,6 +188,46 @@ History::History(const fs::path& path) : path_(path) {
     db_ = nullptr;
     throw;
   }
+}
+
+bool History::check_sound() {
+  const std::string what_to_do =
+      ": nothing was read from or written to it. Move it aside (with its -wal and -shm files, if any) and the "
+      "next `shaderconf run` starts a new history; `sqlite3 " +
+      path_.string() + " .recover` may get back what it holds";
+  // SQLite reads the file only now: "file is not a database" (a results file written over
+  // the history) shows as an error of this first statement, damage as its result rows.
+  std::string rows;
+  char* err = nullptr;
+  const int rc = sqlite3_exec(
+      db_, "PRAGMA quick_check(3)",
+      [](void* out, int, char** values, char**) {
+        auto& s = *static_cast<std::string*>(out);
+        s += (s.empty() ? "" : "; ") + std::string(values[0] ? values[0] : "");
+        return 0;
+      },
+      &rows, &err);
+  if (rc != SQLITE_OK) {
+    const std::string msg = err ? err : sqlite3_errmsg(db_);
+    sqlite3_free(err);
+    const int primary = rc & 0xff;
+    if (primary == SQLITE_NOTADB)
+      throw HistoryCorrupt("the history " + path_.string() + " is not an SQLite database (" + msg + ")" + what_to_do);
+    if (primary == SQLITE_CORRUPT)
+      throw HistoryCorrupt("the history " + path_.string() + " is corrupt (" + msg + ")" + what_to_do);
+    throw Error("history " + path_.string() + ": " + msg);
+  }
+  if (rows != "ok")
+    throw HistoryCorrupt("the history " + path_.string() + " is corrupt (quick_check: " + rows + ")" + what_to_do);
+  // A sound database of some other program (--history pointed at the wrong file) is not
+  // written into either.
+  Statement s(db_, "SELECT count(*), coalesce(sum(name = 'runs'), 0) FROM sqlite_master WHERE type = 'table'");
+  s.step();
+  if (s.integer(0) > 0 && s.integer(1) == 0)
+    throw HistoryCorrupt(path_.string() +
+                         " is an SQLite database but not a shaderconf history (it has no table runs): give --history "
+                         "another path");
+  return s.integer(1) > 0;
 }
 
 History::~History() {
@@ -195,8 +246,15 @@ void History::exec(const std::string& sql) {
 
 History::Recorded History::record(const json& results, const std::string& source,
                                   const std::function<void(size_t)>& after_function) {
-  if (results.value("format", "") != "shaderconf-results")
+  if (!results.is_object() || results.value("format", json()) != "shaderconf-results")
     throw Error("history: " + source + " is not a shaderconf results file");
+  for (const char* k : {"driver", "git"})
+    if (results.contains(k) && !results[k].is_object())
+      throw Error("history: " + source + ": \"" + k + "\" is not an object");
+  if (results.contains("functions") && !results["functions"].is_array())
+    throw Error("history: " + source + ": \"functions\" is not an array");
+  for (const auto& f : results.value("functions", json::array()))
+    if (!f.is_object()) throw Error("history: " + source + ": an element of \"functions\" is not an object");
   const std::string digest = digest_of(results);
   exec("BEGIN IMMEDIATE");
   try {

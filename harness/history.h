@@ -10,6 +10,15 @@
 //
 // A document is recorded once: its digest (of the whole JSON) is unique, so importing the
 // same results file twice, or a file a run already recorded, adds nothing.
+//
+// Opening checks the database (PRAGMA quick_check: every page and row read, the structure
+// sound; integrity_check also cross-checks every index entry against its table and costs
+// about twice as much for nothing a reader of this history acts on). A file that is not an
+// SQLite database (a results file written over it), a corrupt one, or an SQLite database of
+// some other program is refused with HistoryCorrupt, which names the path and what to do:
+// it is never repaired, moved or written to, because it may be the only copy of the runs and
+// a person should decide what to keep. `run` still writes its results and its exit status
+// stands (the history is a record, not the result); `history` and `dashboard` exit 2.
 #pragma once
 
 #include <cstdint>
@@ -19,6 +28,8 @@
 #include <vector>
 
 #include <nlohmann/json.hpp>
+
+#include "harness/error.h"
 
 struct sqlite3;
 
@@ -47,10 +58,20 @@ struct HistoryFunction {
   uint64_t hist_nonfinite = 0;
 };
 
+// A history that cannot be used as it is: not SQLite, corrupt, or not a shaderconf history.
+struct HistoryCorrupt : Error {
+  using Error::Error;
+};
+
 class History {
  public:
-  // Opens or creates the database (and its directory). Throws sc::Error naming the path.
-  explicit History(const std::filesystem::path& path);
+  enum class Mode {
+    create,     // open for writing, creating the database and its directory (run, history import)
+    read_only,  // an existing database only; never creates a file (history list, dashboard)
+  };
+  // Throws sc::Error naming the path ("no history at PATH" for a missing one in read_only
+  // mode), HistoryCorrupt for a database that fails the check above.
+  explicit History(const std::filesystem::path& path, Mode mode = Mode::create);
   ~History();
   History(const History&) = delete;
   History& operator=(const History&) = delete;
@@ -68,16 +89,18 @@ class History {
   std::vector<HistoryRun> runs() const;  // oldest first
   std::vector<HistoryFunction> functions(int64_t run_id) const;
   std::vector<HistoryFunction> all_functions() const;  // every run's, by run then function
-  std::string integrity_check() const;                 // "ok" when sound
+  std::string integrity_check() const;                 // "ok" when sound (the full check)
   const std::filesystem::path& path() const { return path_; }
 
  private:
   void exec(const std::string& sql);
+  bool check_sound();  // throws HistoryCorrupt; true when the schema is there
   sqlite3* db_ = nullptr;
   std::filesystem::path path_;
 };
 
 // The history path: `option`, else SHADERCONF_HISTORY, else `default_path`; empty for "off".
+// An empty SHADERCONF_HISTORY is as if unset (as for every SHADERCONF_ variable).
 std::filesystem::path history_path(const std::string& option, const std::filesystem::path& default_path);
 
 }  // namespace sc

@@ -2,6 +2,7 @@
 
 #include <fnmatch.h>
 
+#include <algorithm>
 #include <sstream>
 
 #include "harness/error.h"
@@ -45,20 +46,39 @@ void Registry::add(FunctionUnderTest f) {
   functions_.push_back(std::move(f));
 }
 
-std::vector<const FunctionUnderTest*> Registry::match(const std::string& filter) const {
+namespace {
+
+std::vector<std::string> patterns_of(const std::string& filter) {
   std::vector<std::string> patterns;
   std::stringstream s(filter);
   for (std::string p; std::getline(s, p, ',');)
     if (!p.empty()) patterns.push_back(p);
+  return patterns;
+}
+
+bool matches(const std::string& p, const FunctionUnderTest& f) {
+  return fnmatch(p.c_str(), f.name().c_str(), 0) == 0 || fnmatch(p.c_str(), f.function.c_str(), 0) == 0 ||
+         fnmatch(p.c_str(), f.file.c_str(), 0) == 0;
+}
+
+}  // namespace
+
+std::vector<const FunctionUnderTest*> Registry::match(const std::string& filter) const {
+  const auto patterns = patterns_of(filter);
   std::vector<const FunctionUnderTest*> out;
   for (const auto& f : functions_) {
     bool hit = patterns.empty();
-    for (const auto& p : patterns)
-      hit = hit || fnmatch(p.c_str(), f.name().c_str(), 0) == 0 ||
-            fnmatch(p.c_str(), f.function.c_str(), 0) == 0 ||
-            fnmatch(p.c_str(), f.file.c_str(), 0) == 0;
+    for (const auto& p : patterns) hit = hit || matches(p, f);
     if (hit) out.push_back(&f);
   }
+  return out;
+}
+
+std::vector<std::string> Registry::unmatched(const std::string& filter) const {
+  std::vector<std::string> out;
+  for (const auto& p : patterns_of(filter))
+    if (std::none_of(functions_.begin(), functions_.end(), [&](const auto& f) { return matches(p, f); }))
+      out.push_back(p);
   return out;
 }
 

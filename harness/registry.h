@@ -98,6 +98,8 @@ class Registry {
   const std::vector<FunctionUnderTest>& functions() const { return functions_; }
   // Comma-separated glob patterns, matched against the id, the GLSL name and the file.
   std::vector<const FunctionUnderTest*> match(const std::string& filter) const;
+  // The patterns of `filter` that select no function (a typo beside good patterns).
+  std::vector<std::string> unmatched(const std::string& filter) const;
   const FunctionUnderTest* find(const std::string& id) const;
 
  private:

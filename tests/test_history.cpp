@@ -3,6 +3,7 @@
 // writers' runs.
 #include <gtest/gtest.h>
 #include <signal.h>
+#include <sqlite3.h>
 #include <sys/wait.h>
 #include <unistd.h>
 
@@ -197,6 +198,180 @@ TEST(HistoryTool, ImportRecordsEachFileOnce) {
   const ToolRun bad = run_tool("history --history " + db.string() + " import " + (tmp.path() / "missing.json").string());
   EXPECT_EQ(bad.rc, 2);
   EXPECT_NE(bad.output.find("cannot read"), std::string::npos) << bad.output;
+}
+
+
+// A history of three runs, closed (the WAL checkpointed into the file), then page 2 (the
+// root of table runs) overwritten with garbage.
+fs::path corrupt_history(const fs::path& dir) {
+  const fs::path db = dir / "corrupt.sqlite";
+  {
+    History h(db);
+    for (int i = 0; i < 3; ++i) h.record(run_doc("2026-12-12T1" + std::to_string(i) + ":00:00Z", 2807), "run");
+  }
+  EXPECT_FALSE(fs::exists(db.string() + "-wal")) << "the last connection was to checkpoint the WAL";
+  std::fstream f(db, std::ios::in | std::ios::out | std::ios::binary);
+  f.seekp(4096);
+  const std::string garbage(512, '\xa5');
+  f.write(garbage.data(), std::streamsize(garbage.size()));
+  return db;
+}
+
+std::string bytes_of(const fs::path& p) { return read_text(p); }
+
+TEST(History, ACorruptDatabaseIsRefusedNamingItsPath) {
+  TempDir tmp;
+  const fs::path db = corrupt_history(tmp.path());
+  const std::string before = bytes_of(db);
+  for (auto mode : {History::Mode::create, History::Mode::read_only}) {
+    try {
+      History h(db, mode);
+      FAIL() << "opened a corrupt database";
+    } catch (const HistoryCorrupt& e) {
+      const std::string m = e.what();
+      EXPECT_NE(m.find(db.string()), std::string::npos) << m;
+      EXPECT_NE(m.find("corrupt"), std::string::npos) << m;
+      EXPECT_NE(m.find("Move it aside"), std::string::npos) << m;
+    }
+  }
+  EXPECT_EQ(bytes_of(db), before) << "the corrupt database was written to";
+}
+
+TEST(History, AFileThatIsNotSQLiteIsRefusedAndKept) {
+  TempDir tmp;
+  const fs::path db = tmp.path() / "h.sqlite";
+  const std::string json_text = run_doc("2026-12-12T10:00:00Z", 2807).dump(2);
+  std::ofstream(db) << json_text;
+  for (auto mode : {History::Mode::create, History::Mode::read_only}) {
+    try {
+      History h(db, mode);
+      FAIL() << "opened a JSON file as the history";
+    } catch (const HistoryCorrupt& e) {
+      EXPECT_NE(std::string(e.what()).find("is not an SQLite database"), std::string::npos) << e.what();
+      EXPECT_NE(std::string(e.what()).find(db.string()), std::string::npos) << e.what();
+    }
+  }
+  EXPECT_EQ(bytes_of(db), json_text);
+  EXPECT_FALSE(fs::exists(db.string() + "-wal"));
+}
+
+TEST(History, AnotherProgramsDatabaseIsNotWrittenInto) {
+  TempDir tmp;
+  const fs::path db = tmp.path() / "other.sqlite";
+  sqlite3* other = nullptr;
+  ASSERT_EQ(sqlite3_open(db.c_str(), &other), SQLITE_OK);
+  ASSERT_EQ(sqlite3_exec(other, "CREATE TABLE notes (t TEXT); INSERT INTO notes VALUES (1)", nullptr, nullptr, nullptr),
+            SQLITE_OK);
+  sqlite3_close(other);
+  const std::string before = bytes_of(db);
+  EXPECT_THROW(History h(db), HistoryCorrupt);
+  EXPECT_EQ(bytes_of(db), before);
+}
+
+TEST(History, ReadOnlyNeverCreatesADatabase) {
+  TempDir tmp;
+  const fs::path db = tmp.path() / "typo" / "h.sqlite";
+  try {
+    History h(db, History::Mode::read_only);
+    FAIL() << "opened a history that does not exist";
+  } catch (const Error& e) {
+    EXPECT_NE(std::string(e.what()).find("no history at " + db.string()), std::string::npos) << e.what();
+  }
+  EXPECT_FALSE(fs::exists(db.parent_path()));
+  // And a history that exists reads back in read-only mode (WAL included).
+  const fs::path real = tmp.path() / "h.sqlite";
+  { History(real).record(run_doc("2026-12-12T10:00:00Z", 2807), "run"); }
+  EXPECT_EQ(History(real, History::Mode::read_only).runs().size(), 1u);
+}
+
+TEST(HistoryTool, ListDashboardAndImportRefuseACorruptHistory) {
+  TempDir tmp;
+  const fs::path db = corrupt_history(tmp.path());
+  const std::string before = bytes_of(db);
+  const fs::path a = tmp.path() / "a.json";
+  std::ofstream(a) << run_doc("2026-12-12T20:00:00Z", 2807).dump();
+  for (const std::string args : {"history --history " + db.string() + " list",
+                                 "history --history " + db.string() + " import " + a.string(),
+                                 "dashboard --history " + db.string() + " --output " + (tmp.path() / "dash").string()}) {
+    const ToolRun r = run_tool(args);
+    EXPECT_EQ(r.rc, 2) << r.output;
+    EXPECT_NE(r.output.find(db.string() + " is corrupt"), std::string::npos) << r.output;
+  }
+  EXPECT_EQ(bytes_of(db), before);
+  EXPECT_FALSE(fs::exists(tmp.path() / "dash" / "index.html"));
+}
+
+TEST(HistoryTool, ListAndDashboardOnAMissingPathCreateNothing) {
+  TempDir tmp;
+  const fs::path db = tmp.path() / "mistyped.sqlite";
+  const ToolRun list = run_tool("history --history " + db.string() + " list");
+  EXPECT_EQ(list.rc, 2) << list.output;
+  EXPECT_NE(list.output.find("no history at " + db.string()), std::string::npos) << list.output;
+  const ToolRun dash = run_tool("dashboard --history " + db.string() + " --output " + (tmp.path() / "d").string());
+  EXPECT_EQ(dash.rc, 2) << dash.output;
+  EXPECT_NE(dash.output.find("no history at " + db.string()), std::string::npos) << dash.output;
+  EXPECT_FALSE(fs::exists(db));
+}
+
+TEST(HistoryTool, ImportOfTheWrongShapeIsAnErrorNotACrash) {
+  TempDir tmp;
+  const fs::path db = tmp.path() / "h.sqlite";
+  json bad_driver = run_doc("2026-12-12T10:00:00Z", 2807);
+  bad_driver["driver"] = "x";
+  for (const std::string text : {std::string("[1, 2]"), std::string("\"shaderconf-results\""), bad_driver.dump()}) {
+    const fs::path f = tmp.path() / "bad.json";
+    std::ofstream(f) << text;
+    const ToolRun r = run_tool("history --history " + db.string() + " import " + f.string());
+    EXPECT_EQ(r.rc, 2) << r.output;
+  }
+  const ToolRun dir = run_tool("history --history " + db.string() + " import " + tmp.path().string());
+  EXPECT_EQ(dir.rc, 2) << dir.output;
+  EXPECT_NE(dir.output.find("is a directory"), std::string::npos) << dir.output;
+}
+
+// --output naming the history (directly, relatively, through a symbolic link or a hard link)
+// is refused before anything runs, for `run` and the commands that run the suite; the
+// history keeps its runs. Each command is given a quick selection, so that without the check
+// it would run and pass instead of hanging the test.
+TEST(HistoryTool, OutputThatIsTheHistoryIsRefused) {
+  TempDir tmp;
+  const fs::path db = tmp.path() / "h.sqlite";
+  { History(db).record(run_doc("2026-12-12T10:00:00Z", 2807), "run"); }
+  fs::create_directory(tmp.path() / "sub");
+  fs::create_symlink(db, tmp.path() / "link.json");
+  const std::string quick = " --filter Fd_Lambert --max-samples 256 --no-validation --history " + db.string();
+  const std::string cd = "cd " + (tmp.path() / "sub").string() + " && " + tool_path().string() + " ";
+  for (const std::string cmd : {tool_path().string() + " run" + quick + " --output " + db.string(),
+                                cd + "run" + quick + " --output ../sub/../h.sqlite",
+                                tool_path().string() + " run" + quick + " --output " + (tmp.path() / "link.json").string(),
+                                tool_path().string() + " run" + quick + " --output " + db.string() + "-wal",
+                                tool_path().string() + " run" + quick + " --junit " + db.string(),
+                                tool_path().string() + " gate" + quick + " -o " + db.string(),
+                                tool_path().string() + " baseline update" + quick + " --junit " + db.string()}) {
+    const ToolRun r = run_command(cmd);
+    EXPECT_EQ(r.rc, 2) << r.output;
+    EXPECT_NE(r.output.find("is the history database"), std::string::npos) << r.output;
+    EXPECT_EQ(r.output.find("shaderconf run:"), std::string::npos) << "the suite ran:\n" << r.output;
+  }
+  History h(db, History::Mode::read_only);
+  EXPECT_EQ(h.runs().size(), 1u);
+  EXPECT_EQ(h.integrity_check(), "ok");
+}
+
+// A run with a corrupt history still writes its results and keeps its exit status; the
+// history is left as it was.
+TEST(HistoryTool, ARunWithACorruptHistoryWritesItsResults) {
+  TempDir tmp;
+  const fs::path db = corrupt_history(tmp.path());
+  const std::string before = bytes_of(db);
+  const fs::path out = tmp.path() / "results.json";
+  const ToolRun r = run_tool("run --filter Fd_Lambert --max-samples 4096 --no-validation --history " + db.string() +
+                             " --output " + out.string());
+  EXPECT_EQ(r.rc, 0) << r.output;
+  EXPECT_NE(r.output.find("not recorded in the history: the history " + db.string() + " is corrupt"), std::string::npos)
+      << r.output;
+  EXPECT_TRUE(json::parse(read_text(out)).is_object());
+  EXPECT_EQ(bytes_of(db), before);
 }
 
 }  // namespace

@@ -27,6 +27,10 @@ struct RunOptions {
 };
 void add_run_options(CLI::App* cmd, RunOptions& o);
 
+// Refuses an option given with an empty value ("--library-root ''", an unset shell variable):
+// a mistake, not a request for the default, which is the option left out.
+CLI::Validator non_empty();
+
 // Runs the suite, prints the table, writes --output and --junit, records the run in the
 // history. *doc receives the results document. Returns the exit status of `run`.
 int run_suite(const RunOptions& o, nlohmann::json* doc);

@@ -14,15 +14,14 @@ std::vector<Command> add_dashboard_commands(CLI::App& app) {
   };
   auto o = std::make_shared<Opts>();
   auto* cmd = app.add_subcommand("dashboard", "write the error-histogram dashboard (static HTML, opens offline)");
-  cmd->add_option("--output,-o", o->output, "directory of the page (index.html)")->required();
-  cmd->add_option("--history", o->history, "history database (default: SHADERCONF_HISTORY, then <build>/history.sqlite)");
+  cmd->add_option("--output,-o", o->output, "directory of the page (index.html)")->required()->check(non_empty());
+  cmd->add_option("--history", o->history, "history database (default: SHADERCONF_HISTORY, then <build>/history.sqlite)")
+      ->check(non_empty());
   cmd->add_option("--golden", o->golden, "golden images and heatmaps (default: this checkout's golden/)");
   return {{cmd, [o]() -> int {
              const auto path = history_path(o->history, default_history());
              if (path.empty()) throw Error("the history is off (SHADERCONF_HISTORY=off): give --history PATH");
-             if (!std::filesystem::exists(path))
-               throw Error("no history at " + path.string() + ": `shaderconf run` records one");
-             History h(path);
+             History h(path, History::Mode::read_only);  // never creates one
              DashboardOptions opts;
              opts.golden_dir = o->golden.empty() ? source_dir() / "golden" : std::filesystem::path(o->golden);
              const auto page = write_dashboard(h, o->output, opts);

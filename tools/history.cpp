@@ -9,10 +9,12 @@ namespace sc::tool {
 
 namespace {
 
-History open_history(const std::string& option) {
+// `import` creates the history; `list` reads an existing one only (a mistyped path is an
+// error, not a new empty database).
+History open_history(const std::string& option, History::Mode mode) {
   const auto path = history_path(option, default_history());
   if (path.empty()) throw Error("the history is off (SHADERCONF_HISTORY=off): give --history PATH");
-  return History(path);
+  return History(path, mode);
 }
 
 }  // namespace
@@ -25,13 +27,14 @@ std::vector<Command> add_history_commands(CLI::App& app) {
   auto o = std::make_shared<Opts>();
   auto* hist = app.add_subcommand("history", "the run history (SQLite; default <build>/history.sqlite)");
   hist->require_subcommand(1);
-  hist->add_option("--history", o->history, "history database (default: SHADERCONF_HISTORY, then <build>/history.sqlite)");
+  hist->add_option("--history", o->history, "history database (default: SHADERCONF_HISTORY, then <build>/history.sqlite)")
+      ->check(non_empty());
   auto* imp = hist->add_subcommand("import", "record results files from other machines");
   imp->add_option("files", o->files, "results files")->required();
   auto* list = hist->add_subcommand("list", "the recorded runs");
   std::vector<Command> out;
   out.push_back({imp, [o]() -> int {
-                   History h = open_history(o->history);
+                   History h = open_history(o->history, History::Mode::create);
                    for (const auto& f : o->files) {
                      const auto rec = h.record(read_json_file(f), f);
                      std::printf("%s: %s run %lld\n", f.c_str(), rec.duplicate ? "already recorded as" : "recorded as",
@@ -40,7 +43,7 @@ std::vector<Command> add_history_commands(CLI::App& app) {
                    return 0;
                  }});
   out.push_back({list, [o]() -> int {
-                   History h = open_history(o->history);
+                   History h = open_history(o->history, History::Mode::read_only);
                    std::printf("%-5s %-21s %-12s %-10s %-16s %-36s %s\n", "run", "created", "commit", "branch", "driver",
                                "driver version", "source");
                    for (const auto& r : h.runs())

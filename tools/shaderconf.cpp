@@ -8,11 +8,14 @@
 
 #include <CLI/CLI.hpp>
 #include <algorithm>
+#include <cerrno>
 #include <chrono>
 #include <cstdio>
+#include <cstring>
 #include <ctime>
 #include <fstream>
 #include <iostream>
+#include <limits>
 #include <sstream>
 
 #include "harness/affected.h"
@@ -22,6 +25,7 @@
 #include "harness/gate.h"
 #include "harness/history.h"
 #include "harness/junit.h"
+#include "harness/kernel.h"
 #include "harness/registry.h"
 #include "harness/results.h"
 #include "harness/suite.h"
@@ -89,9 +93,47 @@ size_t worst_of(const std::vector<sc::FunctionResult>& reps) {
   return w;
 }
 
+namespace fs = std::filesystem;
+
+// Whether writing `a` could replace the file `b` (or `b` is `a`'s file): the same file now
+// (hard or symbolic links), or the same path once relative parts and symbolic links of the
+// directories are resolved (neither need exist yet).
+bool same_file(const fs::path& a, const fs::path& b) {
+  std::error_code ec;
+  if (fs::equivalent(a, b, ec)) return true;
+  const fs::path ca = fs::weakly_canonical(fs::absolute(a, ec), ec);
+  const fs::path cb = fs::weakly_canonical(fs::absolute(b, ec), ec);
+  return ca == cb || fs::absolute(a, ec).lexically_normal() == cb;
+}
+
+// The filter's patterns must each select something: a typo beside good patterns would
+// otherwise run (and pass) fewer functions than asked for.
+void check_filter(const std::string& filter) {
+  const auto missing = sc::Registry::global().unmatched(filter);
+  if (!missing.empty())
+    throw sc::Error("--filter pattern '" + missing.front() + "' matches no function under test (see `shaderconf list`)");
+}
+
+// Everything a run is given, checked before anything runs: a usage error is exit 2 and one
+// line, never a run that judges something else than what was asked.
+void check_run_options(const sc::tool::RunOptions& o) {
+  sc::time_limit_seconds();  // SHADERCONF_TIMEOUT_S: the kernel's own rule, checked before the run
+  check_filter(o.filter);
+  const fs::path history = sc::history_path(o.history, sc::tool::default_history());
+  if (history.empty()) return;
+  // The results file written over the history would replace every recorded run with JSON
+  // (and the next open refuse it); its -wal and -shm hold the latest runs.
+  for (const auto& [what, out] : {std::pair{"--output", o.output}, std::pair{"--junit", o.junit}})
+    for (const char* suffix : {"", "-wal", "-shm", "-journal"})
+      if (!out.empty() && same_file(out, history.string() + suffix))
+        throw sc::Error(std::string(what) + " " + out + " is the history database " + history.string() + suffix +
+                        ": give another file for the results (or --history elsewhere)");
+}
+
 }  // namespace
 
 int sc::tool::run_suite(const RunOptions& o, nlohmann::json* doc_out) {
+  check_run_options(o);
   const auto t0 = std::chrono::steady_clock::now();
   sc::RunInfo info;
   info.started = sc::iso_time_now();
@@ -103,15 +145,15 @@ int sc::tool::run_suite(const RunOptions& o, nlohmann::json* doc_out) {
     return 2;
   }
   const int repeat = std::max(1, o.repeat);
-  sc::Context& ctx = sc::Context::shared({o.device, o.validation});
+  sc::Context* ctx = &sc::Context::shared({o.device, o.validation});
   sc::Compiler compiler(o.library_root);
   info.library_root = compiler.library_root().string();
   sc::SuiteOptions options;
   options.max_samples = o.max_samples;
-  sc::SuiteRunner runner(ctx, compiler, options);
+  auto runner = std::make_unique<sc::SuiteRunner>(*ctx, compiler, options);
 
   std::printf("shaderconf run: %zu functions on %s (%s), library %s%s\n", selected.size(),
-              ctx.info().name.c_str(), (ctx.info().driver_name + " " + ctx.info().driver_info).c_str(),
+              ctx->info().name.c_str(), (ctx->info().driver_name + " " + ctx->info().driver_info).c_str(),
               info.library_root.c_str(), repeat > 1 ? (", each run " + std::to_string(repeat) + " times").c_str() : "");
   for (const auto* f : selected) id_width = std::max(id_width, int(f->name().size()));
   print_header();
@@ -120,20 +162,48 @@ int sc::tool::run_suite(const RunOptions& o, nlohmann::json* doc_out) {
   std::vector<std::vector<sc::FunctionResult>> repeats;
   std::vector<std::string> flaky;
   int bad = 0;
+  std::string no_device;  // set when a hung device could not be replaced
   for (size_t i = 0; i < selected.size(); ++i) {
     const auto* f = selected[i];
     std::vector<sc::FunctionResult> reps;
-    for (int k = 0; k < repeat && !ctx.poisoned(); ++k) {
+    if (!runner) {  // every function is still listed, with why it did not run
+      sc::FunctionResult r;
+      r.id = f->name();
+      r.function = f->function;
+      r.file = f->file;
+      r.device = ctx->info();
+      r.verdict = "error";
+      r.error = no_device;
+      print_row(r);
+      reps.push_back(std::move(r));
+    }
+    for (int k = 0; k < repeat && runner; ++k) {
       if (tty) std::fprintf(stderr, "[%zu/%zu] %s ...\r", i + 1, selected.size(), f->name().c_str());
-      sc::FunctionResult r = runner.run(*f);
+      sc::FunctionResult r = runner->run(*f);
       if (i == 0 && k == 0) info.startup_s = seconds_since_process_start();
       if (tty) std::fprintf(stderr, "\033[K");
-      for (const auto& m : ctx.take_validation_messages()) {
+      for (const auto& m : ctx->take_validation_messages()) {
         r.verdict = "error";
         r.error += "validation layer: " + m + "\n";
       }
       print_row(r);
       reps.push_back(std::move(r));
+      if (ctx->poisoned()) {
+        // A hung dispatch: that device is lost to this process. The rest of the suite runs on
+        // a new one (the hung one keeps a core busy until the process ends); the runner's
+        // buffers belong to the old device and are abandoned with it.
+        std::fprintf(stderr, "shaderconf: %s timed out; the device is replaced for the rest of the run\n",
+                     f->name().c_str());
+        runner.reset();
+        try {
+          ctx = &sc::Context::renew_shared();
+          runner = std::make_unique<sc::SuiteRunner>(*ctx, compiler, options);
+        } catch (const sc::Error& e) {
+          no_device = std::string("not run: the device was replaced after ") + f->name() +
+                      " timed out, and a new one could not be made: " + e.what();
+        }
+        break;  // no repeat of a function that hangs: its verdict is already "error"
+      }
     }
     bool differs = false;
     for (const auto& r : reps) differs = differs || r.verdict != reps.front().verdict;
@@ -142,7 +212,6 @@ int sc::tool::run_suite(const RunOptions& o, nlohmann::json* doc_out) {
     if (!r.passed() || differs) ++bad;
     results.emplace_back(f, std::move(r));
     repeats.push_back(std::move(reps));
-    if (ctx.poisoned()) break;  // a hung dispatch: the device cannot run anything else
   }
   info.wall_s = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
   for (const auto& [f, r] : results)
@@ -154,7 +223,7 @@ int sc::tool::run_suite(const RunOptions& o, nlohmann::json* doc_out) {
   std::printf("\n%zu functions, %zu passed, %d not; %.2f s (first result %.2f s after start)\n",
               results.size(), results.size() - size_t(bad), bad, info.wall_s, info.startup_s);
 
-  nlohmann::json doc = sc::results_document(info, ctx.info(), results);
+  nlohmann::json doc = sc::results_document(info, ctx->info(), results);
   // Added keys (the results file's keys only grow): what was selected, so that the gate can
   // tell a function that disappeared from one that was not asked for; the commit; repeats.
   nlohmann::json ids = nlohmann::json::array();
@@ -208,17 +277,47 @@ int sc::tool::run_suite(const RunOptions& o, nlohmann::json* doc_out) {
   return bad ? 1 : 0;
 }
 
+namespace {
+
+// A count on the command line: digits only (CLI11 would wrap "-1" around to 2^64 - 1), at
+// least 1 (0 would judge nothing, and pass), at most `max`.
+CLI::Validator positive_count(uint64_t max) {
+  return CLI::Validator(
+      [max](std::string& s) -> std::string {
+        const std::string why = "'" + s + "' is not a count: give a whole number from 1 to " + std::to_string(max);
+        if (s.empty() || s.size() > 20 || s.find_first_not_of("0123456789") != std::string::npos) return why;
+        errno = 0;
+        const unsigned long long v = std::strtoull(s.c_str(), nullptr, 10);
+        return errno == ERANGE || v == 0 || v > max ? why : std::string();
+      },
+      "N>0", "COUNT");
+}
+
+}  // namespace
+
+CLI::Validator sc::tool::non_empty() {
+  return CLI::Validator(
+      [](std::string& s) { return s.empty() ? std::string("an empty value: leave the option out for the default") : std::string(); },
+      "", "NONEMPTY");
+}
+
 void sc::tool::add_run_options(CLI::App* cmd, RunOptions& o) {
   cmd->add_option("--library-root", o.library_root,
-                  "judge another checkout of the library (default: this checkout's glsl/, or SHADERCONF_LIBRARY_ROOT)");
-  cmd->add_option("--device", o.device, "Vulkan device: name substring or index (default: SHADERCONF_DEVICE, then lavapipe)");
-  cmd->add_option("--filter", o.filter, "comma-separated globs over function names and files, e.g. 'D_*,common/brdf.glsl'");
-  cmd->add_option("--max-samples", o.max_samples, "judge only the first N samples of each domain (quick runs)");
+                  "judge another checkout of the library (default: this checkout's glsl/, or SHADERCONF_LIBRARY_ROOT)")
+      ->check(sc::tool::non_empty());
+  cmd->add_option("--device", o.device, "Vulkan device: name substring or index (default: SHADERCONF_DEVICE, then lavapipe)")
+      ->check(sc::tool::non_empty());
+  cmd->add_option("--filter", o.filter, "comma-separated globs over function names and files, e.g. 'D_*,common/brdf.glsl'")
+      ->check(sc::tool::non_empty());
+  cmd->add_option("--max-samples", o.max_samples, "judge only the first N samples of each domain (quick runs; N >= 1)")
+      ->check(positive_count(uint64_t(std::numeric_limits<int64_t>::max())));
   cmd->add_flag("--no-validation", [&o](int64_t) { o.validation = false; }, "do not load the validation layer");
-  cmd->add_option("--junit", o.junit, "also write JUnit XML, one testcase per function");
+  cmd->add_option("--junit", o.junit, "also write JUnit XML, one testcase per function")->check(sc::tool::non_empty());
   cmd->add_option("--history", o.history,
-                  "run history database (default: SHADERCONF_HISTORY, then <build>/history.sqlite; 'off': none)");
-  cmd->add_option("--repeat", o.repeat, "run each function N times; a verdict that differs is reported as flaky");
+                  "run history database (default: SHADERCONF_HISTORY, then <build>/history.sqlite; 'off': none)")
+      ->check(sc::tool::non_empty());
+  cmd->add_option("--repeat", o.repeat, "run each function N times; a verdict that differs is reported as flaky")
+      ->check(positive_count(1000));
 }
 
 std::filesystem::path sc::tool::source_dir() { return SHADERCONF_SOURCE_DIR; }
@@ -227,8 +326,10 @@ std::filesystem::path sc::tool::default_history() {
 }
 
 nlohmann::json sc::tool::read_json_file(const std::filesystem::path& path) {
+  std::error_code ec;
+  if (std::filesystem::is_directory(path, ec)) throw sc::Error("cannot read " + path.string() + ": it is a directory");
   std::ifstream in(path);
-  if (!in) throw sc::Error("cannot read " + path.string());
+  if (!in) throw sc::Error("cannot read " + path.string() + ": " + std::strerror(errno));
   try {
     return nlohmann::json::parse(in);
   } catch (const nlohmann::json::exception& e) {
@@ -237,46 +338,70 @@ nlohmann::json sc::tool::read_json_file(const std::filesystem::path& path) {
 }
 
 namespace {
-}  // namespace
 
-int main(int argc, char** argv) {
+// One line on stderr, whatever the message holds.
+void print_error(const std::string& what) {
+  std::string line = what;
+  while (!line.empty() && line.back() == '\n') line.pop_back();
+  std::replace(line.begin(), line.end(), '\n', ' ');
+  std::fprintf(stderr, "shaderconf: %s\n", line.c_str());
+}
+
+int run_main(int argc, char** argv) {
   CLI::App app{"shaderconf: conformance of the Himalaya common shader library on Vulkan drivers"};
   app.require_subcommand(1);
 
   sc::tool::RunOptions run_options;
   std::string filter;
   auto* run_cmd = app.add_subcommand("run", "run every function under test, print the table, write the results file");
-  run_cmd->add_option("--output,-o", run_options.output, "results file (JSON)");
+  run_cmd->add_option("--output,-o", run_options.output, "results file (JSON)")->check(sc::tool::non_empty());
   sc::tool::add_run_options(run_cmd, run_options);
 
   auto* list_cmd = app.add_subcommand("list", "list the functions under test");
-  list_cmd->add_option("--filter", filter, "comma-separated globs");
+  list_cmd->add_option("--filter", filter, "comma-separated globs")->check(sc::tool::non_empty());
   app.add_subcommand("devices", "list the Vulkan devices the loader sees");
 
   std::vector<sc::tool::Command> commands;
   for (auto add : {sc::tool::add_gate_commands, sc::tool::add_history_commands, sc::tool::add_dashboard_commands})
     for (auto& c : add(app)) commands.push_back(std::move(c));
 
-  CLI11_PARSE(app, argc, argv);
-  int rc = 0;
+  // Not CLI11_PARSE: it exits with CLI11's own codes (105 and up) where a usage error is 2.
   try {
-    const auto chosen = std::find_if(commands.begin(), commands.end(), [](const auto& c) { return bool(*c.app); });
-    if (*run_cmd) {
-      rc = sc::tool::run_suite(run_options, nullptr);
-    } else if (chosen != commands.end()) {
-      rc = chosen->run();
-    } else if (*list_cmd) {
-      for (const auto* f : sc::Registry::global().match(filter))
-        std::printf("%-16s %-22s %s\n", f->name().c_str(), f->file.c_str(), f->domain_note.c_str());
-    } else {
-      for (const auto& d : sc::Context::list_devices()) std::printf("%s\n", d.c_str());
-    }
-  } catch (const sc::NoDriverError& e) {
-    std::fprintf(stderr, "shaderconf: %s\n", e.what());
-    rc = 2;
+    app.parse(argc, argv);
+  } catch (const CLI::ParseError& e) {
+    if (e.get_exit_code() == int(CLI::ExitCodes::Success)) return app.exit(e);  // --help
+    print_error(e.what() + std::string(" (see --help)"));
+    return 2;
+  }
+  const auto chosen = std::find_if(commands.begin(), commands.end(), [](const auto& c) { return bool(*c.app); });
+  if (*run_cmd) return sc::tool::run_suite(run_options, nullptr);
+  if (chosen != commands.end()) return chosen->run();
+  if (*list_cmd) {
+    check_filter(filter);
+    for (const auto* f : sc::Registry::global().match(filter))
+      std::printf("%-16s %-22s %s\n", f->name().c_str(), f->file.c_str(), f->domain_note.c_str());
+    return 0;
+  }
+  for (const auto& d : sc::Context::list_devices()) std::printf("%s\n", d.c_str());
+  return 0;
+}
+
+}  // namespace
+
+int main(int argc, char** argv) {
+  sc::remove_temporary_files_on_signal();
+  int rc = 2;
+  // Every error is exit 2 and a message, never an abort: sc::Error is the harness's own,
+  // anything else (nlohmann's type errors, std::bad_alloc, filesystem errors) is a bug to
+  // report but still not a core dump.
+  try {
+    rc = run_main(argc, argv);
   } catch (const sc::Error& e) {
     std::fprintf(stderr, "shaderconf: %s\n", e.what());
-    rc = 2;
+  } catch (const std::exception& e) {
+    print_error(e.what());
+  } catch (...) {
+    print_error("an unknown exception");
   }
   sc::exit_process(rc);
 }
