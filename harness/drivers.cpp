@@ -1,11 +1,15 @@
 #include "harness/drivers.h"
 
+#include <algorithm>
+#include <cctype>
 #include <cstdio>
 #include <map>
 #include <set>
 #include <sstream>
 
 #include "harness/error.h"
+#include "harness/gate.h"
+#include "harness/schema.h"
 
 namespace sc {
 
@@ -18,11 +22,19 @@ std::string compact(double v) {
   return buf;
 }
 
-// The driver's short name: the results file's driver_id ("MESA_LLVMPIPE", "NVIDIA_PROPRIETARY")
-// and its version, which is what distinguishes two runs of one device.
+// The driver's short name: the results file's driver_id ("MESA_LLVMPIPE", "NVIDIA_PROPRIETARY";
+// validated as [A-Z0-9_]+, which needs no escaping: GitHub's Markdown takes no underscore inside
+// a word for emphasis) and its version, which is what distinguishes two runs of one device.
 std::string driver_label(const nlohmann::json& doc) {
-  const auto& d = doc.at("driver");
-  return d.value("driver_id", std::string("?")) + " " + d.value("driver_info", std::string());
+  const auto d = doc.value("driver", nlohmann::json::object());
+  return d.value("driver_id", std::string("?")) + " " + md_escape(d.value("driver_info", std::string()));
+}
+
+// A function id as a table cell: an identifier as it is (the README's table), anything else
+// escaped.
+std::string id_cell(const std::string& id) {
+  const bool identifier = std::all_of(id.begin(), id.end(), [](char c) { return std::isalnum((unsigned char)c) || c == '_'; });
+  return identifier ? id : md_escape(id);
 }
 
 }  // namespace
@@ -33,8 +45,7 @@ std::string driver_table_markdown(const std::vector<nlohmann::json>& results) {
   std::set<std::string> seen;
   std::vector<std::map<std::string, const nlohmann::json*>> by_id(results.size());
   for (size_t k = 0; k < results.size(); ++k) {
-    if (results[k].value("format", std::string()) != "shaderconf-results")
-      throw Error("drivers: document " + std::to_string(k + 1) + " is not a shaderconf results file");
+    validate_results(results[k], "drivers: document " + std::to_string(k + 1));
     for (const auto& f : results[k].at("functions")) {
       const std::string id = f.at("id").get<std::string>();
       if (seen.insert(id).second) ids.push_back(id);
@@ -51,7 +62,7 @@ std::string driver_table_markdown(const std::vector<nlohmann::json>& results) {
   for (size_t k = 0; k < results.size(); ++k) s << "--:|--:|--:|";
   s << "\n";
   for (const auto& id : ids) {
-    s << "| " << id << " |";
+    s << "| " << id_cell(id) << " |";
     for (size_t k = 0; k < results.size(); ++k) {
       const auto it = by_id[k].find(id);
       if (it == by_id[k].end()) {

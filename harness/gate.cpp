@@ -2,12 +2,16 @@
 
 #include <algorithm>
 #include <cmath>
+#include <cstdint>
+#include <cstdio>
 #include <map>
+#include <optional>
 #include <set>
 #include <sstream>
 
 #include "harness/dashboard.h"
 #include "harness/error.h"
+#include "harness/schema.h"
 
 namespace sc {
 
@@ -15,20 +19,10 @@ namespace {
 
 using nlohmann::json;
 
-void require_results(const json& doc) {
-  if (!doc.is_object() || doc.value("format", "") != "shaderconf-results")
-    throw Error("not a shaderconf results file (\"format\" is not \"shaderconf-results\")");
-  if (!doc.contains("functions") || !doc["functions"].is_array())
-    throw Error("results file without a \"functions\" array");
-}
+std::string name_of(const std::string& path, const char* kind) { return path.empty() ? kind : path; }
 
-void require_baseline(const json& doc) {
-  if (!doc.is_object() || doc.value("format", "") != "shaderconf-baseline")
-    throw Error("not a shaderconf baseline (\"format\" is not \"shaderconf-baseline\")");
-  if (!doc.contains("functions") || !doc["functions"].is_object())
-    throw Error("baseline without a \"functions\" object");
-}
-
+// The readers below run on validated documents (harness/schema.h): a field they read is
+// present where required and a non-negative JSON integer where it is a count.
 uint64_t u64(const json& j, const char* key) {
   const auto it = j.find(key);
   return it != j.end() && it->is_number() ? it->get<uint64_t>() : 0;
@@ -49,18 +43,30 @@ std::string signed_diff(uint64_t before, uint64_t after) {
 
 std::string pad(const std::string& s, size_t w) { return s.size() >= w ? s : s + std::string(w - s.size(), ' '); }
 
-std::string md_escape(const std::string& s) {
-  std::string out;
-  for (char c : s) {
-    if (c == '|' || c == '*' || c == '_' || c == '`' || c == '[' || c == ']' || c == '<' || c == '>')
-      out += '\\';
-    out += c;
-  }
-  return out;
+// A path or file name as Markdown code when it is made of ordinary path characters; anything
+// else (a backtick would end the code span, and backslash escapes do not work inside one) as
+// escaped text.
+std::string md_code(const std::string& s) {
+  const bool plain = !s.empty() && std::all_of(s.begin(), s.end(), [](char c) {
+    return std::isalnum((unsigned char)c) || c == '_' || c == '.' || c == '/' || c == '-' || c == '+';
+  });
+  return plain ? "`" + s + "`" : md_escape(s);
 }
 
-// The per-function record of the baseline: the results record without inputs, timings and
-// machine paths.
+std::optional<double> dispatch_of(const json& f) {
+  const auto it = f.find("dispatch_s");
+  if (it == f.end() || !it->is_number()) return std::nullopt;
+  return it->get<double>();
+}
+
+std::string seconds(double s) {
+  char buf[32];
+  std::snprintf(buf, sizeof buf, s < 10 ? "%.3g s" : "%.0f s", s);
+  return buf;
+}
+
+// The per-function record of the baseline: the results record without inputs, timings other
+// than the dispatch and machine paths.
 json baseline_record(const json& f) {
   json r = json::object();
   for (const char* k : {"function", "id", "file", "samples", "values", "stats", "histogram", "allowed",
@@ -70,6 +76,7 @@ json baseline_record(const json& f) {
     for (const char* k : {"verdict", "failed", "values"})
       if (f["strict"].contains(k)) r["strict"][k] = f["strict"][k];
   if (f.value("flaky", false)) r["flaky"] = true;
+  if (const auto t = dispatch_of(f)) r["dispatch_s"] = *t;
   return r;
 }
 
@@ -86,7 +93,28 @@ std::string verdict_note(const json& a) {
 }  // namespace
 
 uint64_t GateSlack::allowed_growth(uint64_t baseline) const {
-  return uint64_t(std::ceil(double(baseline) * relative));
+  // Converting a double of 2^64 or more to uint64_t is undefined behaviour: saturate.
+  const double g = std::ceil(double(baseline) * relative);
+  return g >= 18446744073709551616.0 ? UINT64_MAX : g > 0 ? uint64_t(g) : 0;
+}
+
+double time_limit(double baseline_s, uint64_t baseline_samples, uint64_t samples) {
+  const double scale = baseline_samples > 0 && samples > baseline_samples ? double(samples) / double(baseline_samples) : 1;
+  return kTimeFactor * baseline_s * scale + kTimeAllowanceS;
+}
+
+std::string md_escape(const std::string& s) {
+  std::string out;
+  for (char c : s) {
+    if (c == '\n' || c == '\r') {
+      out += ' ';
+      continue;
+    }
+    if (c == '|' || c == '*' || c == '_' || c == '`' || c == '[' || c == ']' || c == '<' || c == '>' || c == '\\')
+      out += '\\';
+    out += c;
+  }
+  return out;
 }
 
 std::string GateSlack::describe() const {
@@ -98,22 +126,33 @@ std::string GateSlack::describe() const {
 }
 
 std::string driver_key(const json& results) {
-  const json d = results.value("driver", json::object());
-  const std::string id = d.value("driver_id", "");
+  // Also called on documents nobody validated (the history's): every field is checked here.
+  const auto dit = results.is_object() ? results.find("driver") : results.end();
+  const json d = results.is_object() && dit != results.end() ? *dit : json::object();
+  if (!d.is_object()) throw Error("driver: expected an object, got " + d.dump().substr(0, 60));
+  std::string id;
+  if (const auto it = d.find("driver_id"); it != d.end()) {
+    if (!it->is_string() || !valid_driver_id(it->get<std::string>()))
+      throw Error("driver.driver_id: expected a Vulkan driver ID matching ^[A-Z0-9_]+$ (it names the baseline file), got " +
+                  it->dump().substr(0, 60));
+    id = it->get<std::string>();
+  }
   if (!id.empty() && id != "OTHER") return id;
-  std::string name = "OTHER_" + d.value("driver_name", "unknown");
+  const auto nit = d.find("driver_name");
+  std::string name = nit != d.end() && nit->is_string() && !nit->get<std::string>().empty() ? nit->get<std::string>() : "unknown";
+  name = "OTHER_" + name.substr(0, 64);
   for (char& c : name)
     if (!std::isalnum((unsigned char)c) && c != '_') c = '_';
   return name;
 }
 
 bool has_selection(const json& results) {
-  return results.contains("selection") && results["selection"].contains("functions");
+  return results.contains("selection") && results["selection"].is_object() && results["selection"].contains("functions");
 }
 
 std::vector<std::string> selected_ids(const json& results) {
   std::vector<std::string> ids;
-  if (results.contains("selection") && results["selection"].contains("functions")) {
+  if (has_selection(results)) {
     for (const auto& id : results["selection"]["functions"]) ids.push_back(id.get<std::string>());
     return ids;
   }
@@ -122,7 +161,13 @@ std::vector<std::string> selected_ids(const json& results) {
 }
 
 json make_baseline(const json& results, const json& previous) {
-  require_results(results);
+  validate_results(results, "results");
+  if (!previous.is_null()) {
+    validate_baseline(previous, "previous baseline");
+    if (driver_key(previous) != driver_key(results))
+      throw Error("the previous baseline is of driver " + driver_key(previous) + ", the results of " + driver_key(results) +
+                  ": a baseline holds one driver");
+  }
   json fns = json::object();
   std::set<std::string> selected;
   for (const auto& id : selected_ids(results)) selected.insert(id);
@@ -133,16 +178,30 @@ json make_baseline(const json& results, const json& previous) {
     for (const auto& [id, rec] : previous["functions"].items())
       if (!selected.count(id)) fns[id] = rec;
   }
-  for (const auto& f : results["functions"]) fns[f.value("id", "")] = baseline_record(f);
+  for (const auto& f : results["functions"]) {
+    json r = baseline_record(f);
+    // A recorded time that moved within a factor of kBaselineTimeKeep stays as it was: the
+    // gate allows 8x, so noise of 2x is no news, and a baseline diff of 37 changed times in
+    // every update would hide the change that matters.
+    const std::string id = f["id"];
+    if (previous.is_object() && previous["functions"].contains(id) && r.contains("dispatch_s")) {
+      if (const auto before = dispatch_of(previous["functions"][id])) {
+        const double now = r["dispatch_s"].get<double>();
+        if (now <= *before * kBaselineTimeKeep && now * kBaselineTimeKeep >= *before) r["dispatch_s"] = *before;
+      }
+    }
+    fns[id] = std::move(r);
+  }
   json slack = {{"relative", kDefaultRelativeSlack},
                 {"why", "the grid is deterministic, so run-to-run noise is zero; the slack is the "
                         "resolution of p99.9 above 4096 ULP (1/64-octave buckets)"}};
   if (previous.is_object() && previous.contains("slack")) slack = previous["slack"];
+  json driver = results.contains("driver") ? results["driver"] : json::object();
   json from = {{"created", results.value("created", "")}, {"glslang", results.value("glslang", "")}};
   if (results.contains("git")) from["git"] = results["git"];
   return {{"format", "shaderconf-baseline"},
           {"version", kBaselineVersion},
-          {"driver", results.value("driver", json::object())},
+          {"driver", driver},
           {"from_results", from},
           {"slack", slack},
           {"functions", fns}};
@@ -171,7 +230,14 @@ std::vector<std::string> describe_baseline_update(const json& previous, const js
     field("max ULP", stat(b, "max_ulp"), stat(a, "max_ulp"));
     field("p99.9 ULP", stat(b, "p999_ulp"), stat(a, "p999_ulp"));
     field("non-finite", stat(b, "nonfinite"), stat(a, "nonfinite"));
-    if (parts.empty() && a != b) parts.push_back("histogram or allowed-set statistics");
+    const auto tb = dispatch_of(b), ta = dispatch_of(a);
+    if (ta && !tb) parts.push_back("dispatch time recorded (" + seconds(*ta) + ")");
+    else if (tb && !ta) parts.push_back("dispatch time dropped (the results have none)");
+    else if (ta && tb && *ta != *tb) parts.push_back("dispatch " + seconds(*tb) + " -> " + seconds(*ta));
+    json b_rest = b, a_rest = a;
+    b_rest.erase("dispatch_s");
+    a_rest.erase("dispatch_s");
+    if (parts.empty() && a_rest != b_rest) parts.push_back("histogram or allowed-set statistics");
     if (parts.empty()) continue;
     std::string line = id + ": ";
     for (size_t i = 0; i < parts.size(); ++i) line += (i ? ", " : "") + parts[i];
@@ -180,30 +246,35 @@ std::vector<std::string> describe_baseline_update(const json& previous, const js
   return lines;
 }
 
-GateReport gate(const json& baseline, const json& results, const std::string& baseline_path) {
-  require_baseline(baseline);
-  require_results(results);
+GateReport gate(const json& baseline, const json& results, const std::string& baseline_path,
+                const std::string& results_path) {
+  validate_baseline(baseline, name_of(baseline_path, "baseline"));
+  validate_results(results, name_of(results_path, "results"));
   GateReport rep;
   const json drv = results.value("driver", json::object());
   rep.driver = drv.value("driver_name", "") + " " + drv.value("driver_info", "");
   rep.driver_key = driver_key(results);
   rep.baseline_path = baseline_path;
-  if (baseline.contains("slack")) rep.slack.relative = baseline["slack"].value("relative", kDefaultRelativeSlack);
+  if (baseline.contains("slack")) rep.slack.relative = baseline["slack"]["relative"].get<double>();
   const json bdrv = baseline.value("driver", json::object());
-  if (driver_key(json{{"driver", bdrv}}) != rep.driver_key)
-    rep.notes.push_back("the baseline is of driver " + driver_key(json{{"driver", bdrv}}) + ", the results of " +
-                        rep.driver_key);
-  else if (bdrv.value("driver_info", "") != drv.value("driver_info", ""))
+  // Another driver's statistics say nothing about this one's: comparing them would pass or
+  // fail by accident.
+  if (driver_key(baseline) != rep.driver_key)
+    throw Error(name_of(baseline_path, "the baseline") + " is the baseline of driver " + driver_key(baseline) + ", " +
+                name_of(results_path, "the results") + " are of driver " + rep.driver_key +
+                ": gate against that driver's baseline (golden/baseline/" + rep.driver_key + ".json)");
+  if (bdrv.value("driver_info", "") != drv.value("driver_info", ""))
     rep.notes.push_back("driver version differs: baseline " + bdrv.value("driver_info", "?") + ", results " +
                         drv.value("driver_info", "?") + " (update the baseline if the change is the driver's)");
 
   std::map<std::string, const json*> now;
-  for (const auto& f : results["functions"]) now[f.value("id", "")] = &f;
+  for (const auto& f : results["functions"]) now[f["id"].get<std::string>()] = &f;
   std::set<std::string> selected;
   for (const auto& id : selected_ids(results)) selected.insert(id);
+  const json& base_fns = baseline["functions"];
 
   std::vector<GateChange> worse, better;
-  for (const auto& [id, b] : baseline["functions"].items()) {
+  for (const auto& [id, b] : base_fns.items()) {
     const std::string file = b.value("file", "");
     if (has_selection(results) && !selected.count(id)) {
       rep.not_run.push_back(id);
@@ -223,7 +294,12 @@ GateReport gate(const json& baseline, const json& results, const std::string& ba
       worse.push_back({id, file, "flaky", verdict_of(b), verdict_of(a), "verdicts of identical runs differ: " + vs, true});
     } else if (was_pass && !is_pass) {
       worse.push_back({id, file, "verdict", verdict_of(b), verdict_of(a), verdict_note(a), true});
-    } else if (!was_pass && is_pass) {
+    } else if (!is_pass) {
+      // A failure the baseline recorded (baseline update --accept-failures) is still one: a
+      // green gate means every selected function passes.
+      worse.push_back({id, file, "verdict", verdict_of(b), verdict_of(a),
+                       verdict_note(a) + "; failing in the baseline too, which does not make it pass", true});
+    } else if (!was_pass) {
       better.push_back({id, file, "verdict", verdict_of(b), verdict_of(a), "", false});
     }
     const uint64_t bs = u64(b, "samples"), as = u64(a, "samples");
@@ -234,27 +310,58 @@ GateReport gate(const json& baseline, const json& results, const std::string& ba
     else if (an < bn) better.push_back({id, file, "non-finite", num(bn), num(an), signed_diff(bn, an) + " values", false});
     for (const auto& [key, label] : {std::pair{"max_ulp", "max ULP"}, std::pair{"p999_ulp", "p99.9 ULP"}}) {
       const uint64_t x = stat(b, key), y = stat(a, key), slack = rep.slack.allowed_growth(x);
-      if (y > x + slack)
+      if (y > x && y - x > slack)
         worse.push_back({id, file, label, num(x), num(y), signed_diff(x, y) + " ULP, slack " + num(slack), true});
       else if (y < x)
         better.push_back({id, file, label, num(x), num(y), signed_diff(x, y) + " ULP", false});
     }
+    // The time rule (gate.h): only where the baseline recorded a time.
+    const auto tb = dispatch_of(b), ta = dispatch_of(a);
+    if (tb && ta) {
+      const double limit = time_limit(*tb, bs, as);
+      if (*ta > limit) {
+        char note[160];
+        std::snprintf(note, sizeof note, "%.1fx the baseline's dispatch time, limit %s (8x + 0.5 s): an endless loop?",
+                      *tb > 0 ? *ta / *tb : INFINITY, seconds(limit).c_str());
+        worse.push_back({id, file, "time", seconds(*tb), seconds(*ta), note, true});
+      }
+    }
   }
-  for (const auto& [id, a] : now)
-    if (!baseline["functions"].contains(id)) rep.added.push_back(id);
+  // In the results but not in the baseline: reported, and judged by their own verdict.
+  for (const auto& a : results["functions"]) {
+    const std::string id = a["id"];
+    if (base_fns.contains(id)) continue;
+    rep.added.push_back(id);
+    if (!passes(a))
+      worse.push_back({id, a.value("file", ""), a.value("flaky", false) ? "flaky" : "verdict", "new", verdict_of(a),
+                       verdict_note(a) + " (not in the baseline, judged by its own verdict)", true});
+  }
+  // Selected, but neither run nor known: a mistyped name must not pass as "nothing to compare".
+  for (const auto& id : selected_ids(results))
+    if (!now.count(id) && !base_fns.contains(id))
+      worse.push_back({id, "", "function", "-", "missing",
+                       "selected, but in neither the results nor the baseline (an unknown function?)", true});
+  if (rep.compared.empty())
+    rep.failures.push_back("no function of the results was compared against the baseline (" +
+                           std::to_string(base_fns.size()) + " functions in it, " +
+                           std::to_string(results["functions"].size()) + " in the results): a gate that compares nothing passes nothing");
   rep.changes = std::move(worse);
   rep.changes.insert(rep.changes.end(), better.begin(), better.end());
   return rep;
 }
 
-std::vector<GateChange> flakes(const json& first, const json& second) {
-  require_results(first);
-  require_results(second);
+std::vector<GateChange> flakes(const json& first, const json& second, const std::string& first_path,
+                               const std::string& second_path) {
+  validate_results(first, name_of(first_path, "first results"));
+  validate_results(second, name_of(second_path, "second results"));
+  if (driver_key(first) != driver_key(second))
+    throw Error(name_of(second_path, "the second results") + " are of driver " + driver_key(second) + ", not " +
+                driver_key(first) + ": flakes compares two runs of one commit on one driver");
   std::map<std::string, const json*> other;
-  for (const auto& f : second["functions"]) other[f.value("id", "")] = &f;
+  for (const auto& f : second["functions"]) other[f["id"].get<std::string>()] = &f;
   std::vector<GateChange> out;
   for (const auto& a : first["functions"]) {
-    const std::string id = a.value("id", ""), file = a.value("file", "");
+    const std::string id = a["id"], file = a.value("file", "");
     const auto it = other.find(id);
     if (it == other.end()) continue;  // not run twice: nothing to say about its stability
     const json& b = *it->second;
@@ -304,6 +411,7 @@ std::string GateReport::table() const {
   s << "gate: " << driver << " (" << driver_key << ") against " << (baseline_path.empty() ? "the baseline" : baseline_path)
     << "\n      slack on max and p99.9: " << slack.describe() << "\n";
   for (const auto& n : notes) s << "note: " << n << "\n";
+  for (const auto& f : failures) s << "FAILED: " << f << "\n";
   size_t wid = 8, wfile = 4, wwhat = 4, wb = 8, wa = 3;
   for (const auto& c : changes) {
     wid = std::max(wid, c.id.size());
@@ -340,17 +448,18 @@ std::string GateReport::table() const {
 
 std::string GateReport::markdown(const std::string& dashboard_url) const {
   std::ostringstream s;
-  s << "### shaderconf gate " << (failed() ? "failed" : "passed") << " on " << md_escape(driver) << " (`" << driver_key
-    << "`)\n\n"
-    << compared.size() << " functions compared against `" << (baseline_path.empty() ? "baseline" : baseline_path)
-    << "`: **" << worse() << " worse**, " << better() << " better. Slack on max and p99.9: " << md_escape(slack.describe())
+  s << "### shaderconf gate " << (failed() ? "failed" : "passed") << " on " << md_escape(driver) << " ("
+    << md_code(driver_key) << ")\n\n"
+    << compared.size() << " functions compared against " << md_code(baseline_path.empty() ? "baseline" : baseline_path)
+    << ": **" << worse() << " worse**, " << better() << " better. Slack on max and p99.9: " << md_escape(slack.describe())
     << ".\n\n";
   for (const auto& n : notes) s << "> " << md_escape(n) << "\n\n";
+  for (const auto& f : failures) s << "> **failed:** " << md_escape(f) << "\n\n";
   if (!changes.empty()) {
     s << "| | function | file | what | baseline | now | change |\n|---|---|---|---|---|---|---|\n";
     for (const auto& c : changes)
       s << "| " << (c.worse ? "**worse**" : "better") << " | [" << md_escape(c.id) << "](" << dashboard_url << "#"
-        << dashboard_anchor(c.id) << ") | `" << c.file << "` | " << md_escape(c.what) << " | " << md_escape(c.before)
+        << dashboard_anchor(c.id) << ") | " << (c.file.empty() ? "" : md_code(c.file)) << " | " << md_escape(c.what) << " | " << md_escape(c.before)
         << " | " << md_escape(c.after) << " | " << md_escape(c.note) << " |\n";
     s << "\n";
   }

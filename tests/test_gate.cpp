@@ -169,16 +169,206 @@ TEST(Gate, TheBaselineMayStateItsOwnSlack) {
 
 TEST(Gate, RejectsDocumentsOfTheWrongKind) {
   try {
-    gate(base_results(), base_results());
+    gate(base_results(), base_results(), "b.json");
     FAIL() << "a results file taken as a baseline";
   } catch (const Error& e) {
-    EXPECT_NE(std::string(e.what()).find("not a shaderconf baseline"), std::string::npos) << e.what();
+    EXPECT_NE(std::string(e.what()).find("b.json: format: expected \"shaderconf-baseline\""), std::string::npos) << e.what();
   }
+}
+
+// Issue 12, item 2: a failing function absent from the baseline was listed as "new" and passed.
+TEST(Gate, AFailingNewFunctionFailsTheGate) {
+  for (const char* v : {"fail", "error"}) {
+    json doc = base_results();
+    doc["functions"].push_back(record("F_Schlick", v, 81, 9));
+    const GateReport r = gate(base(), doc);
+    EXPECT_TRUE(r.failed()) << r.table();
+    EXPECT_EQ(r.added, std::vector<std::string>{"F_Schlick"});
+    const GateChange* c = find_change(r, "F_Schlick", "verdict");
+    ASSERT_NE(c, nullptr) << r.table();
+    EXPECT_EQ(c->before, "new");
+    EXPECT_EQ(c->after, v);
+    EXPECT_NE(c->note.find("not in the baseline"), std::string::npos) << c->note;
+  }
+  // A flaky new function too.
+  json flaky = record("F_Schlick", "fail", 81, 9);
+  flaky["flaky"] = true;
+  flaky["repeat_verdicts"] = {"pass", "fail"};
+  json doc = base_results();
+  doc["functions"].push_back(flaky);
+  EXPECT_NE(find_change(gate(base(), doc), "F_Schlick", "flaky"), nullptr);
+}
+
+// A baseline with no functions passed everything.
+TEST(Gate, AnEmptyBaselinePassesNothing) {
+  json empty = base();
+  empty["functions"] = json::object();
+  const GateReport passing = gate(empty, base_results());
+  EXPECT_TRUE(passing.failed()) << passing.table();
+  ASSERT_EQ(passing.failures.size(), 1u);
+  EXPECT_NE(passing.table().find("FAILED: no function of the results was compared"), std::string::npos) << passing.table();
+  EXPECT_NE(passing.markdown("d.html").find("**failed:**"), std::string::npos);
+  const GateReport failing =
+      gate(empty, results({record("D_GGX", "fail", 2807, 1736), record("Fd_Lambert", "pass", 0, 0)}));
+  EXPECT_NE(find_change(failing, "D_GGX", "verdict"), nullptr) << failing.table();
+}
+
+TEST(Gate, APartialBaselineCannotPassAFailure) {
+  const json partial = make_baseline(results({record("D_GGX", "pass", 2807, 1736)}), json());
+  const GateReport r = gate(partial, results({record("D_GGX", "pass", 2807, 1736), record("Fd_Lambert", "fail", 9, 9)}));
+  EXPECT_TRUE(r.failed()) << r.table();
+  EXPECT_NE(find_change(r, "Fd_Lambert", "verdict"), nullptr) << r.table();
+}
+
+// A failure recorded with baseline update --accept-failures does not pass the gate either.
+TEST(Gate, AKnownFailureStillFailsTheGate) {
+  const json b = make_baseline(results({record("D_GGX", "fail", 4000, 2000), record("Fd_Lambert", "pass", 0, 0)}), json());
+  const GateReport r = gate(b, results({record("D_GGX", "fail", 4000, 2000), record("Fd_Lambert", "pass", 0, 0)}));
+  EXPECT_TRUE(r.failed()) << r.table();
+  const GateChange* c = find_change(r, "D_GGX", "verdict");
+  ASSERT_NE(c, nullptr) << r.table();
+  EXPECT_NE(c->note.find("failing in the baseline too"), std::string::npos) << c->note;
+}
+
+// A selection of unknown names compared 0 functions and passed.
+TEST(Gate, ASelectionOfUnknownNamesFails) {
+  json doc = base_results();
+  doc["selection"] = {{"functions", {"D_GGX", "Fd_Lambert", "D_GGXX"}}};
+  GateReport r = gate(base(), doc);
+  EXPECT_TRUE(r.failed()) << r.table();
+  const GateChange* c = find_change(r, "D_GGXX", "function");
+  ASSERT_NE(c, nullptr) << r.table();
+  EXPECT_NE(c->note.find("in neither the results nor the baseline"), std::string::npos) << c->note;
+  // Only unknown names: nothing ran, nothing compared.
+  json none = results({});
+  none["selection"] = {{"functions", {"nope"}}};
+  r = gate(base(), none);
+  EXPECT_TRUE(r.failed()) << r.table();
+  EXPECT_NE(find_change(r, "nope", "function"), nullptr) << r.table();
+  EXPECT_FALSE(r.failures.empty());
+  // A selected function that is in neither the baseline nor the results is missing even when
+  // everything else passes; one in the baseline but not run already was.
+  doc["selection"]["functions"] = {"D_GGX"};
+  doc["functions"] = {record("D_GGX", "pass", 2807, 1736)};
+  EXPECT_FALSE(gate(base(), doc).failed());
+}
+
+TEST(Gate, ABaselineOfAnotherDriverIsAnError) {
+  json other = base_results();
+  other["driver"]["driver_id"] = "NVIDIA_PROPRIETARY";
+  try {
+    gate(base(), other, "b/MESA_LLVMPIPE.json", "nvidia.json");
+    FAIL() << "a baseline of another driver was compared";
+  } catch (const Error& e) {
+    EXPECT_NE(std::string(e.what()).find("b/MESA_LLVMPIPE.json is the baseline of driver MESA_LLVMPIPE, nvidia.json are of "
+                                         "driver NVIDIA_PROPRIETARY"),
+              std::string::npos)
+        << e.what();
+  }
+  EXPECT_THROW(flakes(base_results(), other), Error);
+}
+
+json timed(json r, double dispatch_s) {
+  r["dispatch_s"] = dispatch_s;
+  return r;
+}
+
+// Issue 12, item 6: an endless loop in D_GGX took 20.3 s instead of 0.49 s on lavapipe, and
+// passed. The rule (gate.h): worse when now > 8 x baseline + 0.5 s.
+TEST(Gate, ADispatchTimeFarBeyondTheBaselineIsWorse) {
+  const json b = make_baseline(results({timed(record("D_GGX", "pass", 2807, 1736), 0.49), record("Fd_Lambert", "pass", 0, 0)}), json());
+  EXPECT_DOUBLE_EQ(b["functions"]["D_GGX"]["dispatch_s"].get<double>(), 0.49);
+  EXPECT_DOUBLE_EQ(time_limit(0.49, 1, 1), 8 * 0.49 + 0.5);
+  auto run = [&](double now) {
+    return gate(b, results({timed(record("D_GGX", "pass", 2807, 1736), now), timed(record("Fd_Lambert", "pass", 0, 0), 30)}));
+  };
+  const GateReport slow = run(20.3);
+  EXPECT_TRUE(slow.failed()) << slow.table();
+  const GateChange* c = find_change(slow, "D_GGX", "time");
+  ASSERT_NE(c, nullptr) << slow.table();
+  EXPECT_EQ(c->before, "0.49 s");
+  EXPECT_EQ(c->after, "20 s");
+  EXPECT_NE(c->note.find("41.4x"), std::string::npos) << c->note;
+  // Noise of a loaded machine (3x) and a bit beyond is not; Fd_Lambert's baseline has no time.
+  EXPECT_FALSE(run(1.5).failed()) << run(1.5).table();
+  EXPECT_FALSE(run(4.4).failed());
+  EXPECT_TRUE(run(4.43).failed());
+  // Twice the samples may take twice the time.
+  const GateReport more = gate(b, results({timed(record("D_GGX", "pass", 2807, 1736, 2u << 20), 8.0), record("Fd_Lambert", "pass", 0, 0)}));
+  EXPECT_EQ(find_change(more, "D_GGX", "time"), nullptr) << more.table();
+}
+
+// The baseline diff stays quiet: a time within a factor of 2 is kept as it was.
+TEST(Baseline, RecordsDispatchTimesAndKeepsThemWithinAFactorOfTwo) {
+  const json prev = make_baseline(results({timed(record("D_GGX", "pass", 2807, 1736), 0.49)}), json());
+  const json noisy = make_baseline(results({timed(record("D_GGX", "pass", 2807, 1736), 0.9)}), prev);
+  EXPECT_DOUBLE_EQ(noisy["functions"]["D_GGX"]["dispatch_s"].get<double>(), 0.49);
+  EXPECT_EQ(noisy, prev);
+  EXPECT_TRUE(describe_baseline_update(prev, noisy).empty());
+  EXPECT_DOUBLE_EQ(make_baseline(results({timed(record("D_GGX", "pass", 2807, 1736), 0.25)}), prev)["functions"]["D_GGX"]["dispatch_s"].get<double>(), 0.49);
+  const json slower = make_baseline(results({timed(record("D_GGX", "pass", 2807, 1736), 1.2)}), prev);
+  EXPECT_DOUBLE_EQ(slower["functions"]["D_GGX"]["dispatch_s"].get<double>(), 1.2);
+  EXPECT_EQ(describe_baseline_update(prev, slower), std::vector<std::string>{"D_GGX: dispatch 0.49 s -> 1.2 s"});
+  // A baseline written before times were recorded gains them, and says so.
+  const json untimed = make_baseline(results({record("D_GGX", "pass", 2807, 1736)}), json());
+  EXPECT_EQ(describe_baseline_update(untimed, prev), std::vector<std::string>{"D_GGX: dispatch time recorded (0.49 s)"});
+}
+
+// ceil(x * relative) of a count near 2^64 is 2^64 as a double, and x + slack wrapped around.
+TEST(Gate, SlackNearTheTopOfTheRangeNeitherOverflowsNorWraps) {
+  GateSlack all{1.0};
+  EXPECT_EQ(all.allowed_growth(UINT64_MAX), UINT64_MAX);
+  json b = make_baseline(results({record("D_GGX", "pass", uint64_t(1) << 63, 1736)}), json());
+  b["slack"]["relative"] = 1.0;
+  const GateReport r = gate(b, results({record("D_GGX", "pass", (uint64_t(1) << 63) + 5, 1736)}));
+  EXPECT_EQ(find_change(r, "D_GGX", "max ULP"), nullptr) << r.table();
+  const GateReport top = gate(base(), results({record("D_GGX", "pass", UINT64_MAX, 1736), record("Fd_Lambert", "pass", 0, 0)}));
+  EXPECT_NE(find_change(top, "D_GGX", "max ULP"), nullptr) << top.table();
+}
+
+// The validation runs inside the gate too: a forged document cannot reach the comparison.
+TEST(Gate, ValidatesBothDocuments) {
+  json doc = base_results();
+  doc["functions"][0]["stats"]["max_ulp"] = "abc";
+  EXPECT_THROW(gate(base(), doc), Error);
+  doc = base_results();
+  doc["functions"][1]["failed"] = 1047066;  // "pass" with failures
+  EXPECT_THROW(gate(base(), doc), Error);
+  doc = base_results();
+  doc["functions"].push_back(record("D_GGX", "pass", 0, 0));
+  EXPECT_THROW(gate(base(), doc), Error);
+  json b = base();
+  b["slack"] = "x";
+  EXPECT_THROW(gate(b, base_results()), Error);
+  EXPECT_THROW(make_baseline(json::array(), json()), Error);
+  EXPECT_THROW(flakes(base_results(), json("x")), Error);
+}
+
+TEST(Gate, MarkdownEscapesTextFromTheResults) {
+  json doc = base_results();
+  doc["driver"]["driver_info"] = "Mesa | <img src=x> [a](b)\n# title";
+  doc["driver"]["driver_name"] = "llvm`pipe";
+  json odd = record("F_new", "fail", 1, 1);
+  odd["file"] = "common/x`|y.glsl";
+  doc["functions"].push_back(odd);
+  const std::string md = gate(base(), doc).markdown("d.html");
+  EXPECT_NE(md.find("Mesa \\| \\<img"), std::string::npos) << md;
+  EXPECT_EQ(md.find("[a](b)"), std::string::npos) << md;
+  EXPECT_EQ(md.find("\n# title"), std::string::npos) << md;
+  EXPECT_NE(md.find("llvm\\`pipe"), std::string::npos) << md;
+  EXPECT_NE(md.find("| common/x\\`\\|y.glsl |"), std::string::npos) << md;
+  EXPECT_NE(md.find("(`MESA_LLVMPIPE`)"), std::string::npos) << md;
 }
 
 TEST(Gate, DriverKeyNamesTheBaselineFile) {
   EXPECT_EQ(driver_key(base_results()), "MESA_LLVMPIPE");
   EXPECT_EQ(driver_key(json{{"driver", {{"driver_id", "OTHER"}, {"driver_name", "Some GPU/2"}}}}), "OTHER_Some_GPU_2");
+  // Issue 12, item 4: only ever [A-Za-z0-9_]+, whatever the document says.
+  EXPECT_THROW(driver_key(json{{"driver", {{"driver_id", "../../escaped"}}}}), Error);
+  EXPECT_THROW(driver_key(json{{"driver", "x"}}), Error);
+  EXPECT_EQ(driver_key(json{{"driver", {{"driver_id", "OTHER"}, {"driver_name", "../../x"}}}}), "OTHER_______x");
+  EXPECT_EQ(driver_key(json{{"driver", {{"driver_name", ""}}}}), "OTHER_unknown");
+  EXPECT_EQ(driver_key(json{{"driver", {{"driver_name", std::string(500, 'a')}}}}).size(), 6u + 64u);
 }
 
 TEST(Baseline, KeepsStatisticsDropsTimingsAndInputs) {
@@ -224,13 +414,18 @@ TEST(Flakes, RepeatedRunsWithDifferentVerdictsMergeIntoAFlakyFailure) {
   EXPECT_EQ(m["stats"]["max_ulp"], 9000);
   EXPECT_EQ(m["repeat_verdicts"], json({"pass", "fail"}));
   EXPECT_FALSE(merge_repeats({record("D_GGX", "pass", 2807, 1736), record("D_GGX", "pass", 2807, 1736)})["flaky"].get<bool>());
-  // Never silently passed: even a flaky record whose worst verdict were "pass" fails the gate.
-  json flaky_pass = record("D_GGX", "pass", 2807, 1736);
-  flaky_pass["flaky"] = true;
-  flaky_pass["repeat_verdicts"] = {"pass", "error"};
-  const GateReport r = gate(base(), results({flaky_pass, record("Fd_Lambert", "pass", 0, 0)}));
+  // Never silently passed: a flaky record fails the gate, and one whose verdict claims
+  // "pass" although a repeat did not is not a results record at all.
+  json flaky = record("D_GGX", "error", 2807, 1736);
+  flaky["flaky"] = true;
+  flaky["repeat_verdicts"] = {"pass", "error"};
+  const GateReport r = gate(base(), results({flaky, record("Fd_Lambert", "pass", 0, 0)}));
   ASSERT_NE(find_change(r, "D_GGX", "flaky"), nullptr) << r.table();
   EXPECT_TRUE(r.failed());
+  json flaky_pass = flaky;
+  flaky_pass["verdict"] = "pass";
+  flaky_pass["failed"] = 0;
+  EXPECT_THROW(gate(base(), results({flaky_pass, record("Fd_Lambert", "pass", 0, 0)})), Error);
 }
 
 // The affected-test selection on a hand-made include graph.
@@ -388,6 +583,66 @@ TEST(GateTool, TheCommittedLavapipeBaselineExists) {
   EXPECT_EQ(b["format"], "shaderconf-baseline");
   EXPECT_EQ(b["driver"]["driver_id"], "MESA_LLVMPIPE");
   for (const char* id : {"D_GGX", "V_SmithGGX", "F_Schlick", "Fd_Lambert"}) EXPECT_TRUE(b["functions"].contains(id)) << id;
+}
+
+// Issue 12, item 4: `baseline update` wrote outside the baseline directory for a driver_id of
+// "../../escaped", and `gate` read a baseline the results file chose.
+TEST(GateTool, ADriverIdCannotLeadOutOfTheBaselineDirectory) {
+  TempDir tmp;
+  const fs::path dir = tmp.path() / "a" / "b" / "baseline";
+  fs::create_directories(dir);
+  json doc = base_results();
+  doc["driver"]["driver_id"] = "../../escaped";
+  const fs::path res = tmp.path() / "r.json";
+  std::ofstream(res) << doc.dump();
+  for (const std::string cmd : {"baseline update ", "gate "}) {
+    const ToolRun r = run_tool(cmd + res.string() + " --baseline " + dir.string());
+    EXPECT_EQ(r.rc, 2) << r.output;
+    EXPECT_NE(r.output.find(res.string() + ": driver.driver_id: expected a Vulkan driver ID"), std::string::npos) << r.output;
+  }
+  for (const auto& e : fs::recursive_directory_iterator(tmp.path()))
+    EXPECT_NE(e.path().filename(), "escaped.json") << e.path();
+  EXPECT_TRUE(fs::is_empty(dir));
+}
+
+// Issue 12, item 5: valid JSON of the wrong shape aborted gate, baseline update and drivers
+// (exit 134); so did a directory given as the file.
+TEST(GateTool, DocumentsOfTheWrongShapeExitWithTwoAndAClearLine) {
+  TempDir tmp;
+  const fs::path bl = tmp.path() / "baseline";
+  const fs::path good = tmp.path() / "good.json";
+  std::ofstream(good) << base_results().dump();
+  ASSERT_EQ(run_tool("baseline update " + good.string() + " --baseline " + bl.string()).rc, 0);
+  json driver_x = base_results();
+  driver_x["driver"] = "x";
+  const std::vector<std::pair<std::string, std::string>> docs = {
+      {"[]", "top level: expected an object"},
+      {"\"shaderconf-results\"", "top level: expected an object"},
+      {driver_x.dump(), "driver: expected an object, got \"x\""},
+  };
+  std::vector<fs::path> files;
+  for (size_t i = 0; i < docs.size(); ++i) {
+    files.push_back(tmp.path() / ("bad" + std::to_string(i) + ".json"));
+    std::ofstream(files.back()) << docs[i].first;
+  }
+  files.push_back(tmp.path() / "dir.json");
+  fs::create_directory(files.back());
+  for (size_t i = 0; i < files.size(); ++i) {
+    const std::string expected = i < docs.size() ? files[i].string() + ": " + docs[i].second : files[i].string() + ": is a directory";
+    for (const std::string cmd : {"gate ", "baseline update ", "drivers "}) {
+      const ToolRun r = run_tool(cmd + files[i].string() + (cmd == "drivers " ? "" : " --baseline " + bl.string()));
+      EXPECT_EQ(r.rc, 2) << r.output;
+      EXPECT_NE(r.output.find(expected), std::string::npos) << expected << "\n" << r.output;
+    }
+  }
+  // A baseline with a string slack.
+  const fs::path bfile = bl / "MESA_LLVMPIPE.json";
+  json b = json::parse(read_text(bfile));
+  b["slack"] = "x";
+  std::ofstream(bfile) << b.dump();
+  const ToolRun r = run_tool("gate " + good.string() + " --baseline " + bl.string());
+  EXPECT_EQ(r.rc, 2) << r.output;
+  EXPECT_NE(r.output.find(bfile.string() + ": slack: expected an object, got \"x\""), std::string::npos) << r.output;
 }
 
 }  // namespace

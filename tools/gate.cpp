@@ -13,6 +13,7 @@
 #include "harness/gate.h"
 #include "harness/registry.h"
 #include "harness/results.h"
+#include "harness/schema.h"
 #include "tools/commands.h"
 
 namespace sc::tool {
@@ -22,10 +23,19 @@ using nlohmann::json;
 
 namespace {
 
+// The baseline of the results' driver. Its name comes from the results file, so it is
+// checked to be a plain file name in the baseline directory: driver_key() gives only
+// [A-Za-z0-9_]+, and this refuses anything else (a "../../escaped" driver_id would otherwise
+// have written outside it). A --baseline FILE.json is the user's choice and used as given.
 fs::path baseline_file(const std::string& option, const json& results) {
   fs::path p = option.empty() ? source_dir() / "golden" / "baseline" : fs::path(option);
-  if (p.extension() != ".json") p /= driver_key(results) + ".json";
-  return p;
+  if (p.extension() == ".json") return p;
+  const std::string key = driver_key(results);
+  const fs::path name = key + ".json";
+  if (key.empty() || key.find_first_not_of("ABCDEFGHIJKLMNOPQRSTUVWXYZabcdefghijklmnopqrstuvwxyz0123456789_") !=
+                         std::string::npos || name.has_parent_path() || name != name.filename())
+    throw Error("driver key " + json(key).dump() + " cannot name a file in the baseline directory " + p.string());
+  return p / name;
 }
 
 // The functions affected by `paths` or by the changes since `since`, printed with the reasons.
@@ -48,7 +58,7 @@ Affected affected_of(const std::string& since, const std::vector<std::string>& p
 // Results: the given file, or a fresh run (which prints its table and records its history).
 int results_of(const std::vector<std::string>& files, RunOptions& run, json* doc) {
   if (!files.empty()) {
-    *doc = read_json_file(files.front());
+    *doc = read_results_file(files.front());
     return 0;
   }
   const int rc = run_suite(run, doc);
@@ -108,9 +118,10 @@ std::vector<Command> add_gate_commands(CLI::App& app) {
                      if (!fs::exists(bpath))
                        throw Error("no baseline for driver " + driver_key(results) + " at " + bpath.string() +
                                    "; create it with `shaderconf baseline update` (and commit it)");
-                     GateReport rep = gate(read_json_file(bpath), results, bpath.string());
+                     const std::string rpath = o->files.empty() ? "the fresh run" : o->files.front();
+                     GateReport rep = gate(read_baseline_file(bpath), results, bpath.string(), rpath);
                      if (o->files.size() == 2) {
-                       const auto fl = flakes(results, read_json_file(o->files[1]));
+                       const auto fl = flakes(results, read_results_file(o->files[1]), rpath, o->files[1]);
                        rep.changes.insert(rep.changes.begin(), fl.begin(), fl.end());
                      }
                      std::printf("\n%s", rep.table().c_str());
@@ -137,7 +148,8 @@ std::vector<Command> add_gate_commands(CLI::App& app) {
     cmd->add_option("results", o->files, "results file; none: run the suite now")->expected(0, 1);
     cmd->add_option("--baseline", o->baseline, "baseline file, or the directory of them (default: golden/baseline/)");
     cmd->add_flag("--accept-failures", o->accept_failures,
-                  "write the baseline even though functions fail or are flaky (a driver with known bugs)");
+                  "write the baseline even though functions fail or are flaky (a driver with known bugs; the gate "
+                  "still fails while they do)");
     add_run_options(cmd, o->run);
     out.push_back({cmd, [o]() -> int {
                      json results;
@@ -152,7 +164,7 @@ std::vector<Command> add_gate_commands(CLI::App& app) {
                                    " (--accept-failures records them as they are)");
                      }
                      const fs::path bpath = baseline_file(o->baseline, results);
-                     const json previous = fs::exists(bpath) ? read_json_file(bpath) : json();
+                     const json previous = fs::exists(bpath) ? read_baseline_file(bpath) : json();
                      const json next = make_baseline(results, previous);
                      const auto lines = describe_baseline_update(previous, next);
                      std::printf("baseline %s%s:\n", bpath.c_str(), previous.is_null() ? " (new)" : "");
@@ -218,7 +230,7 @@ std::vector<Command> add_gate_commands(CLI::App& app) {
                          if (e.path().extension() == ".json") paths.push_back(e.path().string());
                      std::sort(paths.begin(), paths.end());
                      std::vector<json> docs;
-                     for (const auto& p : paths) docs.push_back(read_json_file(p));
+                     for (const auto& p : paths) docs.push_back(read_results_file(p));
                      std::printf("%s", driver_table_markdown(docs).c_str());
                      return 0;
                    }});

@@ -9,14 +9,19 @@ namespace {
 
 nlohmann::json doc(const std::string& driver_id, const std::string& info, nlohmann::json functions) {
   return {{"format", "shaderconf-results"},
+          {"version", 1},
           {"driver", {{"driver_id", driver_id}, {"driver_info", info}}},
           {"functions", std::move(functions)}};
 }
 
-nlohmann::json fn(const std::string& id, double max, double p999, int used, const std::string& verdict = "pass") {
+nlohmann::json fn(const std::string& id, uint64_t max, uint64_t p999, int used, const std::string& verdict = "pass") {
   return {{"id", id},
+          {"file", "common/brdf.glsl"},
+          {"samples", 1024},
+          {"values", 1024},
+          {"failed", verdict == "pass" ? 0 : 3},
           {"verdict", verdict},
-          {"stats", {{"max_ulp", max}, {"p999_ulp", p999}}},
+          {"stats", {{"max_ulp", max}, {"p999_ulp", p999}, {"nonfinite", 0}}},
           {"used", {{"p99_pct", used}}}};
 }
 
@@ -39,6 +44,20 @@ TEST(Drivers, one_row_per_function_and_a_column_group_per_driver) {
 TEST(Drivers, a_file_that_is_not_a_results_file_is_an_error) {
   EXPECT_THROW(driver_table_markdown({nlohmann::json{{"format", "shaderconf-baseline"}}}), Error);
   EXPECT_THROW(driver_table_markdown({}), Error);
+  // Issue 12: valid JSON of the wrong shape (driver.at() and stats.value() aborted on these).
+  EXPECT_THROW(driver_table_markdown({nlohmann::json::array()}), Error);
+  auto a = doc("MESA_LLVMPIPE", "Mesa", {fn("D_GGX", 1, 1, 1)});
+  a["driver"] = "x";
+  EXPECT_THROW(driver_table_markdown({a}), Error);
+  a = doc("MESA_LLVMPIPE", "Mesa", {fn("D_GGX", 1, 1, 1)});
+  a["functions"][0]["stats"]["max_ulp"] = "abc";
+  EXPECT_THROW(driver_table_markdown({a}), Error);
+}
+
+TEST(Drivers, text_from_the_results_is_escaped) {
+  const std::string t = driver_table_markdown({doc("MESA_LLVMPIPE", "Mesa | <b>", {fn("a|b", 1, 1, 1)})});
+  EXPECT_NE(t.find("MESA_LLVMPIPE Mesa \\| \\<b\\> max"), std::string::npos) << t;
+  EXPECT_NE(t.find("| a\\|b |"), std::string::npos) << t;
 }
 
 }  // namespace

@@ -1,0 +1,269 @@
+// harness/schema.h: strict validation of results files and baselines. Each wrong document of
+// issue 12 (items 3 and 5) is a mutation of a real results file, golden/results/, and must be
+// an sc::Error naming the file and the JSON path of the field, never a silent 0.
+#include <gtest/gtest.h>
+
+#include <fstream>
+
+#include "harness/error.h"
+#include "harness/gate.h"
+#include "harness/results.h"
+#include "harness/schema.h"
+#include "tests/tool_run.h"
+
+namespace sc::testing {
+namespace {
+
+using nlohmann::json;
+namespace fs = std::filesystem;
+
+const fs::path kSource = SHADERCONF_SOURCE_DIR;
+
+json golden(const std::string& name) { return json::parse(read_text(kSource / "golden" / name)); }
+json lavapipe() { return golden("results/MESA_LLVMPIPE.json"); }
+
+// The message of the sc::Error that validating `doc` throws ("" when it passes).
+std::string error_of(void (*validate)(const json&, const std::string&), const json& doc, const std::string& source) {
+  try {
+    validate(doc, source);
+  } catch (const Error& e) {
+    return e.what();
+  }
+  return "";
+}
+std::string results_error(const json& doc) { return error_of(validate_results, doc, "results.json"); }
+std::string baseline_error(const json& doc) { return error_of(validate_baseline, doc, "baseline.json"); }
+
+TEST(Schema, RealResultsFilesAndBaselinesAreValid) {
+  for (const char* f : {"results/MESA_LLVMPIPE.json", "results/NVIDIA_PROPRIETARY.json"})
+    EXPECT_EQ(results_error(golden(f)), "") << f;
+  for (const char* f : {"baseline/MESA_LLVMPIPE.json", "baseline/NVIDIA_PROPRIETARY.json"})
+    EXPECT_EQ(baseline_error(golden(f)), "") << f;
+  // The baseline made from a real results file is valid too.
+  EXPECT_EQ(baseline_error(make_baseline(lavapipe(), json())), "");
+}
+
+TEST(Schema, TheVersionIsTheOneTheResultsFileIsWrittenWith) { EXPECT_EQ(kResultsFormatVersion, kResultsVersion); }
+
+// Issue 12, item 3: stats that are strings, null, booleans or missing were read as 0.
+TEST(Schema, StatisticsThatAreNotNonNegativeIntegersAreErrors) {
+  const std::vector<std::pair<json, std::string>> cases = {
+      {"abc", "got \"abc\""}, {nullptr, "got null"}, {true, "got true"}, {-1, "got -1"}, {1e30, "got 1e+30"},
+      {2.5, "got 2.5"},       {json::object(), "got an object"}};
+  for (const char* key : {"max_ulp", "p999_ulp", "nonfinite", "p99_ulp"})
+    for (const auto& [value, got] : cases) {
+      json doc = lavapipe();
+      doc["functions"][3]["stats"][key] = value;
+      EXPECT_EQ(results_error(doc), std::string("results.json: functions[3].stats.") + key +
+                                        ": expected a non-negative integer, " + got);
+    }
+  for (const char* key : {"max_ulp", "p999_ulp", "nonfinite"}) {
+    json doc = lavapipe();
+    doc["functions"][0]["stats"].erase(key);
+    EXPECT_EQ(results_error(doc), std::string("results.json: functions[0].stats.") + key + ": missing (a required field)");
+  }
+}
+
+// samples of -1 or 1e30 became 2^64 - 1 (and converting 1e30 to an integer is undefined).
+TEST(Schema, CountsOfMinusOneOr1e30AreErrors) {
+  for (const char* key : {"samples", "values", "failed"})
+    for (const json& v : {json(-1), json(1e30), json("7")}) {
+      json doc = lavapipe();
+      doc["functions"][1][key] = v;
+      const std::string e = results_error(doc);
+      EXPECT_NE(e.find(std::string("functions[1].") + key + ": expected a non-negative integer"), std::string::npos) << e;
+    }
+}
+
+TEST(Schema, EveryFieldTheGateReadsIsRequired) {
+  for (const char* key : {"id", "file", "verdict", "samples", "values", "failed", "stats"}) {
+    json doc = lavapipe();
+    doc["functions"][2].erase(key);
+    EXPECT_EQ(results_error(doc), std::string("results.json: functions[2].") + key + ": missing (a required field)");
+  }
+  json doc = lavapipe();
+  doc.erase("functions");
+  EXPECT_EQ(results_error(doc), "results.json: functions: missing (a required field)");
+}
+
+TEST(Schema, OptionalFieldsHaveTheirTypesWhenPresent) {
+  auto error_with = [](const char* key, json v) {
+    json doc = lavapipe();
+    doc["functions"][0][key] = std::move(v);
+    return results_error(doc);
+  };
+  EXPECT_NE(error_with("dispatch_s", "fast").find("functions[0].dispatch_s: expected a non-negative number"), std::string::npos);
+  EXPECT_NE(error_with("dispatch_s", -0.5).find("dispatch_s"), std::string::npos);
+  EXPECT_NE(error_with("wall_s", nullptr).find("functions[0].wall_s"), std::string::npos);
+  EXPECT_NE(error_with("flaky", "yes").find("functions[0].flaky: expected true or false"), std::string::npos);
+  EXPECT_NE(error_with("histogram", json::array()).find("functions[0].histogram: expected an object"), std::string::npos);
+  EXPECT_NE(error_with("error", 3).find("functions[0].error: expected a string"), std::string::npos);
+  json doc = lavapipe();
+  doc["functions"][0]["histogram"]["counts"][5] = -3;
+  EXPECT_EQ(results_error(doc), "results.json: functions[0].histogram.counts[5]: expected a non-negative integer, got -3");
+  doc = lavapipe();
+  doc["functions"][0]["largest_errors"][0]["inputs"]["NdotH"] = 0.5;
+  EXPECT_EQ(results_error(doc), "results.json: functions[0].largest_errors[0].inputs.NdotH: expected a string (hex), got 0.5");
+  doc = lavapipe();
+  doc["summary"]["passed"] = "all";
+  EXPECT_EQ(results_error(doc), "results.json: summary.passed: expected a non-negative integer, got \"all\"");
+}
+
+// A function listed twice (fail, then pass) took the last record.
+TEST(Schema, AFunctionListedTwiceIsAnError) {
+  json doc = lavapipe();
+  json failing = doc["functions"][0];
+  failing["verdict"] = "fail";
+  failing["failed"] = 12;
+  doc["functions"].insert(doc["functions"].begin(), failing);
+  EXPECT_EQ(results_error(doc),
+            "results.json: functions[1].id: \"D_GGX\" is listed twice (also functions[0]): which record would count?");
+}
+
+// "verdict": "pass" with 1,047,066 failed values passed the gate.
+TEST(Schema, AVerdictThatContradictsTheCountsIsAnError) {
+  json doc = lavapipe();
+  doc["functions"][0]["failed"] = 1047066;
+  EXPECT_EQ(results_error(doc), "results.json: functions[0].verdict: \"pass\" with 1047066 failed values (failed must be 0)");
+  doc = lavapipe();
+  doc["functions"][0]["strict"]["verdict"] = "fail";
+  doc["functions"][0]["strict"]["failed"] = 5;
+  EXPECT_NE(results_error(doc).find("functions[0].verdict: \"pass\" while the strict judge failed"), std::string::npos);
+  doc = lavapipe();
+  doc["functions"][0]["spec_verdict"] = "fail";
+  EXPECT_NE(results_error(doc).find("\"pass\" while spec_verdict is \"fail\""), std::string::npos);
+  doc = lavapipe();
+  doc["functions"][0]["verdict"] = "fail";
+  doc["functions"][0]["failed"] = doc["functions"][0]["values"].get<uint64_t>() + 1;
+  EXPECT_NE(results_error(doc).find("functions[0].failed: 1048577 failed values of 1048576 judged"), std::string::npos);
+  doc = lavapipe();
+  doc["functions"][0]["verdict"] = "passed";
+  EXPECT_EQ(results_error(doc),
+            "results.json: functions[0].verdict: expected one of \"error\", \"fail\", \"pass\", got \"passed\"");
+  // run --repeat: a record that says it is not flaky while its runs disagree, or whose
+  // verdict is not the worst of them.
+  doc = lavapipe();
+  doc["functions"][0]["repeat_verdicts"] = {"pass", "fail"};
+  doc["functions"][0]["flaky"] = false;
+  EXPECT_NE(results_error(doc).find("functions[0].flaky: false while the repeated runs' verdicts differ"), std::string::npos);
+  doc["functions"][0]["flaky"] = true;
+  EXPECT_NE(results_error(doc).find("functions[0].verdict: \"pass\" is not the worst"), std::string::npos);
+}
+
+TEST(Schema, SelectionIsAnArrayOfUniqueFunctionIds) {
+  json doc = lavapipe();
+  doc["selection"]["functions"].push_back("D_GGX");
+  EXPECT_EQ(results_error(doc), "results.json: selection.functions[37]: \"D_GGX\" is selected twice");
+  doc = lavapipe();
+  doc["selection"]["functions"][2] = 7;
+  EXPECT_EQ(results_error(doc), "results.json: selection.functions[2]: expected a function id, got 7");
+  doc = lavapipe();
+  doc["selection"]["functions"] = "D_GGX";
+  EXPECT_EQ(results_error(doc), "results.json: selection.functions: expected an array, got \"D_GGX\"");
+  doc = lavapipe();
+  doc["selection"]["functions"].erase(0);
+  EXPECT_EQ(results_error(doc), "results.json: functions[0].id: \"D_GGX\" is not in selection.functions");
+}
+
+// Issue 12, item 4: the driver_id names the baseline file.
+TEST(Schema, DriverIdsThatCouldNameAPathAreErrors) {
+  for (const char* id : {"../../escaped", "MESA/LLVMPIPE", "mesa_llvmpipe", "", "A B"}) {
+    json doc = lavapipe();
+    doc["driver"]["driver_id"] = id;
+    EXPECT_EQ(results_error(doc), "results.json: driver.driver_id: expected a Vulkan driver ID matching ^[A-Z0-9_]+$ "
+                                  "(it names the baseline file), got " +
+                                      json(id).dump());
+  }
+  EXPECT_TRUE(valid_driver_id("NVIDIA_PROPRIETARY"));
+  EXPECT_FALSE(valid_driver_id(".."));
+}
+
+// Issue 12, item 5: valid JSON of the wrong shape aborted (exit 134).
+TEST(Schema, DocumentsOfTheWrongShapeAreErrors) {
+  EXPECT_EQ(results_error(json::array()),
+            "results.json: top level: expected an object (a results file, \"format\": \"shaderconf-results\"), got an array");
+  EXPECT_NE(results_error("shaderconf-results").find("top level: expected an object"), std::string::npos);
+  EXPECT_NE(results_error(nullptr).find("got null"), std::string::npos);
+  json doc = lavapipe();
+  doc["driver"] = "x";
+  EXPECT_EQ(results_error(doc), "results.json: driver: expected an object, got \"x\"");
+  doc = lavapipe();
+  doc["functions"] = json::object();
+  EXPECT_EQ(results_error(doc), "results.json: functions: expected an array, got an object");
+  doc = lavapipe();
+  doc["functions"][4] = "D_GGX";
+  EXPECT_EQ(results_error(doc), "results.json: functions[4]: expected an object, got \"D_GGX\"");
+  doc = lavapipe();
+  doc["format"] = "shaderconf-baseline";
+  EXPECT_NE(results_error(doc).find("format: expected \"shaderconf-results\""), std::string::npos);
+  doc = lavapipe();
+  doc["version"] = 2;
+  EXPECT_EQ(results_error(doc), "results.json: version: unknown version 2 (this shaderconf reads version 1)");
+  doc["version"] = "1";
+  EXPECT_EQ(results_error(doc), "results.json: version: expected a non-negative integer, got \"1\"");
+}
+
+TEST(Schema, BaselinesAreValidatedToo) {
+  const json good = golden("baseline/MESA_LLVMPIPE.json");
+  json b = good;
+  b["slack"] = "0.5";
+  EXPECT_EQ(baseline_error(b), "baseline.json: slack: expected an object, got \"0.5\"");
+  for (const json& r : {json("0.5"), json(2), json(-0.1), json(nullptr)}) {
+    b = good;
+    b["slack"]["relative"] = r;
+    EXPECT_EQ(baseline_error(b), "baseline.json: slack.relative: expected a number in [0, 1], got " + r.dump());
+  }
+  b = good;
+  b["functions"]["D_GGX"]["stats"]["max_ulp"] = "abc";
+  EXPECT_EQ(baseline_error(b), "baseline.json: functions.D_GGX.stats.max_ulp: expected a non-negative integer, got \"abc\"");
+  b = good;
+  b["functions"]["D_GGX"]["id"] = "Fd_Lambert";
+  EXPECT_EQ(baseline_error(b), "baseline.json: functions.D_GGX.id: \"Fd_Lambert\" under the key \"D_GGX\"");
+  b = good;
+  b["functions"] = json::array();
+  EXPECT_EQ(baseline_error(b), "baseline.json: functions: expected an object, got an array");
+  b = good;
+  b["driver"]["driver_id"] = "../../escaped";
+  EXPECT_NE(baseline_error(b).find("driver.driver_id"), std::string::npos);
+  b = good;
+  b["functions"]["D_GGX"]["dispatch_s"] = "slow";
+  EXPECT_NE(baseline_error(b).find("functions.D_GGX.dispatch_s: expected a non-negative number"), std::string::npos);
+  EXPECT_NE(baseline_error(lavapipe()).find("format: expected \"shaderconf-baseline\""), std::string::npos);
+}
+
+TEST(Schema, DuplicateKeysAndDeepNestingAreRefusedWhenParsing) {
+  auto parse_error = [](const std::string& text) {
+    try {
+      parse_json_strictly(text, "x.json");
+    } catch (const Error& e) {
+      return std::string(e.what());
+    }
+    return std::string();
+  };
+  // nlohmann keeps the last of two equal keys: a baseline's second D_GGX would count.
+  EXPECT_EQ(parse_error(R"({"functions": {"D_GGX": {"verdict": "fail"}, "D_GGX": {"verdict": "pass"}}})"),
+            "x.json: functions: duplicate key \"D_GGX\"");
+  EXPECT_EQ(parse_error(R"({"functions": [{"id": "a"}, {"id": "b", "stats": {"max_ulp": 1, "max_ulp": 0}}]})"),
+            "x.json: functions[1].stats: duplicate key \"max_ulp\"");
+  EXPECT_EQ(parse_error(R"({"a": [1, {"b": 1}], "c": {"b": 2}})"), "");  // equal keys in different objects
+  EXPECT_NE(parse_error(std::string(100, '[') + std::string(100, ']')).find("nested more than 64 deep"), std::string::npos);
+  EXPECT_NE(parse_error("{\"a\": ").find("x.json: not JSON"), std::string::npos);
+}
+
+TEST(Schema, ADirectoryOrAMissingFileIsAnError) {
+  TempDir tmp;
+  try {
+    read_results_file(tmp.path());
+    FAIL() << "a directory was read";
+  } catch (const Error& e) {
+    EXPECT_EQ(std::string(e.what()), tmp.path().string() + ": is a directory, not a JSON file");
+  }
+  EXPECT_THROW(read_results_file(tmp.path() / "none.json"), Error);
+  std::ofstream(tmp.path() / "a.json") << "[]";
+  EXPECT_THROW(read_results_file(tmp.path() / "a.json"), Error);
+  EXPECT_THROW(read_baseline_file(kSource / "golden" / "results" / "MESA_LLVMPIPE.json"), Error);
+  EXPECT_NO_THROW(read_baseline_file(kSource / "golden" / "baseline" / "MESA_LLVMPIPE.json"));
+}
+
+}  // namespace
+}  // namespace sc::testing
