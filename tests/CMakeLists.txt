@@ -36,3 +36,19 @@ file(GLOB harness_tests CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/harness/te
 list(FILTER harness_tests EXCLUDE REGEX "test_hang\\.cpp$")
 shaderconf_test(test_harness harness ${harness_tests})
 shaderconf_test(test_hang harness harness/test_hang.cpp)
+
+# The published JSON Schemas (schema/) against real output: the committed results and
+# baselines of both drivers, a fresh small run and the baseline made from it; and the schema
+# must reject the wrong documents of issue 12. Debian's python3-jsonschema, through
+# /usr/bin/python3 explicitly (a python3 earlier on PATH, e.g. pyenv's, may lack it).
+file(GLOB golden_results ${PROJECT_SOURCE_DIR}/golden/results/*.json)
+file(GLOB golden_baselines ${PROJECT_SOURCE_DIR}/golden/baseline/*.json)
+set(schema_baseline_args)
+foreach(b ${golden_baselines})
+  list(APPEND schema_baseline_args --baseline ${b})
+endforeach()
+add_test(NAME SchemaFile.ResultsAndBaselinesOfRealRuns
+  COMMAND /usr/bin/python3 ${CMAKE_CURRENT_SOURCE_DIR}/schema/check_schema.py
+          --schema-dir ${PROJECT_SOURCE_DIR}/schema --tool $<TARGET_FILE:shaderconf>
+          ${schema_baseline_args} ${golden_results})
+set_tests_properties(SchemaFile.ResultsAndBaselinesOfRealRuns PROPERTIES LABELS schema TIMEOUT 300)
