@@ -358,3 +358,20 @@ std::vector<uint32_t> strip_dead_code(const std::vector<uint32_t>& spirv) {
 }
 
 }  // namespace sc
+
+namespace sc {
+
+std::vector<uint32_t> optimized_for_comparison(const std::vector<uint32_t>& spirv) {
+  spvtools::Optimizer opt(SPV_ENV_VULKAN_1_2);
+  opt.RegisterPass(spvtools::CreateStripDebugInfoPass());
+  opt.RegisterPerformancePasses();
+  opt.RegisterPass(spvtools::CreateStripDebugInfoPass());
+  opt.RegisterPass(spvtools::CreateCompactIdsPass());
+  spvtools::OptimizerOptions options;
+  options.set_run_validator(false);
+  std::vector<uint32_t> out;
+  if (!opt.Run(spirv.data(), spirv.size(), &out, options)) throw Error("spirv-opt's performance passes failed on a module");
+  return out;
+}
+
+}  // namespace sc

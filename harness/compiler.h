@@ -82,4 +82,10 @@ class Compiler {
 // compute stage until the unused type is gone.
 std::vector<uint32_t> strip_dead_code(const std::vector<uint32_t>& spirv);
 
+// The module after spirv-opt's performance passes, without debug information and with its ids
+// renumbered in order: two sources whose modules are equal here compute the same thing, so a
+// mutant (harness/mutate.h) whose kernel equals the original's is equivalent, provably. The
+// converse does not hold: different modules may still agree on every input.
+std::vector<uint32_t> optimized_for_comparison(const std::vector<uint32_t>& spirv);
+
 }  // namespace sc

@@ -24,23 +24,29 @@ std::string xml_escape(const std::string& s) {
 }
 
 std::string junit_xml(const std::string& suite, const std::vector<JUnitCase>& cases, const std::string& timestamp) {
-  size_t failures = 0, errors = 0;
+  size_t failures = 0, errors = 0, skipped = 0;
   double total = 0;
   for (const auto& c : cases) {
     failures += c.outcome == "fail";
-    errors += c.outcome != "pass" && c.outcome != "fail";
+    skipped += c.outcome == "skipped";
+    errors += c.outcome != "pass" && c.outcome != "fail" && c.outcome != "skipped";
     total += c.time_s;
   }
   std::ostringstream s;
   s << "<?xml version=\"1.0\" encoding=\"UTF-8\"?>\n<testsuites tests=\"" << cases.size() << "\" failures=\"" << failures
-    << "\" errors=\"" << errors << "\" time=\"" << total << "\">\n  <testsuite name=\"" << xml_escape(suite)
-    << "\" tests=\"" << cases.size() << "\" failures=\"" << failures << "\" errors=\"" << errors << "\" time=\"" << total
+    << "\" errors=\"" << errors << "\" skipped=\"" << skipped << "\" time=\"" << total << "\">\n  <testsuite name=\""
+    << xml_escape(suite) << "\" tests=\"" << cases.size() << "\" failures=\"" << failures << "\" errors=\"" << errors
+    << "\" skipped=\"" << skipped << "\" time=\"" << total
     << "\" timestamp=\"" << xml_escape(timestamp) << "\">\n";
   for (const auto& c : cases) {
     s << "    <testcase classname=\"" << xml_escape(c.classname) << "\" name=\"" << xml_escape(c.name) << "\" time=\""
       << c.time_s << "\"";
     if (c.outcome == "pass") {
       s << "/>\n";
+      continue;
+    }
+    if (c.outcome == "skipped") {
+      s << ">\n      <skipped message=\"" << xml_escape(c.message) << "\"/>\n    </testcase>\n";
       continue;
     }
     const char* tag = c.outcome == "fail" ? "failure" : "error";

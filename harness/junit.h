@@ -12,7 +12,7 @@ struct JUnitCase {
   std::string classname;  // the library file: "common/brdf.glsl"
   std::string name;       // the function id
   double time_s = 0;
-  std::string outcome;    // "pass", "fail" (a <failure>), anything else an <error>
+  std::string outcome;    // "pass", "fail" (a <failure>), "skipped" (a <skipped>), anything else an <error>
   std::string message;    // one line
   std::string details;    // the whole report
 };

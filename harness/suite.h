@@ -56,6 +56,7 @@ class SuiteRunner {
   FunctionResult run(const FunctionUnderTest& f, const Domain& domain, const JudgeFn& judge);
   // f's kernel on the given inputs (f.input_width() floats per sample): the GPU outputs.
   std::vector<float> evaluate(const FunctionUnderTest& f, const std::vector<float>& inputs);
+  SuiteOptions& options() { return options_; }  // e.g. a time limit per function run
 
  private:
   FunctionResult result_of(const FunctionUnderTest& f) const;  // the identity fields filled

@@ -6,7 +6,7 @@ target_link_libraries(shaderconf PRIVATE shaderconf_suite shaderconf_harness CLI
 target_compile_definitions(shaderconf PRIVATE
   SHADERCONF_SOURCE_DIR="${PROJECT_SOURCE_DIR}"
   SHADERCONF_BINARY_DIR="${PROJECT_BINARY_DIR}")
-target_sources(shaderconf PRIVATE gate.cpp history.cpp dashboard.cpp)
+target_sources(shaderconf PRIVATE gate.cpp history.cpp dashboard.cpp mutate.cpp)
 
 # The Poisson disks of glsl/common/shadow.glsl: `gen_poisson --write glsl/common/shadow.glsl`.
 add_executable(gen_poisson gen_poisson.cpp)

@@ -1,0 +1,81 @@
+// Mutation testing of the library: small wrong changes drawn from every function body, each of
+// which the suite's judges should reject. A judge that lets a small wrong change through is as
+// wrong as one that fails a conformant driver, and the share of changes it rejects (the
+// mutation score) measures it. This part is text only (no Vulkan): finding function bodies,
+// generating the changes, and which functions under test can observe each one;
+// tools/mutate.cpp runs them.
+//
+// The operators, each a change a slip of the keyboard or of the mind makes in shader code:
+//   arith      + <-> -, * <-> / (binary operators and their compound assignments)
+//   relational < -> <=, < -> >, <= -> <, <= -> >=, and the mirror images; == <-> !=
+//   logical    && <-> ||
+//   constant   a float literal scaled by 1 + 1/64 (1.6 %: far above rounding, so a judge that
+//              misses it is weak, not strict) and a literal plus one; an integer literal plus
+//              and minus one (off-by-one loop bounds and indices)
+//   swizzle    the first component of a swizzle replaced (x -> y, y/z/w -> x)
+//   call       min <-> max, floor <-> ceil
+//   guard      normalize(e), clamp(e, a, b), max(e, a), min(e, a) -> (e): a dropped guard
+//   swap       the two arguments of a two-argument call swapped (when they differ; not those of
+//              min, max, dot, distance, which commute)
+//   return     `if (c) return e;` removed: a removed early return
+#pragma once
+
+#include <filesystem>
+#include <map>
+#include <set>
+#include <string>
+#include <vector>
+
+namespace sc {
+
+struct GlslToken {
+  enum Kind { identifier, number, punct } kind = punct;
+  std::string text;
+  size_t offset = 0;  // in the file's text
+  int line = 1;
+};
+
+// The tokens of a GLSL text without comments and preprocessor lines (those are not mutated).
+std::vector<GlslToken> glsl_tokens(const std::string& text);
+
+struct GlslFunction {
+  std::string name, file;  // file: library-relative
+  int line = 0;            // of the name
+  size_t body_begin = 0, body_end = 0;  // token indices of the body, between its braces
+  std::set<std::string> calls;          // identifiers of the body followed by '('
+};
+
+// The function definitions of a file: a `name(...)` followed by `{` at brace depth 0.
+std::vector<GlslFunction> glsl_functions(const std::vector<GlslToken>& tokens, const std::string& file);
+
+struct Mutant {
+  std::string file, function, op;  // op: the operator's name above
+  int line = 0;
+  size_t offset = 0, length = 0;   // the replaced span of the file's text
+  std::string before, after;       // the span's text before and after
+  // A name that survives edits elsewhere in the file: function, operator, the change, and its
+  // ordinal among identical changes of that function. Reviewed equivalent mutants are
+  // recorded by it (golden/mutants/equivalent.json).
+  std::string key;
+  std::string describe() const;    // "common/brdf.glsl:21 D_GGX: arith `*` -> `/`"
+};
+
+// Every mutant of every function body of `text`.
+std::vector<Mutant> mutants_of(const std::string& text, const std::string& file);
+
+// The file's text with the mutant applied.
+std::string apply_mutant(const std::string& text, const Mutant& m);
+
+// The library's functions and who calls whom, over every file.
+struct CallGraph {
+  std::map<std::string, std::set<std::string>> calls;  // function name -> library functions it calls
+  // Every library function reachable from `roots` (the roots included where defined).
+  std::set<std::string> reachable(const std::set<std::string>& roots) const;
+};
+CallGraph call_graph(const std::vector<GlslFunction>& functions);
+
+// The identifiers of a GLSL fragment (a call expression or a preamble): the roots a function
+// under test's kernel calls.
+std::set<std::string> identifiers_of(const std::string& glsl);
+
+}  // namespace sc

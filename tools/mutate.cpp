@@ -1,0 +1,401 @@
+// shaderconf mutate: the suite's power, measured by the suite itself. Small wrong changes of
+// every function body of the library (harness/mutate.h) are applied one at a time to a scratch
+// copy of it, and each is judged by the functions under test that can observe it (the mutated
+// function and every function under test whose kernel reaches it through calls), in one
+// process on one device. A mutant is
+//   killed      a function that passes on the library fails, errs or times out on the mutant;
+//   survived    every observer still passes: the judges let a wrong change through;
+//   equivalent  every observer's kernel optimises to the original's SPIR-V (provably the same
+//               computation), or a reviewed decision in the equivalence file says so;
+//   stillborn   it does not compile (not a change a library could ship);
+//   unobserved  no function under test reaches the mutated function (a coverage gap).
+// The score is killed / (killed + survived).
+#include <sys/stat.h>
+#include <unistd.h>
+
+#include <algorithm>
+#include <chrono>
+#include <cstdio>
+#include <fstream>
+#include <map>
+#include <random>
+#include <set>
+#include <sstream>
+
+#include "harness/affected.h"
+#include "harness/compiler.h"
+#include "harness/context.h"
+#include "harness/error.h"
+#include "harness/junit.h"
+#include "harness/mutate.h"
+#include "harness/registry.h"
+#include "harness/results.h"
+#include "harness/suite.h"
+#include "tools/commands.h"
+
+namespace sc::tool {
+
+namespace fs = std::filesystem;
+using nlohmann::json;
+
+namespace {
+
+using Clock = std::chrono::steady_clock;
+double seconds_since(Clock::time_point t) { return std::chrono::duration<double>(Clock::now() - t).count(); }
+
+struct MutateOptions {
+  std::string library_root, filter, shard, output, junit, equivalent, device;
+  uint64_t seed = 1;
+  size_t max = 0, max_samples = 0;
+  double min_score = -1;
+  bool validation = true;
+};
+
+std::string read_text(const fs::path& p) {
+  std::ifstream in(p, std::ios::binary);
+  if (!in) throw Error("cannot read " + p.string());
+  std::ostringstream s;
+  s << in.rdbuf();
+  return s.str();
+}
+
+void write_text(const fs::path& p, const std::string& text) {
+  std::ofstream out(p, std::ios::binary | std::ios::trunc);
+  out << text;
+  if (!out) throw Error("cannot write " + p.string());
+}
+
+// A scratch copy of the library, removed when the run ends.
+struct Scratch {
+  fs::path dir;
+  explicit Scratch(const fs::path& library) {
+    char tmpl[] = "/tmp/shaderconf-mutate-XXXXXX";
+    if (!mkdtemp(tmpl)) throw Error("cannot make a scratch directory in /tmp");
+    dir = tmpl;
+    fs::copy(library, dir / "library", fs::copy_options::recursive);
+  }
+  ~Scratch() {
+    std::error_code ec;
+    fs::remove_all(dir, ec);
+  }
+  fs::path library() const { return dir / "library"; }
+};
+
+struct Outcome {
+  std::string outcome;  // killed, survived, equivalent, stillborn
+  std::string by;       // the function under test that killed it
+  std::string detail;   // how: its verdict and numbers, or the compile error's first line
+  double seconds = 0;
+};
+
+std::string first_line(const std::string& s) { return s.substr(0, s.find('\n')); }
+
+// Reviewed decisions: survivors a person showed to be equivalent, by key, with the argument.
+std::map<std::string, std::string> read_equivalent(const fs::path& p) {
+  std::map<std::string, std::string> out;
+  if (p.empty()) return out;
+  const json doc = read_json_file(p);
+  if (!doc.is_object() || doc.value("format", "") != "shaderconf-equivalent-mutants" || !doc.contains("mutants") ||
+      !doc["mutants"].is_array())
+    throw Error(p.string() + ": not a shaderconf-equivalent-mutants file (\"format\", \"mutants\")");
+  for (const auto& m : doc["mutants"]) {
+    if (!m.is_object() || !m.contains("key") || !m["key"].is_string() || !m.contains("why") || !m["why"].is_string())
+      throw Error(p.string() + ": each mutant needs a \"key\" and the argument \"why\" it is equivalent");
+    out[m["key"].get<std::string>()] = m["why"].get<std::string>();
+  }
+  return out;
+}
+
+// K/N: this run takes the mutants whose index is K-1 modulo N.
+std::pair<size_t, size_t> parse_shard(const std::string& s) {
+  if (s.empty()) return {0, 1};
+  size_t k = 0, n = 0;
+  char slash = 0, extra = 0;
+  std::istringstream in(s);
+  if (!(in >> k >> slash >> n) || slash != '/' || (in >> extra) || n == 0 || k == 0 || k > n)
+    throw Error("--shard '" + s + "' is not K/N with 1 <= K <= N");
+  return {k - 1, n};
+}
+
+struct Tally {
+  size_t mutants = 0, killed = 0, survived = 0, equivalent = 0, stillborn = 0;
+  void add(const std::string& outcome) {
+    ++mutants;
+    if (outcome == "killed") ++killed;
+    else if (outcome == "survived") ++survived;
+    else if (outcome == "equivalent") ++equivalent;
+    else ++stillborn;
+  }
+  // killed / (killed + survived); 1 when nothing could be judged.
+  double score() const { return killed + survived ? double(killed) / double(killed + survived) : 1.0; }
+  json to_json() const {
+    return {{"mutants", mutants}, {"killed", killed}, {"survived", survived}, {"equivalent", equivalent},
+            {"stillborn", stillborn}, {"score", score()}};
+  }
+};
+
+int run_mutate(const MutateOptions& o) {
+  const auto t0 = Clock::now();
+  const auto [shard_k, shard_n] = parse_shard(o.shard);
+  const Compiler pristine(o.library_root);  // resolves the root as `run` does
+  const fs::path library = pristine.library_root();
+  fs::path equivalent_file = o.equivalent;
+  if (equivalent_file.empty() && fs::weakly_canonical(library) == fs::weakly_canonical(source_dir() / "glsl") &&
+      fs::exists(source_dir() / "golden/mutants/equivalent.json"))
+    equivalent_file = source_dir() / "golden/mutants/equivalent.json";
+  const auto reviewed = read_equivalent(equivalent_file);
+
+  Scratch scratch(library);
+  // Every library file, its functions and their mutants.
+  std::vector<std::string> files;
+  for (const auto& e : fs::recursive_directory_iterator(scratch.library()))
+    if (e.is_regular_file() && e.path().extension() == ".glsl")
+      files.push_back(e.path().lexically_relative(scratch.library()).generic_string());
+  std::sort(files.begin(), files.end());
+  std::map<std::string, std::string> original;
+  std::vector<GlslFunction> defined;
+  std::vector<Mutant> all;
+  for (const auto& f : files) {
+    original[f] = read_text(scratch.library() / f);
+    for (auto& fn : glsl_functions(glsl_tokens(original[f]), f)) defined.push_back(std::move(fn));
+    for (auto& m : mutants_of(original[f], f)) all.push_back(std::move(m));
+  }
+  const CallGraph graph = call_graph(defined);
+
+  // Who observes what: a function under test observes every library function its kernel
+  // reaches (its own, what its `call` and preamble name, and what those call).
+  std::vector<const FunctionUnderTest*> selected = Registry::global().match(o.filter);
+  if (selected.empty()) throw Error("no function under test matches '" + o.filter + "'");
+  std::map<std::string, std::vector<const FunctionUnderTest*>> observers;
+  for (const auto* f : selected) {
+    std::set<std::string> roots = identifiers_of(f->call + "\n" + f->preamble);
+    roots.insert(f->function);
+    for (const auto& g : graph.reachable(roots)) observers[g].push_back(f);
+  }
+  std::map<std::string, size_t> unobserved;  // function -> mutants no selected test reaches
+  std::vector<Mutant> candidates;
+  for (auto& m : all) {
+    if (observers.count(m.function)) candidates.push_back(std::move(m));
+    else if (o.filter == "*") ++unobserved[m.file + " " + m.function];
+  }
+  std::vector<Mutant> chosen;
+  for (size_t i = 0; i < candidates.size(); ++i)
+    if (i % shard_n == shard_k) chosen.push_back(candidates[i]);
+  if (o.max && chosen.size() > o.max) {
+    std::mt19937_64 rng(o.seed);
+    std::shuffle(chosen.begin(), chosen.end(), rng);
+    chosen.resize(o.max);
+    std::stable_sort(chosen.begin(), chosen.end(), [&](const Mutant& a, const Mutant& b) {
+      return a.file != b.file ? a.file < b.file : a.offset < b.offset;
+    });
+  }
+
+  Context* ctx = &Context::shared({o.device, o.validation});
+  Compiler compiler(scratch.library(), scratch.dir / "spirv-cache");
+  SuiteOptions options;
+  options.max_samples = o.max_samples;
+  auto runner = std::make_unique<SuiteRunner>(*ctx, compiler, options);
+  auto renew_after_timeout = [&] {
+    if (!ctx->poisoned()) return;
+    runner.reset();
+    ctx = &Context::renew_shared();
+    runner = std::make_unique<SuiteRunner>(*ctx, compiler, options);
+  };
+
+  // The unmutated library: each observer must pass on it to kill anything, and its time sets
+  // its limit on the mutants (10 times its own time, at least 2 s: a mutant that loops until
+  // lavapipe's 65,535-iteration cut takes hundreds of times longer, while run-to-run noise
+  // on a loaded machine stays within a factor of 3).
+  std::set<const FunctionUnderTest*> needed;
+  for (const auto& m : chosen)
+    for (const auto* f : observers[m.function]) needed.insert(f);
+  std::map<const FunctionUnderTest*, double> limit;
+  std::map<const FunctionUnderTest*, std::vector<uint32_t>> optimized;
+  std::vector<std::string> broken;
+  std::printf("shaderconf mutate: %zu of %zu mutants (%zu functions under test observe them) on %s, library %s\n",
+              chosen.size(), candidates.size(), needed.size(), ctx->info().name.c_str(), library.c_str());
+  for (const auto* f : selected) {
+    if (!needed.count(f)) continue;
+    runner->options().timeout_s = 0;
+    const FunctionResult r = runner->run(*f);
+    ctx->take_validation_messages();
+    if (!r.passed()) {
+      broken.push_back(f->name() + " (" + r.verdict + ")");
+      needed.erase(f);
+      renew_after_timeout();
+      continue;
+    }
+    limit[f] = std::max(2.0, 10 * r.wall_s);
+    if (!f->scene) optimized[f] = optimized_for_comparison(compiler.compile({"kernel " + f->name(), kernel_source(*f), Stage::compute, {}}));
+  }
+  for (const auto& b : broken)
+    std::printf("note: %s does not pass on the unmutated library: it judges no mutant\n", b.c_str());
+
+  std::vector<Outcome> outcomes(chosen.size());
+  const bool tty = isatty(fileno(stderr));
+  for (size_t i = 0; i < chosen.size(); ++i) {
+    const Mutant& m = chosen[i];
+    Outcome& out = outcomes[i];
+    const auto tm = Clock::now();
+    if (tty) std::fprintf(stderr, "[%zu/%zu] %s\033[K\r", i + 1, chosen.size(), m.describe().c_str());
+    std::vector<const FunctionUnderTest*> obs;
+    for (const auto* f : observers[m.function])
+      if (needed.count(f)) obs.push_back(f);
+    write_text(scratch.library() / m.file, apply_mutant(original[m.file], m));
+    try {
+      // Compile every observer's kernel first: a mutant that does not compile is stillborn,
+      // and one whose every kernel optimises to the original's is equivalent.
+      bool same = !obs.empty();
+      for (const auto* f : obs) {
+        const auto words = compiler.compile({"kernel " + f->name(), kernel_source(*f), Stage::compute, {}});
+        same = same && !f->scene && optimized_for_comparison(words) == optimized[f];
+      }
+      if (obs.empty()) {
+        out = {"stillborn", "", "no observer passes on the unmutated library", 0};
+      } else if (same) {
+        out = {"equivalent", "", "every observer's optimised SPIR-V equals the original's", 0};
+      } else {
+        out.outcome = "survived";
+        for (const auto* f : obs) {
+          runner->options().timeout_s = limit[f];
+          FunctionResult r = runner->run(*f);
+          for (const auto& msg : ctx->take_validation_messages()) {
+            r.verdict = "error";
+            r.error += "validation layer: " + msg + "\n";
+          }
+          renew_after_timeout();
+          if (r.passed()) continue;
+          out.outcome = "killed";
+          out.by = f->name();
+          out.detail = r.verdict == "error" ? first_line(r.error)
+                                            : std::to_string(r.judgement.failed) + " of " + std::to_string(r.judgement.values) +
+                                                  " values outside the allowed set (strict judge: " + r.strict_verdict + ")";
+          break;
+        }
+        if (out.outcome == "survived") {
+          std::ostringstream d;
+          for (const auto* f : obs) d << (d.tellp() ? "; " : "") << f->name();
+          out.detail = "observed by " + d.str();
+          if (const auto it = reviewed.find(m.key); it != reviewed.end())
+            out = {"equivalent", "", "reviewed: " + it->second, 0};
+        }
+      }
+    } catch (const CompileError& e) {
+      out = {"stillborn", "", first_line(e.what()), 0};
+    }
+    write_text(scratch.library() / m.file, original[m.file]);
+    out.seconds = seconds_since(tm);
+    if (out.outcome == "survived") std::printf("SURVIVED %s (%s)\n", m.describe().c_str(), out.detail.c_str());
+    std::fflush(stdout);
+  }
+  if (tty) std::fprintf(stderr, "\033[K");
+
+  // Scores per function, per file and for the library.
+  std::map<std::pair<std::string, std::string>, Tally> per_function;
+  std::map<std::string, Tally> per_file;
+  Tally total;
+  for (size_t i = 0; i < chosen.size(); ++i) {
+    per_function[{chosen[i].file, chosen[i].function}].add(outcomes[i].outcome);
+    per_file[chosen[i].file].add(outcomes[i].outcome);
+    total.add(outcomes[i].outcome);
+  }
+  const double wall = seconds_since(t0);
+  std::printf("\n%-22s %-26s %7s %6s %8s %10s %9s %7s\n", "file", "function", "mutants", "killed", "survived",
+              "equivalent", "stillborn", "score");
+  for (const auto& [key, t] : per_function)
+    std::printf("%-22s %-26s %7zu %6zu %8zu %10zu %9zu %6.1f%%\n", key.first.c_str(), key.second.c_str(), t.mutants, t.killed,
+                t.survived, t.equivalent, t.stillborn, 100 * t.score());
+  std::printf("\nper file:\n");
+  for (const auto& [file, t] : per_file)
+    std::printf("  %-22s %5zu killed of %5zu judged: %6.1f%%\n", file.c_str(), t.killed, t.killed + t.survived, 100 * t.score());
+  if (!unobserved.empty()) {
+    std::printf("\nnot observed by any function under test (no mutant run):\n");
+    for (const auto& [fn, n] : unobserved) std::printf("  %s (%zu mutants)\n", fn.c_str(), n);
+  }
+  std::printf("\nmutation score: %zu killed of %zu non-equivalent mutants (%.1f%%); %zu equivalent, %zu stillborn; "
+              "%.1f s, %.2f mutants/s\n",
+              total.killed, total.killed + total.survived, 100 * total.score(), total.equivalent, total.stillborn, wall,
+              wall > 0 ? double(chosen.size()) / wall : 0.0);
+
+  if (!o.output.empty()) {
+    json mutants = json::array(), functions = json::array(), file_scores = json::object();
+    for (size_t i = 0; i < chosen.size(); ++i) {
+      const Mutant& m = chosen[i];
+      mutants.push_back({{"key", m.key}, {"file", m.file}, {"line", m.line}, {"function", m.function}, {"op", m.op},
+                         {"before", m.before}, {"after", m.after}, {"outcome", outcomes[i].outcome},
+                         {"by", outcomes[i].by}, {"detail", outcomes[i].detail}, {"seconds", outcomes[i].seconds}});
+    }
+    for (const auto& [key, t] : per_function) {
+      json j = t.to_json();
+      j["file"] = key.first;
+      j["function"] = key.second;
+      functions.push_back(j);
+    }
+    for (const auto& [file, t] : per_file) file_scores[file] = t.to_json();
+    json un = json::object();
+    for (const auto& [fn, n] : unobserved) un[fn] = n;
+    const GitInfo git = git_info(library);
+    const DeviceInfo& d = ctx->info();
+    json doc = {{"format", "shaderconf-mutation"},
+                {"version", 1},
+                {"created", iso_time_now()},
+                {"library_root", library.string()},
+                {"driver",
+                 {{"device", d.name}, {"driver_name", d.driver_name}, {"driver_info", d.driver_info},
+                  {"driver_version", d.driver_version}, {"driver_id", driver_id_name(d.driver_id)}, {"api_version", d.api_version}}},
+                {"git", {{"commit", git.commit}, {"branch", git.branch}, {"dirty", git.dirty}}},
+                {"selection",
+                 {{"filter", o.filter}, {"seed", o.seed}, {"max", o.max}, {"shard", o.shard.empty() ? "1/1" : o.shard},
+                  {"max_samples", o.max_samples}, {"candidates", candidates.size()}}},
+                {"summary", total.to_json()},
+                {"wall_s", wall},
+                {"functions", functions},
+                {"files", file_scores},
+                {"unobserved", un},
+                {"not_judging", broken},
+                {"mutants", mutants}};
+    write_file_atomically(o.output, doc.dump(2) + "\n");
+    std::printf("results: %s\n", o.output.c_str());
+  }
+  if (!o.junit.empty()) {
+    std::vector<JUnitCase> cases;
+    for (size_t i = 0; i < chosen.size(); ++i) {
+      const Outcome& r = outcomes[i];
+      const std::string outcome = r.outcome == "killed" ? "pass" : r.outcome == "survived" ? "fail" : "skipped";
+      cases.push_back({chosen[i].file, chosen[i].key, r.seconds, outcome,
+                       r.outcome + ": " + chosen[i].describe() + (r.detail.empty() ? "" : " (" + r.detail + ")"),
+                       r.outcome == "survived" ? "the judges let this wrong change through: " + r.detail : ""});
+    }
+    write_file_atomically(o.junit, junit_xml("shaderconf mutate", cases, iso_time_now()));
+    std::printf("junit: %s\n", o.junit.c_str());
+  }
+  if (o.min_score >= 0 && total.score() * 100 < o.min_score) {
+    std::printf("mutation score %.1f%% is below the floor of %.1f%%\n", 100 * total.score(), o.min_score);
+    return 1;
+  }
+  return 0;
+}
+
+}  // namespace
+
+std::vector<Command> add_mutate_commands(CLI::App& app) {
+  auto o = std::make_shared<MutateOptions>();
+  o->filter = "*";
+  auto* cmd = app.add_subcommand("mutate", "small wrong changes of every function body, each judged by the suite: its mutation score");
+  cmd->add_option("--library-root", o->library_root, "the library to mutate (default: as `run`)");
+  cmd->add_option("--filter", o->filter, "only the mutants these functions under test observe (globs, as `run`)");
+  cmd->add_option("--seed", o->seed, "seed of the sample that --max draws (default 1)");
+  cmd->add_option("--max", o->max, "at most N mutants, drawn at random with the seed (default: all)")->check(CLI::PositiveNumber);
+  cmd->add_option("--shard", o->shard, "K/N: the K-th of N interleaved parts of the mutants (a CI matrix)");
+  cmd->add_option("--max-samples", o->max_samples, "judge only the first N samples of each domain")->check(CLI::PositiveNumber);
+  cmd->add_option("--output,-o", o->output, "results file (JSON, format shaderconf-mutation)");
+  cmd->add_option("--junit", o->junit, "JUnit XML: one testcase per mutant (a survivor fails)");
+  cmd->add_option("--equivalent", o->equivalent,
+                  "reviewed equivalent mutants (default: golden/mutants/equivalent.json for this checkout's glsl/)");
+  cmd->add_option("--min-score", o->min_score, "exit 1 when the score (percent) is below this floor")->check(CLI::Range(0.0, 100.0));
+  cmd->add_option("--device", o->device, "Vulkan device: name substring or index (as `run`)");
+  cmd->add_flag("--no-validation", [o](int64_t) { o->validation = false; }, "do not load the validation layer");
+  return {{cmd, [o]() -> int { return run_mutate(*o); }}};
+}
+
+}  // namespace sc::tool
