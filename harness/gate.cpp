@@ -21,11 +21,17 @@ using nlohmann::json;
 
 std::string name_of(const std::string& path, const char* kind) { return path.empty() ? kind : path; }
 
+// A value quoted in a message (dump() would throw on a string that is not UTF-8).
+std::string quoted(const json& v) { return v.dump(-1, ' ', false, json::error_handler_t::replace).substr(0, 60); }
+
 // The readers below run on validated documents (harness/schema.h): a field they read is
 // present where required and a non-negative JSON integer where it is a count.
 uint64_t u64(const json& j, const char* key) {
   const auto it = j.find(key);
-  return it != j.end() && it->is_number() ? it->get<uint64_t>() : 0;
+  if (it == j.end()) return 0;
+  if (it->is_number_unsigned()) return it->get<uint64_t>();
+  // Never a float: converting one out of range to an integer is undefined behaviour.
+  return it->is_number_integer() && it->get<int64_t>() >= 0 ? uint64_t(it->get<int64_t>()) : 0;
 }
 uint64_t stat(const json& f, const char* key) {
   const auto it = f.find("stats");
@@ -127,14 +133,13 @@ std::string GateSlack::describe() const {
 
 std::string driver_key(const json& results) {
   // Also called on documents nobody validated (the history's): every field is checked here.
-  const auto dit = results.is_object() ? results.find("driver") : results.end();
-  const json d = results.is_object() && dit != results.end() ? *dit : json::object();
-  if (!d.is_object()) throw Error("driver: expected an object, got " + d.dump().substr(0, 60));
+  const json d = results.is_object() && results.contains("driver") ? results["driver"] : json::object();
+  if (!d.is_object()) throw Error("driver: expected an object, got " + quoted(d));
   std::string id;
   if (const auto it = d.find("driver_id"); it != d.end()) {
     if (!it->is_string() || !valid_driver_id(it->get<std::string>()))
       throw Error("driver.driver_id: expected a Vulkan driver ID matching ^[A-Z0-9_]+$ (it names the baseline file), got " +
-                  it->dump().substr(0, 60));
+                  quoted(*it));
     id = it->get<std::string>();
   }
   if (!id.empty() && id != "OTHER") return id;

@@ -286,7 +286,7 @@ class Checker {
         fail(key_path(p, "flaky"), std::string(flaky ? "true" : "false") + " while the repeated runs' verdicts " +
                                        (distinct.size() > 1 ? "differ" : "agree"));
       if (verdict_rank(verdict) != worst)
-        fail(key_path(p, "verdict"), json(verdict).dump() + " is not the worst of the repeated runs' verdicts");
+        fail(key_path(p, "verdict"), describe(json(verdict)) + " is not the worst of the repeated runs' verdicts");
     }
     return id;
   }
@@ -325,7 +325,7 @@ void validate_results(const json& doc, const std::string& source) {
         const json& id = (*ids)[i];
         const std::string p = index_path("selection.functions", i);
         if (!id.is_string() || id.get<std::string>().empty()) c.expected(p, "a function id", id);
-        if (!selected->insert(id.get<std::string>()).second) c.fail(p, id.dump() + " is selected twice");
+        if (!selected->insert(id.get<std::string>()).second) c.fail(p, describe(id) + " is selected twice");
       }
     }
   }
@@ -335,10 +335,10 @@ void validate_results(const json& doc, const std::string& source) {
     const std::string p = index_path("functions", i);
     const std::string id = c.function_record(fns[i], p);
     if (const auto [it, fresh] = seen.emplace(id, i); !fresh)
-      c.fail(key_path(p, "id"), json(id).dump() + " is listed twice (also functions[" + std::to_string(it->second) +
+      c.fail(key_path(p, "id"), describe(json(id)) + " is listed twice (also functions[" + std::to_string(it->second) +
                                     "]): which record would count?");
     if (selected && !selected->count(id))
-      c.fail(key_path(p, "id"), json(id).dump() + " is not in selection.functions");
+      c.fail(key_path(p, "id"), describe(json(id)) + " is not in selection.functions");
   }
 }
 
@@ -361,7 +361,7 @@ void validate_baseline(const json& doc, const std::string& source) {
   for (const auto& [key, rec] : fns.items()) {
     const std::string p = key_path("functions", key);
     const std::string id = c.function_record(rec, p);
-    if (id != key) c.fail(key_path(p, "id"), json(id).dump() + " under the key " + json(key).dump());
+    if (id != key) c.fail(key_path(p, "id"), describe(json(id)) + " under the key " + describe(json(key)));
   }
 }
 

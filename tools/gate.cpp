@@ -34,7 +34,7 @@ fs::path baseline_file(const std::string& option, const json& results) {
   const fs::path name = key + ".json";
   if (key.empty() || key.find_first_not_of("ABCDEFGHIJKLMNOPQRSTUVWXYZabcdefghijklmnopqrstuvwxyz0123456789_") !=
                          std::string::npos || name.has_parent_path() || name != name.filename())
-    throw Error("driver key " + json(key).dump() + " cannot name a file in the baseline directory " + p.string());
+    throw Error("driver key " + json(key).dump(-1, ' ', false, json::error_handler_t::replace) + " cannot name a file in the baseline directory " + p.string());
   return p / name;
 }
 
