@@ -34,6 +34,19 @@ if(SHADERCONF_ARCH_LEVEL)
 endif()
 set(SHADERCONF_ARCH_LEVEL "${SHADERCONF_ARCH_LEVEL}" CACHE INTERNAL "the -march the build uses (tools/device-pack)")
 
+# AddressSanitizer and UndefinedBehaviorSanitizer, for a build tree of their own
+# (tools/bootstrap sanitize, build-sanitize/). -fno-sanitize-recover=all: a UBSan report ends
+# the process, so it fails the test or run instead of scrolling by. -fno-sanitize=vptr:
+# Debian's glslang is built without RTTI (libglslang.a has no typeinfo symbol at all), and the
+# vptr check names the typeinfo of each polymorphic class it checks: with it, a program using
+# glslang::TShader and TProgram fails to link ("undefined reference to `typeinfo for
+# glslang::TShader'", glslang-dev 12.0.0-2, 2026-12-18).
+option(SHADERCONF_SANITIZE "build with AddressSanitizer and UndefinedBehaviorSanitizer" OFF)
+if(SHADERCONF_SANITIZE)
+  add_compile_options(-fsanitize=address,undefined -fno-sanitize-recover=all -fno-sanitize=vptr -fno-omit-frame-pointer)
+  add_link_options(-fsanitize=address,undefined)
+endif()
+
 # Every dependency is a Debian package (tools/bootstrap installs them).
 find_package(Vulkan REQUIRED)
 # glslang 12's export links glslang::SPIRV to plain SPIRV-Tools targets: find those first.
