@@ -200,7 +200,7 @@ bool History::check_sound() {
   std::string rows;
   char* err = nullptr;
   const int rc = sqlite3_exec(
-      db_, "PRAGMA quick_check(3)",
+      db_, "PRAGMA integrity_check(3)",
       [](void* out, int, char** values, char**) {
         auto& s = *static_cast<std::string*>(out);
         s += (s.empty() ? "" : "; ") + std::string(values[0] ? values[0] : "");
@@ -218,7 +218,7 @@ bool History::check_sound() {
     throw Error("history " + path_.string() + ": " + msg);
   }
   if (rows != "ok")
-    throw HistoryCorrupt("the history " + path_.string() + " is corrupt (quick_check: " + rows + ")" + what_to_do);
+    throw HistoryCorrupt("the history " + path_.string() + " is corrupt (integrity_check: " + rows + ")" + what_to_do);
   // A sound database of some other program (--history pointed at the wrong file) is not
   // written into either.
   Statement s(db_, "SELECT count(*), coalesce(sum(name = 'runs'), 0) FROM sqlite_master WHERE type = 'table'");

@@ -11,18 +11,19 @@
 // A document is recorded once: its digest (of the whole JSON) is unique, so importing the
 // same results file twice, or a file a run already recorded, adds nothing.
 //
-// Opening checks the database with PRAGMA quick_check: every page read, the b-trees and rows
-// sound, in time linear in the file (integrity_check also matches each index entry to its
-// row, O(N log N)). Both read the whole file: on a history of 5000 runs of all 37 functions
-// (170 KB documents, 618 MB) quick_check took 0.57-0.61 s, integrity_check 0.56-0.72 s and
-// listing the runs 0.035 s (warm page cache, 2 busy cores, 2026-12-18), ~0.1 s per 100 MB:
-// nothing beside a run, most of `history list` on a large history, and the price of never
-// reading or appending to a damaged one. A file that is not an SQLite database (a results
-// file written over it), a corrupt one, or an SQLite database of some other program is
-// refused with HistoryCorrupt, which names the path and what to do: it is never repaired,
-// moved or written to, because it may be the only copy of the runs and a person should
-// decide what to keep. `run` still writes its results and its exit status stands (the
-// history is a record, not the result); `history` and `dashboard` exit 2.
+// Opening checks the database with PRAGMA integrity_check: every page read, the b-trees and
+// rows sound, and each index entry matched to its row (quick_check skips that last part, which
+// is where a damaged digest index would record a run twice or never). Both read the whole
+// file: on a history of 5000 runs of all 37 functions (170 KB documents, 618 MB)
+// integrity_check took 0.56-0.58 s, quick_check 0.41 s and listing the runs 0.035 s (warm
+// page cache, 2 cores, 2026-12-18), ~0.1 s per 100 MB: nothing beside a run, most of `history
+// list` on a large history, and the price of never reading or appending to a damaged one.
+// A file that is not an SQLite database (a results file written over it), a corrupt one, or
+// an SQLite database of some other program is refused with HistoryCorrupt, which names the
+// path and what to do: it is never repaired, moved or written to, because it may be the only
+// copy of the runs and a person should decide what to keep. `run` still writes its results
+// and its exit status stands (the history is a record, not the result); `history` and
+// `dashboard` exit 2.
 #pragma once
 
 #include <cstdint>

@@ -237,6 +237,39 @@ TEST(History, ACorruptDatabaseIsRefusedNamingItsPath) {
   EXPECT_EQ(bytes_of(db), before) << "the corrupt database was written to";
 }
 
+std::string pragma(const fs::path& db, const char* sql) {
+  sqlite3* c = nullptr;
+  EXPECT_EQ(sqlite3_open(db.c_str(), &c), SQLITE_OK);
+  std::string out;
+  char* err = nullptr;
+  sqlite3_exec(
+      c, sql,
+      [](void* o, int, char** v, char**) {
+        *static_cast<std::string*>(o) += v[0] ? v[0] : "";
+        return 0;
+      },
+      &out, &err);
+  if (err) out += err;
+  sqlite3_free(err);
+  sqlite3_close(c);
+  return out;
+}
+
+// An index that no longer matches its table (here its definition rewritten under it, as a
+// damaged index page would leave it): every page is sound, so quick_check passes, and only
+// the full check sees it.
+TEST(History, AnIndexThatDisagreesWithItsTableIsRefused) {
+  TempDir tmp;
+  const fs::path db = tmp.path() / "h.sqlite";
+  { History(db).record(run_doc("2026-12-12T10:00:00Z", 2807), "run"); }
+  pragma(db,
+         "PRAGMA writable_schema=ON; UPDATE sqlite_master SET sql = 'CREATE INDEX function_results_by_id ON "
+         "function_results(file, run_id)' WHERE name = 'function_results_by_id'");
+  ASSERT_EQ(pragma(db, "PRAGMA quick_check"), "ok") << "the damage was to be invisible to quick_check";
+  EXPECT_THROW(History h(db, History::Mode::read_only), HistoryCorrupt);
+  EXPECT_THROW(History h(db), HistoryCorrupt);
+}
+
 TEST(History, AFileThatIsNotSQLiteIsRefusedAndKept) {
   TempDir tmp;
   const fs::path db = tmp.path() / "h.sqlite";
@@ -290,7 +323,7 @@ TEST(HistoryTool, ListDashboardAndImportRefuseACorruptHistory) {
   const std::string before = bytes_of(db);
   const fs::path a = tmp.path() / "a.json";
   std::ofstream(a) << run_doc("2026-12-12T20:00:00Z", 2807).dump();
-  for (const std::string args : {"history --history " + db.string() + " list",
+  for (const std::string& args : {"history --history " + db.string() + " list",
                                  "history --history " + db.string() + " import " + a.string(),
                                  "dashboard --history " + db.string() + " --output " + (tmp.path() / "dash").string()}) {
     const ToolRun r = run_tool(args);
@@ -318,7 +351,7 @@ TEST(HistoryTool, ImportOfTheWrongShapeIsAnErrorNotACrash) {
   const fs::path db = tmp.path() / "h.sqlite";
   json bad_driver = run_doc("2026-12-12T10:00:00Z", 2807);
   bad_driver["driver"] = "x";
-  for (const std::string text : {std::string("[1, 2]"), std::string("\"shaderconf-results\""), bad_driver.dump()}) {
+  for (const std::string& text : {std::string("[1, 2]"), std::string("\"shaderconf-results\""), bad_driver.dump()}) {
     const fs::path f = tmp.path() / "bad.json";
     std::ofstream(f) << text;
     const ToolRun r = run_tool("history --history " + db.string() + " import " + f.string());
@@ -341,7 +374,7 @@ TEST(HistoryTool, OutputThatIsTheHistoryIsRefused) {
   fs::create_symlink(db, tmp.path() / "link.json");
   const std::string quick = " --filter Fd_Lambert --max-samples 256 --no-validation --history " + db.string();
   const std::string cd = "cd " + (tmp.path() / "sub").string() + " && " + tool_path().string() + " ";
-  for (const std::string cmd : {tool_path().string() + " run" + quick + " --output " + db.string(),
+  for (const std::string& cmd : {tool_path().string() + " run" + quick + " --output " + db.string(),
                                 cd + "run" + quick + " --output ../sub/../h.sqlite",
                                 tool_path().string() + " run" + quick + " --output " + (tmp.path() / "link.json").string(),
                                 tool_path().string() + " run" + quick + " --output " + db.string() + "-wal",
