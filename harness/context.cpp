@@ -225,6 +225,7 @@ Context::Context(const ContextOptions& options) {
   want.features.shaderInt64 = f2.features.shaderInt64;
   want.features.textureCompressionBC = f2.features.textureCompressionBC;
   want.features.imageCubeArray = f2.features.imageCubeArray;
+  want.features.robustBufferAccess = options.robust_buffer_access ? f2.features.robustBufferAccess : VK_FALSE;
 
   // Ray-tracing pipelines, on request and only where the device offers all they need: the
   // extensions and features are chained in front of the Vulkan 1.2 features; a device

@@ -23,6 +23,12 @@ struct ContextOptions {
   // offers all of them, and nothing more where it does not (lavapipe). Off by default, so the
   // suite's devices are created as they always were.
   bool ray_tracing = false;
+  // robustBufferAccess where the device offers it: an access outside a buffer reads a value
+  // of the buffer or zero instead of being undefined. The suite never needs it (a library
+  // that indexes out of bounds is wrong however the device reads it); `mutate` does, because
+  // a mutant of an index or a loop bound makes lavapipe's compiled shader read or write
+  // outside its buffer and take the whole process down.
+  bool robust_buffer_access = false;
 };
 
 struct DeviceInfo {

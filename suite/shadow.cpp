@@ -49,6 +49,11 @@ GlobalUniformData shadow_global(int count, float blend_width, float fade_width) 
   g.feature_flags = FEATURE_SHADOWS;
   g.shadow_cascade_count = uint32_t(count);
   g.cascade_splits = practical_splits(count);
+  // The splits past the count are not the library's to read: they hold a depth beyond the
+  // whole domain (1.25 x the maximum distance), so a loop that reads one more split
+  // (`i <= count`) selects a cascade that does not exist and fails, where zeros there would
+  // never be below a depth and hide it.
+  for (int i = count; i < int(MAX_SHADOW_CASCADES); ++i) g.cascade_splits[i] = 1000 * kMaxDistance;
   g.shadow_blend_width = blend_width;
   g.shadow_max_distance = kMaxDistance;
   g.shadow_distance_fade_width = fade_width;

@@ -11,6 +11,7 @@
 //   unobserved  no function under test reaches the mutated function (a coverage gap).
 // The score is killed / (killed + survived).
 #include <sys/stat.h>
+#include <sys/wait.h>
 #include <unistd.h>
 
 #include <algorithm>
@@ -190,18 +191,6 @@ int run_mutate(const MutateOptions& o) {
     });
   }
 
-  Context* ctx = &Context::shared({o.device, o.validation});
-  Compiler compiler(scratch.library(), scratch.dir / "spirv-cache");
-  SuiteOptions options;
-  options.max_samples = o.max_samples;
-  auto runner = std::make_unique<SuiteRunner>(*ctx, compiler, options);
-  auto renew_after_timeout = [&] {
-    if (!ctx->poisoned()) return;
-    runner.reset();
-    ctx = &Context::renew_shared();
-    runner = std::make_unique<SuiteRunner>(*ctx, compiler, options);
-  };
-
   // The unmutated library: each observer must pass on it to kill anything, and its time sets
   // its limit on the mutants (10 times its own time, at least 2 s: a mutant that loops until
   // lavapipe's 65,535-iteration cut takes hundreds of times longer, while run-to-run noise
@@ -209,86 +198,203 @@ int run_mutate(const MutateOptions& o) {
   std::set<const FunctionUnderTest*> needed;
   for (const auto& m : chosen)
     for (const auto* f : observers[m.function]) needed.insert(f);
-  std::map<const FunctionUnderTest*, double> limit;
-  std::map<const FunctionUnderTest*, std::vector<uint32_t>> optimized;
-  std::vector<std::string> broken;
-  std::printf("shaderconf mutate: %zu of %zu mutants (%zu functions under test observe them) on %s, library %s\n",
-              chosen.size(), candidates.size(), needed.size(), ctx->info().name.c_str(), library.c_str());
-  for (const auto* f : selected) {
-    if (!needed.count(f)) continue;
-    runner->options().timeout_s = 0;
-    const FunctionResult r = runner->run(*f);
-    ctx->take_validation_messages();
-    if (!r.passed()) {
-      broken.push_back(f->name() + " (" + r.verdict + ")");
-      needed.erase(f);
-      renew_after_timeout();
-      continue;
+  std::printf("shaderconf mutate: %zu of %zu mutants (%zu functions under test observe them), library %s\n",
+              chosen.size(), candidates.size(), needed.size(), library.c_str());
+  std::fflush(stdout);
+
+  // The mutants run in a worker process, which reports each outcome on a pipe as it is
+  // known. A mutant of an index, a loop bound or a pointer can make lavapipe's compiled shader
+  // access memory outside its buffers (robustBufferAccess covers descriptors, not buffer
+  // device addresses) and take the process down; the parent then records that mutant as
+  // killed (a test run would have crashed), restores its file and starts a new worker at the
+  // next mutant. The parent itself never touches Vulkan, so forking it is safe.
+  auto worker = [&](size_t first, int fd) -> int {
+    FILE* report = fdopen(fd, "w");
+    auto send = [&](const std::vector<std::string>& fields) {
+      std::string line;
+      for (const auto& f : fields) {
+        std::string clean = f;
+        for (char& c : clean)
+          if (c == '\t' || c == '\n' || c == '\r') c = ' ';
+        line += (line.empty() ? "" : "\t") + clean;
+      }
+      std::fprintf(report, "%s\n", line.c_str());
+      std::fflush(report);
+    };
+    Context* ctx = &Context::shared({.device = o.device, .validation = o.validation, .robust_buffer_access = true});
+    const DeviceInfo& d = ctx->info();
+    send({"D", json{{"device", d.name}, {"driver_name", d.driver_name}, {"driver_info", d.driver_info},
+                    {"driver_version", d.driver_version}, {"driver_id", driver_id_name(d.driver_id)},
+                    {"api_version", d.api_version}}.dump()});
+    Compiler compiler(scratch.library(), scratch.dir / "spirv-cache");
+    SuiteOptions options;
+    options.max_samples = o.max_samples;
+    auto runner = std::make_unique<SuiteRunner>(*ctx, compiler, options);
+    auto renew_after_timeout = [&] {
+      if (!ctx->poisoned()) return;
+      runner.reset();
+      ctx = &Context::renew_shared();
+      runner = std::make_unique<SuiteRunner>(*ctx, compiler, options);
+    };
+    std::set<const FunctionUnderTest*> judging = needed;
+    std::map<const FunctionUnderTest*, double> limit;
+    std::map<const FunctionUnderTest*, std::vector<uint32_t>> optimized;
+    for (const auto* f : selected) {
+      if (!judging.count(f)) continue;
+      runner->options().timeout_s = 0;
+      const FunctionResult r = runner->run(*f);
+      ctx->take_validation_messages();
+      if (!r.passed()) {
+        send({"B", f->name() + " (" + r.verdict + ")"});
+        judging.erase(f);
+        renew_after_timeout();
+        continue;
+      }
+      limit[f] = std::max(2.0, 10 * r.wall_s);
+      if (!f->scene)
+        optimized[f] = optimized_for_comparison(compiler.compile({"kernel " + f->name(), kernel_source(*f), Stage::compute, {}}));
     }
-    limit[f] = std::max(2.0, 10 * r.wall_s);
-    if (!f->scene) optimized[f] = optimized_for_comparison(compiler.compile({"kernel " + f->name(), kernel_source(*f), Stage::compute, {}}));
-  }
-  for (const auto& b : broken)
-    std::printf("note: %s does not pass on the unmutated library: it judges no mutant\n", b.c_str());
+    const bool tty = isatty(fileno(stderr));
+    for (size_t i = first; i < chosen.size(); ++i) {
+      const Mutant& m = chosen[i];
+      Outcome out;
+      const auto tm = Clock::now();
+      if (tty) std::fprintf(stderr, "[%zu/%zu] %s\033[K\r", i + 1, chosen.size(), m.describe().c_str());
+      send({"S", std::to_string(i)});  // started: the parent knows which mutant a crash belongs to
+      std::vector<const FunctionUnderTest*> obs;
+      for (const auto* f : observers[m.function])
+        if (judging.count(f)) obs.push_back(f);
+      write_text(scratch.library() / m.file, apply_mutant(original[m.file], m));
+      try {
+        // Compile every observer's kernel first: a mutant that does not compile is stillborn,
+        // and one whose every kernel optimises to the original's is equivalent.
+        bool same = !obs.empty();
+        for (const auto* f : obs) {
+          // A scene function's kernel_source stands for its includes; its code runs in its
+          // own kernels, fragment ones among them, so the stand-in compiles in the fragment
+          // stage, where derivatives exist. Only generated kernels can prove equivalence.
+          const auto words = compiler.compile(
+              {"kernel " + f->name(), kernel_source(*f), f->scene ? Stage::fragment : Stage::compute, {}});
+          same = same && !f->scene && optimized_for_comparison(words) == optimized[f];
+        }
+        if (obs.empty()) {
+          out = {"stillborn", "", "no observer passes on the unmutated library", 0};
+        } else if (same) {
+          out = {"equivalent", "", "every observer's optimised SPIR-V equals the original's", 0};
+        } else {
+          out.outcome = "survived";
+          for (const auto* f : obs) {
+            runner->options().timeout_s = limit[f];
+            FunctionResult r = runner->run(*f);
+            for (const auto& msg : ctx->take_validation_messages()) {
+              r.verdict = "error";
+              r.error += "validation layer: " + msg + "\n";
+            }
+            renew_after_timeout();
+            if (r.passed()) continue;
+            out.outcome = "killed";
+            out.by = f->name();
+            out.detail = r.verdict == "error" ? first_line(r.error)
+                                              : std::to_string(r.judgement.failed) + " of " + std::to_string(r.judgement.values) +
+                                                    " values outside the allowed set (strict judge: " + r.strict_verdict + ")";
+            break;
+          }
+          if (out.outcome == "survived") {
+            std::ostringstream dd;
+            for (const auto* f : obs) dd << (dd.tellp() ? "; " : "") << f->name();
+            out.detail = "observed by " + dd.str();
+          }
+        }
+      } catch (const CompileError& e) {
+        out = {"stillborn", "", first_line(e.what()), 0};
+      }
+      write_text(scratch.library() / m.file, original[m.file]);
+      send({"M", std::to_string(i), out.outcome, out.by, out.detail, std::to_string(seconds_since(tm))});
+    }
+    if (tty) std::fprintf(stderr, "\033[K");
+    send({"E"});
+    std::fclose(report);
+    return 0;
+  };
 
   std::vector<Outcome> outcomes(chosen.size());
-  const bool tty = isatty(fileno(stderr));
-  for (size_t i = 0; i < chosen.size(); ++i) {
-    const Mutant& m = chosen[i];
-    Outcome& out = outcomes[i];
-    const auto tm = Clock::now();
-    if (tty) std::fprintf(stderr, "[%zu/%zu] %s\033[K\r", i + 1, chosen.size(), m.describe().c_str());
-    std::vector<const FunctionUnderTest*> obs;
-    for (const auto* f : observers[m.function])
-      if (needed.count(f)) obs.push_back(f);
-    write_text(scratch.library() / m.file, apply_mutant(original[m.file], m));
-    try {
-      // Compile every observer's kernel first: a mutant that does not compile is stillborn,
-      // and one whose every kernel optimises to the original's is equivalent.
-      bool same = !obs.empty();
-      for (const auto* f : obs) {
-        const auto words = compiler.compile({"kernel " + f->name(), kernel_source(*f), Stage::compute, {}});
-        same = same && !f->scene && optimized_for_comparison(words) == optimized[f];
-      }
-      if (obs.empty()) {
-        out = {"stillborn", "", "no observer passes on the unmutated library", 0};
-      } else if (same) {
-        out = {"equivalent", "", "every observer's optimised SPIR-V equals the original's", 0};
-      } else {
-        out.outcome = "survived";
-        for (const auto* f : obs) {
-          runner->options().timeout_s = limit[f];
-          FunctionResult r = runner->run(*f);
-          for (const auto& msg : ctx->take_validation_messages()) {
-            r.verdict = "error";
-            r.error += "validation layer: " + msg + "\n";
-          }
-          renew_after_timeout();
-          if (r.passed()) continue;
-          out.outcome = "killed";
-          out.by = f->name();
-          out.detail = r.verdict == "error" ? first_line(r.error)
-                                            : std::to_string(r.judgement.failed) + " of " + std::to_string(r.judgement.values) +
-                                                  " values outside the allowed set (strict judge: " + r.strict_verdict + ")";
-          break;
-        }
-        if (out.outcome == "survived") {
-          std::ostringstream d;
-          for (const auto* f : obs) d << (d.tellp() ? "; " : "") << f->name();
-          out.detail = "observed by " + d.str();
-          if (const auto it = reviewed.find(m.key); it != reviewed.end())
-            out = {"equivalent", "", "reviewed: " + it->second, 0};
-        }
-      }
-    } catch (const CompileError& e) {
-      out = {"stillborn", "", first_line(e.what()), 0};
-    }
-    write_text(scratch.library() / m.file, original[m.file]);
-    out.seconds = seconds_since(tm);
-    if (out.outcome == "survived") std::printf("SURVIVED %s (%s)\n", m.describe().c_str(), out.detail.c_str());
+  std::vector<bool> done(chosen.size(), false);
+  std::set<std::string> broken_set;
+  json driver = json::object();
+  size_t next = 0, crashes = 0;
+  while (next < chosen.size() || driver.empty()) {
+    int fds[2];
+    if (pipe(fds) != 0) throw Error("mutate: pipe() failed");
     std::fflush(stdout);
+    std::fflush(stderr);
+    const pid_t pid = fork();
+    if (pid < 0) throw Error("mutate: fork() failed");
+    if (pid == 0) {
+      close(fds[0]);
+      int rc = 2;
+      try {
+        rc = worker(next, fds[1]);
+      } catch (const std::exception& e) {
+        std::fprintf(stderr, "shaderconf mutate: %s\n", e.what());
+      }
+      exit_process(rc);
+    }
+    close(fds[1]);
+    FILE* in = fdopen(fds[0], "r");
+    bool ended = false;
+    long running = -1;
+    char* line = nullptr;
+    size_t cap = 0;
+    for (ssize_t n; (n = getline(&line, &cap, in)) > 0;) {
+      std::vector<std::string> f;
+      std::istringstream ls(std::string(line, size_t(n) - (line[n - 1] == '\n')));
+      for (std::string x; std::getline(ls, x, '\t');) f.push_back(x);
+      if (f.empty()) continue;
+      if (f[0] == "D") driver = json::parse(f.at(1));
+      else if (f[0] == "B") broken_set.insert(f.at(1));
+      else if (f[0] == "S") running = std::stol(f.at(1));
+      else if (f[0] == "E") ended = true;
+      else if (f[0] == "M" && f.size() == 6) {
+        const size_t i = std::stoul(f[1]);
+        outcomes[i] = {f[2], f[3], f[4], std::stod(f[5])};
+        done[i] = true;
+        running = -1;
+        next = i + 1;
+        if (outcomes[i].outcome == "survived") {
+          if (const auto it = reviewed.find(chosen[i].key); it != reviewed.end())
+            outcomes[i] = {"equivalent", "", "reviewed: " + it->second, outcomes[i].seconds};
+          else
+            std::printf("SURVIVED %s (%s)\n", chosen[i].describe().c_str(), outcomes[i].detail.c_str());
+          std::fflush(stdout);
+        }
+      }
+    }
+    std::free(line);
+    std::fclose(in);
+    int status = 0;
+    waitpid(pid, &status, 0);
+    if (ended) break;
+    if (running < 0) {
+      // Died before it started a mutant (or between two): its set-up failed; no worker can do better.
+      throw Error(std::string("mutate: the worker process ended before the mutants ran (") +
+                  (WIFSIGNALED(status) ? "signal " + std::to_string(WTERMSIG(status)) : "exit " + std::to_string(WEXITSTATUS(status))) +
+                  ")");
+    }
+    const size_t i = size_t(running);
+    ++crashes;
+    outcomes[i] = {"killed", "(crash)",
+                   std::string("the process died running it (") +
+                       (WIFSIGNALED(status) ? "signal " + std::to_string(WTERMSIG(status)) : "exit " + std::to_string(WEXITSTATUS(status))) +
+                       "): a run of the suite on this library would crash",
+                   0};
+    done[i] = true;
+    write_text(scratch.library() / chosen[i].file, original[chosen[i].file]);
+    next = i + 1;
   }
-  if (tty) std::fprintf(stderr, "\033[K");
+  const std::vector<std::string> broken(broken_set.begin(), broken_set.end());
+  for (const auto& b : broken)
+    std::printf("note: %s does not pass on the unmutated library: it judges no mutant\n", b.c_str());
+  if (crashes) std::printf("note: %zu mutants crashed the worker process (counted as killed)\n", crashes);
 
   // Scores per function, per file and for the library.
   std::map<std::pair<std::string, std::string>, Tally> per_function;
@@ -335,14 +441,11 @@ int run_mutate(const MutateOptions& o) {
     json un = json::object();
     for (const auto& [fn, n] : unobserved) un[fn] = n;
     const GitInfo git = git_info(library);
-    const DeviceInfo& d = ctx->info();
     json doc = {{"format", "shaderconf-mutation"},
                 {"version", 1},
                 {"created", iso_time_now()},
                 {"library_root", library.string()},
-                {"driver",
-                 {{"device", d.name}, {"driver_name", d.driver_name}, {"driver_info", d.driver_info},
-                  {"driver_version", d.driver_version}, {"driver_id", driver_id_name(d.driver_id)}, {"api_version", d.api_version}}},
+                {"driver", driver},
                 {"git", {{"commit", git.commit}, {"branch", git.branch}, {"dirty", git.dirty}}},
                 {"selection",
                  {{"filter", o.filter}, {"seed", o.seed}, {"max", o.max}, {"shard", o.shard.empty() ? "1/1" : o.shard},
