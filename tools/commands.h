@@ -43,6 +43,7 @@ struct Command {
 std::vector<Command> add_gate_commands(CLI::App& app);       // gate, baseline update, affected, drivers
 std::vector<Command> add_history_commands(CLI::App& app);    // history import, history list
 std::vector<Command> add_dashboard_commands(CLI::App& app);  // dashboard
+std::vector<Command> add_mutate_commands(CLI::App& app);     // mutate (tools/mutate.cpp)
 
 // Where things are by default: the source tree's golden/ and the build tree's history.
 std::filesystem::path source_dir();

@@ -362,7 +362,8 @@ int run_main(int argc, char** argv) {
   app.add_subcommand("devices", "list the Vulkan devices the loader sees");
 
   std::vector<sc::tool::Command> commands;
-  for (auto add : {sc::tool::add_gate_commands, sc::tool::add_history_commands, sc::tool::add_dashboard_commands})
+  for (auto add : {sc::tool::add_gate_commands, sc::tool::add_history_commands, sc::tool::add_dashboard_commands,
+                    sc::tool::add_mutate_commands})
     for (auto& c : add(app)) commands.push_back(std::move(c));
 
   // Not CLI11_PARSE: it exits with CLI11's own codes (105 and up) where a usage error is 2.
