@@ -40,11 +40,15 @@ set(SHADERCONF_ARCH_LEVEL "${SHADERCONF_ARCH_LEVEL}" CACHE INTERNAL "the -march 
 # Debian's glslang is built without RTTI (libglslang.a has no typeinfo symbol at all), and the
 # vptr check names the typeinfo of each polymorphic class it checks: with it, a program using
 # glslang::TShader and TProgram fails to link ("undefined reference to `typeinfo for
-# glslang::TShader'", glslang-dev 12.0.0-2, 2026-12-18).
+# glslang::TShader'", glslang-dev 12.0.0-2, 2026-12-18). float-cast-overflow: GCC's
+# -fsanitize=undefined leaves out the check of a float converted to an integer it does not fit
+# (undefined behaviour, and the way a count read from a forged results file used to become
+# 2^64 - 1).
 option(SHADERCONF_SANITIZE "build with AddressSanitizer and UndefinedBehaviorSanitizer" OFF)
 if(SHADERCONF_SANITIZE)
-  add_compile_options(-fsanitize=address,undefined -fno-sanitize-recover=all -fno-sanitize=vptr -fno-omit-frame-pointer)
-  add_link_options(-fsanitize=address,undefined)
+  add_compile_options(-fsanitize=address,undefined,float-cast-overflow -fno-sanitize-recover=all -fno-sanitize=vptr
+                      -fno-omit-frame-pointer)
+  add_link_options(-fsanitize=address,undefined,float-cast-overflow)
 endif()
 
 # Every dependency is a Debian package (tools/bootstrap installs them).

@@ -101,12 +101,14 @@ Affected affected_by(const std::vector<KernelIncludes>& graph, const std::vector
   Affected a;
   for (const auto& given : changed) {
     ChangedPath c = given;
-    if (c.kind != ChangedPath::library && !c.absolute.empty())
+    // A file of an include directory is in the graph by its absolute path.
+    auto in_graph = [&](const std::string& name) {
       for (const auto& k : graph)
-        if (std::find(k.includes.begin(), k.includes.end(), c.absolute) != k.includes.end()) {
-          c = {ChangedPath::library, c.absolute, {}, c.absolute};
-          break;
-        }
+        if (std::find(k.includes.begin(), k.includes.end(), name) != k.includes.end()) return true;
+      return false;
+    };
+    if (!c.absolute.empty() && !(c.kind == ChangedPath::library && in_graph(c.path)) && in_graph(c.absolute))
+      c = {ChangedPath::library, c.absolute, {}, c.absolute};
     std::vector<std::string> ids;
     switch (c.kind) {
       case ChangedPath::library:
@@ -241,8 +243,9 @@ std::vector<ChangedPath> classify_paths(const std::vector<std::string>& paths, c
         continue;
       }
     }
-    // Neither here nor in the repository: a deleted library file, named relative to the root.
-    out.push_back({ChangedPath::library, fs::path(p).lexically_normal().generic_string(), {}});
+    // Neither here nor in the repository: a file of an include directory (by its absolute
+    // path), or a deleted library file, named relative to the root.
+    out.push_back({ChangedPath::library, fs::path(p).lexically_normal().generic_string(), {}, abs.generic_string()});
   }
   return out;
 }

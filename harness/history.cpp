@@ -5,6 +5,7 @@
 #include <cstdlib>
 
 #include "harness/error.h"
+#include "harness/schema.h"
 #include "harness/gate.h"
 #include "harness/results.h"
 
@@ -246,13 +247,9 @@ void History::exec(const std::string& sql) {
 
 History::Recorded History::record(const json& results, const std::string& source,
                                   const std::function<void(size_t)>& after_function) {
-  if (!results.is_object() || results.value("format", json()) != "shaderconf-results")
-    throw Error("history: " + source + " is not a shaderconf results file");
-  for (const char* k : {"driver", "git"})
-    if (results.contains(k) && !results[k].is_object())
-      throw Error("history: " + source + ": \"" + k + "\" is not an object");
-  if (results.contains("functions") && !results["functions"].is_array())
-    throw Error("history: " + source + ": \"functions\" is not an array");
+  // The history feeds the dashboard and is merged from other machines: a document is checked
+  // as strictly as the gate checks it (harness/schema.h), never read as zeros.
+  validate_results(results, "history: " + source);
   for (const auto& f : results.value("functions", json::array()))
     if (!f.is_object()) throw Error("history: " + source + ": an element of \"functions\" is not an object");
   const std::string digest = digest_of(results);

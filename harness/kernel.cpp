@@ -79,12 +79,14 @@ Buffer uniform_buffer(Context& ctx, size_t bytes) {
 
 double time_limit_seconds() {
   const char* e = std::getenv("SHADERCONF_TIMEOUT_S");
-  if (!e) return 30.0;
+  if (!e || !*e) return 30.0;  // empty is unset, as for every SHADERCONF_ variable
   char* end = nullptr;
   errno = 0;
   const double t = std::strtod(e, &end);
-  if (end == e || *end != '\0' || errno != 0 || !std::isfinite(t) || t <= 0)
-    throw Error("SHADERCONF_TIMEOUT_S='" + std::string(e) + "' is not a positive number of seconds");
+  // At most a day: the limit becomes nanoseconds in a uint64_t for vkWaitForFences, and a
+  // limit of 1e300 s would overflow that conversion (undefined behaviour).
+  if (end == e || *end != '\0' || errno != 0 || !std::isfinite(t) || t <= 0 || t > 86400)
+    throw Error("SHADERCONF_TIMEOUT_S='" + std::string(e) + "' is not a number of seconds in (0, 86400]");
   return t;
 }
 

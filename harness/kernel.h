@@ -65,9 +65,9 @@ struct BufferBinding {
   uint32_t set = 0;
 };
 
-// The time limit of one function under test: SHADERCONF_TIMEOUT_S seconds, else 30 s. A value
-// that is not a positive finite number of seconds throws sc::Error naming the variable (a
-// typo must not silently give the default).
+// The time limit of one function under test: SHADERCONF_TIMEOUT_S seconds, else (unset or
+// empty) 30 s. A value that is not a number of seconds in (0, 86400] throws sc::Error naming
+// the variable (a typo must not silently give the default).
 double time_limit_seconds();
 
 // While a TimeLimit lives, every dispatch of this thread shares its one deadline: a function

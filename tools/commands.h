@@ -18,6 +18,7 @@ namespace sc::tool {
 // Options of one suite run, shared by `run`, `gate` and `baseline update`.
 struct RunOptions {
   std::string output, library_root, device, filter, junit, history;
+  std::vector<std::string> include_dirs;  // --include-dir, searched after the library root
   size_t max_samples = 0;
   bool validation = true;
   int repeat = 1;
@@ -49,5 +50,9 @@ std::vector<Command> add_mutate_commands(CLI::App& app);     // mutate (tools/mu
 std::filesystem::path source_dir();
 std::filesystem::path default_history();
 nlohmann::json read_json_file(const std::filesystem::path& path);
+// --include-dir DIR (repeatable): include directories searched after the library root
+// (harness/includes.h); none given: SHADERCONF_INCLUDE_PATH.
+void add_include_dir_option(CLI::App* cmd, std::vector<std::string>& dirs);
+std::vector<std::filesystem::path> as_paths(const std::vector<std::string>& dirs);
 
 }  // namespace sc::tool

@@ -40,8 +40,8 @@ fs::path baseline_file(const std::string& option, const json& results) {
 
 // The functions affected by `paths` or by the changes since `since`, printed with the reasons.
 Affected affected_of(const std::string& since, const std::vector<std::string>& paths, const std::string& library_root,
-                     bool print_reasons) {
-  const Compiler compiler(library_root);
+                     const std::vector<std::string>& include_dirs, bool print_reasons) {
+  const Compiler compiler(library_root, {}, as_paths(include_dirs));
   std::vector<ChangedPath> changed =
       since.empty() ? classify_paths(paths, compiler.library_root()) : changed_since(since, compiler.library_root());
   std::vector<const FunctionUnderTest*> all;
@@ -88,11 +88,11 @@ std::vector<Command> add_gate_commands(CLI::App& app) {
     cmd->add_option("--dashboard-url", o->dashboard_url,
                     "where the dashboard is, for the Markdown's links (default: dashboard/index.html)");
     cmd->add_option("--since", o->since, "only the functions whose kernels include a file changed since this git revision");
-    cmd->add_option("--output,-o", o->run.output, "results file of the fresh run (JSON)");
+    cmd->add_option("--output,-o", o->run.output, "results file of the fresh run (JSON)")->check(non_empty());
     add_run_options(cmd, o->run);
     out.push_back({cmd, [o]() -> int {
                      if (!o->since.empty()) {
-                       const Affected a = affected_of(o->since, {}, o->run.library_root, true);
+                       const Affected a = affected_of(o->since, {}, o->run.library_root, o->run.include_dirs, true);
                        std::printf("affected: %s\n\n", a.ids.empty() ? "(none)" : a.filter().c_str());
                        if (a.ids.empty()) {
                          std::printf("gate: no function under test is affected since %s: nothing to gate\n", o->since.c_str());
@@ -183,20 +183,22 @@ std::vector<Command> add_gate_commands(CLI::App& app) {
   // affected
   {
     struct Opts {
-      std::vector<std::string> paths;
+      std::vector<std::string> paths, include_dirs;
       std::string since, library_root, print = "all";
     };
     auto o = std::make_shared<Opts>();
     auto* cmd = app.add_subcommand("affected", "the functions and tests whose kernels include changed files");
     cmd->add_option("paths", o->paths, "changed files (library-relative, or paths in the checkout)");
     cmd->add_option("--since", o->since, "the files changed since this git revision (and in the working tree)");
-    cmd->add_option("--library-root", o->library_root, "library checkout (default: this checkout's glsl/)");
+    cmd->add_option("--library-root", o->library_root, "library checkout (default: this checkout's glsl/)")
+        ->check(non_empty());
+    add_include_dir_option(cmd, o->include_dirs);
     cmd->add_option("--print", o->print, "all, or only one of: functions, filter, regex, labels (for scripts)")
         ->check(CLI::IsMember({"all", "functions", "filter", "regex", "labels"}));
     out.push_back({cmd, [o]() -> int {
                      if (o->paths.empty() == o->since.empty())
                        throw Error("affected: give either changed paths or --since REV");
-                     const Affected a = affected_of(o->since, o->paths, o->library_root, o->print == "all");
+                     const Affected a = affected_of(o->since, o->paths, o->library_root, o->include_dirs, o->print == "all");
                      if (o->print == "functions") {
                        for (const auto& id : a.ids) std::printf("%s\n", id.c_str());
                      } else if (o->print == "filter") {

@@ -3,6 +3,7 @@
 
 #include "harness/error.h"
 #include "harness/history.h"
+#include "harness/schema.h"
 #include "tools/commands.h"
 
 namespace sc::tool {
@@ -34,9 +35,14 @@ std::vector<Command> add_history_commands(CLI::App& app) {
   auto* list = hist->add_subcommand("list", "the recorded runs");
   std::vector<Command> out;
   out.push_back({imp, [o]() -> int {
+                   // Every file is read and checked before any is recorded: one bad file of
+                   // several leaves the history as it was.
+                   std::vector<nlohmann::json> docs;
+                   for (const auto& f : o->files) docs.push_back(read_results_file(f));
                    History h = open_history(o->history, History::Mode::create);
-                   for (const auto& f : o->files) {
-                     const auto rec = h.record(read_json_file(f), f);
+                   for (size_t i = 0; i < o->files.size(); ++i) {
+                     const std::string& f = o->files[i];
+                     const auto rec = h.record(docs[i], f);
                      std::printf("%s: %s run %lld\n", f.c_str(), rec.duplicate ? "already recorded as" : "recorded as",
                                  (long long)rec.run_id);
                    }

@@ -46,6 +46,7 @@ double seconds_since(Clock::time_point t) { return std::chrono::duration<double>
 
 struct MutateOptions {
   std::string library_root, filter, shard, output, junit, equivalent, device;
+  std::vector<std::string> include_dirs;
   uint64_t seed = 1;
   size_t max = 0, max_samples = 0;
   double min_score = -1;
@@ -138,7 +139,7 @@ struct Tally {
 int run_mutate(const MutateOptions& o) {
   const auto t0 = Clock::now();
   const auto [shard_k, shard_n] = parse_shard(o.shard);
-  const Compiler pristine(o.library_root);  // resolves the root as `run` does
+  const Compiler pristine(o.library_root, {}, as_paths(o.include_dirs));  // resolves the root as `run` does
   const fs::path library = pristine.library_root();
   fs::path equivalent_file = o.equivalent;
   if (equivalent_file.empty() && fs::weakly_canonical(library) == fs::weakly_canonical(source_dir() / "glsl") &&
@@ -226,7 +227,7 @@ int run_mutate(const MutateOptions& o) {
     send({"D", json{{"device", d.name}, {"driver_name", d.driver_name}, {"driver_info", d.driver_info},
                     {"driver_version", d.driver_version}, {"driver_id", driver_id_name(d.driver_id)},
                     {"api_version", d.api_version}}.dump()});
-    Compiler compiler(scratch.library(), scratch.dir / "spirv-cache");
+    Compiler compiler(scratch.library(), scratch.dir / "spirv-cache", as_paths(o.include_dirs));
     SuiteOptions options;
     options.max_samples = o.max_samples;
     auto runner = std::make_unique<SuiteRunner>(*ctx, compiler, options);
@@ -485,7 +486,8 @@ std::vector<Command> add_mutate_commands(CLI::App& app) {
   auto o = std::make_shared<MutateOptions>();
   o->filter = "*";
   auto* cmd = app.add_subcommand("mutate", "small wrong changes of every function body, each judged by the suite: its mutation score");
-  cmd->add_option("--library-root", o->library_root, "the library to mutate (default: as `run`)");
+  cmd->add_option("--library-root", o->library_root, "the library to mutate (default: as `run`)")->check(non_empty());
+  add_include_dir_option(cmd, o->include_dirs);
   cmd->add_option("--filter", o->filter, "only the mutants these functions under test observe (globs, as `run`)");
   cmd->add_option("--seed", o->seed, "seed of the sample that --max draws (default 1)");
   cmd->add_option("--max", o->max, "at most N mutants, drawn at random with the seed (default: all)")->check(CLI::PositiveNumber);

@@ -146,7 +146,7 @@ int sc::tool::run_suite(const RunOptions& o, nlohmann::json* doc_out) {
   }
   const int repeat = std::max(1, o.repeat);
   sc::Context* ctx = &sc::Context::shared({o.device, o.validation});
-  sc::Compiler compiler(o.library_root);
+  sc::Compiler compiler(o.library_root, {}, sc::tool::as_paths(o.include_dirs));
   info.library_root = compiler.library_root().string();
   sc::SuiteOptions options;
   options.max_samples = o.max_samples;
@@ -301,10 +301,24 @@ CLI::Validator sc::tool::non_empty() {
       "", "NONEMPTY");
 }
 
+void sc::tool::add_include_dir_option(CLI::App* cmd, std::vector<std::string>& dirs) {
+  cmd->add_option("--include-dir", dirs,
+                  "include directory searched after the library root, for #include \"x\" and <x> (repeatable; default: "
+                  "SHADERCONF_INCLUDE_PATH)")
+      ->allow_extra_args(false)  // one directory per --include-dir: what follows is not swallowed
+      ->check(sc::tool::non_empty())
+      ->check(CLI::ExistingDirectory);
+}
+
+std::vector<std::filesystem::path> sc::tool::as_paths(const std::vector<std::string>& dirs) {
+  return {dirs.begin(), dirs.end()};
+}
+
 void sc::tool::add_run_options(CLI::App* cmd, RunOptions& o) {
   cmd->add_option("--library-root", o.library_root,
                   "judge another checkout of the library (default: this checkout's glsl/, or SHADERCONF_LIBRARY_ROOT)")
       ->check(sc::tool::non_empty());
+  add_include_dir_option(cmd, o.include_dirs);
   cmd->add_option("--device", o.device, "Vulkan device: name substring or index (default: SHADERCONF_DEVICE, then lavapipe)")
       ->check(sc::tool::non_empty());
   cmd->add_option("--filter", o.filter, "comma-separated globs over function names and files, e.g. 'D_*,common/brdf.glsl'")

@@ -182,12 +182,14 @@ TEST(TimeLimit, OneDeadlineForEveryDispatchAndNestedLimitsNeverExtendIt) {
 }
 
 TEST(TimeLimit, AMalformedEnvironmentVariableIsAnError) {
-  for (const char* bad : {"abc", "0", "-1", "inf", "nan", "30s", ""}) {
+  for (const char* bad : {"abc", "0", "-1", "inf", "nan", "30s", "1e300"}) {
     setenv("SHADERCONF_TIMEOUT_S", bad, 1);
     EXPECT_THROW(time_limit_seconds(), Error) << "SHADERCONF_TIMEOUT_S='" << bad << "'";
   }
   setenv("SHADERCONF_TIMEOUT_S", "2.5", 1);
   EXPECT_EQ(time_limit_seconds(), 2.5);
+  setenv("SHADERCONF_TIMEOUT_S", "", 1);  // empty is unset
+  EXPECT_EQ(time_limit_seconds(), 30.0);
   unsetenv("SHADERCONF_TIMEOUT_S");
   EXPECT_EQ(time_limit_seconds(), 30.0);
 }

@@ -94,6 +94,18 @@ TEST(MutateTool, ASeededSampleScoresItsFloorAndWritesEveryMutant) {
   EXPECT_NE(read_text(junit).find("<testsuite name=\"shaderconf mutate\" tests=\"24\""), std::string::npos);
 }
 
+// The CI guard of the suite's power: the seeded sample of the whole library that
+// golden/mutants/floor.json names scores at least its committed floor.
+TEST(MutateTool, TheSeededSampleOfTheLibraryKeepsItsCommittedFloor) {
+  const auto floor = nlohmann::json::parse(read_text(SHADERCONF_SOURCE_DIR "/golden/mutants/floor.json"));
+  ASSERT_EQ(floor["format"], "shaderconf-mutation-floor");
+  const std::string args = "mutate --seed " + std::to_string(floor["seed"].get<int>()) + " --max " +
+                           std::to_string(floor["max"].get<int>()) + " --min-score " +
+                           std::to_string(floor["min_score"].get<double>());
+  const ToolRun r = run_tool(args);
+  EXPECT_EQ(r.rc, 0) << "the suite lets more wrong changes through than golden/mutants/floor.json allows:\n" << r.output;
+}
+
 // A judge that cannot see the change: judged only on the first 256 samples (the smallest NdotH
 // of D_GGX's grid, where every mutant of the roughness terms is within the set), D_GGX's
 // mutants survive and the floor fails the run. This is what the score is for.
