@@ -26,9 +26,11 @@ json doc(const std::string& driver_id, const std::string& created, const std::ve
                  {"samples", 1 << 20},
                  {"values", 1 << 20},
                  {"verdict", "pass"},
+                 {"failed", 0},
                  {"stats", {{"max_ulp", max}, {"p999_ulp", max / 2}, {"nonfinite", 0}}},
                  {"histogram", {{"bins", {"0", "1", "2", "3-4"}}, {"counts", {100, 10, 1, 0}}, {"nonfinite", 2}}}});
   return {{"format", "shaderconf-results"},
+          {"version", 1},
           {"created", created},
           {"driver", {{"driver_id", driver_id}, {"driver_name", driver_id == "MESA_LLVMPIPE" ? "llvmpipe" : "radv"},
                       {"driver_info", "Mesa 22.3.6"}}},

@@ -101,6 +101,7 @@ TEST(GoldenFiles, EveryImageIsCommittedWithItsViewsAndShownInItsFunctionsPanel) 
     for (const auto& f : functions) listed = listed || f["id"] == g.function;
     if (!listed)
       functions.push_back({{"id", g.function}, {"function", g.function}, {"file", "x.glsl"}, {"verdict", "pass"},
+                         {"samples", 1}, {"values", 1}, {"failed", 0},
                          {"stats", {{"max_ulp", 1}, {"p999_ulp", 1}, {"nonfinite", 0}}},
                          {"histogram", {{"bins", {"0"}}, {"counts", {1}}, {"nonfinite", 0}}}});
   }
@@ -109,7 +110,7 @@ TEST(GoldenFiles, EveryImageIsCommittedWithItsViewsAndShownInItsFunctionsPanel) 
   std::filesystem::create_directories(tmp);
   {
     History h(tmp / "h.sqlite");
-    h.record({{"format", "shaderconf-results"}, {"created", "2026-12-15T00:00:00Z"},
+    h.record({{"format", "shaderconf-results"}, {"version", 1}, {"created", "2026-12-15T00:00:00Z"},
               {"driver", {{"driver_id", "MESA_LLVMPIPE"}, {"driver_name", "llvmpipe"}, {"driver_info", "Mesa"}}},
               {"functions", functions}},
              "golden test");
