@@ -1,307 +1,162 @@
-// glsl/rt/pt_sampling.glsl (the sampling maths of rt/pt_common.glsl) under test.
+// glsl/rt/pt_common.glsl's interpolate_hit on lavapipe: a compute kernel reads the vertex and
+// index data through real buffer device addresses, exactly as the closest-hit shader does
+// (GeometryInfo of bindings.glsl, the buffer references of pt_common.glsl), at barycentrics
+// chosen here; every one of the 17 scalars of HitAttributes is judged against the interval
+// port of reference/pt_common.h. tests/test_raytracing.cpp runs the same function in a real
+// closest-hit shader on devices with ray-tracing pipelines, at the barycentrics the hardware
+// reports.
 //
-// pcg_hash and sobol_sample are integer maths (sobol_sample's float is float(bits >> 8) *
-// 2^-24, exact by construction): they are judged bit for bit against the C++ port with an
-// exact judge, every value's allowed set being the single expected float. pcg_hash's 32-bit
-// input is assembled from two exact 16-bit halves and its output returned as two 16-bit
-// halves, so that no bit pattern passes through a float (a NaN pattern could be quieted).
-// The float functions go through the interval judge; where one of their guards may go either
-// way (lensq > 0 in sample_ggx_vndf, VdotH <= 0, d > 0 in mis_power_heuristic, rand_val < p
-// in russian_roulette) the value is unconstrained (reference/branch.h). The sin and cos of
-// the azimuths keep their arguments inside [-pi, pi], where precision.md bounds them
-// (absolute 2^-11): that is why pt_sampling.glsl draws azimuths with the float below pi.
-#include <cmath>
+// Why a compute kernel can include the ray-tracing file: HIMALAYA_RT's declarations need
+// GL_EXT_ray_tracing only for `tlas`, which this kernel never reads. glslang still emits the
+// acceleration-structure type (without the capability it needs, so the module is invalid);
+// strip_dead_code (harness/compiler.h) removes it, and what remains needs Int64 and
+// PhysicalStorageBufferAddresses, which lavapipe has.
+//
+// The scene: three geometries of random triangles (positions in [-10, 10]^3, normals,
+// tangents with both handedness signs, uv0 and uv1 distinct), a shared index buffer whose
+// triangles reuse vertices in both windings, and degenerate triangles (two equal vertices, three
+// collinear ones) whose face normal normalize(0) is unconstrained by the rules while the rest
+// of their attributes stay judged. Barycentrics: the corners, edge midpoints, the centroid and
+// a random spread inside each triangle, all exact floats with bary.x + bary.y <= 1.
 #include <cstring>
 
-#include "generated/blue_noise.h"
-#include "generated/sobol_directions.h"
 #include "harness/compiler.h"
-#include "harness/image.h"
+#include "harness/kernel.h"
 #include "harness/registry.h"
-#include "reference/pt_sampling.h"
+#include "suite/pt_common.h"
+#include "reference/pt_common.h"
+#include "reference/scene_data.h"
 #include "suite/domains.h"
 
 namespace sc {
-namespace {
 
-// Every value of a function compared bit for bit with `expected(in, out)`.
-template <class F>
-JudgeFn exact_judge(int width, int nout, F expected) {
-  return [=](const float* in, const float* gpu, uint64_t first, size_t n, Judgement& J) {
-    float e[4];
-    for (size_t i = 0; i < n; ++i) {
-      const float* x = in + i * size_t(width);
-      expected(x, e);
-      for (int c = 0; c < nout; ++c) {
-        const float g = gpu[i * size_t(nout) + size_t(c)];
-        const AllowedFloats a{e[c], e[c], false};
-        if ((first + i) % Judgement::kWidthStride == 0) J.add_width(a);
-        if (std::bit_cast<uint32_t>(g) == std::bit_cast<uint32_t>(e[c])) J.record_exact();
-        else J.record(first + i, c, x, width, g, e[c], a);
-      }
-    }
-  };
+void judge_interpolate_hit(Judgement& into, uint64_t sample, std::span<const ref::PtVertex> vertices,
+                           std::span<const uint32_t> indices, uint32_t geometry, int primitive, glm::vec2 bary,
+                           const float* gpu) {
+  const auto value = ref::interpolate_hit<long double>(vertices, indices, {(long double)bary.x, (long double)bary.y},
+                                                       primitive);
+  const auto allowed = ref::interpolate_hit<Interval>(vertices, indices, {Interval(bary.x), Interval(bary.y)}, primitive);
+  const float inputs[4] = {float(geometry), float(primitive), bary.x, bary.y};
+  for (int c = 0; c < ref::HitAttributes<float>::kScalars; ++c)
+    into.record_sampling_width(sample, c, inputs, 4, gpu[c], double(value[c]), allowed_floats(allowed[c]));
 }
 
-std::span<const uint32_t> sobol_table() { return generated::kSobolDirections; }
+namespace {
 
-BoundData sobol_buffer() {
-  BoundData b;
-  b.set = 3;
-  b.binding = 3;
-  b.uniform = false;
-  b.bytes.resize(sizeof generated::kSobolDirections);
-  std::memcpy(b.bytes.data(), generated::kSobolDirections, b.bytes.size());
+using domains::Lcg;
+
+struct HitScene {
+  std::vector<std::vector<ref::PtVertex>> vertices;  // per geometry
+  std::vector<std::vector<uint32_t>> indices;
+};
+
+HitScene hit_scene() {
+  HitScene s;
+  Lcg rng{2024};
+  for (int g = 0; g < 3; ++g) {
+    std::vector<ref::PtVertex> v(48);
+    for (auto& x : v) {
+      x.position = {rng.in(-10, 10), rng.in(-10, 10), rng.in(-10, 10)};
+      x.normal = {rng.in(-1, 1), rng.in(-1, 1), rng.in(-1, 1)};
+      x.uv0 = {rng.in(0, 1), rng.in(0, 1)};
+      x.tangent = {rng.in(-1, 1), rng.in(-1, 1), rng.in(-1, 1), rng.unit() < 0.5f ? -1.0f : 1.0f};
+      x.uv1 = {rng.in(-2, 2), rng.in(-2, 2)};
+    }
+    // Collinear: vertex 47 on the segment 45-46 (the midpoint, exact in float for these).
+    v[47].position = (v[45].position + v[46].position) * 0.5f;
+    std::vector<uint32_t> ix;
+    for (uint32_t t = 0; t < 40; ++t) {
+      const uint32_t a = (t * 7) % 45, b = (t * 7 + 11) % 45, c = (t * 7 + 23) % 45;
+      if (t % 2) ix.insert(ix.end(), {a, c, b});  // the other winding
+      else ix.insert(ix.end(), {a, b, c});
+    }
+    ix.insert(ix.end(), {3, 3, 9});     // two equal vertices
+    ix.insert(ix.end(), {45, 46, 47});  // collinear
+    s.vertices.push_back(std::move(v));
+    s.indices.push_back(std::move(ix));
+  }
+  return s;
+}
+
+std::vector<glm::vec2> barycentrics(Lcg& rng) {
+  std::vector<glm::vec2> b = {{0, 0}, {1, 0}, {0, 1}, {0.5f, 0}, {0, 0.5f}, {0.5f, 0.5f}, {1 / 3.0f, 1 / 3.0f}};
+  while (b.size() < 64) {
+    float x = rng.unit(), y = rng.unit();
+    if (x + y > 1) { x = 1 - x; y = 1 - y; }  // exact: x, y in [0, 1) with 24-bit fractions
+    b.push_back({x, y});
+  }
   return b;
 }
 
-Factor halves() {  // 1024 16-bit values: the edges, powers of two and neighbours, a spread
-  std::vector<float> v = {0, 1, 2, 0x7fff, 0x8000, 0xfffe, 0xffff};
-  for (int b = 1; b < 16; ++b) v.insert(v.end(), {float(1 << b) - 1, float(1 << b) + 1});
-  for (uint32_t i = 0; v.size() < 1024; ++i) v.push_back(float((i * 40503u + 7u) & 0xffffu));
-  return scalar_factor(v);
+const char* kKernel = R"(#version 460
+#include "common/bindings.glsl"
+#include "rt/pt_common.glsl"
+layout(local_size_x = 256) in;
+layout(std430, set = 3, binding = 0) readonly buffer In { vec4 q[]; };  // geometry, primitive, bary
+layout(std430, set = 3, binding = 1) writeonly buffer Out { float r[]; };
+layout(push_constant) uniform P { uint count; } p;
+void main() {
+  uint i = gl_GlobalInvocationID.x + gl_GlobalInvocationID.y * gl_NumWorkGroups.x * 256u;
+  if (i >= p.count) return;
+  vec4 a = q[i];
+  HitAttributes h = interpolate_hit(geometry_infos[uint(a.x)], a.zw, int(a.y));
+  float v[17] = float[17](h.position.x, h.position.y, h.position.z, h.normal.x, h.normal.y, h.normal.z,
+                          h.face_normal.x, h.face_normal.y, h.face_normal.z, h.tangent.x, h.tangent.y,
+                          h.tangent.z, h.tangent.w, h.uv0.x, h.uv0.y, h.uv1.x, h.uv1.y);
+  for (int c = 0; c < 17; ++c) r[i * 17u + uint(c)] = v[c];
 }
+)";
 
-Factor sobol_indices() {  // 0 .. 8179 and large indices up to 2^24 - 1 (floats carry them exactly)
-  std::vector<float> v;
-  for (int i = 0; i < 8180; ++i) v.push_back(float(i));
-  for (uint32_t big : {65535u, 65536u, 1u << 20, (1u << 20) + 1, 0x555555u, 0xaaaaaau, (1u << 23) - 1,
-                       1u << 23, (1u << 24) - 2, (1u << 24) - 1, 12345678u, 9999999u})
-    v.push_back(float(big));
-  return scalar_factor(v);
-}
-
-Factor hemisphere_views() {  // 64 unit directions with z >= 0: the normal, grazing, in between
-  Factor f{3, {0, 0, 1, 1, 0, 0, 0, 1, 0, 0.70710677f, 0, 0.70710677f}};
-  for (const auto& p : domains::fibonacci_sphere(120))
-    if (p.z > 0 && f.rows() < 64) f.values.insert(f.values.end(), {float(p.x), float(p.y), float(p.z)});
-  return f;
-}
-
-Factor xi_grid() {  // 32 x 32 points of [0, 1]^2, edges included
-  const auto a = unit_axis(32);
-  Factor f{2, {}};
-  for (float x : a)
-    for (float y : a) f.values.insert(f.values.end(), {x, y});
-  return f;
-}
-
-Factor pdf_values() {  // [0, 1e6]: the unit axis and reciprocals down to 1e-6
-  std::vector<float> v;
-  for (float x : unit_axis(512)) {
-    v.push_back(x);
-    v.push_back(x >= 1e-6f ? 1.0f / x : 1e6f * (1.0f + x));
+void interpolate_hit_scene(const SceneRun& run) {
+  const HitScene scene = hit_scene();
+  const size_t geometries = scene.vertices.size();
+  std::vector<Buffer> vbufs, ibufs;
+  Buffer infos = storage_buffer<GPUGeometryInfo>(run.ctx, geometries);
+  for (size_t g = 0; g < geometries; ++g) {
+    vbufs.emplace_back(run.ctx, scene.vertices[g].size() * sizeof(ref::PtVertex), VK_BUFFER_USAGE_STORAGE_BUFFER_BIT);
+    std::memcpy(vbufs.back().data(), scene.vertices[g].data(), scene.vertices[g].size() * sizeof(ref::PtVertex));
+    ibufs.emplace_back(run.ctx, scene.indices[g].size() * sizeof(uint32_t), VK_BUFFER_USAGE_STORAGE_BUFFER_BIT);
+    std::memcpy(ibufs.back().data(), scene.indices[g].data(), scene.indices[g].size() * sizeof(uint32_t));
+    GPUGeometryInfo info{vbufs.back().device_address(), ibufs.back().device_address(), uint32_t(g), 0};
+    std::memcpy(static_cast<std::byte*>(infos.data()) + g * sizeof info, &info, sizeof info);
   }
-  return scalar_factor(v);
-}
-
-uint32_t to_uint(long double x) { return uint32_t(x); }
-uint32_t to_uint(const Interval& x) { return uint32_t(x.v); }
-
-auto cosine = [](auto xi) { return ref::sample_cosine_hemisphere(xi); };
-auto cosine_pdf = [](auto c) { return ref::pdf_cosine_hemisphere(c); };
-auto vndf = [](auto Ve, auto r, auto xi) { return ref::sample_ggx_vndf(Ve, r, xi); };
-auto vndf_pdf = [](auto h, auto v, auto vh, auto r) { return ref::pdf_ggx_vndf(h, v, vh, r); };
-auto roulette = [](auto t, auto b, auto r) { return ref::russian_roulette(t, to_uint(b), r); };
-auto mis = [](auto a, auto b) { return ref::mis_power_heuristic(a, b); };
-
-SC_REGISTER_FUNCTION(FunctionUnderTest{
-    .function = "pcg_hash",
-    .file = "rt/pt_sampling.glsl",
-    .params = {{"float", "v_hi"}, {"float", "v_lo"}},
-    .result = "vec2",
-    .call = "sc_pcg_hash(v_hi, v_lo)",
-    .preamble = "vec2 sc_pcg_hash(float hi, float lo) {\n"
-                "    uint h = pcg_hash((uint(hi) << 16u) | uint(lo));\n"
-                "    return vec2(float(h >> 16u), float(h & 0xffffu));\n}",
-    .domain_note = "v = v_hi * 65536 + v_lo, 1024 x 1024 16-bit halves (edges, powers of two, a spread); "
-                   "result as (high, low) 16-bit halves, compared bit for bit",
-    .domain = [] { return Domain({halves(), halves()}); },
-    .bound = [] { return std::vector<BoundData>{sobol_buffer()}; },
-    .judge = exact_judge(2, 2, [](const float* x, float* e) {
-      const uint32_t h = ref::pcg_hash((uint32_t(x[0]) << 16) | uint32_t(x[1]));
-      e[0] = float(h >> 16);
-      e[1] = float(h & 0xffffu);
-    }),
-    .values = [](const float* x, double* out) {
-      const uint32_t h = ref::pcg_hash((uint32_t(x[0]) << 16) | uint32_t(x[1]));
-      out[0] = double(h >> 16);
-      out[1] = double(h & 0xffffu);
-    },
-});
-
-SC_REGISTER_FUNCTION(FunctionUnderTest{
-    .function = "sobol_sample",
-    .file = "rt/pt_sampling.glsl",
-    .params = {{"float", "dim"}, {"float", "sample_index"}},
-    .result = "float",
-    .call = "sobol_sample(uint(dim), uint(sample_index))",
-    .domain_note = "dim 0..131 (128.. take the PCG fallback) x sample_index 0..8179 and 12 large indices; "
-                   "compared bit for bit",
-    .domain = [] {
-      std::vector<float> dims;
-      for (int d = 0; d < 132; ++d) dims.push_back(float(d));
-      return Domain({scalar_factor(dims), sobol_indices()});
-    },
-    .bound = [] { return std::vector<BoundData>{sobol_buffer()}; },
-    .judge = exact_judge(2, 1, [](const float* x, float* e) {
-      e[0] = ref::sobol_sample(sobol_table(), uint32_t(x[0]), uint32_t(x[1]));
-    }),
-    .values = [](const float* x, double* out) { out[0] = ref::sobol_sample(sobol_table(), uint32_t(x[0]), uint32_t(x[1])); },
-});
-
-SC_REGISTER_FUNCTION(FunctionUnderTest{
-    .function = "sample_cosine_hemisphere",
-    .abs_floor = 1.0,  // unit-vector components / [0, 1] values: absolute error near 0
-    .file = "rt/pt_sampling.glsl",
-    .params = {{"vec2", "xi"}},
-    .result = "vec3",
-    .domain_note = "xi: 1024 x 1024 points of [0, 1]^2 (unit axes: edges, ramps to 0 and 1)",
-    .domain = [] { return Domain({scalar_factor(unit_axis(1024)), scalar_factor(unit_axis(1024))}); },
-    .bound = [] { return std::vector<BoundData>{sobol_buffer()}; },
-    .judge = judge_with<2>(cosine),
-    .values = values_of<2>(cosine),
-});
-
-SC_REGISTER_FUNCTION(FunctionUnderTest{
-    .function = "pdf_cosine_hemisphere",
-    .file = "rt/pt_sampling.glsl",
-    .params = {{"float", "NdotL"}},
-    .result = "float",
-    .domain_note = "NdotL: 2^20 uniform points of [0, 1] and the 4096 of unit_axis (edges, ramps)",
-    .domain = [] {
-      std::vector<float> v = uniform_axis(0.0f, 1.0f, 1 << 20);
-      for (float x : unit_axis(4096)) v.push_back(x);
-      return Domain({scalar_factor(v)});
-    },
-    .bound = [] { return std::vector<BoundData>{sobol_buffer()}; },
-    .judge = judge_with<1>(cosine_pdf),
-    .values = values_of<1>(cosine_pdf),
-});
-
-SC_REGISTER_FUNCTION(FunctionUnderTest{
-    .function = "sample_ggx_vndf",
-    .abs_floor = 1.0,  // unit-vector components / [0, 1] values: absolute error near 0
-    .file = "rt/pt_sampling.glsl",
-    .params = {{"vec3", "Ve"}, {"float", "roughness"}, {"vec2", "xi"}},
-    .result = "vec3",
-    .domain_note = "Ve: 64 upper-hemisphere directions (normal, grazing, spiral) x roughness: 16 of [0, 1] x "
-                   "xi: 32 x 32 of [0, 1]^2",
-    .domain = [] { return Domain({hemisphere_views(), scalar_factor(unit_axis(16)), xi_grid()}); },
-    .bound = [] { return std::vector<BoundData>{sobol_buffer()}; },
-    .judge = judge_with<3, 1, 2>(vndf),
-    .values = values_of<3, 1, 2>(vndf),
-});
-
-SC_REGISTER_FUNCTION(FunctionUnderTest{
-    .function = "pdf_ggx_vndf",
-    .file = "rt/pt_sampling.glsl",
-    .params = {{"float", "NdotH"}, {"float", "NdotV"}, {"float", "VdotH"}, {"float", "roughness"}},
-    .result = "float",
-    .domain_note = "NdotH x NdotV x VdotH x roughness, 32 points of [0, 1] each",
-    .domain = [] {
-      return Domain({scalar_factor(unit_axis(32)), scalar_factor(unit_axis(32)), scalar_factor(unit_axis(32)),
-                     scalar_factor(unit_axis(32))});
-    },
-    .bound = [] { return std::vector<BoundData>{sobol_buffer()}; },
-    .judge = judge_with<1, 1, 1, 1>(vndf_pdf),
-    .values = values_of<1, 1, 1, 1>(vndf_pdf),
-});
-
-SC_REGISTER_FUNCTION(FunctionUnderTest{
-    .function = "russian_roulette",
-    .file = "rt/pt_sampling.glsl",
-    .params = {{"vec3", "throughput"}, {"float", "bounce"}, {"float", "rand_val"}},
-    .result = "vec2",
-    .call = "sc_russian_roulette(throughput, bounce, rand_val)",
-    .preamble = "vec2 sc_russian_roulette(vec3 t, float bounce, float r) {\n"
-                "    bool survive;\n"
-                "    float p = russian_roulette(t, uint(bounce), r, survive);\n"
-                "    return vec2(p, survive ? 1.0 : 0.0);\n}",
-    .domain_note = "throughput: 256 rows of [0, 1]^3 x bounce {0, 1, 2, 7} x rand_val: 1024 of [0, 1]; "
-                   "result (survival probability, survive)",
-    .domain = [] {
-      return Domain({domains::rows_of(scalar_factor(unit_axis(256)), 3, 31), scalar_factor({0, 1, 2, 7}),
-                     scalar_factor(unit_axis(1024))});
-    },
-    .bound = [] { return std::vector<BoundData>{sobol_buffer()}; },
-    .judge = judge_with<3, 1, 1>(roulette),
-    .values = values_of<3, 1, 1>(roulette),
-});
-
-SC_REGISTER_FUNCTION(FunctionUnderTest{
-    .function = "mis_power_heuristic",
-    .file = "rt/pt_sampling.glsl",
-    .params = {{"float", "pdf_a"}, {"float", "pdf_b"}},
-    .result = "float",
-    .domain_note = "pdf_a x pdf_b: 1024 x 1024 values of [0, 1e6] (unit axis and reciprocals)",
-    .domain = [] { return Domain({pdf_values(), pdf_values()}); },
-    .bound = [] { return std::vector<BoundData>{sobol_buffer()}; },
-    .judge = judge_with<1, 1>(mis),
-    .values = values_of<1, 1>(mis),
-});
-
-// rand_pt in its renderer form (textures[] of bindings.glsl, texelFetch), with the bindless
-// array sized 1 by HIMALAYA_BINDLESS_CAPACITY as on every device without descriptor indexing,
-// and the generated texture in a real R32_SFLOAT image: 8 dimensions at each pixel of a
-// 256 x 256 screen, frame seeds 0 and 77. u + offset is one correctly rounded addition (either
-// float neighbour of the exact sum), fract of a value in [0, 2) is exact: the result must be
-// fract of one of the two, and so in [0, 1).
-void rand_pt_scene(const SceneRun& run) {
-  const auto spirv = run.compiler.compile(
-      {"rand_pt kernel",
-       "#version 460\n#include \"common/bindings.glsl\"\n#include \"rt/pt_sampling.glsl\"\n"
-       "layout(local_size_x = 256) in;\n"
-       "layout(std430, set = 3, binding = 1) writeonly buffer Out { float r[]; };\n"
-       "layout(push_constant) uniform P { uint count; uint frame_seed; } p;\n"
-       "void main() {\n"
-       "  uint i = gl_GlobalInvocationID.x + gl_GlobalInvocationID.y * gl_NumWorkGroups.x * 256u;\n"
-       "  if (i >= p.count) return;\n"
-       "  uint dim = i % 8u, px = i / 8u;\n"
-       "  r[i] = rand_pt(dim, 5u + dim, ivec2(int(px % 256u), int(px / 256u)), p.frame_seed, 0u);\n"
-       "}\n",
-       Stage::compute,
-       {{"HIMALAYA_BINDLESS_CAPACITY", "1"}}});
-  HostImage noise(run.ctx, VK_FORMAT_R32_SFLOAT, 128, 128, 4);
-  for (int i = 0; i < 128 * 128; ++i) noise.texels<float>()[size_t(i)] = (generated::kBlueNoiseRank[i] + 0.5f) / 16384.0f;
-  Buffer table = storage_buffer<uint32_t>(run.ctx, 128 * 32);
-  std::copy(std::begin(generated::kSobolDirections), std::end(generated::kSobolDirections), table.as<uint32_t>().begin());
-  const uint32_t count = 8 * 256 * 256;
-  Buffer out = storage_buffer<float>(run.ctx, count);
-  const auto fr = [](float x) { return x >= 1.0f ? x - 1.0f : x; };
-  for (uint32_t frame_seed : {0u, 77u}) {
-    const uint32_t push[2] = {count, frame_seed};
-    run_image_kernel(run.ctx, "rand_pt", spirv, {{3, &table, false, 3}, {1, &out, false, 3}}, {{1, 0, &noise, true}},
-                     count, push_bytes(push));
-    for (uint32_t i = 0; i < count; ++i) {
-      const uint32_t dim = i % 8, px = i / 8;
-      const glm::ivec2 pixel{int(px % 256), int(px / 256)};
-      const float u = ref::sobol_sample(sobol_table(), dim, 5 + dim);
-      const glm::ivec2 t = ref::blue_noise_texel(dim, pixel, frame_seed);
-      const double sum = double(u) + double(noise.texels<float>()[size_t(t.y * 128 + t.x)]);
-      const float a = fr(float_down(sum)), b = fr(float_up(sum)), g = out.as<float>()[i];
-      // The allowed set is {a, b}: two neighbours, or 0 and the float below 1 where the sum
-      // rounds to either side of 1; as a range, the one the GPU matched (else the nearer to
-      // the sum's fract).
-      const float match = g == b ? b : a;
-      const AllowedFloats allowed{match, match, false};
-      const float in[4] = {float(dim), float(pixel.x), float(pixel.y), float(frame_seed)};
-      run.into.record_sampling_width(uint64_t(frame_seed) * count + i, 0, in, 4, g, fr(float(sum)), allowed);
-    }
+  Lcg rng{99};
+  std::vector<float> records;
+  for (size_t g = 0; g < geometries; ++g)
+    for (size_t t = 0; t < scene.indices[g].size() / 3; ++t)
+      for (const glm::vec2& b : barycentrics(rng)) records.insert(records.end(), {float(g), float(t), b.x, b.y});
+  const size_t n = records.size() / 4;
+  Buffer in = storage_buffer<float>(run.ctx, records.size());
+  std::memcpy(in.data(), records.data(), records.size() * sizeof(float));
+  Buffer out = storage_buffer<float>(run.ctx, n * 17);
+  const auto spirv = strip_dead_code(run.compiler.compile(
+      {"interpolate_hit kernel", kKernel, Stage::compute, {{"HIMALAYA_RT", "1"}, {"HIMALAYA_BINDLESS_CAPACITY", "1"}}}));
+  ComputeKernel k(run.ctx, "interpolate_hit", spirv, {{5, &infos, false, 0}, {0, &in, false, 3}, {1, &out, false, 3}},
+                  4);
+  const uint32_t count = uint32_t(n);
+  k.run(n, push_bytes(count));
+  const float* gpu = out.as<float>().data();
+  for (size_t i = 0; i < n; ++i) {
+    const float* x = &records[i * 4];
+    const uint32_t g = uint32_t(x[0]);
+    judge_interpolate_hit(run.into, i, scene.vertices[g], scene.indices[g], g, int(x[1]), {x[2], x[3]},
+                          gpu + i * ref::HitAttributes<float>::kScalars);
   }
 }
 
-SC_REGISTER_FUNCTION(FunctionUnderTest{
-    .function = "rand_pt",
-    .file = "rt/pt_sampling.glsl",
-    .params = {{"float", "dim"}, {"float", "pixel_x"}, {"float", "pixel_y"}, {"float", "frame_seed"}},
-    .result = "float",
+SC_REGISTER_FUNCTION({
+    .function = "interpolate_hit",
+    .abs_floor = 1,
+    .file = "rt/pt_common.glsl",
+    .params = {{"float", "geometry"}, {"float", "primitive"}, {"vec2", "bary"}},
+    .result = "HitAttributes",  // [0-2] position [3-5] normal [6-8] face_normal [9-12] tangent [13-14] uv0 [15-16] uv1
     .includes = {"common/bindings.glsl"},
-    .domain_note = "dimensions 0-7 (sample index 5 + dim) at every pixel of a 256 x 256 screen, frame seeds 0 and 77, "
-                   "the blue-noise texture in a real R32_SFLOAT image read with texelFetch: exactly fract of either "
-                   "float neighbour of sobol + noise",
-    .scene = rand_pt_scene,
-    .defines = {{"HIMALAYA_BINDLESS_CAPACITY", "1"}},
+    .domain_note = "compute kernel through real buffer device addresses (GeometryInfo at set 0 binding 5): 3 "
+                   "geometries x 42 triangles (both windings, two degenerate) x 64 barycentrics (corners, edge "
+                   "midpoints, centroid, random); components [0-2] position [3-5] normal [6-8] face_normal [9-12] "
+                   "tangent [13-14] uv0 [15-16] uv1",
+    .scene = interpolate_hit_scene,
+    .defines = {{"HIMALAYA_RT", "1"}, {"HIMALAYA_BINDLESS_CAPACITY", "1"}},
 });
 
 }  // namespace

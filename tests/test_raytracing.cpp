@@ -4,7 +4,7 @@
 //     device addresses, judged against the interval port (reference/pt_common.h) at the
 //     barycentrics the hardware reported;
 //   - every registered function of rt/pt_sampling.glsl in a ray-generation shader, over its
-//     whole registered domain, judged by its registered judge (suite/pt_common.cpp);
+//     whole registered domain, judged by its registered judge (suite/pt_sampling.cpp);
 //   - the shaders of both, compiled and run through the SPIR-V validator on any machine.
 // On a device without ray-tracing pipelines (lavapipe) the GPU tests skip with one line that
 // says what the device lacks; the compile test runs everywhere. Run them on the NVIDIA GPU with
@@ -23,7 +23,7 @@
 #include "harness/suite.h"
 #include "reference/pt_common.h"
 #include "reference/scene_data.h"
-#include "suite/pt_hit.h"
+#include "suite/pt_common.h"
 #include "tests/gpu_test.h"
 
 namespace sc::testing {
@@ -343,7 +343,7 @@ HitVerdict judge_hits(const std::vector<std::vector<RtGeometry>>& blases, const 
       fail(a, "gl_HitKindEXT " + std::to_string(r[kHitKind]) + " differs from " + std::to_string(kind) +
                   " of the other " + (reversed ? "reversed" : "counter-clockwise") + " triangles");
 
-    // The interpolation, at the GPU's own barycentrics (suite/pt_hit.h).
+    // The interpolation, at the GPU's own barycentrics (suite/pt_common.h).
     const uint32_t g = first + a.geometry;
     float gpu[ref::HitAttributes<float>::kScalars];
     for (int c = 0; c < ref::HitAttributes<float>::kScalars; ++c) gpu[c] = word_float(r, kAttributes + uint32_t(c));
@@ -530,7 +530,7 @@ TEST(RayTracingShaders, compile_and_pass_the_spirv_validator_without_a_ray_traci
   modules.push_back({"interpolate_hit miss", hit.miss});
   modules.push_back({"interpolate_hit closest hit", hit.closest_hit});
   const auto functions = sampling_functions();
-  EXPECT_GE(functions.size(), 8u) << "the sampling functions of suite/pt_common.cpp";
+  EXPECT_GE(functions.size(), 8u) << "the sampling functions of suite/pt_sampling.cpp";
   for (const FunctionUnderTest* f : functions)
     modules.push_back({f->name() + " raygen",
                        compile_ray_tracing(compiler(), {"raygen kernel " + f->name(), raygen_kernel_source(*f), "", "", {}}).raygen});

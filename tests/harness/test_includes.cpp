@@ -6,6 +6,7 @@
 #include <gtest/gtest.h>
 
 #include <algorithm>
+#include <set>
 #include <fstream>
 #include <stdexcept>
 #include <thread>
@@ -192,6 +193,38 @@ TEST(TimeLimit, AMalformedEnvironmentVariableIsAnError) {
   EXPECT_EQ(time_limit_seconds(), 30.0);
   unsetenv("SHADERCONF_TIMEOUT_S");
   EXPECT_EQ(time_limit_seconds(), 30.0);
+}
+
+// `affected` maps suite/<stem>.cpp, reference/<stem>.h and tests/test_<stem>.cpp to the
+// functions of the library file <stem>.glsl. A companion named after one library file that
+// declares another's functions selects the wrong ones: suite/pt_common.cpp held the nine
+// sampling functions of rt/pt_sampling.glsl, so a change to it selected interpolate_hit and
+// `gate --since` skipped the nine. Every declaration in suite/<stem>.cpp whose stem is a
+// library file's must be of a file with that stem.
+TEST(AffectedCompanions, ASuiteFileNamedAfterALibraryFileDeclaresOnlyItsFunctions) {
+  const fs::path suite = fs::path(SHADERCONF_SOURCE_DIR) / "suite";
+  std::set<std::string> library_stems;
+  for (const auto& f : Registry::global().functions()) library_stems.insert(fs::path(f.file).stem().string());
+  size_t checked = 0;
+  for (const auto& e : fs::directory_iterator(suite)) {
+    if (e.path().extension() != ".cpp" || !library_stems.count(e.path().stem().string())) continue;
+    const std::string text = read_text(e.path());
+    for (size_t at = text.find(".file = \""); at != std::string::npos; at = text.find(".file = \"", at + 1)) {
+      const size_t begin = at + 9, end = text.find('"', begin);
+      const std::string file = text.substr(begin, end - begin);
+      EXPECT_EQ(fs::path(file).stem(), e.path().stem()) << e.path().filename() << " declares a function of " << file;
+      ++checked;
+    }
+  }
+  EXPECT_GT(checked, 10u);
+  // And the mapping itself: the sampling functions' companion selects them, and only them.
+  const auto c = classify_repo_path("suite/pt_sampling.cpp", "glsl");
+  ASSERT_EQ(c.kind, ChangedPath::companion);
+  std::vector<KernelIncludes> graph;
+  for (const auto& f : Registry::global().functions()) graph.push_back({f.name(), f.file, {f.file}});
+  const Affected a = affected_by(graph, {c});
+  EXPECT_TRUE(contains(a.ids, "sample_ggx_vndf"));
+  EXPECT_FALSE(contains(a.ids, "interpolate_hit"));
 }
 
 class SuiteErrors : public GpuTest {};

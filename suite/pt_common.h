@@ -1,5 +1,5 @@
 // The judge of interpolate_hit's 17 HitAttributes scalars, shared by the lavapipe compute
-// kernel (suite/pt_hit.cpp) and the closest-hit shader of tests/test_raytracing.cpp.
+// kernel (suite/pt_common.cpp) and the closest-hit shader of tests/test_raytracing.cpp.
 #pragma once
 
 #include <cstdint>
