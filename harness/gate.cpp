@@ -96,7 +96,81 @@ std::string verdict_note(const json& a) {
   return s;
 }
 
+// A string field of an unvalidated part of a record (worst[] is not checked field by field).
+std::string str_of(const json& j, const char* key) {
+  const auto it = j.find(key);
+  if (it == j.end()) return {};
+  return it->is_string() ? it->get<std::string>() : quoted(*it);
+}
+
+// This run's worst input of a record (GateSample says which list it comes from and why).
+std::optional<GateSample> sample_of(const json& a) {
+  const json none;
+  const auto strict = a.find("strict");
+  const json& strict_worst = strict != a.end() && strict->is_object() && strict->contains("worst") ? (*strict)["worst"] : none;
+  const auto list = [&](const char* key) -> const json& {
+    const auto it = a.find(key);
+    return it != a.end() ? *it : none;
+  };
+  for (const auto& [source, l] : {std::pair<const char*, const json*>{"worst", &list("worst")},
+                                  std::pair<const char*, const json*>{"strict", &strict_worst},
+                                  std::pair<const char*, const json*>{"largest_errors", &list("largest_errors")}}) {
+    if (!l->is_array() || l->empty() || !l->front().is_object()) continue;
+    const json& w = l->front();
+    GateSample g;
+    g.source = source;
+    if (const auto in = w.find("inputs"); in != w.end() && in->is_object())
+      for (const auto& [name, v] : in->items()) g.inputs.emplace_back(name, v.is_string() ? v.get<std::string>() : quoted(v));
+    g.gpu = str_of(w, "gpu");
+    if (const auto r = w.find("reference"); r != w.end() && r->is_number()) {
+      char buf[40];
+      std::snprintf(buf, sizeof buf, "%.9g", r->get<double>());
+      g.reference = buf;
+    } else {
+      g.reference = str_of(w, "reference");
+    }
+    // largest_errors records no allowed set (Judgement::add_stat): its zeros would mislead.
+    if (const auto al = w.find("allowed"); g.source != "largest_errors" && al != w.end() && al->is_array() && al->size() == 2) {
+      g.allowed_lo = (*al)[0].is_string() ? (*al)[0].get<std::string>() : quoted((*al)[0]);
+      g.allowed_hi = (*al)[1].is_string() ? (*al)[1].get<std::string>() : quoted((*al)[1]);
+    }
+    g.ulps_from_reference = u64(w, "ulps_from_reference");
+    g.component = u64(w, "component");
+    return g;
+  }
+  return std::nullopt;
+}
+
+// A link target in Markdown: characters that would end it or break it percent-encoded.
+std::string md_url(const std::string& s) {
+  std::string out;
+  for (unsigned char c : s) {
+    if (c <= 0x20 || c == '(' || c == ')' || c == '<' || c == '>' || c == '"' || c == '`' || c == '\\' || c >= 0x7f) {
+      char buf[4];
+      std::snprintf(buf, sizeof buf, "%%%02X", c);
+      out += buf;
+    } else {
+      out += char(c);
+    }
+  }
+  return out;
+}
+
+std::string opt_num(const std::optional<uint64_t>& x) { return x ? num(*x) : "-"; }
+
 }  // namespace
+
+std::string repository_relative(const std::filesystem::path& path, const std::string& fallback) {
+  namespace fs = std::filesystem;
+  std::error_code ec;
+  fs::path abs = fs::weakly_canonical(fs::absolute(path, ec), ec);
+  if (ec) abs = fs::absolute(path).lexically_normal();
+  for (fs::path dir = abs.parent_path(); !dir.empty(); dir = dir.parent_path()) {
+    if (fs::exists(dir / ".git", ec)) return abs.lexically_relative(dir).generic_string();
+    if (dir == dir.parent_path()) break;
+  }
+  return fallback.empty() ? abs.filename().string() : fallback;
+}
 
 uint64_t GateSlack::allowed_growth(uint64_t baseline) const {
   // Converting a double of 2^64 or more to uint64_t is undefined behaviour: saturate.
@@ -260,6 +334,11 @@ GateReport gate(const json& baseline, const json& results, const std::string& ba
   rep.driver = drv.value("driver_name", "") + " " + drv.value("driver_info", "");
   rep.driver_key = driver_key(results);
   rep.baseline_path = baseline_path;
+  if (!baseline_path.empty()) rep.baseline_display = repository_relative(baseline_path);
+  if (const auto g = results.find("git"); g != results.end() && g->is_object()) {
+    if (const auto c = g->find("commit"); c != g->end() && c->is_string()) rep.commit = c->get<std::string>();
+    if (const auto d = g->find("dirty"); d != g->end() && d->is_boolean()) rep.dirty = d->get<bool>();
+  }
   if (baseline.contains("slack")) rep.slack.relative = baseline["slack"]["relative"].get<double>();
   const json bdrv = baseline.value("driver", json::object());
   // Another driver's statistics say nothing about this one's: comparing them would pass or
@@ -277,6 +356,26 @@ GateReport gate(const json& baseline, const json& results, const std::string& ba
   std::set<std::string> selected;
   for (const auto& id : selected_ids(results)) selected.insert(id);
   const json& base_fns = baseline["functions"];
+  // Both sides of every function, for the comment's per-function change.
+  for (const auto& [id, b] : base_fns.items()) {
+    GateFunction& g = rep.functions[id];
+    g.id = id;
+    g.file = b.value("file", "");
+    g.verdict_before = verdict_of(b);
+    g.max_before = stat(b, "max_ulp");
+    g.p999_before = stat(b, "p999_ulp");
+    g.failed_before = u64(b, "failed");
+  }
+  for (const auto& a : results["functions"]) {
+    GateFunction& g = rep.functions[a["id"].get<std::string>()];
+    g.id = a["id"].get<std::string>();
+    if (g.file.empty()) g.file = a.value("file", "");
+    g.verdict_after = a.value("flaky", false) ? "flaky" : verdict_of(a);
+    g.max_after = stat(a, "max_ulp");
+    g.p999_after = stat(a, "p999_ulp");
+    g.failed_after = u64(a, "failed");
+    g.worst = sample_of(a);
+  }
 
   std::vector<GateChange> worse, better;
   for (const auto& [id, b] : base_fns.items()) {
@@ -453,30 +552,105 @@ std::string GateReport::table() const {
 
 std::string GateReport::markdown(const std::string& dashboard_url) const {
   std::ostringstream s;
-  s << "### shaderconf gate " << (failed() ? "failed" : "passed") << " on " << md_escape(driver) << " ("
-    << md_code(driver_key) << ")\n\n"
-    << compared.size() << " functions compared against " << md_code(baseline_path.empty() ? "baseline" : baseline_path)
-    << ": **" << worse() << " worse**, " << better() << " better. Slack on max and p99.9: " << md_escape(slack.describe())
-    << ".\n\n";
+  const auto link = [&](const std::string& id, const std::string& text) {
+    return dashboard_url.empty() ? text : "[" + text + "](" + md_url(dashboard_url) + "#" + dashboard_anchor(id) + ")";
+  };
+  const auto count = [](size_t n, const char* what) { return std::to_string(n) + " " + what + (n == 1 ? "" : "s"); };
+  std::vector<std::string> worse_ids;  // in the order of the changes: worse ones come first
+  for (const auto& c : changes)
+    if (c.worse && std::find(worse_ids.begin(), worse_ids.end(), c.id) == worse_ids.end()) worse_ids.push_back(c.id);
+
+  // The first line: what a reviewer needs from the notification alone.
+  s << "### shaderconf gate ";
+  if (!failed()) {
+    s << "passed: " << count(compared.size(), "function") << " compared, none worse\n\n";
+  } else if (!worse_ids.empty()) {
+    s << "failed: " << count(worse_ids.size(), "function") << " got worse (";
+    for (size_t i = 0; i < worse_ids.size() && i < 5; ++i) s << (i ? ", " : "") << md_escape(worse_ids[i]);
+    s << (worse_ids.size() > 5 ? ", ...)" : ")") << "\n\n";
+  } else {
+    s << "failed: " << md_escape(failures.front()) << "\n\n";
+  }
+
+  s << "- driver: " << md_escape(driver) << " (" << md_code(driver_key) << ")\n";
+  // A short commit, as code hosts abbreviate and link it.
+  s << "- commit: " << (commit.empty() ? std::string("not recorded") : md_code(commit.substr(0, 12)))
+    << (dirty ? " with uncommitted changes (a dirty tree)" : "") << "\n";
+  s << "- baseline: " << (baseline_display.empty() ? std::string("given in memory") : md_code(baseline_display))
+    << "; slack on max and p99.9: " << md_escape(slack.describe()) << "\n";
+  s << "- " << count(compared.size(), "function") << " compared: " << worse_ids.size() << " worse, "
+    << count(better(), "change") << " better\n";
+  // The default is no URL: a relative link in a pull-request comment resolves against the code
+  // host's page, never the CI artifact, so it would be broken.
+  if (dashboard_url.empty())
+    s << "- dashboard: not linked; give `shaderconf gate --dashboard-url URL` where CI publishes it\n";
+  s << "\n";
   for (const auto& n : notes) s << "> " << md_escape(n) << "\n\n";
   for (const auto& f : failures) s << "> **failed:** " << md_escape(f) << "\n\n";
-  if (!changes.empty()) {
-    s << "| | function | file | what | baseline | now | change |\n|---|---|---|---|---|---|---|\n";
+
+  for (const auto& id : worse_ids) {
+    const auto it = functions.find(id);
+    const GateFunction* g = it == functions.end() ? nullptr : &it->second;
+    s << "#### " << md_escape(id);
+    if (g && !g->file.empty()) s << " in " << md_code(g->file);
+    if (!dashboard_url.empty()) s << ": " << link(id, "dashboard panel");
+    s << "\n\n";
+    if (g) {
+      // Changed cells in bold.
+      const auto row = [&](const char* label, const std::string& before, const std::string& after) {
+        s << "| " << label << " | " << md_escape(before) << " | "
+          << (before != after ? "**" + md_escape(after) + "**" : md_escape(after)) << " |\n";
+      };
+      s << "| | baseline | now |\n|---|---|---|\n";
+      row("verdict", g->verdict_before, g->verdict_after);
+      row("max ULP", opt_num(g->max_before), opt_num(g->max_after));
+      row("p99.9 ULP", opt_num(g->p999_before), opt_num(g->p999_after));
+      row("failed values", opt_num(g->failed_before), opt_num(g->failed_after));
+      s << "\n";
+    }
     for (const auto& c : changes)
-      s << "| " << (c.worse ? "**worse**" : "better") << " | [" << md_escape(c.id) << "](" << dashboard_url << "#"
-        << dashboard_anchor(c.id) << ") | " << (c.file.empty() ? "" : md_code(c.file)) << " | " << md_escape(c.what) << " | " << md_escape(c.before)
-        << " | " << md_escape(c.after) << " | " << md_escape(c.note) << " |\n";
+      if (c.worse && c.id == id)
+        s << "- **" << md_escape(c.what) << "** " << md_escape(c.before) << " -> " << md_escape(c.after)
+          << (c.note.empty() ? "" : ": " + md_escape(c.note)) << "\n";
+    if (g && g->worst) {
+      const GateSample& w = *g->worst;
+      s << "\n"
+        << (w.source == "worst"    ? "Worst input (outside the allowed set): "
+            : w.source == "strict" ? "Worst input of the strict judge (differs from the formula as written): "
+                                   : "Largest error (no value failed): ")
+        << md_escape(id) << "(";
+      for (size_t i = 0; i < w.inputs.size(); ++i)
+        s << (i ? ", " : "") << md_escape(w.inputs[i].first) << "=" << md_code(w.inputs[i].second);
+      s << ")" << (w.component ? " component " + num(w.component) : "") << ": GPU " << md_code(w.gpu);
+      if (!w.allowed_lo.empty() || !w.allowed_hi.empty())
+        s << ", allowed [" << md_code(w.allowed_lo) << ", " << md_code(w.allowed_hi) << "]";
+      s << ", reference " << md_escape(w.reference) << ", " << w.ulps_from_reference << " ULP from the reference\n";
+    }
     s << "\n";
+  }
+
+  // The rest is folded: a reviewer opens it when needed. <summary> is HTML, where Markdown
+  // escapes do not apply, so it carries only counts and fixed words.
+  if (better() > 0) {
+    s << "<details><summary>" << count(better(), "change") << " better (update the baseline to keep them)</summary>\n\n"
+      << "| function | file | what | baseline | now | change |\n|---|---|---|---|---|---|\n";
+    for (const auto& c : changes)
+      if (!c.worse)
+        s << "| " << link(c.id, md_escape(c.id)) << " | " << (c.file.empty() ? "" : md_code(c.file)) << " | "
+          << md_escape(c.what) << " | " << md_escape(c.before) << " | " << md_escape(c.after) << " | " << md_escape(c.note)
+          << " |\n";
+    s << "\n</details>\n\n";
   }
   if (!added.empty()) {
-    s << "New, not in the baseline:";
-    for (const auto& id : added) s << " [" << md_escape(id) << "](" << dashboard_url << "#" << dashboard_anchor(id) << ")";
-    s << "\n\n";
+    s << "<details><summary>" << count(added.size(), "new function") << ", not in the baseline "
+      << "(<code>shaderconf baseline update</code> adds them)</summary>\n\n";
+    for (const auto& id : added) s << "- " << link(id, md_escape(id)) << "\n";
+    s << "\n</details>\n\n";
   }
   if (!not_run.empty()) {
-    s << "Not run (outside this run's selection):";
-    for (const auto& id : not_run) s << " " << md_escape(id);
-    s << "\n";
+    s << "<details><summary>" << count(not_run.size(), "function") << " not run (outside this run's selection)</summary>\n\n";
+    for (const auto& id : not_run) s << "- " << md_escape(id) << "\n";
+    s << "\n</details>\n";
   }
   return s.str();
 }

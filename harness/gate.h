@@ -44,6 +44,9 @@
 #pragma once
 
 #include <cstdint>
+#include <filesystem>
+#include <map>
+#include <optional>
 #include <string>
 #include <vector>
 
@@ -75,10 +78,40 @@ struct GateChange {
   bool worse = false;
 };
 
+// One value of a function's worst input, for the pull-request comment, the first that the
+// results record has of: worst[0] (the value farthest outside the allowed set), strict.worst[0]
+// (a function that fails only the strict judge: farthest from the formula as written), and
+// largest_errors[0] (nothing failed, e.g. a max error that grew inside the allowed set; the
+// record keeps no allowed set for it).
+struct GateSample {
+  std::string source;  // "worst", "strict", "largest_errors"
+  std::vector<std::pair<std::string, std::string>> inputs;  // name, hex ("0x3f800000"), as recorded (by name)
+  std::string gpu;                     // hex
+  std::string reference;               // the double reference in decimal
+  std::string allowed_lo, allowed_hi;  // hex; empty for largest_errors
+  uint64_t ulps_from_reference = 0;
+  uint64_t component = 0;
+};
+
+// Both sides of one function, for the pull-request comment's per-function change. A side the
+// function is absent from has verdict "missing" (results) or "new" (baseline) and no numbers.
+struct GateFunction {
+  std::string id, file;
+  std::string verdict_before = "new", verdict_after = "missing";
+  std::optional<uint64_t> max_before, max_after, p999_before, p999_after, failed_before, failed_after;
+  std::optional<GateSample> worst;  // this run's
+};
+
 struct GateReport {
   std::string driver;        // "llvmpipe Mesa 22.3.6 (LLVM 15.0.6)"
   std::string driver_key;    // "MESA_LLVMPIPE"
-  std::string baseline_path; // for the reader
+  std::string baseline_path; // for the reader (the terminal prints it as given)
+  // The baseline's path as the pull-request comment prints it: relative to the repository top
+  // (repository_relative); set by gate() from baseline_path.
+  std::string baseline_display;
+  std::string commit;        // the results' git.commit ("" when not recorded)
+  bool dirty = false;        // the results' git.dirty
+  std::map<std::string, GateFunction> functions;  // every function of either side, by id
   GateSlack slack;
   std::vector<GateChange> changes;   // worse ones first, then better, each in function order
   std::vector<std::string> compared;  // ids compared against the baseline
@@ -92,10 +125,22 @@ struct GateReport {
   bool failed() const { return worse() > 0 || !failures.empty(); }
   // The table on the terminal: what got worse, what got better, a one-line verdict.
   std::string table() const;
-  // The same as Markdown for a pull-request comment. Each function links to its panel in the
-  // dashboard: dashboard_url + "#" + dashboard_anchor(id).
+  // The same as Markdown for a pull-request comment, what got worse first: a heading that says
+  // pass or how many functions got worse; the driver, the commit and the baseline; per worse
+  // function its change (verdict, max, p99.9, failed values: baseline -> now), every rule it
+  // broke, its worst input in hex with the GPU value and the allowed set, and a link to its
+  // dashboard panel (dashboard_url + "#" + dashboard_anchor(id)); what got better, what is new
+  // and what did not run folded in <details> blocks. An empty dashboard_url writes no links
+  // but a line saying that they need `--dashboard-url`: a relative link resolves against the
+  // code host's page, not the CI artifact, and would be broken. Everything from the documents
+  // is escaped (md_escape).
   std::string markdown(const std::string& dashboard_url) const;
 };
+
+// A path for a reader on another machine: relative to the top of the git checkout that holds
+// it (the nearest directory above it with a .git), else `fallback`, else its file name alone;
+// never absolute.
+std::string repository_relative(const std::filesystem::path& path, const std::string& fallback = {});
 
 // The baseline file name of a results document's driver: the Vulkan driver ID
 // ("MESA_LLVMPIPE"), or for a driver the harness has no name for, "OTHER_" and its driver name,

@@ -79,8 +79,8 @@ TEST(Gate, MaxErrorGrowthBeyondTheSlackFailsAndNamesTheFunction) {
   EXPECT_EQ(c->after, "2852");
   EXPECT_EQ(c->note, "+45 ULP, slack 44");
   EXPECT_NE(r.table().find("GATE FAILED"), std::string::npos);
-  // The Markdown row links to the function's dashboard panel.
-  EXPECT_NE(r.markdown("https://ci/dash/index.html").find("[D\\_GGX](https://ci/dash/index.html#fn-D_GGX)"),
+  // The Markdown section of the function links to its dashboard panel.
+  EXPECT_NE(r.markdown("https://ci/dash/index.html").find("#### D\\_GGX in `common/brdf.glsl`: [dashboard panel](https://ci/dash/index.html#fn-D_GGX)"),
             std::string::npos)
       << r.markdown("https://ci/dash/index.html");
 }
@@ -149,7 +149,12 @@ TEST(Gate, ImprovementsAreListedAndDoNotFail) {
   EXPECT_FALSE(r.failed()) << r.table();
   EXPECT_EQ(r.better(), 3u) << r.table();  // verdict, max, p99.9
   EXPECT_NE(r.table().find("better (3)"), std::string::npos) << r.table();
-  EXPECT_NE(r.markdown("d.html").find("| better | [D\\_GGX](d.html#fn-D_GGX)"), std::string::npos) << r.markdown("d.html");
+  // Folded: a reviewer looks at what got worse first.
+  EXPECT_NE(r.markdown("d.html").find("<details><summary>3 changes better (update the baseline to keep them)</summary>\n\n"
+                                      "| function | file | what | baseline | now | change |\n|---|---|---|---|---|---|\n"
+                                      "| [D\\_GGX](d.html#fn-D_GGX) | `common/brdf.glsl` | verdict | fail | pass |  |\n"),
+            std::string::npos)
+      << r.markdown("d.html");
 }
 
 TEST(Gate, NewFunctionsAreReportedWithoutFailing) {
@@ -350,14 +355,76 @@ TEST(Gate, MarkdownEscapesTextFromTheResults) {
   doc["driver"]["driver_name"] = "llvm`pipe";
   json odd = record("F_new", "fail", 1, 1);
   odd["file"] = "common/x`|y.glsl";
+  odd["worst"] = json::array({{{"inputs", {{"a|b", "0x1`"}}}, {"gpu", "<b>"}, {"reference", 1.0}, {"allowed", {"0x0", "0x1"}}}});
   doc["functions"].push_back(odd);
   const std::string md = gate(base(), doc).markdown("d.html");
   EXPECT_NE(md.find("Mesa \\| \\<img"), std::string::npos) << md;
   EXPECT_EQ(md.find("[a](b)"), std::string::npos) << md;
   EXPECT_EQ(md.find("\n# title"), std::string::npos) << md;
   EXPECT_NE(md.find("llvm\\`pipe"), std::string::npos) << md;
-  EXPECT_NE(md.find("| common/x\\`\\|y.glsl |"), std::string::npos) << md;
+  EXPECT_NE(md.find("#### F\\_new in common/x\\`\\|y.glsl: [dashboard panel](d.html#fn-F_new)\n"), std::string::npos) << md;
+  EXPECT_NE(md.find("F\\_new(a\\|b=0x1\\`): GPU \\<b\\>"), std::string::npos) << md;
   EXPECT_NE(md.find("(`MESA_LLVMPIPE`)"), std::string::npos) << md;
+}
+
+// The pull-request comment from documents written by hand: the first line, the per-function
+// change, the worst failing input in hex, the short commit, the baseline relative to its
+// checkout, what is better, new or not run folded.
+TEST(Gate, MarkdownLeadsWithTheWorseFunctionsAndTheirWorstInput) {
+  TempDir tmp;
+  fs::create_directories(tmp.path() / "checkout" / ".git");
+  const fs::path bpath = tmp.path() / "checkout" / "golden" / "baseline" / "MESA_LLVMPIPE.json";
+  json doc = results({record("D_GGX", "fail", 9000, 1736), record("Fd_Lambert", "pass", 0, 0)});
+  doc["functions"][0]["failed"] = 7;
+  doc["functions"][0]["worst"] = json::array({{{"sample", 5},
+                                               {"component", 0},
+                                               {"inputs", {{"NdotH", "0x39a3ebf2"}, {"roughness", "0x33800000"}}},
+                                               {"gpu", "0x26a2f986"},
+                                               {"reference", 4.01763627e-30},
+                                               {"allowed", {"0x0ea2f900", "0x0ea2fa00"}},
+                                               {"ulps_from_reference", 402653185},
+                                               {"ulps_outside", 402653162}}});
+  doc["git"] = {{"commit", "0123456789abcdef0123456789abcdef01234567"}, {"branch", "main"}, {"dirty", true}};
+  json b = base();
+  b["functions"]["V_SmithGGX"] = b["functions"]["Fd_Lambert"];
+  b["functions"]["V_SmithGGX"]["id"] = b["functions"]["V_SmithGGX"]["function"] = "V_SmithGGX";
+  doc["selection"] = {{"functions", {"D_GGX", "Fd_Lambert"}}};
+  const GateReport rep = gate(b, doc, bpath.string());
+  const std::string md = rep.markdown("https://ci.example/dash/index.html");
+  EXPECT_EQ(md.substr(0, md.find('\n')), "### shaderconf gate failed: 1 function got worse (D\\_GGX)") << md;
+  EXPECT_NE(md.find("- commit: `0123456789ab` with uncommitted changes"), std::string::npos) << md;
+  EXPECT_NE(md.find("- baseline: `golden/baseline/MESA_LLVMPIPE.json`;"), std::string::npos) << md;
+  EXPECT_EQ(md.find(tmp.path().string()), std::string::npos) << md;
+  EXPECT_NE(md.find("[dashboard panel](https://ci.example/dash/index.html#fn-D_GGX)"), std::string::npos) << md;
+  EXPECT_NE(md.find("| verdict | pass | **fail** |\n| max ULP | 2807 | **9000** |\n| p99.9 ULP | 1736 | 1736 |\n"
+                    "| failed values | 0 | **7** |\n"),
+            std::string::npos)
+      << md;
+  EXPECT_NE(md.find("Worst input (outside the allowed set): D\\_GGX(NdotH=`0x39a3ebf2`, roughness=`0x33800000`): GPU "
+                    "`0x26a2f986`, allowed [`0x0ea2f900`, `0x0ea2fa00`], reference 4.01763627e-30, 402653185 ULP from "
+                    "the reference"),
+            std::string::npos)
+      << md;
+  EXPECT_NE(md.find("<details><summary>1 function not run (outside this run's selection)</summary>\n\n- V\\_SmithGGX\n"),
+            std::string::npos)
+      << md;
+  // Fd_Lambert passed and is unchanged: never mentioned outside the lists.
+  EXPECT_EQ(md.find("Fd\\_Lambert"), std::string::npos) << md;
+
+  // A gate that passes says so first.
+  const std::string ok = gate(base(), base_results()).markdown("");
+  EXPECT_EQ(ok.substr(0, ok.find('\n')), "### shaderconf gate passed: 2 functions compared, none worse") << ok;
+  EXPECT_NE(ok.find("- baseline: given in memory;"), std::string::npos) << ok;
+}
+
+TEST(Gate, RepositoryRelativePathsAreNeverAbsolute) {
+  TempDir tmp;
+  fs::create_directories(tmp.path() / "top" / ".git");
+  EXPECT_EQ(repository_relative(tmp.path() / "top" / "golden" / "b.json"), "golden/b.json");
+  EXPECT_EQ(repository_relative(tmp.path() / "top" / "a" / ".." / "b.json"), "b.json");
+  // Outside any checkout (/tmp has none above it): the fallback, else the file name.
+  EXPECT_EQ(repository_relative(tmp.path() / "x" / "b.json"), "b.json");
+  EXPECT_EQ(repository_relative(tmp.path() / "x" / "b.json", "x/b.json"), "x/b.json");
 }
 
 TEST(Gate, DriverKeyNamesTheBaselineFile) {
@@ -483,34 +550,81 @@ TEST(Affected, TheCompilersIncludeGraphOfTheRegisteredFunctions) {
 // The issue's done-means: a baseline of the unchanged library; brdf.glsl changed so that D_GGX
 // evaluates d = NdotH^2 a2 - NdotH^2 + 1 (cancellation near NdotH = 1: still inside the
 // allowed set, but the max error grows some 300-fold); `gate` fails and its table and
-// Markdown name D_GGX's max error.
+// Markdown name D_GGX's max error. The pull-request comment (issue 16) leads with the one
+// worse function, its change and its largest error in hex, names the baseline by its path in
+// the repository (here a checkout in the temporary directory), folds the brdf.glsl functions
+// this run did not select, and links the dashboard only where --dashboard-url says where.
 TEST(GateTool, WorseningDGgxMaxErrorInBrdfGlslFailsTheGate) {
   ScratchLibrary lib;
   TempDir tmp;
-  const std::string common = " --library-root " + lib.root().string() + " --baseline " + (tmp.path() / "baseline").string() +
-                             " --history off --filter D_GGX";
-  const ToolRun made = run_tool("baseline update" + common);
+  const fs::path repo = tmp.path() / "repo", bdir = repo / "golden" / "baseline";
+  fs::create_directories(repo / ".git");
+  const std::string lib_opts = " --library-root " + lib.root().string() + " --baseline " + bdir.string() + " --history off";
+  const std::string common = lib_opts + " --filter D_GGX";
+  const ToolRun made = run_tool("baseline update" + lib_opts + " --filter common/brdf.glsl");
   ASSERT_EQ(made.rc, 0) << made.output;
   EXPECT_NE(made.output.find("D_GGX: added"), std::string::npos) << made.output;
-  ASSERT_TRUE(fs::exists(tmp.path() / "baseline" / "MESA_LLVMPIPE.json")) << made.output;
+  ASSERT_TRUE(fs::exists(bdir / "MESA_LLVMPIPE.json")) << made.output;
 
   const ToolRun same = run_tool("gate" + common);
   ASSERT_EQ(same.rc, 0) << "the unchanged library must pass its own baseline:\n" << same.output;
 
   lib.replace("common/brdf.glsl", "float d  = NdotH * NdotH * (a2 - 1.0) + 1.0;",
               "float d  = NdotH * NdotH * a2 - NdotH * NdotH + 1.0;");
-  const fs::path md = tmp.path() / "gate.md";
-  const ToolRun worse = run_tool("gate" + common + " --markdown " + md.string() + " --dashboard-url dash/index.html");
+  const fs::path md = tmp.path() / "gate.md", res = tmp.path() / "worse.json";
+  const ToolRun worse = run_tool("gate" + common + " -o " + res.string() + " --markdown " + md.string() +
+                                 " --dashboard-url dash/index.html");
   EXPECT_EQ(worse.rc, 1) << worse.output;
   const auto at = worse.output.find("WORSE");
   ASSERT_NE(at, std::string::npos) << worse.output;
   const std::string table = worse.output.substr(at);
   EXPECT_NE(table.find("D_GGX     common/brdf.glsl  max ULP"), std::string::npos) << table;
   EXPECT_NE(table.find("GATE FAILED"), std::string::npos) << table;
+
   const std::string markdown = read_text(md);
-  EXPECT_NE(markdown.find("| **worse** | [D\\_GGX](dash/index.html#fn-D_GGX) | `common/brdf.glsl` | max ULP | 2807"),
+  EXPECT_EQ(markdown.substr(0, markdown.find('\n')), "### shaderconf gate failed: 1 function got worse (D\\_GGX)")
+      << markdown;
+  EXPECT_NE(markdown.find("#### D\\_GGX in `common/brdf.glsl`: [dashboard panel](dash/index.html#fn-D_GGX)"),
             std::string::npos)
       << markdown;
+  EXPECT_NE(markdown.find("| verdict | pass | **fail** |"), std::string::npos) << markdown;
+  EXPECT_NE(markdown.find("| max ULP | 2807 | **"), std::string::npos) << markdown;
+  EXPECT_NE(markdown.find("- **max ULP** 2807 -> "), std::string::npos) << markdown;
+  // The worst input of this run's record, in hex, as the results file has it. This change
+  // stays inside the allowed sets, so the spec judge's worst[] is empty and the strict judge's
+  // (lavapipe as written against the float port) holds the worst value.
+  const json doc = json::parse(read_text(res));
+  ASSERT_TRUE(doc["functions"][0]["worst"].empty()) << doc["functions"][0].dump().substr(0, 2000);
+  ASSERT_FALSE(doc["functions"][0]["strict"]["worst"].empty()) << doc["functions"][0].dump().substr(0, 2000);
+  const json& big = doc["functions"][0]["strict"]["worst"][0];
+  const std::string input = "Worst input of the strict judge (differs from the formula as written): D\\_GGX(NdotH=`" +
+                            big["inputs"]["NdotH"].get<std::string>() + "`, roughness=`" +
+                            big["inputs"]["roughness"].get<std::string>() + "`): GPU `" + big["gpu"].get<std::string>() +
+                            "`, allowed [`" + big["allowed"][0].get<std::string>() + "`, `" +
+                            big["allowed"][1].get<std::string>() + "`]";
+  EXPECT_NE(markdown.find(input), std::string::npos) << input << "\n" << markdown;
+  EXPECT_NE(markdown.find(std::to_string(big["ulps_from_reference"].get<uint64_t>()) + " ULP from the reference"),
+            std::string::npos)
+      << markdown;
+  EXPECT_NE(markdown.find("- baseline: `golden/baseline/MESA_LLVMPIPE.json`;"), std::string::npos) << markdown;
+  EXPECT_EQ(markdown.find(tmp.path().string()), std::string::npos) << "an absolute machine path:\n" << markdown;
+  EXPECT_NE(markdown.find("- commit: not recorded"), std::string::npos) << markdown;  // the scratch library has no git
+  EXPECT_NE(markdown.find("<details><summary>3 functions not run (outside this run's selection)</summary>\n\n"),
+            std::string::npos)
+      << markdown;
+  for (const char* id : {"- V\\_SmithGGX\n", "- F\\_Schlick\n", "- Fd\\_Lambert\n"})
+    EXPECT_NE(markdown.find(id), std::string::npos) << id << "\n" << markdown;
+  EXPECT_NE(markdown.find("\n</details>"), std::string::npos) << markdown;
+
+  // Without --dashboard-url nothing is linked (a relative link breaks on a code host), and the
+  // comment says what to give.
+  const fs::path md2 = tmp.path() / "plain.md";
+  const ToolRun plain = run_tool("gate " + res.string() + " --baseline " + bdir.string() + " --markdown " + md2.string());
+  EXPECT_EQ(plain.rc, 1) << plain.output;
+  const std::string unlinked = read_text(md2);
+  EXPECT_EQ(unlinked.find("]("), std::string::npos) << unlinked;
+  EXPECT_NE(unlinked.find("dashboard: not linked; give `shaderconf gate --dashboard-url URL`"), std::string::npos)
+      << unlinked;
 }
 
 // `gate --since HEAD~1` in a checkout whose last commit changed only brdf.glsl (a comment)

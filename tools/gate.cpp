@@ -75,7 +75,8 @@ std::vector<Command> add_gate_commands(CLI::App& app) {
     struct Opts {
       RunOptions run;
       std::vector<std::string> files;
-      std::string baseline, markdown, dashboard_url = "dashboard/index.html", since;
+      // No default URL: a relative one breaks in a comment on a code host (GateReport::markdown).
+      std::string baseline, markdown, dashboard_url, since;
     };
     auto o = std::make_shared<Opts>();
     auto* cmd = app.add_subcommand(
@@ -84,9 +85,13 @@ std::vector<Command> add_gate_commands(CLI::App& app) {
                     "results file; a second one of the same commit is checked for flakes; none: run the suite now")
         ->expected(0, 2);
     cmd->add_option("--baseline", o->baseline, "baseline file, or the directory of them (default: golden/baseline/)");
-    cmd->add_option("--markdown", o->markdown, "also write the table as Markdown (pull-request comment)");
+    cmd->add_option("--markdown", o->markdown,
+                    "also write a pull-request comment (Markdown): what got worse first, with worst inputs")
+        ->check(non_empty());
     cmd->add_option("--dashboard-url", o->dashboard_url,
-                    "where the dashboard is, for the Markdown's links (default: dashboard/index.html)");
+                    "where CI publishes the dashboard (index.html), for the Markdown's links to its panels (default: "
+                    "none, and the comment says so)")
+        ->check(non_empty());
     cmd->add_option("--since", o->since, "only the functions whose kernels include a file changed since this git revision");
     cmd->add_option("--output,-o", o->run.output, "results file of the fresh run (JSON)")->check(non_empty());
     add_run_options(cmd, o->run);

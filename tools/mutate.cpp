@@ -466,9 +466,10 @@ int run_mutate(const MutateOptions& o) {
     for (size_t i = 0; i < chosen.size(); ++i) {
       const Outcome& r = outcomes[i];
       const std::string outcome = r.outcome == "killed" ? "pass" : r.outcome == "survived" ? "fail" : "skipped";
-      cases.push_back({chosen[i].file, chosen[i].key, r.seconds, outcome,
+      cases.push_back({junit_classname(chosen[i].file), chosen[i].key, r.seconds, outcome,
                        r.outcome + ": " + chosen[i].describe() + (r.detail.empty() ? "" : " (" + r.detail + ")"),
-                       r.outcome == "survived" ? "the judges let this wrong change through: " + r.detail : ""});
+                       r.outcome == "survived" ? "the judges let this wrong change through: " + r.detail : "",
+                       chosen[i].file, chosen[i].line});
     }
     write_file_atomically(o.junit, junit_xml("shaderconf mutate", cases, iso_time_now()));
     std::printf("junit: %s\n", o.junit.c_str());

@@ -26,6 +26,7 @@
 #include "harness/history.h"
 #include "harness/junit.h"
 #include "harness/kernel.h"
+#include "harness/mutate.h"
 #include "harness/registry.h"
 #include "harness/results.h"
 #include "harness/suite.h"
@@ -244,13 +245,43 @@ int sc::tool::run_suite(const RunOptions& o, nlohmann::json* doc_out) {
     std::printf("results: %s\n", o.output.c_str());
   }
   if (!o.junit.empty()) {
+    // One suite named after the driver (two drivers' reports in one CI view do not collide),
+    // file and line for annotations, flaky as a failure of its own type, and every registered
+    // function that this run did not select as skipped (harness/junit.h).
+    const std::string key = sc::driver_key(doc);
+    sc::JUnitSuite suite{"shaderconf " + key, info.started, {}};
+    suite.properties = {{"driver", key},
+                        {"driver_name", ctx->info().driver_name},
+                        {"driver_info", ctx->info().driver_info},
+                        {"device", ctx->info().name},
+                        {"commit", git.commit},
+                        {"dirty", git.dirty ? "true" : "false"},
+                        {"library_root", info.library_root},
+                        {"filter", o.filter}};
+    // The line of each definition, by the tokenizer mutate uses (comments and preprocessor
+    // lines skipped); read once per file.
+    std::map<std::string, std::map<std::string, int>> lines;
+    const auto where = [&](const sc::FunctionUnderTest& f) -> std::pair<std::string, int> {
+      const fs::path path = compiler.library_root() / f.file;
+      auto [it, fresh] = lines.try_emplace(f.file);
+      if (fresh) {
+        std::ifstream in(path, std::ios::binary);
+        std::stringstream text;
+        text << in.rdbuf();
+        for (const auto& g : sc::glsl_functions(sc::glsl_tokens(text.str()), f.file))
+          it->second.try_emplace(g.name, g.line);  // the first definition of an overloaded name
+      }
+      const auto l = it->second.find(f.function);
+      return {sc::repository_relative(path, f.file), l == it->second.end() ? 0 : l->second};
+    };
     std::vector<sc::JUnitCase> cases;
     for (size_t i = 0; i < results.size(); ++i) {
       const auto& [f, r] = results[i];
       const bool is_flaky = std::find(flaky.begin(), flaky.end(), f->name()) != flaky.end();
-      sc::JUnitCase c{r.file, r.id, r.wall_s, is_flaky ? "fail" : r.verdict, "", ""};
+      const auto [file, line] = where(*f);
+      sc::JUnitCase c{sc::junit_classname(r.file), r.id, r.wall_s, is_flaky ? "flaky" : r.verdict, "", "", file, line};
       if (is_flaky) {
-        c.message = "flaky: the verdict differs between identical runs";
+        c.message = "flaky: the verdict differs between " + std::to_string(repeat) + " identical runs";
         for (const auto& rep : repeats[i]) c.details += rep.verdict + "\n";
       } else if (!r.passed()) {
         c.message = r.verdict == "error" ? r.error : std::to_string(r.judgement.failed) + " values outside the allowed set";
@@ -258,7 +289,15 @@ int sc::tool::run_suite(const RunOptions& o, nlohmann::json* doc_out) {
       }
       cases.push_back(std::move(c));
     }
-    sc::write_file_atomically(o.junit, sc::junit_xml("shaderconf", cases, info.started));
+    for (const auto& f : sc::Registry::global().functions()) {
+      if (std::find(selected.begin(), selected.end(), &f) != selected.end()) continue;
+      const auto [file, line] = where(f);
+      cases.push_back({sc::junit_classname(f.file), f.name(), 0, "skipped",
+                       o.only ? "not run: not selected by this run (--filter '" + o.filter + "', --since)"
+                              : "not run: not selected by --filter '" + o.filter + "'",
+                       "", file, line});
+    }
+    sc::write_file_atomically(o.junit, sc::junit_xml(suite, cases));
     std::printf("junit: %s\n", o.junit.c_str());
   }
   const auto history = sc::history_path(o.history, default_history());
