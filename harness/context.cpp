@@ -2,6 +2,7 @@
 
 #include <unistd.h>
 
+#include <algorithm>
 #include <cstdio>
 #include <cstdlib>
 #include <cstring>
@@ -305,6 +306,38 @@ uint32_t Context::find_memory_type(uint32_t type_bits, VkMemoryPropertyFlags wan
     if ((type_bits & (1u << i)) && (memory_.memoryTypes[i].propertyFlags & wanted) == wanted)
       return i;
   return UINT32_MAX;
+}
+
+VkDeviceMemory Context::bind_image_memory(VkImage image, const std::string& what) {
+  VkMemoryRequirements req;
+  vkGetImageMemoryRequirements(device_, image, &req);
+  uint32_t type = find_memory_type(req.memoryTypeBits, VK_MEMORY_PROPERTY_DEVICE_LOCAL_BIT);
+  if (type == UINT32_MAX) type = find_memory_type(req.memoryTypeBits, 0);
+  if (type == UINT32_MAX) throw Error("no memory type of " + info_.name + " can hold " + what);
+  VkMemoryAllocateInfo ai{VK_STRUCTURE_TYPE_MEMORY_ALLOCATE_INFO};
+  ai.allocationSize = req.size;
+  ai.memoryTypeIndex = type;
+  VkDeviceMemory memory = VK_NULL_HANDLE;
+  vk_check(vkAllocateMemory(device_, &ai, nullptr, &memory), ("vkAllocateMemory (" + what + ")").c_str());
+  const VkResult bound = vkBindImageMemory(device_, image, memory, 0);
+  if (bound != VK_SUCCESS) vkFreeMemory(device_, memory, nullptr);
+  vk_check(bound, "vkBindImageMemory");
+  return memory;
+}
+
+void Context::submit_and_wait(VkCommandBuffer cb, VkFence fence, double timeout_s, const std::string& what) {
+  VkSubmitInfo si{VK_STRUCTURE_TYPE_SUBMIT_INFO};
+  si.commandBufferCount = 1;
+  si.pCommandBuffers = &cb;
+  vk_check(vkQueueSubmit(queue_, 1, &si, fence), "vkQueueSubmit");
+  const VkResult r = vkWaitForFences(device_, 1, &fence, VK_TRUE, uint64_t(std::max(0.0, timeout_s) * 1e9));
+  if (r == VK_TIMEOUT) {
+    poison();
+    char buf[32];
+    std::snprintf(buf, sizeof buf, "%.3g", timeout_s);
+    throw TimeoutError(what + " did not finish within its time limit of " + buf + " s");
+  }
+  vk_check(r, "vkWaitForFences");
 }
 
 std::vector<std::string> Context::take_validation_messages() {

@@ -80,6 +80,15 @@ class Context {
   bool buffer_device_address() const { return buffer_device_address_; }
 
   uint32_t find_memory_type(uint32_t type_bits, VkMemoryPropertyFlags wanted) const;
+  // Memory for `image`, allocated and bound: a device-local type where one matches, else any
+  // type that matches. Throws sc::Error naming `what` when none does: a driver handed
+  // UINT32_MAX as the type index fails obscurely or crashes (the image, fragment and texture
+  // code each had a copy of this, and two of them did not check).
+  VkDeviceMemory bind_image_memory(VkImage image, const std::string& what);
+  // Submits one command buffer with `fence` and waits at most `timeout_s` for it. A timeout
+  // poisons the context (the device may still be running it: nothing it uses may be
+  // destroyed) and throws TimeoutError naming `what` and the limit.
+  void submit_and_wait(VkCommandBuffer cb, VkFence fence, double timeout_s, const std::string& what);
 
   // Validation messages (warnings and errors) since the last call.
   std::vector<std::string> take_validation_messages();

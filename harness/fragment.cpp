@@ -94,16 +94,7 @@ FragmentKernel::FragmentKernel(Context& ctx, std::string name, const std::vector
     ci.usage = VK_IMAGE_USAGE_COLOR_ATTACHMENT_BIT | VK_IMAGE_USAGE_TRANSFER_SRC_BIT;
     VkImage img;
     vk_check(vkCreateImage(dev, &ci, nullptr, &img), "vkCreateImage");
-    VkMemoryRequirements req;
-    vkGetImageMemoryRequirements(dev, img, &req);
-    uint32_t type = ctx.find_memory_type(req.memoryTypeBits, VK_MEMORY_PROPERTY_DEVICE_LOCAL_BIT);
-    if (type == UINT32_MAX) type = ctx.find_memory_type(req.memoryTypeBits, 0);
-    VkMemoryAllocateInfo ai{VK_STRUCTURE_TYPE_MEMORY_ALLOCATE_INFO};
-    ai.allocationSize = req.size;
-    ai.memoryTypeIndex = type;
-    VkDeviceMemory mem;
-    vk_check(vkAllocateMemory(dev, &ai, nullptr, &mem), "vkAllocateMemory");
-    vk_check(vkBindImageMemory(dev, img, mem, 0), "vkBindImageMemory");
+    VkDeviceMemory mem = ctx.bind_image_memory(img, "a fragment kernel's target");
     VkImageViewCreateInfo vi{VK_STRUCTURE_TYPE_IMAGE_VIEW_CREATE_INFO};
     vi.image = img;
     vi.viewType = VK_IMAGE_VIEW_TYPE_2D;
@@ -231,18 +222,7 @@ void FragmentKernel::run(std::span<const std::byte> push, double timeout_s) {
   mb.dstAccessMask = VK_ACCESS_HOST_READ_BIT;
   vkCmdPipelineBarrier(cb_, VK_PIPELINE_STAGE_TRANSFER_BIT, VK_PIPELINE_STAGE_HOST_BIT, 0, 1, &mb, 0, nullptr, 0, nullptr);
   vk_check(vkEndCommandBuffer(cb_), "vkEndCommandBuffer");
-  VkSubmitInfo si{VK_STRUCTURE_TYPE_SUBMIT_INFO};
-  si.commandBufferCount = 1;
-  si.pCommandBuffers = &cb_;
-  vk_check(vkQueueSubmit(ctx_.queue(), 1, &si, fence_), "vkQueueSubmit");
-  const VkResult r = vkWaitForFences(dev, 1, &fence_, VK_TRUE, uint64_t(timeout_s * 1e9));
-  if (r == VK_TIMEOUT) {
-    ctx_.poison();
-    char buf[32];
-    std::snprintf(buf, sizeof buf, "%.3g", timeout_s);
-    throw TimeoutError("fragment kernel " + name_ + " did not finish within its time limit of " + buf + " s");
-  }
-  vk_check(r, "vkWaitForFences");
+  ctx_.submit_and_wait(cb_, fence_, timeout_s, "fragment kernel " + name_);
   vk_check(vkResetFences(dev, 1, &fence_), "vkResetFences");
 }
 

@@ -26,16 +26,7 @@ HostImage::HostImage(Context& ctx, VkFormat format, uint32_t width, uint32_t hei
              VK_IMAGE_USAGE_TRANSFER_DST_BIT;
   ii.initialLayout = VK_IMAGE_LAYOUT_UNDEFINED;
   vk_check(vkCreateImage(ctx.device(), &ii, nullptr, &image_), "vkCreateImage");
-  VkMemoryRequirements req;
-  vkGetImageMemoryRequirements(ctx.device(), image_, &req);
-  uint32_t type = ctx.find_memory_type(req.memoryTypeBits, VK_MEMORY_PROPERTY_DEVICE_LOCAL_BIT);
-  if (type == UINT32_MAX) type = ctx.find_memory_type(req.memoryTypeBits, 0);
-  if (type == UINT32_MAX) throw Error("no memory type for an image");
-  VkMemoryAllocateInfo ai{VK_STRUCTURE_TYPE_MEMORY_ALLOCATE_INFO};
-  ai.allocationSize = req.size;
-  ai.memoryTypeIndex = type;
-  vk_check(vkAllocateMemory(ctx.device(), &ai, nullptr, &memory_), "vkAllocateMemory (image)");
-  vk_check(vkBindImageMemory(ctx.device(), image_, memory_, 0), "vkBindImageMemory");
+  memory_ = ctx.bind_image_memory(image_, "an image");
   VkImageViewCreateInfo vi{VK_STRUCTURE_TYPE_IMAGE_VIEW_CREATE_INFO};
   vi.image = image_;
   vi.viewType = VK_IMAGE_VIEW_TYPE_2D;
@@ -174,18 +165,13 @@ void run_image_kernel(Context& ctx, const std::string& name, const std::vector<u
   VkFence fence;
   vk_check(vkCreateFence(dev, &fi, nullptr, &fence), "vkCreateFence");
   cleanup.push_back([=] { vkDestroyFence(dev, fence, nullptr); });
-  VkSubmitInfo submit{VK_STRUCTURE_TYPE_SUBMIT_INFO};
-  submit.commandBufferCount = 1;
-  submit.pCommandBuffers = &cb;
-  vk_check(vkQueueSubmit(ctx.queue(), 1, &submit, fence), "vkQueueSubmit");
-  const VkResult r = vkWaitForFences(dev, 1, &fence, VK_TRUE, uint64_t(timeout_s * 1e9));
-  if (r == VK_TIMEOUT) {
-    ctx.poison();
+  try {
+    ctx.submit_and_wait(cb, fence, timeout_s, "kernel " + name);
+  } catch (const TimeoutError&) {
     cleanup.clear();  // nothing may be destroyed while the device still runs the kernel
     (void)sets.release();
-    throw TimeoutError("kernel " + name + " did not finish within its time limit");
+    throw;
   }
-  vk_check(r, "vkWaitForFences");
 }
 
 }  // namespace sc

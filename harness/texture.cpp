@@ -80,17 +80,8 @@ void submit_and_wait(Context& ctx, void (*record)(VkCommandBuffer, void*), void*
   VkFenceCreateInfo fi{VK_STRUCTURE_TYPE_FENCE_CREATE_INFO};
   VkFence fence;
   vk_check(vkCreateFence(ctx.device(), &fi, nullptr, &fence), "vkCreateFence");
-  VkSubmitInfo si{VK_STRUCTURE_TYPE_SUBMIT_INFO};
-  si.commandBufferCount = 1;
-  si.pCommandBuffers = &cb;
-  vk_check(vkQueueSubmit(ctx.queue(), 1, &si, fence), "vkQueueSubmit");
   if (timeout_s <= 0) timeout_s = default_timeout_seconds();
-  const VkResult r = vkWaitForFences(ctx.device(), 1, &fence, VK_TRUE, uint64_t(timeout_s * 1e9));
-  if (r == VK_TIMEOUT) {
-    ctx.poison();
-    throw TimeoutError(what + " did not finish within its time limit");
-  }
-  vk_check(r, "vkWaitForFences");
+  ctx.submit_and_wait(cb, fence, timeout_s, what);
   vkDestroyFence(ctx.device(), fence, nullptr);
   vkDestroyCommandPool(ctx.device(), pool, nullptr);
 }
@@ -115,15 +106,7 @@ Image::Image(Context& ctx, const ImageDesc& desc, std::span<const std::byte> tex
   ci.usage = VK_IMAGE_USAGE_SAMPLED_BIT | VK_IMAGE_USAGE_TRANSFER_DST_BIT;
   ci.initialLayout = VK_IMAGE_LAYOUT_UNDEFINED;
   vk_check(vkCreateImage(ctx.device(), &ci, nullptr, &image_), "vkCreateImage");
-  VkMemoryRequirements req;
-  vkGetImageMemoryRequirements(ctx.device(), image_, &req);
-  uint32_t type = ctx.find_memory_type(req.memoryTypeBits, VK_MEMORY_PROPERTY_DEVICE_LOCAL_BIT);
-  if (type == UINT32_MAX) type = ctx.find_memory_type(req.memoryTypeBits, 0);
-  VkMemoryAllocateInfo ai{VK_STRUCTURE_TYPE_MEMORY_ALLOCATE_INFO};
-  ai.allocationSize = req.size;
-  ai.memoryTypeIndex = type;
-  vk_check(vkAllocateMemory(ctx.device(), &ai, nullptr, &memory_), "vkAllocateMemory");
-  vk_check(vkBindImageMemory(ctx.device(), image_, memory_, 0), "vkBindImageMemory");
+  memory_ = ctx.bind_image_memory(image_, "a texture");
   VkImageViewCreateInfo vi{VK_STRUCTURE_TYPE_IMAGE_VIEW_CREATE_INFO};
   vi.image = image_;
   vi.viewType = (desc.array || desc.layers > 1) ? VK_IMAGE_VIEW_TYPE_2D_ARRAY : VK_IMAGE_VIEW_TYPE_2D;
