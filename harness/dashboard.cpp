@@ -294,7 +294,9 @@ fs::path write_dashboard(const History& history, const fs::path& out_dir, const 
     if (!runs_of.count(r.driver_key)) drivers.push_back(r.driver_key);
     runs_of[r.driver_key].push_back(&r);
   }
-  // Functions: those of the latest run first, in its order, then any other driver's.
+  // Functions: those of the latest run first, in its order, then those of every earlier run,
+  // newest first. A run filtered to a few functions must not hide the others: each keeps its
+  // latest result, marked with the run it comes from when that is not the driver's latest.
   std::vector<std::string> ids;
   std::map<std::string, std::string> file_of;
   auto add_ids_of = [&](const HistoryRun* r) {
@@ -303,8 +305,7 @@ fs::path write_dashboard(const History& history, const fs::path& out_dir, const 
       file_of[f->id] = f->file;
     }
   };
-  if (!runs.empty()) add_ids_of(&runs.back());
-  for (const auto& d : drivers) add_ids_of(runs_of[d].back());
+  for (auto it = runs.rbegin(); it != runs.rend(); ++it) add_ids_of(&*it);
 
   auto latest_of = [&](const std::string& driver, const std::string& id) -> const HistoryFunction* {
     const auto& rs = runs_of[driver];
@@ -368,6 +369,13 @@ fs::path write_dashboard(const History& history, const fs::path& out_dir, const 
       if (!f) {
         h << "<p class=\"none\">never run on this driver</p></div>\n";
         continue;
+      }
+      if (f->run_id != runs_of[d].back()->id) {
+        const HistoryRun* from = nullptr;
+        for (const auto* r : runs_of[d])
+          if (r->id == f->run_id) from = r;
+        h << "<p class=\"stale\">not in this driver's latest run (" << runs_of[d].back()->id << "); the latest result is run "
+          << f->run_id << " of " << esc(from ? from->created : std::string("?")) << "</p>\n";
       }
       const std::string v = f->flaky ? "flaky" : f->verdict;
       h << "<p><span class=\"" << esc(v) << "\">" << esc(v) << "</span>, " << f->samples << " samples, " << f->values

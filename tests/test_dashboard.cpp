@@ -43,6 +43,24 @@ size_t count(const std::string& text, const std::string& what) {
   return n;
 }
 
+// Issue 16: after a run filtered to some functions the page showed only those. Every function
+// keeps its latest result, and says which run it comes from when that is not the latest.
+TEST(Dashboard, AFilteredRunKeepsTheLatestResultOfEveryOtherFunction) {
+  TempDir tmp;
+  History h(tmp.path() / "h.sqlite");
+  h.record(doc("MESA_LLVMPIPE", "2026-12-12T10:00:00Z", {{"D_GGX", 2807}, {"F_Schlick", 81}}), "run");
+  h.record(doc("MESA_LLVMPIPE", "2026-12-12T11:00:00Z", {{"D_GGX", 2900}}), "run");
+  const std::string html = read_text(write_dashboard(h, tmp.path() / "out", {tmp.path() / "no-golden"}));
+  EXPECT_EQ(count(html, "<section class=\"panel\""), 2u) << html;
+  const size_t at = html.find("<section class=\"panel\" id=\"fn-F_Schlick\"");
+  ASSERT_NE(at, std::string::npos);
+  const std::string panel = html.substr(at, html.find("</section>", at) - at);
+  EXPECT_NE(panel.find("not in this driver's latest run (2); the latest result is run 1 of 2026-12-12T10:00:00Z"),
+            std::string::npos)
+      << panel;
+  EXPECT_NE(panel.find("max 81 ULP"), std::string::npos) << panel;
+}
+
 TEST(Dashboard, OnePanelPerFunctionWithEachDriverSideBySideAndTheTrendOfEveryRun) {
   TempDir tmp;
   History h(tmp.path() / "h.sqlite");
