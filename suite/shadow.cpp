@@ -90,12 +90,18 @@ std::vector<std::byte> bytes_of(const GlobalUniformData& g) {
   return b;
 }
 
-FunctionUnderTest select_cascade_for(int count) {
-  const GlobalUniformData g = shadow_global(count, 0.1f, 0.1f);
+// `stored`: the cascade count the UBO holds where it is not `count` (-1: it is). The library
+// clamps the count to [1, MAX_SHADOW_CASCADES], so 0 selects as 1 cascade and 7 as 4; a kernel
+// that dropped the clamp selects cascade -1, or cascades past the splits, and fails.
+FunctionUnderTest select_cascade_for(int count, int stored = -1) {
+  const GlobalUniformData sweep = shadow_global(count, 0.1f, 0.1f);  // the splits the domain probes
+  GlobalUniformData g = sweep;
+  if (stored >= 0) g.shadow_cascade_count = uint32_t(stored);
   auto f = [g](auto d) { return ref::select_cascade(d, g); };
   const glm::vec4 s = g.cascade_splits;
   std::string note = "view_depth: 2^20 depths of [0, 125] with runs of consecutive floats at every split and band "
-                     "start; " + std::to_string(count) + " cascades, splits";
+                     "start; " + std::to_string(count) + " cascades" +
+                     (stored >= 0 ? " (the UBO holds " + std::to_string(stored) + ", which the library clamps to that)" : "") + ", splits";
   for (int i = 0; i < count; ++i) note += " " + std::to_string(s[i]);
   note += ", blend width 0.1; result (cascade, blend_factor)";
   return FunctionUnderTest{
@@ -108,11 +114,12 @@ FunctionUnderTest select_cascade_for(int count) {
       .call = "sc_select_cascade(view_depth)",
       .preamble = "vec2 sc_select_cascade(float d) { float b; int c = select_cascade(d, b); return vec2(float(c), b); }",
       .domain_note = note,
-      .domain = [g] { return Domain({scalar_factor(depth_sweep(g))}); },
+      .domain = [sweep] { return Domain({scalar_factor(depth_sweep(sweep))}); },
       .bound = [g] { return std::vector<BoundData>{{0, 0, true, bytes_of(g)}}; },
       .judge = judge_with<1>(f),
       .values = values_of<1>(f),
-      .id = "select_cascade_" + std::to_string(count) + (count == 1 ? "_cascade" : "_cascades"),
+      .id = stored >= 0 ? "select_cascade_count_" + std::to_string(stored) + "_as_" + std::to_string(count)
+                   : "select_cascade_" + std::to_string(count) + (count == 1 ? "_cascade" : "_cascades"),
       .defines = {{"HIMALAYA_STAGE_FREE", ""}},
   };
 }
@@ -140,6 +147,9 @@ FunctionUnderTest shadow_distance_fade_for(const std::string& id, float fade_wid
 
 const bool registered [[maybe_unused]] = [] {
   for (int count = 1; count <= int(MAX_SHADOW_CASCADES); ++count) Registry::global().add(select_cascade_for(count));
+  // Counts outside [1, MAX_SHADOW_CASCADES], which the library clamps: 0 and 7.
+  Registry::global().add(select_cascade_for(1, 0));
+  Registry::global().add(select_cascade_for(int(MAX_SHADOW_CASCADES), 7));
   Registry::global().add(shadow_distance_fade_for("shadow_distance_fade", 0.1f));
   Registry::global().add(shadow_distance_fade_for("shadow_distance_fade_hard_cut", 0.0f));
   return true;

@@ -35,10 +35,16 @@ std::vector<const FunctionUnderTest*> registered(const std::string& function) {
   return out;
 }
 
+// The cascade count the library selects with: the UBO's, clamped to [1, MAX_SHADOW_CASCADES]
+// (two registrations hold 0 and 7 there).
+int cascades_of(const GlobalUniformData& g) {
+  return std::clamp(int(g.shadow_cascade_count), 1, int(MAX_SHADOW_CASCADES));
+}
+
 // Depths on both sides of every split and band start: 64 consecutive floats each way.
 std::vector<float> edges_of(const GlobalUniformData& g) {
   std::vector<float> e{0.0f, g.shadow_max_distance, 2 * g.shadow_max_distance};
-  for (uint32_t i = 0; i < g.shadow_cascade_count; ++i) {
+  for (int i = 0; i < cascades_of(g); ++i) {
     e.push_back(g.cascade_splits[int(i)]);
     e.push_back(g.cascade_splits[int(i)] * (1.0f - g.shadow_blend_width));
   }
@@ -62,7 +68,8 @@ TEST_F(ShadowProperty, one_to_four_cascades_are_registered) {
   std::vector<uint32_t> counts;
   for (const auto* f : registered("select_cascade")) counts.push_back(global_of(*f).shadow_cascade_count);
   std::sort(counts.begin(), counts.end());
-  EXPECT_EQ(counts, (std::vector<uint32_t>{1, 2, 3, 4}));
+  // 0 and 7: counts outside [1, 4] that the library clamps (a kernel without the clamp fails).
+  EXPECT_EQ(counts, (std::vector<uint32_t>{0, 1, 2, 3, 4, 7}));
 }
 
 // The cascade index, stated independently of the port: the number of splits at or below the
@@ -73,7 +80,7 @@ TEST_F(ShadowProperty, one_to_four_cascades_are_registered) {
 TEST_F(ShadowProperty, select_cascade_index_is_exact_and_blend_stays_in_its_band) {
   for (const auto* f : registered("select_cascade")) {
     const GlobalUniformData g = global_of(*f);
-    const int count = int(g.shadow_cascade_count);
+    const int count = cascades_of(g);
     const auto d = edges_of(g);
     const auto out = evaluate(*f, d);
     size_t bad = 0;
@@ -176,7 +183,7 @@ TEST_F(ShadowProperty, a_split_assigned_to_the_wrong_cascade_fails) {
   lib.replace("common/shadow.glsl", "if (view_depth < global.cascade_splits[i])", "if (view_depth <= global.cascade_splits[i])");
   Compiler mutated(lib.root());
   for (const auto* f : registered("select_cascade")) {
-    if (global_of(*f).shadow_cascade_count == 1) continue;  // one cascade: every depth is in it either way
+    if (cascades_of(global_of(*f)) == 1) continue;  // one cascade: every depth is in it either way
     const FunctionResult r = run_function(*f, mutated);
     EXPECT_EQ(r.verdict, "fail") << r.report(*f);
     EXPECT_GT(r.judgement.failed, 0u) << f->name();
