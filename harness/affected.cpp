@@ -99,14 +99,14 @@ ChangedPath classify_repo_path(const std::string& p, const std::string& library_
 Affected affected_by(const std::vector<KernelIncludes>& graph, const std::vector<ChangedPath>& changed) {
   std::set<std::string> hit;
   Affected a;
+  auto in_graph = [&](const std::string& name) {
+    for (const auto& k : graph)
+      if (std::find(k.includes.begin(), k.includes.end(), name) != k.includes.end()) return true;
+    return false;
+  };
   for (const auto& given : changed) {
     ChangedPath c = given;
     // A file of an include directory is in the graph by its absolute path.
-    auto in_graph = [&](const std::string& name) {
-      for (const auto& k : graph)
-        if (std::find(k.includes.begin(), k.includes.end(), name) != k.includes.end()) return true;
-      return false;
-    };
     if (!c.absolute.empty() && !(c.kind == ChangedPath::library && in_graph(c.path)) && in_graph(c.absolute))
       c = {ChangedPath::library, c.absolute, {}, c.absolute};
     std::vector<std::string> ids;

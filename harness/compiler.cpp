@@ -198,8 +198,8 @@ Compiler::Compiler(fs::path library_root, fs::path cache_dir, std::vector<fs::pa
   if (cache_dir != "off") cache_ = cache_dir;
 }
 
-std::vector<IncludeResolver::Resolved> Compiler::resolved_includes(const std::string& text) const {
-  std::vector<IncludeResolver::Resolved> order;
+std::vector<Compiler::IncludedFile> Compiler::resolved_includes(const std::string& text) const {
+  std::vector<IncludedFile> order;
   std::set<fs::path> seen;
   // Depth first, each file's directives resolved against that file.
   std::vector<std::pair<std::string, fs::path>> pending{{text, {}}};
@@ -209,9 +209,13 @@ std::vector<IncludeResolver::Resolved> Compiler::resolved_includes(const std::st
     for (const auto& d : include_directives(src)) {
       const auto r = resolver_.resolve(d, includer);
       if (!r || !seen.insert(r->path).second) continue;
-      order.push_back(*r);
       std::string body;
-      if (read_file(r->path, &body)) pending.emplace_back(std::move(body), r->path);
+      if (read_file(r->path, &body)) {
+        order.push_back({*r, body});
+        pending.emplace_back(std::move(body), r->path);
+      } else {
+        order.push_back({*r, std::nullopt});
+      }
     }
   }
   return order;
@@ -219,7 +223,7 @@ std::vector<IncludeResolver::Resolved> Compiler::resolved_includes(const std::st
 
 std::vector<std::string> Compiler::includes_of(const std::string& text) const {
   std::vector<std::string> names;
-  for (const auto& r : resolved_includes(text)) names.push_back(r.name);
+  for (const auto& f : resolved_includes(text)) names.push_back(f.file.name);
   return names;
 }
 
@@ -237,10 +241,9 @@ std::string Compiler::cache_key(const ShaderSource& s) const {
   // kernel includes, directly or not, by path and content: a change to any file the compiler
   // may read gives a new key.
   for (const auto& dir : resolver_.dirs()) h.add(dir.string());
-  for (const auto& r : resolved_includes(s.text)) {
-    std::string body;
-    h.add(r.path.string());
-    h.add(read_file(r.path, &body) ? body : std::string("\x01unreadable"));
+  for (const auto& f : resolved_includes(s.text)) {
+    h.add(f.file.path.string());
+    h.add(f.text ? *f.text : std::string("\x01unreadable"));
   }
   return h.hex();
 }
@@ -356,10 +359,6 @@ std::vector<uint32_t> strip_dead_code(const std::vector<uint32_t>& spirv) {
   if (!opt.Run(spirv.data(), spirv.size(), &out, options)) throw Error("dead-code elimination of a SPIR-V module failed");
   return out;
 }
-
-}  // namespace sc
-
-namespace sc {
 
 std::vector<uint32_t> optimized_for_comparison(const std::vector<uint32_t>& spirv) {
   spvtools::Optimizer opt(SPV_ENV_VULKAN_1_2);

@@ -16,6 +16,7 @@
 
 #include <cstdint>
 #include <filesystem>
+#include <optional>
 #include <string>
 #include <utility>
 #include <vector>
@@ -55,8 +56,6 @@ class Compiler {
   // (relative to the root below it, else absolute): resolved by the rule the compiler uses.
   // The affected-test selection reads the include graph from here.
   std::vector<std::string> includes_of(const std::string& text) const;
-  std::vector<IncludeResolver::Resolved> resolved_includes(const std::string& text) const;
-  const IncludeResolver& resolver() const { return resolver_; }
 
   const std::filesystem::path& library_root() const { return root_; }
   const std::filesystem::path& cache_dir() const { return cache_; }
@@ -64,6 +63,13 @@ class Compiler {
   static std::string glslang_version();
 
  private:
+  // Each file `text` includes, directly or not, with its content (nullopt: unreadable), read
+  // once: the cache key hashes the same bytes the walk parsed.
+  struct IncludedFile {
+    IncludeResolver::Resolved file;
+    std::optional<std::string> text;
+  };
+  std::vector<IncludedFile> resolved_includes(const std::string& text) const;
   std::vector<uint32_t> compile_uncached(const ShaderSource& source);
   std::string cache_key(const ShaderSource& source) const;
   bool read_cache(const std::string& key, std::vector<uint32_t>* words) const;

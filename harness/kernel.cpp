@@ -92,24 +92,19 @@ double time_limit_seconds() {
 
 namespace {
 // The deadline of the innermost TimeLimit of this thread, in steady-clock seconds; 0: none.
-thread_local double active_deadline = 0, active_limit = 0;
+thread_local double active_deadline = 0;
 double steady_seconds() {
   return std::chrono::duration<double>(std::chrono::steady_clock::now().time_since_epoch()).count();
 }
 }  // namespace
 
-TimeLimit::TimeLimit(double seconds) : previous_deadline_(active_deadline), previous_limit_(active_limit) {
+TimeLimit::TimeLimit(double seconds) : previous_deadline_(active_deadline) {
   const double deadline = steady_seconds() + seconds;
   // A nested limit never extends the outer one.
   active_deadline = previous_deadline_ > 0 ? std::min(previous_deadline_, deadline) : deadline;
-  active_limit = seconds;
 }
-TimeLimit::~TimeLimit() {
-  active_deadline = previous_deadline_;
-  active_limit = previous_limit_;
-}
+TimeLimit::~TimeLimit() { active_deadline = previous_deadline_; }
 bool TimeLimit::active() { return active_deadline > 0; }
-double TimeLimit::limit() { return active_limit; }
 
 double default_timeout_seconds() {
   if (active_deadline > 0) return std::max(0.0, active_deadline - steady_seconds());

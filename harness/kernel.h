@@ -81,10 +81,9 @@ class TimeLimit {
   TimeLimit(const TimeLimit&) = delete;
   TimeLimit& operator=(const TimeLimit&) = delete;
   static bool active();
-  static double limit();  // the seconds of the innermost active TimeLimit
 
  private:
-  double previous_deadline_, previous_limit_;
+  double previous_deadline_;
 };
 
 // How long a dispatch may wait now: what is left of the active TimeLimit (at least 0), else
