@@ -51,6 +51,10 @@ TEST(Cli, CountsAreCheckedNotWrapped) {
   }
   for (const std::string bad : {"0", "-2", "x", "1001"})
     expect_usage_error("run" + kQuick + " --repeat '" + bad + "'", "--repeat");
+  // mutate's counts by the same rule.
+  for (const std::string opt : {"--max", "--max-samples"})
+    for (const std::string bad : {"0", "-1", "1.5"})
+      expect_usage_error("mutate --filter Fd_Lambert " + opt + " '" + bad + "'", opt);
 }
 
 TEST(Cli, EmptyValuesAreRefused) {

@@ -27,6 +27,9 @@ struct RunOptions {
   bool only = false;
 };
 void add_run_options(CLI::App* cmd, RunOptions& o);
+// A count on the command line: digits only (CLI11 would wrap "-1" around to 2^64 - 1), at
+// least 1 (0 would judge nothing, and pass), at most `max`.
+CLI::Validator positive_count(uint64_t max);
 
 // Refuses an option given with an empty value ("--library-root ''", an unset shell variable):
 // a mistake, not a request for the default, which is the option left out.

@@ -18,6 +18,7 @@
 #include <chrono>
 #include <cstdio>
 #include <fstream>
+#include <limits>
 #include <map>
 #include <random>
 #include <set>
@@ -491,9 +492,11 @@ std::vector<Command> add_mutate_commands(CLI::App& app) {
   add_include_dir_option(cmd, o->include_dirs);
   cmd->add_option("--filter", o->filter, "only the mutants these functions under test observe (globs, as `run`)");
   cmd->add_option("--seed", o->seed, "seed of the sample that --max draws (default 1)");
-  cmd->add_option("--max", o->max, "at most N mutants, drawn at random with the seed (default: all)")->check(CLI::PositiveNumber);
+  cmd->add_option("--max", o->max, "at most N mutants, drawn at random with the seed (default: all)")
+      ->check(positive_count(uint64_t(std::numeric_limits<int64_t>::max())));
   cmd->add_option("--shard", o->shard, "K/N: the K-th of N interleaved parts of the mutants (a CI matrix)");
-  cmd->add_option("--max-samples", o->max_samples, "judge only the first N samples of each domain")->check(CLI::PositiveNumber);
+  cmd->add_option("--max-samples", o->max_samples, "judge only the first N samples of each domain")
+      ->check(positive_count(uint64_t(std::numeric_limits<int64_t>::max())));
   cmd->add_option("--output,-o", o->output, "results file (JSON, format shaderconf-mutation)");
   cmd->add_option("--junit", o->junit, "JUnit XML: one testcase per mutant (a survivor fails)");
   cmd->add_option("--equivalent", o->equivalent,

@@ -316,11 +316,7 @@ int sc::tool::run_suite(const RunOptions& o, nlohmann::json* doc_out) {
   return bad ? 1 : 0;
 }
 
-namespace {
-
-// A count on the command line: digits only (CLI11 would wrap "-1" around to 2^64 - 1), at
-// least 1 (0 would judge nothing, and pass), at most `max`.
-CLI::Validator positive_count(uint64_t max) {
+CLI::Validator sc::tool::positive_count(uint64_t max) {
   return CLI::Validator(
       [max](std::string& s) -> std::string {
         const std::string why = "'" + s + "' is not a count: give a whole number from 1 to " + std::to_string(max);
@@ -331,8 +327,6 @@ CLI::Validator positive_count(uint64_t max) {
       },
       "N>0", "COUNT");
 }
-
-}  // namespace
 
 CLI::Validator sc::tool::non_empty() {
   return CLI::Validator(
