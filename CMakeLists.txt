@@ -1,5 +1,5 @@
 cmake_minimum_required(VERSION 3.25)
-project(shaderconf LANGUAGES CXX)
+project(shaderconf VERSION 0.5.0 LANGUAGES CXX)
 
 set(CMAKE_CXX_STANDARD 20)
 set(CMAKE_CXX_STANDARD_REQUIRED ON)
@@ -7,21 +7,28 @@ set(CMAKE_CXX_EXTENSIONS OFF)
 if(NOT CMAKE_BUILD_TYPE)
   set(CMAKE_BUILD_TYPE Release)
 endif()
+# Compile options of the project's own targets (shaderconf_target_options), not global ones:
+# a dependency built with add_subdirectory, or a probe, gets none of them.
+add_library(shaderconf_options INTERFACE)
 # Vulkan structs are written `VkFoo x{VK_STRUCTURE_TYPE_FOO}`: the rest zero-initialised on
 # purpose, which -Wmissing-field-initializers would flag 700 times.
-add_compile_options(-Wall -Wextra -Wno-missing-field-initializers)
-# Floating point as written. GCC contracts a*b + c into an fma in C++ wherever the target has
-# one (-ffp-contract=fast is its default outside ISO C), which would change the float mirror of
-# the strict judge (reference/strict.h) and break the error-free transformations the interval
-# code rounds with (TwoSum, Dekker's product: reference/interval.h).
-add_compile_options(-ffp-contract=off)
+target_compile_options(shaderconf_options INTERFACE -Wall -Wextra -Wno-missing-field-initializers)
+# CI builds with warnings as errors (tools/bootstrap test): a clean build has none, so a new one
+# is a real one.
+option(SHADERCONF_WERROR "treat warnings as errors" OFF)
+if(SHADERCONF_WERROR)
+  target_compile_options(shaderconf_options INTERFACE -Werror)
+endif()
+function(shaderconf_target_options target)
+  target_link_libraries(${target} PRIVATE shaderconf_options)
+endfunction()
 # The instruction set: by default the highest x86-64 level this machine runs, for the interval
-# judge's lanes (reference/interval_lanes.h: 8 samples at once with AVX-512, 4 with AVX2). The
+# judge's lanes (reference/numerics/interval_lanes.h: 8 samples at once with AVX-512, 4 with AVX2). The
 # results do not depend on it (no contraction, libm picks its code at run time either way).
 # A build for another machine names a level it has: -DSHADERCONF_ARCH=x86-64-v3 (or x86-64).
 set(SHADERCONF_ARCH "auto" CACHE STRING "-march of the build: auto (this machine's x86-64 level) or a level")
 if(SHADERCONF_ARCH STREQUAL "auto")
-  try_run(arch_run arch_compiled ${CMAKE_BINARY_DIR}/arch-probe ${CMAKE_SOURCE_DIR}/tools/arch_level.cpp
+  try_run(arch_run arch_compiled ${CMAKE_BINARY_DIR}/arch-probe ${CMAKE_SOURCE_DIR}/cmake/arch_level.cpp
           RUN_OUTPUT_VARIABLE arch_level)
   string(STRIP "${arch_level}" arch_level)
   set(SHADERCONF_ARCH_LEVEL "${arch_level}")
@@ -29,7 +36,7 @@ else()
   set(SHADERCONF_ARCH_LEVEL "${SHADERCONF_ARCH}")
 endif()
 if(SHADERCONF_ARCH_LEVEL)
-  add_compile_options(-march=${SHADERCONF_ARCH_LEVEL})
+  target_compile_options(shaderconf_options INTERFACE -march=${SHADERCONF_ARCH_LEVEL})
   message(STATUS "shaderconf: -march=${SHADERCONF_ARCH_LEVEL}")
 endif()
 set(SHADERCONF_ARCH_LEVEL "${SHADERCONF_ARCH_LEVEL}" CACHE INTERNAL "the -march the build uses (tools/device-pack)")
@@ -46,9 +53,9 @@ set(SHADERCONF_ARCH_LEVEL "${SHADERCONF_ARCH_LEVEL}" CACHE INTERNAL "the -march 
 # 2^64 - 1).
 option(SHADERCONF_SANITIZE "build with AddressSanitizer and UndefinedBehaviorSanitizer" OFF)
 if(SHADERCONF_SANITIZE)
-  add_compile_options(-fsanitize=address,undefined,float-cast-overflow -fno-sanitize-recover=all -fno-sanitize=vptr
-                      -fno-omit-frame-pointer)
-  add_link_options(-fsanitize=address,undefined,float-cast-overflow)
+  target_compile_options(shaderconf_options INTERFACE -fsanitize=address,undefined,float-cast-overflow
+                         -fno-sanitize-recover=all -fno-sanitize=vptr -fno-omit-frame-pointer)
+  target_link_options(shaderconf_options INTERFACE -fsanitize=address,undefined,float-cast-overflow)
 endif()
 
 # Every dependency is a Debian package (tools/bootstrap installs them).
@@ -58,13 +65,19 @@ find_package(SPIRV-Tools REQUIRED)
 find_package(SPIRV-Tools-opt REQUIRED)
 find_package(glslang REQUIRED)
 find_package(glm REQUIRED)
-find_package(GTest REQUIRED)
-find_package(benchmark REQUIRED)
 find_package(OpenImageIO REQUIRED)
 find_package(nlohmann_json REQUIRED)
 find_package(CLI11 REQUIRED)
 find_package(Threads REQUIRED)
-find_package(SQLite3 REQUIRED)  # the run history (harness/history.cpp)
+find_package(SQLite3 REQUIRED)  # the run history (harness/report/history.cpp)
+find_package(Boost REQUIRED)    # the Sobol table's generator (tools/generators/gen_sobol.cpp)
+# The tests (GoogleTest, ctest) and the benchmarks (Google Benchmark) only where asked for:
+# -DBUILD_TESTING=OFF builds the tool alone.
+include(CTest)
+if(BUILD_TESTING)
+  find_package(GTest REQUIRED)
+  find_package(benchmark REQUIRED)
+endif()
 
 # The library under test; kernels include its files relative to this root unless
 # --library-root / SHADERCONF_LIBRARY_ROOT points at another checkout.
@@ -72,10 +85,15 @@ set(SHADERCONF_DEFAULT_LIBRARY_ROOT "${CMAKE_CURRENT_SOURCE_DIR}/glsl")
 # SPIR-V cache inside the build tree by default, so a fresh clone starts clean.
 set(SHADERCONF_DEFAULT_CACHE_DIR "${CMAKE_CURRENT_BINARY_DIR}/spirv-cache")
 
+# The route of one test, bottom to top (README, "Layout"): the reference maths, the harness's
+# stages, the suite's declarations of the library's functions, the golden images, the tools.
 add_subdirectory(reference)
 add_subdirectory(harness)
+add_subdirectory(tools/generators)
+add_subdirectory(suite)
+add_subdirectory(imaging)
 add_subdirectory(tools)
-add_subdirectory(bench)
-
-enable_testing()
-add_subdirectory(tests)
+if(BUILD_TESTING)
+  add_subdirectory(bench)
+  add_subdirectory(tests)
+endif()

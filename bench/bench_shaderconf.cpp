@@ -12,13 +12,13 @@
 #include <fstream>
 #include <nlohmann/json.hpp>
 
-#include "harness/compiler.h"
-#include "harness/context.h"
-#include "harness/judge_lanes.h"
-#include "harness/kernel.h"
-#include "harness/registry.h"
-#include "harness/suite.h"
-#include "reference/brdf.h"
+#include "harness/compile/compiler.h"
+#include "harness/vulkan/context.h"
+#include "harness/judge/judge_lanes.h"
+#include "harness/vulkan/compute.h"
+#include "harness/registry/registry.h"
+#include "harness/run/suite_runner.h"
+#include "reference/common/brdf.h"
 
 namespace {
 

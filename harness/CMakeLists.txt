@@ -1,17 +1,26 @@
-# The harness: compile, dispatch, judge. A library; the command-line tool and the tests link it.
-file(GLOB harness_sources CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/*.cpp)
-add_library(shaderconf_harness STATIC ${harness_sources})
-target_include_directories(shaderconf_harness PUBLIC ${PROJECT_SOURCE_DIR})
-target_compile_definitions(shaderconf_harness PRIVATE
-  SHADERCONF_DEFAULT_LIBRARY_ROOT="${SHADERCONF_DEFAULT_LIBRARY_ROOT}"
-  SHADERCONF_DEFAULT_CACHE_DIR="${SHADERCONF_DEFAULT_CACHE_DIR}")
-target_link_libraries(shaderconf_harness
-  PUBLIC Vulkan::Vulkan shaderconf_reference nlohmann_json::nlohmann_json
-  PRIVATE glslang::glslang glslang::SPIRV glslang::glslang-default-resource-limits
-          SPIRV-Tools-opt SPIRV-Tools-static Threads::Threads SQLite::SQLite3)
+# The harness, one static library per stage of a test, each linking only the stages below it
+# (tests/layering/check_layers.py holds the include lines to the same order):
+#
+#   core      errors, the device description (header-only)
+#   compile   includes, glslang, the SPIR-V cache and reflection, generated kernel text
+#   mutate    the source mutations of `shaderconf mutate`
+#   judge     interval, strict and exact judges, statistics, domains            (no Vulkan)
+#   registry  what a function under test is, and what came of it                 (no Vulkan)
+#   vulkan    context, buffers and images, compute / fragment / ray-tracing kernels
+#   run       the suite runner: domain -> dispatch -> readback -> judge
+#   report    results files, gate, history, dashboard, JUnit, drivers, affected  (no Vulkan)
+#
+# judge, registry and report never link Vulkan: tests/layering checks that their archives
+# reference no vk* symbol.
+add_subdirectory(core)
+add_subdirectory(compile)
+add_subdirectory(mutate)
+add_subdirectory(judge)
+add_subdirectory(registry)
+add_subdirectory(vulkan)
+add_subdirectory(run)
+add_subdirectory(report)
 
-# The suite's definitions (suite/<library file>.cpp), as objects so that their static
-# registrations are never dropped by the linker.
-file(GLOB suite_sources CONFIGURE_DEPENDS ${PROJECT_SOURCE_DIR}/suite/*.cpp)
-add_library(shaderconf_suite OBJECT ${suite_sources})
-target_link_libraries(shaderconf_suite PUBLIC shaderconf_harness)
+# Everything above, for the tools, tests and benchmarks on top.
+add_library(shaderconf_harness INTERFACE)
+target_link_libraries(shaderconf_harness INTERFACE shaderconf_run shaderconf_report shaderconf_mutate)

@@ -1,4 +1,13 @@
-# Header-only C++/GLM port of the library: one header per GLSL file, templated on the scalar.
+# Header-only C++/GLM port of the library and the numerics it is judged with:
+#   numerics/  ULP, Interval and its built-ins, lanes, the strict float, branches
+#   texture/   Vulkan texture sampling and BC5 decoding, as allowed ranges
+#   common/ rt/  one header per GLSL file of the library, at the same path
 add_library(shaderconf_reference INTERFACE)
-target_include_directories(shaderconf_reference INTERFACE ${CMAKE_CURRENT_SOURCE_DIR}/..)
+target_include_directories(shaderconf_reference INTERFACE ${PROJECT_SOURCE_DIR})
 target_link_libraries(shaderconf_reference INTERFACE glm::glm)
+# Floating point as written, in every file that includes these headers. GCC contracts a*b + c
+# into an fma in C++ wherever the target has one (-ffp-contract=fast is its default outside
+# ISO C), which would change the float mirror of the strict judge (numerics/strict.h) and break
+# the error-free transformations the interval code rounds with (TwoSum, Dekker's product:
+# numerics/interval.h).
+target_compile_options(shaderconf_reference INTERFACE -ffp-contract=off)

@@ -6,7 +6,7 @@
 // and the special values 0, 2^-149, 2^-126, 2^-24, 0.5, 1 - 2^-24 and 1 at both edges.
 //
 // The allowed error of each value is not one number per function: it is the set the Vulkan
-// precision rules allow for this input and this formula (reference/interval.h), evaluated
+// precision rules allow for this input and this formula (reference/numerics/interval.h), evaluated
 // per sample. For the BRDF that is:
 //   D_GGX:      d = NdotH^2 (a2 - 1) + 1 is one polynomial of three monomials,
 //               NdotH^2 r^4 (6 leaves), -NdotH^2 (3, with the constant) and 1: in any order,
@@ -28,9 +28,8 @@
 //   Fd_Lambert: one correctly rounded product: the nearest float either side.
 // The intervals are evaluated several samples at once (judge_lanes, reference/
 // interval_lanes.h), with the scalar Interval's results bit for bit.
-#include "harness/judge_lanes.h"
-#include "harness/registry.h"
-#include "reference/brdf.h"
+#include "harness/registry/declare.h"
+#include "reference/common/brdf.h"
 
 namespace sc {
 namespace {
@@ -42,56 +41,40 @@ constexpr auto v_smith = [](auto v, auto l, auto r) { return ref::V_SmithGGX(v, 
 constexpr auto f_schlick = [](auto v, auto F0) { return ref::F_Schlick(v, F0); };
 constexpr auto fd_lambert = [](auto c) { return ref::Fd_Lambert(c); };
 
-SC_REGISTER_FUNCTION(FunctionUnderTest{
+SC_REGISTER_FUNCTION(reference_function<float(float, float), by_lanes | with_strict>(
+    {"NdotH", "roughness"}, d_ggx, FunctionUnderTest{
     .function = "D_GGX",
     .file = "common/brdf.glsl",
-    .params = {{"float", "NdotH"}, {"float", "roughness"}},
-    .result = "float",
     .domain_note = "NdotH x roughness, 1024 x 1024 points of [0, 1] each",
     .domain = [] { return Domain({scalar_factor(unit_axis(1024)), scalar_factor(unit_axis(1024))}); },
-    .judge = judge_lanes<1, 1>(d_ggx),
-    .strict = strict_with<1, 1>(d_ggx),
-    .values = values_of<1, 1>(d_ggx),
-});
+}));
 
-SC_REGISTER_FUNCTION(FunctionUnderTest{
+SC_REGISTER_FUNCTION(reference_function<float(float, float, float), by_lanes | with_strict>(
+    {"NdotV", "NdotL", "roughness"}, v_smith, FunctionUnderTest{
     .function = "V_SmithGGX",
     .file = "common/brdf.glsl",
-    .params = {{"float", "NdotV"}, {"float", "NdotL"}, {"float", "roughness"}},
-    .result = "float",
     .domain_note = "NdotV x NdotL x roughness, 128 x 128 x 64 points of [0, 1]",
     .domain = [] {
       return Domain({scalar_factor(unit_axis(128)), scalar_factor(unit_axis(128)),
                      scalar_factor(unit_axis(64))});
     },
-    .judge = judge_lanes<1, 1, 1>(v_smith),
-    .strict = strict_with<1, 1, 1>(v_smith),
-    .values = values_of<1, 1, 1>(v_smith),
-});
+}));
 
-SC_REGISTER_FUNCTION(FunctionUnderTest{
+SC_REGISTER_FUNCTION(reference_function<glm::vec3(float, glm::vec3), by_lanes | with_strict>(
+    {"VdotH", "F0"}, f_schlick, FunctionUnderTest{
     .function = "F_Schlick",
     .file = "common/brdf.glsl",
-    .params = {{"float", "VdotH"}, {"vec3", "F0"}},
-    .result = "vec3",
     .domain_note = "VdotH (1024 points of [0, 1]) x F0 (1024 rows, each channel a shuffle of [0, 1])",
     .domain = [] { return Domain({scalar_factor(unit_axis(1024)), unit_rows(3, 1024, 7)}); },
-    .judge = judge_lanes<1, 3>(f_schlick),
-    .strict = strict_with<1, 3>(f_schlick),
-    .values = values_of<1, 3>(f_schlick),
-});
+}));
 
-SC_REGISTER_FUNCTION(FunctionUnderTest{
+SC_REGISTER_FUNCTION(reference_function<glm::vec3(glm::vec3), by_lanes | with_strict>(
+    {"diffuse_color"}, fd_lambert, FunctionUnderTest{
     .function = "Fd_Lambert",
     .file = "common/brdf.glsl",
-    .params = {{"vec3", "diffuse_color"}},
-    .result = "vec3",
     .domain_note = "diffuse_color: 1024 (x, y) rows x 1024 z values of [0, 1]",
     .domain = [] { return Domain({unit_rows(2, 1024, 11), scalar_factor(unit_axis(1024))}); },
-    .judge = judge_lanes<3>(fd_lambert),
-    .strict = strict_with<3>(fd_lambert),
-    .values = values_of<3>(fd_lambert),
-});
+}));
 
 }  // namespace
 }  // namespace sc

@@ -2,14 +2,14 @@
 //
 // linearize_depth reads global.projection, so each camera is its own function under test: the
 // kernel reads the GlobalUBO at set 0, binding 0 through bindings.glsl, filled from
-// GlobalUniformData (reference/scene_data.h) with a Reverse-Z projection built in float as a
+// GlobalUniformData (reference/common/bindings.h) with a Reverse-Z projection built in float as a
 // renderer builds it. The reference takes the uploaded floats P[3][2] and P[2][2] as exact.
 //
 // Domain: 2^20 Reverse-Z depths of (0, 1]: a geometric ramp towards 0 (the far distances,
 // where Reverse-Z keeps its precision), a uniform grid, the floats just below 1 (the near
 // plane) and the special values down to the smallest denormal.
 //
-// Allowed error (reference/interval.h): d + P[2][2] is one correctly rounded addition (either
+// Allowed error (reference/numerics/interval.h): d + P[2][2] is one correctly rounded addition (either
 // neighbour), then the 2.5-ulp division; outside the division rule's divisor range
 // [2^-126, 2^126] nothing is promised (infinite far plane with d below 2^-126: n / denormal),
 // and those values are unconstrained.
@@ -17,8 +17,8 @@
 #include <cmath>
 #include <string>
 
-#include "harness/registry.h"
-#include "reference/depth.h"
+#include "harness/registry/declare.h"
+#include "reference/common/depth.h"
 
 namespace sc {
 namespace {
@@ -66,20 +66,15 @@ FunctionUnderTest linearize_depth_for(const std::string& id, const std::string& 
     using T = decltype(d);
     return ref::linearize_depth(d, T(P32), T(P22));
   };
-  return FunctionUnderTest{
+  return reference_function<float(float), with_strict>({"d"}, f, FunctionUnderTest{
       .function = "linearize_depth",
       .file = "common/depth.glsl",
-      .params = {{"float", "d"}},
-      .result = "float",
       .includes = {"common/bindings.glsl"},
       .domain_note = "d: 2^20 Reverse-Z depths of (0, 1]; " + camera,
       .domain = [] { return Domain({scalar_factor(domain_depths())}); },
       .bound = [bytes] { return std::vector<BoundData>{{0, 0, true, bytes}}; },
-      .judge = judge_with<1>(f),
-      .strict = strict_with<1>(f),
-      .values = values_of<1>(f),
       .id = id,
-  };
+  });
 }
 
 struct Camera {

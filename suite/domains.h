@@ -9,7 +9,7 @@
 
 #include <glm/glm.hpp>
 
-#include "harness/domain.h"
+#include "harness/judge/domain.h"
 
 namespace sc::domains {
 

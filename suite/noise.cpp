@@ -6,7 +6,7 @@
 //     u(x) = 1.5 + wrap(x - r),   wrap(t) = t - round(t) in [-0.5, 0.5],
 // which lies in [1, 2], where the float spacing is a uniform 2^-23. Distances in the
 // statistics are absolute errors in units of 2^-23 ("ULP" below means that). The allowed
-// set is the union of arcs from reference/noise.h (the inner and outer fract's pieces,
+// set is the union of arcs from reference/common/noise.h (the inner and outer fract's pieces,
 // precision.md: fract correctly rounded, dot any order, the product correctly rounded); the
 // GPU value passes if it lies in one of them. Rounded outward to the 2^-23 grid of u, an arc
 // is at most one grid step (1.2e-7) wider than the exact arc; the arcs are ~1e-4 wide at
@@ -20,8 +20,9 @@
 // becomes the whole circle: counted as unconstrained, which is what the rules give).
 #include <cmath>
 
-#include "harness/registry.h"
-#include "reference/noise.h"
+#include "harness/judge/circular.h"
+#include "harness/registry/declare.h"
+#include "reference/common/noise.h"
 #include "suite/domains.h"
 
 namespace sc {
@@ -29,35 +30,6 @@ namespace {
 
 using V2I = glm::vec<2, Interval, glm::defaultp>;
 using V2L = glm::vec<2, long double, glm::defaultp>;
-
-double wrap(double t) { return t - std::nearbyint(t); }
-
-// One value on the circle: the GPU value g, the reference r, the allowed arcs.
-void judge_circular(uint64_t sample, const float* x, int width, float g, double r,
-                    const std::vector<Interval>& arcs, bool measure_width, Judgement& J) {
-  AllowedFloats best{0, 0, false};
-  uint64_t best_out = UINT64_MAX;
-  const float gu = std::isfinite(g) ? float(1.5 + wrap(double(g) - r)) : g;
-  for (const Interval& a : arcs) {
-    const Interval c = a.closed();
-    if (c.nan || c.hi - c.lo >= 0.5) {
-      J.record(sample, 0, x, width, g, r, AllowedFloats{0, 0, true});
-      return;
-    }
-    const double lo = 1.5 + wrap(c.lo - r), hi = lo + (c.hi - c.lo);
-    const AllowedFloats au{float_down(lo), float_up(hi), false};
-    const uint64_t out = !std::isfinite(gu) ? UINT64_MAX - 1
-                         : gu < au.first    ? ulp_distance(gu, au.first)
-                         : gu > au.last     ? ulp_distance(gu, au.last)
-                                            : 0;
-    if (out < best_out) {
-      best_out = out;
-      best = au;
-    }
-  }
-  if (measure_width) J.add_width(best);
-  J.record(sample, 0, x, width, gu, 1.5, best);
-}
 
 JudgeFn circular_judge(bool temporal) {
   return [temporal](const float* in, const float* gpu, uint64_t first, size_t n, Judgement& J) {
@@ -109,11 +81,14 @@ Factor frames() {
   return f;
 }
 
-SC_REGISTER_FUNCTION(FunctionUnderTest{
+constexpr auto noise = [](auto p) { return ref::interleaved_gradient_noise(p); };
+constexpr auto temporal_noise = [](auto p, auto frame) { return ref::interleaved_gradient_noise(p, uint32_t(frame)); };
+using Noise = Signature<float(glm::vec2)>;
+using TemporalNoise = Signature<float(glm::vec2, float)>;
+
+SC_REGISTER_FUNCTION(Noise::declare({
     .function = "interleaved_gradient_noise",
     .file = "common/noise.glsl",
-    .params = {{"vec2", "screen_pos"}},
-    .result = "float",
     .domain_note = "screen_pos: 1024 x 1024 pixel centres over a 4K screen, plus 0 and the 4K/8K edges; "
                    "values shown on the circle as u = 1.5 + wrap(x - reference), in units of 2^-23",
     .domain = [] {
@@ -124,26 +99,22 @@ SC_REGISTER_FUNCTION(FunctionUnderTest{
     .judge = circular_judge(false),
     // As written (SignedZeroInfNanPreserve) lavapipe's noise is the float port bit for bit
     // (../shared/docs/lavapipe.md): no circular distance is needed for equality.
-    .strict = strict_with<2>([](auto p) { return ref::interleaved_gradient_noise(p); }),
-    .values = values_of<2>([](auto p) { return ref::interleaved_gradient_noise(p); }),
+    .strict = Noise::strict(noise),
+    .values = Noise::values(noise),
     .id = "interleaved_gradient_noise",
-});
+}, {"screen_pos"}));
 
-SC_REGISTER_FUNCTION(FunctionUnderTest{
+SC_REGISTER_FUNCTION(TemporalNoise::declare({
     .function = "interleaved_gradient_noise",
     .file = "common/noise.glsl",
-    .params = {{"vec2", "screen_pos"}, {"float", "frame"}},
-    .result = "float",
     .call = "interleaved_gradient_noise(screen_pos, uint(frame))",
     .domain_note = "screen_pos: 1024 pixel centres over a 4K screen x frame 0..1019 and 65535, 2^20-1, 2^22-1, "
                    "2^24-1; values shown on the circle as u = 1.5 + wrap(x - reference), in units of 2^-23",
     .domain = [] { return Domain({positions(), frames()}); },
     .judge = circular_judge(true),
-    .values = values_of<2, 1>([](auto p, auto frame) {
-      return ref::interleaved_gradient_noise(p, uint32_t(frame));
-    }),
+    .values = TemporalNoise::values(temporal_noise),
     .id = "interleaved_gradient_noise_temporal",
-});
+}, {"screen_pos", "frame"}));
 
 }  // namespace
 }  // namespace sc

@@ -13,9 +13,10 @@
 // normalize as x * inversesqrt(dot(x, x)).
 #include <cmath>
 
-#include "harness/registry.h"
-#include "reference/normal.h"
+#include "harness/registry/declare.h"
+#include "reference/common/normal.h"
 #include "suite/domains.h"
+#include "harness/core/warnings.h"
 
 namespace sc {
 namespace {
@@ -31,6 +32,7 @@ Factor normals() {
   return f;
 }
 
+SC_GCC12_FALSE_POSITIVES_BEGIN
 Factor tangents() {
   Factor f{4, {}};
   f.values.insert(f.values.end(), {0, 0, 0, 1});
@@ -46,6 +48,7 @@ Factor tangents() {
   }
   return f;
 }
+SC_GCC12_FALSE_POSITIVES_END
 
 Factor bc5_texels() {
   Factor f{2, {}};
@@ -69,41 +72,32 @@ auto shading = [](auto N, auto t, auto rg, auto s) { return ref::get_shading_nor
 auto encode = [](auto n) { return ref::encode_normal_r10g10b10a2(n); };
 auto decode = [](auto e) { return ref::decode_normal_r10g10b10a2(e); };
 
-SC_REGISTER_FUNCTION(FunctionUnderTest{
+SC_REGISTER_FUNCTION(reference_function<glm::vec3(glm::vec3, glm::vec4, glm::vec2, float)>(
+    {"N", "tangent", "normal_rg", "normal_scale"}, shading, FunctionUnderTest{
     .function = "get_shading_normal",
     .abs_floor = 1.0,  // unit-vector components / [0, 1] values: absolute error near 0
     .file = "common/normal.glsl",
-    .params = {{"vec3", "N"}, {"vec4", "tangent"}, {"vec2", "normal_rg"}, {"float", "normal_scale"}},
-    .result = "vec3",
     .domain_note = "N (64 directions) x tangent (64: zero, tiny, axes, unit and non-unit, w = +-1) x "
                    "normal_rg (64 BC5 texels incl. corners and the disk's rim) x normal_scale {0, 0.5, 1, 2}",
     .domain = [] { return Domain({normals(), tangents(), bc5_texels(), scalar_factor({0.0f, 0.5f, 1.0f, 2.0f})}); },
-    .judge = judge_with<3, 4, 2, 1>(shading),
-    .values = values_of<3, 4, 2, 1>(shading),
-});
+}));
 
-SC_REGISTER_FUNCTION(FunctionUnderTest{
+SC_REGISTER_FUNCTION(reference_function<glm::vec4(glm::vec3)>(
+    {"n"}, encode, FunctionUnderTest{
     .function = "encode_normal_r10g10b10a2",
     .file = "common/normal.glsl",
-    .params = {{"vec3", "n"}},
-    .result = "vec4",
     .domain_note = "n: 1024 (x, y) rows of [-1, 1] x 1024 z values of [-1, 1]",
     .domain = [] { return Domain({rows_of(signed_axis(1024), 2, 5), signed_axis(1024)}); },
-    .judge = judge_with<3>(encode),
-    .values = values_of<3>(encode),
-});
+}));
 
-SC_REGISTER_FUNCTION(FunctionUnderTest{
+SC_REGISTER_FUNCTION(reference_function<glm::vec3(glm::vec4)>(
+    {"encoded"}, decode, FunctionUnderTest{
     .function = "decode_normal_r10g10b10a2",
     .abs_floor = 1.0,  // unit-vector components / [0, 1] values: absolute error near 0
     .file = "common/normal.glsl",
-    .params = {{"vec4", "encoded"}},
-    .result = "vec3",
     .domain_note = "encoded: 1024 (x, y) rows x 1024 (z, w) rows; 10-bit code values c / 1023 and [0, 1]",
     .domain = [] { return Domain({rows_of(unorm_values(1024), 2, 9), rows_of(unorm_values(1024), 2, 13)}); },
-    .judge = judge_with<4>(decode),
-    .values = values_of<4>(decode),
-});
+}));
 
 }  // namespace
 }  // namespace sc

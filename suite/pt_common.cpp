@@ -2,14 +2,14 @@
 // index data through real buffer device addresses, exactly as the closest-hit shader does
 // (GeometryInfo of bindings.glsl, the buffer references of pt_common.glsl), at barycentrics
 // chosen here; every one of the 17 scalars of HitAttributes is judged against the interval
-// port of reference/pt_common.h. tests/test_raytracing.cpp runs the same function in a real
+// port of reference/rt/pt_common.h. tests/test_raytracing.cpp runs the same function in a real
 // closest-hit shader on devices with ray-tracing pipelines, at the barycentrics the hardware
 // reports.
 //
 // Why a compute kernel can include the ray-tracing file: HIMALAYA_RT's declarations need
 // GL_EXT_ray_tracing only for `tlas`, which this kernel never reads. glslang still emits the
 // acceleration-structure type (without the capability it needs, so the module is invalid);
-// strip_dead_code (harness/compiler.h) removes it, and what remains needs Int64 and
+// strip_dead_code (harness/compile/compiler.h) removes it, and what remains needs Int64 and
 // PhysicalStorageBufferAddresses, which lavapipe has.
 //
 // The scene: three geometries of random triangles (positions in [-10, 10]^3, normals,
@@ -20,12 +20,12 @@
 // a random spread inside each triangle, all exact floats with bary.x + bary.y <= 1.
 #include <cstring>
 
-#include "harness/compiler.h"
-#include "harness/kernel.h"
-#include "harness/registry.h"
+#include "harness/compile/compiler.h"
+#include "harness/vulkan/compute.h"
+#include "harness/registry/registry.h"
 #include "suite/pt_common.h"
-#include "reference/pt_common.h"
-#include "reference/scene_data.h"
+#include "reference/rt/pt_common.h"
+#include "reference/common/bindings.h"
 #include "suite/domains.h"
 
 namespace sc {

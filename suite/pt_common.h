@@ -5,8 +5,8 @@
 #include <cstdint>
 #include <span>
 
-#include "harness/judge.h"
-#include "reference/pt_common.h"
+#include "harness/judge/judge.h"
+#include "reference/rt/pt_common.h"
 
 namespace sc {
 

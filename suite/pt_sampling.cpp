@@ -7,7 +7,7 @@
 // halves, so that no bit pattern passes through a float (a NaN pattern could be quieted).
 // The float functions go through the interval judge; where one of their guards may go either
 // way (lensq > 0 in sample_ggx_vndf, VdotH <= 0, d > 0 in mis_power_heuristic, rand_val < p
-// in russian_roulette) the value is unconstrained (reference/branch.h). The sin and cos of
+// in russian_roulette) the value is unconstrained (reference/numerics/branch.h). The sin and cos of
 // the azimuths keep their arguments inside [-pi, pi], where precision.md bounds them
 // (absolute 2^-11): that is why pt_sampling.glsl draws azimuths with the float below pi.
 #include <cmath>
@@ -15,33 +15,14 @@
 
 #include "generated/blue_noise.h"
 #include "generated/sobol_directions.h"
-#include "harness/compiler.h"
-#include "harness/image.h"
-#include "harness/registry.h"
-#include "reference/pt_sampling.h"
+#include "harness/compile/compiler.h"
+#include "harness/vulkan/host_image.h"
+#include "harness/registry/declare.h"
+#include "reference/rt/pt_sampling.h"
 #include "suite/domains.h"
 
 namespace sc {
 namespace {
-
-// Every value of a function compared bit for bit with `expected(in, out)`.
-template <class F>
-JudgeFn exact_judge(int width, int nout, F expected) {
-  return [=](const float* in, const float* gpu, uint64_t first, size_t n, Judgement& J) {
-    float e[4];
-    for (size_t i = 0; i < n; ++i) {
-      const float* x = in + i * size_t(width);
-      expected(x, e);
-      for (int c = 0; c < nout; ++c) {
-        const float g = gpu[i * size_t(nout) + size_t(c)];
-        const AllowedFloats a{e[c], e[c], false};
-        if ((first + i) % Judgement::kWidthStride == 0) J.add_width(a);
-        if (std::bit_cast<uint32_t>(g) == std::bit_cast<uint32_t>(e[c])) J.record_exact();
-        else J.record(first + i, c, x, width, g, e[c], a);
-      }
-    }
-  };
-}
 
 std::span<const uint32_t> sobol_table() { return generated::kSobolDirections; }
 
@@ -105,11 +86,12 @@ auto vndf_pdf = [](auto h, auto v, auto vh, auto r) { return ref::pdf_ggx_vndf(h
 auto roulette = [](auto t, auto b, auto r) { return ref::russian_roulette(t, to_uint(b), r); };
 auto mis = [](auto a, auto b) { return ref::mis_power_heuristic(a, b); };
 
-SC_REGISTER_FUNCTION(FunctionUnderTest{
+using PcgHash = Signature<glm::vec2(float, float)>;
+using SobolSample = Signature<float(float, float)>;
+
+SC_REGISTER_FUNCTION(PcgHash::declare({
     .function = "pcg_hash",
     .file = "rt/pt_sampling.glsl",
-    .params = {{"float", "v_hi"}, {"float", "v_lo"}},
-    .result = "vec2",
     .call = "sc_pcg_hash(v_hi, v_lo)",
     .preamble = "vec2 sc_pcg_hash(float hi, float lo) {\n"
                 "    uint h = pcg_hash((uint(hi) << 16u) | uint(lo));\n"
@@ -118,7 +100,7 @@ SC_REGISTER_FUNCTION(FunctionUnderTest{
                    "result as (high, low) 16-bit halves, compared bit for bit",
     .domain = [] { return Domain({halves(), halves()}); },
     .bound = [] { return std::vector<BoundData>{sobol_buffer()}; },
-    .judge = exact_judge(2, 2, [](const float* x, float* e) {
+    .judge = PcgHash::exact([](const float* x, float* e) {
       const uint32_t h = ref::pcg_hash((uint32_t(x[0]) << 16) | uint32_t(x[1]));
       e[0] = float(h >> 16);
       e[1] = float(h & 0xffffu);
@@ -128,13 +110,11 @@ SC_REGISTER_FUNCTION(FunctionUnderTest{
       out[0] = double(h >> 16);
       out[1] = double(h & 0xffffu);
     },
-});
+}, {"v_hi", "v_lo"}));
 
-SC_REGISTER_FUNCTION(FunctionUnderTest{
+SC_REGISTER_FUNCTION(SobolSample::declare({
     .function = "sobol_sample",
     .file = "rt/pt_sampling.glsl",
-    .params = {{"float", "dim"}, {"float", "sample_index"}},
-    .result = "float",
     .call = "sobol_sample(uint(dim), uint(sample_index))",
     .domain_note = "dim 0..131 (128.. take the PCG fallback) x sample_index 0..8179 and 12 large indices; "
                    "compared bit for bit",
@@ -144,30 +124,26 @@ SC_REGISTER_FUNCTION(FunctionUnderTest{
       return Domain({scalar_factor(dims), sobol_indices()});
     },
     .bound = [] { return std::vector<BoundData>{sobol_buffer()}; },
-    .judge = exact_judge(2, 1, [](const float* x, float* e) {
+    .judge = SobolSample::exact([](const float* x, float* e) {
       e[0] = ref::sobol_sample(sobol_table(), uint32_t(x[0]), uint32_t(x[1]));
     }),
     .values = [](const float* x, double* out) { out[0] = ref::sobol_sample(sobol_table(), uint32_t(x[0]), uint32_t(x[1])); },
-});
+}, {"dim", "sample_index"}));
 
-SC_REGISTER_FUNCTION(FunctionUnderTest{
+SC_REGISTER_FUNCTION(reference_function<glm::vec3(glm::vec2)>(
+    {"xi"}, cosine, FunctionUnderTest{
     .function = "sample_cosine_hemisphere",
     .abs_floor = 1.0,  // unit-vector components / [0, 1] values: absolute error near 0
     .file = "rt/pt_sampling.glsl",
-    .params = {{"vec2", "xi"}},
-    .result = "vec3",
     .domain_note = "xi: 1024 x 1024 points of [0, 1]^2 (unit axes: edges, ramps to 0 and 1)",
     .domain = [] { return Domain({scalar_factor(unit_axis(1024)), scalar_factor(unit_axis(1024))}); },
     .bound = [] { return std::vector<BoundData>{sobol_buffer()}; },
-    .judge = judge_with<2>(cosine),
-    .values = values_of<2>(cosine),
-});
+}));
 
-SC_REGISTER_FUNCTION(FunctionUnderTest{
+SC_REGISTER_FUNCTION(reference_function<float(float)>(
+    {"NdotL"}, cosine_pdf, FunctionUnderTest{
     .function = "pdf_cosine_hemisphere",
     .file = "rt/pt_sampling.glsl",
-    .params = {{"float", "NdotL"}},
-    .result = "float",
     .domain_note = "NdotL: 2^20 uniform points of [0, 1] and the 4096 of unit_axis (edges, ramps)",
     .domain = [] {
       std::vector<float> v = uniform_axis(0.0f, 1.0f, 1 << 20);
@@ -175,44 +151,35 @@ SC_REGISTER_FUNCTION(FunctionUnderTest{
       return Domain({scalar_factor(v)});
     },
     .bound = [] { return std::vector<BoundData>{sobol_buffer()}; },
-    .judge = judge_with<1>(cosine_pdf),
-    .values = values_of<1>(cosine_pdf),
-});
+}));
 
-SC_REGISTER_FUNCTION(FunctionUnderTest{
+SC_REGISTER_FUNCTION(reference_function<glm::vec3(glm::vec3, float, glm::vec2)>(
+    {"Ve", "roughness", "xi"}, vndf, FunctionUnderTest{
     .function = "sample_ggx_vndf",
     .abs_floor = 1.0,  // unit-vector components / [0, 1] values: absolute error near 0
     .file = "rt/pt_sampling.glsl",
-    .params = {{"vec3", "Ve"}, {"float", "roughness"}, {"vec2", "xi"}},
-    .result = "vec3",
     .domain_note = "Ve: 64 upper-hemisphere directions (normal, grazing, spiral) x roughness: 16 of [0, 1] x "
                    "xi: 32 x 32 of [0, 1]^2",
     .domain = [] { return Domain({hemisphere_views(), scalar_factor(unit_axis(16)), xi_grid()}); },
     .bound = [] { return std::vector<BoundData>{sobol_buffer()}; },
-    .judge = judge_with<3, 1, 2>(vndf),
-    .values = values_of<3, 1, 2>(vndf),
-});
+}));
 
-SC_REGISTER_FUNCTION(FunctionUnderTest{
+SC_REGISTER_FUNCTION(reference_function<float(float, float, float, float)>(
+    {"NdotH", "NdotV", "VdotH", "roughness"}, vndf_pdf, FunctionUnderTest{
     .function = "pdf_ggx_vndf",
     .file = "rt/pt_sampling.glsl",
-    .params = {{"float", "NdotH"}, {"float", "NdotV"}, {"float", "VdotH"}, {"float", "roughness"}},
-    .result = "float",
     .domain_note = "NdotH x NdotV x VdotH x roughness, 32 points of [0, 1] each",
     .domain = [] {
       return Domain({scalar_factor(unit_axis(32)), scalar_factor(unit_axis(32)), scalar_factor(unit_axis(32)),
                      scalar_factor(unit_axis(32))});
     },
     .bound = [] { return std::vector<BoundData>{sobol_buffer()}; },
-    .judge = judge_with<1, 1, 1, 1>(vndf_pdf),
-    .values = values_of<1, 1, 1, 1>(vndf_pdf),
-});
+}));
 
-SC_REGISTER_FUNCTION(FunctionUnderTest{
+SC_REGISTER_FUNCTION(reference_function<glm::vec2(glm::vec3, float, float)>(
+    {"throughput", "bounce", "rand_val"}, roulette, FunctionUnderTest{
     .function = "russian_roulette",
     .file = "rt/pt_sampling.glsl",
-    .params = {{"vec3", "throughput"}, {"float", "bounce"}, {"float", "rand_val"}},
-    .result = "vec2",
     .call = "sc_russian_roulette(throughput, bounce, rand_val)",
     .preamble = "vec2 sc_russian_roulette(vec3 t, float bounce, float r) {\n"
                 "    bool survive;\n"
@@ -225,21 +192,16 @@ SC_REGISTER_FUNCTION(FunctionUnderTest{
                      scalar_factor(unit_axis(1024))});
     },
     .bound = [] { return std::vector<BoundData>{sobol_buffer()}; },
-    .judge = judge_with<3, 1, 1>(roulette),
-    .values = values_of<3, 1, 1>(roulette),
-});
+}));
 
-SC_REGISTER_FUNCTION(FunctionUnderTest{
+SC_REGISTER_FUNCTION(reference_function<float(float, float)>(
+    {"pdf_a", "pdf_b"}, mis, FunctionUnderTest{
     .function = "mis_power_heuristic",
     .file = "rt/pt_sampling.glsl",
-    .params = {{"float", "pdf_a"}, {"float", "pdf_b"}},
-    .result = "float",
     .domain_note = "pdf_a x pdf_b: 1024 x 1024 values of [0, 1e6] (unit axis and reciprocals)",
     .domain = [] { return Domain({pdf_values(), pdf_values()}); },
     .bound = [] { return std::vector<BoundData>{sobol_buffer()}; },
-    .judge = judge_with<1, 1>(mis),
-    .values = values_of<1, 1>(mis),
-});
+}));
 
 // rand_pt in its renderer form (textures[] of bindings.glsl, texelFetch), with the bindless
 // array sized 1 by HIMALAYA_BINDLESS_CAPACITY as on every device without descriptor indexing,
@@ -291,18 +253,17 @@ void rand_pt_scene(const SceneRun& run) {
   }
 }
 
-SC_REGISTER_FUNCTION(FunctionUnderTest{
+// A scene function: its own kernels; the signature names what each recorded value carries.
+SC_REGISTER_FUNCTION(Signature<float(float, float, float, float)>::declare({
     .function = "rand_pt",
     .file = "rt/pt_sampling.glsl",
-    .params = {{"float", "dim"}, {"float", "pixel_x"}, {"float", "pixel_y"}, {"float", "frame_seed"}},
-    .result = "float",
     .includes = {"common/bindings.glsl"},
     .domain_note = "dimensions 0-7 (sample index 5 + dim) at every pixel of a 256 x 256 screen, frame seeds 0 and 77, "
                    "the blue-noise texture in a real R32_SFLOAT image read with texelFetch: exactly fract of either "
                    "float neighbour of sobol + noise",
     .scene = rand_pt_scene,
     .defines = {{"HIMALAYA_BINDLESS_CAPACITY", "1"}},
-});
+}, {"dim", "pixel_x", "pixel_y", "frame_seed"}));
 
 }  // namespace
 }  // namespace sc

@@ -1,6 +1,6 @@
 // glsl/common/shadow.glsl under test: the two functions of it that need no shadow map,
 // select_cascade and shadow_distance_fade (the texture and fragment-stage functions run on
-// shadow maps as scene functions, suite/shadow_maps.cpp). The kernels define
+// shadow maps as scene functions, below). The kernels define
 // HIMALAYA_STAGE_FREE, which leaves out the fragment-only functions of the file, and read the
 // GlobalUBO through bindings.glsl, filled from GlobalUniformData.
 //
@@ -14,16 +14,19 @@
 // distance (the exact comparisons and the ends of the ramps).
 //
 // Allowed error: the cascade index comes from exact comparisons of the input with UBO floats,
-// so its allowed set is the one value (reference/shadow.h, exact_less). The blend and fade
+// so its allowed set is the one value (reference/common/shadow.h, exact_less). The blend and fade
 // factors are clamp((d - s (1 - w)) / (s w), 0, 1): three rounded + - * in the numerator
 // (any order, gamma_3 times |d| + |s| (1 + |w|)), one product in the denominator, the
 // 2.5-ulp division, the exact clamp. Near the start of a band the numerator cancels, and the
 // allowed set is wide in ULP there (absolute error ~1e-7 relative to s).
+#include <algorithm>
 #include <cstring>
 #include <string>
 
-#include "harness/registry.h"
-#include "reference/shadow.h"
+#include "harness/registry/declare.h"
+#include "reference/common/shadow.h"
+#include "suite/scenes/shadow_scene.h"
+#include "harness/core/warnings.h"
 
 namespace sc {
 namespace {
@@ -93,6 +96,7 @@ std::vector<std::byte> bytes_of(const GlobalUniformData& g) {
 // `stored`: the cascade count the UBO holds where it is not `count` (-1: it is). The library
 // clamps the count to [1, MAX_SHADOW_CASCADES], so 0 selects as 1 cascade and 7 as 4; a kernel
 // that dropped the clamp selects cascade -1, or cascades past the splits, and fails.
+SC_GCC12_FALSE_POSITIVES_BEGIN
 FunctionUnderTest select_cascade_for(int count, int stored = -1) {
   const GlobalUniformData sweep = shadow_global(count, 0.1f, 0.1f);  // the splits the domain probes
   GlobalUniformData g = sweep;
@@ -104,45 +108,38 @@ FunctionUnderTest select_cascade_for(int count, int stored = -1) {
                      (stored >= 0 ? " (the UBO holds " + std::to_string(stored) + ", which the library clamps to that)" : "") + ", splits";
   for (int i = 0; i < count; ++i) note += " " + std::to_string(s[i]);
   note += ", blend width 0.1; result (cascade, blend_factor)";
-  return FunctionUnderTest{
+  return reference_function<glm::vec2(float)>({"view_depth"}, f, FunctionUnderTest{
       .function = "select_cascade",
     .abs_floor = 1.0,  // unit-vector components / [0, 1] values: absolute error near 0
       .file = "common/shadow.glsl",
-      .params = {{"float", "view_depth"}},
-      .result = "vec2",
       .includes = {"common/bindings.glsl"},
       .call = "sc_select_cascade(view_depth)",
       .preamble = "vec2 sc_select_cascade(float d) { float b; int c = select_cascade(d, b); return vec2(float(c), b); }",
       .domain_note = note,
       .domain = [sweep] { return Domain({scalar_factor(depth_sweep(sweep))}); },
       .bound = [g] { return std::vector<BoundData>{{0, 0, true, bytes_of(g)}}; },
-      .judge = judge_with<1>(f),
-      .values = values_of<1>(f),
       .id = stored >= 0 ? "select_cascade_count_" + std::to_string(stored) + "_as_" + std::to_string(count)
                    : "select_cascade_" + std::to_string(count) + (count == 1 ? "_cascade" : "_cascades"),
       .defines = {{"HIMALAYA_STAGE_FREE", ""}},
-  };
+  });
 }
+SC_GCC12_FALSE_POSITIVES_END
 
 FunctionUnderTest shadow_distance_fade_for(const std::string& id, float fade_width) {
   const GlobalUniformData g = shadow_global(4, 0.1f, fade_width);
   auto f = [g](auto d) { return ref::shadow_distance_fade(d, g); };
-  return FunctionUnderTest{
+  return reference_function<float(float)>({"view_depth"}, f, FunctionUnderTest{
       .function = "shadow_distance_fade",
     .abs_floor = 1.0,  // unit-vector components / [0, 1] values: absolute error near 0
       .file = "common/shadow.glsl",
-      .params = {{"float", "view_depth"}},
-      .result = "float",
       .includes = {"common/bindings.glsl"},
       .domain_note = "view_depth: 2^20 depths of [0, 125]; shadow_max_distance 100, fade width " +
                      std::to_string(fade_width),
       .domain = [g] { return Domain({scalar_factor(depth_sweep(g))}); },
       .bound = [g] { return std::vector<BoundData>{{0, 0, true, bytes_of(g)}}; },
-      .judge = judge_with<1>(f),
-      .values = values_of<1>(f),
       .id = id,
       .defines = {{"HIMALAYA_STAGE_FREE", ""}},
-  };
+  });
 }
 
 const bool registered [[maybe_unused]] = [] {
@@ -154,6 +151,163 @@ const bool registered [[maybe_unused]] = [] {
   Registry::global().add(shadow_distance_fade_for("shadow_distance_fade_hard_cut", 0.0f));
   return true;
 }();
+
+}  // namespace
+}  // namespace sc
+
+// ---- The texture and fragment-stage functions, on shadow maps ------------------------------------
+//
+// glsl/common/shadow.glsl's texture and fragment-stage functions in the main job's table:
+// each runs the checks of suite/scenes/shadow_scene.h on its synthetic scenes and records every value
+// with its allowed set (reference/common/shadow.h), so that the table and the results file
+// list them beside the grid-domain functions, with their value count, error and verdict.
+// tests/test_shadow.cpp (ShadowMaps) runs the same checks over more configurations, with the
+// properties' wrong-change companions.
+//
+//   sample_shadow_pcf     4 maps x 1 and 4 cascades x radius 0-3, 256 receivers each
+//   prepare_shadow_proj   two gentle planes and a steep one (clamped to 0.01), 64 x 16 pixels,
+//                         all five outputs (uv, gradients, depth)
+//   blocker_search        3 maps x 1 and 4 cascades x 32 and 16 taps, 512 receivers each:
+//                         count and average depth
+//   sample_shadow_pcss    the pixels whose value the PCSS scenes fix exactly: no blocker (1),
+//                         every tap a blocker with the early-out flag (0), and beyond the
+//                         penumbra of step edges at six heights (0 or 1), penumbrae clamped to
+//                         one and to 64 texels included
+//   blend_cascade_shadow  PCF and PCSS: every pixel's value against the previous draw's and
+//                         the step the blend and fade ramps allow, and exactly 1 past the
+//                         maximum distance
+namespace sc {
+namespace {
+
+using namespace scene;
+
+std::vector<std::string> shadow_includes() { return {"common/bindings.glsl"}; }
+
+// The statistics and the verdict of the table are the Judgement's; a Report's messages are
+// for a test's failure, so only its judgement is kept.
+void keep(const SceneRun& run, const Report& r) { run.into.merge(r.judgement); }
+
+SC_REGISTER_FUNCTION({
+    .function = "sample_shadow_pcf",
+    .abs_floor = 1,
+    .file = "common/shadow.glsl",
+    .params = {{"vec3", "world_pos"}, {"vec3", "world_normal"}, {"float", "cascade"}},
+    .result = "float",
+    .includes = shadow_includes(),
+    .domain_note = "receivers at random (u, v, depth) of a random cascade with normals facing the light, on a step "
+                   "edge, a tilted plane, a random field and a floating occluder (D32 arrays, 256 texels), 1 and 4 "
+                   "cascades, radius 0-3",
+    .scene =
+        [](const SceneRun& run) {
+          for (MapKind kind : {MapKind::step_edge, MapKind::tilted_plane, MapKind::random_field, MapKind::occluder})
+            for (int cascades : {1, 4})
+              for (int radius = 0; radius <= 3; ++radius)
+                keep(run, check_pcf(run.ctx, run.compiler, kind, cascades, radius, 256,
+                                    uint32_t(101 + cascades * 4 + radius)));
+        },
+    .defines = {{"HIMALAYA_STAGE_FREE", "1"}},
+});
+
+SC_REGISTER_FUNCTION({
+    .function = "prepare_shadow_proj",
+    .file = "common/shadow.glsl",
+    .params = {{"float", "pixel_x"}, {"float", "pixel_y"}, {"float", "cascade"}},
+    .result = "ShadowProjData",  // [0] shadow_uv.x [1] shadow_uv.y [2] dz_du [3] dz_dv [4] ref_depth
+    .includes = shadow_includes(),
+    .domain_note = "fragment stage, 64 x 16 pixels of tilted planes (two gentle, one steep: gradients clamped to "
+                   "+-0.01), four cascades by column, quads spanning two cascades included; components [0] "
+                   "shadow_uv.x [1] shadow_uv.y [2] dz_du [3] dz_dv [4] ref_depth",
+    .scene =
+        [](const SceneRun& run) {
+          for (const auto& plane : gradient_planes()) keep(run, check_gradients(run.ctx, run.compiler, plane));
+          keep(run, check_gradients(run.ctx, run.compiler, steep_plane(), true));
+        },
+});
+
+SC_REGISTER_FUNCTION({
+    .function = "blocker_search",
+    .abs_floor = 1,
+    .file = "common/shadow.glsl",
+    .params = {{"vec2", "shadow_uv"}, {"float", "ref_depth"}, {"float", "dz_du"}, {"float", "dz_dv"},
+               {"float", "rotation"}, {"float", "cascade"}},
+    .result = "vec2",  // [0] avg_blocker [1] num_blockers
+    .includes = shadow_includes(),
+    .domain_note = "receivers at random (u, v, depth, receiver-plane gradient), rotations in [-pi, pi], on the "
+                   "occluder, random-field and step-edge maps, 1 and 4 cascades, 32 and 16 taps; components [0] "
+                   "avg_blocker [1] num_blockers (reference value: the middle of the allowed set)",
+    .scene =
+        [](const SceneRun& run) {
+          for (MapKind kind : {MapKind::occluder, MapKind::random_field, MapKind::step_edge})
+            for (int cascades : {1, 4})
+              for (uint32_t taps : {32u, 16u})
+                keep(run, check_blockers(run.ctx, run.compiler, kind, cascades, taps, 512,
+                                         23 + taps + uint32_t(cascades)));
+        },
+    .defines = {{"HIMALAYA_STAGE_FREE", "1"}},
+});
+
+// The PCSS pixels whose value is fixed exactly, judged against it; the partial pixels of a
+// penumbra have no single right value (tests/test_shadow.cpp (ShadowMaps) checks how wide they spread).
+void pcss_scenes(const SceneRun& run) {
+  Report rep;
+  rep.judgement.abs_floor = 1;
+  uint64_t base = 0;
+  auto exact = [&](const std::vector<float>& img, uint32_t x0, uint32_t x1, float expected) {
+    for (uint32_t y = 0; y < kPcssH; ++y)
+      for (uint32_t x = x0; x < x1; ++x)
+        rep.judge(base + y * kPcssW + x, 0, {float(x), float(y), 0.0f}, img[size_t(y) * kPcssW + x], expected,
+                  expected, expected);
+    base += kPcssW * kPcssH;
+  };
+  // No texel nearer the light than the receiver: lit everywhere.
+  exact(render_pcss(run.ctx, run.compiler, column_map(0, 0, 0), pcss_global(0.3f, 0)), 0, kPcssW, 1.0f);
+  // A 16-texel strip at depth 0.9, a 2-texel blocker search: every tap at the strip's centre
+  // is a blocker, and the early-out flag makes the result 0.
+  exact(render_pcss(run.ctx, run.compiler, column_map(120, 136, 0.9f),
+                    pcss_global(2.0f / kMapSize, kPcssFlagBlockerEarlyOut)),
+        124, 132, 0.0f);
+  // Step edges at heights whose penumbrae are 0.03, 2.6, 7.7, 38.4 and 154 texels (the first
+  // and the last clamped to 1 and 64): 0 and 1 beyond the clamped penumbra + 1 texel.
+  const GlobalUniformData g = pcss_global(0.3f, 0);
+  const double texel = 1.0 / kMapSize;
+  for (double h : {1e-4, 0.01, 0.03, 0.15, 0.6}) {
+    const auto img = render_pcss(run.ctx, run.compiler, column_map(0, 128, float(kReceiver + h)), g);
+    transition(img, std::clamp(h, texel, 64 * texel) / texel, &rep, base);
+    base += kPcssW * kPcssH;
+  }
+  run.into.merge(rep.judgement);
+}
+
+SC_REGISTER_FUNCTION({
+    .function = "sample_shadow_pcss",
+    .abs_floor = 1,
+    .file = "common/shadow.glsl",
+    .params = {{"float", "pixel_x"}, {"float", "pixel_y"}, {"float", "penumbra_texels"}},
+    .result = "float",
+    .includes = shadow_includes(),
+    .domain_note = "fragment stage, 256 x 32 pixels of a flat receiver under column maps (identity light frame): "
+                   "the pixels with an exact value (no blocker: 1; all blockers with the early-out flag: 0; beyond "
+                   "the clamped penumbra + 1 texel of a step edge: 0 or 1)",
+    .scene = pcss_scenes,
+});
+
+SC_REGISTER_FUNCTION({
+    .function = "blend_cascade_shadow",
+    .abs_floor = 1,
+    .file = "common/shadow.glsl",
+    .params = {{"float", "pixel_x"}, {"float", "pixel_y"}, {"float", "view_depth_before"}, {"float", "view_depth"}},
+    .result = "float",
+    .includes = shadow_includes(),
+    .domain_note = "fragment stage, 64 x 32 pixels, four cascades with different random fields, each pixel's view "
+                   "depth swept over 48 draws across a split's blend band or the distance fade, PCF then PCSS: "
+                   "the value against the previous draw's (the reference) +- the step the ramps allow; exactly 1 "
+                   "past the maximum distance",
+    .scene =
+        [](const SceneRun& run) {
+          for (uint32_t mode : {SHADOW_MODE_PCF, SHADOW_MODE_PCSS})
+            run.into.merge(check_continuity(run.ctx, run.compiler, mode).rep.judgement);
+        },
+});
 
 }  // namespace
 }  // namespace sc

@@ -7,8 +7,8 @@
 // last rounding); d.y passes through exactly.
 #include <cmath>
 
-#include "harness/registry.h"
-#include "reference/transform.h"
+#include "harness/registry/declare.h"
+#include "reference/common/transform.h"
 #include "suite/domains.h"
 
 namespace sc {
@@ -26,19 +26,15 @@ Factor yaws() {
 
 auto rotate = [](auto d, auto s, auto c) { return ref::rotate_y(d, s, c); };
 
-SC_REGISTER_FUNCTION(FunctionUnderTest{
+SC_REGISTER_FUNCTION(reference_function<glm::vec3(glm::vec3, float, float), with_strict>(
+    {"d", "s", "c"}, rotate, FunctionUnderTest{
     .function = "rotate_y",
     .abs_floor = 1.0,  // unit-vector components / [0, 1] values: absolute error near 0
     .file = "common/transform.glsl",
-    .params = {{"vec3", "d"}, {"float", "s"}, {"float", "c"}},
-    .result = "vec3",
     .domain_note = "d: 1024 rows of [-1, 1]^3 x (s, c): sine and cosine of 1020 angles over [-pi, pi] "
                    "and the four exact quarter turns",
     .domain = [] { return Domain({domains::rows_of(domains::signed_axis(1024), 3, 17), yaws()}); },
-    .judge = judge_with<3, 1, 1>(rotate),
-    .strict = strict_with<3, 1, 1>(rotate),
-    .values = values_of<3, 1, 1>(rotate),
-});
+}));
 
 }  // namespace
 }  // namespace sc

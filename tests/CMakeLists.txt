@@ -2,6 +2,7 @@ include(GoogleTest)
 
 # Test support shared by every test binary.
 add_library(shaderconf_test_support STATIC gpu_test.cpp main.cpp)
+shaderconf_target_options(shaderconf_test_support)
 target_link_libraries(shaderconf_test_support PUBLIC shaderconf_harness GTest::gtest)
 target_compile_definitions(shaderconf_test_support PUBLIC SHADERCONF_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
 
@@ -13,6 +14,7 @@ target_compile_definitions(shaderconf_test_support PUBLIC SHADERCONF_SOURCE_DIR=
 # start-up to one Vulkan instance.
 function(shaderconf_test name label)
   add_executable(${name} ${ARGN})
+  shaderconf_target_options(${name})
   target_link_libraries(${name} PRIVATE shaderconf_suite shaderconf_test_support)
   gtest_discover_tests(${name}
     DISCOVERY_TIMEOUT 60
@@ -27,7 +29,7 @@ foreach(source ${library_tests})
   shaderconf_test(${name} ${label} ${source})
 endforeach()
 
-# The golden-image test also needs OpenImageIO (tools/CMakeLists.txt: shaderconf_golden).
+# The golden-image test also needs OpenImageIO (imaging/CMakeLists.txt: shaderconf_golden).
 target_link_libraries(test_golden PRIVATE shaderconf_golden)
 target_compile_definitions(test_golden PRIVATE SHADERCONF_BINARY_DIR="${CMAKE_BINARY_DIR}")
 
@@ -52,3 +54,18 @@ add_test(NAME SchemaFile.ResultsAndBaselinesOfRealRuns
           --schema-dir ${PROJECT_SOURCE_DIR}/schema --tool $<TARGET_FILE:shaderconf>
           ${schema_baseline_args} ${golden_results})
 set_tests_properties(SchemaFile.ResultsAndBaselinesOfRealRuns PROPERTIES LABELS schema TIMEOUT 300)
+
+# The layering of the tree (README, "Layout"): no include crosses a layer upward or sideways
+# (tests/layering/check_layers.py over every #include line), and the archives of the layers
+# that must not need Vulkan (judge, registry, report) reference no vk* symbol.
+find_program(SHADERCONF_NM nm REQUIRED)
+add_test(NAME Layering.IncludesGoOnlyDownward
+  COMMAND /usr/bin/python3 ${CMAKE_CURRENT_SOURCE_DIR}/layering/check_layers.py --root ${PROJECT_SOURCE_DIR})
+add_test(NAME Layering.JudgeRegistryAndReportNeedNoVulkan
+  COMMAND /usr/bin/python3 ${CMAKE_CURRENT_SOURCE_DIR}/layering/check_layers.py --root ${PROJECT_SOURCE_DIR}
+          --nm ${SHADERCONF_NM} --vulkan-archive $<TARGET_FILE:shaderconf_vulkan> --no-vulkan $<TARGET_FILE:shaderconf_judge> $<TARGET_FILE:shaderconf_registry>
+          $<TARGET_FILE:shaderconf_report>)
+add_test(NAME Layering.TheCheckCatchesPlantedSlips
+  COMMAND /usr/bin/python3 ${CMAKE_CURRENT_SOURCE_DIR}/layering/check_layers.py --self-test)
+set_tests_properties(Layering.IncludesGoOnlyDownward Layering.JudgeRegistryAndReportNeedNoVulkan
+                     Layering.TheCheckCatchesPlantedSlips PROPERTIES LABELS layering)

@@ -6,8 +6,8 @@
 #include <memory>
 #include <sstream>
 
-#include "harness/error.h"
-#include "harness/kernel.h"
+#include "harness/core/error.h"
+#include "harness/vulkan/compute.h"
 
 namespace sc::testing {
 
@@ -59,11 +59,11 @@ class FunctionTest : public GpuTest {
   explicit FunctionTest(const FunctionUnderTest* f) : f_(f) {}
   void TestBody() override {
     const FunctionResult r = run_function(*f_);
-    EXPECT_EQ(r.verdict, "pass") << r.report(*f_);
+    EXPECT_EQ(r.verdict, Verdict::pass) << r.report(*f_);
     EXPECT_EQ(r.judgement.stats.count() + r.judgement.unconstrained, r.judgement.values);
     // The dense-domain requirement: at least 2^20 input points per function. Scene functions
     // (shadow maps, the fragment stage) are judged on the values of their constructed scenes,
-    // whose coverage is their own (suite/shadow_maps.cpp); they must judge something.
+    // whose coverage is their own (the second half of suite/shadow.cpp); they must judge something.
     if (f_->scene) EXPECT_GT(r.samples, 0u) << f_->name() << " judged nothing";
     else EXPECT_GE(r.samples, uint64_t(1) << 20) << f_->name() << " is tested on too few inputs";
   }

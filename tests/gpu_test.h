@@ -9,10 +9,10 @@
 #include <string>
 #include <vector>
 
-#include "harness/compiler.h"
-#include "harness/context.h"
-#include "harness/registry.h"
-#include "harness/suite.h"
+#include "harness/compile/compiler.h"
+#include "harness/vulkan/context.h"
+#include "harness/registry/registry.h"
+#include "harness/run/suite_runner.h"
 
 namespace sc::testing {
 

@@ -2,7 +2,7 @@
 // process without tearing down a device that a hung dispatch may still occupy.
 #include <gtest/gtest.h>
 
-#include "harness/context.h"
+#include "harness/vulkan/context.h"
 #include "tests/gpu_test.h"
 
 int main(int argc, char** argv) {

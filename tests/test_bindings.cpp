@@ -1,4 +1,4 @@
-// glsl/common/bindings.glsl against reference/scene_data.h and reference/material_system.h,
+// glsl/common/bindings.glsl against reference/common/bindings.h and reference/common/bindings.h,
 // the CPU-GPU contract, verified three ways:
 //   (a) the static_asserts in the headers (sizes and every offset of the interface page);
 //   (b) reflection: the Offset / MatrixStride / ArrayStride decorations glslang wrote for
@@ -15,12 +15,13 @@
 #include <functional>
 #include <sstream>
 
-#include "harness/error.h"
-#include "harness/kernel.h"
-#include "harness/spirv_reflect.h"
-#include "reference/material_system.h"
-#include "reference/scene_data.h"
+#include "harness/core/error.h"
+#include "harness/vulkan/compute.h"
+#include "harness/compile/spirv_reflect.h"
+#include "reference/common/bindings.h"
+#include "reference/common/bindings.h"
 #include "tests/gpu_test.h"
+#include "harness/core/warnings.h"
 
 namespace sc::testing {
 namespace {
@@ -346,6 +347,7 @@ struct RasterData {
     materials = distinct(material_fields(), 2, k);
     instances = distinct(instance_fields(), 2, k);
   }
+  SC_GCC12_FALSE_POSITIVES_BEGIN
   std::vector<Word> words() const {
     std::vector<Word> w;
     append_words(global_fields(), global[0], "global.", w);
@@ -357,6 +359,7 @@ struct RasterData {
     }
     return w;
   }
+  SC_GCC12_FALSE_POSITIVES_END
   std::vector<Upload> uploads() const {
     return {{0, true, bytes_of(global)}, {1, false, bytes_of(lights)}, {2, false, bytes_of(materials)},
             {3, false, bytes_of(instances)}};

@@ -5,8 +5,8 @@
 #include <cmath>
 #include <numbers>
 
-#include "harness/domain.h"
-#include "reference/brdf.h"
+#include "harness/judge/domain.h"
+#include "reference/common/brdf.h"
 #include "tests/gpu_test.h"
 
 SC_TEST_LIBRARY_FILE("common/brdf.glsl", "Brdf");
@@ -182,7 +182,7 @@ TEST_F(BrdfProperty, D_GGX_with_alpha_equal_to_roughness_fails_with_a_full_messa
   Compiler mutated(lib.root());
   const FunctionUnderTest& f = function("D_GGX");
   const FunctionResult r = run_function(f, mutated);
-  ASSERT_EQ(r.verdict, "fail");
+  ASSERT_EQ(r.verdict, Verdict::fail);
   const std::string msg = r.report(f);
   for (const char* part : {"D_GGX (common/brdf.glsl)", "values outside the allowed set",
                            "NdotH=0x", "roughness=0x", "GPU 0x", "reference ", "allowed [",

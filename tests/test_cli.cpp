@@ -38,6 +38,19 @@ TEST(Cli, UnknownFlagsAndSubcommandsExit2WithOneLine) {
   expect_usage_error("gate --frobnicate" + kQuick, "--frobnicate");
 }
 
+// What a bug report needs in one command: the version, the commit the tool was built from,
+// and the versions of the compiler and Vulkan it judges with.
+TEST(Cli, VersionNamesTheCommitGlslangAndVulkan) {
+  const ToolRun r = run_tool("--version");
+  EXPECT_EQ(r.rc, 0) << r.output;
+  EXPECT_NE(r.output.find("shaderconf 0."), std::string::npos) << r.output;
+  EXPECT_NE(r.output.find("(commit "), std::string::npos) << r.output;
+  EXPECT_EQ(r.output.find("commit unknown"), std::string::npos) << "built from a git checkout:\n" << r.output;
+  EXPECT_NE(r.output.find("glslang 1"), std::string::npos) << r.output;
+  EXPECT_NE(r.output.find("Vulkan headers 1."), std::string::npos) << r.output;
+  EXPECT_NE(r.output.find("loader 1."), std::string::npos) << r.output;
+}
+
 TEST(Cli, HelpIsExit0) {
   const ToolRun r = run_tool("run --help");
   EXPECT_EQ(r.rc, 0) << r.output;

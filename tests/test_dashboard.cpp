@@ -1,4 +1,4 @@
-// The dashboard (harness/dashboard.h): its panels, charts and golden images from a history made
+// The dashboard (harness/report/dashboard.h): its panels, charts and golden images from a history made
 // by hand, and the page of two real runs in headless Chromium, which must load it with no
 // console error and find every function's panel and charts.
 #include <gtest/gtest.h>
@@ -6,9 +6,9 @@
 #include <fstream>
 #include <regex>
 
-#include "harness/dashboard.h"
-#include "harness/error.h"
-#include "harness/history.h"
+#include "harness/report/dashboard.h"
+#include "harness/core/error.h"
+#include "harness/report/history.h"
 #include "tests/tool_run.h"
 
 namespace sc::testing {

@@ -7,8 +7,8 @@
 #include <cmath>
 #include <cstring>
 
-#include "harness/domain.h"
-#include "reference/depth.h"
+#include "harness/judge/domain.h"
+#include "reference/common/depth.h"
 #include "tests/gpu_test.h"
 
 SC_TEST_LIBRARY_FILE("common/depth.glsl", "Depth");
@@ -138,7 +138,7 @@ TEST_F(DepthProperty, a_transposed_projection_element_fails) {
   Compiler mutated(lib.root());
   for (const auto& c : cameras()) {
     const FunctionResult r = run_function(*c.f, mutated);
-    EXPECT_EQ(r.verdict, "fail") << r.report(*c.f);
+    EXPECT_EQ(r.verdict, Verdict::fail) << r.report(*c.f);
     EXPECT_EQ(r.judgement.failed, r.judgement.values - r.judgement.unconstrained) << c.f->name();
   }
 }

@@ -1,4 +1,4 @@
-// The pull-request gate (harness/gate.h), the affected-test selection (harness/affected.h) and,
+// The pull-request gate (harness/report/gate.h), the affected-test selection (harness/report/affected.h) and,
 // end to end through the shaderconf tool, the done-means: a change to brdf.glsl that
 // worsens D_GGX's max error fails `gate` with a table naming D_GGX, and `gate --since REV`
 // runs only the functions whose kernels include the changed file.
@@ -9,9 +9,9 @@
 #include <fstream>
 #include <sstream>
 
-#include "harness/affected.h"
-#include "harness/error.h"
-#include "harness/gate.h"
+#include "harness/report/affected.h"
+#include "harness/core/error.h"
+#include "harness/report/gate.h"
 #include "tests/gpu_test.h"
 #include "tests/tool_run.h"
 
@@ -517,15 +517,21 @@ TEST(Affected, FollowsTheIncludeGraph) {
   // Repository paths: the library prefix, the C++ side of a file by its stem, the harness.
   EXPECT_EQ(classify_repo_path("glsl/common/brdf.glsl", "glsl").kind, ChangedPath::library);
   EXPECT_EQ(classify_repo_path("glsl/common/brdf.glsl", "glsl").path, "common/brdf.glsl");
-  EXPECT_EQ(affected_by(graph, {classify_repo_path("reference/noise.h", "glsl")}).ids, std::vector<std::string>{"noise2"});
+  EXPECT_EQ(affected_by(graph, {classify_repo_path("reference/common/noise.h", "glsl")}).ids, std::vector<std::string>{"noise2"});
   EXPECT_EQ(affected_by(graph, {classify_repo_path("tests/test_noise.cpp", "glsl")}).ids, std::vector<std::string>{"noise2"});
   EXPECT_EQ(affected_by(graph, {classify_repo_path("suite/brdf.cpp", "glsl")}).ids, std::vector<std::string>{"D_GGX"});
-  const Affected h = affected_by(graph, {classify_repo_path("harness/judge.cpp", "glsl")});
+  const Affected h = affected_by(graph, {classify_repo_path("harness/judge/judge.cpp", "glsl")});
   EXPECT_TRUE(h.all);
   EXPECT_EQ(h.ids.size(), 3u);
-  EXPECT_TRUE(affected_by(graph, {classify_repo_path("reference/interval.h", "glsl")}).all);
+  EXPECT_TRUE(affected_by(graph, {classify_repo_path("reference/numerics/interval.h", "glsl")}).all);
   EXPECT_TRUE(affected_by(graph, {classify_repo_path("README.md", "glsl")}).ids.empty());
   EXPECT_TRUE(affected_by(graph, {classify_repo_path("tools/gate.cpp", "glsl")}).ids.empty());
+  // The stage folders: a port mirrors its GLSL file's path; the scenes, the texture-sampling
+  // model and the generators of the library's data judge more than one file.
+  EXPECT_EQ(affected_by(graph, {classify_repo_path("reference/rt/shade.h", "glsl")}).ids, std::vector<std::string>{"shade"});
+  for (const char* shared : {"suite/scenes/shadow_scene.cpp", "reference/texture/sampling.h", "tools/generators/gen_sobol.cpp",
+                             "imaging/golden.cpp", "harness/judge/judge.cpp"})
+    EXPECT_TRUE(affected_by(graph, {classify_repo_path(shared, "glsl")}).all) << shared;
 }
 
 // The real include graph: every kernel includes its own file and what that file includes.

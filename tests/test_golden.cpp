@@ -3,7 +3,7 @@
 // with a budget of no failing pixel.
 //
 // The tolerance of a value is the width, in ULP, of the set of results the Vulkan precision
-// rules allow for its formula and its input (reference/interval.h, the same set the suite's
+// rules allow for its formula and its input (reference/numerics/interval.h, the same set the suite's
 // verdicts use): two conformant runs may return any two members of that set, so they can be
 // that far apart and no farther; a driver update, another LLVM, another evaluation order or
 // fusion into fma legitimately moves a value inside it. Where the set is everything
@@ -16,8 +16,8 @@
 // suite's interval judge catches it where it leaves the allowed set. The distance is counted in the float's own ULP even for unit-vector components (whose
 // statistics use abs_floor), as the width is: the two are in the same units.
 //
-// The shadow pictures (harness/golden/shadow_images.cpp) take the same rule with the allowed
-// ranges of reference/shadow_sampling.h: for PCF the range of every tap's bilinear comparison
+// The shadow pictures (imaging/shadow_images.cpp) take the same rule with the allowed
+// ranges of reference/common/shadow.h: for PCF the range of every tap's bilinear comparison
 // over the subTexelPrecisionBits weights and the rounded projection; for PCSS, built on the
 // GPU's own ShadowProjData, the noise rotation over its allowed arcs, the blocker search, the
 // penumbra and the 49 taps at Interval coordinates (pixels whose blocker count may or may not
@@ -32,9 +32,9 @@
 #include <fstream>
 #include <nlohmann/json.hpp>
 
-#include "harness/dashboard.h"
-#include "harness/golden/golden.h"
-#include "harness/history.h"
+#include "harness/report/dashboard.h"
+#include "imaging/golden.h"
+#include "harness/report/history.h"
 #include "tests/gpu_test.h"
 
 #ifndef SHADERCONF_BINARY_DIR

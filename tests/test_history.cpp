@@ -1,4 +1,4 @@
-// The run history (harness/history.h): a run is recorded whole or not at all, even when the
+// The run history (harness/report/history.h): a run is recorded whole or not at all, even when the
 // process dies half-way, and two processes writing at once leave a sound database with both
 // writers' runs.
 #include <gtest/gtest.h>
@@ -10,8 +10,8 @@
 #include <cstdlib>
 #include <fstream>
 
-#include "harness/error.h"
-#include "harness/history.h"
+#include "harness/core/error.h"
+#include "harness/report/history.h"
 #include "tests/tool_run.h"
 
 namespace sc::testing {

@@ -19,8 +19,8 @@
 #include <map>
 #include <sstream>
 
-#include "harness/error.h"
-#include "harness/spirv_reflect.h"
+#include "harness/core/error.h"
+#include "harness/compile/spirv_reflect.h"
 #include "tests/gpu_test.h"
 
 namespace sc::testing {

@@ -1,4 +1,4 @@
-// JUnit XML (harness/junit.h) as CI systems import it (issue 16): one suite named after the
+// JUnit XML (harness/report/junit.h) as CI systems import it (issue 16): one suite named after the
 // driver, <properties>, skipped cases, file and line for annotations, a classname that readers
 // do not split at the file's extension, flaky as a failure of its own type. String checks of
 // the XML, and end to end through `shaderconf run --junit`.
@@ -8,7 +8,7 @@
 #include <regex>
 #include <sstream>
 
-#include "harness/junit.h"
+#include "harness/report/junit.h"
 #include "tests/gpu_test.h"
 #include "tests/tool_run.h"
 

@@ -30,13 +30,13 @@ class MutationTest : public GpuTest {
     Compiler mutated(lib.root());
     const FunctionUnderTest& f = function(m_.function);
     const FunctionResult r = run_function(f, mutated);
-    ASSERT_NE(r.verdict, "error") << r.error;
-    const bool spec = r.spec_verdict == "fail", strict = r.strict_verdict == "fail";
+    ASSERT_NE(r.verdict, Verdict::error) << r.error;
+    const bool spec = r.spec_verdict == Verdict::fail, strict = r.strict_verdict == Verdict::fail;
     const std::string summary = "rejected by: " + std::string(spec ? "spec judge " : "") +
                                 (strict ? "strict judge" : "") + (spec || strict ? "" : "nothing");
     std::printf("%s: %s (%llu spec, %llu strict failures)\n", m_.name.c_str(), summary.c_str(),
                 (unsigned long long)r.judgement.failed, (unsigned long long)r.strict.failed);
-    const bool strict_available = r.strict_verdict != "skipped";
+    const bool strict_available = r.strict_verdict != Verdict::skipped;
     if (m_.caught_by == "spec") {
       EXPECT_TRUE(spec) << m_.name << " must be rejected by the spec judge; " << summary << "\n" << r.report(f);
     } else {

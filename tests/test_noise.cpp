@@ -5,7 +5,7 @@
 
 #include <cmath>
 
-#include "reference/noise.h"
+#include "reference/common/noise.h"
 #include "tests/gpu_test.h"
 
 SC_TEST_LIBRARY_FILE("common/noise.glsl", "Noise");

@@ -11,10 +11,10 @@
 #include <random>
 #include <sstream>
 
-#include "harness/image.h"
-#include "harness/texture.h"
-#include "reference/bc5.h"
-#include "reference/normal.h"
+#include "harness/vulkan/host_image.h"
+#include "harness/vulkan/image.h"
+#include "reference/texture/bc5.h"
+#include "reference/common/normal.h"
 #include "suite/domains.h"
 #include "tests/gpu_test.h"
 
@@ -362,7 +362,7 @@ std::vector<uint8_t> bc5_normal_map(int bw, int bh) {
 //
 // Judged against the reference get_shading_normal of the C++-decoded texel: the allowed set
 // is the port on Interval (precision.md, operation by operation, every evaluation order) with
-// the texel's RG not a point but the range the decode may return (reference/bc5.h: the exact
+// the texel's RG not a point but the range the decode may return (reference/texture/bc5.h: the exact
 // fraction +- one code, two on lavapipe, plus the float conversion). So the GPU normal must
 // be one a conformant driver could compute from a texel a conformant decoder could return.
 // Two more checks say which half went wrong when one does: the decoded RG the kernel read

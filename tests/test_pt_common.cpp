@@ -1,10 +1,10 @@
 // glsl/rt/pt_common.glsl: interpolate_hit over its scenes on lavapipe (suite/pt_common.cpp,
 // through real buffer device addresses), and the file itself compiling for a ray-generation
 // shader. The file is named as the library file it tests, so that `affected` maps a change of
-// it, of suite/pt_common.cpp or of reference/pt_common.h to interpolate_hit alone.
+// it, of suite/pt_common.cpp or of reference/rt/pt_common.h to interpolate_hit alone.
 #include <gtest/gtest.h>
 
-#include "harness/error.h"
+#include "harness/core/error.h"
 #include "tests/gpu_test.h"
 
 SC_TEST_LIBRARY_FILE("rt/pt_common.glsl", "PtCommon");

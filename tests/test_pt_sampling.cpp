@@ -13,10 +13,10 @@
 
 #include "generated/blue_noise.h"
 #include "generated/sobol_directions.h"
-#include "harness/error.h"
-#include "harness/image.h"
-#include "harness/kernel.h"
-#include "reference/pt_sampling.h"
+#include "harness/core/error.h"
+#include "harness/vulkan/host_image.h"
+#include "harness/vulkan/compute.h"
+#include "reference/rt/pt_sampling.h"
 #include "tests/gpu_test.h"
 
 SC_TEST_LIBRARY_FILE("rt/pt_sampling.glsl", "PtSampling");

@@ -1,7 +1,7 @@
 // The part of the library that lavapipe cannot run, in ray-tracing pipelines (issue 7):
 //   - interpolate_hit (rt/pt_common.glsl) in a closest-hit shader, on a real acceleration
 //     structure of a few triangles, its vertex and index data read through GeometryInfo's
-//     device addresses, judged against the interval port (reference/pt_common.h) at the
+//     device addresses, judged against the interval port (reference/rt/pt_common.h) at the
 //     barycentrics the hardware reported;
 //   - every registered function of rt/pt_sampling.glsl in a ray-generation shader, over its
 //     whole registered domain, judged by its registered judge (suite/pt_sampling.cpp);
@@ -17,12 +17,12 @@
 #include <iostream>
 #include <sstream>
 
-#include "harness/error.h"
-#include "harness/raytracing.h"
-#include "harness/spirv_reflect.h"
-#include "harness/suite.h"
-#include "reference/pt_common.h"
-#include "reference/scene_data.h"
+#include "harness/core/error.h"
+#include "harness/vulkan/raytracing.h"
+#include "harness/compile/spirv_reflect.h"
+#include "harness/run/suite_runner.h"
+#include "reference/rt/pt_common.h"
+#include "reference/common/bindings.h"
 #include "suite/pt_common.h"
 #include "tests/gpu_test.h"
 
@@ -84,7 +84,7 @@ enum Word : uint32_t {
   kHitKind = 5,      // gl_HitKindEXT
   kMaterial = 6,     // geometry_infos[custom + geometry].material_buffer_offset
   kBaryX = 7, kBaryY = 8, kHitT = 9,
-  kAttributes = 10,  // the 17 scalars of HitAttributes, reference/pt_common.h's order
+  kAttributes = 10,  // the 17 scalars of HitAttributes, reference/rt/pt_common.h's order
 };
 constexpr uint32_t kHit = 1, kMiss = 2;
 
@@ -149,6 +149,44 @@ void main() {
   return s;
 }
 
+// One geometry in the renderer's layout: PtVertex (56 bytes, scalar), uint32 indices, and
+// the material offset its GeometryInfo carries.
+struct Geometry {
+  std::vector<ref::PtVertex> vertices;
+  std::vector<uint32_t> indices;
+  uint32_t material_buffer_offset = 0;
+};
+
+// The harness builds acceleration structures over any vertex layout: the bytes and a stride.
+std::vector<std::vector<RtGeometry>> device_blases(const std::vector<std::vector<Geometry>>& blases) {
+  std::vector<std::vector<RtGeometry>> out;
+  for (const auto& b : blases) {
+    out.emplace_back();
+    for (const Geometry& g : b) {
+      const auto* bytes = reinterpret_cast<const std::byte*>(g.vertices.data());
+      out.back().push_back({{bytes, bytes + g.vertices.size() * sizeof(ref::PtVertex)}, uint32_t(sizeof(ref::PtVertex)), g.indices});
+    }
+  }
+  return out;
+}
+
+// bindings.glsl's geometry_infos[] (set 0, binding 5): per geometry of the scene, in its order,
+// the device addresses of its buffers and its material offset.
+Buffer geometry_infos(Context& ctx, const RayTracingScene& scene, const std::vector<std::vector<Geometry>>& blases) {
+  Buffer b = storage_buffer<GPUGeometryInfo>(ctx, scene.geometry_count());
+  uint32_t i = 0;
+  for (const auto& blas : blases)
+    for (const Geometry& g : blas) {
+      const RtGeometryAddresses a = scene.addresses(i);
+      GPUGeometryInfo info{};
+      info.vertex_buffer_address = a.vertices;
+      info.index_buffer_address = a.indices;
+      info.material_buffer_offset = g.material_buffer_offset;
+      b.as<GPUGeometryInfo>()[i++] = info;
+    }
+  return b;
+}
+
 ref::PtVertex vertex(glm::vec3 p, glm::vec3 n, glm::vec2 uv0, glm::vec4 t, glm::vec2 uv1) { return {p, n, uv0, t, uv1}; }
 
 // The scene. Object-space coordinates are not dyadic, so that the interpolation rounds.
@@ -161,19 +199,19 @@ ref::PtVertex vertex(glm::vec3 p, glm::vec3 n, glm::vec2 uv0, glm::vec4 t, glm::
 // Instances: 0 = BLAS 0, 1 = BLAS 1, 2 = BLAS 1 rotated by 90 degrees about z and moved (the
 // attributes stay in object space, so they must equal instance 1's at the same barycentrics).
 // Seen from +z no two triangles overlap, so a ray straight down hits exactly the one aimed at.
-std::vector<std::vector<RtGeometry>> scene_blases() {
+std::vector<std::vector<Geometry>> scene_blases() {
   const glm::vec4 t_x(1, 0, 0, 1);
-  RtGeometry quad{{vertex({0.1f, 0.1f, 0.2f}, {0.05f, 0, 1}, {0.05f, 0.05f}, t_x, {0, 0}),
+  Geometry quad{{vertex({0.1f, 0.1f, 0.2f}, {0.05f, 0, 1}, {0.05f, 0.05f}, t_x, {0, 0}),
                    vertex({1.9f, 0.15f, 0.2f}, {0, 0.1f, 1}, {0.95f, 0.075f}, t_x, {1, 0}),
                    vertex({0.05f, 1.95f, 0.25f}, {-0.1f, 0, 0.9f}, {0.025f, 0.975f}, t_x, {0, 1}),
                    vertex({2.0f, 2.05f, 0.3f}, {0, 0, 1.1f}, {1.0f, 1.025f}, t_x, {1, 1})},
                   {0, 1, 2, 2, 1, 3}, 7};
-  RtGeometry pair{{vertex({3.1f, 0.2f, -0.1f}, {0, 0, 1}, {0.1f, 0.2f}, {0, 1, 0, 1}, {0.3f, 0.7f}),
+  Geometry pair{{vertex({3.1f, 0.2f, -0.1f}, {0, 0, 1}, {0.1f, 0.2f}, {0, 1, 0, 1}, {0.3f, 0.7f}),
                    vertex({4.9f, 0.1f, 0.0f}, {0.2f, 0, 1}, {0.9f, 0.1f}, {0, 1, 0, 1}, {0.6f, 0.1f}),
                    vertex({3.0f, 1.9f, 0.1f}, {0, -0.3f, 1}, {0.0f, 0.95f}, {0, 1, 0, 1}, {0.2f, 0.4f}),
                    vertex({5.0f, 2.0f, 0.05f}, {0, 0, -1}, {1.0f, 1.0f}, {0, 1, 0, -1}, {0.8f, 0.9f})},
                   {0, 1, 2, 1, 2, 3}, 8};
-  RtGeometry tilted{{vertex({6.1f, 0.2f, -0.35f}, {0.3f, -0.2f, 0.9f}, {0.1f, 0.9f}, {0.8f, 0.1f, -0.3f, -1}, {3.25f, -1.5f}),
+  Geometry tilted{{vertex({6.1f, 0.2f, -0.35f}, {0.3f, -0.2f, 0.9f}, {0.1f, 0.9f}, {0.8f, 0.1f, -0.3f, -1}, {3.25f, -1.5f}),
                      vertex({8.3f, 0.7f, 0.6f}, {-0.5f, 0.1f, 1.3f}, {0.85f, 0.3f}, {0.6f, -0.4f, 0.2f, 1}, {-0.7f, 2.2f}),
                      vertex({6.6f, 2.45f, 0.15f}, {0.05f, 0.6f, 0.7f}, {0.4f, 0.05f}, {1.1f, 0.3f, 0.05f, 1}, {1.9f, 0.33f})},
                     {0, 1, 2}, 9};
@@ -204,7 +242,7 @@ D3 to_world(const std::array<float, 12>& m, const D3& p) {
 // the next point of the grid.
 constexpr double kStep = 0.05;
 
-std::vector<Aim> aims(const std::vector<std::vector<RtGeometry>>& blases, const std::vector<RtInstance>& instances) {
+std::vector<Aim> aims(const std::vector<std::vector<Geometry>>& blases, const std::vector<RtInstance>& instances) {
   std::vector<Aim> out;
   for (uint32_t i = 0; i < instances.size(); ++i) {
     const auto& geometries = blases[instances[i].blas];
@@ -251,7 +289,7 @@ std::string describe_aim(const Aim& a) {
 float word_float(const uint32_t* r, uint32_t w) { return std::bit_cast<float>(r[w]); }
 
 // The GeometryInfo index of a BLAS's geometry 0 (RayTracingScene's custom-index convention).
-uint32_t first_geometry(const std::vector<std::vector<RtGeometry>>& blases, uint32_t blas) {
+uint32_t first_geometry(const std::vector<std::vector<Geometry>>& blases, uint32_t blas) {
   uint32_t n = 0;
   for (uint32_t b = 0; b < blas; ++b) n += uint32_t(blases[b].size());
   return n;
@@ -292,11 +330,11 @@ struct HitVerdict {
   }
 };
 
-HitVerdict judge_hits(const std::vector<std::vector<RtGeometry>>& blases, const std::vector<RtInstance>& instances,
+HitVerdict judge_hits(const std::vector<std::vector<Geometry>>& blases, const std::vector<RtInstance>& instances,
                       const std::vector<Aim>& rays, std::span<const uint32_t> records) {
   HitVerdict out;
   out.J.abs_floor = 1.0;  // statistics of unit-vector components and [0, 1] values in absolute error
-  std::vector<const RtGeometry*> geometry;  // in GeometryInfo order
+  std::vector<const Geometry*> geometry;  // in GeometryInfo order
   for (const auto& b : blases)
     for (const auto& g : b) geometry.push_back(&g);
   const auto fail = [&](const Aim& a, const std::string& what) {
@@ -315,7 +353,7 @@ HitVerdict judge_hits(const std::vector<std::vector<RtGeometry>>& blases, const 
     if (!a.hit) continue;
     // What the hit reports: exact integers, and the GeometryInfo that interpolate_hit read.
     const uint32_t first = first_geometry(blases, instances[a.instance].blas);
-    const RtGeometry& aimed = blases[instances[a.instance].blas][a.geometry];
+    const Geometry& aimed = blases[instances[a.instance].blas][a.geometry];
     if (r[kInstance] != a.instance || r[kCustomIndex] != first || r[kGeometry] != a.geometry ||
         r[kPrimitive] != a.primitive || r[kMaterial] != aimed.material_buffer_offset) {
       fail(a, "GPU reports gl_InstanceID " + std::to_string(r[kInstance]) + ", gl_InstanceCustomIndexEXT " +
@@ -357,7 +395,8 @@ TEST_F(RayTracing, interpolate_hit_on_an_acceleration_structure_matches_the_refe
   Context& ctx = rt_gpu();
   const auto blases = scene_blases();
   const auto instances = scene_instances();
-  RayTracingScene scene(ctx, blases, instances);
+  RayTracingScene scene(ctx, device_blases(blases), instances);
+  Buffer infos = geometry_infos(ctx, scene, blases);
   for (uint32_t b = 0; b < blases.size(); ++b) ASSERT_EQ(scene.first_geometry(b), first_geometry(blases, b));
   const std::vector<Aim> rays = aims(blases, instances);
   const uint32_t n = uint32_t(rays.size());
@@ -370,7 +409,7 @@ TEST_F(RayTracing, interpolate_hit_on_an_acceleration_structure_matches_the_refe
   Buffer hits = storage_buffer<uint32_t>(ctx, size_t(n) * kRecordWords);
   std::memset(hits.data(), 0, hits.size());
   RayTracingKernel kernel(ctx, "interpolate_hit", compile_ray_tracing(compiler(), interpolate_hit_sources()),
-                          {{5, &scene.geometry_infos(), false, 0}, {0, &ray_buffer, false, 3}, {1, &hits, false, 3}},
+                          {{5, &infos, false, 0}, {0, &ray_buffer, false, 3}, {1, &hits, false, 3}},
                           {{0, 4, scene.tlas()}}, sizeof(uint32_t));
   const uint32_t width = 64;
   kernel.run(width, (n + width - 1) / width, push_bytes(n));
@@ -392,7 +431,7 @@ enum class Slip { none, weights_swapped, normal_not_normalized, face_normal_flip
                   uv_channels_swapped, same_hit_kind, miss_not_written, wrong_geometry_info,
                   instance_transform_ignored };
 
-std::vector<uint32_t> model_records(const std::vector<std::vector<RtGeometry>>& blases,
+std::vector<uint32_t> model_records(const std::vector<std::vector<Geometry>>& blases,
                                     const std::vector<RtInstance>& instances, const std::vector<Aim>& rays, Slip slip) {
   std::vector<uint32_t> out(rays.size() * kRecordWords, 0);
   for (size_t i = 0; i < rays.size(); ++i) {
@@ -403,7 +442,7 @@ std::vector<uint32_t> model_records(const std::vector<std::vector<RtGeometry>>& 
       continue;
     }
     const uint32_t first = first_geometry(blases, instances[a.instance].blas);
-    const RtGeometry& g = blases[instances[a.instance].blas][a.geometry];
+    const Geometry& g = blases[instances[a.instance].blas][a.geometry];
     r[kStatus] = kHit;
     r[kPrimitive] = a.primitive;
     r[kCustomIndex] = first;
@@ -492,8 +531,9 @@ class SamplingInRaygen : public RayTracing {
     r.samples = n;
     r.judgement.abs_floor = f.abs_floor;
     judge_parallel(f.judge, in.as<float>().data(), out.as<float>().data(), win, wout, 0, n, r.judgement);
-    r.spec_verdict = r.verdict = r.judgement.passed() ? "pass" : "fail";
-    r.strict_verdict = "skipped";
+    r.verdict = r.judgement.passed() ? Verdict::pass : Verdict::fail;
+    r.spec_verdict = r.verdict;
+    r.strict_verdict = Verdict::skipped;
     r.strict_note = "the strict judge is lavapipe's alone";
     EXPECT_TRUE(r.judgement.passed()) << "in a ray-generation shader: " << r.report(f);
     EXPECT_EQ(r.judgement.values, n * uint64_t(wout));

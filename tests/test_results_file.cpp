@@ -1,4 +1,4 @@
-// write_file_atomically (harness/results.h): errors give the real cause, an interrupted write
+// write_file_atomically (harness/report/results.h): errors give the real cause, an interrupted write
 // leaves the old file and no temporary file, and temporary files of dead writers are swept.
 #include <gtest/gtest.h>
 #include <signal.h>
@@ -7,8 +7,8 @@
 
 #include <fstream>
 
-#include "harness/error.h"
-#include "harness/results.h"
+#include "harness/core/error.h"
+#include "harness/report/results.h"
 #include "tests/tool_run.h"
 
 namespace sc::testing {

@@ -1,14 +1,14 @@
-// harness/schema.h: strict validation of results files and baselines. Each wrong document of
+// harness/report/schema.h: strict validation of results files and baselines. Each wrong document of
 // issue 12 (items 3 and 5) is a mutation of a real results file, golden/results/, and must be
 // an sc::Error naming the file and the JSON path of the field, never a silent 0.
 #include <gtest/gtest.h>
 
 #include <fstream>
 
-#include "harness/error.h"
-#include "harness/gate.h"
-#include "harness/results.h"
-#include "harness/schema.h"
+#include "harness/core/error.h"
+#include "harness/report/gate.h"
+#include "harness/report/results.h"
+#include "harness/report/schema.h"
 #include "tests/tool_run.h"
 
 namespace sc::testing {

@@ -5,7 +5,7 @@
 #include <cmath>
 #include <random>
 
-#include "reference/transform.h"
+#include "reference/common/transform.h"
 #include "tests/gpu_test.h"
 
 SC_TEST_LIBRARY_FILE("common/transform.glsl", "Transform");
@@ -18,7 +18,7 @@ class TransformProperty : public GpuTest {};
 
 // gamma_3 = 3u / (1 - 3u), u = 2^-23 (precision.md: either neighbour, below 1 ulp <= 2^-23
 // relative): each output c*d.x + s*d.z has two products and a sum, and the any-order bound
-// of reference/interval.h puts it within gamma_2 * (|c d.x| + |s d.z|) before its last
+// of reference/numerics/interval.h puts it within gamma_2 * (|c d.x| + |s d.z|) before its last
 // rounding; gamma_3 covers the last rounding too.
 constexpr double kGamma3 = 3 * 0x1p-23 / (1 - 3 * 0x1p-23);
 

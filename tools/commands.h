@@ -1,7 +1,7 @@
-// The subcommands beyond `run`, each in its own file (gate.cpp: gate, baseline, affected;
-// history.cpp: history; dashboard.cpp: dashboard). Their logic lives in harness/ (gate,
-// affected, history, dashboard, junit), where the tests reach it; these files only parse
-// options, read and write files and print.
+// The subcommands of `shaderconf`, one file each (tools/<subcommand>.cpp), and what they share
+// (tools/options.cpp). Their logic lives in harness/ (the runner, gate, affected, history,
+// dashboard, junit), where the tests reach it; these files only parse options, read and write
+// files and print. tools/main.cpp parses the command line and turns every error into exit 2.
 #pragma once
 
 #include <CLI/CLI.hpp>
@@ -12,6 +12,10 @@
 #include <vector>
 
 #include <nlohmann/json.hpp>
+
+namespace sc {
+struct Affected;  // harness/report/affected.h
+}  // namespace sc
 
 namespace sc::tool {
 
@@ -44,17 +48,35 @@ struct Command {
   std::function<int()> run;
 };
 
-std::vector<Command> add_gate_commands(CLI::App& app);       // gate, baseline update, affected, drivers
-std::vector<Command> add_history_commands(CLI::App& app);    // history import, history list
-std::vector<Command> add_dashboard_commands(CLI::App& app);  // dashboard
-std::vector<Command> add_mutate_commands(CLI::App& app);     // mutate (tools/mutate.cpp)
+Command add_run_command(CLI::App& app);                    // run
+Command add_list_command(CLI::App& app);                   // list
+Command add_devices_command(CLI::App& app);                // devices
+Command add_gate_command(CLI::App& app);                   // gate
+Command add_baseline_command(CLI::App& app);               // baseline update
+Command add_affected_command(CLI::App& app);               // affected
+Command add_drivers_command(CLI::App& app);                // drivers
+std::vector<Command> add_history_commands(CLI::App& app);  // history import, history list
+Command add_dashboard_command(CLI::App& app);              // dashboard
+Command add_mutate_command(CLI::App& app);                 // mutate
+
+// The filter's patterns must each select something (see `shaderconf list`).
+void check_filter(const std::string& filter);
+
+// Shared by gate, baseline update and affected (tools/options.cpp).
+// The baseline of the results' driver: --baseline FILE.json as given, else <dir>/<DRIVER>.json.
+std::filesystem::path baseline_file(const std::string& option, const nlohmann::json& results);
+// The functions affected by `paths` or by the changes since `since`, printed with the reasons.
+Affected affected_of(const std::string& since, const std::vector<std::string>& paths, const std::string& library_root,
+                     const std::vector<std::string>& include_dirs, bool print_reasons);
+// Results: the given file, or a fresh run (which prints its table and records its history).
+int results_of(const std::vector<std::string>& files, RunOptions& run, nlohmann::json* doc);
 
 // Where things are by default: the source tree's golden/ and the build tree's history.
 std::filesystem::path source_dir();
 std::filesystem::path default_history();
 nlohmann::json read_json_file(const std::filesystem::path& path);
 // --include-dir DIR (repeatable): include directories searched after the library root
-// (harness/includes.h); none given: SHADERCONF_INCLUDE_PATH.
+// (harness/compile/includes.h); none given: SHADERCONF_INCLUDE_PATH.
 void add_include_dir_option(CLI::App* cmd, std::vector<std::string>& dirs);
 std::vector<std::filesystem::path> as_paths(const std::vector<std::string>& dirs);
 

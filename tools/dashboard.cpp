@@ -1,14 +1,14 @@
-// shaderconf dashboard: the static HTML page of the run history (harness/dashboard.h).
+// shaderconf dashboard: the static HTML page of the run history (harness/report/dashboard.h).
 #include <cstdio>
 
-#include "harness/dashboard.h"
-#include "harness/error.h"
-#include "harness/history.h"
+#include "harness/report/dashboard.h"
+#include "harness/core/error.h"
+#include "harness/report/history.h"
 #include "tools/commands.h"
 
 namespace sc::tool {
 
-std::vector<Command> add_dashboard_commands(CLI::App& app) {
+Command add_dashboard_command(CLI::App& app) {
   struct Opts {
     std::string history, output, golden;
   };
@@ -18,7 +18,7 @@ std::vector<Command> add_dashboard_commands(CLI::App& app) {
   cmd->add_option("--history", o->history, "history database (default: SHADERCONF_HISTORY, then <build>/history.sqlite)")
       ->check(non_empty());
   cmd->add_option("--golden", o->golden, "golden images and heatmaps (default: this checkout's golden/)");
-  return {{cmd, [o]() -> int {
+  return {cmd, [o]() -> int {
              const auto path = history_path(o->history, default_history());
              if (path.empty()) throw Error("the history is off (SHADERCONF_HISTORY=off): give --history PATH");
              History h(path, History::Mode::read_only);  // never creates one
@@ -27,7 +27,7 @@ std::vector<Command> add_dashboard_commands(CLI::App& app) {
              const auto page = write_dashboard(h, o->output, opts);
              std::printf("dashboard: %s (%zu runs)\n", page.c_str(), h.runs().size());
              return 0;
-           }}};
+           }};
 }
 
 }  // namespace sc::tool

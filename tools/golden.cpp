@@ -5,8 +5,8 @@
 #include <cstdio>
 #include <cstring>
 
-#include "harness/error.h"
-#include "harness/golden/golden.h"
+#include "harness/core/error.h"
+#include "imaging/golden.h"
 
 int main(int argc, char** argv) {
   CLI::App app{"shaderconf-golden: render the golden images (lobes and ULP-error heatmaps)"};

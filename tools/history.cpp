@@ -1,9 +1,9 @@
-// shaderconf history import | list: the run history (harness/history.h).
+// shaderconf history import | list: the run history (harness/report/history.h).
 #include <cstdio>
 
-#include "harness/error.h"
-#include "harness/history.h"
-#include "harness/schema.h"
+#include "harness/core/error.h"
+#include "harness/report/history.h"
+#include "harness/report/schema.h"
 #include "tools/commands.h"
 
 namespace sc::tool {

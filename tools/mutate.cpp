@@ -1,5 +1,5 @@
 // shaderconf mutate: the suite's power, measured by the suite itself. Small wrong changes of
-// every function body of the library (harness/mutate.h) are applied one at a time to a scratch
+// every function body of the library (harness/mutate/mutate.h) are applied one at a time to a scratch
 // copy of it, and each is judged by the functions under test that can observe it (the mutated
 // function and every function under test whose kernel reaches it through calls), in one
 // process on one device. A mutant is
@@ -24,15 +24,15 @@
 #include <set>
 #include <sstream>
 
-#include "harness/affected.h"
-#include "harness/compiler.h"
-#include "harness/context.h"
-#include "harness/error.h"
-#include "harness/junit.h"
-#include "harness/mutate.h"
-#include "harness/registry.h"
-#include "harness/results.h"
-#include "harness/suite.h"
+#include "harness/report/affected.h"
+#include "harness/compile/compiler.h"
+#include "harness/vulkan/context.h"
+#include "harness/core/error.h"
+#include "harness/report/junit.h"
+#include "harness/mutate/mutate.h"
+#include "harness/registry/registry.h"
+#include "harness/report/results.h"
+#include "harness/run/suite_runner.h"
 #include "tools/commands.h"
 
 namespace sc::tool {
@@ -226,7 +226,7 @@ int run_mutate(const MutateOptions& o) {
     Context* ctx = &Context::shared({.device = o.device, .validation = o.validation, .robust_buffer_access = true});
     const DeviceInfo& d = ctx->info();
     send({"D", json{{"device", d.name}, {"driver_name", d.driver_name}, {"driver_info", d.driver_info},
-                    {"driver_version", d.driver_version}, {"driver_id", driver_id_name(d.driver_id)},
+                    {"driver_version", d.driver_version}, {"driver_id", d.driver_id},
                     {"api_version", d.api_version}}.dump()});
     Compiler compiler(scratch.library(), scratch.dir / "spirv-cache", as_paths(o.include_dirs));
     SuiteOptions options;
@@ -247,7 +247,7 @@ int run_mutate(const MutateOptions& o) {
       const FunctionResult r = runner->run(*f);
       ctx->take_validation_messages();
       if (!r.passed()) {
-        send({"B", f->name() + " (" + r.verdict + ")"});
+        send({"B", f->name() + " (" + std::string(to_string(r.verdict)) + ")"});
         judging.erase(f);
         renew_after_timeout();
         continue;
@@ -289,16 +289,16 @@ int run_mutate(const MutateOptions& o) {
             runner->options().timeout_s = limit[f];
             FunctionResult r = runner->run(*f);
             for (const auto& msg : ctx->take_validation_messages()) {
-              r.verdict = "error";
+              r.verdict = Verdict::error;
               r.error += "validation layer: " + msg + "\n";
             }
             renew_after_timeout();
             if (r.passed()) continue;
             out.outcome = "killed";
             out.by = f->name();
-            out.detail = r.verdict == "error" ? first_line(r.error)
+            out.detail = r.verdict == Verdict::error ? first_line(r.error)
                                               : std::to_string(r.judgement.failed) + " of " + std::to_string(r.judgement.values) +
-                                                    " values outside the allowed set (strict judge: " + r.strict_verdict + ")";
+                                                    " values outside the allowed set (strict judge: " + std::string(to_string(r.strict_verdict)) + ")";
             break;
           }
           if (out.outcome == "survived") {
@@ -484,7 +484,7 @@ int run_mutate(const MutateOptions& o) {
 
 }  // namespace
 
-std::vector<Command> add_mutate_commands(CLI::App& app) {
+Command add_mutate_command(CLI::App& app) {
   auto o = std::make_shared<MutateOptions>();
   o->filter = "*";
   auto* cmd = app.add_subcommand("mutate", "small wrong changes of every function body, each judged by the suite: its mutation score");
@@ -504,7 +504,7 @@ std::vector<Command> add_mutate_commands(CLI::App& app) {
   cmd->add_option("--min-score", o->min_score, "exit 1 when the score (percent) is below this floor")->check(CLI::Range(0.0, 100.0));
   cmd->add_option("--device", o->device, "Vulkan device: name substring or index (as `run`)");
   cmd->add_flag("--no-validation", [o](int64_t) { o->validation = false; }, "do not load the validation layer");
-  return {{cmd, [o]() -> int { return run_mutate(*o); }}};
+  return {cmd, [o]() -> int { return run_mutate(*o); }};
 }
 
 }  // namespace sc::tool

@@ -28,7 +28,7 @@ uint pcg_hash(uint v) {
 // (sobol_directions[dim * 32 + bit]), from Joe & Kuo's new-joe-kuo-6.21201 primitive
 // polynomials and initial direction numbers (Joe, Kuo 2008, "Constructing Sobol sequences
 // with better two-dimensional projections", SIAM J. Sci. Comput. 30). The renderer uploads
-// it once; shaderconf generates it with tools/gen_sobol from the table Boost ships.
+// it once; shaderconf generates it with tools/generators/gen_sobol from the table Boost ships.
 const uint SOBOL_DIMS = 128u;
 const uint SOBOL_BITS = 32u;
 layout(std430, set = 3, binding = 3) readonly buffer SobolDirections {

@@ -5,7 +5,7 @@
 // sc::Error, which the CLI turns into exit 2; any other exception escapes and aborts, and
 // AddressSanitizer and UndefinedBehaviorSanitizer (float-to-integer overflow included) report
 // the rest. Built and run by `tools/bootstrap fuzz` from tests/fuzz/corpus/ (real results
-// files and baselines, and wrong-shaped ones made by hand); it links harness/gate.cpp,
+// files and baselines, and wrong-shaped ones made by hand); it links harness/report/gate.cpp,
 // schema.cpp and drivers.cpp only: no Vulkan, no SQLite.
 #include <cstddef>
 #include <cstdint>
@@ -13,17 +13,10 @@
 
 #include <nlohmann/json.hpp>
 
-#include "harness/drivers.h"
-#include "harness/error.h"
-#include "harness/gate.h"
-#include "harness/schema.h"
-
-namespace sc {
-// The gate's Markdown links each function to its dashboard panel by this anchor. The real one
-// lives in harness/dashboard.cpp with the dashboard, which reads the history and the results
-// headers (Vulkan, SQLite); what the link says does not matter to the readers fuzzed here.
-std::string dashboard_anchor(const std::string& function_id) { return "fn-" + function_id; }
-}  // namespace sc
+#include "harness/report/drivers.h"
+#include "harness/core/error.h"
+#include "harness/report/gate.h"
+#include "harness/report/schema.h"
 
 namespace {
 

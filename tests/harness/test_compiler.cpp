@@ -4,8 +4,8 @@
 
 #include <fstream>
 
-#include "harness/compiler.h"
-#include "harness/error.h"
+#include "harness/compile/compiler.h"
+#include "harness/core/error.h"
 #include "tests/gpu_test.h"
 
 namespace sc::testing {

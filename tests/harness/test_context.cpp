@@ -4,8 +4,8 @@
 
 #include <cstdlib>
 
-#include "harness/error.h"
-#include "harness/kernel.h"
+#include "harness/core/error.h"
+#include "harness/vulkan/compute.h"
 #include "tests/gpu_test.h"
 
 namespace sc::testing {

@@ -1,8 +1,8 @@
-// harness/drivers.h: results files of two drivers side by side.
+// harness/report/drivers.h: results files of two drivers side by side.
 #include <gtest/gtest.h>
 
-#include "harness/drivers.h"
-#include "harness/error.h"
+#include "harness/report/drivers.h"
+#include "harness/core/error.h"
 
 namespace sc {
 namespace {

@@ -2,7 +2,7 @@
 // pixel centre, derivatives of a linear function are its slope, and inputs come from buffers.
 #include <gtest/gtest.h>
 
-#include "harness/fragment.h"
+#include "harness/vulkan/fragment.h"
 #include "tests/gpu_test.h"
 
 namespace sc::testing {

@@ -5,8 +5,8 @@
 
 #include <chrono>
 
-#include "harness/error.h"
-#include "harness/kernel.h"
+#include "harness/core/error.h"
+#include "harness/vulkan/compute.h"
 #include "tests/gpu_test.h"
 
 namespace sc::testing {

@@ -1,4 +1,4 @@
-// One include rule for compiler, cache key and `affected` (harness/includes.h): both include
+// One include rule for compiler, cache key and `affected` (harness/compile/includes.h): both include
 // forms, relative to the including file first, an include path, cycles named with their chain.
 // Each end-to-end test edits a file reached only through one form and sees the verdict change
 // with the SPIR-V cache on: before the one resolver, a file reached through `#include <...>`
@@ -11,11 +11,11 @@
 #include <stdexcept>
 #include <thread>
 
-#include "harness/affected.h"
-#include "harness/compiler.h"
-#include "harness/error.h"
-#include "harness/includes.h"
-#include "harness/kernel.h"
+#include "harness/report/affected.h"
+#include "harness/compile/compiler.h"
+#include "harness/core/error.h"
+#include "harness/compile/includes.h"
+#include "harness/vulkan/compute.h"
 #include "tests/gpu_test.h"
 #include "tests/tool_run.h"
 
@@ -101,7 +101,7 @@ TEST_P(IncludeFormChangesTheVerdict, WithTheCacheOn) {
                                                      : std::string("common/constants.glsl");
     EXPECT_TRUE(contains(names, expected)) << form.name << ": the include graph misses " << expected;
     const FunctionResult r = run_function(f, c);
-    ASSERT_EQ(r.verdict, "pass") << r.report(f);
+    ASSERT_EQ(r.verdict, Verdict::pass) << r.report(f);
     // `affected` follows the same graph: a change of constants.glsl selects D_GGX.
     std::vector<ChangedPath> changed{{ChangedPath::library, expected, {}, fs::weakly_canonical(constants).generic_string()}};
     EXPECT_TRUE(contains(affected_by(include_graph(c, {&f}), changed).ids, "D_GGX")) << form.name;
@@ -114,7 +114,7 @@ TEST_P(IncludeFormChangesTheVerdict, WithTheCacheOn) {
   Compiler c(lib.root(), cache.path(), include_dirs);
   const FunctionResult r = run_function(f, c);
   EXPECT_EQ(c.stats().cache_hits, 0u) << form.name << ": the kernel came from the cache after its include changed";
-  EXPECT_EQ(r.verdict, "fail") << form.name << ": PI = 3 in constants.glsl passed\n" << r.report(f);
+  EXPECT_EQ(r.verdict, Verdict::fail) << form.name << ": PI = 3 in constants.glsl passed\n" << r.report(f);
 }
 
 INSTANTIATE_TEST_SUITE_P(
@@ -227,6 +227,31 @@ TEST(AffectedCompanions, ASuiteFileNamedAfterALibraryFileDeclaresOnlyItsFunction
   EXPECT_FALSE(contains(a.ids, "interpolate_hit"));
 }
 
+// The tree mirrors the library (README, "Layout"): every file of suite/ and every port of
+// reference/common and reference/rt is named after a library file that has functions under
+// test, and every such library file has both. A file named after nothing (the old
+// suite/shadow_maps.cpp) is a companion `affected` maps to no function.
+TEST(AffectedCompanions, EverySuiteFileAndPortIsNamedAfterALibraryFile) {
+  std::set<std::string> library;  // "common/brdf"
+  for (const auto& f : Registry::global().functions()) library.insert((fs::path(f.file).parent_path() / fs::path(f.file).stem()).string());
+  const fs::path root(SHADERCONF_SOURCE_DIR);
+  std::set<std::string> suite_stems, ports;
+  for (const auto& e : fs::directory_iterator(root / "suite"))
+    if (e.path().extension() == ".cpp") suite_stems.insert(e.path().stem().string());
+  for (const char* dir : {"common", "rt"})
+    for (const auto& e : fs::directory_iterator(root / "reference" / dir)) ports.insert(std::string(dir) + "/" + e.path().stem().string());
+  for (const auto& s : suite_stems)
+    EXPECT_TRUE(std::any_of(library.begin(), library.end(), [&](const std::string& l) { return fs::path(l).filename() == s; }))
+        << "suite/" << s << ".cpp is named after no library file with functions under test";
+  for (const auto& l : library) {
+    EXPECT_TRUE(suite_stems.count(fs::path(l).filename().string())) << l << ".glsl has no suite/" << fs::path(l).filename().string() << ".cpp";
+    EXPECT_TRUE(ports.count(l)) << l << ".glsl has no port reference/" << l << ".h";
+  }
+  for (const auto& p : ports)
+    EXPECT_TRUE(fs::exists(root / "glsl" / (p + ".glsl")))
+        << "reference/" << p << ".h is named after no file of glsl/";
+}
+
 class SuiteErrors : public GpuTest {};
 
 // An exception from a judge thread other than sc::Error ended the process; now it is this
@@ -238,7 +263,7 @@ TEST_F(SuiteErrors, AnExceptionInAJudgeThreadIsTheFunctionsError) {
     if (first > 0) throw std::out_of_range("a judge read past its table");
   };
   const FunctionResult r = runner.run(f, f.domain(), throwing);
-  EXPECT_EQ(r.verdict, "error");
+  EXPECT_EQ(r.verdict, Verdict::error);
   EXPECT_NE(r.error.find("a judge read past its table"), std::string::npos) << r.error;
 }
 
@@ -250,7 +275,7 @@ TEST_F(SuiteErrors, ARemovedFunctionNamesItsLibraryFile) {
   Compiler c(lib.root(), "off");
   const FunctionUnderTest& f = function("D_GGX");
   const FunctionResult r = run_function(f, c);
-  EXPECT_EQ(r.verdict, "error");
+  EXPECT_EQ(r.verdict, Verdict::error);
   EXPECT_NE(r.error.find("D_GGX is not defined by common/brdf.glsl in the library root"), std::string::npos) << r.error;
 }
 

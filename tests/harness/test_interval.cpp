@@ -9,8 +9,8 @@
 #include <random>
 #include <vector>
 
-#include "reference/brdf.h"
-#include "reference/interval.h"
+#include "reference/common/brdf.h"
+#include "reference/numerics/interval.h"
 
 namespace sc {
 namespace {

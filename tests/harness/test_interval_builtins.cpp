@@ -1,5 +1,5 @@
 // The interval built-ins of normal, noise, transform and the path-tracing sampling
-// (reference/interval.h): each precision.md rule on hand-worked cases, and a property test
+// (reference/numerics/interval.h): each precision.md rule on hand-worked cases, and a property test
 // that the exact value and float evaluations in several orders lie inside the allowed set
 // while values just beyond a rule's bound lie outside it.
 #include <gtest/gtest.h>
@@ -8,7 +8,7 @@
 #include <limits>
 #include <random>
 
-#include "reference/math.h"
+#include "reference/numerics/math.h"
 
 namespace sc {
 namespace {

@@ -1,4 +1,4 @@
-// IntervalLanes (reference/interval_lanes.h) against the scalar Interval it mirrors. Every lane
+// IntervalLanes (reference/numerics/interval_lanes.h) against the scalar Interval it mirrors. Every lane
 // it does not hand back as slow must hold the scalar Interval's fields bit for bit, on every
 // sample of the BRDF domains and on inputs chosen to leave the fast path (zeros, denormals,
 // infinities, NaN, negatives, huge values); and the judge on lanes (judge_lanes) must reach
@@ -13,11 +13,11 @@
 #include <string>
 #include <vector>
 
-#include "harness/judge.h"
-#include "harness/judge_lanes.h"
-#include "harness/registry.h"
-#include "reference/brdf.h"
-#include "reference/interval_lanes.h"
+#include "harness/judge/judge.h"
+#include "harness/judge/judge_lanes.h"
+#include "harness/registry/registry.h"
+#include "reference/common/brdf.h"
+#include "reference/numerics/interval_lanes.h"
 
 namespace sc {
 namespace {

@@ -2,8 +2,8 @@
 // a multiple of the workgroup, and grids larger than one dimension of workgroups allows.
 #include <gtest/gtest.h>
 
-#include "harness/error.h"
-#include "harness/kernel.h"
+#include "harness/core/error.h"
+#include "harness/vulkan/compute.h"
 #include "tests/gpu_test.h"
 
 namespace sc::testing {

@@ -1,4 +1,4 @@
-// Mutation testing (harness/mutate.h, tools/mutate.cpp): the mutants each operator makes of a
+// Mutation testing (harness/mutate/mutate.h, tools/mutate.cpp): the mutants each operator makes of a
 // known body, function bodies and calls found in real library text, and end to end through the
 // tool: a seeded sample of the library's mutants scores at least its committed floor, a
 // deliberately weakened judge lowers the score, and equivalence is recognised.
@@ -6,8 +6,8 @@
 
 #include <algorithm>
 
-#include "harness/mutate.h"
-#include "harness/registry.h"
+#include "harness/mutate/mutate.h"
+#include "harness/registry/registry.h"
 #include "tests/tool_run.h"
 
 #include <nlohmann/json.hpp>

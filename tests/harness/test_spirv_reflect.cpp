@@ -1,4 +1,4 @@
-// The SPIR-V decoration reader (harness/spirv_reflect.h), without a device: on a module
+// The SPIR-V decoration reader (harness/compile/spirv_reflect.h), without a device: on a module
 // assembled word by word here (so the test does not depend on what glslang emits), on
 // modules glslang compiled from known std140 / std430 layouts, on malformed input, and the
 // contract comparison's messages.
@@ -6,9 +6,10 @@
 
 #include <cstring>
 
-#include "harness/compiler.h"
-#include "harness/error.h"
-#include "harness/spirv_reflect.h"
+#include "harness/compile/compiler.h"
+#include "harness/core/error.h"
+#include "harness/compile/spirv_reflect.h"
+#include "harness/core/warnings.h"
 
 namespace sc::testing {
 namespace {
@@ -23,11 +24,13 @@ struct Assembler {
     words.push_back(uint32_t(operands.size() + 1) << 16 | opcode);
     words.insert(words.end(), operands.begin(), operands.end());
   }
+  SC_GCC12_FALSE_POSITIVES_BEGIN
   static std::vector<uint32_t> str(const std::string& s) {
     std::vector<uint32_t> w((s.size() + 4) / 4, 0);  // always room for the NUL
     std::memcpy(w.data(), s.data(), s.size());
     return w;
   }
+  SC_GCC12_FALSE_POSITIVES_END
   void op_str(uint32_t opcode, std::vector<uint32_t> operands, const std::string& s) {
     const auto w = str(s);
     operands.insert(operands.end(), w.begin(), w.end());

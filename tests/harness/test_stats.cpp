@@ -5,9 +5,9 @@
 #include <cmath>
 #include <limits>
 
-#include "harness/judge.h"
-#include "harness/stats.h"
-#include "harness/ulp.h"
+#include "harness/judge/judge.h"
+#include "harness/judge/stats.h"
+#include "reference/numerics/ulp.h"
 
 namespace sc {
 namespace {

@@ -1,14 +1,14 @@
-// Images and samplers on the GPU against reference/sampling.h: nearest fetches are exact,
+// Images and samplers on the GPU against reference/texture/sampling.h: nearest fetches are exact,
 // linear filtering and hardware depth comparison (PCF) lie in the range the rules allow.
 #include <gtest/gtest.h>
 
 #include <cstring>
 
-#include "harness/judge.h"
-#include "harness/kernel.h"
-#include "harness/texture.h"
-#include "reference/bc5.h"
-#include "reference/sampling.h"
+#include "harness/judge/judge.h"
+#include "harness/vulkan/compute.h"
+#include "harness/vulkan/image.h"
+#include "reference/texture/bc5.h"
+#include "reference/texture/sampling.h"
 #include "tests/gpu_test.h"
 
 namespace sc::testing {
@@ -90,7 +90,7 @@ TEST_F(Texture, HardwarePcfLiesInTheAllowedRange) {
   EXPECT_EQ(bad, 0u) << bad << " of " << r.size() << " lookups outside the allowed range";
 }
 
-// The filter weights on the 2^-b grid (reference/sampling.h, weighted_range), by hand: one
+// The filter weights on the 2^-b grid (reference/texture/sampling.h, weighted_range), by hand: one
 // passing texel of exact weight 3.40/256 may weigh 3/256 or 4/256 (NVIDIA returns 3/256); a
 // fully passing or fully failing footprint stays exactly 1 or 0, since the weights sum to 1;
 // weights already on the grid leave no freedom.
@@ -142,7 +142,7 @@ namespace {
 
 // BC5 blocks of random endpoints and codes (both endpoint orders, so both BC4 modes), sampled
 // with nearest filtering at every texel centre, against the C++ decoder of the same blocks,
-// within the decode freedom of reference/bc5.h (one code; two on lavapipe, an open finding).
+// within the decode freedom of reference/texture/bc5.h (one code; two on lavapipe, an open finding).
 TEST_F(Texture, Bc5DecodesAsTheDataFormatSpecificationSays) {
   const int w = 64, h = 64, bw = w / 4, bh = h / 4;
   std::vector<uint8_t> blocks(size_t(bw) * bh * 16);

@@ -1,0 +1,208 @@
+#include "harness/judge/judge.h"
+
+#include <algorithm>
+#include <exception>
+#include <thread>
+#include <vector>
+#include <cinttypes>
+#include <cstdio>
+#include <sstream>
+
+namespace sc {
+
+namespace {
+
+bool finite(float x) { return std::isfinite(x); }
+
+// ULP steps from x to the nearest float of [first, last]; 0 when inside.
+uint64_t outside(float x, const AllowedFloats& a) {
+  if (x < a.first) return ulp_distance(x, a.first);
+  if (x > a.last) return ulp_distance(x, a.last);
+  return 0;
+}
+
+std::string num(double x) {
+  char buf[48];
+  std::snprintf(buf, sizeof buf, "%.9g", x);
+  return buf;
+}
+
+}  // namespace
+
+std::string hex(float x) {
+  char buf[16];
+  std::snprintf(buf, sizeof buf, "0x%08" PRIx32, std::bit_cast<uint32_t>(x));
+  return buf;
+}
+
+void Judgement::add_stat(uint64_t sample, int component, const float* inputs, int n_inputs,
+                         float gpu, double reference) {
+  const float ref = nearest_float(reference);
+  if (std::isnan(gpu) || std::isnan(ref)) {
+    if (std::isnan(gpu) && std::isnan(ref)) stats.add_finite(0);
+    else stats.add_nonfinite_mismatch();
+    return;
+  }
+  if (std::isinf(gpu) || std::isinf(ref)) {
+    if (gpu == ref) stats.add_finite(0);
+    else stats.add_nonfinite_mismatch();
+    return;
+  }
+  uint64_t d;
+  if (abs_floor > 0 && std::fabs(reference) < abs_floor)
+    d = uint64_t(std::ceil(std::fabs(double(gpu) - reference) / ulp_of(abs_floor)));
+  else
+    d = ulp_distance(gpu, ref);
+  stats.add_finite(d);
+  if (d == 0 || (largest.size() == kKeepWorst && d <= largest.back().ulps_from_reference)) return;
+  SampleFailure f;
+  f.sample = sample;
+  f.component = component;
+  f.inputs.assign(inputs, inputs + n_inputs);
+  f.gpu = gpu;
+  f.reference = reference;
+  f.ulps_from_reference = d;
+  keep(largest, std::move(f), false);
+}
+
+void Judgement::add_width(const AllowedFloats& allowed) {
+  ++width_values;
+  if (allowed_log) allowed_log->push_back(allowed);
+  if (!allowed.any && finite(allowed.first) && finite(allowed.last))
+    width.add_finite(ulp_distance(allowed.first, allowed.last));
+}
+
+void Judgement::record(uint64_t sample, int component, const float* inputs, int n_inputs,
+                       float gpu, double reference, const AllowedFloats& allowed) {
+  ++values;
+  if (allowed.any) {
+    ++unconstrained;
+    return;
+  }
+  add_stat(sample, component, inputs, n_inputs, gpu, reference);
+  {
+    const float ref = nearest_float(reference);
+    if (finite(gpu) && finite(ref) && finite(allowed.first) && finite(allowed.last)) {
+      const uint64_t d = ulp_distance(gpu, ref);
+      const uint64_t edge = gpu >= ref ? (allowed.last > ref ? ulp_distance(ref, allowed.last) : 0)
+                                       : (allowed.first < ref ? ulp_distance(ref, allowed.first) : 0);
+      usage.add_finite(d == 0 ? 0 : edge == 0 ? 1000 : std::min<uint64_t>(1000, (100 * d + edge - 1) / edge));
+    }
+  }
+  bool ok;
+  uint64_t out_by;
+  if (std::isnan(gpu)) {
+    ok = false;  // NaN is allowed only where the set says so (allowed.any)
+    out_by = UINT64_MAX;
+  } else {
+    ok = gpu >= allowed.first && gpu <= allowed.last;
+    out_by = ok ? 0 : (std::isinf(gpu) ? UINT64_MAX : outside(gpu, allowed));
+  }
+  if (ok) return;
+  ++failed;
+  if (out_by == UINT64_MAX) ++failed_nonfinite;
+  // A failing function fails on most of its samples: build the record only for one that
+  // enters the list (the same order as keep()'s: farther outside first, then earlier).
+  if (worst.size() == kKeepWorst) {
+    const SampleFailure& last = worst.back();
+    if (out_by < last.ulps_outside) return;
+    if (out_by == last.ulps_outside &&
+        !(sample < last.sample || (sample == last.sample && component < last.component)))
+      return;
+  }
+  SampleFailure f;
+  f.sample = sample;
+  f.component = component;
+  f.inputs.assign(inputs, inputs + n_inputs);
+  f.gpu = gpu;
+  f.reference = reference;
+  f.allowed = allowed;
+  const float ref = nearest_float(reference);
+  f.ulps_from_reference = (finite(gpu) && finite(ref)) ? ulp_distance(gpu, ref) : UINT64_MAX;
+  f.ulps_outside = out_by;
+  keep(worst, std::move(f), true);
+}
+
+void Judgement::keep(std::vector<SampleFailure>& list, SampleFailure f, bool by_outside) {
+  // Keep the farthest; ties keep the earliest sample, so output is deterministic.
+  auto worse = [by_outside](const SampleFailure& a, const SampleFailure& b) {
+    const uint64_t ka = by_outside ? a.ulps_outside : a.ulps_from_reference;
+    const uint64_t kb = by_outside ? b.ulps_outside : b.ulps_from_reference;
+    if (ka != kb) return ka > kb;
+    return a.sample < b.sample || (a.sample == b.sample && a.component < b.component);
+  };
+  if (list.size() == kKeepWorst && !worse(f, list.back())) return;
+  list.insert(std::upper_bound(list.begin(), list.end(), f, worse), std::move(f));
+  if (list.size() > kKeepWorst) list.pop_back();
+}
+
+void Judgement::merge(const Judgement& o) {
+  stats.merge(o.stats);
+  width.merge(o.width);
+  usage.merge(o.usage);
+  values += o.values;
+  failed += o.failed;
+  failed_nonfinite += o.failed_nonfinite;
+  unconstrained += o.unconstrained;
+  width_values += o.width_values;
+  for (const auto& f : o.worst) keep(worst, f, true);
+  for (const auto& f : o.largest) keep(largest, f, false);
+}
+
+std::string describe_failure(const std::string& function, const std::vector<std::string>& params,
+                             const SampleFailure& f) {
+  std::ostringstream s;
+  s << function << "(";
+  for (size_t i = 0; i < f.inputs.size(); ++i) {
+    if (i) s << ", ";
+    if (i < params.size()) s << params[i] << "=";
+    s << hex(f.inputs[i]) << " (" << num(f.inputs[i]) << ")";
+  }
+  s << ")";
+  if (f.component || params.size() < f.inputs.size()) s << "[" << f.component << "]";
+  s << "\n      GPU " << hex(f.gpu) << " (" << num(f.gpu) << "), reference " << num(f.reference)
+    << " (" << hex(nearest_float(f.reference)) << "), allowed [" << num(f.allowed.first) << ", "
+    << num(f.allowed.last) << "] ([" << hex(f.allowed.first) << ", " << hex(f.allowed.last)
+    << "])\n      ";
+  if (f.ulps_from_reference == UINT64_MAX) s << "non-finite result";
+  else s << f.ulps_from_reference << " ULP from the reference, " << f.ulps_outside
+         << " ULP outside the allowed set";
+  return s.str();
+}
+
+// Judges samples [first, first + count) on every core: the device is idle while the CPU
+// judges (the next chunk's dispatch takes a few ms, the judge of this one far longer), so
+// the judge would otherwise leave a core unused. Each thread fills its own Judgement; they
+// are merged in sample order, so the result does not depend on the thread count.
+void judge_parallel(const JudgeFn& judge, const float* in, const float* out, int win, int wout,
+                    uint64_t first, uint64_t count, Judgement& into) {
+  static const unsigned threads = std::max(1u, std::min(8u, std::thread::hardware_concurrency()));
+  if (threads == 1 || count < 4096) {
+    judge(in + first * uint64_t(win), out + first * uint64_t(wout), first, size_t(count), into);
+    return;
+  }
+  std::vector<Judgement> parts(threads);
+  for (auto& part : parts) part.abs_floor = into.abs_floor;
+  std::vector<std::thread> pool;
+  // An exception escaping a std::thread ends the process: each thread keeps its own, and the
+  // first is rethrown here, on the caller's thread, after every thread is joined.
+  std::vector<std::exception_ptr> errors(threads);
+  const uint64_t per = (count + threads - 1) / threads;
+  for (unsigned t = 0; t < threads; ++t) {
+    const uint64_t a = first + t * per, b = std::min(first + count, a + per);
+    if (a >= b) break;
+    pool.emplace_back([&, t, a, b] {
+      try {
+        judge(in + a * uint64_t(win), out + a * uint64_t(wout), a, size_t(b - a), parts[t]);
+      } catch (...) {
+        errors[t] = std::current_exception();
+      }
+    });
+  }
+  for (auto& th : pool) th.join();
+  for (const auto& e : errors)
+    if (e) std::rethrow_exception(e);
+  for (const auto& part : parts) into.merge(part);
+}
+
+}  // namespace sc

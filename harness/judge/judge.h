@@ -1,0 +1,316 @@
+// Verdicts per value, independent of Vulkan.
+//
+// For every input the reference runs twice: in double (the value the ULP statistics are taken
+// from) and on the Interval scalar (the set of results a conformant driver may return, see
+// reference/numerics/interval.h). A GPU value passes when it lies in that set; NaN or infinity passes
+// only where the set allows it. The statistics of the distance from the double value are kept
+// for every value whatever the verdict.
+#pragma once
+
+#include <algorithm>
+#include <array>
+#include <cstdint>
+#include <cmath>
+#include <functional>
+#include <string>
+#include <vector>
+
+#include <glm/glm.hpp>
+
+#include "harness/judge/stats.h"
+#include "reference/numerics/ulp.h"
+#include "reference/numerics/interval.h"
+#include "reference/numerics/strict.h"
+
+namespace sc {
+
+// The inputs of one sample, without an allocation (kept for the worst values, which change
+// often while a run's errors grow).
+struct InputValues {
+  static constexpr int kMax = 16;
+  std::array<float, kMax> v{};
+  int n = 0;
+  void assign(const float* first, const float* last) {
+    n = int(std::min<std::ptrdiff_t>(last - first, kMax));
+    std::copy(first, first + n, v.begin());
+  }
+  size_t size() const { return size_t(n); }
+  float operator[](size_t i) const { return v[i]; }
+};
+
+struct SampleFailure {
+  uint64_t sample = 0;   // index into the domain
+  int component = 0;     // of a vector result
+  InputValues inputs;
+  float gpu = 0;
+  double reference = 0;  // the double value
+  AllowedFloats allowed{};
+  uint64_t ulps_from_reference = 0;  // UINT64_MAX when either side is not finite
+  uint64_t ulps_outside = 0;         // from the nearest allowed float; UINT64_MAX: non-finite
+};
+
+class Judgement {
+ public:
+  static constexpr size_t kKeepWorst = 8;
+  // The allowed set's width is measured on every kWidthStride-th sample (all of its values),
+  // a systematic subsample that is not biased towards the values that needed the interval.
+  static constexpr uint64_t kWidthStride = 16;
+
+  // A GPU value equal to the reference rounded to nearest: always inside the allowed set,
+  // which contains the exact value and so both floats around it; needs no interval.
+  void record_exact() {
+    ++values;
+    stats.add_finite(0);
+    usage.add_finite(0);
+  }
+  // A GPU value against the reference value and its allowed set: statistics and verdict.
+  // Values whose allowed set is everything (the rules promise nothing there) are counted in
+  // `unconstrained` and kept out of the ULP statistics, which would only measure noise.
+  void record(uint64_t sample, int component, const float* inputs, int n_inputs, float gpu,
+              double reference, const AllowedFloats& allowed);
+  void add_width(const AllowedFloats& allowed);
+  // record() with the width of every kWidthStride-th recorded value measured, for judges
+  // that record values one by one rather than over a domain's samples.
+  void record_sampling_width(uint64_t sample, int component, const float* inputs, int n_inputs, float gpu,
+                             double reference, const AllowedFloats& allowed) {
+    if (values % kWidthStride == 0) add_width(allowed);
+    record(sample, component, inputs, n_inputs, gpu, reference, allowed);
+  }
+  // Statistics only, no verdict (for stats_only judges).
+  void record_stat(uint64_t sample, int component, const float* inputs, int n_inputs, float gpu,
+                   double reference) {
+    ++values;
+    add_stat(sample, component, inputs, n_inputs, gpu, reference);
+  }
+
+  void merge(const Judgement& o);
+
+  // Absolute-error mode: where |reference| < abs_floor the distance is counted in ulp(abs_floor)
+  // instead of the reference's own ulp. For components of unit vectors and quantities in
+  // [0, 1] the error that matters is absolute: a normal's x of 1e-30 against 0 is not
+  // "1e9 ULP" off. 0: plain ULP everywhere.
+  double abs_floor = 0;
+  // Optional: every allowed set given to add_width, in order (one per component of a sample
+  // when the judge measures its width). The golden images take per-component tolerances from
+  // it, judging one sample at a time.
+  std::vector<AllowedFloats>* allowed_log = nullptr;
+  ErrorStats stats;        // distance from the reference, every constrained value
+  ErrorStats width;        // ULP width of finite allowed sets, on the width subsample
+  // How much of the allowed set the driver used, in percent: the GPU value's distance from
+  // the reference over the distance from the reference to the set's edge on the same side
+  // (above 100: outside).
+  ErrorStats usage;
+  uint64_t values = 0, failed = 0, failed_nonfinite = 0;
+  uint64_t unconstrained = 0;        // values whose allowed set is everything
+  uint64_t width_values = 0;         // values in the width subsample
+  std::vector<SampleFailure> worst;    // failures, the farthest outside first
+  std::vector<SampleFailure> largest;  // all values, the farthest from the reference first
+
+  bool passed() const { return failed == 0; }
+
+ private:
+  static void keep(std::vector<SampleFailure>& list, SampleFailure f, bool by_outside);
+  void add_stat(uint64_t sample, int component, const float* inputs, int n_inputs, float gpu,
+                double reference);
+};
+
+// "D_GGX(NdotH=0x3f7ff000 (0.999756), roughness=...)" and the rest of a failure, as lines.
+std::string describe_failure(const std::string& function, const std::vector<std::string>& params,
+                             const SampleFailure& f);
+std::string hex(float x);  // "0x3f800000"
+
+// Type-erased judge of a chunk: inputs (n * width floats), GPU outputs (n * components).
+using JudgeFn = std::function<void(const float* in, const float* gpu, uint64_t first, size_t n,
+                                   Judgement& out)>;
+// The double reference alone for one sample, for tools that only need values.
+using ValueFn = std::function<void(const float* in, double* out)>;
+
+
+namespace detail {
+
+template <class T, int W>
+auto make_arg(const float* x) {
+  if constexpr (W == 1) return T(double(x[0]));
+  else {
+    glm::vec<W, T, glm::defaultp> v;
+    for (int i = 0; i < W; ++i) v[i] = T(double(x[i]));
+    return v;
+  }
+}
+
+template <class T, class R>
+constexpr int result_width_of() {
+  if constexpr (std::is_same_v<std::remove_cvref_t<R>, T>) return 1;
+  else return std::remove_cvref_t<R>::length();
+}
+
+template <class R, class T>
+void store(const R& r, T* out) {
+  if constexpr (std::is_same_v<R, T>) out[0] = r;
+  else
+    for (int i = 0; i < R::length(); ++i) out[i] = r[i];
+}
+
+template <int... W>
+constexpr std::array<int, sizeof...(W)> offsets_of() {
+  std::array<int, sizeof...(W)> w{W...}, o{};
+  int acc = 0;
+  for (size_t k = 0; k < w.size(); ++k) {
+    o[k] = acc;
+    acc += w[k];
+  }
+  return o;
+}
+
+template <class T, int... W, class F, size_t... I>
+auto call(const F& f, const float* x, std::index_sequence<I...>) {
+  constexpr auto offsets = offsets_of<W...>();
+  return f(make_arg<T, W>(x + offsets[I])...);
+}
+
+// The same, with the whole port inlined into this call (its interval operations are inlined
+// into the port already). An Interval that crosses a call boundary by value is copied with
+// 16-byte loads of fields just written with narrower stores, which the CPU cannot forward:
+// D_GGX on Interval cost 86 ns per sample called, 43 ns inlined (bench_shaderconf).
+template <class T, int... W, class F, size_t... I>
+[[gnu::flatten]] auto call_inlined(const F& f, const float* x, std::index_sequence<I...> s) {
+  return call<T, W...>(f, x, s);
+}
+
+}  // namespace detail
+
+// The scalar the reference value is computed in. The formulas cancel: D_GGX's
+// NdotH^2 (a2 - 1) + 1 at NdotH = 1 loses all of a2 < 2^-53 in double, and the "reference"
+// would then be off by a factor of 3 at roughness 1e-4. x87 extended precision (64-bit
+// significand) pushes that limit to a2 < 2^-64, below which the rules leave the result
+// unconstrained anyway (d may round to 0 in float).
+using Real = long double;
+
+namespace detail {
+// The judge of judge_with and judge_lanes (harness/judge/judge_lanes.h): per sample the reference
+// value; a GPU value equal to it rounded to nearest needs no interval (unless the sample is
+// in the width subsample); the others are handed to `intervals`, which evaluates their
+// intervals and passes them to `verdict(sample index, reference values, intervals)` in sample
+// order.
+template <int... W, class F, class Intervals>
+JudgeFn judge_by(F f, Intervals intervals) {
+  return [f, intervals](const float* in, const float* gpu, uint64_t first, size_t n, Judgement& J) {
+    constexpr int width = (W + ...);
+    using Seq = std::make_index_sequence<sizeof...(W)>;
+    using RD = decltype(detail::call<Real, W...>(f, in, Seq{}));
+    constexpr int nout = detail::result_width_of<Real, RD>();
+    auto reference = [&](size_t i, Real* ref) { detail::store(detail::call<Real, W...>(f, in + i * width, Seq{}), ref); };
+    auto verdict = [&](size_t i, const Real* ref, const Interval* ivs) {
+      const bool measure_width = (first + i) % Judgement::kWidthStride == 0;
+      for (int c = 0; c < nout; ++c) {
+        const AllowedFloats allowed = allowed_floats(ivs[c]);
+        if (measure_width) J.add_width(allowed);
+        J.record(first + i, c, in + i * width, width, gpu[i * nout + c], double(ref[c]), allowed);
+      }
+    };
+    auto needs_interval = [&](size_t i, const Real* ref) {
+      bool exact = true;
+      for (int c = 0; c < nout; ++c) {
+        const float g = gpu[i * nout + c];
+        exact &= std::isfinite(g) && g == nearest_float(double(ref[c]));
+      }
+      if (exact && (first + i) % Judgement::kWidthStride != 0) {
+        for (int c = 0; c < nout; ++c) J.record_exact();
+        return false;
+      }
+      return true;
+    };
+    intervals.template run<nout>(f, in, width, n, reference, needs_interval, verdict);
+  };
+}
+
+// One sample at a time on the scalar Interval.
+template <int... W>
+struct ScalarIntervals {
+  template <int nout, class F, class Ref, class Needs, class Verdict>
+  void run(const F& f, const float* in, int width, size_t n, Ref reference, Needs needs, Verdict verdict) const {
+    for (size_t i = 0; i < n; ++i) {
+      Real ref[nout];
+      reference(i, ref);
+      if (!needs(i, ref)) continue;
+      Interval ivs[nout];
+      store(call_inlined<Interval, W...>(f, in + i * width, std::make_index_sequence<sizeof...(W)>{}), ivs);
+      verdict(i, ref, ivs);
+    }
+  }
+};
+
+}  // namespace detail
+
+// Builds the judge of a function from one generic reference lambda; W... are the widths of
+// its parameters (1 for float, 3 for vec3). The lambda is instantiated for Real (the
+// reference value) and for Interval (the allowed set), so the port is written once.
+template <int... W, class F>
+JudgeFn judge_with(F f) {
+  return detail::judge_by<W...>(f, detail::ScalarIntervals<W...>{});
+}
+
+// The statistics alone, without verdicts: the reference value and the ULP distance of every
+// value. The pipeline of the foundation issue (upload, dispatch, readback, reference,
+// compare), kept for the benchmark that compares it with the dispatch alone.
+template <int... W, class F>
+JudgeFn stats_only(F f) {
+  return [f](const float* in, const float* gpu, uint64_t first, size_t n, Judgement& J) {
+    constexpr int width = (W + ...);
+    using Seq = std::make_index_sequence<sizeof...(W)>;
+    using RD = decltype(detail::call<Real, W...>(f, in, Seq{}));
+    constexpr int nout = detail::result_width_of<Real, RD>();
+    for (size_t i = 0; i < n; ++i) {
+      const float* x = in + i * width;
+      Real ref[nout];
+      detail::store(detail::call<Real, W...>(f, x, Seq{}), ref);
+      for (int c = 0; c < nout; ++c) {
+        const float g = gpu[i * nout + c];
+        if (g == nearest_float(double(ref[c])) && std::isfinite(g)) J.record_exact();
+        else J.record_stat(first + i, c, x, width, g, double(ref[c]));
+      }
+    }
+  };
+}
+
+// The strict judge (lavapipe only): the float port in the written order against a kernel
+// built with SignedZeroInfNanPreserve; see reference/numerics/strict.h.
+template <int... W, class F>
+JudgeFn strict_with(F f) {
+  return [f](const float* in, const float* gpu, uint64_t first, size_t n, Judgement& J) {
+    constexpr int width = (W + ...);
+    using Seq = std::make_index_sequence<sizeof...(W)>;
+    using RS = decltype(detail::call<StrictFloat, W...>(f, in, Seq{}));
+    constexpr int nout = detail::result_width_of<StrictFloat, RS>();
+    for (size_t i = 0; i < n; ++i) {
+      const float* x = in + i * width;
+      StrictFloat mirror[nout];
+      detail::store(detail::call<StrictFloat, W...>(f, x, Seq{}), mirror);
+      for (int c = 0; c < nout; ++c) {
+        const float g = gpu[i * nout + c];
+        if (strict_allows(mirror[c], g)) J.record_exact();
+        else J.record(first + i, c, x, width, g, double(mirror[c].lo),
+                      AllowedFloats{mirror[c].lo, mirror[c].hi, false});
+      }
+    }
+  };
+}
+
+template <int... W, class F>
+ValueFn values_of(F f) {
+  return [f](const float* in, double* out) {
+    using Seq = std::make_index_sequence<sizeof...(W)>;
+    const auto r = detail::call<Real, W...>(f, in, Seq{});
+    Real tmp[detail::result_width_of<Real, decltype(r)>()];
+    detail::store(r, tmp);
+    for (int c = 0; c < detail::result_width_of<Real, decltype(r)>(); ++c) out[c] = double(tmp[c]);
+  };
+}
+
+// Judges samples [first, first + count) of a chunk on up to 8 cores (in: `win` floats per
+// sample, out: `wout`), merged in sample order into `into`: the result does not depend on the
+// thread count. The ray-tracing tests judge their readback with it too.
+void judge_parallel(const JudgeFn& judge, const float* in, const float* out, int win, int wout,
+                    uint64_t first, uint64_t count, Judgement& into);
+
+}  // namespace sc

@@ -1,0 +1,93 @@
+#include "harness/registry/registry.h"
+
+#include <fnmatch.h>
+
+#include <algorithm>
+#include <sstream>
+
+#include "harness/core/error.h"
+
+namespace sc {
+
+int FunctionUnderTest::input_width() const {
+  int w = 0;
+  for (const auto& p : params) w += components_of(p.type);
+  return w;
+}
+
+int FunctionUnderTest::output_width() const { return components_of(result); }
+
+std::vector<std::string> FunctionUnderTest::input_names() const {
+  std::vector<std::string> names;
+  static const char* xyzw[] = {".x", ".y", ".z", ".w"};
+  for (const auto& p : params) {
+    const int n = components_of(p.type);
+    for (int c = 0; c < n; ++c) names.push_back(n == 1 ? p.name : p.name + xyzw[c]);
+  }
+  return names;
+}
+
+Registry& Registry::global() {
+  static Registry r;
+  return r;
+}
+
+void Registry::add(FunctionUnderTest f) {
+  for (const auto& g : functions_)
+    if (g.name() == f.name()) throw Error("function under test registered twice: " + f.name());
+  functions_.push_back(std::move(f));
+}
+
+namespace {
+
+std::vector<std::string> patterns_of(const std::string& filter) {
+  std::vector<std::string> patterns;
+  std::stringstream s(filter);
+  for (std::string p; std::getline(s, p, ',');)
+    if (!p.empty()) patterns.push_back(p);
+  return patterns;
+}
+
+bool matches(const std::string& p, const FunctionUnderTest& f) {
+  return fnmatch(p.c_str(), f.name().c_str(), 0) == 0 || fnmatch(p.c_str(), f.function.c_str(), 0) == 0 ||
+         fnmatch(p.c_str(), f.file.c_str(), 0) == 0;
+}
+
+}  // namespace
+
+std::vector<const FunctionUnderTest*> Registry::match(const std::string& filter) const {
+  const auto patterns = patterns_of(filter);
+  std::vector<const FunctionUnderTest*> out;
+  for (const auto& f : functions_) {
+    bool hit = patterns.empty();
+    for (const auto& p : patterns) hit = hit || matches(p, f);
+    if (hit) out.push_back(&f);
+  }
+  return out;
+}
+
+std::vector<std::string> Registry::unmatched(const std::string& filter) const {
+  std::vector<std::string> out;
+  for (const auto& p : patterns_of(filter))
+    if (std::none_of(functions_.begin(), functions_.end(), [&](const auto& f) { return matches(p, f); }))
+      out.push_back(p);
+  return out;
+}
+
+const FunctionUnderTest* Registry::find(const std::string& id) const {
+  for (const auto& f : functions_)
+    if (f.name() == id) return &f;
+  return nullptr;
+}
+
+KernelInterface FunctionUnderTest::kernel_interface() const {
+  return {function, file, params, result, includes, call, preamble, defines, bool(scene)};
+}
+
+std::string kernel_source(const FunctionUnderTest& f, bool strict) {
+  return generated_kernel(f.kernel_interface(), strict ? KernelStage::strict_compute : KernelStage::compute);
+}
+
+std::string raygen_kernel_source(const FunctionUnderTest& f) { return generated_kernel(f.kernel_interface(), KernelStage::raygen); }
+
+}  // namespace sc

@@ -1,0 +1,117 @@
+// "Function under test" declarations, read by ctest and by `shaderconf run` alike.
+//
+// A function of the library is declared once: its GLSL signature, the library file it lives
+// in, its input domain and its reference (a generic lambda over the reference port, run in
+// double and on the Interval scalar). The kernel is generated from the signature, so a new
+// function costs a few lines in suite/<file>.cpp and appears in both places.
+#pragma once
+
+#include <functional>
+#include <string>
+#include <utility>
+#include <vector>
+
+#include "harness/compile/kernel_source.h"
+#include "harness/judge/domain.h"
+#include "harness/judge/judge.h"
+
+namespace sc {
+
+class Context;
+class Compiler;
+
+// Data a kernel reads through the library's own declarations, e.g. GlobalUBO at set 0,
+// binding 0 filled from the C++ struct of scene_data.h.
+struct BoundData {
+  uint32_t set = 0, binding = 0;
+  bool uniform = true;            // uniform buffer; false: storage buffer
+  std::vector<std::byte> bytes;
+};
+
+// What a scene function (FunctionUnderTest::scene) runs with: the device, the compiler (the
+// library root of the run) and the Judgement it records every value into.
+struct SceneRun {
+  Context& ctx;
+  Compiler& compiler;
+  Judgement& into;
+};
+
+struct FunctionUnderTest {
+  std::string function;                 // the GLSL name, e.g. "D_GGX"
+  // Statistics in absolute error below this magnitude (Judgement::abs_floor); verdicts are
+  // unaffected. 1 for unit-vector components and [0, 1] quantities.
+  double abs_floor = 0;
+  std::string file;                     // library file, relative to the root: "common/brdf.glsl"
+  std::vector<Param> params;
+  std::string result;                   // GLSL result type
+  std::vector<std::string> includes;    // prerequisites included before `file`
+  std::string call;                     // GLSL expression; default function(params...)
+  // GLSL placed after the includes, before main(): wrappers for functions with out
+  // parameters or integer arguments, e.g.
+  //   vec2 sc_select_cascade(float d) { float b; int c = select_cascade(d, b); return vec2(c, b); }
+  // used through `call`. The kernel's inputs and outputs are floats.
+  std::string preamble;
+  std::string domain_note;              // what the inputs cover, for the reader of a failure
+  std::function<Domain()> domain;
+  std::function<std::vector<BoundData>()> bound;  // optional: buffers the library declares
+  JudgeFn judge;
+  // Optional, lavapipe only: the float port in the written order against a kernel built with
+  // SignedZeroInfNanPreserve (strict_with in harness/judge/judge.h).
+  JudgeFn strict;
+  ValueFn values;                       // the double reference of one sample
+
+  int input_width() const;
+  int output_width() const;
+  std::vector<std::string> input_names() const;  // one per float: "NdotH", "F0.x", ...
+  // A stable identifier for test names: "D_GGX"; overloads get a suffix in `id`.
+  std::string id;
+  const std::string& name() const { return id.empty() ? function : id; }
+  KernelInterface kernel_interface() const;  // what its generated kernel is made of
+  // Functions that a grid of floats through a generated compute kernel cannot exercise: those
+  // that sample shadow maps or textures, run in the fragment stage (derivatives,
+  // gl_FragCoord) or read through device addresses. They run their own kernels over their own
+  // scenes and judge every value into SceneRun::into, as a generated kernel's judge does;
+  // `params` then name the inputs each recorded value carries (for the failure message),
+  // `result` its components, and `domain` stays empty. The kernel_source of the declaration
+  // still stands for the function's includes (affected tests). No strict judge.
+  std::function<void(const SceneRun&)> scene;
+  // Macros defined at the top of the kernel, before the includes, e.g. HIMALAYA_STAGE_FREE
+  // (shadow.glsl without its fragment-only functions) or HIMALAYA_BINDLESS_CAPACITY
+  // (bindings.glsl's bindless arrays sized for a device without descriptor indexing).
+  std::vector<std::pair<std::string, std::string>> defines;
+};
+
+class Registry {
+ public:
+  static Registry& global();
+  void add(FunctionUnderTest f);
+  const std::vector<FunctionUnderTest>& functions() const { return functions_; }
+  // Comma-separated glob patterns, matched against the id, the GLSL name and the file.
+  std::vector<const FunctionUnderTest*> match(const std::string& filter) const;
+  // The patterns of `filter` that select no function (a typo beside good patterns).
+  std::vector<std::string> unmatched(const std::string& filter) const;
+  const FunctionUnderTest* find(const std::string& id) const;
+
+ private:
+  std::vector<FunctionUnderTest> functions_;
+};
+
+// The compute kernel of a function under test: reads its arguments from binding 0, writes
+// its result to binding 1, one invocation per sample.
+// strict: with the SignedZeroInfNanPreserve execution mode, under which lavapipe evaluates as
+// written (../shared/docs/lavapipe.md).
+std::string kernel_source(const FunctionUnderTest& f, bool strict = false);
+// The same kernel as a ray-generation shader (devices with ray-tracing pipelines,
+// harness/vulkan/raytracing.h): sample gl_LaunchIDEXT.x + gl_LaunchIDEXT.y * gl_LaunchSizeEXT.x, the
+// same bindings and push constants.
+std::string raygen_kernel_source(const FunctionUnderTest& f);
+
+}  // namespace sc
+
+#define SC_CONCAT_(a, b) a##b
+#define SC_CONCAT(a, b) SC_CONCAT_(a, b)
+// Registers a FunctionUnderTest at static initialisation (suite/ is an object library, so
+// nothing here is dropped by the linker).
+#define SC_REGISTER_FUNCTION(...)                                        \
+  static const bool SC_CONCAT(sc_registered_, __LINE__) [[maybe_unused]] = \
+      (::sc::Registry::global().add(__VA_ARGS__), true)

@@ -1,0 +1,50 @@
+// What came of one function under test: its verdicts, statistics, times and the device, as
+// the runner (harness/run) fills it and the results file, gate and JUnit (harness/report)
+// read it. Plain data: no Vulkan.
+#pragma once
+
+#include <cstdint>
+#include <optional>
+#include <ostream>
+#include <string>
+#include <string_view>
+
+#include "harness/core/device_info.h"
+#include "harness/judge/judge.h"
+#include "harness/registry/registry.h"
+
+namespace sc {
+
+// A judge's or a function's verdict. The results file writes each as its name ("pass",
+// "fail", "error", "skipped"), the format it always had: a function's verdict is pass, fail or
+// error; the spec judge's pass or fail; the strict judge's pass, fail or skipped (not run:
+// another driver, or --spec-only).
+enum class Verdict { pass, fail, error, skipped };
+const char* to_string(Verdict v);
+std::optional<Verdict> verdict_named(std::string_view name);
+inline std::ostream& operator<<(std::ostream& os, Verdict v) { return os << to_string(v); }
+// A judge's verdict where it may not have run at all (an error before it): "" then.
+inline const char* to_string(const std::optional<Verdict>& v) { return v ? to_string(*v) : ""; }
+
+struct FunctionResult {
+  std::string id, function, file;
+  DeviceInfo device;
+  uint64_t samples = 0;       // input points
+  Judgement judgement;        // per value (components of vector results count separately)
+  Judgement strict;           // the strict judge, where it ran
+  // "pass", "fail", or "error" (did not compile, timed out, ...): fail when the spec judge or
+  // (on lavapipe) the strict judge rejects a value. The spec judge alone says "conformant".
+  Verdict verdict = Verdict::error;
+  std::optional<Verdict> spec_verdict;    // pass / fail; none: the function did not run
+  std::optional<Verdict> strict_verdict;  // pass / fail / skipped; none: did not run
+  std::string strict_note;    // why skipped
+  std::string error;          // for "error"
+  double wall_s = 0, compile_s = 0, setup_s = 0, dispatch_s = 0, judge_s = 0;
+
+  bool passed() const { return verdict == Verdict::pass; }
+  // The failure message: function, worst inputs in hex, GPU value, reference, allowed set,
+  // ULP distances, and how many other values failed.
+  std::string report(const FunctionUnderTest& f) const;
+};
+
+}  // namespace sc

@@ -1,0 +1,658 @@
+#include "harness/report/gate.h"
+
+#include <algorithm>
+#include <cmath>
+#include <cstdint>
+#include <cstdio>
+#include <map>
+#include <optional>
+#include <set>
+#include <sstream>
+
+#include "harness/report/anchor.h"
+#include "harness/core/error.h"
+#include "harness/report/schema.h"
+
+namespace sc {
+
+namespace {
+
+using nlohmann::json;
+
+std::string name_of(const std::string& path, const char* kind) { return path.empty() ? kind : path; }
+
+// A value quoted in a message (dump() would throw on a string that is not UTF-8).
+std::string quoted(const json& v) { return v.dump(-1, ' ', false, json::error_handler_t::replace).substr(0, 60); }
+
+// The readers below run on validated documents (harness/report/schema.h): a field they read is
+// present where required and a non-negative JSON integer where it is a count.
+uint64_t u64(const json& j, const char* key) {
+  const auto it = j.find(key);
+  if (it == j.end()) return 0;
+  if (it->is_number_unsigned()) return it->get<uint64_t>();
+  // Never a float: converting one out of range to an integer is undefined behaviour.
+  return it->is_number_integer() && it->get<int64_t>() >= 0 ? uint64_t(it->get<int64_t>()) : 0;
+}
+uint64_t stat(const json& f, const char* key) {
+  const auto it = f.find("stats");
+  return it != f.end() ? u64(*it, key) : 0;
+}
+std::string verdict_of(const json& f) { return f.value("verdict", "missing"); }
+
+// A record's verdict, with a flaky repeat counted as not passing.
+bool passes(const json& f) { return verdict_of(f) == "pass" && !f.value("flaky", false); }
+
+std::string num(uint64_t x) { return std::to_string(x); }
+std::string signed_diff(uint64_t before, uint64_t after) {
+  return after >= before ? "+" + num(after - before) : "-" + num(before - after);
+}
+
+std::string pad(const std::string& s, size_t w) { return s.size() >= w ? s : s + std::string(w - s.size(), ' '); }
+
+// A path or file name as Markdown code when it is made of ordinary path characters; anything
+// else (a backtick would end the code span, and backslash escapes do not work inside one) as
+// escaped text.
+std::string md_code(const std::string& s) {
+  const bool plain = !s.empty() && std::all_of(s.begin(), s.end(), [](char c) {
+    return std::isalnum((unsigned char)c) || c == '_' || c == '.' || c == '/' || c == '-' || c == '+';
+  });
+  return plain ? "`" + s + "`" : md_escape(s);
+}
+
+std::optional<double> dispatch_of(const json& f) {
+  const auto it = f.find("dispatch_s");
+  if (it == f.end() || !it->is_number()) return std::nullopt;
+  return it->get<double>();
+}
+
+std::string seconds(double s) {
+  char buf[32];
+  std::snprintf(buf, sizeof buf, s < 10 ? "%.3g s" : "%.0f s", s);
+  return buf;
+}
+
+// The per-function record of the baseline: the results record without inputs, timings other
+// than the dispatch and machine paths.
+json baseline_record(const json& f) {
+  json r = json::object();
+  for (const char* k : {"function", "id", "file", "samples", "values", "stats", "histogram", "allowed",
+                        "failed", "failed_nonfinite", "verdict", "spec_verdict"})
+    if (f.contains(k)) r[k] = f[k];
+  if (f.contains("strict") && f["strict"].is_object())
+    for (const char* k : {"verdict", "failed", "values"})
+      if (f["strict"].contains(k)) r["strict"][k] = f["strict"][k];
+  if (f.value("flaky", false)) r["flaky"] = true;
+  if (const auto t = dispatch_of(f)) r["dispatch_s"] = *t;
+  return r;
+}
+
+// Why a verdict is what it is: the spec judge's count, the strict judge's where it ran.
+std::string verdict_note(const json& a) {
+  if (verdict_of(a) == "error") return "error: " + a.value("error", std::string());
+  std::string s = num(u64(a, "failed")) + " of " + num(u64(a, "values")) + " values outside the allowed set";
+  if (a.contains("strict") && a["strict"].is_object() && a["strict"].value("verdict", "") == "fail")
+    s += "; strict judge: " + num(u64(a["strict"], "failed")) + " of " + num(u64(a["strict"], "values")) +
+         " values differ from the formula evaluated as written";
+  return s;
+}
+
+// A string field of an unvalidated part of a record (worst[] is not checked field by field).
+std::string str_of(const json& j, const char* key) {
+  const auto it = j.find(key);
+  if (it == j.end()) return {};
+  return it->is_string() ? it->get<std::string>() : quoted(*it);
+}
+
+// This run's worst input of a record (GateSample says which list it comes from and why).
+std::optional<GateSample> sample_of(const json& a) {
+  const json none;
+  const auto strict = a.find("strict");
+  const json& strict_worst = strict != a.end() && strict->is_object() && strict->contains("worst") ? (*strict)["worst"] : none;
+  const auto list = [&](const char* key) -> const json& {
+    const auto it = a.find(key);
+    return it != a.end() ? *it : none;
+  };
+  for (const auto& [source, l] : {std::pair<const char*, const json*>{"worst", &list("worst")},
+                                  std::pair<const char*, const json*>{"strict", &strict_worst},
+                                  std::pair<const char*, const json*>{"largest_errors", &list("largest_errors")}}) {
+    if (!l->is_array() || l->empty() || !l->front().is_object()) continue;
+    const json& w = l->front();
+    GateSample g;
+    g.source = source;
+    if (const auto in = w.find("inputs"); in != w.end() && in->is_object())
+      for (const auto& [name, v] : in->items()) g.inputs.emplace_back(name, v.is_string() ? v.get<std::string>() : quoted(v));
+    g.gpu = str_of(w, "gpu");
+    if (const auto r = w.find("reference"); r != w.end() && r->is_number()) {
+      char buf[40];
+      std::snprintf(buf, sizeof buf, "%.9g", r->get<double>());
+      g.reference = buf;
+    } else {
+      g.reference = str_of(w, "reference");
+    }
+    // largest_errors records no allowed set (Judgement::add_stat): its zeros would mislead.
+    if (const auto al = w.find("allowed"); g.source != "largest_errors" && al != w.end() && al->is_array() && al->size() == 2) {
+      g.allowed_lo = (*al)[0].is_string() ? (*al)[0].get<std::string>() : quoted((*al)[0]);
+      g.allowed_hi = (*al)[1].is_string() ? (*al)[1].get<std::string>() : quoted((*al)[1]);
+    }
+    g.ulps_from_reference = u64(w, "ulps_from_reference");
+    g.component = u64(w, "component");
+    return g;
+  }
+  return std::nullopt;
+}
+
+// A link target in Markdown: characters that would end it or break it percent-encoded.
+std::string md_url(const std::string& s) {
+  std::string out;
+  for (unsigned char c : s) {
+    if (c <= 0x20 || c == '(' || c == ')' || c == '<' || c == '>' || c == '"' || c == '`' || c == '\\' || c >= 0x7f) {
+      char buf[4];
+      std::snprintf(buf, sizeof buf, "%%%02X", c);
+      out += buf;
+    } else {
+      out += char(c);
+    }
+  }
+  return out;
+}
+
+std::string opt_num(const std::optional<uint64_t>& x) { return x ? num(*x) : "-"; }
+
+}  // namespace
+
+std::string repository_relative(const std::filesystem::path& path, const std::string& fallback) {
+  namespace fs = std::filesystem;
+  std::error_code ec;
+  fs::path abs = fs::weakly_canonical(fs::absolute(path, ec), ec);
+  if (ec) abs = fs::absolute(path).lexically_normal();
+  for (fs::path dir = abs.parent_path(); !dir.empty(); dir = dir.parent_path()) {
+    if (fs::exists(dir / ".git", ec)) return abs.lexically_relative(dir).generic_string();
+    if (dir == dir.parent_path()) break;
+  }
+  return fallback.empty() ? abs.filename().string() : fallback;
+}
+
+uint64_t GateSlack::allowed_growth(uint64_t baseline) const {
+  // Converting a double of 2^64 or more to uint64_t is undefined behaviour: saturate.
+  const double g = std::ceil(double(baseline) * relative);
+  return g >= 18446744073709551616.0 ? UINT64_MAX : g > 0 ? uint64_t(g) : 0;
+}
+
+double time_limit(double baseline_s, uint64_t baseline_samples, uint64_t samples) {
+  const double scale = baseline_samples > 0 && samples > baseline_samples ? double(samples) / double(baseline_samples) : 1;
+  return kTimeFactor * baseline_s * scale + kTimeAllowanceS;
+}
+
+std::string md_escape(const std::string& s) {
+  std::string out;
+  for (char c : s) {
+    if (c == '\n' || c == '\r') {
+      out += ' ';
+      continue;
+    }
+    if (c == '|' || c == '*' || c == '_' || c == '`' || c == '[' || c == ']' || c == '<' || c == '>' || c == '\\')
+      out += '\\';
+    out += c;
+  }
+  return out;
+}
+
+std::string GateSlack::describe() const {
+  std::ostringstream s;
+  s << "ceil(baseline x " << relative << ") ULP";
+  if (relative > 0 && std::fabs(1 / relative - std::round(1 / relative)) < 1e-9)
+    s << " (1/" << std::llround(1 / relative) << " of the baseline)";
+  return s.str();
+}
+
+std::string driver_key(const json& results) {
+  // Also called on documents nobody validated (the history's): every field is checked here.
+  const json d = results.is_object() && results.contains("driver") ? results["driver"] : json::object();
+  if (!d.is_object()) throw Error("driver: expected an object, got " + quoted(d));
+  std::string id;
+  if (const auto it = d.find("driver_id"); it != d.end()) {
+    if (!it->is_string() || !valid_driver_id(it->get<std::string>()))
+      throw Error("driver.driver_id: expected a Vulkan driver ID matching ^[A-Z0-9_]+$ (it names the baseline file), got " +
+                  quoted(*it));
+    id = it->get<std::string>();
+  }
+  if (!id.empty() && id != "OTHER") return id;
+  const auto nit = d.find("driver_name");
+  std::string name = nit != d.end() && nit->is_string() && !nit->get<std::string>().empty() ? nit->get<std::string>() : "unknown";
+  name = "OTHER_" + name.substr(0, 64);
+  for (char& c : name)
+    if (!std::isalnum((unsigned char)c) && c != '_') c = '_';
+  return name;
+}
+
+bool has_selection(const json& results) {
+  return results.contains("selection") && results["selection"].is_object() && results["selection"].contains("functions");
+}
+
+std::vector<std::string> selected_ids(const json& results) {
+  std::vector<std::string> ids;
+  if (has_selection(results)) {
+    for (const auto& id : results["selection"]["functions"]) ids.push_back(id.get<std::string>());
+    return ids;
+  }
+  for (const auto& f : results.value("functions", json::array())) ids.push_back(f.value("id", ""));
+  return ids;
+}
+
+json make_baseline(const json& results, const json& previous) {
+  validate_results(results, "results");
+  if (!previous.is_null()) {
+    validate_baseline(previous, "previous baseline");
+    if (driver_key(previous) != driver_key(results))
+      throw Error("the previous baseline is of driver " + driver_key(previous) + ", the results of " + driver_key(results) +
+                  ": a baseline holds one driver");
+  }
+  json fns = json::object();
+  std::set<std::string> selected;
+  for (const auto& id : selected_ids(results)) selected.insert(id);
+  if (previous.is_object() && previous.contains("functions") && has_selection(results)) {
+    // Keep what this run did not select; a selected function that is missing from the run
+    // is dropped (it disappeared, and the update says so). A run that records no selection
+    // ran everything.
+    for (const auto& [id, rec] : previous["functions"].items())
+      if (!selected.count(id)) fns[id] = rec;
+  }
+  for (const auto& f : results["functions"]) {
+    json r = baseline_record(f);
+    // A recorded time that moved within a factor of kBaselineTimeKeep stays as it was: the
+    // gate allows 8x, so noise of 2x is no news, and a baseline diff of 37 changed times in
+    // every update would hide the change that matters.
+    const std::string id = f["id"];
+    if (previous.is_object() && previous["functions"].contains(id) && r.contains("dispatch_s")) {
+      if (const auto before = dispatch_of(previous["functions"][id])) {
+        const double now = r["dispatch_s"].get<double>();
+        if (now <= *before * kBaselineTimeKeep && now * kBaselineTimeKeep >= *before) r["dispatch_s"] = *before;
+      }
+    }
+    fns[id] = std::move(r);
+  }
+  json slack = {{"relative", kDefaultRelativeSlack},
+                {"why", "the grid is deterministic, so run-to-run noise is zero; the slack is the "
+                        "resolution of p99.9 above 4096 ULP (1/64-octave buckets)"}};
+  if (previous.is_object() && previous.contains("slack")) slack = previous["slack"];
+  json driver = results.contains("driver") ? results["driver"] : json::object();
+  json from = {{"created", results.value("created", "")}, {"glslang", results.value("glslang", "")}};
+  if (results.contains("git")) from["git"] = results["git"];
+  return {{"format", "shaderconf-baseline"},
+          {"version", kBaselineVersion},
+          {"driver", driver},
+          {"from_results", from},
+          {"slack", slack},
+          {"functions", fns}};
+}
+
+std::vector<std::string> describe_baseline_update(const json& previous, const json& next) {
+  std::vector<std::string> lines;
+  const json none = json::object();
+  const json& before = previous.is_object() && previous.contains("functions") ? previous["functions"] : none;
+  const json& after = next["functions"];
+  for (const auto& [id, b] : before.items())
+    if (!after.contains(id)) lines.push_back(id + ": removed from the baseline");
+  for (const auto& [id, a] : after.items()) {
+    if (!before.contains(id)) {
+      lines.push_back(id + ": added (" + verdict_of(a) + ", " + num(u64(a, "samples")) + " samples, max " +
+                      num(stat(a, "max_ulp")) + " ULP, p99.9 " + num(stat(a, "p999_ulp")) + " ULP)");
+      continue;
+    }
+    const json& b = before[id];
+    std::vector<std::string> parts;
+    if (verdict_of(a) != verdict_of(b)) parts.push_back("verdict " + verdict_of(b) + " -> " + verdict_of(a));
+    auto field = [&](const char* label, uint64_t x, uint64_t y) {
+      if (x != y) parts.push_back(std::string(label) + " " + num(x) + " -> " + num(y));
+    };
+    field("samples", u64(b, "samples"), u64(a, "samples"));
+    field("max ULP", stat(b, "max_ulp"), stat(a, "max_ulp"));
+    field("p99.9 ULP", stat(b, "p999_ulp"), stat(a, "p999_ulp"));
+    field("non-finite", stat(b, "nonfinite"), stat(a, "nonfinite"));
+    const auto tb = dispatch_of(b), ta = dispatch_of(a);
+    if (ta && !tb) parts.push_back("dispatch time recorded (" + seconds(*ta) + ")");
+    else if (tb && !ta) parts.push_back("dispatch time dropped (the results have none)");
+    else if (ta && tb && *ta != *tb) parts.push_back("dispatch " + seconds(*tb) + " -> " + seconds(*ta));
+    json b_rest = b, a_rest = a;
+    b_rest.erase("dispatch_s");
+    a_rest.erase("dispatch_s");
+    if (parts.empty() && a_rest != b_rest) parts.push_back("histogram or allowed-set statistics");
+    if (parts.empty()) continue;
+    std::string line = id + ": ";
+    for (size_t i = 0; i < parts.size(); ++i) line += (i ? ", " : "") + parts[i];
+    lines.push_back(line);
+  }
+  return lines;
+}
+
+GateReport gate(const json& baseline, const json& results, const std::string& baseline_path,
+                const std::string& results_path) {
+  validate_baseline(baseline, name_of(baseline_path, "baseline"));
+  validate_results(results, name_of(results_path, "results"));
+  GateReport rep;
+  const json drv = results.value("driver", json::object());
+  rep.driver = drv.value("driver_name", "") + " " + drv.value("driver_info", "");
+  rep.driver_key = driver_key(results);
+  rep.baseline_path = baseline_path;
+  if (!baseline_path.empty()) rep.baseline_display = repository_relative(baseline_path);
+  if (const auto g = results.find("git"); g != results.end() && g->is_object()) {
+    if (const auto c = g->find("commit"); c != g->end() && c->is_string()) rep.commit = c->get<std::string>();
+    if (const auto d = g->find("dirty"); d != g->end() && d->is_boolean()) rep.dirty = d->get<bool>();
+  }
+  if (baseline.contains("slack")) rep.slack.relative = baseline["slack"]["relative"].get<double>();
+  const json bdrv = baseline.value("driver", json::object());
+  // Another driver's statistics say nothing about this one's: comparing them would pass or
+  // fail by accident.
+  if (driver_key(baseline) != rep.driver_key)
+    throw Error(name_of(baseline_path, "the baseline") + " is the baseline of driver " + driver_key(baseline) + ", " +
+                name_of(results_path, "the results") + " are of driver " + rep.driver_key +
+                ": gate against that driver's baseline (golden/baseline/" + rep.driver_key + ".json)");
+  if (bdrv.value("driver_info", "") != drv.value("driver_info", ""))
+    rep.notes.push_back("driver version differs: baseline " + bdrv.value("driver_info", "?") + ", results " +
+                        drv.value("driver_info", "?") + " (update the baseline if the change is the driver's)");
+
+  std::map<std::string, const json*> now;
+  for (const auto& f : results["functions"]) now[f["id"].get<std::string>()] = &f;
+  std::set<std::string> selected;
+  for (const auto& id : selected_ids(results)) selected.insert(id);
+  const json& base_fns = baseline["functions"];
+  // Both sides of every function, for the comment's per-function change.
+  for (const auto& [id, b] : base_fns.items()) {
+    GateFunction& g = rep.functions[id];
+    g.id = id;
+    g.file = b.value("file", "");
+    g.verdict_before = verdict_of(b);
+    g.max_before = stat(b, "max_ulp");
+    g.p999_before = stat(b, "p999_ulp");
+    g.failed_before = u64(b, "failed");
+  }
+  for (const auto& a : results["functions"]) {
+    GateFunction& g = rep.functions[a["id"].get<std::string>()];
+    g.id = a["id"].get<std::string>();
+    if (g.file.empty()) g.file = a.value("file", "");
+    g.verdict_after = a.value("flaky", false) ? "flaky" : verdict_of(a);
+    g.max_after = stat(a, "max_ulp");
+    g.p999_after = stat(a, "p999_ulp");
+    g.failed_after = u64(a, "failed");
+    g.worst = sample_of(a);
+  }
+
+  std::vector<GateChange> worse, better;
+  for (const auto& [id, b] : base_fns.items()) {
+    const std::string file = b.value("file", "");
+    if (has_selection(results) && !selected.count(id)) {
+      rep.not_run.push_back(id);
+      continue;
+    }
+    const auto it = now.find(id);
+    if (it == now.end()) {
+      worse.push_back({id, file, "function", verdict_of(b), "missing", "in the baseline and selected, but not in the results", true});
+      continue;
+    }
+    const json& a = *it->second;
+    rep.compared.push_back(id);
+    const bool was_pass = passes(b), is_pass = passes(a);
+    if (a.value("flaky", false)) {
+      std::string vs;
+      for (const auto& v : a.value("repeat_verdicts", json::array())) vs += (vs.empty() ? "" : ", ") + v.get<std::string>();
+      worse.push_back({id, file, "flaky", verdict_of(b), verdict_of(a), "verdicts of identical runs differ: " + vs, true});
+    } else if (was_pass && !is_pass) {
+      worse.push_back({id, file, "verdict", verdict_of(b), verdict_of(a), verdict_note(a), true});
+    } else if (!is_pass) {
+      // A failure the baseline recorded (baseline update --accept-failures) is still one: a
+      // green gate means every selected function passes.
+      worse.push_back({id, file, "verdict", verdict_of(b), verdict_of(a),
+                       verdict_note(a) + "; failing in the baseline too, which does not make it pass", true});
+    } else if (!was_pass) {
+      better.push_back({id, file, "verdict", verdict_of(b), verdict_of(a), "", false});
+    }
+    const uint64_t bs = u64(b, "samples"), as = u64(a, "samples");
+    if (as < bs) worse.push_back({id, file, "samples", num(bs), num(as), signed_diff(bs, as) + " input points", true});
+    else if (as > bs) better.push_back({id, file, "samples", num(bs), num(as), signed_diff(bs, as) + " input points", false});
+    const uint64_t bn = stat(b, "nonfinite"), an = stat(a, "nonfinite");
+    if (an > bn) worse.push_back({id, file, "non-finite", num(bn), num(an), signed_diff(bn, an) + " values", true});
+    else if (an < bn) better.push_back({id, file, "non-finite", num(bn), num(an), signed_diff(bn, an) + " values", false});
+    for (const auto& [key, label] : {std::pair{"max_ulp", "max ULP"}, std::pair{"p999_ulp", "p99.9 ULP"}}) {
+      const uint64_t x = stat(b, key), y = stat(a, key), slack = rep.slack.allowed_growth(x);
+      if (y > x && y - x > slack)
+        worse.push_back({id, file, label, num(x), num(y), signed_diff(x, y) + " ULP, slack " + num(slack), true});
+      else if (y < x)
+        better.push_back({id, file, label, num(x), num(y), signed_diff(x, y) + " ULP", false});
+    }
+    // The time rule (gate.h): only where the baseline recorded a time.
+    const auto tb = dispatch_of(b), ta = dispatch_of(a);
+    if (tb && ta) {
+      const double limit = time_limit(*tb, bs, as);
+      if (*ta > limit) {
+        char note[160];
+        std::snprintf(note, sizeof note, "%.1fx the baseline's dispatch time, limit %s (8x + 0.5 s): an endless loop?",
+                      *tb > 0 ? *ta / *tb : INFINITY, seconds(limit).c_str());
+        worse.push_back({id, file, "time", seconds(*tb), seconds(*ta), note, true});
+      }
+    }
+  }
+  // In the results but not in the baseline: reported, and judged by their own verdict.
+  for (const auto& a : results["functions"]) {
+    const std::string id = a["id"];
+    if (base_fns.contains(id)) continue;
+    rep.added.push_back(id);
+    if (!passes(a))
+      worse.push_back({id, a.value("file", ""), a.value("flaky", false) ? "flaky" : "verdict", "new", verdict_of(a),
+                       verdict_note(a) + " (not in the baseline, judged by its own verdict)", true});
+  }
+  // Selected, but neither run nor known: a mistyped name must not pass as "nothing to compare".
+  for (const auto& id : selected_ids(results))
+    if (!now.count(id) && !base_fns.contains(id))
+      worse.push_back({id, "", "function", "-", "missing",
+                       "selected, but in neither the results nor the baseline (an unknown function?)", true});
+  if (rep.compared.empty())
+    rep.failures.push_back("no function of the results was compared against the baseline (" +
+                           std::to_string(base_fns.size()) + " functions in it, " +
+                           std::to_string(results["functions"].size()) + " in the results): a gate that compares nothing passes nothing");
+  rep.changes = std::move(worse);
+  rep.changes.insert(rep.changes.end(), better.begin(), better.end());
+  return rep;
+}
+
+std::vector<GateChange> flakes(const json& first, const json& second, const std::string& first_path,
+                               const std::string& second_path) {
+  validate_results(first, name_of(first_path, "first results"));
+  validate_results(second, name_of(second_path, "second results"));
+  if (driver_key(first) != driver_key(second))
+    throw Error(name_of(second_path, "the second results") + " are of driver " + driver_key(second) + ", not " +
+                driver_key(first) + ": flakes compares two runs of one commit on one driver");
+  std::map<std::string, const json*> other;
+  for (const auto& f : second["functions"]) other[f["id"].get<std::string>()] = &f;
+  std::vector<GateChange> out;
+  for (const auto& a : first["functions"]) {
+    const std::string id = a["id"], file = a.value("file", "");
+    const auto it = other.find(id);
+    if (it == other.end()) continue;  // not run twice: nothing to say about its stability
+    const json& b = *it->second;
+    if (verdict_of(a) != verdict_of(b)) {
+      out.push_back({id, file, "flaky", verdict_of(a), verdict_of(b), "the verdict differs between two runs of one commit", true});
+      continue;
+    }
+    for (const auto& [key, label] : {std::pair{"max_ulp", "max ULP"}, std::pair{"p999_ulp", "p99.9 ULP"},
+                                     std::pair{"nonfinite", "non-finite"}})
+      if (stat(a, key) != stat(b, key))
+        out.push_back({id, file, "flaky", std::string(label) + " " + num(stat(a, key)),
+                       std::string(label) + " " + num(stat(b, key)),
+                       "statistics of a deterministic grid differ between two runs of one commit", true});
+  }
+  return out;
+}
+
+json merge_repeats(const std::vector<json>& records) {
+  if (records.empty()) throw Error("merge_repeats: no records");
+  // Worst first: error, then fail, then pass; among equals the larger max error.
+  auto rank = [](const json& r) {
+    const std::string v = verdict_of(r);
+    return v == "pass" ? 0 : v == "fail" ? 1 : 2;
+  };
+  const json* worst = &records[0];
+  json verdicts = json::array();
+  std::set<std::string> distinct;
+  for (const auto& r : records) {
+    verdicts.push_back(verdict_of(r));
+    distinct.insert(verdict_of(r));
+    if (rank(r) > rank(*worst) || (rank(r) == rank(*worst) && stat(r, "max_ulp") > stat(*worst, "max_ulp")))
+      worst = &r;
+  }
+  json out = *worst;
+  out["repeat_verdicts"] = verdicts;
+  out["flaky"] = distinct.size() > 1;
+  return out;
+}
+
+size_t GateReport::worse() const {
+  return size_t(std::count_if(changes.begin(), changes.end(), [](const GateChange& c) { return c.worse; }));
+}
+size_t GateReport::better() const { return changes.size() - worse(); }
+
+std::string GateReport::table() const {
+  std::ostringstream s;
+  s << "gate: " << driver << " (" << driver_key << ") against " << (baseline_path.empty() ? "the baseline" : baseline_path)
+    << "\n      slack on max and p99.9: " << slack.describe() << "\n";
+  for (const auto& n : notes) s << "note: " << n << "\n";
+  for (const auto& f : failures) s << "FAILED: " << f << "\n";
+  size_t wid = 8, wfile = 4, wwhat = 4, wb = 8, wa = 3;
+  for (const auto& c : changes) {
+    wid = std::max(wid, c.id.size());
+    wfile = std::max(wfile, c.file.size());
+    wwhat = std::max(wwhat, c.what.size());
+    wb = std::max(wb, c.before.size());
+    wa = std::max(wa, c.after.size());
+  }
+  for (const bool want_worse : {true, false}) {
+    const size_t n = want_worse ? worse() : better();
+    if (n == 0) continue;
+    s << "\n" << (want_worse ? "WORSE" : "better") << " (" << n << "):\n  " << pad("function", wid) << "  "
+      << pad("file", wfile) << "  " << pad("what", wwhat) << "  " << pad("baseline", wb) << "  " << pad("now", wa)
+      << "  change\n";
+    for (const auto& c : changes)
+      if (c.worse == want_worse)
+        s << "  " << pad(c.id, wid) << "  " << pad(c.file, wfile) << "  " << pad(c.what, wwhat) << "  "
+          << pad(c.before, wb) << "  " << pad(c.after, wa) << "  " << c.note << "\n";
+  }
+  if (!added.empty()) {
+    s << "\nnew, not in the baseline (`shaderconf baseline update` adds them):";
+    for (const auto& id : added) s << " " << id;
+    s << "\n";
+  }
+  if (!not_run.empty()) {
+    s << "\nnot run (outside this run's selection):";
+    for (const auto& id : not_run) s << " " << id;
+    s << "\n";
+  }
+  s << "\n" << compared.size() << " functions compared, " << worse() << " worse, " << better() << " better: "
+    << (failed() ? "GATE FAILED" : "gate passed") << "\n";
+  return s.str();
+}
+
+std::string GateReport::markdown(const std::string& dashboard_url) const {
+  std::ostringstream s;
+  const auto link = [&](const std::string& id, const std::string& text) {
+    return dashboard_url.empty() ? text : "[" + text + "](" + md_url(dashboard_url) + "#" + dashboard_anchor(id) + ")";
+  };
+  const auto count = [](size_t n, const char* what) { return std::to_string(n) + " " + what + (n == 1 ? "" : "s"); };
+  std::vector<std::string> worse_ids;  // in the order of the changes: worse ones come first
+  for (const auto& c : changes)
+    if (c.worse && std::find(worse_ids.begin(), worse_ids.end(), c.id) == worse_ids.end()) worse_ids.push_back(c.id);
+
+  // The first line: what a reviewer needs from the notification alone.
+  s << "### shaderconf gate ";
+  if (!failed()) {
+    s << "passed: " << count(compared.size(), "function") << " compared, none worse\n\n";
+  } else if (!worse_ids.empty()) {
+    s << "failed: " << count(worse_ids.size(), "function") << " got worse (";
+    for (size_t i = 0; i < worse_ids.size() && i < 5; ++i) s << (i ? ", " : "") << md_escape(worse_ids[i]);
+    s << (worse_ids.size() > 5 ? ", ...)" : ")") << "\n\n";
+  } else {
+    s << "failed: " << md_escape(failures.front()) << "\n\n";
+  }
+
+  s << "- driver: " << md_escape(driver) << " (" << md_code(driver_key) << ")\n";
+  // A short commit, as code hosts abbreviate and link it.
+  s << "- commit: " << (commit.empty() ? std::string("not recorded") : md_code(commit.substr(0, 12)))
+    << (dirty ? " with uncommitted changes (a dirty tree)" : "") << "\n";
+  s << "- baseline: " << (baseline_display.empty() ? std::string("given in memory") : md_code(baseline_display))
+    << "; slack on max and p99.9: " << md_escape(slack.describe()) << "\n";
+  s << "- " << count(compared.size(), "function") << " compared: " << worse_ids.size() << " worse, "
+    << count(better(), "change") << " better\n";
+  // The default is no URL: a relative link in a pull-request comment resolves against the code
+  // host's page, never the CI artifact, so it would be broken.
+  if (dashboard_url.empty())
+    s << "- dashboard: not linked; give `shaderconf gate --dashboard-url URL` where CI publishes it\n";
+  s << "\n";
+  for (const auto& n : notes) s << "> " << md_escape(n) << "\n\n";
+  for (const auto& f : failures) s << "> **failed:** " << md_escape(f) << "\n\n";
+
+  for (const auto& id : worse_ids) {
+    const auto it = functions.find(id);
+    const GateFunction* g = it == functions.end() ? nullptr : &it->second;
+    s << "#### " << md_escape(id);
+    if (g && !g->file.empty()) s << " in " << md_code(g->file);
+    if (!dashboard_url.empty()) s << ": " << link(id, "dashboard panel");
+    s << "\n\n";
+    if (g) {
+      // Changed cells in bold.
+      const auto row = [&](const char* label, const std::string& before, const std::string& after) {
+        s << "| " << label << " | " << md_escape(before) << " | "
+          << (before != after ? "**" + md_escape(after) + "**" : md_escape(after)) << " |\n";
+      };
+      s << "| | baseline | now |\n|---|---|---|\n";
+      row("verdict", g->verdict_before, g->verdict_after);
+      row("max ULP", opt_num(g->max_before), opt_num(g->max_after));
+      row("p99.9 ULP", opt_num(g->p999_before), opt_num(g->p999_after));
+      row("failed values", opt_num(g->failed_before), opt_num(g->failed_after));
+      s << "\n";
+    }
+    for (const auto& c : changes)
+      if (c.worse && c.id == id)
+        s << "- **" << md_escape(c.what) << "** " << md_escape(c.before) << " -> " << md_escape(c.after)
+          << (c.note.empty() ? "" : ": " + md_escape(c.note)) << "\n";
+    if (g && g->worst) {
+      const GateSample& w = *g->worst;
+      s << "\n"
+        << (w.source == "worst"    ? "Worst input (outside the allowed set): "
+            : w.source == "strict" ? "Worst input of the strict judge (differs from the formula as written): "
+                                   : "Largest error (no value failed): ")
+        << md_escape(id) << "(";
+      for (size_t i = 0; i < w.inputs.size(); ++i)
+        s << (i ? ", " : "") << md_escape(w.inputs[i].first) << "=" << md_code(w.inputs[i].second);
+      s << ")" << (w.component ? " component " + num(w.component) : "") << ": GPU " << md_code(w.gpu);
+      if (!w.allowed_lo.empty() || !w.allowed_hi.empty())
+        s << ", allowed [" << md_code(w.allowed_lo) << ", " << md_code(w.allowed_hi) << "]";
+      s << ", reference " << md_escape(w.reference) << ", " << w.ulps_from_reference << " ULP from the reference\n";
+    }
+    s << "\n";
+  }
+
+  // The rest is folded: a reviewer opens it when needed. <summary> is HTML, where Markdown
+  // escapes do not apply, so it carries only counts and fixed words.
+  if (better() > 0) {
+    s << "<details><summary>" << count(better(), "change") << " better (update the baseline to keep them)</summary>\n\n"
+      << "| function | file | what | baseline | now | change |\n|---|---|---|---|---|---|\n";
+    for (const auto& c : changes)
+      if (!c.worse)
+        s << "| " << link(c.id, md_escape(c.id)) << " | " << (c.file.empty() ? "" : md_code(c.file)) << " | "
+          << md_escape(c.what) << " | " << md_escape(c.before) << " | " << md_escape(c.after) << " | " << md_escape(c.note)
+          << " |\n";
+    s << "\n</details>\n\n";
+  }
+  if (!added.empty()) {
+    s << "<details><summary>" << count(added.size(), "new function") << ", not in the baseline "
+      << "(<code>shaderconf baseline update</code> adds them)</summary>\n\n";
+    for (const auto& id : added) s << "- " << link(id, md_escape(id)) << "\n";
+    s << "\n</details>\n\n";
+  }
+  if (!not_run.empty()) {
+    s << "<details><summary>" << count(not_run.size(), "function") << " not run (outside this run's selection)</summary>\n\n";
+    for (const auto& id : not_run) s << "- " << md_escape(id) << "\n";
+    s << "\n</details>\n";
+  }
+  return s.str();
+}
+
+}  // namespace sc

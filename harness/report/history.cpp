@@ -1,0 +1,370 @@
+#include "harness/report/history.h"
+
+#include <sqlite3.h>
+
+#include <cstdlib>
+
+#include "harness/core/error.h"
+#include "harness/report/schema.h"
+#include "harness/report/gate.h"
+#include "harness/report/results.h"
+
+namespace sc {
+
+namespace fs = std::filesystem;
+using nlohmann::json;
+
+namespace {
+
+// Bumped when the schema changes meaning; tables are only ever added to.
+constexpr int kSchemaVersion = 1;
+
+const char* kSchema = R"sql(
+CREATE TABLE IF NOT EXISTS runs (
+  id INTEGER PRIMARY KEY,
+  digest TEXT NOT NULL UNIQUE,
+  source TEXT NOT NULL,
+  commit_id TEXT NOT NULL,
+  branch TEXT NOT NULL,
+  dirty INTEGER NOT NULL,
+  driver_key TEXT NOT NULL,
+  driver_name TEXT NOT NULL,
+  driver_info TEXT NOT NULL,
+  driver_version TEXT NOT NULL,
+  device TEXT NOT NULL,
+  created TEXT NOT NULL,
+  recorded TEXT NOT NULL,
+  document TEXT NOT NULL
+);
+CREATE TABLE IF NOT EXISTS function_results (
+  run_id INTEGER NOT NULL REFERENCES runs(id) ON DELETE CASCADE,
+  id TEXT NOT NULL,
+  function TEXT NOT NULL,
+  file TEXT NOT NULL,
+  verdict TEXT NOT NULL,
+  flaky INTEGER NOT NULL,
+  samples INTEGER NOT NULL,
+  value_count INTEGER NOT NULL,
+  failed INTEGER NOT NULL,
+  nonfinite INTEGER NOT NULL,
+  max_ulp INTEGER NOT NULL,
+  p50_ulp INTEGER NOT NULL,
+  p99_ulp INTEGER NOT NULL,
+  p999_ulp INTEGER NOT NULL,
+  mean_ulp REAL NOT NULL,
+  histogram TEXT NOT NULL,
+  PRIMARY KEY (run_id, id)
+);
+CREATE INDEX IF NOT EXISTS function_results_by_id ON function_results(id, run_id);
+)sql";
+
+// FNV-1a, 64 bits, of the document as nlohmann dumps it (keys sorted, so stable).
+std::string digest_of(const json& doc) {
+  uint64_t h = 1469598103934665603ull;
+  for (unsigned char c : doc.dump()) {
+    h ^= c;
+    h *= 1099511628211ull;
+  }
+  char buf[17];
+  std::snprintf(buf, sizeof buf, "%016llx", (unsigned long long)h);
+  return buf;
+}
+
+class Statement {
+ public:
+  Statement(sqlite3* db, const char* sql) : db_(db) {
+    if (sqlite3_prepare_v2(db, sql, -1, &s_, nullptr) != SQLITE_OK)
+      throw Error(std::string("history: cannot prepare '") + sql + "': " + sqlite3_errmsg(db));
+  }
+  ~Statement() { sqlite3_finalize(s_); }
+  Statement& bind(int i, const std::string& v) {
+    sqlite3_bind_text(s_, i, v.c_str(), int(v.size()), SQLITE_TRANSIENT);
+    return *this;
+  }
+  Statement& bind(int i, int64_t v) {
+    sqlite3_bind_int64(s_, i, v);
+    return *this;
+  }
+  Statement& bind(int i, double v) {
+    sqlite3_bind_double(s_, i, v);
+    return *this;
+  }
+  bool step() {  // true: a row
+    const int rc = sqlite3_step(s_);
+    if (rc == SQLITE_ROW) return true;
+    if (rc == SQLITE_DONE) return false;
+    throw Error(std::string("history: ") + sqlite3_errmsg(db_));
+  }
+  std::string text(int i) const {
+    const auto* t = sqlite3_column_text(s_, i);
+    return t ? reinterpret_cast<const char*>(t) : "";
+  }
+  int64_t integer(int i) const { return sqlite3_column_int64(s_, i); }
+  double real(int i) const { return sqlite3_column_double(s_, i); }
+
+ private:
+  sqlite3* db_;
+  sqlite3_stmt* s_ = nullptr;
+};
+
+uint64_t u64(const json& j, const char* k) {
+  const auto it = j.find(k);
+  return it != j.end() && it->is_number() ? it->get<uint64_t>() : 0;
+}
+
+const char* kFunctionColumns =
+    "run_id, id, function, file, verdict, flaky, samples, value_count, failed, nonfinite, max_ulp, p50_ulp, "
+    "p99_ulp, p999_ulp, mean_ulp, histogram";
+
+HistoryFunction function_row(const Statement& s) {
+  HistoryFunction f;
+  f.run_id = s.integer(0);
+  f.id = s.text(1);
+  f.function = s.text(2);
+  f.file = s.text(3);
+  f.verdict = s.text(4);
+  f.flaky = s.integer(5) != 0;
+  f.samples = uint64_t(s.integer(6));
+  f.values = uint64_t(s.integer(7));
+  f.failed = uint64_t(s.integer(8));
+  f.nonfinite = uint64_t(s.integer(9));
+  f.max_ulp = uint64_t(s.integer(10));
+  f.p50_ulp = uint64_t(s.integer(11));
+  f.p99_ulp = uint64_t(s.integer(12));
+  f.p999_ulp = uint64_t(s.integer(13));
+  f.mean_ulp = s.real(14);
+  const json h = json::parse(s.text(15), nullptr, false);
+  if (h.is_object()) {
+    for (const auto& b : h.value("bins", json::array())) f.bins.push_back(b.get<std::string>());
+    for (const auto& c : h.value("counts", json::array())) f.counts.push_back(c.get<uint64_t>());
+    f.hist_nonfinite = u64(h, "nonfinite");
+  }
+  return f;
+}
+
+}  // namespace
+
+fs::path history_path(const std::string& option, const fs::path& default_path) {
+  std::string p = option;
+  if (p.empty())
+    if (const char* env = std::getenv("SHADERCONF_HISTORY")) p = env;
+  if (p.empty()) return default_path;
+  if (p == "off") return {};
+  return p;
+}
+
+History::History(const fs::path& path, Mode mode) : path_(path) {
+  std::error_code ec;
+  const fs::file_status st = fs::status(path, ec);
+  if (mode == Mode::read_only && !fs::exists(st))
+    throw Error("no history at " + path.string() + ": `shaderconf run` or `shaderconf history import` records one");
+  if (fs::exists(st) && !fs::is_regular_file(st)) throw Error("the history " + path.string() + " is not a file");
+  if (mode == Mode::create && path.has_parent_path()) fs::create_directories(path.parent_path(), ec);
+  const int flags = mode == Mode::create ? SQLITE_OPEN_READWRITE | SQLITE_OPEN_CREATE : SQLITE_OPEN_READONLY;
+  if (sqlite3_open_v2(path.c_str(), &db_, flags, nullptr) != SQLITE_OK) {
+    const std::string msg = db_ ? sqlite3_errmsg(db_) : "out of memory";
+    sqlite3_close(db_);
+    db_ = nullptr;
+    throw Error("cannot open the history database " + path.string() + ": " + msg);
+  }
+  sqlite3_busy_timeout(db_, kBusyTimeoutMs);
+  try {
+    // Before anything writes: a results file or a damaged database is refused untouched.
+    const bool has_schema = check_sound();
+    if (mode == Mode::read_only) {
+      if (!has_schema) throw HistoryCorrupt(path.string() + " is not a shaderconf history (it has no table runs)");
+      return;
+    }
+    // WAL: readers never block the writer and a writer's commit is one append; the mode is
+    // stored in the file, so every later connection gets it too.
+    exec("PRAGMA journal_mode=WAL");
+    exec("PRAGMA foreign_keys=ON");
+    exec("PRAGMA synchronous=NORMAL");  // in WAL mode still atomic and consistent after a crash
+    exec("BEGIN IMMEDIATE");
+    exec(kSchema);
+    exec("PRAGMA user_version=" + std::to_string(kSchemaVersion));
+    exec("COMMIT");
+  } catch (...) {
+    sqlite3_close(db_);
+    db_ = nullptr;
+    throw;
+  }
+}
+
+bool History::check_sound() {
+  const std::string what_to_do =
+      ": nothing was read from or written to it. Move it aside (with its -wal and -shm files, if any) and the "
+      "next `shaderconf run` starts a new history; `sqlite3 " +
+      path_.string() + " .recover` may get back what it holds";
+  // SQLite reads the file only now: "file is not a database" (a results file written over
+  // the history) shows as an error of this first statement, damage as its result rows.
+  std::string rows;
+  char* err = nullptr;
+  const int rc = sqlite3_exec(
+      db_, "PRAGMA integrity_check(3)",
+      [](void* out, int, char** values, char**) {
+        auto& s = *static_cast<std::string*>(out);
+        s += (s.empty() ? "" : "; ") + std::string(values[0] ? values[0] : "");
+        return 0;
+      },
+      &rows, &err);
+  if (rc != SQLITE_OK) {
+    const std::string msg = err ? err : sqlite3_errmsg(db_);
+    sqlite3_free(err);
+    const int primary = rc & 0xff;
+    if (primary == SQLITE_NOTADB)
+      throw HistoryCorrupt("the history " + path_.string() + " is not an SQLite database (" + msg + ")" + what_to_do);
+    if (primary == SQLITE_CORRUPT)
+      throw HistoryCorrupt("the history " + path_.string() + " is corrupt (" + msg + ")" + what_to_do);
+    throw Error("history " + path_.string() + ": " + msg);
+  }
+  if (rows != "ok")
+    throw HistoryCorrupt("the history " + path_.string() + " is corrupt (integrity_check: " + rows + ")" + what_to_do);
+  // A sound database of some other program (--history pointed at the wrong file) is not
+  // written into either.
+  Statement s(db_, "SELECT count(*), coalesce(sum(name = 'runs'), 0) FROM sqlite_master WHERE type = 'table'");
+  s.step();
+  if (s.integer(0) > 0 && s.integer(1) == 0)
+    throw HistoryCorrupt(path_.string() +
+                         " is an SQLite database but not a shaderconf history (it has no table runs): give --history "
+                         "another path");
+  return s.integer(1) > 0;
+}
+
+History::~History() {
+  // Closing with a transaction open rolls it back.
+  if (db_) sqlite3_close(db_);
+}
+
+void History::exec(const std::string& sql) {
+  char* err = nullptr;
+  if (sqlite3_exec(db_, sql.c_str(), nullptr, nullptr, &err) != SQLITE_OK) {
+    const std::string msg = err ? err : sqlite3_errmsg(db_);
+    sqlite3_free(err);
+    throw Error("history " + path_.string() + ": " + msg + " (in: " + sql.substr(0, 60) + ")");
+  }
+}
+
+History::Recorded History::record(const json& results, const std::string& source,
+                                  const std::function<void(size_t)>& after_function) {
+  // The history feeds the dashboard and is merged from other machines: a document is checked
+  // as strictly as the gate checks it (harness/report/schema.h), never read as zeros.
+  validate_results(results, "history: " + source);
+  for (const auto& f : results.value("functions", json::array()))
+    if (!f.is_object()) throw Error("history: " + source + ": an element of \"functions\" is not an object");
+  const std::string digest = digest_of(results);
+  exec("BEGIN IMMEDIATE");
+  try {
+    {
+      Statement dup(db_, "SELECT id FROM runs WHERE digest = ?");
+      dup.bind(1, digest);
+      if (dup.step()) {
+        const int64_t id = dup.integer(0);
+        exec("COMMIT");
+        return {id, true};
+      }
+    }
+    const json d = results.value("driver", json::object());
+    const json g = results.value("git", json::object());
+    Statement run(db_,
+                  "INSERT INTO runs (digest, source, commit_id, branch, dirty, driver_key, driver_name, driver_info, "
+                  "driver_version, device, created, recorded, document) VALUES (?,?,?,?,?,?,?,?,?,?,?,?,?)");
+    run.bind(1, digest)
+        .bind(2, source)
+        .bind(3, g.value("commit", std::string()))
+        .bind(4, g.value("branch", std::string()))
+        .bind(5, int64_t(g.value("dirty", false)))
+        .bind(6, driver_key(results))
+        .bind(7, d.value("driver_name", std::string()))
+        .bind(8, d.value("driver_info", std::string()))
+        .bind(9, d.value("driver_version", std::string()))
+        .bind(10, d.value("device", std::string()))
+        .bind(11, results.value("created", std::string()))
+        .bind(12, iso_time_now())
+        .bind(13, results.dump());
+    run.step();
+    const int64_t run_id = sqlite3_last_insert_rowid(db_);
+    const std::string sql = std::string("INSERT INTO function_results (") + kFunctionColumns +
+                            ") VALUES (?,?,?,?,?,?,?,?,?,?,?,?,?,?,?,?)";
+    size_t n = 0;
+    for (const auto& f : results.value("functions", json::array())) {
+      Statement row(db_, sql.c_str());
+      const json st = f.value("stats", json::object());
+      row.bind(1, run_id)
+          .bind(2, f.value("id", std::string()))
+          .bind(3, f.value("function", std::string()))
+          .bind(4, f.value("file", std::string()))
+          .bind(5, f.value("verdict", std::string()))
+          .bind(6, int64_t(f.value("flaky", false)))
+          .bind(7, int64_t(u64(f, "samples")))
+          .bind(8, int64_t(u64(f, "values")))
+          .bind(9, int64_t(u64(f, "failed")))
+          .bind(10, int64_t(u64(st, "nonfinite")))
+          .bind(11, int64_t(u64(st, "max_ulp")))
+          .bind(12, int64_t(u64(st, "p50_ulp")))
+          .bind(13, int64_t(u64(st, "p99_ulp")))
+          .bind(14, int64_t(u64(st, "p999_ulp")))
+          .bind(15, st.value("mean_ulp", 0.0))
+          .bind(16, f.value("histogram", json::object()).dump());
+      row.step();
+      if (after_function) after_function(n);
+      ++n;
+    }
+    exec("COMMIT");
+    return {run_id, false};
+  } catch (...) {
+    sqlite3_exec(db_, "ROLLBACK", nullptr, nullptr, nullptr);
+    throw;
+  }
+}
+
+std::vector<HistoryRun> History::runs() const {
+  Statement s(db_,
+              "SELECT id, digest, source, commit_id, branch, dirty, driver_key, driver_name, driver_info, driver_version, "
+              "device, created, recorded FROM runs ORDER BY created, id");
+  std::vector<HistoryRun> out;
+  while (s.step()) {
+    HistoryRun r;
+    r.id = s.integer(0);
+    r.digest = s.text(1);
+    r.source = s.text(2);
+    r.commit = s.text(3);
+    r.branch = s.text(4);
+    r.dirty = s.integer(5) != 0;
+    r.driver_key = s.text(6);
+    r.driver_name = s.text(7);
+    r.driver_info = s.text(8);
+    r.driver_version = s.text(9);
+    r.device = s.text(10);
+    r.created = s.text(11);
+    r.recorded = s.text(12);
+    out.push_back(std::move(r));
+  }
+  return out;
+}
+
+std::vector<HistoryFunction> History::functions(int64_t run_id) const {
+  const std::string sql = std::string("SELECT ") + kFunctionColumns + " FROM function_results WHERE run_id = ? ORDER BY rowid";
+  Statement s(db_, sql.c_str());
+  s.bind(1, run_id);
+  std::vector<HistoryFunction> out;
+  while (s.step()) out.push_back(function_row(s));
+  return out;
+}
+
+std::vector<HistoryFunction> History::all_functions() const {
+  const std::string sql = std::string("SELECT ") + kFunctionColumns + " FROM function_results ORDER BY run_id, rowid";
+  Statement s(db_, sql.c_str());
+  std::vector<HistoryFunction> out;
+  while (s.step()) out.push_back(function_row(s));
+  return out;
+}
+
+std::string History::integrity_check() const {
+  Statement s(db_, "PRAGMA integrity_check");
+  std::string out;
+  while (s.step()) out += (out.empty() ? "" : "; ") + s.text(0);
+  return out;
+}
+
+}  // namespace sc

@@ -1,0 +1,111 @@
+// The run history: every results document recorded in an SQLite database (default
+// <build>/history.sqlite; --history or SHADERCONF_HISTORY; "off" records nothing).
+//
+// One transaction per run (BEGIN IMMEDIATE ... COMMIT): a run interrupted half-way, by an
+// exception or by the process dying, leaves no partial record, because SQLite rolls back an
+// uncommitted transaction when the connection closes or, after a crash, when the database is
+// next opened. Several writers at once: the database is in WAL mode and waits up to
+// kBusyTimeoutMs for a lock instead of failing; BEGIN IMMEDIATE takes the write lock before
+// the first read, so two writers never deadlock upgrading a read lock.
+//
+// A document is recorded once: its digest (of the whole JSON) is unique, so importing the
+// same results file twice, or a file a run already recorded, adds nothing.
+//
+// Opening checks the database with PRAGMA integrity_check: every page read, the b-trees and
+// rows sound, and each index entry matched to its row (quick_check skips that last part, which
+// is where a damaged digest index would record a run twice or never). Both read the whole
+// file: on a history of 5000 runs of all 37 functions (170 KB documents, 618 MB)
+// integrity_check took 0.56-0.58 s, quick_check 0.41 s and listing the runs 0.035 s (warm
+// page cache, 2 cores, 2026-12-18), ~0.1 s per 100 MB: nothing beside a run, most of `history
+// list` on a large history, and the price of never reading or appending to a damaged one.
+// A file that is not an SQLite database (a results file written over it), a corrupt one, or
+// an SQLite database of some other program is refused with HistoryCorrupt, which names the
+// path and what to do: it is never repaired, moved or written to, because it may be the only
+// copy of the runs and a person should decide what to keep. `run` still writes its results
+// and its exit status stands (the history is a record, not the result); `history` and
+// `dashboard` exit 2.
+#pragma once
+
+#include <cstdint>
+#include <filesystem>
+#include <functional>
+#include <string>
+#include <vector>
+
+#include <nlohmann/json.hpp>
+
+#include "harness/core/error.h"
+
+struct sqlite3;
+
+namespace sc {
+
+inline constexpr int kBusyTimeoutMs = 10000;
+
+struct HistoryRun {
+  int64_t id = 0;
+  std::string digest, source;  // source: "run", or the imported file's path
+  std::string commit, branch;
+  bool dirty = false;
+  std::string driver_key, driver_name, driver_info, driver_version, device;
+  std::string created, recorded;  // ISO 8601 UTC: when the run started, when it was recorded
+};
+
+struct HistoryFunction {
+  int64_t run_id = 0;
+  std::string id, function, file, verdict;
+  bool flaky = false;
+  uint64_t samples = 0, values = 0, failed = 0, nonfinite = 0;
+  uint64_t max_ulp = 0, p50_ulp = 0, p99_ulp = 0, p999_ulp = 0;
+  double mean_ulp = 0;
+  std::vector<std::string> bins;  // histogram bin labels
+  std::vector<uint64_t> counts;   // and counts
+  uint64_t hist_nonfinite = 0;
+};
+
+// A history that cannot be used as it is: not SQLite, corrupt, or not a shaderconf history.
+struct HistoryCorrupt : Error {
+  using Error::Error;
+};
+
+class History {
+ public:
+  enum class Mode {
+    create,     // open for writing, creating the database and its directory (run, history import)
+    read_only,  // an existing database only; never creates a file (history list, dashboard)
+  };
+  // Throws sc::Error naming the path ("no history at PATH" for a missing one in read_only
+  // mode), HistoryCorrupt for a database that fails the check above.
+  explicit History(const std::filesystem::path& path, Mode mode = Mode::create);
+  ~History();
+  History(const History&) = delete;
+  History& operator=(const History&) = delete;
+
+  struct Recorded {
+    int64_t run_id = 0;
+    bool duplicate = false;  // this document was already recorded; nothing added
+  };
+  // Records one results document in one transaction. `after_function` (tests only) is
+  // called after each function's row is written, inside the transaction: a test makes it
+  // throw, or kill the process, to interrupt the recording half-way.
+  Recorded record(const nlohmann::json& results, const std::string& source,
+                  const std::function<void(size_t)>& after_function = {});
+
+  std::vector<HistoryRun> runs() const;  // oldest first
+  std::vector<HistoryFunction> functions(int64_t run_id) const;
+  std::vector<HistoryFunction> all_functions() const;  // every run's, by run then function
+  std::string integrity_check() const;                 // "ok" when sound (the full check)
+  const std::filesystem::path& path() const { return path_; }
+
+ private:
+  void exec(const std::string& sql);
+  bool check_sound();  // throws HistoryCorrupt; true when the schema is there
+  sqlite3* db_ = nullptr;
+  std::filesystem::path path_;
+};
+
+// The history path: `option`, else SHADERCONF_HISTORY, else `default_path`; empty for "off".
+// An empty SHADERCONF_HISTORY is as if unset (as for every SHADERCONF_ variable).
+std::filesystem::path history_path(const std::string& option, const std::filesystem::path& default_path);
+
+}  // namespace sc

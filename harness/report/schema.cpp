@@ -1,0 +1,451 @@
+#include "harness/report/schema.h"
+
+#include <algorithm>
+#include <cctype>
+#include <cerrno>
+#include <cmath>
+#include <cstring>
+#include <fstream>
+#include <map>
+#include <optional>
+#include <set>
+#include <sstream>
+#include <vector>
+
+#include "harness/core/error.h"
+#include "harness/report/gate.h"
+
+namespace sc {
+
+namespace {
+
+using nlohmann::json;
+namespace fs = std::filesystem;
+
+// A results file nests 5 deep (functions[i].worst[j].inputs.x). Copying and comparing a
+// document recurses once per level, so an input nested a million deep (2 MB of "[") would
+// overflow the stack of every reader; 64 levels is far beyond any document of ours.
+constexpr int kMaxDepth = 64;
+
+// The value a message quotes: scalars as JSON (strings quoted, 1e+30, -1, null, true).
+std::string describe(const json& v) {
+  if (v.is_object()) return "an object";
+  if (v.is_array()) return "an array";
+  std::string s = v.dump(-1, ' ', false, json::error_handler_t::replace);
+  if (s.size() > 60) s = s.substr(0, 57) + "...";
+  return s;
+}
+
+std::string key_path(const std::string& parent, const std::string& key) {
+  const bool plain = !key.empty() && std::all_of(key.begin(), key.end(), [](char c) {
+    return std::isalnum((unsigned char)c) || c == '_' || c == '-';
+  });
+  if (plain) return parent.empty() ? key : parent + "." + key;
+  return parent + "[" + json(key).dump(-1, ' ', false, json::error_handler_t::replace) + "]";
+}
+std::string index_path(const std::string& parent, size_t i) { return parent + "[" + std::to_string(i) + "]"; }
+
+const std::set<std::string> kVerdicts = {"pass", "fail", "error"};
+int verdict_rank(const std::string& v) { return v == "pass" ? 0 : v == "fail" ? 1 : 2; }
+
+class Checker {
+ public:
+  explicit Checker(std::string source) : source_(std::move(source)) {}
+
+  [[noreturn]] void fail(const std::string& path, const std::string& what) const {
+    throw Error(source_ + ": " + (path.empty() ? "top level" : path) + ": " + what);
+  }
+  [[noreturn]] void expected(const std::string& path, const std::string& what, const json& got) const {
+    fail(path, "expected " + what + ", got " + describe(got));
+  }
+
+  void object(const json& v, const std::string& path) const {
+    if (!v.is_object()) expected(path, "an object", v);
+  }
+
+  const json* member(const json& obj, const std::string& path, const char* key, bool required) const {
+    const auto it = obj.find(key);
+    if (it != obj.end()) return &*it;
+    if (required) fail(key_path(path, key), "missing (a required field)");
+    return nullptr;
+  }
+  const json* object_member(const json& obj, const std::string& path, const char* key, bool required) const {
+    const json* v = member(obj, path, key, required);
+    if (v) object(*v, key_path(path, key));
+    return v;
+  }
+  const json* array_member(const json& obj, const std::string& path, const char* key, bool required) const {
+    const json* v = member(obj, path, key, required);
+    if (v && !v->is_array()) expected(key_path(path, key), "an array", *v);
+    return v;
+  }
+
+  // A count or a ULP distance: a JSON integer >= 0. A float is refused even when integral
+  // (1e30, 2.0): converting an out-of-range float to an integer is undefined behaviour, and
+  // the harness never writes a count as a float.
+  uint64_t count_value(const json& v, const std::string& path) const {
+    if (v.is_number_unsigned()) return v.get<uint64_t>();
+    if (v.is_number_integer() && v.get<int64_t>() >= 0) return uint64_t(v.get<int64_t>());
+    expected(path, "a non-negative integer", v);
+  }
+  std::optional<uint64_t> count(const json& obj, const std::string& path, const char* key, bool required) const {
+    const json* v = member(obj, path, key, required);
+    if (!v) return std::nullopt;
+    return count_value(*v, key_path(path, key));
+  }
+  // Seconds, a mean, a floor: a finite number >= 0 (JSON has no infinity; nlohmann writes
+  // one as null, which is refused here).
+  std::optional<double> non_negative(const json& obj, const std::string& path, const char* key, bool required) const {
+    const json* v = member(obj, path, key, required);
+    if (!v) return std::nullopt;
+    const double d = v->is_number() ? v->get<double>() : -1;
+    if (!v->is_number() || !std::isfinite(d) || d < 0) expected(key_path(path, key), "a non-negative number", *v);
+    return d;
+  }
+  std::optional<std::string> string(const json& obj, const std::string& path, const char* key, bool required) const {
+    const json* v = member(obj, path, key, required);
+    if (!v) return std::nullopt;
+    if (!v->is_string()) expected(key_path(path, key), "a string", *v);
+    return v->get<std::string>();
+  }
+  std::optional<bool> boolean(const json& obj, const std::string& path, const char* key) const {
+    const json* v = member(obj, path, key, false);
+    if (!v) return std::nullopt;
+    if (!v->is_boolean()) expected(key_path(path, key), "true or false", *v);
+    return v->get<bool>();
+  }
+  std::optional<std::string> one_of(const json& obj, const std::string& path, const char* key, bool required,
+                                    const std::set<std::string>& allowed) const {
+    const json* v = member(obj, path, key, required);
+    if (!v) return std::nullopt;
+    std::string list;
+    for (const auto& a : allowed) list += (list.empty() ? "" : ", ") + json(a).dump();
+    if (!v->is_string() || !allowed.count(v->get<std::string>())) expected(key_path(path, key), "one of " + list, *v);
+    return v->get<std::string>();
+  }
+  void strings(const json& obj, const std::string& path, std::initializer_list<const char*> keys) const {
+    for (const char* k : keys) string(obj, path, k, false);
+  }
+  void counts(const json& obj, const std::string& path, std::initializer_list<const char*> keys) const {
+    for (const char* k : keys) count(obj, path, k, false);
+  }
+
+  void format_and_version(const json& doc, const char* format, int version) const {
+    if (!doc.is_object())
+      expected("", std::string("an object (a ") + (format == std::string(kResultsFormat) ? "results file" : "baseline") +
+                       ", \"format\": \"" + format + "\")",
+               doc);
+    const json* f = member(doc, "", "format", true);
+    if (!f->is_string() || f->get<std::string>() != format)
+      expected("format", json(format).dump() + " (this is not a " + format + " document)", *f);
+    const uint64_t v = *count(doc, "", "version", true);
+    if (v != uint64_t(version))
+      fail("version", "unknown version " + std::to_string(v) + " (this shaderconf reads version " +
+                          std::to_string(version) + ")");
+  }
+
+  void driver(const json& doc) const {
+    const json* d = object_member(doc, "", "driver", false);
+    if (!d) return;
+    strings(*d, "driver", {"device", "driver_name", "driver_info", "driver_version", "api_version"});
+    if (const auto id = string(*d, "driver", "driver_id", false); id && !valid_driver_id(*id))
+      expected("driver.driver_id", "a Vulkan driver ID matching ^[A-Z0-9_]+$ (it names the baseline file)", json(*id));
+  }
+
+  void git(const json& obj, const std::string& path) const {
+    const json* g = object_member(obj, path, "git", false);
+    if (!g) return;
+    const std::string p = key_path(path, "git");
+    strings(*g, p, {"commit", "branch"});
+    boolean(*g, p, "dirty");
+  }
+
+  // worst, largest_errors, strict.worst: the inputs of single values, in hex.
+  void sample_list(const json& f, const std::string& path, const char* key) const {
+    const json* list = array_member(f, path, key, false);
+    if (!list) return;
+    const std::string lp = key_path(path, key);
+    for (size_t i = 0; i < list->size(); ++i) {
+      const json& w = (*list)[i];
+      const std::string p = index_path(lp, i);
+      object(w, p);
+      counts(w, p, {"sample", "component", "ulps_from_reference", "ulps_outside"});
+      string(w, p, "gpu", false);
+      if (const json* in = object_member(w, p, "inputs", false))
+        for (const auto& [name, v] : in->items())
+          if (!v.is_string()) expected(key_path(key_path(p, "inputs"), name), "a string (hex)", v);
+      // The reference is a long double written as a number; one that is not finite (an
+      // overflowing reference) is written as null.
+      if (const json* r = member(w, p, "reference", false); r && !r->is_number() && !r->is_null())
+        expected(key_path(p, "reference"), "a number or null", *r);
+      if (const json* a = array_member(w, p, "allowed", false))
+        for (size_t k = 0; k < a->size(); ++k)
+          if (!(*a)[k].is_string()) expected(index_path(key_path(p, "allowed"), k), "a string (hex)", (*a)[k]);
+    }
+  }
+
+  // One function's record, in a results file (functions[i]) or a baseline (functions.<id>).
+  // Returns its id.
+  std::string function_record(const json& f, const std::string& p) const {
+    object(f, p);
+    const std::string id = *string(f, p, "id", true);
+    if (id.empty()) fail(key_path(p, "id"), "expected a function id, got \"\"");
+    string(f, p, "file", true);
+    strings(f, p, {"function", "driver", "device", "error"});
+    const uint64_t samples = *count(f, p, "samples", true);
+    (void)samples;
+    const uint64_t values = *count(f, p, "values", true);
+    const uint64_t failed = *count(f, p, "failed", true);
+    const auto failed_nonfinite = count(f, p, "failed_nonfinite", false);
+    const std::string verdict = *one_of(f, p, "verdict", true, kVerdicts);
+
+    const json& st = *object_member(f, p, "stats", true);
+    const std::string sp = key_path(p, "stats");
+    count(st, sp, "max_ulp", true);
+    count(st, sp, "p999_ulp", true);
+    const uint64_t nonfinite = *count(st, sp, "nonfinite", true);
+    counts(st, sp, {"p50_ulp", "p99_ulp"});
+    non_negative(st, sp, "mean_ulp", false);
+    non_negative(f, p, "abs_floor", false);
+
+    if (const json* h = object_member(f, p, "histogram", false)) {
+      const std::string hp = key_path(p, "histogram");
+      const json* bins = array_member(*h, hp, "bins", false);
+      const json* cs = array_member(*h, hp, "counts", false);
+      if (bins)
+        for (size_t i = 0; i < bins->size(); ++i)
+          if (!(*bins)[i].is_string()) expected(index_path(key_path(hp, "bins"), i), "a string", (*bins)[i]);
+      if (cs)
+        for (size_t i = 0; i < cs->size(); ++i) count_value((*cs)[i], index_path(key_path(hp, "counts"), i));
+      if (bins && cs && bins->size() != cs->size())
+        fail(key_path(hp, "counts"), std::to_string(cs->size()) + " counts for " + std::to_string(bins->size()) + " bins");
+      count(*h, hp, "nonfinite", false);
+    }
+    if (const json* a = object_member(f, p, "allowed", false)) {
+      const std::string ap = key_path(p, "allowed");
+      string(*a, ap, "judge", false);
+      counts(*a, ap, {"width_p50_ulp", "width_p99_ulp", "width_max_ulp", "width_sample_stride", "width_values",
+                      "unconstrained"});
+    }
+    if (const json* u = object_member(f, p, "used", false)) counts(*u, key_path(p, "used"), {"p50_pct", "p99_pct", "max_pct"});
+    // "" where the function did not get as far as the judge (an error record).
+    const auto spec = one_of(f, p, "spec_verdict", false, {"", "pass", "fail"});
+    std::optional<std::string> strict_verdict;
+    std::optional<uint64_t> strict_failed;
+    if (const json* s = object_member(f, p, "strict", false)) {
+      const std::string tp = key_path(p, "strict");
+      strict_verdict = one_of(*s, tp, "verdict", false, {"", "pass", "fail", "skipped"});
+      string(*s, tp, "note", false);
+      const auto sv = count(*s, tp, "values", false);
+      strict_failed = count(*s, tp, "failed", false);
+      if (sv && strict_failed && *strict_failed > *sv)
+        fail(key_path(tp, "failed"), std::to_string(*strict_failed) + " failed values of " + std::to_string(*sv) +
+                                         " judged: more than were judged");
+      sample_list(*s, tp, "worst");
+    }
+    sample_list(f, p, "worst");
+    sample_list(f, p, "largest_errors");
+    for (const char* k : {"wall_s", "compile_s", "setup_s", "dispatch_s", "judge_s"}) non_negative(f, p, k, false);
+
+    // Counts that contradict each other or the verdict: the gate reads the verdict, so a
+    // "pass" must be one.
+    if (failed > values)
+      fail(key_path(p, "failed"), std::to_string(failed) + " failed values of " + std::to_string(values) +
+                                      " judged: more than were judged");
+    if (failed_nonfinite && *failed_nonfinite > failed)
+      fail(key_path(p, "failed_nonfinite"), std::to_string(*failed_nonfinite) + " non-finite failures of " +
+                                                std::to_string(failed) + " failed values");
+    if (nonfinite > values)
+      fail(key_path(sp, "nonfinite"), std::to_string(nonfinite) + " non-finite values of " + std::to_string(values) +
+                                          " judged: more than were judged");
+    if (verdict == "pass") {
+      if (failed > 0)
+        fail(key_path(p, "verdict"), "\"pass\" with " + std::to_string(failed) + " failed values (failed must be 0)");
+      if (spec == "fail") fail(key_path(p, "verdict"), "\"pass\" while spec_verdict is \"fail\"");
+      if (strict_verdict == "fail" || (strict_failed && *strict_failed > 0))
+        fail(key_path(p, "verdict"), "\"pass\" while the strict judge failed (strict.verdict \"" +
+                                         strict_verdict.value_or("") + "\", " +
+                                         std::to_string(strict_failed.value_or(0)) + " values)");
+    }
+
+    // run --repeat: the record is the worst of the repeats, flaky when their verdicts differ.
+    const bool flaky = boolean(f, p, "flaky").value_or(false);
+    if (const json* rv = array_member(f, p, "repeat_verdicts", false)) {
+      const std::string rp = key_path(p, "repeat_verdicts");
+      if (rv->empty()) fail(rp, "expected the verdicts of the repeated runs, got an empty array");
+      std::set<std::string> distinct;
+      int worst = 0;
+      for (size_t i = 0; i < rv->size(); ++i) {
+        const json& v = (*rv)[i];
+        if (!v.is_string() || !kVerdicts.count(v.get<std::string>()))
+          expected(index_path(rp, i), "one of \"error\", \"fail\", \"pass\"", v);
+        distinct.insert(v.get<std::string>());
+        worst = std::max(worst, verdict_rank(v.get<std::string>()));
+      }
+      if (flaky != (distinct.size() > 1))
+        fail(key_path(p, "flaky"), std::string(flaky ? "true" : "false") + " while the repeated runs' verdicts " +
+                                       (distinct.size() > 1 ? "differ" : "agree"));
+      if (verdict_rank(verdict) != worst)
+        fail(key_path(p, "verdict"), describe(json(verdict)) + " is not the worst of the repeated runs' verdicts");
+    }
+    return id;
+  }
+
+ private:
+  std::string source_;
+};
+
+}  // namespace
+
+bool valid_driver_id(const std::string& id) {
+  return !id.empty() && std::all_of(id.begin(), id.end(), [](char c) {
+    return (c >= 'A' && c <= 'Z') || (c >= '0' && c <= '9') || c == '_';
+  });
+}
+
+void validate_results(const json& doc, const std::string& source) {
+  const Checker c(source);
+  c.format_and_version(doc, kResultsFormat, kResultsFormatVersion);
+  c.strings(doc, "", {"created", "library_root", "glslang"});
+  if (const auto r = c.count(doc, "", "repeat", false); r && *r == 0) c.fail("repeat", "expected a count >= 1, got 0");
+  c.driver(doc);
+  c.git(doc, "");
+  if (const json* s = c.object_member(doc, "", "summary", false)) {
+    c.counts(*s, "summary", {"functions", "passed", "failed", "errors", "flaky"});
+    c.non_negative(*s, "summary", "wall_s", false);
+    c.non_negative(*s, "summary", "startup_s", false);
+  }
+  std::optional<std::set<std::string>> selected;
+  if (const json* sel = c.object_member(doc, "", "selection", false)) {
+    c.string(*sel, "selection", "filter", false);
+    c.count(*sel, "selection", "max_samples", false);
+    if (const json* ids = c.array_member(*sel, "selection", "functions", false)) {
+      selected.emplace();
+      for (size_t i = 0; i < ids->size(); ++i) {
+        const json& id = (*ids)[i];
+        const std::string p = index_path("selection.functions", i);
+        if (!id.is_string() || id.get<std::string>().empty()) c.expected(p, "a function id", id);
+        if (!selected->insert(id.get<std::string>()).second) c.fail(p, describe(id) + " is selected twice");
+      }
+    }
+  }
+  const json& fns = *c.array_member(doc, "", "functions", true);
+  std::map<std::string, size_t> seen;
+  for (size_t i = 0; i < fns.size(); ++i) {
+    const std::string p = index_path("functions", i);
+    const std::string id = c.function_record(fns[i], p);
+    if (const auto [it, fresh] = seen.emplace(id, i); !fresh)
+      c.fail(key_path(p, "id"), describe(json(id)) + " is listed twice (also functions[" + std::to_string(it->second) +
+                                    "]): which record would count?");
+    if (selected && !selected->count(id))
+      c.fail(key_path(p, "id"), describe(json(id)) + " is not in selection.functions");
+  }
+}
+
+void validate_baseline(const json& doc, const std::string& source) {
+  const Checker c(source);
+  c.format_and_version(doc, kBaselineFormat, kBaselineVersion);
+  c.driver(doc);
+  if (const json* from = c.object_member(doc, "", "from_results", false)) {
+    c.strings(*from, "from_results", {"created", "glslang"});
+    c.git(*from, "from_results");
+  }
+  if (const json* s = c.object_member(doc, "", "slack", false)) {
+    const json& r = *c.member(*s, "slack", "relative", true);
+    // A fraction of the baseline: above 1 the gate would let a function double its error.
+    if (!r.is_number() || !std::isfinite(r.get<double>()) || r.get<double>() < 0 || r.get<double>() > 1)
+      c.expected("slack.relative", "a number in [0, 1]", r);
+    c.string(*s, "slack", "why", false);
+  }
+  const json& fns = *c.object_member(doc, "", "functions", true);
+  for (const auto& [key, rec] : fns.items()) {
+    const std::string p = key_path("functions", key);
+    const std::string id = c.function_record(rec, p);
+    if (id != key) c.fail(key_path(p, "id"), describe(json(id)) + " under the key " + describe(json(key)));
+  }
+}
+
+json parse_json_strictly(const std::string& text, const std::string& source) {
+  // The path of the value being parsed, for the message about a duplicate key.
+  struct Frame {
+    bool object;
+    size_t index;  // arrays: the element being parsed
+    std::string key;
+    std::set<std::string> keys;
+  };
+  std::vector<Frame> stack;
+  // Each frame contributes its current child: `levels` frames give the path of the value
+  // being parsed, one fewer that of the innermost container.
+  auto path = [&](size_t levels) {
+    std::string p;
+    for (size_t i = 0; i < levels && i < stack.size(); ++i)
+      p = stack[i].object ? key_path(p, stack[i].key) : index_path(p, stack[i].index);
+    return p.empty() ? std::string("top level") : p;
+  };
+  auto element = [&] {  // a value starts: in an array it is the next element
+    if (!stack.empty() && !stack.back().object) ++stack.back().index;
+  };
+  const json::parser_callback_t cb = [&](int depth, json::parse_event_t event, json& parsed) {
+    switch (event) {
+      case json::parse_event_t::object_start:
+      case json::parse_event_t::array_start:
+        if (depth >= kMaxDepth)
+          throw Error(source + ": " + path(stack.size()) + ": nested more than " + std::to_string(kMaxDepth) + " deep");
+        element();
+        stack.push_back({event == json::parse_event_t::object_start, size_t(-1), {}, {}});
+        break;
+      case json::parse_event_t::key: {
+        Frame& f = stack.back();
+        if (!f.keys.insert(parsed.get<std::string>()).second)
+          throw Error(source + ": " + path(stack.size() - 1) + ": duplicate key " + describe(parsed));
+        f.key = parsed.get<std::string>();
+        break;
+      }
+      case json::parse_event_t::object_end:
+      case json::parse_event_t::array_end:
+        stack.pop_back();
+        break;
+      case json::parse_event_t::value:
+        element();
+        break;
+    }
+    return true;
+  };
+  try {
+    return json::parse(text, cb);
+  } catch (const json::exception& e) {
+    throw Error(source + ": not JSON: " + e.what());
+  }
+}
+
+json read_json_strictly(const fs::path& path) {
+  std::error_code ec;
+  const auto st = fs::status(path, ec);
+  if (ec || !fs::exists(st)) throw Error("cannot read " + path.string() + ": no such file");
+  // std::ifstream opens a directory and then throws std::ios_base::failure from its first
+  // read ("basic_filebuf::underflow"), which nothing catches: exit 134.
+  if (fs::is_directory(st)) throw Error(path.string() + ": is a directory, not a JSON file");
+  std::ifstream in(path, std::ios::binary);
+  if (!in) throw Error("cannot read " + path.string() + ": " + std::strerror(errno));
+  std::ostringstream text;
+  try {
+    text << in.rdbuf();
+  } catch (const std::exception& e) {
+    throw Error("cannot read " + path.string() + ": " + e.what());
+  }
+  return parse_json_strictly(text.str(), path.string());
+}
+
+json read_results_file(const fs::path& path) {
+  json doc = read_json_strictly(path);
+  validate_results(doc, path.string());
+  return doc;
+}
+
+json read_baseline_file(const fs::path& path) {
+  json doc = read_json_strictly(path);
+  validate_baseline(doc, path.string());
+  return doc;
+}
+
+}  // namespace sc

@@ -1,0 +1,49 @@
+// Strict validation of the documents the gate, the baselines, the history and `drivers` read:
+// results files ("shaderconf-results", harness/report/results.h) and baselines
+// ("shaderconf-baseline", harness/report/gate.h). Every reader validates before it reads a field, so
+// a document of the wrong shape or with forged numbers is an sc::Error naming the file and
+// the JSON path of the field (which the CLI turns into exit 2), never a silent 0, a wrapped
+// integer, undefined behaviour or an abort.
+//
+// The published form of the same rules is schema/results.schema.json (JSON Schema 2020-12),
+// which ctest checks against real output. What a JSON Schema cannot say is checked here only:
+// unique function ids, duplicate object keys, failed <= values.
+//
+// What is required is what the gate reads (id, file, verdict, samples, values, failed,
+// stats.max_ulp, stats.p999_ulp, stats.nonfinite); every other field the results file
+// documents is optional, but of its documented type when present. Unknown keys are allowed:
+// the results file's keys only ever grow (README, "The results file").
+#pragma once
+
+#include <filesystem>
+#include <string>
+
+#include <nlohmann/json.hpp>
+
+namespace sc {
+
+inline constexpr const char* kResultsFormat = "shaderconf-results";
+inline constexpr const char* kBaselineFormat = "shaderconf-baseline";
+// kResultsVersion of harness/report/results.h (not included here: it pulls in Vulkan, and the fuzz
+// target links this file alone); tests/test_schema.cpp checks that the two agree.
+inline constexpr int kResultsFormatVersion = 1;
+
+// Throws sc::Error "<source>: <path>: <what>, got <value>" for the first violation, e.g.
+// `results.json: functions[3].stats.max_ulp: expected a non-negative integer, got "abc"`.
+void validate_results(const nlohmann::json& doc, const std::string& source);
+void validate_baseline(const nlohmann::json& doc, const std::string& source);
+
+// A Vulkan driver ID as the results file names it (VkDriverId without its prefix,
+// "MESA_LLVMPIPE"): ^[A-Z0-9_]+$. It names the baseline file, so nothing else may pass.
+bool valid_driver_id(const std::string& id);
+
+// JSON text to a document, refusing duplicate object keys (nlohmann keeps the last of two
+// silently: a baseline listing a function twice would pass on its second record).
+nlohmann::json parse_json_strictly(const std::string& text, const std::string& source);
+// A regular file (not a directory, which std::ifstream opens and reads as empty on Linux)
+// parsed strictly; then, for the last two, validated.
+nlohmann::json read_json_strictly(const std::filesystem::path& path);
+nlohmann::json read_results_file(const std::filesystem::path& path);
+nlohmann::json read_baseline_file(const std::filesystem::path& path);
+
+}  // namespace sc

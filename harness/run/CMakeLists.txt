@@ -1,0 +1,5 @@
+# The suite runner: a function's domain into a buffer, its kernel compiled and dispatched in
+# chunks, each chunk judged while the next one runs.
+add_library(shaderconf_run STATIC suite_runner.cpp)
+shaderconf_target_options(shaderconf_run)
+target_link_libraries(shaderconf_run PUBLIC shaderconf_registry shaderconf_vulkan)

@@ -1,0 +1,250 @@
+#include "harness/run/suite_runner.h"
+
+#include <algorithm>
+#include <cstring>
+#include <exception>
+#include <chrono>
+#include <cstdio>
+#include <limits>
+#include <sstream>
+#include <thread>
+
+#include "harness/core/error.h"
+#include "harness/vulkan/compute.h"
+
+namespace sc {
+
+namespace {
+
+using Clock = std::chrono::steady_clock;
+double seconds_since(Clock::time_point t) {
+  return std::chrono::duration<double>(Clock::now() - t).count();
+}
+
+struct Push {
+  uint32_t base, count;
+};
+
+// The buffers of a function's kernel: the library-declared data it reads (BoundData) and the
+// harness's inputs and outputs in kHarnessSet.
+struct BoundBuffers {
+  std::vector<Buffer> owned;
+  std::vector<BufferBinding> bindings;
+  BoundBuffers(Context& ctx, const FunctionUnderTest& f, const Buffer* in, const Buffer* out) {
+    std::vector<BoundData> data;
+    if (f.bound) data = f.bound();
+    owned.reserve(data.size());
+    for (const auto& d : data) {
+      owned.push_back(d.uniform ? uniform_buffer(ctx, d.bytes.size())
+                                : Buffer(ctx, d.bytes.size(), VK_BUFFER_USAGE_STORAGE_BUFFER_BIT));
+      std::memcpy(owned.back().data(), d.bytes.data(), d.bytes.size());
+      bindings.push_back({d.binding, &owned.back(), d.uniform, d.set});
+    }
+    bindings.push_back({0, in, false, kHarnessSet});
+    bindings.push_back({1, out, false, kHarnessSet});
+  }
+};
+
+// Dispatches the whole domain in chunks; chunk k+1 runs on the device while chunk k is judged.
+// Each wait gets what is left of the function's TimeLimit (default_timeout_seconds()).
+void dispatch_and_judge(ComputeKernel& kernel, const Buffer& in, const Buffer& out, int win, int wout,
+                        uint64_t n, const JudgeFn& judge, Judgement& into, FunctionResult& r, uint64_t chunk) {
+  chunk = std::max<uint64_t>(chunk, 1);
+  const float* inp = in.as<float>().data();
+  const float* outp = out.as<float>().data();
+  struct Pending { int ticket; uint64_t first, count; };
+  std::vector<Pending> queue;
+  auto launch = [&](uint64_t first) {
+    const Push push{uint32_t(first), uint32_t(std::min(chunk, n - first))};
+    queue.push_back({kernel.submit(push.count, push_bytes(push)), first, push.count});
+  };
+  uint64_t next = 0;
+  if (n) { launch(0); next = std::min(chunk, n); }
+  while (!queue.empty()) {
+    const Pending p = queue.front();
+    queue.erase(queue.begin());
+    const auto td = Clock::now();
+    kernel.wait(p.ticket, default_timeout_seconds());
+    r.dispatch_s += seconds_since(td);
+    if (next < n) { launch(next); next = std::min(next + chunk, n); }
+    const auto tj = Clock::now();
+    judge_parallel(judge, inp, outp, win, wout, p.first, p.count, into);
+    r.judge_s += seconds_since(tj);
+  }
+}
+
+}  // namespace
+
+
+Buffer& SuiteRunner::reusable(Buffer& b, size_t floats) {
+  if (b.size() < floats * sizeof(float)) {
+    b = Buffer();  // free the old one before the larger one is allocated
+    b = storage_buffer<float>(ctx_, std::max<size_t>(floats, 1));
+  }
+  return b;
+}
+
+FunctionResult SuiteRunner::result_of(const FunctionUnderTest& f) const {
+  FunctionResult r;
+  r.id = f.name();
+  r.function = f.function;
+  r.file = f.file;
+  r.device = ctx_.info();
+  return r;
+}
+
+double SuiteRunner::limit_seconds() const {
+  return options_.timeout_s > 0 ? options_.timeout_s : time_limit_seconds();
+}
+
+// The verdict of a function whose run threw (called in a catch block): "error", with what
+// happened. Any exception, not only the harness's own: a std::out_of_range in a judge is one
+// function's error, and the suite goes on with the next function.
+void SuiteRunner::record_error(FunctionResult& r, const FunctionUnderTest& f, double limit) const {
+  r.verdict = Verdict::error;
+  try {
+    throw;
+  } catch (const TimeoutError& e) {
+    char buf[32];
+    std::snprintf(buf, sizeof buf, "%.3g", limit);
+    r.error = "time limit: " + f.name() + " did not finish within its time limit of " + buf +
+              " s (SHADERCONF_TIMEOUT_S; one limit for the whole function, every dispatch of it): " + e.what();
+  } catch (const CompileError& e) {
+    // A kernel that calls a function its library file no longer declares fails in the
+    // generated kernel's text; say which library file was expected to have it.
+    const std::string msg = e.what(), first = msg.substr(0, msg.find('\n'));
+    const bool in_kernel = first.rfind("kernel ", 0) == 0 || first.rfind("strict kernel ", 0) == 0;
+    if (in_kernel && first.find("'" + f.function + "'") != std::string::npos)
+      r.error = f.function + " is not defined by " + f.file + " in the library root " +
+                compiler_.library_root().string() + " (removed, renamed or its signature changed?):\n" + msg;
+    else
+      r.error = msg;
+  } catch (const Error& e) {
+    r.error = e.what();
+  } catch (const std::exception& e) {
+    r.error = std::string("harness error (a bug of shaderconf, not of the library): ") + e.what();
+  } catch (...) {
+    r.error = "harness error: an unknown exception";
+  }
+}
+
+FunctionResult SuiteRunner::run_scene(const FunctionUnderTest& f) {
+  const auto t0 = Clock::now();
+  FunctionResult r = result_of(f);
+  double limit = 0;
+  try {
+    limit = limit_seconds();
+    const TimeLimit scope(limit);
+    r.judgement.abs_floor = f.abs_floor;
+    f.scene({ctx_, compiler_, r.judgement});
+    r.dispatch_s = seconds_since(t0);
+    r.samples = r.judgement.values;
+    r.spec_verdict = r.judgement.passed() ? Verdict::pass : Verdict::fail;
+    r.strict_verdict = Verdict::skipped;
+    r.strict_note = "a scene function: judged by its reference's allowed sets alone";
+    r.verdict = *r.spec_verdict;
+  } catch (...) {
+    record_error(r, f, limit);
+  }
+  r.wall_s = seconds_since(t0);
+  return r;
+}
+
+FunctionResult SuiteRunner::run(const FunctionUnderTest& f) {
+  if (f.scene) return run_scene(f);
+  const auto t0 = Clock::now();
+  double limit = 0;
+  try {
+    limit = limit_seconds();
+    const TimeLimit scope(limit);  // the domain's generation counts too
+    const Domain domain = f.domain();
+    FunctionResult r = run(f, domain, f.judge);
+    r.wall_s = seconds_since(t0);
+    return r;
+  } catch (...) {
+    FunctionResult r = result_of(f);
+    record_error(r, f, limit);
+    r.wall_s = seconds_since(t0);
+    return r;
+  }
+}
+
+FunctionResult SuiteRunner::run(const FunctionUnderTest& f, const Domain& domain, const JudgeFn& judge) {
+  const auto t0 = Clock::now();
+  FunctionResult r = result_of(f);
+  double limit = 0;
+  try {
+    limit = limit_seconds();
+    const TimeLimit scope(limit);  // nested in run(f)'s: it never extends it
+    if (f.scene) throw Error(f.name() + " runs its own scenes: it has no generated kernel to run on a domain");
+    if (domain.width() != f.input_width())
+      throw Error(f.name() + ": domain has " + std::to_string(domain.width()) +
+                  " floats per sample, the signature " + std::to_string(f.input_width()));
+    uint64_t n = domain.size();
+    if (options_.max_samples && n > options_.max_samples) n = options_.max_samples;
+    r.samples = n;
+    const int win = f.input_width(), wout = f.output_width();
+
+    const auto tc = Clock::now();
+    const auto spirv = compiler_.compile({"kernel " + f.name(), kernel_source(f), Stage::compute, {}});
+    r.compile_s = seconds_since(tc);
+
+    const auto ts = Clock::now();
+    // The input and output buffers are kept from one function to the next and grown when a
+    // domain needs more: allocating (and first touching) hundreds of MB per function would
+    // cost more than filling them.
+    Buffer& in = reusable(in_, size_t(n) * size_t(win));
+    Buffer& out = reusable(out_, size_t(n) * size_t(wout));
+    domain.fill(0, size_t(n), in.as<float>().first(size_t(n) * size_t(win)));
+    // An output the kernel does not write reads as NaN (a failure), never as a value left
+    // over from the previous function.
+    const auto outs = out.as<float>().first(size_t(n) * size_t(wout));
+    std::fill(outs.begin(), outs.end(), std::numeric_limits<float>::quiet_NaN());
+    BoundBuffers bound(ctx_, f, &in, &out);
+    ComputeKernel kernel(ctx_, f.name(), spirv, bound.bindings, sizeof(Push));
+    r.setup_s = seconds_since(ts);
+
+    r.judgement.abs_floor = f.abs_floor;
+    dispatch_and_judge(kernel, in, out, win, wout, n, judge, r.judgement, r, options_.chunk);
+    r.spec_verdict = r.judgement.passed() ? Verdict::pass : Verdict::fail;
+
+    // The strict judge: lavapipe's evaluation as written, against the float port.
+    r.strict_verdict = Verdict::skipped;
+    if (!f.strict) r.strict_note = "no strict model declared";
+    else if (!ctx_.info().is_lavapipe()) r.strict_note = "the strict judge is lavapipe's alone (spec judge only on " + ctx_.info().driver_name + ")";
+    else if (!ctx_.info().signed_zero_inf_nan_preserve_float32) r.strict_note = "device lacks SignedZeroInfNanPreserve for 32-bit floats";
+    else if (options_.spec_only) r.strict_note = "disabled";
+    else {
+      const auto tc2 = Clock::now();
+      const auto strict_spirv = compiler_.compile({"strict kernel " + f.name(), kernel_source(f, true), Stage::compute, {}});
+      r.compile_s += seconds_since(tc2);
+      ComputeKernel strict_kernel(ctx_, f.name() + " (strict)", strict_spirv, bound.bindings, sizeof(Push));
+      dispatch_and_judge(strict_kernel, in, out, win, wout, n, f.strict, r.strict, r, options_.chunk);
+      r.strict_verdict = r.strict.passed() ? Verdict::pass : Verdict::fail;
+    }
+    r.verdict = (r.spec_verdict == Verdict::pass && r.strict_verdict != Verdict::fail) ? Verdict::pass : Verdict::fail;
+  } catch (...) {
+    record_error(r, f, limit);
+  }
+  r.wall_s = seconds_since(t0);
+  return r;
+}
+
+std::vector<float> SuiteRunner::evaluate(const FunctionUnderTest& f, const std::vector<float>& inputs) {
+  if (f.scene) throw Error(f.name() + " runs its own scenes: it has no generated kernel to evaluate");
+  const size_t n = inputs.size() / size_t(f.input_width());
+  const auto spirv = compiler_.compile({"kernel " + f.name(), kernel_source(f), Stage::compute, {}});
+  Buffer in = storage_buffer<float>(ctx_, inputs.size());
+  Buffer out = storage_buffer<float>(ctx_, n * size_t(f.output_width()));
+  std::copy(inputs.begin(), inputs.end(), in.as<float>().begin());
+  BoundBuffers bound(ctx_, f, &in, &out);
+  ComputeKernel k(ctx_, f.name(), spirv, bound.bindings, sizeof(Push));
+  const Push push{0, uint32_t(n)};
+  const TimeLimit scope(limit_seconds());
+  k.run(n, push_bytes(push), default_timeout_seconds());
+  const auto o = out.as<float>();
+  return {o.begin(), o.begin() + long(n * size_t(f.output_width()))};
+}
+
+
+}  // namespace sc

@@ -1,0 +1,212 @@
+#include "imaging/shadow_images.h"
+
+#include <cmath>
+#include <cstring>
+
+#include "harness/vulkan/fragment.h"
+#include "reference/numerics/ulp.h"
+#include "reference/common/noise.h"
+#include "reference/common/shadow.h"
+#include "suite/scenes/shadow_scene.h"
+
+namespace sc::golden {
+
+namespace {
+
+using scene::kMapSize;
+
+// The window of the map the picture shows: texels [kX0, kX0 + kSide) x [kY0, kY0 + kSide) of
+// the one-cascade occluder map (layer 0: the box over texels 64-159 x 80-175 at depth 0.6, the
+// bar over 100-119 x 20-235 at 0.8, the receiver at 0.4 + x 2^-12): both of the box's edges
+// in each direction, the bar across it, the receiver beside them.
+constexpr int kX0 = 48, kY0 = 64, kSide = 128;
+
+// The receiver plane at screen position (px, py) (pixel centres at + 0.5): the map's own
+// receiver surface (0.4 + 2^-12 per texel column, at texel centres), 16 x 2^-12 nearer the
+// light, the depth bias a shadow pass applies. Without it the tilted receiver shadows itself
+// wherever a tap reaches more texels along its tilt than the normal offset (1.2 texels of
+// tilt) covers: PCF radius 3 with its bilinear footprint reaches 4 texels, PCSS's penumbra
+// of the bar 13, and prepare_shadow_proj's receiver-plane gradient, clamped at 0.01 per UV,
+// cannot follow the tilt of 0.0625 per UV.
+constexpr double kBiasTexels = 16;
+glm::dvec3 receiver_at(const scene::LightFrame& light, double px, double py) {
+  const double tx = kX0 + px, ty = kY0 + py;
+  const double depth = 0.4 + (tx - 0.5 + kBiasTexels) * 0x1p-12;
+  return light.world_of(0, tx / kMapSize, ty / kMapSize, depth);
+}
+glm::vec3 receiver_point(const scene::LightFrame& light, int x, int y) {
+  return glm::vec3(receiver_at(light, x + 0.5, y + 0.5));
+}
+
+// Distance as the suite counts a [0, 1] visibility (abs_floor 1): absolute, in ulp(1) = 2^-24,
+// below 1; in ULP at 1.
+double visibility_error(float gpu, double reference) {
+  if (!std::isfinite(gpu)) return NAN;
+  if (std::fabs(reference) < 1) return std::ceil(std::fabs(double(gpu) - reference) / ulp_of(1.0));
+  return double(ulp_distance(gpu, float(reference)));
+}
+
+void add_pixel(Rendered& r, float gpu, double reference, double lo, double hi) {
+  const float flo = float_down(lo), fhi = float_up(hi);
+  r.gpu.push_back(gpu);
+  r.reference.push_back(reference);
+  r.ulp_error.push_back(visibility_error(gpu, reference));
+  r.tolerance.push_back(double(ulp_distance(flo, fhi)));
+  r.outside_allowed += !(gpu >= flo && gpu <= fhi);
+}
+
+std::vector<uint32_t> fragment(Compiler& c, const std::string& name, const std::string& decls, const std::string& body) {
+  return c.compile({name,
+                    "#version 460\n#include \"common/bindings.glsl\"\n#include \"common/shadow.glsl\"\n" + decls +
+                        "\nvoid main() {\n" + body + "\n}\n",
+                    Stage::fragment,
+                    {}});
+}
+
+}  // namespace
+
+Rendered shadow_pcf_image(Context& ctx, Compiler& c, int radius) {
+  const scene::LightFrame light;
+  GlobalUniformData g = scene::shadow_global(1, light);
+  g.shadow_pcf_radius = uint32_t(radius);
+  const auto map = scene::make_map(scene::MapKind::occluder, 1, 1);
+  scene::ShadowMapGpu gpu_scene(ctx, map, g);
+  const glm::vec3 normal = glm::vec3(glm::normalize(-light.f));  // the receiver faces the light
+  // World positions from a buffer: PCF takes no derivatives, so helper invocations (which read
+  // 0 from buffers on lavapipe) do not matter, and the reference gets the exact floats.
+  Buffer positions = storage_buffer<float>(ctx, size_t(kSide) * kSide * 4);
+  for (int y = 0; y < kSide; ++y)
+    for (int x = 0; x < kSide; ++x) {
+      const glm::vec3 p = receiver_point(light, x, y);
+      float* w = &positions.as<float>()[(size_t(y) * kSide + size_t(x)) * 4];
+      w[0] = p.x, w[1] = p.y, w[2] = p.z, w[3] = 0;
+    }
+  const auto vs = c.compile({"fullscreen triangle", fullscreen_triangle_vertex_source(), Stage::vertex, {}});
+  const auto fs = fragment(c, "sample_shadow_pcf golden",
+                           "layout(std430, set = 3, binding = 0) readonly buffer W { vec4 wp[]; };\n"
+                           "layout(push_constant) uniform N { vec4 normal; } n;\n"
+                           "layout(location = 0) out float o;",
+                           "  uint i = uint(gl_FragCoord.y) * " + std::to_string(kSide) + "u + uint(gl_FragCoord.x);\n"
+                           "  o = sample_shadow_pcf(wp[i].xyz, n.normal.xyz, 0);");
+  FragmentKernel k(ctx, "sample_shadow_pcf golden", vs, fs, kSide, kSide, {VK_FORMAT_R32_SFLOAT},
+                   {{0, &gpu_scene.ubo, true, 0}, {0, &positions, false, 3}}, gpu_scene.images(), 16);
+  const glm::vec4 push(normal, 0.0f);
+  k.run(push_bytes(push));
+  const auto out = k.target(0);
+  Rendered r;
+  r.width = r.height = kSide;
+  const int bits = int(ctx.limits().subTexelPrecisionBits);
+  for (int y = 0; y < kSide; ++y)
+    for (int x = 0; x < kSide; ++x) {
+      const Interval a = ref::sample_shadow_pcf(map, g, receiver_point(light, x, y), normal, 0, bits);
+      add_pixel(r, out[size_t(y) * kSide + size_t(x)], a.v, a.lo, a.hi);
+    }
+  return r;
+}
+
+// The allowed range of sample_shadow_pcss at one pixel, given the ShadowProjData the GPU's
+// prepare_shadow_proj produced there (judged on its own by the shadow tests: its gradients
+// against the analytic slopes, its projection against the Interval port): the GLSL of
+// shadow.glsl step by step on the Interval scalar, with
+//   rotation   (interleaved_gradient_noise(gl_FragCoord.xy) - 0.5) * SHADOW_ROTATION_TURN over
+//              the hull of the noise's allowed arcs (reference/common/noise.h); arcs that wrap the
+//              circle (the noise within rounding of 0 / 1) make the pixel unconstrained;
+//   blockers   reference/common/shadow.h's blocker_search at that rotation: no blocker
+//              possible gives exactly 1; a count that may or may not be 0, unconstrained;
+//   penumbra   clamp((avg - ref_depth) * cascade_pcss_scale, texel, 64 texels) over the
+//              average's allowed range;
+//   the taps   shadow_disk_tap of kPCFSamples with (cos, sin) of the rotation (2^-11 each),
+//              each a hardware PCF lookup (pcf_tap: the corners of its coordinate box, the
+//              subTexelPrecisionBits weights, the float sum), summed in any order and divided
+//              by the tap count (2.5 ULP).
+struct PcssRange {
+  double lo, hi, v;
+  bool unconstrained = false;
+};
+PcssRange pcss_range(const ref::Texture2DArray& map, const GlobalUniformData& g, const ref::ShadowProjInput& proj,
+                     float frag_x, float frag_y, int bits) {
+  static const std::vector<glm::vec2> disk = ref::poisson_disk(ref::kPoissonDisks[1]);  // kPCFSamples
+  const auto arcs = ref::interleaved_gradient_noise_arcs(glm::vec<2, Interval, glm::defaultp>(frag_x, frag_y));
+  double nlo = INFINITY, nhi = -INFINITY;
+  for (const Interval& a : arcs) {
+    const Interval c = a.closed();
+    if (c.nan) return {0, 1, 0.5, true};
+    nlo = std::min(nlo, c.lo);
+    nhi = std::max(nhi, c.hi);
+  }
+  if (nhi - nlo > 0.25) return {0, 1, 0.5, true};  // pieces on both sides of the wrap
+  const Interval noise = Interval::range(nlo, nhi, 0.5 * (nlo + nhi));
+  const Interval rotation = ((noise - Interval(0.5)).closed() * Interval(6.28318453f)).closed();
+  const ref::BlockerRange b = ref::blocker_search(map, g, proj, 0, rotation);
+  if (b.count_hi == 0) return {1, 1, 1};
+  if (b.count_lo == 0) return {0, 1, 0.5, true};
+  const Interval texel(g.shadow_texel_size);
+  const Interval avg = Interval::range(b.avg_lo, b.avg_hi, 0.5 * (b.avg_lo + b.avg_hi));
+  const Interval penumbra = sc::math::clamp(((avg - Interval(proj.ref_depth)).closed() * Interval(g.cascade_pcss_scale[0])).closed(),
+                                  texel, (Interval(64.0) * texel).closed());
+  const int taps = std::clamp(int(g.pcss_pcf_samples), 1, 49);
+  const Interval c = sc::math::cos(rotation), s = sc::math::sin(rotation), scale_y(g.cascade_uv_scale_y[0]);
+  Interval sum(0.0);
+  for (int i = 0; i < taps; ++i) {
+    const Interval px(disk[size_t(i)].x), py(disk[size_t(i)].y);
+    const Interval ox = ((px * c - py * s).closed() * penumbra).closed();
+    const Interval oy = ((px * s + py * c).closed() * penumbra * scale_y).closed();
+    const Interval receiver = (Interval(proj.ref_depth) + Interval(proj.dz_du) * ox + Interval(proj.dz_dv) * oy).closed();
+    sum = sum + ref::pcf_tap(map, Interval(proj.shadow_uv.x) + ox, Interval(proj.shadow_uv.y) + oy, 0, receiver, bits);
+  }
+  const Interval r = (sum / Interval(double(taps))).closed();
+  return {r.lo, r.hi, r.v};
+}
+
+Rendered shadow_pcss_image(Context& ctx, Compiler& c) {
+  const scene::LightFrame light;
+  GlobalUniformData g = scene::shadow_global(1, light);
+  g.shadow_mode = SHADOW_MODE_PCSS;
+  // A search radius of 0.03 UV (7.7 texels) and a penumbra of (blocker - receiver) / 8 UV:
+  // 6.4 texels under the box, 12.8 under the bar (contact hardening shows between them).
+  g.cascade_light_size_uv[0] = 0.03f;
+  g.cascade_pcss_scale[0] = 0.125f;
+  const auto map = scene::make_map(scene::MapKind::occluder, 1, 1);
+  scene::ShadowMapGpu gpu_scene(ctx, map, g);
+  // The plane in push constants, the world position computed per pixel in the shader, so that
+  // prepare_shadow_proj's derivatives see a plane (helper invocations read 0 from buffers).
+  const glm::dvec3 o = receiver_at(light, 0, 0);
+  struct PlanePush {
+    glm::vec4 origin, ax, ay, normal;
+  } push{glm::vec4(glm::vec3(o), 0), glm::vec4(glm::vec3(receiver_at(light, 1, 0) - o), 0),
+         glm::vec4(glm::vec3(receiver_at(light, 0, 1) - o), 0), glm::vec4(glm::vec3(glm::normalize(-light.f)), 0)};
+  const auto vs = c.compile({"fullscreen triangle", fullscreen_triangle_vertex_source(), Stage::vertex, {}});
+  const auto fs = fragment(c, "sample_shadow_pcss golden",
+                           "layout(push_constant) uniform PlaneData { vec4 origin, ax, ay, normal; } plane;\n"
+                           "layout(location = 0) out float o; layout(location = 1) out vec4 proj_out;\n"
+                           "layout(location = 2) out float depth_out;",
+                           "  vec3 wp = plane.origin.xyz + gl_FragCoord.x * plane.ax.xyz + gl_FragCoord.y * plane.ay.xyz;\n"
+                           "  ShadowProjData proj = prepare_shadow_proj(wp, plane.normal.xyz, 0);\n"
+                           "  o = sample_shadow_pcss(proj, 0);\n"
+                           "  proj_out = vec4(proj.shadow_uv, proj.dz_du, proj.dz_dv); depth_out = proj.ref_depth;");
+  FragmentKernel k(ctx, "sample_shadow_pcss golden", vs, fs, kSide, kSide,
+                   {VK_FORMAT_R32_SFLOAT, VK_FORMAT_R32G32B32A32_SFLOAT, VK_FORMAT_R32_SFLOAT},
+                   {{0, &gpu_scene.ubo, true, 0}}, gpu_scene.images(), uint32_t(sizeof push));
+  k.run(push_bytes(push));
+  const auto out = k.target(0), proj = k.target(1), depth = k.target(2);
+  Rendered r;
+  r.width = r.height = kSide;
+  const int bits = int(ctx.limits().subTexelPrecisionBits);
+  for (int y = 0; y < kSide; ++y)
+    for (int x = 0; x < kSide; ++x) {
+      const size_t i = size_t(y) * kSide + size_t(x);
+      const ref::ShadowProjInput in{{proj[4 * i], proj[4 * i + 1]}, depth[i], proj[4 * i + 2], proj[4 * i + 3]};
+      const PcssRange a = pcss_range(map, g, in, float(x) + 0.5f, float(y) + 0.5f, bits);
+      if (a.unconstrained) {
+        r.gpu.push_back(out[i]);
+        r.reference.push_back(a.v);
+        r.ulp_error.push_back(NAN);
+        r.tolerance.push_back(INFINITY);
+        continue;
+      }
+      add_pixel(r, out[i], a.v, a.lo, a.hi);
+    }
+  return r;
+}
+
+}  // namespace sc::golden

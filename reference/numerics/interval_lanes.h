@@ -1,0 +1,451 @@
+// The interval scalar, several samples side by side: `IntervalLanes` holds kLaneCount
+// Intervals (interval.h), one per lane, as vectors of their fields, and runs the same ports.
+//
+// Why. The interval evaluation of one sample is bound by its instruction count: every
+// operation keeps eight fields, rounds bounds on their bits and branches on signs and ranges
+// (~15 ns of bookkeeping per built-in, bench_shaderconf). Lanes share that bookkeeping: the
+// fields are GCC vectors, each branch of the scalar code a select, so one vector instruction
+// does the work of kLaneCount scalar ones.
+//
+// What it must be: the scalar Interval, exactly. Every operation here mirrors the path that
+// interval.h takes in the common case, field by field and rounding by rounding (the same
+// double operations in the same order, so the same bits), and only that path. Where a lane
+// would leave it (a bound that is zero, denormal or beyond the float range, an operand that
+// is not a float, a divisor around zero, ...), the lane is marked `slow` and its sample is
+// evaluated again on the scalar Interval (judge_lanes in harness/judge/judge_lanes.h does that). So
+// the allowed set of every sample is the scalar one, bit for bit (and so is `v`, the value
+// carried: max's goes through std::fmax lane by lane); tests/harness/test_interval_lanes.cpp
+// checks every field over the BRDF domains and over inputs that take the slow paths.
+//
+// The operations are those of the BRDF ports (+, -, *, /, sqrt, max, pow, constants and
+// float inputs). A port that uses another built-in does not compile on IntervalLanes; it
+// stays on the scalar judge.
+#pragma once
+
+#include <cmath>
+#include <cstdint>
+#include <cstring>
+#include <limits>
+
+#if defined(__SSE2__)
+#include <immintrin.h>
+#endif
+
+#include "reference/numerics/interval.h"
+
+namespace sc {
+
+namespace lanes {
+// As many lanes as the widest vector registers the build targets hold (CMakeLists.txt picks
+// the x86-64 level of the machine): 8 with AVX-512, 4 with AVX2, 2 on the SSE2 baseline.
+// Measured (bench_shaderconf, BM_IntervalEvalLanes against BM_IntervalEval): V_SmithGGX
+// 89 -> 30 ns per sample with 8 lanes, 43 with 4; on SSE2, 2 lanes gain ~10% (no blend
+// instruction, two-operand forms: the selects cost what the branches did).
+#if defined(__AVX512F__)
+inline constexpr int kLaneCount = 8;
+#elif defined(__AVX__)
+inline constexpr int kLaneCount = 4;
+#else
+inline constexpr int kLaneCount = 2;
+#endif
+using F64 = double __attribute__((vector_size(8 * kLaneCount)));
+using I64 = int64_t __attribute__((vector_size(8 * kLaneCount)));  // masks: -1 true, 0 false
+using U64 = uint64_t __attribute__((vector_size(8 * kLaneCount)));
+
+inline constexpr double kInf = std::numeric_limits<double>::infinity();
+
+SC_HOT U64 bits(F64 x) { return (U64)x; }  // a cast between vectors of one size keeps the bits
+SC_HOT F64 from_bits(U64 u) { return (F64)u; }
+SC_HOT F64 splat(double x) { return F64{} + x; }
+SC_HOT F64 fabs(F64 x) { return from_bits(bits(x) & ~(uint64_t(1) << 63)); }
+SC_HOT I64 isnan(F64 x) { return x != x; }
+SC_HOT I64 isinf(F64 x) { return fabs(x) == kInf; }
+// std::max and std::min as <algorithm> defines them ((a < b) ? b : a), NaNs and zeros alike.
+SC_HOT F64 max(F64 a, F64 b) { return a < b ? b : a; }
+SC_HOT F64 min(F64 a, F64 b) { return b < a ? b : a; }
+// std::sqrt is correctly rounded, and so are the vector square roots: the same bits.
+SC_HOT F64 sqrt(F64 x) {
+#if defined(__AVX512F__)
+  return (F64)_mm512_maskz_sqrt_pd(0xff, (__m512d)x);  // _mm512_sqrt_pd trips GCC 12 -Wuninitialized
+#elif defined(__AVX__)
+  return (F64)_mm256_sqrt_pd((__m256d)x);
+#elif defined(__SSE2__)
+  return (F64)_mm_sqrt_pd((__m128d)x);
+#else
+  F64 r;
+  for (int i = 0; i < kLaneCount; ++i) r[i] = std::sqrt(x[i]);
+  return r;
+#endif
+}
+
+// interval_detail's rounding to the float line on the bits, for the normal float range.
+inline constexpr uint64_t kLow29 = interval_detail::kLow29;
+SC_HOT I64 in_float_normal_range(F64 x) {
+  // The scalar test on the bits, (|u| - min) <= (max - min) unsigned, is this one: NaN and
+  // infinity have larger bits and compare false here.
+  const F64 m = fabs(x);
+  return (m >= 0x1p-126) & (m <= 0x1.fffffep127);
+}
+SC_HOT F64 float_down_bits(F64 x) { return from_bits(interval_detail::float_down_u(bits(x))); }
+SC_HOT F64 float_up_bits(F64 x) { return from_bits(interval_detail::float_up_u(bits(x))); }
+// Interval::floats_only's test of bounds: their low 29 bits clear.
+SC_HOT I64 low29_clear(U64 u) { return (u & kLow29) == 0; }
+}  // namespace lanes
+
+class IntervalLanes {
+ public:
+  using F64 = lanes::F64;
+  using I64 = lanes::I64;
+  static constexpr int kLanes = lanes::kLaneCount;
+
+  // The fields of Interval, one vector lane per sample; ops and terms depend only on the
+  // formula, so they are shared. No default member initialisers (glm keeps components in
+  // unions).
+  F64 v, lo, hi, mag, gmag;
+  I64 nan, nonneg;
+  I64 slow;  // the lane left the mirrored path: its sample takes the scalar Interval
+  int ops, terms;
+
+  IntervalLanes() = default;
+  // A constant of the library, in every lane: as Interval(x).
+  IntervalLanes(double x) : IntervalLanes(broadcast(Interval(x))) {}  // NOLINT: as Interval
+  // One float input per lane: Interval(x) of each, on vectors.
+  static IntervalLanes leaves(F64 x) {
+    IntervalLanes r;
+    r.v = x;
+    r.mag = r.gmag = lanes::fabs(x);
+    r.nan = lanes::isnan(x);
+    r.nonneg = x >= 0;
+    const I64 tiny = r.mag < 0x1p-126;  // std::min(x, 0.0) and std::max(x, 0.0) below
+    r.lo = tiny ? (0.0 < x ? lanes::splat(0) : x) : x;
+    r.hi = tiny ? (x < 0.0 ? lanes::splat(0) : x) : x;
+    r.slow = I64{};
+    r.ops = 0;
+    r.terms = 1;
+    return r;
+  }
+  static IntervalLanes broadcast(const Interval& s) {
+    IntervalLanes r;
+    r.v = lanes::splat(s.v);
+    r.lo = lanes::splat(s.lo);
+    r.hi = lanes::splat(s.hi);
+    r.mag = lanes::splat(s.mag);
+    r.gmag = lanes::splat(s.gmag);
+    r.nan = I64{} - int64_t(s.nan);
+    r.nonneg = I64{} - int64_t(s.nonneg);
+    r.slow = I64{};
+    r.ops = s.ops;
+    r.terms = s.terms;
+    return r;
+  }
+  // Lane i as the scalar Interval (meaningful where slow[i] is 0).
+  Interval lane(int i) const {
+    Interval s;
+    s.v = v[i];
+    s.lo = lo[i];
+    s.hi = hi[i];
+    s.mag = mag[i];
+    s.gmag = gmag[i];
+    s.ops = ops;
+    s.terms = terms;
+    s.nan = nan[i] != 0;
+    s.nonneg = nonneg[i] != 0;
+    return s;
+  }
+  bool is_slow(int i) const { return slow[i] != 0; }
+
+  // Interval::range and Interval::anything.
+  SC_HOT static IntervalLanes range(F64 lo, F64 hi, F64 v, I64 slow) {
+    IntervalLanes r;
+    r.v = v;
+    r.nan = lanes::isnan(v);
+    r.lo = lo;
+    r.hi = hi;
+    r.mag = r.gmag = lanes::max(lanes::fabs(lo), lanes::fabs(hi));
+    r.nonneg = lo >= 0;
+    r.slow = slow;
+    r.ops = 0;
+    r.terms = 1;
+    return r;
+  }
+  // Where `m`, the lane becomes Interval::anything(v).
+  SC_HOT void make_anything(I64 m) {
+    lo = m ? lanes::splat(-lanes::kInf) : lo;
+    hi = m ? lanes::splat(lanes::kInf) : hi;
+    mag = m ? lanes::fabs(v) : mag;
+    gmag = m ? lanes::fabs(v) : gmag;
+    nan = nan | m;
+    nonneg = m ? I64{} : nonneg;
+  }
+
+  // Interval::closed() with the default float format, on its fast path: the lanes where
+  // outward_fast fails are slow.
+  SC_HOT IntervalLanes closed() const {
+    if (ops == 0) return *this;
+    F64 rlo = lo, rhi = hi;
+    if (ops > 1) {
+      const F64 g = gmag + double(terms - 3) * mag;
+      const F64 w = 0.0 < g ? g : lanes::splat(0);  // std::max(0.0, g)
+      const double factor = interval_detail::rounding_factor(ops - 1, kVulkanFloat32);
+      const double per_mag = double(ops) * 0x1p-50, flush = double(ops - 1) * kVulkanFloat32.underflow;
+      const F64 rnd = w * factor + (per_mag * mag + flush);
+      rlo = lo - rnd;
+      rhi = hi + rnd;
+    }
+    IntervalLanes r;
+    r.v = v;
+    r.nan = nan | lanes::isnan(rlo) | lanes::isnan(rhi);
+    r.lo = lanes::float_down_bits(rlo);
+    r.hi = lanes::float_up_bits(rhi);
+    r.slow = slow | ~(lanes::in_float_normal_range(rlo) & lanes::in_float_normal_range(rhi));
+    r.lo = nonneg ? (r.lo < 0.0 ? lanes::splat(0) : r.lo) : r.lo;  // std::max(r.lo, 0.0)
+    r.mag = r.gmag = lanes::max(lanes::fabs(r.lo), lanes::fabs(r.hi));
+    r.ops = 0;
+    r.terms = 1;
+    r.nonneg = r.lo >= 0;
+    return r;
+  }
+
+  // Interval::add_down: TwoSum, one double step down where the exact sum is below. A
+  // rounded sum of zero is exact (gradual underflow), so the step never starts from zero.
+  SC_HOT static F64 add_down(F64 a, F64 b) {
+    const F64 s = a + b;
+    const F64 bb = s - a, err = (a - (s - bb)) + (b - bb);
+    const I64 below = (err < 0) & (lanes::fabs(s) <= 0x1.fffffffffffffp1023);
+    // next_down of a nonzero finite s: its bits one down for s > 0, one up for s < 0.
+    const I64 step = s > 0 ? I64{} - 1 : I64{} + 1;
+    return lanes::from_bits(lanes::bits(s) + (lanes::U64)(below & step));
+  }
+  SC_HOT static F64 add_up(F64 a, F64 b) { return -add_down(-a, -b); }
+
+  SC_HOT friend IntervalLanes operator-(const IntervalLanes& a) {
+    IntervalLanes r = a;
+    r.v = -a.v;
+    r.lo = -a.hi;
+    r.hi = -a.lo;
+    r.nonneg = (a.lo == 0) & (a.hi == 0);
+    return r;
+  }
+  SC_HOT friend IntervalLanes operator+(const IntervalLanes& a, const IntervalLanes& b) {
+    IntervalLanes r;
+    r.v = a.v + b.v;
+    if (a.ops + b.ops == 0) {
+      r.lo = add_down(a.lo, b.lo);
+      r.hi = add_up(a.hi, b.hi);
+    } else {
+      r.lo = a.lo + b.lo;
+      r.hi = a.hi + b.hi;
+    }
+    r.mag = a.mag + b.mag;
+    r.gmag = a.gmag + b.gmag;
+    r.ops = a.ops + b.ops + 1;
+    r.terms = a.terms + b.terms;
+    r.nan = a.nan | b.nan | lanes::isnan(r.lo) | lanes::isnan(r.hi);
+    r.nonneg = a.nonneg & b.nonneg;
+    r.slow = a.slow | b.slow;
+    return r;
+  }
+  SC_HOT friend IntervalLanes operator-(const IntervalLanes& a, const IntervalLanes& b) { return a + (-b); }
+  SC_HOT friend IntervalLanes operator*(const IntervalLanes& an, const IntervalLanes& bn) {
+    const bool same = &an == &bn;
+    if ((an.terms > 1) & (bn.terms > 1)) {
+      const IntervalLanes a = an.closed();
+      return same ? multiply(a, a, true) : multiply(a, bn.closed(), false);
+    }
+    return multiply(an, bn, same);
+  }
+  SC_HOT friend IntervalLanes operator/(const IntervalLanes& an, const IntervalLanes& bn) {
+    const IntervalLanes a = an.closed(), b = bn.closed();
+    const F64 v = a.v / b.v;
+    // Interval::divisor_in_range and isinf(a): elsewhere the set is anything.
+    const I64 in_range = ((b.lo >= 0x1p-126) & (b.hi <= 0x1p126)) | ((b.hi <= -0x1p-126) & (b.lo >= -0x1p126));
+    const I64 bad = a.nan | b.nan | ~in_range | lanes::isinf(a.lo) | lanes::isinf(a.hi);
+    // Both positive and floats: quotients to nearest (Interval::quotient_hull says why).
+    const I64 fast = (a.lo >= 0) & (b.lo > 0) & floats_only(a, b);
+    IntervalLanes r = finish(v, widen(a.lo / b.hi, a.hi / b.lo, lanes::splat(2.5), ~fast));
+    r.slow = (r.slow & ~bad) | a.slow | b.slow;
+    r.make_anything(bad);
+    return r;
+  }
+
+  // Interval::widen on its fast path (the larger magnitude in (2^-126, 2^128)); elsewhere slow.
+  struct Pair {
+    F64 lo, hi;
+    I64 slow;
+  };
+  SC_HOT static Pair widen(F64 lo, F64 hi, F64 n, I64 slow) {
+    const F64 m = lanes::max(lanes::fabs(lo), lanes::fabs(hi));
+    const I64 fast = (m > 0x1p-126) & (m < 0x1p128);
+    // ulp_of(m) = 2^(e - 23) for m in [2^e, 2^(e+1)), the gap below at a power of two: from
+    // the exponent bits, 2^e, as the scalar code takes it (exact products of powers of two).
+    const F64 e = lanes::from_bits(lanes::bits(m) & 0x7ff0000000000000);
+    const F64 u = n * (e * (m == e ? lanes::splat(0x1p-24) : lanes::splat(0x1p-23)));
+    return {lo - u, hi + u, slow | ~fast};
+  }
+  // Interval::finish on its fast path (inward to the float line, both bounds normal floats).
+  SC_HOT static IntervalLanes finish(F64 v, const Pair& p) {
+    const F64 flo = lanes::float_up_bits(p.lo), fhi = lanes::float_down_bits(p.hi);
+    const I64 fast = lanes::in_float_normal_range(p.lo) & lanes::in_float_normal_range(p.hi) & (flo <= fhi);
+    return range(flo, fhi, v, p.slow | ~fast);
+  }
+  // Interval::rsqrt_bound on its fast path.
+  SC_HOT static F64 rsqrt_bound(F64 x, double side, I64& slow) {
+    slow |= ~((x >= 0x1p-1000) & (x <= 0x1p1000));
+    const F64 y = 1.0 / lanes::sqrt(x);
+    const lanes::U64 u = lanes::bits(x);
+    const I64 power_of_4 = ((u & ((uint64_t(1) << 52) - 1)) == 0) & (((u >> 52) & 1) == 1);
+    return power_of_4 ? y : y + y * side;
+  }
+
+ private:
+  SC_HOT static I64 floats_only(const IntervalLanes& a, const IntervalLanes& b) {
+    const lanes::U64 low = lanes::bits(a.lo) | lanes::bits(a.hi) | lanes::bits(b.lo) | lanes::bits(b.hi);
+    return lanes::low29_clear(low) & (a.mag <= 0x1.fffffep127) & (b.mag <= 0x1.fffffep127);
+  }
+  SC_HOT static IntervalLanes multiply(const IntervalLanes& a, const IntervalLanes& b, bool same) {
+    IntervalLanes r;
+    r.v = a.v * b.v;
+    const bool closed_operands = (a.ops + b.ops) == 0;
+    r.slow = a.slow | b.slow;
+    // Closed operands that are not all floats take directed rounding there: slow here.
+    if (closed_operands) r.slow |= ~floats_only(a, b);
+    if (same) {
+      const F64 al = lanes::fabs(a.lo), ah = lanes::fabs(a.hi);
+      const F64 small = lanes::min(al, ah), large = lanes::max(al, ah);
+      r.lo = (a.lo <= 0) & (a.hi >= 0) ? lanes::splat(0) : small * small;
+      r.hi = large * large;
+      r.nonneg = I64{} - 1;
+    } else {
+      // The sign cases of Interval::multiply in its order, as selects; the hull where an
+      // operand straddles 0 (products with NaN taken as 0, mul0n).
+      const F64 p00 = a.lo * b.lo, p01 = a.lo * b.hi, p10 = a.hi * b.lo, p11 = a.hi * b.hi;
+      auto n0 = [](F64 p) { return p == p ? p : lanes::splat(0); };
+      const F64 q00 = n0(p00), q01 = n0(p01), q10 = n0(p10), q11 = n0(p11);
+      const F64 hlo = lanes::min(lanes::min(q00, q01), lanes::min(q10, q11));
+      const F64 hhi = lanes::max(lanes::max(q00, q01), lanes::max(q10, q11));
+      const I64 c1 = (a.lo >= 0) & (b.lo >= 0), c2 = (a.lo >= 0) & (b.hi <= 0), c3 = (a.hi <= 0) & (b.lo >= 0);
+      r.lo = c1 ? p00 : c2 ? p10 : c3 ? p01 : hlo;
+      r.hi = c1 ? p11 : c2 ? p01 : c3 ? p10 : hhi;
+      r.nonneg = a.nonneg & b.nonneg;
+    }
+    r.mag = a.mag * b.mag;
+    if (closed_operands) {
+      r.gmag = 2 * r.mag;
+      r.terms = 1;
+    } else {
+      r.gmag = a.gmag * b.mag + a.mag * b.gmag;
+      r.terms = a.terms * b.terms;
+    }
+    r.ops = a.ops + b.ops + 1;
+    const F64 m = lanes::max(a.mag, b.mag);
+    const I64 contains0_a = (a.lo <= 0) & (a.hi >= 0), contains0_b = (b.lo <= 0) & (b.hi >= 0);
+    r.nan = a.nan | b.nan |
+            ((m == lanes::kInf) & (((a.mag == lanes::kInf) & contains0_b) | ((b.mag == lanes::kInf) & contains0_a)));
+    return r;
+  }
+};
+
+namespace math {
+
+// max: Interval's, with the value through std::fmax lane by lane (its treatment of NaN and
+// of signed zeros, whatever the libm).
+SC_HOT IntervalLanes max(const IntervalLanes& an, const IntervalLanes& bn) {
+  const IntervalLanes a = an.closed(), b = bn.closed();
+  lanes::F64 v;
+  for (int i = 0; i < lanes::kLaneCount; ++i) v[i] = std::fmax(a.v[i], b.v[i]);
+  IntervalLanes r = IntervalLanes::range(lanes::max(a.lo, b.lo), lanes::max(a.hi, b.hi), v, a.slow | b.slow);
+  r.nan = a.nan | b.nan;
+  return r;
+}
+
+namespace detail {
+// detail::inversesqrt_of: 2 ulp around the directed 1/sqrt of the bounds.
+SC_HOT IntervalLanes inversesqrt_of(const IntervalLanes& x, lanes::F64 v) {
+  lanes::I64 slow = x.slow;
+  const lanes::F64 lo = IntervalLanes::rsqrt_bound(x.hi, -0x1p-51, slow);
+  const lanes::F64 hi = IntervalLanes::rsqrt_bound(x.lo, 0x1p-51, slow);
+  IntervalLanes r = IntervalLanes::finish(v, IntervalLanes::widen(lo, hi, lanes::splat(2), slow));
+  const lanes::I64 bad = x.nan | (x.lo < 0);
+  r.slow = (r.slow & ~bad) | x.slow;
+  r.make_anything(bad);
+  return r;
+}
+}  // namespace detail
+
+// sqrt as 1 / inversesqrt(x), as math::sqrt. A bound of inversesqrt at infinity (x = 0) gives
+// a zero bound there, which the fast path of finish does not take: slow.
+SC_HOT IntervalLanes sqrt(const IntervalLanes& xn) {
+  const lanes::F64 v = lanes::sqrt(xn.v);
+  const IntervalLanes y = detail::inversesqrt_of(xn.closed(), v);
+  IntervalLanes r = IntervalLanes::finish(v, IntervalLanes::widen(1.0 / y.hi, 1.0 / y.lo, lanes::splat(2.5), y.slow));
+  r.slow = (r.slow & ~y.nan) | y.slow | (~y.nan & (lanes::isinf(y.lo) | lanes::isinf(y.hi)));
+  r.make_anything(y.nan);
+  return r;
+}
+
+namespace detail {
+// Interval::down and Interval::up.
+SC_HOT lanes::F64 down(lanes::F64 x) {
+  return lanes::isinf(x) ? x : x - (lanes::fabs(x) * 0x1p-52 + 0x1p-1074);
+}
+SC_HOT lanes::F64 up(lanes::F64 x) {
+  return lanes::isinf(x) ? x : x + (lanes::fabs(x) * 0x1p-52 + 0x1p-1074);
+}
+// detail::log2_of, libm's log2 lane by lane.
+SC_HOT IntervalLanes log2_of(const IntervalLanes& x, lanes::F64 v) {
+  using lanes::F64, lanes::I64;
+  F64 lo0, hi0;
+  for (int i = 0; i < lanes::kLaneCount; ++i) {
+    lo0[i] = std::log2(x.lo[i]);
+    hi0[i] = x.hi[i] == x.lo[i] ? lo0[i] : std::log2(x.hi[i]);
+  }
+  F64 err = (x.lo <= 2) & (x.hi >= 0.5) ? lanes::splat(0x1p-21) : lanes::splat(0);
+  const F64 far = lanes::max(lanes::isinf(lo0) ? lanes::splat(0) : lanes::fabs(lo0), lanes::fabs(hi0));
+  const I64 outside = (x.lo < 0.5) | (x.hi > 2);
+  for (int i = 0; i < lanes::kLaneCount; ++i)
+    if (outside[i]) err[i] = std::max(err[i], 3 * ulp_of(far[i]));
+  const F64 lo = lanes::isinf(lo0) ? lo0 : down(lo0 - err - lanes::fabs(lo0) * 0x1p-50);
+  const F64 hi = lanes::isinf(hi0) ? hi0 : up(hi0 + err + lanes::fabs(hi0) * 0x1p-50);
+  IntervalLanes r = IntervalLanes::finish(v, {lo, hi, x.slow});
+  const I64 bad = x.nan | (x.lo < 0);
+  r.slow = (r.slow & ~bad) | x.slow;
+  r.make_anything(bad);
+  return r;
+}
+// detail::exp2_of, libm's exp2 lane by lane (exact at integers).
+SC_HOT IntervalLanes exp2_of(const IntervalLanes& x, lanes::F64 v) {
+  using lanes::F64, lanes::I64;
+  F64 lo0, hi0;
+  for (int i = 0; i < lanes::kLaneCount; ++i) {
+    const double a = x.lo[i], b = x.hi[i];
+    lo0[i] = a == std::floor(a) ? std::exp2(a) : Interval::down(std::exp2(a));
+    hi0[i] = b == std::floor(b) ? std::exp2(b) : Interval::up(std::exp2(b));
+  }
+  const I64 lo_inf = lanes::isinf(x.lo), hi_inf = lanes::isinf(x.hi);
+  const F64 far = lanes::max(lo_inf ? lanes::splat(0) : lanes::fabs(x.lo), hi_inf ? lanes::splat(0) : lanes::fabs(x.hi));
+  IntervalLanes::Pair p = IntervalLanes::widen(lo0, hi0, 3 + 2 * far, x.slow);
+  p.lo = lo_inf & (x.lo < 0) ? lanes::splat(0) : p.lo;
+  p.hi = hi_inf & (x.hi < 0) ? lanes::splat(0) : p.hi;
+  p.lo = p.lo < 0 ? lanes::splat(0) : p.lo;
+  IntervalLanes r = IntervalLanes::finish(v, p);
+  r.slow = (r.slow & ~x.nan) | x.slow;
+  r.make_anything(x.nan);
+  return r;
+}
+}  // namespace detail
+
+// pow as exp2(y * log2(x)), as math::pow; the value by detail::pow_value lane by lane.
+SC_HOT IntervalLanes pow(const IntervalLanes& x, const IntervalLanes& y) {
+  const IntervalLanes yc = y.closed();
+  lanes::F64 v;
+  for (int i = 0; i < lanes::kLaneCount; ++i) v[i] = math::detail::pow_value(x.v[i], y.v[i]);
+  const IntervalLanes xc = x.closed();
+  IntervalLanes r = detail::exp2_of((yc * detail::log2_of(xc, lanes::F64{})).closed(), v);
+  const lanes::I64 bad = (xc.lo <= 0) & (yc.lo <= 0);
+  r.slow = (r.slow & ~bad) | xc.slow | yc.slow;
+  r.make_anything(bad);
+  return r;
+}
+
+}  // namespace math
+}  // namespace sc

@@ -1,0 +1,7 @@
+# The suite: one file per GLSL file of the library, named after it, declaring its functions
+# under test (SC_REGISTER_FUNCTION); scenes/ holds the synthetic shadow-map scenes. Objects,
+# so that their static registrations are never dropped by the linker.
+file(GLOB suite_sources CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/*.cpp ${CMAKE_CURRENT_SOURCE_DIR}/scenes/*.cpp)
+add_library(shaderconf_suite OBJECT ${suite_sources})
+shaderconf_target_options(shaderconf_suite)
+target_link_libraries(shaderconf_suite PUBLIC shaderconf_run shaderconf_generated Boost::headers)

@@ -1,0 +1,153 @@
+// The synthetic shadow scenes of glsl/common/shadow.glsl's texture and fragment-stage functions,
+// shared by the main job's table (the second half of suite/shadow.cpp), the tests (tests/test_shadow.cpp (ShadowMaps))
+// and the golden images (tools/golden.cpp): depth maps built here (a step edge, a tilted plane,
+// a random field, an occluder floating above a receiver), uploaded as a D32 2D-array image with
+// one layer per cascade and bound where bindings.glsl declares it (set 2: binding 5 with a
+// GREATER_OR_EQUAL linear comparison sampler, binding 6 the same image raw through a nearest
+// sampler), the GlobalUBO filled from GlobalUniformData.
+//
+//   check_pcf, check_blockers    compute kernels (HIMALAYA_STAGE_FREE), judged against
+//                                reference/common/shadow.h's allowed sets
+//   check_gradients              fragment stage (dFdx/dFdy): receiver-plane gradients of tilted
+//                                planes against their analytic slopes
+//   render_pcss                  fragment stage (gl_FragCoord rotation)
+//   check_continuity             fragment stage: blend_cascade_shadow across every split and
+//                                the distance fade, PCF and PCSS
+//
+// Each check takes the compiler, so that a test can hand it a mutated copy of the library, and
+// reports both a Report (capped messages for a test's failure) and a Judgement (every value
+// with its allowed set, the statistics of the main job's table).
+#pragma once
+
+#include <cstdint>
+#include <string>
+#include <vector>
+
+#include <glm/glm.hpp>
+
+#include "harness/compile/compiler.h"
+#include "harness/vulkan/context.h"
+#include "harness/vulkan/fragment.h"
+#include "harness/judge/judge.h"
+#include "harness/vulkan/compute.h"
+#include "harness/vulkan/image.h"
+#include "reference/common/shadow.h"
+#include "suite/domains.h"
+
+namespace sc::scene {
+
+constexpr int kMapSize = 256;  // texels per side; a power of two, so texel centres are exact
+
+// One orthographic light frame shared by the cascades (the renderer's CSM: one direction,
+// nested boxes): x' = r.(p - c), y' = u.(p - c), d' = f.(p - c) along the light's travel;
+// clip = (x' / e, y' / e, 0.5 - d' / range): Reverse-Z, nearer the light is greater.
+struct LightFrame {
+  glm::dvec3 centre{1.0, 2.0, -3.0};
+  glm::dvec3 f, r, u;
+  double range = 200;
+  LightFrame();
+  static double half_extent(int cascade);
+  glm::mat4 matrix(int cascade) const;
+  // The world position whose (u, v, depth) in `cascade` is the given one (in double; the
+  // caller rounds it to float and the reference re-projects the float).
+  glm::dvec3 world_of(int cascade, double su, double sv, double depth) const;
+};
+
+GlobalUniformData shadow_global(int cascades, const LightFrame& light);
+
+enum class MapKind { step_edge, tilted_plane, random_field, occluder };
+const char* name_of(MapKind k);
+
+using domains::Lcg;
+
+// Depths are multiples of 2^-24 or small dyadic fractions: exact in D32.
+ref::Texture2DArray make_map(MapKind kind, int layers, uint32_t seed);
+
+// The GPU side of a scene: the map as a D32 array, its two samplers, the GlobalUBO.
+struct ShadowMapGpu {
+  Image image;
+  Sampler compare, raw;
+  Buffer ubo;
+  ShadowMapGpu(Context& ctx, const ref::Texture2DArray& map, const GlobalUniformData& g);
+  std::vector<ImageBinding> images() const { return {{2, 5, &image, &compare}, {2, 6, &image, &raw}}; }
+};
+
+// What a check found: every value judged into `judgement` (the allowed set rounded outwards to
+// floats), the first failures as messages and the worst one.
+struct Report {
+  size_t checked = 0, failed = 0;
+  double worst = 0;
+  std::string first, worst_message;
+  Judgement judgement;
+  // Counts a check needs to mean anything (blocker_search: receivers with blockers, taps
+  // decided clear of rounding).
+  size_t with_blockers = 0, unambiguous = 0;
+  void fail(const std::string& message, double by);
+  // One value with its allowed set [lo, hi] and reference value; returns how far outside.
+  double judge(uint64_t sample, int component, const std::vector<float>& inputs, float gpu, double reference,
+               double lo, double hi);
+  std::string summary(const std::string& what) const;
+};
+
+std::string vec_hex(const glm::vec3& v);
+std::string range_text(double lo, double hi);
+double outside_by(double v, double lo, double hi);
+
+// ---- The checks ----------------------------------------------------------------------------
+
+// sample_shadow_pcf at n receivers at random (u, v) of a random cascade, at depths across the
+// map's range, with random normals facing the light; inputs (world_pos, world_normal, cascade).
+Report check_pcf(Context& ctx, Compiler& c, MapKind kind, int cascades, int radius, size_t n, uint32_t seed);
+
+// A plane through `origin` with world steps `ax`, `ay` per pixel: world_pos = origin +
+// x ax + y ay at pixel centre (x, y), computed in the shader.
+struct Plane {
+  glm::vec3 origin, ax, ay, normal;
+  std::string name;
+};
+std::vector<Plane> gradient_planes();  // gentle: below the 0.01 clamp in every cascade
+Plane steep_plane();                   // above the clamp in every cascade
+// prepare_shadow_proj over a 64 x 16 target; inputs (pixel.x, pixel.y, cascade).
+Report check_gradients(Context& ctx, Compiler& c, const Plane& plane, bool expect_clamped = false);
+
+// blocker_search at n receivers; inputs (shadow_uv, ref_depth, dz_du, dz_dv, rotation, cascade).
+Report check_blockers(Context& ctx, Compiler& c, MapKind kind, int cascades, uint32_t taps, size_t n, uint32_t seed);
+
+// PCSS scenes in the simplest light frame: the identity cascade matrix (uv = world.xy * 0.5 +
+// 0.5, depth = world.z), one screen pixel per texel along u (256 pixels), a flat receiver at
+// depth 0.3 (receiver-plane gradient 0), normal offset 0, cascade_pcss_scale 1: the
+// penumbra is (avg_blocker - 0.3) UV, clamped to [1, 64] texels.
+constexpr uint32_t kPcssW = 256, kPcssH = 32;
+constexpr float kReceiver = 0.3f, kFloor = 0.1f;
+constexpr uint32_t kPcssFlagBlockerEarlyOut = 1u << 0;  // PCSS_FLAG_BLOCKER_EARLY_OUT of shadow.glsl
+GlobalUniformData pcss_global(float light_size_uv, uint32_t flags);
+// A map constant along v: columns [x0, x1) hold the occluder depth, the rest the floor.
+ref::Texture2DArray column_map(int x0, int x1, float occluder);
+std::vector<float> render_pcss(Context& ctx, Compiler& c, const ref::Texture2DArray& map, const GlobalUniformData& g);
+
+// The transition across a step edge (occluder at columns < 128) for a penumbra of P texels:
+// pixels (0 < value < 1) at most P + 1 texels from the edge (the Poisson disk lies inside the
+// unit circle, and the bilinear footprint adds one texel); beyond that exactly 0 under the
+// occluder and 1 beside it. Each pixel beyond is judged into `into` (when given) against its
+// exact value.
+struct Transition {
+  double half_width = 0;  // texels from the edge to the farthest partial pixel
+  size_t beyond = 0;      // partial (or wrong) pixels farther than P + 1 from the edge
+  std::string first_beyond;
+};
+Transition transition(const std::vector<float>& img, double penumbra_texels, Report* into = nullptr,
+                      uint64_t first_sample = 0);
+
+// blend_cascade_shadow: four cascades through the identity matrix, a different random field in
+// each layer, each pixel's view depth swept across every split's blend band and the distance
+// fade over 48 draws; the step between consecutive draws judged against what the ramps allow;
+// inputs (pixel.x, pixel.y, view depth before, view depth after).
+constexpr uint32_t kBlendW = 64, kBlendH = 32, kBlendDraws = 48;
+struct ContinuityResult {
+  Report rep;
+  size_t lit_checked = 0;
+  double largest_step = 0;
+};
+ContinuityResult check_continuity(Context& ctx, Compiler& c, uint32_t mode);
+
+}  // namespace sc::scene

@@ -1,0 +1,141 @@
+// What the subcommands share: the run options, the checks of option values, where things are
+// by default, reading JSON, and the results, baseline and affected functions several of them
+// work from (tools/commands.h).
+#include <cerrno>
+#include <cstdio>
+#include <cstring>
+#include <fstream>
+#include <limits>
+
+#include "harness/compile/compiler.h"
+#include "harness/core/error.h"
+#include "harness/registry/registry.h"
+#include "harness/report/affected.h"
+#include "harness/report/gate.h"
+#include "harness/report/schema.h"
+#include "tools/commands.h"
+
+namespace sc::tool {
+
+namespace fs = std::filesystem;
+using nlohmann::json;
+
+// The filter's patterns must each select something: a typo beside good patterns would
+// otherwise run (and pass) fewer functions than asked for.
+void check_filter(const std::string& filter) {
+  const auto missing = Registry::global().unmatched(filter);
+  if (!missing.empty())
+    throw Error("--filter pattern '" + missing.front() + "' matches no function under test (see `shaderconf list`)");
+}
+
+CLI::Validator positive_count(uint64_t max) {
+  return CLI::Validator(
+      [max](std::string& s) -> std::string {
+        const std::string why = "'" + s + "' is not a count: give a whole number from 1 to " + std::to_string(max);
+        if (s.empty() || s.size() > 20 || s.find_first_not_of("0123456789") != std::string::npos) return why;
+        errno = 0;
+        const unsigned long long v = std::strtoull(s.c_str(), nullptr, 10);
+        return errno == ERANGE || v == 0 || v > max ? why : std::string();
+      },
+      "N>0", "COUNT");
+}
+
+CLI::Validator non_empty() {
+  return CLI::Validator(
+      [](std::string& s) { return s.empty() ? std::string("an empty value: leave the option out for the default") : std::string(); },
+      "", "NONEMPTY");
+}
+
+void add_include_dir_option(CLI::App* cmd, std::vector<std::string>& dirs) {
+  cmd->add_option("--include-dir", dirs,
+                  "include directory searched after the library root, for #include \"x\" and <x> (repeatable; default: "
+                  "SHADERCONF_INCLUDE_PATH)")
+      ->allow_extra_args(false)  // one directory per --include-dir: what follows is not swallowed
+      ->check(non_empty())
+      ->check(CLI::ExistingDirectory);
+}
+
+std::vector<std::filesystem::path> as_paths(const std::vector<std::string>& dirs) {
+  return {dirs.begin(), dirs.end()};
+}
+
+void add_run_options(CLI::App* cmd, RunOptions& o) {
+  cmd->add_option("--library-root", o.library_root,
+                  "judge another checkout of the library (default: this checkout's glsl/, or SHADERCONF_LIBRARY_ROOT)")
+      ->check(non_empty());
+  add_include_dir_option(cmd, o.include_dirs);
+  cmd->add_option("--device", o.device, "Vulkan device: name substring or index (default: SHADERCONF_DEVICE, then lavapipe)")
+      ->check(non_empty());
+  cmd->add_option("--filter", o.filter, "comma-separated globs over function names and files, e.g. 'D_*,common/brdf.glsl'")
+      ->check(non_empty());
+  cmd->add_option("--max-samples", o.max_samples, "judge only the first N samples of each domain (quick runs; N >= 1)")
+      ->check(positive_count(uint64_t(std::numeric_limits<int64_t>::max())));
+  cmd->add_flag("--no-validation", [&o](int64_t) { o.validation = false; }, "do not load the validation layer");
+  cmd->add_option("--junit", o.junit, "also write JUnit XML, one testcase per function")->check(non_empty());
+  cmd->add_option("--history", o.history,
+                  "run history database (default: SHADERCONF_HISTORY, then <build>/history.sqlite; 'off': none)")
+      ->check(non_empty());
+  cmd->add_option("--repeat", o.repeat, "run each function N times; a verdict that differs is reported as flaky")
+      ->check(positive_count(1000));
+}
+
+std::filesystem::path source_dir() { return SHADERCONF_SOURCE_DIR; }
+std::filesystem::path default_history() {
+  return std::filesystem::path(SHADERCONF_BINARY_DIR) / "history.sqlite";
+}
+
+nlohmann::json read_json_file(const std::filesystem::path& path) {
+  std::error_code ec;
+  if (std::filesystem::is_directory(path, ec)) throw Error("cannot read " + path.string() + ": it is a directory");
+  std::ifstream in(path);
+  if (!in) throw Error("cannot read " + path.string() + ": " + std::strerror(errno));
+  try {
+    return nlohmann::json::parse(in);
+  } catch (const nlohmann::json::exception& e) {
+    throw Error(path.string() + " is not JSON: " + e.what());
+  }
+}
+
+// The baseline of the results' driver. Its name comes from the results file, so it is
+// checked to be a plain file name in the baseline directory: driver_key() gives only
+// [A-Za-z0-9_]+, and this refuses anything else (a "../../escaped" driver_id would otherwise
+// have written outside it). A --baseline FILE.json is the user's choice and used as given.
+fs::path baseline_file(const std::string& option, const json& results) {
+  fs::path p = option.empty() ? source_dir() / "golden" / "baseline" : fs::path(option);
+  if (p.extension() == ".json") return p;
+  const std::string key = driver_key(results);
+  const fs::path name = key + ".json";
+  if (key.empty() || key.find_first_not_of("ABCDEFGHIJKLMNOPQRSTUVWXYZabcdefghijklmnopqrstuvwxyz0123456789_") !=
+                         std::string::npos || name.has_parent_path() || name != name.filename())
+    throw Error("driver key " + json(key).dump(-1, ' ', false, json::error_handler_t::replace) + " cannot name a file in the baseline directory " + p.string());
+  return p / name;
+}
+
+// The functions affected by `paths` or by the changes since `since`, printed with the reasons.
+Affected affected_of(const std::string& since, const std::vector<std::string>& paths, const std::string& library_root,
+                     const std::vector<std::string>& include_dirs, bool print_reasons) {
+  const Compiler compiler(library_root, {}, as_paths(include_dirs));
+  std::vector<ChangedPath> changed =
+      since.empty() ? classify_paths(paths, compiler.library_root()) : changed_since(since, compiler.library_root());
+  std::vector<const FunctionUnderTest*> all;
+  for (const auto& f : Registry::global().functions()) all.push_back(&f);
+  Affected a = affected_by(include_graph(compiler, all), changed);
+  if (print_reasons) {
+    std::printf("changed%s (%zu paths, library %s):\n", since.empty() ? "" : (" since " + since).c_str(), changed.size(),
+                compiler.library_root().c_str());
+    for (const auto& r : a.reasons) std::printf("  %s\n", r.c_str());
+  }
+  return a;
+}
+
+// Results: the given file, or a fresh run (which prints its table and records its history).
+int results_of(const std::vector<std::string>& files, RunOptions& run, json* doc) {
+  if (!files.empty()) {
+    *doc = read_results_file(files.front());
+    return 0;
+  }
+  const int rc = run_suite(run, doc);
+  return rc == 2 ? 2 : 0;  // a failing function is the gate's to judge; a usage error is not
+}
+
+}  // namespace sc::tool
