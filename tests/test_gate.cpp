@@ -108,6 +108,37 @@ TEST(Gate, VerdictChangeToFailOrErrorFails) {
   }
 }
 
+// Issue 14: a function the judged library does not define is `missing`, not a wrong library.
+json missing_record(const std::string& id) {
+  json r = record(id, "missing", 0, 0, 0);
+  r["failed"] = 0;
+  r["error"] = id + " is defined by no file of the library";
+  return r;
+}
+
+TEST(GateMissing, APassingFunctionThatGoesMissingIsWorse) {
+  const GateReport r = gate(base(), results({record("D_GGX", "pass", 2807, 1736), missing_record("Fd_Lambert")}));
+  const GateChange* c = find_change(r, "Fd_Lambert", "verdict");
+  ASSERT_NE(c, nullptr) << r.table();
+  EXPECT_TRUE(c->worse);
+  EXPECT_EQ(c->before, "pass");
+  EXPECT_EQ(c->after, "missing");
+  EXPECT_NE(c->note.find("defined by no file"), std::string::npos) << c->note;
+  EXPECT_TRUE(r.failed());
+}
+
+TEST(GateMissing, MissingInTheBaselineAndNowIsNoChange) {
+  const json tree = results({record("D_GGX", "pass", 2807, 1736), missing_record("Fd_Lambert")});
+  const GateReport r = gate(make_baseline(tree, json()), tree);
+  EXPECT_FALSE(r.failed()) << r.table();
+  EXPECT_TRUE(r.changes.empty()) << r.table();
+  // And a missing function the baseline never had is reported as added, not as worse.
+  const GateReport added = gate(base(), results({record("D_GGX", "pass", 2807, 1736), record("Fd_Lambert", "pass", 0, 0),
+                                                 missing_record("F_Schlick")}));
+  EXPECT_FALSE(added.failed()) << added.table();
+  EXPECT_EQ(added.added, std::vector<std::string>{"F_Schlick"});
+}
+
 TEST(Gate, GainedNonFiniteResultsFail) {
   const GateReport r =
       gate(base(), results({record("D_GGX", "pass", 2807, 1736, 1u << 20, 3), record("Fd_Lambert", "pass", 0, 0)}));

@@ -7,7 +7,7 @@ add_custom_target(shaderconf_version
   BYPRODUCTS ${version_header} VERBATIM)
 
 add_executable(shaderconf main.cpp options.cpp run.cpp list.cpp devices.cpp gate.cpp baseline.cpp affected.cpp
-                          drivers.cpp history.cpp dashboard.cpp mutate.cpp)
+                          drivers.cpp history.cpp dashboard.cpp mutate.cpp coverage.cpp)
 shaderconf_target_options(shaderconf)
 add_dependencies(shaderconf shaderconf_version)
 target_link_libraries(shaderconf PRIVATE shaderconf_suite shaderconf_harness CLI11::CLI11)

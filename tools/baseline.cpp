@@ -28,8 +28,11 @@ int baseline_update_command(BaselineOptions& o) {
   json results;
   if (const int rc = results_of(o.files, o.run, &results); rc != 0) return rc;
   std::vector<std::string> bad;
-  for (const auto& f : results.value("functions", json::array()))
-    if (f.value("verdict", "") != "pass" || f.value("flaky", false)) bad.push_back(f.value("id", ""));
+  for (const auto& f : results.value("functions", json::array())) {
+    // A function the library does not define is recorded as missing: not a failure of it.
+    const std::string v = f.value("verdict", "");
+    if ((v != "pass" && v != "missing") || f.value("flaky", false)) bad.push_back(f.value("id", ""));
+  }
   if (!bad.empty() && !o.accept_failures) {
     std::string list;
     for (const auto& id : bad) list += " " + id;

@@ -58,6 +58,7 @@ Command add_drivers_command(CLI::App& app);                // drivers
 std::vector<Command> add_history_commands(CLI::App& app);  // history import, history list
 Command add_dashboard_command(CLI::App& app);              // dashboard
 Command add_mutate_command(CLI::App& app);                 // mutate
+Command add_coverage_command(CLI::App& app);               // coverage
 
 // The filter's patterns must each select something (see `shaderconf list`).
 void check_filter(const std::string& filter);

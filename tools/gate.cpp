@@ -23,6 +23,7 @@ struct GateOptions {
   std::vector<std::string> files;
   // No default URL: a relative one breaks in a comment on a code host (GateReport::markdown).
   std::string baseline, markdown, dashboard_url, since;
+  bool untested = false;  // --untested: fail on a library function added without a test
 };
 
 int gate_command(GateOptions& o) {
@@ -59,6 +60,10 @@ int gate_command(GateOptions& o) {
     const auto fl = flakes(results, read_results_file(o.files[1]), rpath, o.files[1]);
     rep.changes.insert(rep.changes.begin(), fl.begin(), fl.end());
   }
+  if (o.untested) {
+    const auto u = new_untested(read_baseline_file(bpath), results);
+    rep.changes.insert(rep.changes.end(), u.begin(), u.end());
+  }
   std::printf("\n%s", rep.table().c_str());
   if (!o.markdown.empty()) {
     write_file_atomically(o.markdown, rep.markdown(o.dashboard_url));
@@ -86,6 +91,9 @@ Command add_gate_command(CLI::App& app) {
       ->check(non_empty());
   cmd->add_option("--since", o->since, "only the functions whose kernels include a file changed since this git revision");
   cmd->add_option("--output,-o", o->run.output, "results file of the fresh run (JSON)")->check(non_empty());
+  cmd->add_flag("--untested", o->untested,
+                "also fail when the library defines a function that no function under test covers and the baseline "
+                "did not list as untested (a function added without a test)");
   add_run_options(cmd, o->run);
   return {cmd, [o] { return gate_command(*o); }};
 }

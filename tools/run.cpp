@@ -17,6 +17,7 @@
 #include "harness/mutate/mutate.h"
 #include "harness/registry/registry.h"
 #include "harness/report/affected.h"
+#include "harness/report/coverage.h"
 #include "harness/report/gate.h"
 #include "harness/report/history.h"
 #include "harness/report/junit.h"
@@ -125,7 +126,8 @@ struct SuiteRun {
   std::vector<std::pair<const FunctionUnderTest*, FunctionResult>> results;
   std::vector<std::vector<FunctionResult>> repeats;
   std::vector<std::string> flaky;
-  int bad = 0;  // functions that did not pass, or are flaky
+  int bad = 0;      // functions that did not pass, or are flaky
+  int missing = 0;  // declared, but the library does not define them (not a failure)
   int repeat = 1;
 };
 
@@ -204,7 +206,8 @@ SuiteRun run_functions(const std::vector<const FunctionUnderTest*>& selected, Co
     for (const auto& r : reps) differs = differs || r.verdict != reps.front().verdict;
     if (differs) run.flaky.push_back(f->name());
     FunctionResult r = reps[worst_of(reps)];
-    if (!r.passed() || differs) ++run.bad;
+    if (r.verdict == Verdict::missing) ++run.missing;
+    else if (!r.passed() || differs) ++run.bad;
     run.results.emplace_back(f, std::move(r));
     run.repeats.push_back(std::move(reps));
   }
@@ -213,14 +216,18 @@ SuiteRun run_functions(const std::vector<const FunctionUnderTest*>& selected, Co
 
 void print_summary(const SuiteRun& run) {
   for (const auto& [f, r] : run.results)
-    if (!r.passed()) std::printf("\nFAILED %s\n", r.report(*f).c_str());
+    if (!r.passed() && r.verdict != Verdict::missing) std::printf("\nFAILED %s\n", r.report(*f).c_str());
+  for (const auto& [f, r] : run.results)
+    if (r.verdict == Verdict::missing) std::printf("MISSING %s: %s\n", r.id.c_str(), r.error.c_str());
   for (const auto& id : run.flaky)
     std::printf("\nFLAKY %s: its verdict differs between %d identical runs (never counted as a pass)\n", id.c_str(),
                 run.repeat);
   if (!run.results.empty() && run.results.front().second.strict_verdict == Verdict::skipped)
     std::printf("\nstrict judge skipped: %s\n", run.results.front().second.strict_note.c_str());
-  std::printf("\n%zu functions, %zu passed, %d not; %.2f s (first result %.2f s after start)\n", run.results.size(),
-              run.results.size() - size_t(run.bad), run.bad, run.info.wall_s, run.info.startup_s);
+  std::printf("\n%zu functions, %zu passed, %d not%s; %.2f s (first result %.2f s after start)\n", run.results.size(),
+              run.results.size() - size_t(run.bad + run.missing), run.bad,
+              run.missing ? (", " + std::to_string(run.missing) + " missing from the library").c_str() : "",
+              run.info.wall_s, run.info.startup_s);
 }
 
 // The results document, with the keys added since its first version (the file's keys only
@@ -282,7 +289,10 @@ std::string junit_of_run(const SuiteRun& run, const json& doc, const std::vector
     const bool is_flaky = std::find(run.flaky.begin(), run.flaky.end(), f->name()) != run.flaky.end();
     const auto [file, line] = where(*f);
     JUnitCase c{junit_classname(r.file), r.id, r.wall_s, is_flaky ? "flaky" : to_string(r.verdict), "", "", file, line};
-    if (is_flaky) {
+    if (r.verdict == Verdict::missing) {
+      c.outcome = "skipped";
+      c.message = "missing: " + r.error;
+    } else if (is_flaky) {
       c.message = "flaky: the verdict differs between " + std::to_string(run.repeat) + " identical runs";
       for (const auto& rep : run.repeats[i]) c.details += std::string(to_string(rep.verdict)) + "\n";
     } else if (!r.passed()) {
@@ -333,8 +343,11 @@ int run_suite(const RunOptions& o, json* doc_out) {
   run.info.wall_s = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
   print_summary(run);
 
+  const Coverage coverage = coverage_of(compiler.library_index(), Registry::global().functions());
+  std::printf("%s\n", coverage.summary().c_str());
   const GitInfo git = git_info(compiler.library_root());
   json doc = results_of_run(run, selected, o, git);
+  doc["coverage"] = coverage.to_json();
   if (!o.output.empty()) {
     write_file_atomically(o.output, doc.dump(2) + "\n");
     std::printf("results: %s\n", o.output.c_str());

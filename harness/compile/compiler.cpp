@@ -172,6 +172,11 @@ const char* stage_name(Stage s) {
   return "?";
 }
 
+const LibraryIndex& Compiler::library_index() const {
+  std::call_once(index_once_, [this] { index_ = std::make_unique<LibraryIndex>(resolver_); });
+  return *index_;
+}
+
 std::string Compiler::glslang_version() {
   return std::to_string(GLSLANG_VERSION_MAJOR) + "." + std::to_string(GLSLANG_VERSION_MINOR) +
          "." + std::to_string(GLSLANG_VERSION_PATCH) + GLSLANG_VERSION_FLAVOR;

@@ -16,12 +16,15 @@
 
 #include <cstdint>
 #include <filesystem>
+#include <memory>
+#include <mutex>
 #include <optional>
 #include <string>
 #include <utility>
 #include <vector>
 
 #include "harness/compile/includes.h"
+#include "harness/compile/library_index.h"
 
 namespace sc {
 
@@ -59,6 +62,9 @@ class Compiler {
 
   const std::filesystem::path& library_root() const { return root_; }
   const std::filesystem::path& cache_dir() const { return cache_; }
+  // Where the library defines each function: read on first use, once per compiler (a run
+  // judges one tree).
+  const LibraryIndex& library_index() const;
   const CompileStats& stats() const { return stats_; }
   static std::string glslang_version();
 
@@ -78,6 +84,8 @@ class Compiler {
   std::filesystem::path root_, cache_;
   IncludeResolver resolver_{"."};
   CompileStats stats_;
+  mutable std::once_flag index_once_;
+  mutable std::unique_ptr<LibraryIndex> index_;
 };
 
 // The module without the declarations nothing reads (SPIRV-Tools' aggressive dead-code

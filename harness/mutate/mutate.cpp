@@ -10,14 +10,6 @@ namespace sc {
 
 namespace {
 
-bool ident_start(char c) { return std::isalpha((unsigned char)c) || c == '_'; }
-bool ident_char(char c) { return std::isalnum((unsigned char)c) || c == '_'; }
-bool digit(char c) { return std::isdigit((unsigned char)c) != 0; }
-
-const char* const kOps3[] = {"<<=", ">>="};
-const char* const kOps2[] = {"<=", ">=", "==", "!=", "&&", "||", "^^", "++", "--", "+=", "-=",
-                             "*=", "/=", "%=", "&=", "|=", "^=", "<<", ">>"};
-
 bool is(const std::vector<GlslToken>& t, size_t i, const char* text) { return i < t.size() && t[i].text == text; }
 
 // Whether the token before `k` ends an operand, so that t[k] is a binary operator (`a - b`,
@@ -30,16 +22,6 @@ bool after_operand(const std::vector<GlslToken>& t, size_t k) {
   return p.text == ")" || p.text == "]";
 }
 
-// The token index of the bracket that closes the one at `open` ('(' or '{'), or t.size().
-size_t closing(const std::vector<GlslToken>& t, size_t open) {
-  const std::string o = t[open].text, c = o == "(" ? ")" : o == "{" ? "}" : "]";
-  int depth = 0;
-  for (size_t i = open; i < t.size(); ++i) {
-    if (t[i].text == o) ++depth;
-    else if (t[i].text == c && --depth == 0) return i;
-  }
-  return t.size();
-}
 
 // The top-level arguments of the call whose '(' is at `open`: [first, last) token ranges.
 std::vector<std::pair<size_t, size_t>> arguments(const std::vector<GlslToken>& t, size_t open, size_t close) {
@@ -81,120 +63,6 @@ std::string float_text(double v, const std::string& suffix) {
 }
 
 }  // namespace
-
-std::vector<GlslToken> glsl_tokens(const std::string& t) {
-  std::vector<GlslToken> out;
-  size_t i = 0;
-  int line = 1;
-  bool line_start = true;
-  while (i < t.size()) {
-    const char c = t[i], n = i + 1 < t.size() ? t[i + 1] : '\0';
-    if (c == '\n') {
-      ++line, ++i, line_start = true;
-      continue;
-    }
-    if (c == ' ' || c == '\t' || c == '\r') {
-      ++i;
-      continue;
-    }
-    if (c == '/' && n == '/') {
-      while (i < t.size() && t[i] != '\n') ++i;
-      continue;
-    }
-    if (c == '/' && n == '*') {
-      i += 2;
-      while (i + 1 < t.size() && !(t[i] == '*' && t[i + 1] == '/')) line += t[i++] == '\n';
-      i += 2;
-      continue;
-    }
-    if (c == '#' && line_start) {  // a preprocessor line, with its continuations
-      while (i < t.size() && t[i] != '\n') {
-        if (t[i] == '\\' && i + 1 < t.size() && t[i + 1] == '\n') ++line, ++i;
-        ++i;
-      }
-      continue;
-    }
-    line_start = false;
-    GlslToken tok;
-    tok.offset = i;
-    tok.line = line;
-    if (ident_start(c)) {
-      while (i < t.size() && ident_char(t[i])) ++i;
-      tok.kind = GlslToken::identifier;
-    } else if (digit(c) || (c == '.' && digit(n))) {
-      tok.kind = GlslToken::number;
-      if (c == '0' && (n == 'x' || n == 'X')) {
-        i += 2;
-        while (i < t.size() && std::isxdigit((unsigned char)t[i])) ++i;
-      } else {
-        while (i < t.size() && digit(t[i])) ++i;
-        if (i < t.size() && t[i] == '.') {
-          ++i;
-          while (i < t.size() && digit(t[i])) ++i;
-        }
-        if (i < t.size() && (t[i] == 'e' || t[i] == 'E')) {
-          size_t j = i + 1;
-          if (j < t.size() && (t[j] == '+' || t[j] == '-')) ++j;
-          if (j < t.size() && digit(t[j])) {
-            i = j;
-            while (i < t.size() && digit(t[i])) ++i;
-          }
-        }
-      }
-      while (i < t.size() && (t[i] == 'u' || t[i] == 'U' || t[i] == 'f' || t[i] == 'F' || t[i] == 'l' || t[i] == 'L')) ++i;
-    } else {
-      size_t len = 1;
-      for (const char* op : kOps3)
-        if (t.compare(i, 3, op) == 0) len = 3;
-      if (len == 1)
-        for (const char* op : kOps2)
-          if (t.compare(i, 2, op) == 0) len = 2;
-      i += len;
-    }
-    tok.text = t.substr(tok.offset, i - tok.offset);
-    out.push_back(std::move(tok));
-  }
-  return out;
-}
-
-std::vector<GlslFunction> glsl_functions(const std::vector<GlslToken>& t, const std::string& file) {
-  std::vector<GlslFunction> out;
-  int depth = 0;
-  for (size_t i = 0; i < t.size(); ++i) {
-    if (t[i].text == "}") {
-      --depth;
-      continue;
-    }
-    if (t[i].text != "{") continue;
-    if (depth != 0 || i == 0 || t[i - 1].text != ")") {
-      ++depth;  // a block, struct or initialiser
-      continue;
-    }
-    // `name(...) {`: back to the '(' that matches the ')'.
-    size_t j = i - 1;
-    for (int pd = 0;; --j) {
-      if (t[j].text == ")") ++pd;
-      else if (t[j].text == "(" && --pd == 0) break;
-      if (j == 0) break;
-    }
-    const size_t close = closing(t, i);
-    if (j > 0 && t[j - 1].kind == GlslToken::identifier) {
-      GlslFunction f;
-      f.name = t[j - 1].text;
-      f.file = file;
-      f.line = t[j - 1].line;
-      f.body_begin = i + 1;
-      f.body_end = close;
-      for (size_t k = i + 1; k < close; ++k)
-        if (t[k].kind == GlslToken::identifier && is(t, k + 1, "(") && t[k].text != "if" && t[k].text != "for" &&
-            t[k].text != "while" && t[k].text != "switch" && t[k].text != "return")
-          f.calls.insert(t[k].text);
-      out.push_back(std::move(f));
-    }
-    i = close;  // depth stays 0 after the body's closing brace
-  }
-  return out;
-}
 
 std::string Mutant::describe() const {
   return file + ":" + std::to_string(line) + " " + function + ": " + op + " `" + before + "` -> `" + after + "`";
@@ -254,7 +122,7 @@ std::vector<Mutant> mutants_of(const std::string& text, const std::string& file)
         if (const std::string sw = swizzle_swap(t[k + 1].text); !sw.empty()) add("swizzle", k + 1, end_of(k + 1), sw);
 
       if (t[k].kind != GlslToken::identifier || !is(t, k + 1, "(")) continue;
-      const size_t open = k + 1, close = closing(t, open);
+      const size_t open = k + 1, close = closing_bracket(t, open);
       if (close >= fn.body_end) continue;
       const auto args = arguments(t, open, close);
       static const std::map<std::string, std::string> swapped_call = {{"min", "max"}, {"max", "min"}, {"floor", "ceil"}, {"ceil", "floor"}};

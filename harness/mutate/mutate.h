@@ -26,27 +26,9 @@
 #include <string>
 #include <vector>
 
+#include "harness/compile/glsl_source.h"
+
 namespace sc {
-
-struct GlslToken {
-  enum Kind { identifier, number, punct } kind = punct;
-  std::string text;
-  size_t offset = 0;  // in the file's text
-  int line = 1;
-};
-
-// The tokens of a GLSL text without comments and preprocessor lines (those are not mutated).
-std::vector<GlslToken> glsl_tokens(const std::string& text);
-
-struct GlslFunction {
-  std::string name, file;  // file: library-relative
-  int line = 0;            // of the name
-  size_t body_begin = 0, body_end = 0;  // token indices of the body, between its braces
-  std::set<std::string> calls;          // identifiers of the body followed by '('
-};
-
-// The function definitions of a file: a `name(...)` followed by `{` at brace depth 0.
-std::vector<GlslFunction> glsl_functions(const std::vector<GlslToken>& tokens, const std::string& file);
 
 struct Mutant {
   std::string file, function, op;  // op: the operator's name above

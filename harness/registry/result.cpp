@@ -11,12 +11,13 @@ const char* to_string(Verdict v) {
     case Verdict::fail: return "fail";
     case Verdict::error: return "error";
     case Verdict::skipped: return "skipped";
+    case Verdict::missing: return "missing";
   }
   return "?";
 }
 
 std::optional<Verdict> verdict_named(std::string_view name) {
-  for (Verdict v : {Verdict::pass, Verdict::fail, Verdict::error, Verdict::skipped})
+  for (Verdict v : {Verdict::pass, Verdict::fail, Verdict::error, Verdict::skipped, Verdict::missing})
     if (name == to_string(v)) return v;
   return std::nullopt;
 }
@@ -24,8 +25,8 @@ std::optional<Verdict> verdict_named(std::string_view name) {
 std::string FunctionResult::report(const FunctionUnderTest& f) const {
   std::ostringstream s;
   s << function << " (" << file << ") on " << device.name << ": ";
-  if (verdict == Verdict::error) {
-    s << "did not run:\n" << error;
+  if (verdict == Verdict::error || verdict == Verdict::missing) {
+    s << (verdict == Verdict::missing ? "missing: " : "did not run:\n") << error;
     return s.str();
   }
   const Judgement& j = judgement;

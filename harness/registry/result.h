@@ -16,10 +16,11 @@
 namespace sc {
 
 // A judge's or a function's verdict. The results file writes each as its name ("pass",
-// "fail", "error", "skipped"), the format it always had: a function's verdict is pass, fail or
-// error; the spec judge's pass or fail; the strict judge's pass, fail or skipped (not run:
-// another driver, or --spec-only).
-enum class Verdict { pass, fail, error, skipped };
+// "fail", "error", "skipped", "missing"): a function's verdict is pass, fail, error, or missing
+// (the library judged defines no such function: harness/compile/library_index.h); the spec
+// judge's pass or fail; the strict judge's pass, fail or skipped (not run: another driver, or
+// --spec-only).
+enum class Verdict { pass, fail, error, skipped, missing };
 const char* to_string(Verdict v);
 std::optional<Verdict> verdict_named(std::string_view name);
 inline std::ostream& operator<<(std::ostream& os, Verdict v) { return os << to_string(v); }

@@ -41,6 +41,10 @@ std::string verdict_of(const json& f) { return f.value("verdict", "missing"); }
 
 // A record's verdict, with a flaky repeat counted as not passing.
 bool passes(const json& f) { return verdict_of(f) == "pass" && !f.value("flaky", false); }
+// A function the judged library does not define (`missing`, harness/compile/library_index.h)
+// is not a wrong library: a baseline may record it, and the gate holds it there. Becoming
+// missing (a function the baseline judged) is worse; staying missing is not.
+bool is_missing(const json& f) { return verdict_of(f) == "missing" && f.contains("verdict"); }
 
 std::string num(uint64_t x) { return std::to_string(x); }
 std::string signed_diff(uint64_t before, uint64_t after) {
@@ -89,6 +93,7 @@ json baseline_record(const json& f) {
 // Why a verdict is what it is: the spec judge's count, the strict judge's where it ran.
 std::string verdict_note(const json& a) {
   if (verdict_of(a) == "error") return "error: " + a.value("error", std::string());
+  if (is_missing(a)) return "missing: " + a.value("error", std::string());
   std::string s = num(u64(a, "failed")) + " of " + num(u64(a, "values")) + " values outside the allowed set";
   if (a.contains("strict") && a["strict"].is_object() && a["strict"].value("verdict", "") == "fail")
     s += "; strict judge: " + num(u64(a["strict"], "failed")) + " of " + num(u64(a["strict"], "values")) +
@@ -278,12 +283,22 @@ json make_baseline(const json& results, const json& previous) {
   json driver = results.contains("driver") ? results["driver"] : json::object();
   json from = {{"created", results.value("created", "")}, {"glslang", results.value("glslang", "")}};
   if (results.contains("git")) from["git"] = results["git"];
-  return {{"format", "shaderconf-baseline"},
-          {"version", kBaselineVersion},
-          {"driver", driver},
-          {"from_results", from},
-          {"slack", slack},
-          {"functions", fns}};
+  json out = {{"format", "shaderconf-baseline"},
+              {"version", kBaselineVersion},
+              {"driver", driver},
+              {"from_results", from},
+              {"slack", slack},
+              {"functions", fns}};
+  // The library functions no declaration covered (results "coverage"), for `gate --untested`.
+  if (results.contains("coverage") && results["coverage"].is_object()) {
+    std::set<std::string> names;
+    for (const auto& u : results["coverage"].value("untested", json::array()))
+      if (u.is_object() && u.contains("function") && u["function"].is_string()) names.insert(u["function"].get<std::string>());
+    out["untested"] = names;
+  } else if (previous.is_object() && previous.contains("untested")) {
+    out["untested"] = previous["untested"];
+  }
+  return out;
 }
 
 std::vector<std::string> describe_baseline_update(const json& previous, const json& next) {
@@ -391,6 +406,7 @@ GateReport gate(const json& baseline, const json& results, const std::string& ba
     }
     const json& a = *it->second;
     rep.compared.push_back(id);
+    if (is_missing(a) && is_missing(b)) continue;  // absent from the library then and now
     const bool was_pass = passes(b), is_pass = passes(a);
     if (a.value("flaky", false)) {
       std::string vs;
@@ -436,7 +452,7 @@ GateReport gate(const json& baseline, const json& results, const std::string& ba
     const std::string id = a["id"];
     if (base_fns.contains(id)) continue;
     rep.added.push_back(id);
-    if (!passes(a))
+    if (!passes(a) && !is_missing(a))
       worse.push_back({id, a.value("file", ""), a.value("flaky", false) ? "flaky" : "verdict", "new", verdict_of(a),
                        verdict_note(a) + " (not in the baseline, judged by its own verdict)", true});
   }
@@ -452,6 +468,27 @@ GateReport gate(const json& baseline, const json& results, const std::string& ba
   rep.changes = std::move(worse);
   rep.changes.insert(rep.changes.end(), better.begin(), better.end());
   return rep;
+}
+
+std::vector<GateChange> new_untested(const json& baseline, const json& results) {
+  std::set<std::string> before;
+  for (const auto& n : baseline.value("untested", json::array()))
+    if (n.is_string()) before.insert(n.get<std::string>());
+  std::vector<GateChange> out;
+  if (!results.contains("coverage") || !results["coverage"].is_object()) {
+    out.push_back({"(coverage)", "", "untested", "-", "-", "the results record no coverage (a run of an older shaderconf?)", true});
+    return out;
+  }
+  for (const auto& u : results["coverage"].value("untested", json::array())) {
+    if (!u.is_object() || !u.contains("function") || !u["function"].is_string()) continue;
+    const std::string name = u["function"], file = u.value("file", "");
+    if (before.count(name)) continue;
+    out.push_back({name, file, "untested", "-", "untested",
+                   "defined at " + file + ":" + std::to_string(u.value("line", 0)) +
+                       " and no function under test covers it (not untested in the baseline)",
+                   true});
+  }
+  return out;
 }
 
 std::vector<GateChange> flakes(const json& first, const json& second, const std::string& first_path,

@@ -168,6 +168,11 @@ GateReport gate(const nlohmann::json& baseline, const nlohmann::json& results,
                 const std::string& baseline_path = {}, const std::string& results_path = {});
 // Two results files of one commit, device and library: each function whose verdict differs is
 // flaky (worse), and so is one whose statistics differ, since the grid is deterministic.
+// gate --untested: each library function that no declaration covers (the results'
+// "coverage") and that the baseline's "untested" list does not hold: a change that added a
+// function without a test. Results without coverage are one such change (nothing to compare).
+std::vector<GateChange> new_untested(const nlohmann::json& baseline, const nlohmann::json& results);
+
 std::vector<GateChange> flakes(const nlohmann::json& first, const nlohmann::json& second,
                                const std::string& first_path = {}, const std::string& second_path = {});
 

@@ -150,9 +150,21 @@ FunctionResult SuiteRunner::run_scene(const FunctionUnderTest& f) {
   return r;
 }
 
-FunctionResult SuiteRunner::run(const FunctionUnderTest& f) {
-  if (f.scene) return run_scene(f);
+FunctionResult SuiteRunner::run(const FunctionUnderTest& declared) {
   const auto t0 = Clock::now();
+  // Judged where the library defines it (harness/compile/library_index.h), not where this
+  // repository's glsl/ keeps it; absent: `missing`, its own verdict, not an error.
+  const Location where = locate(compiler_.library_index(), declared.function);
+  if (where.kind != Location::found) {
+    FunctionResult r = result_of(declared);
+    r.verdict = where.kind == Location::missing ? Verdict::missing : Verdict::error;
+    r.error = where.describe(declared.function, compiler_.library_root());
+    r.wall_s = seconds_since(t0);
+    return r;
+  }
+  FunctionUnderTest f = declared;
+  f.file = where.file;
+  if (f.scene) return run_scene(f);
   double limit = 0;
   try {
     limit = limit_seconds();

@@ -275,8 +275,10 @@ TEST_F(SuiteErrors, ARemovedFunctionNamesItsLibraryFile) {
   Compiler c(lib.root(), "off");
   const FunctionUnderTest& f = function("D_GGX");
   const FunctionResult r = run_function(f, c);
-  EXPECT_EQ(r.verdict, Verdict::error);
-  EXPECT_NE(r.error.find("D_GGX is not defined by common/brdf.glsl in the library root"), std::string::npos) << r.error;
+  // Not an error of the harness: the library lacks it (issue 14). The gate still fails on it
+  // against a baseline where it passed (GateMissing.APassingFunctionThatGoesMissingIsWorse).
+  EXPECT_EQ(r.verdict, Verdict::missing);
+  EXPECT_NE(r.error.find("D_GGX is defined by no file of the library (" + lib.root().string()), std::string::npos) << r.error;
 }
 
 // A function that hangs: the rest of the suite still runs, on a new device, and the summary,

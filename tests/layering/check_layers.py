@@ -29,7 +29,7 @@ ALLOWED = {
     "reference/rt": ["reference/numerics", "reference/texture", "reference/common"],
     "harness/core": [],
     "harness/compile": ["harness/core"],
-    "harness/mutate": ["harness/core"],
+    "harness/mutate": ["harness/core", "harness/compile"],
     "harness/judge": ["harness/core"] + REFERENCE,
     "harness/registry": ["harness/core", "harness/compile", "harness/judge"] + REFERENCE,
     "harness/vulkan": ["harness/core", "harness/compile"],

@@ -1,0 +1,35 @@
+// GLSL source as tokens and function definitions: what the mutations (harness/mutate), the
+// location of functions in a library (library_index.h) and JUnit's line numbers read. Text
+// only; comments and preprocessor lines are skipped, so a definition inside #if 0 counts.
+#pragma once
+
+#include <set>
+#include <string>
+#include <vector>
+
+namespace sc {
+
+struct GlslToken {
+  enum Kind { identifier, number, punct } kind = punct;
+  std::string text;
+  size_t offset = 0;  // in the file's text
+  int line = 1;
+};
+
+// The tokens of a GLSL text without comments and preprocessor lines (those are not mutated).
+std::vector<GlslToken> glsl_tokens(const std::string& text);
+
+struct GlslFunction {
+  std::string name, file;  // file: library-relative
+  int line = 0;            // of the name
+  size_t body_begin = 0, body_end = 0;  // token indices of the body, between its braces
+  std::set<std::string> calls;          // identifiers of the body followed by '('
+};
+
+// The function definitions of a file: a `name(...)` followed by `{` at brace depth 0.
+std::vector<GlslFunction> glsl_functions(const std::vector<GlslToken>& tokens, const std::string& file);
+
+// The token index of the bracket that closes the one at `open` ('(', '{' or '['), or t.size().
+size_t closing_bracket(const std::vector<GlslToken>& t, size_t open);
+
+}  // namespace sc

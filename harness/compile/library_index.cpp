@@ -1,0 +1,82 @@
+#include "harness/compile/library_index.h"
+
+#include <algorithm>
+#include <fstream>
+#include <sstream>
+
+#include "harness/compile/glsl_source.h"
+
+namespace sc {
+
+namespace fs = std::filesystem;
+
+LibraryIndex::LibraryIndex(const IncludeResolver& resolver) {
+  std::vector<fs::path> seen;
+  for (const fs::path& dir : resolver.dirs()) {
+    std::error_code ec;
+    if (!fs::is_directory(dir, ec)) continue;
+    std::vector<fs::path> paths;
+    for (fs::recursive_directory_iterator it(dir, fs::directory_options::skip_permission_denied, ec), end; it != end;
+         it.increment(ec)) {
+      if (ec) break;
+      const std::string name = it->path().filename().string();
+      if (it->is_directory() && !name.empty() && name[0] == '.') {  // .git and the like
+        it.disable_recursion_pending();
+        continue;
+      }
+      if (it->is_regular_file() && it->path().extension() == ".glsl") paths.push_back(it->path());
+    }
+    std::sort(paths.begin(), paths.end());
+    for (const fs::path& p : paths) {
+      const fs::path canonical = fs::weakly_canonical(p, ec);
+      if (std::find(seen.begin(), seen.end(), canonical) != seen.end()) continue;  // an include dir inside the root
+      seen.push_back(canonical);
+      std::ifstream in(p, std::ios::binary);
+      std::stringstream text;
+      text << in.rdbuf();
+      // The name a kernel includes it by: below the root, library-relative; else relative to its
+      // include directory (searched after the root, harness/compile/includes.h).
+      const std::string file = fs::relative(p, dir, ec).generic_string();
+      ++files_;
+      for (const GlslFunction& g : glsl_functions(glsl_tokens(text.str()), file)) {
+        auto& defs = functions_[g.name];
+        if (std::none_of(defs.begin(), defs.end(), [&](const Definition& d) { return d.file == file; }))
+          defs.push_back({file, g.line});
+      }
+    }
+  }
+}
+
+std::vector<LibraryIndex::Definition> LibraryIndex::definitions(const std::string& function) const {
+  const auto it = functions_.find(function);
+  return it == functions_.end() ? std::vector<Definition>{} : it->second;
+}
+
+Location locate(const LibraryIndex& index, const std::string& function) {
+  const auto defs = index.definitions(function);
+  Location l;
+  if (defs.empty()) return l;
+  if (defs.size() == 1) {
+    l.kind = Location::found;
+    l.file = defs.front().file;
+    return l;
+  }
+  l.kind = Location::ambiguous;
+  for (const auto& d : defs) l.files.push_back(d.file + ":" + std::to_string(d.line));
+  return l;
+}
+
+std::string Location::describe(const std::string& function, const fs::path& root) const {
+  switch (kind) {
+    case found: return function + " is defined in " + file;
+    case missing: return function + " is defined by no file of the library (" + root.string() + " and its include directories)";
+    case ambiguous: {
+      std::string s = function + " is defined in " + std::to_string(files.size()) + " files of the library:";
+      for (const auto& f : files) s += " " + f;
+      return s + " (which one is under test is ambiguous; a kernel including both would not compile)";
+    }
+  }
+  return {};
+}
+
+}  // namespace sc

@@ -1,0 +1,47 @@
+// Where a library defines its functions. The harness finds each function under test in the
+// tree it is given instead of at a path fixed in this repository: the renderer keeps the
+// path-tracing maths in rt/pt_common.glsl, this repository in rt/pt_sampling.glsl, and both
+// are judged. Every *.glsl file below the library root and each include directory is read
+// (comments and preprocessor lines skipped: harness/compile/glsl_source.h), once per index.
+#pragma once
+
+#include <filesystem>
+#include <map>
+#include <string>
+#include <vector>
+
+#include "harness/compile/includes.h"
+
+namespace sc {
+
+class LibraryIndex {
+ public:
+  explicit LibraryIndex(const IncludeResolver& resolver);
+
+  struct Definition {
+    std::string file;  // as a kernel includes it: library-relative, or relative to its include directory
+    int line = 0;
+  };
+  // The definitions of `function` (overloads in one file count once), in file order.
+  std::vector<Definition> definitions(const std::string& function) const;
+  // Every function the library defines, by name, with its first definition.
+  const std::map<std::string, std::vector<Definition>>& all() const { return functions_; }
+  size_t files() const { return files_; }
+
+ private:
+  std::map<std::string, std::vector<Definition>> functions_;
+  size_t files_ = 0;
+};
+
+// Where a function under test is judged: the one file that defines it. None: `missing` (the
+// library does not have it); several: an error that names them (a kernel including both would
+// not compile, and which one is meant is the user's to say).
+struct Location {
+  enum Kind { found, missing, ambiguous } kind = missing;
+  std::string file;                 // found
+  std::vector<std::string> files;   // ambiguous: every file that defines it
+  std::string describe(const std::string& function, const std::filesystem::path& root) const;
+};
+Location locate(const LibraryIndex& index, const std::string& function);
+
+}  // namespace sc

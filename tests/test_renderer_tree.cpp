@@ -1,0 +1,169 @@
+// A library tree laid out the way a renderer keeps its shaders, not the way this repository
+// does (issue 14), judged by `shaderconf run --library-root` as a new user would:
+//   - shaders/ as the root, with stage files beside the library files (forward.frag,
+//     rt/raygen.rgen) that nothing includes;
+//   - both include forms: common/brdf.glsl includes "common/constants.glsl" (from the root),
+//     common/shadow.glsl includes "noise.glsl" (relative to itself);
+//   - a function living in another file than this repository's: rotate_y in
+//     common/math_utils.glsl (there is no common/transform.glsl);
+//   - no Fd_Lambert (the renderer writes the diffuse term inline);
+//   - a function the suite does not know: common/probe_grid.glsl's probe_weight.
+// The tree is made from this checkout's glsl/ with those edits, so that every other function
+// is the library the suite is built around and must pass.
+#include <gtest/gtest.h>
+
+#include <nlohmann/json.hpp>
+
+#include <fstream>
+#include <map>
+#include <string>
+
+#include "tests/tool_run.h"
+
+namespace sc::testing {
+namespace {
+
+namespace fs = std::filesystem;
+using nlohmann::json;
+
+void write(const fs::path& p, const std::string& text) {
+  fs::create_directories(p.parent_path());
+  std::ofstream(p, std::ios::binary) << text;
+}
+
+std::string replaced(std::string text, const std::string& from, const std::string& to) {
+  const size_t at = text.find(from);
+  if (at == std::string::npos) throw std::runtime_error("fixture: '" + from + "' not found");
+  return text.replace(at, from.size(), to);
+}
+
+// The renderer-like tree under dir/shaders.
+fs::path renderer_tree(const fs::path& dir) {
+  const fs::path glsl = fs::path(SHADERCONF_SOURCE_DIR) / "glsl", root = dir / "shaders";
+  fs::copy(glsl, root, fs::copy_options::recursive);
+  // Relative include, resolved against the including file's directory first.
+  write(root / "common/shadow.glsl",
+        replaced(read_text(root / "common/shadow.glsl"), "#include \"common/noise.glsl\"", "#include \"noise.glsl\""));
+  // No Fd_Lambert: its definition cut out of brdf.glsl.
+  std::string brdf = read_text(root / "common/brdf.glsl");
+  const size_t begin = brdf.find("vec3 Fd_Lambert(");
+  const size_t end = brdf.find("\n}\n", begin);
+  if (begin == std::string::npos || end == std::string::npos) throw std::runtime_error("fixture: no Fd_Lambert to cut");
+  write(root / "common/brdf.glsl", brdf.erase(begin, end + 3 - begin));
+  // rotate_y lives in another file.
+  fs::rename(root / "common/transform.glsl", root / "common/math_utils.glsl");
+  // A file the suite knows nothing of, and stage files.
+  write(root / "common/probe_grid.glsl",
+        "#ifndef PROBE_GRID_GLSL\n#define PROBE_GRID_GLSL\n"
+        "float probe_weight(vec3 p, vec3 probe) {\n    vec3 d = abs(p - probe);\n"
+        "    return max(0.0, 1.0 - max(d.x, max(d.y, d.z)));\n}\n#endif\n");
+  write(root / "forward.frag",
+        "#version 460\n#include \"common/brdf.glsl\"\nlayout(location = 0) out vec4 color;\n"
+        "void main() { color = vec4(D_GGX(0.5, 0.5)); }\n");
+  write(root / "rt/raygen.rgen", "#version 460\n#extension GL_EXT_ray_tracing : require\nvoid main() {}\n");
+  return root;
+}
+
+std::map<std::string, json> by_id(const json& results) {
+  std::map<std::string, json> m;
+  for (const auto& f : results["functions"]) m[f["id"].get<std::string>()] = f;
+  return m;
+}
+
+TEST(RendererTree, FunctionsAreJudgedWhereTheyLiveAndAbsentOnesAreMissing) {
+  TempDir dir;
+  const fs::path root = renderer_tree(dir.path());
+  const fs::path out = dir.path() / "results.json";
+  const ToolRun r = run_tool("run --library-root " + root.string() + " --output " + out.string() +
+                             " --filter 'common/*' --max-samples 4096 --history off");
+  // Every function passes or is missing: nothing fails and nothing is an error.
+  EXPECT_EQ(r.rc, 0) << r.output;
+  const json results = json::parse(read_text(out));
+  const auto fns = by_id(results);
+  ASSERT_TRUE(fns.count("Fd_Lambert")) << r.output;
+  EXPECT_EQ(fns.at("Fd_Lambert")["verdict"], "missing") << r.output;
+  EXPECT_NE(fns.at("Fd_Lambert")["error"].get<std::string>().find("defined by no file of the library"), std::string::npos);
+  EXPECT_NE(r.output.find("MISSING Fd_Lambert"), std::string::npos) << r.output;
+  EXPECT_NE(r.output.find("1 missing from the library"), std::string::npos) << r.output;
+  EXPECT_EQ(results["summary"]["missing"], 1);
+  // rotate_y is judged in the file that has it.
+  ASSERT_TRUE(fns.count("rotate_y"));
+  EXPECT_EQ(fns.at("rotate_y")["verdict"], "pass") << r.output;
+  EXPECT_EQ(fns.at("rotate_y")["file"], "common/math_utils.glsl");
+  // The relative include of shadow.glsl resolved: its functions ran and passed.
+  for (const char* id : {"select_cascade_1_cascade", "shadow_distance_fade", "sample_shadow_pcf", "D_GGX", "interleaved_gradient_noise"}) {
+    ASSERT_TRUE(fns.count(id)) << id << "\n" << r.output;
+    EXPECT_EQ(fns.at(id)["verdict"], "pass") << id << "\n" << r.output;
+  }
+  for (const auto& [id, f] : fns)
+    EXPECT_TRUE(f["verdict"] == "pass" || f["verdict"] == "missing") << id << ": " << f["verdict"] << " " << f.value("error", "");
+  // Coverage: the function the suite does not know is listed, with its file and line.
+  bool listed = false;
+  for (const auto& u : results["coverage"]["untested"])
+    listed = listed || (u["function"] == "probe_weight" && u["file"] == "common/probe_grid.glsl" && u["line"] == 3);
+  EXPECT_TRUE(listed) << results["coverage"].dump(1);
+  EXPECT_NE(r.output.find("probe_weight"), std::string::npos) << r.output;
+
+  // The JUnit report skips the missing function with the reason.
+  const fs::path junit = dir.path() / "junit.xml";
+  const ToolRun j = run_tool("run --library-root " + root.string() + " --junit " + junit.string() +
+                             " --filter Fd_Lambert --history off");
+  EXPECT_EQ(j.rc, 0) << j.output;
+  const std::string xml = read_text(junit);
+  EXPECT_NE(xml.find("<skipped message=\"missing: Fd_Lambert is defined by no file"), std::string::npos) << xml;
+}
+
+TEST(RendererTree, CoverageListsWhatNoDeclarationCovers) {
+  TempDir dir;
+  const fs::path root = renderer_tree(dir.path());
+  const ToolRun r = run_tool("coverage --library-root " + root.string());
+  EXPECT_EQ(r.rc, 0) << r.output;
+  EXPECT_NE(r.output.find("untested  probe_weight"), std::string::npos) << r.output;
+  EXPECT_NE(r.output.find("common/probe_grid.glsl:3"), std::string::npos) << r.output;
+  // A function under test is not listed; neither are stage files' main functions.
+  EXPECT_EQ(r.output.find("untested  D_GGX "), std::string::npos) << r.output;
+  EXPECT_EQ(r.output.find("untested  main "), std::string::npos) << r.output;
+}
+
+// A function defined in two files of the tree: which one is under test is ambiguous, and the
+// error names both instead of judging whichever a kernel happens to include.
+TEST(RendererTree, AFunctionDefinedInTwoFilesIsAnErrorNamingBoth) {
+  TempDir dir;
+  const fs::path root = renderer_tree(dir.path());
+  write(root / "common/legacy.glsl", "vec3 rotate_y(vec3 d, float s, float c) { return d; }\n");
+  const fs::path out = dir.path() / "results.json";
+  const ToolRun r = run_tool("run --library-root " + root.string() + " --output " + out.string() +
+                             " --filter rotate_y --history off");
+  EXPECT_EQ(r.rc, 1) << r.output;
+  const auto fns = by_id(json::parse(read_text(out)));
+  EXPECT_EQ(fns.at("rotate_y")["verdict"], "error");
+  const std::string e = fns.at("rotate_y")["error"];
+  EXPECT_NE(e.find("common/legacy.glsl:1"), std::string::npos) << e;
+  EXPECT_NE(e.find("common/math_utils.glsl:11"), std::string::npos) << e;
+}
+
+// gate --untested: the baseline records the library's untested functions; a change that adds
+// one more without a test fails the gate, naming it, and one that adds none passes.
+TEST(RendererTree, GateUntestedFailsOnAFunctionAddedWithoutATest) {
+  TempDir dir;
+  const fs::path root = renderer_tree(dir.path());
+  const std::string lib = " --library-root " + root.string() + " --filter 'common/brdf.glsl' --max-samples 4096 --history off";
+  const fs::path r1 = dir.path() / "r1.json", r2 = dir.path() / "r2.json", base = dir.path() / "base.json";
+  ASSERT_EQ(run_tool("run" + lib + " --output " + r1.string()).rc, 0);
+  const ToolRun b = run_tool("baseline update " + r1.string() + " --baseline " + base.string());
+  ASSERT_EQ(b.rc, 0) << b.output;  // Fd_Lambert missing is recorded, not refused as a failure
+  EXPECT_EQ(json::parse(read_text(base))["functions"]["Fd_Lambert"]["verdict"], "missing");
+  const ToolRun same = run_tool("gate " + r1.string() + " --baseline " + base.string() + " --untested");
+  EXPECT_EQ(same.rc, 0) << same.output;
+
+  write(root / "common/irradiance.glsl", "float sh_irradiance(float x) {\n    return x * 0.886227;\n}\n");
+  ASSERT_EQ(run_tool("run" + lib + " --output " + r2.string()).rc, 0);
+  const ToolRun added = run_tool("gate " + r2.string() + " --baseline " + base.string() + " --untested");
+  EXPECT_EQ(added.rc, 1) << added.output;
+  EXPECT_NE(added.output.find("sh_irradiance"), std::string::npos) << added.output;
+  EXPECT_NE(added.output.find("common/irradiance.glsl:1"), std::string::npos) << added.output;
+  EXPECT_EQ(run_tool("gate " + r2.string() + " --baseline " + base.string()).rc, 0) << "without --untested";
+}
+
+}  // namespace
+}  // namespace sc::testing
