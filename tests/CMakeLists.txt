@@ -69,3 +69,15 @@ add_test(NAME Layering.TheCheckCatchesPlantedSlips
   COMMAND /usr/bin/python3 ${CMAKE_CURRENT_SOURCE_DIR}/layering/check_layers.py --self-test)
 set_tests_properties(Layering.IncludesGoOnlyDownward Layering.JudgeRegistryAndReportNeedNoVulkan
                      Layering.TheCheckCatchesPlantedSlips PROPERTIES LABELS layering)
+
+# The example CI workflow a renderer repository copies (examples/ci/): it parses, and names
+# only subcommands and options the built tool has and commands the bootstrap has.
+add_test(NAME CiWorkflow.GithubActionsNamesOnlyCommandsThatExist
+  COMMAND /usr/bin/python3 ${CMAKE_CURRENT_SOURCE_DIR}/ci/check_workflow.py --tool $<TARGET_FILE:shaderconf>
+          --bootstrap ${PROJECT_SOURCE_DIR}/tools/bootstrap ${PROJECT_SOURCE_DIR}/examples/ci/github-actions.yml)
+set_tests_properties(CiWorkflow.GithubActionsNamesOnlyCommandsThatExist PROPERTIES LABELS ci)
+add_test(NAME CiWorkflow.AMistypedCommandIsCaught
+  COMMAND /usr/bin/python3 ${CMAKE_CURRENT_SOURCE_DIR}/ci/check_workflow.py --tool $<TARGET_FILE:shaderconf>
+          --bootstrap ${PROJECT_SOURCE_DIR}/tools/bootstrap --expect-problem "no command ['bild']"
+          --expect-problem "takes no option --untestd" ${CMAKE_CURRENT_SOURCE_DIR}/ci/wrong-workflow.yml)
+set_tests_properties(CiWorkflow.AMistypedCommandIsCaught PROPERTIES LABELS ci)
