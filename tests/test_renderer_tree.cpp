@@ -165,5 +165,45 @@ TEST(RendererTree, GateUntestedFailsOnAFunctionAddedWithoutATest) {
   EXPECT_EQ(run_tool("gate " + r2.string() + " --baseline " + base.string()).rc, 0) << "without --untested";
 }
 
+// The library's shaderconf.json holds what cannot be inferred: a file that needs a define and
+// a prerequisite include before it, a function placed in one of two files that define it, a
+// function left out with the reason; and it is strict.
+TEST(RendererTree, TheLibraryConfigurationFileIsApplied) {
+  TempDir dir;
+  const fs::path root = renderer_tree(dir.path());
+  // math_utils.glsl now needs RENDERER_MATH and constants.glsl (PI) before it.
+  write(root / "common/math_utils.glsl", "#ifndef RENDERER_MATH\n#error \"math_utils.glsl needs RENDERER_MATH\"\n#endif\n"
+                                          "const float kRendererTwoPi = 2.0 * PI;\n" +
+                                              read_text(root / "common/math_utils.glsl"));
+  write(root / "common/legacy.glsl", "vec3 rotate_y(vec3 d, float s, float c) { return d; }\n");
+  const fs::path out = dir.path() / "results.json";
+  const std::string args = "run --library-root " + root.string() + " --output " + out.string() +
+                           " --filter 'rotate_y,Fd_Lambert' --history off";
+  const ToolRun before = run_tool(args);
+  EXPECT_EQ(before.rc, 1) << before.output;  // rotate_y is ambiguous: an error
+  write(root / "shaderconf.json", R"({
+    "format": "shaderconf-library", "version": 1,
+    "files": {"common/math_utils.glsl": {"defines": {"RENDERER_MATH": "1"}, "includes": ["common/constants.glsl"]}},
+    "functions": {"rotate_y": {"file": "common/math_utils.glsl"}},
+    "exclude": {"Fd_Lambert": "the diffuse term is written inline in forward.frag"}
+  })");
+  const ToolRun after = run_tool(args);
+  EXPECT_EQ(after.rc, 0) << after.output;
+  const auto fns = by_id(json::parse(read_text(out)));
+  EXPECT_EQ(fns.at("rotate_y")["verdict"], "pass") << after.output;
+  EXPECT_EQ(fns.at("rotate_y")["file"], "common/math_utils.glsl");
+  EXPECT_EQ(fns.at("Fd_Lambert")["verdict"], "missing");
+  EXPECT_NE(fns.at("Fd_Lambert")["error"].get<std::string>().find("excluded by " + (root / "shaderconf.json").string() +
+                                                                  ": the diffuse term is written inline"),
+            std::string::npos)
+      << fns.at("Fd_Lambert")["error"];
+  // A typo is an error naming its path, before anything runs.
+  write(root / "shaderconf.json", R"({"format": "shaderconf-library", "version": 1, "exclude": {}, "fiels": {}})");
+  const ToolRun typo = run_tool(args);
+  EXPECT_EQ(typo.rc, 2) << typo.output;
+  EXPECT_NE(typo.output.find("shaderconf.json: fiels: unknown key"), std::string::npos) << typo.output;
+  EXPECT_EQ(typo.output.find("shaderconf run:"), std::string::npos) << typo.output;
+}
+
 }  // namespace
 }  // namespace sc::testing

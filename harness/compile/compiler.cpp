@@ -195,6 +195,9 @@ Compiler::Compiler(fs::path library_root, fs::path cache_dir, std::vector<fs::pa
   if (include_dirs.empty()) include_dirs = include_path_from_environment();
   for (const auto& d : include_dirs)
     if (!fs::is_directory(d)) throw Error("include directory " + d.string() + " is not a directory");
+  // The library's own include dirs (shaderconf.json) after the command line's.
+  config_ = LibraryConfig::read(root_);
+  include_dirs.insert(include_dirs.end(), config_.include_dirs.begin(), config_.include_dirs.end());
   resolver_ = IncludeResolver(root_, std::move(include_dirs));
   if (cache_dir.empty()) {
     const char* e = std::getenv("SHADERCONF_CACHE_DIR");

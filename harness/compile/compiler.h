@@ -24,6 +24,7 @@
 #include <vector>
 
 #include "harness/compile/includes.h"
+#include "harness/compile/library_config.h"
 #include "harness/compile/library_index.h"
 
 namespace sc {
@@ -65,6 +66,8 @@ class Compiler {
   // Where the library defines each function: read on first use, once per compiler (a run
   // judges one tree).
   const LibraryIndex& library_index() const;
+  // The library's shaderconf.json (harness/compile/library_config.h), read with the root.
+  const LibraryConfig& library_config() const { return config_; }
   const CompileStats& stats() const { return stats_; }
   static std::string glslang_version();
 
@@ -84,6 +87,7 @@ class Compiler {
   std::filesystem::path root_, cache_;
   IncludeResolver resolver_{"."};
   CompileStats stats_;
+  LibraryConfig config_;
   mutable std::once_flag index_once_;
   mutable std::unique_ptr<LibraryIndex> index_;
 };

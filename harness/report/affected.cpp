@@ -9,6 +9,7 @@
 #include <sstream>
 
 #include "harness/core/error.h"
+#include "harness/registry/placement.h"
 #include "harness/core/warnings.h"
 
 namespace sc {
@@ -70,7 +71,13 @@ std::string regex_escape(const std::string& s) {
 
 std::vector<KernelIncludes> include_graph(const Compiler& compiler, const std::vector<const FunctionUnderTest*>& functions) {
   std::vector<KernelIncludes> out;
-  for (const auto* f : functions) out.push_back({f->name(), f->file, compiler.includes_of(kernel_source(*f))});
+  for (const auto* f : functions) {
+    // The placement the runner judges (the file the library defines it in, that file's
+    // prerequisites); a function the library lacks keeps its declaration's includes.
+    const Placement p = place(*f, compiler);
+    const FunctionUnderTest& g = p.kind == Placement::judged ? p.f : *f;
+    out.push_back({f->name(), g.file, compiler.includes_of(kernel_source(g))});
+  }
   return out;
 }
 

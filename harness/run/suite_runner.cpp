@@ -10,6 +10,7 @@
 #include <thread>
 
 #include "harness/core/error.h"
+#include "harness/registry/placement.h"
 #include "harness/vulkan/compute.h"
 
 namespace sc {
@@ -152,18 +153,17 @@ FunctionResult SuiteRunner::run_scene(const FunctionUnderTest& f) {
 
 FunctionResult SuiteRunner::run(const FunctionUnderTest& declared) {
   const auto t0 = Clock::now();
-  // Judged where the library defines it (harness/compile/library_index.h), not where this
-  // repository's glsl/ keeps it; absent: `missing`, its own verdict, not an error.
-  const Location where = locate(compiler_.library_index(), declared.function);
-  if (where.kind != Location::found) {
+  // Judged where the library defines it (harness/registry/placement.h), not where this
+  // repository's glsl/ keeps it; absent or excluded: `missing`, its own verdict, not an error.
+  const Placement placed = place(declared, compiler_);
+  if (placed.kind != Placement::judged) {
     FunctionResult r = result_of(declared);
-    r.verdict = where.kind == Location::missing ? Verdict::missing : Verdict::error;
-    r.error = where.describe(declared.function, compiler_.library_root());
+    r.verdict = placed.kind == Placement::missing ? Verdict::missing : Verdict::error;
+    r.error = placed.why;
     r.wall_s = seconds_since(t0);
     return r;
   }
-  FunctionUnderTest f = declared;
-  f.file = where.file;
+  const FunctionUnderTest& f = placed.f;
   if (f.scene) return run_scene(f);
   double limit = 0;
   try {
