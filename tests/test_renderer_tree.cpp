@@ -14,10 +14,12 @@
 
 #include <nlohmann/json.hpp>
 
+#include <algorithm>
 #include <fstream>
 #include <map>
 #include <string>
 
+#include "harness/compile/glsl_source.h"
 #include "tests/tool_run.h"
 
 namespace sc::testing {
@@ -203,6 +205,66 @@ TEST(RendererTree, TheLibraryConfigurationFileIsApplied) {
   EXPECT_EQ(typo.rc, 2) << typo.output;
   EXPECT_NE(typo.output.find("shaderconf.json: fiels: unknown key"), std::string::npos) << typo.output;
   EXPECT_EQ(typo.output.find("shaderconf run:"), std::string::npos) << typo.output;
+}
+
+// The renderer keeps all the path-tracing maths in rt/pt_common.glsl, a file written for
+// ray-tracing stages: it enables GL_EXT_ray_tracing, needs HIMALAYA_RT and bindings.glsl
+// before it (given in shaderconf.json), and holds a payload and a function that calls
+// traceRayEXT, neither of which a compute shader may have. Each sampling function is judged
+// in a compute kernel built from it and what it calls, on lavapipe.
+TEST(RendererTree, ThePathTracingMathsInsideARayTracingOnlyFileAreJudgedInCompute) {
+  TempDir dir;
+  const fs::path root = renderer_tree(dir.path());
+  const std::string sampling = read_text(root / "rt/pt_sampling.glsl");
+  fs::remove(root / "rt/pt_sampling.glsl");
+  write(root / "rt/pt_common.glsl",
+        "#extension GL_EXT_ray_tracing : require\n" +
+            replaced(read_text(root / "rt/pt_common.glsl"), "#include \"rt/pt_sampling.glsl\"", sampling) +
+            "layout(location = 0) rayPayloadEXT vec4 pt_payload;\n"
+            "void pt_trace_shadow(vec3 origin, vec3 direction) {\n"
+            "    traceRayEXT(tlas, gl_RayFlagsTerminateOnFirstHitEXT, 0xffu, 0u, 0u, 0u, origin, 0.001, direction, 100.0, 0);\n"
+            "}\n");
+  write(root / "shaderconf.json", R"({"format": "shaderconf-library", "version": 1,
+    "files": {"rt/pt_common.glsl": {"defines": {"HIMALAYA_RT": ""}, "includes": ["common/bindings.glsl"]}}})");
+  const std::string fns_filter = "pcg_hash,sobol_sample,sample_cosine_hemisphere,pdf_cosine_hemisphere,sample_ggx_vndf,"
+                                 "pdf_ggx_vndf,russian_roulette,mis_power_heuristic";
+  const fs::path out = dir.path() / "results.json";
+  const ToolRun r = run_tool("run --library-root " + root.string() + " --output " + out.string() + " --filter '" +
+                             fns_filter + "' --max-samples 65536 --history off");
+  EXPECT_EQ(r.rc, 0) << r.output;
+  const auto fns = by_id(json::parse(read_text(out)));
+  EXPECT_EQ(fns.size(), 8u) << r.output;
+  for (const auto& [id, f] : fns) {
+    EXPECT_EQ(f["verdict"], "pass") << id << ": " << f.value("error", "") << "\n" << r.output;
+    EXPECT_EQ(f["file"], "rt/pt_common.glsl") << id;
+  }
+}
+
+// What the kernel of one function keeps of a ray-tracing file: its own definition and the
+// functions it calls; the others blanked with their lines kept (messages name the right
+// line), preprocessor lines untouched, stage-only globals and unused acceleration structures
+// removed.
+TEST(KeepOnlyFunctions, BlanksWhatTheFunctionDoesNotUse) {
+  const std::string text =
+      "#extension GL_EXT_ray_tracing : require\n"
+      "layout(set = 0, binding = 4) uniform accelerationStructureEXT tlas;\n"
+      "layout(location = 0) rayPayloadEXT vec4 payload;\n"
+      "float helper(float x) { return x * 2.0; }\n"
+      "#ifdef A\n"
+      "void trace() { traceRayEXT(tlas, 0u, 0xffu, 0u, 0u, 0u, vec3(0), 0.0, vec3(1), 1.0, 0); }\n"
+      "#endif\n"
+      "float f(float x) { return helper(x) + 1.0; }\n";
+  const std::string kept = keep_only_functions(text, {"f", "helper"});
+  EXPECT_EQ(std::count(kept.begin(), kept.end(), '\n'), std::count(text.begin(), text.end(), '\n'));
+  EXPECT_EQ(kept.find("traceRayEXT"), std::string::npos) << kept;
+  EXPECT_EQ(kept.find("rayPayloadEXT"), std::string::npos) << kept;
+  EXPECT_EQ(kept.find("accelerationStructureEXT"), std::string::npos) << kept;
+  EXPECT_NE(kept.find("#ifdef A\n"), std::string::npos) << kept;
+  EXPECT_NE(kept.find("#endif\n"), std::string::npos) << kept;
+  EXPECT_NE(kept.find("float helper(float x) { return x * 2.0; }"), std::string::npos) << kept;
+  EXPECT_NE(kept.find("float f(float x) { return helper(x) + 1.0; }"), std::string::npos) << kept;
+  // A kept function that names the acceleration structure keeps its declaration.
+  EXPECT_NE(keep_only_functions(text, {"trace"}).find("accelerationStructureEXT tlas;"), std::string::npos);
 }
 
 }  // namespace

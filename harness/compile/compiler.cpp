@@ -14,9 +14,11 @@
 #include <fstream>
 #include <memory>
 #include <set>
+#include <regex>
 #include <sstream>
 
 #include "harness/core/error.h"
+#include "harness/compile/glsl_source.h"
 #include "harness/compile/includes.h"
 
 #ifndef SHADERCONF_DEFAULT_LIBRARY_ROOT
@@ -96,7 +98,8 @@ EShLanguage to_glslang(Stage s) {
 // has included something again on its second entry, so its guard did not stop it: a cycle.
 class LibraryIncluder : public glslang::TShader::Includer {
  public:
-  explicit LibraryIncluder(const IncludeResolver& resolver) : resolver_(resolver) {}
+  LibraryIncluder(const IncludeResolver& resolver, const std::set<std::string>& only_functions)
+      : resolver_(resolver), only_(only_functions) {}
   IncludeResult* includeLocal(const char* header, const char*, size_t depth) override {
     return include({header, true, 0}, depth);
   }
@@ -133,6 +136,7 @@ class LibraryIncluder : public glslang::TShader::Includer {
       delete text;
       return nullptr;
     }
+    if (!only_.empty()) *text = keep_only_functions(*text, only_);
     open_.push_back(r->path);
     // The name glslang prints in messages for lines of this file, and passes back as the
     // includer of the file's own includes: its absolute path.
@@ -140,6 +144,7 @@ class LibraryIncluder : public glslang::TShader::Includer {
   }
   static constexpr size_t kMaxDepth = 64;  // no library nests deeper; beyond it, a cycle
   const IncludeResolver& resolver_;
+  const std::set<std::string>& only_;
   std::vector<fs::path> open_;
   std::string cycle_;
 };
@@ -170,6 +175,13 @@ const char* stage_name(Stage s) {
     case Stage::any_hit: return "any_hit";
   }
   return "?";
+}
+
+bool Compiler::includes_ray_tracing(const std::string& text) const {
+  static const std::regex ray_tracing(R"((^|\n)[ \t]*#[ \t]*extension[ \t]+GL_EXT_ray_tracing[ \t]*:[ \t]*(require|enable))");
+  for (const auto& f : resolved_includes(text))
+    if (f.text && std::regex_search(*f.text, ray_tracing)) return true;
+  return false;
 }
 
 const LibraryIndex& Compiler::library_index() const {
@@ -248,6 +260,7 @@ std::string Compiler::cache_key(const ShaderSource& s) const {
   // The include directories (they decide which file a directive names), then every file the
   // kernel includes, directly or not, by path and content: a change to any file the compiler
   // may read gives a new key.
+  for (const auto& name : s.only_functions) h.add("\x02only " + name);
   for (const auto& dir : resolver_.dirs()) h.add(dir.string());
   for (const auto& f : resolved_includes(s.text)) {
     h.add(f.file.path.string());
@@ -329,7 +342,7 @@ std::vector<uint32_t> Compiler::compile_uncached(const ShaderSource& source) {
   shader.setEnvInput(glslang::EShSourceGlsl, lang, glslang::EShClientVulkan, 100);
   shader.setEnvClient(glslang::EShClientVulkan, glslang::EShTargetVulkan_1_2);
   shader.setEnvTarget(glslang::EShTargetSpv, glslang::EShTargetSpv_1_5);
-  LibraryIncluder includer(resolver_);
+  LibraryIncluder includer(resolver_, source.only_functions);
   const auto messages = EShMessages(EShMsgSpvRules | EShMsgVulkanRules);
   if (!shader.parse(GetDefaultResources(), 460, false, messages, includer)) {
     const std::string log = shader.getInfoLog();

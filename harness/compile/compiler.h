@@ -19,6 +19,7 @@
 #include <memory>
 #include <mutex>
 #include <optional>
+#include <set>
 #include <string>
 #include <utility>
 #include <vector>
@@ -37,6 +38,10 @@ struct ShaderSource {
   std::string text;
   Stage stage = Stage::compute;
   std::vector<std::pair<std::string, std::string>> defines;  // name, value ("" for none)
+  // Not empty: the included files with only these functions' definitions (and no ray-tracing-
+  // only declarations: keep_only_functions, harness/compile/glsl_source.h). The kernel of a
+  // function from a file that needs ray-tracing stages, compiled as compute.
+  std::set<std::string> only_functions;
 };
 
 struct CompileStats {
@@ -68,6 +73,9 @@ class Compiler {
   const LibraryIndex& library_index() const;
   // The library's shaderconf.json (harness/compile/library_config.h), read with the root.
   const LibraryConfig& library_config() const { return config_; }
+  // Whether `text` includes, directly or not, a file that enables GL_EXT_ray_tracing (a file
+  // written for ray-tracing stages, which a compute kernel may use only in part).
+  bool includes_ray_tracing(const std::string& text) const;
   const CompileStats& stats() const { return stats_; }
   static std::string glslang_version();
 

@@ -1,5 +1,6 @@
 #include "harness/compile/glsl_source.h"
 
+#include <algorithm>
 #include <cctype>
 
 namespace sc {
@@ -137,6 +138,79 @@ std::vector<GlslFunction> glsl_functions(const std::vector<GlslToken>& t, const 
       out.push_back(std::move(f));
     }
     i = close;  // depth stays 0 after the body's closing brace
+  }
+  return out;
+}
+
+std::string keep_only_functions(const std::string& text, const std::set<std::string>& keep) {
+  static const std::set<std::string> kStageOnly = {"rayPayloadEXT",    "rayPayloadInEXT",   "hitAttributeEXT",
+                                                   "callableDataEXT",  "callableDataInEXT", "shaderRecordEXT",
+                                                   "rayPayloadNV",     "hitAttributeNV"};
+  const std::vector<GlslToken> t = glsl_tokens(text);
+  struct Span {
+    size_t begin, end;  // token indices, inclusive
+  };
+  std::vector<Span> blank;
+  std::set<std::string> used;  // identifiers of the kept functions
+  struct Global {
+    Span span;
+    bool stage_only = false, structure = false;
+    std::string name;  // the last identifier before the ';'
+  };
+  std::vector<Global> globals;
+  size_t start = 0;
+  for (size_t i = 0; i < t.size(); ++i) {
+    const std::string& x = t[i].text;
+    if (x == ";") {
+      Global g{{start, i}};
+      for (size_t k = start; k < i; ++k) {
+        g.stage_only = g.stage_only || kStageOnly.count(t[k].text);
+        g.structure = g.structure || t[k].text == "accelerationStructureEXT";
+        if (t[k].kind == GlslToken::identifier) g.name = t[k].text;
+      }
+      globals.push_back(g);
+      start = i + 1;
+    } else if (x == "{") {
+      const size_t close = closing_bracket(t, i);
+      if (i > 0 && t[i - 1].text == ")") {  // a function definition: `type name(...) {...}`
+        size_t open = i - 1;
+        for (int d = 0;; --open) {
+          if (t[open].text == ")") ++d;
+          else if (t[open].text == "(" && --d == 0) break;
+          if (open == 0) break;
+        }
+        const std::string name = open > 0 ? t[open - 1].text : "";
+        if (keep.count(name)) {
+          for (size_t k = i; k < close && k < t.size(); ++k)
+            if (t[k].kind == GlslToken::identifier) used.insert(t[k].text);
+        } else {
+          blank.push_back({start, std::min(close, t.size() - 1)});
+        }
+        i = close;
+        start = close + 1;
+      } else {
+        i = close;  // a struct or block body: the statement ends at its ';'
+      }
+    }
+  }
+  for (const Global& g : globals)
+    if (g.stage_only || (g.structure && !used.count(g.name))) blank.push_back(g.span);
+  std::string out = text;
+  // Which characters lie on a preprocessor line (kept: an #endif blanked would unbalance).
+  std::vector<bool> directive(text.size(), false);
+  for (size_t line = 0; line < text.size();) {
+    size_t end = text.find('\n', line);
+    if (end == std::string::npos) end = text.size();
+    const size_t first = text.find_first_not_of(" \t", line);
+    if (first != std::string::npos && first < end && text[first] == '#')
+      std::fill(directive.begin() + long(line), directive.begin() + long(end), true);
+    line = end + 1;
+  }
+  for (const Span& s : blank) {
+    if (s.begin >= t.size() || s.begin > s.end) continue;
+    const size_t from = t[s.begin].offset, to = t[s.end].offset + t[s.end].text.size();
+    for (size_t k = from; k < to && k < out.size(); ++k)
+      if (out[k] != '\n' && !directive[k]) out[k] = ' ';
   }
   return out;
 }

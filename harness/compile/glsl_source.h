@@ -29,6 +29,14 @@ struct GlslFunction {
 // The function definitions of a file: a `name(...)` followed by `{` at brace depth 0.
 std::vector<GlslFunction> glsl_functions(const std::vector<GlslToken>& tokens, const std::string& file);
 
+// The text with every function definition not named in `keep` blanked, and the global
+// declarations only a ray-tracing stage may have (rayPayloadEXT, hitAttributeEXT, ...; an
+// acceleration structure no kept function names): the kernel of one function from a file
+// that also holds stage-only code (rt/pt_common.glsl in the renderer) then compiles as a
+// compute shader. Blanked text becomes spaces, newlines and preprocessor lines stay, so a
+// message still names the right line.
+std::string keep_only_functions(const std::string& text, const std::set<std::string>& keep);
+
 // The token index of the bracket that closes the one at `open` ('(', '{' or '['), or t.size().
 size_t closing_bracket(const std::vector<GlslToken>& t, size_t open);
 

@@ -7,6 +7,7 @@
 
 #include <filesystem>
 #include <map>
+#include <set>
 #include <string>
 #include <vector>
 
@@ -27,9 +28,13 @@ class LibraryIndex {
   // Every function the library defines, by name, with its first definition.
   const std::map<std::string, std::vector<Definition>>& all() const { return functions_; }
   size_t files() const { return files_; }
+  // The library functions `roots` call, directly or not, by name (the roots among them); names
+  // that are no library function (built-ins, the harness's own) are left out.
+  std::set<std::string> reachable(const std::set<std::string>& roots) const;
 
  private:
   std::map<std::string, std::vector<Definition>> functions_;
+  std::map<std::string, std::set<std::string>> calls_;  // by name, over its definitions
   size_t files_ = 0;
 };
 
