@@ -19,6 +19,7 @@
 #include <map>
 #include <string>
 
+#include "harness/compile/compiler.h"
 #include "harness/compile/glsl_source.h"
 #include "tests/tool_run.h"
 
@@ -265,6 +266,18 @@ TEST(KeepOnlyFunctions, BlanksWhatTheFunctionDoesNotUse) {
   EXPECT_NE(kept.find("float f(float x) { return helper(x) + 1.0; }"), std::string::npos) << kept;
   // A kept function that names the acceleration structure keeps its declaration.
   EXPECT_NE(keep_only_functions(text, {"trace"}).find("accelerationStructureEXT tlas;"), std::string::npos);
+}
+
+// Which kernels are pruned: those that include a file enabling GL_EXT_ray_tracing, however the
+// directive is spaced; a comment or another extension of that prefix does not count.
+TEST(KeepOnlyFunctions, AFileEnablingRayTracingIsRecognised) {
+  TempDir dir;
+  write(dir.path() / "rt.glsl", "#  extension  GL_EXT_ray_tracing : require\nfloat a() { return 1.0; }\n");
+  write(dir.path() / "other.glsl", "// #extension GL_EXT_ray_tracing : require\n#extension GL_EXT_ray_tracing_position_fetch : "
+                                   "require\nfloat b() { return 1.0; }\n");
+  const Compiler c(dir.path(), "off");
+  EXPECT_TRUE(c.includes_ray_tracing("#version 460\n#include \"rt.glsl\"\n"));
+  EXPECT_FALSE(c.includes_ray_tracing("#version 460\n#include \"other.glsl\"\n"));
 }
 
 }  // namespace

@@ -14,7 +14,6 @@
 #include <fstream>
 #include <memory>
 #include <set>
-#include <regex>
 #include <sstream>
 
 #include "harness/core/error.h"
@@ -177,10 +176,35 @@ const char* stage_name(Stage s) {
   return "?";
 }
 
+namespace {
+
+// A line `#extension GL_EXT_ray_tracing : require` (or enable), spaces anywhere between.
+bool enables_ray_tracing(const std::string& text) {
+  std::istringstream lines(text);
+  for (std::string line; std::getline(lines, line);) {
+    std::istringstream words(line);
+    std::string hash, directive, name;
+    if (!(words >> hash)) continue;
+    if (hash == "#") {
+      if (!(words >> directive)) continue;
+    } else if (hash.rfind('#', 0) == 0) {
+      directive = hash.substr(1);
+    } else {
+      continue;
+    }
+    if (directive == "extension" && words >> name && name.rfind("GL_EXT_ray_tracing", 0) == 0) {
+      if (name.size() > 18 && name[18] != ':') continue;  // GL_EXT_ray_tracing_position_fetch and the like
+      return line.find("require") != std::string::npos || line.find("enable") != std::string::npos;
+    }
+  }
+  return false;
+}
+
+}  // namespace
+
 bool Compiler::includes_ray_tracing(const std::string& text) const {
-  static const std::regex ray_tracing(R"((^|\n)[ \t]*#[ \t]*extension[ \t]+GL_EXT_ray_tracing[ \t]*:[ \t]*(require|enable))");
   for (const auto& f : resolved_includes(text))
-    if (f.text && std::regex_search(*f.text, ray_tracing)) return true;
+    if (f.text && enables_ray_tracing(*f.text)) return true;
   return false;
 }
 
