@@ -171,9 +171,7 @@ int run_mutate(const MutateOptions& o) {
   if (selected.empty()) throw Error("no function under test matches '" + o.filter + "'");
   std::map<std::string, std::vector<const FunctionUnderTest*>> observers;
   for (const auto* f : selected) {
-    std::set<std::string> roots = identifiers_of(f->call + "\n" + f->preamble);
-    roots.insert(f->function);
-    for (const auto& g : graph.reachable(roots)) observers[g].push_back(f);
+    for (const auto& g : graph.reachable(f->kernel_roots())) observers[g].push_back(f);
   }
   std::map<std::string, size_t> unobserved;  // function -> mutants no selected test reaches
   std::vector<Mutant> candidates;
@@ -254,7 +252,7 @@ int run_mutate(const MutateOptions& o) {
       }
       limit[f] = std::max(2.0, 10 * r.wall_s);
       if (!f->scene)
-        optimized[f] = optimized_for_comparison(compiler.compile({"kernel " + f->name(), kernel_source(*f), Stage::compute, {}}));
+        optimized[f] = optimized_for_comparison(compiler.compile(kernel_shader(*f)));
     }
     const bool tty = isatty(fileno(stderr));
     for (size_t i = first; i < chosen.size(); ++i) {
@@ -275,8 +273,9 @@ int run_mutate(const MutateOptions& o) {
           // A scene function's kernel_source stands for its includes; its code runs in its
           // own kernels, fragment ones among them, so the stand-in compiles in the fragment
           // stage, where derivatives exist. Only generated kernels can prove equivalence.
-          const auto words = compiler.compile(
-              {"kernel " + f->name(), kernel_source(*f), f->scene ? Stage::fragment : Stage::compute, {}});
+          ShaderSource kernel = kernel_shader(*f);
+          if (f->scene) kernel.stage = Stage::fragment;
+          const auto words = compiler.compile(kernel);
           same = same && !f->scene && optimized_for_comparison(words) == optimized[f];
         }
         if (obs.empty()) {

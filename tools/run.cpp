@@ -14,7 +14,6 @@
 
 #include "harness/compile/compiler.h"
 #include "harness/core/error.h"
-#include "harness/mutate/mutate.h"
 #include "harness/registry/registry.h"
 #include "harness/report/affected.h"
 #include "harness/report/coverage.h"
@@ -267,27 +266,18 @@ std::string junit_of_run(const SuiteRun& run, const json& doc, const std::vector
                       {"dirty", git.dirty ? "true" : "false"},
                       {"library_root", run.info.library_root},
                       {"filter", o.filter}};
-  // The line of each definition, by the tokenizer mutate uses (comments and preprocessor
-  // lines skipped); read once per file.
-  std::map<std::string, std::map<std::string, int>> lines;
-  const auto where = [&](const FunctionUnderTest& f) -> std::pair<std::string, int> {
-    const fs::path path = compiler.library_root() / f.file;
-    auto [it, fresh] = lines.try_emplace(f.file);
-    if (fresh) {
-      std::ifstream in(path, std::ios::binary);
-      std::stringstream text;
-      text << in.rdbuf();
-      for (const auto& g : glsl_functions(glsl_tokens(text.str()), f.file))
-        it->second.try_emplace(g.name, g.line);  // the first definition of an overloaded name
-    }
-    const auto l = it->second.find(f.function);
-    return {repository_relative(path, f.file), l == it->second.end() ? 0 : l->second};
+  // The file and line of each definition, from the index the run placed the functions by.
+  const auto where = [&](const std::string& function, const std::string& file) -> std::pair<std::string, int> {
+    int line = 0;
+    for (const auto& d : compiler.library_index().definitions(function))
+      if (d.file == file) line = d.line;
+    return {repository_relative(compiler.library_root() / file, file), line};
   };
   std::vector<JUnitCase> cases;
   for (size_t i = 0; i < run.results.size(); ++i) {
     const auto& [f, r] = run.results[i];
     const bool is_flaky = std::find(run.flaky.begin(), run.flaky.end(), f->name()) != run.flaky.end();
-    const auto [file, line] = where(*f);
+    const auto [file, line] = where(f->function, r.file);
     JUnitCase c{junit_classname(r.file), r.id, r.wall_s, is_flaky ? "flaky" : to_string(r.verdict), "", "", file, line};
     if (r.verdict == Verdict::missing) {
       c.outcome = "skipped";
@@ -303,7 +293,7 @@ std::string junit_of_run(const SuiteRun& run, const json& doc, const std::vector
   }
   for (const auto& f : Registry::global().functions()) {
     if (std::find(selected.begin(), selected.end(), &f) != selected.end()) continue;
-    const auto [file, line] = where(f);
+    const auto [file, line] = where(f.function, f.file);
     cases.push_back({junit_classname(f.file), f.name(), 0, "skipped",
                      o.only ? "not run: not selected by this run (--filter '" + o.filter + "', --since)"
                             : "not run: not selected by --filter '" + o.filter + "'",

@@ -208,6 +208,13 @@ bool Compiler::includes_ray_tracing(const std::string& text) const {
   return false;
 }
 
+std::set<std::string> Compiler::kept_functions(const ShaderSource& source, const std::vector<IncludedFile>& includes) const {
+  if (source.roots.empty() ||
+      std::none_of(includes.begin(), includes.end(), [](const IncludedFile& f) { return f.text && enables_ray_tracing(*f.text); }))
+    return {};
+  return library_index().calls().reachable(source.roots);
+}
+
 const LibraryIndex& Compiler::library_index() const {
   std::call_once(index_once_, [this] { index_ = std::make_unique<LibraryIndex>(resolver_); });
   return *index_;
@@ -271,7 +278,8 @@ std::vector<std::string> Compiler::includes_of(const std::string& text) const {
   return names;
 }
 
-std::string Compiler::cache_key(const ShaderSource& s) const {
+std::string Compiler::cache_key(const ShaderSource& s, const std::vector<IncludedFile>& includes,
+                                const std::set<std::string>& kept) const {
   Hash128 h;
   h.add(std::to_string(kCacheFormat));
   h.add(glslang_version());
@@ -284,9 +292,9 @@ std::string Compiler::cache_key(const ShaderSource& s) const {
   // The include directories (they decide which file a directive names), then every file the
   // kernel includes, directly or not, by path and content: a change to any file the compiler
   // may read gives a new key.
-  for (const auto& name : s.only_functions) h.add("\x02only " + name);
+  for (const auto& name : kept) h.add("\x02only " + name);
   for (const auto& dir : resolver_.dirs()) h.add(dir.string());
-  for (const auto& f : resolved_includes(s.text)) {
+  for (const auto& f : includes) {
     h.add(f.file.path.string());
     h.add(f.text ? *f.text : std::string("\x01unreadable"));
   }
@@ -340,18 +348,21 @@ void Compiler::write_cache(const std::string& key, const std::vector<uint32_t>& 
 }
 
 std::vector<uint32_t> Compiler::compile(const ShaderSource& source) {
-  const std::string key = cache_key(source);
+  // One walk of the includes: for the pruning and for the cache key.
+  const std::vector<IncludedFile> includes = resolved_includes(source.text);
+  const std::set<std::string> kept = kept_functions(source, includes);
+  const std::string key = cache_key(source, includes, kept);
   std::vector<uint32_t> words;
   if (read_cache(key, &words)) {
     ++stats_.cache_hits;
     return words;
   }
-  words = compile_uncached(source);
+  words = compile_uncached(source, kept);
   write_cache(key, words);
   return words;
 }
 
-std::vector<uint32_t> Compiler::compile_uncached(const ShaderSource& source) {
+std::vector<uint32_t> Compiler::compile_uncached(const ShaderSource& source, const std::set<std::string>& kept) {
   static GlslangProcess process;
   const auto t0 = std::chrono::steady_clock::now();
   const EShLanguage lang = to_glslang(source.stage);
@@ -366,7 +377,7 @@ std::vector<uint32_t> Compiler::compile_uncached(const ShaderSource& source) {
   shader.setEnvInput(glslang::EShSourceGlsl, lang, glslang::EShClientVulkan, 100);
   shader.setEnvClient(glslang::EShClientVulkan, glslang::EShTargetVulkan_1_2);
   shader.setEnvTarget(glslang::EShTargetSpv, glslang::EShTargetSpv_1_5);
-  LibraryIncluder includer(resolver_, source.only_functions);
+  LibraryIncluder includer(resolver_, kept);
   const auto messages = EShMessages(EShMsgSpvRules | EShMsgVulkanRules);
   if (!shader.parse(GetDefaultResources(), 460, false, messages, includer)) {
     const std::string log = shader.getInfoLog();

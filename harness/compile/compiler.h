@@ -38,10 +38,11 @@ struct ShaderSource {
   std::string text;
   Stage stage = Stage::compute;
   std::vector<std::pair<std::string, std::string>> defines;  // name, value ("" for none)
-  // Not empty: the included files with only these functions' definitions (and no ray-tracing-
-  // only declarations: keep_only_functions, harness/compile/glsl_source.h). The kernel of a
-  // function from a file that needs ray-tracing stages, compiled as compute.
-  std::set<std::string> only_functions;
+  // The library functions the kernel's own text calls. Where an included file is written for
+  // ray-tracing stages (it enables GL_EXT_ray_tracing), the included files keep only the
+  // functions these reach (keep_only_functions, harness/compile/glsl_source.h): the kernel of
+  // one function of such a file then compiles as compute. Empty: the files as they are.
+  std::set<std::string> roots;
 };
 
 struct CompileStats {
@@ -87,8 +88,12 @@ class Compiler {
     std::optional<std::string> text;
   };
   std::vector<IncludedFile> resolved_includes(const std::string& text) const;
-  std::vector<uint32_t> compile_uncached(const ShaderSource& source);
-  std::string cache_key(const ShaderSource& source) const;
+  // The functions the included files keep (empty: all): the roots' reach where a file of
+  // `includes` enables ray tracing.
+  std::set<std::string> kept_functions(const ShaderSource& source, const std::vector<IncludedFile>& includes) const;
+  std::vector<uint32_t> compile_uncached(const ShaderSource& source, const std::set<std::string>& kept);
+  std::string cache_key(const ShaderSource& source, const std::vector<IncludedFile>& includes,
+                        const std::set<std::string>& kept) const;
   bool read_cache(const std::string& key, std::vector<uint32_t>* words) const;
   void write_cache(const std::string& key, const std::vector<uint32_t>& words);
 

@@ -3,6 +3,7 @@
 // only; comments and preprocessor lines are skipped, so a definition inside #if 0 counts.
 #pragma once
 
+#include <map>
 #include <set>
 #include <string>
 #include <vector>
@@ -28,6 +29,18 @@ struct GlslFunction {
 
 // The function definitions of a file: a `name(...)` followed by `{` at brace depth 0.
 std::vector<GlslFunction> glsl_functions(const std::vector<GlslToken>& tokens, const std::string& file);
+
+// The library's functions and who calls whom, over every file.
+struct CallGraph {
+  std::map<std::string, std::set<std::string>> calls;  // function name -> library functions it calls
+  // Every library function reachable from `roots` (the roots included where defined).
+  std::set<std::string> reachable(const std::set<std::string>& roots) const;
+};
+CallGraph call_graph(const std::vector<GlslFunction>& functions);
+
+// The identifiers of a GLSL fragment (a call expression or a preamble): the roots a function
+// under test's kernel calls.
+std::set<std::string> identifiers_of(const std::string& glsl);
 
 // The text with every function definition not named in `keep` blanked, and the global
 // declarations only a ray-tracing stage may have (rayPayloadEXT, hitAttributeEXT, ...; an

@@ -12,6 +12,7 @@ namespace fs = std::filesystem;
 
 LibraryIndex::LibraryIndex(const IncludeResolver& resolver) {
   std::vector<fs::path> seen;
+  std::vector<GlslFunction> all;
   for (const fs::path& dir : resolver.dirs()) {
     std::error_code ec;
     if (!fs::is_directory(dir, ec)) continue;
@@ -38,31 +39,20 @@ LibraryIndex::LibraryIndex(const IncludeResolver& resolver) {
       // include directory (searched after the root, harness/compile/includes.h).
       const std::string file = fs::relative(p, dir, ec).generic_string();
       ++files_;
-      for (const GlslFunction& g : glsl_functions(glsl_tokens(text.str()), file)) {
-        calls_[g.name].insert(g.calls.begin(), g.calls.end());
+      for (GlslFunction& g : glsl_functions(glsl_tokens(text.str()), file)) {
         auto& defs = functions_[g.name];
         if (std::none_of(defs.begin(), defs.end(), [&](const Definition& d) { return d.file == file; }))
           defs.push_back({file, g.line});
+        all.push_back(std::move(g));
       }
     }
   }
+  calls_ = call_graph(all);
 }
 
 std::vector<LibraryIndex::Definition> LibraryIndex::definitions(const std::string& function) const {
   const auto it = functions_.find(function);
   return it == functions_.end() ? std::vector<Definition>{} : it->second;
-}
-
-std::set<std::string> LibraryIndex::reachable(const std::set<std::string>& roots) const {
-  std::set<std::string> out;
-  std::vector<std::string> todo(roots.begin(), roots.end());
-  while (!todo.empty()) {
-    const std::string name = todo.back();
-    todo.pop_back();
-    if (!functions_.count(name) || !out.insert(name).second) continue;
-    if (const auto it = calls_.find(name); it != calls_.end()) todo.insert(todo.end(), it->second.begin(), it->second.end());
-  }
-  return out;
 }
 
 Location locate(const LibraryIndex& index, const std::string& function) {

@@ -7,10 +7,10 @@
 
 #include <filesystem>
 #include <map>
-#include <set>
 #include <string>
 #include <vector>
 
+#include "harness/compile/glsl_source.h"
 #include "harness/compile/includes.h"
 
 namespace sc {
@@ -28,13 +28,12 @@ class LibraryIndex {
   // Every function the library defines, by name, with its first definition.
   const std::map<std::string, std::vector<Definition>>& all() const { return functions_; }
   size_t files() const { return files_; }
-  // The library functions `roots` call, directly or not, by name (the roots among them); names
-  // that are no library function (built-ins, the harness's own) are left out.
-  std::set<std::string> reachable(const std::set<std::string>& roots) const;
+  // Who calls whom among the library's functions, over every file.
+  const CallGraph& calls() const { return calls_; }
 
  private:
   std::map<std::string, std::vector<Definition>> functions_;
-  std::map<std::string, std::set<std::string>> calls_;  // by name, over its definitions
+  CallGraph calls_;
   size_t files_ = 0;
 };
 

@@ -164,34 +164,4 @@ std::string apply_mutant(const std::string& text, const Mutant& m) {
   return out;
 }
 
-CallGraph call_graph(const std::vector<GlslFunction>& functions) {
-  CallGraph g;
-  for (const auto& f : functions) g.calls[f.name];  // every defined function, even a leaf
-  for (const auto& f : functions)
-    for (const auto& c : f.calls)
-      if (g.calls.count(c) && c != f.name) g.calls[f.name].insert(c);
-  return g;
-}
-
-std::set<std::string> CallGraph::reachable(const std::set<std::string>& roots) const {
-  std::set<std::string> seen;
-  std::deque<std::string> todo;
-  for (const auto& r : roots)
-    if (calls.count(r) && seen.insert(r).second) todo.push_back(r);
-  while (!todo.empty()) {
-    const std::string f = todo.front();
-    todo.pop_front();
-    for (const auto& c : calls.at(f))
-      if (seen.insert(c).second) todo.push_back(c);
-  }
-  return seen;
-}
-
-std::set<std::string> identifiers_of(const std::string& glsl) {
-  std::set<std::string> out;
-  for (const auto& t : glsl_tokens(glsl))
-    if (t.kind == GlslToken::identifier) out.insert(t.text);
-  return out;
-}
-
 }  // namespace sc

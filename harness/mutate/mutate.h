@@ -48,16 +48,4 @@ std::vector<Mutant> mutants_of(const std::string& text, const std::string& file)
 // The file's text with the mutant applied.
 std::string apply_mutant(const std::string& text, const Mutant& m);
 
-// The library's functions and who calls whom, over every file.
-struct CallGraph {
-  std::map<std::string, std::set<std::string>> calls;  // function name -> library functions it calls
-  // Every library function reachable from `roots` (the roots included where defined).
-  std::set<std::string> reachable(const std::set<std::string>& roots) const;
-};
-CallGraph call_graph(const std::vector<GlslFunction>& functions);
-
-// The identifiers of a GLSL fragment (a call expression or a preamble): the roots a function
-// under test's kernel calls.
-std::set<std::string> identifiers_of(const std::string& glsl);
-
 }  // namespace sc

@@ -16,7 +16,7 @@ Placement place(const FunctionUnderTest& declared, const Compiler& compiler) {
   if (const auto over = config.function_files.find(declared.function); over != config.function_files.end()) {
     const auto defs = compiler.library_index().definitions(declared.function);
     if (std::none_of(defs.begin(), defs.end(), [&](const auto& d) { return d.file == over->second; })) {
-      p.kind = Placement::ambiguous;
+      p.kind = Placement::error;
       p.why = config.path.string() + " places " + declared.function + " in " + over->second + ", which does not define it";
       return p;
     }
@@ -24,7 +24,7 @@ Placement place(const FunctionUnderTest& declared, const Compiler& compiler) {
   } else {
     const Location where = locate(compiler.library_index(), declared.function);
     if (where.kind != Location::found) {
-      p.kind = where.kind == Location::missing ? Placement::missing : Placement::ambiguous;
+      p.kind = where.kind == Location::missing ? Placement::missing : Placement::error;
       p.why = where.describe(declared.function, compiler.library_root());
       return p;
     }

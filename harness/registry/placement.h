@@ -13,9 +13,9 @@
 namespace sc {
 
 struct Placement {
-  enum Kind { judged, missing, ambiguous } kind = judged;
+  enum Kind { judged, missing, error } kind = judged;
   FunctionUnderTest f;  // judged: the declaration with its file, defines and includes
-  std::string why;      // missing / ambiguous: for the result's message
+  std::string why;      // missing / error (defined twice, a placement that names the wrong file)
 };
 
 Placement place(const FunctionUnderTest& declared, const Compiler& compiler);

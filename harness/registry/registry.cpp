@@ -5,6 +5,7 @@
 #include <algorithm>
 #include <sstream>
 
+#include "harness/compile/glsl_source.h"
 #include "harness/core/error.h"
 
 namespace sc {
@@ -82,6 +83,18 @@ const FunctionUnderTest* Registry::find(const std::string& id) const {
 
 KernelInterface FunctionUnderTest::kernel_interface() const {
   return {function, file, params, result, includes, call, preamble, defines, bool(scene)};
+}
+
+std::set<std::string> FunctionUnderTest::kernel_roots() const {
+  std::set<std::string> roots = identifiers_of(call + "\n" + preamble);
+  roots.insert(function);
+  return roots;
+}
+
+ShaderSource kernel_shader(const FunctionUnderTest& f, bool strict) {
+  ShaderSource s{(strict ? "strict kernel " : "kernel ") + f.name(), kernel_source(f, strict), Stage::compute, {}};
+  s.roots = f.kernel_roots();
+  return s;
 }
 
 std::string kernel_source(const FunctionUnderTest& f, bool strict) {

@@ -7,10 +7,12 @@
 #pragma once
 
 #include <functional>
+#include <set>
 #include <string>
 #include <utility>
 #include <vector>
 
+#include "harness/compile/compiler.h"
 #include "harness/compile/kernel_source.h"
 #include "harness/judge/domain.h"
 #include "harness/judge/judge.h"
@@ -67,6 +69,9 @@ struct FunctionUnderTest {
   std::string id;
   const std::string& name() const { return id.empty() ? function : id; }
   KernelInterface kernel_interface() const;  // what its generated kernel is made of
+  // The library functions its generated kernel calls: its own, and what `call` and
+  // `preamble` name (ShaderSource::roots; mutate's observers).
+  std::set<std::string> kernel_roots() const;
   // Functions that a grid of floats through a generated compute kernel cannot exercise: those
   // that sample shadow maps or textures, run in the fragment stage (derivatives,
   // gl_FragCoord) or read through device addresses. They run their own kernels over their own
@@ -105,6 +110,9 @@ std::string kernel_source(const FunctionUnderTest& f, bool strict = false);
 // harness/vulkan/raytracing.h): sample gl_LaunchIDEXT.x + gl_LaunchIDEXT.y * gl_LaunchSizeEXT.x, the
 // same bindings and push constants.
 std::string raygen_kernel_source(const FunctionUnderTest& f);
+// The compute kernel of a function as the runner compiles it: kernel_source with its roots, so
+// that a file written for ray-tracing stages keeps only what the function uses.
+ShaderSource kernel_shader(const FunctionUnderTest& f, bool strict = false);
 
 }  // namespace sc
 

@@ -6,11 +6,9 @@
 #include <chrono>
 #include <cstdio>
 #include <limits>
-#include <set>
 #include <sstream>
 #include <thread>
 
-#include "harness/compile/glsl_source.h"
 #include "harness/core/error.h"
 #include "harness/registry/placement.h"
 #include "harness/vulkan/compute.h"
@@ -85,20 +83,6 @@ Buffer& SuiteRunner::reusable(Buffer& b, size_t floats) {
     b = storage_buffer<float>(ctx_, std::max<size_t>(floats, 1));
   }
   return b;
-}
-
-// The kernel of a function. Where its file is written for ray-tracing stages (the renderer's
-// rt/pt_common.glsl), only the library functions it calls are compiled with it, so that the
-// path-tracing maths run as compute on any device (issue 14).
-ShaderSource SuiteRunner::kernel_of(const FunctionUnderTest& f, bool strict) const {
-  ShaderSource s{(strict ? "strict kernel " : "kernel ") + f.name(), kernel_source(f, strict), Stage::compute, {}};
-  if (compiler_.includes_ray_tracing(s.text)) {
-    std::set<std::string> roots = {f.function};
-    for (const auto& t : glsl_tokens(f.call + "\n" + f.preamble))
-      if (t.kind == GlslToken::identifier) roots.insert(t.text);
-    s.only_functions = compiler_.library_index().reachable(roots);
-  }
-  return s;
 }
 
 FunctionResult SuiteRunner::result_of(const FunctionUnderTest& f) const {
@@ -214,7 +198,7 @@ FunctionResult SuiteRunner::run(const FunctionUnderTest& f, const Domain& domain
     const int win = f.input_width(), wout = f.output_width();
 
     const auto tc = Clock::now();
-    const auto spirv = compiler_.compile(kernel_of(f, false));
+    const auto spirv = compiler_.compile(kernel_shader(f));
     r.compile_s = seconds_since(tc);
 
     const auto ts = Clock::now();
@@ -244,7 +228,7 @@ FunctionResult SuiteRunner::run(const FunctionUnderTest& f, const Domain& domain
     else if (options_.spec_only) r.strict_note = "disabled";
     else {
       const auto tc2 = Clock::now();
-      const auto strict_spirv = compiler_.compile(kernel_of(f, true));
+      const auto strict_spirv = compiler_.compile(kernel_shader(f, true));
       r.compile_s += seconds_since(tc2);
       ComputeKernel strict_kernel(ctx_, f.name() + " (strict)", strict_spirv, bound.bindings, sizeof(Push));
       dispatch_and_judge(strict_kernel, in, out, win, wout, n, f.strict, r.strict, r, options_.chunk);
@@ -261,7 +245,7 @@ FunctionResult SuiteRunner::run(const FunctionUnderTest& f, const Domain& domain
 std::vector<float> SuiteRunner::evaluate(const FunctionUnderTest& f, const std::vector<float>& inputs) {
   if (f.scene) throw Error(f.name() + " runs its own scenes: it has no generated kernel to evaluate");
   const size_t n = inputs.size() / size_t(f.input_width());
-  const auto spirv = compiler_.compile(kernel_of(f, false));
+  const auto spirv = compiler_.compile(kernel_shader(f));
   Buffer in = storage_buffer<float>(ctx_, inputs.size());
   Buffer out = storage_buffer<float>(ctx_, n * size_t(f.output_width()));
   std::copy(inputs.begin(), inputs.end(), in.as<float>().begin());

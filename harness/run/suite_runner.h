@@ -36,7 +36,6 @@ class SuiteRunner {
 
  private:
   FunctionResult result_of(const FunctionUnderTest& f) const;  // the identity fields filled
-  ShaderSource kernel_of(const FunctionUnderTest& f, bool strict) const;
   Buffer& reusable(Buffer& b, size_t floats);  // b, grown to hold `floats` where smaller
   FunctionResult run_scene(const FunctionUnderTest& f);
   double limit_seconds() const;
