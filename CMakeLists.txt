@@ -79,11 +79,10 @@ if(BUILD_TESTING)
   find_package(benchmark REQUIRED)
 endif()
 
-# The library under test; kernels include its files relative to this root unless
-# --library-root / SHADERCONF_LIBRARY_ROOT points at another checkout.
-set(SHADERCONF_DEFAULT_LIBRARY_ROOT "${CMAKE_CURRENT_SOURCE_DIR}/glsl")
-# SPIR-V cache inside the build tree by default, so a fresh clone starts clean.
-set(SHADERCONF_DEFAULT_CACHE_DIR "${CMAKE_CURRENT_BINARY_DIR}/spirv-cache")
+# No source-tree or build-tree path is compiled into the tool or the harness: the library, the
+# baselines and the golden files are those of the checkout the user stands in
+# (harness/core/checkout.h), so an installed binary, or one run inside another repository,
+# never acts on this tree silently.
 
 # The route of one test, bottom to top (README, "Layout"): the reference maths, the harness's
 # stages, the suite's declarations of the library's functions, the golden images, the tools.

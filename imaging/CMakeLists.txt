@@ -9,4 +9,3 @@ get_target_property(oiio_util_lib OpenImageIO::OpenImageIO_Util IMPORTED_LOCATIO
 add_library(shaderconf_golden STATIC golden.cpp shadow_images.cpp)
 shaderconf_target_options(shaderconf_golden)
 target_link_libraries(shaderconf_golden PUBLIC shaderconf_suite shaderconf_report ${oiio_lib} ${oiio_util_lib})
-target_compile_definitions(shaderconf_golden PRIVATE SHADERCONF_SOURCE_DIR="${PROJECT_SOURCE_DIR}")

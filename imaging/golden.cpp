@@ -8,14 +8,12 @@
 #include <glm/glm.hpp>
 #include <nlohmann/json.hpp>
 
+#include "harness/core/checkout.h"
 #include "harness/core/error.h"
 #include "imaging/shadow_images.h"
 #include "harness/report/results.h"
 #include "reference/numerics/ulp.h"
 
-#ifndef SHADERCONF_SOURCE_DIR
-#define SHADERCONF_SOURCE_DIR "."
-#endif
 
 namespace sc::golden {
 
@@ -144,7 +142,7 @@ const std::vector<GoldenImage>& images() {
   return list;
 }
 
-fs::path golden_dir() { return fs::path(SHADERCONF_SOURCE_DIR) / "golden" / "images"; }
+fs::path golden_dir() { return current_checkout() / "golden" / "images"; }
 
 Rendered render(Context& ctx, Compiler& compiler, const GoldenImage& g) {
   if (g.scene) return g.scene(ctx, compiler);

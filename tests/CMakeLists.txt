@@ -4,7 +4,8 @@ include(GoogleTest)
 add_library(shaderconf_test_support STATIC gpu_test.cpp main.cpp)
 shaderconf_target_options(shaderconf_test_support)
 target_link_libraries(shaderconf_test_support PUBLIC shaderconf_harness GTest::gtest)
-target_compile_definitions(shaderconf_test_support PUBLIC SHADERCONF_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
+target_compile_definitions(shaderconf_test_support PUBLIC SHADERCONF_SOURCE_DIR="${PROJECT_SOURCE_DIR}"
+                           PRIVATE SHADERCONF_TEST_CACHE_DIR="${CMAKE_BINARY_DIR}/spirv-cache")
 
 # One binary per tests/test_<name>.cpp, labelled <name> (ctest -L brdf): one for each library
 # file, plus the harness's own tests (tests/harness/*.cpp, label harness). test_raytracing

@@ -11,11 +11,6 @@ add_executable(shaderconf main.cpp options.cpp run.cpp list.cpp devices.cpp gate
 shaderconf_target_options(shaderconf)
 add_dependencies(shaderconf shaderconf_version)
 target_link_libraries(shaderconf PRIVATE shaderconf_suite shaderconf_harness CLI11::CLI11)
-# gate, baseline, affected, history, dashboard: the committed baselines and golden images live
-# in the source tree, the run history in the build tree.
-target_compile_definitions(shaderconf PRIVATE
-  SHADERCONF_SOURCE_DIR="${PROJECT_SOURCE_DIR}"
-  SHADERCONF_BINARY_DIR="${PROJECT_BINARY_DIR}")
 
 # The golden images' tool (imaging/): render, compare, update.
 add_executable(shaderconf-golden golden.cpp)

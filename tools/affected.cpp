@@ -52,7 +52,7 @@ Command add_affected_command(CLI::App& app) {
   auto* cmd = app.add_subcommand("affected", "the functions and tests whose kernels include changed files");
   cmd->add_option("paths", o->paths, "changed files (library-relative, or paths in the checkout)");
   cmd->add_option("--since", o->since, "the files changed since this git revision (and in the working tree)");
-  cmd->add_option("--library-root", o->library_root, "library checkout (default: this checkout's glsl/)")
+  cmd->add_option("--library-root", o->library_root, "root of the library (default: SHADERCONF_LIBRARY_ROOT, then the glsl/ of the checkout you stand in)")
       ->check(non_empty());
   add_include_dir_option(cmd, o->include_dirs);
   cmd->add_option("--print", o->print, "all, or only one of: functions, filter, regex, labels (for scripts)")

@@ -72,9 +72,11 @@ Affected affected_of(const std::string& since, const std::vector<std::string>& p
 // Results: the given file, or a fresh run (which prints its table and records its history).
 int results_of(const std::vector<std::string>& files, RunOptions& run, nlohmann::json* doc);
 
-// Where things are by default: the source tree's golden/ and the build tree's history.
-std::filesystem::path source_dir();
+// Where things are by default: the checkout the user stands in (harness/core/checkout.h; `-C
+// DIR` moves there first), its golden/; no history unless one is named.
+std::filesystem::path checkout_dir();
 std::filesystem::path default_history();
+[[noreturn]] void no_history_named();
 nlohmann::json read_json_file(const std::filesystem::path& path);
 // --include-dir DIR (repeatable): include directories searched after the library root
 // (harness/compile/includes.h); none given: SHADERCONF_INCLUDE_PATH.

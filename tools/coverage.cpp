@@ -17,7 +17,7 @@ Command add_coverage_command(CLI::App& app) {
   };
   auto o = std::make_shared<Opts>();
   auto* cmd = app.add_subcommand("coverage", "the functions the library defines that no function under test covers");
-  cmd->add_option("--library-root", o->library_root, "library checkout (default: this checkout's glsl/)")->check(non_empty());
+  cmd->add_option("--library-root", o->library_root, "root of the library (default: SHADERCONF_LIBRARY_ROOT, then the glsl/ of the checkout you stand in)")->check(non_empty());
   add_include_dir_option(cmd, o->include_dirs);
   return {cmd, [o] {
             const Compiler compiler(o->library_root, {}, as_paths(o->include_dirs));

@@ -15,15 +15,15 @@ Command add_dashboard_command(CLI::App& app) {
   auto o = std::make_shared<Opts>();
   auto* cmd = app.add_subcommand("dashboard", "write the error-histogram dashboard (static HTML, opens offline)");
   cmd->add_option("--output,-o", o->output, "directory of the page (index.html)")->required()->check(non_empty());
-  cmd->add_option("--history", o->history, "history database (default: SHADERCONF_HISTORY, then <build>/history.sqlite)")
+  cmd->add_option("--history", o->history, "history database (default: SHADERCONF_HISTORY)")
       ->check(non_empty());
   cmd->add_option("--golden", o->golden, "golden images and heatmaps (default: this checkout's golden/)");
   return {cmd, [o]() -> int {
              const auto path = history_path(o->history, default_history());
-             if (path.empty()) throw Error("the history is off (SHADERCONF_HISTORY=off): give --history PATH");
+             if (path.empty()) no_history_named();
              History h(path, History::Mode::read_only);  // never creates one
              DashboardOptions opts;
-             opts.golden_dir = o->golden.empty() ? source_dir() / "golden" : std::filesystem::path(o->golden);
+             opts.golden_dir = o->golden.empty() ? checkout_dir() / "golden" : std::filesystem::path(o->golden);
              const auto page = write_dashboard(h, o->output, opts);
              std::printf("dashboard: %s (%zu runs)\n", page.c_str(), h.runs().size());
              return 0;

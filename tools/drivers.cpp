@@ -4,6 +4,7 @@
 #include <cstdio>
 #include <memory>
 
+#include "harness/core/error.h"
 #include "harness/report/drivers.h"
 #include "harness/report/schema.h"
 #include "tools/commands.h"
@@ -16,8 +17,11 @@ using nlohmann::json;
 
 int drivers_command(const std::vector<std::string>& files) {
   std::vector<std::string> paths = files;
+  const fs::path committed = checkout_dir() / "golden" / "results";
+  if (paths.empty() && !fs::is_directory(committed))
+    throw Error("no results files given, and this checkout has no " + committed.string() + ": name the results files");
   if (paths.empty())
-    for (const auto& e : fs::directory_iterator(source_dir() / "golden" / "results"))
+    for (const auto& e : fs::directory_iterator(committed))
       if (e.path().extension() == ".json") paths.push_back(e.path().string());
   std::sort(paths.begin(), paths.end());
   std::vector<json> docs;

@@ -14,7 +14,7 @@ namespace {
 // error, not a new empty database).
 History open_history(const std::string& option, History::Mode mode) {
   const auto path = history_path(option, default_history());
-  if (path.empty()) throw Error("the history is off (SHADERCONF_HISTORY=off): give --history PATH");
+  if (path.empty()) no_history_named();
   return History(path, mode);
 }
 
@@ -26,9 +26,9 @@ std::vector<Command> add_history_commands(CLI::App& app) {
     std::vector<std::string> files;
   };
   auto o = std::make_shared<Opts>();
-  auto* hist = app.add_subcommand("history", "the run history (SQLite; default <build>/history.sqlite)");
+  auto* hist = app.add_subcommand("history", "the run history (SQLite: --history or SHADERCONF_HISTORY)");
   hist->require_subcommand(1);
-  hist->add_option("--history", o->history, "history database (default: SHADERCONF_HISTORY, then <build>/history.sqlite)")
+  hist->add_option("--history", o->history, "history database (default: SHADERCONF_HISTORY)")
       ->check(non_empty());
   auto* imp = hist->add_subcommand("import", "record results files from other machines");
   imp->add_option("files", o->files, "results files")->required();

@@ -7,6 +7,7 @@
 #include <CLI/CLI.hpp>
 #include <algorithm>
 #include <cstdio>
+#include <filesystem>
 #include <string>
 
 #include "generated/version.h"
@@ -37,6 +38,11 @@ int run_main(int argc, char** argv) {
   CLI::App app{"shaderconf: conformance of the Himalaya common shader library on Vulkan drivers"};
   bool version = false;
   app.add_flag("--version", version, "print the version, the commit and the glslang and Vulkan versions");
+  // The checkout a command acts on is the one it is started in (harness/core/checkout.h);
+  // -C names another, as `git -C` does: every relative path is then read from there.
+  std::string chdir_to;
+  app.add_option("-C", chdir_to, "act as if started in DIR (its checkout, its glsl/ and golden/)")
+      ->check(CLI::ExistingDirectory);
   app.require_subcommand(0, 1);
 
   using namespace sc::tool;
@@ -54,6 +60,7 @@ int run_main(int argc, char** argv) {
     print_error(e.what() + std::string(" (see --help)"));
     return 2;
   }
+  if (!chdir_to.empty()) std::filesystem::current_path(chdir_to);
   if (version) {
     print_version();
     return 0;

@@ -143,9 +143,11 @@ int run_mutate(const MutateOptions& o) {
   const Compiler pristine(o.library_root, {}, as_paths(o.include_dirs));  // resolves the root as `run` does
   const fs::path library = pristine.library_root();
   fs::path equivalent_file = o.equivalent;
-  if (equivalent_file.empty() && fs::weakly_canonical(library) == fs::weakly_canonical(source_dir() / "glsl") &&
-      fs::exists(source_dir() / "golden/mutants/equivalent.json"))
-    equivalent_file = source_dir() / "golden/mutants/equivalent.json";
+  // The committed decisions of the checkout whose glsl/ this is (this project's layout).
+  if (const fs::path checkout = checkout_dir(); equivalent_file.empty() &&
+      fs::weakly_canonical(library) == fs::weakly_canonical(checkout / "glsl") &&
+      fs::exists(checkout / "golden/mutants/equivalent.json"))
+    equivalent_file = checkout / "golden/mutants/equivalent.json";
   const auto reviewed = read_equivalent(equivalent_file);
 
   Scratch scratch(library);

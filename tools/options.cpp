@@ -8,6 +8,7 @@
 #include <limits>
 
 #include "harness/compile/compiler.h"
+#include "harness/core/checkout.h"
 #include "harness/core/error.h"
 #include "harness/registry/registry.h"
 #include "harness/report/affected.h"
@@ -61,7 +62,7 @@ std::vector<std::filesystem::path> as_paths(const std::vector<std::string>& dirs
 
 void add_run_options(CLI::App* cmd, RunOptions& o) {
   cmd->add_option("--library-root", o.library_root,
-                  "judge another checkout of the library (default: this checkout's glsl/, or SHADERCONF_LIBRARY_ROOT)")
+                  "root of the library to judge (default: SHADERCONF_LIBRARY_ROOT, then the glsl/ of the checkout you stand in)")
       ->check(non_empty());
   add_include_dir_option(cmd, o.include_dirs);
   cmd->add_option("--device", o.device, "Vulkan device: name substring or index (default: SHADERCONF_DEVICE, then lavapipe)")
@@ -73,15 +74,18 @@ void add_run_options(CLI::App* cmd, RunOptions& o) {
   cmd->add_flag("--no-validation", [&o](int64_t) { o.validation = false; }, "do not load the validation layer");
   cmd->add_option("--junit", o.junit, "also write JUnit XML, one testcase per function")->check(non_empty());
   cmd->add_option("--history", o.history,
-                  "run history database (default: SHADERCONF_HISTORY, then <build>/history.sqlite; 'off': none)")
+                  "record the run in this history database (default: SHADERCONF_HISTORY; none: not recorded; 'off': none)")
       ->check(non_empty());
   cmd->add_option("--repeat", o.repeat, "run each function N times; a verdict that differs is reported as flaky")
       ->check(positive_count(1000));
 }
 
-std::filesystem::path source_dir() { return SHADERCONF_SOURCE_DIR; }
-std::filesystem::path default_history() {
-  return std::filesystem::path(SHADERCONF_BINARY_DIR) / "history.sqlite";
+std::filesystem::path checkout_dir() { return current_checkout(); }
+// None: a run is recorded only where a history is asked for (--history, SHADERCONF_HISTORY,
+// as CI does), so ad-hoc runs of a developer's edits do not become the dashboard's latest.
+std::filesystem::path default_history() { return {}; }
+void no_history_named() {
+  throw Error("no history named: give --history PATH (or set SHADERCONF_HISTORY)");
 }
 
 nlohmann::json read_json_file(const std::filesystem::path& path) {
@@ -101,7 +105,7 @@ nlohmann::json read_json_file(const std::filesystem::path& path) {
 // [A-Za-z0-9_]+, and this refuses anything else (a "../../escaped" driver_id would otherwise
 // have written outside it). A --baseline FILE.json is the user's choice and used as given.
 fs::path baseline_file(const std::string& option, const json& results) {
-  fs::path p = option.empty() ? source_dir() / "golden" / "baseline" : fs::path(option);
+  fs::path p = option.empty() ? checkout_dir() / "golden" / "baseline" : fs::path(option);
   if (p.extension() == ".json") return p;
   const std::string key = driver_key(results);
   const fs::path name = key + ".json";

@@ -6,6 +6,3 @@ target_link_libraries(shaderconf_compile
   PUBLIC shaderconf_core
   PRIVATE nlohmann_json::nlohmann_json
   PRIVATE glslang::glslang glslang::SPIRV glslang::glslang-default-resource-limits SPIRV-Tools-opt SPIRV-Tools-static)
-target_compile_definitions(shaderconf_compile PRIVATE
-  SHADERCONF_DEFAULT_LIBRARY_ROOT="${SHADERCONF_DEFAULT_LIBRARY_ROOT}"
-  SHADERCONF_DEFAULT_CACHE_DIR="${SHADERCONF_DEFAULT_CACHE_DIR}")

@@ -16,16 +16,11 @@
 #include <set>
 #include <sstream>
 
+#include "harness/core/checkout.h"
 #include "harness/core/error.h"
 #include "harness/compile/glsl_source.h"
 #include "harness/compile/includes.h"
 
-#ifndef SHADERCONF_DEFAULT_LIBRARY_ROOT
-#define SHADERCONF_DEFAULT_LIBRARY_ROOT "glsl"
-#endif
-#ifndef SHADERCONF_DEFAULT_CACHE_DIR
-#define SHADERCONF_DEFAULT_CACHE_DIR ""
-#endif
 
 namespace sc {
 
@@ -226,10 +221,7 @@ std::string Compiler::glslang_version() {
 }
 
 Compiler::Compiler(fs::path library_root, fs::path cache_dir, std::vector<fs::path> include_dirs) {
-  if (library_root.empty()) {
-    const char* e = std::getenv("SHADERCONF_LIBRARY_ROOT");
-    library_root = e && *e ? fs::path(e) : fs::path(SHADERCONF_DEFAULT_LIBRARY_ROOT);
-  }
+  if (library_root.empty()) library_root = default_library_root();
   std::error_code ec;
   root_ = fs::weakly_canonical(library_root, ec);
   if (ec) root_ = library_root;
@@ -242,10 +234,7 @@ Compiler::Compiler(fs::path library_root, fs::path cache_dir, std::vector<fs::pa
   config_ = LibraryConfig::read(root_);
   include_dirs.insert(include_dirs.end(), config_.include_dirs.begin(), config_.include_dirs.end());
   resolver_ = IncludeResolver(root_, std::move(include_dirs));
-  if (cache_dir.empty()) {
-    const char* e = std::getenv("SHADERCONF_CACHE_DIR");
-    cache_dir = e && *e ? fs::path(e) : fs::path(SHADERCONF_DEFAULT_CACHE_DIR);
-  }
+  if (cache_dir.empty()) cache_dir = default_cache_dir();
   if (cache_dir != "off") cache_ = cache_dir;
 }
 

@@ -52,9 +52,9 @@ struct CompileStats {
 
 class Compiler {
  public:
-  // library_root empty: SHADERCONF_LIBRARY_ROOT, then the checkout's glsl/.
-  // cache_dir empty: SHADERCONF_CACHE_DIR, then the build tree's spirv-cache/;
-  // "off" disables the cache.
+  // library_root empty: SHADERCONF_LIBRARY_ROOT, then the glsl/ of the checkout the process
+  // stands in (harness/core/checkout.h), else an error.
+  // cache_dir empty: SHADERCONF_CACHE_DIR, then ~/.cache/shaderconf/spirv; "off" disables it.
   // include_dirs empty: SHADERCONF_INCLUDE_PATH; they are searched after the library root
   // (harness/compile/includes.h has the rule).
   explicit Compiler(std::filesystem::path library_root = {}, std::filesystem::path cache_dir = {},

@@ -1,5 +1,5 @@
-// The run history: every results document recorded in an SQLite database (default
-// <build>/history.sqlite; --history or SHADERCONF_HISTORY; "off" records nothing).
+// The run history: the results documents of the runs asked to be recorded (--history or
+// SHADERCONF_HISTORY, as CI sets it; none named, or "off": nothing), in an SQLite database.
 //
 // One transaction per run (BEGIN IMMEDIATE ... COMMIT): a run interrupted half-way, by an
 // exception or by the process dying, leaves no partial record, because SQLite rolls back an
