@@ -88,10 +88,7 @@ std::vector<glm::vec2> barycentrics(Lcg& rng) {
   return b;
 }
 
-const char* kKernel = R"(#version 460
-#include "common/bindings.glsl"
-#include "rt/pt_common.glsl"
-layout(local_size_x = 256) in;
+const char* kKernel = R"(layout(local_size_x = 256) in;
 layout(std430, set = 3, binding = 0) readonly buffer In { vec4 q[]; };  // geometry, primitive, bary
 layout(std430, set = 3, binding = 1) writeonly buffer Out { float r[]; };
 layout(push_constant) uniform P { uint count; } p;
@@ -129,8 +126,7 @@ void interpolate_hit_scene(const SceneRun& run) {
   Buffer in = storage_buffer<float>(run.ctx, records.size());
   std::memcpy(in.data(), records.data(), records.size() * sizeof(float));
   Buffer out = storage_buffer<float>(run.ctx, n * 17);
-  const auto spirv = strip_dead_code(run.compiler.compile(
-      {"interpolate_hit kernel", kKernel, Stage::compute, {{"HIMALAYA_RT", "1"}, {"HIMALAYA_BINDLESS_CAPACITY", "1"}}}));
+  const auto spirv = strip_dead_code(run.compiler.compile(run.kernel("interpolate_hit kernel", kKernel)));
   ComputeKernel k(run.ctx, "interpolate_hit", spirv, {{5, &infos, false, 0}, {0, &in, false, 3}, {1, &out, false, 3}},
                   4);
   const uint32_t count = uint32_t(n);

@@ -210,9 +210,8 @@ SC_REGISTER_FUNCTION(reference_function<float(float, float)>(
 // float neighbour of the exact sum), fract of a value in [0, 2) is exact: the result must be
 // fract of one of the two, and so in [0, 1).
 void rand_pt_scene(const SceneRun& run) {
-  const auto spirv = run.compiler.compile(
-      {"rand_pt kernel",
-       "#version 460\n#include \"common/bindings.glsl\"\n#include \"rt/pt_sampling.glsl\"\n"
+  const auto spirv = run.compiler.compile(run.kernel(
+      "rand_pt kernel",
        "layout(local_size_x = 256) in;\n"
        "layout(std430, set = 3, binding = 1) writeonly buffer Out { float r[]; };\n"
        "layout(push_constant) uniform P { uint count; uint frame_seed; } p;\n"
@@ -221,9 +220,7 @@ void rand_pt_scene(const SceneRun& run) {
        "  if (i >= p.count) return;\n"
        "  uint dim = i % 8u, px = i / 8u;\n"
        "  r[i] = rand_pt(dim, 5u + dim, ivec2(int(px % 256u), int(px / 256u)), p.frame_seed, 0u);\n"
-       "}\n",
-       Stage::compute,
-       {{"HIMALAYA_BINDLESS_CAPACITY", "1"}}});
+       "}\n"));
   HostImage noise(run.ctx, VK_FORMAT_R32_SFLOAT, 128, 128, 4);
   for (int i = 0; i < 128 * 128; ++i) noise.texels<float>()[size_t(i)] = (generated::kBlueNoiseRank[i] + 0.5f) / 16384.0f;
   Buffer table = storage_buffer<uint32_t>(run.ctx, 128 * 32);

@@ -488,10 +488,13 @@ TEST_F(BindingsReflection, ray_tracing_block_matches_the_cpp_structs) {
   EXPECT_EQ(m.find_binding(0, 6)->type, "EnvAliasTable");
 }
 
-// The renderer's build (no define) makes the bindless arrays runtime descriptor arrays when
-// indexed with nonuniformEXT; the harness's build (HIMALAYA_BINDLESS_CAPACITY) makes them
-// fixed-size arrays from the same source line.
-TEST_F(BindingsReflection, bindless_arrays_are_unsized_for_the_renderer_and_sized_for_the_harness) {
+// Without the define, bindings.glsl declares the bindless arrays unsized, as the renderer
+// does (a runtime descriptor array once indexed with nonuniformEXT); the harness compiles
+// every library file with such arrays given one element and nonuniformEXT as the identity
+// (fixed_descriptor_arrays, harness/compile/glsl_source.h), so lavapipe, which has no
+// runtimeDescriptorArray, can create the kernel. With HIMALAYA_BINDLESS_CAPACITY the file
+// sizes them itself.
+TEST_F(BindingsReflection, bindless_arrays_get_one_element_or_the_capacity_the_library_gives) {
   const std::string body =
       "#version 460\n#include \"common/bindings.glsl\"\nlayout(local_size_x = 1) in;\n"
       "layout(std430, set = 3, binding = 0) writeonly buffer O { vec4 o[]; };\n"
@@ -500,8 +503,8 @@ TEST_F(BindingsReflection, bindless_arrays_are_unsized_for_the_renderer_and_size
       "         + texture(cubemaps[nonuniformEXT(global.skybox_cubemap_index)], vec3(1.0));\n"
       "}\n";
   const spirv::Module renderer(compiler().compile({"bindless renderer", body, Stage::compute, {}}));
-  EXPECT_EQ(renderer.find_binding(1, 0)->type, "sampler2D[]");
-  EXPECT_EQ(renderer.find_binding(1, 1)->type, "samplerCube[]");
+  EXPECT_EQ(renderer.find_binding(1, 0)->type, "sampler2D[1]");
+  EXPECT_EQ(renderer.find_binding(1, 1)->type, "samplerCube[1]");
   const spirv::Module harness(
       compiler().compile({"bindless harness", body, Stage::compute, {{"HIMALAYA_BINDLESS_CAPACITY", "16"}}}));
   EXPECT_EQ(harness.find_binding(1, 0)->type, "sampler2D[16]");

@@ -7,7 +7,9 @@
 //   - a function living in another file than this repository's: rotate_y in
 //     common/math_utils.glsl (there is no common/transform.glsl);
 //   - no Fd_Lambert (the renderer writes the diffuse term inline);
-//   - a function the suite does not know: common/probe_grid.glsl's probe_weight.
+//   - a function the suite does not know: common/probe_grid.glsl's probe_weight;
+//   - bindings.glsl as the renderer has it: the bindless arrays unsized, indexed through
+//     nonuniformEXT, with no knob to size them (lavapipe 22.3 has no runtimeDescriptorArray).
 // The tree is made from this checkout's glsl/ with those edits, so that every other function
 // is the library the suite is built around and must pass.
 #include <gtest/gtest.h>
@@ -15,12 +17,16 @@
 #include <nlohmann/json.hpp>
 
 #include <algorithm>
+#include <cstring>
 #include <fstream>
 #include <map>
 #include <string>
 
 #include "harness/compile/compiler.h"
 #include "harness/compile/glsl_source.h"
+#include "harness/registry/declare.h"
+#include "harness/run/suite_runner.h"
+#include "tests/gpu_test.h"
 #include "tests/tool_run.h"
 
 namespace sc::testing {
@@ -53,6 +59,16 @@ fs::path renderer_tree(const fs::path& dir) {
   const size_t end = brdf.find("\n}\n", begin);
   if (begin == std::string::npos || end == std::string::npos) throw std::runtime_error("fixture: no Fd_Lambert to cut");
   write(root / "common/brdf.glsl", brdf.erase(begin, end + 3 - begin));
+  // The renderer's bindless arrays: unsized, GL_EXT_nonuniform_qualifier, no fixed-size branch.
+  std::string bindings = read_text(root / "common/bindings.glsl");
+  const size_t knob = bindings.find("#ifdef HIMALAYA_BINDLESS_CAPACITY");
+  const size_t knob_end = bindings.find("#endif", knob);
+  if (knob == std::string::npos || knob_end == std::string::npos) throw std::runtime_error("fixture: no bindless knob");
+  write(root / "common/bindings.glsl",
+        bindings.replace(knob, knob_end + 6 - knob,
+                         "#extension GL_EXT_nonuniform_qualifier : require\n"
+                         "layout(set = 1, binding = 0) uniform sampler2D textures[];\n"
+                         "layout(set = 1, binding = 1) uniform samplerCube cubemaps[];"));
   // rotate_y lives in another file.
   fs::rename(root / "common/transform.glsl", root / "common/math_utils.glsl");
   // A file the suite knows nothing of, and stage files.
@@ -222,19 +238,22 @@ TEST(RendererTree, ThePathTracingMathsInsideARayTracingOnlyFileAreJudgedInComput
         "#extension GL_EXT_ray_tracing : require\n" +
             replaced(read_text(root / "rt/pt_common.glsl"), "#include \"rt/pt_sampling.glsl\"", sampling) +
             "layout(location = 0) rayPayloadEXT vec4 pt_payload;\n"
+            "layout(std430, set = 3, binding = 0) readonly buffer PtPassData { vec4 pt_pass[]; };\n"
             "void pt_trace_shadow(vec3 origin, vec3 direction) {\n"
             "    traceRayEXT(tlas, gl_RayFlagsTerminateOnFirstHitEXT, 0xffu, 0u, 0u, 0u, origin, 0.001, direction, 100.0, 0);\n"
             "}\n");
   write(root / "shaderconf.json", R"({"format": "shaderconf-library", "version": 1,
     "files": {"rt/pt_common.glsl": {"defines": {"HIMALAYA_RT": ""}, "includes": ["common/bindings.glsl"]}}})");
+  // rand_pt and interpolate_hit run their own scene kernels, which include the file the
+  // function lives in (here pt_common.glsl, with rand_pt reading the unsized textures[]).
   const std::string fns_filter = "pcg_hash,sobol_sample,sample_cosine_hemisphere,pdf_cosine_hemisphere,sample_ggx_vndf,"
-                                 "pdf_ggx_vndf,russian_roulette,mis_power_heuristic";
+                                 "pdf_ggx_vndf,russian_roulette,mis_power_heuristic,rand_pt,interpolate_hit";
   const fs::path out = dir.path() / "results.json";
   const ToolRun r = run_tool("run --library-root " + root.string() + " --output " + out.string() + " --filter '" +
                              fns_filter + "' --max-samples 65536 --history off");
   EXPECT_EQ(r.rc, 0) << r.output;
   const auto fns = by_id(json::parse(read_text(out)));
-  EXPECT_EQ(fns.size(), 8u) << r.output;
+  EXPECT_EQ(fns.size(), 10u) << r.output;
   for (const auto& [id, f] : fns) {
     EXPECT_EQ(f["verdict"], "pass") << id << ": " << f.value("error", "") << "\n" << r.output;
     EXPECT_EQ(f["file"], "rt/pt_common.glsl") << id;
@@ -268,16 +287,116 @@ TEST(KeepOnlyFunctions, BlanksWhatTheFunctionDoesNotUse) {
   EXPECT_NE(keep_only_functions(text, {"trace"}).find("accelerationStructureEXT tlas;"), std::string::npos);
 }
 
-// Which kernels are pruned: those that include a file enabling GL_EXT_ray_tracing, however the
-// directive is spaced; a comment or another extension of that prefix does not count.
-TEST(KeepOnlyFunctions, AFileEnablingRayTracingIsRecognised) {
+// A function that calls a stage-only built-in (here dFdx, as a renderer's filter-width helper
+// does) cannot run in a compute kernel: it is `skipped` with what it uses, which is no failure
+// of the run and no error, while the rest of its file is judged.
+TEST(RendererTree, AFunctionUsingAStageOnlyBuiltInIsSkippedWithTheReason) {
   TempDir dir;
-  write(dir.path() / "rt.glsl", "#  extension  GL_EXT_ray_tracing : require\nfloat a() { return 1.0; }\n");
-  write(dir.path() / "other.glsl", "// #extension GL_EXT_ray_tracing : require\n#extension GL_EXT_ray_tracing_position_fetch : "
-                                   "require\nfloat b() { return 1.0; }\n");
-  const Compiler c(dir.path(), "off");
-  EXPECT_TRUE(c.includes_ray_tracing("#version 460\n#include \"rt.glsl\"\n"));
-  EXPECT_FALSE(c.includes_ray_tracing("#version 460\n#include \"other.glsl\"\n"));
+  const fs::path root = renderer_tree(dir.path());
+  write(root / "common/brdf.glsl", replaced(read_text(root / "common/brdf.glsl"), "float D_GGX(float NdotH, float roughness) {",
+                                            "float D_GGX(float NdotH, float roughness) {\n"
+                                            "    roughness = max(roughness, fwidth(NdotH));"));
+  const fs::path out = dir.path() / "results.json";
+  const ToolRun r = run_tool("run --library-root " + root.string() + " --output " + out.string() +
+                             " --filter 'common/brdf.glsl' --max-samples 4096 --history off");
+  EXPECT_EQ(r.rc, 0) << r.output;
+  const json results = json::parse(read_text(out));
+  const auto fns = by_id(results);
+  EXPECT_EQ(fns.at("D_GGX")["verdict"], "skipped") << r.output;
+  EXPECT_NE(fns.at("D_GGX")["error"].get<std::string>().find("D_GGX uses fwidth (fragment)"), std::string::npos)
+      << fns.at("D_GGX")["error"];
+  EXPECT_NE(r.output.find("SKIPPED D_GGX: D_GGX uses fwidth (fragment)"), std::string::npos) << r.output;
+  EXPECT_EQ(results["summary"]["skipped"], 1);
+  EXPECT_EQ(fns.at("V_SmithGGX")["verdict"], "pass") << r.output;
+}
+
+// What a kernel keeps of a library file: resources no kept code names go (an unused unsized
+// texture array would need a capability lavapipe lacks); a block is kept when its instance or
+// an anonymous block's member is named, and a macro's names count as used.
+TEST(KeepOnlyFunctions, ResourceDeclarationsGoUnlessNamed) {
+  const std::string text =
+      "layout(set = 1, binding = 0) uniform sampler2D textures[];\n"
+      "layout(std140, set = 0, binding = 0) uniform GlobalUBO { mat4 view; float exposure; } global;\n"
+      "layout(std430, set = 0, binding = 1) readonly buffer Lights { vec4 lights[]; };\n"
+      "layout(std430, set = 0, binding = 2) readonly buffer Unused { vec4 unused_data[]; };\n"
+      "const float kScale = 2.0;\n"
+      "float f(float x) { return x * global.exposure * kScale; }\n"
+      "float g(float x) { return x + lights[0].x; }\n";
+  const std::string only_f = keep_only_functions(text, {"f"});
+  EXPECT_EQ(only_f.find("textures"), std::string::npos) << only_f;
+  EXPECT_NE(only_f.find("} global;"), std::string::npos) << only_f;
+  EXPECT_EQ(only_f.find("Lights"), std::string::npos) << only_f;
+  EXPECT_EQ(only_f.find("Unused"), std::string::npos) << only_f;
+  EXPECT_NE(only_f.find("const float kScale = 2.0;"), std::string::npos) << only_f;  // not a resource
+  const std::string only_g = keep_only_functions(text, {"g"});
+  EXPECT_NE(only_g.find("buffer Lights { vec4 lights[]; };"), std::string::npos) << only_g;  // a member named
+  EXPECT_EQ(only_g.find("GlobalUBO"), std::string::npos) << only_g;
+  EXPECT_TRUE(preprocessor_identifiers("#define LIGHT(i) lights[i]\nfloat h;\n").count("lights"));
+}
+
+// The bindless arrays made creatable: an unsized opaque array gets one element and
+// nonuniformEXT becomes the identity; a sized array, a storage buffer's runtime array and the
+// lines stay as they are.
+TEST(FixedDescriptorArrays, UnsizedOpaqueArraysGetOneElement) {
+  const std::string text =
+      "layout(set = 1, binding = 0) uniform sampler2D textures[];\n"
+      "layout(set = 1, binding = 1) uniform samplerCube cubemaps[ ];\n"
+      "layout(set = 1, binding = 2) uniform sampler2D fixed_size[4];\n"
+      "layout(std430, set = 0, binding = 1) readonly buffer B { vec4 data[]; };\n"
+      "vec4 f(uint i) { return texture(textures[nonuniformEXT(i)], vec2(0)) + data[i]; }\n";
+  const std::string fixed = fixed_descriptor_arrays(text);
+  EXPECT_NE(fixed.find("uniform sampler2D textures[1];"), std::string::npos) << fixed;
+  EXPECT_NE(fixed.find("uniform samplerCube cubemaps[ 1];"), std::string::npos) << fixed;
+  EXPECT_NE(fixed.find("fixed_size[4];"), std::string::npos) << fixed;
+  EXPECT_NE(fixed.find("vec4 data[]; };"), std::string::npos) << fixed;
+  EXPECT_EQ(fixed.find("nonuniformEXT"), std::string::npos) << fixed;
+  EXPECT_NE(fixed.find("textures[             (i)]"), std::string::npos) << fixed;
+  EXPECT_EQ(std::count(fixed.begin(), fixed.end(), '\n'), std::count(text.begin(), text.end(), '\n'));
+}
+
+// The harness's own input and output buffers take the lowest bindings of set 3 the library
+// leaves free: a renderer's pass data at set 3, bindings 0 and 1, read by the function under
+// test, stays where the library put it and is bound there.
+TEST(HarnessBindings, TheKernelsBuffersAvoidTheLibrarysBindings) {
+  EXPECT_EQ(free_harness_bindings({}).in, 0u);
+  EXPECT_EQ(free_harness_bindings({}).out, 1u);
+  const HarnessBindings b = free_harness_bindings({{3, 0}, {3, 1}, {3, 3}, {0, 2}});
+  EXPECT_EQ(b.set, 3u);
+  EXPECT_EQ(b.in, 2u);
+  EXPECT_EQ(b.out, 4u);
+  EXPECT_EQ(declared_bindings("layout(set = 3, binding = 0) buffer A { float a[]; };\n"
+                              "layout(binding = 2, std140) uniform B { float b; };\n"),
+            (std::set<std::pair<uint32_t, uint32_t>>{{3, 0}, {0, 2}}));
+
+  TempDir dir;
+  const fs::path root = dir.path() / "shaders";
+  write(root / "pass/settings.glsl",
+        "layout(std430, set = 3, binding = 0) readonly buffer PassScale { float pass_scale[]; };\n"
+        "layout(std430, set = 3, binding = 1) readonly buffer PassBias { float pass_bias[]; };\n"
+        "float scaled(float x) { return x * pass_scale[0] + pass_bias[0]; }\n");
+  auto bytes_of = [](float v) {
+    std::vector<std::byte> b(sizeof v);
+    std::memcpy(b.data(), &v, sizeof v);
+    return b;
+  };
+  const FunctionUnderTest f = Signature<float(float)>::declare(
+      {.function = "scaled",
+       .file = "pass/settings.glsl",
+       .domain = [] { return Domain(std::vector<Factor>{scalar_factor(uniform_axis(0.0f, 1023.0f, 1024))}); },
+       .bound = [=] {
+         return std::vector<BoundData>{{3, 0, false, bytes_of(2.0f)}, {3, 1, false, bytes_of(0.5f)}};
+       },
+       // x * 2 + 0.5 is exact for these x: one right value.
+       .judge = Signature<float(float)>::exact([](const float* in, float* out) { out[0] = in[0] * 2.0f + 0.5f; })},
+      {"x"});
+  Compiler c(root, "off");
+  const HarnessBindings io = harness_bindings(f, c);
+  EXPECT_EQ(io.in, 2u);
+  EXPECT_EQ(io.out, 3u);
+  SuiteRunner runner(gpu(), c);
+  const FunctionResult r = runner.run(f);
+  EXPECT_EQ(r.verdict, Verdict::pass) << r.report(f);
+  EXPECT_EQ(r.samples, 1024u);
 }
 
 }  // namespace

@@ -139,7 +139,7 @@ TEST(Schema, AVerdictThatContradictsTheCountsIsAnError) {
   doc = lavapipe();
   doc["functions"][0]["verdict"] = "passed";
   EXPECT_EQ(results_error(doc),
-            "results.json: functions[0].verdict: expected one of \"error\", \"fail\", \"missing\", \"pass\", got \"passed\"");
+            "results.json: functions[0].verdict: expected one of \"error\", \"fail\", \"missing\", \"pass\", \"skipped\", got \"passed\"");
   // run --repeat: a record that says it is not flaky while its runs disagree, or whose
   // verdict is not the worst of them.
   doc = lavapipe();

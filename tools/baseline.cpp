@@ -31,7 +31,7 @@ int baseline_update_command(BaselineOptions& o) {
   for (const auto& f : results.value("functions", json::array())) {
     // A function the library does not define is recorded as missing: not a failure of it.
     const std::string v = f.value("verdict", "");
-    if ((v != "pass" && v != "missing") || f.value("flaky", false)) bad.push_back(f.value("id", ""));
+    if ((v != "pass" && v != "missing" && v != "skipped") || f.value("flaky", false)) bad.push_back(f.value("id", ""));
   }
   if (!bad.empty() && !o.accept_failures) {
     std::string list;

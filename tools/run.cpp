@@ -127,6 +127,7 @@ struct SuiteRun {
   std::vector<std::string> flaky;
   int bad = 0;      // functions that did not pass, or are flaky
   int missing = 0;  // declared, but the library does not define them (not a failure)
+  int skipped = 0;  // use a built-in of a stage the kernels lack (not a failure)
   int repeat = 1;
 };
 
@@ -206,6 +207,7 @@ SuiteRun run_functions(const std::vector<const FunctionUnderTest*>& selected, Co
     if (differs) run.flaky.push_back(f->name());
     FunctionResult r = reps[worst_of(reps)];
     if (r.verdict == Verdict::missing) ++run.missing;
+    else if (r.verdict == Verdict::skipped) ++run.skipped;
     else if (!r.passed() || differs) ++run.bad;
     run.results.emplace_back(f, std::move(r));
     run.repeats.push_back(std::move(reps));
@@ -215,17 +217,20 @@ SuiteRun run_functions(const std::vector<const FunctionUnderTest*>& selected, Co
 
 void print_summary(const SuiteRun& run) {
   for (const auto& [f, r] : run.results)
-    if (!r.passed() && r.verdict != Verdict::missing) std::printf("\nFAILED %s\n", r.report(*f).c_str());
+    if (!r.passed() && !r.not_judged()) std::printf("\nFAILED %s\n", r.report(*f).c_str());
   for (const auto& [f, r] : run.results)
     if (r.verdict == Verdict::missing) std::printf("MISSING %s: %s\n", r.id.c_str(), r.error.c_str());
+  for (const auto& [f, r] : run.results)
+    if (r.verdict == Verdict::skipped) std::printf("SKIPPED %s: %s\n", r.id.c_str(), r.error.c_str());
   for (const auto& id : run.flaky)
     std::printf("\nFLAKY %s: its verdict differs between %d identical runs (never counted as a pass)\n", id.c_str(),
                 run.repeat);
   if (!run.results.empty() && run.results.front().second.strict_verdict == Verdict::skipped)
     std::printf("\nstrict judge skipped: %s\n", run.results.front().second.strict_note.c_str());
-  std::printf("\n%zu functions, %zu passed, %d not%s; %.2f s (first result %.2f s after start)\n", run.results.size(),
-              run.results.size() - size_t(run.bad + run.missing), run.bad,
+  std::printf("\n%zu functions, %zu passed, %d not%s%s; %.2f s (first result %.2f s after start)\n", run.results.size(),
+              run.results.size() - size_t(run.bad + run.missing + run.skipped), run.bad,
               run.missing ? (", " + std::to_string(run.missing) + " missing from the library").c_str() : "",
+              run.skipped ? (", " + std::to_string(run.skipped) + " skipped (another stage)").c_str() : "",
               run.info.wall_s, run.info.startup_s);
 }
 
@@ -279,9 +284,9 @@ std::string junit_of_run(const SuiteRun& run, const json& doc, const std::vector
     const bool is_flaky = std::find(run.flaky.begin(), run.flaky.end(), f->name()) != run.flaky.end();
     const auto [file, line] = where(f->function, r.file);
     JUnitCase c{junit_classname(r.file), r.id, r.wall_s, is_flaky ? "flaky" : to_string(r.verdict), "", "", file, line};
-    if (r.verdict == Verdict::missing) {
+    if (r.not_judged()) {
       c.outcome = "skipped";
-      c.message = "missing: " + r.error;
+      c.message = std::string(to_string(r.verdict)) + ": " + r.error;
     } else if (is_flaky) {
       c.message = "flaky: the verdict differs between " + std::to_string(run.repeat) + " identical runs";
       for (const auto& rep : run.repeats[i]) c.details += std::string(to_string(rep.verdict)) + "\n";

@@ -28,7 +28,9 @@ namespace fs = std::filesystem;
 
 namespace {
 
-constexpr uint32_t kCacheFormat = 1;
+// 2: the library's text as each kernel compiles it (keep_only_functions for every generated
+// kernel, fixed_descriptor_arrays): bumped whenever that preparation changes.
+constexpr uint32_t kCacheFormat = 2;
 constexpr char kCacheMagic[8] = {'S', 'C', 'S', 'P', 'V', '0', '0', '1'};
 
 bool read_file(const fs::path& p, std::string* out) {
@@ -131,6 +133,7 @@ class LibraryIncluder : public glslang::TShader::Includer {
       return nullptr;
     }
     if (!only_.empty()) *text = keep_only_functions(*text, only_);
+    *text = fixed_descriptor_arrays(*text);
     open_.push_back(r->path);
     // The name glslang prints in messages for lines of this file, and passes back as the
     // includer of the file's own includes: its absolute path.
@@ -171,43 +174,28 @@ const char* stage_name(Stage s) {
   return "?";
 }
 
-namespace {
-
-// A line `#extension GL_EXT_ray_tracing : require` (or enable), spaces anywhere between.
-bool enables_ray_tracing(const std::string& text) {
-  std::istringstream lines(text);
-  for (std::string line; std::getline(lines, line);) {
-    std::istringstream words(line);
-    std::string hash, directive, name;
-    if (!(words >> hash)) continue;
-    if (hash == "#") {
-      if (!(words >> directive)) continue;
-    } else if (hash.rfind('#', 0) == 0) {
-      directive = hash.substr(1);
-    } else {
-      continue;
-    }
-    if (directive == "extension" && words >> name && name.rfind("GL_EXT_ray_tracing", 0) == 0) {
-      if (name.size() > 18 && name[18] != ':') continue;  // GL_EXT_ray_tracing_position_fetch and the like
-      return line.find("require") != std::string::npos || line.find("enable") != std::string::npos;
-    }
-  }
-  return false;
-}
-
-}  // namespace
-
-bool Compiler::includes_ray_tracing(const std::string& text) const {
-  for (const auto& f : resolved_includes(text))
-    if (f.text && enables_ray_tracing(*f.text)) return true;
-  return false;
-}
-
+// What the included files keep: the functions the kernel's own text reaches, and every name
+// that text, those functions (in whichever file) and the library's macros use (a macro may
+// call a function or name a buffer no body names). Nothing else of the library reaches the
+// kernel.
 std::set<std::string> Compiler::kept_functions(const ShaderSource& source, const std::vector<IncludedFile>& includes) const {
-  if (source.roots.empty() ||
-      std::none_of(includes.begin(), includes.end(), [](const IncludedFile& f) { return f.text && enables_ray_tracing(*f.text); }))
-    return {};
-  return library_index().calls().reachable(source.roots);
+  if (source.roots.empty()) return {};
+  std::set<std::string> names = source.roots;
+  for (const auto& f : includes)
+    if (f.text) names.merge(preprocessor_identifiers(*f.text));
+  const CallGraph& graph = library_index().calls();
+  std::set<std::string> kept = graph.reachable(names);
+  for (const auto& f : kept)
+    if (const auto it = graph.names.find(f); it != graph.names.end()) names.insert(it->second.begin(), it->second.end());
+  kept.merge(names);
+  return kept;
+}
+
+std::set<std::pair<uint32_t, uint32_t>> Compiler::declared_bindings(const std::string& text) const {
+  std::set<std::pair<uint32_t, uint32_t>> out;
+  for (const auto& f : resolved_includes(text))
+    if (f.text) out.merge(sc::declared_bindings(*f.text));
+  return out;
 }
 
 const LibraryIndex& Compiler::library_index() const {

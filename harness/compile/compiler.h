@@ -38,10 +38,11 @@ struct ShaderSource {
   std::string text;
   Stage stage = Stage::compute;
   std::vector<std::pair<std::string, std::string>> defines;  // name, value ("" for none)
-  // The library functions the kernel's own text calls. Where an included file is written for
-  // ray-tracing stages (it enables GL_EXT_ray_tracing), the included files keep only the
-  // functions these reach (keep_only_functions, harness/compile/glsl_source.h): the kernel of
-  // one function of such a file then compiles as compute. Empty: the files as they are.
+  // The names the kernel's own text uses (the function under test, its call and preamble).
+  // The included files then keep only the functions these reach and the resources they name
+  // (keep_only_functions, harness/compile/glsl_source.h): the kernel of one function compiles
+  // as compute even where its file is written for ray-tracing stages or declares what the
+  // device cannot create. Empty: the files as they are (the golden images' whole shaders).
   std::set<std::string> roots;
 };
 
@@ -74,9 +75,8 @@ class Compiler {
   const LibraryIndex& library_index() const;
   // The library's shaderconf.json (harness/compile/library_config.h), read with the root.
   const LibraryConfig& library_config() const { return config_; }
-  // Whether `text` includes, directly or not, a file that enables GL_EXT_ray_tracing (a file
-  // written for ray-tracing stages, which a compute kernel may use only in part).
-  bool includes_ray_tracing(const std::string& text) const;
+  // The (set, binding) pairs the files `text` includes declare (free_harness_bindings).
+  std::set<std::pair<uint32_t, uint32_t>> declared_bindings(const std::string& text) const;
   const CompileStats& stats() const { return stats_; }
   static std::string glslang_version();
 
@@ -88,8 +88,8 @@ class Compiler {
     std::optional<std::string> text;
   };
   std::vector<IncludedFile> resolved_includes(const std::string& text) const;
-  // The functions the included files keep (empty: all): the roots' reach where a file of
-  // `includes` enables ray tracing.
+  // The names the included files keep (empty: all): the roots' reach, the roots and the
+  // macros' names (keep_only_functions).
   std::set<std::string> kept_functions(const ShaderSource& source, const std::vector<IncludedFile>& includes) const;
   std::vector<uint32_t> compile_uncached(const ShaderSource& source, const std::set<std::string>& kept);
   std::string cache_key(const ShaderSource& source, const std::vector<IncludedFile>& includes,

@@ -2,7 +2,10 @@
 
 #include <algorithm>
 #include <cctype>
+#include <cstdlib>
 #include <deque>
+
+#include "harness/core/warnings.h"
 
 namespace sc {
 namespace {
@@ -132,10 +135,12 @@ std::vector<GlslFunction> glsl_functions(const std::vector<GlslToken>& t, const 
       f.line = t[j - 1].line;
       f.body_begin = i + 1;
       f.body_end = close;
-      for (size_t k = i + 1; k < close; ++k)
+      for (size_t k = i + 1; k < close; ++k) {
+        if (t[k].kind == GlslToken::identifier) f.names.insert(t[k].text);
         if (t[k].kind == GlslToken::identifier && is(t, k + 1, "(") && t[k].text != "if" && t[k].text != "for" &&
             t[k].text != "while" && t[k].text != "switch" && t[k].text != "return")
           f.calls.insert(t[k].text);
+      }
       out.push_back(std::move(f));
     }
     i = close;  // depth stays 0 after the body's closing brace
@@ -145,7 +150,10 @@ std::vector<GlslFunction> glsl_functions(const std::vector<GlslToken>& t, const 
 
 CallGraph call_graph(const std::vector<GlslFunction>& functions) {
   CallGraph g;
-  for (const auto& f : functions) g.calls[f.name];  // every defined function, even a leaf
+  for (const auto& f : functions) {
+    g.calls[f.name];  // every defined function, even a leaf
+    g.names[f.name].insert(f.names.begin(), f.names.end());
+  }
   for (const auto& f : functions)
     for (const auto& c : f.calls)
       if (g.calls.count(c) && c != f.name) g.calls[f.name].insert(c);
@@ -166,6 +174,36 @@ std::set<std::string> CallGraph::reachable(const std::set<std::string>& roots) c
   return seen;
 }
 
+std::map<std::string, std::string> CallGraph::stage_only_uses(const std::set<std::string>& roots) const {
+  // GLSL 4.60 and GL_EXT_ray_tracing: the built-in variables and functions a compute shader
+  // does not have. Fragment: the derivatives and the fragment's own inputs and outputs;
+  // vertex: the vertex's; ray tracing: the launch, ray and hit built-ins and the ray calls.
+  static const std::map<std::string, std::string> kStageOnly = [] {
+    std::map<std::string, std::string> m;
+    for (const char* n : {"gl_FragCoord", "gl_FrontFacing", "gl_PointCoord", "gl_SampleID", "gl_SamplePosition",
+                          "gl_SampleMaskIn", "gl_SampleMask", "gl_HelperInvocation", "gl_FragDepth", "dFdx", "dFdy",
+                          "fwidth", "dFdxFine", "dFdyFine", "dFdxCoarse", "dFdyCoarse", "fwidthFine", "fwidthCoarse",
+                          "interpolateAtCentroid", "interpolateAtSample", "interpolateAtOffset", "discard"})
+      m[n] = "fragment";
+    for (const char* n : {"gl_VertexIndex", "gl_InstanceIndex", "gl_BaseVertex", "gl_BaseInstance", "gl_DrawID"})
+      m[n] = "vertex";
+    for (const char* n : {"gl_LaunchIDEXT", "gl_LaunchSizeEXT", "gl_InstanceCustomIndexEXT", "gl_GeometryIndexEXT",
+                          "gl_WorldRayOriginEXT", "gl_WorldRayDirectionEXT", "gl_ObjectRayOriginEXT",
+                          "gl_ObjectRayDirectionEXT", "gl_RayTminEXT", "gl_RayTmaxEXT", "gl_HitTEXT", "gl_HitKindEXT",
+                          "gl_ObjectToWorldEXT", "gl_WorldToObjectEXT", "gl_ObjectToWorld3x4EXT",
+                          "gl_WorldToObject3x4EXT", "gl_IncomingRayFlagsEXT", "traceRayEXT", "reportIntersectionEXT",
+                          "ignoreIntersectionEXT", "terminateRayEXT", "executeCallableEXT"})
+      m[n] = "ray-tracing";
+    return m;
+  }();
+  std::map<std::string, std::string> out;
+  for (const auto& f : reachable(roots))
+    if (const auto it = names.find(f); it != names.end())
+      for (const auto& n : it->second)
+        if (const auto s = kStageOnly.find(n); s != kStageOnly.end()) out.emplace(n, s->second);
+  return out;
+}
+
 std::set<std::string> identifiers_of(const std::string& glsl) {
   std::set<std::string> out;
   for (const auto& t : glsl_tokens(glsl))
@@ -182,11 +220,11 @@ std::string keep_only_functions(const std::string& text, const std::set<std::str
     size_t begin, end;  // token indices, inclusive
   };
   std::vector<Span> blank;
-  std::set<std::string> used;  // identifiers of the kept functions
+  std::set<std::string> used = keep;  // and the identifiers of the kept functions
   struct Global {
     Span span;
-    bool stage_only = false, structure = false;
-    std::string name;  // the last identifier before the ';'
+    bool stage_only = false, resource = false;
+    std::set<std::string> names;  // what a resource declares: block, instance, members, variable
   };
   std::vector<Global> globals;
   size_t start = 0;
@@ -194,10 +232,19 @@ std::string keep_only_functions(const std::string& text, const std::set<std::str
     const std::string& x = t[i].text;
     if (x == ";") {
       Global g{{start, i}};
+      int parens = 0, braces = 0;
       for (size_t k = start; k < i; ++k) {
-        g.stage_only = g.stage_only || kStageOnly.count(t[k].text);
-        g.structure = g.structure || t[k].text == "accelerationStructureEXT";
-        if (t[k].kind == GlslToken::identifier) g.name = t[k].text;
+        const std::string& y = t[k].text;
+        g.stage_only = g.stage_only || kStageOnly.count(y);
+        parens += (y == "(") - (y == ")");
+        braces += (y == "{") - (y == "}");
+        if (parens == 0 && braces == 0 && (y == "uniform" || y == "buffer")) g.resource = true;
+        // A declared name: an identifier followed by '{' (the block), ';', '[', '=' or ','
+        // (a variable, a member or the instance), outside the layout's parentheses.
+        const std::string& next = t[k + 1].text;  // k + 1 <= i: the ';' at worst
+        if (parens == 0 && t[k].kind == GlslToken::identifier &&
+            (next == "{" || next == ";" || next == "[" || next == "=" || next == ","))
+          g.names.insert(y);
       }
       globals.push_back(g);
       start = i + 1;
@@ -224,8 +271,10 @@ std::string keep_only_functions(const std::string& text, const std::set<std::str
       }
     }
   }
-  for (const Global& g : globals)
-    if (g.stage_only || (g.structure && !used.count(g.name))) blank.push_back(g.span);
+  for (const Global& g : globals) {
+    const bool named = std::any_of(g.names.begin(), g.names.end(), [&](const std::string& n) { return used.count(n) > 0; });
+    if (g.stage_only || (g.resource && !named)) blank.push_back(g.span);
+  }
   std::string out = text;
   // Which characters lie on a preprocessor line (kept: an #endif blanked would unbalance).
   std::vector<bool> directive(text.size(), false);
@@ -242,6 +291,85 @@ std::string keep_only_functions(const std::string& text, const std::set<std::str
     const size_t from = t[s.begin].offset, to = t[s.end].offset + t[s.end].text.size();
     for (size_t k = from; k < to && k < out.size(); ++k)
       if (out[k] != '\n' && !directive[k]) out[k] = ' ';
+  }
+  return out;
+}
+
+std::set<std::string> preprocessor_identifiers(const std::string& text) {
+  std::set<std::string> out;
+  for (size_t line = 0; line < text.size();) {
+    size_t end = line;
+    while (end < text.size() && text[end] != '\n') end += text[end] == '\\' && end + 1 < text.size() ? 2 : 1;
+    const size_t first = text.find_first_not_of(" \t", line);
+    if (first != std::string::npos && first < end && text[first] == '#')
+      for (const auto& t : glsl_tokens(text.substr(first + 1, end - first - 1)))
+        if (t.kind == GlslToken::identifier) out.insert(t.text);
+    line = end + 1;
+  }
+  return out;
+}
+
+namespace {
+
+// sampler2D, usampler2DArray, samplerCubeShadow, image2D, textureBuffer, sampler, ...: a
+// prefix, then nothing, a dimension, Cube, Buffer or Shadow.
+bool is_opaque_type(const std::string& name) {
+  for (const std::string prefix : {"sampler", "isampler", "usampler", "texture", "itexture", "utexture", "image", "iimage",
+                                   "uimage"}) {
+    if (name.rfind(prefix, 0) != 0) continue;
+    const std::string rest = name.substr(prefix.size());
+    if (rest.empty() || digit(rest[0]) || rest.rfind("Cube", 0) == 0 || rest.rfind("Buffer", 0) == 0 ||
+        rest.rfind("Shadow", 0) == 0)
+      return true;
+  }
+  return false;
+}
+
+}  // namespace
+
+SC_GCC12_FALSE_POSITIVES_BEGIN  // -Wrestrict in the inlined string insert (warnings.h)
+std::string fixed_descriptor_arrays(const std::string& text) {
+  const std::vector<GlslToken> t = glsl_tokens(text);
+  std::string out = text;
+  std::vector<size_t> inserts;  // offsets of the ']' of an unsized opaque array
+  int depth = 0;
+  size_t start = 0;
+  for (size_t i = 0; i < t.size(); ++i) {
+    const std::string& x = t[i].text;
+    if (x == "{") ++depth;
+    else if (x == "}") --depth;
+    else if (x == "nonuniformEXT") std::fill(out.begin() + long(t[i].offset), out.begin() + long(t[i].offset + x.size()), ' ');
+    if (depth != 0) continue;
+    if (x == "}") start = i + 1;
+    if (x != ";") continue;
+    bool uniform = false, opaque = false;
+    for (size_t k = start; k < i; ++k) {
+      uniform = uniform || t[k].text == "uniform";
+      opaque = opaque || (t[k].kind == GlslToken::identifier && is_opaque_type(t[k].text));
+    }
+    if (uniform && opaque && i >= 2 && t[i - 1].text == "]" && t[i - 2].text == "[") inserts.push_back(t[i - 1].offset);
+    start = i + 1;
+  }
+  // From the back, so that earlier offsets stay valid.
+  for (auto it = inserts.rbegin(); it != inserts.rend(); ++it) out.insert(*it, 1, '1');
+  return out;
+}
+SC_GCC12_FALSE_POSITIVES_END
+
+std::set<std::pair<uint32_t, uint32_t>> declared_bindings(const std::string& text) {
+  std::set<std::pair<uint32_t, uint32_t>> out;
+  const std::vector<GlslToken> t = glsl_tokens(text);
+  for (size_t i = 0; i + 1 < t.size(); ++i) {
+    if (t[i].text != "layout" || t[i + 1].text != "(") continue;
+    const size_t close = closing_bracket(t, i + 1);
+    long set = 0, binding = -1;
+    for (size_t k = i + 2; k + 2 < close + 1 && k + 2 < t.size(); ++k)
+      if (t[k + 1].text == "=" && t[k + 2].kind == GlslToken::number) {
+        if (t[k].text == "set") set = std::strtol(t[k + 2].text.c_str(), nullptr, 0);
+        if (t[k].text == "binding") binding = std::strtol(t[k + 2].text.c_str(), nullptr, 0);
+      }
+    if (binding >= 0 && set >= 0) out.insert({uint32_t(set), uint32_t(binding)});
+    i = close;
   }
   return out;
 }

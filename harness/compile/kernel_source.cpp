@@ -14,6 +14,18 @@ int components_of(const std::string& t) {
   throw Error("unsupported GLSL type in a function under test: " + t);
 }
 
+HarnessBindings free_harness_bindings(const std::set<std::pair<uint32_t, uint32_t>>& declared) {
+  HarnessBindings b;
+  uint32_t next = 0;
+  auto free_one = [&] {
+    while (declared.count({b.set, next})) ++next;
+    return next++;
+  };
+  b.in = free_one();
+  b.out = free_one();
+  return b;
+}
+
 // The kernel of a function in one of two stages: a compute shader of 256-wide workgroups, or
 // a ray-generation shader with one launch index per sample (index = x + y * launch width).
 // Everything else (inputs, call, outputs, push constants) is the same text.
@@ -38,8 +50,8 @@ std::string generated_kernel(const KernelInterface& f, KernelStage stage) {
   s << "#include \"" << f.file << "\"\n";
   if (!f.preamble.empty()) s << f.preamble << "\n";
   if (!raygen) s << "layout(local_size_x = 256) in;\n";
-  s << "layout(std430, set = " << kHarnessSet << ", binding = 0) readonly buffer ScInputs { float sc_in[]; };\n"
-    << "layout(std430, set = " << kHarnessSet << ", binding = 1) writeonly buffer ScOutputs { float sc_out[]; };\n"
+  s << "layout(std430, set = " << f.io.set << ", binding = " << f.io.in << ") readonly buffer ScInputs { float sc_in[]; };\n"
+    << "layout(std430, set = " << f.io.set << ", binding = " << f.io.out << ") writeonly buffer ScOutputs { float sc_out[]; };\n"
     << "layout(push_constant) uniform ScPush { uint base; uint count; } sc_push;\n"
     << "void main() {\n";
   if (raygen)

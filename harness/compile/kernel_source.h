@@ -5,6 +5,7 @@
 #pragma once
 
 #include <cstdint>
+#include <set>
 #include <string>
 #include <utility>
 #include <vector>
@@ -23,6 +24,14 @@ int components_of(const std::string& glsl_type);  // float 1, vec3 3, ...
 // binding 3.
 inline constexpr uint32_t kHarnessSet = 3;
 
+// Where a generated kernel's inputs and outputs are bound: set 3, bindings 0 and 1 unless the
+// library itself declares one of those (a renderer's pass data in set 3), then the two lowest
+// bindings of set 3 that the library's files leave free.
+struct HarnessBindings {
+  uint32_t set = kHarnessSet, in = 0, out = 1;
+};
+HarnessBindings free_harness_bindings(const std::set<std::pair<uint32_t, uint32_t>>& declared);
+
 // What a generated kernel is made of (FunctionUnderTest::kernel_interface()).
 struct KernelInterface {
   const std::string& function;
@@ -36,6 +45,7 @@ struct KernelInterface {
   // A scene function: its kernels are its own, and this text only stands for what they
   // include (the SPIR-V cache key and `affected` read its includes).
   bool stands_for_includes = false;
+  HarnessBindings io;
 };
 
 enum class KernelStage {

@@ -85,20 +85,35 @@ KernelInterface FunctionUnderTest::kernel_interface() const {
   return {function, file, params, result, includes, call, preamble, defines, bool(scene)};
 }
 
+ShaderSource SceneRun::kernel(const std::string& name, const std::string& body) const {
+  std::string text = "#version 460\n";
+  for (const auto& inc : f.includes) text += "#include \"" + inc + "\"\n";
+  text += "#include \"" + f.file + "\"\n" + body;
+  ShaderSource s{name, text, Stage::compute, f.defines};
+  s.roots = identifiers_of(body);
+  return s;
+}
+
 std::set<std::string> FunctionUnderTest::kernel_roots() const {
   std::set<std::string> roots = identifiers_of(call + "\n" + preamble);
   roots.insert(function);
   return roots;
 }
 
-ShaderSource kernel_shader(const FunctionUnderTest& f, bool strict) {
-  ShaderSource s{(strict ? "strict kernel " : "kernel ") + f.name(), kernel_source(f, strict), Stage::compute, {}};
+ShaderSource kernel_shader(const FunctionUnderTest& f, bool strict, HarnessBindings io) {
+  ShaderSource s{(strict ? "strict kernel " : "kernel ") + f.name(), kernel_source(f, strict, io), Stage::compute, {}};
   s.roots = f.kernel_roots();
   return s;
 }
 
-std::string kernel_source(const FunctionUnderTest& f, bool strict) {
-  return generated_kernel(f.kernel_interface(), strict ? KernelStage::strict_compute : KernelStage::compute);
+std::string kernel_source(const FunctionUnderTest& f, bool strict, HarnessBindings io) {
+  KernelInterface k = f.kernel_interface();
+  k.io = io;
+  return generated_kernel(k, strict ? KernelStage::strict_compute : KernelStage::compute);
+}
+
+HarnessBindings harness_bindings(const FunctionUnderTest& f, const Compiler& compiler) {
+  return free_harness_bindings(compiler.declared_bindings(kernel_source(f)));
 }
 
 std::string raygen_kernel_source(const FunctionUnderTest& f) { return generated_kernel(f.kernel_interface(), KernelStage::raygen); }

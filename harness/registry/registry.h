@@ -30,12 +30,22 @@ struct BoundData {
   std::vector<std::byte> bytes;
 };
 
+struct FunctionUnderTest;
+
 // What a scene function (FunctionUnderTest::scene) runs with: the device, the compiler (the
-// library root of the run) and the Judgement it records every value into.
+// library root of the run), the Judgement it records every value into, and the function as
+// the judged library places it (its file, prerequisite includes and defines there).
 struct SceneRun {
   Context& ctx;
   Compiler& compiler;
   Judgement& into;
+  const FunctionUnderTest& f;
+  // A compute kernel of `body` (its declarations and main()) after the function's library
+  // file and prerequisites, as placed in the judged library, with the function's defines:
+  // the renderer's rand_pt lives in rt/pt_common.glsl, this repository's in
+  // rt/pt_sampling.glsl, and the scene's kernel includes whichever the library has. Its roots
+  // are the body's names, so the included files keep only what it uses (ShaderSource::roots).
+  ShaderSource kernel(const std::string& name, const std::string& body) const;
 };
 
 struct FunctionUnderTest {
@@ -105,14 +115,17 @@ class Registry {
 // its result to binding 1, one invocation per sample.
 // strict: with the SignedZeroInfNanPreserve execution mode, under which lavapipe evaluates as
 // written (../shared/docs/lavapipe.md).
-std::string kernel_source(const FunctionUnderTest& f, bool strict = false);
+// io: where its inputs and outputs are bound (free_harness_bindings).
+std::string kernel_source(const FunctionUnderTest& f, bool strict = false, HarnessBindings io = {});
 // The same kernel as a ray-generation shader (devices with ray-tracing pipelines,
 // harness/vulkan/raytracing.h): sample gl_LaunchIDEXT.x + gl_LaunchIDEXT.y * gl_LaunchSizeEXT.x, the
 // same bindings and push constants.
 std::string raygen_kernel_source(const FunctionUnderTest& f);
 // The compute kernel of a function as the runner compiles it: kernel_source with its roots, so
 // that a file written for ray-tracing stages keeps only what the function uses.
-ShaderSource kernel_shader(const FunctionUnderTest& f, bool strict = false);
+ShaderSource kernel_shader(const FunctionUnderTest& f, bool strict = false, HarnessBindings io = {});
+// Where the kernel of `f` binds its inputs and outputs in the library `compiler` judges.
+HarnessBindings harness_bindings(const FunctionUnderTest& f, const Compiler& compiler);
 
 }  // namespace sc
 

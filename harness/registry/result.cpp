@@ -25,8 +25,8 @@ std::optional<Verdict> verdict_named(std::string_view name) {
 std::string FunctionResult::report(const FunctionUnderTest& f) const {
   std::ostringstream s;
   s << function << " (" << file << ") on " << device.name << ": ";
-  if (verdict == Verdict::error || verdict == Verdict::missing) {
-    s << (verdict == Verdict::missing ? "missing: " : "did not run:\n") << error;
+  if (verdict == Verdict::error || not_judged()) {
+    s << (verdict == Verdict::error ? "did not run:\n" : std::string(to_string(verdict)) + ": ") << error;
     return s.str();
   }
   const Judgement& j = judgement;

@@ -43,6 +43,9 @@ struct FunctionResult {
   double wall_s = 0, compile_s = 0, setup_s = 0, dispatch_s = 0, judge_s = 0;
 
   bool passed() const { return verdict == Verdict::pass; }
+  // Not judged in this run, and no failure: `missing` (the library has no such function) or
+  // `skipped` (it uses a built-in of a stage the run's kernels do not have).
+  bool not_judged() const { return verdict == Verdict::missing || verdict == Verdict::skipped; }
   // The failure message: function, worst inputs in hex, GPU value, reference, allowed set,
   // ULP distances, and how many other values failed.
   std::string report(const FunctionUnderTest& f) const;

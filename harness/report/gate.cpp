@@ -44,7 +44,10 @@ bool passes(const json& f) { return verdict_of(f) == "pass" && !f.value("flaky",
 // A function the judged library does not define (`missing`, harness/compile/library_index.h)
 // is not a wrong library: a baseline may record it, and the gate holds it there. Becoming
 // missing (a function the baseline judged) is worse; staying missing is not.
-bool is_missing(const json& f) { return verdict_of(f) == "missing" && f.contains("verdict"); }
+// `skipped` (a function needing a stage the run's kernels lack) is held the same way.
+bool is_missing(const json& f) {
+  return (verdict_of(f) == "missing" || verdict_of(f) == "skipped") && f.contains("verdict");
+}
 
 std::string num(uint64_t x) { return std::to_string(x); }
 std::string signed_diff(uint64_t before, uint64_t after) {
@@ -93,7 +96,7 @@ json baseline_record(const json& f) {
 // Why a verdict is what it is: the spec judge's count, the strict judge's where it ran.
 std::string verdict_note(const json& a) {
   if (verdict_of(a) == "error") return "error: " + a.value("error", std::string());
-  if (is_missing(a)) return "missing: " + a.value("error", std::string());
+  if (is_missing(a)) return verdict_of(a) + ": " + a.value("error", std::string());
   std::string s = num(u64(a, "failed")) + " of " + num(u64(a, "values")) + " values outside the allowed set";
   if (a.contains("strict") && a["strict"].is_object() && a["strict"].value("verdict", "") == "fail")
     s += "; strict judge: " + num(u64(a["strict"], "failed")) + " of " + num(u64(a["strict"], "values")) +

@@ -110,12 +110,13 @@ nlohmann::json results_document(
     const RunInfo& run, const DeviceInfo& device,
     const std::vector<std::pair<const FunctionUnderTest*, FunctionResult>>& results) {
   nlohmann::json fns = nlohmann::json::array();
-  int passed = 0, failed = 0, errors = 0, missing = 0;
+  int passed = 0, failed = 0, errors = 0, missing = 0, skipped = 0;
   for (const auto& [f, r] : results) {
     fns.push_back(to_json(r, *f));
     (r.verdict == Verdict::pass      ? passed
      : r.verdict == Verdict::fail    ? failed
      : r.verdict == Verdict::missing ? missing
+     : r.verdict == Verdict::skipped ? skipped
                                      : errors)++;
   }
   return {{"format", "shaderconf-results"},
@@ -128,6 +129,7 @@ nlohmann::json results_document(
            {{"functions", results.size()},
             {"passed", passed},
             {"missing", missing},
+            {"skipped", skipped},
             {"failed", failed},
             {"errors", errors},
             {"wall_s", run.wall_s},

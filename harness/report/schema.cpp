@@ -45,7 +45,7 @@ std::string key_path(const std::string& parent, const std::string& key) {
 }
 std::string index_path(const std::string& parent, size_t i) { return parent + "[" + std::to_string(i) + "]"; }
 
-const std::set<std::string> kVerdicts = {"pass", "fail", "error", "missing"};
+const std::set<std::string> kVerdicts = {"pass", "fail", "error", "missing", "skipped"};
 int verdict_rank(const std::string& v) { return v == "pass" ? 0 : v == "fail" ? 1 : 2; }
 
 class Checker {
@@ -278,7 +278,7 @@ class Checker {
       for (size_t i = 0; i < rv->size(); ++i) {
         const json& v = (*rv)[i];
         if (!v.is_string() || !kVerdicts.count(v.get<std::string>()))
-          expected(index_path(rp, i), "one of \"error\", \"fail\", \"missing\", \"pass\"", v);
+          expected(index_path(rp, i), "one of \"error\", \"fail\", \"missing\", \"pass\", \"skipped\"", v);
         distinct.insert(v.get<std::string>());
         worst = std::max(worst, verdict_rank(v.get<std::string>()));
       }
@@ -311,7 +311,7 @@ void validate_results(const json& doc, const std::string& source) {
   c.driver(doc);
   c.git(doc, "");
   if (const json* s = c.object_member(doc, "", "summary", false)) {
-    c.counts(*s, "summary", {"functions", "passed", "failed", "errors", "flaky", "missing"});
+    c.counts(*s, "summary", {"functions", "passed", "failed", "errors", "flaky", "missing", "skipped"});
     c.non_negative(*s, "summary", "wall_s", false);
     c.non_negative(*s, "summary", "startup_s", false);
   }

@@ -31,7 +31,7 @@ struct Push {
 struct BoundBuffers {
   std::vector<Buffer> owned;
   std::vector<BufferBinding> bindings;
-  BoundBuffers(Context& ctx, const FunctionUnderTest& f, const Buffer* in, const Buffer* out) {
+  BoundBuffers(Context& ctx, const FunctionUnderTest& f, const Buffer* in, const Buffer* out, HarnessBindings io) {
     std::vector<BoundData> data;
     if (f.bound) data = f.bound();
     owned.reserve(data.size());
@@ -41,8 +41,8 @@ struct BoundBuffers {
       std::memcpy(owned.back().data(), d.bytes.data(), d.bytes.size());
       bindings.push_back({d.binding, &owned.back(), d.uniform, d.set});
     }
-    bindings.push_back({0, in, false, kHarnessSet});
-    bindings.push_back({1, out, false, kHarnessSet});
+    bindings.push_back({io.in, in, false, io.set});
+    bindings.push_back({io.out, out, false, io.set});
   }
 };
 
@@ -137,7 +137,7 @@ FunctionResult SuiteRunner::run_scene(const FunctionUnderTest& f) {
     limit = limit_seconds();
     const TimeLimit scope(limit);
     r.judgement.abs_floor = f.abs_floor;
-    f.scene({ctx_, compiler_, r.judgement});
+    f.scene({ctx_, compiler_, r.judgement, f});
     r.dispatch_s = seconds_since(t0);
     r.samples = r.judgement.values;
     r.spec_verdict = r.judgement.passed() ? Verdict::pass : Verdict::fail;
@@ -165,6 +165,17 @@ FunctionResult SuiteRunner::run(const FunctionUnderTest& declared) {
   }
   const FunctionUnderTest& f = placed.f;
   if (f.scene) return run_scene(f);
+  // A function that uses a built-in only some stages have cannot run in a compute kernel:
+  // skipped here, with what it uses; the tests of that stage judge it where the device has it.
+  if (const auto uses = compiler_.library_index().calls().stage_only_uses(f.kernel_roots()); !uses.empty()) {
+    FunctionResult r = result_of(f);
+    r.verdict = Verdict::skipped;
+    std::string what;
+    for (const auto& [name, stage] : uses) what += (what.empty() ? "" : ", ") + name + " (" + stage + ")";
+    r.error = f.function + " uses " + what + ", which a compute kernel does not have: judged only where that stage runs";
+    r.wall_s = seconds_since(t0);
+    return r;
+  }
   double limit = 0;
   try {
     limit = limit_seconds();
@@ -198,7 +209,8 @@ FunctionResult SuiteRunner::run(const FunctionUnderTest& f, const Domain& domain
     const int win = f.input_width(), wout = f.output_width();
 
     const auto tc = Clock::now();
-    const auto spirv = compiler_.compile(kernel_shader(f));
+    const HarnessBindings io = harness_bindings(f, compiler_);
+    const auto spirv = compiler_.compile(kernel_shader(f, false, io));
     r.compile_s = seconds_since(tc);
 
     const auto ts = Clock::now();
@@ -212,7 +224,7 @@ FunctionResult SuiteRunner::run(const FunctionUnderTest& f, const Domain& domain
     // over from the previous function.
     const auto outs = out.as<float>().first(size_t(n) * size_t(wout));
     std::fill(outs.begin(), outs.end(), std::numeric_limits<float>::quiet_NaN());
-    BoundBuffers bound(ctx_, f, &in, &out);
+    BoundBuffers bound(ctx_, f, &in, &out, io);
     ComputeKernel kernel(ctx_, f.name(), spirv, bound.bindings, sizeof(Push));
     r.setup_s = seconds_since(ts);
 
@@ -228,7 +240,7 @@ FunctionResult SuiteRunner::run(const FunctionUnderTest& f, const Domain& domain
     else if (options_.spec_only) r.strict_note = "disabled";
     else {
       const auto tc2 = Clock::now();
-      const auto strict_spirv = compiler_.compile(kernel_shader(f, true));
+      const auto strict_spirv = compiler_.compile(kernel_shader(f, true, io));
       r.compile_s += seconds_since(tc2);
       ComputeKernel strict_kernel(ctx_, f.name() + " (strict)", strict_spirv, bound.bindings, sizeof(Push));
       dispatch_and_judge(strict_kernel, in, out, win, wout, n, f.strict, r.strict, r, options_.chunk);
@@ -245,11 +257,12 @@ FunctionResult SuiteRunner::run(const FunctionUnderTest& f, const Domain& domain
 std::vector<float> SuiteRunner::evaluate(const FunctionUnderTest& f, const std::vector<float>& inputs) {
   if (f.scene) throw Error(f.name() + " runs its own scenes: it has no generated kernel to evaluate");
   const size_t n = inputs.size() / size_t(f.input_width());
-  const auto spirv = compiler_.compile(kernel_shader(f));
+  const HarnessBindings io = harness_bindings(f, compiler_);
+  const auto spirv = compiler_.compile(kernel_shader(f, false, io));
   Buffer in = storage_buffer<float>(ctx_, inputs.size());
   Buffer out = storage_buffer<float>(ctx_, n * size_t(f.output_width()));
   std::copy(inputs.begin(), inputs.end(), in.as<float>().begin());
-  BoundBuffers bound(ctx_, f, &in, &out);
+  BoundBuffers bound(ctx_, f, &in, &out, io);
   ComputeKernel k(ctx_, f.name(), spirv, bound.bindings, sizeof(Push));
   const Push push{0, uint32_t(n)};
   const TimeLimit scope(limit_seconds());
