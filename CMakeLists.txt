@@ -19,8 +19,12 @@ option(SHADERCONF_WERROR "treat warnings as errors" OFF)
 if(SHADERCONF_WERROR)
   target_compile_options(shaderconf_options INTERFACE -Werror)
 endif()
+# Build-tree only: the warnings and -march are how this project builds, not usage requirements
+# of the installed package (a static library's private link items are exported, and would
+# otherwise drag this target into shaderconf::; the installed reference carries the one option
+# a consumer needs, reference/CMakeLists.txt).
 function(shaderconf_target_options target)
-  target_link_libraries(${target} PRIVATE shaderconf_options)
+  target_link_libraries(${target} PRIVATE $<BUILD_INTERFACE:shaderconf_options>)
 endfunction()
 # The instruction set: by default the highest x86-64 level this machine runs, for the interval
 # judge's lanes (reference/numerics/interval_lanes.h: 8 samples at once with AVX-512, 4 with AVX2). The
@@ -84,6 +88,13 @@ endif()
 # (harness/core/checkout.h), so an installed binary, or one run inside another repository,
 # never acts on this tree silently.
 
+# Where the installed package puts things (cmake --install; the block at the end): the headers
+# under <prefix>/include/shaderconf, keeping their include paths ("harness/registry/declare.h").
+# Set before the targets, whose include directories name it.
+include(GNUInstallDirs)
+set(SHADERCONF_INSTALL_INCLUDEDIR ${CMAKE_INSTALL_INCLUDEDIR}/shaderconf)
+set(SHADERCONF_INSTALL_CMAKEDIR ${CMAKE_INSTALL_LIBDIR}/cmake/shaderconf)
+
 # The route of one test, bottom to top (README, "Layout"): the reference maths, the harness's
 # stages, the suite's declarations of the library's functions, the golden images, the tools.
 add_subdirectory(reference)
@@ -96,3 +107,59 @@ if(BUILD_TESTING)
   add_subdirectory(bench)
   add_subdirectory(tests)
 endif()
+
+# The installed package (README, "From find_package to the gate"): the tool, the harness's
+# libraries, their headers and the reference port's, and find_package(shaderconf CONFIG) with
+# the targets shaderconf::harness, ::reference, ::suite and ::cli, so that a renderer builds its
+# own `shaderconf` with its own functions under test beside this suite (examples/consumer/,
+# checked by tests/package/check_package.py). Not installed: the tests, the benchmarks,
+# shaderconf-golden and imaging/ (this checkout's golden images), the generators and the
+# device tools, which serve this repository only.
+set(shaderconf_exported_names
+  shaderconf_core core  shaderconf_reference reference  shaderconf_compile compile
+  shaderconf_mutate mutate  shaderconf_judge judge  shaderconf_registry registry
+  shaderconf_vulkan vulkan  shaderconf_run run  shaderconf_report report
+  shaderconf_harness harness  shaderconf_suite suite  shaderconf_cli cli  shaderconf shaderconf)
+set(shaderconf_exported_targets)
+while(shaderconf_exported_names)
+  list(POP_FRONT shaderconf_exported_names target name)
+  set_target_properties(${target} PROPERTIES EXPORT_NAME ${name})
+  list(APPEND shaderconf_exported_targets ${target})
+endwhile()
+# The suite and the tool's code are object files, installed as such: a consumer's executable
+# links them whole, so the suite's static registrations (SC_REGISTER_FUNCTION) and the tool's
+# main() are there without the linker choosing.
+install(TARGETS ${shaderconf_exported_targets} EXPORT shaderconfTargets
+  RUNTIME DESTINATION ${CMAKE_INSTALL_BINDIR}
+  ARCHIVE DESTINATION ${CMAKE_INSTALL_LIBDIR}
+  OBJECTS DESTINATION ${CMAKE_INSTALL_LIBDIR}/shaderconf)
+install(DIRECTORY harness reference suite DESTINATION ${SHADERCONF_INSTALL_INCLUDEDIR} FILES_MATCHING PATTERN "*.h")
+install(FILES tools/commands.h DESTINATION ${SHADERCONF_INSTALL_INCLUDEDIR}/tools)
+# The generated headers (tools/generators/) that an installed header includes, and only those:
+# the suite's own files use the Sobol and blue-noise tables, but its objects are compiled
+# already. Read from the headers at configure time; tests/package checks that every quoted
+# include of an installed header resolves inside the installed tree.
+file(GLOB_RECURSE shaderconf_installed_headers CONFIGURE_DEPENDS
+  ${PROJECT_SOURCE_DIR}/harness/*.h ${PROJECT_SOURCE_DIR}/reference/*.h ${PROJECT_SOURCE_DIR}/suite/*.h
+  ${PROJECT_SOURCE_DIR}/tools/commands.h)
+set(shaderconf_installed_generated)
+foreach(header ${shaderconf_installed_headers})
+  file(STRINGS ${header} lines REGEX "^[ \t]*#[ \t]*include[ \t]*\"generated/[^\"]+\"")
+  foreach(line ${lines})
+    string(REGEX REPLACE ".*\"generated/([^\"]+)\".*" "\\1" name "${line}")
+    list(APPEND shaderconf_installed_generated ${PROJECT_BINARY_DIR}/generated-include/generated/${name})
+  endforeach()
+endforeach()
+list(REMOVE_DUPLICATES shaderconf_installed_generated)
+if(shaderconf_installed_generated)
+  install(FILES ${shaderconf_installed_generated} DESTINATION ${SHADERCONF_INSTALL_INCLUDEDIR}/generated)
+endif()
+
+include(CMakePackageConfigHelpers)
+install(EXPORT shaderconfTargets NAMESPACE shaderconf:: DESTINATION ${SHADERCONF_INSTALL_CMAKEDIR})
+configure_package_config_file(cmake/shaderconfConfig.cmake.in ${PROJECT_BINARY_DIR}/shaderconfConfig.cmake
+  INSTALL_DESTINATION ${SHADERCONF_INSTALL_CMAKEDIR})
+# 0.x: a minor version may change the declaration API (harness/registry/declare.h).
+write_basic_package_version_file(${PROJECT_BINARY_DIR}/shaderconfConfigVersion.cmake COMPATIBILITY SameMinorVersion)
+install(FILES ${PROJECT_BINARY_DIR}/shaderconfConfig.cmake ${PROJECT_BINARY_DIR}/shaderconfConfigVersion.cmake
+  DESTINATION ${SHADERCONF_INSTALL_CMAKEDIR})

@@ -82,3 +82,15 @@ add_test(NAME CiWorkflow.AMistypedCommandIsCaught
           --bootstrap ${PROJECT_SOURCE_DIR}/tools/bootstrap --expect-problem "no command ['bild']"
           --expect-problem "takes no option --untestd" ${CMAKE_CURRENT_SOURCE_DIR}/ci/wrong-workflow.yml)
 set_tests_properties(CiWorkflow.AMistypedCommandIsCaught PROPERTIES LABELS ci)
+
+# The installed package (README, "From find_package to the gate"): `cmake --install` of this
+# tree into build/package-test/prefix, no source or build path in any installed file, and
+# examples/consumer built against the prefix alone, its tool passing its own function on its
+# own tree, and the run and the gate failing a wrong version of it. The consumer compiles its
+# one file and links (the whole test: about 7 s here).
+add_test(NAME Package.InstallBuildAndJudgeAConsumer
+  COMMAND /usr/bin/python3 ${CMAKE_CURRENT_SOURCE_DIR}/package/check_package.py
+          --source-dir ${PROJECT_SOURCE_DIR} --build-dir ${CMAKE_BINARY_DIR}
+          --work-dir ${CMAKE_BINARY_DIR}/package-test --cmake ${CMAKE_COMMAND}
+          --generator "${CMAKE_GENERATOR}" --cxx-compiler ${CMAKE_CXX_COMPILER})
+set_tests_properties(Package.InstallBuildAndJudgeAConsumer PROPERTIES LABELS package TIMEOUT 300)

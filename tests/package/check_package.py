@@ -1,0 +1,282 @@
+#!/usr/bin/env python3
+"""The installed package, as a renderer's repository uses it (README, "From find_package to
+the gate"):
+
+  1. `cmake --install` of this build tree into a prefix inside the build tree;
+  2. what is there: the tool, the harness's libraries, the suite's and the cli's objects, the
+     CMake package, the headers at their include paths (every quoted include of an installed
+     header resolves inside the installed tree); nothing of the tests, the benchmarks,
+     shaderconf-golden, the generators or the device tools;
+  3. no source-tree or build-tree path in any installed file (binary or text): an installed
+     tool must judge the tree it is given, never this checkout. The scan is first run on a
+     planted copy of the installed tool, which it must catch, so that a scan that finds
+     nothing is known to be able to find something;
+  4. examples/consumer configured and built against the prefix alone (find_package(shaderconf
+     CONFIG)), compiling only its own file;
+  5. its tool on examples/consumer/shaders: its own reinhard_luma passes, the project's D_GGX
+     (which that tree does not define) is missing and the run exits 0, coverage lists the
+     tree's untested *.glsl functions and nothing of the stage file forward.frag;
+  6. the same tree with one constant of reinhard_luma changed: the run reports fail and exits
+     non-zero;
+  7. the gate as a renderer's CI runs it: a baseline made from the passing run, which then
+     passes the gate (with --untested: the untested functions are in the baseline), and the
+     wrong version's results, which it refuses.
+
+  check_package.py --source-dir SRC --build-dir BUILD --work-dir BUILD/package-test
+                   --cmake CMAKE --generator GEN --cxx-compiler CXX
+"""
+import argparse
+import json
+import os
+import re
+import shutil
+import subprocess
+import sys
+import time
+from pathlib import Path
+
+FUNCTION = "reinhard_luma"
+# The line of shaders/common/tonemap.glsl the wrong version changes, and its wrong form: the
+# 1 of Reinhard's 1 / (1 + L) off by one part in a thousand.
+RIGHT_LINE = "return rgb / (1.0 + luminance(rgb));"
+WRONG_LINE = "return rgb / (1.001 + luminance(rgb));"
+
+problems = []
+
+
+def problem(text):
+    problems.append(text)
+    print("PROBLEM: " + text, flush=True)
+
+
+def step(text):
+    print("== " + text, flush=True)
+
+
+def run(cmd, cwd=None, env=None, check=True):
+    print("$ " + " ".join(str(c) for c in cmd), flush=True)
+    t0 = time.monotonic()
+    r = subprocess.run([str(c) for c in cmd], cwd=cwd, env=env, stdout=subprocess.PIPE,
+                       stderr=subprocess.STDOUT, text=True)
+    print(r.stdout, end="" if r.stdout.endswith("\n") or not r.stdout else "\n")
+    print("   (exit %d, %.1f s)" % (r.returncode, time.monotonic() - t0), flush=True)
+    if check and r.returncode != 0:
+        raise SystemExit("FAILED: %s exited %d" % (cmd[0], r.returncode))
+    return r
+
+
+def paths_in(root, needles):
+    """Every (file, needle) where a file below root holds one of the needles, as bytes:
+    compiled-in strings of binaries and objects as well as text."""
+    found = []
+    for f in sorted(Path(root).rglob("*")):
+        if f.is_symlink() or not f.is_file():
+            continue
+        data = f.read_bytes()
+        for n in needles:
+            if n.encode() in data:
+                found.append((f, n))
+    return found
+
+
+def check_layout(prefix):
+    expected = [
+        "bin/shaderconf",
+        "lib/cmake/shaderconf/shaderconfConfig.cmake",
+        "lib/cmake/shaderconf/shaderconfConfigVersion.cmake",
+        "lib/cmake/shaderconf/shaderconfTargets.cmake",
+        "include/shaderconf/harness/registry/declare.h",
+        "include/shaderconf/harness/vulkan/context.h",
+        "include/shaderconf/reference/common/brdf.h",
+        "include/shaderconf/reference/numerics/interval.h",
+        "include/shaderconf/suite/domains.h",
+        "include/shaderconf/tools/commands.h",
+    ]
+    expected += ["lib/libshaderconf_%s.a" % s for s in
+                 ("compile", "mutate", "judge", "registry", "vulkan", "run", "report")]
+    for e in expected:
+        if not (prefix / e).is_file():
+            problem("not installed: " + e)
+    for lib in ("shaderconf_suite", "shaderconf_cli"):
+        if not list(prefix.glob("lib/shaderconf/objects-*/%s/*.o" % lib)):
+            problem("no objects of %s installed under lib/shaderconf/" % lib)
+    # This repository's own tools, tests and data stay out of the package.
+    bins = sorted(p.name for p in (prefix / "bin").iterdir())
+    if bins != ["shaderconf"]:
+        problem("bin/ holds %s, where only the tool belongs" % bins)
+    forbidden = re.compile(r"^(shaderconf-golden|libshaderconf_golden\.a|gen_(poisson|sobol|blue_noise)|"
+                           r"device-(run|pack)|bootstrap|test_.*|bench.*)$")
+    for f in prefix.rglob("*"):
+        rel = f.relative_to(prefix)
+        if forbidden.match(f.name) or any(part in ("tests", "bench", "imaging", "golden") for part in rel.parts):
+            problem("installed, but this repository's own: " + str(rel))
+
+
+def check_includes(include_root):
+    """Every #include "x" of an installed header resolves in the installed tree, as the
+    compiler resolves it: beside the including file, then from the include directory."""
+    directive = re.compile(r'^\s*#\s*include\s*"([^"]+)"')
+    headers = sorted(include_root.rglob("*.h"))
+    if not headers:
+        problem("no headers under " + str(include_root))
+    before = len(problems)
+    for h in headers:
+        for n, line in enumerate(h.read_text().splitlines(), 1):
+            m = directive.match(line)
+            if m and not ((h.parent / m.group(1)).is_file() or (include_root / m.group(1)).is_file()):
+                problem('%s:%d includes "%s", which is not installed' % (h.relative_to(include_root), n, m.group(1)))
+    if len(problems) == before:
+        print("   %d installed headers, every quoted include found" % len(headers))
+
+
+def check_no_tree_paths(prefix, work, needles):
+    # The scan must catch a planted path, or its silence below means nothing: a copy of the
+    # installed tool with the source dir appended, as a compiled-in string would sit in it.
+    plant = work / "plant"
+    plant.mkdir()
+    shutil.copy2(prefix / "bin" / "shaderconf", plant / "shaderconf")
+    with open(plant / "shaderconf", "ab") as f:
+        f.write(b"\0" + needles[0].encode() + b"/glsl\0")
+    if not paths_in(plant, needles):
+        problem("the path scan misses a source-dir path planted in a copy of the tool")
+    shutil.rmtree(plant)
+    found = paths_in(prefix, needles)
+    for f, n in found:
+        problem("%s holds the path %s" % (f.relative_to(prefix), n))
+    if not found:
+        print("   no file of %s holds any of %s" % (prefix, needles))
+
+
+def results_of(path):
+    doc = json.loads(Path(path).read_text())
+    return doc, {f["id"]: f for f in doc["functions"]}
+
+
+def main():
+    ap = argparse.ArgumentParser(description=__doc__, formatter_class=argparse.RawDescriptionHelpFormatter)
+    ap.add_argument("--source-dir", required=True, type=Path)
+    ap.add_argument("--build-dir", required=True, type=Path)
+    ap.add_argument("--work-dir", required=True, type=Path)
+    ap.add_argument("--cmake", default="cmake")
+    ap.add_argument("--generator", default="Unix Makefiles")
+    ap.add_argument("--cxx-compiler", default="c++")
+    a = ap.parse_args()
+    source, build, work = a.source_dir.resolve(), a.build_dir.resolve(), a.work_dir.resolve()
+    t_start = time.monotonic()
+
+    # A fresh prefix each time: a file a previous install left would pass the checks unseen.
+    if work.exists():
+        shutil.rmtree(work)
+    work.mkdir(parents=True)
+    prefix = work / "prefix"
+
+    step("install the build tree")
+    run([a.cmake, "--install", build, "--prefix", prefix])
+
+    step("what is installed")
+    check_layout(prefix)
+    check_includes(prefix / "include" / "shaderconf")
+
+    step("no source-tree or build-tree path in an installed file")
+    # Both as given and as resolved (a symlinked checkout writes either); the build dir is
+    # usually below the source dir, but need not be.
+    needles = []
+    for p in (a.source_dir, source, a.build_dir, build):
+        s = str(p.absolute()).rstrip("/")
+        if s not in needles:
+            needles.append(s)
+    check_no_tree_paths(prefix, work, needles)
+
+    step("the example consumer, against the installed package only")
+    consumer_build = work / "consumer-build"
+    run([a.cmake, "-S", source / "examples" / "consumer", "-B", consumer_build, "-G", a.generator,
+         "-DCMAKE_BUILD_TYPE=Release", "-DCMAKE_CXX_COMPILER=" + a.cxx_compiler,
+         "-DCMAKE_PREFIX_PATH=" + str(prefix),
+         # Only the prefix: not a build tree some user package registry remembers.
+         "-DCMAKE_FIND_PACKAGE_NO_PACKAGE_REGISTRY=ON", "-DCMAKE_FIND_PACKAGE_NO_SYSTEM_PACKAGE_REGISTRY=ON"])
+    cache = (consumer_build / "CMakeCache.txt").read_text()
+    m = re.search(r"^shaderconf_DIR:PATH=(.*)$", cache, re.M)
+    if not m or Path(m.group(1)).resolve() != (prefix / "lib" / "cmake" / "shaderconf").resolve():
+        problem("the consumer found shaderconf at %s, not in the prefix" % (m.group(1) if m else "nowhere"))
+    run([a.cmake, "--build", consumer_build, "--parallel", "2"])
+    # The package's code arrives compiled: the consumer compiles its own file, and only it.
+    objects = sorted(p.name for p in consumer_build.rglob("*.o"))
+    if objects != ["tonemap.cpp.o"]:
+        problem("the consumer's build compiled %s, where only tonemap.cpp.o belongs" % objects)
+    tool = consumer_build / "consumer-shaderconf"
+
+    # The runs' environment: the SPIR-V cache inside the work dir (fresh, and not the user's
+    # ~/.cache), no history, nothing the caller's environment would add to the library. The
+    # device is the harness's default (lavapipe), with the validation layer where installed,
+    # as for the project's own tool tests.
+    env = dict(os.environ)
+    for v in ("SHADERCONF_LIBRARY_ROOT", "SHADERCONF_INCLUDE_PATH", "SHADERCONF_DEVICE"):
+        env.pop(v, None)
+    env["SHADERCONF_CACHE_DIR"] = str(work / "spirv-cache")
+    env["SHADERCONF_HISTORY"] = "off"
+
+    step("the installed tool runs from the prefix")
+    run([prefix / "bin" / "shaderconf", "--version"], cwd=work, env=env)
+
+    step("the consumer's tool on its tree: its function passes")
+    shaders = source / "examples" / "consumer" / "shaders"
+    passing = work / "pass.json"
+    r = run([tool, "run", "--library-root", shaders, "--filter", FUNCTION + ",D_GGX", "--history", "off",
+             "--output", passing], cwd=work, env=env, check=False)
+    if r.returncode != 0:
+        problem("the run of the example tree exited %d, not 0" % r.returncode)
+    if passing.is_file():
+        doc, fns = results_of(passing)
+        if fns.get(FUNCTION, {}).get("verdict") != "pass":
+            problem("%s: verdict %s, not pass" % (FUNCTION, fns.get(FUNCTION, {}).get("verdict")))
+        # The project's own suite is linked in too: its functions the tree lacks are missing.
+        if fns.get("D_GGX", {}).get("verdict") != "missing":
+            problem("D_GGX: verdict %s, not missing" % fns.get("D_GGX", {}).get("verdict"))
+        untested = {(u["function"], u["file"]) for u in doc.get("coverage", {}).get("untested", [])}
+        for expected in (("luminance", "common/luma.glsl"), ("desaturate", "post/grade.glsl")):
+            if expected not in untested:
+                problem("coverage does not list %s of %s as untested: %s" % (expected + (sorted(untested),)))
+        if any(f.endswith(".frag") or fn == "shade" for fn, f in untested):
+            problem("coverage read the stage file forward.frag: %s" % sorted(untested))
+    else:
+        problem("no results file from the passing run")
+
+    step("a wrong version of the function fails")
+    wrong = work / "wrong-shaders"
+    shutil.copytree(shaders, wrong)
+    tonemap = wrong / "common" / "tonemap.glsl"
+    text = tonemap.read_text()
+    if text.count(RIGHT_LINE) != 1:
+        raise SystemExit("FAILED: %s no longer holds the line %r to change" % (tonemap, RIGHT_LINE))
+    tonemap.write_text(text.replace(RIGHT_LINE, WRONG_LINE))
+    failing = work / "fail.json"
+    r = run([tool, "run", "--library-root", wrong, "--filter", FUNCTION, "--history", "off", "--output", failing],
+            cwd=work, env=env, check=False)
+    if r.returncode == 0:
+        problem("the run of the wrong version exited 0")
+    if failing.is_file():
+        _, fns = results_of(failing)
+        if fns.get(FUNCTION, {}).get("verdict") != "fail":
+            problem("wrong %s: verdict %s, not fail" % (FUNCTION, fns.get(FUNCTION, {}).get("verdict")))
+    else:
+        problem("no results file from the failing run")
+
+    step("the gate a renderer's CI runs: baseline from the passing run, the wrong run refused")
+    baseline = work / "baseline"
+    run([tool, "baseline", "update", passing, "--baseline", baseline], cwd=work, env=env, check=False)
+    if run([tool, "gate", passing, "--baseline", baseline, "--untested"], cwd=work, env=env,
+           check=False).returncode != 0:
+        problem("the gate refused the run its baseline was made from")
+    if run([tool, "gate", failing, "--baseline", baseline], cwd=work, env=env, check=False).returncode == 0:
+        problem("the gate passed the wrong version")
+
+    print("%.1f s" % (time.monotonic() - t_start))
+    if problems:
+        print("%d problem(s):\n  %s" % (len(problems), "\n  ".join(problems)))
+        return 1
+    print("the installed package and its example consumer are as they should be")
+    return 0
+
+
+if __name__ == "__main__":
+    sys.exit(main())
