@@ -287,6 +287,43 @@ TEST(KeepOnlyFunctions, BlanksWhatTheFunctionDoesNotUse) {
   EXPECT_NE(keep_only_functions(text, {"trace"}).find("accelerationStructureEXT tlas;"), std::string::npos);
 }
 
+// The CPU-GPU contract judged on the given tree, as rows of the run: on this library's
+// bindings.glsl both pass; at the renderer's head GlobalUBO has grown to 960 bytes (two vec4s
+// of the probe grid after inv_view) while the C++ side is 928, and the layout row fails naming
+// both fields and both sizes. The round trip of the fields both sides have still passes.
+TEST(RendererTree, TheContractRowsJudgeTheGivenTreesDeclarations) {
+  TempDir dir;
+  const fs::path root = renderer_tree(dir.path());
+  const fs::path out = dir.path() / "results.json";
+  const std::string args = "run --library-root " + root.string() + " --output " + out.string() +
+                           " --filter 'contract_*' --history off";
+  const ToolRun same = run_tool(args);
+  EXPECT_EQ(same.rc, 0) << same.output;
+  auto fns = by_id(json::parse(read_text(out)));
+  ASSERT_EQ(fns.size(), 2u) << same.output;
+  EXPECT_EQ(fns.at("contract_layout")["verdict"], "pass") << same.output;
+  EXPECT_EQ(fns.at("contract_round_trip")["verdict"], "pass") << same.output;
+  EXPECT_EQ(fns.at("contract_layout")["file"], "common/bindings.glsl");
+
+  write(root / "common/bindings.glsl",
+        replaced(read_text(root / "common/bindings.glsl"), "    mat4  inv_view;                      // 864\n} global;",
+                 "    mat4  inv_view;                      // 864\n"
+                 "    vec4  probe_grid_origin;             // 928\n"
+                 "    vec4  probe_grid_extent;             // 944\n} global;"));
+  const ToolRun grown = run_tool(args);
+  EXPECT_EQ(grown.rc, 1) << grown.output;
+  fns = by_id(json::parse(read_text(out)));
+  EXPECT_EQ(fns.at("contract_layout")["verdict"], "fail") << grown.output;
+  const auto findings = fns.at("contract_layout")["findings"];
+  EXPECT_EQ(findings, json::array({"GlobalUBO.probe_grid_origin: the GLSL member at offset 928 has no C++ field",
+                                   "GlobalUBO.probe_grid_extent: the GLSL member at offset 944 has no C++ field",
+                                   "GlobalUBO: GLSL 960 bytes, C++ sizeof 928"}))
+      << findings.dump(1);
+  EXPECT_EQ(fns.at("contract_layout")["failed"], 3);
+  EXPECT_NE(grown.output.find("GlobalUBO: GLSL 960 bytes, C++ sizeof 928"), std::string::npos) << grown.output;
+  EXPECT_EQ(fns.at("contract_round_trip")["verdict"], "pass") << grown.output;
+}
+
 // A function that calls a stage-only built-in (here dFdx, as a renderer's filter-width helper
 // does) cannot run in a compute kernel: it is `skipped` with what it uses, which is no failure
 // of the run and no error, while the rest of its file is judged.

@@ -148,6 +148,19 @@ std::vector<GlslFunction> glsl_functions(const std::vector<GlslToken>& t, const 
   return out;
 }
 
+std::vector<GlslDeclaration> glsl_declarations(const std::vector<GlslToken>& t) {
+  std::vector<GlslDeclaration> out;
+  int depth = 0;
+  for (size_t i = 0; i < t.size(); ++i) {
+    if (t[i].text == "}") --depth;
+    if (t[i].text != "{") continue;
+    if (depth++ == 0 && i >= 2 && t[i - 1].kind == GlslToken::identifier &&
+        (t[i - 2].text == "struct" || t[i - 2].text == "uniform" || t[i - 2].text == "buffer"))
+      out.push_back({t[i - 1].text, t[i - 1].line});
+  }
+  return out;
+}
+
 CallGraph call_graph(const std::vector<GlslFunction>& functions) {
   CallGraph g;
   for (const auto& f : functions) {

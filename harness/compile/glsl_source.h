@@ -32,6 +32,14 @@ struct GlslFunction {
 // The function definitions of a file: a `name(...)` followed by `{` at brace depth 0.
 std::vector<GlslFunction> glsl_functions(const std::vector<GlslToken>& tokens, const std::string& file);
 
+// The named blocks and structs a file declares (`struct X {`, `uniform X {`, `buffer X {`, at
+// the top level): where a contract row finds the declaration it checks.
+struct GlslDeclaration {
+  std::string name;
+  int line = 0;
+};
+std::vector<GlslDeclaration> glsl_declarations(const std::vector<GlslToken>& tokens);
+
 // The library's functions and who calls whom, over every file.
 struct CallGraph {
   std::map<std::string, std::set<std::string>> calls;  // function name -> library functions it calls

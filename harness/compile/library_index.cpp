@@ -39,7 +39,13 @@ LibraryIndex::LibraryIndex(const IncludeResolver& resolver) {
       // include directory (searched after the root, harness/compile/includes.h).
       const std::string file = fs::relative(p, dir, ec).generic_string();
       ++files_;
-      for (GlslFunction& g : glsl_functions(glsl_tokens(text.str()), file)) {
+      const std::vector<GlslToken> tokens = glsl_tokens(text.str());
+      for (const GlslDeclaration& d : glsl_declarations(tokens)) {
+        auto& defs = declarations_[d.name];
+        if (std::none_of(defs.begin(), defs.end(), [&](const Definition& x) { return x.file == file; }))
+          defs.push_back({file, d.line});
+      }
+      for (GlslFunction& g : glsl_functions(tokens, file)) {
         auto& defs = functions_[g.name];
         if (std::none_of(defs.begin(), defs.end(), [&](const Definition& d) { return d.file == file; }))
           defs.push_back({file, g.line});
@@ -55,8 +61,14 @@ std::vector<LibraryIndex::Definition> LibraryIndex::definitions(const std::strin
   return it == functions_.end() ? std::vector<Definition>{} : it->second;
 }
 
-Location locate(const LibraryIndex& index, const std::string& function) {
-  const auto defs = index.definitions(function);
+std::vector<LibraryIndex::Definition> LibraryIndex::declarations(const std::string& name) const {
+  const auto it = declarations_.find(name);
+  return it == declarations_.end() ? std::vector<Definition>{} : it->second;
+}
+
+namespace {
+
+Location located(const std::vector<LibraryIndex::Definition>& defs) {
   Location l;
   if (defs.empty()) return l;
   if (defs.size() == 1) {
@@ -67,6 +79,14 @@ Location locate(const LibraryIndex& index, const std::string& function) {
   l.kind = Location::ambiguous;
   for (const auto& d : defs) l.files.push_back(d.file + ":" + std::to_string(d.line));
   return l;
+}
+
+}  // namespace
+
+Location locate(const LibraryIndex& index, const std::string& function) { return located(index.definitions(function)); }
+
+Location locate_declaration(const LibraryIndex& index, const std::string& name) {
+  return located(index.declarations(name));
 }
 
 std::string Location::describe(const std::string& function, const fs::path& root) const {

@@ -25,6 +25,8 @@ class LibraryIndex {
   };
   // The definitions of `function` (overloads in one file count once), in file order.
   std::vector<Definition> definitions(const std::string& function) const;
+  // The files that declare the block or struct `name` (a contract row's declaration).
+  std::vector<Definition> declarations(const std::string& name) const;
   // Every function the library defines, by name, with its first definition.
   const std::map<std::string, std::vector<Definition>>& all() const { return functions_; }
   size_t files() const { return files_; }
@@ -32,7 +34,7 @@ class LibraryIndex {
   const CallGraph& calls() const { return calls_; }
 
  private:
-  std::map<std::string, std::vector<Definition>> functions_;
+  std::map<std::string, std::vector<Definition>> functions_, declarations_;
   CallGraph calls_;
   size_t files_ = 0;
 };
@@ -47,5 +49,7 @@ struct Location {
   std::string describe(const std::string& function, const std::filesystem::path& root) const;
 };
 Location locate(const LibraryIndex& index, const std::string& function);
+// The same for a block or struct: the one file that declares it.
+Location locate_declaration(const LibraryIndex& index, const std::string& name);
 
 }  // namespace sc

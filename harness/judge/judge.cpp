@@ -147,6 +147,7 @@ void Judgement::merge(const Judgement& o) {
   width_values += o.width_values;
   for (const auto& f : o.worst) keep(worst, f, true);
   for (const auto& f : o.largest) keep(largest, f, false);
+  findings.insert(findings.end(), o.findings.begin(), o.findings.end());
 }
 
 std::string describe_failure(const std::string& function, const std::vector<std::string>& params,

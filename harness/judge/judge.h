@@ -105,6 +105,9 @@ class Judgement {
   uint64_t width_values = 0;         // values in the width subsample
   std::vector<SampleFailure> worst;    // failures, the farthest outside first
   std::vector<SampleFailure> largest;  // all values, the farthest from the reference first
+  // What a judge that checks named things (a contract row: a struct's fields) found wrong,
+  // one line each, by name: the failure message a list of sample numbers cannot be.
+  std::vector<std::string> findings;
 
   bool passed() const { return failed == 0; }
 

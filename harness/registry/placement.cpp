@@ -22,7 +22,8 @@ Placement place(const FunctionUnderTest& declared, const Compiler& compiler) {
     }
     p.f.file = over->second;
   } else {
-    const Location where = locate(compiler.library_index(), declared.function);
+    const Location where = declared.contract ? locate_declaration(compiler.library_index(), declared.function)
+                                             : locate(compiler.library_index(), declared.function);
     if (where.kind != Location::found) {
       p.kind = where.kind == Location::missing ? Placement::missing : Placement::error;
       p.why = where.describe(declared.function, compiler.library_root());

@@ -94,6 +94,9 @@ struct FunctionUnderTest {
   // (shadow.glsl without its fragment-only functions) or HIMALAYA_BINDLESS_CAPACITY
   // (bindings.glsl's bindless arrays sized for a device without descriptor indexing).
   std::vector<std::pair<std::string, std::string>> defines;
+  // A contract row (suite/bindings.cpp): `function` names the block or struct it checks
+  // against the C++ side, and it is judged in the file that declares it.
+  bool contract = false;
 };
 
 class Registry {

@@ -46,6 +46,10 @@ std::string FunctionResult::report(const FunctionUnderTest& f) const {
   if (!f.domain_note.empty()) s << "inputs: " << f.domain_note << "\n";
   s << "spec judge: " << to_string(spec_verdict) << "; strict judge: " << to_string(strict_verdict)
     << (strict_note.empty() ? "" : " (" + strict_note + ")") << "\n";
+  if (!j.findings.empty()) {
+    s << "found:\n";
+    for (const auto& line : j.findings) s << "  " << line << "\n";
+  }
   if (!j.worst.empty()) {
     s << "worst values:\n";
     const auto names = f.input_names();

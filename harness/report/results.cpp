@@ -97,6 +97,7 @@ nlohmann::json to_json(const FunctionResult& r, const FunctionUnderTest& f) {
             {"worst", samples_json(r.strict.worst)}}},
           {"worst", samples_json(j.worst)},
           {"largest_errors", samples_json(j.largest)},
+          {"findings", j.findings},
           {"verdict", to_string(r.verdict)},
           {"error", r.error},
           {"wall_s", r.wall_s},
