@@ -439,6 +439,19 @@ class Interval {
 
  private:
   SC_HOT static Interval multiply(const Interval& a, const Interval& b, bool same) {
+    // 0 * x is exactly +-0 for every finite x: nothing is rounded ("the exact value when
+    // representable", precision.md) and no intermediate is nonzero to be flushed, in whatever
+    // order a driver evaluates the product. So a closed zero (an input of 0, or a result known
+    // to be exactly 0) times a finite operand is a closed zero, not a segment whose closing
+    // adds a rounding bound and 2^-126 per operation for flushed denormals: that slack made
+    // sample_ggx_vndf's `lensq > 0.0` undecided at normal incidence (alpha * 0), so its
+    // fallback tangent went unjudged. mag <= 2^127: the other operand stays finite however its
+    // own roundings fall.
+    if ((exact_zero(a) & finite_operand(b)) | (exact_zero(b) & finite_operand(a))) [[unlikely]] {
+      Interval z(0.0);
+      z.v = a.v * b.v;
+      return z;
+    }
     Interval r;
     r.v = a.v * b.v;
     const bool closed_operands = (a.ops + b.ops) == 0;
@@ -490,9 +503,15 @@ class Interval {
     constexpr double inf = std::numeric_limits<double>::infinity();
     r.nan = a.nan | b.nan;
     if (std::max(a.mag, b.mag) == inf) [[unlikely]]
-      r.nan |= ((a.mag == inf) & contains0(b)) | ((b.mag == inf) & contains0(a));
+      // Whether the other operand can be 0 on the GPU is asked of its closed range: an open
+      // segment's bounds leave out the rounding and the flushed denormals its closing adds,
+      // and a product of tiny factors (alpha = roughness^2 = 2^-252 at roughness 2^-126, which
+      // a driver flushes to 0) is 0 on the GPU though its open bounds exclude 0.
+      r.nan |= ((a.mag == inf) & contains0(b.closed())) | ((b.mag == inf) & contains0(a.closed()));
     return r;
   }
+  SC_HOT static bool exact_zero(const Interval& x) { return (x.ops == 0) & (x.lo == 0) & (x.hi == 0) & !x.nan; }
+  SC_HOT static bool finite_operand(const Interval& x) { return !x.nan & (x.mag <= 0x1p127); }
   // An operand that straddles 0 (rare in the library): all four products of bounds.
   [[gnu::noinline]] static Bounds nearest_hull(double alo, double ahi, double blo, double bhi) {
     // Rounding to nearest is monotone: the extreme rounded products are the rounded

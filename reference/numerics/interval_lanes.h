@@ -309,6 +309,14 @@ class IntervalLanes {
     r.slow = a.slow | b.slow;
     // Closed operands that are not all floats take directed rounding there: slow here.
     if (closed_operands) r.slow |= ~floats_only(a, b);
+    // A closed zero times a finite operand is a closed zero in Interval::multiply, a result
+    // with no operation to round: `ops`, shared by the lanes, cannot say so per lane, so those
+    // lanes take the scalar path.
+    const auto exact_zero = [](const IntervalLanes& x) {
+      return x.ops == 0 ? (x.lo == 0) & (x.hi == 0) & ~x.nan : I64{};
+    };
+    const auto finite = [](const IntervalLanes& x) { return ~x.nan & (x.mag <= 0x1p127); };
+    r.slow |= (exact_zero(a) & finite(b)) | (exact_zero(b) & finite(a));
     if (same) {
       const F64 al = lanes::fabs(a.lo), ah = lanes::fabs(a.hi);
       const F64 small = lanes::min(al, ah), large = lanes::max(al, ah);

@@ -10,6 +10,7 @@
 #include <vector>
 
 #include "reference/common/brdf.h"
+#include "reference/numerics/branch.h"
 #include "reference/numerics/interval.h"
 
 namespace sc {
@@ -34,6 +35,40 @@ TEST(Interval, OneRoundedOperationOnExactOperandsIsEitherNeighbour) {
   EXPECT_EQ(ulp_distance(a.first, a.last), 1u);
   EXPECT_LE(double(a.first), double(0.1f) * 3);
   EXPECT_GE(double(a.last), double(0.1f) * 3);
+}
+
+// 0 * x is exactly 0 for a finite x ("the exact value when representable"): a closed zero
+// times anything finite, however rounded, stays exactly 0, with no rounding bound and no
+// flushed-denormal slack (which made sample_ggx_vndf's `lensq > 0.0` undecided at normal
+// incidence). Where the other operand may be infinite, 0 * inf is NaN: anything.
+TEST(Interval, ZeroTimesAFiniteValueIsExactlyZero) {
+  const Interval roughness(0.3f), zero(0.0);
+  const Interval alpha = roughness * roughness;  // an open segment of one rounding
+  const Interval x = alpha * zero;
+  EXPECT_EQ(allowed(x).first, 0.0f);
+  EXPECT_EQ(allowed(x).last, 0.0f);
+  const Interval lensq = x * x + x * x;
+  EXPECT_EQ(allowed(lensq).first, 0.0f);
+  EXPECT_EQ(allowed(lensq).last, 0.0f);
+  EXPECT_EQ(ref::greater_than(lensq, 0.0), ref::Branch::no);
+  // Not for a zero that is only rounded to: 2^-100 * 2^-100 may be flushed to 0 or kept as
+  // the smallest denormal.
+  const Interval tiny = Interval(0x1p-100) * Interval(0x1p-100);
+  EXPECT_GT(allowed(tiny * Interval(2.0)).last, 0.0f);
+  // 0 * inf: anything.
+  EXPECT_TRUE(allowed(zero * Interval(double(kInf))).any);
+}
+
+// A product with an infinite magnitude is NaN-capable wherever the other operand can be 0 on
+// the GPU, which its closed range says: roughness 2^-126 squared is 2^-252, outside the open
+// bounds' zero but flushed to 0 by a driver, and 0 * inversesqrt(0) = 0 * inf is NaN.
+TEST(Interval, ZeroTimesInfinityIsFoundThroughTheClosedRange) {
+  const Interval r(0x1p-126);
+  const Interval alpha = r * r;
+  EXPECT_GT(alpha.lo, 0.0);  // the open bounds exclude 0 ...
+  EXPECT_EQ(allowed(alpha).first, 0.0f);  // ... the closed range does not
+  const Interval rsq = math::inversesqrt(Interval(0.0) + Interval(0.0) * Interval(1.0));
+  EXPECT_TRUE(allowed(alpha * Interval(-1.0) * rsq).any);
 }
 
 TEST(Interval, DivisionIsTwoAndAHalfUlp) {
