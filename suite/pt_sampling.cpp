@@ -86,6 +86,13 @@ auto vndf_pdf = [](auto h, auto v, auto vh, auto r) { return ref::pdf_ggx_vndf(h
 auto roulette = [](auto t, auto b, auto r) { return ref::russian_roulette(t, to_uint(b), r); };
 auto mis = [](auto a, auto b) { return ref::mis_power_heuristic(a, b); };
 
+// dim 0..131 (128.. take the PCG fallback) x the sample indices of sobol_indices().
+Domain sobol_domain() {
+  std::vector<float> dims;
+  for (int d = 0; d < 132; ++d) dims.push_back(float(d));
+  return Domain({scalar_factor(dims), sobol_indices()});
+}
+
 using PcgHash = Signature<glm::vec2(float, float)>;
 using SobolSample = Signature<float(float, float)>;
 
@@ -118,16 +125,37 @@ SC_REGISTER_FUNCTION(SobolSample::declare({
     .call = "sobol_sample(uint(dim), uint(sample_index))",
     .domain_note = "dim 0..131 (128.. take the PCG fallback) x sample_index 0..8179 and 12 large indices; "
                    "compared bit for bit",
-    .domain = [] {
-      std::vector<float> dims;
-      for (int d = 0; d < 132; ++d) dims.push_back(float(d));
-      return Domain({scalar_factor(dims), sobol_indices()});
-    },
+    .domain = sobol_domain,
     .bound = [] { return std::vector<BoundData>{sobol_buffer()}; },
     .judge = SobolSample::exact([](const float* x, float* e) {
       e[0] = ref::sobol_sample(sobol_table(), uint32_t(x[0]), uint32_t(x[1]));
     }),
     .values = [](const float* x, double* out) { out[0] = ref::sobol_sample(sobol_table(), uint32_t(x[0]), uint32_t(x[1])); },
+}, {"dim", "sample_index"}));
+
+// sobol_bits on its own: all 32 bits, which sobol_sample keeps only the top 24 of (a change
+// of the low 8, e.g. the XOR's starting value, is invisible through it and through rand_pt).
+SC_REGISTER_FUNCTION(PcgHash::declare({
+    .function = "sobol_bits",
+    .file = "rt/pt_sampling.glsl",
+    .call = "sc_sobol_bits(dim, sample_index)",
+    .preamble = "vec2 sc_sobol_bits(float dim, float sample_index) {\n"
+                "    uint b = sobol_bits(uint(dim), uint(sample_index));\n"
+                "    return vec2(float(b >> 16u), float(b & 0xffffu));\n}",
+    .domain_note = "dim 0..131 (128.. take the PCG fallback) x sample_index 0..8179 and 12 large indices; "
+                   "result as (high, low) 16-bit halves, compared bit for bit",
+    .domain = sobol_domain,
+    .bound = [] { return std::vector<BoundData>{sobol_buffer()}; },
+    .judge = PcgHash::exact([](const float* x, float* e) {
+      const uint32_t b = ref::sobol_bits(sobol_table(), uint32_t(x[0]), uint32_t(x[1]));
+      e[0] = float(b >> 16);
+      e[1] = float(b & 0xffffu);
+    }),
+    .values = [](const float* x, double* out) {
+      const uint32_t b = ref::sobol_bits(sobol_table(), uint32_t(x[0]), uint32_t(x[1]));
+      out[0] = double(b >> 16);
+      out[1] = double(b & 0xffffu);
+    },
 }, {"dim", "sample_index"}));
 
 SC_REGISTER_FUNCTION(reference_function<glm::vec3(glm::vec2)>(
@@ -185,11 +213,17 @@ SC_REGISTER_FUNCTION(reference_function<glm::vec2(glm::vec3, float, float)>(
                 "    bool survive;\n"
                 "    float p = russian_roulette(t, uint(bounce), r, survive);\n"
                 "    return vec2(p, survive ? 1.0 : 0.0);\n}",
-    .domain_note = "throughput: 256 rows of [0, 1]^3 x bounce {0, 1, 2, 7} x rand_val: 1024 of [0, 1]; "
+    .domain_note = "throughput: 256 rows of [0, 1]^3 x bounce {0, 1, 2, 7} x rand_val: 1024 of [0, 1] and the "
+                   "clamp's bounds 0.05 and 0.95 (rand_val == p exactly: survive is false); "
                    "result (survival probability, survive)",
     .domain = [] {
+      // rand_val equal to a clamped p decides `rand_val < p` exactly (false): a `<=` there
+      // is a different estimator, which the 1024 values of [0, 1] alone never met.
+      std::vector<float> rand_vals = unit_axis(1024);
+      rand_vals.push_back(0.05f);
+      rand_vals.push_back(0.95f);
       return Domain({domains::rows_of(scalar_factor(unit_axis(256)), 3, 31), scalar_factor({0, 1, 2, 7}),
-                     scalar_factor(unit_axis(1024))});
+                     scalar_factor(rand_vals)});
     },
     .bound = [] { return std::vector<BoundData>{sobol_buffer()}; },
 }));

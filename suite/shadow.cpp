@@ -7,7 +7,8 @@
 // select_cascade is registered once per cascade count (1 to 4), with the split distances of a
 // practical split scheme (log/uniform blend, lambda ~0.75, near 0.1, shadows to 100 m) and a
 // 10 % blend band; its kernel returns (cascade index, blend factor). shadow_distance_fade is
-// registered with a 10 % fade band and with a hard cut (width 0).
+// registered with a 10 % fade band, with a hard cut (width 0) and with a negative width (also
+// a hard cut).
 //
 // Domain: 2^20 view depths over [0, 1.25 x the maximum distance] uniformly, plus runs of
 // consecutive floats on both sides of every split, every blend-band start and the maximum
@@ -149,6 +150,9 @@ const bool registered [[maybe_unused]] = [] {
   Registry::global().add(select_cascade_for(int(MAX_SHADOW_CASCADES), 7));
   Registry::global().add(shadow_distance_fade_for("shadow_distance_fade", 0.1f));
   Registry::global().add(shadow_distance_fade_for("shadow_distance_fade_hard_cut", 0.0f));
+  // A negative width is no fade band (the `!(width > 0.0)` guard): a hard cut, not a ramp
+  // running backwards from 1.1 x the maximum distance.
+  Registry::global().add(shadow_distance_fade_for("shadow_distance_fade_negative_width", -0.1f));
   return true;
 }();
 
