@@ -96,6 +96,18 @@ TEST(Cli, EmptyVariablesAreUnsetAndGoodValuesRun) {
   EXPECT_EQ(t.rc, 0) << t.output;
 }
 
+// --timings says where the time to the first result went, stage by stage (issue 17): the
+// figures are the machine's, the stages are the tool's.
+TEST(Cli, TimingsNameEveryStageOfTheStartUp) {
+  const ToolRun r = run_tool("run" + kQuick + " --timings");
+  EXPECT_EQ(r.rc, 0) << r.output;
+  for (const char* stage : {"start-up: ", " ms to the first result: process and options ", " ms, library ",
+                            " ms, Vulkan instance and device ", "first function (Fd_Lambert) ", "placement and domain ",
+                            ", compile ", ", set-up ", ", dispatch ", ", judge "})
+    EXPECT_NE(r.output.find(stage), std::string::npos) << stage << "\n" << r.output;
+  EXPECT_EQ(run_tool("run" + kQuick).output.find("start-up:"), std::string::npos) << "printed without --timings";
+}
+
 TEST(Cli, AFilterPatternThatMatchesNothingIsNamed) {
   expect_usage_error("run --max-samples 256 --no-validation --history off --filter 'Fd_Lambert,D_GGXX'", "'D_GGXX'");
   expect_usage_error("list --filter 'D_*,nothing/here.glsl'", "'nothing/here.glsl'");

@@ -25,6 +25,7 @@ struct RunOptions {
   std::vector<std::string> include_dirs;  // --include-dir, searched after the library root
   size_t max_samples = 0;
   bool validation = true;
+  bool timings = false;  // --timings: where the start-up went
   int repeat = 1;
   // Set by the caller when the selection is not the user's filter (gate --since).
   std::vector<std::string> only_ids;

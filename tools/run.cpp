@@ -129,7 +129,29 @@ struct SuiteRun {
   int missing = 0;  // declared, but the library does not define them (not a failure)
   int skipped = 0;  // use a built-in of a stage the kernels lack (not a failure)
   int repeat = 1;
+  // Where the start-up goes (issue 17), in seconds since the process started: the run's
+  // options parsed and its functions selected, the library opened (root, shaderconf.json),
+  // the Vulkan instance and device made (and the validation layer loaded), the first result.
+  double at_run = 0, at_library = 0, at_device = 0;
 };
+
+// One line: the start-up as consecutive stages, then the first function's own split.
+std::string startup_breakdown(const SuiteRun& run) {
+  char buf[512];
+  const auto ms = [](double s) { return s * 1e3; };
+  if (run.results.empty()) return "";
+  const FunctionResult& f = run.results.front().second;
+  const double own = f.compile_s + f.setup_s + f.dispatch_s + f.judge_s;
+  std::snprintf(buf, sizeof buf,
+                "start-up: %.0f ms to the first result: process and options %.0f ms, library %.0f ms, Vulkan instance "
+                "and device %.0f ms%s, first function (%s) %.0f ms: placement and domain %.0f, compile %.0f, set-up "
+                "%.0f, dispatch %.0f, judge %.0f",
+                ms(run.info.startup_s), ms(run.at_run), ms(run.at_library - run.at_run), ms(run.at_device - run.at_library),
+                run.ctx && run.ctx->validation_enabled() ? " (validation layer on)" : "", f.id.c_str(),
+                ms(run.info.startup_s - run.at_device), ms(std::max(0.0, f.wall_s - own)), ms(f.compile_s), ms(f.setup_s),
+                ms(f.dispatch_s), ms(f.judge_s));
+  return buf;
+}
 
 std::vector<const FunctionUnderTest*> selected_functions(const RunOptions& o) {
   std::vector<const FunctionUnderTest*> selected;
@@ -157,6 +179,7 @@ SuiteRun run_functions(const std::vector<const FunctionUnderTest*>& selected, Co
   SuiteRun run;
   run.repeat = std::max(1, o.repeat);
   run.ctx = &Context::shared({o.device, o.validation});
+  run.at_device = seconds_since_process_start();
   run.info.library_root = compiler.library_root().string();
   SuiteOptions options;
   options.max_samples = o.max_samples;
@@ -324,6 +347,7 @@ void record_in_history(const json& doc, const RunOptions& o) {
 }  // namespace
 
 int run_suite(const RunOptions& o, json* doc_out) {
+  const double at_run = seconds_since_process_start();
   check_run_options(o);
   const auto t0 = std::chrono::steady_clock::now();
   const std::string started = iso_time_now();
@@ -333,10 +357,14 @@ int run_suite(const RunOptions& o, json* doc_out) {
     return 2;
   }
   Compiler compiler(o.library_root, {}, as_paths(o.include_dirs));
+  const double at_library = seconds_since_process_start();
   SuiteRun run = run_functions(selected, compiler, o);
+  run.at_run = at_run;
+  run.at_library = at_library;
   run.info.started = started;
   run.info.wall_s = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
   print_summary(run);
+  if (o.timings) std::printf("%s\n", startup_breakdown(run).c_str());
 
   const Coverage coverage = coverage_of(compiler.library_index(), Registry::global().functions());
   std::printf("%s\n", coverage.summary().c_str());
