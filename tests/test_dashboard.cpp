@@ -61,6 +61,33 @@ TEST(Dashboard, AFilteredRunKeepsTheLatestResultOfEveryOtherFunction) {
   EXPECT_NE(panel.find("max 81 ULP"), std::string::npos) << panel;
 }
 
+// A run of a tree with uncommitted changes (or outside a repository) is marked in the history;
+// --committed-only leaves such runs out of the page and says how many.
+TEST(Dashboard, RunsOfUncommittedTreesCanBeLeftOut) {
+  TempDir tmp;
+  History h(tmp.path() / "h.sqlite");
+  json clean = doc("MESA_LLVMPIPE", "2026-12-12T10:00:00Z", {{"D_GGX", 2807}});
+  clean["git"] = {{"commit", "0123456789abcdef0123456789abcdef01234567"}, {"branch", "main"}, {"dirty", false}};
+  json dirty = doc("MESA_LLVMPIPE", "2026-12-12T11:00:00Z", {{"D_GGX", 9999}});
+  dirty["git"] = {{"commit", "0123456789abcdef0123456789abcdef01234567"}, {"branch", "main"}, {"dirty", true}};
+  h.record(clean, "run");
+  h.record(dirty, "run");
+  h.record(doc("MESA_LLVMPIPE", "2026-12-12T12:00:00Z", {{"D_GGX", 8888}}), "run");  // no repository
+  const std::string all = read_text(write_dashboard(h, tmp.path() / "all", {tmp.path() / "no-golden"}));
+  EXPECT_NE(all.find("3 recorded runs on 1 drivers; 1 functions"), std::string::npos) << all;
+  EXPECT_NE(all.find("max 8888 ULP"), std::string::npos);
+  DashboardOptions o{tmp.path() / "no-golden"};
+  o.committed_only = true;
+  const std::string committed = read_text(write_dashboard(h, tmp.path() / "committed", o));
+  EXPECT_NE(committed.find("1 recorded runs on 1 drivers; 2 runs of uncommitted trees left out (--committed-only); "
+                           "1 functions"),
+            std::string::npos)
+      << committed;
+  EXPECT_NE(committed.find("max 2807 ULP"), std::string::npos) << committed;
+  EXPECT_EQ(committed.find("9999"), std::string::npos) << committed;
+  EXPECT_EQ(committed.find("8888"), std::string::npos) << committed;
+}
+
 TEST(Dashboard, OnePanelPerFunctionWithEachDriverSideBySideAndTheTrendOfEveryRun) {
   TempDir tmp;
   History h(tmp.path() / "h.sqlite");

@@ -11,6 +11,7 @@ namespace sc::tool {
 Command add_dashboard_command(CLI::App& app) {
   struct Opts {
     std::string history, output, golden;
+    bool committed_only = false;
   };
   auto o = std::make_shared<Opts>();
   auto* cmd = app.add_subcommand("dashboard", "write the error-histogram dashboard (static HTML, opens offline)");
@@ -18,12 +19,15 @@ Command add_dashboard_command(CLI::App& app) {
   cmd->add_option("--history", o->history, "history database (default: SHADERCONF_HISTORY)")
       ->check(non_empty());
   cmd->add_option("--golden", o->golden, "golden images and heatmaps (default: this checkout's golden/)");
+  cmd->add_flag("--committed-only", o->committed_only,
+                "leave out the runs of a tree with uncommitted changes or outside a repository");
   return {cmd, [o]() -> int {
              const auto path = history_path(o->history, default_history());
              if (path.empty()) no_history_named();
              History h(path, History::Mode::read_only);  // never creates one
              DashboardOptions opts;
              opts.golden_dir = o->golden.empty() ? checkout_dir() / "golden" : std::filesystem::path(o->golden);
+             opts.committed_only = o->committed_only;
              const auto page = write_dashboard(h, o->output, opts);
              std::printf("dashboard: %s (%zu runs)\n", page.c_str(), h.runs().size());
              return 0;

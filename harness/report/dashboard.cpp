@@ -276,7 +276,11 @@ const char* kPanelScript = R"js(
 }  // namespace
 
 fs::path write_dashboard(const History& history, const fs::path& out_dir, const DashboardOptions& options) {
-  const std::vector<HistoryRun> runs = history.runs();
+  std::vector<HistoryRun> runs = history.runs();
+  const size_t recorded = runs.size();
+  if (options.committed_only)
+    std::erase_if(runs, [](const HistoryRun& r) { return r.dirty || r.commit.empty(); });
+  const size_t left_out = recorded - runs.size();
   const std::vector<HistoryFunction> rows = history.all_functions();
   std::map<int64_t, std::vector<const HistoryFunction*>> by_run;
   for (const auto& f : rows) by_run[f.run_id].push_back(&f);
@@ -326,6 +330,7 @@ fs::path write_dashboard(const History& history, const fs::path& out_dir, const 
   h << "<!DOCTYPE html>\n<html lang=\"en\"><head><meta charset=\"utf-8\"><title>" << esc(options.title)
     << "</title>\n<script>" << kErrorCapture << "</script>\n<style>" << kStyle << "</style></head>\n<body>\n<h1>"
     << esc(options.title) << "</h1>\n<p>" << runs.size() << " recorded runs on " << drivers.size() << " drivers; "
+    << (left_out ? std::to_string(left_out) + " runs of uncommitted trees left out (--committed-only); " : std::string())
     << ids.size() << " functions. Generated " << esc(iso_time_now()) << " by <code>shaderconf dashboard</code>"
     << " from <code>" << esc(history.path().string()) << "</code>.</p>\n";
   if (runs.empty()) h << "<p class=\"none\">The history is empty: run <code>shaderconf run</code> first.</p>\n";

@@ -30,6 +30,9 @@ namespace sc {
 struct DashboardOptions {
   std::filesystem::path golden_dir;  // may not exist
   std::string title = "shaderconf: error histograms of the common shader library";
+  // Leave out the runs that belong to no commit: a tree with uncommitted changes, or no
+  // repository at all (the history marks both; issue 16). The page says how many it left out.
+  bool committed_only = false;
 };
 
 // Writes out_dir/index.html (and out_dir/golden/... for the images). Returns the page path.
