@@ -34,6 +34,7 @@ void judge_circular(uint64_t sample, const float* x, int width, float g, double 
     }
   }
   if (measure_width) J.add_width(best);
+  J.derived_values = true;  // gu is not the GPU's value: none of these is kept to judge again
   J.record(sample, 0, x, width, gu, 1.5, best);
 }
 

@@ -80,13 +80,15 @@ void Judgement::record(uint64_t sample, int component, const float* inputs, int 
     return;
   }
   add_stat(sample, component, inputs, n_inputs, gpu, reference);
+  uint64_t used = 0;
   {
     const float ref = nearest_float(reference);
     if (finite(gpu) && finite(ref) && finite(allowed.first) && finite(allowed.last)) {
       const uint64_t d = ulp_distance(gpu, ref);
       const uint64_t edge = gpu >= ref ? (allowed.last > ref ? ulp_distance(ref, allowed.last) : 0)
                                        : (allowed.first < ref ? ulp_distance(ref, allowed.first) : 0);
-      usage.add_finite(d == 0 ? 0 : edge == 0 ? 1000 : std::min<uint64_t>(1000, (100 * d + edge - 1) / edge));
+      used = d == 0 ? 0 : edge == 0 ? 1000 : std::min<uint64_t>(1000, (100 * d + edge - 1) / edge);
+      usage.add_finite(used);
     }
   }
   bool ok;
@@ -98,7 +100,27 @@ void Judgement::record(uint64_t sample, int component, const float* inputs, int 
     ok = gpu >= allowed.first && gpu <= allowed.last;
     out_by = ok ? 0 : (std::isinf(gpu) ? UINT64_MAX : outside(gpu, allowed));
   }
-  if (ok) return;
+  if (ok) {
+    // Kept only when it enters the list (keep_closest's order: more used first, then earlier).
+    if (used == 0 || derived_values) return;
+    if (closest.size() == kKeepClosest) {
+      const SampleFailure& last = closest.back();
+      if (used < last.used_pct) return;
+      if (used == last.used_pct && !(sample < last.sample || (sample == last.sample && component < last.component)))
+        return;
+    }
+    SampleFailure f;
+    f.sample = sample;
+    f.component = component;
+    f.inputs.assign(inputs, inputs + n_inputs);
+    f.gpu = gpu;
+    f.reference = reference;
+    f.allowed = allowed;
+    f.ulps_from_reference = ulp_distance(gpu, nearest_float(reference));
+    f.used_pct = used;
+    keep_closest(closest, std::move(f));
+    return;
+  }
   ++failed;
   if (out_by == UINT64_MAX) ++failed_nonfinite;
   // A failing function fails on most of its samples: build the record only for one that
@@ -136,6 +158,16 @@ void Judgement::keep(std::vector<SampleFailure>& list, SampleFailure f, bool by_
   if (list.size() > kKeepWorst) list.pop_back();
 }
 
+void Judgement::keep_closest(std::vector<SampleFailure>& list, SampleFailure f) {
+  auto before = [](const SampleFailure& a, const SampleFailure& b) {
+    if (a.used_pct != b.used_pct) return a.used_pct > b.used_pct;
+    return a.sample < b.sample || (a.sample == b.sample && a.component < b.component);
+  };
+  if (list.size() == kKeepClosest && !before(f, list.back())) return;
+  list.insert(std::upper_bound(list.begin(), list.end(), f, before), std::move(f));
+  if (list.size() > kKeepClosest) list.pop_back();
+}
+
 void Judgement::merge(const Judgement& o) {
   stats.merge(o.stats);
   width.merge(o.width);
@@ -147,6 +179,7 @@ void Judgement::merge(const Judgement& o) {
   width_values += o.width_values;
   for (const auto& f : o.worst) keep(worst, f, true);
   for (const auto& f : o.largest) keep(largest, f, false);
+  for (const auto& f : o.closest) keep_closest(closest, f);
   findings.insert(findings.end(), o.findings.begin(), o.findings.end());
 }
 

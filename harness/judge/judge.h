@@ -47,6 +47,7 @@ struct SampleFailure {
   AllowedFloats allowed{};
   uint64_t ulps_from_reference = 0;  // UINT64_MAX when either side is not finite
   uint64_t ulps_outside = 0;         // from the nearest allowed float; UINT64_MAX: non-finite
+  uint64_t used_pct = 0;             // of the allowed set on the value's side (Judgement::usage)
 };
 
 class Judgement {
@@ -105,6 +106,16 @@ class Judgement {
   uint64_t width_values = 0;         // values in the width subsample
   std::vector<SampleFailure> worst;    // failures, the farthest outside first
   std::vector<SampleFailure> largest;  // all values, the farthest from the reference first
+  // The passing values that came closest to the edge of their allowed sets, most of the set
+  // used first. A driver's results file keeps them, and ctest re-judges them after every change
+  // to a judge (tests/test_edges.cpp): a set narrowed below what a conformant driver returned
+  // fails there, on this machine, not later on that driver. 64 per function: the ones that
+  // constrain a narrowing most, at ~20 KB per function of a committed results file.
+  static constexpr size_t kKeepClosest = 64;
+  std::vector<SampleFailure> closest;
+  // Set by a judge that records a value derived from the GPU's (the circular judge's unwrapped
+  // 1.5 + fract difference): such a value cannot be judged again as the GPU's, so none is kept.
+  bool derived_values = false;
   // What a judge that checks named things (a contract row: a struct's fields) found wrong,
   // one line each, by name: the failure message a list of sample numbers cannot be.
   std::vector<std::string> findings;
@@ -113,6 +124,7 @@ class Judgement {
 
  private:
   static void keep(std::vector<SampleFailure>& list, SampleFailure f, bool by_outside);
+  static void keep_closest(std::vector<SampleFailure>& list, SampleFailure f);
   void add_stat(uint64_t sample, int component, const float* inputs, int n_inputs, float gpu,
                 double reference);
 };

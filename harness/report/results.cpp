@@ -48,7 +48,7 @@ nlohmann::json device_json(const DeviceInfo& d) {
 nlohmann::json to_json(const FunctionResult& r, const FunctionUnderTest& f) {
   const Judgement& j = r.judgement;
   const auto names = f.input_names();
-  auto samples_json = [&](const std::vector<SampleFailure>& list) {
+  auto samples_json = [&](const std::vector<SampleFailure>& list, bool with_usage = false) {
   nlohmann::json worst = nlohmann::json::array();
   for (const auto& w : list) {
     nlohmann::json in = nlohmann::json::object();
@@ -61,6 +61,7 @@ nlohmann::json to_json(const FunctionResult& r, const FunctionUnderTest& f) {
                      {"allowed", {hex(w.allowed.first), hex(w.allowed.last)}},
                      {"ulps_from_reference", w.ulps_from_reference},
                      {"ulps_outside", w.ulps_outside}});
+    if (with_usage) worst.back()["used_pct"] = w.used_pct;
   }
   return worst;
   };
@@ -97,6 +98,7 @@ nlohmann::json to_json(const FunctionResult& r, const FunctionUnderTest& f) {
             {"worst", samples_json(r.strict.worst)}}},
           {"worst", samples_json(j.worst)},
           {"largest_errors", samples_json(j.largest)},
+          {"closest_to_edge", samples_json(j.closest, true)},
           {"findings", j.findings},
           {"verdict", to_string(r.verdict)},
           {"error", r.error},
