@@ -3,6 +3,8 @@
 // an sc::Error naming the file and the JSON path of the field, never a silent 0.
 #include <gtest/gtest.h>
 
+#include <algorithm>
+
 #include <fstream>
 
 #include "harness/core/error.h"
@@ -20,7 +22,15 @@ namespace fs = std::filesystem;
 const fs::path kSource = SHADERCONF_SOURCE_DIR;
 
 json golden(const std::string& name) { return json::parse(read_text(kSource / "golden" / name)); }
-json lavapipe() { return golden("results/MESA_LLVMPIPE.json"); }
+// The committed lavapipe results with D_GGX's record first: the cases below edit
+// functions[0] and expect D_GGX's fields (its inputs are NdotH and roughness).
+json lavapipe() {
+  json doc = golden("results/MESA_LLVMPIPE.json");
+  auto& fns = doc["functions"];
+  const auto it = std::find_if(fns.begin(), fns.end(), [](const json& f) { return f.value("id", "") == "D_GGX"; });
+  if (it != fns.end() && it != fns.begin()) std::iter_swap(fns.begin(), it);
+  return doc;
+}
 
 // The message of the sc::Error that validating `doc` throws ("" when it passes).
 std::string error_of(void (*validate)(const json&, const std::string&), const json& doc, const std::string& source) {
@@ -152,8 +162,9 @@ TEST(Schema, AVerdictThatContradictsTheCountsIsAnError) {
 
 TEST(Schema, SelectionIsAnArrayOfUniqueFunctionIds) {
   json doc = lavapipe();
+  const size_t n = doc["selection"]["functions"].size();
   doc["selection"]["functions"].push_back("D_GGX");
-  EXPECT_EQ(results_error(doc), "results.json: selection.functions[37]: \"D_GGX\" is selected twice");
+  EXPECT_EQ(results_error(doc), "results.json: selection.functions[" + std::to_string(n) + "]: \"D_GGX\" is selected twice");
   doc = lavapipe();
   doc["selection"]["functions"][2] = 7;
   EXPECT_EQ(results_error(doc), "results.json: selection.functions[2]: expected a function id, got 7");
@@ -161,7 +172,8 @@ TEST(Schema, SelectionIsAnArrayOfUniqueFunctionIds) {
   doc["selection"]["functions"] = "D_GGX";
   EXPECT_EQ(results_error(doc), "results.json: selection.functions: expected an array, got \"D_GGX\"");
   doc = lavapipe();
-  doc["selection"]["functions"].erase(0);
+  auto& sel = doc["selection"]["functions"];
+  sel.erase(std::find(sel.begin(), sel.end(), json("D_GGX")));
   EXPECT_EQ(results_error(doc), "results.json: functions[0].id: \"D_GGX\" is not in selection.functions");
 }
 

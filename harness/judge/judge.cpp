@@ -100,15 +100,8 @@ void Judgement::record(uint64_t sample, int component, const float* inputs, int 
     ok = gpu >= allowed.first && gpu <= allowed.last;
     out_by = ok ? 0 : (std::isinf(gpu) ? UINT64_MAX : outside(gpu, allowed));
   }
-  if (ok) {
-    // Kept only when it enters the list (keep_closest's order: more used first, then earlier).
-    if (used == 0 || derived_values) return;
-    if (closest.size() == kKeepClosest) {
-      const SampleFailure& last = closest.back();
-      if (used < last.used_pct) return;
-      if (used == last.used_pct && !(sample < last.sample || (sample == last.sample && component < last.component)))
-        return;
-    }
+  // One value as a record, built only for one that enters its list.
+  auto sample_record = [&] {
     SampleFailure f;
     f.sample = sample;
     f.component = component;
@@ -116,33 +109,32 @@ void Judgement::record(uint64_t sample, int component, const float* inputs, int 
     f.gpu = gpu;
     f.reference = reference;
     f.allowed = allowed;
-    f.ulps_from_reference = ulp_distance(gpu, nearest_float(reference));
+    const float ref = nearest_float(reference);
+    f.ulps_from_reference = (finite(gpu) && finite(ref)) ? ulp_distance(gpu, ref) : UINT64_MAX;
+    f.ulps_outside = out_by;
     f.used_pct = used;
-    keep_closest(closest, std::move(f));
+    return f;
+  };
+  const auto after = [&](const SampleFailure& last) {
+    return !(sample < last.sample || (sample == last.sample && component < last.component));
+  };
+  if (ok) {
+    // keep_closest's order: more of the set used first, then earlier.
+    if (used == 0 || derived_values) return;
+    if (closest.size() == kKeepClosest &&
+        (used < closest.back().used_pct || (used == closest.back().used_pct && after(closest.back()))))
+      return;
+    keep_closest(closest, sample_record());
     return;
   }
   ++failed;
   if (out_by == UINT64_MAX) ++failed_nonfinite;
   // A failing function fails on most of its samples: build the record only for one that
   // enters the list (the same order as keep()'s: farther outside first, then earlier).
-  if (worst.size() == kKeepWorst) {
-    const SampleFailure& last = worst.back();
-    if (out_by < last.ulps_outside) return;
-    if (out_by == last.ulps_outside &&
-        !(sample < last.sample || (sample == last.sample && component < last.component)))
-      return;
-  }
-  SampleFailure f;
-  f.sample = sample;
-  f.component = component;
-  f.inputs.assign(inputs, inputs + n_inputs);
-  f.gpu = gpu;
-  f.reference = reference;
-  f.allowed = allowed;
-  const float ref = nearest_float(reference);
-  f.ulps_from_reference = (finite(gpu) && finite(ref)) ? ulp_distance(gpu, ref) : UINT64_MAX;
-  f.ulps_outside = out_by;
-  keep(worst, std::move(f), true);
+  if (worst.size() == kKeepWorst &&
+      (out_by < worst.back().ulps_outside || (out_by == worst.back().ulps_outside && after(worst.back()))))
+    return;
+  keep(worst, sample_record(), true);
 }
 
 void Judgement::keep(std::vector<SampleFailure>& list, SampleFailure f, bool by_outside) {
