@@ -55,14 +55,20 @@ void Judgement::add_stat(uint64_t sample, int component, const float* inputs, in
     d = ulp_distance(gpu, ref);
   stats.add_finite(d);
   if (d == 0 || (largest.size() == kKeepWorst && d <= largest.back().ulps_from_reference)) return;
+  SampleFailure f = sample_of(sample, component, inputs, n_inputs, gpu, reference);
+  f.ulps_from_reference = d;
+  keep(largest, std::move(f), false);
+}
+
+SampleFailure Judgement::sample_of(uint64_t sample, int component, const float* inputs, int n_inputs, float gpu,
+                                   double reference) {
   SampleFailure f;
   f.sample = sample;
   f.component = component;
   f.inputs.assign(inputs, inputs + n_inputs);
   f.gpu = gpu;
   f.reference = reference;
-  f.ulps_from_reference = d;
-  keep(largest, std::move(f), false);
+  return f;
 }
 
 void Judgement::add_width(const AllowedFloats& allowed) {
@@ -102,12 +108,7 @@ void Judgement::record(uint64_t sample, int component, const float* inputs, int 
   }
   // One value as a record, built only for one that enters its list.
   auto sample_record = [&] {
-    SampleFailure f;
-    f.sample = sample;
-    f.component = component;
-    f.inputs.assign(inputs, inputs + n_inputs);
-    f.gpu = gpu;
-    f.reference = reference;
+    SampleFailure f = sample_of(sample, component, inputs, n_inputs, gpu, reference);
     f.allowed = allowed;
     const float ref = nearest_float(reference);
     f.ulps_from_reference = (finite(gpu) && finite(ref)) ? ulp_distance(gpu, ref) : UINT64_MAX;

@@ -125,6 +125,9 @@ class Judgement {
  private:
   static void keep(std::vector<SampleFailure>& list, SampleFailure f, bool by_outside);
   static void keep_closest(std::vector<SampleFailure>& list, SampleFailure f);
+  // A value's record with what every list keeps (sample, inputs, GPU value, reference).
+  static SampleFailure sample_of(uint64_t sample, int component, const float* inputs, int n_inputs, float gpu,
+                                 double reference);
   void add_stat(uint64_t sample, int component, const float* inputs, int n_inputs, float gpu,
                 double reference);
 };
