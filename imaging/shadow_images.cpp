@@ -104,60 +104,6 @@ Rendered shadow_pcf_image(Context& ctx, Compiler& c, int radius) {
   return r;
 }
 
-// The allowed range of sample_shadow_pcss at one pixel, given the ShadowProjData the GPU's
-// prepare_shadow_proj produced there (judged on its own by the shadow tests: its gradients
-// against the analytic slopes, its projection against the Interval port): the GLSL of
-// shadow.glsl step by step on the Interval scalar, with
-//   rotation   (interleaved_gradient_noise(gl_FragCoord.xy) - 0.5) * SHADOW_ROTATION_TURN over
-//              the hull of the noise's allowed arcs (reference/common/noise.h); arcs that wrap the
-//              circle (the noise within rounding of 0 / 1) make the pixel unconstrained;
-//   blockers   reference/common/shadow.h's blocker_search at that rotation: no blocker
-//              possible gives exactly 1; a count that may or may not be 0, unconstrained;
-//   penumbra   clamp((avg - ref_depth) * cascade_pcss_scale, texel, 64 texels) over the
-//              average's allowed range;
-//   the taps   shadow_disk_tap of kPCFSamples with (cos, sin) of the rotation (2^-11 each),
-//              each a hardware PCF lookup (pcf_tap: the corners of its coordinate box, the
-//              subTexelPrecisionBits weights, the float sum), summed in any order and divided
-//              by the tap count (2.5 ULP).
-struct PcssRange {
-  double lo, hi, v;
-  bool unconstrained = false;
-};
-PcssRange pcss_range(const ref::Texture2DArray& map, const GlobalUniformData& g, const ref::ShadowProjInput& proj,
-                     float frag_x, float frag_y, int bits) {
-  static const std::vector<glm::vec2> disk = ref::poisson_disk(ref::kPoissonDisks[1]);  // kPCFSamples
-  const auto arcs = ref::interleaved_gradient_noise_arcs(glm::vec<2, Interval, glm::defaultp>(frag_x, frag_y));
-  double nlo = INFINITY, nhi = -INFINITY;
-  for (const Interval& a : arcs) {
-    const Interval c = a.closed();
-    if (c.nan) return {0, 1, 0.5, true};
-    nlo = std::min(nlo, c.lo);
-    nhi = std::max(nhi, c.hi);
-  }
-  if (nhi - nlo > 0.25) return {0, 1, 0.5, true};  // pieces on both sides of the wrap
-  const Interval noise = Interval::range(nlo, nhi, 0.5 * (nlo + nhi));
-  const Interval rotation = ((noise - Interval(0.5)).closed() * Interval(6.28318453f)).closed();
-  const ref::BlockerRange b = ref::blocker_search(map, g, proj, 0, rotation);
-  if (b.count_hi == 0) return {1, 1, 1};
-  if (b.count_lo == 0) return {0, 1, 0.5, true};
-  const Interval texel(g.shadow_texel_size);
-  const Interval avg = Interval::range(b.avg_lo, b.avg_hi, 0.5 * (b.avg_lo + b.avg_hi));
-  const Interval penumbra = sc::math::clamp(((avg - Interval(proj.ref_depth)).closed() * Interval(g.cascade_pcss_scale[0])).closed(),
-                                  texel, (Interval(64.0) * texel).closed());
-  const int taps = std::clamp(int(g.pcss_pcf_samples), 1, 49);
-  const Interval c = sc::math::cos(rotation), s = sc::math::sin(rotation), scale_y(g.cascade_uv_scale_y[0]);
-  Interval sum(0.0);
-  for (int i = 0; i < taps; ++i) {
-    const Interval px(disk[size_t(i)].x), py(disk[size_t(i)].y);
-    const Interval ox = ((px * c - py * s).closed() * penumbra).closed();
-    const Interval oy = ((px * s + py * c).closed() * penumbra * scale_y).closed();
-    const Interval receiver = (Interval(proj.ref_depth) + Interval(proj.dz_du) * ox + Interval(proj.dz_dv) * oy).closed();
-    sum = sum + ref::pcf_tap(map, Interval(proj.shadow_uv.x) + ox, Interval(proj.shadow_uv.y) + oy, 0, receiver, bits);
-  }
-  const Interval r = (sum / Interval(double(taps))).closed();
-  return {r.lo, r.hi, r.v};
-}
-
 Rendered shadow_pcss_image(Context& ctx, Compiler& c) {
   const scene::LightFrame light;
   GlobalUniformData g = scene::shadow_global(1, light);
@@ -195,15 +141,11 @@ Rendered shadow_pcss_image(Context& ctx, Compiler& c) {
   for (int y = 0; y < kSide; ++y)
     for (int x = 0; x < kSide; ++x) {
       const size_t i = size_t(y) * kSide + size_t(x);
+      // The allowed set given the ShadowProjData the GPU's prepare_shadow_proj produced here
+      // (judged on its own by the shadow tests): reference/common/shadow.h's sample_shadow_pcss.
       const ref::ShadowProjInput in{{proj[4 * i], proj[4 * i + 1]}, depth[i], proj[4 * i + 2], proj[4 * i + 3]};
-      const PcssRange a = pcss_range(map, g, in, float(x) + 0.5f, float(y) + 0.5f, bits);
-      if (a.unconstrained) {
-        r.gpu.push_back(out[i]);
-        r.reference.push_back(a.v);
-        r.ulp_error.push_back(NAN);
-        r.tolerance.push_back(INFINITY);
-        continue;
-      }
+      const Interval a =
+          ref::sample_shadow_pcss(map, g, ref::range_of(in), 0, glm::vec2(float(x) + 0.5f, float(y) + 0.5f), bits);
       add_pixel(r, out[i], a.v, a.lo, a.hi);
     }
   return r;

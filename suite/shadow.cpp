@@ -225,6 +225,9 @@ SC_REGISTER_FUNCTION({
         [](const SceneRun& run) {
           for (const auto& plane : gradient_planes()) keep(run, check_gradients(run.ctx, run.compiler, plane));
           keep(run, check_gradients(run.ctx, run.compiler, steep_plane(), true));
+          const glm::mat4 identity(1.0f), threshold = threshold_light();
+          keep(run, check_gradients(run.ctx, run.compiler, edge_on_plane(), false, &identity));
+          keep(run, check_gradients(run.ctx, run.compiler, threshold_plane(), false, &threshold));
         },
 });
 
@@ -246,38 +249,65 @@ SC_REGISTER_FUNCTION({
               for (uint32_t taps : {32u, 16u})
                 keep(run, check_blockers(run.ctx, run.compiler, kind, cascades, taps, 512,
                                          23 + taps + uint32_t(cascades)));
+          // Tap counts the library clamps to [1, 32]: 1, and 0 and 40 (read as 1 and 32).
+          for (uint32_t taps : {1u, 0u, 40u})
+            keep(run, check_blockers(run.ctx, run.compiler, MapKind::step_edge, 4, taps, 512, 29 + taps));
         },
     .defines = {{"HIMALAYA_STAGE_FREE", "1"}},
 });
 
-// The PCSS pixels whose value is fixed exactly, judged against it; the partial pixels of a
-// penumbra have no single right value (tests/test_shadow.cpp (ShadowMaps) checks how wide they spread).
+// Every pixel of each PCSS scene judged against its allowed set (judge_pcss): the blocker
+// search's allowed counts and average, the penumbra they give, and the filter's taps, per arc
+// of the rotation's noise.
 void pcss_scenes(const SceneRun& run) {
   Report rep;
   rep.judgement.abs_floor = 1;
   uint64_t base = 0;
-  auto exact = [&](const std::vector<float>& img, uint32_t x0, uint32_t x1, float expected) {
-    for (uint32_t y = 0; y < kPcssH; ++y)
-      for (uint32_t x = x0; x < x1; ++x)
-        rep.judge(base + y * kPcssW + x, 0, {float(x), float(y), 0.0f}, img[size_t(y) * kPcssW + x], expected,
-                  expected, expected);
+  auto scene = [&](const std::string& what, const ref::Texture2DArray& map, const GlobalUniformData& g,
+                   const Plane& plane = flat_receiver()) {
+    judge_pcss(run.ctx, render_pcss(run.ctx, run.compiler, map, g, plane), map, g, plane, rep, base, what);
     base += kPcssW * kPcssH;
   };
-  // No texel nearer the light than the receiver: lit everywhere.
-  exact(render_pcss(run.ctx, run.compiler, column_map(0, 0, 0), pcss_global(0.3f, 0)), 0, kPcssW, 1.0f);
-  // A 16-texel strip at depth 0.9, a 2-texel blocker search: every tap at the strip's centre
-  // is a blocker, and the early-out flag makes the result 0.
-  exact(render_pcss(run.ctx, run.compiler, column_map(120, 136, 0.9f),
-                    pcss_global(2.0f / kMapSize, kPcssFlagBlockerEarlyOut)),
-        124, 132, 0.0f);
-  // Step edges at heights whose penumbrae are 0.03, 2.6, 7.7, 38.4 and 154 texels (the first
-  // and the last clamped to 1 and 64): 0 and 1 beyond the clamped penumbra + 1 texel.
-  const GlobalUniformData g = pcss_global(0.3f, 0);
   const double texel = 1.0 / kMapSize;
-  for (double h : {1e-4, 0.01, 0.03, 0.15, 0.6}) {
-    const auto img = render_pcss(run.ctx, run.compiler, column_map(0, 128, float(kReceiver + h)), g);
-    transition(img, std::clamp(h, texel, 64 * texel) / texel, &rep, base);
-    base += kPcssW * kPcssH;
+  // No texel nearer the light than the receiver: lit everywhere.
+  scene("no occluder", column_map(0, 0, 0), pcss_global(0.3f, 0));
+  // A 16-texel strip at depth 0.9 and a 2-texel blocker search: every tap at the strip's
+  // centre is a blocker; with the early-out flag the result there is 0, without it the filter's.
+  const auto strip = column_map(120, 136, 0.9f);
+  scene("a 16-texel strip, early-out flag", strip, pcss_global(float(2 * texel), kPcssFlagBlockerEarlyOut));
+  scene("a 16-texel strip", strip, pcss_global(float(2 * texel), 0));
+  // Step edges at heights whose penumbrae are 0.03, 2.6, 7.7, 38.4 and 154 texels (the first
+  // and the last clamped to 1 and 64).
+  for (double h : {1e-4, 0.01, 0.03, 0.15, 0.6})
+    scene("a step edge " + std::to_string(h) + " above the receiver", column_map(0, 128, float(kReceiver + h)),
+          pcss_global(0.3f, 0));
+  // A one-texel blocker search near a step edge: pixels that find no blocker (lit, although the
+  // filter's footprint would reach the occluder) and pixels that find exactly one.
+  scene("a step edge, a one-texel search", column_map(0, 128, float(kReceiver + 0.01)), pcss_global(float(texel), 0));
+  // The receiver plane: a tilted receiver over its own plane +- 2^-12, a 4-texel search, a
+  // penumbra scale of 256 (11 to 20 texels) and an elliptic disk (v scaled by 0.75): each
+  // tap's comparison follows the plane's gradient at the tap, and a wrong plane term (2 x
+  // 2^-9 x 20 / 256 = 3e-4 > 2^-12 at the rim) flips the outer taps.
+  {
+    GlobalUniformData g = pcss_global(float(4 * texel), 0);
+    g.cascade_pcss_scale[0] = 256.0f;
+    g.cascade_uv_scale_y[0] = 0.75f;
+    scene("a tilted receiver over its own plane", tilted_self_map(91), g, tilted_receiver());
+  }
+  // Tap counts the library clamps (blocker taps to [1, 32], filter taps to [1, 49]), with and
+  // without the early-out, on a step edge with a 4-texel search.
+  const auto edge = column_map(0, 128, float(kReceiver + 0.03));
+  struct Taps {
+    uint32_t blocker, filter, flags;
+  };
+  for (const Taps t : {Taps{1, 1, kPcssFlagBlockerEarlyOut}, Taps{40, 60, kPcssFlagBlockerEarlyOut}, Taps{0, 0, 0},
+                       Taps{32, 49, kPcssFlagBlockerEarlyOut}}) {
+    GlobalUniformData g = pcss_global(float(4 * texel), t.flags);
+    g.pcss_blocker_samples = t.blocker;
+    g.pcss_pcf_samples = t.filter;
+    scene("a step edge (" + std::to_string(t.blocker) + " blocker taps, " + std::to_string(t.filter) +
+              " filter taps)",
+          edge, g);
   }
   run.into.merge(rep.judgement);
 }
@@ -289,9 +319,11 @@ SC_REGISTER_FUNCTION({
     .params = {{"float", "pixel_x"}, {"float", "pixel_y"}, {"float", "penumbra_texels"}},
     .result = "float",
     .includes = shadow_includes(),
-    .domain_note = "fragment stage, 256 x 32 pixels of a flat receiver under column maps (identity light frame): "
-                   "the pixels with an exact value (no blocker: 1; all blockers with the early-out flag: 0; beyond "
-                   "the clamped penumbra + 1 texel of a step edge: 0 or 1)",
+    .domain_note = "fragment stage, 256 x 32 pixels of 14 scenes (identity light frame): a flat receiver under "
+                   "no occluder, a strip (with and without the early-out flag), step edges at six heights (one with "
+                   "a one-texel search) and at clamped tap counts (1/1, 40/60, 0/0, 32/49); a tilted receiver over "
+                   "its own plane +- 2^-12 (penumbra scale 256, v scale 0.75); every pixel against the set its "
+                   "blocker search, penumbra and filter allow",
     .scene = pcss_scenes,
 });
 

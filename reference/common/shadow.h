@@ -15,6 +15,7 @@
 #include <vector>
 
 #include "reference/common/bindings.h"
+#include "reference/common/noise.h"
 #include "reference/numerics/interval.h"
 #include "reference/numerics/math.h"
 #include "reference/texture/sampling.h"
@@ -243,13 +244,42 @@ inline std::vector<double> footprint_candidates(double lo, double hi, int size) 
 inline SampleRange shadow_linear_box(const Texture2DArray& tex, const Interval& s_in, const Interval& t_in, int layer,
                                      const Interval& ref_in, int sub_texel_bits) {
   const Interval s = s_in.closed(), t = t_in.closed(), ref = ref_in.closed();
+  // Every texel any footprint in the box can touch (texels floor(u - 0.5) and the next, u =
+  // s * width, over the box): when all of them pass at the lowest reference, or all fail at
+  // the highest, the result is exactly 1 or 0 whatever the weights (a weighted average with
+  // weights summing to 1). Most taps of a shadow map lie in such a region; the exact search
+  // below is for the others.
+  {
+    const int i0 = int(std::floor(s.lo * tex.width - 0.5)), i1 = int(std::floor(s.hi * tex.width - 0.5)) + 1;
+    const int j0 = int(std::floor(t.lo * tex.height - 0.5)), j1 = int(std::floor(t.hi * tex.height - 0.5)) + 1;
+    bool all_pass = true, all_fail = true;
+    for (int j = j0; j <= j1 && (all_pass || all_fail); ++j)
+      for (int i = i0; i <= i1 && (all_pass || all_fail); ++i) {
+        const float texel = tex.fetch(i, j, layer, Address::clamp_to_edge);
+        all_pass = all_pass && compare(Compare::greater_or_equal, float(ref.lo), texel) == 1;
+        all_fail = all_fail && compare(Compare::greater_or_equal, float(ref.hi), texel) == 0;
+      }
+    if (all_pass || all_fail) {
+      const double v = all_pass ? 1 : 0;
+      return {v, v, v};
+    }
+    // A box wider than 3 x 3 texels over texels that differ: its footprints reach both a passing
+    // and a failing texel, and the search below (quadratic in the texel lines the box crosses)
+    // would only confirm [0, 1].
+    if ((i1 - i0) * (j1 - j0) > 9)
+      return {0, 1,
+              shadow_linear_exact(tex, s.v, t.v, float(layer), float(ref.v), Compare::greater_or_equal,
+                                  Address::clamp_to_edge)};
+  }
   SampleRange r{INFINITY, -INFINITY};
+  const bool one_ref = float(ref.lo) == float(ref.hi);
   for (double s0 : footprint_candidates(s.lo, s.hi, tex.width))
     for (double t0 : footprint_candidates(t.lo, t.hi, tex.height)) {
       const auto lo = shadow_linear(tex, s0, t0, float(layer), float(ref.lo), Compare::greater_or_equal,
                                     Address::clamp_to_edge, sub_texel_bits);
-      const auto hi = shadow_linear(tex, s0, t0, float(layer), float(ref.hi), Compare::greater_or_equal,
-                                    Address::clamp_to_edge, sub_texel_bits);
+      const auto hi = one_ref ? lo
+                              : shadow_linear(tex, s0, t0, float(layer), float(ref.hi), Compare::greater_or_equal,
+                                              Address::clamp_to_edge, sub_texel_bits);
       r.lo = std::min(r.lo, lo.lo);
       r.hi = std::max(r.hi, hi.hi);
     }
@@ -269,9 +299,10 @@ inline Interval pcf_tap(const Texture2DArray& tex, const Interval& s, const Inte
 
 // sample_shadow_pcf(world_pos, world_normal, cascade): radius 0 is one lookup; radius r a
 // (2r + 1)^2 grid of lookups one texel apart, summed and divided by the tap count.
-inline Interval sample_shadow_pcf(const Texture2DArray& tex, const GlobalUniformData& g, const glm::vec3& world_pos,
-                                  const glm::vec3& world_normal, int cascade, int sub_texel_bits) {
-  const IVec3 p = shadow_project(g, point(world_pos), point(world_normal), cascade);
+// The world position may be a computed one (a set); the normal is exact.
+inline Interval sample_shadow_pcf(const Texture2DArray& tex, const GlobalUniformData& g, const IVec3& world_pos,
+                                  const IVec3& world_normal, int cascade, int sub_texel_bits) {
+  const IVec3 p = shadow_project(g, world_pos, world_normal, cascade);
   const int r = int(g.shadow_pcf_radius);
   if (r <= 0) return pcf_tap(tex, p[0], p[1], cascade, p[2], sub_texel_bits);
   const Interval texel(g.shadow_texel_size);
@@ -282,6 +313,10 @@ inline Interval sample_shadow_pcf(const Texture2DArray& tex, const GlobalUniform
                           sub_texel_bits);
   const double side = 2 * r + 1;
   return (sum / Interval(side * side)).closed();
+}
+inline Interval sample_shadow_pcf(const Texture2DArray& tex, const GlobalUniformData& g, const glm::vec3& world_pos,
+                                  const glm::vec3& world_normal, int cascade, int sub_texel_bits) {
+  return sample_shadow_pcf(tex, g, point(world_pos), point(world_normal), cascade, sub_texel_bits);
 }
 
 // ---- blocker_search -------------------------------------------------------------------------
@@ -302,6 +337,15 @@ struct ShadowProjInput {  // ShadowProjData as the test passes it in (exact floa
   glm::vec2 shadow_uv;
   float ref_depth, dz_du, dz_dv;
 };
+// ShadowProjData as a set of allowed values: what prepare_shadow_proj may have returned for a
+// computed position (each field closed, a float range).
+struct ShadowProjRange {
+  Interval u, v, ref_depth, dz_du, dz_dv;
+};
+inline ShadowProjRange range_of(const ShadowProjInput& p) {
+  return {Interval(p.shadow_uv.x), Interval(p.shadow_uv.y), Interval(p.ref_depth), Interval(p.dz_du),
+          Interval(p.dz_dv)};
+}
 
 struct BlockerRange {
   double count_lo = 0, count_hi = 0;  // num_blockers: an exact small integer in float
@@ -318,7 +362,7 @@ struct BlockerRange {
 // set of blockers is not known it is bounded by the smallest and largest depth any possible
 // blocker has.
 // The rotation may be an Interval itself (sample_shadow_pcss's, from the noise's allowed arcs).
-inline BlockerRange blocker_search(const Texture2DArray& tex, const GlobalUniformData& g, const ShadowProjInput& proj,
+inline BlockerRange blocker_search(const Texture2DArray& tex, const GlobalUniformData& g, const ShadowProjRange& proj,
                                    int cascade, const Interval& rotation) {
   static const std::vector<glm::vec2> disk = poisson_disk(kPoissonDisks[0]);
   const int taps = std::clamp(int(g.pcss_blocker_samples), 1, 32);
@@ -330,10 +374,8 @@ inline BlockerRange blocker_search(const Texture2DArray& tex, const GlobalUnifor
   for (int i = 0; i < taps; ++i) {
     const Interval px(disk[size_t(i)].x), py(disk[size_t(i)].y);
     const Interval ox = (px * c - py * s) * radius, oy = (px * s + py * c) * radius * scale_y;
-    const Interval receiver =
-        (Interval(proj.ref_depth) + Interval(proj.dz_du) * ox + Interval(proj.dz_dv) * oy).closed();
-    const auto stored =
-        nearest_candidates(tex, Interval(proj.shadow_uv.x) + ox, Interval(proj.shadow_uv.y) + oy, cascade);
+    const Interval receiver = (proj.ref_depth + proj.dz_du * ox + proj.dz_dv * oy).closed();
+    const auto stored = nearest_candidates(tex, proj.u + ox, proj.v + oy, cascade);
     bool can_block = false, can_miss = false;
     for (float d : stored) {
       if (d > receiver.lo) {
@@ -373,7 +415,7 @@ inline BlockerRange blocker_search(const Texture2DArray& tex, const GlobalUnifor
 
 inline BlockerRange blocker_search(const Texture2DArray& tex, const GlobalUniformData& g, const ShadowProjInput& proj,
                                    int cascade, float rotation) {
-  return blocker_search(tex, g, proj, cascade, Interval(rotation));
+  return blocker_search(tex, g, range_of(proj), cascade, Interval(rotation));
 }
 
 // ---- prepare_shadow_proj's receiver-plane solve ------------------------------------------------
@@ -396,14 +438,137 @@ inline GradientRange receiver_plane_gradient(const GlobalUniformData& g, const I
   const double a_lo = det.lo > 0 ? det.lo : det.hi < 0 ? -det.hi : 0.0;
   const double a_hi = std::max(std::fabs(det.lo), std::fabs(det.hi));
   const Interval lim(0.01f);
-  if (a_hi <= 1e-12) {
+  // The GLSL's literal 1e-12 is a float: the threshold is that float, not the double 1e-12
+  // (about 40 floats lie between them).
+  constexpr double kEdgeOn = double(1e-12f);
+  if (a_hi <= kEdgeOn) {
     r.zero = true;
     r.du = r.dv = Interval(0.0);
     return r;
   }
-  if (a_lo <= 1e-12) r.det_ambiguous = true;
+  if (a_lo <= kEdgeOn) r.det_ambiguous = true;
   r.du = sc::math::clamp((dy[1] * dx[2] - dx[1] * dy[2]).closed() / det, -lim, lim);
   r.dv = sc::math::clamp((dx[0] * dy[2] - dy[0] * dx[2]).closed() / det, -lim, lim);
+  return r;
+}
+
+
+// ---- sample_shadow_pcss, blend_cascade_shadow ---------------------------------------------------
+
+inline constexpr float SHADOW_ROTATION_TURN = 6.28318453f;  // shadow.glsl's constants, as floats
+inline constexpr float SHADOW_MAX_PENUMBRA_TEXELS = 64.0f;
+inline constexpr uint32_t PCSS_FLAG_BLOCKER_EARLY_OUT = 1u << 0;
+
+// The union of two allowed sets (a hull: a float range).
+inline Interval unite(const Interval& a, const Interval& b) {
+  const Interval x = a.closed(), y = b.closed();
+  Interval r = Interval::range(std::min(x.lo, y.lo), std::max(x.hi, y.hi), x.v);
+  r.nan = x.nan || y.nan;
+  return r;
+}
+
+// prepare_shadow_proj at a computed world position whose screen derivatives are allowed to be
+// dx_world, dy_world: the projection and the receiver-plane gradient, the gradient's set
+// joined with 0 where the determinant may fall on either side of the edge-on threshold.
+inline ShadowProjRange prepare_shadow_proj(const GlobalUniformData& g, const IVec3& world_pos, const IVec3& world_normal,
+                                           const IVec3& dx_world, const IVec3& dy_world, int cascade) {
+  const IVec3 p = shadow_project(g, world_pos, world_normal, cascade);
+  const GradientRange grad = receiver_plane_gradient(g, dx_world, dy_world, cascade);
+  ShadowProjRange r{p[0].closed(), p[1].closed(), p[2].closed(), grad.du.closed(), grad.dv.closed()};
+  if (grad.det_ambiguous) {
+    r.dz_du = unite(r.dz_du, Interval(0.0));
+    r.dz_dv = unite(r.dz_dv, Interval(0.0));
+  }
+  return r;
+}
+
+// sample_shadow_pcss's rotation at a pixel centre: (interleaved_gradient_noise(frag) - 0.5) *
+// SHADOW_ROTATION_TURN, one allowed set per arc of the noise (noise.h keeps an input whose
+// noise may wrap past 1 as two narrow arcs, not the whole turn).
+inline std::vector<Interval> pcss_rotations(const glm::vec2& frag) {
+  std::vector<Interval> r;
+  for (const Interval& arc : interleaved_gradient_noise_arcs(glm::vec<2, Interval, glm::defaultp>(frag.x, frag.y)))
+    r.push_back(((arc - Interval(0.5)) * Interval(SHADOW_ROTATION_TURN)).closed());
+  return r;
+}
+
+// sample_shadow_pcss(proj, cascade) for a rotation in `rotation`, as its allowed set:
+// - the blocker search's allowed counts and average (blocker_search above);
+// - no blocker possible: exactly 1; the early-out (flag set, every tap a blocker): exactly 0;
+// - otherwise the penumbra (avg - ref_depth) * cascade_pcss_scale, clamped to [1, 64] texels
+//   (an exact clamp; 64 * texel is a rounded product), and pcss_pcf_samples taps of
+//   kPCFSamples rotated by the same angle and scaled by that penumbra, each a hardware PCF
+//   lookup against the receiver plane at the tap (pcf_tap), summed and divided by the tap
+//   count (an exact small integer: 2.5 ULP).
+// The penumbra, the rotation and the plane enter every tap as their whole allowed sets, taken
+// independently per tap: a superset of what one evaluation can return, never narrower. Where
+// the search's outcome is not known, the union of every outcome's set.
+inline Interval sample_shadow_pcss(const Texture2DArray& tex, const GlobalUniformData& g, const ShadowProjRange& proj,
+                                   int cascade, const Interval& rotation, int sub_texel_bits) {
+  static const std::vector<glm::vec2> disk = poisson_disk(kPoissonDisks[1]);
+  const BlockerRange b = blocker_search(tex, g, proj, cascade, rotation);
+  if (b.count_hi == 0) return Interval(1.0);
+  bool any = false;
+  Interval out(0.0);
+  auto add = [&](const Interval& x) {
+    out = any ? unite(out, x) : x.closed();
+    any = true;
+  };
+  if (b.count_lo == 0) add(Interval(1.0));
+  const double blocker_taps = std::clamp(int(g.pcss_blocker_samples), 1, 32);
+  const bool early_out = (g.pcss_flags & PCSS_FLAG_BLOCKER_EARLY_OUT) != 0;
+  if (early_out && b.count_hi >= blocker_taps) add(Interval(0.0));
+  // The filter runs for a count of at least 1 that does not take the early-out.
+  if (!(early_out && std::max(1.0, b.count_lo) >= blocker_taps)) {
+    const Interval texel(g.shadow_texel_size);
+    const Interval avg = Interval::range(b.avg_lo, b.avg_hi, 0.5 * (b.avg_lo + b.avg_hi));
+    const Interval penumbra = sc::math::clamp(((avg - proj.ref_depth) * Interval(g.cascade_pcss_scale[cascade])).closed(),
+                                              texel, (Interval(SHADOW_MAX_PENUMBRA_TEXELS) * texel).closed());
+    const int taps = std::clamp(int(g.pcss_pcf_samples), 1, 49);
+    const Interval c = sc::math::cos(rotation), s = sc::math::sin(rotation);
+    const Interval scale_y(g.cascade_uv_scale_y[cascade]);
+    Interval sum(0.0);
+    for (int i = 0; i < taps; ++i) {
+      const Interval px(disk[size_t(i)].x), py(disk[size_t(i)].y);
+      const Interval ox = ((px * c - py * s).closed() * penumbra).closed();
+      const Interval oy = ((px * s + py * c).closed() * penumbra * scale_y).closed();
+      const Interval receiver = (proj.ref_depth + proj.dz_du * ox + proj.dz_dv * oy).closed();
+      sum = sum + pcf_tap(tex, proj.u + ox, proj.v + oy, cascade, receiver, sub_texel_bits);
+    }
+    add(sum / Interval(double(taps)));
+  }
+  return out;
+}
+
+// sample_shadow_pcss at the pixel centre `frag` (gl_FragCoord.xy): the union over the
+// rotation's arcs.
+inline Interval sample_shadow_pcss(const Texture2DArray& tex, const GlobalUniformData& g, const ShadowProjRange& proj,
+                                   int cascade, const glm::vec2& frag, int sub_texel_bits) {
+  const auto rotations = pcss_rotations(frag);
+  Interval out = sample_shadow_pcss(tex, g, proj, cascade, rotations[0], sub_texel_bits);
+  for (size_t i = 1; i < rotations.size(); ++i)
+    out = unite(out, sample_shadow_pcss(tex, g, proj, cascade, rotations[i], sub_texel_bits));
+  return out;
+}
+
+// blend_cascade_shadow(world_pos, world_normal, view_depth) given the allowed set of the
+// shadow (PCF or PCSS, per the UBO's mode) in each cascade at this pixel: select_cascade's
+// cascade (exact comparisons) and blend factor, the distance fade; exactly 1 once the fade may
+// reach 1; the cross-fade with the next cascade wherever the blend factor may be > 0 (joined
+// with the cascade's own shadow where it may also be 0); then mix(shadow, 1, fade).
+inline Interval blend_cascade_shadow(const GlobalUniformData& g, float view_depth, const Interval shadow_of[4]) {
+  const vec2<Interval> sel = select_cascade(Interval(view_depth), g);
+  const int cascade = int(sel.x.v);
+  const Interval blend = sel.y.closed();
+  const int count = std::clamp(int(g.shadow_cascade_count), 1, int(MAX_SHADOW_CASCADES));
+  const int next = std::min(cascade + 1, count - 1);
+  const Interval fade = shadow_distance_fade(Interval(view_depth), g).closed();
+  if (fade.lo >= 1) return Interval(1.0);
+  Interval shadow = shadow_of[cascade];
+  if (blend.lo > 0) shadow = sc::math::mix(shadow_of[cascade], shadow_of[next], blend).closed();
+  else if (blend.hi > 0) shadow = unite(shadow, sc::math::mix(shadow_of[cascade], shadow_of[next], blend));
+  Interval r = sc::math::mix(shadow, Interval(1.0), fade).closed();
+  if (fade.hi >= 1) r = unite(r, Interval(1.0));
   return r;
 }
 

@@ -3,6 +3,7 @@
 #include "harness/core/warnings.h"
 
 #include <algorithm>
+#include <array>
 #include <cmath>
 #include <cstring>
 #include <sstream>
@@ -256,9 +257,51 @@ constexpr uint32_t kGradW = 64, kGradH = 16, kCascadeColumns = 16;
 // quad, so those quads span two cascades.
 int cascade_of_column(uint32_t x) { return std::min(int((x + 1) / kCascadeColumns), 3); }
 
-Report check_gradients(Context& ctx, Compiler& c, const Plane& plane, bool expect_clamped) {
+const char* const kPlaneGlsl =
+    "layout(push_constant) uniform PlaneData { vec4 origin, ax, ay, normal; } plane;\n"
+    "vec3 plane_world() { return plane.origin.xyz + gl_FragCoord.x * plane.ax.xyz + gl_FragCoord.y * plane.ay.xyz; }\n";
+
+PlanePush push_of(const Plane& p) {
+  return {glm::vec4(p.origin, 0), glm::vec4(p.ax, 0), glm::vec4(p.ay, 0), glm::vec4(p.normal, 0)};
+}
+
+ref::IVec3 plane_world(const Plane& p, uint32_t x, uint32_t y) {
+  // A zero term (an origin or step component of 0, whose product is exactly 0) adds nothing
+  // and rounds nothing in any order, so it is left out of the segment: a component with one
+  // nonzero term is then exact when representable, and an edge-on plane's footprint exactly 0.
+  ref::IVec3 w;
+  for (int i = 0; i < 3; ++i) {
+    Interval sum(0.0);
+    bool any = false;
+    auto add = [&](const Interval& t) {
+      sum = any ? sum + t : t;
+      any = true;
+    };
+    if (p.origin[i] != 0) add(Interval(p.origin[i]));
+    if (p.ax[i] != 0) add(Interval(x + 0.5) * Interval(p.ax[i]));
+    if (p.ay[i] != 0) add(Interval(y + 0.5) * Interval(p.ay[i]));
+    w[i] = sum.closed();
+  }
+  return w;
+}
+
+void plane_derivatives(const Plane& p, uint32_t x, uint32_t y, ref::IVec3& dxw, ref::IVec3& dyw) {
+  // Each a correctly rounded subtraction of two rounded positions (precision.md); coarse
+  // derivatives may use either row (column) of the quad, so the union over both.
+  const uint32_t x0 = x & ~1u, y0 = y & ~1u;
+  const ref::IVec3 w00 = plane_world(p, x0, y0), w10 = plane_world(p, x0 + 1, y0), w01 = plane_world(p, x0, y0 + 1),
+                   w11 = plane_world(p, x0 + 1, y0 + 1);
+  for (int i = 0; i < 3; ++i) {
+    dxw[i] = ref::unite(w10[i] - w00[i], w11[i] - w01[i]);
+    dyw[i] = ref::unite(w01[i] - w00[i], w11[i] - w10[i]);
+  }
+}
+
+Report check_gradients(Context& ctx, Compiler& c, const Plane& plane, bool expect_clamped, const glm::mat4* light_matrix) {
   const LightFrame light;
-  const GlobalUniformData g = shadow_global(4, light);
+  GlobalUniformData g = shadow_global(4, light);
+  if (light_matrix)
+    for (int i = 0; i < 4; ++i) g.cascade_view_proj[i] = *light_matrix;
   const auto map = make_map(MapKind::random_field, 4, 1);
   ShadowMapGpu scene(ctx, map, g);
   // The plane comes in push constants, not a storage buffer: lavapipe's helper invocations
@@ -267,13 +310,10 @@ Report check_gradients(Context& ctx, Compiler& c, const Plane& plane, bool expec
   // rectangle in two, derivatives of positions read from a buffer are garbage (measured: dFdy
   // of a plane off by 0.6 world units in the quads on the diagonal). The renderer's positions
   // are interpolated inputs, which helpers do have.
-  struct PlanePush {
-    glm::vec4 origin, ax, ay, normal;
-  } push{glm::vec4(plane.origin, 0), glm::vec4(plane.ax, 0), glm::vec4(plane.ay, 0), glm::vec4(plane.normal, 0)};
+  const PlanePush push = push_of(plane);
   const std::string src = fragment_source(
-      "layout(push_constant) uniform PlaneData { vec4 origin, ax, ay, normal; } plane;\n"
-      "layout(location = 0) out vec4 o; layout(location = 1) out float depth;",
-      "  vec3 wp = plane.origin.xyz + gl_FragCoord.x * plane.ax.xyz + gl_FragCoord.y * plane.ay.xyz;\n"
+      std::string(kPlaneGlsl) + "layout(location = 0) out vec4 o; layout(location = 1) out float depth;",
+      "  vec3 wp = plane_world();\n"
       "  int cascade = min((int(gl_FragCoord.x) + 1) / " + std::to_string(kCascadeColumns) + ", 3);\n"
       "  ShadowProjData p = prepare_shadow_proj(wp, plane.normal.xyz, cascade);\n"
       "  o = vec4(p.shadow_uv, p.dz_du, p.dz_dv); depth = p.ref_depth;");
@@ -283,35 +323,18 @@ Report check_gradients(Context& ctx, Compiler& c, const Plane& plane, bool expec
                    uint32_t(sizeof push));
   k.run(push_bytes(push));
   const auto o = k.target(0), depth = k.target(1);
-  // The world position of pixel (x, y) as the shader computes it: a polynomial segment of the
-  // Interval scalar (any order, each + and * correctly rounded).
-  auto world = [&](uint32_t x, uint32_t y) {
-    ref::IVec3 w;
-    for (int i = 0; i < 3; ++i)
-      w[i] = (Interval(plane.origin[i]) + Interval(x + 0.5) * Interval(plane.ax[i]) + Interval(y + 0.5) * Interval(plane.ay[i]))
-                 .closed();
-    return w;
-  };
-  auto unite = [](const Interval& a, const Interval& b) {
-    return Interval::range(std::min(a.lo, b.lo), std::max(a.hi, b.hi), a.v);
-  };
+  auto world = [&](uint32_t x, uint32_t y) { return plane_world(plane, x, y); };
   Report rep;
   for (uint32_t y = 0; y < kGradH; ++y)
     for (uint32_t x = 0; x < kGradW; ++x) {
-      // dFdx / dFdy: the difference of the quad's two columns (rows), each a correctly rounded
-      // subtraction of two rounded positions (precision.md); coarse derivatives may use either
-      // row (column) of the quad, so the allowed derivative is the union over both.
-      const uint32_t x0 = x & ~1u, y0 = y & ~1u;
+      const uint32_t x0 = x & ~1u;
       ref::IVec3 dxw, dyw;
-      for (int i = 0; i < 3; ++i) {
-        dxw[i] = unite((world(x0 + 1, y0)[i] - world(x0, y0)[i]).closed(),
-                       (world(x0 + 1, y0 + 1)[i] - world(x0, y0 + 1)[i]).closed());
-        dyw[i] = unite((world(x0, y0 + 1)[i] - world(x0, y0)[i]).closed(),
-                       (world(x0 + 1, y0 + 1)[i] - world(x0 + 1, y0)[i]).closed());
-      }
+      plane_derivatives(plane, x, y, dxw, dyw);
       const int cascade = cascade_of_column(x);
       const auto grad = ref::receiver_plane_gradient(g, dxw, dyw, cascade);
-      const glm::dvec2 exact = analytic_gradient(g.cascade_view_proj[cascade], plane.ax, plane.ay);
+      // An edge-on plane (no footprint) has no slope to solve for: the function's is exactly 0.
+      const glm::dvec2 exact =
+          grad.zero ? glm::dvec2(0.0) : analytic_gradient(g.cascade_view_proj[cascade], plane.ax, plane.ay);
       const glm::dvec2 exact_clamped = glm::clamp(exact, glm::dvec2(-double(0.01f)), glm::dvec2(double(0.01f)));
       const float* px = &o[(size_t(y) * kGradW + x) * 4];
       const bool spans = cascade_of_column(x0) != cascade_of_column(x0 + 1);
@@ -378,6 +401,25 @@ std::vector<Plane> gradient_planes() {
        v(glm::normalize(-l.f + l.r * 0.1)), "gentle skewed"},
   };
 }
+Plane edge_on_plane() {
+  // Identity frame: u = x * 0.5 + 0.5, v = y * 0.5 + 0.5, depth = z. Screen x moves the
+  // position along z alone (the light's direction), screen y along y: dFdx's projection has
+  // no u or v part, so the determinant is exactly 0.
+  return {glm::vec3(0.25f, -0.5f, 0.4f), glm::vec3(0.0f, 0.0f, 0x1p-9f), glm::vec3(0.0f, 0x1p-7f, 0.0f),
+          glm::vec3(0.0f, 0.0f, 1.0f), "edge-on"};
+}
+glm::mat4 threshold_light() {
+  glm::mat4 m(1.0f);
+  m[1][1] = kThresholdDet * 0x1p22f;  // v = y * k * 0.5 + 0.5
+  return m;
+}
+Plane threshold_plane() {
+  // dFdx = (2^-10, 0, 2^-20), dFdy = (0, 2^-10, 0), exact (positions are small multiples of
+  // powers of two); projected: dx = (2^-11, 0, 2^-20), dy = (0, k 2^-11, 0), det = k 2^-22 =
+  // kThresholdDet, and dz_du = 2^-20 / 2^-11 = 2^-9.
+  return {glm::vec3(0.0f, 0.0f, 0.4f), glm::vec3(0x1p-10f, 0.0f, 0x1p-20f), glm::vec3(0.0f, 0x1p-10f, 0.0f),
+          glm::vec3(0.0f, 0.0f, 1.0f), "just above the edge-on threshold"};
+}
 Plane steep_plane() {
   const LightFrame l;
   return {glm::vec3(l.centre), glm::vec3(l.r * 0.05 - l.f * 0.05), glm::vec3(l.u * 0.05 + l.f * 0.05),
@@ -401,6 +443,13 @@ Report check_blockers(Context& ctx, Compiler& c, MapKind kind, int cascades, uin
     proj[i] = {{rng.in(0.05f, 0.95f), rng.in(0.05f, 0.95f)},
                kind == MapKind::occluder ? rng.in(0.39f, 0.7f) : rng.in(0.2f, 0.8f), rng.in(-0.01f, 0.01f),
                rng.in(-0.01f, 0.01f)};
+    // One receiver in eight on the step edge is flat at exactly one of its two depths: a texel
+    // at the receiver's own depth is not a blocker (the comparison is strict), which only an
+    // equal depth can show.
+    if (kind == MapKind::step_edge && i % 8 == 7) {
+      proj[i].ref_depth = (i / 8) % 2 ? 0.7f : 0.3f;
+      proj[i].dz_du = proj[i].dz_dv = 0.0f;
+    }
     // Rotations inside [-pi, pi], where cos and sin are bounded (precision.md).
     rot[i] = rng.in(-3.1415925f, 3.1415925f);
     rec.insert(rec.end(), {proj[i].shadow_uv.x, proj[i].shadow_uv.y, proj[i].ref_depth, proj[i].dz_du, proj[i].dz_dv,
@@ -470,20 +519,75 @@ ref::Texture2DArray column_map(int x0, int x1, float occluder) {
   return t;
 }
 
-std::vector<float> render_pcss(Context& ctx, Compiler& c, const ref::Texture2DArray& map, const GlobalUniformData& g) {
+// Pixel x at u = (x + 0.5) / 256 (the texel's centre) through the identity frame.
+Plane flat_receiver() {
+  return {glm::vec3(-1.0f, -1.0f, kReceiver), glm::vec3(2.0f / kPcssW, 0.0f, 0.0f), glm::vec3(0.0f, 2.0f / kMapSize, 0.0f),
+          glm::vec3(0.0f, 0.0f, 1.0f), "flat"};
+}
+
+// depth = 0.5 + 2^-16 x - 2^-17 y (pixel centres), over map rows 112-143: d depth / du =
+// 256 * 2^-16 = 2^-8, d depth / dv = -2^-9. Every position and step is exact in float.
+constexpr float kTiltU = 0x1p-16f, kTiltV = -0x1p-17f, kTiltDepth = 0.5f, kSelfOffset = 0x1p-12f;
+Plane tilted_receiver() {
+  return {glm::vec3(-1.0f, -0.125f, kTiltDepth), glm::vec3(2.0f / kPcssW, 0.0f, kTiltU),
+          glm::vec3(0.0f, 2.0f / kMapSize, kTiltV), glm::vec3(0.0f, 0.0f, 1.0f), "tilted"};
+}
+ref::Texture2DArray tilted_self_map(uint32_t seed) {
+  ref::Texture2DArray t{kMapSize, kMapSize, 1, std::vector<float>(size_t(kMapSize) * kMapSize)};
+  Lcg rng{seed};
+  // Texel (i, j) is the receiver's plane at its centre, whose pixel centre is (i + 0.5,
+  // j - 112 + 0.5), plus or minus 2^-12 (exact: multiples of 2^-18 near 0.5).
+  for (int j = 0; j < kMapSize; ++j)
+    for (int i = 0; i < kMapSize; ++i)
+      t.texels[size_t(j) * kMapSize + size_t(i)] = kTiltDepth + float(i + 0.5) * kTiltU + float(j - 112 + 0.5) * kTiltV +
+                                                   (rng.unit() < 0.5f ? kSelfOffset : -kSelfOffset);
+  return t;
+}
+
+std::vector<float> render_pcss(Context& ctx, Compiler& c, const ref::Texture2DArray& map, const GlobalUniformData& g,
+                               const Plane& plane) {
   ShadowMapGpu scene(ctx, map, g);
-  const std::string src = fragment_source(
-      "layout(location = 0) out float o;",
-      "  vec3 wp = vec3(gl_FragCoord.x * (2.0 / " + std::to_string(kPcssW) + ".0) - 1.0, gl_FragCoord.y * (2.0 / " +
-          std::to_string(kMapSize) + ".0) - 1.0, " + std::to_string(kReceiver) + ");\n"
-          "  ShadowProjData proj = prepare_shadow_proj(wp, vec3(0.0, 0.0, 1.0), 0);\n"
-          "  o = sample_shadow_pcss(proj, 0);");
+  const PlanePush push = push_of(plane);
+  const std::string src = fragment_source(std::string(kPlaneGlsl) + "layout(location = 0) out float o;",
+                                          "  ShadowProjData proj = prepare_shadow_proj(plane_world(), plane.normal.xyz, 0);\n"
+                                          "  o = sample_shadow_pcss(proj, 0);");
   const auto fs = c.compile({"sample_shadow_pcss", src, Stage::fragment, {}});
   FragmentKernel k(ctx, "sample_shadow_pcss", vertex_spirv(c), fs, kPcssW, kPcssH, {VK_FORMAT_R32_SFLOAT},
-                   {{0, &scene.ubo, true, 0}}, scene.images());
-  k.run();
+                   {{0, &scene.ubo, true, 0}}, scene.images(), uint32_t(sizeof push));
+  k.run(push_bytes(push));
   const auto t = k.target(0);
   return {t.begin(), t.end()};
+}
+
+namespace {
+// prepare_shadow_proj's allowed set at pixel (x, y) of a plane, in `cascade`.
+ref::ShadowProjRange plane_proj(const GlobalUniformData& g, const Plane& plane, uint32_t x, uint32_t y, int cascade) {
+  ref::IVec3 dxw, dyw;
+  plane_derivatives(plane, x, y, dxw, dyw);
+  return ref::prepare_shadow_proj(g, plane_world(plane, x, y), ref::point(plane.normal), dxw, dyw, cascade);
+}
+}  // namespace
+
+void judge_pcss(Context& ctx, const std::vector<float>& img, const ref::Texture2DArray& map,
+                const GlobalUniformData& g, const Plane& plane, Report& rep, uint64_t first_sample,
+                const std::string& what) {
+  const int bits = sub_texel_bits(ctx);
+  for (uint32_t y = 0; y < kPcssH; ++y)
+    for (uint32_t x = 0; x < kPcssW; ++x) {
+      const glm::vec2 frag(float(x) + 0.5f, float(y) + 0.5f);
+      const Interval allowed = ref::sample_shadow_pcss(map, g, plane_proj(g, plane, x, y, 0), 0, frag, bits);
+      const float v = img[size_t(y) * kPcssW + x];
+      const double by = rep.judge(first_sample + uint64_t(y) * kPcssW + x, 0, {float(x), float(y)}, v, allowed.v,
+                                  allowed.lo, allowed.hi);
+      if (by > 0) {
+        std::ostringstream m;
+        m.precision(9);
+        m << "sample_shadow_pcss on " << what << ", pixel (" << x << ", " << y << "), " << g.pcss_blocker_samples
+          << " blocker and " << g.pcss_pcf_samples << " filter taps, flags " << g.pcss_flags << ": GPU " << v << " ("
+          << hex(v) << "), allowed " << range_text(allowed.lo, allowed.hi) << ", outside by " << by;
+        rep.fail(m.str(), by);
+      }
+    }
 }
 
 // The transition across a step edge (occluder at columns < 128) for an occluder at height h
@@ -535,15 +639,31 @@ ContinuityResult check_continuity(Context& ctx, Compiler& c, uint32_t mode) {
   const auto map = make_map(MapKind::random_field, 4, 77);
   ShadowMapGpu scene(ctx, map, g);
   Buffer depths = storage_buffer<float>(ctx, kBlendW * kBlendH);
+  // A receiver tilted in depth along x (its receiver-plane gradient clamped to 0.01).
+  const Plane plane{glm::vec3(-0.75f, -0.75f, 0.5f), glm::vec3(2.0f / 256, 0.0f, 0.0005f), glm::vec3(0.0f, 2.0f / 256, 0.0f),
+                    glm::vec3(0.0f, 0.0f, 1.0f), "blend"};
+  const PlanePush push = push_of(plane);
   const std::string src = fragment_source(
-      "layout(std430, set = 3, binding = 0) readonly buffer Depths { float view_depth[]; };\n"
-      "layout(location = 0) out float o;",
-      "  vec3 wp = vec3(gl_FragCoord.xy * (2.0 / 256.0) - 1.0 + 0.25, 0.5 + 0.0005 * gl_FragCoord.x);\n"
+      std::string(kPlaneGlsl) +
+          "layout(std430, set = 3, binding = 0) readonly buffer Depths { float view_depth[]; };\n"
+          "layout(location = 0) out float o;",
       "  float d = view_depth[uint(gl_FragCoord.y) * " + std::to_string(kBlendW) + "u + uint(gl_FragCoord.x)];\n"
-      "  o = blend_cascade_shadow(wp, vec3(0.0, 0.0, 1.0), d);");
+      "  o = blend_cascade_shadow(plane_world(), plane.normal.xyz, d);");
   const auto fs = c.compile({"blend_cascade_shadow", src, Stage::fragment, {}});
   FragmentKernel k(ctx, "blend_cascade_shadow", vertex_spirv(c), fs, kBlendW, kBlendH, {VK_FORMAT_R32_SFLOAT},
-                   {{0, &scene.ubo, true, 0}, {0, &depths, false, 3}}, scene.images());
+                   {{0, &scene.ubo, true, 0}, {0, &depths, false, 3}}, scene.images(), uint32_t(sizeof push));
+  // Each pixel's shadow in each cascade (its position does not move between draws): the
+  // allowed sets blend_cascade_shadow's reference combines per view depth.
+  const int bits = sub_texel_bits(ctx);
+  std::vector<std::array<Interval, 4>> shadow_of(kBlendW * kBlendH);
+  for (uint32_t y = 0; y < kBlendH; ++y)
+    for (uint32_t x = 0; x < kBlendW; ++x)
+      for (int cascade = 0; cascade < 4; ++cascade)
+        shadow_of[y * kBlendW + x][size_t(cascade)] =
+            mode == SHADOW_MODE_PCSS
+                ? ref::sample_shadow_pcss(map, g, plane_proj(g, plane, x, y, cascade), cascade,
+                                          glm::vec2(float(x) + 0.5f, float(y) + 0.5f), bits)
+                : ref::sample_shadow_pcf(map, g, plane_world(plane, x, y), ref::point(plane.normal), cascade, bits);
   // Rows in four blocks of 8: the bands of splits 0, 1, 2 and the distance fade; each swept
   // from a quarter band before its start to a quarter band past its end.
   auto sweep = [&](uint32_t x, uint32_t y, uint32_t draw) {
@@ -560,19 +680,22 @@ ContinuityResult check_continuity(Context& ctx, Compiler& c, uint32_t mode) {
   for (uint32_t draw = 0; draw < kBlendDraws; ++draw) {
     for (uint32_t y = 0; y < kBlendH; ++y)
       for (uint32_t x = 0; x < kBlendW; ++x) depths.as<float>()[y * kBlendW + x] = sweep(x, y, draw);
-    k.run();
+    k.run(push_bytes(push));
     const auto t = k.target(0);
     for (uint32_t i = 0; i < kBlendW * kBlendH; ++i) {
       const float d = depths.as<float>()[i], v = t[i];
-      if (d >= g.shadow_max_distance) {  // fade to fully lit, exactly
-        ++res.lit_checked;
-        const float px = float(i % kBlendW), py = float(i / kBlendW);
-        if (res.rep.judge(uint64_t(draw) * kBlendW * kBlendH + i, 0, {px, py, d, d}, v, 1, 1, 1) > 0) {
-          std::ostringstream m;
-          m << "blend_cascade_shadow at pixel (" << i % kBlendW << ", " << i / kBlendW << "), view depth " << d
-            << " >= shadow_max_distance: GPU " << v << ", expected exactly 1";
-          res.rep.fail(m.str(), std::fabs(1.0 - v));
-        }
+      const float px = float(i % kBlendW), py = float(i / kBlendW);
+      if (d >= g.shadow_max_distance) ++res.lit_checked;  // fade to fully lit, exactly (the set is {1})
+      const Interval set = ref::blend_cascade_shadow(g, d, shadow_of[i].data());
+      if (const double by = res.rep.judge(uint64_t(draw) * kBlendW * kBlendH + i, 0, {px, py, d}, v, set.v, set.lo,
+                                          set.hi);
+          by > 0) {
+        std::ostringstream m;
+        m.precision(9);
+        m << "blend_cascade_shadow (" << (mode == SHADOW_MODE_PCSS ? "PCSS" : "PCF") << ") at pixel (" << i % kBlendW
+          << ", " << i / kBlendW << "), view depth " << d << " (" << hex(d) << "): GPU " << v << " (" << hex(v)
+          << "), allowed " << range_text(set.lo, set.hi) << ", outside by " << by;
+        res.rep.fail(m.str(), by);
       }
       if (draw == 0) continue;
       const double d0 = prev_depth[i], dd = d - d0, step = std::fabs(double(v) - previous[i]);
@@ -587,10 +710,8 @@ ContinuityResult check_continuity(Context& ctx, Compiler& c, uint32_t mode) {
       allowed += std::fabs(dd) / (D * fw);
       rounding += 3 * eps * (d + D * (1 + fw)) / (D * fw) + 2.5 * eps + 6 * eps;
       allowed += 2 * rounding;
-      // Judged as the value of this draw against the previous draw's value and the step the
-      // ramps allow from it (the reference value is the previous draw's).
-      res.rep.judge(uint64_t(draw) * kBlendW * kBlendH + i, 0, {float(i % kBlendW), float(i / kBlendW), float(d0), d}, v,
-                    previous[i], previous[i] - allowed, previous[i] + allowed);
+      // The step from the previous draw's value (a failure message for the tests; the values
+      // themselves were judged above).
       if (step > allowed) {
         std::ostringstream m;
         m.precision(9);

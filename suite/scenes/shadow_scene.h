@@ -107,8 +107,32 @@ struct Plane {
 };
 std::vector<Plane> gradient_planes();  // gentle: below the 0.01 clamp in every cascade
 Plane steep_plane();                   // above the clamp in every cascade
-// prepare_shadow_proj over a 64 x 16 target; inputs (pixel.x, pixel.y, cascade).
-Report check_gradients(Context& ctx, Compiler& c, const Plane& plane, bool expect_clamped = false);
+// A plane that contains the light's direction along x, in the identity light frame of the
+// PCSS scenes (see identity_light): its footprint in the map has no area (det exactly 0), so
+// prepare_shadow_proj's gradient is exactly 0.
+Plane edge_on_plane();
+// A plane whose footprint's determinant is kThresholdDet, just above prepare_shadow_proj's
+// edge-on threshold (the float 1e-12), through threshold_light(): the identity but for the v
+// row's scale. Its gradient is solved (2^-9 along u), not 0.
+constexpr float kThresholdDet = 1.01e-12f;
+glm::mat4 threshold_light();
+Plane threshold_plane();
+// The fragment-shader side of a Plane: its data in push constants (a PlaneData block) and
+// plane_world(), the world position at gl_FragCoord.
+extern const char* const kPlaneGlsl;
+struct PlanePush {
+  glm::vec4 origin, ax, ay, normal;
+};
+PlanePush push_of(const Plane& p);
+// The world position at pixel centre (x, y) as plane_world() computes it (any order, each +
+// and * correctly rounded), and the derivatives dFdx / dFdy may return there: the difference
+// of the quad's two columns (rows), on either row (column) of the quad (coarse or fine).
+ref::IVec3 plane_world(const Plane& p, uint32_t x, uint32_t y);
+void plane_derivatives(const Plane& p, uint32_t x, uint32_t y, ref::IVec3& dx_world, ref::IVec3& dy_world);
+// prepare_shadow_proj over a 64 x 16 target; inputs (pixel.x, pixel.y, cascade). With
+// `light_matrix` every cascade uses it (identity: edge_on_plane's frame).
+Report check_gradients(Context& ctx, Compiler& c, const Plane& plane, bool expect_clamped = false,
+                       const glm::mat4* light_matrix = nullptr);
 
 // blocker_search at n receivers; inputs (shadow_uv, ref_depth, dz_du, dz_dv, rotation, cascade).
 Report check_blockers(Context& ctx, Compiler& c, MapKind kind, int cascades, uint32_t taps, size_t n, uint32_t seed);
@@ -123,7 +147,21 @@ constexpr uint32_t kPcssFlagBlockerEarlyOut = 1u << 0;  // PCSS_FLAG_BLOCKER_EAR
 GlobalUniformData pcss_global(float light_size_uv, uint32_t flags);
 // A map constant along v: columns [x0, x1) hold the occluder depth, the rest the floor.
 ref::Texture2DArray column_map(int x0, int x1, float occluder);
-std::vector<float> render_pcss(Context& ctx, Compiler& c, const ref::Texture2DArray& map, const GlobalUniformData& g);
+// The flat receiver at kReceiver, pixel (x, y) over texel (x, y): the default PCSS receiver.
+Plane flat_receiver();
+// A receiver tilted along u and v (receiver-plane gradients (2^-8, -2^-9), below the clamp)
+// and the map of that same plane, each texel 2^-12 above or below it at random: every tap's
+// comparison follows the receiver plane, and a wrong plane term flips some of them.
+Plane tilted_receiver();
+ref::Texture2DArray tilted_self_map(uint32_t seed);
+std::vector<float> render_pcss(Context& ctx, Compiler& c, const ref::Texture2DArray& map, const GlobalUniformData& g,
+                               const Plane& plane = flat_receiver());
+// Every pixel of a PCSS image judged against reference/common/shadow.h's allowed set
+// (blocker search, penumbra, filter, per arc of the rotation's noise), as samples
+// first_sample + y * kPcssW + x; inputs (pixel.x, pixel.y); `what` names the scene.
+void judge_pcss(Context& ctx, const std::vector<float>& img, const ref::Texture2DArray& map,
+                const GlobalUniformData& g, const Plane& plane, Report& rep, uint64_t first_sample,
+                const std::string& what);
 
 // The transition across a step edge (occluder at columns < 128) for a penumbra of P texels:
 // pixels (0 < value < 1) at most P + 1 texels from the edge (the Poisson disk lies inside the
@@ -140,8 +178,10 @@ Transition transition(const std::vector<float>& img, double penumbra_texels, Rep
 
 // blend_cascade_shadow: four cascades through the identity matrix, a different random field in
 // each layer, each pixel's view depth swept across every split's blend band and the distance
-// fade over 48 draws; the step between consecutive draws judged against what the ramps allow;
-// inputs (pixel.x, pixel.y, view depth before, view depth after).
+// fade over 48 draws. Every value is judged against its allowed set (the cascade's and the
+// next cascade's PCF or PCSS sets, the blend and fade factors' sets; inputs (pixel.x,
+// pixel.y, view depth)), and the step between consecutive draws against what the ramps allow
+// (a failure message only: the table's statistics are the allowed sets').
 constexpr uint32_t kBlendW = 64, kBlendH = 32, kBlendDraws = 48;
 struct ContinuityResult {
   Report rep;
