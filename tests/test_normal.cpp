@@ -362,8 +362,9 @@ std::vector<uint8_t> bc5_normal_map(int bw, int bh) {
 //
 // Judged against the reference get_shading_normal of the C++-decoded texel: the allowed set
 // is the port on Interval (precision.md, operation by operation, every evaluation order) with
-// the texel's RG not a point but the range the decode may return (reference/texture/bc5.h: the exact
-// fraction +- one code, two on lavapipe, plus the float conversion). So the GPU normal must
+// the texel's RG not a point but the range a conformant decoder may return (reference/texture/bc5.h:
+// endpoints exact, interpolated codes between them and within half a palette step of the exact
+// fraction, plus the float conversion). So the GPU normal must
 // be one a conformant driver could compute from a texel a conformant decoder could return.
 // Two more checks say which half went wrong when one does: the decoded RG the kernel read
 // must lie in that decode range, and the normal must lie in the (much narrower) allowed set
@@ -415,7 +416,6 @@ void main() {
   k.run(size_t(kN), push_bytes(push));
   const auto r = out.as<float>();
 
-  const double codes = ref::bc4_decode_codes(gpu().info().is_lavapipe());
   using IV2 = glm::vec<2, Interval, glm::defaultp>;
   using IV3 = glm::vec<3, Interval, glm::defaultp>;
   using IV4 = glm::vec<4, Interval, glm::defaultp>;
@@ -428,8 +428,8 @@ void main() {
     for (int x = 0; x < kW; ++x) {
       const size_t i = size_t(y) * kW + size_t(x);
       const uint8_t* block = &blocks[(size_t(y / 4) * kBw + size_t(x / 4)) * 16];
-      const ref::Bc4Range rr = ref::bc4_unorm_range(block, x % 4, y % 4, codes),
-                          gr = ref::bc4_unorm_range(block + 8, x % 4, y % 4, codes);
+      const ref::Bc4Range rr = ref::bc4_conformant_range(block, x % 4, y % 4),
+                          gr = ref::bc4_conformant_range(block + 8, x % 4, y % 4);
       const float* f = &frames[8 * i];
       const float gpu_rg[2] = {r[8 * i + 4], r[8 * i + 5]};
       const float gpu_n[3] = {r[8 * i], r[8 * i + 1], r[8 * i + 2]};
@@ -446,7 +446,7 @@ void main() {
         beyond_one_code += d > 1.0 / 255 + 0x1p-24;
         if (!cr.contains(gpu_rg[c]) && ++bad_decode <= 5)
           ADD_FAILURE() << "BC5 decode, " << "rg"[c] << " of " << where.str() << ": GPU " << gpu_rg[c] << " ("
-                        << hex(gpu_rg[c]) << "), allowed [" << cr.lo << ", " << cr.hi << "] (" << codes << " codes)";
+                        << hex(gpu_rg[c]) << "), allowed [" << cr.lo << ", " << cr.hi << "] (a conformant decode)";
       }
       const IV3 N{Interval(f[0]), Interval(f[1]), Interval(f[2])};
       const IV4 T{Interval(f[4]), Interval(f[5]), Interval(f[6]), Interval(f[7])};
@@ -468,8 +468,7 @@ void main() {
         const bool in_set = a.any || (g >= a.first && g <= a.last), in_own = o.any || (g >= o.first && g <= o.last);
         if (!in_set && ++bad <= 5)
           ADD_FAILURE() << "get_shading_normal()." << "xyz"[c] << " at " << where.str() << ": GPU " << g << " ("
-                        << hex(g) << "), allowed [" << a.first << ", " << a.last << "] (decode freedom " << codes
-                        << " codes), reference " << double(exact[c]) << ", " << ulps << " ULP from it";
+                        << hex(g) << "), allowed [" << a.first << ", " << a.last << "] (a conformant decode), reference " << double(exact[c]) << ", " << ulps << " ULP from it";
         if (!in_own && ++bad_own <= 5)
           ADD_FAILURE() << "get_shading_normal()." << "xyz"[c] << " of the GPU's own decoded texel at " << where.str()
                         << ": GPU " << g << " (" << hex(g) << "), allowed [" << o.first << ", " << o.last

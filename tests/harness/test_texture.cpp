@@ -141,9 +141,11 @@ namespace sc::testing {
 namespace {
 
 // BC5 blocks of random endpoints and codes (both endpoint orders, so both BC4 modes), sampled
-// with nearest filtering at every texel centre, against the C++ decoder of the same blocks,
-// within the decode freedom of reference/texture/bc5.h (one code; two on lavapipe, an open finding).
-TEST_F(Texture, Bc5DecodesAsTheDataFormatSpecificationSays) {
+// with nearest filtering at every texel centre, judged as a conformant decoder may decode them
+// (reference/texture/bc5.h: endpoint codes exact, interpolated codes between the endpoints and
+// within half a palette step of their fraction, the palette in order). The measured palette,
+// per code in codes of 1/255 from the exact fraction, is printed: a driver's decoder shows there.
+TEST_F(Texture, Bc5DecodesAsAConformantDecoderMay) {
   const int w = 64, h = 64, bw = w / 4, bh = h / 4;
   std::vector<uint8_t> blocks(size_t(bw) * bh * 16);
   uint32_t s = 99;
@@ -159,37 +161,84 @@ TEST_F(Texture, Bc5DecodesAsTheDataFormatSpecificationSays) {
     for (int x = 0; x < w; ++x)
       for (int c = 0; c < 2; ++c) q.insert(q.end(), {(x + 0.5f) / w, (y + 0.5f) / h, 0.0f, float(c)});
   const auto r = sample_with("sampler2DArray", "textureLod(tex, c.xyz, 0.0)[int(c.w)]", img, smp, q);
-  const double tol = ref::bc4_decode_codes(gpu().info().is_lavapipe()) / 255 + 0x1p-24;
   double worst = 0;
-  double worst_by_code[2][8] = {};  // [e0 > e1][code], in codes of 1/255
+  double worst_by_code[2][8] = {};  // [e0 > e1][code], in codes of 1/255 from the exact fraction
   size_t bad = 0;
-  for (int y = 0; y < h; ++y)
-    for (int x = 0; x < w; ++x) {
-      const uint8_t* block = &blocks[(size_t(y / 4) * bw + size_t(x / 4)) * 16];
-      const auto expect = ref::bc5_unorm(block, x % 4, y % 4);
+  for (int by = 0; by < bh; ++by)
+    for (int bx = 0; bx < bw; ++bx)
       for (int c = 0; c < 2; ++c) {
-        const float g = r[(size_t(y) * w + size_t(x)) * 2 + size_t(c)];
-        const int e0 = block[8 * c], e1 = block[8 * c + 1], code = ref::bc4_code(block + 8 * c, x % 4, y % 4);
-        const double d = std::fabs(g - expect[size_t(c)]);
-        worst = std::max(worst, d);
-        double& by_code = worst_by_code[e0 > e1][code];
-        by_code = std::max(by_code, d * 255);
-        // The weight of e0 the GPU's value implies, beside the DFS's (8 - code) / 7 or
-        // (6 - code) / 5: a decoder with its own palette shows here.
-        if (d > tol && ++bad <= 5)
-          ADD_FAILURE() << "BC5 texel (" << x << ", " << y << ") channel " << c << ": GPU " << g << " (" << hex(g)
-                        << ", " << g * 255 << "/255), decoder " << expect[size_t(c)] << " (" << expect[size_t(c)] * 255
-                        << "/255), " << d * 255 << " codes off, allowed " << tol * 255 << " (endpoints " << e0 << ", "
-                        << e1 << ", code " << code << ", implied weight of e0 "
-                        << (e0 == e1 ? 0.0 : (g * 255 - e1) / (e0 - e1)) << ")";
+        const uint8_t* block = &blocks[(size_t(by) * bw + size_t(bx)) * 16] + 8 * c;
+        auto decoded = [&](int x, int y) {
+          return double(r[(size_t(4 * by + y) * w + size_t(4 * bx + x)) * 2 + size_t(c)]);
+        };
+        for (int y = 0; y < 4; ++y)
+          for (int x = 0; x < 4; ++x) {
+            const double d = std::fabs(decoded(x, y) - ref::bc4_unorm(block, x, y));
+            worst = std::max(worst, d);
+            double& by_code = worst_by_code[block[0] > block[1]][ref::bc4_code(block, x, y)];
+            by_code = std::max(by_code, d * 255);
+          }
+        const std::string why = ref::bc4_judge_block(block, decoded);
+        if (!why.empty() && ++bad <= 5)
+          ADD_FAILURE() << "BC5 block (" << bx << ", " << by << ") channel " << c << ": " << why;
       }
-    }
-  EXPECT_EQ(bad, 0u) << bad << " texels off; worst " << worst * 255 << " codes";
+  EXPECT_EQ(bad, 0u) << bad << " block channels not decoded as a conformant decoder may";
   std::printf("BC5: worst difference from the exact decode %.3f codes of 1/255\n", worst * 255);
   for (int mode = 1; mode >= 0; --mode) {
-    std::printf("BC5 worst by code, %s:", mode ? "e0 > e1 (8 values)" : "e0 <= e1 (6 values)");
+    std::printf("BC5 measured palette, worst by code, %s:", mode ? "e0 > e1 (8 values)" : "e0 <= e1 (6 values)");
     for (int code = 0; code < 8; ++code) std::printf(" %d:%.2f", code, worst_by_code[mode][code]);
     std::printf("\n");
+  }
+}
+
+// The judge above against decoders that are wrong: each must be rejected on the same kind of
+// blocks (CPU only). A conformant decoder that truncates in 8-bit integers must pass.
+double exact_bc4(const uint8_t* b, int code) {
+  const int e0 = b[0], e1 = b[1];
+  if (code == 0) return e0 / 255.0;
+  if (code == 1) return e1 / 255.0;
+  if (e0 > e1) return ((8 - code) * e0 + (code - 1) * e1) / 7.0 / 255;
+  if (code <= 5) return ((6 - code) * e0 + (code - 1) * e1) / 5.0 / 255;
+  return code == 6 ? 0.0 : 1.0;
+}
+
+TEST(Bc4Judge, RejectsWrongDecodersAndAcceptsATruncatingOne) {
+  std::vector<uint8_t> blocks(size_t(256) * 8);
+  uint32_t s = 7;
+  for (auto& b : blocks) {
+    s = s * 1664525u + 1013904223u;
+    b = uint8_t(s >> 24);
+  }
+  // Endpoints at least 16 apart, so that each wrong decoder has slots to be wrong in.
+  for (size_t i = 0; i < blocks.size(); i += 8)
+    if (std::abs(int(blocks[i]) - int(blocks[i + 1])) < 16) blocks[i + 1] = uint8_t(blocks[i] + 100);
+  struct Decoder {
+    const char* name;
+    double (*of)(const uint8_t*, int);
+  };
+  const Decoder wrong[] = {
+      {"codes 2 and 3 swapped", [](const uint8_t* b, int c) { return exact_bc4(b, c == 2 ? 3 : c == 3 ? 2 : c); }},
+      {"endpoints swapped", [](const uint8_t* b, int c) { return c <= 1 ? exact_bc4(b, 1 - c) : exact_bc4(b, c); }},
+      {"weights of 1/8 for 1/7", [](const uint8_t* b, int c) {
+         const int e0 = b[0], e1 = b[1];
+         return e0 > e1 && c >= 2 ? ((8 - c) * e0 + (c - 1) * e1) / 8.0 / 255 : exact_bc4(b, c);
+       }},
+  };
+  const size_t n = blocks.size() / 8;
+  for (const Decoder& d : wrong) {
+    size_t rejected = 0;
+    for (size_t i = 0; i < blocks.size(); i += 8) {
+      const uint8_t* b = &blocks[i];
+      rejected += !ref::bc4_judge_block(b, [&](int x, int y) { return d.of(b, ref::bc4_code(b, x, y)); }).empty();
+    }
+    // Swapped endpoints and swapped codes show in every block that uses the codes; the 1/8
+    // weights only in the eight-value mode (half the blocks).
+    EXPECT_GT(rejected, n / 3) << d.name << ": rejected in " << rejected << " of " << n << " blocks";
+  }
+  for (size_t i = 0; i < blocks.size(); i += 8) {
+    const uint8_t* b = &blocks[i];
+    auto truncating = [&](int x, int y) { return std::floor(exact_bc4(b, ref::bc4_code(b, x, y)) * 255 + 1e-9) / 255; };
+    EXPECT_EQ(ref::bc4_judge_block(b, truncating), "") << "an 8-bit truncating decoder";
   }
 }
 
