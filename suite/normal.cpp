@@ -16,6 +16,7 @@
 #include "harness/registry/declare.h"
 #include "reference/common/normal.h"
 #include "suite/domains.h"
+#include "suite/scenes/bc5_scene.h"
 #include "harness/core/warnings.h"
 
 namespace sc {
@@ -81,6 +82,38 @@ SC_REGISTER_FUNCTION(reference_function<glm::vec3(glm::vec3, glm::vec4, glm::vec
                    "normal_rg (64 BC5 texels incl. corners and the disk's rim) x normal_scale {0, 0.5, 1, 2}",
     .domain = [] { return Domain({normals(), tangents(), bc5_texels(), scalar_factor({0.0f, 0.5f, 1.0f, 2.0f})}); },
 }));
+
+// get_shading_normal as the forward pass uses it: its RG from a real BC5_UNORM normal map the
+// driver decodes (suite/scenes/bc5_scene.h), each decoded texel judged as a conformant decoder
+// may return it and the normal against the set over that decode range; the driver's measured
+// BC4 palette goes into the row's findings.
+SC_REGISTER_FUNCTION({
+    .function = "get_shading_normal",
+    .abs_floor = 1.0,
+    .file = "common/normal.glsl",
+    .params = {{"float", "texel_x"}, {"float", "texel_y"}},
+    .result = "vec3",  // components [0-2] the normal, [3-4] the decoded RG
+    .includes = {"common/bindings.glsl"},
+    .domain_note = "a 32 x 32 BC5_UNORM normal map decoded by the driver (both BC4 modes, a smooth field, extremes, "
+                   "random blocks), one frame per texel (N on a spiral, non-unit tangents, w = +-1, scale 0.5 / 1 / 2); "
+                   "components [0-2] the normal, [3-4] the decoded RG, judged as a conformant decoder may return it",
+    .id = "get_shading_normal_bc5_texture",
+    .scene =
+        [](const SceneRun& run) {
+          const auto r = scene::check_bc5_normals(run.ctx, run.compiler, [&](const std::string& name,
+                                                                             const std::string& body) {
+            return run.kernel(name, body);
+          });
+          run.into.merge(r.judgement);
+          for (const auto& p : r.palette) run.into.findings.push_back(p);
+          // A palette out of order (or two values for one code) fails the row, with its reason.
+          if (r.bad_blocks > 0) {
+            run.into.findings.insert(run.into.findings.end(), r.failures.begin(), r.failures.end());
+            run.into.failed += r.bad_blocks;
+          }
+        },
+    .defines = {{"HIMALAYA_BINDLESS_CAPACITY", "1"}},
+});
 
 SC_REGISTER_FUNCTION(reference_function<glm::vec4(glm::vec3)>(
     {"n"}, encode, FunctionUnderTest{

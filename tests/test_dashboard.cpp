@@ -61,6 +61,30 @@ TEST(Dashboard, AFilteredRunKeepsTheLatestResultOfEveryOtherFunction) {
   EXPECT_NE(panel.find("max 81 ULP"), std::string::npos) << panel;
 }
 
+// Issue 15: a record's findings (a driver's measured BC4 palette, a contract row's differences)
+// are shown in its driver's column of the function's panel, each driver its own.
+TEST(Dashboard, ARecordsFindingsAreShownInItsDriversColumn) {
+  TempDir tmp;
+  History h(tmp.path() / "h.sqlite");
+  json a = doc("MESA_LLVMPIPE", "2026-12-12T10:00:00Z", {{"get_shading_normal_bc5_texture", 3}});
+  a["functions"][0]["findings"] = {"BC4 palette as decoded, 6-value mode: 5: -1.600 <lavapipe>"};
+  json b = doc("NVIDIA_PROPRIETARY", "2026-12-12T10:05:00Z", {{"get_shading_normal_bc5_texture", 3}});
+  b["functions"][0]["findings"] = {"BC4 palette as decoded, 6-value mode: 3: -6.240"};
+  h.record(a, "run");
+  h.record(b, "run");
+  const std::string html = read_text(write_dashboard(h, tmp.path() / "out", {tmp.path() / "no-golden"}));
+  const size_t lava = html.find("id=\"fn-get_shading_normal_bc5_texture--MESA_LLVMPIPE\"");
+  const size_t nv = html.find("id=\"fn-get_shading_normal_bc5_texture--NVIDIA_PROPRIETARY\"");
+  ASSERT_NE(lava, std::string::npos) << html;
+  ASSERT_NE(nv, std::string::npos) << html;
+  const std::string lava_col = html.substr(lava, html.find("</div>", lava) - lava);
+  const std::string nv_col = html.substr(nv, html.find("</div>", nv) - nv);
+  EXPECT_NE(lava_col.find("<li>BC4 palette as decoded, 6-value mode: 5: -1.600 &lt;lavapipe&gt;</li>"), std::string::npos)
+      << lava_col;
+  EXPECT_NE(nv_col.find("<li>BC4 palette as decoded, 6-value mode: 3: -6.240</li>"), std::string::npos) << nv_col;
+  EXPECT_EQ(nv_col.find("-1.600"), std::string::npos) << nv_col;
+}
+
 // A run of a tree with uncommitted changes (or outside a repository) is marked in the history;
 // --committed-only leaves such runs out of the page and says how many.
 TEST(Dashboard, RunsOfUncommittedTreesCanBeLeftOut) {

@@ -229,6 +229,7 @@ table.summary{border-collapse:collapse;margin-bottom:1.5em} .summary td,.summary
 .summary td:first-child,.summary th:first-child{text-align:left}
 .panel{background:#fff;border:1px solid #ddd;border-radius:6px;padding:1em;margin:0 0 1.2em}
 .panel:target{outline:3px solid #e8a33d}
+.findings{font-size:.9em;margin:.3em 0;padding-left:1.2em;overflow-wrap:anywhere}
 .drivers{display:flex;flex-wrap:wrap;gap:1.2em}
 .driver{border-left:3px solid #9ab;padding-left:.8em}
 .pass{color:#17702a} .fail,.error,.flaky{color:#b3261e;font-weight:bold}
@@ -357,6 +358,7 @@ fs::path write_dashboard(const History& history, const fs::path& out_dir, const 
   }
   h << "</table>\n<input id=\"filter\" type=\"search\" placeholder=\"filter functions\">\n";
 
+  std::map<int64_t, std::map<std::string, std::vector<std::string>>> findings_of;
   for (const auto& id : ids) {
     h << "<section class=\"panel\" id=\"" << dashboard_anchor(id) << "\" data-function=\"" << esc(id) << "\" data-file=\""
       << esc(file_of[id]) << "\">\n<h2><a href=\"#" << dashboard_anchor(id) << "\">" << esc(id) << "</a> <small>"
@@ -380,6 +382,15 @@ fs::path write_dashboard(const History& history, const fs::path& out_dir, const 
       h << "<p><span class=\"" << esc(v) << "\">" << esc(v) << "</span>, " << f->samples << " samples, " << f->values
         << " values; max " << f->max_ulp << " ULP, p99.9 " << f->p999_ulp << ", mean " << fmt(f->mean_ulp)
         << "; non-finite mismatches " << f->nonfinite << "; " << f->failed << " failed</p>\n";
+      // What the record found beside its statistics (a contract row's differences, a driver's
+      // measured BC4 palette): the results document's findings, read per run once.
+      auto found = findings_of.find(f->run_id);
+      if (found == findings_of.end()) found = findings_of.emplace(f->run_id, history.findings(f->run_id)).first;
+      if (const auto it = found->second.find(id); it != found->second.end() && !it->second.empty()) {
+        h << "<ul class=\"findings\">";
+        for (const auto& x : it->second) h << "<li>" << esc(x) << "</li>";
+        h << "</ul>\n";
+      }
       h << "<h3>Histogram of the latest run</h3>\n" << histogram_svg(*f, d) << "\n";
       std::vector<TrendPoint> pts;
       for (const auto* r : runs_of[d])

@@ -29,6 +29,7 @@
 #include <cstdint>
 #include <filesystem>
 #include <functional>
+#include <map>
 #include <string>
 #include <vector>
 
@@ -94,6 +95,9 @@ class History {
   std::vector<HistoryRun> runs() const;  // oldest first
   std::vector<HistoryFunction> functions(int64_t run_id) const;
   std::vector<HistoryFunction> all_functions() const;  // every run's, by run then function
+  // The findings of each function record of a run (its results document's "findings": what a
+  // contract row found to differ, a driver's measured BC4 palette), by record id.
+  std::map<std::string, std::vector<std::string>> findings(int64_t run_id) const;
   std::string integrity_check() const;                 // "ok" when sound (the full check)
   const std::filesystem::path& path() const { return path_; }
 
