@@ -1,5 +1,7 @@
 #include "harness/judge/judge.h"
 
+#include "harness/core/parallel.h"
+
 #include <algorithm>
 #include <exception>
 #include <thread>
@@ -203,32 +205,16 @@ std::string describe_failure(const std::string& function, const std::vector<std:
 // are merged in sample order, so the result does not depend on the thread count.
 void judge_parallel(const JudgeFn& judge, const float* in, const float* out, int win, int wout,
                     uint64_t first, uint64_t count, Judgement& into) {
-  static const unsigned threads = std::max(1u, std::min(8u, std::thread::hardware_concurrency()));
-  if (threads == 1 || count < 4096) {
+  if (judge_threads() == 1 || count < 4096) {
     judge(in + first * uint64_t(win), out + first * uint64_t(wout), first, size_t(count), into);
     return;
   }
-  std::vector<Judgement> parts(threads);
+  std::vector<Judgement> parts(judge_threads());
   for (auto& part : parts) part.abs_floor = into.abs_floor;
-  std::vector<std::thread> pool;
-  // An exception escaping a std::thread ends the process: each thread keeps its own, and the
-  // first is rethrown here, on the caller's thread, after every thread is joined.
-  std::vector<std::exception_ptr> errors(threads);
-  const uint64_t per = (count + threads - 1) / threads;
-  for (unsigned t = 0; t < threads; ++t) {
-    const uint64_t a = first + t * per, b = std::min(first + count, a + per);
-    if (a >= b) break;
-    pool.emplace_back([&, t, a, b] {
-      try {
-        judge(in + a * uint64_t(win), out + a * uint64_t(wout), a, size_t(b - a), parts[t]);
-      } catch (...) {
-        errors[t] = std::current_exception();
-      }
-    });
-  }
-  for (auto& th : pool) th.join();
-  for (const auto& e : errors)
-    if (e) std::rethrow_exception(e);
+  parallel_parts(size_t(count), 1, [&](unsigned t, size_t a0, size_t b0) {
+    const uint64_t a = first + a0;
+    judge(in + a * uint64_t(win), out + a * uint64_t(wout), a, b0 - a0, parts[t]);
+  });
   for (const auto& part : parts) into.merge(part);
 }
 

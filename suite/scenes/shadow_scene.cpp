@@ -1,5 +1,6 @@
 // The synthetic shadow scenes; see suite/scenes/shadow_scene.h.
 #include "suite/scenes/shadow_scene.h"
+#include "harness/core/parallel.h"
 #include "harness/core/warnings.h"
 
 #include <algorithm>
@@ -565,10 +566,19 @@ void judge_pcss(Context& ctx, const std::vector<float>& img, const ref::Texture2
                 const GlobalUniformData& g, const Plane& plane, Report& rep, uint64_t first_sample,
                 const std::string& what) {
   const int bits = sub_texel_bits(ctx);
+  // The allowed sets on every core (the reference is the cost: 49 taps of box lookups per
+  // pixel), then judged in pixel order.
+  std::vector<Interval> sets(size_t(kPcssW) * kPcssH);
+  parallel_parts(sets.size(), 256, [&](unsigned, size_t a, size_t b) {
+    for (size_t i = a; i < b; ++i) {
+      const uint32_t x = uint32_t(i % kPcssW), y = uint32_t(i / kPcssW);
+      sets[i] = ref::sample_shadow_pcss(map, g, plane_proj(g, plane, x, y, 0), 0,
+                                        glm::vec2(float(x) + 0.5f, float(y) + 0.5f), bits);
+    }
+  });
   for (uint32_t y = 0; y < kPcssH; ++y)
     for (uint32_t x = 0; x < kPcssW; ++x) {
-      const glm::vec2 frag(float(x) + 0.5f, float(y) + 0.5f);
-      const Interval allowed = ref::sample_shadow_pcss(map, g, plane_proj(g, plane, x, y, 0), 0, frag, bits);
+      const Interval& allowed = sets[size_t(y) * kPcssW + x];
       const float v = img[size_t(y) * kPcssW + x];
       const double by = rep.judge(first_sample + uint64_t(y) * kPcssW + x, 0, {float(x), float(y)}, v, allowed.v,
                                   allowed.lo, allowed.hi);
@@ -649,14 +659,17 @@ ContinuityResult check_continuity(Context& ctx, Compiler& c, uint32_t mode) {
   // allowed sets blend_cascade_shadow's reference combines per view depth.
   const int bits = sub_texel_bits(ctx);
   std::vector<std::array<Interval, 4>> shadow_of(kBlendW * kBlendH);
-  for (uint32_t y = 0; y < kBlendH; ++y)
-    for (uint32_t x = 0; x < kBlendW; ++x)
+  parallel_parts(shadow_of.size(), 64, [&](unsigned, size_t a, size_t b) {
+    for (size_t i = a; i < b; ++i) {
+      const uint32_t x = uint32_t(i % kBlendW), y = uint32_t(i / kBlendW);
       for (int cascade = 0; cascade < 4; ++cascade)
-        shadow_of[y * kBlendW + x][size_t(cascade)] =
+        shadow_of[i][size_t(cascade)] =
             mode == SHADOW_MODE_PCSS
                 ? ref::sample_shadow_pcss(map, g, plane_proj(g, plane, x, y, cascade), cascade,
                                           glm::vec2(float(x) + 0.5f, float(y) + 0.5f), bits)
                 : ref::sample_shadow_pcf(map, g, plane_world(plane, x, y), ref::point(plane.normal), cascade, bits);
+    }
+  });
   // Rows in four blocks of 8: the bands of splits 0, 1, 2 and the distance fade; each swept
   // from a quarter band before its start to a quarter band past its end.
   auto sweep = [&](uint32_t x, uint32_t y, uint32_t draw) {
