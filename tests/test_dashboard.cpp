@@ -8,6 +8,7 @@
 
 #include "harness/report/dashboard.h"
 #include "harness/core/error.h"
+#include "harness/report/gate.h"
 #include "harness/report/history.h"
 #include "tests/tool_run.h"
 
@@ -207,6 +208,199 @@ TEST(Dashboard, SidecarsAttributeGoldenImagesToTheirFunctionWithALegend) {
   EXPECT_THROW(write_dashboard(h, out, {golden}), Error);
 }
 
+// --- against the baseline (issue 16) ---------------------------------------------------
+
+json& record(json& d, const std::string& id) {
+  for (auto& f : d["functions"])
+    if (f["id"] == id) return f;
+  throw std::runtime_error("no " + id);
+}
+
+// A deliberate regression: `id` fails 1234 values, its max ULP 40000, with a worst input.
+void regress(json& d, const std::string& id) {
+  json& f = record(d, id);
+  f["verdict"] = "fail";
+  f["failed"] = 1234;
+  f["stats"]["max_ulp"] = 40000;
+  f["stats"]["p999_ulp"] = 9000;
+  f["worst"] = {{{"inputs", {{"NdotV", "0x3f000000"}, {"roughness", "0x3e800000"}}},
+                 {"gpu", "0x3f100000"},
+                 {"reference", 0.5},
+                 {"allowed", {"0x3f000000", "0x3f000004"}},
+                 {"ulps_from_reference", 40000},
+                 {"component", 0}}};
+}
+
+void write_baseline(const fs::path& dir, const json& results) {
+  fs::create_directories(dir);
+  std::ofstream(dir / (driver_key(results) + ".json")) << make_baseline(results, nullptr).dump(2);
+}
+
+std::string between(const std::string& text, const std::string& from, const std::string& to) {
+  const size_t a = text.find(from);
+  if (a == std::string::npos) return {};
+  const size_t b = text.find(to, a);
+  return text.substr(a, b == std::string::npos ? std::string::npos : b - a);
+}
+
+// The section comes first and lists, per driver, what the gate finds against the baseline:
+// worse, better, new, then the baseline's functions with no result; each with baseline -> now,
+// its worst input and a link to its panel. A driver without a baseline says so.
+TEST(Dashboard, TheChangedSectionComesFirstWithWhatGotWorseBetterNewAndMissing) {
+  TempDir tmp;
+  const fs::path baselines = tmp.path() / "baseline";
+  json before = doc("MESA_LLVMPIPE", "2026-12-12T10:00:00Z",
+                    {{"D_GGX", 2807}, {"F_Schlick", 81}, {"V_SmithGGX", 12}, {"gone_fn", 3}});
+  write_baseline(baselines, before);
+  json now = doc("MESA_LLVMPIPE", "2026-12-12T11:00:00Z", {{"D_GGX", 100}, {"F_Schlick", 81}, {"V_SmithGGX", 12},
+                                                          {"new_fn", 5}});
+  regress(now, "V_SmithGGX");
+  History h(tmp.path() / "h.sqlite");
+  h.record(now, "run");
+  h.record(doc("NVIDIA_PROPRIETARY", "2026-12-12T11:05:00Z", {{"D_GGX", 7}}), "nv.json");
+  DashboardOptions o{tmp.path() / "no-golden"};
+  o.baseline_dir = baselines;
+  const std::string html = read_text(write_dashboard(h, tmp.path() / "out", o));
+
+  const size_t section = html.find("<section class=\"changes\" id=\"changes\"><h2>Changed since the baseline</h2>");
+  ASSERT_NE(section, std::string::npos) << html;
+  EXPECT_LT(section, html.find("<table class=\"summary\"")) << "the section comes before the summary";
+  const std::string lava = between(html, "<div class=\"driver-changes\" data-driver=\"MESA_LLVMPIPE\">", "</div>\n");
+  ASSERT_FALSE(lava.empty()) << html;
+  // The order: worse, better, new, missing.
+  const size_t worse = lava.find("<h4 class=\"worse\">Worse (1)</h4>"), better = lava.find("<h4 class=\"better\">Better (1)"),
+               added = lava.find("<h4 class=\"new\">New (not in the baseline) (1)"),
+               missing = lava.find("<h4 class=\"missing\">Missing: in the baseline, no result recorded (1)");
+  ASSERT_NE(worse, std::string::npos) << lava;
+  ASSERT_NE(better, std::string::npos) << lava;
+  ASSERT_NE(added, std::string::npos) << lava;
+  ASSERT_NE(missing, std::string::npos) << lava;
+  EXPECT_LT(worse, better);
+  EXPECT_LT(better, added);
+  EXPECT_LT(added, missing);
+  // The worse one: what changed, the rule it broke, its worst input, the link to its column.
+  const std::string entry = between(lava, "<li class=\"change worse\" data-function=\"V_SmithGGX\"", "</li>");
+  ASSERT_FALSE(entry.empty()) << lava;
+  EXPECT_NE(entry.find("<a href=\"#fn-V_SmithGGX--MESA_LLVMPIPE\">V_SmithGGX</a>"), std::string::npos) << entry;
+  for (const char* what : {"verdict pass → <b>fail</b>", "max ULP 12 → <b>40000</b>", "p99.9 6 → <b>9000</b>",
+                           "failed 0 → <b>1234</b>", "broke: verdict pass → fail",
+                           "max ULP 12 → 40000 (+39988 ULP, slack 1)",
+                           "worst input (outside the allowed set): <code>V_SmithGGX(NdotV=0x3f000000, roughness=0x3e800000)</code>",
+                           "GPU <code>0x3f100000</code>", "allowed <code>[0x3f000000, 0x3f000004]</code>"})
+    EXPECT_NE(entry.find(what), std::string::npos) << what << "\n" << entry;
+  EXPECT_NE(between(lava, "<li class=\"change better\" data-function=\"D_GGX\"", "</li>").find("max ULP 2807 → <b>100</b>"),
+            std::string::npos)
+      << lava;
+  EXPECT_NE(lava.find("<li class=\"change new\" data-function=\"new_fn\""), std::string::npos) << lava;
+  EXPECT_NE(lava.find("<span class=\"change missing\" data-function=\"gone_fn\" title=\"baseline: pass, max 3 ULP\">"),
+            std::string::npos)
+      << lava;
+  // Unchanged functions are not in the section.
+  EXPECT_EQ(lava.find("data-function=\"F_Schlick\""), std::string::npos) << lava;
+  EXPECT_NE(lava.find("3 compared, 1 worse, 1 better, 1 new, 1 in the baseline with no result recorded"), std::string::npos)
+      << lava;
+  // No baseline for the second driver: said so, nothing compared.
+  EXPECT_NE(html.find("<p class=\"none\" data-not-compared=\"NVIDIA_PROPRIETARY\">no baseline for NVIDIA_PROPRIETARY"),
+            std::string::npos)
+      << html;
+
+  // The summary's change column, and the trend's baseline line.
+  EXPECT_NE(between(html, "<tr data-function=\"V_SmithGGX\">", "</tr>").find("<td class=\"change-worse\" data-v=\"0\">worse</td>"),
+            std::string::npos);
+  EXPECT_NE(between(html, "<tr data-function=\"D_GGX\">", "</tr>").find("<td class=\"change-better\" data-v=\"1\">better</td>"),
+            std::string::npos);
+  EXPECT_NE(between(html, "<tr data-function=\"D_GGX\">", "</tr>").find("<td class=\"change-none\" data-v=\"4\">no baseline</td>"),
+            std::string::npos);
+  EXPECT_NE(html.find("class=\"trend\" data-function=\"V_SmithGGX\" data-driver=\"MESA_LLVMPIPE\" data-points=\"1\" "
+                      "data-baseline-max=\"12\""),
+            std::string::npos);
+  EXPECT_NE(html.find("<th class=\"sortable\" data-col=\"3\" title=\"click to sort\">max ULP</th>"), std::string::npos);
+
+  // Without a baseline directory: said so for each driver.
+  const std::string none = read_text(write_dashboard(h, tmp.path() / "out2", {tmp.path() / "no-golden"}));
+  EXPECT_NE(none.find("no baseline directory was given: nothing compared"), std::string::npos);
+}
+
+// A baseline that is not one is named in the section, not a page that fails to be written.
+TEST(Dashboard, ABaselineThatCannotBeComparedIsNamedInTheSection) {
+  TempDir tmp;
+  fs::create_directories(tmp.path() / "baseline");
+  std::ofstream(tmp.path() / "baseline" / "MESA_LLVMPIPE.json") << R"({"format": "shaderconf-baseline", "version": 99})";
+  History h(tmp.path() / "h.sqlite");
+  h.record(doc("MESA_LLVMPIPE", "2026-12-12T10:00:00Z", {{"D_GGX", 2807}}), "run");
+  DashboardOptions o{tmp.path() / "no-golden"};
+  o.baseline_dir = tmp.path() / "baseline";
+  const std::string html = read_text(write_dashboard(h, tmp.path() / "out", o));
+  EXPECT_NE(html.find("data-not-compared=\"MESA_LLVMPIPE\">the baseline cannot be compared: "), std::string::npos) << html;
+}
+
+// Trends run against commits (short ids, the run's date where there is none), with at least
+// four y ticks that fit their margin (a label such as ".01e+06" was clipped).
+TEST(Dashboard, TrendsAreAgainstCommitsWithReadableTicks) {
+  TempDir tmp;
+  History h(tmp.path() / "h.sqlite");
+  const std::vector<uint64_t> maxes = {0, 3, 2807, 1010000, 3000000000ull};
+  for (size_t i = 0; i < maxes.size(); ++i) {
+    json d = doc("MESA_LLVMPIPE", "2026-12-1" + std::to_string(i) + "T10:0" + std::to_string(i) + ":00Z", {{"f", maxes[i]}});
+    if (i != 2) d["git"] = {{"commit", std::string(1, char('a' + i)) + "123456789abcdef0123456789abcdef0123456"},
+                           {"branch", "main"}, {"dirty", i == 3}};
+    h.record(d, "run");
+  }
+  const std::string html = read_text(write_dashboard(h, tmp.path() / "out", {tmp.path() / "no-golden"}));
+  const std::string trend = between(html, "<svg class=\"trend\" data-function=\"f\"", "</svg>");
+  ASSERT_FALSE(trend.empty()) << html;
+  for (const char* label : {">a123456</text>", ">b123456</text>", ">12-12 10:02</text>", ">d123456+</text>", ">e123456</text>"})
+    EXPECT_NE(trend.find(label), std::string::npos) << label << "\n" << trend;
+  std::regex tick("class=\"tick ytick\"[^>]*>([^<]*)</text>");
+  size_t n = 0;
+  for (auto it = std::sregex_iterator(trend.begin(), trend.end(), tick); it != std::sregex_iterator(); ++it, ++n)
+    EXPECT_TRUE(std::regex_match((*it)[1].str(), std::regex("0|[1-9][0-9]{0,3}|[1-9]e[0-9]+"))) << (*it)[1];
+  EXPECT_GE(n, 4u) << trend;
+  EXPECT_NE(trend.find(">1e10</text>"), std::string::npos) << "the axis reaches above 3e9: " << trend;
+  // A small function's axis still has four ticks: 0, 1, 2, 5.
+  h.record(doc("MESA_LLVMPIPE", "2026-12-20T10:00:00Z", {{"tiny", 1}}), "run");
+  const std::string small = between(read_text(write_dashboard(h, tmp.path() / "out", {tmp.path() / "no-golden"})),
+                                    "<svg class=\"trend\" data-function=\"tiny\"", "</svg>");
+  for (const char* t : {">0</text>", ">1</text>", ">2</text>", ">5</text>"}) EXPECT_NE(small.find(t), std::string::npos) << small;
+}
+
+// Two drivers' histograms of a function are drawn on the same bins and counts, and each
+// driver's column lists the worst inputs of its latest result.
+TEST(Dashboard, DriversHistogramsShareOneScaleAndListTheirWorstInputs) {
+  TempDir tmp;
+  History h(tmp.path() / "h.sqlite");
+  json a = doc("MESA_LLVMPIPE", "2026-12-12T10:00:00Z", {{"D_GGX", 2807}});
+  record(a, "D_GGX")["histogram"] = {{"bins", {"0", "1", "2", "3-4", "5-8", "9-16", "17-32", "33-64", "65-128", "129-256"}},
+                                     {"counts", {5, 0, 0, 0, 0, 0, 0, 0, 0, 3}},
+                                     {"nonfinite", 0}};
+  record(a, "D_GGX")["largest_errors"] = json::array();
+  for (int i = 0; i < 5; ++i)
+    record(a, "D_GGX")["largest_errors"].push_back(
+        {{"inputs", {{"NdotH", "0x3f7ff50" + std::to_string(i)}}}, {"gpu", "0x35fff09f"}, {"reference", 1.9e-06},
+         {"allowed", {"0x00000000", "0x00000000"}}, {"ulps_from_reference", 2807 - i}});
+  json b = doc("NVIDIA_PROPRIETARY", "2026-12-12T10:05:00Z", {{"D_GGX", 3}});
+  record(b, "D_GGX")["histogram"] = {{"bins", {"0", "1", "2", "3-4"}}, {"counts", {1000000, 10, 1, 0}}, {"nonfinite", 0}};
+  h.record(a, "run");
+  h.record(b, "run");
+  const std::string html = read_text(write_dashboard(h, tmp.path() / "out", {tmp.path() / "no-golden"}));
+  std::regex scale("<svg class=\"histogram\" data-function=\"D_GGX\" data-driver=\"([A-Z_]+)\" data-bins=\"([0-9]+)\" "
+                   "data-count-top=\"([0-9e]+)\"");
+  std::vector<std::string> scales;
+  for (auto it = std::sregex_iterator(html.begin(), html.end(), scale); it != std::sregex_iterator(); ++it)
+    scales.push_back((*it)[2].str() + " bins, top " + (*it)[3].str());
+  ASSERT_EQ(scales.size(), 2u) << html;
+  EXPECT_EQ(scales[0], scales[1]) << "one scale for both drivers";
+  EXPECT_EQ(scales[0], "10 bins, top 1e6") << "lavapipe's bins up to 129-256, NVIDIA's count of 10^6";
+  const std::string lava = between(html, "id=\"fn-D_GGX--MESA_LLVMPIPE\"", "<h3>Max and p99.9");
+  EXPECT_NE(lava.find("<div class=\"worst\" data-worst=\"3\"><h4>Worst inputs of the latest result (largest errors; no "
+                      "value failed)</h4><ol><li><code>D_GGX(NdotH=0x3f7ff500)</code>: GPU <code>0x35fff09f</code>, reference "
+                      "1.9e-06, 2807 ULP from it</li>"),
+            std::string::npos)
+      << "the first three, without the allowed set largest_errors does not record: " << lava;
+  const std::string nv = between(html, "id=\"fn-D_GGX--NVIDIA_PROPRIETARY\"", "<h3>Max and p99.9");
+  EXPECT_NE(nv.find("<div class=\"worst\" data-worst=\"0\">"), std::string::npos) << nv;
+}
+
 // --- headless Chromium -----------------------------------------------------------------
 
 std::string chromium_binary() {
@@ -229,6 +423,18 @@ std::string console_errors(const std::string& dom) {
   std::smatch m;
   if (!std::regex_search(dom, m, std::regex("<html[^>]*data-console-errors=\"([^\"]*)\""))) return "(attribute missing)";
   return m[1];
+}
+
+// A screenshot of the page into the build's test-results/ (beside the JUnit files, where CI
+// collects artifacts); a failure to take it fails the test.
+fs::path screenshot(const fs::path& page, const std::string& name, const std::string& window, const fs::path& profile) {
+  fs::create_directories(test_results_dir());
+  const fs::path shot = test_results_dir() / name;
+  fs::remove(shot);
+  const ToolRun s = chromium("--window-size=" + window + " --screenshot=" + shot.string() + " file://" + page.string(), profile);
+  EXPECT_EQ(s.rc, 0) << s.output;
+  EXPECT_TRUE(fs::exists(shot)) << s.output;
+  return shot;
 }
 
 class DashboardInChromium : public ::testing::Test {
@@ -272,15 +478,127 @@ TEST_F(DashboardInChromium, ThePageOfTwoRunsLoadsCleanlyWithEveryPanelAndChart) 
         << id << ": two recorded runs are two points of its trend";
   }
 
-  fs::create_directories(test_results_dir());
-  const fs::path shot = test_results_dir() / "dashboard.png";
-  fs::remove(shot);
-  const ToolRun s = chromium("--window-size=1280,2400 --screenshot=" + shot.string() + " file://" + page.string(),
-                             tmp.path() / "profile2");
-  ASSERT_EQ(s.rc, 0) << s.output;
-  ASSERT_TRUE(fs::exists(shot)) << s.output;
+  const fs::path shot = screenshot(page, "dashboard.png", "1280,2400", tmp.path() / "profile2");
   EXPECT_GT(fs::file_size(shot), 10000u) << "a blank screenshot? " << shot;
   std::printf("screenshot: %s\n", shot.c_str());
+}
+
+// What the layout test measures in the page, after everything is laid out: appended to a copy
+// of the page (the page itself carries no test code), read back from the dumped DOM.
+const char* kLayoutProbe = R"js(
+(function () {
+  var root = document.documentElement, out = {width: innerWidth, height: innerHeight, scrollWidth: root.scrollWidth};
+  var entry = document.querySelector('section.changes li.change.worse[data-function="V_SmithGGX"]');
+  if (entry) {
+    var r = entry.getBoundingClientRect();
+    out.entry = {top: r.top, bottom: r.bottom, left: r.left, right: r.right, text: entry.innerText};
+  }
+  // Anything that reaches past the right edge of the window, and any chart text outside its chart.
+  out.wide = [];
+  document.querySelectorAll('body *').forEach(function (e) {
+    var r = e.getBoundingClientRect();
+    if (r.width > 0 && r.right > innerWidth + 0.5) out.wide.push(e.tagName + '.' + e.getAttribute('class') + ' ' + r.right);
+  });
+  out.clipped = [];
+  document.querySelectorAll('svg text').forEach(function (t) {
+    var b = t.getBBox(), box = t.ownerSVGElement.viewBox.baseVal;
+    if (b.x < -0.5 || b.y < -0.5 || b.x + b.width > box.width + 0.5 || b.y + b.height > box.height + 0.5)
+      out.clipped.push(t.textContent + ' in ' + t.ownerSVGElement.getAttribute('class'));
+  });
+  // The regressed function's drivers: their columns and charts as laid out.
+  out.drivers = [];
+  document.querySelectorAll('#fn-V_SmithGGX .driver').forEach(function (d) {
+    var r = d.getBoundingClientRect(), svg = d.querySelector('svg.histogram');
+    out.drivers.push({left: r.left, top: r.top, right: r.right, chart: svg ? svg.getBoundingClientRect().width : 0});
+  });
+  // The summary sorts: lavapipe's max ULP, twice (descending).
+  var th = document.querySelector('table.summary th[data-col="3"]');
+  th.click(); th.click();
+  out.sortedFirst = document.querySelector('table.summary tbody tr').dataset.function;
+  out.sortedDir = th.dataset.dir;
+  root.setAttribute('data-layout', JSON.stringify(out));
+})();
+)js";
+
+std::string unescape_attribute(std::string s) {
+  for (const auto& [from, to] : {std::pair<std::string, std::string>{"&quot;", "\""}, {"&lt;", "<"}, {"&gt;", ">"},
+                                 {"&#39;", "'"}, {"&nbsp;", "\u00a0"}, {"&amp;", "&"}}) {
+    for (size_t at = s.find(from); at != std::string::npos; at = s.find(from, at + to.size())) s.replace(at, from.size(), to);
+  }
+  return s;
+}
+
+// Issue 16's "done when": after a deliberate regression in one function among 30 on two
+// drivers, the first screen of a 1366 x 768 window names that function, what changed and its
+// worst input; nothing reaches past the window's right edge, no chart label is clipped, and
+// the two drivers' columns stand side by side at their charts' full width.
+TEST_F(DashboardInChromium, AtALaptopWidthTheFirstScreenNamesTheRegressionAndNothingIsClipped) {
+  TempDir tmp;
+  std::vector<std::pair<std::string, uint64_t>> fns;
+  for (const char* id : {"D_GGX", "V_SmithGGX", "F_Schlick", "Fd_Lambert"}) fns.push_back({id, 2807});
+  for (int i = 0; i < 26; ++i) fns.push_back({"linearize_depth_case_" + std::to_string(i), uint64_t(i * 37)});
+  json before = doc("MESA_LLVMPIPE", "2026-12-12T10:00:00Z", fns);
+  before["git"] = {{"commit", "1111111aaaaaaaaaaaaaaaaaaaaaaaaaaaaaaaaa"}, {"branch", "main"}, {"dirty", false}};
+  write_baseline(tmp.path() / "baseline", before);
+  json now = before;
+  now["created"] = "2026-12-13T10:00:00Z";
+  now["git"]["commit"] = "2222222bbbbbbbbbbbbbbbbbbbbbbbbbbbbbbbbb";
+  regress(now, "V_SmithGGX");
+  History h(tmp.path() / "h.sqlite");
+  h.record(before, "run");
+  h.record(now, "run");
+  h.record(doc("NVIDIA_PROPRIETARY", "2026-12-13T10:05:00Z", fns), "nvidia.json");
+  DashboardOptions o{tmp.path() / "no-golden"};
+  o.baseline_dir = tmp.path() / "baseline";
+  const fs::path page = write_dashboard(h, tmp.path() / "out", o);
+  const fs::path probe = tmp.path() / "out" / "probe.html";
+  std::string html = read_text(page);
+  html.replace(html.rfind("</body>"), 7, std::string("<script>") + kLayoutProbe + "</script></body>");
+  std::ofstream(probe) << html;
+
+  const ToolRun dom = chromium("--window-size=1366,768 --dump-dom file://" + probe.string(), tmp.path() / "profile");
+  ASSERT_EQ(dom.rc, 0) << dom.output;
+  EXPECT_EQ(console_errors(dom.output), "[]");
+  std::smatch m;
+  ASSERT_TRUE(std::regex_search(dom.output, m, std::regex("data-layout=\"([^\"]*)\""))) << dom.output.substr(0, 4000);
+  const json layout = json::parse(unescape_attribute(m[1]));
+  // The window is 1366 x 768; Chromium keeps part of its height for the browser's own bars, as
+  // a laptop's browser does (625 px of page here), and the first screen is what remains.
+  ASSERT_EQ(layout["width"], 1366) << layout.dump(2);
+  const double screen = layout["height"].get<double>();
+  ASSERT_GE(screen, 600) << layout.dump(2);
+  ASSERT_LE(screen, 768) << layout.dump(2);
+  EXPECT_LE(layout["scrollWidth"].get<double>(), 1366) << "the page scrolls sideways: " << layout.dump(2);
+  EXPECT_TRUE(layout["wide"].empty()) << "past the right edge: " << layout["wide"].dump(2);
+  EXPECT_TRUE(layout["clipped"].empty()) << "chart text outside its chart: " << layout["clipped"].dump(2);
+
+  // The first screen: the regressed function, what changed, its worst input.
+  ASSERT_TRUE(layout.contains("entry")) << "no worse entry for V_SmithGGX: " << layout.dump(2);
+  const json& e = layout["entry"];
+  EXPECT_GE(e["top"].get<double>(), 0);
+  EXPECT_LE(e["bottom"].get<double>(), screen) << "below the first screen: " << e.dump(2);
+  EXPECT_LE(e["right"].get<double>(), 1366);
+  const std::string text = e["text"];
+  for (const char* what : {"V_SmithGGX", "verdict pass → fail", "max ULP 2807 → 40000", "p99.9 1403 → 9000",
+                           "failed 0 → 1234", "NdotV=0x3f000000", "GPU 0x3f100000", "allowed [0x3f000000, 0x3f000004]"})
+    EXPECT_NE(text.find(what), std::string::npos) << what << " is not in the first screen's entry: " << text;
+
+  // The drivers readable: side by side, each chart at its full 440 px.
+  ASSERT_EQ(layout["drivers"].size(), 2u) << layout.dump(2);
+  const json& d0 = layout["drivers"][0];
+  const json& d1 = layout["drivers"][1];
+  EXPECT_EQ(d0["top"], d1["top"]) << "the drivers are not side by side: " << layout["drivers"].dump(2);
+  EXPECT_LE(d0["right"].get<double>(), d1["left"].get<double>());
+  EXPECT_LE(d1["right"].get<double>(), 1366);
+  EXPECT_EQ(d0["chart"], 440);
+  EXPECT_EQ(d1["chart"], 440);
+
+  // The summary sorts by a click on a header.
+  EXPECT_EQ(layout["sortedFirst"], "V_SmithGGX") << "lavapipe's max ULP, descending";
+  EXPECT_EQ(layout["sortedDir"], "desc");
+
+  // The first screen as a person sees it, for the CI artifacts.
+  screenshot(page, "dashboard-1366.png", "1366,768", tmp.path() / "profile2");
 }
 
 // The check itself: a page that throws and logs an error is caught.

@@ -10,7 +10,7 @@ namespace sc::tool {
 
 Command add_dashboard_command(CLI::App& app) {
   struct Opts {
-    std::string history, output, golden;
+    std::string history, output, golden, baseline, golden_output;
     bool committed_only = false;
   };
   auto o = std::make_shared<Opts>();
@@ -19,6 +19,12 @@ Command add_dashboard_command(CLI::App& app) {
   cmd->add_option("--history", o->history, "history database (default: SHADERCONF_HISTORY)")
       ->check(non_empty());
   cmd->add_option("--golden", o->golden, "golden images and heatmaps (default: this checkout's golden/)");
+  cmd->add_option("--baseline", o->baseline,
+                  "directory of the baselines the latest results are compared with (default: this checkout's "
+                  "golden/baseline)");
+  cmd->add_option("--golden-output", o->golden_output,
+                  "where the golden-image tests wrote failed comparisons (build/test-output/golden): shown beside "
+                  "the committed images");
   cmd->add_flag("--committed-only", o->committed_only,
                 "leave out the runs of a tree with uncommitted changes or outside a repository");
   return {cmd, [o]() -> int {
@@ -27,6 +33,8 @@ Command add_dashboard_command(CLI::App& app) {
              History h(path, History::Mode::read_only);  // never creates one
              DashboardOptions opts;
              opts.golden_dir = o->golden.empty() ? checkout_dir() / "golden" : std::filesystem::path(o->golden);
+             opts.baseline_dir = o->baseline.empty() ? checkout_dir() / "golden" / "baseline" : std::filesystem::path(o->baseline);
+             opts.golden_output_dir = o->golden_output;
              opts.committed_only = o->committed_only;
              const auto page = write_dashboard(h, o->output, opts);
              std::printf("dashboard: %s (%zu runs)\n", page.c_str(), h.runs().size());

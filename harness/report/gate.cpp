@@ -111,42 +111,29 @@ std::string str_of(const json& j, const char* key) {
   return it->is_string() ? it->get<std::string>() : quoted(*it);
 }
 
-// This run's worst input of a record (GateSample says which list it comes from and why).
-std::optional<GateSample> sample_of(const json& a) {
-  const json none;
-  const auto strict = a.find("strict");
-  const json& strict_worst = strict != a.end() && strict->is_object() && strict->contains("worst") ? (*strict)["worst"] : none;
-  const auto list = [&](const char* key) -> const json& {
-    const auto it = a.find(key);
-    return it != a.end() ? *it : none;
-  };
-  for (const auto& [source, l] : {std::pair<const char*, const json*>{"worst", &list("worst")},
-                                  std::pair<const char*, const json*>{"strict", &strict_worst},
-                                  std::pair<const char*, const json*>{"largest_errors", &list("largest_errors")}}) {
-    if (!l->is_array() || l->empty() || !l->front().is_object()) continue;
-    const json& w = l->front();
-    GateSample g;
-    g.source = source;
-    if (const auto in = w.find("inputs"); in != w.end() && in->is_object())
-      for (const auto& [name, v] : in->items()) g.inputs.emplace_back(name, v.is_string() ? v.get<std::string>() : quoted(v));
-    g.gpu = str_of(w, "gpu");
-    if (const auto r = w.find("reference"); r != w.end() && r->is_number()) {
-      char buf[40];
-      std::snprintf(buf, sizeof buf, "%.9g", r->get<double>());
-      g.reference = buf;
-    } else {
-      g.reference = str_of(w, "reference");
-    }
-    // largest_errors records no allowed set (Judgement::add_stat): its zeros would mislead.
-    if (const auto al = w.find("allowed"); g.source != "largest_errors" && al != w.end() && al->is_array() && al->size() == 2) {
-      g.allowed_lo = (*al)[0].is_string() ? (*al)[0].get<std::string>() : quoted((*al)[0]);
-      g.allowed_hi = (*al)[1].is_string() ? (*al)[1].get<std::string>() : quoted((*al)[1]);
-    }
-    g.ulps_from_reference = u64(w, "ulps_from_reference");
-    g.component = u64(w, "component");
-    return g;
+// One value of a record's worst list as the comment and the dashboard quote it: inputs and GPU
+// value in hex as recorded, the reference in decimal, the allowed set where the list keeps one.
+GateSample sample_from(const json& w, const char* source) {
+  GateSample g;
+  g.source = source;
+  if (const auto in = w.find("inputs"); in != w.end() && in->is_object())
+    for (const auto& [name, v] : in->items()) g.inputs.emplace_back(name, v.is_string() ? v.get<std::string>() : quoted(v));
+  g.gpu = str_of(w, "gpu");
+  if (const auto r = w.find("reference"); r != w.end() && r->is_number()) {
+    char buf[40];
+    std::snprintf(buf, sizeof buf, "%.9g", r->get<double>());
+    g.reference = buf;
+  } else {
+    g.reference = str_of(w, "reference");
   }
-  return std::nullopt;
+  // largest_errors records no allowed set (Judgement::add_stat): its zeros would mislead.
+  if (const auto al = w.find("allowed"); g.source != "largest_errors" && al != w.end() && al->is_array() && al->size() == 2) {
+    g.allowed_lo = (*al)[0].is_string() ? (*al)[0].get<std::string>() : quoted((*al)[0]);
+    g.allowed_hi = (*al)[1].is_string() ? (*al)[1].get<std::string>() : quoted((*al)[1]);
+  }
+  g.ulps_from_reference = u64(w, "ulps_from_reference");
+  g.component = u64(w, "component");
+  return g;
 }
 
 // A link target in Markdown: characters that would end it or break it percent-encoded.
@@ -167,6 +154,29 @@ std::string md_url(const std::string& s) {
 std::string opt_num(const std::optional<uint64_t>& x) { return x ? num(*x) : "-"; }
 
 }  // namespace
+
+std::vector<GateSample> worst_samples(const json& record, size_t most) {
+  const json none;
+  const auto strict = record.find("strict");
+  const json& strict_worst =
+      strict != record.end() && strict->is_object() && strict->contains("worst") ? (*strict)["worst"] : none;
+  const auto list = [&](const char* key) -> const json& {
+    const auto it = record.find(key);
+    return it != record.end() ? *it : none;
+  };
+  std::vector<GateSample> out;
+  for (const auto& [source, l] : {std::pair<const char*, const json*>{"worst", &list("worst")},
+                                  std::pair<const char*, const json*>{"strict", &strict_worst},
+                                  std::pair<const char*, const json*>{"largest_errors", &list("largest_errors")}}) {
+    if (!l->is_array() || l->empty()) continue;
+    // One list, the first that has a value: mixing a failed value with a passing one's
+    // largest error would misstate what the worst input is.
+    for (const auto& w : *l)
+      if (w.is_object() && out.size() < most) out.push_back(sample_from(w, source));
+    if (!out.empty()) break;
+  }
+  return out;
+}
 
 std::string repository_relative(const std::filesystem::path& path, const std::string& fallback) {
   namespace fs = std::filesystem;
@@ -392,7 +402,7 @@ GateReport gate(const json& baseline, const json& results, const std::string& ba
     g.max_after = stat(a, "max_ulp");
     g.p999_after = stat(a, "p999_ulp");
     g.failed_after = u64(a, "failed");
-    g.worst = sample_of(a);
+    if (auto w = worst_samples(a, 1); !w.empty()) g.worst = std::move(w.front());
   }
 
   std::vector<GateChange> worse, better;

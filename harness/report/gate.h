@@ -93,6 +93,10 @@ struct GateSample {
   uint64_t component = 0;
 };
 
+// Up to `most` values of a results record's worst inputs, all from the first of the lists
+// GateSample names that has one (the comment quotes the first, the dashboard a few).
+std::vector<GateSample> worst_samples(const nlohmann::json& record, size_t most);
+
 // Both sides of one function, for the pull-request comment's per-function change. A side the
 // function is absent from has verdict "missing" (results) or "new" (baseline) and no numbers.
 struct GateFunction {

@@ -360,20 +360,12 @@ std::vector<HistoryFunction> History::all_functions() const {
   return out;
 }
 
-std::map<std::string, std::vector<std::string>> History::findings(int64_t run_id) const {
+json History::document(int64_t run_id) const {
   Statement s(db_, "SELECT document FROM runs WHERE id = ?");
   s.bind(1, run_id);
-  std::map<std::string, std::vector<std::string>> out;
-  if (!s.step()) return out;
+  if (!s.step()) return nullptr;
   const json doc = json::parse(s.text(0), nullptr, false);
-  if (!doc.is_object()) return out;
-  for (const auto& f : doc.value("functions", json::array())) {
-    if (!f.is_object() || !f.contains("findings") || !f["findings"].is_array()) continue;
-    auto& list = out[f.value("id", std::string())];
-    for (const auto& x : f["findings"])
-      if (x.is_string()) list.push_back(x.get<std::string>());
-  }
-  return out;
+  return doc.is_object() ? doc : json();
 }
 
 std::string History::integrity_check() const {

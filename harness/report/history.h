@@ -95,9 +95,10 @@ class History {
   std::vector<HistoryRun> runs() const;  // oldest first
   std::vector<HistoryFunction> functions(int64_t run_id) const;
   std::vector<HistoryFunction> all_functions() const;  // every run's, by run then function
-  // The findings of each function record of a run (its results document's "findings": what a
-  // contract row found to differ, a driver's measured BC4 palette), by record id.
-  std::map<std::string, std::vector<std::string>> findings(int64_t run_id) const;
+  // The whole results document a run recorded (null for an unknown run): what the rows above
+  // leave out is read from it, such as the worst inputs and the findings (what a contract row
+  // found to differ, a driver's measured BC4 palette).
+  nlohmann::json document(int64_t run_id) const;
   std::string integrity_check() const;                 // "ok" when sound (the full check)
   const std::filesystem::path& path() const { return path_; }
 
