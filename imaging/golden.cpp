@@ -3,7 +3,10 @@
 #include <OpenImageIO/imageio.h>
 
 #include <algorithm>
+#include <bit>
 #include <cmath>
+#include <cstdio>
+#include <sstream>
 
 #include <glm/glm.hpp>
 #include <nlohmann/json.hpp>
@@ -263,10 +266,83 @@ void write_rgb_png(const fs::path& p, int w, int h, const std::vector<unsigned c
     throw Error("cannot write " + p.string() + ": " + out->geterror());
 }
 
+// The heatmaps' ramp at t in [0, 1]: black -> red -> yellow -> white.
+void heat_rgb(double t, unsigned char* px) {
+  px[0] = (unsigned char)(255 * std::clamp(3 * t, 0.0, 1.0));
+  px[1] = (unsigned char)(255 * std::clamp(3 * t - 1, 0.0, 1.0));
+  px[2] = (unsigned char)(255 * std::clamp(3 * t - 2, 0.0, 1.0));
+}
+
+// A 5x7 font of the characters a legend needs, so that a difference PNG says its own range
+// without a font file on the machine (OpenImageIO's text needs FreeType and a font).
+const char* glyph(char c) {
+  switch (c) {
+    case '0': return " ### #   ##  ### # ###  ##   # ### ";
+    case '1': return "  #   ##    #    #    #    #   ### ";
+    case '2': return " ### #   #    #   #   #   #   #####";
+    case '3': return "#####   #   #     #     ##   # ### ";
+    case '4': return "   #   ##  # # #  # #####   #    # ";
+    case '5': return "######    ####     #    ##   # ### ";
+    case '6': return "  ##  #   #    #### #   ##   # ### ";
+    case '7': return "#####    #   #   #   #    #    #   ";
+    case '8': return " ### #   ##   # ### #   ##   # ### ";
+    case '9': return " ### #   ##   # ####    #   #  ##  ";
+    case '.': return "                          ##   ##  ";
+    case 'e': return "           ### #   #######     ### ";
+    case '+': return "       #    #  #####  #    #       ";
+    case '-': return "               #####               ";
+    case 'U': return "#   ##   ##   ##   ##   ##   # ### ";
+    case 'L': return "#    #    #    #    #    #    #####";
+    case 'P': return "#### #   ##   ##### #    #    #    ";
+    case 'l': return " ##    #    #    #    #    #   ### ";
+    case 'o': return "           ### #   ##   ##   # ### ";
+    case 'g': return "      #####   ##   # ####    # ### ";
+    case 'u': return "          #   ##   ##   ##  ## ## #";
+    case 'p': return "          #### #   ##### #    #    ";
+    case '(': return "   #   #   #    #    #     #     # ";
+    case ')': return " #     #     #    #    #   #   #   ";
+    default: return nullptr;  // a space
+  }
+}
+
+// Draws `text` with its top-left corner at (x, y), each font pixel `s` x `s` image pixels.
+void draw_text(std::vector<unsigned char>& rgb, int w, int h, int x, int y, const std::string& text, int s) {
+  for (char c : text) {
+    if (const char* g = glyph(c))
+      for (int gy = 0; gy < 7; ++gy)
+        for (int gx = 0; gx < 5; ++gx)
+          if (g[gy * 5 + gx] == '#')
+            for (int dy = 0; dy < s; ++dy)
+              for (int dx = 0; dx < s; ++dx) {
+                const int px = x + gx * s + dx, py = y + gy * s + dy;
+                if (px >= 0 && px < w && py >= 0 && py < h) std::fill_n(&rgb[3 * (size_t(py) * w + px)], 3, 0);
+              }
+    x += 6 * s;
+  }
+}
+
+std::string range_label(double v) {
+  char buf[32];
+  std::snprintf(buf, sizeof buf, v < 1e6 ? "%.0f" : "%.3g", v);
+  return buf;
+}
+
+// What every sidecar starts with: what it is, and which image of which function it describes
+// (the dashboard attributes it by "function").
+nlohmann::json sidecar_head(const char* format, const GoldenImage& g) {
+  return {{"format", format}, {"version", 1}, {"name", g.name}, {"function", g.function}, {"caption", g.caption}};
+}
+
+std::string hex_of(float x) {
+  char buf[16];
+  std::snprintf(buf, sizeof buf, "0x%08x", std::bit_cast<uint32_t>(x));
+  return buf;
+}
+
 }  // namespace
 
 ViewScale write_png_view(const fs::path& p, int w, int h, const std::vector<double>& values, bool heatmap,
-                         bool linear) {
+                         bool linear, const ViewScale* scale) {
   std::vector<unsigned char> rgb(size_t(w) * h * 3);
   // Heatmaps (ULP errors) on log(1 + e) from 0; lobes on log10 between the smallest positive
   // value above a millionth of the peak and the peak, so a lobe spanning decades shows.
@@ -277,6 +353,10 @@ ViewScale write_png_view(const fs::path& p, int w, int h, const std::vector<doub
   if (!heatmap)
     for (double v : values)
       if (std::isfinite(v) && v > top * 1e-6) bottom = std::min(bottom == top * 1e-6 ? v : bottom, v);
+  if (scale) {
+    bottom = scale->lo;
+    top = scale->hi;
+  }
   for (size_t i = 0; i < values.size(); ++i) {
     const double v = values[i];
     unsigned char* px = &rgb[3 * i];
@@ -286,14 +366,9 @@ ViewScale write_png_view(const fs::path& p, int w, int h, const std::vector<doub
     }
     const double t = heatmap  ? (top > 0 ? std::log1p(std::max(v, 0.0)) / std::log1p(top) : 0)
                      : linear ? std::clamp(v, 0.0, 1.0)
-                              : (v <= bottom || top <= bottom ? 0 : std::log(v / bottom) / std::log(top / bottom));
-    if (heatmap) {  // black -> red -> yellow -> white
-      px[0] = (unsigned char)(255 * std::clamp(3 * t, 0.0, 1.0));
-      px[1] = (unsigned char)(255 * std::clamp(3 * t - 1, 0.0, 1.0));
-      px[2] = (unsigned char)(255 * std::clamp(3 * t - 2, 0.0, 1.0));
-    } else {
-      px[0] = px[1] = px[2] = (unsigned char)(255 * t);
-    }
+                              : (v <= bottom || top <= bottom ? 0 : std::min(1.0, std::log(v / bottom) / std::log(top / bottom)));
+    if (heatmap) heat_rgb(std::min(t, 1.0), px);
+    else px[0] = px[1] = px[2] = (unsigned char)(255 * t);
   }
   write_rgb_png(p, w, h, rgb);
   if (heatmap) return {0, top, "log(1 + ulp)"};
@@ -301,7 +376,7 @@ ViewScale write_png_view(const fs::path& p, int w, int h, const std::vector<doub
   return {bottom, top, "log10"};
 }
 
-ViewScale write_value_view(const fs::path& p, const Rendered& r, ValueView view) {
+ViewScale write_value_view(const fs::path& p, const Rendered& r, ValueView view, const ViewScale* scale) {
   const size_t n = size_t(r.width) * size_t(r.height), ch = size_t(r.channels);
   if (view == ValueView::vector_rgb && ch >= 3) {
     std::vector<unsigned char> rgb(n * 3);
@@ -315,7 +390,7 @@ ViewScale write_value_view(const fs::path& p, const Rendered& r, ValueView view)
   }
   std::vector<double> first(n);
   for (size_t i = 0; i < n; ++i) first[i] = r.gpu[i * ch];
-  return write_png_view(p, r.width, r.height, first, false, view == ValueView::linear_grey);
+  return write_png_view(p, r.width, r.height, first, false, view == ValueView::linear_grey, scale);
 }
 
 void write_sidecar(const fs::path& p, const GoldenImage& g, const Rendered& r, const ViewScale& value,
@@ -333,12 +408,8 @@ void write_sidecar(const fs::path& p, const GoldenImage& g, const Rendered& r, c
       median_tolerance = t[t.size() / 2];
     }
   }
-  const nlohmann::json j = {
-      {"format", "shaderconf-golden-image"},
-      {"version", 1},
-      {"name", g.name},
-      {"function", g.function},
-      {"caption", g.caption},
+  nlohmann::json j = sidecar_head("shaderconf-golden-image", g);
+  j.update({
       {"width", r.width},
       {"height", r.height},
       {"channels", r.channels},
@@ -357,9 +428,114 @@ void write_sidecar(const fs::path& p, const GoldenImage& g, const Rendered& r, c
         {"median_tolerance_ulp", median_tolerance},
         {"unconstrained_values", unconstrained},
         {"budget", 0}}},
-  };
+  });
   fs::create_directories(p.parent_path());
   write_file_atomically(p, j.dump(2) + "\n");
+}
+
+}  // namespace sc::golden
+
+namespace sc::golden {
+
+ComparisonFiles comparison_files(const fs::path& root, const GoldenImage& g) {
+  const fs::path dir = root / g.function;
+  return {dir, dir / (g.name + "_expected.png"), dir / (g.name + "_actual.png"), dir / (g.name + "_diff.png"),
+          dir / (g.name + "_actual.exr"), dir / (g.name + ".json")};
+}
+
+namespace {
+
+// The difference PNG: the picture, then under it the colour bar over the same log(1 + ulp)
+// mapping, its range ("0" and "<top> ULP") and the mapping in the font above. At least 160 pixels wide,
+// so that the legend fits under a small picture.
+void write_difference_png(const fs::path& p, int w, int h, const std::vector<double>& ulps, double top) {
+  const int s = w >= 256 ? 2 : 1, W = std::max(w, 160), bar = 10 * s, H = h + 6 + bar + 3 + 2 * 7 * s + 3 * s + 4;
+  std::vector<unsigned char> rgb(size_t(W) * H * 3, 255);
+  for (int y = 0; y < h; ++y)
+    for (int x = 0; x < w; ++x) {
+      const double v = ulps[size_t(y) * w + x];
+      unsigned char* px = &rgb[3 * (size_t(y) * W + x)];
+      if (!std::isfinite(v)) {
+        px[0] = 255; px[1] = 0; px[2] = 255;
+      } else {
+        heat_rgb(top > 0 ? std::log1p(std::max(v, 0.0)) / std::log1p(top) : 0, px);
+      }
+    }
+  const int bar_y = h + 6;
+  for (int y = bar_y; y < bar_y + bar; ++y)
+    for (int x = 0; x < W; ++x) heat_rgb(double(x) / double(W - 1), &rgb[3 * (size_t(y) * W + x)]);
+  const int text_y = bar_y + bar + 3;
+  draw_text(rgb, W, H, 0, text_y, "0", s);
+  const std::string hi = range_label(top) + " ULP";
+  draw_text(rgb, W, H, W - int(hi.size()) * 6 * s + s, text_y, hi, s);
+  draw_text(rgb, W, H, 0, text_y + 10 * s, "log(1+ulp)", s);  // the mapping, a line below
+  write_rgb_png(p, W, H, rgb);
+}
+
+}  // namespace
+
+Checked check(const fs::path& root, const GoldenImage& g, const std::vector<float>& stored, const Rendered& actual) {
+  Checked r;
+  r.comparison = compare(stored, actual);
+  const ComparisonFiles f = comparison_files(root, g);
+  std::error_code ec;
+  for (const auto& p : {f.expected, f.actual, f.difference, f.data, f.sidecar}) fs::remove(p, ec);
+  if (r.comparison.passed()) return r;
+  r.files = f;
+  const Comparison& c = r.comparison;
+  const int w = actual.width, h = actual.height, ch = actual.channels;
+  Rendered expected = actual;
+  expected.gpu = stored;
+  const ViewScale value = write_value_view(f.expected, expected, g.view);
+  write_value_view(f.actual, actual, g.view, &value);
+  // Per pixel the largest distance over its components (inf where one of the two is NaN).
+  std::vector<double> diff(size_t(w) * size_t(h), 0.0);
+  double top = 0;
+  for (size_t i = 0; i < stored.size() && i < actual.gpu.size(); ++i) {
+    const float a = stored[i], b = actual.gpu[i];
+    const double d = std::isnan(a) || std::isnan(b) ? (std::isnan(a) && std::isnan(b) ? 0.0 : INFINITY)
+                     : std::isfinite(a) && std::isfinite(b) ? double(ulp_distance(a, b))
+                                                           : (a == b ? 0.0 : INFINITY);
+    double& px = diff[i / size_t(ch)];
+    px = std::max(px, d);
+    if (std::isfinite(d)) top = std::max(top, d);
+  }
+  write_difference_png(f.difference, w, h, diff, top);
+  write_exr(f.data, w, h, actual.gpu, ch);
+  const size_t worst = (size_t(std::max(c.worst_y, 0)) * size_t(w) + size_t(std::max(c.worst_x, 0))) * size_t(ch) +
+                       size_t(c.worst_channel);
+  const double tolerance = worst < actual.tolerance.size() ? actual.tolerance[worst] : 0;
+  std::ostringstream summary;
+  summary << c.failed << " of " << c.pixels << " pixels moved beyond their tolerance (budget " << c.budget
+          << "); worst at pixel (" << c.worst_x << ", " << c.worst_y << ") component " << c.worst_channel << ": golden "
+          << c.worst_golden << " (" << hex_of(c.worst_golden) << "), now " << c.worst_actual << " ("
+          << hex_of(c.worst_actual) << "), " << c.worst_ulps << " ULP apart, tolerance " << tolerance << " ULP";
+  nlohmann::json j = sidecar_head("shaderconf-golden-comparison", g);
+  j.update({
+      {"summary", summary.str()},
+      {"failed", c.failed},
+      {"pixels", c.pixels},
+      {"budget", c.budget},
+      {"worst", {{"x", c.worst_x}, {"y", c.worst_y}, {"component", c.worst_channel}, {"golden", hex_of(c.worst_golden)},
+                 {"actual", hex_of(c.worst_actual)}, {"ulps", c.worst_ulps}, {"tolerance_ulp", tolerance}}},
+      {"data", f.data.filename().string()},
+      {"views",
+       {{{"file", f.expected.filename().string()}, {"kind", "expected"}, {"mapping", value.mapping}, {"lo", value.lo},
+         {"hi", value.hi}},
+        {{"file", f.actual.filename().string()}, {"kind", "actual"}, {"mapping", value.mapping}, {"lo", value.lo},
+         {"hi", value.hi}},
+        {{"file", f.difference.filename().string()},
+         {"kind", "difference"},
+         {"mapping", "log(1 + ulp), the largest of a pixel's components"},
+         {"lo", 0},
+         {"hi", top},
+         {"ramp", "black, red, yellow, white; magenta: NaN in one of the two"}}}},
+  });
+  write_file_atomically(f.sidecar, j.dump(2) + "\n");
+  r.message = g.name + " (" + g.caption + "): " + summary.str() + "\n  expected: " + f.expected.string() +
+              "\n  actual: " + f.actual.string() + " (data " + f.data.string() + ")\n  difference: " +
+              f.difference.string() + "\n  sidecar: " + f.sidecar.string();
+  return r;
 }
 
 }  // namespace sc::golden

@@ -88,10 +88,12 @@ struct ViewScale {
 };
 // A PNG for people: values mapped to grey by log scale (lobe) or linearly, or ULP errors to a
 // colour ramp (black -> red -> yellow -> white on log(1 + e), magenta where not finite).
+// `scale`, where given, is used instead of one from the values (two images on one scale).
 ViewScale write_png_view(const std::filesystem::path& p, int w, int h, const std::vector<double>& values, bool heatmap,
-                         bool linear = false);
-// The value view of a render as `view` says.
-ViewScale write_value_view(const std::filesystem::path& p, const Rendered& r, ValueView view);
+                         bool linear = false, const ViewScale* scale = nullptr);
+// The value view of a render as `view` says (on `scale` where given).
+ViewScale write_value_view(const std::filesystem::path& p, const Rendered& r, ValueView view,
+                           const ViewScale* scale = nullptr);
 
 // <name>.json beside the images: format "shaderconf-golden-image", the function id, the
 // caption, the files and the scales of both views (see harness/report/dashboard.h).
@@ -99,5 +101,32 @@ void write_sidecar(const std::filesystem::path& p, const GoldenImage& g, const R
                    const ViewScale& ulp, const std::string& device);
 
 std::filesystem::path golden_dir();  // <checkout>/golden/images
+
+// A failed comparison, written for people and the dashboard where a CI artifact or
+// `shaderconf dashboard --golden-output ROOT` finds it: in ROOT/<function>/,
+//   <name>_expected.png, <name>_actual.png  the value views of the stored record and of the
+//                                           fresh render, on one scale (the record's);
+//   <name>_diff.png   per pixel the largest distance of a component between the two in ULP, on
+//                     the heatmaps' ramp (log(1 + ulp) from 0 to the largest; magenta where one
+//                     of the two is NaN), with the colour scale and its range drawn under the
+//                     picture, so that the file alone says what a colour means;
+//   <name>_actual.exr the fresh render's data;
+//   <name>.json       the sidecar, "format": "shaderconf-golden-comparison": function, caption,
+//                     summary (the failure message), the worst pixel and the three views with
+//                     their scales, as the committed sidecars give theirs (the page's legends).
+struct ComparisonFiles {
+  std::filesystem::path dir, expected, actual, difference, data, sidecar;
+};
+ComparisonFiles comparison_files(const std::filesystem::path& root, const GoldenImage& g);
+
+struct Checked {
+  Comparison comparison;
+  std::string message;    // on a failure: what moved, and where the files are
+  ComparisonFiles files;  // written only on a failure
+};
+// A fresh render against the stored record (compare): on a failure writes the files above;
+// on a pass removes those an earlier failure left, so that what lies there is this build's.
+Checked check(const std::filesystem::path& root, const GoldenImage& g, const std::vector<float>& stored,
+              const Rendered& actual);
 
 }  // namespace sc::golden
