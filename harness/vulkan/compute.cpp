@@ -1,5 +1,7 @@
 #include "harness/vulkan/compute.h"
 
+#include <sys/mman.h>
+
 #include <algorithm>
 #include <cmath>
 #include <cstdlib>
@@ -43,6 +45,17 @@ Buffer::Buffer(Context& ctx, VkDeviceSize bytes, VkBufferUsageFlags usage, bool 
   vk_check(vkAllocateMemory(ctx.device(), &ai, nullptr, &memory_), "vkAllocateMemory");
   vk_check(vkBindBufferMemory(ctx.device(), buffer_, memory_, 0), "vkBindBufferMemory");
   if (host_visible) vk_check(vkMapMemory(ctx.device(), memory_, 0, VK_WHOLE_SIZE, 0, &mapped_), "vkMapMemory");
+  // On a CPU device the mapped memory is ordinary process memory, touched first when the
+  // domain is written into it: measured on the CI machine kind, filling a fresh 8 MiB input
+  // takes 22-50 ms and filling it again 2.5-4.5 ms, so the page faults are most of a small
+  // run's set-up. Transparent huge pages (2 MiB faults instead of 4 KiB; "madvise" mode is the
+  // common default) take most of them away. Advice only: an error (no THP, a kernel without
+  // it) changes nothing, and a GPU's mapped memory is left alone.
+  if (host_visible && ctx.info().is_lavapipe() && size_ >= (size_t(2) << 20)) {
+    const uintptr_t page = 4096, begin = (uintptr_t(mapped_) + page - 1) & ~(page - 1),
+                    end = (uintptr_t(mapped_) + size_) & ~(page - 1);
+    if (end > begin) (void)madvise(reinterpret_cast<void*>(begin), end - begin, MADV_HUGEPAGE);
+  }
 }
 
 Buffer& Buffer::operator=(Buffer&& o) noexcept {
