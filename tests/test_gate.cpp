@@ -448,6 +448,40 @@ TEST(Gate, MarkdownLeadsWithTheWorseFunctionsAndTheirWorstInput) {
   EXPECT_NE(ok.find("- baseline: given in memory;"), std::string::npos) << ok;
 }
 
+// Issue 16: the gate's JUnit (gate --junit) carries the gate's verdicts: a function worse than
+// its baseline is a failure that says what changed and gives the worst input, even where the
+// run's own verdict would be a pass; what the run did not select is skipped; the suite is
+// named after the driver (two drivers' reports do not collide) with the commit as a property.
+TEST(Gate, JUnitOfTheGateNamesTheWorseFunctionWhatChangedAndItsWorstInput) {
+  json doc = results({record("D_GGX", "pass", 9000, 1736), record("Fd_Lambert", "pass", 0, 0)});
+  doc["functions"][0]["largest_errors"] = json::array({{{"sample", 5},
+                                                        {"component", 0},
+                                                        {"inputs", {{"NdotH", "0x39a3ebf2"}, {"roughness", "0x33800000"}}},
+                                                        {"gpu", "0x26a2f986"},
+                                                        {"reference", 4.01763627e-30},
+                                                        {"ulps_from_reference", 9000}}});
+  doc["git"] = {{"commit", "0123456789abcdef0123456789abcdef01234567"}, {"branch", "main"}, {"dirty", false}};
+  json b = base();
+  b["functions"]["V_SmithGGX"] = b["functions"]["Fd_Lambert"];
+  b["functions"]["V_SmithGGX"]["id"] = b["functions"]["V_SmithGGX"]["function"] = "V_SmithGGX";
+  doc["selection"] = {{"functions", {"D_GGX", "Fd_Lambert"}}};
+  const std::string x = gate(b, doc).junit("2026-12-20T10:00:00Z");
+  EXPECT_NE(x.find("<testsuite name=\"shaderconf gate MESA_LLVMPIPE\""), std::string::npos) << x;
+  EXPECT_NE(x.find("<property name=\"commit\" value=\"0123456789abcdef0123456789abcdef01234567\"/>"), std::string::npos) << x;
+  const size_t at = x.find("name=\"D_GGX\"");
+  ASSERT_NE(at, std::string::npos) << x;
+  const std::string d = x.substr(at, x.find("</testcase>", at) - at);
+  EXPECT_NE(d.find("<failure message=\"worse than the baseline: max ULP 2807 -&gt; 9000"), std::string::npos) << d;
+  EXPECT_NE(d.find("worst input: D_GGX(NdotH=0x39a3ebf2, roughness=0x33800000): GPU 0x26a2f986"), std::string::npos) << d;
+  EXPECT_NE(x.find("classname=\"common.brdf\" name=\"D_GGX\""), std::string::npos) << x;
+  const size_t v = x.find("name=\"V_SmithGGX\"");
+  ASSERT_NE(v, std::string::npos) << x;
+  EXPECT_NE(x.substr(v, x.find("</testcase>", v) - v).find("<skipped"), std::string::npos) << x;
+  const size_t l = x.find("name=\"Fd_Lambert\"");
+  ASSERT_NE(l, std::string::npos) << x;
+  EXPECT_EQ(x.substr(l, x.find("testcase", l + 1) - l).find("<failure"), std::string::npos) << x;
+}
+
 TEST(Gate, RepositoryRelativePathsAreNeverAbsolute) {
   TempDir tmp;
   fs::create_directories(tmp.path() / "top" / ".git");

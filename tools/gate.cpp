@@ -69,6 +69,12 @@ int gate_command(GateOptions& o) {
     write_file_atomically(o.markdown, rep.markdown(o.dashboard_url));
     std::printf("markdown: %s\n", o.markdown.c_str());
   }
+  // --junit: the gate's verdict per function replaces the run's (a function can pass the run
+  // and still be worse than its baseline), with what changed and the worst input.
+  if (!o.run.junit.empty()) {
+    write_file_atomically(o.run.junit, rep.junit(results.value("created", std::string())));
+    std::printf("junit: %s (the gate's verdicts)\n", o.run.junit.c_str());
+  }
   return rep.failed() ? 1 : 0;
 }
 

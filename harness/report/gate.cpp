@@ -1,4 +1,5 @@
 #include "harness/report/gate.h"
+#include "harness/report/junit.h"
 
 #include <algorithm>
 #include <cmath>
@@ -598,6 +599,41 @@ std::string GateReport::table() const {
   s << "\n" << compared.size() << " functions compared, " << worse() << " worse, " << better() << " better: "
     << (failed() ? "GATE FAILED" : "gate passed") << "\n";
   return s.str();
+}
+
+std::string GateReport::junit(const std::string& timestamp) const {
+  JUnitSuite suite{"shaderconf gate " + driver_key, timestamp,
+                   {{"driver", driver_key}, {"driver_name", driver}, {"commit", commit}, {"dirty", dirty ? "true" : "false"},
+                    {"baseline", baseline_display.empty() ? baseline_path : baseline_display}}};
+  std::vector<JUnitCase> cases;
+  for (const auto& [id, g] : functions) {
+    JUnitCase c{junit_classname(g.file), id, 0, "pass", "", "", g.file, 0};
+    std::string what;
+    for (const auto& ch : changes)
+      if (ch.worse && ch.id == id) {
+        what += (what.empty() ? "" : "; ") + ch.what + " " + ch.before + " -> " + ch.after;
+        c.details += ch.what + ": " + ch.before + " -> " + ch.after + (ch.note.empty() ? "" : " (" + ch.note + ")") + "\n";
+      }
+    if (!what.empty()) {
+      c.outcome = "fail";
+      c.message = "worse than the baseline: " + what;
+      if (g.worst) {
+        const GateSample& w = *g.worst;
+        std::string in;
+        for (size_t i = 0; i < w.inputs.size(); ++i) in += (i ? ", " : "") + w.inputs[i].first + "=" + w.inputs[i].second;
+        c.details += "worst input: " + id + "(" + in + ")" + (w.component ? " component " + num(w.component) : "") +
+                     ": GPU " + w.gpu +
+                     (w.allowed_lo.empty() && w.allowed_hi.empty() ? "" : ", allowed [" + w.allowed_lo + ", " + w.allowed_hi + "]") +
+                     ", reference " + w.reference + ", " + num(w.ulps_from_reference) + " ULP from the reference\n";
+      }
+    } else if (std::find(not_run.begin(), not_run.end(), id) != not_run.end()) {
+      c.outcome = "skipped";
+      c.message = "not run: outside this run's selection (in the baseline)";
+    }
+    cases.push_back(std::move(c));
+  }
+  for (const auto& f : failures) cases.push_back({"gate", "gate", 0, "error", f, f, "", 0});
+  return junit_xml(suite, cases);
 }
 
 std::string GateReport::markdown(const std::string& dashboard_url) const {

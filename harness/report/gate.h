@@ -129,6 +129,13 @@ struct GateReport {
   bool failed() const { return worse() > 0 || !failures.empty(); }
   // The table on the terminal: what got worse, what got better, a one-line verdict.
   std::string table() const;
+  // JUnit XML of the gate (harness/report/junit.h), one suite "shaderconf gate <driver>" with
+  // the driver, commit and baseline as properties: each function of either side a testcase, a
+  // failure where it got worse than the baseline (the message says what changed, baseline ->
+  // now; the text adds every rule broken and this run's worst input in hex), skipped where
+  // this run did not select it, a pass otherwise; a gate that fails beyond one function (no
+  // function compared) an error case of its own.
+  std::string junit(const std::string& timestamp) const;
   // The same as Markdown for a pull-request comment, what got worse first: a heading that says
   // pass or how many functions got worse; the driver, the commit and the baseline; per worse
   // function its change (verdict, max, p99.9, failed values: baseline -> now), every rule it
