@@ -6,7 +6,8 @@
 // AddressSanitizer and UndefinedBehaviorSanitizer (float-to-integer overflow included) report
 // the rest. Built and run by `tools/bootstrap fuzz` from tests/fuzz/corpus/ (real results
 // files and baselines, and wrong-shaped ones made by hand); it links harness/report/gate.cpp,
-// schema.cpp and drivers.cpp only: no Vulkan, no SQLite.
+// schema.cpp, drivers.cpp and junit.cpp only (the gate's JUnit reads the documents too): no
+// Vulkan, no SQLite.
 #include <cstddef>
 #include <cstdint>
 #include <string>
@@ -91,6 +92,7 @@ extern "C" int LLVMFuzzerTestOneInput(const uint8_t* data, size_t size) {
     const sc::GateReport r = sc::gate(own, doc, "own.json", "input");
     r.table();
     r.markdown("d.html");
+    r.junit("2026-01-01T00:00:00Z");
     sc::flakes(doc, doc);
     sc::describe_baseline_update(own, sc::make_baseline(doc, own));
     const json ref = with_driver_of(reference_results(), doc);
@@ -106,6 +108,7 @@ extern "C" int LLVMFuzzerTestOneInput(const uint8_t* data, size_t size) {
     const sc::GateReport r = sc::gate(doc, res, "input");
     r.table();
     r.markdown("d.html");
+    r.junit("2026-01-01T00:00:00Z");
     sc::describe_baseline_update(doc, sc::make_baseline(res, doc));
   });
   return 0;
