@@ -117,17 +117,15 @@ Rendered shadow_pcss_image(Context& ctx, Compiler& c) {
   // The plane in push constants, the world position computed per pixel in the shader, so that
   // prepare_shadow_proj's derivatives see a plane (helper invocations read 0 from buffers).
   const glm::dvec3 o = receiver_at(light, 0, 0);
-  struct PlanePush {
-    glm::vec4 origin, ax, ay, normal;
-  } push{glm::vec4(glm::vec3(o), 0), glm::vec4(glm::vec3(receiver_at(light, 1, 0) - o), 0),
-         glm::vec4(glm::vec3(receiver_at(light, 0, 1) - o), 0), glm::vec4(glm::vec3(glm::normalize(-light.f)), 0)};
+  const scene::PlanePush push = scene::push_of({glm::vec3(o), glm::vec3(receiver_at(light, 1, 0) - o),
+                                                 glm::vec3(receiver_at(light, 0, 1) - o),
+                                                 glm::vec3(glm::normalize(-light.f)), "golden receiver"});
   const auto vs = c.compile({"fullscreen triangle", fullscreen_triangle_vertex_source(), Stage::vertex, {}});
   const auto fs = fragment(c, "sample_shadow_pcss golden",
-                           "layout(push_constant) uniform PlaneData { vec4 origin, ax, ay, normal; } plane;\n"
-                           "layout(location = 0) out float o; layout(location = 1) out vec4 proj_out;\n"
-                           "layout(location = 2) out float depth_out;",
-                           "  vec3 wp = plane.origin.xyz + gl_FragCoord.x * plane.ax.xyz + gl_FragCoord.y * plane.ay.xyz;\n"
-                           "  ShadowProjData proj = prepare_shadow_proj(wp, plane.normal.xyz, 0);\n"
+                           std::string(scene::kPlaneGlsl) +
+                               "layout(location = 0) out float o; layout(location = 1) out vec4 proj_out;\n"
+                               "layout(location = 2) out float depth_out;",
+                           "  ShadowProjData proj = prepare_shadow_proj(plane_world(), plane.normal.xyz, 0);\n"
                            "  o = sample_shadow_pcss(proj, 0);\n"
                            "  proj_out = vec4(proj.shadow_uv, proj.dz_du, proj.dz_dv); depth_out = proj.ref_depth;");
   FragmentKernel k(ctx, "sample_shadow_pcss golden", vs, fs, kSide, kSide,

@@ -143,7 +143,7 @@ Report check_blockers(Context& ctx, Compiler& c, MapKind kind, int cascades, uin
 // penumbra is (avg_blocker - 0.3) UV, clamped to [1, 64] texels.
 constexpr uint32_t kPcssW = 256, kPcssH = 32;
 constexpr float kReceiver = 0.3f, kFloor = 0.1f;
-constexpr uint32_t kPcssFlagBlockerEarlyOut = 1u << 0;  // PCSS_FLAG_BLOCKER_EARLY_OUT of shadow.glsl
+constexpr uint32_t kPcssFlagBlockerEarlyOut = ref::PCSS_FLAG_BLOCKER_EARLY_OUT;  // shadow.glsl's flag
 GlobalUniformData pcss_global(float light_size_uv, uint32_t flags);
 // A map constant along v: columns [x0, x1) hold the occluder depth, the rest the floor.
 ref::Texture2DArray column_map(int x0, int x1, float occluder);
