@@ -406,6 +406,25 @@ class Interval {
   // double roundings), so a bound of `ops` operations is within ops * 2^-52 * mag of the
   // exact interval bound (second-order terms included in the factor 2).
   SC_HOT friend Interval operator+(const Interval& a, const Interval& b) {
+    // x + 0 is exactly x when the 0 is exact (a closed zero: an input of 0, or a product with
+    // a closed zero factor, see multiply): "the exact value when representable", in whatever
+    // order a driver adds it, fused or not (fma(0, y, x) = x for finite y). Its monomial is
+    // zero in every evaluation, so it adds neither a rounding nor a term: an addition that
+    // joins it to the rest of the segment is exact, and the additions left to round the
+    // other monomials are those of the segment without it. Without this rule, ref_depth +
+    // dz_du * ox + dz_dv * oy with a flat receiver (dz = 0) was charged two roundings, and
+    // blocker_search's `>` at a texel's exact depth was undecided (as was prepare_shadow_proj's
+    // `> 1e-12` for a determinant of exactly 1e-12 through 1 * x + 0 * y + 0 * z).
+    if (exact_zero(b)) [[unlikely]] {
+      Interval r = a;
+      r.v = a.v + b.v;
+      return r;
+    }
+    if (exact_zero(a)) [[unlikely]] {
+      Interval r = b;
+      r.v = a.v + b.v;
+      return r;
+    }
     Interval r;
     r.v = a.v + b.v;
     if (a.ops + b.ops == 0) {

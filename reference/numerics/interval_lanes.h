@@ -242,7 +242,10 @@ class IntervalLanes {
     r.terms = a.terms + b.terms;
     r.nan = a.nan | b.nan | lanes::isnan(r.lo) | lanes::isnan(r.hi);
     r.nonneg = a.nonneg & b.nonneg;
-    r.slow = a.slow | b.slow;
+    // A closed zero added is no operation in Interval::operator+ (the other operand comes
+    // back as it was): `ops`, shared by the lanes, cannot say so per lane, so those lanes
+    // take the scalar path.
+    r.slow = a.slow | b.slow | exact_zero(a) | exact_zero(b);
     return r;
   }
   SC_HOT friend IntervalLanes operator-(const IntervalLanes& a, const IntervalLanes& b) { return a + (-b); }
@@ -298,6 +301,10 @@ class IntervalLanes {
   }
 
  private:
+  // Interval::exact_zero, per lane: a closed operand whose set is exactly {0}.
+  SC_HOT static I64 exact_zero(const IntervalLanes& x) {
+    return x.ops == 0 ? (x.lo == 0) & (x.hi == 0) & ~x.nan : I64{};
+  }
   SC_HOT static I64 floats_only(const IntervalLanes& a, const IntervalLanes& b) {
     const lanes::U64 low = lanes::bits(a.lo) | lanes::bits(a.hi) | lanes::bits(b.lo) | lanes::bits(b.hi);
     return lanes::low29_clear(low) & (a.mag <= 0x1.fffffep127) & (b.mag <= 0x1.fffffep127);
@@ -312,9 +319,6 @@ class IntervalLanes {
     // A closed zero times a finite operand is a closed zero in Interval::multiply, a result
     // with no operation to round: `ops`, shared by the lanes, cannot say so per lane, so those
     // lanes take the scalar path.
-    const auto exact_zero = [](const IntervalLanes& x) {
-      return x.ops == 0 ? (x.lo == 0) & (x.hi == 0) & ~x.nan : I64{};
-    };
     const auto finite = [](const IntervalLanes& x) { return ~x.nan & (x.mag <= 0x1p127); };
     r.slow |= (exact_zero(a) & finite(b)) | (exact_zero(b) & finite(a));
     if (same) {

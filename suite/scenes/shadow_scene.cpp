@@ -446,6 +446,15 @@ Report check_blockers(Context& ctx, Compiler& c, MapKind kind, int cascades, uin
                rng.in(-0.01f, 0.01f)};
     // Rotations inside [-pi, pi], where cos and sin are bounded (precision.md).
     rot[i] = rng.in(-3.1415925f, 3.1415925f);
+    if (i % 4 == 3) {
+      // A flat receiver at the exact depth of the texel under it: every tap into texels of
+      // that depth compares equal, which `>` counts as no blocker and `>=` as one (the
+      // receiver is ref_depth + 0 * ox + 0 * oy, exactly ref_depth on every driver).
+      const int tx = std::min(int(proj[i].shadow_uv.x * float(kMapSize)), kMapSize - 1);
+      const int ty = std::min(int(proj[i].shadow_uv.y * float(kMapSize)), kMapSize - 1);
+      proj[i].ref_depth = map.fetch(tx, ty, cas[i], ref::Address::clamp_to_edge);
+      proj[i].dz_du = proj[i].dz_dv = 0.0f;
+    }
     rec.insert(rec.end(), {proj[i].shadow_uv.x, proj[i].shadow_uv.y, proj[i].ref_depth, proj[i].dz_du, proj[i].dz_dv,
                            rot[i], float(cas[i]), 0.0f});
   }

@@ -59,6 +59,33 @@ TEST(Interval, ZeroTimesAFiniteValueIsExactlyZero) {
   EXPECT_TRUE(allowed(zero * Interval(double(kInf))).any);
 }
 
+// x + 0 is exactly x when the 0 is exact, in any order and fused or not: a closed zero added
+// to a segment adds neither a rounding nor a term. blocker_search's receiver at a flat plane,
+// ref_depth + dz_du * ox + dz_dv * oy with dz = 0, is ref_depth itself, so `>` against a texel
+// of that depth is decided (it was charged two roundings, and undecided).
+TEST(Interval, AddingAnExactZeroRoundsNothing) {
+  const Interval ref(0.3f), zero(0.0);
+  const Interval ox = Interval(0.7f) * Interval(0.1f) * Interval(1.3f);  // rounded, open
+  const Interval receiver = (ref + zero * ox + zero * ox).closed();
+  EXPECT_EQ(receiver.lo, double(0.3f));
+  EXPECT_EQ(receiver.hi, double(0.3f));
+  EXPECT_EQ(ref::greater_than(receiver, double(0.3f)), ref::Branch::no);  // decided: not above its own depth
+  // An accumulator started at 0: the sum of two floats is one rounding, as without it.
+  const Interval a(0.1f), b(0.7f);
+  const auto sum = allowed(Interval(0.0) + a + b), plain = allowed(a + b);
+  EXPECT_EQ(sum.first, plain.first);
+  EXPECT_EQ(sum.last, plain.last);
+  // A segment of one rounding plus 0 closes as that segment: either neighbour, no gamma bound.
+  const auto p = allowed(a * b + zero), q = allowed(a * b);
+  EXPECT_EQ(p.first, q.first);
+  EXPECT_EQ(p.last, q.last);
+  // Not for a zero that is only rounded to (flushed or kept as a denormal): its slack stays.
+  const Interval tiny = Interval(0x1p-100) * Interval(0x1p-100);
+  EXPECT_LT((ref + tiny).closed().lo, double(0.3f));
+  // Nor for a NaN-capable operand: still anything.
+  EXPECT_TRUE(allowed(Interval(double(std::nanf(""))) + zero).any);
+}
+
 // A product with an infinite magnitude is NaN-capable wherever the other operand can be 0 on
 // the GPU, which its closed range says: roughness 2^-126 squared is 2^-252, outside the open
 // bounds' zero but flushed to 0 by a driver, and 0 * inversesqrt(0) = 0 * inf is NaN.
