@@ -15,6 +15,7 @@
 // and those values are unconstrained.
 #include <algorithm>
 #include <cmath>
+#include <iterator>
 #include <string>
 
 #include "harness/registry/declare.h"
@@ -27,24 +28,35 @@ namespace {
 // normal, 2^-24, 0.5, 1 - 2^-24, 1), half the points on a geometric ramp from 2^-40 to 1 (the
 // far distances: an infinite camera at near 0.1 reaches 1e11 there), half uniform, topped up
 // with the consecutive floats below 1 (the near plane). Built directly: unit_axis's top-up
-// loop costs seconds at 2^20 points.
+// loop costs seconds at 2^20 points. Each part is generated in order and the parts merged
+// (linear, where the two sorts of a million floats this replaced were ~60 ms of a run that
+// includes a depth function); the set and so the sorted vector are the same.
 std::vector<float> reverse_z_depths(size_t n) {
-  std::vector<float> v{0x1p-149f, 0x1p-126f, 0x1p-24f, 0.5f, 0x1.fffffep-1f, 1.0f};
   const size_t half = n / 2;
+  // exp2(-40 i / (half - 1)) falls with i, i / half rises: each read in ascending order.
+  std::vector<float> ramp(half), uniform(half);
   for (size_t i = 0; i < half; ++i) {
-    v.push_back(float(std::exp2(-40.0 * double(i) / double(half - 1))));
-    v.push_back(float(double(i + 1) / double(half)));
+    ramp[half - 1 - i] = float(std::exp2(-40.0 * double(i) / double(half - 1)));
+    uniform[i] = float(double(i + 1) / double(half));
   }
-  std::sort(v.begin(), v.end());
+  std::vector<float> special{0x1p-149f, 0x1p-126f, 0x1p-24f, 0.5f, 0x1.fffffep-1f, 1.0f};
+  std::vector<float> both(2 * half), v;
+  std::merge(ramp.begin(), ramp.end(), uniform.begin(), uniform.end(), both.begin());
+  v.reserve(n + special.size());
+  std::merge(both.begin(), both.end(), special.begin(), special.end(), std::back_inserter(v));
   v.erase(std::unique(v.begin(), v.end()), v.end());
-  const auto sorted_end = long(v.size());  // the appended floats descend: distinct by construction
-  for (float x = 1.0f; v.size() < n;) {
+  // The floats just below 1 not in the set yet, descending; kept apart, then merged in.
+  std::vector<float> near;
+  const size_t have = v.size();
+  for (float x = 1.0f; have + near.size() < n;) {
     x = std::nextafter(x, 0.0f);
-    if (!std::binary_search(v.begin(), v.begin() + sorted_end, x)) v.push_back(x);
+    if (!std::binary_search(v.begin(), v.end(), x)) near.push_back(x);
   }
-  std::sort(v.begin(), v.end());
-  v.resize(n);
-  return v;
+  std::vector<float> out;
+  out.reserve(have + near.size());
+  std::merge(v.begin(), v.end(), near.rbegin(), near.rend(), std::back_inserter(out));
+  out.resize(n);
+  return out;
 }
 
 // The 2^20 depths of every linearize_depth camera, built once: its two sorts of a million

@@ -8,6 +8,7 @@
 #include <cstdio>
 #include <ctime>
 #include <fstream>
+#include <future>
 #include <map>
 #include <memory>
 #include <sstream>
@@ -358,6 +359,10 @@ int run_suite(const RunOptions& o, json* doc_out) {
   }
   Compiler compiler(o.library_root, {}, as_paths(o.include_dirs));
   const double at_library = seconds_since_process_start();
+  // The commit is only written at the end, but asking git for it takes a shell and two git
+  // processes (~15 ms): they run while the Vulkan instance is made, a single-threaded wait.
+  std::future<GitInfo> git_of_library =
+      std::async(std::launch::async, [root = compiler.library_root()] { return git_info(root); });
   SuiteRun run = run_functions(selected, compiler, o);
   run.at_run = at_run;
   run.at_library = at_library;
@@ -368,7 +373,7 @@ int run_suite(const RunOptions& o, json* doc_out) {
 
   const Coverage coverage = coverage_of(compiler.library_index(), Registry::global().functions());
   std::printf("%s\n", coverage.summary().c_str());
-  const GitInfo git = git_info(compiler.library_root());
+  const GitInfo git = git_of_library.get();
   json doc = results_of_run(run, selected, o, git);
   doc["coverage"] = coverage.to_json();
   if (!o.output.empty()) {

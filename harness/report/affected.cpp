@@ -279,11 +279,14 @@ GitInfo git_info(const fs::path& dir) {
     g.dirty = dirty != 0;
     return g;
   }
+  // Commit and branch from one process (each git through popen is a shell and a git, ~8 ms
+  // here): rev-parse prints one line per argument, in order.
   int rc = 0;
-  g.commit = trim(git(dir, "rev-parse HEAD", &rc));
-  if (rc != 0) return {};
-  g.branch = trim(git(dir, "rev-parse --abbrev-ref HEAD", &rc));
-  if (rc != 0) g.branch.clear();
+  std::istringstream ids(git(dir, "rev-parse HEAD --abbrev-ref HEAD", &rc));
+  if (rc != 0 || !std::getline(ids, g.commit)) return {};
+  g.commit = trim(g.commit);
+  if (!std::getline(ids, g.branch)) g.branch.clear();
+  g.branch = trim(g.branch);
   g.dirty = !trim(git(dir, "status --porcelain --untracked-files=no", &rc)).empty();
   return g;
 }
