@@ -102,8 +102,8 @@ TEST(Cli, TimingsNameEveryStageOfTheStartUp) {
   const ToolRun r = run_tool("run" + kQuick + " --timings");
   EXPECT_EQ(r.rc, 0) << r.output;
   for (const char* stage : {"start-up: ", " ms to the first result: process and options ", " ms, library ",
-                            " ms, Vulkan instance and device ", "first function (Fd_Lambert) ", "placement and domain ",
-                            ", compile ", ", set-up ", ", dispatch ", ", judge "})
+                            " ms, Vulkan instance and device ", ", beside it the first function's work ahead ",
+                            "then the first function (Fd_Lambert) ", ": set-up ", ", dispatch ", ", judge "})
     EXPECT_NE(r.output.find(stage), std::string::npos) << stage << "\n" << r.output;
   EXPECT_EQ(run_tool("run" + kQuick).output.find("start-up:"), std::string::npos) << "printed without --timings";
 }

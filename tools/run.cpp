@@ -134,22 +134,25 @@ struct SuiteRun {
   // options parsed and its functions selected, the library opened (root, shaderconf.json),
   // the Vulkan instance and device made (and the validation layer loaded), the first result.
   double at_run = 0, at_library = 0, at_device = 0;
+  double at_prepared = 0;  // the first function's work ahead done (on this thread, beside the device's)
 };
 
-// One line: the start-up as consecutive stages, then the first function's own split.
+// One line: the start-up as consecutive stages (the device and the first function's work
+// ahead side by side), then what the first function did after both.
 std::string startup_breakdown(const SuiteRun& run) {
-  char buf[512];
+  char buf[640];
   const auto ms = [](double s) { return s * 1e3; };
   if (run.results.empty()) return "";
   const FunctionResult& f = run.results.front().second;
-  const double own = f.compile_s + f.setup_s + f.dispatch_s + f.judge_s;
+  const double both = std::max(run.at_device, run.at_prepared);
   std::snprintf(buf, sizeof buf,
                 "start-up: %.0f ms to the first result: process and options %.0f ms, library %.0f ms, Vulkan instance "
-                "and device %.0f ms%s, first function (%s) %.0f ms: placement and domain %.0f, compile %.0f, set-up "
-                "%.0f, dispatch %.0f, judge %.0f",
+                "and device %.0f ms%s, beside it the first function's work ahead %.0f ms (placement, domain, kernels, "
+                "the judges' reference values and allowed sets), then the first function (%s) %.0f ms: set-up %.0f, "
+                "dispatch %.0f, judge %.0f",
                 ms(run.info.startup_s), ms(run.at_run), ms(run.at_library - run.at_run), ms(run.at_device - run.at_library),
-                run.ctx && run.ctx->validation_enabled() ? " (validation layer on)" : "", f.id.c_str(),
-                ms(run.info.startup_s - run.at_device), ms(std::max(0.0, f.wall_s - own)), ms(f.compile_s), ms(f.setup_s),
+                run.ctx && run.ctx->validation_enabled() ? " (validation layer on)" : "",
+                ms(run.at_prepared - run.at_library), f.id.c_str(), ms(run.info.startup_s - both), ms(f.setup_s),
                 ms(f.dispatch_s), ms(f.judge_s));
   return buf;
 }
@@ -179,11 +182,24 @@ FunctionResult not_run(const FunctionUnderTest& f, const DeviceInfo& device, con
 SuiteRun run_functions(const std::vector<const FunctionUnderTest*>& selected, Compiler& compiler, const RunOptions& o) {
   SuiteRun run;
   run.repeat = std::max(1, o.repeat);
-  run.ctx = &Context::shared({o.device, o.validation});
-  run.at_device = seconds_since_process_start();
-  run.info.library_root = compiler.library_root().string();
   SuiteOptions options;
   options.max_samples = o.max_samples;
+  // The Vulkan instance and device take ~0.1 s, most of it the loader and the driver's and the
+  // validation layer's libraries being loaded and initialised, on one core (issue 17). The
+  // first function's work that needs no device (placement, domain, kernels, the judges'
+  // reference values and allowed sets) is done meanwhile on this thread.
+  const ContextOptions context_options{o.device, o.validation};
+  Context::prepare_environment(context_options);
+  std::future<Context*> made = std::async(std::launch::async, [&] {
+    Context* ctx = &Context::shared(context_options);
+    run.at_device = seconds_since_process_start();
+    return ctx;
+  });
+  std::optional<PreparedRun> first;
+  if (!selected.empty()) first = SuiteRunner::prepare(*selected.front(), compiler, options);
+  run.at_prepared = seconds_since_process_start();
+  run.ctx = made.get();  // a device that cannot be made throws here, as before
+  run.info.library_root = compiler.library_root().string();
   auto runner = std::make_unique<SuiteRunner>(*run.ctx, compiler, options);
 
   const DeviceInfo& device = run.ctx->info();
@@ -203,7 +219,7 @@ SuiteRun run_functions(const std::vector<const FunctionUnderTest*>& selected, Co
     }
     for (int k = 0; k < run.repeat && runner; ++k) {
       if (tty) std::fprintf(stderr, "[%zu/%zu] %s ...\r", i + 1, selected.size(), f->name().c_str());
-      FunctionResult r = runner->run(*f);
+      FunctionResult r = i == 0 && k == 0 && first ? runner->run(*f, *std::move(first)) : runner->run(*f);
       if (i == 0 && k == 0) run.info.startup_s = seconds_since_process_start();
       if (tty) std::fprintf(stderr, "\033[K");
       for (const auto& m : run.ctx->take_validation_messages()) {

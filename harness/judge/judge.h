@@ -12,11 +12,13 @@
 #include <cstdint>
 #include <cmath>
 #include <functional>
+#include <memory>
 #include <string>
 #include <vector>
 
 #include <glm/glm.hpp>
 
+#include "harness/core/huge_pages.h"
 #include "harness/judge/stats.h"
 #include "reference/numerics/ulp.h"
 #include "reference/numerics/interval.h"
@@ -140,6 +142,14 @@ std::string hex(float x);  // "0x3f800000"
 // Type-erased judge of a chunk: inputs (n * width floats), GPU outputs (n * components).
 using JudgeFn = std::function<void(const float* in, const float* gpu, uint64_t first, size_t n,
                                    Judgement& out)>;
+// A judge's work that needs no GPU value, done ahead (issue 17: while the Vulkan instance and
+// device are made, a wait of ~0.1 s on one core): given the inputs of samples [0, n), as the
+// kernel will read them, the reference values and allowed sets of every sample, and a judge of
+// chunks of those samples (called as a JudgeFn, with `first` the chunk's first sample) that
+// records the same verdicts and statistics, bit for bit, as the judge it was made from. An
+// empty JudgeFn where the tables would be too large to be worth it (kMaxPreparedValues).
+using PrepareFn = std::function<JudgeFn(const float* in, size_t n)>;
+inline constexpr size_t kMaxPreparedValues = size_t(1) << 22;  // ~80 MB of tables
 // The double reference alone for one sample, for tools that only need values.
 using ValueFn = std::function<void(const float* in, double* out)>;
 
@@ -242,6 +252,59 @@ JudgeFn judge_by(F f, Intervals intervals) {
   };
 }
 
+// judge_by's work ahead (PrepareFn): every sample's reference value (as the double that
+// judge_by records) and allowed sets, through the same `intervals` (so lanes and scalar give
+// the same sets, as test_interval_lanes checks), then judge_by's verdict loop on the tables.
+// It computes the sets of every sample, where judge_by computes only those whose GPU value is
+// not the reference rounded to nearest: more work, on a core that would otherwise wait.
+template <int... W, class F, class Intervals>
+PrepareFn prepare_by(F f, Intervals intervals) {
+  return [f, intervals](const float* in, size_t n) -> JudgeFn {
+    constexpr int width = (W + ...);
+    using Seq = std::make_index_sequence<sizeof...(W)>;
+    using RD = decltype(detail::call<Real, W...>(f, in, Seq{}));
+    constexpr int nout = detail::result_width_of<Real, RD>();
+    if (n * size_t(nout) > kMaxPreparedValues) return {};
+    struct Tables {
+      HugePageVector<double> ref;
+      HugePageVector<AllowedFloats> allowed;
+    };
+    auto t = std::make_shared<Tables>();
+    t->ref.resize(n * size_t(nout));
+    t->allowed.resize(n * size_t(nout));
+    auto reference = [&](size_t i, Real* ref) {
+      detail::store(detail::call<Real, W...>(f, in + i * width, Seq{}), ref);
+      for (int c = 0; c < nout; ++c) t->ref[i * nout + c] = double(ref[c]);
+    };
+    auto every = [](size_t, const Real*) { return true; };
+    auto keep = [&](size_t i, const Real*, const Interval* ivs) {
+      for (int c = 0; c < nout; ++c) t->allowed[i * nout + c] = allowed_floats(ivs[c]);
+    };
+    intervals.template run<nout>(f, in, width, n, reference, every, keep);
+    return [t](const float* in, const float* gpu, uint64_t first, size_t n, Judgement& J) {
+      for (size_t i = 0; i < n; ++i) {
+        const uint64_t s = first + i;
+        const double* ref = &t->ref[s * nout];
+        bool exact = true;
+        for (int c = 0; c < nout; ++c) {
+          const float g = gpu[i * nout + c];
+          exact &= std::isfinite(g) && g == nearest_float(ref[c]);
+        }
+        const bool measure_width = s % Judgement::kWidthStride == 0;
+        if (exact && !measure_width) {
+          for (int c = 0; c < nout; ++c) J.record_exact();
+          continue;
+        }
+        for (int c = 0; c < nout; ++c) {
+          const AllowedFloats& allowed = t->allowed[s * nout + c];
+          if (measure_width) J.add_width(allowed);
+          J.record(s, c, in + i * width, width, gpu[i * nout + c], ref[c], allowed);
+        }
+      }
+    };
+  };
+}
+
 // One sample at a time on the scalar Interval.
 template <int... W>
 struct ScalarIntervals {
@@ -266,6 +329,10 @@ struct ScalarIntervals {
 template <int... W, class F>
 JudgeFn judge_with(F f) {
   return detail::judge_by<W...>(f, detail::ScalarIntervals<W...>{});
+}
+template <int... W, class F>
+PrepareFn prepare_with(F f) {
+  return detail::prepare_by<W...>(f, detail::ScalarIntervals<W...>{});
 }
 
 // The statistics alone, without verdicts: the reference value and the ULP distance of every
@@ -311,6 +378,32 @@ JudgeFn strict_with(F f) {
                       AllowedFloats{mirror[c].lo, mirror[c].hi, false});
       }
     }
+  };
+}
+
+// strict_with's work ahead (PrepareFn): every sample's float-port mirror, then its verdicts.
+template <int... W, class F>
+PrepareFn prepare_strict_with(F f) {
+  return [f](const float* in, size_t n) -> JudgeFn {
+    constexpr int width = (W + ...);
+    using Seq = std::make_index_sequence<sizeof...(W)>;
+    using RS = decltype(detail::call<StrictFloat, W...>(f, in, Seq{}));
+    constexpr int nout = detail::result_width_of<StrictFloat, RS>();
+    if (n * size_t(nout) > kMaxPreparedValues) return {};
+    auto mirrors = std::make_shared<HugePageVector<StrictFloat>>(n * size_t(nout));
+    for (size_t i = 0; i < n; ++i)
+      detail::store(detail::call<StrictFloat, W...>(f, in + i * width, Seq{}), &(*mirrors)[i * nout]);
+    return [mirrors](const float* in, const float* gpu, uint64_t first, size_t n, Judgement& J) {
+      for (size_t i = 0; i < n; ++i) {
+        const StrictFloat* mirror = &(*mirrors)[(first + i) * nout];
+        for (int c = 0; c < nout; ++c) {
+          const float g = gpu[i * nout + c];
+          if (strict_allows(mirror[c], g)) J.record_exact();
+          else J.record(first + i, c, in + i * width, width, g, double(mirror[c].lo),
+                        AllowedFloats{mirror[c].lo, mirror[c].hi, false});
+        }
+      }
+    };
   };
 }
 

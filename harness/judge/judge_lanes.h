@@ -82,5 +82,9 @@ template <int... W, class F>
 JudgeFn judge_lanes(F f) {
   return detail::judge_by<W...>(f, detail::LaneIntervals<W...>{});
 }
+template <int... W, class F>
+PrepareFn prepare_lanes(F f) {
+  return detail::prepare_by<W...>(f, detail::LaneIntervals<W...>{});
+}
 
 }  // namespace sc

@@ -91,6 +91,18 @@ struct Signature<R(P...)> {
     check_result<F>();
     return strict_with<GlslType<P>::width...>(f);
   }
+  template <class F>
+  static PrepareFn prepare_intervals(F f) {
+    return prepare_with<GlslType<P>::width...>(f);
+  }
+  template <class F>
+  static PrepareFn prepare_interval_lanes(F f) {
+    return prepare_lanes<GlslType<P>::width...>(f);
+  }
+  template <class F>
+  static PrepareFn prepare_strict(F f) {
+    return prepare_strict_with<GlslType<P>::width...>(f);
+  }
   // A result with one right value: `expected(inputs, out)` writes its floats (harness/judge/exact.h).
   template <class F>
   static JudgeFn exact(F expected) {
@@ -115,9 +127,17 @@ template <class Sig, unsigned how = by_intervals, size_t N, class F>
 FunctionUnderTest reference_function(const char* const (&names)[N], F ref, FunctionUnderTest f) {
   using S = Signature<Sig>;
   f = S::declare(std::move(f), names);
-  if constexpr ((how & by_lanes) != 0) f.judge = S::interval_lanes(ref);
-  else f.judge = S::intervals(ref);
-  if constexpr ((how & with_strict) != 0) f.strict = S::strict(ref);
+  if constexpr ((how & by_lanes) != 0) {
+    f.judge = S::interval_lanes(ref);
+    f.prepare = S::prepare_interval_lanes(ref);
+  } else {
+    f.judge = S::intervals(ref);
+    f.prepare = S::prepare_intervals(ref);
+  }
+  if constexpr ((how & with_strict) != 0) {
+    f.strict = S::strict(ref);
+    f.prepare_strict = S::prepare_strict(ref);
+  }
   f.values = S::values(ref);
   return f;
 }

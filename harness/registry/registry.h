@@ -71,6 +71,10 @@ struct FunctionUnderTest {
   // SignedZeroInfNanPreserve (strict_with in harness/judge/judge.h).
   JudgeFn strict;
   ValueFn values;                       // the double reference of one sample
+  // Optional: the work of `judge` and `strict` that needs no GPU value, done ahead (PrepareFn
+  // in harness/judge/judge.h; reference_function sets both). The run's first function is
+  // prepared while the Vulkan instance and device are made.
+  PrepareFn prepare, prepare_strict;
 
   int input_width() const;
   int output_width() const;

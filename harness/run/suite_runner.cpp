@@ -205,53 +205,111 @@ FunctionResult SuiteRunner::run(const FunctionUnderTest& f, const Domain& domain
                   " floats per sample, the signature " + std::to_string(f.input_width()));
     uint64_t n = domain.size();
     if (options_.max_samples && n > options_.max_samples) n = options_.max_samples;
-    r.samples = n;
-    const int win = f.input_width(), wout = f.output_width();
 
     const auto tc = Clock::now();
     const HarnessBindings io = harness_bindings(f, compiler_);
     const auto spirv = compiler_.compile(kernel_shader(f, false, io));
     r.compile_s = seconds_since(tc);
-
-    const auto ts = Clock::now();
-    // The input and output buffers are kept from one function to the next and grown when a
-    // domain needs more: allocating (and first touching) hundreds of MB per function would
-    // cost more than filling them.
-    Buffer& in = reusable(in_, size_t(n) * size_t(win));
-    Buffer& out = reusable(out_, size_t(n) * size_t(wout));
-    domain.fill(0, size_t(n), in.as<float>().first(size_t(n) * size_t(win)));
-    // An output the kernel does not write reads as NaN (a failure), never as a value left
-    // over from the previous function.
-    const auto outs = out.as<float>().first(size_t(n) * size_t(wout));
-    std::fill(outs.begin(), outs.end(), std::numeric_limits<float>::quiet_NaN());
-    BoundBuffers bound(ctx_, f, &in, &out, io);
-    ComputeKernel kernel(ctx_, f.name(), spirv, bound.bindings, sizeof(Push));
-    r.setup_s = seconds_since(ts);
-
-    r.judgement.abs_floor = f.abs_floor;
-    dispatch_and_judge(kernel, in, out, win, wout, n, judge, r.judgement, r, options_.chunk);
-    r.spec_verdict = r.judgement.passed() ? Verdict::pass : Verdict::fail;
-
-    // The strict judge: lavapipe's evaluation as written, against the float port.
-    r.strict_verdict = Verdict::skipped;
-    if (!f.strict) r.strict_note = "no strict model declared";
-    else if (!ctx_.info().is_lavapipe()) r.strict_note = "the strict judge is lavapipe's alone (spec judge only on " + ctx_.info().driver_name + ")";
-    else if (!ctx_.info().signed_zero_inf_nan_preserve_float32) r.strict_note = "device lacks SignedZeroInfNanPreserve for 32-bit floats";
-    else if (options_.spec_only) r.strict_note = "disabled";
-    else {
-      const auto tc2 = Clock::now();
-      const auto strict_spirv = compiler_.compile(kernel_shader(f, true, io));
-      r.compile_s += seconds_since(tc2);
-      ComputeKernel strict_kernel(ctx_, f.name() + " (strict)", strict_spirv, bound.bindings, sizeof(Push));
-      dispatch_and_judge(strict_kernel, in, out, win, wout, n, f.strict, r.strict, r, options_.chunk);
-      r.strict_verdict = r.strict.passed() ? Verdict::pass : Verdict::fail;
-    }
-    r.verdict = (r.spec_verdict == Verdict::pass && r.strict_verdict != Verdict::fail) ? Verdict::pass : Verdict::fail;
+    execute(f, n, [&](std::span<float> in) { domain.fill(0, size_t(n), in); }, io, spirv, judge, {}, f.strict, r);
   } catch (...) {
     record_error(r, f, limit);
   }
   r.wall_s = seconds_since(t0);
   return r;
+}
+
+std::optional<PreparedRun> SuiteRunner::prepare(const FunctionUnderTest& declared, Compiler& compiler,
+                                                const SuiteOptions& options) {
+  const auto t0 = Clock::now();
+  try {
+    PreparedRun p{place(declared, compiler)};
+    const FunctionUnderTest& f = p.placed.f;
+    if (p.placed.kind != Placement::judged || f.scene || !f.prepare) return std::nullopt;
+    if (!compiler.library_index().calls().stage_only_uses(f.kernel_roots()).empty()) return std::nullopt;
+    const TimeLimit scope(options.timeout_s > 0 ? options.timeout_s : time_limit_seconds());
+    const Domain domain = f.domain();
+    if (domain.width() != f.input_width()) return std::nullopt;
+    p.n = domain.size();
+    if (options.max_samples && p.n > options.max_samples) p.n = options.max_samples;
+    p.inputs.resize(size_t(p.n) * size_t(f.input_width()));
+    domain.fill(0, size_t(p.n), p.inputs);
+    const auto tc = Clock::now();
+    p.io = harness_bindings(f, compiler);
+    p.spirv = compiler.compile(kernel_shader(f, false, p.io));
+    if (f.strict && !options.spec_only) p.strict_spirv = compiler.compile(kernel_shader(f, true, p.io));
+    p.compile_s = seconds_since(tc);
+    p.judge = f.prepare(p.inputs.data(), size_t(p.n));
+    if (f.strict && f.prepare_strict && !options.spec_only) p.strict = f.prepare_strict(p.inputs.data(), size_t(p.n));
+    p.ahead_s = seconds_since(t0);
+    return p;
+  } catch (...) {
+    return std::nullopt;  // run(f) meets the same error, and reports it as it always does
+  }
+}
+
+FunctionResult SuiteRunner::run(const FunctionUnderTest& declared, PreparedRun p) {
+  (void)declared;  // p.placed.f is its placed declaration
+  const auto t0 = Clock::now();
+  const FunctionUnderTest& f = p.placed.f;
+  FunctionResult r = result_of(f);
+  double limit = 0;
+  try {
+    limit = limit_seconds();
+    const TimeLimit scope(limit);
+    r.compile_s = p.compile_s;
+    const HugePageVector<float>& inputs = p.inputs;
+    execute(f, p.n, [&](std::span<float> in) { std::copy(inputs.begin(), inputs.end(), in.begin()); }, p.io, p.spirv,
+            p.judge ? p.judge : f.judge, std::move(p.strict_spirv), p.strict ? p.strict : f.strict, r);
+  } catch (...) {
+    record_error(r, f, limit);
+  }
+  // The function's own time includes what was done ahead (on another core, while the device
+  // was made): wall_s says what it cost, the run's start-up line when it was paid.
+  r.wall_s = seconds_since(t0) + p.ahead_s;
+  return r;
+}
+
+void SuiteRunner::execute(const FunctionUnderTest& f, uint64_t n, const std::function<void(std::span<float>)>& fill,
+                          const HarnessBindings& io, const std::vector<uint32_t>& spirv, const JudgeFn& judge,
+                          std::vector<uint32_t> strict_spirv, const JudgeFn& strict, FunctionResult& r) {
+  r.samples = n;
+  const int win = f.input_width(), wout = f.output_width();
+  const auto ts = Clock::now();
+  // The input and output buffers are kept from one function to the next and grown when a
+  // domain needs more: allocating (and first touching) hundreds of MB per function would
+  // cost more than filling them.
+  Buffer& in = reusable(in_, size_t(n) * size_t(win));
+  Buffer& out = reusable(out_, size_t(n) * size_t(wout));
+  fill(in.as<float>().first(size_t(n) * size_t(win)));
+  // An output the kernel does not write reads as NaN (a failure), never as a value left
+  // over from the previous function.
+  const auto outs = out.as<float>().first(size_t(n) * size_t(wout));
+  std::fill(outs.begin(), outs.end(), std::numeric_limits<float>::quiet_NaN());
+  BoundBuffers bound(ctx_, f, &in, &out, io);
+  ComputeKernel kernel(ctx_, f.name(), spirv, bound.bindings, sizeof(Push));
+  r.setup_s = seconds_since(ts);
+
+  r.judgement.abs_floor = f.abs_floor;
+  dispatch_and_judge(kernel, in, out, win, wout, n, judge, r.judgement, r, options_.chunk);
+  r.spec_verdict = r.judgement.passed() ? Verdict::pass : Verdict::fail;
+
+  // The strict judge: lavapipe's evaluation as written, against the float port.
+  r.strict_verdict = Verdict::skipped;
+  if (!f.strict) r.strict_note = "no strict model declared";
+  else if (!ctx_.info().is_lavapipe()) r.strict_note = "the strict judge is lavapipe's alone (spec judge only on " + ctx_.info().driver_name + ")";
+  else if (!ctx_.info().signed_zero_inf_nan_preserve_float32) r.strict_note = "device lacks SignedZeroInfNanPreserve for 32-bit floats";
+  else if (options_.spec_only) r.strict_note = "disabled";
+  else {
+    if (strict_spirv.empty()) {
+      const auto tc2 = Clock::now();
+      strict_spirv = compiler_.compile(kernel_shader(f, true, io));
+      r.compile_s += seconds_since(tc2);
+    }
+    ComputeKernel strict_kernel(ctx_, f.name() + " (strict)", strict_spirv, bound.bindings, sizeof(Push));
+    dispatch_and_judge(strict_kernel, in, out, win, wout, n, strict, r.strict, r, options_.chunk);
+    r.strict_verdict = r.strict.passed() ? Verdict::pass : Verdict::fail;
+  }
+  r.verdict = (r.spec_verdict == Verdict::pass && r.strict_verdict != Verdict::fail) ? Verdict::pass : Verdict::fail;
 }
 
 std::vector<float> SuiteRunner::evaluate(const FunctionUnderTest& f, const std::vector<float>& inputs) {

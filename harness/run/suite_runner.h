@@ -3,12 +3,18 @@
 // while the next one runs, statistics and verdict.
 #pragma once
 
+#include <functional>
+#include <optional>
+#include <span>
 #include <string>
+#include <vector>
 
 #include "harness/compile/compiler.h"
+#include "harness/core/huge_pages.h"
 #include "harness/vulkan/context.h"
 #include "harness/vulkan/compute.h"
 #include "harness/judge/judge.h"
+#include "harness/registry/placement.h"
 #include "harness/registry/registry.h"
 #include "harness/registry/result.h"
 
@@ -23,6 +29,22 @@ struct SuiteOptions {
 };
 
 
+// What a function's run needs before there is a device: its placement, its inputs, its kernels
+// and the judges' work that needs no GPU value (FunctionUnderTest::prepare). Made by
+// SuiteRunner::prepare on any thread (`shaderconf run` prepares its first function while the
+// Vulkan instance and device are made) and spent by SuiteRunner::run(prepared). The run's
+// result is the one run(f) gives, but for its timings.
+struct PreparedRun {
+  Placement placed;
+  uint64_t n = 0;
+  HugePageVector<float> inputs;  // n * input_width floats: the domain's first n samples
+  HarnessBindings io;
+  std::vector<uint32_t> spirv, strict_spirv;  // strict_spirv: empty without a strict judge
+  JudgeFn judge, strict;                      // prepared; empty: the declaration's own
+  double compile_s = 0;
+  double ahead_s = 0;  // all of it: placement, domain, compile, the judges' tables
+};
+
 class SuiteRunner {
  public:
   SuiteRunner(Context& ctx, Compiler& compiler, SuiteOptions options = {})
@@ -32,12 +54,24 @@ class SuiteRunner {
   FunctionResult run(const FunctionUnderTest& f, const Domain& domain, const JudgeFn& judge);
   // f's kernel on the given inputs (f.input_width() floats per sample): the GPU outputs.
   std::vector<float> evaluate(const FunctionUnderTest& f, const std::vector<float>& inputs);
+  // The work of run(f) that needs no device, done ahead; nothing where there is nothing to
+  // gain or anything goes wrong (a missing or skipped function, a scene, a compile error): then
+  // run(f) gives the verdict and the error exactly as without it.
+  static std::optional<PreparedRun> prepare(const FunctionUnderTest& declared, Compiler& compiler,
+                                            const SuiteOptions& options);
+  FunctionResult run(const FunctionUnderTest& declared, PreparedRun prepared);
   SuiteOptions& options() { return options_; }  // e.g. a time limit per function run
 
  private:
   FunctionResult result_of(const FunctionUnderTest& f) const;  // the identity fields filled
   Buffer& reusable(Buffer& b, size_t floats);  // b, grown to hold `floats` where smaller
   FunctionResult run_scene(const FunctionUnderTest& f);
+  // The device's part of a run, shared by run(f, domain, judge) and run(prepared): buffers,
+  // inputs written by `fill`, the dispatches and both judges. `strict_spirv`: compiled here
+  // where empty.
+  void execute(const FunctionUnderTest& f, uint64_t n, const std::function<void(std::span<float>)>& fill,
+               const HarnessBindings& io, const std::vector<uint32_t>& spirv, const JudgeFn& judge,
+               std::vector<uint32_t> strict_spirv, const JudgeFn& strict, FunctionResult& r);
   double limit_seconds() const;
   void record_error(FunctionResult& r, const FunctionUnderTest& f, double limit) const;
   Context& ctx_;

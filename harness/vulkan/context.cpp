@@ -143,11 +143,16 @@ const char* driver_id_name(VkDriverId id) {
 }
 
 
-Context::Context(const ContextOptions& options) {
+std::string Context::prepare_environment(const ContextOptions& options) {
   std::string selector = options.device;
   if (selector.empty())
     if (const char* e = std::getenv("SHADERCONF_DEVICE")) selector = e;
   if (selector.empty()) restrict_loader_to_lavapipe();
+  return selector;
+}
+
+Context::Context(const ContextOptions& options) {
+  const std::string selector = prepare_environment(options);
 
   validation_ = options.validation && !env_false("SHADERCONF_VALIDATION") &&
                 layer_available(kValidationLayer);

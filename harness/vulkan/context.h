@@ -44,6 +44,12 @@ class Context {
   // One context per process, created on first use: instance and device creation cost
   // 64-84 ms on lavapipe, paid once however many functions a process tests.
   static Context& shared(const ContextOptions& options = {});
+  // What the constructor sets in the process environment before the loader reads it (the
+  // loader restricted to lavapipe's ICD unless another device is asked for). A caller that
+  // makes the Context on another thread calls it first, on its own: setenv while another
+  // thread calls getenv is a data race in glibc. Returns the device selector (the option,
+  // else SHADERCONF_DEVICE; empty: lavapipe).
+  static std::string prepare_environment(const ContextOptions& options);
   static bool shared_exists();
   // After a hung dispatch poisoned the shared context: a new one, made with the options of
   // the first, takes its place, so that the rest of a suite can run. The poisoned one is

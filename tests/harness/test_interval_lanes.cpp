@@ -148,53 +148,69 @@ TEST(IntervalLanes, EqualsTheScalarIntervalWhereInputsLeaveTheFastPath) {
   }
 }
 
+// GPU values a few ULP around the reference for every sample of `f`'s first n, some far off
+// and some NaN: judges see exact, inexact, failing and non-finite values.
+std::vector<float> gpu_values_around(const FunctionUnderTest& f, const std::vector<float>& in, size_t n) {
+  const int width = f.input_width(), nout = f.output_width();
+  std::mt19937 rng(7);
+  std::vector<float> gpu(n * size_t(nout));
+  std::vector<double> value(static_cast<size_t>(nout));
+  for (size_t i = 0; i < n; ++i) {
+    f.values(&in[i * size_t(width)], value.data());
+    for (int c = 0; c < nout; ++c) {
+      const uint32_t r = rng();
+      float g = nearest_float(value[size_t(c)]);
+      if (r % 1000 == 0) g = std::nanf("");
+      else if (r % 1000 == 1) g = g * 1.5f + 1.0f;
+      else if (std::isfinite(g)) g = std::bit_cast<float>(std::bit_cast<uint32_t>(g) + (r >> 8) % 9 - 4);
+      gpu[i * size_t(nout) + size_t(c)] = g;
+    }
+  }
+  return gpu;
+}
+
+// Two judgements of the same values, field by field.
+void expect_equal_judgements(const Judgement& a, const Judgement& b) {
+  EXPECT_EQ(a.values, b.values);
+  EXPECT_EQ(a.failed, b.failed);
+  EXPECT_EQ(a.failed_nonfinite, b.failed_nonfinite);
+  EXPECT_EQ(a.unconstrained, b.unconstrained);
+  EXPECT_EQ(a.width_values, b.width_values);
+  for (const auto& [x, y] : {std::pair{&a.stats, &b.stats}, {&a.width, &b.width}, {&a.usage, &b.usage}}) {
+    EXPECT_EQ(x->count(), y->count());
+    EXPECT_EQ(x->max_ulp(), y->max_ulp());
+    EXPECT_EQ(x->percentile(0.5), y->percentile(0.5));
+    EXPECT_EQ(x->percentile(0.99), y->percentile(0.99));
+    EXPECT_EQ(x->mean_ulp(), y->mean_ulp());
+  }
+  for (const auto& [x, y] : {std::pair{&a.worst, &b.worst}, {&a.closest, &b.closest}, {&a.largest, &b.largest}}) {
+    ASSERT_EQ(x->size(), y->size());
+    for (size_t k = 0; k < x->size(); ++k) {
+      EXPECT_EQ((*x)[k].sample, (*y)[k].sample);
+      EXPECT_EQ((*x)[k].component, (*y)[k].component);
+      EXPECT_EQ((*x)[k].allowed.first, (*y)[k].allowed.first);
+      EXPECT_EQ((*x)[k].allowed.last, (*y)[k].allowed.last);
+    }
+  }
+}
+
 // The same judgement, field by field, from judge_lanes (the registered judge of the BRDF
 // functions) and judge_with (the scalar) for GPU values a few ULP around the reference, some
 // far off and some NaN.
 void expect_same_judgement(const char* id, const JudgeFn& scalar) {
   const FunctionUnderTest& f = *Registry::global().find(id);
   const Domain d = f.domain();
-  const int width = d.width(), nout = f.output_width();
-  std::mt19937 rng(7);
+  const int width = d.width();
   for (const size_t first : {size_t(0), d.size() / 3, d.size() - (1 << 15)}) {
     const size_t n = 1 << 15;
-    std::vector<float> in(n * size_t(width)), gpu(n * size_t(nout));
+    std::vector<float> in(n * size_t(width));
     d.fill(first, n, in);
-    std::vector<double> value(static_cast<size_t>(nout));
-    for (size_t i = 0; i < n; ++i) {
-      f.values(&in[i * size_t(width)], value.data());
-      for (int c = 0; c < nout; ++c) {
-        const uint32_t r = rng();
-        float g = nearest_float(value[size_t(c)]);
-        if (r % 1000 == 0) g = std::nanf("");
-        else if (r % 1000 == 1) g = g * 1.5f + 1.0f;
-        else if (std::isfinite(g)) g = std::bit_cast<float>(std::bit_cast<uint32_t>(g) + (r >> 8) % 9 - 4);
-        gpu[i * size_t(nout) + size_t(c)] = g;
-      }
-    }
+    const std::vector<float> gpu = gpu_values_around(f, in, n);
     Judgement a, b;
     f.judge(in.data(), gpu.data(), first, n, a);
     scalar(in.data(), gpu.data(), first, n, b);
     SCOPED_TRACE(std::string(id) + " from sample " + std::to_string(first));
-    EXPECT_EQ(a.values, b.values);
-    EXPECT_EQ(a.failed, b.failed);
-    EXPECT_EQ(a.failed_nonfinite, b.failed_nonfinite);
-    EXPECT_EQ(a.unconstrained, b.unconstrained);
-    EXPECT_EQ(a.width_values, b.width_values);
-    for (const auto& [x, y] : {std::pair{&a.stats, &b.stats}, {&a.width, &b.width}, {&a.usage, &b.usage}}) {
-      EXPECT_EQ(x->count(), y->count());
-      EXPECT_EQ(x->max_ulp(), y->max_ulp());
-      EXPECT_EQ(x->percentile(0.5), y->percentile(0.5));
-      EXPECT_EQ(x->percentile(0.99), y->percentile(0.99));
-      EXPECT_EQ(x->mean_ulp(), y->mean_ulp());
-    }
-    ASSERT_EQ(a.worst.size(), b.worst.size());
-    for (size_t k = 0; k < a.worst.size(); ++k) {
-      EXPECT_EQ(a.worst[k].sample, b.worst[k].sample);
-      EXPECT_EQ(a.worst[k].component, b.worst[k].component);
-      EXPECT_EQ(a.worst[k].allowed.first, b.worst[k].allowed.first);
-      EXPECT_EQ(a.worst[k].allowed.last, b.worst[k].allowed.last);
-    }
+    expect_equal_judgements(a, b);
     EXPECT_GT(a.failed, 0u);  // the far-off and NaN values fail: the verdicts were exercised
   }
 }
@@ -204,6 +220,54 @@ TEST(IntervalLanes, JudgeOnLanesReachesTheScalarJudgement) {
   expect_same_judgement("V_SmithGGX", judge_with<1, 1, 1>(v_smith));
   expect_same_judgement("F_Schlick", judge_with<1, 3>(f_schlick));
   expect_same_judgement("Fd_Lambert", judge_with<3>(fd_lambert));
+}
+
+// The judges made ahead (FunctionUnderTest::prepare, prepare_strict: their tables built from
+// the whole domain's inputs, as `shaderconf run` builds them for its first function) against
+// the judges they were made from, on chunks at the start, middle and end of the domain: the
+// same verdicts and statistics, bit for bit. Lanes (the BRDF functions), the scalar Interval
+// (a depth camera, decode_normal) and the strict judges.
+TEST(PreparedJudge, EqualsTheJudgeItWasMadeFrom) {
+  for (const char* id : {"D_GGX", "V_SmithGGX", "F_Schlick", "linearize_depth_near_0_1_infinite",
+                         "decode_normal_r10g10b10a2"}) {
+    const FunctionUnderTest& f = *Registry::global().find(id);
+    ASSERT_TRUE(f.prepare) << id;
+    const Domain d = f.domain();
+    const size_t all = d.size();
+    std::vector<float> in(all * size_t(d.width()));
+    d.fill(0, all, in);
+    const std::vector<float> gpu = gpu_values_around(f, in, all);
+    const JudgeFn prepared = f.prepare(in.data(), all);
+    const JudgeFn prepared_strict = f.prepare_strict ? f.prepare_strict(in.data(), all) : JudgeFn{};
+    ASSERT_TRUE(prepared) << id;
+    ASSERT_EQ(bool(f.strict), bool(prepared_strict)) << id;
+    for (const size_t first : {size_t(0), all / 3, all - (1 << 15)}) {
+      const size_t n = 1 << 15;
+      const float* x = &in[first * size_t(d.width())];
+      const float* g = &gpu[first * size_t(f.output_width())];
+      SCOPED_TRACE(std::string(id) + " from sample " + std::to_string(first));
+      Judgement a, b;
+      f.judge(x, g, first, n, a);
+      prepared(x, g, first, n, b);
+      expect_equal_judgements(a, b);
+      EXPECT_GT(a.failed, 0u);
+      if (f.strict) {
+        Judgement sa, sb;
+        f.strict(x, g, first, n, sa);
+        prepared_strict(x, g, first, n, sb);
+        expect_equal_judgements(sa, sb);
+        EXPECT_GT(sa.failed, 0u);
+      }
+    }
+  }
+}
+
+// Tables past kMaxPreparedValues are not made: the run judges as it always did.
+TEST(PreparedJudge, DeclinesTablesTooLargeToBeWorthIt) {
+  const FunctionUnderTest& f = *Registry::global().find("D_GGX");
+  std::vector<float> in(2 * 16, 0.5f);
+  EXPECT_TRUE(f.prepare(in.data(), 16));
+  EXPECT_FALSE(f.prepare(in.data(), kMaxPreparedValues + 1));  // reads no input before declining
 }
 
 }  // namespace
