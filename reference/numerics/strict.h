@@ -85,7 +85,10 @@ inline StrictFloat clamp(StrictFloat x, StrictFloat lo, StrictFloat hi) { return
 // exact float operands.
 template <class F>
 StrictFloat approximate(StrictFloat x, F rule) {
-  const AllowedFloats a = allowed_floats(rule(Interval(x.lo))), b = allowed_floats(rule(Interval(x.hi)));
+  // One float (the common case: nothing approximate came before): one evaluation of the rule,
+  // which for pow is most of F_Schlick's strict judge.
+  const AllowedFloats a = allowed_floats(rule(Interval(x.lo)));
+  const AllowedFloats b = x.point() ? a : allowed_floats(rule(Interval(x.hi)));
   if (a.any || b.any) return StrictFloat::range(-INFINITY, INFINITY);
   return StrictFloat::range(std::min(a.first, b.first), std::max(a.last, b.last));
 }
