@@ -4,6 +4,7 @@
 // their distances.
 #include <gtest/gtest.h>
 
+#include <algorithm>
 #include <cmath>
 #include <cstring>
 
@@ -51,6 +52,27 @@ TEST_F(DepthProperty, every_camera_is_registered) {
 // nearest (../shared/docs/lavapipe.md), and round-to-nearest of monotone operations is
 // monotone, so there the GPU values must not increase. Sweep: the registered axis plus runs
 // of consecutive floats at both ends and in the middle, where adjacent inputs differ least.
+// The domain every camera shares (suite/depth.cpp: reverse_z_depths, built by merging parts
+// generated in order): 2^20 distinct depths of (0, 1], ascending, with the special values and,
+// at the top, consecutive floats up to 1 (the near plane's neighbourhood).
+TEST(DepthDomain, TwoToTheTwentyDistinctAscendingDepthsWithTheSpecialValues) {
+  const auto all = cameras();
+  ASSERT_FALSE(all.empty());
+  const Domain d = all.front().f->domain();
+  ASSERT_EQ(d.size(), size_t(1) << 20);
+  std::vector<float> v(d.size());
+  d.fill(0, d.size(), v);
+  EXPECT_GT(v.front(), 0.0f);
+  EXPECT_EQ(v.back(), 1.0f);
+  for (size_t i = 1; i < v.size(); ++i) ASSERT_LT(v[i - 1], v[i]) << "at " << i;
+  for (const float special : {0x1p-149f, 0x1p-126f, 0x1p-24f, 0.5f, 0x1.fffffep-1f, 1.0f})
+    EXPECT_TRUE(std::binary_search(v.begin(), v.end(), special)) << special;
+  // The top-up: the 64 largest depths are the 64 floats just below and at 1.
+  for (size_t k = 1; k < 64; ++k) EXPECT_EQ(v[v.size() - 1 - k], std::nextafter(v[v.size() - k], 0.0f)) << k;
+  // Every camera reads the same depths.
+  for (const auto& c : all) EXPECT_EQ(c.f->domain().size(), d.size());
+}
+
 TEST_F(DepthProperty, linearize_depth_decreases_with_depth) {
   std::vector<float> d = unit_axis(size_t(1) << 16);
   d.erase(d.begin());  // 0
