@@ -219,7 +219,7 @@ SuiteRun run_functions(const std::vector<const FunctionUnderTest*>& selected, Co
     }
     for (int k = 0; k < run.repeat && runner; ++k) {
       if (tty) std::fprintf(stderr, "[%zu/%zu] %s ...\r", i + 1, selected.size(), f->name().c_str());
-      FunctionResult r = i == 0 && k == 0 && first ? runner->run(*f, *std::move(first)) : runner->run(*f);
+      FunctionResult r = i == 0 && k == 0 && first ? runner->run(*std::move(first)) : runner->run(*f);
       if (i == 0 && k == 0) run.info.startup_s = seconds_since_process_start();
       if (tty) std::fprintf(stderr, "\033[K");
       for (const auto& m : run.ctx->take_validation_messages()) {

@@ -247,8 +247,7 @@ std::optional<PreparedRun> SuiteRunner::prepare(const FunctionUnderTest& declare
   }
 }
 
-FunctionResult SuiteRunner::run(const FunctionUnderTest& declared, PreparedRun p) {
-  (void)declared;  // p.placed.f is its placed declaration
+FunctionResult SuiteRunner::run(PreparedRun p) {
   const auto t0 = Clock::now();
   const FunctionUnderTest& f = p.placed.f;
   FunctionResult r = result_of(f);

@@ -59,7 +59,7 @@ class SuiteRunner {
   // run(f) gives the verdict and the error exactly as without it.
   static std::optional<PreparedRun> prepare(const FunctionUnderTest& declared, Compiler& compiler,
                                             const SuiteOptions& options);
-  FunctionResult run(const FunctionUnderTest& declared, PreparedRun prepared);
+  FunctionResult run(PreparedRun prepared);  // prepared.placed.f: the placed declaration
   SuiteOptions& options() { return options_; }  // e.g. a time limit per function run
 
  private:
