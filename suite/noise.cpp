@@ -49,7 +49,7 @@ JudgeFn circular_judge(bool temporal) {
       const V2I p{Interval(x[0]), Interval(x[1])};
       const auto arcs = temporal ? ref::interleaved_gradient_noise_arcs(p, frame)
                                  : ref::interleaved_gradient_noise_arcs(p);
-      judge_circular(sample, x, width, gpu[i], r, arcs, measure_width, J);
+      judge_circular(sample, x, width, gpu[i], r, {arcs.begin(), arcs.end()}, measure_width, J);
     }
   };
 }

@@ -12,7 +12,7 @@ double wrap(double t) { return t - std::nearbyint(t); }
 }  // namespace
 
 void judge_circular(uint64_t sample, const float* x, int width, float g, double r,
-                    const std::vector<Interval>& arcs, bool measure_width, Judgement& J) {
+                    std::span<const Interval> arcs, bool measure_width, Judgement& J) {
   AllowedFloats best{0, 0, false};
   uint64_t best_out = UINT64_MAX;
   const float gu = std::isfinite(g) ? float(1.5 + wrap(double(g) - r)) : g;

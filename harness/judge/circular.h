@@ -4,7 +4,7 @@
 #pragma once
 
 #include <cstdint>
-#include <vector>
+#include <span>
 
 #include "harness/judge/judge.h"
 #include "reference/numerics/interval.h"
@@ -16,6 +16,6 @@ namespace sc {
 // NaN allows anything). Recorded in `J` relative to r, moved to 1.5 so that the distance in
 // ULP is measured where floats are evenly spaced.
 void judge_circular(uint64_t sample, const float* x, int width, float g, double r,
-                    const std::vector<Interval>& arcs, bool measure_width, Judgement& J);
+                    std::span<const Interval> arcs, bool measure_width, Judgement& J);
 
 }  // namespace sc

@@ -4,7 +4,6 @@
 #pragma once
 
 #include <cstdint>
-#include <vector>
 
 #include <glm/glm.hpp>
 
@@ -33,17 +32,25 @@ T interleaved_gradient_noise(glm::vec<2, T, glm::defaultp> p, uint32_t frame) {
 // pieces for each piece of the inner fract (math::fract_pieces), kept apart rather than
 // merged into a hull, so that an input whose inner fract may land either side of an integer
 // keeps two narrow arcs instead of the whole circle.
-inline std::vector<Interval> interleaved_gradient_noise_arcs(glm::vec<2, Interval, glm::defaultp> p) {
+// At most two inner pieces, each giving at most two outer ones: four arcs, kept in place (the
+// judge asks for them for nearly every sample: a std::vector each was ~3 % of its time in malloc and free).
+struct NoiseArcs {
+  Interval arc[4];
+  int count = 0;
+  const Interval* begin() const { return arc; }
+  const Interval* end() const { return arc + count; }
+};
+inline NoiseArcs interleaved_gradient_noise_arcs(glm::vec<2, Interval, glm::defaultp> p) {
   const glm::vec<2, Interval, glm::defaultp> dir{Interval(IGN_DIR_X), Interval(IGN_DIR_Y)};
   const math::FractPieces inner = math::fract_pieces(math::dot(p, dir));
-  std::vector<Interval> arcs;
+  NoiseArcs arcs;
   for (int i = 0; i < inner.count; ++i) {
     const math::FractPieces outer = math::fract_pieces(Interval(IGN_SCALE) * inner.piece[i]);
-    for (int k = 0; k < outer.count; ++k) arcs.push_back(outer.piece[k]);
+    for (int k = 0; k < outer.count; ++k) arcs.arc[arcs.count++] = outer.piece[k];
   }
   return arcs;
 }
-inline std::vector<Interval> interleaved_gradient_noise_arcs(glm::vec<2, Interval, glm::defaultp> p, uint32_t frame) {
+inline NoiseArcs interleaved_gradient_noise_arcs(glm::vec<2, Interval, glm::defaultp> p, uint32_t frame) {
   const Interval shift = Interval(float(frame)) * Interval(IGN_FRAME_STEP);
   return interleaved_gradient_noise_arcs(glm::vec<2, Interval, glm::defaultp>(p.x + shift, p.y + shift));
 }

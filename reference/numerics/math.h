@@ -39,8 +39,29 @@ template <Plain T> T clamp(T x, T lo, T hi) { return min(max(x, lo), hi); }
 // The built-ins of normal, noise, transform and the path-tracing sampling, as GLSL defines
 // them (the interval forms in interval.h carry the precision rules). In long double they are
 // the reference value; in float, a GPU that evaluates them as written.
-template <Plain T> T floor(T x) { return std::floor(x); }
-template <Plain T> T fract(T x) { return x - std::floor(x); }
+namespace detail {
+// floor of a long double without a change of the x87 rounding mode. floorl (and GCC's inline
+// frndint) switch the control word to round-down around frndint, and fldcw serialises the
+// x87 unit: the noise's circular judge spent half its time on those two instructions (perf,
+// 12-20). With the 64-bit significand of long double, x + 2^63 for 0 < x < 2^63 has no
+// fraction bits left, so (x + 2^63) - 2^63 is x rounded to the nearest integer in the
+// default mode (the subtraction is exact); one less where that lies above x is the floor.
+// Likewise for x < 0 with -2^63. |x| >= 2^63 is an integer already; zeros, infinities and NaN
+// are their own floor. Assumes the x87 precision control at 64 bits, the x86-64 ABI's default.
+inline long double floor_long_double(long double x) {
+  constexpr long double k = 9223372036854775808.0L;  // 2^63
+  if (!(std::fabs(x) < k) || x == 0) return x;
+  const long double big = x > 0 ? k : -k;
+  long double r = (x + big) - big;
+  if (r > x) r -= 1;
+  return r;
+}
+}  // namespace detail
+template <Plain T> T floor(T x) {
+  if constexpr (std::is_same_v<T, long double>) return detail::floor_long_double(x);
+  else return std::floor(x);
+}
+template <Plain T> T fract(T x) { return x - math::floor(x); }
 template <Plain T> T sin(T x) { return std::sin(x); }
 template <Plain T> T cos(T x) { return std::cos(x); }
 template <Plain T> T mix(T x, T y, T a) { return x * (T(1) - a) + y * a; }

@@ -36,6 +36,33 @@ TEST(IntervalBuiltins, FloorIsExact) {
   EXPECT_EQ(a.last, 3.0f);
 }
 
+// The long-double floor of the reference values (math::detail::floor_long_double, which
+// avoids floorl's rounding-mode switch) is floorl, bit for bit: signs of zero, halves, the
+// ends of the 2^63 shortcut, values that are integers already, non-finite values, and random
+// bit patterns of every exponent.
+TEST(ReferenceFloor, LongDoubleFloorIsFloorlBitForBit) {
+  const auto same = [](long double x) {
+    const long double a = math::floor(x), b = std::floor(x);
+    if (std::isnan(b)) return std::isnan(a);
+    return a == b && std::signbit(a) == std::signbit(b);
+  };
+  const long double two63 = 9223372036854775808.0L, inf = std::numeric_limits<long double>::infinity();
+  for (long double x : {0.0L, -0.0L, 0.5L, -0.5L, 1.0L, -1.0L, 1.5L, -1.5L, 2.5L, -2.5L, 0.9999999999L,
+                        -0.9999999999L, 1e-4000L, -1e-4000L, two63, -two63, two63 - 1, -(two63 - 1),
+                        two63 / 2 + 0.5L, -(two63 / 2 + 0.5L), two63 * 4, -two63 * 4, 12345.678L, -12345.678L, inf,
+                        -inf, std::numeric_limits<long double>::quiet_NaN()})
+    EXPECT_TRUE(same(x)) << double(x);
+  std::mt19937_64 rng(20261220);
+  int bad = 0;
+  for (int i = 0; i < 200000; ++i) {
+    // A random significand (explicit integer bit set) and sign, exponents around [-70, 70].
+    const long double x = std::ldexp((long double)(rng() | (uint64_t(1) << 63)), int(rng() % 141) - 70 - 63) *
+                          ((rng() & 1) ? -1 : 1);
+    if (!same(x)) ++bad;
+  }
+  EXPECT_EQ(bad, 0);
+}
+
 TEST(IntervalBuiltins, FractOfAFloatIsItsExactFraction) {
   // fract(2.75) = 0.75, representable: the rule gives it exactly.
   auto a = allowed(math::fract(Interval(2.75)));
