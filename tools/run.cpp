@@ -4,6 +4,7 @@
 #include <unistd.h>
 
 #include <algorithm>
+#include <atomic>
 #include <chrono>
 #include <cstdio>
 #include <ctime>
@@ -187,16 +188,25 @@ SuiteRun run_functions(const std::vector<const FunctionUnderTest*>& selected, Co
   // The Vulkan instance and device take ~0.1 s, most of it the loader and the driver's and the
   // validation layer's libraries being loaded and initialised, on one core (issue 17). The
   // first function's work that needs no device (placement, domain, kernels, the judges'
-  // reference values and allowed sets) is done meanwhile on this thread.
+  // reference values and allowed sets) is done meanwhile on this thread, the tables only until
+  // the device is ready: F_Schlick's (three components, both judges) took 0.2-0.4 s, and
+  // finishing them then made its first result later than preparing nothing.
   const ContextOptions context_options{o.device, o.validation};
   Context::prepare_environment(context_options);
+  std::atomic<bool> device_ready{false};
   std::future<Context*> made = std::async(std::launch::async, [&] {
+    struct Ready {  // set however the device's making ends, a throw included
+      std::atomic<bool>& flag;
+      ~Ready() { flag.store(true, std::memory_order_release); }
+    } ready{device_ready};
     Context* ctx = &Context::shared(context_options);
     run.at_device = seconds_since_process_start();
     return ctx;
   });
   std::optional<PreparedRun> first;
-  if (!selected.empty()) first = SuiteRunner::prepare(*selected.front(), compiler, options);
+  if (!selected.empty())
+    first = SuiteRunner::prepare(*selected.front(), compiler, options,
+                                 [&] { return !device_ready.load(std::memory_order_acquire); });
   run.at_prepared = seconds_since_process_start();
   run.ctx = made.get();  // a device that cannot be made throws here, as before
   run.info.library_root = compiler.library_root().string();

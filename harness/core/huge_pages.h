@@ -15,6 +15,7 @@
 #include <cstdlib>
 #include <memory>
 #include <new>
+#include <type_traits>
 #include <vector>
 
 namespace sc {
@@ -47,5 +48,28 @@ struct HugePageAllocator {
 
 template <class T>
 using HugePageVector = std::vector<T, HugePageAllocator<T>>;
+
+// n values of a trivially copyable T in the same memory, left uninitialised: a page is touched
+// only when a value on it is written, so a table that is filled only part of the way (the
+// work ahead stops when the device is ready) costs only as far as it got.
+template <class T>
+class HugePageArray {
+  static_assert(std::is_trivially_copyable_v<T>);
+
+ public:
+  explicit HugePageArray(size_t n) : n_(n), p_(n ? HugePageAllocator<T>().allocate(n) : nullptr) {}
+  ~HugePageArray() {
+    if (p_) HugePageAllocator<T>().deallocate(p_, n_);
+  }
+  HugePageArray(const HugePageArray&) = delete;
+  HugePageArray& operator=(const HugePageArray&) = delete;
+  T& operator[](size_t i) { return p_[i]; }
+  const T& operator[](size_t i) const { return p_[i]; }
+  size_t size() const { return n_; }
+
+ private:
+  size_t n_;
+  T* p_;
+};
 
 }  // namespace sc

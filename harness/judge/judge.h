@@ -144,12 +144,16 @@ using JudgeFn = std::function<void(const float* in, const float* gpu, uint64_t f
                                    Judgement& out)>;
 // A judge's work that needs no GPU value, done ahead (issue 17: while the Vulkan instance and
 // device are made, a wait of ~0.1 s on one core): given the inputs of samples [0, n), as the
-// kernel will read them, the reference values and allowed sets of every sample, and a judge of
-// chunks of those samples (called as a JudgeFn, with `first` the chunk's first sample) that
-// records the same verdicts and statistics, bit for bit, as the judge it was made from. An
-// empty JudgeFn where the tables would be too large to be worth it (kMaxPreparedValues).
-using PrepareFn = std::function<JudgeFn(const float* in, size_t n)>;
+// kernel will read them, the reference values and allowed sets of the first samples, and a
+// judge of chunks (called as a JudgeFn, with `first` the chunk's first sample) that records
+// the same verdicts and statistics, bit for bit, as the judge it was made from: from the
+// tables where they reach, as that judge past them. `more()` is asked before each block of
+// kPrepareBlock samples, and the tables end where it says no: work ahead that outlasts the
+// device would delay the run it was meant to speed up. They end at kMaxPreparedValues values
+// too. Empty where nothing was prepared.
+using PrepareFn = std::function<JudgeFn(const float* in, size_t n, const std::function<bool()>& more)>;
 inline constexpr size_t kMaxPreparedValues = size_t(1) << 22;  // ~80 MB of tables
+inline constexpr size_t kPrepareBlock = 4096;                  // ~0.2 ms of work on one core
 // The double reference alone for one sample, for tools that only need values.
 using ValueFn = std::function<void(const float* in, double* out)>;
 
@@ -215,6 +219,51 @@ template <class T, int... W, class F, size_t... I>
 using Real = long double;
 
 namespace detail {
+// One sample's verdicts, shared by the judges and the judges made ahead of them (PrepareFn), so
+// that both record the same values the same way. settled_exactly: every component is the
+// reference rounded to nearest (always inside its set, which holds the exact value and so
+// both floats around it) and the sample is not in the width subsample: recorded with no
+// interval, and true.
+template <int nout, class R>
+bool settled_exactly(Judgement& J, uint64_t s, const float* g, const R* ref) {
+  bool exact = true;
+  for (int c = 0; c < nout; ++c) exact &= std::isfinite(g[c]) && g[c] == nearest_float(double(ref[c]));
+  if (!exact || s % Judgement::kWidthStride == 0) return false;
+  for (int c = 0; c < nout; ++c) J.record_exact();
+  return true;
+}
+// Each component against its allowed set, allowed(c); the sets' widths on the subsample.
+template <int nout, class R, class Allowed>
+void record_sample(Judgement& J, uint64_t s, const float* x, int width, const float* g, const R* ref,
+                   Allowed allowed) {
+  const bool measure_width = s % Judgement::kWidthStride == 0;
+  for (int c = 0; c < nout; ++c) {
+    const AllowedFloats a = allowed(c);
+    if (measure_width) J.add_width(a);
+    J.record(s, c, x, width, g[c], double(ref[c]), a);
+  }
+}
+// The strict judge's verdicts of one sample against its float-port mirror.
+template <int nout>
+void strict_sample(Judgement& J, uint64_t s, const float* x, int width, const float* g, const StrictFloat* mirror) {
+  for (int c = 0; c < nout; ++c) {
+    if (strict_allows(mirror[c], g[c])) J.record_exact();
+    else J.record(s, c, x, width, g[c], double(mirror[c].lo), AllowedFloats{mirror[c].lo, mirror[c].hi, false});
+  }
+}
+
+// A judge made ahead: samples [0, k) from its tables (`from_tables(i, s)` records chunk
+// sample i, domain sample s), the rest by the judge it was made from.
+template <class FromTables>
+JudgeFn tables_then(size_t k, int width, int nout, FromTables from_tables, JudgeFn rest) {
+  return [k, width, nout, from_tables, rest](const float* in, const float* gpu, uint64_t first, size_t n,
+                                             Judgement& J) {
+    const size_t m = first < k ? std::min<size_t>(n, k - first) : 0;
+    for (size_t i = 0; i < m; ++i) from_tables(in, gpu, i, first + i, J);
+    if (m < n) rest(in + m * size_t(width), gpu + m * size_t(nout), first + m, n - m, J);
+  };
+}
+
 // The judge of judge_with and judge_lanes (harness/judge/judge_lanes.h): per sample the reference
 // value; a GPU value equal to it rounded to nearest needs no interval (unless the sample is
 // in the width subsample); the others are handed to `intervals`, which evaluates their
@@ -229,79 +278,57 @@ JudgeFn judge_by(F f, Intervals intervals) {
     constexpr int nout = detail::result_width_of<Real, RD>();
     auto reference = [&](size_t i, Real* ref) { detail::store(detail::call<Real, W...>(f, in + i * width, Seq{}), ref); };
     auto verdict = [&](size_t i, const Real* ref, const Interval* ivs) {
-      const bool measure_width = (first + i) % Judgement::kWidthStride == 0;
-      for (int c = 0; c < nout; ++c) {
-        const AllowedFloats allowed = allowed_floats(ivs[c]);
-        if (measure_width) J.add_width(allowed);
-        J.record(first + i, c, in + i * width, width, gpu[i * nout + c], double(ref[c]), allowed);
-      }
+      record_sample<nout>(J, first + i, in + i * width, width, gpu + i * nout, ref,
+                          [&](int c) { return allowed_floats(ivs[c]); });
     };
     auto needs_interval = [&](size_t i, const Real* ref) {
-      bool exact = true;
-      for (int c = 0; c < nout; ++c) {
-        const float g = gpu[i * nout + c];
-        exact &= std::isfinite(g) && g == nearest_float(double(ref[c]));
-      }
-      if (exact && (first + i) % Judgement::kWidthStride != 0) {
-        for (int c = 0; c < nout; ++c) J.record_exact();
-        return false;
-      }
-      return true;
+      return !settled_exactly<nout>(J, first + i, gpu + i * nout, ref);
     };
     intervals.template run<nout>(f, in, width, n, reference, needs_interval, verdict);
   };
 }
 
-// judge_by's work ahead (PrepareFn): every sample's reference value (as the double that
-// judge_by records) and allowed sets, through the same `intervals` (so lanes and scalar give
-// the same sets, as test_interval_lanes checks), then judge_by's verdict loop on the tables.
-// It computes the sets of every sample, where judge_by computes only those whose GPU value is
-// not the reference rounded to nearest: more work, on a core that would otherwise wait.
+// judge_by's work ahead (PrepareFn): the reference values (as the doubles that judge_by
+// records) and allowed sets of the first samples, block by block while more() says so,
+// through the same `intervals` (so lanes and scalar give the same sets, as
+// test_interval_lanes checks); then judge_by's verdicts on the tables. It computes the sets of
+// every sample it reaches, where judge_by computes only those whose GPU value is not the
+// reference rounded to nearest: more work, on a core that would otherwise wait.
 template <int... W, class F, class Intervals>
 PrepareFn prepare_by(F f, Intervals intervals) {
-  return [f, intervals](const float* in, size_t n) -> JudgeFn {
+  return [f, intervals](const float* in, size_t n, const std::function<bool()>& more) -> JudgeFn {
     constexpr int width = (W + ...);
     using Seq = std::make_index_sequence<sizeof...(W)>;
     using RD = decltype(detail::call<Real, W...>(f, in, Seq{}));
     constexpr int nout = detail::result_width_of<Real, RD>();
-    if (n * size_t(nout) > kMaxPreparedValues) return {};
+    const size_t cap = std::min(n, kMaxPreparedValues / size_t(nout));
     struct Tables {
-      HugePageVector<double> ref;
-      HugePageVector<AllowedFloats> allowed;
+      HugePageArray<double> ref;
+      HugePageArray<AllowedFloats> allowed;
     };
-    auto t = std::make_shared<Tables>();
-    t->ref.resize(n * size_t(nout));
-    t->allowed.resize(n * size_t(nout));
+    auto t = std::shared_ptr<Tables>(new Tables{HugePageArray<double>(cap * nout), HugePageArray<AllowedFloats>(cap * nout)});
+    size_t base = 0;  // the block's first sample: `intervals` numbers the samples of a block from 0
     auto reference = [&](size_t i, Real* ref) {
-      detail::store(detail::call<Real, W...>(f, in + i * width, Seq{}), ref);
-      for (int c = 0; c < nout; ++c) t->ref[i * nout + c] = double(ref[c]);
+      detail::store(detail::call<Real, W...>(f, in + (base + i) * width, Seq{}), ref);
+      for (int c = 0; c < nout; ++c) t->ref[(base + i) * nout + c] = double(ref[c]);
     };
     auto every = [](size_t, const Real*) { return true; };
     auto keep = [&](size_t i, const Real*, const Interval* ivs) {
-      for (int c = 0; c < nout; ++c) t->allowed[i * nout + c] = allowed_floats(ivs[c]);
+      for (int c = 0; c < nout; ++c) t->allowed[(base + i) * nout + c] = allowed_floats(ivs[c]);
     };
-    intervals.template run<nout>(f, in, width, n, reference, every, keep);
-    return [t](const float* in, const float* gpu, uint64_t first, size_t n, Judgement& J) {
-      for (size_t i = 0; i < n; ++i) {
-        const uint64_t s = first + i;
-        const double* ref = &t->ref[s * nout];
-        bool exact = true;
-        for (int c = 0; c < nout; ++c) {
-          const float g = gpu[i * nout + c];
-          exact &= std::isfinite(g) && g == nearest_float(ref[c]);
-        }
-        const bool measure_width = s % Judgement::kWidthStride == 0;
-        if (exact && !measure_width) {
-          for (int c = 0; c < nout; ++c) J.record_exact();
-          continue;
-        }
-        for (int c = 0; c < nout; ++c) {
-          const AllowedFloats& allowed = t->allowed[s * nout + c];
-          if (measure_width) J.add_width(allowed);
-          J.record(s, c, in + i * width, width, gpu[i * nout + c], ref[c], allowed);
-        }
-      }
+    while (base < cap && more()) {
+      const size_t m = std::min(kPrepareBlock, cap - base);
+      intervals.template run<nout>(f, in + base * width, width, m, reference, every, keep);
+      base += m;
+    }
+    if (base == 0) return {};
+    auto from_tables = [t](const float* in, const float* gpu, size_t i, uint64_t s, Judgement& J) {
+      const double* ref = &t->ref[s * nout];
+      if (!settled_exactly<nout>(J, s, gpu + i * nout, ref))
+        record_sample<nout>(J, s, in + i * width, width, gpu + i * nout, ref,
+                            [&](int c) { return t->allowed[s * nout + c]; });
     };
+    return tables_then(base, width, nout, from_tables, judge_by<W...>(f, intervals));
   };
 }
 
@@ -371,39 +398,32 @@ JudgeFn strict_with(F f) {
       const float* x = in + i * width;
       StrictFloat mirror[nout];
       detail::store(detail::call<StrictFloat, W...>(f, x, Seq{}), mirror);
-      for (int c = 0; c < nout; ++c) {
-        const float g = gpu[i * nout + c];
-        if (strict_allows(mirror[c], g)) J.record_exact();
-        else J.record(first + i, c, x, width, g, double(mirror[c].lo),
-                      AllowedFloats{mirror[c].lo, mirror[c].hi, false});
-      }
+      detail::strict_sample<nout>(J, first + i, x, width, gpu + i * nout, mirror);
     }
   };
 }
 
-// strict_with's work ahead (PrepareFn): every sample's float-port mirror, then its verdicts.
+// strict_with's work ahead (PrepareFn): the float-port mirrors of the first samples, block by
+// block while more() says so, then strict_with's verdicts on them.
 template <int... W, class F>
 PrepareFn prepare_strict_with(F f) {
-  return [f](const float* in, size_t n) -> JudgeFn {
+  return [f](const float* in, size_t n, const std::function<bool()>& more) -> JudgeFn {
     constexpr int width = (W + ...);
     using Seq = std::make_index_sequence<sizeof...(W)>;
     using RS = decltype(detail::call<StrictFloat, W...>(f, in, Seq{}));
     constexpr int nout = detail::result_width_of<StrictFloat, RS>();
-    if (n * size_t(nout) > kMaxPreparedValues) return {};
-    auto mirrors = std::make_shared<HugePageVector<StrictFloat>>(n * size_t(nout));
-    for (size_t i = 0; i < n; ++i)
-      detail::store(detail::call<StrictFloat, W...>(f, in + i * width, Seq{}), &(*mirrors)[i * nout]);
-    return [mirrors](const float* in, const float* gpu, uint64_t first, size_t n, Judgement& J) {
-      for (size_t i = 0; i < n; ++i) {
-        const StrictFloat* mirror = &(*mirrors)[(first + i) * nout];
-        for (int c = 0; c < nout; ++c) {
-          const float g = gpu[i * nout + c];
-          if (strict_allows(mirror[c], g)) J.record_exact();
-          else J.record(first + i, c, in + i * width, width, g, double(mirror[c].lo),
-                        AllowedFloats{mirror[c].lo, mirror[c].hi, false});
-        }
-      }
+    const size_t cap = std::min(n, kMaxPreparedValues / size_t(nout));
+    auto mirrors = std::make_shared<HugePageArray<StrictFloat>>(cap * nout);
+    size_t k = 0;
+    while (k < cap && more()) {
+      const size_t end = std::min(k + kPrepareBlock, cap);
+      for (; k < end; ++k) detail::store(detail::call<StrictFloat, W...>(f, in + k * width, Seq{}), &(*mirrors)[k * nout]);
+    }
+    if (k == 0) return {};
+    auto from_tables = [mirrors](const float* in, const float* gpu, size_t i, uint64_t s, Judgement& J) {
+      detail::strict_sample<nout>(J, s, in + i * width, width, gpu + i * nout, &(*mirrors)[s * nout]);
     };
+    return detail::tables_then(k, width, nout, from_tables, strict_with<W...>(f));
   };
 }
 

@@ -219,7 +219,7 @@ FunctionResult SuiteRunner::run(const FunctionUnderTest& f, const Domain& domain
 }
 
 std::optional<PreparedRun> SuiteRunner::prepare(const FunctionUnderTest& declared, Compiler& compiler,
-                                                const SuiteOptions& options) {
+                                                const SuiteOptions& options, const std::function<bool()>& more) {
   const auto t0 = Clock::now();
   try {
     PreparedRun p{place(declared, compiler)};
@@ -238,8 +238,9 @@ std::optional<PreparedRun> SuiteRunner::prepare(const FunctionUnderTest& declare
     p.spirv = compiler.compile(kernel_shader(f, false, p.io));
     if (f.strict && !options.spec_only) p.strict_spirv = compiler.compile(kernel_shader(f, true, p.io));
     p.compile_s = seconds_since(tc);
-    p.judge = f.prepare(p.inputs.data(), size_t(p.n));
-    if (f.strict && f.prepare_strict && !options.spec_only) p.strict = f.prepare_strict(p.inputs.data(), size_t(p.n));
+    p.judge = f.prepare(p.inputs.data(), size_t(p.n), more);
+    if (f.strict && f.prepare_strict && !options.spec_only)
+      p.strict = f.prepare_strict(p.inputs.data(), size_t(p.n), more);
     p.ahead_s = seconds_since(t0);
     return p;
   } catch (...) {

@@ -56,9 +56,11 @@ class SuiteRunner {
   std::vector<float> evaluate(const FunctionUnderTest& f, const std::vector<float>& inputs);
   // The work of run(f) that needs no device, done ahead; nothing where there is nothing to
   // gain or anything goes wrong (a missing or skipped function, a scene, a compile error): then
-  // run(f) gives the verdict and the error exactly as without it.
+  // run(f) gives the verdict and the error exactly as without it. The judges' tables go on
+  // while more() says so (PrepareFn): `shaderconf run` stops them when the device is ready.
   static std::optional<PreparedRun> prepare(const FunctionUnderTest& declared, Compiler& compiler,
-                                            const SuiteOptions& options);
+                                            const SuiteOptions& options,
+                                            const std::function<bool()>& more = [] { return true; });
   FunctionResult run(PreparedRun prepared);  // prepared.placed.f: the placed declaration
   SuiteOptions& options() { return options_; }  // e.g. a time limit per function run
 

@@ -223,10 +223,12 @@ TEST(IntervalLanes, JudgeOnLanesReachesTheScalarJudgement) {
 }
 
 // The judges made ahead (FunctionUnderTest::prepare, prepare_strict: their tables built from
-// the whole domain's inputs, as `shaderconf run` builds them for its first function) against
-// the judges they were made from, on chunks at the start, middle and end of the domain: the
-// same verdicts and statistics, bit for bit. Lanes (the BRDF functions), the scalar Interval
-// (a depth camera, decode_normal) and the strict judges.
+// the domain's inputs, as `shaderconf run` builds them for its first function) against the
+// judges they were made from, on chunks at the start, middle and end of the domain: the same
+// verdicts and statistics, bit for bit. Lanes (the BRDF functions), the scalar Interval (a
+// depth camera, decode_normal) and the strict judges; with tables of the whole domain, and
+// with tables stopped after three blocks (the device ready), so that the first chunk is
+// judged across the tables' end and the others past it.
 TEST(PreparedJudge, EqualsTheJudgeItWasMadeFrom) {
   for (const char* id : {"D_GGX", "V_SmithGGX", "F_Schlick", "linearize_depth_near_0_1_infinite",
                          "decode_normal_r10g10b10a2"}) {
@@ -237,37 +239,51 @@ TEST(PreparedJudge, EqualsTheJudgeItWasMadeFrom) {
     std::vector<float> in(all * size_t(d.width()));
     d.fill(0, all, in);
     const std::vector<float> gpu = gpu_values_around(f, in, all);
-    const JudgeFn prepared = f.prepare(in.data(), all);
-    const JudgeFn prepared_strict = f.prepare_strict ? f.prepare_strict(in.data(), all) : JudgeFn{};
-    ASSERT_TRUE(prepared) << id;
-    ASSERT_EQ(bool(f.strict), bool(prepared_strict)) << id;
-    for (const size_t first : {size_t(0), all / 3, all - (1 << 15)}) {
-      const size_t n = 1 << 15;
-      const float* x = &in[first * size_t(d.width())];
-      const float* g = &gpu[first * size_t(f.output_width())];
-      SCOPED_TRACE(std::string(id) + " from sample " + std::to_string(first));
-      Judgement a, b;
-      f.judge(x, g, first, n, a);
-      prepared(x, g, first, n, b);
-      expect_equal_judgements(a, b);
-      EXPECT_GT(a.failed, 0u);
-      if (f.strict) {
-        Judgement sa, sb;
-        f.strict(x, g, first, n, sa);
-        prepared_strict(x, g, first, n, sb);
-        expect_equal_judgements(sa, sb);
-        EXPECT_GT(sa.failed, 0u);
+    for (const int blocks : {-1, 3}) {
+      int asked = 0;
+      const std::function<bool()> more = [&] { return blocks < 0 || asked++ < blocks; };
+      const JudgeFn prepared = f.prepare(in.data(), all, more);
+      asked = 0;
+      const JudgeFn prepared_strict = f.prepare_strict ? f.prepare_strict(in.data(), all, more) : JudgeFn{};
+      ASSERT_TRUE(prepared) << id;
+      ASSERT_EQ(bool(f.strict), bool(prepared_strict)) << id;
+      for (const size_t first : {size_t(0), all / 3, all - (1 << 15)}) {
+        const size_t n = 1 << 15;
+        ASSERT_GT(n, 3 * kPrepareBlock);
+        const float* x = &in[first * size_t(d.width())];
+        const float* g = &gpu[first * size_t(f.output_width())];
+        SCOPED_TRACE(std::string(id) + " from sample " + std::to_string(first) +
+                     (blocks < 0 ? ", whole tables" : ", tables of 3 blocks"));
+        Judgement a, b;
+        f.judge(x, g, first, n, a);
+        prepared(x, g, first, n, b);
+        expect_equal_judgements(a, b);
+        EXPECT_GT(a.failed, 0u);
+        if (f.strict) {
+          Judgement sa, sb;
+          f.strict(x, g, first, n, sa);
+          prepared_strict(x, g, first, n, sb);
+          expect_equal_judgements(sa, sb);
+          EXPECT_GT(sa.failed, 0u);
+        }
       }
     }
   }
 }
 
-// Tables past kMaxPreparedValues are not made: the run judges as it always did.
-TEST(PreparedJudge, DeclinesTablesTooLargeToBeWorthIt) {
+// Nothing is prepared when more() says no from the start (the device came first); tables stop
+// at kMaxPreparedValues values, whatever more() says.
+TEST(PreparedJudge, StopsWhenToldAndAtItsCap) {
   const FunctionUnderTest& f = *Registry::global().find("D_GGX");
-  std::vector<float> in(2 * 16, 0.5f);
-  EXPECT_TRUE(f.prepare(in.data(), 16));
-  EXPECT_FALSE(f.prepare(in.data(), kMaxPreparedValues + 1));  // reads no input before declining
+  const size_t n = kMaxPreparedValues + 3 * kPrepareBlock;
+  std::vector<float> in(2 * n, 0.5f);
+  EXPECT_FALSE(f.prepare(in.data(), n, [] { return false; }));
+  int asked = 0;
+  EXPECT_TRUE(f.prepare(in.data(), n, [&] {
+    ++asked;
+    return true;
+  }));
+  EXPECT_EQ(size_t(asked), kMaxPreparedValues / kPrepareBlock);
 }
 
 }  // namespace
