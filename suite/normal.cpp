@@ -123,7 +123,7 @@ SC_REGISTER_FUNCTION(reference_function<glm::vec4(glm::vec3)>(
     .domain = [] { return Domain({rows_of(signed_axis(1024), 2, 5), signed_axis(1024)}); },
 }));
 
-SC_REGISTER_FUNCTION(reference_function<glm::vec3(glm::vec4)>(
+SC_REGISTER_FUNCTION(reference_function<glm::vec3(glm::vec4), by_lanes>(
     {"encoded"}, decode, FunctionUnderTest{
     .function = "decode_normal_r10g10b10a2",
     .abs_floor = 1.0,  // unit-vector components / [0, 1] values: absolute error near 0

@@ -1,7 +1,7 @@
 // The judge on IntervalLanes (reference/numerics/interval_lanes.h): judge_with's verdicts, the
 // intervals evaluated several samples at once. Apart from judge.h so that only the
-// translation units that judge on lanes compile the vector code (suite/brdf.cpp, the bench
-// and its test).
+// translation units that judge on lanes compile the vector code (suite/brdf.cpp,
+// suite/normal.cpp, the bench and its test).
 #pragma once
 
 #include <cstddef>
@@ -77,7 +77,7 @@ struct LaneIntervals {
 }  // namespace detail
 
 // judge_with's verdicts, the intervals evaluated several samples at once (IntervalLanes):
-// for ports whose built-ins interval_lanes.h has (the BRDF functions).
+// for ports whose built-ins interval_lanes.h has (the BRDF functions, decode_normal).
 template <int... W, class F>
 JudgeFn judge_lanes(F f) {
   return detail::judge_by<W...>(f, detail::LaneIntervals<W...>{});

@@ -395,6 +395,27 @@ SC_HOT IntervalLanes sqrt(const IntervalLanes& xn) {
   return r;
 }
 
+// inversesqrt, dot and normalize as interval.h's, the same operations in the same order (the
+// normal's decode judges on lanes). The value is 1 / sqrt, both correctly rounded on
+// vectors as in scalar code: the same bits.
+SC_HOT IntervalLanes inversesqrt(const IntervalLanes& xn) {
+  const IntervalLanes x = xn.closed();
+  return detail::inversesqrt_of(x, 1.0 / lanes::sqrt(x.v));
+}
+template <int N>
+IntervalLanes dot(const glm::vec<N, IntervalLanes, glm::defaultp>& x, const glm::vec<N, IntervalLanes, glm::defaultp>& y) {
+  IntervalLanes s = x[0] * y[0];
+  for (int i = 1; i < N; ++i) s = s + x[i] * y[i];
+  return s;
+}
+template <int N>
+glm::vec<N, IntervalLanes, glm::defaultp> normalize(const glm::vec<N, IntervalLanes, glm::defaultp>& x) {
+  const IntervalLanes r = inversesqrt(dot(x, x));
+  glm::vec<N, IntervalLanes, glm::defaultp> out;
+  for (int i = 0; i < N; ++i) out[i] = x[i] * r;
+  return out;
+}
+
 namespace detail {
 // Interval::down and Interval::up.
 SC_HOT lanes::F64 down(lanes::F64 x) {

@@ -17,6 +17,7 @@
 #include "harness/judge/judge_lanes.h"
 #include "harness/registry/registry.h"
 #include "reference/common/brdf.h"
+#include "reference/common/normal.h"
 #include "reference/numerics/interval_lanes.h"
 
 namespace sc {
@@ -120,6 +121,7 @@ constexpr auto d_ggx = [](auto NdotH, auto r) { return ref::D_GGX(NdotH, r); };
 constexpr auto v_smith = [](auto v, auto l, auto r) { return ref::V_SmithGGX(v, l, r); };
 constexpr auto f_schlick = [](auto v, auto F0) { return ref::F_Schlick(v, F0); };
 constexpr auto fd_lambert = [](auto c) { return ref::Fd_Lambert(c); };
+constexpr auto decode = [](auto e) { return ref::decode_normal_r10g10b10a2(e); };
 
 // On a domain nearly every sample must take the lanes: a lanes type that marked everything
 // slow would pass the comparison without comparing anything.
@@ -129,11 +131,13 @@ void expect_mostly_lanes(const char* name, const Coverage& c) {
   EXPECT_GT(share, 0.95) << name;
 }
 
-TEST(IntervalLanes, EqualsTheScalarIntervalOnTheBrdfDomains) {
+TEST(IntervalLanes, EqualsTheScalarIntervalOnTheDomainsJudgedOnLanes) {
   expect_mostly_lanes("D_GGX", compare<1, 1>("D_GGX", d_ggx, domain_inputs("D_GGX")));
   expect_mostly_lanes("V_SmithGGX", compare<1, 1, 1>("V_SmithGGX", v_smith, domain_inputs("V_SmithGGX")));
   expect_mostly_lanes("F_Schlick", compare<1, 3>("F_Schlick", f_schlick, domain_inputs("F_Schlick")));
   expect_mostly_lanes("Fd_Lambert", compare<3>("Fd_Lambert", fd_lambert, domain_inputs("Fd_Lambert")));
+  expect_mostly_lanes("decode_normal_r10g10b10a2",
+                      compare<4>("decode_normal_r10g10b10a2", decode, domain_inputs("decode_normal_r10g10b10a2")));
 }
 
 TEST(IntervalLanes, EqualsTheScalarIntervalWhereInputsLeaveTheFastPath) {
@@ -141,8 +145,9 @@ TEST(IntervalLanes, EqualsTheScalarIntervalWhereInputsLeaveTheFastPath) {
   const Coverage v = compare<1, 1, 1>("V_SmithGGX", v_smith, edge_inputs(3));
   const Coverage f = compare<1, 3>("F_Schlick", f_schlick, edge_inputs(4));
   const Coverage c = compare<3>("Fd_Lambert", fd_lambert, edge_inputs(3));
+  const Coverage e = compare<4>("decode_normal_r10g10b10a2", decode, edge_inputs(4));
   // Both kinds occur: lanes that stay (compared) and lanes handed back (slow).
-  for (const Coverage& k : {d, v, f, c}) {
+  for (const Coverage& k : {d, v, f, c, e}) {
     EXPECT_GT(k.compared, 0u);
     EXPECT_GT(k.slow, 0u);
   }
@@ -225,8 +230,8 @@ TEST(IntervalLanes, JudgeOnLanesReachesTheScalarJudgement) {
 // The judges made ahead (FunctionUnderTest::prepare, prepare_strict: their tables built from
 // the domain's inputs, as `shaderconf run` builds them for its first function) against the
 // judges they were made from, on chunks at the start, middle and end of the domain: the same
-// verdicts and statistics, bit for bit. Lanes (the BRDF functions), the scalar Interval (a
-// depth camera, decode_normal) and the strict judges; with tables of the whole domain, and
+// verdicts and statistics, bit for bit. Lanes (the BRDF functions, decode_normal), the scalar
+// Interval (a depth camera) and the strict judges; with tables of the whole domain, and
 // with tables stopped after three blocks (the device ready), so that the first chunk is
 // judged across the tables' end and the others past it.
 TEST(PreparedJudge, EqualsTheJudgeItWasMadeFrom) {
