@@ -37,6 +37,18 @@ std::string hex(float x) {
   return buf;
 }
 
+// ceil(100 d / edge), at most 1000, in double: the 64-bit integer division it was took ~40 %
+// of record()'s time (perf, 12-20). d and edge are ULP distances between floats, at most
+// 2^32, so 100 d and edge are exact doubles; a quotient that is not an integer lies at least
+// 1 / edge >= 2^-32 above the integer below it, far more than its rounding error (under 2^-43
+// below 1024), so the ceiling of the rounded quotient is the exact one wherever the cap does
+// not apply.
+uint64_t Judgement::used_percent(uint64_t d, uint64_t edge) {
+  if (d == 0) return 0;
+  if (edge == 0) return 1000;
+  return uint64_t(std::min(1000.0, std::ceil(100.0 * double(d) / double(edge))));
+}
+
 void Judgement::add_stat(uint64_t sample, int component, const float* inputs, int n_inputs,
                          float gpu, double reference) {
   const float ref = nearest_float(reference);
@@ -95,7 +107,7 @@ void Judgement::record(uint64_t sample, int component, const float* inputs, int 
       const uint64_t d = ulp_distance(gpu, ref);
       const uint64_t edge = gpu >= ref ? (allowed.last > ref ? ulp_distance(ref, allowed.last) : 0)
                                        : (allowed.first < ref ? ulp_distance(ref, allowed.first) : 0);
-      used = d == 0 ? 0 : edge == 0 ? 1000 : std::min<uint64_t>(1000, (100 * d + edge - 1) / edge);
+      used = used_percent(d, edge);
       usage.add_finite(used);
     }
   }

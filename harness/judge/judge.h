@@ -123,6 +123,9 @@ class Judgement {
   std::vector<std::string> findings;
 
   bool passed() const { return failed == 0; }
+  // The usage of a value d ULP from the reference where the set's edge on its side is `edge`
+  // ULP away: ceil(100 d / edge), at most 1000 (0 at the reference, 1000 past an edge of 0).
+  static uint64_t used_percent(uint64_t d, uint64_t edge);
 
  private:
   static void keep(std::vector<SampleFailure>& list, SampleFailure f, bool by_outside);

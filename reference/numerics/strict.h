@@ -16,6 +16,8 @@
 #pragma once
 
 #include <algorithm>
+#include <bit>
+#include <cstdint>
 #include <cmath>
 #include <limits>
 
@@ -102,9 +104,23 @@ StrictFloat approximate_any(StrictFloat x, F rule) {
 inline StrictFloat exp2(StrictFloat x) { return approximate(x, [](const Interval& v) { return exp2(v); }); }
 inline StrictFloat log2(StrictFloat x) { return approximate(x, [](const Interval& v) { return log2(v); }); }
 // pow with a constant exponent (the library's only use): monotone in x on x >= 0.
+// The rule's evaluation (libm log2 and exp2 of both bounds) is most of F_Schlick's strict
+// judge, and its domain holds each VdotH for a run of 1024 consecutive samples: the last
+// result is kept per thread and returned for the same operands, compared by their bits.
 inline StrictFloat pow(StrictFloat x, StrictFloat y) {
-  const float e = y.lo;
-  return approximate(x, [e](const Interval& v) { return pow(v, Interval(e)); });
+  struct Last {
+    uint32_t lo, hi, e;
+    StrictFloat r;
+    bool valid;
+  };
+  thread_local Last last{};
+  const uint32_t lo = std::bit_cast<uint32_t>(x.lo), hi = std::bit_cast<uint32_t>(x.hi),
+                 e = std::bit_cast<uint32_t>(y.lo);
+  if (last.valid && last.lo == lo && last.hi == hi && last.e == e) return last.r;
+  const float ef = y.lo;
+  const StrictFloat r = approximate(x, [ef](const Interval& v) { return pow(v, Interval(ef)); });
+  last = {lo, hi, e, r, true};
+  return r;
 }
 
 // floor and fract are exact (fract(x) = x - floor(x) is representable for every float x).

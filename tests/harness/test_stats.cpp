@@ -2,6 +2,7 @@
 // out by hand.
 #include <gtest/gtest.h>
 
+#include <algorithm>
 #include <cmath>
 #include <limits>
 
@@ -103,6 +104,34 @@ TEST(ErrorStats, PercentilesAboveTheExactRangeAreWithinTheirBucket) {
   const uint64_t p50 = s.percentile(0.5);
   EXPECT_GE(p50, 100000u);
   EXPECT_LE(double(p50), 100000 * (1 + 1.0 / 64));
+}
+
+// The usage percentage in double (Judgement::used_percent) is the integer ceiling it
+// replaced, ceil(100 d / edge) capped at 1000: every pair below 2^11, and random pairs up to
+// 2^32 (the largest ULP distance between floats), near multiples of the edge included.
+TEST(Judgement, UsedPercentIsTheIntegerCeiling) {
+  const auto exact = [](uint64_t d, uint64_t edge) -> uint64_t {
+    if (d == 0) return 0;
+    if (edge == 0) return 1000;
+    return std::min<uint64_t>(1000, (100 * d + edge - 1) / edge);
+  };
+  int bad = 0;
+  for (uint64_t d = 0; d < 2048; ++d)
+    for (uint64_t edge = 0; edge < 2048; ++edge) bad += Judgement::used_percent(d, edge) != exact(d, edge);
+  uint64_t state = 20261220;
+  const auto next = [&] {  // splitmix64
+    uint64_t z = (state += 0x9e3779b97f4a7c15);
+    z = (z ^ (z >> 30)) * 0xbf58476d1ce4e5b9;
+    z = (z ^ (z >> 27)) * 0x94d049bb133111eb;
+    return z ^ (z >> 31);
+  };
+  for (int i = 0; i < 1000000; ++i) {
+    const uint64_t edge = next() % ((uint64_t(1) << 32) + 1);
+    const uint64_t k = next() % 1001;  // d near k percent of the edge, either side
+    const uint64_t d = std::min<uint64_t>(uint64_t(1) << 32, edge * k / 100 + next() % 3);
+    bad += Judgement::used_percent(d, edge) != exact(d, edge);
+  }
+  EXPECT_EQ(bad, 0);
 }
 
 TEST(Judgement, NonFiniteAndOutsideValuesFailWithTheirDistance) {
