@@ -31,8 +31,11 @@ namespace {
 using V2I = glm::vec<2, Interval, glm::defaultp>;
 using V2L = glm::vec<2, long double, glm::defaultp>;
 
+// The port inlined whole into the loop (as judge.h's call_inlined does for the other judges):
+// Intervals passed by value across a call are copied through the stack with loads that
+// cannot be store-forwarded, which was most of this judge's own time (perf, 12-20).
 JudgeFn circular_judge(bool temporal) {
-  return [temporal](const float* in, const float* gpu, uint64_t first, size_t n, Judgement& J) {
+  return [temporal](const float* in, const float* gpu, uint64_t first, size_t n, Judgement& J) __attribute__((flatten)) {
     const int width = temporal ? 3 : 2;
     for (size_t i = 0; i < n; ++i) {
       const float* x = in + i * size_t(width);

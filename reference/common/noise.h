@@ -40,7 +40,7 @@ struct NoiseArcs {
   const Interval* begin() const { return arc; }
   const Interval* end() const { return arc + count; }
 };
-inline NoiseArcs interleaved_gradient_noise_arcs(glm::vec<2, Interval, glm::defaultp> p) {
+inline NoiseArcs interleaved_gradient_noise_arcs(const glm::vec<2, Interval, glm::defaultp>& p) {
   const glm::vec<2, Interval, glm::defaultp> dir{Interval(IGN_DIR_X), Interval(IGN_DIR_Y)};
   const math::FractPieces inner = math::fract_pieces(math::dot(p, dir));
   NoiseArcs arcs;
@@ -50,7 +50,7 @@ inline NoiseArcs interleaved_gradient_noise_arcs(glm::vec<2, Interval, glm::defa
   }
   return arcs;
 }
-inline NoiseArcs interleaved_gradient_noise_arcs(glm::vec<2, Interval, glm::defaultp> p, uint32_t frame) {
+inline NoiseArcs interleaved_gradient_noise_arcs(const glm::vec<2, Interval, glm::defaultp>& p, uint32_t frame) {
   const Interval shift = Interval(float(frame)) * Interval(IGN_FRAME_STEP);
   return interleaved_gradient_noise_arcs(glm::vec<2, Interval, glm::defaultp>(p.x + shift, p.y + shift));
 }
