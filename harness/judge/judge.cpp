@@ -63,8 +63,15 @@ void Judgement::add_stat(uint64_t sample, int component, const float* inputs, in
     return;
   }
   uint64_t d;
-  if (abs_floor > 0 && std::fabs(reference) < abs_floor)
-    d = uint64_t(std::ceil(std::fabs(double(gpu) - reference) / ulp_of(abs_floor)));
+  if (abs_floor > 0 && std::fabs(reference) < abs_floor) {
+    // ulp_of gives a power of two, so multiplying by its reciprocal is the division exactly,
+    // and the reciprocal is worked out once per abs_floor rather than divided by per value.
+    if (abs_floor != inverse_ulp_of_) {
+      inverse_ulp_of_ = abs_floor;
+      inverse_ulp_ = 1 / ulp_of(abs_floor);
+    }
+    d = uint64_t(std::ceil(std::fabs(double(gpu) - reference) * inverse_ulp_));
+  }
   else
     d = ulp_distance(gpu, ref);
   stats.add_finite(d);

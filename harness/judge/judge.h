@@ -135,6 +135,7 @@ class Judgement {
                                  double reference);
   void add_stat(uint64_t sample, int component, const float* inputs, int n_inputs, float gpu,
                 double reference);
+  double inverse_ulp_of_ = 0, inverse_ulp_ = 0;  // 1 / ulp_of(abs_floor), for that abs_floor
 };
 
 // "D_GGX(NdotH=0x3f7ff000 (0.999756), roughness=...)" and the rest of a failure, as lines.

@@ -424,11 +424,23 @@ SC_HOT lanes::F64 down(lanes::F64 x) {
 SC_HOT lanes::F64 up(lanes::F64 x) {
   return lanes::isinf(x) ? x : x + (lanes::fabs(x) * 0x1p-52 + 0x1p-1074);
 }
+// Whether lane i's bounds equal lane i - 1's: then libm's values of them are the previous
+// lane's, and are copied rather than computed again. F_Schlick's lanes hold eight samples of
+// one VdotH (its domain's F0 varies fastest), so pow's log2 and exp2 run once, not eight times.
+// == takes -0 for +0, which is right here: log2 and exp2 give the same value for both.
+SC_HOT bool same_bounds_as_previous(const IntervalLanes& x, int i) {
+  return i > 0 && x.lo[i] == x.lo[i - 1] && x.hi[i] == x.hi[i - 1];
+}
 // detail::log2_of, libm's log2 lane by lane.
 SC_HOT IntervalLanes log2_of(const IntervalLanes& x, lanes::F64 v) {
   using lanes::F64, lanes::I64;
   F64 lo0, hi0;
   for (int i = 0; i < lanes::kLaneCount; ++i) {
+    if (same_bounds_as_previous(x, i)) {
+      lo0[i] = lo0[i - 1];
+      hi0[i] = hi0[i - 1];
+      continue;
+    }
     lo0[i] = std::log2(x.lo[i]);
     hi0[i] = x.hi[i] == x.lo[i] ? lo0[i] : std::log2(x.hi[i]);
   }
@@ -450,6 +462,11 @@ SC_HOT IntervalLanes exp2_of(const IntervalLanes& x, lanes::F64 v) {
   using lanes::F64, lanes::I64;
   F64 lo0, hi0;
   for (int i = 0; i < lanes::kLaneCount; ++i) {
+    if (same_bounds_as_previous(x, i)) {
+      lo0[i] = lo0[i - 1];
+      hi0[i] = hi0[i - 1];
+      continue;
+    }
     const double a = x.lo[i], b = x.hi[i];
     lo0[i] = a == std::floor(a) ? std::exp2(a) : Interval::down(std::exp2(a));
     hi0[i] = b == std::floor(b) ? std::exp2(b) : Interval::up(std::exp2(b));
