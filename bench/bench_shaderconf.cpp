@@ -75,7 +75,15 @@ void BM_EndToEndJudged(benchmark::State& state) {
   const size_t n = size_t(state.range(0));
   const Domain d = grid(n);
   SuiteRunner runner(ctx(), compiler());
-  for (auto _ : state) benchmark::DoNotOptimize(runner.run(d_ggx(), d, d_ggx().judge));
+  double setup = 0, wait = 0, judged = 0;
+  for (auto _ : state) {
+    const FunctionResult r = runner.run(d_ggx(), d, d_ggx().judge);
+    setup += r.setup_s; wait += r.dispatch_s; judged += r.judge_s;
+  }
+  // Where the time goes: inputs and outputs set, the waits for the device, the judge.
+  state.counters["setup_s"] = setup / double(state.iterations());
+  state.counters["wait_s"] = wait / double(state.iterations());
+  state.counters["judge_s"] = judged / double(state.iterations());
   state.SetItemsProcessed(int64_t(state.iterations() * n));
 }
 BENCHMARK(BM_EndToEndJudged)->Arg(1 << 20)->Arg(1 << 24)->Unit(benchmark::kMillisecond)->UseRealTime();

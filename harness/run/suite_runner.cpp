@@ -6,10 +6,12 @@
 #include <chrono>
 #include <cstdio>
 #include <limits>
+#include <span>
 #include <sstream>
 #include <thread>
 
 #include "harness/core/error.h"
+#include "harness/core/parallel.h"
 #include "harness/registry/placement.h"
 #include "harness/vulkan/compute.h"
 
@@ -210,7 +212,9 @@ FunctionResult SuiteRunner::run(const FunctionUnderTest& f, const Domain& domain
     const HarnessBindings io = harness_bindings(f, compiler_);
     const auto spirv = compiler_.compile(kernel_shader(f, false, io));
     r.compile_s = seconds_since(tc);
-    execute(f, n, [&](std::span<float> in) { domain.fill(0, size_t(n), in); }, io, spirv, judge, {}, f.strict, r);
+    execute(f, n, [&](size_t first, size_t count, float* in) {
+      domain.fill(first, count, std::span<float>(in, count * size_t(f.input_width())));
+    }, io, spirv, judge, {}, f.strict, r);
   } catch (...) {
     record_error(r, f, limit);
   }
@@ -258,7 +262,10 @@ FunctionResult SuiteRunner::run(PreparedRun p) {
     const TimeLimit scope(limit);
     r.compile_s = p.compile_s;
     const HugePageVector<float>& inputs = p.inputs;
-    execute(f, p.n, [&](std::span<float> in) { std::copy(inputs.begin(), inputs.end(), in.begin()); }, p.io, p.spirv,
+    const size_t width = size_t(f.input_width());
+    execute(f, p.n, [&](size_t first, size_t count, float* in) {
+      std::copy(inputs.begin() + long(first * width), inputs.begin() + long((first + count) * width), in);
+    }, p.io, p.spirv,
             p.judge ? p.judge : f.judge, std::move(p.strict_spirv), p.strict ? p.strict : f.strict, r);
   } catch (...) {
     record_error(r, f, limit);
@@ -269,7 +276,7 @@ FunctionResult SuiteRunner::run(PreparedRun p) {
   return r;
 }
 
-void SuiteRunner::execute(const FunctionUnderTest& f, uint64_t n, const std::function<void(std::span<float>)>& fill,
+void SuiteRunner::execute(const FunctionUnderTest& f, uint64_t n, const InputFill& fill,
                           const HarnessBindings& io, const std::vector<uint32_t>& spirv, const JudgeFn& judge,
                           std::vector<uint32_t> strict_spirv, const JudgeFn& strict, FunctionResult& r) {
   r.samples = n;
@@ -280,11 +287,16 @@ void SuiteRunner::execute(const FunctionUnderTest& f, uint64_t n, const std::fun
   // cost more than filling them.
   Buffer& in = reusable(in_, size_t(n) * size_t(win));
   Buffer& out = reusable(out_, size_t(n) * size_t(wout));
-  fill(in.as<float>().first(size_t(n) * size_t(win)));
-  // An output the kernel does not write reads as NaN (a failure), never as a value left
-  // over from the previous function.
-  const auto outs = out.as<float>().first(size_t(n) * size_t(wout));
-  std::fill(outs.begin(), outs.end(), std::numeric_limits<float>::quiet_NaN());
+  // The inputs written and the outputs set on every core: the device is idle meanwhile, and at
+  // 2^24 samples these 192 MB were more of a run than its judge (issue 17). An output the
+  // kernel does not write reads as NaN (a failure), never as a value left over from the
+  // previous function.
+  float* inp = in.as<float>().data();
+  float* outp = out.as<float>().data();
+  parallel_parts(size_t(n), size_t(1) << 16, [&](unsigned, size_t a, size_t b) {
+    fill(a, b - a, inp + a * size_t(win));
+    std::fill(outp + a * size_t(wout), outp + b * size_t(wout), std::numeric_limits<float>::quiet_NaN());
+  });
   BoundBuffers bound(ctx_, f, &in, &out, io);
   ComputeKernel kernel(ctx_, f.name(), spirv, bound.bindings, sizeof(Push));
   r.setup_s = seconds_since(ts);

@@ -5,7 +5,6 @@
 
 #include <functional>
 #include <optional>
-#include <span>
 #include <string>
 #include <vector>
 
@@ -69,9 +68,11 @@ class SuiteRunner {
   Buffer& reusable(Buffer& b, size_t floats);  // b, grown to hold `floats` where smaller
   FunctionResult run_scene(const FunctionUnderTest& f);
   // The device's part of a run, shared by run(f, domain, judge) and run(prepared): buffers,
-  // inputs written by `fill`, the dispatches and both judges. `strict_spirv`: compiled here
+  // inputs written by `fill` (samples [first, first + count) to `in`, called from several
+  // threads on disjoint ranges), the dispatches and both judges. `strict_spirv`: compiled here
   // where empty.
-  void execute(const FunctionUnderTest& f, uint64_t n, const std::function<void(std::span<float>)>& fill,
+  using InputFill = std::function<void(size_t first, size_t count, float* in)>;
+  void execute(const FunctionUnderTest& f, uint64_t n, const InputFill& fill,
                const HarnessBindings& io, const std::vector<uint32_t>& spirv, const JudgeFn& judge,
                std::vector<uint32_t> strict_spirv, const JudgeFn& strict, FunctionResult& r);
   double limit_seconds() const;
