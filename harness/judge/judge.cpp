@@ -49,19 +49,22 @@ uint64_t Judgement::used_percent(uint64_t d, uint64_t edge) {
   return uint64_t(std::min(1000.0, std::ceil(100.0 * double(d) / double(edge))));
 }
 
-void Judgement::add_stat(uint64_t sample, int component, const float* inputs, int n_inputs,
-                         float gpu, double reference) {
-  const float ref = nearest_float(reference);
+// The statistics of one value against `ref`, the reference rounded to nearest (which
+// record() needs as well: worked out once). Returns the plain ULP distance of the GPU value
+// from ref where both are finite (record's usage and lists take it), else UINT64_MAX.
+uint64_t Judgement::add_stat(uint64_t sample, int component, const float* inputs, int n_inputs,
+                             float gpu, double reference, float ref) {
   if (std::isnan(gpu) || std::isnan(ref)) {
     if (std::isnan(gpu) && std::isnan(ref)) stats.add_finite(0);
     else stats.add_nonfinite_mismatch();
-    return;
+    return UINT64_MAX;
   }
   if (std::isinf(gpu) || std::isinf(ref)) {
     if (gpu == ref) stats.add_finite(0);
     else stats.add_nonfinite_mismatch();
-    return;
+    return UINT64_MAX;
   }
+  const uint64_t plain = ulp_distance(gpu, ref);
   uint64_t d;
   if (abs_floor > 0 && std::fabs(reference) < abs_floor) {
     // ulp_of gives a power of two, so multiplying by its reciprocal is the division exactly,
@@ -73,12 +76,13 @@ void Judgement::add_stat(uint64_t sample, int component, const float* inputs, in
     d = uint64_t(std::ceil(std::fabs(double(gpu) - reference) * inverse_ulp_));
   }
   else
-    d = ulp_distance(gpu, ref);
+    d = plain;
   stats.add_finite(d);
-  if (d == 0 || (largest.size() == kKeepWorst && d <= largest.back().ulps_from_reference)) return;
+  if (d == 0 || (largest.size() == kKeepWorst && d <= largest.back().ulps_from_reference)) return plain;
   SampleFailure f = sample_of(sample, component, inputs, n_inputs, gpu, reference);
   f.ulps_from_reference = d;
   keep(largest, std::move(f), false);
+  return plain;
 }
 
 SampleFailure Judgement::sample_of(uint64_t sample, int component, const float* inputs, int n_inputs, float gpu,
@@ -106,12 +110,12 @@ void Judgement::record(uint64_t sample, int component, const float* inputs, int 
     ++unconstrained;
     return;
   }
-  add_stat(sample, component, inputs, n_inputs, gpu, reference);
+  const float ref = nearest_float(reference);
+  const uint64_t d_ref = add_stat(sample, component, inputs, n_inputs, gpu, reference, ref);
   uint64_t used = 0;
   {
-    const float ref = nearest_float(reference);
-    if (finite(gpu) && finite(ref) && finite(allowed.first) && finite(allowed.last)) {
-      const uint64_t d = ulp_distance(gpu, ref);
+    if (d_ref != UINT64_MAX && finite(allowed.first) && finite(allowed.last)) {
+      const uint64_t d = d_ref;
       const uint64_t edge = gpu >= ref ? (allowed.last > ref ? ulp_distance(ref, allowed.last) : 0)
                                        : (allowed.first < ref ? ulp_distance(ref, allowed.first) : 0);
       used = used_percent(d, edge);
@@ -131,8 +135,7 @@ void Judgement::record(uint64_t sample, int component, const float* inputs, int 
   auto sample_record = [&] {
     SampleFailure f = sample_of(sample, component, inputs, n_inputs, gpu, reference);
     f.allowed = allowed;
-    const float ref = nearest_float(reference);
-    f.ulps_from_reference = (finite(gpu) && finite(ref)) ? ulp_distance(gpu, ref) : UINT64_MAX;
+    f.ulps_from_reference = d_ref;
     f.ulps_outside = out_by;
     f.used_pct = used;
     return f;

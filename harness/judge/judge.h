@@ -83,7 +83,7 @@ class Judgement {
   void record_stat(uint64_t sample, int component, const float* inputs, int n_inputs, float gpu,
                    double reference) {
     ++values;
-    add_stat(sample, component, inputs, n_inputs, gpu, reference);
+    add_stat(sample, component, inputs, n_inputs, gpu, reference, nearest_float(reference));
   }
 
   void merge(const Judgement& o);
@@ -133,8 +133,8 @@ class Judgement {
   // A value's record with what every list keeps (sample, inputs, GPU value, reference).
   static SampleFailure sample_of(uint64_t sample, int component, const float* inputs, int n_inputs, float gpu,
                                  double reference);
-  void add_stat(uint64_t sample, int component, const float* inputs, int n_inputs, float gpu,
-                double reference);
+  uint64_t add_stat(uint64_t sample, int component, const float* inputs, int n_inputs, float gpu,
+                    double reference, float ref);
   double inverse_ulp_of_ = 0, inverse_ulp_ = 0;  // 1 / ulp_of(abs_floor), for that abs_floor
 };
 

@@ -43,6 +43,17 @@ uint64_t ErrorStats::fine_upper(int index) {
   return (uint64_t(1) << octave) + (uint64_t(sub + 1) << (octave - 6)) - 1;
 }
 
+void ErrorStats::add_large(uint64_t ulps) {
+  ++fine_[size_t(fine_index(ulps))];
+  hist_.add(ulps);
+}
+
+UlpHistogram ErrorStats::histogram() const {
+  UlpHistogram h = hist_;
+  for (uint64_t u = 0; u < kExact; ++u) h.finite[size_t(UlpHistogram::bin_of(u))] += fine_[size_t(u)];
+  return h;
+}
+
 void ErrorStats::add_nonfinite_mismatch() {
   ++count_;
   ++hist_.nonfinite;

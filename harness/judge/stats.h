@@ -40,8 +40,8 @@ class ErrorStats {
     ++count_;
     sum_ += double(ulps);
     if (ulps > max_) max_ = ulps;
-    ++fine_[size_t(ulps < kExact ? int(ulps) : fine_index(ulps))];
-    hist_.add(ulps);
+    if (ulps < kExact) ++fine_[size_t(ulps)];
+    else add_large(ulps);
   }
   void add_nonfinite_mismatch();
   void merge(const ErrorStats& o);
@@ -51,13 +51,18 @@ class ErrorStats {
   uint64_t max_ulp() const { return max_; }
   double mean_ulp() const;
   uint64_t percentile(double p) const;  // over the finite values; p in [0, 1]
-  const UlpHistogram& histogram() const { return hist_; }
+  UlpHistogram histogram() const;
 
  private:
   static constexpr uint64_t kExact = 4096;
   static constexpr int kSubBuckets = 64;
   static int fine_index(uint64_t ulps);
   static uint64_t fine_upper(int index);
+  void add_large(uint64_t ulps);  // kExact ULP or more: a log-linear bucket, and hist_
+
+  // hist_ counts the values of kExact ULP or more and the non-finite ones. The bins of the
+  // smaller values are sums of their exact counts in fine_, added up by histogram() rather
+  // than counted per value (two histograms per judged value were a share of the judge).
 
   uint64_t count_ = 0, max_ = 0;
   double sum_ = 0;
