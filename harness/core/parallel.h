@@ -33,17 +33,21 @@ inline void parallel_parts(size_t n, size_t min_per_part,
   std::vector<std::thread> pool;
   std::vector<std::exception_ptr> errors(parts);
   const size_t per = (n + parts - 1) / parts;
-  for (unsigned t = 0; t < parts; ++t) {
+  const auto part = [&](unsigned t, size_t a, size_t b) {
+    try {
+      body(t, a, b);
+    } catch (...) {
+      errors[t] = std::current_exception();
+    }
+  };
+  // Part 0 runs on the calling thread, which would otherwise only wait: one thread fewer to
+  // start per call (a run starts one per judged chunk and per set-up).
+  for (unsigned t = 1; t < parts; ++t) {
     const size_t a = t * per, b = std::min(n, a + per);
     if (a >= b) break;
-    pool.emplace_back([&, t, a, b] {
-      try {
-        body(t, a, b);
-      } catch (...) {
-        errors[t] = std::current_exception();
-      }
-    });
+    pool.emplace_back(part, t, a, b);
   }
+  part(0, 0, std::min(n, per));
   for (auto& th : pool) th.join();
   for (const auto& e : errors)
     if (e) std::rethrow_exception(e);
