@@ -157,7 +157,7 @@ using JudgeFn = std::function<void(const float* in, const float* gpu, uint64_t f
 // too. Empty where nothing was prepared.
 using PrepareFn = std::function<JudgeFn(const float* in, size_t n, const std::function<bool()>& more)>;
 inline constexpr size_t kMaxPreparedValues = size_t(1) << 22;  // ~80 MB of tables
-inline constexpr size_t kPrepareBlock = 4096;                  // ~0.2 ms of work on one core
+inline constexpr size_t kPrepareBlock = 4096;                  // 0.2-0.5 ms of work on one core
 // The double reference alone for one sample, for tools that only need values.
 using ValueFn = std::function<void(const float* in, double* out)>;
 
@@ -256,8 +256,8 @@ void strict_sample(Judgement& J, uint64_t s, const float* x, int width, const fl
   }
 }
 
-// A judge made ahead: samples [0, k) from its tables (`from_tables(i, s)` records chunk
-// sample i, domain sample s), the rest by the judge it was made from.
+// A judge made ahead: samples [0, k) from its tables (`from_tables(in, gpu, i, s, J)` records
+// the chunk's sample i, which is the domain's sample s), the rest by the judge it was made from.
 template <class FromTables>
 JudgeFn tables_then(size_t k, int width, int nout, FromTables from_tables, JudgeFn rest) {
   return [k, width, nout, from_tables, rest](const float* in, const float* gpu, uint64_t first, size_t n,
