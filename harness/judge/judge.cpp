@@ -113,14 +113,11 @@ void Judgement::record(uint64_t sample, int component, const float* inputs, int 
   const float ref = nearest_float(reference);
   const uint64_t d_ref = add_stat(sample, component, inputs, n_inputs, gpu, reference, ref);
   uint64_t used = 0;
-  {
-    if (d_ref != UINT64_MAX && finite(allowed.first) && finite(allowed.last)) {
-      const uint64_t d = d_ref;
-      const uint64_t edge = gpu >= ref ? (allowed.last > ref ? ulp_distance(ref, allowed.last) : 0)
-                                       : (allowed.first < ref ? ulp_distance(ref, allowed.first) : 0);
-      used = used_percent(d, edge);
-      usage.add_finite(used);
-    }
+  if (d_ref != UINT64_MAX && finite(allowed.first) && finite(allowed.last)) {
+    const uint64_t edge = gpu >= ref ? (allowed.last > ref ? ulp_distance(ref, allowed.last) : 0)
+                                     : (allowed.first < ref ? ulp_distance(ref, allowed.first) : 0);
+    used = used_percent(d_ref, edge);
+    usage.add_finite(used);
   }
   bool ok;
   uint64_t out_by;
