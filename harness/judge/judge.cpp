@@ -3,8 +3,10 @@
 #include "harness/core/parallel.h"
 
 #include <algorithm>
+#include <atomic>
 #include <exception>
 #include <thread>
+#include <utility>
 #include <vector>
 #include <cinttypes>
 #include <cstdio>
@@ -220,21 +222,38 @@ std::string describe_failure(const std::string& function, const std::vector<std:
 
 // Judges samples [first, first + count) on every core: the device is idle while the CPU
 // judges (the next chunk's dispatch takes a few ms, the judge of this one far longer), so
-// the judge would otherwise leave a core unused. Each thread fills its own Judgement; they
-// are merged in sample order, so the result does not depend on the thread count.
+// the judge would otherwise leave a core unused. The samples are handed out in blocks, each
+// to whichever thread is free. With halves fixed in advance, the thread that finished first
+// waited on the other, whose half held more of the values the intervals judge, or shared its
+// core with the device's next dispatch: 0.24 s of thread time in the ten-function run (issue
+// 17), which went from 0.83 to 0.80 s (medians of 15 interleaved rounds) with blocks. Each
+// thread fills its own Judgement. What a Judgement keeps does not
+// depend on the order its values came in (sums, counts, maxima, and lists ordered by a key
+// that ends in the sample number) except the findings, which are put back in block order,
+// so the result does not depend on the thread count or on which thread took which block.
 void judge_parallel(const JudgeFn& judge, const float* in, const float* out, int win, int wout,
                     uint64_t first, uint64_t count, Judgement& into) {
   if (judge_threads() == 1 || count < 4096) {
     judge(in + first * uint64_t(win), out + first * uint64_t(wout), first, size_t(count), into);
     return;
   }
+  constexpr uint64_t kBlock = 8192;  // 0.1-0.5 ms of judging: 32 blocks in a chunk of 2^18
+  const uint64_t blocks = (count + kBlock - 1) / kBlock;
   std::vector<Judgement> parts(judge_threads());
   for (auto& part : parts) part.abs_floor = into.abs_floor;
-  parallel_parts(size_t(count), 1, [&](unsigned t, size_t a0, size_t b0) {
-    const uint64_t a = first + a0;
-    judge(in + a * uint64_t(win), out + a * uint64_t(wout), a, b0 - a0, parts[t]);
+  std::vector<std::vector<std::string>> findings(blocks);
+  std::atomic<uint64_t> next{0};
+  parallel_parts(parts.size(), 1, [&](unsigned t, size_t, size_t) {
+    for (uint64_t b = next.fetch_add(1, std::memory_order_relaxed); b < blocks;
+         b = next.fetch_add(1, std::memory_order_relaxed)) {
+      const uint64_t a = first + b * kBlock;
+      judge(in + a * uint64_t(win), out + a * uint64_t(wout), a, size_t(std::min(kBlock, count - b * kBlock)),
+            parts[t]);
+      if (!parts[t].findings.empty()) findings[b] = std::exchange(parts[t].findings, {});
+    }
   });
   for (const auto& part : parts) into.merge(part);
+  for (auto& f : findings) into.findings.insert(into.findings.end(), f.begin(), f.end());
 }
 
 }  // namespace sc

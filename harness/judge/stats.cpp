@@ -69,7 +69,7 @@ void ErrorStats::merge(const ErrorStats& o) {
 
 double ErrorStats::mean_ulp() const {
   const uint64_t finite = count_ - hist_.nonfinite;
-  return finite ? sum_ / double(finite) : 0.0;
+  return finite ? double(sum_) / double(finite) : 0.0;
 }
 
 uint64_t ErrorStats::percentile(double p) const {

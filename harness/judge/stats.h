@@ -38,7 +38,7 @@ class ErrorStats {
   // ulps: distance of the GPU value from the reference value. Inline: called per value.
   void add_finite(uint64_t ulps) {
     ++count_;
-    sum_ += double(ulps);
+    sum_ += ulps;
     if (ulps > max_) max_ = ulps;
     if (ulps < kExact) ++fine_[size_t(ulps)];
     else add_large(ulps);
@@ -65,7 +65,10 @@ class ErrorStats {
   // than counted per value (two histograms per judged value were a share of the judge).
 
   uint64_t count_ = 0, max_ = 0;
-  double sum_ = 0;
+  // Exact, so that the mean does not depend on the order values and parts were added in
+  // (judge_parallel hands out blocks to whichever thread is free); a double sum was exact
+  // only below 2^53 ULP in all.
+  unsigned __int128 sum_ = 0;
   std::vector<uint64_t> fine_ = std::vector<uint64_t>(kExact + 64 * kSubBuckets, 0);
   UlpHistogram hist_;
 };

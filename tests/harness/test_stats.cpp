@@ -5,7 +5,10 @@
 #include <algorithm>
 #include <cmath>
 #include <limits>
+#include <string>
+#include <vector>
 
+#include "harness/core/parallel.h"
 #include "harness/judge/judge.h"
 #include "harness/judge/stats.h"
 #include "reference/numerics/ulp.h"
@@ -155,6 +158,72 @@ TEST(Judgement, NonFiniteAndOutsideValuesFailWithTheirDistance) {
   EXPECT_NE(d.find("f(a=0x3f000000 (0.5), b=0x3e800000 (0.25))"), std::string::npos) << d;
   EXPECT_NE(d.find("GPU 0x3f800005"), std::string::npos) << d;
   EXPECT_NE(d.find("5 ULP from the reference, 4 ULP outside the allowed set"), std::string::npos) << d;
+}
+
+// The mean is of an exact sum: a double sum drops the 1s added to 2^53 (each rounds back to
+// 2^53), and a sum of parts would then depend on the order the parts were merged in.
+TEST(ErrorStats, MeanIsOfTheExactSumWhateverTheOrder) {
+  ErrorStats big, ones, all;
+  big.add_finite(uint64_t(1) << 53);
+  ones.add_finite(1);
+  ones.add_finite(1);
+  for (uint64_t u : {uint64_t(1) << 53, uint64_t(1), uint64_t(1)}) all.add_finite(u);
+  ErrorStats ab = big, ba = ones;
+  ab.merge(ones);
+  ba.merge(big);
+  const double exact = (0x1p53 + 2.0) / 3.0;  // 3002399751580331.33..., 2^53 / 3 is ...330.67
+  EXPECT_EQ(all.mean_ulp(), exact);
+  EXPECT_EQ(ab.mean_ulp(), exact);
+  EXPECT_EQ(ba.mean_ulp(), exact);
+}
+
+// judge_parallel hands blocks to whichever thread is free (issue 17): what it keeps must be
+// what one call over the whole range keeps, lists and findings in their order included. The
+// judge here is uneven on purpose (every 7th block fails, some blocks cost far more), so the
+// threads take blocks in an order that changes from run to run.
+TEST(Judgement, JudgedOnEveryCoreEqualsJudgedInOneCall) {
+  const size_t n = 200000;
+  std::vector<float> in(n), gpu(n);
+  for (size_t i = 0; i < n; ++i) {
+    in[i] = float(i);
+    const uint32_t off = (i / 8192) % 7 == 3 ? uint32_t(i % 13) : uint32_t(i % 3);  // ULP from 1
+    gpu[i] = bits(0x3f800000u + off);
+  }
+  const JudgeFn judge = [](const float* x, const float* g, uint64_t first, size_t count, Judgement& j) {
+    volatile double burn = 0;
+    for (size_t i = 0; i < count; ++i) {
+      const uint64_t s = first + i;
+      if ((s / 8192) % 5 == 1)
+        for (int k = 0; k < 200; ++k) burn = burn + double(k);  // an expensive block
+      const AllowedFloats allowed{1.0f, bits(0x3f800008u), false};
+      j.record(s, 0, x + i, 1, g[i], 1.0, allowed);
+      if (s % 9973 == 0) j.findings.push_back("finding at " + std::to_string(s));
+    }
+  };
+  Judgement one;
+  judge(in.data(), gpu.data(), 0, n, one);
+  for (int round = 0; round < 3; ++round) {
+    Judgement all;
+    judge_parallel(judge, in.data(), gpu.data(), 1, 1, 0, n, all);
+    EXPECT_EQ(all.values, one.values);
+    EXPECT_EQ(all.failed, one.failed);
+    EXPECT_EQ(all.stats.max_ulp(), one.stats.max_ulp());
+    EXPECT_EQ(all.stats.mean_ulp(), one.stats.mean_ulp());
+    EXPECT_EQ(all.stats.percentile(0.999), one.stats.percentile(0.999));
+    EXPECT_EQ(all.usage.mean_ulp(), one.usage.mean_ulp());
+    EXPECT_EQ(all.findings, one.findings);
+    const auto samples = [](const std::vector<SampleFailure>& l) {
+      std::vector<uint64_t> s;
+      for (const auto& f : l) s.push_back(f.sample);
+      return s;
+    };
+    EXPECT_EQ(samples(all.worst), samples(one.worst));
+    EXPECT_EQ(samples(all.largest), samples(one.largest));
+    EXPECT_EQ(samples(all.closest), samples(one.closest));
+  }
+  EXPECT_GT(one.failed, 0u);
+  EXPECT_EQ(one.findings.size(), (n + 9972) / 9973);
+  if (judge_threads() == 1) GTEST_SKIP() << "one core: judge_parallel judged in one call";
 }
 
 }  // namespace
