@@ -255,6 +255,30 @@ void BM_ProcessStartToFirstResult(benchmark::State& state) {
 }
 BENCHMARK(BM_ProcessStartToFirstResult)->Unit(benchmark::kMillisecond)->Iterations(5)->UseRealTime();
 
+// The floor under any first result: a process that makes a Vulkan instance and lists its
+// devices (`shaderconf devices`), and nothing else, with the validation layer (range 1: enabled
+// for the child through VK_INSTANCE_LAYERS) and without. Issue 17 asks for the first judged
+// result within 0.1 s of process start with the layer on; this is what the loader, lavapipe's
+// libraries (libLLVM's relocations, most of it) and the layer cost before a run can do anything.
+void BM_ProcessVulkanInstanceFloor(benchmark::State& state) {
+  const bool layer = state.range(0) != 0;
+  for (auto _ : state) {
+    const pid_t pid = fork();
+    if (pid == 0) {
+      freopen("/dev/null", "w", stdout);
+      if (layer) setenv("VK_INSTANCE_LAYERS", "VK_LAYER_KHRONOS_validation", 1);
+      else unsetenv("VK_INSTANCE_LAYERS");
+      execl(SHADERCONF_TOOL, SHADERCONF_TOOL, "devices", nullptr);
+      _exit(127);
+    }
+    int status = 0;
+    waitpid(pid, &status, 0);
+    if (!WIFEXITED(status) || WEXITSTATUS(status) != 0) state.SkipWithError("shaderconf devices failed");
+  }
+}
+BENCHMARK(BM_ProcessVulkanInstanceFloor)->ArgName("validation")->Arg(0)->Arg(1)->Unit(benchmark::kMillisecond)
+    ->Iterations(10)->UseRealTime();
+
 }  // namespace
 
 BENCHMARK_MAIN();
