@@ -256,10 +256,11 @@ void BM_ProcessStartToFirstResult(benchmark::State& state) {
 BENCHMARK(BM_ProcessStartToFirstResult)->Unit(benchmark::kMillisecond)->Iterations(5)->UseRealTime();
 
 // The floor under any first result: a process that makes a Vulkan instance and lists its
-// devices (`shaderconf devices`), and nothing else, with the validation layer (range 1: enabled
-// for the child through VK_INSTANCE_LAYERS) and without. Issue 17 asks for the first judged
-// result within 0.1 s of process start with the layer on; this is what the loader, lavapipe's
-// libraries (libLLVM's relocations, most of it) and the layer cost before a run can do anything.
+// devices (`shaderconf devices`) and does nothing else, its loader given lavapipe alone as
+// `run` gives it, with the validation layer (range 1: enabled for the child through
+// VK_INSTANCE_LAYERS) and without. Issue 17 asks for the first judged result within 0.1 s of
+// process start with the layer on; this is what the loader, lavapipe's libraries (libLLVM's
+// relocations, most of it) and the layer cost before a run can do anything.
 void BM_ProcessVulkanInstanceFloor(benchmark::State& state) {
   const bool layer = state.range(0) != 0;
   for (auto _ : state) {
@@ -268,6 +269,7 @@ void BM_ProcessVulkanInstanceFloor(benchmark::State& state) {
       freopen("/dev/null", "w", stdout);
       if (layer) setenv("VK_INSTANCE_LAYERS", "VK_LAYER_KHRONOS_validation", 1);
       else unsetenv("VK_INSTANCE_LAYERS");
+      Context::prepare_environment({"", layer});  // the loader sees only lavapipe, as in `run`
       execl(SHADERCONF_TOOL, SHADERCONF_TOOL, "devices", nullptr);
       _exit(127);
     }
