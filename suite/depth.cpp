@@ -16,7 +16,9 @@
 #include <algorithm>
 #include <cmath>
 #include <iterator>
+#include <limits>
 #include <string>
+#include <vector>
 
 #include "harness/registry/declare.h"
 #include "reference/common/depth.h"
@@ -28,9 +30,11 @@ namespace {
 // normal, 2^-24, 0.5, 1 - 2^-24, 1), half the points on a geometric ramp from 2^-40 to 1 (the
 // far distances: an infinite camera at near 0.1 reaches 1e11 there), half uniform, topped up
 // with the consecutive floats below 1 (the near plane). Built directly: unit_axis's top-up
-// loop costs seconds at 2^20 points. Each part is generated in order and the parts merged
-// (linear, where the two sorts of a million floats this replaced were ~60 ms of a run that
-// includes a depth function); the set and so the sorted vector are the same.
+// loop costs seconds at 2^20 points. Each part is generated in order and the three merged in
+// one pass, each value once (linear, where the two sorts of a million floats this replaced
+// were ~60 ms of a run that includes a depth function); the top-up is merged into the tail
+// it belongs to, not into a copy of the whole (each 4 MB written is ~1000 first-touch page
+// faults on this machine, issue 17). The set and so the sorted vector are the same.
 std::vector<float> reverse_z_depths(size_t n) {
   const size_t half = n / 2;
   // exp2(-40 i / (half - 1)) falls with i, i / half rises: each read in ascending order.
@@ -39,24 +43,34 @@ std::vector<float> reverse_z_depths(size_t n) {
     ramp[half - 1 - i] = float(std::exp2(-40.0 * double(i) / double(half - 1)));
     uniform[i] = float(double(i + 1) / double(half));
   }
-  std::vector<float> special{0x1p-149f, 0x1p-126f, 0x1p-24f, 0.5f, 0x1.fffffep-1f, 1.0f};
-  std::vector<float> both(2 * half), v;
-  std::merge(ramp.begin(), ramp.end(), uniform.begin(), uniform.end(), both.begin());
-  v.reserve(n + special.size());
-  std::merge(both.begin(), both.end(), special.begin(), special.end(), std::back_inserter(v));
-  v.erase(std::unique(v.begin(), v.end()), v.end());
-  // The floats just below 1 not in the set yet, descending; kept apart, then merged in.
+  const float special[] = {0x1p-149f, 0x1p-126f, 0x1p-24f, 0.5f, 0x1.fffffep-1f, 1.0f};
+  const size_t ns = std::size(special);
+  std::vector<float> v;
+  v.reserve(n + ns);
+  constexpr float kPast = std::numeric_limits<float>::infinity();  // above every depth
+  for (size_t a = 0, b = 0, c = 0; a < half || b < half || c < ns;) {
+    const float x = std::min({a < half ? ramp[a] : kPast, b < half ? uniform[b] : kPast, c < ns ? special[c] : kPast});
+    if (a < half && ramp[a] == x) ++a;
+    if (b < half && uniform[b] == x) ++b;
+    if (c < ns && special[c] == x) ++c;
+    if (v.empty() || v.back() != x) v.push_back(x);
+  }
+  // The floats just below 1 not in the set yet, descending; merged into the tail of the set
+  // at or above the lowest of them, the only part they interleave with.
   std::vector<float> near;
   const size_t have = v.size();
   for (float x = 1.0f; have + near.size() < n;) {
     x = std::nextafter(x, 0.0f);
     if (!std::binary_search(v.begin(), v.end(), x)) near.push_back(x);
   }
-  std::vector<float> out;
-  out.reserve(have + near.size());
-  std::merge(v.begin(), v.end(), near.rbegin(), near.rend(), std::back_inserter(out));
-  out.resize(n);
-  return out;
+  if (!near.empty()) {
+    const auto from = std::lower_bound(v.begin(), v.end(), near.back());
+    const std::vector<float> tail(from, v.end());
+    v.erase(from, v.end());
+    std::merge(tail.begin(), tail.end(), near.rbegin(), near.rend(), std::back_inserter(v));
+  }
+  v.resize(n);
+  return v;
 }
 
 // The 2^20 depths of every linearize_depth camera, built once: its two sorts of a million
