@@ -227,10 +227,10 @@ std::string describe_failure(const std::string& function, const std::vector<std:
 // waited on the other, whose half held more of the values the intervals judge, or shared its
 // core with the device's next dispatch: 0.24 s of thread time in the ten-function run (issue
 // 17), which went from 0.83 to 0.80 s (medians of 15 interleaved rounds) with blocks. Each
-// thread fills its own Judgement. What a Judgement keeps does not
-// depend on the order its values came in (sums, counts, maxima, and lists ordered by a key
-// that ends in the sample number) except the findings, which are put back in block order,
-// so the result does not depend on the thread count or on which thread took which block.
+// thread fills its own Judgement (no more threads than blocks). What a Judgement keeps does
+// not depend on the order its values came in (sums, counts, maxima, and lists ordered by a
+// key that ends in the sample number) except the findings, which are put back in block
+// order, so the result does not depend on the thread count or on which thread took which block.
 void judge_parallel(const JudgeFn& judge, const float* in, const float* out, int win, int wout,
                     uint64_t first, uint64_t count, Judgement& into) {
   if (judge_threads() == 1 || count < 4096) {
@@ -239,7 +239,7 @@ void judge_parallel(const JudgeFn& judge, const float* in, const float* out, int
   }
   constexpr uint64_t kBlock = 8192;  // 0.1-0.5 ms of judging: 32 blocks in a chunk of 2^18
   const uint64_t blocks = (count + kBlock - 1) / kBlock;
-  std::vector<Judgement> parts(judge_threads());
+  std::vector<Judgement> parts(size_t(std::min<uint64_t>(judge_threads(), blocks)));
   for (auto& part : parts) part.abs_floor = into.abs_floor;
   std::vector<std::vector<std::string>> findings(blocks);
   std::atomic<uint64_t> next{0};
