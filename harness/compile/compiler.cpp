@@ -29,8 +29,9 @@ namespace fs = std::filesystem;
 namespace {
 
 // 2: the library's text as each kernel compiles it (keep_only_functions for every generated
-// kernel, fixed_descriptor_arrays): bumped whenever that preparation changes.
-constexpr uint32_t kCacheFormat = 2;
+// kernel, fixed_descriptor_arrays): bumped whenever that preparation changes. 3: unsized
+// bindless arrays get kBindlessElements elements, not one.
+constexpr uint32_t kCacheFormat = 3;
 constexpr char kCacheMagic[8] = {'S', 'C', 'S', 'P', 'V', '0', '0', '1'};
 
 bool read_file(const fs::path& p, std::string* out) {
@@ -121,6 +122,10 @@ class LibraryIncluder : public glslang::TShader::Includer {
     if (!r) return nullptr;  // glslang reports "cannot find include file" at the including line
     const auto first = std::find(open_.begin(), open_.end(), r->path);
     if (std::count(open_.begin(), open_.end(), r->path) >= 2 || open_.size() >= kMaxDepth) {
+      // The first refusal's chain only: glslang asks again for an include refused as local,
+      // as a system include (and the file's later lines may ask again), which appended a
+      // second chain to the first, run together (issue 26).
+      if (!cycle_.empty()) return nullptr;
       const auto from = first != open_.end() ? first : open_.begin();
       const auto second = first != open_.end() ? std::find(first + 1, open_.end(), r->path) : open_.end();
       for (auto it = from; it != second && it != open_.end(); ++it) cycle_ += resolver_.name_of(*it) + " -> ";

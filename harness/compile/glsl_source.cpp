@@ -20,6 +20,58 @@ const char* const kOps2[] = {"<=", ">=", "==", "!=", "&&", "||", "^^", "++", "--
 
 bool is(const std::vector<GlslToken>& t, size_t i, const char* text) { return i < t.size() && t[i].text == text; }
 
+// The groups of `#if 0` / `#if 1` (and `false` / `true`), the one way a library disables code
+// that the text alone decides (GLSL 4.60 section 3.3: the preprocessor of C++). A definition in a dead
+// group is never compiled: listing it in `coverage` or mutating it would count code no driver
+// sees (issue 26). Every other condition (#ifdef, #if defined(...), expressions) depends on
+// the defines of the kernel that includes the file, so its groups stay live: both sides of
+// an include guard or a stage switch are real code.
+class ConstantConditionals {
+ public:
+  // One directive's text, after the '#'.
+  void directive(std::string d) {
+    for (char& c : d)
+      if (c == '\\' || c == '\n' || c == '\r' || c == '\t') c = ' ';
+    if (const auto comment = d.find("//"); comment != std::string::npos) d.resize(comment);
+    if (const auto comment = d.find("/*"); comment != std::string::npos) d.resize(comment);
+    const auto word_begin = d.find_first_not_of(' ');
+    if (word_begin == std::string::npos) return;
+    const auto word_end = d.find(' ', word_begin);
+    const std::string word = d.substr(word_begin, word_end - word_begin);
+    const auto arg_begin = word_end == std::string::npos ? std::string::npos : d.find_first_not_of(' ', word_end);
+    std::string arg = arg_begin == std::string::npos ? "" : d.substr(arg_begin);
+    arg.erase(arg.find_last_not_of(' ') + 1);
+    const int value = arg == "0" || arg == "false" ? 0 : arg == "1" || arg == "true" ? 1 : -1;
+    if (word == "if" || word == "ifdef" || word == "ifndef") {
+      groups_.push_back(word == "if" && value >= 0 ? Group{true, value == 1, value == 1} : Group{});
+    } else if (groups_.empty()) {
+      return;  // an #else or #endif without its #if: glslang reports it
+    } else if (word == "elif") {
+      Group& g = groups_.back();
+      if (!g.constant) return;  // unknown condition: every group live
+      if (g.taken) g.live = false;
+      else if (value >= 0) g.live = g.taken = value == 1;
+      else g = Group{};  // from here on it depends on the kernel
+    } else if (word == "else") {
+      Group& g = groups_.back();
+      if (g.constant) g.live = !g.taken;
+    } else if (word == "endif") {
+      groups_.pop_back();
+    }
+  }
+  bool dead() const {
+    return std::any_of(groups_.begin(), groups_.end(), [](const Group& g) { return !g.live; });
+  }
+
+ private:
+  struct Group {
+    bool constant = false;  // decided by a literal
+    bool live = true;       // this group's code is compiled
+    bool taken = false;     // a constant group before it (or this one) was live
+  };
+  std::vector<Group> groups_;
+};
+
 }  // namespace
 
 size_t closing_bracket(const std::vector<GlslToken>& t, size_t open) {
@@ -34,6 +86,7 @@ size_t closing_bracket(const std::vector<GlslToken>& t, size_t open) {
 
 std::vector<GlslToken> glsl_tokens(const std::string& t) {
   std::vector<GlslToken> out;
+  ConstantConditionals conditionals;
   size_t i = 0;
   int line = 1;
   bool line_start = true;
@@ -58,10 +111,16 @@ std::vector<GlslToken> glsl_tokens(const std::string& t) {
       continue;
     }
     if (c == '#' && line_start) {  // a preprocessor line, with its continuations
+      const size_t begin = i;
       while (i < t.size() && t[i] != '\n') {
         if (t[i] == '\\' && i + 1 < t.size() && t[i + 1] == '\n') ++line, ++i;
         ++i;
       }
+      conditionals.directive(t.substr(begin + 1, i - begin - 1));
+      continue;
+    }
+    if (conditionals.dead()) {  // inside `#if 0`: never compiled, so neither defined nor mutated
+      while (i < t.size() && t[i] != '\n') ++i;
       continue;
     }
     line_start = false;
@@ -364,7 +423,7 @@ std::string fixed_descriptor_arrays(const std::string& text) {
     start = i + 1;
   }
   // From the back, so that earlier offsets stay valid.
-  for (auto it = inserts.rbegin(); it != inserts.rend(); ++it) out.insert(*it, 1, '1');
+  for (auto it = inserts.rbegin(); it != inserts.rend(); ++it) out.insert(*it, std::to_string(kBindlessElements));
   return out;
 }
 SC_GCC12_FALSE_POSITIVES_END

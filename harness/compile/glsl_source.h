@@ -1,6 +1,7 @@
 // GLSL source as tokens and function definitions: what the mutations (harness/mutate), the
 // location of functions in a library (library_index.h) and JUnit's line numbers read. Text
-// only; comments and preprocessor lines are skipped, so a definition inside #if 0 counts.
+// only; comments and preprocessor lines are skipped, and so is the code of `#if 0` groups (and
+// `#else` of `#if 1`), which no kernel compiles; every other conditional's groups are kept.
 #pragma once
 
 #include <cstdint>
@@ -18,7 +19,8 @@ struct GlslToken {
   int line = 1;
 };
 
-// The tokens of a GLSL text without comments and preprocessor lines (those are not mutated).
+// The tokens of a GLSL text without comments, preprocessor lines and `#if 0` groups (those are
+// not mutated, nor indexed as definitions).
 std::vector<GlslToken> glsl_tokens(const std::string& text);
 
 struct GlslFunction {
@@ -77,13 +79,21 @@ std::set<std::string> preprocessor_identifiers(const std::string& text);
 // none is given, as GLSL defaults it).
 std::set<std::pair<uint32_t, uint32_t>> declared_bindings(const std::string& text);
 
+// The elements an unsized bindless array is given (fixed_descriptor_arrays), and as many as
+// the suite's scenes bind there, each with its own contents: with a single element every
+// index but 0 is out of range, so a test could only use index 0, and a wrong index (-i,
+// i * 2) read the right image (issue 26). A fixed-size array of this many elements needs no
+// descriptor indexing: every driver has it.
+constexpr uint32_t kBindlessElements = 4;
+
 // Bindless arrays made creatable: an unsized array of an opaque uniform type
-// (`uniform sampler2D textures[];`, which needs runtimeDescriptorArray) gets one element, and
-// nonuniformEXT(i) becomes (i) (it needs shaderSampledImageArrayNonUniformIndexing). Lavapipe
-// 22.3 has neither. Exact while every index a kernel uses is dynamically uniform and is an
-// element the harness binds: the suite's kernels take their indices from the UBO or push
-// constants and bind element 0 (GL_EXT_nonuniform_qualifier: nonuniformEXT only qualifies,
-// it does not change the value). Lines are kept.
+// (`uniform sampler2D textures[];`, which needs runtimeDescriptorArray) gets
+// kBindlessElements elements, and nonuniformEXT(i) becomes (i) (it needs
+// shaderSampledImageArrayNonUniformIndexing). Lavapipe 22.3 has neither. Exact while every
+// index a kernel uses is dynamically uniform and is an element the harness binds: the suite's
+// kernels take their indices from the UBO or push constants and bind every element
+// (GL_EXT_nonuniform_qualifier: nonuniformEXT only qualifies, it does not change the value).
+// Lines are kept.
 std::string fixed_descriptor_arrays(const std::string& text);
 
 // The token index of the bracket that closes the one at `open` ('(', '{' or '['), or t.size().

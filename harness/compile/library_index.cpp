@@ -5,27 +5,38 @@
 #include <sstream>
 
 #include "harness/compile/glsl_source.h"
+#include "harness/core/error.h"
 
 namespace sc {
 
 namespace fs = std::filesystem;
 
-LibraryIndex::LibraryIndex(const IncludeResolver& resolver) {
+LibraryIndex::LibraryIndex(const IncludeResolver& resolver, size_t max_entries) {
   std::vector<fs::path> seen;
   std::vector<GlslFunction> all;
   for (const fs::path& dir : resolver.dirs()) {
     std::error_code ec;
     if (!fs::is_directory(dir, ec)) continue;
+    // An include directory is walked whole for its definitions: the file system's root would
+    // be every file of the machine, /proc's endless ones included (issue 26).
+    if (fs::equivalent(dir, "/", ec))
+      throw Error("include directory " + dir.string() +
+                  " is the root of the file system: name the directory that holds the library's .glsl files");
     std::vector<fs::path> paths;
+    size_t entries = 0;
     for (fs::recursive_directory_iterator it(dir, fs::directory_options::skip_permission_denied, ec), end; it != end;
          it.increment(ec)) {
       if (ec) break;
+      if (++entries > max_entries)
+        throw Error("include directory " + dir.string() + " holds more than " + std::to_string(max_entries) +
+                    " entries: name the directory that holds the library's .glsl files, not one above it");
       const std::string name = it->path().filename().string();
-      if (it->is_directory() && !name.empty() && name[0] == '.') {  // .git and the like
+      std::error_code type_ec;  // a link that loops or dangles is no file of the library: skipped
+      if (it->is_directory(type_ec) && !name.empty() && name[0] == '.') {  // .git and the like
         it.disable_recursion_pending();
         continue;
       }
-      if (it->is_regular_file() && it->path().extension() == ".glsl") paths.push_back(it->path());
+      if (it->is_regular_file(type_ec) && it->path().extension() == ".glsl") paths.push_back(it->path());
     }
     std::sort(paths.begin(), paths.end());
     for (const fs::path& p : paths) {

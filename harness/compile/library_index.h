@@ -17,7 +17,11 @@ namespace sc {
 
 class LibraryIndex {
  public:
-  explicit LibraryIndex(const IncludeResolver& resolver);
+  // The entries one directory of the library may hold, below it: a renderer's shader tree
+  // holds thousands; a directory with more is one above it (a home, /usr), whose walk would
+  // take minutes and judge nothing more. More is an error that says so.
+  static constexpr size_t kMaxEntries = 200000;
+  explicit LibraryIndex(const IncludeResolver& resolver, size_t max_entries = kMaxEntries);
 
   struct Definition {
     std::string file;  // as a kernel includes it: library-relative, or relative to its include directory

@@ -50,12 +50,16 @@ inline std::filesystem::path default_library_root() {
 }
 
 // The SPIR-V cache when none is named: SHADERCONF_CACHE_DIR, else the user's cache directory
-// (XDG_CACHE_HOME, else ~/.cache) / shaderconf/spirv; neither known: off. A key covers the
+// (XDG_CACHE_HOME when absolute, else ~/.cache) / shaderconf/spirv; neither known: off. A key covers the
 // compiler, its options and every included file's bytes (harness/compile/compiler.cpp), so one
 // cache serves every checkout and build safely.
 inline std::filesystem::path default_cache_dir() {
   if (const std::string e = environment("SHADERCONF_CACHE_DIR"); !e.empty()) return e;
-  if (const std::string x = environment("XDG_CACHE_HOME"); !x.empty())
+  // The XDG Base Directory Specification: "All paths set in these environment variables must
+  // be absolute. If an implementation encounters a relative path in any of these variables it
+  // should consider the path invalid and ignore it." A relative one put the cache inside
+  // whatever directory the tool was started in, a checkout among them (issue 26).
+  if (const std::string x = environment("XDG_CACHE_HOME"); !x.empty() && std::filesystem::path(x).is_absolute())
     return std::filesystem::path(x) / "shaderconf" / "spirv";
   if (const std::string h = environment("HOME"); !h.empty())
     return std::filesystem::path(h) / ".cache" / "shaderconf" / "spirv";

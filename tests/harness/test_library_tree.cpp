@@ -1,0 +1,152 @@
+// Library trees laid out in ways this repository's glsl/ is not (issue 26, item 14): code in
+// `#if 0`, files that are links looping onto each other, an include directory that is the
+// whole file system, an include cycle's message, a relative XDG_CACHE_HOME. Each ends in a
+// correct result or one clear error, never a lost run.
+#include <gtest/gtest.h>
+
+#include <algorithm>
+#include <cstdlib>
+#include <optional>
+
+#include "harness/compile/compiler.h"
+#include "harness/compile/glsl_source.h"
+#include "harness/compile/includes.h"
+#include "harness/compile/library_index.h"
+#include "harness/core/checkout.h"
+#include "harness/core/error.h"
+#include "tests/tool_run.h"
+
+namespace sc::testing {
+namespace {
+
+namespace fs = std::filesystem;
+
+std::vector<std::string> function_names(const std::string& text) {
+  std::vector<std::string> names;
+  for (const auto& f : glsl_functions(glsl_tokens(text), "x.glsl")) names.push_back(f.name);
+  return names;
+}
+
+size_t count_of(const std::string& text, const std::string& what) {
+  size_t n = 0;
+  for (size_t at = text.find(what); at != std::string::npos; at = text.find(what, at + 1)) ++n;
+  return n;
+}
+
+// A definition in an `#if 0` group is never compiled: `coverage` listed it as untested and
+// mutate drew mutants from it. Only a literal decides; every other condition is the kernel's.
+TEST(ConstantConditionals, DeadGroupsDefineNothingAndLiveOnesStay) {
+  const std::string text =
+      "#ifndef GUARD\n#define GUARD\n"
+      "float live_a() { return 1.0; }\n"
+      "#if 0\nfloat dead_a() { return 2.0; }\n#if FOO\nfloat dead_nested() { return 0.0; }\n#endif\n"
+      "#else\nfloat live_else() { return 3.0; }\n#endif\n"
+      "#if 1\nfloat live_one() { return 4.0; }\n#else\nfloat dead_else() { return 5.0; }\n#endif\n"
+      "#  if false // off for now\nfloat dead_false() { return 6.0; }\n#elif 1\nfloat live_elif() { return 7.0; }\n"
+      "#else\nfloat dead_after_elif() { return 8.0; }\n#endif\n"
+      "#if 0\nfloat dead_b() { return 9.0; }\n#elif defined(BAR)\nfloat live_unknown_elif() { return 1.0; }\n#endif\n"
+      "#ifdef BAZ\nfloat live_ifdef() { return 1.0; }\n#else\nfloat live_ifdef_else() { return 1.0; }\n#endif\n"
+      "#endif\n";
+  EXPECT_EQ(function_names(text),
+            (std::vector<std::string>{"live_a", "live_else", "live_one", "live_elif", "live_unknown_elif", "live_ifdef",
+                                      "live_ifdef_else"}));
+}
+
+TEST(ConstantConditionals, TheLibraryIndexOmitsDeadDefinitions) {
+  TempDir t;
+  write_library_file(t.path() / "common/a.glsl", "float kept() { return 1.0; }\n#if 0\nfloat disabled() { return 2.0; }\n#endif\n");
+  const LibraryIndex index{IncludeResolver(t.path())};
+  EXPECT_EQ(index.all().count("kept"), 1u);
+  EXPECT_EQ(index.all().count("disabled"), 0u) << "a function inside #if 0 is indexed";
+}
+
+// Two library files that are links to each other are no files: before, the index's walk threw
+// on the loop (ELOOP) and the whole run ended in an error.
+TEST(LibraryTree, FilesThatLinkToEachOtherAreSkipped) {
+  TempDir t;
+  write_library_file(t.path() / "common/real.glsl", "float real_one() { return 1.0; }\n");
+  fs::create_symlink("b.glsl", t.path() / "common/a.glsl");
+  fs::create_symlink("a.glsl", t.path() / "common/b.glsl");
+  fs::create_symlink("nowhere.glsl", t.path() / "common/dangling.glsl");
+  const LibraryIndex index{IncludeResolver(t.path())};
+  EXPECT_EQ(index.all().count("real_one"), 1u);
+  EXPECT_EQ(index.files(), 1u);
+}
+
+// `--include-dir /` walked the whole file system, /proc included, for minutes.
+TEST(LibraryTree, TheFileSystemsRootIsNoIncludeDirectory) {
+  TempDir t;
+  write_library_file(t.path() / "common/a.glsl", "float a() { return 1.0; }\n");
+  try {
+    const LibraryIndex index{IncludeResolver(t.path(), {"/"})};
+    FAIL() << "the file system's root was walked as an include directory";
+  } catch (const Error& e) {
+    EXPECT_NE(std::string(e.what()).find("root of the file system"), std::string::npos) << e.what();
+  }
+  const ToolRun r = run_tool("coverage --library-root " + t.path().string() + " --include-dir /");
+  EXPECT_EQ(r.rc, 2) << r.output;
+  EXPECT_NE(r.output.find("root of the file system"), std::string::npos) << r.output;
+}
+
+TEST(LibraryTree, ADirectoryOfTooManyEntriesIsNamed) {
+  TempDir t;
+  write_library_file(t.path() / "lib/common/a.glsl", "float a() { return 1.0; }\n");
+  // The limit lowered to 100 (kMaxEntries' 200,001 directories would take the test half a
+  // minute): 101 empty directories.
+  const fs::path big = t.path() / "big";
+  fs::create_directories(big);
+  for (size_t i = 0; i <= 100; ++i) fs::create_directory(big / std::to_string(i));
+  EXPECT_NO_THROW(LibraryIndex(IncludeResolver(t.path() / "lib", {big}), 102));
+  try {
+    const LibraryIndex index(IncludeResolver(t.path() / "lib", {big}), 100);
+    FAIL() << "an include directory of more than its limit of entries was walked";
+  } catch (const Error& e) {
+    EXPECT_NE(std::string(e.what()).find("holds more than"), std::string::npos) << e.what();
+    EXPECT_NE(std::string(e.what()).find(big.string()), std::string::npos) << e.what();
+  }
+}
+
+// glslang asks again, as a system include, for an include refused as a local one: the chain
+// was appended twice, run together ("a -> b -> a.glsla -> b -> a").
+TEST(IncludeCycle, TheChainIsPrintedOnce) {
+  TempDir t;
+  write_library_file(t.path() / "common/a.glsl", "#include \"b.glsl\"\n#ifndef A_GLSL\n#define A_GLSL\n#endif\n");
+  write_library_file(t.path() / "common/b.glsl", "#include \"a.glsl\"\n#ifndef B_GLSL\n#define B_GLSL\n#endif\n");
+  Compiler c(t.path(), "off");
+  try {
+    c.compile({"kernel test", "#version 460\n#include \"common/a.glsl\"\nlayout(local_size_x = 1) in;\nvoid main() {}\n",
+               Stage::compute, {}});
+    FAIL() << "an include cycle compiled";
+  } catch (const CompileError& e) {
+    const std::string what = e.what();
+    EXPECT_EQ(count_of(what, "include cycle: "), 1u) << what;
+    EXPECT_EQ(count_of(what, "common/a.glsl -> common/b.glsl -> common/a.glsl"), 1u) << what;
+    EXPECT_EQ(what.find("common/a.glslcommon"), std::string::npos) << "two chains run together:\n" << what;
+  }
+}
+
+// The XDG Base Directory Specification: a relative XDG_CACHE_HOME is invalid and ignored. It
+// put the SPIR-V cache inside whatever directory the tool was started in.
+TEST(CacheDirectory, ARelativeXdgCacheHomeIsIgnored) {
+  const auto saved = [](const char* name) {
+    const char* v = std::getenv(name);
+    return v ? std::optional<std::string>(v) : std::nullopt;
+  };
+  const auto cache = saved("SHADERCONF_CACHE_DIR"), xdg = saved("XDG_CACHE_HOME"), home = saved("HOME");
+  unsetenv("SHADERCONF_CACHE_DIR");
+  setenv("HOME", "/home/someone", 1);
+  setenv("XDG_CACHE_HOME", "relative/cache", 1);
+  EXPECT_EQ(default_cache_dir(), fs::path("/home/someone/.cache/shaderconf/spirv"));
+  setenv("XDG_CACHE_HOME", "/var/cache/x", 1);
+  EXPECT_EQ(default_cache_dir(), fs::path("/var/cache/x/shaderconf/spirv"));
+  const auto restore = [](const char* name, const std::optional<std::string>& v) {
+    if (v) setenv(name, v->c_str(), 1);
+    else unsetenv(name);
+  };
+  restore("SHADERCONF_CACHE_DIR", cache);
+  restore("XDG_CACHE_HOME", xdg);
+  restore("HOME", home);
+}
+
+}  // namespace
+}  // namespace sc::testing
