@@ -6,6 +6,7 @@
 #include <gtest/gtest.h>
 
 #include <algorithm>
+#include <cstdio>
 #include <vector>
 
 #include "tests/tool_run.h"
@@ -87,11 +88,20 @@ TEST(Cli, TheTimeLimitVariableIsChecked) {
 }
 
 // An empty SHADERCONF_DEVICE, _LIBRARY_ROOT or _HISTORY is as if unset (`VAR= shaderconf run`
-// clears it), and a valid time limit runs.
+// clears it), and a valid time limit runs. An empty SHADERCONF_DEVICE asks for lavapipe, as an
+// unset one does: that part needs lavapipe (issue 26: on a machine whose only driver is another,
+// the suite runs with SHADERCONF_DEVICE set, and the other variables are checked on that device).
 TEST(Cli, EmptyVariablesAreUnsetAndGoodValuesRun) {
-  const ToolRun r = run_command("SHADERCONF_DEVICE='' SHADERCONF_LIBRARY_ROOT='' SHADERCONF_HISTORY='' " +
-                                tool_path().string() + " run" + kQuick);
-  EXPECT_EQ(r.rc, 0) << r.output;
+  const ToolRun e = run_command("SHADERCONF_LIBRARY_ROOT='' SHADERCONF_HISTORY='' " + tool_path().string() + " run" + kQuick);
+  EXPECT_EQ(e.rc, 0) << e.output;
+  if (tool_sees_lavapipe()) {
+    const ToolRun r = run_command("SHADERCONF_DEVICE='' SHADERCONF_LIBRARY_ROOT='' SHADERCONF_HISTORY='' " +
+                                  tool_path().string() + " run" + kQuick);
+    EXPECT_EQ(r.rc, 0) << r.output;
+    EXPECT_NE(r.output.find("llvmpipe"), std::string::npos) << "an empty SHADERCONF_DEVICE is lavapipe:\n" << r.output;
+  } else {
+    std::printf("not checked: an empty SHADERCONF_DEVICE means lavapipe, which the loader does not offer here\n");
+  }
   const ToolRun t = run_command("SHADERCONF_TIMEOUT_S=2.5 " + tool_path().string() + " run" + kQuick);
   EXPECT_EQ(t.rc, 0) << t.output;
 }

@@ -4,9 +4,12 @@
 // the XML, and end to end through `shaderconf run --junit`.
 #include <gtest/gtest.h>
 
+#include <cstdlib>
 #include <fstream>
 #include <regex>
 #include <sstream>
+
+#include <nlohmann/json.hpp>
 
 #include "harness/report/junit.h"
 #include "tests/gpu_test.h"
@@ -98,14 +101,20 @@ int definition_line(const std::string& file, const std::string& function) {
 // function its file in the repository and its line, the rest of the library is skipped.
 TEST(JUnitTool, RunWritesOneSuitePerDriverWithPropertiesFileLineAndSkipped) {
   TempDir tmp;
-  const auto junit = tmp.path() / "junit.xml";
-  const ToolRun r = run_tool("run --filter D_GGX --history off --junit " + junit.string());
+  const auto junit = tmp.path() / "junit.xml", results = tmp.path() / "results.json";
+  const ToolRun r = run_tool("run --filter D_GGX --history off --junit " + junit.string() + " --output " + results.string());
   ASSERT_EQ(r.rc, 0) << r.output;
   const std::string xml = read_text(junit);
-  EXPECT_NE(xml.find("<testsuite name=\"shaderconf MESA_LLVMPIPE\""), std::string::npos) << xml;
-  for (const char* p : {"driver\" value=\"MESA_LLVMPIPE\"", "driver_info\" value=\"", "commit\" value=\"",
-                        "library_root\" value=\"" SHADERCONF_SOURCE_DIR "/glsl\""})
-    EXPECT_NE(xml.find(std::string("<property name=\"") + p), std::string::npos) << p << "\n" << xml.substr(0, 1500);
+  // The suite is named after the driver the run used: lavapipe's MESA_LLVMPIPE here, another's
+  // where SHADERCONF_DEVICE picks it (the results file says which).
+  const std::string key = nlohmann::json::parse(read_text(results)).at("driver").at("driver_id").get<std::string>();
+  if (!std::getenv("SHADERCONF_DEVICE")) {
+    EXPECT_EQ(key, "MESA_LLVMPIPE");
+  }
+  EXPECT_NE(xml.find("<testsuite name=\"shaderconf " + key + "\""), std::string::npos) << xml;
+  for (const std::string& p : {"driver\" value=\"" + key + "\"", std::string("driver_info\" value=\""),
+                              std::string("commit\" value=\""), std::string("library_root\" value=\"" SHADERCONF_SOURCE_DIR "/glsl\"")})
+    EXPECT_NE(xml.find("<property name=\"" + p), std::string::npos) << p << "\n" << xml.substr(0, 1500);
   const std::string ggx = testcase_of(xml, "D_GGX");
   ASSERT_FALSE(ggx.empty()) << xml.substr(0, 3000);
   EXPECT_EQ(attribute(ggx, "classname"), "common.brdf") << ggx;

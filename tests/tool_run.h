@@ -64,6 +64,24 @@ inline ToolRun run_command(const std::string& cmd) {
 
 inline ToolRun run_tool(const std::string& args) { return run_command(tool_path().string() + " " + args); }
 
+// Whether the loader gives the tool lavapipe when no device is asked for (SHADERCONF_DEVICE
+// unset): the tests that check lavapipe's own behaviour (an empty SHADERCONF_DEVICE means
+// lavapipe) skip on a machine whose only driver is another one (issue 26: an NVIDIA machine),
+// with the reason, rather than fail there for reasons of their own. Asked once per process.
+inline bool tool_sees_lavapipe() {
+  static const bool seen = [] {
+    const ToolRun r = run_command("env -u SHADERCONF_DEVICE " + tool_path().string() + " devices");
+    return r.rc == 0 && r.output.find("llvmpipe") != std::string::npos;
+  }();
+  return seen;
+}
+
+// A file of a test's library tree, with its directories.
+inline void write_library_file(const std::filesystem::path& p, const std::string& text) {
+  std::filesystem::create_directories(p.parent_path());
+  std::ofstream(p) << text;
+}
+
 inline std::string read_text(const std::filesystem::path& p) {
   std::ifstream in(p);
   std::stringstream s;
