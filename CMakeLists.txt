@@ -163,3 +163,5 @@ configure_package_config_file(cmake/shaderconfConfig.cmake.in ${PROJECT_BINARY_D
 write_basic_package_version_file(${PROJECT_BINARY_DIR}/shaderconfConfigVersion.cmake COMPATIBILITY SameMinorVersion)
 install(FILES ${PROJECT_BINARY_DIR}/shaderconfConfig.cmake ${PROJECT_BINARY_DIR}/shaderconfConfigVersion.cmake
   DESTINATION ${SHADERCONF_INSTALL_CMAKEDIR})
+# The licence travels with the package (MIT: its notice must be included in copies).
+install(FILES LICENSE DESTINATION ${CMAKE_INSTALL_DATADIR}/doc/shaderconf)
