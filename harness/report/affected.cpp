@@ -218,10 +218,17 @@ std::vector<ChangedPath> changed_since(const std::string& rev, const fs::path& l
   int rc = 0;
   git(top, "rev-parse --verify --quiet " + shell_quote(rev + "^{commit}"), &rc);
   if (rc != 0) throw Error("git does not know the revision '" + rev + "' in " + top.string());
+  // What changed on this branch: against the merge-base of REV and HEAD, as a pull request's
+  // diff is (`git diff REV...`), not against REV itself. A branch behind main diffed against
+  // main picked up main's own changes since the branch point, reverted (issue 28).
+  const std::string base = trim(git(top, "merge-base " + shell_quote(rev) + " HEAD", &rc));
+  if (rc != 0 || base.empty())
+    throw Error("'" + rev + "' and HEAD have no common ancestor in " + top.string() +
+                " (a shallow clone? fetch the history, e.g. actions/checkout's fetch-depth: 0)");
   std::set<std::string> paths;
-  for (const auto& l : lines_of(git(top, "diff --name-only --no-renames " + shell_quote(rev) + " --", &rc)))
+  for (const auto& l : lines_of(git(top, "diff --name-only --no-renames " + shell_quote(base) + " --", &rc)))
     paths.insert(l);
-  if (rc != 0) throw Error("git diff " + rev + " failed in " + top.string());
+  if (rc != 0) throw Error("git diff " + base + " (the merge-base of " + rev + " and HEAD) failed in " + top.string());
   for (const auto& l : lines_of(git(top, "ls-files --others --exclude-standard", &rc))) paths.insert(l);
   std::vector<ChangedPath> out;
   for (const auto& p : paths) {

@@ -54,8 +54,10 @@ struct Affected {
 
 Affected affected_by(const std::vector<KernelIncludes>& graph, const std::vector<ChangedPath>& changed);
 
-// The files changed since `rev` in the git checkout holding `library_root` (committed changes,
-// the working tree and untracked files), classified. Throws sc::Error when git fails.
+// The files changed on this branch since it left `rev`, in the git checkout holding
+// `library_root`: against the merge-base of `rev` and HEAD (committed changes, the working tree
+// and untracked files), classified; `--since main` is what the branch changed, whatever main
+// did since. Throws sc::Error when git fails or the two share no history.
 std::vector<ChangedPath> changed_since(const std::string& rev, const std::filesystem::path& library_root);
 // Paths given on the command line: library-relative ("common/brdf.glsl"), or a path to a
 // file in the library or the repository.

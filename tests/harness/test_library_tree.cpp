@@ -14,6 +14,7 @@
 #include "harness/compile/library_index.h"
 #include "harness/core/checkout.h"
 #include "harness/core/error.h"
+#include "harness/report/affected.h"
 #include "tests/tool_run.h"
 
 namespace sc::testing {
@@ -146,6 +147,39 @@ TEST(CacheDirectory, ARelativeXdgCacheHomeIsIgnored) {
   restore("SHADERCONF_CACHE_DIR", cache);
   restore("XDG_CACHE_HOME", xdg);
   restore("HOME", home);
+}
+
+// `--since main` on a branch that is behind main: what the branch changed, not main's own
+// changes since the branch point (issue 28). Against main itself, a.glsl, which only main
+// changed, was listed too.
+TEST(ChangedSince, ABranchBehindMainIsDiffedFromTheMergeBase) {
+  TempDir t;
+  const fs::path repo = t.path() / "renderer";
+  write_library_file(repo / "glsl/common/a.glsl", "float a() { return 1.0; }\n");
+  write_library_file(repo / "glsl/common/b.glsl", "float b() { return 2.0; }\n");
+  const std::string git = "git -C " + repo.string() + " -c user.name=t -c user.email=t@example.invalid ";
+  const auto sh = [](const std::string& cmd) { return std::system((cmd + " >/dev/null 2>&1").c_str()); };
+  ASSERT_EQ(sh(git + "init -q -b main && " + git + "add -A && " + git + "commit -qm base"), 0);
+  ASSERT_EQ(sh(git + "checkout -qb feature"), 0);
+  write_library_file(repo / "glsl/common/b.glsl", "float b() { return 3.0; }\n");
+  ASSERT_EQ(sh(git + "commit -qam 'feature changes b'"), 0);
+  ASSERT_EQ(sh(git + "checkout -q main"), 0);
+  write_library_file(repo / "glsl/common/a.glsl", "float a() { return 4.0; }\n");
+  ASSERT_EQ(sh(git + "commit -qam 'main changes a'"), 0);
+  ASSERT_EQ(sh(git + "checkout -q feature"), 0);
+
+  std::vector<std::string> changed;
+  for (const auto& c : changed_since("main", repo / "glsl")) changed.push_back(c.path);
+  EXPECT_EQ(changed, std::vector<std::string>{"common/b.glsl"});
+
+  // No common history (an orphan branch): a clear error, not a diff against everything.
+  ASSERT_EQ(sh(git + "checkout -q --orphan lonely && " + git + "commit -qm lonely"), 0);
+  try {
+    changed_since("main", repo / "glsl");
+    FAIL() << "a branch with no common ancestor was diffed";
+  } catch (const Error& e) {
+    EXPECT_NE(std::string(e.what()).find("no common ancestor"), std::string::npos) << e.what();
+  }
 }
 
 }  // namespace
