@@ -40,6 +40,12 @@ CLI::Validator positive_count(uint64_t max);
 // a mistake, not a request for the default, which is the option left out.
 CLI::Validator non_empty();
 
+// An output file (--output, --junit) checked before any work: not empty, not a directory nor
+// another non-regular file, and its directory takes a new file (or, where it does not exist
+// yet, the nearest directory above it takes new directories). Else a run would do all its
+// work and lose it at the end.
+CLI::Validator writable_output();
+
 // Runs the suite, prints the table, writes --output and --junit, records the run in the
 // history. *doc receives the results document. Returns the exit status of `run`.
 int run_suite(const RunOptions& o, nlohmann::json* doc);

@@ -1,6 +1,9 @@
 // What the subcommands share: the run options, the checks of option values, where things are
 // by default, reading JSON, and the results, baseline and affected functions several of them
 // work from (tools/commands.h).
+#include <fcntl.h>
+#include <unistd.h>
+
 #include <cerrno>
 #include <cstdio>
 #include <cstring>
@@ -45,6 +48,41 @@ CLI::Validator non_empty() {
   return CLI::Validator(
       [](std::string& s) { return s.empty() ? std::string("an empty value: leave the option out for the default") : std::string(); },
       "", "NONEMPTY");
+}
+
+CLI::Validator writable_output() {
+  return CLI::Validator(
+      [](std::string& s) -> std::string {
+        if (s.empty()) return "an empty value: leave the option out for the default";
+        const fs::path p = s;
+        std::error_code ec;
+        const fs::file_status st = fs::status(p, ec);
+        if (fs::is_directory(st)) return "'" + s + "' is a directory: name a file";
+        // The file is replaced whole (write_file_atomically): a device or a pipe would be replaced too.
+        if (fs::exists(st) && !fs::is_regular_file(st)) return "'" + s + "' is not a regular file";
+        // write_file_atomically makes the missing directories, writes <file>.tmp.PID beside the
+        // file and renames it: tried here, in the file's directory where it exists, else the
+        // nearest one above that must take the new directories.
+        const fs::path dir = p.has_parent_path() ? p.parent_path() : fs::path(".");
+        if (fs::is_directory(dir, ec)) {
+          const std::string probe = s + ".tmp." + std::to_string(getpid());
+          const int fd = open(probe.c_str(), O_WRONLY | O_CREAT | O_EXCL | O_CLOEXEC, 0666);
+          const int err = errno;  // read before the message is built, which may change it
+          if (fd < 0) return "cannot write '" + s + "': cannot create a file in " + dir.string() + ": " + std::strerror(err);
+          close(fd);
+          unlink(probe.c_str());
+          return {};
+        }
+        fs::path above = dir;
+        while (!fs::exists(above, ec) && above.has_parent_path() && above != above.parent_path()) above = above.parent_path();
+        if (!fs::is_directory(above, ec)) return "cannot write '" + s + "': " + above.string() + " is not a directory";
+        if (access(above.c_str(), W_OK | X_OK) != 0) {
+          const int err = errno;
+          return "cannot write '" + s + "': cannot make directories in " + above.string() + ": " + std::strerror(err);
+        }
+        return {};
+      },
+      "", "WRITABLE");
 }
 
 void add_include_dir_option(CLI::App* cmd, std::vector<std::string>& dirs) {
