@@ -8,18 +8,25 @@
 //   equivalent  every observer's kernel optimises to the original's SPIR-V (provably the same
 //               computation), or a reviewed decision in the equivalence file says so;
 //   stillborn   it does not compile (not a change a library could ship);
+//   unjudged    no function under test that reaches it passes on the unmutated library, so
+//               none can tell it from the library (those functions are listed as not judging);
 //   unobserved  no function under test reaches the mutated function (a coverage gap).
-// The score is killed / (killed + survived).
+// The score is killed / (killed + survived), and undefined where that is 0 / 0: a row, a file
+// or a library of which nothing was judged has no score, and fails --min-score, rather than
+// the 100 % of a judge that was never asked.
 #include <sys/stat.h>
 #include <sys/wait.h>
 #include <unistd.h>
 
 #include <algorithm>
+#include <charconv>
 #include <chrono>
+#include <cmath>
 #include <cstdio>
 #include <fstream>
 #include <limits>
 #include <map>
+#include <optional>
 #include <random>
 #include <set>
 #include <sstream>
@@ -30,6 +37,7 @@
 #include "harness/core/error.h"
 #include "harness/report/junit.h"
 #include "harness/mutate/mutate.h"
+#include "harness/mutate/scratch.h"
 #include "harness/registry/registry.h"
 #include "harness/report/results.h"
 #include "harness/run/suite_runner.h"
@@ -68,24 +76,8 @@ void write_text(const fs::path& p, const std::string& text) {
   if (!out) throw Error("cannot write " + p.string());
 }
 
-// A scratch copy of the library, removed when the run ends.
-struct Scratch {
-  fs::path dir;
-  explicit Scratch(const fs::path& library) {
-    char tmpl[] = "/tmp/shaderconf-mutate-XXXXXX";
-    if (!mkdtemp(tmpl)) throw Error("cannot make a scratch directory in /tmp");
-    dir = tmpl;
-    fs::copy(library, dir / "library", fs::copy_options::recursive);
-  }
-  ~Scratch() {
-    std::error_code ec;
-    fs::remove_all(dir, ec);
-  }
-  fs::path library() const { return dir / "library"; }
-};
-
 struct Outcome {
-  std::string outcome;  // killed, survived, equivalent, stillborn
+  std::string outcome;  // killed, survived, equivalent, stillborn, unjudged
   std::string by;       // the function under test that killed it
   std::string detail;   // how: its verdict and numbers, or the compile error's first line
   double seconds = 0;
@@ -109,37 +101,78 @@ std::map<std::string, std::string> read_equivalent(const fs::path& p) {
   return out;
 }
 
-// K/N: this run takes the mutants whose index is K-1 modulo N.
-std::pair<size_t, size_t> parse_shard(const std::string& s) {
-  if (s.empty()) return {0, 1};
-  size_t k = 0, n = 0;
-  char slash = 0, extra = 0;
-  std::istringstream in(s);
-  if (!(in >> k >> slash >> n) || slash != '/' || (in >> extra) || n == 0 || k == 0 || k > n)
-    throw Error("--shard '" + s + "' is not K/N with 1 <= K <= N");
-  return {k - 1, n};
+// K/N: this run takes the mutants whose index is K-1 modulo N. Digits only on either side of
+// the slash (a stream would read "-4" as 2^64 - 4); nullopt for anything else.
+std::optional<std::pair<size_t, size_t>> parse_shard(const std::string& s) {
+  const size_t slash = s.find('/');
+  if (slash == std::string::npos) return std::nullopt;
+  auto number = [](const std::string& t) -> std::optional<size_t> {
+    size_t v = 0;
+    if (t.empty() || t.find_first_not_of("0123456789") != std::string::npos) return std::nullopt;
+    const auto [end, ec] = std::from_chars(t.data(), t.data() + t.size(), v);
+    if (ec != std::errc() || end != t.data() + t.size()) return std::nullopt;
+    return v;
+  };
+  const auto k = number(s.substr(0, slash)), n = number(s.substr(slash + 1));
+  if (!k || !n || *k == 0 || *k > *n) return std::nullopt;
+  return std::pair{*k - 1, *n};
 }
 
 struct Tally {
-  size_t mutants = 0, killed = 0, survived = 0, equivalent = 0, stillborn = 0;
+  size_t mutants = 0, killed = 0, survived = 0, equivalent = 0, stillborn = 0, unjudged = 0;
   void add(const std::string& outcome) {
     ++mutants;
     if (outcome == "killed") ++killed;
     else if (outcome == "survived") ++survived;
     else if (outcome == "equivalent") ++equivalent;
+    else if (outcome == "unjudged") ++unjudged;
     else ++stillborn;
   }
-  // killed / (killed + survived); 1 when nothing could be judged.
-  double score() const { return killed + survived ? double(killed) / double(killed + survived) : 1.0; }
+  // killed / (killed + survived); none when nothing was judged.
+  std::optional<double> score() const {
+    if (!killed && !survived) return std::nullopt;
+    return double(killed) / double(killed + survived);
+  }
+  // For a tally without a score: "nothing judged: 3 unjudged (...), 1 equivalent".
+  std::string nothing_judged() const {
+    std::string parts;
+    auto part = [&](size_t n, const std::string& what) {
+      if (n) parts += (parts.empty() ? "" : ", ") + std::to_string(n) + " " + what;
+    };
+    part(unjudged, "unjudged (no function under test reaching it passes on the unmutated library)");
+    part(equivalent, "equivalent");
+    part(stillborn, "stillborn");
+    return "nothing judged: " + (parts.empty() ? std::string("no mutant ran") : parts);
+  }
+  // "66.7%", or "undefined (nothing judged: ...)".
+  std::string score_text() const {
+    char buf[32];
+    if (const auto s = score()) std::snprintf(buf, sizeof buf, "%.1f%%", 100 * *s);
+    return score() ? std::string(buf) : "undefined (" + nothing_judged() + ")";
+  }
   json to_json() const {
-    return {{"mutants", mutants}, {"killed", killed}, {"survived", survived}, {"equivalent", equivalent},
-            {"stillborn", stillborn}, {"score", score()}};
+    json j = {{"mutants", mutants}, {"killed", killed}, {"survived", survived}, {"equivalent", equivalent},
+              {"stillborn", stillborn}, {"unjudged", unjudged}, {"score", nullptr}};
+    if (const auto s = score()) j["score"] = *s;
+    else j["nothing_judged"] = nothing_judged();
+    return j;
   }
 };
 
+// Why a function under test did not pass: the first line of its error, or its numbers.
+std::string failure_detail(const FunctionResult& r) {
+  return r.verdict == Verdict::error ? first_line(r.error)
+                                     : std::to_string(r.judgement.failed) + " of " + std::to_string(r.judgement.values) +
+                                           " values outside the allowed set (strict judge: " +
+                                           std::string(to_string(r.strict_verdict)) + ")";
+}
+
 int run_mutate(const MutateOptions& o) {
   const auto t0 = Clock::now();
-  const auto [shard_k, shard_n] = parse_shard(o.shard);
+  // The options' values were checked as they were parsed (add_mutate_command); the filter's
+  // patterns are checked here, before any work.
+  const auto [shard_k, shard_n] = o.shard.empty() ? std::pair<size_t, size_t>{0, 1} : *parse_shard(o.shard);
+  check_filter(o.filter);
   const Compiler pristine(o.library_root, {}, as_paths(o.include_dirs));  // resolves the root as `run` does
   const fs::path library = pristine.library_root();
   fs::path equivalent_file = o.equivalent;
@@ -150,7 +183,13 @@ int run_mutate(const MutateOptions& o) {
     equivalent_file = checkout / "golden/mutants/equivalent.json";
   const auto reviewed = read_equivalent(equivalent_file);
 
-  Scratch scratch(library);
+  // The copies of runs that ended without removing theirs and whose janitor went with them (a
+  // container killed whole) go first, as results' temporary files of dead writers do.
+  std::error_code tmp_ec;
+  if (const fs::path tmp = fs::temp_directory_path(tmp_ec); !tmp_ec)
+    for (const auto& d : remove_stale_scratch(tmp))
+      std::printf("note: removed %s, the scratch copy of a mutate run that no longer runs\n", d.c_str());
+  const ScratchLibrary scratch(library, pristine.library_config());
   // Every library file, its functions and their mutants.
   std::vector<std::string> files;
   for (const auto& e : fs::recursive_directory_iterator(scratch.library()))
@@ -160,12 +199,14 @@ int run_mutate(const MutateOptions& o) {
   std::map<std::string, std::string> original;
   std::vector<GlslFunction> defined;
   std::vector<Mutant> all;
+  size_t library_mutants = 0;
   for (const auto& f : files) {
     original[f] = read_text(scratch.library() / f);
     for (auto& fn : glsl_functions(glsl_tokens(original[f]), f)) defined.push_back(std::move(fn));
     for (auto& m : mutants_of(original[f], f)) all.push_back(std::move(m));
   }
   const CallGraph graph = call_graph(defined);
+  library_mutants = all.size();
 
   // Who observes what: a function under test observes every library function its kernel
   // reaches (its own, what its `call` and preamble name, and what those call).
@@ -202,6 +243,14 @@ int run_mutate(const MutateOptions& o) {
     for (const auto* f : observers[m.function]) needed.insert(f);
   std::printf("shaderconf mutate: %zu of %zu mutants (%zu functions under test observe them), library %s\n",
               chosen.size(), candidates.size(), needed.size(), library.c_str());
+  if (const auto& left = scratch.skipped(); !left.empty()) {
+    std::string names;
+    for (size_t i = 0; i < left.size() && i < 5; ++i) names += (i ? ", " : "") + left[i];
+    if (left.size() > 5) names += ", ...";
+    std::printf("note: the scratch copy leaves out %zu symbolic links or other entries that are neither a regular file "
+                "nor a directory (%s): a kernel that includes a file through one does not compile on the copy\n",
+                left.size(), names.c_str());
+  }
   std::fflush(stdout);
 
   // The mutants run in a worker process, which reports each outcome on a pipe as it is
@@ -228,7 +277,7 @@ int run_mutate(const MutateOptions& o) {
     send({"D", json{{"device", d.name}, {"driver_name", d.driver_name}, {"driver_info", d.driver_info},
                     {"driver_version", d.driver_version}, {"driver_id", d.driver_id},
                     {"api_version", d.api_version}}.dump()});
-    Compiler compiler(scratch.library(), scratch.dir / "spirv-cache", as_paths(o.include_dirs));
+    Compiler compiler(scratch.library(), scratch.dir() / "spirv-cache", as_paths(o.include_dirs));
     SuiteOptions options;
     options.max_samples = o.max_samples;
     auto runner = std::make_unique<SuiteRunner>(*ctx, compiler, options);
@@ -247,7 +296,7 @@ int run_mutate(const MutateOptions& o) {
       const FunctionResult r = runner->run(*f);
       ctx->take_validation_messages();
       if (!r.passed()) {
-        send({"B", f->name() + " (" + std::string(to_string(r.verdict)) + ")"});
+        send({"B", f->name(), std::string(to_string(r.verdict)), failure_detail(r)});
         judging.erase(f);
         renew_after_timeout();
         continue;
@@ -281,7 +330,7 @@ int run_mutate(const MutateOptions& o) {
           same = same && !f->scene && optimized_for_comparison(words) == optimized[f];
         }
         if (obs.empty()) {
-          out = {"stillborn", "", "no observer passes on the unmutated library", 0};
+          out = {"unjudged", "", "no function under test that reaches it passes on the unmutated library", 0};
         } else if (same) {
           out = {"equivalent", "", "every observer's optimised SPIR-V equals the original's", 0};
         } else {
@@ -297,9 +346,7 @@ int run_mutate(const MutateOptions& o) {
             if (r.passed()) continue;
             out.outcome = "killed";
             out.by = f->name();
-            out.detail = r.verdict == Verdict::error ? first_line(r.error)
-                                              : std::to_string(r.judgement.failed) + " of " + std::to_string(r.judgement.values) +
-                                                    " values outside the allowed set (strict judge: " + std::string(to_string(r.strict_verdict)) + ")";
+            out.detail = failure_detail(r);
             break;
           }
           if (out.outcome == "survived") {
@@ -322,7 +369,7 @@ int run_mutate(const MutateOptions& o) {
 
   std::vector<Outcome> outcomes(chosen.size());
   std::vector<bool> done(chosen.size(), false);
-  std::set<std::string> broken_set;
+  std::map<std::string, std::pair<std::string, std::string>> broken;  // function under test -> verdict, why
   json driver = json::object();
   size_t next = 0, crashes = 0;
   while (next < chosen.size() || driver.empty()) {
@@ -333,6 +380,7 @@ int run_mutate(const MutateOptions& o) {
     const pid_t pid = fork();
     if (pid < 0) throw Error("mutate: fork() failed");
     if (pid == 0) {
+      scratch.in_forked_child();
       close(fds[0]);
       int rc = 2;
       try {
@@ -354,7 +402,7 @@ int run_mutate(const MutateOptions& o) {
       for (std::string x; std::getline(ls, x, '\t');) f.push_back(x);
       if (f.empty()) continue;
       if (f[0] == "D") driver = json::parse(f.at(1));
-      else if (f[0] == "B") broken_set.insert(f.at(1));
+      else if (f[0] == "B" && f.size() == 4) broken[f[1]] = {f[2], f[3]};
       else if (f[0] == "S") running = std::stol(f.at(1));
       else if (f[0] == "E") ended = true;
       else if (f[0] == "M" && f.size() == 6) {
@@ -394,9 +442,9 @@ int run_mutate(const MutateOptions& o) {
     write_text(scratch.library() / chosen[i].file, original[chosen[i].file]);
     next = i + 1;
   }
-  const std::vector<std::string> broken(broken_set.begin(), broken_set.end());
-  for (const auto& b : broken)
-    std::printf("note: %s does not pass on the unmutated library: it judges no mutant\n", b.c_str());
+  for (const auto& [name, why] : broken)
+    std::printf("note: %s does not pass on the unmutated library (%s: %s): it judges no mutant\n", name.c_str(),
+                why.first.c_str(), why.second.c_str());
   if (crashes) std::printf("note: %zu mutants crashed the worker process (counted as killed)\n", crashes);
 
   // Scores per function, per file and for the library.
@@ -409,22 +457,40 @@ int run_mutate(const MutateOptions& o) {
     total.add(outcomes[i].outcome);
   }
   const double wall = seconds_since(t0);
-  std::printf("\n%-22s %-26s %7s %6s %8s %10s %9s %7s\n", "file", "function", "mutants", "killed", "survived",
-              "equivalent", "stillborn", "score");
+  // Why the library as a whole has no score, where it has none.
+  const std::string total_why =
+      !chosen.empty()           ? total.nothing_judged()
+      : library_mutants == 0    ? "nothing judged: the library has no function body to mutate"
+      : candidates.empty()      ? "nothing judged: no selected function under test reaches a mutant of the library"
+                                : "nothing judged: no mutant chosen";
+  const std::string total_score = total.score() ? total.score_text() : "undefined (" + total_why + ")";
+  std::printf("\n%-22s %-26s %7s %6s %8s %10s %9s %8s %7s\n", "file", "function", "mutants", "killed", "survived",
+              "equivalent", "stillborn", "unjudged", "score");
   for (const auto& [key, t] : per_function)
-    std::printf("%-22s %-26s %7zu %6zu %8zu %10zu %9zu %6.1f%%\n", key.first.c_str(), key.second.c_str(), t.mutants, t.killed,
-                t.survived, t.equivalent, t.stillborn, 100 * t.score());
+    std::printf("%-22s %-26s %7zu %6zu %8zu %10zu %9zu %8zu %7s\n", key.first.c_str(), key.second.c_str(), t.mutants,
+                t.killed, t.survived, t.equivalent, t.stillborn, t.unjudged, t.score() ? t.score_text().c_str() : "-");
   std::printf("\nper file:\n");
   for (const auto& [file, t] : per_file)
-    std::printf("  %-22s %5zu killed of %5zu judged: %6.1f%%\n", file.c_str(), t.killed, t.killed + t.survived, 100 * t.score());
+    std::printf("  %-22s %5zu killed of %5zu judged: %s\n", file.c_str(), t.killed, t.killed + t.survived,
+                t.score_text().c_str());
   if (!unobserved.empty()) {
     std::printf("\nnot observed by any function under test (no mutant run):\n");
     for (const auto& [fn, n] : unobserved) std::printf("  %s (%zu mutants)\n", fn.c_str(), n);
   }
-  std::printf("\nmutation score: %zu killed of %zu non-equivalent mutants (%.1f%%); %zu equivalent, %zu stillborn; "
-              "%.1f s, %.2f mutants/s\n",
-              total.killed, total.killed + total.survived, 100 * total.score(), total.equivalent, total.stillborn, wall,
+  const std::string judged = total.score() ? std::to_string(total.killed) + " killed of " +
+                                                   std::to_string(total.killed + total.survived) +
+                                                   " non-equivalent mutants (" + total_score + ")"
+                                             : total_score;
+  std::printf("\nmutation score: %s; %zu equivalent, %zu stillborn, %zu unjudged; %.1f s, %.2f mutants/s\n",
+              judged.c_str(), total.equivalent, total.stillborn, total.unjudged, wall,
               wall > 0 ? double(chosen.size()) / wall : 0.0);
+  // The functions under test that judged nothing, with their files.
+  std::map<std::string, const FunctionUnderTest*> by_name;
+  for (const auto* f : selected) by_name[f->name()] = f;
+  json not_judging = json::array();
+  for (const auto& [name, why] : broken)
+    not_judging.push_back({{"function", name}, {"file", by_name.count(name) ? by_name[name]->file : ""},
+                           {"verdict", why.first}, {"why", why.second}});
 
   if (!o.output.empty()) {
     json mutants = json::array(), functions = json::array(), file_scores = json::object();
@@ -441,11 +507,15 @@ int run_mutate(const MutateOptions& o) {
       functions.push_back(j);
     }
     for (const auto& [file, t] : per_file) file_scores[file] = t.to_json();
+    json summary = total.to_json();
+    if (!total.score()) summary["nothing_judged"] = total_why;
     json un = json::object();
     for (const auto& [fn, n] : unobserved) un[fn] = n;
     const GitInfo git = git_info(library);
+    // Version 2: a score is null where nothing was judged (with "nothing_judged", why), the
+    // outcome "unjudged", and not_judging's entries are objects with the verdict and why.
     json doc = {{"format", "shaderconf-mutation"},
-                {"version", 1},
+                {"version", 2},
                 {"created", iso_time_now()},
                 {"library_root", library.string()},
                 {"driver", driver},
@@ -453,12 +523,12 @@ int run_mutate(const MutateOptions& o) {
                 {"selection",
                  {{"filter", o.filter}, {"seed", o.seed}, {"max", o.max}, {"shard", o.shard.empty() ? "1/1" : o.shard},
                   {"max_samples", o.max_samples}, {"candidates", candidates.size()}}},
-                {"summary", total.to_json()},
+                {"summary", summary},
                 {"wall_s", wall},
                 {"functions", functions},
                 {"files", file_scores},
                 {"unobserved", un},
-                {"not_judging", broken},
+                {"not_judging", not_judging},
                 {"mutants", mutants}};
     write_file_atomically(o.output, doc.dump(2) + "\n");
     std::printf("results: %s\n", o.output.c_str());
@@ -473,14 +543,41 @@ int run_mutate(const MutateOptions& o) {
                        r.outcome == "survived" ? "the judges let this wrong change through: " + r.detail : "",
                        chosen[i].file, chosen[i].line});
     }
+    // What judged nothing is an error of the run, not a pass: each function under test that
+    // fails on the unmutated library, and a library of which no mutant was judged.
+    for (const auto& [name, why] : broken) {
+      const std::string file = by_name.count(name) ? by_name[name]->file : "";
+      cases.push_back({junit_classname(file), name, 0, "not-judged",
+                       name + " does not pass on the unmutated library (" + why.first + "): it judges no mutant",
+                       why.second, file, 0});
+    }
+    if (!total.score())
+      cases.push_back({"shaderconf.mutate", "mutation score", 0, "not-judged", "the mutation score is undefined: " + total_why,
+                       total_why, "", 0});
     write_file_atomically(o.junit, junit_xml("shaderconf mutate", cases, iso_time_now()));
     std::printf("junit: %s\n", o.junit.c_str());
   }
-  if (o.min_score >= 0 && total.score() * 100 < o.min_score) {
-    std::printf("mutation score %.1f%% is below the floor of %.1f%%\n", 100 * total.score(), o.min_score);
-    return 1;
+  if (o.min_score < 0) return 0;
+  // A floor is met only by what was judged: a function under test that judged nothing fails it
+  // (its mutants' score would otherwise stand on the other functions alone), and so does a
+  // library of which nothing was judged (0 of 0 is no score).
+  int rc = 0;
+  if (!broken.empty()) {
+    std::string names;
+    for (const auto& [name, why] : broken) names += (names.empty() ? "" : ", ") + name + " (" + why.first + ")";
+    std::printf("the floor of %.1f%% is not met: functions under test that do not pass on the unmutated library judge no "
+                "mutant: %s\n",
+                o.min_score, names.c_str());
+    rc = 1;
   }
-  return 0;
+  if (!total.score()) {
+    std::printf("the floor of %.1f%% is not met: the mutation score is undefined (%s)\n", o.min_score, total_why.c_str());
+    rc = 1;
+  } else if (*total.score() * 100 < o.min_score) {
+    std::printf("mutation score %.1f%% is below the floor of %.1f%%\n", 100 * *total.score(), o.min_score);
+    rc = 1;
+  }
+  return rc;
 }
 
 }  // namespace
@@ -491,19 +588,37 @@ Command add_mutate_command(CLI::App& app) {
   auto* cmd = app.add_subcommand("mutate", "small wrong changes of every function body, each judged by the suite: its mutation score");
   cmd->add_option("--library-root", o->library_root, "the library to mutate (default: as `run`)")->check(non_empty());
   add_include_dir_option(cmd, o->include_dirs);
-  cmd->add_option("--filter", o->filter, "only the mutants these functions under test observe (globs, as `run`)");
+  cmd->add_option("--filter", o->filter, "only the mutants these functions under test observe (globs, as `run`)")
+      ->check(non_empty());
   cmd->add_option("--seed", o->seed, "seed of the sample that --max draws (default 1)");
   cmd->add_option("--max", o->max, "at most N mutants, drawn at random with the seed (default: all)")
       ->check(positive_count(uint64_t(std::numeric_limits<int64_t>::max())));
-  cmd->add_option("--shard", o->shard, "K/N: the K-th of N interleaved parts of the mutants (a CI matrix)");
+  cmd->add_option("--shard", o->shard, "K/N: the K-th of N interleaved parts of the mutants (a CI matrix)")
+      ->check(CLI::Validator(
+          [](std::string& s) {
+            return parse_shard(s) ? std::string() : "'" + s + "' is not K/N with whole numbers 1 <= K <= N";
+          },
+          "K/N", "SHARD"));
   cmd->add_option("--max-samples", o->max_samples, "judge only the first N samples of each domain")
       ->check(positive_count(uint64_t(std::numeric_limits<int64_t>::max())));
-  cmd->add_option("--output,-o", o->output, "results file (JSON, format shaderconf-mutation)");
-  cmd->add_option("--junit", o->junit, "JUnit XML: one testcase per mutant (a survivor fails)");
+  cmd->add_option("--output,-o", o->output, "results file (JSON, format shaderconf-mutation)")->check(writable_output());
+  cmd->add_option("--junit", o->junit, "JUnit XML: one testcase per mutant (a survivor fails)")->check(writable_output());
   cmd->add_option("--equivalent", o->equivalent,
-                  "reviewed equivalent mutants (default: golden/mutants/equivalent.json for this checkout's glsl/)");
-  cmd->add_option("--min-score", o->min_score, "exit 1 when the score (percent) is below this floor")->check(CLI::Range(0.0, 100.0));
-  cmd->add_option("--device", o->device, "Vulkan device: name substring or index (as `run`)");
+                  "reviewed equivalent mutants (default: golden/mutants/equivalent.json for this checkout's glsl/)")
+      ->check(non_empty());
+  cmd->add_option("--min-score", o->min_score,
+                  "exit 1 when the score (percent) is below this floor, or undefined (nothing judged)")
+      ->check(CLI::Validator(
+          [](std::string& s) {
+            // Plain decimals only: CLI::Range lets "nan" through (no comparison with it fails).
+            const std::string why = "'" + s + "' is not a percentage from 0 to 100";
+            if (s.empty() || s.find_first_not_of("0123456789.eE+-") != std::string::npos) return why;
+            char* end = nullptr;
+            const double v = std::strtod(s.c_str(), &end);
+            return *end || !std::isfinite(v) || v < 0 || v > 100 ? why : std::string();
+          },
+          "PERCENT", "PERCENT"));
+  cmd->add_option("--device", o->device, "Vulkan device: name substring or index (as `run`)")->check(non_empty());
   cmd->add_flag("--no-validation", [o](int64_t) { o->validation = false; }, "do not load the validation layer");
   return {cmd, [o]() -> int { return run_mutate(*o); }};
 }
