@@ -164,7 +164,9 @@ std::vector<fs::path> remove_stale_scratch(const fs::path& tmp) {
       stale = owner_is_gone(read_small_file(owner));
     } else {
       const auto made = fs::last_write_time(it->path(), e);
-      stale = !e && fs::file_time_type::clock::now() - made > std::chrono::minutes(10);
+      // A run writes its owner a moment after making the directory: one without is a copy of an
+      // older shaderconf, which wrote none, and may still run; after a day it is taken as left.
+      stale = !e && fs::file_time_type::clock::now() - made > std::chrono::hours(24);
     }
     if (stale && fs::remove_all(it->path(), e) != static_cast<std::uintmax_t>(-1) && !e) removed.push_back(it->path());
   }

@@ -88,7 +88,7 @@ std::string owner_record(pid_t pid);
 bool owner_is_gone(const std::string& record);
 
 // Removes the shaderconf-mutate-* directories in `tmp` left by runs that no longer run: those
-// whose owner is gone, and those without an owner file ten minutes after they were made (a run
+// whose owner is gone, and those without an owner file a day after they were made (a run
 // writes it within a moment; older versions wrote none). Returns what it removed.
 std::vector<std::filesystem::path> remove_stale_scratch(const std::filesystem::path& tmp);
 

@@ -329,7 +329,7 @@ TEST(ScratchOwner, APidOfAnotherStartOrBootIsGoneAndThisProcessIsNot) {
 }
 
 // The next run removes what a SIGKILLed run left (where its janitor was killed too): the copies
-// whose owner is gone, and those without an owner ten minutes after they were made; never a
+// whose owner is gone, and those without an owner a day after they were made; never a
 // live run's, one just made (its owner not yet written), one of another pid namespace, nor
 // anything not named shaderconf-mutate-* or not a directory.
 TEST(ScratchLibrary, TheSweepRemovesOnlyTheCopiesOfRunsThatNoLongerRun) {
@@ -348,7 +348,7 @@ TEST(ScratchLibrary, TheSweepRemovesOnlyTheCopiesOfRunsThatNoLongerRun) {
   make(p + "recycled", with_field(me, "start_time", field_of(me, "start_time") + "1"));
   make(p + "rebooted", with_field(me, "boot_id", "00000000-0000-0000-0000-000000000000"));
   const fs::path old = make(p + "old-no-owner", std::nullopt);
-  fs::last_write_time(old, fs::file_time_type::clock::now() - std::chrono::hours(1));
+  fs::last_write_time(old, fs::file_time_type::clock::now() - std::chrono::hours(25));
   make(p + "live", me);
   make(p + "just-made", std::nullopt);
   make(p + "other-namespace", with_field(me, "pid_namespace", "pid:[1]"));
@@ -552,11 +552,15 @@ TEST(MutateTool, TheScratchCopyIsRemovedWhenTheRunIsSignalled) {
 }
 
 // The tool run as a user who is not root: as nobody where the tests run as root, whom no mode
-// stops (the command's prefix, and that user's uid), or as the tests' own user.
+// stops (the command's prefix, and that user's uid), or as the tests' own user. None where
+// there is no setpriv, or nobody cannot start the tool (a build below a directory of root's).
 std::optional<std::pair<std::string, uid_t>> as_user_not_root() {
   if (geteuid() != 0) return std::pair{std::string(), geteuid()};
-  if (!fs::exists("/usr/bin/setpriv")) return std::nullopt;
-  return std::pair{std::string("/usr/bin/setpriv --reuid=65534 --regid=65534 --clear-groups "), uid_t(65534)};
+  const std::string setpriv = "/usr/bin/setpriv --reuid=65534 --regid=65534 --clear-groups ";
+  static const bool nobody_starts_the_tool =
+      fs::exists("/usr/bin/setpriv") && run_command(setpriv + tool_path().string() + " --version").rc == 0;
+  if (!nobody_starts_the_tool) return std::nullopt;
+  return std::pair{setpriv, uid_t(65534)};
 }
 
 // A directory that user reaches (TempDir's is its owner's alone).
@@ -570,7 +574,7 @@ void open_to_all(const fs::path& dir) {
 // took no files.
 TEST(MutateTool, AReadOnlyTreeIsMutatedByAUserWhoIsNotRoot) {
   const auto user = as_user_not_root();
-  if (!user) GTEST_SKIP() << "no setpriv to run the tool as a user who is not root";
+  if (!user) GTEST_SKIP() << "the tool cannot be run here as a user who is not root (no setpriv, or nobody cannot start it)";
   TempDir dir;
   open_to_all(dir.path());
   const fs::path lib = library_copy(dir.path()), tmp = dir.path() / "tmp";
@@ -649,7 +653,7 @@ TEST(MutateTool, TheNextRunRemovesTheCopyOfARunKilledWithItsJanitor) {
 // who is not root, whom a mode stops from reading.
 TEST(MutateTool, ASetUpFailureLeavesNoScratchCopy) {
   const auto user = as_user_not_root();
-  if (!user) GTEST_SKIP() << "no setpriv to run the tool as a user who is not root";
+  if (!user) GTEST_SKIP() << "the tool cannot be run here as a user who is not root (no setpriv, or nobody cannot start it)";
   const auto& [as_user, uid] = *user;
   TempDir dir;
   open_to_all(dir.path());
