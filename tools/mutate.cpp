@@ -247,8 +247,9 @@ int run_mutate(const MutateOptions& o) {
     std::string names;
     for (size_t i = 0; i < left.size() && i < 5; ++i) names += (i ? ", " : "") + left[i];
     if (left.size() > 5) names += ", ...";
-    std::printf("note: the scratch copy leaves out %zu symbolic links or other entries that are neither a regular file "
-                "nor a directory (%s): a kernel that includes a file through one does not compile on the copy\n",
+    std::printf("note: the scratch copy leaves out %zu entries that are no regular file or directory (links to "
+                "directories, broken or looping links, pipes, devices: %s): a kernel that includes a file through one "
+                "does not compile on the copy\n",
                 left.size(), names.c_str());
   }
   std::fflush(stdout);

@@ -115,12 +115,19 @@ std::vector<std::string> copy_regular_tree(const fs::path& from, const fs::path&
     last = it->path();
     const fs::path rel = it->path().lexically_relative(from), target = to / rel;
     // The entry itself, not what a link names: the iterator recurses into no linked directory
-    // (no follow_directory_symlink), and this keeps it from copying a linked file's content.
+    // (no follow_directory_symlink). A link to a regular file is copied as that file's
+    // content, since `run` reads the library's files through their links and a kernel's
+    // include resolves through them: skipping it would make its functions unjudgeable here
+    // alone. Links to directories, loops, dangling links, devices and pipes are left out.
     const fs::file_status st = it->symlink_status(ec);
     if (ec) copy_failed("cannot read", it->path(), ec);
-    if (fs::is_directory(st)) {
+    std::error_code target_ec;
+    const bool linked_file = fs::is_symlink(st) && fs::is_regular_file(fs::status(it->path(), target_ec)) && !target_ec;
+    if (fs::is_directory(st) && it->path().filename() == ".git") {
+      it.disable_recursion_pending();  // a repository's objects: no library file, often most of the bytes
+    } else if (fs::is_directory(st)) {
       make_dir(target);
-    } else if (fs::is_regular_file(st)) {
+    } else if (fs::is_regular_file(st) || linked_file) {
       if (!fs::copy_file(it->path(), target, ec) || ec) copy_failed("cannot copy", it->path(), ec);
       fs::permissions(target, fs::perms::owner_read | fs::perms::owner_write, fs::perm_options::add, ec);
       if (ec) copy_failed("cannot make writable", target, ec);

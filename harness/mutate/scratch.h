@@ -36,9 +36,10 @@ namespace sc {
 struct LibraryConfig;
 
 // Copies the regular files and directories below `from` into `to`, a directory made here (it
-// must not exist), each writable by its owner. Symbolic links and everything else that is
-// neither a regular file nor a directory are left out, not followed: their paths relative to
-// `from` are returned. A file or directory that cannot be read or written is an sc::Error
+// must not exist), each writable by its owner. A link to a regular file is copied as that
+// file (as `run` reads it); links to directories, loops, dangling links and everything else
+// that is neither a regular file nor a directory are left out, not followed: their paths
+// relative to `from` are returned. A `.git` directory is not copied. A file or directory that cannot be read or written is an sc::Error
 // naming it: a copy missing a file would judge another library.
 std::vector<std::string> copy_regular_tree(const std::filesystem::path& from, const std::filesystem::path& to);
 

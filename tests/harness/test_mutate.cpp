@@ -252,8 +252,9 @@ std::string record_of_an_ended_process() {
 }
 
 // The copy holds the library's regular files and directories and nothing else: no link is
-// followed (a linked directory outside the tree, a loop) and none is copied, a linked file
-// and a pipe neither; each is listed. fs::copy(recursive), which the copy was, follows them:
+// followed (a linked directory outside the tree, a loop) and none is copied; a linked file
+// is copied as the file it names (as `run` reads it), a pipe not at all; what is left out
+// is listed. fs::copy(recursive), which the copy was, follows them:
 // `docs` would hold outside/, and the loop failed the run.
 TEST(ScratchCopy, HoldsRegularFilesAndDirectoriesAndFollowsNoLink) {
   TempDir dir;
@@ -266,16 +267,19 @@ TEST(ScratchCopy, HoldsRegularFilesAndDirectoriesAndFollowsNoLink) {
   fs::create_symlink("a.glsl", src / "common/a_link.glsl");
   fs::create_symlink("nowhere", src / "dangling");
   ASSERT_EQ(mkfifo((src / "fifo").c_str(), 0644), 0);
+  write_text(src / ".git/objects/pack", std::string(4096, 'p'));
   const auto skipped = copy_regular_tree(src, copy);
-  EXPECT_EQ(skipped, (std::vector<std::string>{"common/a_link.glsl", "dangling", "docs", "fifo", "loop"}));
+  EXPECT_EQ(skipped, (std::vector<std::string>{"dangling", "docs", "fifo", "loop"}));
   std::set<std::string> entries;
   for (const auto& e : fs::recursive_directory_iterator(copy)) {
     const auto st = e.symlink_status();
     EXPECT_TRUE(fs::is_directory(st) || fs::is_regular_file(st)) << e.path();
     entries.insert(e.path().lexically_relative(copy).generic_string());
   }
-  EXPECT_EQ(entries, (std::set<std::string>{"common", "common/a.glsl", "notes.txt"}));
+  // A linked file is copied as its content, as `run` reads it; no .git.
+  EXPECT_EQ(entries, (std::set<std::string>{"common", "common/a.glsl", "common/a_link.glsl", "notes.txt"}));
   EXPECT_EQ(read_text(copy / "common/a.glsl"), "float f(float x) { return x + 1.0; }\n");
+  EXPECT_EQ(read_text(copy / "common/a_link.glsl"), "float f(float x) { return x + 1.0; }\n");
 }
 
 // A read-only tree is mutated by a user who is not root: every file and directory of the copy
@@ -468,8 +472,9 @@ TEST(MutateTool, AnEmptyLibraryHasNoScoreAndFailsTheFloor) {
 }
 
 // A library holding a linked directory outside it, a link loop and a linked file: the copy
-// follows none and says so, the run goes on, and $TMPDIR is left as it was. (The loop failed
-// the run with exit 2, and the copy was made in /tmp whatever TMPDIR said.)
+// follows no linked directory and says so, holds the linked file as a file, the run goes on,
+// and $TMPDIR is left as it was. (The loop failed the run with exit 2, and the copy was made
+// in /tmp whatever TMPDIR said.)
 TEST(MutateTool, TheScratchCopyFollowsNoLinkAndLeavesNothingInTmpdir) {
   TempDir dir;
   const fs::path lib = library_copy(dir.path()), tmp = dir.path() / "tmp";
@@ -477,12 +482,13 @@ TEST(MutateTool, TheScratchCopyFollowsNoLinkAndLeavesNothingInTmpdir) {
   write_text(dir.path() / "outside/doc/index.html", "<p>not the library's</p>\n");
   fs::create_directory_symlink(dir.path() / "outside", lib / "docs");
   fs::create_directory_symlink(".", lib / "loop");
-  fs::create_symlink("brdf.glsl", lib / "common/brdf_link.glsl");
+  write_text(dir.path() / "outside/extra.glsl", "float extra_linked(float x) { return x; }\n");
+  fs::create_symlink(dir.path() / "outside/extra.glsl", lib / "common/extra_link.glsl");
   const ToolRun r = run_command("TMPDIR=" + tmp.string() + " " + tool_path().string() + " mutate --library-root " +
                                 lib.string() + kQuickMutate);
   EXPECT_EQ(r.rc, 0) << r.output;
-  EXPECT_NE(r.output.find("note: the scratch copy leaves out 3 symbolic links or other entries that are neither a regular "
-                          "file nor a directory (common/brdf_link.glsl, docs, loop)"),
+  EXPECT_NE(r.output.find("note: the scratch copy leaves out 2 entries that are no regular file or directory (links to "
+                          "directories, broken or looping links, pipes, devices: docs, loop)"),
             std::string::npos)
       << r.output;
   EXPECT_NE(r.output.find("mutation score: "), std::string::npos) << r.output;
