@@ -9,8 +9,13 @@
 //   contract_round_trip  the GPU: each C++ struct filled with a distinct value per scalar,
 //                        uploaded as its raw bytes and read back field by field through the
 //                        library's declarations.
+// Both rows find the tree's members by reflection (compare_struct, suite/bindings.h): a field
+// meets the member of its name, else the member at its offset, so a tree that names its
+// padding otherwise (pad0, reserved) is judged by offset and type, and a layout that differs
+// is a finding, never a compile error of the rows' own kernels (issue 26).
 // Each checked quantity is one judged value that must be exact; what differs is named in the
 // row's findings. tests/test_bindings.cpp holds the same checks on glsl/ to planted slips.
+#include <algorithm>
 #include <map>
 
 #include "harness/compile/spirv_reflect.h"
@@ -19,6 +24,55 @@
 #include "suite/bindings.h"
 
 namespace sc {
+
+namespace contract {
+
+std::vector<const spirv::Member*> compare_struct(const spirv::Struct& glsl, const std::vector<spirv::FieldLayout>& cpp,
+                                                 uint32_t cpp_size, const Check& check) {
+  auto named = [](const auto& list, const std::string& name) {
+    return std::any_of(list.begin(), list.end(), [&](const auto& x) { return x.name == name; });
+  };
+  auto at = [](uint32_t offset) { return " at offset " + std::to_string(offset); };
+  const std::string prefix = glsl.name + ".";
+  std::vector<const spirv::Member*> met(cpp.size(), nullptr);
+  for (size_t i = 0; i < cpp.size(); ++i) {
+    const auto& f = cpp[i];
+    const auto by_name = std::find_if(glsl.members.begin(), glsl.members.end(), [&](const auto& m) { return m.name == f.name; });
+    // Not by name: the member at the field's offset, unless a C++ field has the member's name
+    // (that field is elsewhere or missing, and this member is its own, checked under its name).
+    const auto by_offset = std::find_if(glsl.members.begin(), glsl.members.end(), [&](const spirv::Member& m) {
+      return m.offset == f.offset && !named(cpp, m.name);
+    });
+    const auto m = by_name != glsl.members.end() ? by_name : by_offset;
+    if (m == glsl.members.end()) {
+      check(-1, f.offset,
+            prefix + f.name + ": the C++ field (" + f.type + ", offsetof " + std::to_string(f.offset) +
+                ") has no GLSL member of that name or" + at(f.offset));
+      continue;
+    }
+    met[i] = &*m;
+    // A member met by offset is named with the field: "GPUInstanceData._padding1 (GLSL pad_b)".
+    const std::string what = prefix + f.name + (m == by_name ? "" : " (GLSL " + m->name + ")");
+    check(m->offset ? double(*m->offset) : -1, f.offset,
+          what + ": GLSL offset " + (m->offset ? std::to_string(*m->offset) : "none") + ", C++ offsetof " +
+              std::to_string(f.offset));
+    check(m->type == f.type ? 1 : 0, 1, what + ": GLSL type " + m->type + ", the C++ side expects " + f.type);
+    check(m->size, f.size, what + ": GLSL size " + std::to_string(m->size) + " bytes, C++ sizeof " + std::to_string(f.size));
+  }
+  uint32_t end = 0;
+  for (const auto& m : glsl.members) {
+    end = std::max(end, m.offset.value_or(0) + m.size);
+    if (std::find(met.begin(), met.end(), &m) == met.end())
+      check(m.offset.value_or(0), -1,
+            prefix + m.name + ": the GLSL member" + (m.offset ? at(*m.offset) : std::string(" at offset ?")) +
+                " has no C++ field");
+  }
+  check(end, cpp_size, glsl.name + ": GLSL " + std::to_string(end) + " bytes, C++ sizeof " + std::to_string(cpp_size));
+  return met;
+}
+
+}  // namespace contract
+
 namespace {
 
 using namespace contract;
@@ -38,41 +92,14 @@ class Checks {
     into_.record(next_++, 0, in, 1, float(glsl), cpp, AllowedFloats{float(cpp), float(cpp), false});
     into_.findings.push_back(finding);
   }
+  Check as_check() {
+    return [this](double glsl, double cpp, const std::string& finding) { check(glsl, cpp, finding); };
+  }
 
  private:
   Judgement& into_;
   uint64_t next_ = 0;
 };
-
-// Every C++ field against the member of that name, then every GLSL member the C++ side lacks,
-// then the size of the whole (GLSL: the end of its last member).
-void check_struct(Checks& c, const spirv::Struct& glsl, const std::vector<spirv::FieldLayout>& cpp,
-                  uint32_t cpp_size) {
-  const std::string prefix = glsl.name + ".";
-  for (const auto& f : cpp) {
-    const auto m = std::find_if(glsl.members.begin(), glsl.members.end(), [&](const spirv::Member& x) { return x.name == f.name; });
-    if (m == glsl.members.end()) {
-      c.check(-1, f.offset, prefix + f.name + ": the C++ field (offsetof " + std::to_string(f.offset) + ") has no GLSL member of that name");
-      continue;
-    }
-    const double offset = m->offset ? double(*m->offset) : -1;
-    c.check(offset, f.offset,
-            prefix + f.name + ": GLSL offset " + (m->offset ? std::to_string(*m->offset) : "none") + ", C++ offsetof " +
-                std::to_string(f.offset));
-    c.check(m->type == f.type ? 1 : 0, 1, prefix + f.name + ": GLSL type " + m->type + ", the C++ side expects " + f.type);
-    c.check(m->size, f.size,
-            prefix + f.name + ": GLSL size " + std::to_string(m->size) + " bytes, C++ sizeof " + std::to_string(f.size));
-  }
-  uint32_t end = 0;
-  for (const auto& m : glsl.members) {
-    end = std::max(end, m.offset.value_or(0) + m.size);
-    if (std::none_of(cpp.begin(), cpp.end(), [&](const spirv::FieldLayout& f) { return f.name == m.name; }))
-      c.check(m.offset.value_or(0), -1,
-              prefix + m.name + ": the GLSL member at offset " + (m.offset ? std::to_string(*m.offset) : "?") +
-                  " has no C++ field");
-  }
-  c.check(end, cpp_size, glsl.name + ": GLSL " + std::to_string(end) + " bytes, C++ sizeof " + std::to_string(cpp_size));
-}
 
 // A runtime array of structs in a buffer block: its ArrayStride against sizeof.
 void check_stride(Checks& c, const spirv::Module& m, const char* block, uint32_t cpp_size) {
@@ -87,27 +114,74 @@ HarnessBindings copy_output(const SceneRun& run) {
   return free_harness_bindings(run.compiler.declared_bindings(run.kernel("bindings", "").text));
 }
 
-void layout_row(const SceneRun& run) {
-  const auto spirv = run.compiler.compile(run.kernel("contract layout kernel", copy_kernel_body(RasterData().words(), copy_output(run))));
-  const spirv::Module m(spirv);
-  Checks c(run.into);
-  struct Pair {
-    const char* glsl;
-    std::vector<spirv::FieldLayout> cpp;
-    uint32_t size;
-  };
-  const Pair pairs[] = {{"GlobalUBO", layout_of(global_fields()), sizeof(GlobalUniformData)},
-                        {"GPUDirectionalLight", layout_of(light_fields()), sizeof(GPUDirectionalLight)},
-                        {"GPUMaterialData", layout_of(material_fields()), sizeof(GPUMaterialData)},
-                        {"GPUInstanceData", layout_of(instance_fields()), sizeof(GPUInstanceData)}};
-  for (const auto& p : pairs) {
+// The four structs of the raster-side contract: the GLSL struct, the C++ table and size, and
+// the block whose instance (GlobalUBO) or runtime array (the buffers) holds them.
+struct Pair {
+  const char* glsl;
+  std::vector<spirv::FieldLayout> cpp;
+  uint32_t size;
+  const char* block;
+};
+std::vector<Pair> raster_pairs() {
+  return {{"GlobalUBO", layout_of(global_fields()), sizeof(GlobalUniformData), "GlobalUBO"},
+          {"GPUDirectionalLight", layout_of(light_fields()), sizeof(GPUDirectionalLight), "DirectionalLightBuffer"},
+          {"GPUMaterialData", layout_of(material_fields()), sizeof(GPUMaterialData), "MaterialBuffer"},
+          {"GPUInstanceData", layout_of(instance_fields()), sizeof(GPUInstanceData), "InstanceBuffer"}};
+}
+
+// The SPIR-V of the library's own declarations: a kernel that names nothing but the four
+// blocks (so that the included files keep them) and reads no member, so that it compiles
+// whatever the tree calls its members; glslang writes every declared block's layout.
+spirv::Module declarations(const SceneRun& run) {
+  ShaderSource s = run.kernel("contract layout kernel", "layout(local_size_x = 1) in;\nvoid main() {}\n");
+  for (const auto& p : raster_pairs()) s.roots.insert(p.block);
+  return spirv::Module(run.compiler.compile(s));
+}
+
+// Compares each struct (compare_struct) and says how the GLSL side reaches it: the block's
+// instance or array member as the tree names them, and per C++ field the member it met where
+// that member has the field's type ("" elsewhere: the layout row names it, nothing is read).
+// `unread`: the structs of which nothing can be read, with the reason.
+struct Raster {
+  RasterData::Accesses access;
+  std::vector<std::string> unread;
+};
+Raster compare_raster(const spirv::Module& m, const Check& check) {
+  Raster r;
+  Access* const into[] = {&r.access.global, &r.access.lights, &r.access.materials, &r.access.instances};
+  const auto pairs = raster_pairs();
+  for (size_t k = 0; k < pairs.size(); ++k) {
+    const Pair& p = pairs[k];
+    Access& access = *into[k];
+    access.members.assign(p.cpp.size(), "");
     const spirv::Struct* s = m.find_struct(p.glsl);
     if (!s) {
-      c.check(-1, 0, std::string(p.glsl) + ": not in the SPIR-V of the library's declarations (renamed?)");
+      const std::string finding = std::string(p.glsl) + ": not in the SPIR-V of the library's declarations (renamed?)";
+      check(-1, 0, finding);
+      r.unread.push_back(finding);
       continue;
     }
-    check_struct(c, *s, p.cpp, p.size);
+    const auto met = compare_struct(*s, p.cpp, p.size, check);
+    const spirv::Struct* b = m.find_struct(p.block);
+    if (!b || b->members.empty()) {  // the buffer's stride check names it in the layout row
+      r.unread.push_back(std::string(p.block) + ": not in the SPIR-V of the library's declarations (renamed?)");
+      continue;
+    }
+    for (size_t i = 0; i < met.size(); ++i)
+      if (met[i] && met[i]->type == p.cpp[i].type) access.members[i] = met[i]->name;
+    std::string instance;
+    for (const auto& v : m.variables())
+      if (v.type == p.block) instance = v.name;
+    access.array = s != b;
+    access.path = access.array ? (instance.empty() ? "" : instance + ".") + b->members[0].name : instance;
   }
+  return r;
+}
+
+void layout_row(const SceneRun& run) {
+  const spirv::Module m = declarations(run);
+  Checks c(run.into);
+  compare_raster(m, c.as_check());
   check_stride(c, m, "DirectionalLightBuffer", sizeof(GPUDirectionalLight));
   check_stride(c, m, "MaterialBuffer", sizeof(GPUMaterialData));
   check_stride(c, m, "InstanceBuffer", sizeof(GPUInstanceData));
@@ -115,9 +189,15 @@ void layout_row(const SceneRun& run) {
 
 // Each word the GPU read identifies the C++ scalar it came from (every scalar is distinct):
 // the judged value is that scalar's index, the reference the index the word should have read.
+// Every field is read through the GLSL member the layout row compares it with, as the tree
+// names it; one the GLSL side lacks (or has with another type) is the layout row's finding.
 void round_trip_row(const SceneRun& run) {
   const RasterData d;
-  const std::vector<Word> expected = d.words();
+  const Raster raster = compare_raster(declarations(run), [](double, double, const std::string&) {});
+  Checks c(run.into);
+  // A struct the declarations lack is a finding here as well: nothing of it is read back.
+  for (const auto& why : raster.unread) c.check(-1, 0, why + ": nothing of it read back");
+  const std::vector<Word> expected = d.words(raster.access);
   const HarnessBindings io = copy_output(run);
   const auto spirv = run.compiler.compile(run.kernel("contract round-trip kernel", copy_kernel_body(expected, io)));
   std::vector<Buffer> buffers;
@@ -138,7 +218,6 @@ void round_trip_row(const SceneRun& run) {
   std::map<uint32_t, size_t> index_of;
   for (size_t i = 0; i < expected.size(); ++i) index_of.emplace(expected[i].cpp, i);
   const auto gpu = buffers.back().as<uint32_t>();
-  Checks c(run.into);
   for (size_t i = 0; i < expected.size(); ++i) {
     const auto it = index_of.find(gpu[i]);
     char bits[64];

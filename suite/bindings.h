@@ -87,7 +87,9 @@ template <class S>
 struct Field {
   std::string name, type;
   uint32_t offset, size;
-  std::function<void(const S&, const std::string& prefix, std::vector<Word>&)> words;
+  // The words of the field read through `member`, the GLSL expression of the member (by
+  // default prefix + name; the GLSL side may name it otherwise, see compare_struct).
+  std::function<void(const S&, const std::string& member, std::vector<Word>&)> words;
   std::function<void(S&, uint32_t&)> fill;
 };
 
@@ -97,9 +99,7 @@ Field<S> field(const char* name, M S::*member) {
   const uint32_t offset = uint32_t(reinterpret_cast<const char*>(&(probe.*member)) -
                                    reinterpret_cast<const char*>(&probe));
   return Field<S>{name, glsl_type(probe.*member), offset, uint32_t(sizeof(M)),
-                  [name, member](const S& s, const std::string& prefix, std::vector<Word>& out) {
-                    words(s.*member, prefix + name, out);
-                  },
+                  [member](const S& s, const std::string& glsl, std::vector<Word>& out) { words(s.*member, glsl, out); },
                   [member](S& s, uint32_t& k) { fill(s.*member, k); }};
 }
 
@@ -209,11 +209,33 @@ std::vector<S> distinct(const std::vector<Field<S>>& fields, size_t count, uint3
   return v;
 }
 
+// The words of every field, each read as prefix + its GLSL member's name: `members` holds one
+// per field ("": not read, the GLSL side has no member of its type for it), else the C++ names.
 template <class S>
 void append_words(const std::vector<Field<S>>& fields, const S& s, const std::string& prefix,
-                  std::vector<Word>& out) {
-  for (const auto& f : fields) f.words(s, prefix, out);
+                  std::vector<Word>& out, const std::vector<std::string>* members = nullptr) {
+  for (size_t i = 0; i < fields.size(); ++i) {
+    const std::string& name = members ? (*members)[i] : fields[i].name;
+    if (!name.empty()) fields[i].words(s, prefix + name, out);
+  }
 }
+
+// ---- The C++ side against the reflection of the GLSL side ------------------------------
+
+// One checked quantity: the GLSL side's number, the C++ side's, and the finding that names the
+// difference when they differ.
+using Check = std::function<void(double glsl, double cpp, const std::string& finding)>;
+
+// A struct of the SPIR-V (every member's Offset, type and size) against the C++ table. Each
+// C++ field meets the GLSL member of its name; failing that, the member at its offset that no
+// C++ field names. So padding (`_padding0` in C++, `pad0` or `reserved` in a renderer's tree)
+// and a field the tree calls otherwise are judged by offset and type, their names no part of
+// the layout, while a field both sides name but at different offsets is still a moved field
+// (two fields swapped are not taken for each other by offset). Checks: per field with a
+// member its offset, type and size; a field with no member; each member no field met; the
+// struct's size (the GLSL end of its last member). Returns per field its member, or nullptr.
+std::vector<const spirv::Member*> compare_struct(const spirv::Struct& glsl, const std::vector<spirv::FieldLayout>& cpp,
+                                                 uint32_t cpp_size, const Check& check);
 
 template <class S>
 std::vector<std::byte> bytes_of(const std::vector<S>& v) {
@@ -241,6 +263,27 @@ struct Upload {
   std::vector<std::byte> bytes;
 };
 
+// How a copy kernel reaches one struct of the raster-side contract: `path` the block's instance
+// ("global") or the runtime array of a buffer block ("directional_lights"), "" for the members
+// of an anonymous uniform block, and per C++ field the GLSL member it reads ("": none).
+struct Access {
+  std::string path;
+  bool array = false;
+  std::vector<std::string> members;
+  std::string prefix(size_t element) const {
+    std::string p = path;
+    if (array) p.append("[").append(std::to_string(element)).append("]");
+    if (!p.empty()) p += '.';
+    return p;
+  }
+};
+template <class S>
+Access by_cpp_names(const std::string& path, bool array, const std::vector<Field<S>>& fields) {
+  Access a{path, array, {}};
+  for (const auto& f : fields) a.members.push_back(f.name);
+  return a;
+}
+
 // The raster-side contract: GlobalUBO and two elements of each SSBO (the second element checks
 // the array stride), every scalar distinct.
 struct RasterData {
@@ -255,15 +298,22 @@ struct RasterData {
     materials = distinct(material_fields(), 2, k);
     instances = distinct(instance_fields(), 2, k);
   }
+  // How the GLSL side reaches each struct: this library's names, or what reflection found.
+  struct Accesses {
+    Access global, lights, materials, instances;
+  };
+  static Accesses cpp_names() {
+    return {by_cpp_names("global", false, global_fields()), by_cpp_names("directional_lights", true, light_fields()),
+            by_cpp_names("materials", true, material_fields()), by_cpp_names("instances", true, instance_fields())};
+  }
   SC_GCC12_FALSE_POSITIVES_BEGIN
-  std::vector<Word> words() const {
+  std::vector<Word> words(const Accesses& a = cpp_names()) const {
     std::vector<Word> w;
-    append_words(global_fields(), global[0], "global.", w);
-    for (int i = 0; i < 2; ++i) {
-      const std::string ix = "[" + std::to_string(i) + "].";
-      append_words(light_fields(), lights[size_t(i)], "directional_lights" + ix, w);
-      append_words(material_fields(), materials[size_t(i)], "materials" + ix, w);
-      append_words(instance_fields(), instances[size_t(i)], "instances" + ix, w);
+    append_words(global_fields(), global[0], a.global.prefix(0), w, &a.global.members);
+    for (size_t i = 0; i < 2; ++i) {
+      append_words(light_fields(), lights[i], a.lights.prefix(i), w, &a.lights.members);
+      append_words(material_fields(), materials[i], a.materials.prefix(i), w, &a.materials.members);
+      append_words(instance_fields(), instances[i], a.instances.prefix(i), w, &a.instances.members);
     }
     return w;
   }

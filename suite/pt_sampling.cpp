@@ -12,10 +12,12 @@
 // (absolute 2^-11): that is why pt_sampling.glsl draws azimuths with the float below pi.
 #include <cmath>
 #include <cstring>
+#include <memory>
 
 #include "generated/blue_noise.h"
 #include "generated/sobol_directions.h"
 #include "harness/compile/compiler.h"
+#include "harness/compile/glsl_source.h"
 #include "harness/vulkan/host_image.h"
 #include "harness/registry/declare.h"
 #include "reference/rt/pt_sampling.h"
@@ -238,34 +240,54 @@ SC_REGISTER_FUNCTION(reference_function<float(float, float)>(
 }));
 
 // rand_pt in its renderer form (textures[] of bindings.glsl, texelFetch), with the bindless
-// array sized 1 by HIMALAYA_BINDLESS_CAPACITY as on every device without descriptor indexing,
-// and the generated texture in a real R32_SFLOAT image: 8 dimensions at each pixel of a
-// 256 x 256 screen, frame seeds 0 and 77. u + offset is one correctly rounded addition (either
-// float neighbour of the exact sum), fract of a value in [0, 2) is exact: the result must be
-// fract of one of the two, and so in [0, 1).
+// array sized kBindlessElements (by HIMALAYA_BINDLESS_CAPACITY, or fixed_descriptor_arrays for
+// an unsized one) as on every device without descriptor indexing, and the generated texture
+// in a real R32_SFLOAT image: 8 dimensions at each pixel of a 256 x 256 screen, frame seeds 0
+// and 77. u + offset is one correctly rounded addition (either float neighbour of the exact
+// sum), fract of a value in [0, 2) is exact: the result must be fract of one of the two, and
+// so in [0, 1).
+//
+// The blue noise is element kBlueNoiseElement, not 0, and blue_noise_index comes from push
+// constants (dynamically uniform, as the renderer's UBO index): every other element holds the
+// same ranks shifted by a multiple of 16384 / kBindlessElements (mod 16384), a value different
+// at every texel, so that a
+// wrong index (-index, index * 2, a constant 0) reads another texel value and fails. With one
+// element and index 0 every such slip read the right image.
+constexpr uint32_t kBlueNoiseElement = 1;
+static_assert(kBlueNoiseElement != 0 && kBlueNoiseElement * 2 < kBindlessElements,
+              "index 0 hides -index; index * 2 must land on another bound image");
+
 void rand_pt_scene(const SceneRun& run) {
   const auto spirv = run.compiler.compile(run.kernel(
       "rand_pt kernel",
        "layout(local_size_x = 256) in;\n"
        "layout(std430, set = 3, binding = 1) writeonly buffer Out { float r[]; };\n"
-       "layout(push_constant) uniform P { uint count; uint frame_seed; } p;\n"
+       "layout(push_constant) uniform P { uint count; uint frame_seed; uint blue_noise_index; } p;\n"
        "void main() {\n"
        "  uint i = gl_GlobalInvocationID.x + gl_GlobalInvocationID.y * gl_NumWorkGroups.x * 256u;\n"
        "  if (i >= p.count) return;\n"
        "  uint dim = i % 8u, px = i / 8u;\n"
-       "  r[i] = rand_pt(dim, 5u + dim, ivec2(int(px % 256u), int(px / 256u)), p.frame_seed, 0u);\n"
+       "  r[i] = rand_pt(dim, 5u + dim, ivec2(int(px % 256u), int(px / 256u)), p.frame_seed, p.blue_noise_index);\n"
        "}\n"));
-  HostImage noise(run.ctx, VK_FORMAT_R32_SFLOAT, 128, 128, 4);
-  for (int i = 0; i < 128 * 128; ++i) noise.texels<float>()[size_t(i)] = (generated::kBlueNoiseRank[i] + 0.5f) / 16384.0f;
+  std::vector<std::unique_ptr<HostImage>> images;
+  std::vector<HostImageBinding> bound;
+  for (uint32_t e = 0; e < kBindlessElements; ++e) {
+    images.push_back(std::make_unique<HostImage>(run.ctx, VK_FORMAT_R32_SFLOAT, 128, 128, 4));
+    const uint32_t shift = (e + kBindlessElements - kBlueNoiseElement) % kBindlessElements * (16384 / kBindlessElements);
+    for (int i = 0; i < 128 * 128; ++i)
+      images.back()->texels<float>()[size_t(i)] = (float((generated::kBlueNoiseRank[i] + shift) % 16384u) + 0.5f) / 16384.0f;
+    bound.push_back({1, 0, images.back().get(), true, e});
+  }
+  const HostImage& noise = *images[kBlueNoiseElement];
   Buffer table = storage_buffer<uint32_t>(run.ctx, 128 * 32);
   std::copy(std::begin(generated::kSobolDirections), std::end(generated::kSobolDirections), table.as<uint32_t>().begin());
   const uint32_t count = 8 * 256 * 256;
   Buffer out = storage_buffer<float>(run.ctx, count);
   const auto fr = [](float x) { return x >= 1.0f ? x - 1.0f : x; };
   for (uint32_t frame_seed : {0u, 77u}) {
-    const uint32_t push[2] = {count, frame_seed};
-    run_image_kernel(run.ctx, "rand_pt", spirv, {{3, &table, false, 3}, {1, &out, false, 3}}, {{1, 0, &noise, true}},
-                     count, push_bytes(push));
+    const uint32_t push[3] = {count, frame_seed, kBlueNoiseElement};
+    run_image_kernel(run.ctx, "rand_pt", spirv, {{3, &table, false, 3}, {1, &out, false, 3}}, bound, count,
+                     push_bytes(push));
     for (uint32_t i = 0; i < count; ++i) {
       const uint32_t dim = i % 8, px = i / 8;
       const glm::ivec2 pixel{int(px % 256), int(px / 256)};
@@ -293,7 +315,7 @@ SC_REGISTER_FUNCTION(Signature<float(float, float, float, float)>::declare({
                    "the blue-noise texture in a real R32_SFLOAT image read with texelFetch: exactly fract of either "
                    "float neighbour of sobol + noise",
     .scene = rand_pt_scene,
-    .defines = {{"HIMALAYA_BINDLESS_CAPACITY", "1"}},
+    .defines = {{"HIMALAYA_BINDLESS_CAPACITY", std::to_string(kBindlessElements)}},
 }, {"dim", "pixel_x", "pixel_y", "frame_seed"}));
 
 }  // namespace

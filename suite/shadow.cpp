@@ -191,6 +191,12 @@ std::vector<std::string> shadow_includes() { return {"common/bindings.glsl"}; }
 // for a test's failure, so only its judgement is kept.
 void keep(const SceneRun& run, const Report& r) { run.into.merge(r.judgement); }
 
+// The scenes' kernels as the run's library places the function (SceneRun::kernel): its file,
+// prerequisites and defines, keeping only what each kernel reaches.
+KernelOf kernels(const SceneRun& run) {
+  return [&run](const std::string& name, const std::string& body) { return run.kernel(name, body); };
+}
+
 SC_REGISTER_FUNCTION({
     .function = "sample_shadow_pcf",
     .abs_floor = 1,
@@ -207,7 +213,7 @@ SC_REGISTER_FUNCTION({
             for (int cascades : {1, 4})
               for (int radius = 0; radius <= 3; ++radius)
                 keep(run, check_pcf(run.ctx, run.compiler, kind, cascades, radius, 256,
-                                    uint32_t(101 + cascades * 4 + radius)));
+                                    uint32_t(101 + cascades * 4 + radius), kernels(run)));
         },
     .defines = {{"HIMALAYA_STAGE_FREE", "1"}},
 });
@@ -223,11 +229,13 @@ SC_REGISTER_FUNCTION({
                    "shadow_uv.x [1] shadow_uv.y [2] dz_du [3] dz_dv [4] ref_depth",
     .scene =
         [](const SceneRun& run) {
-          for (const auto& plane : gradient_planes()) keep(run, check_gradients(run.ctx, run.compiler, plane));
-          keep(run, check_gradients(run.ctx, run.compiler, steep_plane(), true));
+          const KernelOf k = kernels(run);
+          for (const auto& plane : gradient_planes())
+            keep(run, check_gradients(run.ctx, run.compiler, plane, false, nullptr, k));
+          keep(run, check_gradients(run.ctx, run.compiler, steep_plane(), true, nullptr, k));
           const glm::mat4 identity(1.0f), threshold = threshold_light();
-          keep(run, check_gradients(run.ctx, run.compiler, edge_on_plane(), false, &identity));
-          keep(run, check_gradients(run.ctx, run.compiler, threshold_plane(), false, &threshold));
+          keep(run, check_gradients(run.ctx, run.compiler, edge_on_plane(), false, &identity, k));
+          keep(run, check_gradients(run.ctx, run.compiler, threshold_plane(), false, &threshold, k));
         },
 });
 
@@ -248,10 +256,10 @@ SC_REGISTER_FUNCTION({
             for (int cascades : {1, 4})
               for (uint32_t taps : {32u, 16u})
                 keep(run, check_blockers(run.ctx, run.compiler, kind, cascades, taps, 512,
-                                         23 + taps + uint32_t(cascades)));
+                                         23 + taps + uint32_t(cascades), kernels(run)));
           // Tap counts the library clamps to [1, 32]: 1, and 0 and 40 (read as 1 and 32).
           for (uint32_t taps : {1u, 0u, 40u})
-            keep(run, check_blockers(run.ctx, run.compiler, MapKind::step_edge, 4, taps, 512, 29 + taps));
+            keep(run, check_blockers(run.ctx, run.compiler, MapKind::step_edge, 4, taps, 512, 29 + taps, kernels(run)));
         },
     .defines = {{"HIMALAYA_STAGE_FREE", "1"}},
 });
@@ -265,7 +273,7 @@ void pcss_scenes(const SceneRun& run) {
   uint64_t base = 0;
   auto scene = [&](const std::string& what, const ref::Texture2DArray& map, const GlobalUniformData& g,
                    const Plane& plane = flat_receiver()) {
-    judge_pcss(run.ctx, render_pcss(run.ctx, run.compiler, map, g, plane), map, g, plane, rep, base, what);
+    judge_pcss(run.ctx, render_pcss(run.ctx, run.compiler, map, g, plane, kernels(run)), map, g, plane, rep, base, what);
     base += kPcssW * kPcssH;
   };
   const double texel = 1.0 / kMapSize;
@@ -341,7 +349,7 @@ SC_REGISTER_FUNCTION({
     .scene =
         [](const SceneRun& run) {
           for (uint32_t mode : {SHADOW_MODE_PCF, SHADOW_MODE_PCSS})
-            run.into.merge(check_continuity(run.ctx, run.compiler, mode).rep.judgement);
+            run.into.merge(check_continuity(run.ctx, run.compiler, mode, kernels(run)).rep.judgement);
         },
 });
 

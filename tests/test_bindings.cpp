@@ -189,10 +189,10 @@ TEST_F(BindingsReflection, descriptor_sets_and_bindings) {
       {0, 1, "DirectionalLightBuffer", kStorageBuffer},
       {0, 2, "MaterialBuffer", kStorageBuffer},
       {0, 3, "InstanceBuffer", kStorageBuffer},
-      // Unsized and never indexed: glslang sizes them to 1 (the renderer's non-uniform
+      // Unsized: the harness gives them kBindlessElements elements (the renderer's non-uniform
       // indexing makes them runtime arrays, see the bindless test below).
-      {1, 0, "sampler2D[1]", kUniformConstant},
-      {1, 1, "samplerCube[1]", kUniformConstant},
+      {1, 0, "sampler2D[" + std::to_string(kBindlessElements) + "]", kUniformConstant},
+      {1, 1, "samplerCube[" + std::to_string(kBindlessElements) + "]", kUniformConstant},
       {2, 0, "sampler2D", kUniformConstant},
       {2, 1, "sampler2D", kUniformConstant},
       {2, 2, "sampler2D", kUniformConstant},
@@ -245,11 +245,11 @@ TEST_F(BindingsReflection, ray_tracing_block_matches_the_cpp_structs) {
 
 // Without the define, bindings.glsl declares the bindless arrays unsized, as the renderer
 // does (a runtime descriptor array once indexed with nonuniformEXT); the harness compiles
-// every library file with such arrays given one element and nonuniformEXT as the identity
+// every library file with such arrays given kBindlessElements elements and nonuniformEXT as the identity
 // (fixed_descriptor_arrays, harness/compile/glsl_source.h), so lavapipe, which has no
 // runtimeDescriptorArray, can create the kernel. With HIMALAYA_BINDLESS_CAPACITY the file
 // sizes them itself.
-TEST_F(BindingsReflection, bindless_arrays_get_one_element_or_the_capacity_the_library_gives) {
+TEST_F(BindingsReflection, bindless_arrays_get_several_elements_or_the_capacity_the_library_gives) {
   const std::string body =
       "#version 460\n#include \"common/bindings.glsl\"\nlayout(local_size_x = 1) in;\n"
       "layout(std430, set = 3, binding = 0) writeonly buffer O { vec4 o[]; };\n"
@@ -258,8 +258,9 @@ TEST_F(BindingsReflection, bindless_arrays_get_one_element_or_the_capacity_the_l
       "         + texture(cubemaps[nonuniformEXT(global.skybox_cubemap_index)], vec3(1.0));\n"
       "}\n";
   const spirv::Module renderer(compiler().compile({"bindless renderer", body, Stage::compute, {}}));
-  EXPECT_EQ(renderer.find_binding(1, 0)->type, "sampler2D[1]");
-  EXPECT_EQ(renderer.find_binding(1, 1)->type, "samplerCube[1]");
+  const std::string n = std::to_string(kBindlessElements);
+  EXPECT_EQ(renderer.find_binding(1, 0)->type, "sampler2D[" + n + "]");
+  EXPECT_EQ(renderer.find_binding(1, 1)->type, "samplerCube[" + n + "]");
   const spirv::Module harness(
       compiler().compile({"bindless harness", body, Stage::compute, {{"HIMALAYA_BINDLESS_CAPACITY", "16"}}}));
   EXPECT_EQ(harness.find_binding(1, 0)->type, "sampler2D[16]");
@@ -273,6 +274,53 @@ TEST_F(BindingsReflection, a_moved_cpp_field_is_named_with_both_offsets) {
             "GlobalUBO.cascade_texel_world_size: GLSL offset 640, C++ offsetof 628");
   EXPECT_EQ(spirv::compare_layout(*m.find_struct("GPUInstanceData"), layout_of(SC_INSTANCE_FIELDS(PackedMat3Instance))),
             "GPUInstanceData.normal_matrix: GLSL size 48 bytes, C++ sizeof 36");
+}
+
+// The contract rows' comparison (compare_struct, suite/bindings.h) on a tree that names its
+// padding otherwise (issue 26): padding meets the member at its offset whatever its name, and
+// only a difference of type is a finding, naming both sides' names; a field both sides name is
+// still matched by name, so a moved field and two fields swapped stay findings.
+TEST_F(BindingsReflection, padding_is_matched_by_offset_and_type_not_by_its_name) {
+  ScratchLibrary lib;
+  lib.replace("common/bindings.glsl", "uint _padding0;", "uint pad0;");
+  lib.replace("common/bindings.glsl", "uint _padding1;", "float reserved1;");
+  lib.replace("common/bindings.glsl", "uint  _padding;  ", "uint  reserved;  ");
+  // frame_index and ao_so_mode swapped on the GLSL side: the same type at each offset.
+  lib.replace("common/bindings.glsl", "uint  frame_index; ", "uint  sc_swap_a; ");
+  lib.replace("common/bindings.glsl", "uint  ao_so_mode;  ", "uint  frame_index; ");
+  lib.replace("common/bindings.glsl", "uint  sc_swap_a; ", "uint  ao_so_mode;  ");
+  Compiler scratch(lib.root());
+  const spirv::Module m(scratch.compile({"declarations", "#version 460\n#include \"common/bindings.glsl\"\n"
+                                         "layout(local_size_x = 1) in;\nvoid main() {}\n", Stage::compute, {}}));
+  std::vector<std::string> findings;
+  size_t checks = 0;
+  const Check check = [&](double glsl, double cpp, const std::string& finding) {
+    ++checks;
+    if (glsl != cpp) findings.push_back(finding);
+  };
+  const auto inst = compare_struct(*m.find_struct("GPUInstanceData"), layout_of(instance_fields()), sizeof(GPUInstanceData), check);
+  EXPECT_EQ(findings, std::vector<std::string>{"GPUInstanceData._padding1 (GLSL reserved1): GLSL type float, the C++ side expects uint"});
+  EXPECT_EQ(checks, 6u * 3 + 1);  // offset, type and size of each field, the struct's size
+  ASSERT_EQ(inst.size(), 6u);
+  ASSERT_NE(inst[3], nullptr);
+  EXPECT_EQ(inst[3]->name, "pad0");
+  EXPECT_EQ(inst[4]->name, "reserved1");
+
+  findings.clear();
+  const auto mat = compare_struct(*m.find_struct("GPUMaterialData"), layout_of(material_fields()), sizeof(GPUMaterialData), check);
+  EXPECT_TRUE(findings.empty()) << findings.front();
+  EXPECT_EQ(mat.back()->name, "reserved");
+
+  findings.clear();
+  compare_struct(*m.find_struct("GlobalUBO"), layout_of(global_fields()), sizeof(GlobalUniformData), check);
+  EXPECT_EQ(findings, (std::vector<std::string>{"GlobalUBO.frame_index: GLSL offset 852, C++ offsetof 848",
+                                                "GlobalUBO.ao_so_mode: GLSL offset 848, C++ offsetof 852"}));
+
+  // A C++ field moved (the std140 gap missing) is named with both offsets, field by field.
+  findings.clear();
+  compare_struct(*m.find_struct("GlobalUBO"), layout_of(SC_GLOBAL_FIELDS(ShiftedGlobal)), sizeof(ShiftedGlobal), check);
+  ASSERT_FALSE(findings.empty());
+  EXPECT_EQ(findings.front(), "GlobalUBO.cascade_texel_world_size: GLSL offset 640, C++ offsetof 628");
 }
 
 // ---- (c) the GPU round trip --------------------------------------------------------------

@@ -9,7 +9,12 @@
 //   - no Fd_Lambert (the renderer writes the diffuse term inline);
 //   - a function the suite does not know: common/probe_grid.glsl's probe_weight;
 //   - bindings.glsl as the renderer has it: the bindless arrays unsized, indexed through
-//     nonuniformEXT, with no knob to size them (lavapipe 22.3 has no runtimeDescriptorArray).
+//     nonuniformEXT, with no knob to size them (lavapipe 22.3 has no runtimeDescriptorArray),
+//     and its padding members named otherwise (pad0, reserved) than the C++ side's _padding0
+//     (issue 26: the contract rows compare by offset and type, not by the names of padding);
+//   - shadow.glsl without this repository's HIMALAYA_STAGE_FREE guard: the fragment-only
+//     functions (prepare_shadow_proj's dFdx, sample_shadow_pcss's gl_FragCoord) beside the
+//     PCF ones, so a compute kernel that included the file whole would not compile (issue 26).
 // The tree is made from this checkout's glsl/ with those edits, so that every other function
 // is the library the suite is built around and must pass.
 #include <gtest/gtest.h>
@@ -64,11 +69,18 @@ fs::path renderer_tree(const fs::path& dir) {
   const size_t knob = bindings.find("#ifdef HIMALAYA_BINDLESS_CAPACITY");
   const size_t knob_end = bindings.find("#endif", knob);
   if (knob == std::string::npos || knob_end == std::string::npos) throw std::runtime_error("fixture: no bindless knob");
-  write(root / "common/bindings.glsl",
-        bindings.replace(knob, knob_end + 6 - knob,
-                         "#extension GL_EXT_nonuniform_qualifier : require\n"
-                         "layout(set = 1, binding = 0) uniform sampler2D textures[];\n"
-                         "layout(set = 1, binding = 1) uniform samplerCube cubemaps[];"));
+  bindings.replace(knob, knob_end + 6 - knob,
+                   "#extension GL_EXT_nonuniform_qualifier : require\n"
+                   "layout(set = 1, binding = 0) uniform sampler2D textures[];\n"
+                   "layout(set = 1, binding = 1) uniform samplerCube cubemaps[];");
+  // The renderer's names for the padding members.
+  bindings = replaced(bindings, "    uint  _padding;                      // 76", "    uint  reserved;                      // 76");
+  for (const char* n : {"0", "1", "2"}) bindings = replaced(bindings, std::string("uint _padding") + n + ";", std::string("uint pad") + n + ";");
+  write(root / "common/bindings.glsl", bindings);
+  // No HIMALAYA_STAGE_FREE guard: the derivative and gl_FragCoord users stand beside the PCF
+  // functions, as in the renderer's file.
+  write(root / "common/shadow.glsl", replaced(replaced(read_text(root / "common/shadow.glsl"), "#ifndef HIMALAYA_STAGE_FREE\n", "\n"),
+                                              "#endif // HIMALAYA_STAGE_FREE\n", "\n"));
   // rotate_y lives in another file.
   fs::rename(root / "common/transform.glsl", root / "common/math_utils.glsl");
   // A file the suite knows nothing of, and stage files.
@@ -110,7 +122,11 @@ TEST(RendererTree, FunctionsAreJudgedWhereTheyLiveAndAbsentOnesAreMissing) {
   EXPECT_EQ(fns.at("rotate_y")["verdict"], "pass") << r.output;
   EXPECT_EQ(fns.at("rotate_y")["file"], "common/math_utils.glsl");
   // The relative include of shadow.glsl resolved: its functions ran and passed.
-  for (const char* id : {"select_cascade_1_cascade", "shadow_distance_fade", "sample_shadow_pcf", "D_GGX", "interleaved_gradient_noise"}) {
+  // Every shadow scene runs although the file holds fragment-only functions beside the PCF
+  // ones, and the contract rows judge the tree whose padding is named otherwise.
+  for (const char* id : {"select_cascade_1_cascade", "shadow_distance_fade", "sample_shadow_pcf", "blocker_search",
+                         "prepare_shadow_proj", "sample_shadow_pcss", "blend_cascade_shadow", "D_GGX",
+                         "interleaved_gradient_noise", "contract_layout", "contract_round_trip"}) {
     ASSERT_TRUE(fns.count(id)) << id << "\n" << r.output;
     EXPECT_EQ(fns.at(id)["verdict"], "pass") << id << "\n" << r.output;
   }
@@ -288,9 +304,11 @@ TEST(KeepOnlyFunctions, BlanksWhatTheFunctionDoesNotUse) {
 }
 
 // The CPU-GPU contract judged on the given tree, as rows of the run: on this library's
-// bindings.glsl both pass; at the renderer's head GlobalUBO has grown to 960 bytes (two vec4s
-// of the probe grid after inv_view) while the C++ side is 928, and the layout row fails naming
-// both fields and both sizes. The round trip of the fields both sides have still passes.
+// bindings.glsl with the renderer's names for the padding (pad0, reserved: matched by offset
+// and type) both pass; at the renderer's head GlobalUBO has grown to 960 bytes (two vec4s of
+// the probe grid after inv_view) while the C++ side is 928, and the layout row fails naming
+// both fields and both sizes. The round trip of the fields both sides have still passes. A
+// padding member of another type is a finding naming both sides' names, not a compile error.
 TEST(RendererTree, TheContractRowsJudgeTheGivenTreesDeclarations) {
   TempDir dir;
   const fs::path root = renderer_tree(dir.path());
@@ -322,6 +340,19 @@ TEST(RendererTree, TheContractRowsJudgeTheGivenTreesDeclarations) {
   EXPECT_EQ(fns.at("contract_layout")["failed"], 3);
   EXPECT_NE(grown.output.find("GlobalUBO: GLSL 960 bytes, C++ sizeof 928"), std::string::npos) << grown.output;
   EXPECT_EQ(fns.at("contract_round_trip")["verdict"], "pass") << grown.output;
+
+  write(root / "common/bindings.glsl", replaced(read_text(root / "common/bindings.glsl"), "uint pad1;", "float pad1;"));
+  const ToolRun retyped = run_tool(args);
+  EXPECT_EQ(retyped.rc, 1) << retyped.output;
+  fns = by_id(json::parse(read_text(out)));
+  EXPECT_EQ(fns.at("contract_layout")["verdict"], "fail") << retyped.output;
+  const auto more = fns.at("contract_layout")["findings"];
+  EXPECT_EQ(more.size(), 4u) << more.dump(1);
+  EXPECT_NE(std::find(more.begin(), more.end(), "GPUInstanceData._padding1 (GLSL pad1): GLSL type float, the C++ side expects uint"),
+            more.end())
+      << more.dump(1);
+  // The round trip reads the fields whose types agree (pad1 is the layout row's finding).
+  EXPECT_EQ(fns.at("contract_round_trip")["verdict"], "pass") << retyped.output;
 }
 
 // A function that calls a stage-only built-in (here dFdx, as a renderer's filter-width helper
@@ -371,10 +402,11 @@ TEST(KeepOnlyFunctions, ResourceDeclarationsGoUnlessNamed) {
   EXPECT_TRUE(preprocessor_identifiers("#define LIGHT(i) lights[i]\nfloat h;\n").count("lights"));
 }
 
-// The bindless arrays made creatable: an unsized opaque array gets one element and
+// The bindless arrays made creatable: an unsized opaque array gets kBindlessElements elements
+// (several, so that a scene can bind distinct images and a wrong index reads another one) and
 // nonuniformEXT becomes the identity; a sized array, a storage buffer's runtime array and the
 // lines stay as they are.
-TEST(FixedDescriptorArrays, UnsizedOpaqueArraysGetOneElement) {
+TEST(FixedDescriptorArrays, UnsizedOpaqueArraysGetSeveralElements) {
   const std::string text =
       "layout(set = 1, binding = 0) uniform sampler2D textures[];\n"
       "layout(set = 1, binding = 1) uniform samplerCube cubemaps[ ];\n"
@@ -382,8 +414,10 @@ TEST(FixedDescriptorArrays, UnsizedOpaqueArraysGetOneElement) {
       "layout(std430, set = 0, binding = 1) readonly buffer B { vec4 data[]; };\n"
       "vec4 f(uint i) { return texture(textures[nonuniformEXT(i)], vec2(0)) + data[i]; }\n";
   const std::string fixed = fixed_descriptor_arrays(text);
-  EXPECT_NE(fixed.find("uniform sampler2D textures[1];"), std::string::npos) << fixed;
-  EXPECT_NE(fixed.find("uniform samplerCube cubemaps[ 1];"), std::string::npos) << fixed;
+  EXPECT_GE(kBindlessElements, 4u);  // rand_pt's scene: index 1, index * 2 = 2 another bound image
+  const std::string n = std::to_string(kBindlessElements);
+  EXPECT_NE(fixed.find("uniform sampler2D textures[" + n + "];"), std::string::npos) << fixed;
+  EXPECT_NE(fixed.find("uniform samplerCube cubemaps[ " + n + "];"), std::string::npos) << fixed;
   EXPECT_NE(fixed.find("fixed_size[4];"), std::string::npos) << fixed;
   EXPECT_NE(fixed.find("vec4 data[]; };"), std::string::npos) << fixed;
   EXPECT_EQ(fixed.find("nonuniformEXT"), std::string::npos) << fixed;

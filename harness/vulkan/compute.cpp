@@ -128,7 +128,7 @@ std::vector<ImageDescriptor> descriptors_of(const std::vector<ImageBinding>& ima
   std::vector<ImageDescriptor> d;
   for (const auto& i : images)
     d.push_back({i.set, i.binding, VK_DESCRIPTOR_TYPE_COMBINED_IMAGE_SAMPLER, i.image->view(),
-                 i.sampler->handle(), VK_IMAGE_LAYOUT_SHADER_READ_ONLY_OPTIMAL});
+                 i.sampler->handle(), VK_IMAGE_LAYOUT_SHADER_READ_ONLY_OPTIMAL, i.element});
   return d;
 }
 
@@ -151,8 +151,13 @@ DescriptorSets::DescriptorSets(Context& ctx, const std::vector<BufferBinding>& b
     std::vector<VkDescriptorSetLayoutBinding> lb;
     for (const auto& b : buffers)
       if (b.set == set) lb.push_back({b.binding, buffer_type(b), 1, stages, nullptr});
-    for (const auto& i : images)
-      if (i.set == set) lb.push_back({i.binding, i.type, 1, stages, nullptr});
+    for (const auto& i : images) {
+      if (i.set != set) continue;
+      // The elements of one array binding share its layout binding.
+      const auto same = std::find_if(lb.begin(), lb.end(), [&](const auto& l) { return l.binding == i.binding; });
+      if (same == lb.end()) lb.push_back({i.binding, i.type, i.element + 1, stages, nullptr});
+      else same->descriptorCount = std::max(same->descriptorCount, i.element + 1);
+    }
     for (const auto& a : structures)
       if (a.set == set) lb.push_back({a.binding, VK_DESCRIPTOR_TYPE_ACCELERATION_STRUCTURE_KHR, 1, stages, nullptr});
     VkDescriptorSetLayoutCreateInfo li{VK_STRUCTURE_TYPE_DESCRIPTOR_SET_LAYOUT_CREATE_INFO};
@@ -202,6 +207,7 @@ DescriptorSets::DescriptorSets(Context& ctx, const std::vector<BufferBinding>& b
     VkWriteDescriptorSet w{VK_STRUCTURE_TYPE_WRITE_DESCRIPTOR_SET};
     w.dstSet = sets_[images[i].set];
     w.dstBinding = images[i].binding;
+    w.dstArrayElement = images[i].element;
     w.descriptorCount = 1;
     w.descriptorType = images[i].type;
     w.pImageInfo = &iinfo[i];

@@ -98,6 +98,9 @@ struct ImageDescriptor {
   VkImageView view;
   VkSampler sampler;      // VK_NULL_HANDLE for storage images
   VkImageLayout layout;
+  // The element of an array binding (bindings.glsl's textures[N]): the binding gets as many
+  // descriptors as its highest element + 1, and each of them must be given.
+  uint32_t element = 0;
 };
 std::vector<ImageDescriptor> descriptors_of(const std::vector<ImageBinding>& images);
 

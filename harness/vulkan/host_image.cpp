@@ -90,7 +90,7 @@ void run_image_kernel(Context& ctx, const std::string& name, const std::vector<u
   for (const auto& b : images)
     descriptors.push_back({b.set, b.binding,
                            b.sampled ? VK_DESCRIPTOR_TYPE_COMBINED_IMAGE_SAMPLER : VK_DESCRIPTOR_TYPE_STORAGE_IMAGE,
-                           b.image->view(), b.sampled ? sampler : VK_NULL_HANDLE, VK_IMAGE_LAYOUT_GENERAL});
+                           b.image->view(), b.sampled ? sampler : VK_NULL_HANDLE, VK_IMAGE_LAYOUT_GENERAL, b.element});
   auto sets = std::make_unique<DescriptorSets>(ctx, buffers, descriptors, VK_SHADER_STAGE_COMPUTE_BIT);
   VkPushConstantRange pr{VK_SHADER_STAGE_COMPUTE_BIT, 0, uint32_t(push.size())};
   VkPipelineLayoutCreateInfo pli{VK_STRUCTURE_TYPE_PIPELINE_LAYOUT_CREATE_INFO};

@@ -52,6 +52,7 @@ struct HostImageBinding {
   uint32_t set, binding;
   HostImage* image;
   bool sampled = false;  // combined image sampler (nearest, for texelFetch); else storage image
+  uint32_t element = 0;  // of an array binding (ImageDescriptor::element)
 };
 
 // Compiles nothing: runs `spirv` once over `invocations` (local size 256, the index as in

@@ -69,6 +69,7 @@ struct ImageBinding {
   uint32_t set, binding;
   const Image* image;
   const Sampler* sampler;
+  uint32_t element = 0;  // of an array binding (ImageDescriptor::element)
 };
 
 // Runs `record` in a one-time command buffer and waits for it, at most timeout_s (0: the

@@ -8,6 +8,7 @@
 #include <span>
 #include <sstream>
 
+#include "harness/compile/glsl_source.h"
 #include "harness/vulkan/compute.h"
 #include "harness/vulkan/image.h"
 #include "reference/common/normal.h"
@@ -103,7 +104,7 @@ std::vector<uint8_t> bc5_normal_map(int bw, int bh) {
 }
 
 // get_shading_normal in its renderer form: the normal map in the library's own textures[]
-// (bindings.glsl, set 1 binding 0; the array sized 1 by HIMALAYA_BINDLESS_CAPACITY as on a
+// (bindings.glsl, set 1 binding 0; the array sized by HIMALAYA_BINDLESS_CAPACITY as on a
 // device without descriptor indexing), a real VK_FORMAT_BC5_UNORM_BLOCK image decoded by the
 // driver, its RG passed straight in as forward.frag does. texelFetch at each texel: the
 // texel under test is the one addressed, no filtering (the sampler is nearest anyway).
@@ -161,7 +162,12 @@ void main() {
 })"));
   Buffer in = storage_buffer<float>(ctx, frames.size()), out = storage_buffer<float>(ctx, size_t(kN) * 8);
   std::memcpy(in.data(), frames.data(), frames.size() * 4);
-  ComputeKernel k(ctx, "bc5 normal map", spirv, {{0, &in, false, 3}, {1, &out, false, 3}}, 8, 64, {{1, 0, &img, &smp}});
+  // The map in every element of textures[]: a renderer's unsized array is given
+  // kBindlessElements (fixed_descriptor_arrays), and each element the kernel's array has must
+  // be bound. The kernel reads element 0 itself; get_shading_normal takes the texel's RG.
+  std::vector<ImageBinding> maps;
+  for (uint32_t e = 0; e < kBindlessElements; ++e) maps.push_back({1, 0, &img, &smp, e});
+  ComputeKernel k(ctx, "bc5 normal map", spirv, {{0, &in, false, 3}, {1, &out, false, 3}}, 8, 64, maps);
   const uint32_t push[2] = {uint32_t(kW), uint32_t(kN)};
   k.run(size_t(kN), push_bytes(push));
   const auto r = out.as<float>();

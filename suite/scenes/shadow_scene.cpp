@@ -1,5 +1,7 @@
 // The synthetic shadow scenes; see suite/scenes/shadow_scene.h.
 #include "suite/scenes/shadow_scene.h"
+#include "harness/compile/glsl_source.h"
+#include "harness/compile/kernel_source.h"
 #include "harness/core/parallel.h"
 #include "harness/core/warnings.h"
 
@@ -125,26 +127,56 @@ const std::vector<uint32_t>& vertex_spirv(Compiler& c) {
   return v;
 }
 
-std::string fragment_source(const std::string& decls, const std::string& body) {
-  return "#version 460\n#include \"common/bindings.glsl\"\n#include \"common/shadow.glsl\"\n" + decls +
-         "\nvoid main() {\n" + body + "\n}\n";
+// The kernel of `body` (its declarations and main()) in `stage`: made by `kernel` (a run's
+// SceneRun::kernel: the shadow functions' file where the judged library has it, with its
+// prerequisites and the row's defines), else after glsl/'s common/bindings.glsl and
+// common/shadow.glsl (compute kernels with HIMALAYA_STAGE_FREE, as the compute rows declare
+// it). Either way the included files keep only what the body reaches: a renderer's shadow
+// file holds its fragment-only functions (dFdx, gl_FragCoord) beside the PCF ones, and the
+// whole file does not compile as compute.
+ShaderSource shadow_kernel(const KernelOf& kernel, const std::string& name, const std::string& body, Stage stage) {
+  ShaderSource s;
+  if (kernel) {
+    s = kernel(name, body);
+  } else {
+    s = {name, "#version 460\n#include \"common/bindings.glsl\"\n#include \"common/shadow.glsl\"\n" + body, stage, {}};
+    if (stage == Stage::compute) s.defines = {{"HIMALAYA_STAGE_FREE", "1"}};
+    s.roots = identifiers_of(body);
+  }
+  s.stage = stage;
+  return s;
+}
+
+// Where a kernel's own buffers go: the lowest free bindings of set 3 in the judged library (a
+// renderer may keep its pass data there).
+HarnessBindings free_bindings(Compiler& c, const KernelOf& kernel, Stage stage) {
+  return free_harness_bindings(c.declared_bindings(shadow_kernel(kernel, "bindings", "", stage).text));
+}
+
+std::vector<uint32_t> compile_fragment(Compiler& c, const KernelOf& kernel, const std::string& name,
+                                       const std::string& decls, const std::string& body) {
+  return c.compile(shadow_kernel(kernel, name, decls + "\nvoid main() {\n" + body + "\n}\n", Stage::fragment));
 }
 
 // A compute kernel over vec4 records, with the scene's UBO and shadow map bound.
-std::vector<float> run_compute(Context& ctx, Compiler& c, const std::string& name, const std::string& body,
-                               const ShadowMapGpu& scene, const std::vector<float>& records, size_t n,
-                               size_t out_per_sample) {
-  const std::string src = "#version 460\n#define HIMALAYA_STAGE_FREE\n#include \"common/bindings.glsl\"\n"
-                          "#include \"common/shadow.glsl\"\nlayout(local_size_x = 64) in;\n"
-                          "layout(std430, set = 3, binding = 0) readonly buffer In { vec4 q[]; };\n"
-                          "layout(std430, set = 3, binding = 1) writeonly buffer Out { float r[]; };\n"
+std::vector<float> run_compute(Context& ctx, Compiler& c, const KernelOf& kernel, const std::string& name,
+                               const std::string& body, const ShadowMapGpu& scene, const std::vector<float>& records,
+                               size_t n, size_t out_per_sample) {
+  const HarnessBindings io = free_bindings(c, kernel, Stage::compute);
+  const std::string set = std::to_string(io.set);
+  const std::string src = "layout(local_size_x = 64) in;\n"
+                          "layout(std430, set = " + set + ", binding = " + std::to_string(io.in) +
+                          ") readonly buffer In { vec4 q[]; };\n"
+                          "layout(std430, set = " + set + ", binding = " + std::to_string(io.out) +
+                          ") writeonly buffer Out { float r[]; };\n"
                           "layout(push_constant) uniform P { uint n; } p;\n"
                           "void main() { uint i = gl_GlobalInvocationID.x; if (i >= p.n) return;\n" + body + "\n}\n";
-  const auto spirv = c.compile({name, src, Stage::compute, {}});
+  const auto spirv = c.compile(shadow_kernel(kernel, name, src, Stage::compute));
   Buffer in = storage_buffer<float>(ctx, records.size());
   Buffer out = storage_buffer<float>(ctx, n * out_per_sample);
   std::memcpy(in.data(), records.data(), records.size() * sizeof(float));
-  ComputeKernel k(ctx, name, spirv, {{0, &scene.ubo, true, 0}, {0, &in, false, 3}, {1, &out, false, 3}}, 4, 64,
+  ComputeKernel k(ctx, name, spirv,
+                  {{0, &scene.ubo, true, 0}, {io.in, &in, false, io.set}, {io.out, &out, false, io.set}}, 4, 64,
                   scene.images());
   const uint32_t count = uint32_t(n);
   k.run(n, push_bytes(count));
@@ -192,7 +224,8 @@ double outside_by(double v, double lo, double hi) { return v < lo ? lo - v : v >
 
 // Receivers at random (u, v) of a random cascade, at depths across the map's range, with
 // random normals facing the light (the normal offset moves them 1.5 texels along it).
-Report check_pcf(Context& ctx, Compiler& c, MapKind kind, int cascades, int radius, size_t n, uint32_t seed) {
+Report check_pcf(Context& ctx, Compiler& c, MapKind kind, int cascades, int radius, size_t n, uint32_t seed,
+                 const KernelOf& kernel) {
   const LightFrame light;
   GlobalUniformData g = shadow_global(cascades, light);
   g.shadow_pcf_radius = uint32_t(radius);
@@ -209,7 +242,7 @@ Report check_pcf(Context& ctx, Compiler& c, MapKind kind, int cascades, int radi
     nrm[i] = glm::vec3(glm::normalize(-light.f + glm::dvec3(rng.in(-0.6f, 0.6f), rng.in(-0.6f, 0.6f), rng.in(-0.6f, 0.6f))));
     rec.insert(rec.end(), {wp[i].x, wp[i].y, wp[i].z, float(cas[i]), nrm[i].x, nrm[i].y, nrm[i].z, 0.0f});
   }
-  const auto out = run_compute(ctx, c, "sample_shadow_pcf on a shadow map",
+  const auto out = run_compute(ctx, c, kernel, "sample_shadow_pcf on a shadow map",
                                "vec4 a = q[2 * i], b = q[2 * i + 1]; r[i] = sample_shadow_pcf(a.xyz, b.xyz, int(a.w));",
                                scene, rec, n, 1);
   Report rep;
@@ -298,7 +331,8 @@ void plane_derivatives(const Plane& p, uint32_t x, uint32_t y, ref::IVec3& dxw, 
   }
 }
 
-Report check_gradients(Context& ctx, Compiler& c, const Plane& plane, bool expect_clamped, const glm::mat4* light_matrix) {
+Report check_gradients(Context& ctx, Compiler& c, const Plane& plane, bool expect_clamped, const glm::mat4* light_matrix,
+                       const KernelOf& kernel) {
   const LightFrame light;
   GlobalUniformData g = shadow_global(4, light);
   if (light_matrix)
@@ -312,13 +346,13 @@ Report check_gradients(Context& ctx, Compiler& c, const Plane& plane, bool expec
   // of a plane off by 0.6 world units in the quads on the diagonal). The renderer's positions
   // are interpolated inputs, which helpers do have.
   const PlanePush push = push_of(plane);
-  const std::string src = fragment_source(
+  const auto fs = compile_fragment(
+      c, kernel, "prepare_shadow_proj on " + plane.name,
       std::string(kPlaneGlsl) + "layout(location = 0) out vec4 o; layout(location = 1) out float depth;",
       "  vec3 wp = plane_world();\n"
       "  int cascade = min((int(gl_FragCoord.x) + 1) / " + std::to_string(kCascadeColumns) + ", 3);\n"
       "  ShadowProjData p = prepare_shadow_proj(wp, plane.normal.xyz, cascade);\n"
       "  o = vec4(p.shadow_uv, p.dz_du, p.dz_dv); depth = p.ref_depth;");
-  const auto fs = c.compile({"prepare_shadow_proj on " + plane.name, src, Stage::fragment, {}});
   FragmentKernel k(ctx, "prepare_shadow_proj", vertex_spirv(c), fs, kGradW, kGradH,
                    {VK_FORMAT_R32G32B32A32_SFLOAT, VK_FORMAT_R32_SFLOAT}, {{0, &scene.ubo, true, 0}}, scene.images(),
                    uint32_t(sizeof push));
@@ -428,7 +462,8 @@ Plane steep_plane() {
 }
 // ---- blocker_search ------------------------------------------------------------------------
 
-Report check_blockers(Context& ctx, Compiler& c, MapKind kind, int cascades, uint32_t taps, size_t n, uint32_t seed) {
+Report check_blockers(Context& ctx, Compiler& c, MapKind kind, int cascades, uint32_t taps, size_t n, uint32_t seed,
+                      const KernelOf& kernel) {
   const LightFrame light;
   GlobalUniformData g = shadow_global(cascades, light);
   g.pcss_blocker_samples = taps;
@@ -458,7 +493,7 @@ Report check_blockers(Context& ctx, Compiler& c, MapKind kind, int cascades, uin
     rec.insert(rec.end(), {proj[i].shadow_uv.x, proj[i].shadow_uv.y, proj[i].ref_depth, proj[i].dz_du, proj[i].dz_dv,
                            rot[i], float(cas[i]), 0.0f});
   }
-  const auto out = run_compute(ctx, c, "blocker_search on a shadow map",
+  const auto out = run_compute(ctx, c, kernel, "blocker_search on a shadow map",
                                "vec4 a = q[2 * i], b = q[2 * i + 1]; ShadowProjData pr;\n"
                                "pr.shadow_uv = a.xy; pr.ref_depth = a.z; pr.dz_du = a.w; pr.dz_dv = b.x;\n"
                                "float avg, num; blocker_search(pr, int(b.z), b.y, avg, num);\n"
@@ -548,13 +583,12 @@ ref::Texture2DArray tilted_self_map(uint32_t seed) {
 }
 
 std::vector<float> render_pcss(Context& ctx, Compiler& c, const ref::Texture2DArray& map, const GlobalUniformData& g,
-                               const Plane& plane) {
+                               const Plane& plane, const KernelOf& kernel) {
   ShadowMapGpu scene(ctx, map, g);
   const PlanePush push = push_of(plane);
-  const std::string src = fragment_source(std::string(kPlaneGlsl) + "layout(location = 0) out float o;",
-                                          "  ShadowProjData proj = prepare_shadow_proj(plane_world(), plane.normal.xyz, 0);\n"
-                                          "  o = sample_shadow_pcss(proj, 0);");
-  const auto fs = c.compile({"sample_shadow_pcss", src, Stage::fragment, {}});
+  const auto fs = compile_fragment(c, kernel, "sample_shadow_pcss", std::string(kPlaneGlsl) + "layout(location = 0) out float o;",
+                                   "  ShadowProjData proj = prepare_shadow_proj(plane_world(), plane.normal.xyz, 0);\n"
+                                   "  o = sample_shadow_pcss(proj, 0);");
   FragmentKernel k(ctx, "sample_shadow_pcss", vertex_spirv(c), fs, kPcssW, kPcssH, {VK_FORMAT_R32_SFLOAT},
                    {{0, &scene.ubo, true, 0}}, scene.images(), uint32_t(sizeof push));
   k.run(push_bytes(push));
@@ -641,7 +675,7 @@ Transition transition(const std::vector<float>& img, double penumbra_texels, Rep
 // (d - s (1 - w)) / (s w) cancel to an absolute error of gamma_3 (d + s (1 + w)) / (s w) plus
 // 2.5 ULP, and the two mixes of [0, 1] values add 3 roundings of 2^-23 each.
 
-ContinuityResult check_continuity(Context& ctx, Compiler& c, uint32_t mode) {
+ContinuityResult check_continuity(Context& ctx, Compiler& c, uint32_t mode, const KernelOf& kernel) {
   GlobalUniformData g = shadow_global(4, LightFrame{});
   for (int i = 0; i < 4; ++i) g.cascade_view_proj[i] = glm::mat4(1.0f);
   g.shadow_normal_offset = 0;
@@ -655,15 +689,16 @@ ContinuityResult check_continuity(Context& ctx, Compiler& c, uint32_t mode) {
   const Plane plane{glm::vec3(-0.75f, -0.75f, 0.5f), glm::vec3(2.0f / 256, 0.0f, 0.0005f), glm::vec3(0.0f, 2.0f / 256, 0.0f),
                     glm::vec3(0.0f, 0.0f, 1.0f), "blend"};
   const PlanePush push = push_of(plane);
-  const std::string src = fragment_source(
-      std::string(kPlaneGlsl) +
-          "layout(std430, set = 3, binding = 0) readonly buffer Depths { float view_depth[]; };\n"
+  const HarnessBindings io = free_bindings(c, kernel, Stage::fragment);
+  const auto fs = compile_fragment(
+      c, kernel, "blend_cascade_shadow",
+      std::string(kPlaneGlsl) + "layout(std430, set = " + std::to_string(io.set) + ", binding = " + std::to_string(io.in) +
+          ") readonly buffer Depths { float view_depth[]; };\n"
           "layout(location = 0) out float o;",
       "  float d = view_depth[uint(gl_FragCoord.y) * " + std::to_string(kBlendW) + "u + uint(gl_FragCoord.x)];\n"
       "  o = blend_cascade_shadow(plane_world(), plane.normal.xyz, d);");
-  const auto fs = c.compile({"blend_cascade_shadow", src, Stage::fragment, {}});
   FragmentKernel k(ctx, "blend_cascade_shadow", vertex_spirv(c), fs, kBlendW, kBlendH, {VK_FORMAT_R32_SFLOAT},
-                   {{0, &scene.ubo, true, 0}, {0, &depths, false, 3}}, scene.images(), uint32_t(sizeof push));
+                   {{0, &scene.ubo, true, 0}, {io.in, &depths, false, io.set}}, scene.images(), uint32_t(sizeof push));
   // Each pixel's shadow in each cascade (its position does not move between draws): the
   // allowed sets blend_cascade_shadow's reference combines per view depth.
   const int bits = sub_texel_bits(ctx);

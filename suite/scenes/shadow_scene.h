@@ -15,11 +15,13 @@
 //                                the distance fade, PCF and PCSS
 //
 // Each check takes the compiler, so that a test can hand it a mutated copy of the library, and
-// reports both a Report (capped messages for a test's failure) and a Judgement (every value
+// how to make its kernels (KernelOf: a run's SceneRun::kernel, the shadow file where the
+// judged library has it), and reports both a Report (capped messages for a test's failure) and a Judgement (every value
 // with its allowed set, the statistics of the main job's table).
 #pragma once
 
 #include <cstdint>
+#include <functional>
 #include <string>
 #include <vector>
 
@@ -95,9 +97,18 @@ double outside_by(double v, double lo, double hi);
 
 // ---- The checks ----------------------------------------------------------------------------
 
+// How a check makes the source of a kernel from `body` (the kernel's own declarations and
+// main()); the check sets the stage. In a run, SceneRun::kernel: the shadow functions' file
+// and prerequisites as the judged library places them, with the row's defines, the files
+// keeping only what the body reaches (a renderer's shadow.glsl holds fragment-only functions
+// beside the PCF ones). Empty: this repository's glsl/ layout, common/bindings.glsl then
+// common/shadow.glsl, likewise kept to what the body reaches.
+using KernelOf = std::function<ShaderSource(const std::string& name, const std::string& body)>;
+
 // sample_shadow_pcf at n receivers at random (u, v) of a random cascade, at depths across the
 // map's range, with random normals facing the light; inputs (world_pos, world_normal, cascade).
-Report check_pcf(Context& ctx, Compiler& c, MapKind kind, int cascades, int radius, size_t n, uint32_t seed);
+Report check_pcf(Context& ctx, Compiler& c, MapKind kind, int cascades, int radius, size_t n, uint32_t seed,
+                 const KernelOf& kernel = {});
 
 // A plane through `origin` with world steps `ax`, `ay` per pixel: world_pos = origin +
 // x ax + y ay at pixel centre (x, y), computed in the shader.
@@ -132,10 +143,11 @@ void plane_derivatives(const Plane& p, uint32_t x, uint32_t y, ref::IVec3& dx_wo
 // prepare_shadow_proj over a 64 x 16 target; inputs (pixel.x, pixel.y, cascade). With
 // `light_matrix` every cascade uses it (identity: edge_on_plane's frame).
 Report check_gradients(Context& ctx, Compiler& c, const Plane& plane, bool expect_clamped = false,
-                       const glm::mat4* light_matrix = nullptr);
+                       const glm::mat4* light_matrix = nullptr, const KernelOf& kernel = {});
 
 // blocker_search at n receivers; inputs (shadow_uv, ref_depth, dz_du, dz_dv, rotation, cascade).
-Report check_blockers(Context& ctx, Compiler& c, MapKind kind, int cascades, uint32_t taps, size_t n, uint32_t seed);
+Report check_blockers(Context& ctx, Compiler& c, MapKind kind, int cascades, uint32_t taps, size_t n, uint32_t seed,
+                      const KernelOf& kernel = {});
 
 // PCSS scenes in the simplest light frame: the identity cascade matrix (uv = world.xy * 0.5 +
 // 0.5, depth = world.z), one screen pixel per texel along u (256 pixels), a flat receiver at
@@ -155,7 +167,7 @@ Plane flat_receiver();
 Plane tilted_receiver();
 ref::Texture2DArray tilted_self_map(uint32_t seed);
 std::vector<float> render_pcss(Context& ctx, Compiler& c, const ref::Texture2DArray& map, const GlobalUniformData& g,
-                               const Plane& plane = flat_receiver());
+                               const Plane& plane = flat_receiver(), const KernelOf& kernel = {});
 // Every pixel of a PCSS image judged against reference/common/shadow.h's allowed set
 // (blocker search, penumbra, filter, per arc of the rotation's noise), as samples
 // first_sample + y * kPcssW + x; inputs (pixel.x, pixel.y); `what` names the scene.
@@ -188,6 +200,6 @@ struct ContinuityResult {
   size_t lit_checked = 0;
   double largest_step = 0;
 };
-ContinuityResult check_continuity(Context& ctx, Compiler& c, uint32_t mode);
+ContinuityResult check_continuity(Context& ctx, Compiler& c, uint32_t mode, const KernelOf& kernel = {});
 
 }  // namespace sc::scene
