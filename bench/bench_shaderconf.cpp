@@ -17,6 +17,7 @@
 #include "harness/judge/judge_lanes.h"
 #include "harness/vulkan/compute.h"
 #include "harness/registry/registry.h"
+#include "harness/report/schema.h"
 #include "harness/run/suite_runner.h"
 #include "reference/common/brdf.h"
 
@@ -280,6 +281,57 @@ void BM_ProcessVulkanInstanceFloor(benchmark::State& state) {
 }
 BENCHMARK(BM_ProcessVulkanInstanceFloor)->ArgName("validation")->Arg(0)->Arg(1)->Unit(benchmark::kMillisecond)
     ->Iterations(10)->UseRealTime();
+
+// The strict reader of results files (read_results_file: parse_json_strictly, then
+// validate_results), as `gate`, `baseline update`, `history import` and `drivers` read them,
+// on a results file of range(0) MB: the D_GGX record of the committed lavapipe results, real
+// in shape and size, repeated under new ids, written as `run` writes it (dump(2)). bytes_per_
+// second is MB/s of file; a reader linear in its input gives the same rate at 10 and 100 MB
+// (issue 26: one quadratic in arrays of objects took 132 s for a 940k-function library). The
+// first pass over 100 MB in a process also pays the first touch of the document's memory (the
+// DOM takes about 7x the file): run it with --benchmark_repetitions=3 and read the spread.
+void BM_ReadResultsFile(benchmark::State& state) {
+  const size_t target = size_t(state.range(0)) << 20;
+  nlohmann::json doc = sc::read_results_file(SHADERCONF_SOURCE_DIR "/golden/results/MESA_LLVMPIPE.json");
+  nlohmann::json record;
+  for (const auto& f : doc["functions"])
+    if (f["id"] == "D_GGX") record = f;
+  // As the record stands in the file: two levels deep, each of its lines indented 4 more.
+  const size_t record_bytes = nlohmann::json({{"functions", {record}}}).dump(2).size();
+  nlohmann::json fns = nlohmann::json::array(), ids = nlohmann::json::array();
+  for (size_t i = 0; i * record_bytes < target; ++i) {
+    record["id"] = "D_GGX_" + std::to_string(i);
+    fns.push_back(record);
+    ids.push_back(record["id"]);
+  }
+  doc["functions"] = std::move(fns);
+  doc["selection"]["functions"] = std::move(ids);
+  const size_t count = doc["functions"].size();
+  doc["summary"]["functions"] = count;
+  const std::string path = "/tmp/shaderconf-bench-results-" + std::to_string(getpid()) + ".json";
+  const std::string text = doc.dump(2) + "\n";
+  std::ofstream(path, std::ios::binary) << text;
+  doc = nullptr;
+  for (auto _ : state) benchmark::DoNotOptimize(sc::read_results_file(path));
+  std::remove(path.c_str());
+  state.SetBytesProcessed(int64_t(state.iterations() * text.size()));
+  state.counters["functions"] = double(count);
+  state.counters["file_MB"] = double(text.size()) / (1 << 20);
+}
+BENCHMARK(BM_ReadResultsFile)->Arg(10)->Arg(100)->Unit(benchmark::kMillisecond)->UseRealTime();
+
+// The case of issue 26 with no record at all: n {} under a key no reader looks at, parsed by
+// the strict parser alone (one million took 153 s; a million numbers 0.35 s).
+void BM_ParseEmptyObjectsUnderAnIgnoredKey(benchmark::State& state) {
+  const size_t n = size_t(state.range(0));
+  std::string text = "{\"ignored\": [";
+  for (size_t i = 0; i < n; ++i) text += i ? ",{}" : "{}";
+  text += "]}";
+  for (auto _ : state) benchmark::DoNotOptimize(sc::parse_json_strictly(text, "bench"));
+  state.SetItemsProcessed(int64_t(state.iterations() * n));
+  state.SetBytesProcessed(int64_t(state.iterations() * text.size()));
+}
+BENCHMARK(BM_ParseEmptyObjectsUnderAnIgnoredKey)->Arg(100000)->Arg(1000000)->Unit(benchmark::kMillisecond)->UseRealTime();
 
 }  // namespace
 

@@ -139,6 +139,34 @@ TEST(GateMissing, MissingInTheBaselineAndNowIsNoChange) {
   EXPECT_EQ(added.added, std::vector<std::string>{"F_Schlick"});
 }
 
+// Issue 26, item 14: a function that went missing was listed as "better": its record's zeros
+// "dropped" max and p99.9 from the baseline's. A record that judged nothing (missing,
+// skipped, error) is compared by its verdict alone and shows no numbers.
+TEST(GateMissing, AFunctionThatJudgedNothingIsNeverBetter) {
+  for (const char* v : {"missing", "skipped", "error"}) {
+    json gone = missing_record("D_GGX");
+    gone["verdict"] = v;
+    const GateReport r = gate(base(), results({gone, record("Fd_Lambert", "pass", 0, 0)}));
+    EXPECT_EQ(r.better(), 0u) << v << "\n" << r.table();
+    for (const auto& c : r.changes) EXPECT_TRUE(c.worse) << v << ": " << c.what << " " << c.before << " -> " << c.after;
+    const GateChange* c = find_change(r, "D_GGX", "verdict");
+    ASSERT_NE(c, nullptr) << r.table();
+    EXPECT_EQ(c->after, v);
+    EXPECT_TRUE(r.failed());
+    EXPECT_EQ(r.table().find("better ("), std::string::npos) << r.table();
+    // The comment's table shows no number for the side that judged nothing.
+    EXPECT_NE(r.markdown("").find("| max ULP | 2807 | **-** |"), std::string::npos) << r.markdown("");
+  }
+  // Back in the library: the verdict is better; its error is not "worse" than the zeros of a
+  // record that measured nothing.
+  const json tree = results({missing_record("D_GGX"), record("Fd_Lambert", "pass", 0, 0)});
+  const GateReport back = gate(make_baseline(tree, json()), base_results());
+  EXPECT_FALSE(back.failed()) << back.table();
+  ASSERT_EQ(back.changes.size(), 1u) << back.table();
+  EXPECT_EQ(back.changes[0].what, "verdict");
+  EXPECT_FALSE(back.changes[0].worse);
+}
+
 TEST(Gate, GainedNonFiniteResultsFail) {
   const GateReport r =
       gate(base(), results({record("D_GGX", "pass", 2807, 1736, 1u << 20, 3), record("Fd_Lambert", "pass", 0, 0)}));
@@ -828,6 +856,54 @@ TEST(GateTool, DocumentsOfTheWrongShapeExitWithTwoAndAClearLine) {
   const ToolRun r = run_tool("gate " + good.string() + " --baseline " + bl.string());
   EXPECT_EQ(r.rc, 2) << r.output;
   EXPECT_NE(r.output.find(bfile.string() + ": slack: expected an object, got \"x\""), std::string::npos) << r.output;
+}
+
+// Issue 26, items 10 and 14: `--baseline ''` read the default directory, `--since ''` gated
+// without a selection; an empty value is a mistake (an unset variable), not the default.
+TEST(GateTool, AnEmptyBaselineOrSinceIsRefused) {
+  TempDir tmp;
+  const fs::path res = tmp.path() / "r.json", bl = tmp.path() / "b";
+  std::ofstream(res) << base_results().dump();
+  ASSERT_EQ(run_tool("baseline update " + res.string() + " --baseline " + bl.string()).rc, 0);
+  ASSERT_EQ(run_tool("gate " + res.string() + " --baseline " + bl.string()).rc, 0);
+  for (const std::string& args : std::vector<std::string>{" --baseline ''", " --baseline " + bl.string() + " --since ''"}) {
+    const ToolRun r = run_tool("gate " + res.string() + args);
+    EXPECT_EQ(r.rc, 2) << r.output;
+    const std::string said = r.output.substr(r.output.find('\n') + 1);  // after the command line
+    EXPECT_EQ(std::count(said.begin(), said.end(), '\n'), 1) << said;
+    EXPECT_NE(said.find("an empty value"), std::string::npos) << said;
+  }
+}
+
+// Issue 26, item 7: `untested` as an object passed `gate --untested` with a function added
+// without a test; a line that is a string gave nlohmann's type_error, naming no file.
+TEST(GateTool, CoverageOfTheWrongShapeIsAnErrorNotAPass) {
+  TempDir tmp;
+  const fs::path res = tmp.path() / "r.json", bl = tmp.path() / "b";
+  json doc = base_results();
+  doc["coverage"] = {{"defined", 3}, {"tested", 2}, {"untested", {{{"function", "luminance"}, {"file", "common/brdf.glsl"}, {"line", 9}}}}};
+  std::ofstream(res) << doc.dump();
+  ASSERT_EQ(run_tool("baseline update " + res.string() + " --baseline " + bl.string()).rc, 0);
+  ASSERT_EQ(run_tool("gate " + res.string() + " --baseline " + bl.string() + " --untested").rc, 0);
+  // A function added without a test, listed the right way: the gate fails.
+  doc["coverage"]["untested"].push_back({{"function", "new_fn"}, {"file", "common/brdf.glsl"}, {"line", 40}});
+  std::ofstream(res) << doc.dump();
+  const ToolRun added = run_tool("gate " + res.string() + " --baseline " + bl.string() + " --untested");
+  EXPECT_EQ(added.rc, 1) << added.output;
+  EXPECT_NE(added.output.find("new_fn"), std::string::npos) << added.output;
+  // The same as an object, and with a line that is not a number: refused, naming file and key.
+  for (const auto& [untested, expected] :
+       std::vector<std::pair<json, std::string>>{
+           {{{"function", "new_fn"}, {"file", "common/brdf.glsl"}, {"line", 40}}, "coverage.untested: expected an array, got an object"},
+           {{{{"function", "new_fn"}, {"file", "common/brdf.glsl"}, {"line", "x"}}},
+            "coverage.untested[0].line: expected a non-negative integer, got \"x\""}}) {
+    doc["coverage"]["untested"] = untested;
+    std::ofstream(res) << doc.dump();
+    const ToolRun r = run_tool("gate " + res.string() + " --baseline " + bl.string() + " --untested");
+    EXPECT_EQ(r.rc, 2) << r.output;
+    EXPECT_NE(r.output.find(res.string() + ": " + expected), std::string::npos) << expected << "\n" << r.output;
+    EXPECT_EQ(r.output.find("type_error"), std::string::npos) << r.output;
+  }
 }
 
 }  // namespace

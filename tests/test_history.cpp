@@ -4,11 +4,14 @@
 #include <gtest/gtest.h>
 #include <signal.h>
 #include <sqlite3.h>
+#include <grp.h>
 #include <sys/wait.h>
 #include <unistd.h>
 
+#include <algorithm>
 #include <cstdlib>
 #include <fstream>
+#include <functional>
 
 #include "harness/core/error.h"
 #include "harness/report/history.h"
@@ -315,6 +318,156 @@ TEST(History, ReadOnlyNeverCreatesADatabase) {
   const fs::path real = tmp.path() / "h.sqlite";
   { History(real).record(run_doc("2026-12-12T10:00:00Z", 2807), "run"); }
   EXPECT_EQ(History(real, History::Mode::read_only).runs().size(), 1u);
+}
+
+// Issue 26, item 10: `history list` and `dashboard` needed write access to the history's
+// directory. SQLite reads a WAL database through its -shm index, which a reader makes beside the
+// file when the last writer has closed: in a directory the user may not write to that failed
+// ("attempt to write a readonly database"). Root ignores permissions, so where the tests run as
+// root the reading is done as nobody (uid 65534, setpriv for the tool, setuid in a child for
+// the library); as another user the directory's mode alone makes it read-only.
+constexpr uid_t kNobody = 65534;
+
+std::string as_reader(const std::string& cmd) {
+  return geteuid() == 0 ? "setpriv --reuid=65534 --regid=65534 --clear-groups " + cmd : cmd;
+}
+
+std::vector<std::string> names_in(const fs::path& dir) {
+  std::vector<std::string> out;
+  for (const auto& e : fs::directory_iterator(dir)) out.push_back(e.path().filename().string());
+  std::sort(out.begin(), out.end());
+  return out;
+}
+
+// tmp/ro/h.sqlite with one run (WAL mode, its writer closed: no -wal or -shm left), the file
+// 0444 and its directory 0555; the modes are given back at the end, so that TempDir can remove
+// it as any user.
+struct ReadOnlyHistory {
+  explicit ReadOnlyHistory(const fs::path& tmp, const char* name = "ro") : dir(tmp / name), db(dir / "h.sqlite") {
+    fs::permissions(tmp, fs::perms(0755));  // the reader must reach it (mkdtemp makes 0700)
+    { History(db).record(run_doc("2026-12-12T10:00:00Z", 2807), "run"); }
+  }
+  void lock() {
+    fs::permissions(db, fs::perms(0444));
+    fs::permissions(dir, fs::perms(0555));
+  }
+  void unlock() {
+    std::error_code ec;
+    fs::permissions(dir, fs::perms(0755), ec);
+    fs::permissions(db, fs::perms(0644), ec);
+  }
+  ~ReadOnlyHistory() { unlock(); }
+  fs::path dir, db;
+};
+
+// `body` in a child process that reads as the user above; its exit status (0: every check held).
+int as_reader_in_child(const std::function<int()>& body) {
+  const pid_t pid = fork();
+  if (pid == 0) {
+    if (geteuid() == 0 && (setgroups(0, nullptr) != 0 || setgid(kNobody) != 0 || setuid(kNobody) != 0)) _exit(90);
+    int rc = 91;
+    try {
+      rc = body();
+    } catch (const std::exception& e) {
+      std::fprintf(stderr, "%s\n", e.what());
+      rc = 92;
+    }
+    _exit(rc);
+  }
+  int status = 0;
+  waitpid(pid, &status, 0);
+  return WIFEXITED(status) ? WEXITSTATUS(status) : 128 + WTERMSIG(status);
+}
+
+TEST(HistoryTool, ListAndDashboardReadAHistoryInAReadOnlyDirectory) {
+  TempDir tmp;
+  ReadOnlyHistory h(tmp.path());
+  h.lock();
+  const std::string before = bytes_of(h.db);
+  const fs::path dash = tmp.path() / "dash";
+  fs::create_directory(dash);
+  fs::permissions(dash, fs::perms(0777));
+  const ToolRun list = run_command(as_reader(tool_path().string() + " history --history " + h.db.string() + " list"));
+  EXPECT_EQ(list.rc, 0) << list.output;
+  EXPECT_NE(list.output.find("2026-12-12T10:00:00Z"), std::string::npos) << list.output;
+  const std::string golden = std::string(SHADERCONF_SOURCE_DIR) + "/golden";
+  const ToolRun page = run_command(as_reader(tool_path().string() + " dashboard --history " + h.db.string() + " --output " +
+                                             dash.string() + " --golden " + golden + " --baseline " + golden + "/baseline"));
+  EXPECT_EQ(page.rc, 0) << page.output;
+  EXPECT_TRUE(fs::exists(dash / "index.html")) << page.output;
+  // Nothing was written beside the database, and the database is as it was.
+  EXPECT_EQ(names_in(h.dir), std::vector<std::string>{"h.sqlite"});
+  EXPECT_EQ(bytes_of(h.db), before);
+}
+
+// Which way the library reads: through SQLite's -shm index (locks, safe beside writers) where it
+// can make one, as an immutable file only where it cannot.
+TEST(History, ReadOnlyReadsAsAnImmutableFileOnlyWhereItMust) {
+  TempDir tmp;
+  // Where the directory is writable (a history of its own: a read-only reader leaves the index
+  // it made behind, and a later reader would use it).
+  const ReadOnlyHistory writable(tmp.path(), "rw");
+  EXPECT_FALSE(History(writable.db, History::Mode::read_only).immutable());
+  // A directory name that an SQLite URI must escape ('?' ends the path, '%' starts an escape)
+  // and that is not UTF-8.
+  ReadOnlyHistory h(tmp.path(), "ro?%25\xff#");
+  h.lock();
+  const int rc = as_reader_in_child([&] {
+    History r(h.db, History::Mode::read_only);
+    if (!r.immutable()) return 1;
+    if (r.runs().size() != 1 || r.functions(r.runs()[0].id).size() != 4) return 2;
+    return r.integrity_check() == "ok" ? 0 : 3;
+  });
+  EXPECT_EQ(rc, 0) << "1: read through the index, 2: not the recorded run, 3: integrity_check failed";
+  EXPECT_EQ(names_in(h.dir), std::vector<std::string>{"h.sqlite"});
+}
+
+// A history whose -wal holds a run not yet in the database (its writer was killed) cannot be
+// read as an immutable file, which would leave that run out without a word: it is refused.
+TEST(History, ARunStillInTheWalIsNotLeftOutByAnImmutableRead) {
+  TempDir tmp;
+  ReadOnlyHistory h(tmp.path());
+  const pid_t writer = fork();
+  if (writer == 0) {
+    History w(h.db);
+    w.record(run_doc("2026-12-12T11:00:00Z", 2900), "run");
+    raise(SIGKILL);  // no close: the run stays in the -wal
+  }
+  int status = 0;
+  waitpid(writer, &status, 0);
+  ASSERT_TRUE(WIFSIGNALED(status));
+  ASSERT_GT(fs::file_size(h.db.string() + "-wal"), 0u);
+  fs::remove(h.db.string() + "-shm");  // the index a reader would have to make again
+  h.lock();
+  const int rc = as_reader_in_child([&] {
+    try {
+      History r(h.db, History::Mode::read_only);
+      return 1;
+    } catch (const Error& e) {
+      return std::string(e.what()).find(h.db.string() + "-wal holds changes not yet in the database") != std::string::npos ? 0
+                                                                                                                            : 2;
+    }
+  });
+  EXPECT_EQ(rc, 0) << "1: read (and left the second run out), 2: another error";
+  // Where the index can be made, both runs are read.
+  h.unlock();
+  EXPECT_EQ(History(h.db, History::Mode::read_only).runs().size(), 2u);
+}
+
+// Issue 26, item 8: a results document with a path that is not UTF-8 threw from dump() and
+// was not recorded. It is recorded with those bytes as text (utf8_text).
+TEST(History, ANameThatIsNotUtf8IsRecordedAsText) {
+  TempDir tmp;
+  json doc = run_doc("2026-12-12T10:00:00Z", 2807);
+  doc["library_root"] = "/tmp/lib\xff";
+  doc["functions"][0]["file"] = "common/brdf\xff.glsl";
+  History h(tmp.path() / "h.sqlite");
+  const auto rec = h.record(doc, "results\xfe.json");
+  EXPECT_FALSE(rec.duplicate);
+  EXPECT_EQ(h.runs().at(0).source, "results\\xFE.json");
+  EXPECT_EQ(h.functions(rec.run_id).at(0).file, "common/brdf\\xFF.glsl");
+  EXPECT_EQ(h.document(rec.run_id)["library_root"], "/tmp/lib\\xFF");
+  EXPECT_TRUE(h.record(doc, "results\xfe.json").duplicate);  // the same document, the same digest
 }
 
 TEST(HistoryTool, ListDashboardAndImportRefuseACorruptHistory) {

@@ -4,8 +4,8 @@
 #include <gtest/gtest.h>
 
 #include <algorithm>
-
 #include <fstream>
+#include <functional>
 
 #include "harness/core/error.h"
 #include "harness/report/gate.h"
@@ -43,6 +43,15 @@ std::string error_of(void (*validate)(const json&, const std::string&), const js
 }
 std::string results_error(const json& doc) { return error_of(validate_results, doc, "results.json"); }
 std::string baseline_error(const json& doc) { return error_of(validate_baseline, doc, "baseline.json"); }
+// The message of the sc::Error that parsing `text` strictly throws ("" when it parses).
+std::string parse_error(const std::string& text) {
+  try {
+    parse_json_strictly(text, "x.json");
+  } catch (const Error& e) {
+    return e.what();
+  }
+  return "";
+}
 
 TEST(Schema, RealResultsFilesAndBaselinesAreValid) {
   for (const char* f : {"results/MESA_LLVMPIPE.json", "results/NVIDIA_PROPRIETARY.json"})
@@ -244,14 +253,6 @@ TEST(Schema, BaselinesAreValidatedToo) {
 }
 
 TEST(Schema, DuplicateKeysAndDeepNestingAreRefusedWhenParsing) {
-  auto parse_error = [](const std::string& text) {
-    try {
-      parse_json_strictly(text, "x.json");
-    } catch (const Error& e) {
-      return std::string(e.what());
-    }
-    return std::string();
-  };
   // nlohmann keeps the last of two equal keys: a baseline's second D_GGX would count.
   EXPECT_EQ(parse_error(R"({"functions": {"D_GGX": {"verdict": "fail"}, "D_GGX": {"verdict": "pass"}}})"),
             "x.json: functions: duplicate key \"D_GGX\"");
@@ -260,6 +261,139 @@ TEST(Schema, DuplicateKeysAndDeepNestingAreRefusedWhenParsing) {
   EXPECT_EQ(parse_error(R"({"a": [1, {"b": 1}], "c": {"b": 2}})"), "");  // equal keys in different objects
   EXPECT_NE(parse_error(std::string(100, '[') + std::string(100, ']')).find("nested more than 64 deep"), std::string::npos);
   EXPECT_NE(parse_error("{\"a\": ").find("x.json: not JSON"), std::string::npos);
+}
+
+// Issue 26, item 6: the strict parser is no longer nlohmann's callback parser (quadratic in
+// arrays of objects; bench/ BM_ReadResultsFile and BM_ParseEmptyObjectsUnderAnIgnoredKey give
+// its rate, which a unit test may not time). What it builds must be what json::parse builds,
+// for every shape of value and nesting.
+TEST(Schema, TheStrictParserBuildsWhatJsonParseBuilds) {
+  for (const std::string& text :
+       {std::string(R"({"a": [1, -2, 3.5, 1e300, 18446744073709551615, -9223372036854775808, true, false, null]})"),
+        std::string(R"([[], {}, [[{}]], {"a": {"b": [{"c": []}, {"d": {}}]}}, "x\u00e9\ud834\udd1e"])"),
+        std::string(R"("top")"), std::string("7"), std::string("null"), std::string(R"({"": {"": []}})"),
+        std::string(R"({"k": [{"k": 1}, {"k": 2}], "l": {"k": {"k": 3}}})"), read_text(kSource / "golden/results/MESA_LLVMPIPE.json"),
+        read_text(kSource / "golden/baseline/MESA_LLVMPIPE.json")})
+    EXPECT_EQ(parse_json_strictly(text, "x.json"), json::parse(text)) << text.substr(0, 200);
+}
+
+// Every check of the strict parser holds deep inside a long array of objects, the shape that
+// was quadratic, and names the element (a structural check; no time is measured).
+TEST(Schema, ALongArrayOfObjectsKeepsEveryStrictCheck) {
+  std::string many = "{\"ignored\": [";
+  for (int i = 0; i < 50000; ++i) many += i ? ",{\"a\": 1}" : "{\"a\": 1}";
+  EXPECT_EQ(parse_error(many + "]}"), "");
+  EXPECT_EQ(parse_json_strictly(many + "]}", "x.json")["ignored"].size(), 50000u);
+  EXPECT_EQ(parse_error(many + ", {\"a\": 1, \"b\": [{\"c\": 1, \"c\": 2}]}]}"),
+            "x.json: ignored[50000].b[0]: duplicate key \"c\"");
+  EXPECT_EQ(parse_error(many + ", {\"a\": 1, \"a\": 2}]}"), "x.json: ignored[50000]: duplicate key \"a\"");
+  EXPECT_EQ(parse_error(R"({"a": 1, "a": 2})"), "x.json: top level: duplicate key \"a\"");
+  EXPECT_NE(parse_error(many + "]").find("x.json: not JSON: "), std::string::npos);
+}
+
+// The path of a value nested too deep is that value's: it named an index of 2^64 - 1 (the
+// position before an array's first element) where the too-deep array was the first element.
+TEST(Schema, NestingTooDeepNamesThePathOfTheValue) {
+  std::string path;
+  for (int i = 0; i < 64; ++i) path += "[0]";
+  EXPECT_EQ(parse_error(std::string(65, '[') + std::string(65, ']')), "x.json: " + path + ": nested more than 64 deep");
+  std::string in_a = "a[2]";
+  for (int i = 0; i < 62; ++i) in_a += "[0]";
+  EXPECT_EQ(parse_error(R"({"a": [1, 2, )" + std::string(63, '[') + std::string(63, ']') + "]}"),
+            "x.json: " + in_a + ": nested more than 64 deep");
+  EXPECT_EQ(parse_error(std::string(64, '[') + std::string(64, ']')), "");
+}
+
+// Issue 26, item 7: coverage was not validated. `untested` as an object passed `gate
+// --untested` with a new untested function (the gate's loop skipped its members), and a line
+// that is a string gave nlohmann's type_error naming no file.
+TEST(Schema, CoverageIsValidated) {
+  const json good = lavapipe();
+  ASSERT_TRUE(good.contains("coverage")) << "the committed results record coverage";
+  ASSERT_FALSE(good["coverage"]["untested"].empty());
+  auto error_with = [&](const std::function<void(json&)>& change) {
+    json doc = good;
+    change(doc["coverage"]);
+    return results_error(doc);
+  };
+  EXPECT_EQ(error_with([](json& c) { c["untested"] = {{"function", "new_fn"}, {"file", "x.glsl"}, {"line", 3}}; }),
+            "results.json: coverage.untested: expected an array, got an object");
+  EXPECT_EQ(error_with([](json& c) { c["untested"][0]["line"] = "x"; }),
+            "results.json: coverage.untested[0].line: expected a non-negative integer, got \"x\"");
+  EXPECT_EQ(error_with([](json& c) { c["untested"][1].erase("function"); }),
+            "results.json: coverage.untested[1].function: missing (a required field)");
+  EXPECT_EQ(error_with([](json& c) { c["untested"][1]["function"] = ""; }),
+            "results.json: coverage.untested[1].function: expected a function name, got \"\"");
+  EXPECT_EQ(error_with([](json& c) { c["untested"][0]["file"] = 3; }),
+            "results.json: coverage.untested[0].file: expected a string, got 3");
+  EXPECT_EQ(error_with([](json& c) { c["untested"][0] = "luminance"; }),
+            "results.json: coverage.untested[0]: expected an object, got \"luminance\"");
+  EXPECT_EQ(error_with([](json& c) { c.erase("untested"); }), "results.json: coverage.untested: missing (a required field)");
+  EXPECT_EQ(error_with([](json& c) { c["tested"] = -1; }), "results.json: coverage.tested: expected a non-negative integer, got -1");
+  EXPECT_EQ(error_with([](json& c) { c["tested"] = 99; }),
+            "results.json: coverage.tested: 99 tested of 36 defined functions: more than the library defines");
+  json doc = good;
+  doc["coverage"] = json::array();
+  EXPECT_EQ(results_error(doc), "results.json: coverage: expected an object, got an array");
+  // The baseline's list of untested names, which the gate compares with.
+  json b = golden("baseline/MESA_LLVMPIPE.json");
+  ASSERT_TRUE(b.contains("untested"));
+  b["untested"] = {{"luminance", true}};
+  EXPECT_EQ(baseline_error(b), "baseline.json: untested: expected an array, got an object");
+  b["untested"] = {"luminance", 7};
+  EXPECT_EQ(baseline_error(b), "baseline.json: untested[1]: expected a function name, got 7");
+  // And the gate, which reads both, refuses them rather than pass.
+  json bad = good;
+  bad["coverage"]["untested"] = {{"function", "new_fn"}, {"file", "x.glsl"}, {"line", 3}};
+  EXPECT_THROW(new_untested(golden("baseline/MESA_LLVMPIPE.json"), bad), Error);
+}
+
+// Issue 26, item 8: paths are bytes. Valid UTF-8 is unchanged; each other byte is the text \xHH.
+TEST(Utf8Text, ValidTextIsUnchangedAndEveryOtherByteIsWrittenAsText) {
+  for (const char* ok : {"", "common/brdf.glsl", "caf\xc3\xa9", "\xe2\x82\xac", "\xf0\x9d\x84\x9e", "\xef\xbf\xbf",
+                               "\xf4\x8f\xbf\xbf", "back\\slash \\xFF"})
+    EXPECT_EQ(utf8_text(ok), ok);
+  EXPECT_EQ(utf8_text("lib\xff/a.glsl"), "lib\\xFF/a.glsl");
+  EXPECT_EQ(utf8_text("caf\xe9"), "caf\\xE9");                        // Latin-1
+  EXPECT_EQ(utf8_text("a\xc3"), "a\\xC3");                            // cut short
+  EXPECT_EQ(utf8_text("\xc0\xaf"), "\\xC0\\xAF");                     // overlong '/'
+  EXPECT_EQ(utf8_text("\xed\xa0\x80"), "\\xED\\xA0\\x80");             // a surrogate
+  EXPECT_EQ(utf8_text("\xf4\x90\x80\x80"), "\\xF4\\x90\\x80\\x80");   // above U+10FFFF
+  EXPECT_EQ(utf8_text("\xe2\x82x"), "\\xE2\\x82x");
+
+  // The same judgement as nlohmann's dump(), which is what threw: every string of one or two
+  // bytes, and three and four bytes around every boundary of the table, is unchanged exactly
+  // where dump() accepts it, and dumps once escaped.
+  std::vector<std::string> cases;
+  for (int a = 0; a < 256; ++a) {
+    cases.push_back(std::string(1, char(a)));
+    for (int b = 0; b < 256; ++b) cases.push_back({char(a), char(b)});
+  }
+  const std::vector<int> edges = {0x00, 0x7f, 0x80, 0x8f, 0x90, 0x9f, 0xa0, 0xbf, 0xc0};
+  for (int lead = 0xe0; lead <= 0xff; ++lead)
+    for (int b : edges)
+      for (int c : edges) {
+        cases.push_back({char(lead), char(b), char(c)});
+        for (int d : edges) cases.push_back({char(lead), char(b), char(c), char(d)});
+      }
+  size_t valid = 0;
+  for (const auto& s : cases) {
+    bool dumps = true;
+    try {
+      (void)json(s).dump();
+    } catch (const json::exception&) {
+      dumps = false;
+    }
+    valid += dumps;
+    ASSERT_EQ(utf8_text(s) == s, dumps) << json(utf8_text(s)).dump();
+    ASSERT_NO_THROW((void)json(utf8_text(s)).dump()) << json(utf8_text(s)).dump();
+  }
+  EXPECT_GT(valid, 2000u);
+
+  // A document: strings and keys, in place, the rest as it was.
+  json doc = {{"library_root", "/tmp/lib\xff"}, {"n", 3}, {"list", {"ok", "a\xfe"}}, {"in\xffputs", {{"x", "0x1"}}}};
+  make_utf8(doc);
+  EXPECT_EQ(doc.dump(), R"({"in\\xFFputs":{"x":"0x1"},"library_root":"/tmp/lib\\xFF","list":["ok","a\\xFE"],"n":3})");
 }
 
 TEST(Schema, ADirectoryOrAMissingFileIsAnError) {

@@ -87,7 +87,10 @@ Command add_gate_command(CLI::App& app) {
   cmd->add_option("results", o->files,
                   "results file; a second one of the same commit is checked for flakes; none: run the suite now")
       ->expected(0, 2);
-  cmd->add_option("--baseline", o->baseline, "baseline file, or the directory of them (default: golden/baseline/)");
+  // An empty value (an unset shell variable) is refused: `--baseline ''` gated against the
+  // default baseline, and `--since ''` gated every function, as if neither had been given.
+  cmd->add_option("--baseline", o->baseline, "baseline file, or the directory of them (default: golden/baseline/)")
+      ->check(non_empty());
   cmd->add_option("--markdown", o->markdown,
                   "also write a pull-request comment (Markdown): what got worse first, with worst inputs")
       ->check(non_empty());
@@ -95,7 +98,8 @@ Command add_gate_command(CLI::App& app) {
                   "where CI publishes the dashboard (index.html), for the Markdown's links to its panels (default: "
                   "none, and the comment says so)")
       ->check(non_empty());
-  cmd->add_option("--since", o->since, "only the functions whose kernels include a file changed since this git revision");
+  cmd->add_option("--since", o->since, "only the functions whose kernels include a file changed since this git revision")
+      ->check(non_empty());
   cmd->add_option("--output,-o", o->run.output, "results file of the fresh run (JSON)")->check(non_empty());
   cmd->add_flag("--untested", o->untested,
                 "also fail when the library defines a function that no function under test covers and the baseline "

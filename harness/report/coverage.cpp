@@ -1,5 +1,7 @@
 #include "harness/report/coverage.h"
 
+#include "harness/report/schema.h"
+
 #include <algorithm>
 #include <set>
 
@@ -26,7 +28,9 @@ Coverage coverage_of(const LibraryIndex& index, const std::vector<FunctionUnderT
 nlohmann::json Coverage::to_json() const {
   nlohmann::json list = nlohmann::json::array();
   for (const auto& u : untested) list.push_back({{"function", u.function}, {"file", u.file}, {"line", u.line}});
-  return {{"defined", defined}, {"tested", tested}, {"untested", list}};
+  nlohmann::json out = {{"defined", defined}, {"tested", tested}, {"untested", list}};
+  make_utf8(out);  // the files are paths: bytes, written as valid UTF-8 (schema.h, utf8_text)
+  return out;
 }
 
 std::string Coverage::summary() const {

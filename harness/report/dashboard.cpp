@@ -24,7 +24,8 @@ namespace {
 
 std::string esc(const std::string& s) {
   std::string out;
-  for (char c : s) {
+  // The page is UTF-8; a golden file's name or a recorded path may not be (schema.h, utf8_text).
+  for (char c : utf8_text(s)) {
     switch (c) {
       case '&': out += "&amp;"; break;
       case '<': out += "&lt;"; break;

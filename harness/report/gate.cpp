@@ -50,6 +50,9 @@ bool is_missing(const json& f) {
   return (verdict_of(f) == "missing" || verdict_of(f) == "skipped") && f.contains("verdict");
 }
 
+// A record whose statistics measure something: the judge ran over its values.
+bool judged(const json& f) { return verdict_of(f) == "pass" || verdict_of(f) == "fail"; }
+
 std::string num(uint64_t x) { return std::to_string(x); }
 std::string signed_diff(uint64_t before, uint64_t after) {
   return after >= before ? "+" + num(after - before) : "-" + num(before - after);
@@ -204,7 +207,8 @@ double time_limit(double baseline_s, uint64_t baseline_samples, uint64_t samples
 
 std::string md_escape(const std::string& s) {
   std::string out;
-  for (char c : s) {
+  // Bytes that are not UTF-8 (a path's) as text (schema.h, utf8_text): a comment is UTF-8.
+  for (char c : utf8_text(s)) {
     if (c == '\n' || c == '\r') {
       out += ' ';
       continue;
@@ -312,6 +316,7 @@ json make_baseline(const json& results, const json& previous) {
   } else if (previous.is_object() && previous.contains("untested")) {
     out["untested"] = previous["untested"];
   }
+  make_utf8(out);  // the results of a fresh run may carry a git branch that is not UTF-8
   return out;
 }
 
@@ -391,6 +396,7 @@ GateReport gate(const json& baseline, const json& results, const std::string& ba
     g.id = id;
     g.file = b.value("file", "");
     g.verdict_before = verdict_of(b);
+    if (!judged(b)) continue;  // no numbers ("-"): a missing function's zeros are not its error
     g.max_before = stat(b, "max_ulp");
     g.p999_before = stat(b, "p999_ulp");
     g.failed_before = u64(b, "failed");
@@ -400,9 +406,11 @@ GateReport gate(const json& baseline, const json& results, const std::string& ba
     g.id = a["id"].get<std::string>();
     if (g.file.empty()) g.file = a.value("file", "");
     g.verdict_after = a.value("flaky", false) ? "flaky" : verdict_of(a);
-    g.max_after = stat(a, "max_ulp");
-    g.p999_after = stat(a, "p999_ulp");
-    g.failed_after = u64(a, "failed");
+    if (judged(a)) {
+      g.max_after = stat(a, "max_ulp");
+      g.p999_after = stat(a, "p999_ulp");
+      g.failed_after = u64(a, "failed");
+    }
     if (auto w = worst_samples(a, 1); !w.empty()) g.worst = std::move(w.front());
   }
 
@@ -436,6 +444,11 @@ GateReport gate(const json& baseline, const json& results, const std::string& ba
     } else if (!was_pass) {
       better.push_back({id, file, "verdict", verdict_of(b), verdict_of(a), "", false});
     }
+    // The numbers of a record that judged nothing (missing, skipped, error: zeros, or what an
+    // error left) are no measurement: a function that went missing would list its max and
+    // p99.9 "dropping" to 0 as better, and one that came back would list its real error as
+    // worse than the 0 before. Its verdict, compared above, says what changed.
+    if (!judged(a) || !judged(b)) continue;
     const uint64_t bs = u64(b, "samples"), as = u64(a, "samples");
     if (as < bs) worse.push_back({id, file, "samples", num(bs), num(as), signed_diff(bs, as) + " input points", true});
     else if (as > bs) better.push_back({id, file, "samples", num(bs), num(as), signed_diff(bs, as) + " input points", false});
@@ -485,6 +498,10 @@ GateReport gate(const json& baseline, const json& results, const std::string& ba
 }
 
 std::vector<GateChange> new_untested(const json& baseline, const json& results) {
+  // Checked here too, not only by gate(): the loops below trust coverage.untested to be an
+  // array of named records (an object's members would be skipped, and the gate would pass).
+  validate_baseline(baseline, "baseline");
+  validate_results(results, "results");
   std::set<std::string> before;
   for (const auto& n : baseline.value("untested", json::array()))
     if (n.is_string()) before.insert(n.get<std::string>());

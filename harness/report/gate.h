@@ -16,7 +16,10 @@
 // ("new") is judged by its own verdict, one the baseline records failing (--accept-failures)
 // still fails, so an empty or partial baseline cannot pass a failure. A gate that compares no
 // function fails. Both documents are validated first (harness/report/schema.h), and a baseline of
-// another driver than the results' is an error, not a comparison.
+// another driver than the results' is an error, not a comparison. The numbers (samples,
+// non-finite, max, p99.9, time) are compared only where both records judged values (pass or
+// fail): a missing, skipped or error record has its verdict compared and nothing else, so it is
+// never "better" for the zeros it carries.
 //
 // The slack. The grid is deterministic and lavapipe computes each invocation on its own, so
 // run-to-run noise is zero (two runs give identical statistics; `run --repeat 2` checks it).
@@ -98,7 +101,8 @@ struct GateSample {
 std::vector<GateSample> worst_samples(const nlohmann::json& record, size_t most);
 
 // Both sides of one function, for the pull-request comment's per-function change. A side the
-// function is absent from has verdict "missing" (results) or "new" (baseline) and no numbers.
+// function is absent from has verdict "missing" (results) or "new" (baseline) and no numbers;
+// so has a side that judged nothing (missing, skipped, error), whose zeros measure nothing.
 struct GateFunction {
   std::string id, file;
   std::string verdict_before = "new", verdict_after = "missing";
@@ -182,6 +186,7 @@ GateReport gate(const nlohmann::json& baseline, const nlohmann::json& results,
 // gate --untested: each library function that no declaration covers (the results'
 // "coverage") and that the baseline's "untested" list does not hold: a change that added a
 // function without a test. Results without coverage are one such change (nothing to compare).
+// Both documents are validated first (an `untested` of the wrong shape is an sc::Error).
 std::vector<GateChange> new_untested(const nlohmann::json& baseline, const nlohmann::json& results);
 
 std::vector<GateChange> flakes(const nlohmann::json& first, const nlohmann::json& second,

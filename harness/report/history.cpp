@@ -2,6 +2,7 @@
 
 #include <sqlite3.h>
 
+#include <cstdio>
 #include <cstdlib>
 
 #include "harness/core/error.h"
@@ -61,7 +62,9 @@ CREATE INDEX IF NOT EXISTS function_results_by_id ON function_results(id, run_id
 // FNV-1a, 64 bits, of the document as nlohmann dumps it (keys sorted, so stable).
 std::string digest_of(const json& doc) {
   uint64_t h = 1469598103934665603ull;
-  for (unsigned char c : doc.dump()) {
+  // The replacing handler is a last net only: record() makes every string valid UTF-8 first,
+  // and a valid document dumps the same with any handler, so digests do not change.
+  for (unsigned char c : doc.dump(-1, ' ', false, json::error_handler_t::replace)) {
     h ^= c;
     h *= 1099511628211ull;
   }
@@ -142,6 +145,28 @@ HistoryFunction function_row(const Statement& s) {
   return f;
 }
 
+// An SQLite URI for `path` opened immutable: absolute, and every byte outside the unreserved
+// set percent-encoded ('?' and '#' would end the path, '%' start an escape; the bytes of a
+// name that is not UTF-8 pass through as their own escapes, which SQLite decodes to the same
+// bytes).
+std::string immutable_uri(const fs::path& path) {
+  std::error_code ec;
+  const fs::path abs = fs::absolute(path, ec);
+  std::string uri = "file:";
+  for (unsigned char c : (ec ? path : abs).string()) {
+    const bool plain = (c >= 'a' && c <= 'z') || (c >= 'A' && c <= 'Z') || (c >= '0' && c <= '9') || c == '/' ||
+                       c == '-' || c == '_' || c == '.' || c == '~';
+    if (plain) {
+      uri += char(c);
+    } else {
+      char buf[4];
+      std::snprintf(buf, sizeof buf, "%%%02X", c);
+      uri += buf;
+    }
+  }
+  return uri + "?mode=ro&immutable=1";
+}
+
 }  // namespace
 
 fs::path history_path(const std::string& option, const fs::path& default_path) {
@@ -161,13 +186,32 @@ History::History(const fs::path& path, Mode mode) : path_(path) {
   if (fs::exists(st) && !fs::is_regular_file(st)) throw Error("the history " + path.string() + " is not a file");
   if (mode == Mode::create && path.has_parent_path()) fs::create_directories(path.parent_path(), ec);
   const int flags = mode == Mode::create ? SQLITE_OPEN_READWRITE | SQLITE_OPEN_CREATE : SQLITE_OPEN_READONLY;
-  if (sqlite3_open_v2(path.c_str(), &db_, flags, nullptr) != SQLITE_OK) {
-    const std::string msg = db_ ? sqlite3_errmsg(db_) : "out of memory";
+  open(path.c_str(), flags);
+  if (mode == Mode::read_only && !can_read()) {
+    // A WAL database is read through its -shm index, which a reader creates beside the file
+    // when it is missing (after the last writer closed): where the directory is read-only to
+    // this user that fails ("attempt to write a readonly database") and `history list` and
+    // `dashboard` could not read a history they only read. Read the file alone then, as
+    // immutable (no -shm, no locks). That is sound only when the file holds every committed
+    // run: a -wal with frames in it holds runs not yet checkpointed into the file, which
+    // immutable would silently leave out, and a non-empty -journal (a database in rollback
+    // mode, written by something else) the pages of a write a crash cut short, so both cases
+    // are refused. (Immutable also takes no lock: a writer with access to the directory,
+    // another user, checkpointing while this reads could show as a corrupt page; a directory
+    // nobody can write into has no such writer.)
     sqlite3_close(db_);
     db_ = nullptr;
-    throw Error("cannot open the history database " + path.string() + ": " + msg);
+    for (const char* suffix : {"-wal", "-journal"}) {
+      const fs::path beside = path.string() + suffix;
+      if (const auto size = fs::file_size(beside, ec); !ec && size > 0)
+        throw Error("cannot read the history " + path.string() + " read-only: " + beside.string() +
+                    " holds changes not yet in the database, and SQLite cannot open it in a directory this user may "
+                    "not write to; read it as a user who may, or copy the database with its -wal, -shm and -journal "
+                    "files to a writable directory");
+    }
+    open(immutable_uri(path).c_str(), SQLITE_OPEN_READONLY | SQLITE_OPEN_URI);
+    immutable_ = true;
   }
-  sqlite3_busy_timeout(db_, kBusyTimeoutMs);
   try {
     // Before anything writes: a results file or a damaged database is refused untouched.
     const bool has_schema = check_sound();
@@ -189,6 +233,27 @@ History::History(const fs::path& path, Mode mode) : path_(path) {
     db_ = nullptr;
     throw;
   }
+}
+
+void History::open(const char* name, int flags) {
+  if (sqlite3_open_v2(name, &db_, flags, nullptr) != SQLITE_OK) {
+    const std::string msg = db_ ? sqlite3_errmsg(db_) : "out of memory";
+    sqlite3_close(db_);
+    db_ = nullptr;
+    throw Error("cannot open the history database " + path_.string() + ": " + msg);
+  }
+  sqlite3_busy_timeout(db_, kBusyTimeoutMs);  // before the first read, can_read's included
+}
+
+// The first read, where SQLite opens the -shm: false where it cannot (SQLITE_READONLY_CANTINIT
+// and its kin, SQLITE_CANTOPEN), true for anything else, which check_sound reports.
+bool History::can_read() {
+  sqlite3_stmt* s = nullptr;
+  int rc = sqlite3_prepare_v2(db_, "SELECT count(*) FROM sqlite_master", -1, &s, nullptr);
+  if (rc == SQLITE_OK) rc = sqlite3_step(s);
+  sqlite3_finalize(s);
+  const int primary = rc & 0xff;
+  return primary != SQLITE_READONLY && primary != SQLITE_CANTOPEN;
 }
 
 bool History::check_sound() {
@@ -245,11 +310,17 @@ void History::exec(const std::string& sql) {
   }
 }
 
-History::Recorded History::record(const json& results, const std::string& source,
+History::Recorded History::record(const json& document, const std::string& source_path,
                                   const std::function<void(size_t)>& after_function) {
   // The history feeds the dashboard and is merged from other machines: a document is checked
   // as strictly as the gate checks it (harness/report/schema.h), never read as zeros.
-  validate_results(results, "history: " + source);
+  validate_results(document, "history: " + source_path);
+  // Stored as valid UTF-8 (schema.h, utf8_text): a path in a fresh run's document (the library
+  // root, a file) or the imported file's own name may be bytes that are not, which dump()
+  // would throw on, losing the record; and the dashboard reads the text back as JSON.
+  json results = document;
+  make_utf8(results);
+  const std::string source = utf8_text(source_path);
   for (const auto& f : results.value("functions", json::array()))
     if (!f.is_object()) throw Error("history: " + source + ": an element of \"functions\" is not an object");
   const std::string digest = digest_of(results);
@@ -281,7 +352,7 @@ History::Recorded History::record(const json& results, const std::string& source
         .bind(10, d.value("device", std::string()))
         .bind(11, results.value("created", std::string()))
         .bind(12, iso_time_now())
-        .bind(13, results.dump());
+        .bind(13, results.dump(-1, ' ', false, json::error_handler_t::replace));
     run.step();
     const int64_t run_id = sqlite3_last_insert_rowid(db_);
     const std::string sql = std::string("INSERT INTO function_results (") + kFunctionColumns +
@@ -305,7 +376,7 @@ History::Recorded History::record(const json& results, const std::string& source
           .bind(13, int64_t(u64(st, "p99_ulp")))
           .bind(14, int64_t(u64(st, "p999_ulp")))
           .bind(15, st.value("mean_ulp", 0.0))
-          .bind(16, f.value("histogram", json::object()).dump());
+          .bind(16, f.value("histogram", json::object()).dump(-1, ' ', false, json::error_handler_t::replace));
       row.step();
       if (after_function) after_function(n);
       ++n;

@@ -73,7 +73,10 @@ class History {
  public:
   enum class Mode {
     create,     // open for writing, creating the database and its directory (run, history import)
-    read_only,  // an existing database only; never creates a file (history list, dashboard)
+    // An existing database only; never creates a database (history list, dashboard). Reads
+    // a history whose directory this user may not write to (as an immutable file, when the
+    // database holds every committed run: see immutable()).
+    read_only,
   };
   // Throws sc::Error naming the path ("no history at PATH" for a missing one in read_only
   // mode), HistoryCorrupt for a database that fails the check above.
@@ -86,9 +89,11 @@ class History {
     int64_t run_id = 0;
     bool duplicate = false;  // this document was already recorded; nothing added
   };
-  // Records one results document in one transaction. `after_function` (tests only) is
-  // called after each function's row is written, inside the transaction: a test makes it
-  // throw, or kill the process, to interrupt the recording half-way.
+  // Records one results document in one transaction; its strings and `source` as valid UTF-8
+  // (schema.h, utf8_text: a path that is not UTF-8 is stored with its bytes as \xFF text).
+  // `after_function` (tests only) is called after each function's row is written, inside the
+  // transaction: a test makes it throw, or kill the process, to interrupt the recording
+  // half-way.
   Recorded record(const nlohmann::json& results, const std::string& source,
                   const std::function<void(size_t)>& after_function = {});
 
@@ -101,12 +106,19 @@ class History {
   nlohmann::json document(int64_t run_id) const;
   std::string integrity_check() const;                 // "ok" when sound (the full check)
   const std::filesystem::path& path() const { return path_; }
+  // read_only only: the database is read as an immutable file (no -shm, no lock), because
+  // SQLite could not make the -shm it reads a WAL database through (the directory is not
+  // writable to this user; see the constructor). Tests check which way a history was read.
+  bool immutable() const { return immutable_; }
 
  private:
+  void open(const char* name, int flags);
+  bool can_read();
   void exec(const std::string& sql);
   bool check_sound();  // throws HistoryCorrupt; true when the schema is there
   sqlite3* db_ = nullptr;
   std::filesystem::path path_;
+  bool immutable_ = false;
 };
 
 // The history path: `option`, else SHADERCONF_HISTORY, else `default_path`; empty for "off".

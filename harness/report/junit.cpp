@@ -2,11 +2,15 @@
 
 #include <sstream>
 
+#include "harness/report/schema.h"
+
 namespace sc {
 
 std::string xml_escape(const std::string& s) {
   std::string out;
-  for (unsigned char c : s) {
+  // The file is declared UTF-8, and a parser refuses the whole report at one invalid byte (a
+  // path's, a message quoting one): those are written as text (schema.h, utf8_text).
+  for (unsigned char c : utf8_text(s)) {
     switch (c) {
       case '&': out += "&amp;"; break;
       case '<': out += "&lt;"; break;

@@ -13,6 +13,7 @@
 
 #include "harness/compile/compiler.h"
 #include "harness/core/error.h"
+#include "harness/report/schema.h"
 
 namespace sc {
 
@@ -34,18 +35,18 @@ nlohmann::json histogram_json(const UlpHistogram& h) {
 }
 
 nlohmann::json device_json(const DeviceInfo& d) {
-  return {{"device", d.name},
-          {"driver_name", d.driver_name},
-          {"driver_info", d.driver_info},
-          {"driver_version", d.driver_version},
-          {"driver_id", d.driver_id},
-          {"api_version", d.api_version}};
+  nlohmann::json out = {{"device", d.name},
+                        {"driver_name", d.driver_name},
+                        {"driver_info", d.driver_info},
+                        {"driver_version", d.driver_version},
+                        {"driver_id", d.driver_id},
+                        {"api_version", d.api_version}};
+  make_utf8(out);  // the driver's own strings (see to_json)
+  return out;
 }
 
-}  // namespace
-
-
-nlohmann::json to_json(const FunctionResult& r, const FunctionUnderTest& f) {
+// The record as built, before to_json makes its text valid UTF-8.
+nlohmann::json record_of(const FunctionResult& r, const FunctionUnderTest& f) {
   const Judgement& j = r.judgement;
   const auto names = f.input_names();
   auto samples_json = [&](const std::vector<SampleFailure>& list, bool with_usage = false) {
@@ -109,6 +110,17 @@ nlohmann::json to_json(const FunctionResult& r, const FunctionUnderTest& f) {
           {"judge_s", r.judge_s}};
 }
 
+}  // namespace
+
+// A file is a path, bytes on Linux, and an error may quote one; the driver's strings are the
+// driver's. What the documents are built from is written as valid UTF-8 (schema.h, utf8_text),
+// so that dump() cannot throw on it at the end of a run and lose the run's results.
+nlohmann::json to_json(const FunctionResult& r, const FunctionUnderTest& f) {
+  nlohmann::json record = record_of(r, f);
+  make_utf8(record);
+  return record;
+}
+
 nlohmann::json results_document(
     const RunInfo& run, const DeviceInfo& device,
     const std::vector<std::pair<const FunctionUnderTest*, FunctionResult>>& results) {
@@ -125,7 +137,7 @@ nlohmann::json results_document(
   return {{"format", "shaderconf-results"},
           {"version", kResultsVersion},
           {"created", run.started},
-          {"library_root", run.library_root},
+          {"library_root", utf8_text(run.library_root)},
           {"driver", device_json(device)},
           {"glslang", Compiler::glslang_version()},
           {"summary",

@@ -160,6 +160,28 @@ class Checker {
     boolean(*g, p, "dirty");
   }
 
+  // What `run` found of the library's functions (harness/report/coverage.h). `gate --untested`
+  // reads coverage.untested[].function: an `untested` of another shape (an object, whose
+  // members the gate's loop would skip) or an entry without a name would let a function
+  // added without a test pass, so both are required once coverage is there.
+  void coverage(const json& doc) const {
+    const json* cov = object_member(doc, "", "coverage", false);
+    if (!cov) return;
+    const auto defined = count(*cov, "coverage", "defined", false);
+    const auto tested = count(*cov, "coverage", "tested", false);
+    if (defined && tested && *tested > *defined)
+      fail("coverage.tested", std::to_string(*tested) + " tested of " + std::to_string(*defined) +
+                                  " defined functions: more than the library defines");
+    const json& list = *array_member(*cov, "coverage", "untested", true);
+    for (size_t i = 0; i < list.size(); ++i) {
+      const std::string p = index_path("coverage.untested", i);
+      object(list[i], p);
+      if (string(list[i], p, "function", true)->empty()) fail(key_path(p, "function"), "expected a function name, got \"\"");
+      string(list[i], p, "file", false);
+      count(list[i], p, "line", false);
+    }
+  }
+
   // worst, largest_errors, strict.worst: the inputs of single values, in hex.
   void sample_list(const json& f, const std::string& path, const char* key) const {
     const json* list = array_member(f, path, key, false);
@@ -329,6 +351,7 @@ void validate_results(const json& doc, const std::string& source) {
       }
     }
   }
+  c.coverage(doc);
   const json& fns = *c.array_member(doc, "", "functions", true);
   std::map<std::string, size_t> seen;
   for (size_t i = 0; i < fns.size(); ++i) {
@@ -363,59 +386,202 @@ void validate_baseline(const json& doc, const std::string& source) {
     const std::string id = c.function_record(rec, p);
     if (id != key) c.fail(key_path(p, "id"), describe(json(id)) + " under the key " + describe(json(key)));
   }
+  // The library functions untested when the baseline was made, for `gate --untested`.
+  if (const json* u = c.array_member(doc, "", "untested", false))
+    for (size_t i = 0; i < u->size(); ++i)
+      if (!(*u)[i].is_string() || (*u)[i].get<std::string>().empty())
+        c.expected(index_path("untested", i), "a function name", (*u)[i]);
 }
 
-json parse_json_strictly(const std::string& text, const std::string& source) {
-  // The path of the value being parsed, for the message about a duplicate key.
-  struct Frame {
-    bool object;
-    size_t index;  // arrays: the element being parsed
-    std::string key;
-    std::set<std::string> keys;
-  };
-  std::vector<Frame> stack;
-  // Each frame contributes its current child: `levels` frames give the path of the value
-  // being parsed, one fewer that of the innermost container.
-  auto path = [&](size_t levels) {
-    std::string p;
-    for (size_t i = 0; i < levels && i < stack.size(); ++i)
-      p = stack[i].object ? key_path(p, stack[i].key) : index_path(p, stack[i].index);
-    return p.empty() ? std::string("top level") : p;
-  };
-  auto element = [&] {  // a value starts: in an array it is the next element
-    if (!stack.empty() && !stack.back().object) ++stack.back().index;
-  };
-  const json::parser_callback_t cb = [&](int depth, json::parse_event_t event, json& parsed) {
-    switch (event) {
-      case json::parse_event_t::object_start:
-      case json::parse_event_t::array_start:
-        if (depth >= kMaxDepth)
-          throw Error(source + ": " + path(stack.size()) + ": nested more than " + std::to_string(kMaxDepth) + " deep");
-        element();
-        stack.push_back({event == json::parse_event_t::object_start, size_t(-1), {}, {}});
-        break;
-      case json::parse_event_t::key: {
-        Frame& f = stack.back();
-        if (!f.keys.insert(parsed.get<std::string>()).second)
-          throw Error(source + ": " + path(stack.size() - 1) + ": duplicate key " + describe(parsed));
-        f.key = parsed.get<std::string>();
-        break;
-      }
-      case json::parse_event_t::object_end:
-      case json::parse_event_t::array_end:
-        stack.pop_back();
-        break;
-      case json::parse_event_t::value:
-        element();
-        break;
-    }
+namespace {
+
+// The document built from nlohmann's SAX events, with the checks a strict reader adds: no
+// duplicate key, no nesting deeper than kMaxDepth. Not json::parse(text, callback), which
+// these checks used before: nlohmann's callback parser (json_sax_dom_callback_parser in
+// 3.11) scans the whole parent container for a discarded value after every object that ends,
+// whether or not a callback discarded anything, so an array of n objects cost n^2 / 2 element
+// visits (one million {} under an ignored key took 153 s, a results file of 940k functions
+// 132 s). Here each event does constant work, and a key one lookup in its own object
+// (std::map, log of its size): the parse is linear in the text.
+class StrictBuilder {
+ public:
+  explicit StrictBuilder(const std::string& source) : source_(source) {}
+
+  bool null() { return add(nullptr); }
+  bool boolean(bool b) { return add(b); }
+  bool number_integer(json::number_integer_t v) { return add(v); }
+  bool number_unsigned(json::number_unsigned_t v) { return add(v); }
+  bool number_float(json::number_float_t v, const json::string_t&) { return add(v); }
+  bool string(json::string_t& s) { return add(std::move(s)); }
+  bool binary(json::binary_t& b) { return add(json::binary(std::move(b))); }
+  bool start_object(std::size_t) { return open(json::value_t::object); }
+  bool start_array(std::size_t) { return open(json::value_t::array); }
+  bool end_object() { return close(); }
+  bool end_array() { return close(); }
+
+  // The value of the key is parsed into the slot made here: a key already in the object is the
+  // duplicate (the map holds every key of this object so far, with its finished value).
+  bool key(json::string_t& k) {
+    Frame& f = stack_.back();
+    auto [it, fresh] = f.container->get_ref<json::object_t&>().emplace(std::move(k), nullptr);
+    if (!fresh) throw Error(source_ + ": " + path(stack_.size() - 1) + ": duplicate key " + describe(json(it->first)));
+    f.slot = &it->second;
+    f.key = &it->first;
     return true;
+  }
+
+  [[noreturn]] bool parse_error(std::size_t, const std::string&, const json::exception& e) {
+    throw Error(source_ + ": not JSON: " + e.what());
+  }
+
+  json take() { return std::move(root_); }
+
+ private:
+  struct Frame {
+    json* container;
+    json* slot = nullptr;              // objects: the value of the current key
+    const std::string* key = nullptr;  // objects: the current key (the map's own, stable)
   };
+
+  // Where the next value goes: the top level, the end of an array, or the current key's slot.
+  // Pointers into the parent stay valid while a child is parsed: only the innermost
+  // container grows (as in nlohmann's own DOM parser).
+  json* place(json v) {
+    if (stack_.empty()) {
+      root_ = std::move(v);
+      return &root_;
+    }
+    Frame& f = stack_.back();
+    if (f.container->is_array()) {
+      auto& a = f.container->get_ref<json::array_t&>();
+      a.push_back(std::move(v));
+      return &a.back();
+    }
+    *f.slot = std::move(v);
+    return f.slot;
+  }
+  bool add(json v) {
+    place(std::move(v));
+    return true;
+  }
+  bool open(json::value_t type) {
+    if (stack_.size() >= size_t(kMaxDepth))
+      throw Error(source_ + ": " + path(stack_.size()) + ": nested more than " + std::to_string(kMaxDepth) + " deep");
+    json* c = place(json(type));
+    stack_.push_back({c});
+    return true;
+  }
+  bool close() {
+    stack_.pop_back();
+    return true;
+  }
+
+  // The path of the value being parsed inside the first `levels` containers (for messages
+  // only: built on an error, never per event).
+  std::string path(size_t levels) const {
+    std::string p;
+    for (size_t i = 0; i < levels && i < stack_.size(); ++i) {
+      const Frame& f = stack_[i];
+      if (f.container->is_array()) {
+        // The element being parsed: the last one where a child container is open, else the next.
+        const size_t n = f.container->size();
+        p = index_path(p, i + 1 < stack_.size() && n > 0 ? n - 1 : n);
+      } else {
+        p = key_path(p, f.key ? *f.key : std::string());
+      }
+    }
+    return p.empty() ? std::string("top level") : p;
+  }
+
+  const std::string& source_;
+  std::vector<Frame> stack_;
+  json root_;
+};
+
+}  // namespace
+
+json parse_json_strictly(const std::string& text, const std::string& source) {
+  StrictBuilder b(source);
   try {
-    return json::parse(text, cb);
+    json::sax_parse(text, &b);
   } catch (const json::exception& e) {
+    // From the lexer's input adapter or the conversion of a number; parse errors come through
+    // StrictBuilder::parse_error.
     throw Error(source + ": not JSON: " + e.what());
   }
+  return b.take();
+}
+
+namespace {
+
+// The length of the well-formed UTF-8 sequence at s[i] (Unicode, table 3-7), 0 for none.
+size_t utf8_sequence(std::string_view s, size_t i) {
+  const auto at = [&](size_t k) { return i + k < s.size() ? (unsigned char)s[i + k] : 0u; };
+  const auto in = [](unsigned c, unsigned lo, unsigned hi) { return c >= lo && c <= hi; };
+  const unsigned c = at(0);
+  if (c < 0x80) return 1;
+  if (in(c, 0xC2, 0xDF)) return in(at(1), 0x80, 0xBF) ? 2 : 0;
+  // The second byte's range excludes the overlong forms (E0, F0), the surrogates (ED) and
+  // what lies above U+10FFFF (F4).
+  const unsigned lo = c == 0xE0 ? 0xA0 : c == 0xF0 ? 0x90 : 0x80;
+  const unsigned hi = c == 0xED ? 0x9F : c == 0xF4 ? 0x8F : 0xBF;
+  if (in(c, 0xE0, 0xEF)) return in(at(1), lo, hi) && in(at(2), 0x80, 0xBF) ? 3 : 0;
+  if (in(c, 0xF0, 0xF4)) return in(at(1), lo, hi) && in(at(2), 0x80, 0xBF) && in(at(3), 0x80, 0xBF) ? 4 : 0;
+  return 0;  // 80-C1 (a continuation byte alone, an overlong lead), F5-FF
+}
+
+bool is_utf8(std::string_view s) {
+  for (size_t i = 0; i < s.size();) {
+    const size_t n = utf8_sequence(s, i);
+    if (n == 0) return false;
+    i += n;
+  }
+  return true;
+}
+
+}  // namespace
+
+std::string utf8_text(std::string_view bytes) {
+  std::string out;
+  out.reserve(bytes.size());
+  for (size_t i = 0; i < bytes.size();) {
+    if (const size_t n = utf8_sequence(bytes, i)) {
+      out.append(bytes.substr(i, n));
+      i += n;
+      continue;
+    }
+    static const char* hex = "0123456789ABCDEF";
+    const unsigned char c = (unsigned char)bytes[i++];
+    out += "\\x";
+    out += hex[c >> 4];
+    out += hex[c & 15];
+  }
+  return out;
+}
+
+void make_utf8(json& doc) {
+  if (doc.is_string()) {
+    // Rewritten only where needed: most documents have nothing to change.
+    if (std::string& s = doc.get_ref<std::string&>(); !is_utf8(s)) s = utf8_text(s);
+    return;
+  }
+  if (doc.is_array()) {
+    for (auto& v : doc) make_utf8(v);
+    return;
+  }
+  if (!doc.is_object()) return;
+  auto& members = doc.get_ref<json::object_t&>();
+  bool keys_valid = true;
+  for (auto& [k, v] : members) {
+    make_utf8(v);
+    keys_valid = keys_valid && is_utf8(k);
+  }
+  if (keys_valid) return;
+  // Keys are constant in the map: rebuild it. (Two keys become one only where one holds the
+  // text \xHH and the other the byte itself; the later wins. Our keys are GLSL names.)
+  json::object_t rebuilt;
+  for (auto& [k, v] : members) rebuilt[utf8_text(k)] = std::move(v);
+  members = std::move(rebuilt);
 }
 
 json read_json_strictly(const fs::path& path) {

@@ -17,6 +17,7 @@
 
 #include <filesystem>
 #include <string>
+#include <string_view>
 
 #include <nlohmann/json.hpp>
 
@@ -45,5 +46,20 @@ nlohmann::json parse_json_strictly(const std::string& text, const std::string& s
 nlohmann::json read_json_strictly(const std::filesystem::path& path);
 nlohmann::json read_results_file(const std::filesystem::path& path);
 nlohmann::json read_baseline_file(const std::filesystem::path& path);
+
+// Text from bytes that may not be UTF-8, for every document the harness writes (results,
+// baselines, the history, JUnit XML, Markdown, the dashboard's HTML): a path is bytes on Linux,
+// so a library root, a .glsl file or an include directory may have a Latin-1 or broken name,
+// and so may a message that quotes one. Valid UTF-8 comes back unchanged. Each byte that is
+// not part of a well-formed UTF-8 sequence (RFC 3629: no overlong form, no surrogate, nothing
+// above U+10FFFF; what nlohmann's dump() accepts) becomes the four characters \xFF, its value
+// in upper-case hex: readable, and valid in every format (dump() throws on an invalid byte, an
+// XML parser refuses the whole file). Not reversible, by choice: a backslash is not escaped,
+// so that a valid name is never changed, and a name holding the text \xFF reads as one
+// holding the byte.
+std::string utf8_text(std::string_view bytes);
+// Every string and object key of `doc` through utf8_text, in place: what a writer does to a
+// document built from paths before it dumps it.
+void make_utf8(nlohmann::json& doc);
 
 }  // namespace sc

@@ -70,6 +70,14 @@ def mutations(doc):
         mutated("version 2", lambda d: d.__setitem__("version", 2)),
         mutated("another format", lambda d: d.__setitem__("format", "shaderconf-baseline")),
         mutated("dispatch_s negative", lambda d: fn(d).__setitem__("dispatch_s", -0.5)),
+        # Issue 26, item 7: an `untested` object passed `gate --untested` with a new function.
+        mutated("coverage.untested an object",
+                lambda d: d["coverage"].__setitem__("untested", {"function": "new_fn", "file": "x.glsl", "line": 3})),
+        mutated("coverage.untested missing", lambda d: d["coverage"].pop("untested")),
+        mutated("coverage.untested[0].line = 'x'", lambda d: d["coverage"]["untested"][0].__setitem__("line", "x")),
+        mutated("coverage.untested[0] without a function", lambda d: d["coverage"]["untested"][0].pop("function")),
+        mutated("coverage.tested = -1", lambda d: d["coverage"].__setitem__("tested", -1)),
+        mutated("coverage a list", lambda d: d.__setitem__("coverage", [])),
     ]
     return out
 
@@ -113,10 +121,23 @@ def main():
                     check(baseline_v, "baseline of the fresh run", load(made[0]))
 
     first = load(args.results[0])
+    if "coverage" not in first or not first["coverage"].get("untested"):
+        problems.append(f"{args.results[0]} records no untested function: the coverage mutations would test nothing")
     for name, doc in mutations(first):
         if not errors_of(results_v, doc):
             problems.append(f"the schema accepts a wrong document: {name}")
     print(f"{len(mutations(first))} wrong documents checked")
+
+    # A baseline's untested list (what `gate --untested` compares with) of another shape.
+    for path in args.baseline:
+        base = load(path)
+        if "untested" not in base:
+            continue
+        for name, bad in (("an object", {"f": "g"}), ("a number in it", [7]), ("an empty name in it", [""])):
+            doc = copy.deepcopy(base)
+            doc["untested"] = bad
+            if not errors_of(baseline_v, doc):
+                problems.append(f"the baseline schema accepts untested as {name} ({path})")
 
     for p in problems:
         print("FAIL", p, file=sys.stderr)
