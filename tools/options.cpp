@@ -27,6 +27,9 @@ using nlohmann::json;
 // The filter's patterns must each select something: a typo beside good patterns would
 // otherwise run (and pass) fewer functions than asked for.
 void check_filter(const std::string& filter) {
+  // Only commas: no pattern at all, which Registry::match reads as "every function".
+  if (!filter.empty() && filter.find_first_not_of(',') == std::string::npos)
+    throw Error("--filter '" + filter + "' names no pattern: give comma-separated globs (or leave it out for every function)");
   const auto missing = Registry::global().unmatched(filter);
   if (!missing.empty())
     throw Error("--filter pattern '" + missing.front() + "' matches no function under test (see `shaderconf list`)");

@@ -93,6 +93,12 @@ Buffer uniform_buffer(Context& ctx, size_t bytes) {
 double time_limit_seconds() {
   const char* e = std::getenv("SHADERCONF_TIMEOUT_S");
   if (!e || !*e) return 30.0;  // empty is unset, as for every SHADERCONF_ variable
+  // Digits, and a fraction after a point: strtod alone also took ' 5', '0x10' and '1e1'.
+  const std::string_view text(e);
+  const size_t point = text.find('.');
+  const auto digits = [](std::string_view d) { return !d.empty() && d.find_first_not_of("0123456789") == d.npos; };
+  if (!digits(text.substr(0, point)) || (point != text.npos && !digits(text.substr(point + 1))))
+    throw Error("SHADERCONF_TIMEOUT_S='" + std::string(e) + "' is not a number of seconds in (0, 86400] (digits, e.g. 30 or 2.5)");
   char* end = nullptr;
   errno = 0;
   const double t = std::strtod(e, &end);
