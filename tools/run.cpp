@@ -1,6 +1,7 @@
 // shaderconf run: every selected function under test judged on one device, the table printed
 // as it goes, then the results file, JUnit and the history. Also the fresh run of `gate` and
-// `baseline update` (run_suite).
+// `baseline update` (run_suite). The device work is done in a worker process, which a function
+// past its time limit takes down with it (run_functions).
 #include <unistd.h>
 
 #include <algorithm>
@@ -23,7 +24,9 @@
 #include "harness/report/history.h"
 #include "harness/report/junit.h"
 #include "harness/report/results.h"
+#include "harness/run/result_wire.h"
 #include "harness/run/suite_runner.h"
+#include "harness/run/worker_process.h"
 #include "harness/vulkan/context.h"
 #include "tools/commands.h"
 
@@ -47,6 +50,15 @@ double seconds_since_process_start() {
   timespec now{};
   clock_gettime(CLOCK_BOOTTIME, &now);
   return double(now.tv_sec) + double(now.tv_nsec) * 1e-9 - start;
+}
+
+// The same clock, from the first call on, in any process forked after it: a worker's own
+// start time is its fork, and its stages are told in the run's time.
+double seconds_since_start() {
+  using Clock = std::chrono::steady_clock;
+  static const Clock::time_point first = Clock::now();
+  static const double at_first = seconds_since_process_start();
+  return at_first + std::chrono::duration<double>(Clock::now() - first).count();
 }
 
 std::string fmt(const char* f, double x) {
@@ -123,7 +135,8 @@ void check_run_options(const RunOptions& o) {
 // What one run judged: per selected function its worst result, every repeat, and the flaky.
 struct SuiteRun {
   RunInfo info;
-  Context* ctx = nullptr;  // the device of the last function (a hung one is replaced)
+  DeviceInfo device;           // as the worker process made it (the parent has no device)
+  bool validation_on = false;  // the validation layer loaded there
   std::vector<std::pair<const FunctionUnderTest*, FunctionResult>> results;
   std::vector<std::vector<FunctionResult>> repeats;
   std::vector<std::string> flaky;
@@ -135,7 +148,7 @@ struct SuiteRun {
   // options parsed and its functions selected, the library opened (root, shaderconf.json),
   // the Vulkan instance and device made (and the validation layer loaded), the first result.
   double at_run = 0, at_library = 0, at_device = 0;
-  double at_prepared = 0;  // the first function's work ahead done (on this thread, beside the device's)
+  double at_prepared = 0;  // the first function's work ahead done (in the worker, beside the device's)
 };
 
 // One line: the start-up as consecutive stages (the device and the first function's work
@@ -152,9 +165,8 @@ std::string startup_breakdown(const SuiteRun& run) {
                 "the judges' reference values and allowed sets), then the first function (%s) %.0f ms: set-up %.0f, "
                 "dispatch %.0f, judge %.0f",
                 ms(run.info.startup_s), ms(run.at_run), ms(run.at_library - run.at_run), ms(run.at_device - run.at_library),
-                run.ctx && run.ctx->validation_enabled() ? " (validation layer on)" : "",
-                ms(run.at_prepared - run.at_library), f.id.c_str(), ms(run.info.startup_s - both), ms(f.setup_s),
-                ms(f.dispatch_s), ms(f.judge_s));
+                run.validation_on ? " (validation layer on)" : "", ms(run.at_prepared - run.at_library), f.id.c_str(),
+                ms(run.info.startup_s - both), ms(f.setup_s), ms(f.dispatch_s), ms(f.judge_s));
   return buf;
 }
 
@@ -165,7 +177,7 @@ std::vector<const FunctionUnderTest*> selected_functions(const RunOptions& o) {
   return selected;
 }
 
-// The result of a function that could not run at all: listed with why.
+// The result of a function that could not run at all, or whose run was lost: listed with why.
 FunctionResult not_run(const FunctionUnderTest& f, const DeviceInfo& device, const std::string& why) {
   FunctionResult r;
   r.id = f.name();
@@ -177,12 +189,21 @@ FunctionResult not_run(const FunctionUnderTest& f, const DeviceInfo& device, con
   return r;
 }
 
-// Runs every selected function `repeat` times, printing a row per run. A hung dispatch loses
-// its device to this process: the rest of the suite runs on a new one (the hung one keeps a
-// core busy until the process ends; the runner's buffers belong to it and are abandoned).
-SuiteRun run_functions(const std::vector<const FunctionUnderTest*>& selected, Compiler& compiler, const RunOptions& o) {
-  SuiteRun run;
-  run.repeat = std::max(1, o.repeat);
+// What the worker process tells its parent, one message each (harness/run/worker_process.h):
+namespace message {
+constexpr char device = 'D';    // the device made: DeviceInfo, validation on, at_device, at_prepared
+constexpr char started = 'S';   // function i's run k begins: i, k
+constexpr char result = 'R';    // its result: i, k, whether it timed out, the FunctionResult whole
+constexpr char end = 'E';       // every function from the worker's first on has run
+constexpr char failed = 'X';    // no device: whether an sc::Error, its message
+}  // namespace message
+
+// The worker process: makes the device and runs the selected functions from `first_index`
+// on, `repeat` times each, reporting every run on `fd`. A dispatch that passes its time limit
+// cannot be taken back from the device, which keeps computing it: the worker reports the
+// timeout and waits to be killed by its parent, which starts a new one at the next function.
+int run_worker(int fd, size_t first_index, const std::vector<const FunctionUnderTest*>& selected, Compiler& compiler,
+               const RunOptions& o, int repeat) {
   SuiteOptions options;
   options.max_samples = o.max_samples;
   // The Vulkan instance and device take ~0.1 s, most of it the loader and the driver's and the
@@ -194,64 +215,91 @@ SuiteRun run_functions(const std::vector<const FunctionUnderTest*>& selected, Co
   const ContextOptions context_options{o.device, o.validation};
   Context::prepare_environment(context_options);
   std::atomic<bool> device_ready{false};
+  double at_device = 0;
   std::future<Context*> made = std::async(std::launch::async, [&] {
     struct Ready {  // set however the device's making ends, a throw included
       std::atomic<bool>& flag;
       ~Ready() { flag.store(true, std::memory_order_release); }
     } ready{device_ready};
     Context* ctx = &Context::shared(context_options);
-    run.at_device = seconds_since_process_start();
+    at_device = seconds_since_start();
     return ctx;
   });
   std::optional<PreparedRun> first;
-  if (!selected.empty())
+  if (first_index == 0 && !selected.empty())
     first = SuiteRunner::prepare(*selected.front(), compiler, options,
                                  [&] { return !device_ready.load(std::memory_order_acquire); });
-  run.at_prepared = seconds_since_process_start();
-  run.ctx = made.get();  // a device that cannot be made throws here, as before
-  run.info.library_root = compiler.library_root().string();
-  auto runner = std::make_unique<SuiteRunner>(*run.ctx, compiler, options);
-
-  const DeviceInfo& device = run.ctx->info();
-  std::printf("shaderconf run: %zu functions on %s (%s), library %s%s\n", selected.size(), device.name.c_str(),
-              (device.driver_name + " " + device.driver_info).c_str(), run.info.library_root.c_str(),
-              run.repeat > 1 ? (", each run " + std::to_string(run.repeat) + " times").c_str() : "");
-  for (const auto* f : selected) id_width = std::max(id_width, int(f->name().size()));
-  print_header();
-  const bool tty = isatty(fileno(stderr));
-  std::string no_device;  // set when a hung device could not be replaced
-  for (size_t i = 0; i < selected.size(); ++i) {
-    const auto* f = selected[i];
-    std::vector<FunctionResult> reps;
-    if (!runner) {  // every function is still listed, with why it did not run
-      reps.push_back(not_run(*f, run.ctx->info(), no_device));
-      print_row(reps.back());
-    }
-    for (int k = 0; k < run.repeat && runner; ++k) {
-      if (tty) std::fprintf(stderr, "[%zu/%zu] %s ...\r", i + 1, selected.size(), f->name().c_str());
-      FunctionResult r = i == 0 && k == 0 && first ? runner->run(*std::move(first)) : runner->run(*f);
-      if (i == 0 && k == 0) run.info.startup_s = seconds_since_process_start();
-      if (tty) std::fprintf(stderr, "\033[K");
-      for (const auto& m : run.ctx->take_validation_messages()) {
+  const double at_prepared = seconds_since_start();
+  Context* ctx = nullptr;
+  try {
+    ctx = made.get();
+  } catch (const std::exception& e) {  // the parent says it, as a run in one process did
+    WireWriter w;
+    w.boolean(dynamic_cast<const Error*>(&e) != nullptr);
+    w.text(e.what());
+    send_message(fd, message::failed, w.bytes());
+    return 2;
+  }
+  {
+    WireWriter w;
+    put(w, ctx->info());
+    w.boolean(ctx->validation_enabled());
+    w.f64(at_device);
+    w.f64(at_prepared);
+    send_message(fd, message::device, w.bytes());
+  }
+  SuiteRunner runner(*ctx, compiler, options);
+  for (size_t i = first_index; i < selected.size(); ++i)
+    for (int k = 0; k < repeat; ++k) {
+      WireWriter s;
+      s.u64(i);
+      s.u64(uint64_t(k));
+      send_message(fd, message::started, s.bytes());
+      FunctionResult r = i == 0 && k == 0 && first ? runner.run(*std::move(first)) : runner.run(*selected[i]);
+      for (const auto& m : ctx->take_validation_messages()) {
         r.verdict = Verdict::error;
         r.error += "validation layer: " + m + "\n";
       }
-      print_row(r);
-      reps.push_back(std::move(r));
-      if (run.ctx->poisoned()) {
-        std::fprintf(stderr, "shaderconf: %s timed out; the device is replaced for the rest of the run\n",
-                     f->name().c_str());
-        runner.reset();
-        try {
-          run.ctx = &Context::renew_shared();
-          runner = std::make_unique<SuiteRunner>(*run.ctx, compiler, options);
-        } catch (const Error& e) {
-          no_device = std::string("not run: the device was replaced after ") + f->name() +
-                      " timed out, and a new one could not be made: " + e.what();
-        }
-        break;  // no repeat of a function that hangs: its verdict is already "error"
-      }
+      const bool timed_out = ctx->poisoned();
+      WireWriter w;
+      w.u64(i);
+      w.u64(uint64_t(k));
+      w.boolean(timed_out);
+      put(w, r);
+      send_message(fd, message::result, w.bytes());
+      if (timed_out)
+        for (;;) pause();  // the parent kills this process, and the dispatch with it
     }
+  send_message(fd, message::end, {});
+  return 0;
+}
+
+// Runs every selected function `repeat` times, printing a row per run. The device work is
+// done in a worker process (run_worker); this one never touches Vulkan. A function that
+// passes its time limit (the worker says so, or stays silent past twice the limit) or crashes
+// the worker is that function's `error`: the worker is killed with every thread of its device,
+// and a new one goes on at the next function. `while_the_device_is_made` runs here once the
+// first worker is started, beside its start-up.
+SuiteRun run_functions(const std::vector<const FunctionUnderTest*>& selected, Compiler& compiler, const RunOptions& o,
+                       std::function<void()> while_the_device_is_made) {
+  SuiteRun run;
+  run.repeat = std::max(1, o.repeat);
+  run.info.library_root = compiler.library_root().string();
+  for (const auto* f : selected) id_width = std::max(id_width, int(f->name().size()));
+  const double limit = time_limit_seconds();
+  const bool tty = isatty(fileno(stderr));
+
+  bool have_device = false;
+  std::string no_device;             // set when a new worker could not make the device
+  std::vector<FunctionResult> reps;  // the runs so far of the function running now
+  auto add = [&](FunctionResult r) {
+    if (run.results.empty() && reps.empty()) run.info.startup_s = seconds_since_start();
+    if (tty) std::fprintf(stderr, "\033[K");
+    print_row(r);
+    reps.push_back(std::move(r));
+  };
+  auto finish = [&](size_t i) {
+    const auto* f = selected[i];
     bool differs = false;
     for (const auto& r : reps) differs = differs || r.verdict != reps.front().verdict;
     if (differs) run.flaky.push_back(f->name());
@@ -261,6 +309,135 @@ SuiteRun run_functions(const std::vector<const FunctionUnderTest*>& selected, Co
     else if (!r.passed() || differs) ++run.bad;
     run.results.emplace_back(f, std::move(r));
     run.repeats.push_back(std::move(reps));
+    reps.clear();
+  };
+  // A function whose worker was lost: its error, and the line that says the run goes on.
+  auto lost = [&](size_t i, const std::string& error, const std::string& what) {
+    add(not_run(*selected[i], run.device, error));
+    std::fprintf(stderr, "shaderconf: %s%s\n", what.c_str(),
+                 i + 1 < selected.size() ? "; the device work is restarted in a new worker process at the next function"
+                                         : "");
+    finish(i);
+  };
+
+  size_t next = 0;
+  while (next < selected.size()) {
+    if (!no_device.empty()) {  // every function is still listed, with why it did not run
+      for (; next < selected.size(); ++next) {
+        add(not_run(*selected[next], run.device, no_device));
+        finish(next);
+      }
+      break;
+    }
+    WorkerProcess worker = WorkerProcess::start(
+        [&, first_index = next](int fd) { return run_worker(fd, first_index, selected, compiler, o, run.repeat); });
+    if (while_the_device_is_made) std::exchange(while_the_device_is_made, nullptr)();
+    bool device_made = false;
+    constexpr size_t none = SIZE_MAX;
+    size_t running = none;  // the function whose run the worker has begun
+    // The worker is never silent for long: it reports each run's start and result, and its
+    // own limit ends every dispatch wait at `limit`. Silent for twice that, it is stuck where
+    // nothing else stops it (a compile, a judge, the driver's start-up): it is killed.
+    const auto silence = std::chrono::duration_cast<WorkerProcess::Clock::duration>(std::chrono::duration<double>(2 * limit));
+    for (bool more = true; more;) {
+      WorkerMessage m;
+      const auto got = worker.next(m, WorkerProcess::Clock::now() + silence);
+      if (got != WorkerProcess::Got::message) {
+        const bool silent = got == WorkerProcess::Got::deadline;
+        if (silent) worker.kill();
+        char buf[32];
+        std::snprintf(buf, sizeof buf, "%.3g", limit);
+        const std::string how = silent ? std::string("silent for twice the time limit of ") + buf + " s, killed"
+                                       : describe_wait_status(worker.wait());
+        if (!device_made) {
+          if (!have_device) throw Error("the worker process that makes the device ended before it did (" + how + ")");
+          no_device = "not run: the device work was restarted after " + selected[next - 1]->name() +
+                      ", and its new worker process ended before it made the device (" + how + ")";
+          break;
+        }
+        if (running == none && next == selected.size()) break;  // after the last result: nothing lost
+        // Running a function, or between two (its loss is then the next one's): that
+        // function's error, and the run goes on after it.
+        const size_t i = running != none ? running : next;
+        const std::string name = selected[i]->name(), pid = std::to_string(worker.pid());
+        if (silent)
+          lost(i,
+               "time limit: " + name + " did not finish within its time limit of " + buf +
+                   " s (SHADERCONF_TIMEOUT_S; one limit for the whole function, every dispatch of it): its worker "
+                   "process gave no result in twice that time and was killed",
+               name + " did not finish within twice its time limit; its worker process " + pid + " was killed");
+        else
+          lost(i, "the worker process died running " + name + " (" + how + "): a crash of the driver or of the harness",
+               "the worker process " + pid + " died running " + name + " (" + how + ")");
+        next = i + 1;
+        break;
+      }
+      WireReader in(m.payload);
+      switch (m.type) {
+        case message::failed: {
+          const bool harness_error = in.boolean();
+          const std::string why = in.text();
+          worker.wait();
+          if (!have_device) {  // the device cannot be made: the run ends as it always did
+            if (harness_error) throw Error(why);
+            throw std::runtime_error(why);
+          }
+          no_device = "not run: the device work was restarted after " + selected[next - 1]->name() +
+                      ", and a new device could not be made: " + why;
+          more = false;
+          break;
+        }
+        case message::device:
+          get(in, run.device);
+          run.validation_on = in.boolean();
+          device_made = true;
+          if (!have_device) {
+            run.at_device = in.f64();
+            run.at_prepared = in.f64();
+            have_device = true;
+            const DeviceInfo& device = run.device;
+            std::printf("shaderconf run: %zu functions on %s (%s), library %s%s\n", selected.size(), device.name.c_str(),
+                        (device.driver_name + " " + device.driver_info).c_str(), run.info.library_root.c_str(),
+                        run.repeat > 1 ? (", each run " + std::to_string(run.repeat) + " times").c_str() : "");
+            print_header();
+            std::fflush(stdout);  // where stdout is a pipe (CI), the run is seen to have begun
+          }
+          break;
+        case message::started:
+          running = size_t(in.u64());
+          if (tty) std::fprintf(stderr, "[%zu/%zu] %s ...\r", running + 1, selected.size(), selected[running]->name().c_str());
+          break;
+        case message::result: {
+          const size_t i = size_t(in.u64());
+          const int k = int(in.u64());
+          const bool timed_out = in.boolean();
+          FunctionResult r;
+          get(in, r);
+          running = none;
+          add(std::move(r));
+          if (timed_out) {  // no repeat of a function that hangs: its verdict is already "error"
+            worker.kill();
+            std::fprintf(stderr,
+                         "shaderconf: %s timed out; its worker process %d was killed, and its device work with it%s\n",
+                         selected[i]->name().c_str(), int(worker.pid()),
+                         i + 1 < selected.size() ? "; the device work is restarted in a new worker process at the next function" : "");
+            finish(i);
+            next = i + 1;
+            more = false;
+          } else if (k + 1 == run.repeat) {
+            finish(i);
+            next = i + 1;
+          }
+          break;
+        }
+        case message::end:
+          worker.wait();
+          more = false;
+          break;
+        default:
+          throw Error(std::string("the worker process sent an unknown message '") + m.type + "'");
+      }
+    }
   }
   return run;
 }
@@ -289,7 +466,7 @@ void print_summary(const SuiteRun& run) {
 // that was not asked for; the commit; the repeats.
 json results_of_run(const SuiteRun& run, const std::vector<const FunctionUnderTest*>& selected, const RunOptions& o,
                     const GitInfo& git) {
-  json doc = results_document(run.info, run.ctx->info(), run.results);
+  json doc = results_document(run.info, run.device, run.results);
   json ids = json::array();
   for (const auto* f : selected) ids.push_back(f->name());
   doc["selection"] = {{"filter", o.filter}, {"functions", ids}, {"max_samples", o.max_samples}};
@@ -311,7 +488,7 @@ json results_of_run(const SuiteRun& run, const std::vector<const FunctionUnderTe
 std::string junit_of_run(const SuiteRun& run, const json& doc, const std::vector<const FunctionUnderTest*>& selected,
                          const Compiler& compiler, const RunOptions& o, const GitInfo& git) {
   const std::string key = driver_key(doc);
-  const DeviceInfo& device = run.ctx->info();
+  const DeviceInfo& device = run.device;
   JUnitSuite suite{"shaderconf " + key, run.info.started, {}};
   suite.properties = {{"driver", key},
                       {"driver_name", device.driver_name},
@@ -374,7 +551,7 @@ void record_in_history(const json& doc, const RunOptions& o) {
 }  // namespace
 
 int run_suite(const RunOptions& o, json* doc_out) {
-  const double at_run = seconds_since_process_start();
+  const double at_run = seconds_since_start();
   check_run_options(o);
   const auto t0 = std::chrono::steady_clock::now();
   const std::string started = iso_time_now();
@@ -384,12 +561,12 @@ int run_suite(const RunOptions& o, json* doc_out) {
     return 2;
   }
   Compiler compiler(o.library_root, {}, as_paths(o.include_dirs));
-  const double at_library = seconds_since_process_start();
+  const double at_library = seconds_since_start();
   // The commit is only written at the end, but asking git for it takes a shell and two git
-  // processes (~15 ms): they run while the Vulkan instance is made, a single-threaded wait.
-  std::future<GitInfo> git_of_library =
-      std::async(std::launch::async, [root = compiler.library_root()] { return git_info(root); });
-  SuiteRun run = run_functions(selected, compiler, o);
+  // processes (~15 ms): asked here while the first worker makes the Vulkan instance, rather
+  // than on a thread (the worker is forked from a process without threads).
+  GitInfo git;
+  SuiteRun run = run_functions(selected, compiler, o, [&] { git = git_info(compiler.library_root()); });
   run.at_run = at_run;
   run.at_library = at_library;
   run.info.started = started;
@@ -399,7 +576,6 @@ int run_suite(const RunOptions& o, json* doc_out) {
 
   const Coverage coverage = coverage_of(compiler.library_index(), Registry::global().functions());
   std::printf("%s\n", coverage.summary().c_str());
-  const GitInfo git = git_of_library.get();
   json doc = results_of_run(run, selected, o, git);
   doc["coverage"] = coverage.to_json();
   if (!o.output.empty()) {

@@ -54,6 +54,9 @@ class ErrorStats {
   UlpHistogram histogram() const;
 
  private:
+  // Carries the statistics whole from `shaderconf run`'s worker process to its parent
+  // (harness/run/result_wire.h): the buckets, not only what the accessors above derive.
+  friend struct ErrorStatsWire;
   static constexpr uint64_t kExact = 4096;
   static constexpr int kSubBuckets = 64;
   static int fine_index(uint64_t ulps);
