@@ -82,6 +82,14 @@ TEST(Cli, EmptyValuesAreRefused) {
   expect_usage_error("list --filter ''", "--filter");
 }
 
+// An output the run could not write is refused before the run, not after all its work
+// (issue 26, item 10): a file that is no regular file, a directory.
+TEST(Cli, UnwritableOutputsAreRefusedBeforeTheRun) {
+  expect_usage_error("run --output /proc/version" + kQuick, "--output");
+  expect_usage_error("run --junit /tmp" + kQuick, "--junit");
+  expect_usage_error("gate --markdown /tmp" + kQuick, "--markdown");
+}
+
 TEST(Cli, TheTimeLimitVariableIsChecked) {
   for (const std::string bad : {"abc", "0", "-5", "inf", "nan", "1e400", "30s"})
     expect_usage_error("run" + kQuick, "SHADERCONF_TIMEOUT_S", "SHADERCONF_TIMEOUT_S='" + bad + "'");

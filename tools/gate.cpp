@@ -93,14 +93,14 @@ Command add_gate_command(CLI::App& app) {
       ->check(non_empty());
   cmd->add_option("--markdown", o->markdown,
                   "also write a pull-request comment (Markdown): what got worse first, with worst inputs")
-      ->check(non_empty());
+      ->check(writable_output());
   cmd->add_option("--dashboard-url", o->dashboard_url,
                   "where CI publishes the dashboard (index.html), for the Markdown's links to its panels (default: "
                   "none, and the comment says so)")
       ->check(non_empty());
   cmd->add_option("--since", o->since, "only the functions whose kernels include a file changed since this git revision")
       ->check(non_empty());
-  cmd->add_option("--output,-o", o->run.output, "results file of the fresh run (JSON)")->check(non_empty());
+  cmd->add_option("--output,-o", o->run.output, "results file of the fresh run (JSON)")->check(writable_output());
   cmd->add_flag("--untested", o->untested,
                 "also fail when the library defines a function that no function under test covers and the baseline "
                 "did not list as untested (a function added without a test)");

@@ -40,6 +40,7 @@
 #include "harness/mutate/scratch.h"
 #include "harness/registry/registry.h"
 #include "harness/report/results.h"
+#include "harness/report/schema.h"
 #include "harness/run/suite_runner.h"
 #include "tools/commands.h"
 
@@ -531,6 +532,7 @@ int run_mutate(const MutateOptions& o) {
                 {"unobserved", un},
                 {"not_judging", not_judging},
                 {"mutants", mutants}};
+    make_utf8(doc);  // paths, the branch and compile errors are the user's bytes (schema.h, utf8_text)
     write_file_atomically(o.output, doc.dump(2) + "\n");
     std::printf("results: %s\n", o.output.c_str());
   }

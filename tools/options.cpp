@@ -115,7 +115,7 @@ void add_run_options(CLI::App* cmd, RunOptions& o) {
   cmd->add_flag("--no-validation", [&o](int64_t) { o.validation = false; }, "do not load the validation layer");
   cmd->add_flag("--timings", o.timings,
                 "print where the time to the first result went (process, library, Vulkan, the first function's stages)");
-  cmd->add_option("--junit", o.junit, "also write JUnit XML, one testcase per function")->check(non_empty());
+  cmd->add_option("--junit", o.junit, "also write JUnit XML, one testcase per function")->check(writable_output());
   cmd->add_option("--history", o.history,
                   "record the run in this history database (default: SHADERCONF_HISTORY; none: not recorded; 'off': none)")
       ->check(non_empty());

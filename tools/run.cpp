@@ -24,6 +24,7 @@
 #include "harness/report/history.h"
 #include "harness/report/junit.h"
 #include "harness/report/results.h"
+#include "harness/report/schema.h"
 #include "harness/run/result_wire.h"
 #include "harness/run/suite_runner.h"
 #include "harness/run/worker_process.h"
@@ -578,6 +579,7 @@ int run_suite(const RunOptions& o, json* doc_out) {
   std::printf("%s\n", coverage.summary().c_str());
   json doc = results_of_run(run, selected, o, git);
   doc["coverage"] = coverage.to_json();
+  make_utf8(doc);  // the git branch and the paths are the user's bytes (schema.h, utf8_text)
   if (!o.output.empty()) {
     write_file_atomically(o.output, doc.dump(2) + "\n");
     std::printf("results: %s\n", o.output.c_str());
@@ -594,7 +596,7 @@ int run_suite(const RunOptions& o, json* doc_out) {
 Command add_run_command(CLI::App& app) {
   auto o = std::make_shared<RunOptions>();
   auto* cmd = app.add_subcommand("run", "run every function under test, print the table, write the results file");
-  cmd->add_option("--output,-o", o->output, "results file (JSON)")->check(non_empty());
+  cmd->add_option("--output,-o", o->output, "results file (JSON)")->check(writable_output());
   add_run_options(cmd, *o);
   return {cmd, [o] { return run_suite(*o, nullptr); }};
 }
