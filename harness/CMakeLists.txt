@@ -5,6 +5,7 @@
 #   compile   includes, glslang, the SPIR-V cache and reflection, generated kernel text
 #   mutate    the source mutations of `shaderconf mutate`
 #   judge     interval, strict and exact judges, statistics, domains            (no Vulkan)
+#   derive    allowed sets derived from a kernel's SPIR-V (issue 27; not yet in `run`) (no Vulkan)
 #   registry  what a function under test is, and what came of it                 (no Vulkan)
 #   vulkan    context, buffers and images, compute / fragment / ray-tracing kernels
 #   run       the suite runner: domain -> dispatch -> readback -> judge
@@ -16,6 +17,7 @@ add_subdirectory(core)
 add_subdirectory(compile)
 add_subdirectory(mutate)
 add_subdirectory(judge)
+add_subdirectory(derive)
 add_subdirectory(registry)
 add_subdirectory(vulkan)
 add_subdirectory(run)

@@ -38,6 +38,7 @@ target_compile_definitions(test_golden PRIVATE SHADERCONF_BINARY_DIR="${CMAKE_BI
 file(GLOB harness_tests CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/harness/test_*.cpp)
 list(FILTER harness_tests EXCLUDE REGEX "test_hang\\.cpp$")
 shaderconf_test(test_harness harness ${harness_tests})
+target_link_libraries(test_harness PRIVATE shaderconf_derive)  # tests/harness/test_derive.cpp
 shaderconf_test(test_hang harness harness/test_hang.cpp)
 
 # The published JSON Schemas (schema/) against real output: the committed results and

@@ -31,6 +31,7 @@ ALLOWED = {
     "harness/compile": ["harness/core"],
     "harness/mutate": ["harness/core", "harness/compile"],
     "harness/judge": ["harness/core"] + REFERENCE,
+    "harness/derive": ["harness/core", "harness/compile"] + REFERENCE,
     "harness/registry": ["harness/core", "harness/compile", "harness/judge"] + REFERENCE,
     "harness/vulkan": ["harness/core", "harness/compile"],
     "harness/run": ["harness/core", "harness/compile", "harness/judge", "harness/registry", "harness/vulkan"] + REFERENCE,

@@ -1,0 +1,1353 @@
+#include "harness/derive/derive.h"
+
+#include <glslang/SPIRV/GLSL.std.450.h>
+#define SPV_ENABLE_UTILITY_CODE  // spv::HasResultAndType
+#include <glslang/SPIRV/spirv.hpp>
+#include <spirv-tools/optimizer.hpp>
+
+#include <algorithm>
+#include <array>
+#include <bit>
+#include <cstring>
+#include <functional>
+#include <map>
+#include <set>
+#include <sstream>
+
+#include "harness/compile/library_index.h"
+#include "harness/core/error.h"
+#include "harness/core/warnings.h"
+
+namespace sc::derive {
+
+std::vector<uint32_t> inlined_ssa(const std::vector<uint32_t>& spirv) {
+  // Only passes that move values and memory, never arithmetic: inlining, dead functions and
+  // code, private variables made function-local, structs and vectors in variables split into
+  // scalars, loads and stores to SSA values. No constant folding (a driver may fold
+  // differently from the rules' "each operation rounded"), no value numbering (two copies of
+  // an expression may be rounded differently on a driver, and one register for both would
+  // let x * x of them be taken as a square).
+  spvtools::Optimizer opt(SPV_ENV_VULKAN_1_2);
+  opt.RegisterPass(spvtools::CreateInlineExhaustivePass());
+  opt.RegisterPass(spvtools::CreateEliminateDeadFunctionsPass());
+  opt.RegisterPass(spvtools::CreatePrivateToLocalPass());
+  opt.RegisterPass(spvtools::CreateLocalSingleBlockLoadStoreElimPass());
+  opt.RegisterPass(spvtools::CreateLocalSingleStoreElimPass());
+  opt.RegisterPass(spvtools::CreateScalarReplacementPass());
+  opt.RegisterPass(spvtools::CreateLocalAccessChainConvertPass());
+  opt.RegisterPass(spvtools::CreateSSARewritePass());
+  opt.RegisterPass(spvtools::CreateAggressiveDCEPass());
+  spvtools::OptimizerOptions options;
+  options.set_run_validator(false);
+  std::vector<uint32_t> out;
+  if (!opt.Run(spirv.data(), spirv.size(), &out, options))
+    throw Error("derive: SPIRV-Tools' inlining and SSA passes failed on the kernel");
+  return out;
+}
+
+namespace {
+
+const char* glsl_std_450_name(uint32_t op) {
+  static const char* names[] = {
+      "Bad", "Round", "RoundEven", "Trunc", "FAbs", "SAbs", "FSign", "SSign", "Floor", "Ceil", "Fract",
+      "Radians", "Degrees", "Sin", "Cos", "Tan", "Asin", "Acos", "Atan", "Sinh", "Cosh", "Tanh", "Asinh",
+      "Acosh", "Atanh", "Atan2", "Pow", "Exp", "Log", "Exp2", "Log2", "Sqrt", "InverseSqrt",
+      "Determinant", "MatrixInverse", "Modf", "ModfStruct", "FMin", "UMin", "SMin", "FMax", "UMax",
+      "SMax", "FClamp", "UClamp", "SClamp", "FMix", "IMix", "Step", "SmoothStep", "Fma", "Frexp",
+      "FrexpStruct", "Ldexp", "PackSnorm4x8", "PackUnorm4x8", "PackSnorm2x16", "PackUnorm2x16",
+      "PackHalf2x16", "PackDouble2x32", "UnpackSnorm2x16", "UnpackUnorm2x16", "UnpackHalf2x16",
+      "UnpackSnorm4x8", "UnpackUnorm4x8", "UnpackDouble2x32", "Length", "Distance", "Cross",
+      "Normalize", "FaceForward", "Reflect", "Refract", "FindILsb", "FindSMsb", "FindUMsb",
+      "InterpolateAtCentroid", "InterpolateAtSample", "InterpolateAtOffset", "NMin", "NMax", "NClamp"};
+  return op < sizeof(names) / sizeof(names[0]) ? names[op] : "(unknown)";
+}
+
+std::string op_name(uint32_t op) {
+  // The names a reader of a "not derivable" line looks for; others by number.
+  static const std::map<uint32_t, const char*> names = {
+      {spv::OpImageSampleImplicitLod, "OpImageSampleImplicitLod"},
+      {spv::OpImageSampleExplicitLod, "OpImageSampleExplicitLod"},
+      {spv::OpImageSampleDrefImplicitLod, "OpImageSampleDrefImplicitLod"},
+      {spv::OpImageSampleDrefExplicitLod, "OpImageSampleDrefExplicitLod"},
+      {spv::OpImageFetch, "OpImageFetch"}, {spv::OpImageGather, "OpImageGather"},
+      {spv::OpImageRead, "OpImageRead"}, {spv::OpImageWrite, "OpImageWrite"},
+      {spv::OpImageQuerySizeLod, "OpImageQuerySizeLod"}, {spv::OpImageQuerySize, "OpImageQuerySize"},
+      {spv::OpSampledImage, "OpSampledImage"}, {spv::OpImage, "OpImage"},
+      {spv::OpDPdx, "OpDPdx"}, {spv::OpDPdy, "OpDPdy"}, {spv::OpFwidth, "OpFwidth"},
+      {spv::OpDPdxFine, "OpDPdxFine"}, {spv::OpDPdyFine, "OpDPdyFine"},
+      {spv::OpDPdxCoarse, "OpDPdxCoarse"}, {spv::OpDPdyCoarse, "OpDPdyCoarse"},
+      {spv::OpLoopMerge, "OpLoopMerge (a loop)"}, {spv::OpFunctionCall, "OpFunctionCall"},
+      {spv::OpKill, "OpKill"}, {spv::OpUnreachable, "OpUnreachable"},
+      {spv::OpMatrixTimesVector, "OpMatrixTimesVector"}, {spv::OpVectorTimesMatrix, "OpVectorTimesMatrix"},
+      {spv::OpMatrixTimesMatrix, "OpMatrixTimesMatrix"}, {spv::OpMatrixTimesScalar, "OpMatrixTimesScalar"},
+      {spv::OpTranspose, "OpTranspose"}, {spv::OpOuterProduct, "OpOuterProduct"},
+      {spv::OpFRem, "OpFRem"}, {spv::OpPtrAccessChain, "OpPtrAccessChain"},
+      {spv::OpAtomicIAdd, "OpAtomicIAdd"}, {spv::OpControlBarrier, "OpControlBarrier"},
+      {spv::OpRayQueryInitializeKHR, "OpRayQueryInitializeKHR"},
+      {spv::OpRayQueryProceedKHR, "OpRayQueryProceedKHR"},
+      {spv::OpConvertUToPtr, "OpConvertUToPtr"}, {spv::OpSwitch, "OpSwitch"},
+  };
+  const auto it = names.find(op);
+  return it != names.end() ? it->second : "SPIR-V opcode " + std::to_string(op);
+}
+
+std::string literal_string(const uint32_t* w, size_t n) {
+  std::string s;
+  for (size_t i = 0; i < n; ++i)
+    for (int b = 0; b < 4; ++b) {
+      const char c = char((w[i] >> (8 * b)) & 0xffu);
+      if (c == '\0') return s;
+      s += c;
+    }
+  return s;
+}
+
+struct RawInst {
+  uint32_t op;
+  const uint32_t* w;  // operands (after the opcode word)
+  uint32_t n;         // operand count
+};
+
+std::vector<RawInst> instructions_of(const std::vector<uint32_t>& words) {
+  if (words.size() < 5 || words[0] != 0x07230203u) throw Error("derive: not a SPIR-V module");
+  std::vector<RawInst> out;
+  for (size_t i = 5; i < words.size();) {
+    const uint32_t count = words[i] >> 16, op = words[i] & 0xffffu;
+    if (count == 0 || i + count > words.size()) throw Error("derive: malformed SPIR-V at word " + std::to_string(i));
+    out.push_back({op, &words[i + 1], count - 1});
+    i += count;
+  }
+  return out;
+}
+
+// The key of an unmodelled instruction: its opcode, or 0x10000 + the GLSL.std.450 number.
+constexpr uint32_t kExtKey = 0x10000;
+
+// Where each kind of instruction first appears in the module before inlining: the library
+// function that holds it (its GLSL name, from glslang's mangled "name(f1;f1;").
+std::map<uint32_t, std::string> first_function_of(const std::vector<uint32_t>& words) {
+  std::map<uint32_t, std::string> names, first;
+  std::string current;
+  for (const RawInst& in : instructions_of(words)) {
+    if (in.op == spv::OpName && in.n >= 2) {
+      std::string s = literal_string(in.w + 1, in.n - 1);
+      names[in.w[0]] = s.substr(0, s.find('('));
+    } else if (in.op == spv::OpFunction && in.n >= 2) {
+      current = names.count(in.w[1]) ? names[in.w[1]] : "%" + std::to_string(in.w[1]);
+    } else if (!current.empty()) {
+      const uint32_t key = in.op == spv::OpExtInst && in.n >= 4 ? kExtKey + in.w[3] : in.op;
+      first.emplace(key, current);
+    }
+  }
+  return first;
+}
+
+enum class Kind : uint8_t { none, boolean, integer, floating, pointer, composite };
+enum Tri : int8_t { kNo = 0, kYes = 1, kMaybe = 2 };
+
+struct TypeInfo {
+  Kind kind = Kind::none;   // of the components, for scalars and vectors
+  uint8_t n = 1;            // vector components
+  bool vector = false;
+  bool signed_int = false;
+  std::vector<uint32_t> members;  // composite: member type ids (an array repeats its element)
+  uint32_t storage = 0, pointee = 0;  // pointer
+};
+
+struct Value {
+  Kind kind = Kind::none;
+  uint8_t n = 0;
+  std::array<Interval, 4> f;
+  std::array<uint32_t, 4> i{};
+  std::array<Tri, 4> b{};
+  // pointer: a variable and a chain of concrete indices
+  uint32_t var = 0;
+  uint8_t depth = 0;
+  std::array<uint32_t, 6> chain{};
+  std::vector<Value> members;  // composite
+};
+
+struct Inst {
+  uint32_t op = 0, result = 0, type = 0;
+  std::vector<uint32_t> a;  // the operands after result type and result id
+  bool precise = false;
+};
+
+struct Block {
+  uint32_t label = 0;
+  std::vector<Inst> phis, body;
+  Inst end;           // the terminator
+  uint32_t merge = 0;  // OpSelectionMerge's merge block, 0 if none
+};
+
+enum class VarRole { function, input_builtin, push, harness_in, harness_out, other };
+
+struct Variable {
+  VarRole role = VarRole::other;
+  uint32_t type = 0;  // pointee
+  std::string name;
+  uint32_t builtin = UINT32_MAX;
+  std::optional<uint32_t> set, binding;
+};
+
+// Raised inside evaluate: this sample cannot be derived.
+struct NotDerivable {
+  std::string why;
+};
+
+}  // namespace
+
+struct ProgramData {
+  std::map<uint32_t, TypeInfo> types;
+  std::map<uint32_t, Variable> vars;
+  std::vector<Block> blocks;
+  std::map<uint32_t, size_t> block_of;  // label -> index
+  std::vector<Value> initial;           // registers with the constants set
+  uint32_t bound = 0, glsl_set = 0;
+  int in_width = 0, out_width = 0;
+
+  Value undefined(uint32_t type) const;
+};
+
+namespace {
+
+Interval hull(const Interval& an, const Interval& bn) {
+  const Interval a = an.closed(), b = bn.closed();
+  Interval r = Interval::range(std::min(a.lo, b.lo), std::max(a.hi, b.hi), a.v);
+  r.nan = a.nan || b.nan;
+  return r;
+}
+
+bool same(const Interval& a, const Interval& b) {
+  return std::memcmp(&a, &b, sizeof(Interval)) == 0 ||
+         (a.v == b.v && a.lo == b.lo && a.hi == b.hi && a.mag == b.mag && a.gmag == b.gmag && a.ops == b.ops &&
+          a.terms == b.terms && a.nan == b.nan && a.nonneg == b.nonneg);
+}
+
+// The join of two values of one register after the two arms of an undecided branch.
+Value join(const Value& x, const Value& y) {
+  if (x.kind == Kind::none) return y;
+  if (y.kind == Kind::none) return x;
+  Value r = x;
+  switch (x.kind) {
+    case Kind::floating:
+      for (int c = 0; c < x.n; ++c)
+        if (!same(x.f[c], y.f[c])) r.f[c] = hull(x.f[c], y.f[c]);
+      break;
+    case Kind::boolean:
+      for (int c = 0; c < x.n; ++c)
+        if (x.b[c] != y.b[c]) r.b[c] = kMaybe;
+      break;
+    case Kind::integer:
+      for (int c = 0; c < x.n; ++c)
+        if (x.i[c] != y.i[c])
+          throw NotDerivable{"an integer that differs between the two ways of an undecided branch"};
+      break;
+    case Kind::pointer:
+      if (x.var != y.var || x.depth != y.depth || x.chain != y.chain)
+        throw NotDerivable{"a pointer that differs between the two ways of an undecided branch"};
+      break;
+    case Kind::composite:
+      for (size_t m = 0; m < x.members.size(); ++m) r.members[m] = join(x.members[m], y.members[m]);
+      break;
+    case Kind::none: break;
+  }
+  return r;
+}
+
+struct State {
+  std::vector<Value> reg;                    // SSA values, by id
+  std::map<uint32_t, Value> mem;             // function variables, by id
+  std::vector<Interval> out;                 // the output buffer
+  std::vector<bool> written;
+};
+
+void join_into(State& s, const State& o) {
+  for (size_t k = 0; k < s.reg.size(); ++k) s.reg[k] = join(s.reg[k], o.reg[k]);
+  for (auto& [id, v] : s.mem)
+    if (const auto it = o.mem.find(id); it != o.mem.end()) v = join(v, it->second);
+  for (size_t k = 0; k < s.out.size(); ++k) {
+    if (s.written[k] && o.written[k]) s.out[k] = hull(s.out[k], o.out[k]);
+    else if (s.written[k] != o.written[k])
+      throw NotDerivable{"output " + std::to_string(k) + " is written on one way of an undecided branch only"};
+  }
+}
+
+template <int N>
+glm::vec<N, Interval, glm::defaultp> as_glm(const Value& v) {
+  glm::vec<N, Interval, glm::defaultp> r;
+  for (int c = 0; c < N; ++c) r[c] = v.f[c];
+  return r;
+}
+
+Interval dot_of(const Value& x, const Value& y) {
+  switch (x.n) {
+    case 2: return math::dot(as_glm<2>(x), as_glm<2>(y));
+    case 3: return math::dot(as_glm<3>(x), as_glm<3>(y));
+    case 4: return math::dot(as_glm<4>(x), as_glm<4>(y));
+    default: return x.f[0] * y.f[0];
+  }
+}
+
+Tri compare(uint32_t op, const Interval& an, const Interval& bn) {
+  const Interval a = an.closed(), b = bn.closed();
+  // A set that holds NaN holds anything: no comparison of it is decided.
+  if (a.nan || b.nan) return kMaybe;
+  const bool lt_all = a.hi < b.lo, ge_all = a.lo >= b.hi;   // a < b everywhere / nowhere
+  const bool gt_all = a.lo > b.hi, le_all = a.hi <= b.lo;
+  const bool eq_all = a.lo == a.hi && b.lo == b.hi && a.lo == b.lo, ne_all = lt_all || gt_all;
+  auto tri = [](bool yes, bool no) { return yes ? kYes : no ? kNo : kMaybe; };
+  switch (op) {
+    case spv::OpFOrdLessThan: case spv::OpFUnordLessThan: return tri(lt_all, ge_all);
+    case spv::OpFOrdGreaterThan: case spv::OpFUnordGreaterThan: return tri(gt_all, le_all);
+    case spv::OpFOrdLessThanEqual: case spv::OpFUnordLessThanEqual: return tri(le_all, gt_all);
+    case spv::OpFOrdGreaterThanEqual: case spv::OpFUnordGreaterThanEqual: return tri(ge_all, lt_all);
+    case spv::OpFOrdEqual: case spv::OpFUnordEqual: return tri(eq_all, ne_all);
+    case spv::OpFOrdNotEqual: case spv::OpFUnordNotEqual: return tri(ne_all, eq_all);
+  }
+  return kMaybe;
+}
+
+// An interval that is one float, exactly (no open rounding, no flush-to-zero choice).
+std::optional<float> single_float(const Interval& xn) {
+  const Interval x = xn.closed();
+  if (x.nan || x.lo != x.hi) return std::nullopt;
+  return float(x.lo);
+}
+
+Interval exact_float(float x) { return Interval(double(x)); }
+
+// step(edge, x): 0 where x < edge, else 1.
+Interval select_interval(Tri c, const Interval& yes, const Interval& no) {
+  if (c == kYes) return yes;
+  if (c == kNo) return no;
+  return hull(yes, no);
+}
+
+class Evaluator {
+ public:
+  Evaluator(const ProgramData& p, const float* in) : p_(p), in_(in) {}
+
+  void run_main(std::vector<Interval>& out) {
+    State s;
+    s.reg = p_.initial;
+    s.out.assign(size_t(p_.out_width), Interval(0.0));
+    s.written.assign(size_t(p_.out_width), false);
+    std::vector<State> finished;
+    uint32_t pred = 0;
+    run(p_.blocks.front().label, 0, 0, s, pred, finished, false);
+    if (finished.empty()) throw NotDerivable{"the kernel never returns"};
+    State& r = finished.front();
+    for (size_t k = 1; k < finished.size(); ++k) join_into(r, finished[k]);
+    for (int k = 0; k < p_.out_width; ++k)
+      if (!r.written[size_t(k)]) throw NotDerivable{"output " + std::to_string(k) + " is not written"};
+    out = r.out;
+  }
+
+ private:
+  const Value& get(const State& s, uint32_t id) const {
+    const Value& v = s.reg[id];
+    if (v.kind == Kind::none) throw NotDerivable{"%" + std::to_string(id) + " is read before it is set"};
+    return v;
+  }
+  const TypeInfo& type(uint32_t id) const { return p_.types.at(id); }
+
+  void enter_phis(const Block& b, uint32_t pred, State& s) {
+    std::vector<std::pair<uint32_t, Value>> set;
+    for (const Inst& in : b.phis) {
+      bool found = false;
+      for (size_t k = 0; k + 1 < in.a.size(); k += 2)
+        if (in.a[k + 1] == pred) {
+          set.emplace_back(in.result, get(s, in.a[k]));
+          found = true;
+          break;
+        }
+      if (!found) throw NotDerivable{"a phi without the edge taken"};
+    }
+    for (auto& [id, v] : set) s.reg[id] = std::move(v);
+  }
+
+  // Runs from block `label` (entered from `pred`) until the next block would be `stop`
+  // (then true, `arrived` the block that branches there) or every way has returned (false,
+  // the returned states in `finished`). skip_phis: the phis of `label` are set already.
+  bool run(uint32_t label, uint32_t pred, uint32_t stop, State& s, uint32_t& arrived,
+           std::vector<State>& finished, bool skip_phis) {
+    for (size_t steps = 0;; ++steps) {
+      if (steps > p_.blocks.size() + 1) throw NotDerivable{"a block is entered twice (a loop)"};
+      const Block& b = p_.blocks[p_.block_of.at(label)];
+      if (!skip_phis) enter_phis(b, pred, s);
+      skip_phis = false;
+      for (const Inst& in : b.body) exec(in, s);
+      const Inst& t = b.end;
+      uint32_t next = 0;
+      if (t.op == spv::OpBranch) {
+        next = t.a[0];
+      } else if (t.op == spv::OpBranchConditional) {
+        const Tri c = get(s, t.a[0]).b[0];
+        if (c != kMaybe) {
+          next = c == kYes ? t.a[1] : t.a[2];
+        } else {
+          if (b.merge == 0) throw NotDerivable{"an undecided branch outside a selection construct"};
+          // Both ways, each to the merge block (or to a return), then joined there.
+          State other = s;
+          uint32_t p1 = 0, p2 = 0;
+          const bool r1 = t.a[1] == b.merge ? (p1 = b.label, true) : run(t.a[1], b.label, b.merge, s, p1, finished, false);
+          const bool r2 =
+              t.a[2] == b.merge ? (p2 = b.label, true) : run(t.a[2], b.label, b.merge, other, p2, finished, false);
+          const Block& m = p_.blocks[p_.block_of.at(b.merge)];
+          if (r1) enter_phis(m, p1, s);
+          if (r2) enter_phis(m, p2, other);
+          if (r1 && r2) join_into(s, other);
+          else if (r2) s = std::move(other);
+          else if (!r1) return false;
+          if (b.merge == stop) {
+            // The merge block is also the caller's stop: its phis are set, and a later
+            // enter_phis would read a predecessor that no longer names one way.
+            throw NotDerivable{"nested selections that share a merge block"};
+          }
+          pred = 0;
+          label = b.merge;
+          skip_phis = true;
+          continue;
+        }
+      } else if (t.op == spv::OpReturn) {
+        finished.push_back(s);
+        return false;
+      } else {
+        throw NotDerivable{op_name(t.op) + " ends a block"};
+      }
+      if (next == stop && stop != 0) {
+        arrived = b.label;
+        return true;
+      }
+      pred = b.label;
+      label = next;
+    }
+  }
+
+  // The value a pointer's chain reaches inside a composite.
+  static Value* reach(Value* v, const Value& ptr, int from) {
+    for (int d = from; d < ptr.depth; ++d) {
+      const uint32_t k = ptr.chain[size_t(d)];
+      if (v->kind == Kind::composite) {
+        if (k >= v->members.size()) throw NotDerivable{"an index out of range"};
+        v = &v->members[k];
+      } else {
+        return nullptr;  // a vector component: the caller handles the last index
+      }
+    }
+    return v;
+  }
+
+  Value load(const Value& ptr, uint32_t result_type) {
+    const Variable& var = p_.vars.at(ptr.var);
+    switch (var.role) {
+      case VarRole::harness_in: {
+        // sc_in[k]: the chain is (member 0, element k).
+        if (ptr.depth != 2 || ptr.chain[1] >= uint32_t(p_.in_width))
+          throw NotDerivable{"a read of the input buffer outside the sample's floats"};
+        Value r;
+        r.kind = Kind::floating;
+        r.n = 1;
+        r.f[0] = Interval(double(in_[ptr.chain[1]]));
+        return r;
+      }
+      case VarRole::input_builtin: case VarRole::push: case VarRole::function: {
+        const Value* base = var.role == VarRole::function ? nullptr : &builtin_value(ptr.var);
+        Value* v;
+        Value tmp;
+        if (var.role == VarRole::function) {
+          auto it = mem_->find(ptr.var);
+          if (it == mem_->end()) throw NotDerivable{"a variable read before it is declared"};
+          v = &it->second;
+        } else {
+          tmp = *base;
+          v = &tmp;
+        }
+        Value* at = reach(v, ptr, 0);
+        if (at) return *at;
+        // A component of a vector: the last index.
+        Value* vec = reach(v, [&] { Value q = ptr; q.depth = uint8_t(ptr.depth - 1); return q; }(), 0);
+        Value r;
+        r.kind = vec->kind;
+        r.n = 1;
+        const uint32_t k = ptr.chain[size_t(ptr.depth - 1)];
+        if (!vec || k >= 4) throw NotDerivable{"a vector component out of range"};
+        r.f[0] = vec->f[k];
+        r.i[0] = vec->i[k];
+        r.b[0] = vec->b[k];
+        (void)result_type;
+        return r;
+      }
+      default:
+        throw NotDerivable{"a read of " + (var.name.empty() ? std::string("a buffer") : var.name) +
+                           (var.set ? " (set " + std::to_string(*var.set) + ", binding " +
+                                          std::to_string(var.binding.value_or(0)) + ")"
+                                    : std::string()) +
+                           ", which the evaluator does not model yet"};
+    }
+  }
+
+  void store(const Value& ptr, const Value& val) {
+    const Variable& var = p_.vars.at(ptr.var);
+    if (var.role == VarRole::harness_out) {
+      if (ptr.depth != 2 || ptr.chain[1] >= uint32_t(p_.out_width))
+        throw NotDerivable{"a write to the output buffer outside the sample's floats"};
+      if (val.kind != Kind::floating) throw NotDerivable{"a non-float written to the output buffer"};
+      cur_->out[ptr.chain[1]] = val.f[0];
+      cur_->written[ptr.chain[1]] = true;
+      return;
+    }
+    if (var.role != VarRole::function) throw NotDerivable{"a write to " + var.name + ", which is not modelled"};
+    auto it = mem_->find(ptr.var);
+    if (it == mem_->end()) throw NotDerivable{"a variable written before it is declared"};
+    Value* at = reach(&it->second, ptr, 0);
+    if (at) {
+      *at = val;
+      return;
+    }
+    Value q = ptr;
+    q.depth = uint8_t(ptr.depth - 1);
+    Value* vec = reach(&it->second, q, 0);
+    const uint32_t k = ptr.chain[size_t(ptr.depth - 1)];
+    if (!vec || k >= 4) throw NotDerivable{"a vector component out of range"};
+    vec->f[k] = val.f[0];
+    vec->i[k] = val.i[0];
+    vec->b[k] = val.b[0];
+  }
+
+  const Value& builtin_value(uint32_t var) {
+    auto it = builtins_.find(var);
+    if (it != builtins_.end()) return it->second;
+    const Variable& v = p_.vars.at(var);
+    Value r;
+    if (v.role == VarRole::push) {
+      // The harness's ScPush { uint base; uint count; }: one sample, at index 0.
+      r.kind = Kind::composite;
+      for (uint32_t k = 0; k < 2; ++k) {
+        Value m;
+        m.kind = Kind::integer;
+        m.n = 1;
+        m.i[0] = k == 0 ? 0 : 1;
+        r.members.push_back(m);
+      }
+    } else {
+      r.kind = Kind::integer;
+      r.n = 3;
+      // Invocation 0 of one workgroup.
+      const bool ones = v.builtin == spv::BuiltInNumWorkgroups || v.builtin == spv::BuiltInWorkgroupSize;
+      for (int c = 0; c < 3; ++c) r.i[size_t(c)] = ones ? 1 : 0;
+      if (v.builtin == spv::BuiltInLocalInvocationIndex) r.n = 1;
+    }
+    return builtins_[var] = r;
+  }
+
+  Value float_result(uint32_t type_id) const {
+    Value r;
+    r.kind = Kind::floating;
+    r.n = type(type_id).n;
+    return r;
+  }
+
+  void exec(const Inst& in, State& s) {
+    cur_ = &s;
+    mem_ = &s.mem;
+    Value r;
+    const TypeInfo* rt = in.type ? &type(in.type) : nullptr;
+    auto arg = [&](size_t k) -> const Value& { return get(s, in.a[k]); };
+    auto per_float = [&](auto f) {
+      r = float_result(in.type);
+      for (int c = 0; c < r.n; ++c) r.f[size_t(c)] = f(size_t(c));
+    };
+    // NoContraction: the operands are closed before and the result after, so that the
+    // instruction is one rounding of its own (tighter than the segment bound, and sound).
+    auto precise = [&](const Interval& x) { return in.precise ? x.closed() : x; };
+    switch (in.op) {
+      case spv::OpVariable: {
+        Value v = in.a.size() >= 2 ? get(s, in.a[1]) : p_.undefined(p_.vars.at(in.result).type);
+        s.mem[in.result] = v;
+        r.kind = Kind::pointer;
+        r.var = in.result;
+        break;
+      }
+      case spv::OpAccessChain: case spv::OpInBoundsAccessChain: {
+        r = arg(0);
+        for (size_t k = 1; k < in.a.size(); ++k) {
+          const Value& ix = arg(k);
+          if (ix.kind != Kind::integer) throw NotDerivable{"an access chain index that is not an integer"};
+          if (r.depth >= r.chain.size()) throw NotDerivable{"an access chain deeper than 6"};
+          r.chain[r.depth++] = ix.i[0];
+        }
+        break;
+      }
+      case spv::OpLoad: r = load(arg(0), in.type); break;
+      case spv::OpStore: store(arg(0), get(s, in.a[1])); return;
+      case spv::OpCopyObject: r = arg(0); break;
+      case spv::OpUndef: r = p_.undefined(in.type); break;
+      case spv::OpFAdd: {
+        const Value &x = arg(0), &y = arg(1);
+        per_float([&](size_t c) { return precise(precise(x.f[c]) + precise(y.f[c])); });
+        break;
+      }
+      case spv::OpFSub: {
+        const Value &x = arg(0), &y = arg(1);
+        per_float([&](size_t c) { return precise(precise(x.f[c]) - precise(y.f[c])); });
+        break;
+      }
+      case spv::OpFMul: {
+        const Value &x = arg(0), &y = arg(1);
+        // The same register on both sides is a square (Interval's operator* tells by address).
+        per_float([&](size_t c) {
+          if (in.precise) {
+            const Interval a = x.f[c].closed();
+            return (in.a[0] == in.a[1] ? a * a : a * y.f[c].closed()).closed();
+          }
+          return x.f[c] * y.f[c];
+        });
+        break;
+      }
+      case spv::OpFDiv: {
+        const Value &x = arg(0), &y = arg(1);
+        per_float([&](size_t c) { return x.f[c] / y.f[c]; });
+        break;
+      }
+      case spv::OpFNegate: {
+        const Value& x = arg(0);
+        per_float([&](size_t c) { return -x.f[c]; });
+        break;
+      }
+      case spv::OpFMod: {
+        // mod(x, y) as x - y * floor(x / y).
+        const Value &x = arg(0), &y = arg(1);
+        per_float([&](size_t c) { return x.f[c] - y.f[c] * math::floor(x.f[c] / y.f[c]); });
+        break;
+      }
+      case spv::OpVectorTimesScalar: {
+        const Value &x = arg(0), &k = arg(1);
+        per_float([&](size_t c) {
+          if (in.precise) return (x.f[c].closed() * k.f[0].closed()).closed();
+          return x.f[c] * k.f[0];
+        });
+        break;
+      }
+      case spv::OpDot: {
+        r = float_result(in.type);
+        r.f[0] = dot_of(arg(0), arg(1));
+        if (in.precise) r.f[0] = r.f[0].closed();
+        break;
+      }
+      case spv::OpFOrdEqual: case spv::OpFOrdNotEqual: case spv::OpFOrdLessThan: case spv::OpFOrdGreaterThan:
+      case spv::OpFOrdLessThanEqual: case spv::OpFOrdGreaterThanEqual: case spv::OpFUnordEqual:
+      case spv::OpFUnordNotEqual: case spv::OpFUnordLessThan: case spv::OpFUnordGreaterThan:
+      case spv::OpFUnordLessThanEqual: case spv::OpFUnordGreaterThanEqual: {
+        const Value &x = arg(0), &y = arg(1);
+        r.kind = Kind::boolean;
+        r.n = x.n;
+        for (int c = 0; c < x.n; ++c) r.b[size_t(c)] = compare(in.op, x.f[size_t(c)], y.f[size_t(c)]);
+        break;
+      }
+      case spv::OpIsNan: case spv::OpIsInf: {
+        const Value& x = arg(0);
+        r.kind = Kind::boolean;
+        r.n = x.n;
+        for (int c = 0; c < x.n; ++c) {
+          const Interval v = x.f[size_t(c)].closed();
+          const bool maybe = v.nan || (in.op == spv::OpIsInf && isinf(v));
+          r.b[size_t(c)] = maybe ? kMaybe : kNo;
+        }
+        break;
+      }
+      case spv::OpSelect: {
+        const Value &c = arg(0), &x = arg(1), &y = arg(2);
+        r = x;
+        for (int k = 0; k < std::max<int>(x.n, 1); ++k) {
+          const Tri t = c.b[size_t(c.n > 1 ? k : 0)];
+          if (t == kNo) {
+            r.f[size_t(k)] = y.f[size_t(k)];
+            r.i[size_t(k)] = y.i[size_t(k)];
+            r.b[size_t(k)] = y.b[size_t(k)];
+          } else if (t == kMaybe) {
+            if (x.kind == Kind::floating) r.f[size_t(k)] = hull(x.f[size_t(k)], y.f[size_t(k)]);
+            else if (x.kind == Kind::boolean) r.b[size_t(k)] = x.b[size_t(k)] == y.b[size_t(k)] ? x.b[size_t(k)] : kMaybe;
+            else if (x.kind == Kind::integer && x.i[size_t(k)] != y.i[size_t(k)])
+              throw NotDerivable{"an OpSelect of two integers on an undecided condition"};
+            else if (x.kind == Kind::composite || x.kind == Kind::pointer)
+              throw NotDerivable{"an OpSelect of composites on an undecided condition"};
+          }
+        }
+        break;
+      }
+      case spv::OpLogicalAnd: case spv::OpLogicalOr: case spv::OpLogicalEqual: case spv::OpLogicalNotEqual: {
+        const Value &x = arg(0), &y = arg(1);
+        r.kind = Kind::boolean;
+        r.n = x.n;
+        for (int c = 0; c < x.n; ++c) {
+          const Tri p = x.b[size_t(c)], q = y.b[size_t(c)];
+          Tri t;
+          if (in.op == spv::OpLogicalAnd) t = (p == kNo || q == kNo) ? kNo : (p == kYes && q == kYes) ? kYes : kMaybe;
+          else if (in.op == spv::OpLogicalOr) t = (p == kYes || q == kYes) ? kYes : (p == kNo && q == kNo) ? kNo : kMaybe;
+          else if (p == kMaybe || q == kMaybe) t = kMaybe;
+          else t = ((p == q) == (in.op == spv::OpLogicalEqual)) ? kYes : kNo;
+          r.b[size_t(c)] = t;
+        }
+        break;
+      }
+      case spv::OpLogicalNot: {
+        r = arg(0);
+        for (int c = 0; c < r.n; ++c) r.b[size_t(c)] = r.b[size_t(c)] == kMaybe ? kMaybe : Tri(1 - r.b[size_t(c)]);
+        break;
+      }
+      case spv::OpAny: case spv::OpAll: {
+        const Value& x = arg(0);
+        const bool any = in.op == spv::OpAny;
+        Tri t = any ? kNo : kYes;
+        for (int c = 0; c < x.n; ++c) {
+          const Tri p = x.b[size_t(c)];
+          if (p == (any ? kYes : kNo)) { t = p; break; }
+          if (p == kMaybe) t = kMaybe;
+        }
+        r.kind = Kind::boolean;
+        r.n = 1;
+        r.b[0] = t;
+        break;
+      }
+      case spv::OpCompositeConstruct: {
+        if (rt->vector) {
+          r.kind = rt->kind;
+          r.n = 0;
+          for (size_t k = 0; k < in.a.size(); ++k) {
+            const Value& x = arg(k);
+            for (int c = 0; c < std::max<int>(x.n, 1); ++c) {
+              r.f[r.n] = x.f[size_t(c)];
+              r.i[r.n] = x.i[size_t(c)];
+              r.b[r.n] = x.b[size_t(c)];
+              ++r.n;
+            }
+          }
+        } else {
+          r.kind = Kind::composite;
+          for (size_t k = 0; k < in.a.size(); ++k) r.members.push_back(arg(k));
+        }
+        break;
+      }
+      case spv::OpCompositeExtract: {
+        Value v = arg(0);
+        for (size_t k = 1; k < in.a.size(); ++k) {
+          const uint32_t ix = in.a[k];
+          if (v.kind == Kind::composite) {
+            Value m = v.members.at(ix);
+            v = std::move(m);
+          } else {
+            Value c;
+            c.kind = v.kind;
+            c.n = 1;
+            c.f[0] = v.f[ix];
+            c.i[0] = v.i[ix];
+            c.b[0] = v.b[ix];
+            v = c;
+          }
+        }
+        r = std::move(v);
+        break;
+      }
+      case spv::OpCompositeInsert: {
+        r = arg(1);
+        Value* at = &r;
+        for (size_t k = 2; k + 1 < in.a.size(); ++k) at = &at->members.at(in.a[k]);
+        const uint32_t last = in.a.back();
+        const Value& obj = arg(0);
+        if (at->kind == Kind::composite) at->members.at(last) = obj;
+        else {
+          at->f[last] = obj.f[0];
+          at->i[last] = obj.i[0];
+          at->b[last] = obj.b[0];
+        }
+        break;
+      }
+      case spv::OpVectorShuffle: {
+        const Value &x = arg(0), &y = arg(1);
+        r.kind = x.kind;
+        r.n = 0;
+        for (size_t k = 2; k < in.a.size(); ++k) {
+          const uint32_t c = in.a[k];
+          if (c == 0xffffffffu) {
+            r.f[r.n] = Interval::anything(0);
+          } else {
+            const Value& src = c < x.n ? x : y;
+            const uint32_t j = c < x.n ? c : c - x.n;
+            r.f[r.n] = src.f[j];
+            r.i[r.n] = src.i[j];
+            r.b[r.n] = src.b[j];
+          }
+          ++r.n;
+        }
+        break;
+      }
+      case spv::OpVectorExtractDynamic: {
+        const Value &x = arg(0), &ix = arg(1);
+        if (ix.i[0] >= x.n) throw NotDerivable{"a vector index out of range"};
+        r.kind = x.kind;
+        r.n = 1;
+        r.f[0] = x.f[ix.i[0]];
+        r.i[0] = x.i[ix.i[0]];
+        r.b[0] = x.b[ix.i[0]];
+        break;
+      }
+      case spv::OpConvertSToF: case spv::OpConvertUToF: {
+        const Value& x = arg(0);
+        per_float([&](size_t c) {
+          const double d = in.op == spv::OpConvertSToF ? double(int32_t(x.i[c])) : double(x.i[c]);
+          // Either float neighbour of the integer (exact where it is a float).
+          return Interval::range(double(float_down(d)), double(float_up(d)), d);
+        });
+        break;
+      }
+      case spv::OpConvertFToS: case spv::OpConvertFToU: {
+        const Value& x = arg(0);
+        r.kind = Kind::integer;
+        r.n = x.n;
+        for (int c = 0; c < x.n; ++c) {
+          const Interval v = x.f[size_t(c)].closed();
+          const double lo = std::trunc(v.lo), hi = std::trunc(v.hi);
+          if (v.nan || lo != hi || !std::isfinite(lo))
+            throw NotDerivable{"a float converted to an integer where the float is a range"};
+          r.i[size_t(c)] = in.op == spv::OpConvertFToS ? uint32_t(int32_t(lo)) : uint32_t(lo);
+        }
+        break;
+      }
+      case spv::OpBitcast: {
+        const Value& x = arg(0);
+        r.n = x.n;
+        if (x.kind == Kind::floating && rt->kind == Kind::integer) {
+          r.kind = Kind::integer;
+          for (int c = 0; c < x.n; ++c) {
+            const auto v = single_float(x.f[size_t(c)]);
+            if (!v) throw NotDerivable{"the bits of a float that is a range (OpBitcast)"};
+            r.i[size_t(c)] = std::bit_cast<uint32_t>(*v);
+          }
+        } else if (x.kind == Kind::integer && rt->kind == Kind::floating) {
+          r.kind = Kind::floating;
+          for (int c = 0; c < x.n; ++c) r.f[size_t(c)] = exact_float(std::bit_cast<float>(x.i[size_t(c)]));
+        } else {
+          r = x;
+        }
+        break;
+      }
+      case spv::OpIAdd: case spv::OpISub: case spv::OpIMul: case spv::OpUDiv: case spv::OpSDiv: case spv::OpUMod:
+      case spv::OpSMod: case spv::OpSRem: case spv::OpShiftLeftLogical: case spv::OpShiftRightLogical:
+      case spv::OpShiftRightArithmetic: case spv::OpBitwiseAnd: case spv::OpBitwiseOr: case spv::OpBitwiseXor: {
+        const Value &x = arg(0), &y = arg(1);
+        r.kind = Kind::integer;
+        r.n = x.n;
+        for (int c = 0; c < x.n; ++c) {
+          const uint32_t p = x.i[size_t(c)], q = y.i[size_t(c)];
+          const int32_t sp = int32_t(p), sq = int32_t(q);
+          uint32_t v = 0;
+          switch (in.op) {
+            case spv::OpIAdd: v = p + q; break;
+            case spv::OpISub: v = p - q; break;
+            case spv::OpIMul: v = p * q; break;
+            case spv::OpUDiv: if (q == 0) throw NotDerivable{"an integer division by 0"}; v = p / q; break;
+            case spv::OpUMod: if (q == 0) throw NotDerivable{"an integer division by 0"}; v = p % q; break;
+            case spv::OpSDiv: case spv::OpSRem: case spv::OpSMod: {
+              if (q == 0 || (sp == INT32_MIN && sq == -1)) throw NotDerivable{"an undefined integer division"};
+              if (in.op == spv::OpSDiv) v = uint32_t(sp / sq);
+              else if (in.op == spv::OpSRem) v = uint32_t(sp % sq);
+              else { int32_t m = sp % sq; if (m != 0 && ((m < 0) != (sq < 0))) m += sq; v = uint32_t(m); }
+              break;
+            }
+            case spv::OpShiftLeftLogical: v = q < 32 ? p << q : 0; break;
+            case spv::OpShiftRightLogical: v = q < 32 ? p >> q : 0; break;
+            case spv::OpShiftRightArithmetic: v = uint32_t(q < 32 ? sp >> q : (sp < 0 ? -1 : 0)); break;
+            case spv::OpBitwiseAnd: v = p & q; break;
+            case spv::OpBitwiseOr: v = p | q; break;
+            case spv::OpBitwiseXor: v = p ^ q; break;
+          }
+          r.i[size_t(c)] = v;
+        }
+        break;
+      }
+      case spv::OpSNegate: case spv::OpNot: {
+        r = arg(0);
+        for (int c = 0; c < r.n; ++c) r.i[size_t(c)] = in.op == spv::OpNot ? ~r.i[size_t(c)] : 0u - r.i[size_t(c)];
+        break;
+      }
+      case spv::OpIEqual: case spv::OpINotEqual: case spv::OpULessThan: case spv::OpULessThanEqual:
+      case spv::OpUGreaterThan: case spv::OpUGreaterThanEqual: case spv::OpSLessThan: case spv::OpSLessThanEqual:
+      case spv::OpSGreaterThan: case spv::OpSGreaterThanEqual: {
+        const Value &x = arg(0), &y = arg(1);
+        r.kind = Kind::boolean;
+        r.n = x.n;
+        for (int c = 0; c < x.n; ++c) {
+          const uint32_t p = x.i[size_t(c)], q = y.i[size_t(c)];
+          const int32_t sp = int32_t(p), sq = int32_t(q);
+          bool v = false;
+          switch (in.op) {
+            case spv::OpIEqual: v = p == q; break;
+            case spv::OpINotEqual: v = p != q; break;
+            case spv::OpULessThan: v = p < q; break;
+            case spv::OpULessThanEqual: v = p <= q; break;
+            case spv::OpUGreaterThan: v = p > q; break;
+            case spv::OpUGreaterThanEqual: v = p >= q; break;
+            case spv::OpSLessThan: v = sp < sq; break;
+            case spv::OpSLessThanEqual: v = sp <= sq; break;
+            case spv::OpSGreaterThan: v = sp > sq; break;
+            case spv::OpSGreaterThanEqual: v = sp >= sq; break;
+          }
+          r.b[size_t(c)] = v ? kYes : kNo;
+        }
+        break;
+      }
+      case spv::OpExtInst: ext(in, s, r); break;
+      default: throw NotDerivable{op_name(in.op)};  // the build rejects these; kept as a guard
+    }
+    if (in.result) s.reg[in.result] = std::move(r);
+  }
+
+  void ext(const Inst& in, State& s, Value& r) {
+    auto arg = [&](size_t k) -> const Value& { return get(s, in.a[k + 2]); };
+    auto per_float = [&](auto f) {
+      r = float_result(in.type);
+      for (int c = 0; c < r.n; ++c) r.f[size_t(c)] = f(size_t(c));
+    };
+    // A scalar argument of a vector built-in (clamp(v, 0.0, 1.0) is written with splats by
+    // glslang, but mix(v, w, a) may take a scalar a).
+    auto at = [](const Value& v, size_t c) -> const Interval& { return v.f[v.n > 1 ? c : 0]; };
+    switch (in.a[1]) {
+      case GLSLstd450FAbs: per_float([&](size_t c) { return math::abs(arg(0).f[c]); }); break;
+      case GLSLstd450Floor: per_float([&](size_t c) { return math::floor(arg(0).f[c]); }); break;
+      case GLSLstd450Ceil: per_float([&](size_t c) { return -math::floor(-arg(0).f[c]); }); break;
+      case GLSLstd450Fract: per_float([&](size_t c) { return math::fract(arg(0).f[c]); }); break;
+      case GLSLstd450Sin: per_float([&](size_t c) { return math::sin(arg(0).f[c]); }); break;
+      case GLSLstd450Cos: per_float([&](size_t c) { return math::cos(arg(0).f[c]); }); break;
+      case GLSLstd450Pow: per_float([&](size_t c) { return math::pow(arg(0).f[c], arg(1).f[c]); }); break;
+      case GLSLstd450Exp2: per_float([&](size_t c) { return math::exp2(arg(0).f[c]); }); break;
+      case GLSLstd450Log2: per_float([&](size_t c) { return math::log2(arg(0).f[c]); }); break;
+      case GLSLstd450Sqrt: per_float([&](size_t c) { return math::sqrt(arg(0).f[c]); }); break;
+      case GLSLstd450InverseSqrt: per_float([&](size_t c) { return math::inversesqrt(arg(0).f[c]); }); break;
+      case GLSLstd450FMin: case GLSLstd450NMin:
+        per_float([&](size_t c) { return math::min(arg(0).f[c], at(arg(1), c)); });
+        break;
+      case GLSLstd450FMax: case GLSLstd450NMax:
+        per_float([&](size_t c) { return math::max(arg(0).f[c], at(arg(1), c)); });
+        break;
+      case GLSLstd450FClamp: case GLSLstd450NClamp:
+        per_float([&](size_t c) { return math::clamp(arg(0).f[c], at(arg(1), c), at(arg(2), c)); });
+        break;
+      case GLSLstd450FMix:
+        per_float([&](size_t c) { return math::mix(arg(0).f[c], arg(1).f[c], at(arg(2), c)); });
+        break;
+      case GLSLstd450SmoothStep:
+        per_float([&](size_t c) { return math::smoothstep(at(arg(0), c), at(arg(1), c), arg(2).f[c]); });
+        break;
+      case GLSLstd450Step:
+        per_float([&](size_t c) {
+          return select_interval(compare(spv::OpFOrdLessThan, arg(1).f[c], at(arg(0), c)), Interval(0.0), Interval(1.0));
+        });
+        break;
+      case GLSLstd450Fma:  // as a * b + c, fused or not
+        per_float([&](size_t c) { return arg(0).f[c] * arg(1).f[c] + arg(2).f[c]; });
+        break;
+      case GLSLstd450Length:
+        r = float_result(in.type);
+        r.f[0] = math::sqrt(dot_of(arg(0), arg(0)));
+        break;
+      case GLSLstd450Distance: {
+        Value d = arg(0);
+        for (int c = 0; c < d.n; ++c) d.f[size_t(c)] = arg(0).f[size_t(c)] - arg(1).f[size_t(c)];
+        r = float_result(in.type);
+        r.f[0] = math::sqrt(dot_of(d, d));
+        break;
+      }
+      case GLSLstd450Normalize: {
+        const Value& x = arg(0);
+        const Interval k = math::inversesqrt(dot_of(x, x));
+        per_float([&](size_t c) { return x.f[c] * k; });
+        break;
+      }
+      case GLSLstd450Cross: {
+        const Value &x = arg(0), &y = arg(1);
+        const auto v = math::cross(as_glm<3>(x), as_glm<3>(y));
+        per_float([&](size_t c) { return v[int(c)]; });
+        break;
+      }
+      case GLSLstd450Reflect: {  // I - 2 dot(N, I) N
+        const Value &i = arg(0), &n = arg(1);
+        const Interval d = dot_of(n, i);
+        per_float([&](size_t c) { return i.f[c] - Interval(2.0) * d * n.f[c]; });
+        break;
+      }
+      case GLSLstd450FSign:
+        per_float([&](size_t c) {
+          const Interval x = arg(0).f[c].closed();
+          if (x.nan) return Interval::anything(0);
+          return Interval::range(x.lo > 0 ? 1.0 : x.lo < 0 ? -1.0 : 0.0, x.hi > 0 ? 1.0 : x.hi < 0 ? -1.0 : 0.0, 0);
+        });
+        break;
+      default:
+        throw NotDerivable{std::string("GLSL.std.450 ") + glsl_std_450_name(in.a[1])};
+    }
+  }
+
+  const ProgramData& p_;
+  const float* in_;
+  State* cur_ = nullptr;
+  std::map<uint32_t, Value>* mem_ = nullptr;
+  std::map<uint32_t, Value> builtins_;
+};
+
+// The opcodes Evaluator::exec models (the build refuses the others, with their place).
+bool modelled(uint32_t op) {
+  switch (op) {
+    case spv::OpVariable: case spv::OpAccessChain: case spv::OpInBoundsAccessChain: case spv::OpLoad:
+    case spv::OpStore: case spv::OpCopyObject: case spv::OpUndef: case spv::OpFAdd: case spv::OpFSub:
+    case spv::OpFMul: case spv::OpFDiv: case spv::OpFNegate: case spv::OpFMod: case spv::OpVectorTimesScalar:
+    case spv::OpDot: case spv::OpFOrdEqual: case spv::OpFOrdNotEqual: case spv::OpFOrdLessThan:
+    case spv::OpFOrdGreaterThan: case spv::OpFOrdLessThanEqual: case spv::OpFOrdGreaterThanEqual:
+    case spv::OpFUnordEqual: case spv::OpFUnordNotEqual: case spv::OpFUnordLessThan:
+    case spv::OpFUnordGreaterThan: case spv::OpFUnordLessThanEqual: case spv::OpFUnordGreaterThanEqual:
+    case spv::OpIsNan: case spv::OpIsInf: case spv::OpSelect: case spv::OpLogicalAnd: case spv::OpLogicalOr:
+    case spv::OpLogicalEqual: case spv::OpLogicalNotEqual: case spv::OpLogicalNot: case spv::OpAny:
+    case spv::OpAll: case spv::OpCompositeConstruct: case spv::OpCompositeExtract: case spv::OpCompositeInsert:
+    case spv::OpVectorShuffle: case spv::OpVectorExtractDynamic: case spv::OpConvertSToF:
+    case spv::OpConvertUToF: case spv::OpConvertFToS: case spv::OpConvertFToU: case spv::OpBitcast:
+    case spv::OpIAdd: case spv::OpISub: case spv::OpIMul: case spv::OpUDiv: case spv::OpSDiv: case spv::OpUMod:
+    case spv::OpSMod: case spv::OpSRem: case spv::OpShiftLeftLogical: case spv::OpShiftRightLogical:
+    case spv::OpShiftRightArithmetic: case spv::OpBitwiseAnd: case spv::OpBitwiseOr: case spv::OpBitwiseXor:
+    case spv::OpSNegate: case spv::OpNot: case spv::OpIEqual: case spv::OpINotEqual: case spv::OpULessThan:
+    case spv::OpULessThanEqual: case spv::OpUGreaterThan: case spv::OpUGreaterThanEqual:
+    case spv::OpSLessThan: case spv::OpSLessThanEqual: case spv::OpSGreaterThan:
+    case spv::OpSGreaterThanEqual: case spv::OpExtInst:
+      return true;
+  }
+  return false;
+}
+
+bool modelled_ext(uint32_t e) {
+  switch (e) {
+    case GLSLstd450FAbs: case GLSLstd450Floor: case GLSLstd450Ceil: case GLSLstd450Fract: case GLSLstd450Sin:
+    case GLSLstd450Cos: case GLSLstd450Pow: case GLSLstd450Exp2: case GLSLstd450Log2: case GLSLstd450Sqrt:
+    case GLSLstd450InverseSqrt: case GLSLstd450FMin: case GLSLstd450NMin: case GLSLstd450FMax:
+    case GLSLstd450NMax: case GLSLstd450FClamp: case GLSLstd450NClamp: case GLSLstd450FMix:
+    case GLSLstd450SmoothStep: case GLSLstd450Step: case GLSLstd450Fma: case GLSLstd450Length:
+    case GLSLstd450Distance: case GLSLstd450Normalize: case GLSLstd450Cross: case GLSLstd450Reflect:
+    case GLSLstd450FSign:
+      return true;
+  }
+  return false;
+}
+
+}  // namespace
+
+Value ProgramData::undefined(uint32_t type_id) const {
+  const TypeInfo& t = types.at(type_id);
+  Value v;
+  if (t.kind == Kind::composite) {
+    v.kind = Kind::composite;
+    for (uint32_t m : t.members) v.members.push_back(undefined(m));
+    return v;
+  }
+  v.kind = t.kind;
+  v.n = t.n;
+  // An undefined float may be anything; an undefined boolean either.
+  for (auto& f : v.f) f = Interval::anything(0);
+  for (auto& b : v.b) b = kMaybe;
+  return v;
+}
+
+namespace {
+
+// Decodes the inlined module into ProgramData. Returns "" or the reason it is not derivable
+// (without its place, which the caller adds).
+struct Builder {
+  ProgramData& p;
+  HarnessBindings io;
+  std::map<uint32_t, std::string> names;
+  std::map<uint32_t, uint32_t> builtin_of;
+  std::map<uint32_t, uint32_t> set_of, binding_of;
+  std::set<uint32_t> precise;
+  uint32_t unmodelled_key = 0;  // the first instruction refused (opcode or kExtKey + GLSL number)
+  std::string why;
+
+  bool refuse(uint32_t key, std::string text) {
+    if (why.empty()) {
+      unmodelled_key = key;
+      why = std::move(text);
+    }
+    return false;
+  }
+
+  Value constant_scalar(const TypeInfo& t, uint32_t bits) {
+    Value v;
+    v.kind = t.kind;
+    v.n = 1;
+    if (t.kind == Kind::floating) v.f[0] = Interval(double(std::bit_cast<float>(bits)));
+    else v.i[0] = bits;
+    return v;
+  }
+
+  bool build(const std::vector<uint32_t>& words) {
+    const auto insts = instructions_of(words);
+    p.bound = words[3];
+    p.initial.assign(p.bound, Value{});
+    Block* cur = nullptr;
+    bool in_function = false;
+    int functions = 0;
+    for (const RawInst& in : insts) {
+      const uint32_t* w = in.w;
+      switch (in.op) {
+        case spv::OpName:
+          names[w[0]] = literal_string(w + 1, in.n - 1);
+          continue;
+        case spv::OpExtInstImport:
+          if (literal_string(w + 1, in.n - 1) == "GLSL.std.450") p.glsl_set = w[0];
+          continue;
+        case spv::OpDecorate:
+          if (w[1] == spv::DecorationBuiltIn) builtin_of[w[0]] = w[2];
+          else if (w[1] == spv::DecorationDescriptorSet) set_of[w[0]] = w[2];
+          else if (w[1] == spv::DecorationBinding) binding_of[w[0]] = w[2];
+          else if (w[1] == spv::DecorationNoContraction) precise.insert(w[0]);
+          continue;
+        case spv::OpTypeVoid: case spv::OpTypeFunction:
+          p.types[w[0]] = TypeInfo{};
+          continue;
+        case spv::OpTypeBool: p.types[w[0]] = TypeInfo{.kind = Kind::boolean}; continue;
+        case spv::OpTypeInt:
+          if (w[1] != 32) return refuse(in.op, "a " + std::to_string(w[1]) + "-bit integer type");
+          p.types[w[0]] = TypeInfo{.kind = Kind::integer, .signed_int = w[2] != 0};
+          continue;
+        case spv::OpTypeFloat:
+          if (w[1] != 32) return refuse(in.op, "a " + std::to_string(w[1]) + "-bit float type");
+          p.types[w[0]] = TypeInfo{.kind = Kind::floating};
+          continue;
+        case spv::OpTypeVector: {
+          TypeInfo t = p.types.at(w[1]);
+          t.n = uint8_t(w[2]);
+          t.vector = true;
+          p.types[w[0]] = t;
+          continue;
+        }
+        case spv::OpTypeMatrix: case spv::OpTypeArray: {
+          TypeInfo t{.kind = Kind::composite};
+          uint32_t count = w[2];
+          if (in.op == spv::OpTypeArray) {
+            const Value& len = p.initial.at(w[2]);
+            if (len.kind != Kind::integer) return refuse(in.op, "an array whose length is not a constant");
+            count = len.i[0];
+          }
+          if (count > 4096) return refuse(in.op, "an array of " + std::to_string(count) + " elements");
+          t.members.assign(count, w[1]);
+          p.types[w[0]] = t;
+          continue;
+        }
+        case spv::OpTypeStruct: {
+          TypeInfo t{.kind = Kind::composite};
+          t.members.assign(w + 1, w + in.n);
+          p.types[w[0]] = t;
+          continue;
+        }
+        case spv::OpTypeRuntimeArray: case spv::OpTypeImage: case spv::OpTypeSampler:
+        case spv::OpTypeSampledImage: case spv::OpTypeAccelerationStructureKHR: case spv::OpTypeRayQueryKHR:
+          p.types[w[0]] = TypeInfo{};
+          continue;
+        case spv::OpTypePointer:
+          p.types[w[0]] = TypeInfo{.kind = Kind::pointer, .storage = w[1], .pointee = w[2]};
+          continue;
+        case spv::OpConstant: case spv::OpSpecConstant: {
+          // A specialisation constant takes its default: the harness sets none.
+          const TypeInfo& t = p.types.at(w[0]);
+          if (t.kind != Kind::floating && t.kind != Kind::integer) return refuse(in.op, "a constant of an odd type");
+          p.initial[w[1]] = constant_scalar(t, w[2]);
+          continue;
+        }
+        case spv::OpConstantTrue: case spv::OpConstantFalse: case spv::OpSpecConstantTrue:
+        case spv::OpSpecConstantFalse: {
+          Value v;
+          v.kind = Kind::boolean;
+          v.n = 1;
+          v.b[0] = (in.op == spv::OpConstantTrue || in.op == spv::OpSpecConstantTrue) ? kYes : kNo;
+          p.initial[w[1]] = v;
+          continue;
+        }
+        case spv::OpConstantComposite: case spv::OpSpecConstantComposite: {
+          const TypeInfo& t = p.types.at(w[0]);
+          Value v;
+          if (t.vector) {
+            v.kind = t.kind;
+            v.n = t.n;
+            for (uint32_t c = 0; c < t.n; ++c) {
+              const Value& e = p.initial.at(w[2 + c]);
+              v.f[c] = e.f[0];
+              v.i[c] = e.i[0];
+              v.b[c] = e.b[0];
+            }
+          } else {
+            v.kind = Kind::composite;
+            for (uint32_t k = 2; k < in.n; ++k) v.members.push_back(p.initial.at(w[k]));
+          }
+          p.initial[w[1]] = v;
+          continue;
+        }
+        case spv::OpConstantNull: {
+          Value v = p.undefined(w[0]);
+          std::function<void(Value&)> zero = [&](Value& x) {
+            for (auto& f : x.f) f = Interval(0.0);
+            x.i.fill(0);
+            x.b.fill(kNo);
+            for (auto& m : x.members) zero(m);
+          };
+          zero(v);
+          p.initial[w[1]] = v;
+          continue;
+        }
+        case spv::OpVariable: {
+          const TypeInfo& pt = p.types.at(w[0]);
+          Variable v;
+          v.type = pt.pointee;
+          v.name = names.count(w[1]) ? names[w[1]] : std::string();
+          if (set_of.count(w[1])) v.set = set_of[w[1]];
+          if (binding_of.count(w[1])) v.binding = binding_of[w[1]];
+          const uint32_t sc = w[2];
+          if (sc == spv::StorageClassFunction) {
+            v.role = VarRole::function;
+          } else if (sc == spv::StorageClassInput) {
+            const uint32_t b = builtin_of.count(w[1]) ? builtin_of[w[1]] : UINT32_MAX;
+            v.builtin = b;
+            if (b == spv::BuiltInGlobalInvocationId || b == spv::BuiltInNumWorkgroups ||
+                b == spv::BuiltInLocalInvocationId || b == spv::BuiltInWorkgroupId ||
+                b == spv::BuiltInLocalInvocationIndex)
+              v.role = VarRole::input_builtin;
+          } else if (sc == spv::StorageClassPushConstant) {
+            v.role = VarRole::push;
+          } else if (sc == spv::StorageClassStorageBuffer && v.set == io.set && v.binding == io.in) {
+            v.role = VarRole::harness_in;
+          } else if (sc == spv::StorageClassStorageBuffer && v.set == io.set && v.binding == io.out) {
+            v.role = VarRole::harness_out;
+          }
+          p.vars[w[1]] = v;
+          if (!in_function) {
+            Value ptr;
+            ptr.kind = Kind::pointer;
+            ptr.var = w[1];
+            p.initial[w[1]] = ptr;
+            if (sc == spv::StorageClassPrivate) return refuse(in.op, "a private variable " + v.name);
+            continue;
+          }
+          break;  // a function variable: an instruction of its block
+        }
+        case spv::OpFunction:
+          if (++functions > 1) return refuse(spv::OpFunctionCall, "a function that was not inlined");
+          in_function = true;
+          continue;
+        case spv::OpFunctionParameter:
+          return refuse(spv::OpFunctionCall, "a function that was not inlined");
+        case spv::OpFunctionEnd:
+          in_function = false;
+          continue;
+        case spv::OpLabel:
+          p.block_of[w[0]] = p.blocks.size();
+          p.blocks.push_back(Block{.label = w[0]});
+          cur = &p.blocks.back();
+          continue;
+        case spv::OpSelectionMerge:
+          cur->merge = w[0];
+          continue;
+        case spv::OpLoopMerge:
+          return refuse(in.op, "a loop (OpLoopMerge)");
+        case spv::OpBranch: case spv::OpBranchConditional: case spv::OpReturn:
+          cur->end = Inst{.op = in.op, .a = std::vector<uint32_t>(w, w + in.n)};
+          continue;
+        case spv::OpSwitch: case spv::OpKill: case spv::OpUnreachable: case spv::OpReturnValue:
+        case spv::OpTerminateInvocation:
+          return refuse(in.op, op_name(in.op));
+        case spv::OpSource: case spv::OpSourceExtension: case spv::OpSourceContinued: case spv::OpMemberName:
+        case spv::OpString: case spv::OpLine: case spv::OpNoLine: case spv::OpCapability: case spv::OpExtension:
+        case spv::OpMemoryModel: case spv::OpEntryPoint: case spv::OpExecutionMode: case spv::OpExecutionModeId:
+        case spv::OpMemberDecorate: case spv::OpDecorationGroup: case spv::OpGroupDecorate: case spv::OpModuleProcessed:
+          continue;
+        default: break;
+      }
+      if (!in_function || !cur) {
+        if (in.op == spv::OpExtInst) continue;  // a non-semantic debug instruction at module level
+        return refuse(in.op, op_name(in.op) + " at module level");
+      }
+      // An instruction with a result type and a result, or OpStore.
+      bool has_result = false, has_type = false;
+      spv::HasResultAndType(spv::Op(in.op), &has_result, &has_type);
+      Inst i;
+      i.op = in.op;
+      size_t k = 0;
+      if (has_type) i.type = w[k++];
+      if (has_result) i.result = w[k++];
+      i.a.assign(w + k, w + in.n);
+      i.precise = i.result && precise.count(i.result);
+      if (in.op == spv::OpExtInst) {
+        if (i.a[0] != p.glsl_set) return refuse(in.op, "an instruction of an extended set other than GLSL.std.450");
+        if (!modelled_ext(i.a[1]))
+          return refuse(kExtKey + i.a[1], std::string("GLSL.std.450 ") + glsl_std_450_name(i.a[1]) +
+                                              " (no interval rule in the evaluator yet)");
+      } else if (in.op == spv::OpPhi) {
+        cur->phis.push_back(std::move(i));
+        continue;
+      } else if (!modelled(in.op)) {
+        return refuse(in.op, op_name(in.op));
+      }
+      cur->body.push_back(std::move(i));
+    }
+    if (p.blocks.empty()) return refuse(spv::OpFunction, "a module without a function body");
+    for (const Block& b : p.blocks)
+      if (b.end.op == 0) return refuse(spv::OpLabel, "a block without a terminator");
+    return true;
+  }
+};
+
+}  // namespace
+
+// GCC 12's -Wrestrict on "%" + std::to_string(...) of first_function_of, inlined here.
+SC_GCC12_FALSE_POSITIVES_BEGIN
+Program::Program(const std::vector<uint32_t>& spirv, HarnessBindings io, int in_width, int out_width,
+                 const LibraryIndex* where)
+    : data_(std::make_unique<ProgramData>()), in_width_(in_width), out_width_(out_width) {
+  data_->in_width = in_width;
+  data_->out_width = out_width;
+  const std::vector<uint32_t> ssa = inlined_ssa(spirv);
+  Builder b{*data_, io};
+  if (b.build(ssa)) return;
+  // The place: the library function that held the first refused instruction before
+  // inlining, and where the library defines it.
+  std::string place;
+  const auto first = first_function_of(spirv);
+  if (const auto it = first.find(b.unmodelled_key); it != first.end()) {
+    place = " in " + it->second;
+    if (where)
+      if (const auto defs = where->definitions(it->second); !defs.empty())
+        place += " (" + defs.front().file + ":" + std::to_string(defs.front().line) + ")";
+  }
+  why_ = "not derivable: " + b.why + place;
+}
+SC_GCC12_FALSE_POSITIVES_END
+
+Program::~Program() = default;
+Program::Program(Program&&) noexcept = default;
+Program& Program::operator=(Program&&) noexcept = default;
+
+size_t Program::instructions() const {
+  size_t n = 0;
+  for (const Block& b : data_->blocks) n += b.phis.size() + b.body.size() + 1;
+  return n;
+}
+
+std::optional<std::string> Program::evaluate(const float* in, Interval* out) const {
+  if (!derivable()) return why_;
+  try {
+    Evaluator e(*data_, in);
+    std::vector<Interval> r;
+    e.run_main(r);
+    std::copy(r.begin(), r.end(), out);
+    return std::nullopt;
+  } catch (const NotDerivable& n) {
+    return "not derivable: " + n.why;
+  }
+}
+
+}  // namespace sc::derive

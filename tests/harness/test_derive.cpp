@@ -1,0 +1,256 @@
+// The derived reference (harness/derive/derive.h, issue 27's first slice): allowed sets
+// computed from the SPIR-V of a function's generated kernel, held against the hand port of
+// the BRDF (reference/common/brdf.h) and against lavapipe's values.
+//   - sound: where the code and its port compute the same maths, the port's exact value
+//     (long double) lies in every derived set;
+//   - the GPU's values lie in the derived sets;
+//   - a library whose maths differ from the port (a constant scaled by 1.001) gives sets that
+//     leave out the port's value;
+//   - what the evaluator does not model (a texture lookup, a loop) is "not derivable", with
+//     the op and the library function and file it is in.
+// The derived sets' widths are printed beside the port's (median and p99, ULP).
+#include <gtest/gtest.h>
+
+#include <chrono>
+#include <cmath>
+#include <cstdio>
+#include <functional>
+
+#include "harness/derive/derive.h"
+#include "harness/judge/stats.h"
+#include "reference/common/brdf.h"
+#include "tests/gpu_test.h"
+
+namespace sc::testing {
+namespace {
+
+using ref::vec3;
+
+// The port's allowed sets of one sample (the Interval instantiation the judge runs).
+using PortFn = std::function<void(const float*, Interval*)>;
+const std::map<std::string, PortFn>& ports() {
+  static const std::map<std::string, PortFn> p = {
+      {"D_GGX", [](const float* x, Interval* o) { o[0] = ref::D_GGX(Interval(x[0]), Interval(x[1])); }},
+      {"V_SmithGGX",
+       [](const float* x, Interval* o) { o[0] = ref::V_SmithGGX(Interval(x[0]), Interval(x[1]), Interval(x[2])); }},
+      {"F_Schlick",
+       [](const float* x, Interval* o) {
+         const vec3<Interval> r = ref::F_Schlick(Interval(x[0]), vec3<Interval>(Interval(x[1]), Interval(x[2]), Interval(x[3])));
+         for (int c = 0; c < 3; ++c) o[c] = r[c];
+       }},
+      {"Fd_Lambert",
+       [](const float* x, Interval* o) {
+         const vec3<Interval> r = ref::Fd_Lambert(vec3<Interval>(Interval(x[0]), Interval(x[1]), Interval(x[2])));
+         for (int c = 0; c < 3; ++c) o[c] = r[c];
+       }},
+  };
+  return p;
+}
+
+derive::Program derived(const FunctionUnderTest& f, Compiler& c = compiler()) {
+  const HarnessBindings io = harness_bindings(f, c);
+  return derive::Program(c.compile(kernel_shader(f, false, io)), io, f.input_width(), f.output_width(),
+                         &c.library_index());
+}
+
+// n samples spread over the whole domain (a stride coprime with its 2^20 points, so every
+// factor's values mix rather than the first factor standing still).
+std::vector<float> spread_samples(const FunctionUnderTest& f, size_t n) {
+  const Domain d = f.domain();
+  const size_t w = size_t(d.width());
+  std::vector<float> in(n * w);
+  for (size_t i = 0; i < n; ++i) d.fill((i * 1000003 + 12345) % d.size(), 1, std::span<float>(&in[i * w], w));
+  return in;
+}
+
+bool holds(const AllowedFloats& a, double x) {
+  if (a.any) return true;
+  return !std::isnan(x) && double(a.first) <= x && x <= double(a.last);
+}
+
+void add_width(ErrorStats& w, const AllowedFloats& a) {
+  if (!a.any && std::isfinite(a.first) && std::isfinite(a.last)) w.add_finite(ulp_distance(a.first, a.last));
+}
+
+constexpr size_t kSamples = 4096;
+
+class Derive : public GpuTest {};
+
+// (a) and (b), with the widths: each BRDF function on 4096 samples of its domain.
+TEST_F(Derive, BrdfSetsHoldThePortsExactValueAndTheGpuValues) {
+  for (const auto& [name, port] : ports()) {
+    SCOPED_TRACE(name);
+    const FunctionUnderTest& f = function(name);
+    const derive::Program p = derived(f);
+    ASSERT_TRUE(p.derivable()) << p.not_derivable();
+    const int win = f.input_width(), nout = f.output_width();
+    const std::vector<float> in = spread_samples(f, kSamples);
+    const std::vector<float> gpu = evaluate(f, in);
+    ASSERT_EQ(gpu.size(), kSamples * size_t(nout));
+    ErrorStats derived_width, port_width;
+    size_t unsound = 0, gpu_outside = 0, unconstrained = 0, port_unconstrained = 0, same_as_port = 0;
+    // Per-sample cost, both on the scalar Interval (a rough figure: the issue's benchmark and
+    // IntervalLanes come later).
+    using clock = std::chrono::steady_clock;
+    const auto t0 = clock::now();
+    for (size_t i = 0; i < kSamples; ++i) {
+      Interval d[4];
+      (void)p.evaluate(&in[i * size_t(win)], d);
+    }
+    const auto t1 = clock::now();
+    for (size_t i = 0; i < kSamples; ++i) {
+      Interval q[4];
+      port(&in[i * size_t(win)], q);
+    }
+    const auto t2 = clock::now();
+    auto ns = [](auto d) { return std::chrono::duration<double, std::nano>(d).count() / double(kSamples); };
+    for (size_t i = 0; i < kSamples; ++i) {
+      const float* x = &in[i * size_t(win)];
+      Interval d[4], q[4];
+      const auto why = p.evaluate(x, d);
+      ASSERT_FALSE(why) << *why << " at sample " << i;
+      port(x, q);
+      double exact[4];
+      f.values(x, exact);
+      for (int c = 0; c < nout; ++c) {
+        const AllowedFloats a = allowed_floats(d[c]), b = allowed_floats(q[c]);
+        add_width(derived_width, a);
+        add_width(port_width, b);
+        same_as_port += a.any == b.any && a.first == b.first && a.last == b.last;
+        unconstrained += a.any;
+        port_unconstrained += b.any;
+        const float g = gpu[i * size_t(nout) + size_t(c)];
+        if (!holds(a, exact[c]) && ++unsound <= 5)
+          ADD_FAILURE() << name << " sample " << i << " component " << c << " (" << x[0] << ", " << x[1]
+                        << "...): the port's exact value " << exact[c] << " is outside the derived set ["
+                        << a.first << ", " << a.last << "]";
+        if (!(a.any || (!std::isnan(g) && a.first <= g && g <= a.last)) && ++gpu_outside <= 5)
+          ADD_FAILURE() << name << " sample " << i << " component " << c << ": lavapipe's " << hex(g) << " (" << g
+                        << ") is outside the derived set [" << a.first << ", " << a.last << "]";
+      }
+    }
+    EXPECT_EQ(unsound, 0u);
+    EXPECT_EQ(gpu_outside, 0u);
+    // The figures for the README (issue 27, 5): width of the finite sets, in ULP.
+    std::printf("[ derive ] %-10s %zu values: derived width median %llu p99 %llu ULP (%zu unconstrained); "
+                "port median %llu p99 %llu ULP (%zu unconstrained); the same set as the port's on %zu; "
+                "%zu instructions, %.0f ns a sample derived, %.0f ns the port (std::function, not inlined)\n",
+                name.c_str(), kSamples * size_t(nout), (unsigned long long)derived_width.percentile(0.5),
+                (unsigned long long)derived_width.percentile(0.99), unconstrained,
+                (unsigned long long)port_width.percentile(0.5), (unsigned long long)port_width.percentile(0.99),
+                port_unconstrained, same_as_port, p.instructions(), ns(t1 - t0), ns(t2 - t1));
+  }
+}
+
+// (c) The code and its port computing different maths: D_GGX with PI scaled by 1.001 in the
+// library. The port's exact value must fall outside the sets derived from that code, wherever
+// those are narrower than the 0.1 % change (most of the domain; near NdotH = 1 at small
+// roughness the sets are wide or unconstrained by nature, brdf.cpp says why).
+TEST_F(Derive, ALibraryWhoseMathsDifferFromThePortIsCaught) {
+  ScratchLibrary lib;
+  lib.replace("common/brdf.glsl", "return a2 / (PI * d * d);", "return a2 / (PI * 1.001 * d * d);");
+  Compiler mutant(lib.root(), "off");
+  const FunctionUnderTest& f = function("D_GGX");
+  const derive::Program p = derived(f, mutant);
+  ASSERT_TRUE(p.derivable()) << p.not_derivable();
+  const std::vector<float> in = spread_samples(f, kSamples);
+  size_t constrained = 0, outside = 0;
+  for (size_t i = 0; i < kSamples; ++i) {
+    Interval d;
+    double exact;
+    ASSERT_FALSE(p.evaluate(&in[2 * i], &d));
+    f.values(&in[2 * i], &exact);
+    const AllowedFloats a = allowed_floats(d);
+    if (a.any) continue;
+    ++constrained;
+    outside += !holds(a, exact);
+  }
+  std::printf("[ derive ] D_GGX with PI * 1.001: the port's value outside the derived set on %zu of %zu "
+              "constrained samples\n", outside, constrained);
+  EXPECT_GT(constrained, kSamples / 2);
+  EXPECT_GT(outside, constrained * 3 / 4);
+}
+
+// A kernel of a library function given as text, over a scratch copy of the library.
+derive::Program derived_from(ScratchLibrary& lib, const std::string& file, const std::string& body,
+                             const std::string& call, int in_width) {
+  lib.write(file, body);
+  Compiler c(lib.root(), "off");
+  std::string args;
+  for (int k = 0; k < in_width; ++k) args += (k ? ", " : "") + std::string("sc_in[") + std::to_string(k) + "]";
+  const std::string text =
+      "#version 460\n#include \"" + file + "\"\nlayout(local_size_x = 256) in;\n"
+      "layout(std430, set = 3, binding = 0) readonly buffer ScInputs { float sc_in[]; };\n"
+      "layout(std430, set = 3, binding = 1) writeonly buffer ScOutputs { float sc_out[]; };\n"
+      "void main() { sc_out[0] = " + call + "(" + args + "); }\n";
+  return derive::Program(c.compile(ShaderSource{.name = "kernel " + call, .text = text}), HarnessBindings{}, in_width,
+                         1, &c.library_index());
+}
+
+// (d) A texture lookup is not modelled: the program says so, naming the op, the library
+// function it is in and where that is defined.
+TEST_F(Derive, ATextureLookupIsNotDerivableAndSaysWhere) {
+  ScratchLibrary lib;
+  const derive::Program p = derived_from(lib, "common/derive_lookup.glsl",
+                                         "layout(set = 0, binding = 0) uniform sampler2D lookup_tex;\n"
+                                         "\n"
+                                         "float lookup(float u, float v) {\n"
+                                         "    return textureLod(lookup_tex, vec2(u, v), 0.0).x * 2.0;\n"
+                                         "}\n",
+                                         "lookup", 2);
+  EXPECT_FALSE(p.derivable());
+  EXPECT_NE(p.not_derivable().find("not derivable: OpImageSampleExplicitLod in lookup (common/derive_lookup.glsl:3)"),
+            std::string::npos)
+      << p.not_derivable();
+  float in[2] = {0.5f, 0.5f};
+  Interval out;
+  EXPECT_EQ(p.evaluate(in, &out).value_or(""), p.not_derivable());
+}
+
+// Loops are not modelled in this slice: not derivable, never a set made of one iteration.
+TEST_F(Derive, ALoopIsNotDerivableInThisSlice) {
+  ScratchLibrary lib;
+  const derive::Program p = derived_from(lib, "common/derive_loop.glsl",
+                                         "float repeat4(float x) {\n"
+                                         "    float s = 0.0;\n"
+                                         "    for (int k = 0; k < 4; ++k) s += x;\n"
+                                         "    return s;\n"
+                                         "}\n",
+                                         "repeat4", 1);
+  EXPECT_NE(p.not_derivable().find("not derivable: a loop (OpLoopMerge) in repeat4 (common/derive_loop.glsl:1)"),
+            std::string::npos)
+      << p.not_derivable();
+}
+
+// A branch the intervals cannot decide is taken both ways and joined: x * x > t with t the
+// float just below the exact square, which either float neighbour of the square may or may
+// not exceed. The derived set holds both ways' results; a decided input gives one way only.
+TEST_F(Derive, AnUndecidedBranchJoinsBothWays) {
+  ScratchLibrary lib;
+  const float x = 0.1f;
+  const double square = double(x) * double(x);
+  const float t = float_down(square);
+  ASSERT_LT(double(t), square);  // 0.1f squared is not a float
+  char def[64];
+  std::snprintf(def, sizeof def, "%.9g", double(t));
+  const derive::Program p = derived_from(lib, "common/derive_branch.glsl",
+                                         std::string("float branchy(float x) {\n"
+                                                     "    float r;\n"
+                                                     "    if (x * x > ") + def + ") r = x * 2.0;\n"
+                                                     "    else r = 1.0 - x;\n"
+                                                     "    return r;\n"
+                                                     "}\n",
+                                         "branchy", 1);
+  ASSERT_TRUE(p.derivable()) << p.not_derivable();
+  Interval out;
+  ASSERT_FALSE(p.evaluate(&x, &out));
+  const AllowedFloats a = allowed_floats(out);
+  EXPECT_TRUE(holds(a, double(x) * 2.0) && holds(a, 1.0 - double(x))) << a.first << " .. " << a.last;
+  const float decided = 0.5f;  // 0.25 > 0.0100000007: one way only
+  ASSERT_FALSE(p.evaluate(&decided, &out));
+  const AllowedFloats b = allowed_floats(out);
+  EXPECT_TRUE(holds(b, 1.0) && !holds(b, 0.5)) << b.first << " .. " << b.last;
+}
+
+}  // namespace
+}  // namespace sc::testing
