@@ -15,6 +15,7 @@
 #include "harness/core/checkout.h"
 #include "harness/core/error.h"
 #include "harness/report/affected.h"
+#include "harness/report/schema.h"
 #include "tests/tool_run.h"
 
 namespace sc::testing {
@@ -180,6 +181,25 @@ TEST(ChangedSince, ABranchBehindMainIsDiffedFromTheMergeBase) {
   } catch (const Error& e) {
     EXPECT_NE(std::string(e.what()).find("no common ancestor"), std::string::npos) << e.what();
   }
+}
+
+// A git branch is the user's bytes too: one named "caf\xe9" (Latin-1) ended the run with
+// nlohmann's invalid-UTF-8 exception after the table, with no results file (issue 26, item 8).
+TEST(NonUtf8Branch, TheRunKeepsItsResults) {
+  TempDir t;
+  const fs::path repo = t.path() / "renderer", results = t.path() / "r.json";
+  for (const char* f : {"common/brdf.glsl", "common/constants.glsl"}) {
+    fs::create_directories((repo / "glsl" / f).parent_path());
+    fs::copy_file(fs::path(SHADERCONF_SOURCE_DIR) / "glsl" / f, repo / "glsl" / f);
+  }
+  const std::string git = "git -C " + repo.string() + " -c user.name=t -c user.email=t@example.invalid ";
+  ASSERT_EQ(std::system((git + "init -q -b $(printf 'caf\\351') && " + git + "add -A && " + git + "commit -qm base").c_str()),
+            0);
+  const ToolRun r = run_command("SHADERCONF_LIBRARY_ROOT= " + tool_path().string() + " -C " + repo.string() +
+                                " run --filter Fd_Lambert --max-samples 256 --history off --output " + results.string());
+  EXPECT_EQ(r.rc, 0) << r.output;
+  const nlohmann::json doc = read_results_file(results);  // the strict reader: valid UTF-8 throughout
+  EXPECT_EQ(doc.at("git").at("branch"), "caf\\xE9");
 }
 
 }  // namespace
