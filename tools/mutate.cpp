@@ -602,7 +602,7 @@ Command add_mutate_command(CLI::App& app) {
             return parse_shard(s) ? std::string() : "'" + s + "' is not K/N with whole numbers 1 <= K <= N";
           },
           "K/N", "SHARD"));
-  cmd->add_option("--max-samples", o->max_samples, "judge only the first N samples of each domain")
+  cmd->add_option("--max-samples", o->max_samples, "judge N samples of each domain, spread evenly over it")
       ->check(positive_count(uint64_t(std::numeric_limits<int64_t>::max())));
   cmd->add_option("--output,-o", o->output, "results file (JSON, format shaderconf-mutation)")->check(writable_output());
   cmd->add_option("--junit", o->junit, "JUnit XML: one testcase per mutant (a survivor fails)")->check(writable_output());

@@ -110,7 +110,7 @@ void add_run_options(CLI::App* cmd, RunOptions& o) {
       ->check(non_empty());
   cmd->add_option("--filter", o.filter, "comma-separated globs over function names and files, e.g. 'D_*,common/brdf.glsl'")
       ->check(non_empty());
-  cmd->add_option("--max-samples", o.max_samples, "judge only the first N samples of each domain (quick runs; N >= 1)")
+  cmd->add_option("--max-samples", o.max_samples, "judge N samples of each domain, spread evenly over it (quick runs; N >= 1)")
       ->check(positive_count(uint64_t(std::numeric_limits<int64_t>::max())));
   cmd->add_flag("--no-validation", [&o](int64_t) { o.validation = false; }, "do not load the validation layer");
   cmd->add_flag("--timings", o.timings,

@@ -76,6 +76,23 @@ void dispatch_and_judge(ComputeKernel& kernel, const Buffer& in, const Buffer& o
   }
 }
 
+// Samples [first, first + count) of a run of n samples of `d`. A run shorter than the domain
+// (--max-samples) takes the domain's samples floor(i * size / n), spread evenly over it, not
+// its first n: a product domain varies its last factor fastest, so its first n samples hold
+// the first factor at its first few values, a corner. D_GGX's first 65,536 are NdotH near 0,
+// where a D_GGX with `a2 + 1.0` for `a2 - 1.0` passed (issue 28).
+void fill_run(const Domain& d, uint64_t n, size_t first, size_t count, std::span<float> out) {
+  if (n >= d.size()) {
+    d.fill(first, count, out);
+    return;
+  }
+  const size_t w = size_t(d.width());
+  for (size_t k = 0; k < count; ++k) {
+    const auto at = size_t((unsigned __int128)(first + k) * d.size() / n);
+    d.fill(at, 1, out.subspan(k * w, w));
+  }
+}
+
 }  // namespace
 
 
@@ -213,7 +230,7 @@ FunctionResult SuiteRunner::run(const FunctionUnderTest& f, const Domain& domain
     const auto spirv = compiler_.compile(kernel_shader(f, false, io));
     r.compile_s = seconds_since(tc);
     execute(f, n, [&](size_t first, size_t count, float* in) {
-      domain.fill(first, count, std::span<float>(in, count * size_t(f.input_width())));
+      fill_run(domain, n, first, count, std::span<float>(in, count * size_t(f.input_width())));
     }, io, spirv, judge, {}, f.strict, r);
   } catch (...) {
     record_error(r, f, limit);
@@ -236,7 +253,7 @@ std::optional<PreparedRun> SuiteRunner::prepare(const FunctionUnderTest& declare
     p.n = domain.size();
     if (options.max_samples && p.n > options.max_samples) p.n = options.max_samples;
     p.inputs.resize(size_t(p.n) * size_t(f.input_width()));
-    domain.fill(0, size_t(p.n), p.inputs);
+    fill_run(domain, p.n, 0, size_t(p.n), p.inputs);
     const auto tc = Clock::now();
     p.io = harness_bindings(f, compiler);
     p.spirv = compiler.compile(kernel_shader(f, false, p.io));

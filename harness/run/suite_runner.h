@@ -23,7 +23,7 @@ namespace sc {
 struct SuiteOptions {
   double timeout_s = 0;       // per function (TimeLimit); 0: time_limit_seconds()
   size_t chunk = size_t(1) << 18;  // samples per dispatch; judged while the next one runs
-  size_t max_samples = 0;     // 0: the whole domain; else the first max_samples (for quick runs)
+  size_t max_samples = 0;     // 0: the whole domain; else max_samples of it, spread evenly (quick runs)
   bool spec_only = false;     // skip the strict judge
 };
 

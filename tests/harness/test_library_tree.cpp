@@ -16,6 +16,7 @@
 #include "harness/core/error.h"
 #include "harness/report/affected.h"
 #include "harness/report/schema.h"
+#include "tests/gpu_test.h"
 #include "tests/tool_run.h"
 
 namespace sc::testing {
@@ -200,6 +201,26 @@ TEST(NonUtf8Branch, TheRunKeepsItsResults) {
   EXPECT_EQ(r.rc, 0) << r.output;
   const nlohmann::json doc = read_results_file(results);  // the strict reader: valid UTF-8 throughout
   EXPECT_EQ(doc.at("git").at("branch"), "caf\\xE9");
+}
+
+// `--max-samples N` takes N samples spread evenly over the domain, not its first N: D_GGX's
+// domain is NdotH x roughness with roughness fastest, so its first 65,536 samples were 64
+// values of NdotH near 0, where d = NdotH^2 (a2 - 1) + 1 is ~1 whatever a2 is, and a D_GGX with
+// `a2 + 1.0` passed there (issue 28). The same change fails the whole domain.
+TEST(MaxSamples, AreSpreadOverTheDomainNotItsCorner) {
+  ScratchLibrary lib;
+  lib.replace("common/brdf.glsl", "(a2 - 1.0)", "(a2 + 1.0)");
+  TempDir t;
+  const fs::path out = t.path() / "r.json";
+  const ToolRun r = run_tool("run --library-root " + lib.root().string() +
+                             " --filter D_GGX --max-samples 65536 --history off --output " + out.string());
+  EXPECT_EQ(r.rc, 1) << "a wrong D_GGX passed 65,536 samples:\n" << r.output;
+  const nlohmann::json doc = read_results_file(out);
+  ASSERT_EQ(doc.at("functions").size(), 1u);
+  EXPECT_EQ(doc["functions"][0].at("samples"), 65536);
+  // The unchanged library still passes the same spread.
+  const ToolRun ok = run_tool("run --filter D_GGX --max-samples 65536 --history off");
+  EXPECT_EQ(ok.rc, 0) << ok.output;
 }
 
 }  // namespace
