@@ -329,6 +329,7 @@ std::string quick_env() { return "SHADERCONF_CACHE_DIR=off "; }
 // the normal function's dispatch took 3.6 times as long (0.62 s against 0.17 s here). Its
 // kernel loops 200 times per sample, so that its dispatch is long enough to compare.
 TEST(RunWorker, AfterHangsTheNextFunctionKeepsItsDispatchTime) {
+  SC_SKIP_UNLESS_LAVAPIPE_ENDS_HANGS();
   ScratchLibrary lib;
   hang_d_ggx(lib);
   make_hang(lib, "float V_SmithGGX(float NdotV, float NdotL, float roughness) {", "NdotV + roughness", "sc_x");
@@ -394,6 +395,7 @@ pid_t worker_of(LiveRun& run) {
 // A worker that crashes (a driver's fault in a shader) is the error of the function it ran,
 // with the signal; the run goes on in a new worker, repeats included.
 TEST(RunWorker, AWorkerThatCrashesIsItsFunctionsErrorAndTheRunGoesOn) {
+  SC_SKIP_UNLESS_LAVAPIPE_ENDS_HANGS();  // D_GGX is made to hang
   ScratchLibrary lib;
   hang_d_ggx(lib);  // holds the worker in D_GGX while the signal comes
   TempDir out;
@@ -423,6 +425,7 @@ TEST(RunWorker, AWorkerThatCrashesIsItsFunctionsErrorAndTheRunGoesOn) {
 // A worker that stops reporting (stuck outside a dispatch wait, where its own limit does not
 // reach: here stopped by a signal) is killed by the tool at twice the time limit.
 TEST(RunWorker, AWorkerThatGoesSilentIsKilledAtTwiceTheLimit) {
+  SC_SKIP_UNLESS_LAVAPIPE_ENDS_HANGS();  // D_GGX is made to hang
   ScratchLibrary lib;
   hang_d_ggx(lib);
   TempDir out;

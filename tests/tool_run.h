@@ -7,6 +7,7 @@
 #include <unistd.h>
 
 #include <cstdio>
+#include <cctype>
 #include <cstdlib>
 #include <filesystem>
 #include <fstream>
@@ -81,6 +82,24 @@ inline void write_library_file(const std::filesystem::path& p, const std::string
   std::filesystem::create_directories(p.parent_path());
   std::ofstream(p) << text;
 }
+
+// Whether the tests run on lavapipe: SHADERCONF_DEVICE unset or empty (run's default), or
+// naming it. A test whose shader never ends needs it: lavapipe cuts a loop at 65,535
+// iterations and its threads end with the process that is killed, while on the NVIDIA H200 a
+// killed process's endless dispatch went on holding the GPU, and every fragment kernel of the
+// test processes after it timed out (device run, issue 26).
+inline bool suite_runs_on_lavapipe() {
+  const char* d = std::getenv("SHADERCONF_DEVICE");
+  if (!d || !*d) return true;
+  std::string s(d);
+  for (char& c : s) c = char(std::tolower(static_cast<unsigned char>(c)));
+  return s.find("llvmpipe") != std::string::npos || s.find("lavapipe") != std::string::npos;
+}
+#define SC_SKIP_UNLESS_LAVAPIPE_ENDS_HANGS()                                                                       \
+  if (!::sc::testing::suite_runs_on_lavapipe())                                                                    \
+  GTEST_SKIP() << "a shader that never ends is stopped only on lavapipe (its loop cut, its threads killed with "  \
+                  "the process); on SHADERCONF_DEVICE=" << std::getenv("SHADERCONF_DEVICE")                      \
+               << " it would hold the GPU for every test after it"
 
 inline std::string read_text(const std::filesystem::path& p) {
   std::ifstream in(p);

@@ -285,6 +285,7 @@ TEST_F(SuiteErrors, ARemovedFunctionNamesItsLibraryFile) {
 // the results file and the JUnit file list every function. D_GGX loops until lavapipe's
 // 65,535-iteration cut, 2^20 invocations of it, tens of seconds: past the 2 s limit.
 TEST(SuiteGoesOn, AfterATimeoutEveryFunctionIsListed) {
+  SC_SKIP_UNLESS_LAVAPIPE_ENDS_HANGS();
   ScratchLibrary lib;
   lib.replace("common/brdf.glsl", "float D_GGX(float NdotH, float roughness) {",
               "float D_GGX(float NdotH, float roughness) {\n"

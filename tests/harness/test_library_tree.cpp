@@ -196,7 +196,8 @@ TEST(NonUtf8Branch, TheRunKeepsItsResults) {
   const std::string git = "git -C " + repo.string() + " -c user.name=t -c user.email=t@example.invalid ";
   ASSERT_EQ(std::system((git + "init -q -b $(printf 'caf\\351') && " + git + "add -A && " + git + "commit -qm base").c_str()),
             0);
-  const ToolRun r = run_command("SHADERCONF_LIBRARY_ROOT= " + tool_path().string() + " -C " + repo.string() +
+  // SHADERCONF_SOURCE_GIT (the device bundle's commit) would stand for the repository's own.
+  const ToolRun r = run_command("env -u SHADERCONF_SOURCE_GIT SHADERCONF_LIBRARY_ROOT= " + tool_path().string() + " -C " + repo.string() +
                                 " run --filter Fd_Lambert --max-samples 256 --history off --output " + results.string());
   EXPECT_EQ(r.rc, 0) << r.output;
   const nlohmann::json doc = read_results_file(results);  // the strict reader: valid UTF-8 throughout
