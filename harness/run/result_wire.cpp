@@ -29,6 +29,7 @@ std::string WireReader::text() {
 
 void WireReader::raw(void* p, size_t n) {
   if (n > rest_.size()) throw Error("a worker's result ends early");
+  if (n == 0) return;  // an empty list's data() may be null, which memcpy may not be given even for 0 bytes
   std::memcpy(p, rest_.data(), n);
   rest_.remove_prefix(n);
 }

@@ -30,7 +30,9 @@ class WireWriter {
     u64(s.size());
     bytes_.append(s.data(), s.size());
   }
-  void raw(const void* p, size_t n) { bytes_.append(static_cast<const char*>(p), n); }
+  void raw(const void* p, size_t n) {
+    if (n) bytes_.append(static_cast<const char*>(p), n);  // an empty list's data() may be null
+  }
   const std::string& bytes() const { return bytes_; }
   std::string take() { return std::move(bytes_); }
 
