@@ -114,8 +114,12 @@ TEST(MutateTool, ASeededSampleScoresItsFloorAndWritesEveryMutant) {
 }
 
 // The CI guard of the suite's power: the seeded sample of the whole library that
-// golden/mutants/floor.json names scores at least its committed floor.
+// golden/mutants/floor.json names scores at least its committed floor. The floor is
+// lavapipe's, and the sample holds loop-bound mutants that never end: on an NVIDIA H100 the
+// killed worker's endless dispatch went on holding the GPU, and the next test process's
+// fragment kernel timed out (device run, issue 26), so this runs on lavapipe only.
 TEST(MutateTool, TheSeededSampleOfTheLibraryKeepsItsCommittedFloor) {
+  SC_SKIP_UNLESS_LAVAPIPE_ENDS_HANGS();
   const auto floor = nlohmann::json::parse(read_text(SHADERCONF_SOURCE_DIR "/golden/mutants/floor.json"));
   ASSERT_EQ(floor["format"], "shaderconf-mutation-floor");
   const std::string args = "mutate --seed " + std::to_string(floor["seed"].get<int>()) + " --max " +
