@@ -155,6 +155,11 @@ TEST(IncludeCycle, AMutualCycleIsNamedWithItsChain) {
     EXPECT_NE(std::string(e.what()).find("include cycle: common/a.glsl -> common/b.glsl -> common/a.glsl"),
               std::string::npos)
         << e.what();
+    // Once: glslang asks again, as a system include, for an include refused as a local one,
+    // and the chain was appended twice, run together ("a -> b -> a.glsla -> b -> a").
+    const std::string what = e.what();
+    EXPECT_EQ(what.find("include cycle: "), what.rfind("include cycle: ")) << what;
+    EXPECT_EQ(what.find("common/a.glslcommon"), std::string::npos) << "two chains run together:\n" << what;
   }
 }
 

@@ -1,14 +1,13 @@
 // Library trees laid out in ways this repository's glsl/ is not (issue 26, item 14): code in
 // `#if 0`, files that are links looping onto each other, an include directory that is the
-// whole file system, an include cycle's message, a relative XDG_CACHE_HOME. Each ends in a
-// correct result or one clear error, never a lost run.
+// whole file system, a relative XDG_CACHE_HOME, a branch behind main, a Latin-1 branch name,
+// --max-samples. Each ends in a correct result or one clear error, never a lost run.
 #include <gtest/gtest.h>
 
 #include <algorithm>
 #include <cstdlib>
 #include <optional>
 
-#include "harness/compile/compiler.h"
 #include "harness/compile/glsl_source.h"
 #include "harness/compile/includes.h"
 #include "harness/compile/library_index.h"
@@ -28,12 +27,6 @@ std::vector<std::string> function_names(const std::string& text) {
   std::vector<std::string> names;
   for (const auto& f : glsl_functions(glsl_tokens(text), "x.glsl")) names.push_back(f.name);
   return names;
-}
-
-size_t count_of(const std::string& text, const std::string& what) {
-  size_t n = 0;
-  for (size_t at = text.find(what); at != std::string::npos; at = text.find(what, at + 1)) ++n;
-  return n;
 }
 
 // A definition in an `#if 0` group is never compiled: `coverage` listed it as untested and
@@ -106,25 +99,6 @@ TEST(LibraryTree, ADirectoryOfTooManyEntriesIsNamed) {
   } catch (const Error& e) {
     EXPECT_NE(std::string(e.what()).find("holds more than"), std::string::npos) << e.what();
     EXPECT_NE(std::string(e.what()).find(big.string()), std::string::npos) << e.what();
-  }
-}
-
-// glslang asks again, as a system include, for an include refused as a local one: the chain
-// was appended twice, run together ("a -> b -> a.glsla -> b -> a").
-TEST(IncludeCycle, TheChainIsPrintedOnce) {
-  TempDir t;
-  write_library_file(t.path() / "common/a.glsl", "#include \"b.glsl\"\n#ifndef A_GLSL\n#define A_GLSL\n#endif\n");
-  write_library_file(t.path() / "common/b.glsl", "#include \"a.glsl\"\n#ifndef B_GLSL\n#define B_GLSL\n#endif\n");
-  Compiler c(t.path(), "off");
-  try {
-    c.compile({"kernel test", "#version 460\n#include \"common/a.glsl\"\nlayout(local_size_x = 1) in;\nvoid main() {}\n",
-               Stage::compute, {}});
-    FAIL() << "an include cycle compiled";
-  } catch (const CompileError& e) {
-    const std::string what = e.what();
-    EXPECT_EQ(count_of(what, "include cycle: "), 1u) << what;
-    EXPECT_EQ(count_of(what, "common/a.glsl -> common/b.glsl -> common/a.glsl"), 1u) << what;
-    EXPECT_EQ(what.find("common/a.glslcommon"), std::string::npos) << "two chains run together:\n" << what;
   }
 }
 
