@@ -18,24 +18,6 @@
 namespace sc::testing {
 namespace {
 
-// The <testcase ...> element (up to its end) of the case named `name`, or "".
-std::string testcase_of(const std::string& xml, const std::string& name) {
-  const auto at = xml.find("name=\"" + name + "\"");
-  if (at == std::string::npos) return {};
-  const auto begin = xml.rfind("<testcase ", at);
-  const auto self_closed = xml.find("/>", at), open_end = xml.find('>', at);
-  const auto end = open_end != std::string::npos && open_end == self_closed + 1
-                       ? self_closed + 2
-                       : xml.find("</testcase>", at) + std::string("</testcase>").size();
-  return begin == std::string::npos ? std::string() : xml.substr(begin, end - begin);
-}
-
-std::string attribute(const std::string& element, const std::string& name) {
-  std::smatch m;
-  if (!std::regex_search(element, m, std::regex(" " + name + "=\"([^\"]*)\""))) return {};
-  return m[1];
-}
-
 TEST(JUnit, ClassnameIsTheFileWithoutItsExtensionAndDirectoriesAsDots) {
   EXPECT_EQ(junit_classname("common/brdf.glsl"), "common.brdf");
   EXPECT_EQ(junit_classname("brdf.glsl"), "brdf");

@@ -11,6 +11,7 @@
 #include <cstdlib>
 #include <filesystem>
 #include <fstream>
+#include <regex>
 #include <sstream>
 #include <string>
 
@@ -106,6 +107,26 @@ inline std::string read_text(const std::filesystem::path& p) {
   std::stringstream s;
   s << in.rdbuf();
   return s.str();
+}
+
+// JUnit XML as a CI reader takes it apart (the gate's and the run's reports): the
+// <testcase ...> element (up to its end) of the case named `name`, or "".
+inline std::string testcase_of(const std::string& xml, const std::string& name) {
+  const auto at = xml.find("name=\"" + name + "\"");
+  if (at == std::string::npos) return {};
+  const auto begin = xml.rfind("<testcase ", at);
+  const auto self_closed = xml.find("/>", at), open_end = xml.find('>', at);
+  const auto end = open_end != std::string::npos && open_end == self_closed + 1
+                       ? self_closed + 2
+                       : xml.find("</testcase>", at) + std::string("</testcase>").size();
+  return begin == std::string::npos ? std::string() : xml.substr(begin, end - begin);
+}
+
+// The value of attribute `name` of an element's start tag (as written, escaped), or "".
+inline std::string attribute(const std::string& element, const std::string& name) {
+  std::smatch m;
+  if (!std::regex_search(element, m, std::regex(" " + name + "=\"([^\"]*)\""))) return {};
+  return m[1];
 }
 
 }  // namespace sc::testing
