@@ -510,6 +510,98 @@ TEST(Gate, JUnitOfTheGateNamesTheWorseFunctionWhatChangedAndItsWorstInput) {
   EXPECT_EQ(x.substr(l, x.find("testcase", l + 1) - l).find("<failure"), std::string::npos) << x;
 }
 
+// Issue 28: the gate's artefacts are its verdicts. A JUnit that a CI reader shows green for a
+// red job is the worst defect of a gate: the JUnit of each report has a failure or an error
+// exactly when the gate fails, every function that got worse is a failing testcase of it, and
+// the Markdown's first line says the same.
+void expect_artefacts_agree(const GateReport& r, const std::string& what) {
+  const std::string x = r.junit("2026-12-20T10:00:00Z");
+  const size_t at = x.find("<testsuite ");
+  ASSERT_NE(at, std::string::npos) << what << "\n" << x;
+  const std::string suite = x.substr(at, x.find('>', at) - at);
+  const int failing = std::stoi(attribute(suite, "failures")) + std::stoi(attribute(suite, "errors"));
+  EXPECT_EQ(failing > 0, r.failed()) << what << "\n" << r.table() << x;
+  for (const auto& c : r.changes) {
+    if (!c.worse) continue;
+    const std::string tc = testcase_of(x, c.id);
+    EXPECT_TRUE(tc.find("<failure ") != std::string::npos || tc.find("<error ") != std::string::npos)
+        << what << ": " << c.id << " got worse (" << c.what << ") and is no failing testcase:\n" << x;
+  }
+  const std::string md = r.markdown("");
+  EXPECT_EQ(md.rfind("### shaderconf gate failed", 0) == 0, r.failed()) << what << "\n" << md;
+}
+
+TEST(GateArtefacts, AFailingGateHasAFailingJUnitAndEachWorseFunctionATestcase) {
+  json unknown = base_results();
+  unknown["selection"] = {{"functions", {"D_GGX", "Fd_Lambert", "D_GGXX"}}};
+  json nothing_known = results({});
+  nothing_known["selection"] = {{"functions", {"nope"}}};
+  json empty = base();
+  empty["functions"] = json::object();
+  const std::vector<std::pair<std::string, GateReport>> reports = {
+      {"identical results", gate(base(), base_results())},
+      {"max error grown", gate(base(), results({record("D_GGX", "pass", 2852, 1736), record("Fd_Lambert", "pass", 0, 0)}))},
+      {"a function gone", gate(base(), results({record("D_GGX", "pass", 2807, 1736)}))},
+      {"a failing new function",
+       gate(base(), results({record("D_GGX", "pass", 2807, 1736), record("Fd_Lambert", "pass", 0, 0),
+                             record("F_Schlick", "fail", 81, 9)}))},
+      // A mistyped name among known ones: in neither document, so in neither side's records.
+      {"an unknown function selected", gate(base(), unknown)},
+      {"only unknown functions selected", gate(base(), nothing_known)},
+      {"an empty baseline", gate(empty, base_results())},
+  };
+  for (const auto& [what, r] : reports) expect_artefacts_agree(r, what);
+}
+
+// Issue 28: every case had time="0". A case's time is its function's wall time in this run
+// (the results' wall_s), and the suite's their sum; a function this run did not run took none.
+TEST(GateArtefacts, JUnitTimesAreEachFunctionsWallTimeInTheRun) {
+  json doc = results({record("D_GGX", "pass", 2807, 1736), record("Fd_Lambert", "pass", 0, 0)});
+  doc["functions"][0]["wall_s"] = 1.5;
+  json b = base();
+  b["functions"]["V_SmithGGX"] = b["functions"]["Fd_Lambert"];
+  b["functions"]["V_SmithGGX"]["id"] = b["functions"]["V_SmithGGX"]["function"] = "V_SmithGGX";
+  doc["selection"] = {{"functions", {"D_GGX", "Fd_Lambert"}}};
+  const std::string x = gate(b, doc).junit("t");
+  EXPECT_EQ(attribute(testcase_of(x, "D_GGX"), "time"), "1.5") << x;
+  EXPECT_EQ(attribute(testcase_of(x, "Fd_Lambert"), "time"), "0.25") << x;
+  EXPECT_EQ(attribute(testcase_of(x, "V_SmithGGX"), "time"), "0") << x;
+  EXPECT_NE(x.find("<testsuite name=\"shaderconf gate MESA_LLVMPIPE\" tests=\"3\" failures=\"0\" errors=\"0\" "
+                   "skipped=\"1\" time=\"1.75\""),
+            std::string::npos)
+      << x;
+}
+
+// Issue 28: `file` was relative to the library, which an annotator resolves against the
+// repository, and a function whose file was renamed was reported at the baseline's old path.
+// The results' library_root places the file in its repository; the results' file, where the
+// function is defined now, wins over the baseline's everywhere (table, comment, JUnit).
+TEST(GateArtefacts, FilesAreTheCurrentOnesRelativeToTheRepository) {
+  TempDir tmp;
+  fs::create_directories(tmp.path() / "renderer" / ".git");
+  json before = base_results();
+  before["functions"][0]["file"] = "common/old_brdf.glsl";
+  const json b = make_baseline(before, json());
+  json doc = results({record("D_GGX", "pass", 2900, 1736), record("Fd_Lambert", "pass", 0, 0)});
+  doc["library_root"] = (tmp.path() / "renderer" / "shaders").string();
+  const GateReport r = gate(b, doc);
+  const GateChange* c = find_change(r, "D_GGX", "max ULP");
+  ASSERT_NE(c, nullptr) << r.table();
+  EXPECT_EQ(c->file, "common/brdf.glsl");
+  EXPECT_EQ(r.table().find("old_brdf"), std::string::npos) << r.table();
+  const std::string md = r.markdown("");
+  EXPECT_NE(md.find("#### D\\_GGX in `common/brdf.glsl`"), std::string::npos) << md;
+  EXPECT_EQ(md.find("old_brdf"), std::string::npos) << md;
+  const std::string x = r.junit("t");
+  const std::string ggx = testcase_of(x, "D_GGX");
+  EXPECT_EQ(attribute(ggx, "file"), "shaders/common/brdf.glsl") << x;
+  EXPECT_EQ(attribute(ggx, "classname"), "common.brdf") << x;
+  EXPECT_EQ(x.find("old_brdf"), std::string::npos) << x;
+  // Results from elsewhere (their library_root is not on this machine): the library's path.
+  doc["library_root"] = "/nonexistent/renderer/shaders";
+  EXPECT_EQ(attribute(testcase_of(gate(b, doc).junit("t"), "D_GGX"), "file"), "common/brdf.glsl");
+}
+
 TEST(Gate, RepositoryRelativePathsAreNeverAbsolute) {
   TempDir tmp;
   fs::create_directories(tmp.path() / "top" / ".git");
@@ -726,14 +818,20 @@ TEST(GateTool, WorseningDGgxMaxErrorInBrdfGlslFailsTheGate) {
       << unlinked;
 }
 
+// The scratch library as a git checkout of its own (`first`: made one) with everything in it
+// committed, for `gate --since`.
+bool commit_all(const ScratchLibrary& lib, const std::string& message, bool first = false) {
+  const std::string git = "git -C " + lib.root().string() + " -c user.name=shaderconf -c user.email=t@example.invalid ";
+  return std::system(((first ? git + "init -q && " : "") + git + "add -A && " + git + "commit -qm " + message).c_str()) == 0;
+}
+
 // `gate --since HEAD~1` in a checkout whose last commit changed only brdf.glsl (a comment)
 // and added a file no kernel includes: it runs exactly the functions whose kernels include
 // brdf.glsl, and they pass.
 TEST(GateTool, SinceRunsOnlyTheFunctionsWhoseKernelsIncludeTheChangedFile) {
   ScratchLibrary lib;
   TempDir tmp;
-  const std::string git = "git -C " + lib.root().string() + " -c user.name=shaderconf -c user.email=t@example.invalid ";
-  ASSERT_EQ(std::system((git + "init -q && " + git + "add -A && " + git + "commit -qm base").c_str()), 0);
+  ASSERT_TRUE(commit_all(lib, "base", true));
   const std::string common = " --library-root " + lib.root().string() + " --baseline " + (tmp.path() / "b").string() +
                              " --history off";
   const ToolRun made = run_tool("baseline update" + common + " --filter common/brdf.glsl");
@@ -741,7 +839,7 @@ TEST(GateTool, SinceRunsOnlyTheFunctionsWhoseKernelsIncludeTheChangedFile) {
 
   lib.replace("common/brdf.glsl", "float D_GGX(", "// A comment.\nfloat D_GGX(");
   lib.write("common/unrelated.glsl", "float unrelated() { return 1.0; }\n");
-  ASSERT_EQ(std::system((git + "add -A && " + git + "commit -qm change").c_str()), 0);
+  ASSERT_TRUE(commit_all(lib, "change"));
 
   const ToolRun aff = run_tool("affected --since HEAD~1 --library-root " + lib.root().string());
   ASSERT_EQ(aff.rc, 0) << aff.output;
@@ -904,6 +1002,121 @@ TEST(GateTool, CoverageOfTheWrongShapeIsAnErrorNotAPass) {
     EXPECT_NE(r.output.find(res.string() + ": " + expected), std::string::npos) << expected << "\n" << r.output;
     EXPECT_EQ(r.output.find("type_error"), std::string::npos) << r.output;
   }
+}
+
+
+// Issue 28: with --untested, a function added without a test failed the gate (exit 1) while
+// its JUnit said failures="0" and had no testcase for it: a CI reader showed the job green.
+TEST(GateTool, AFunctionAddedWithoutATestIsAFailingTestcaseOfTheJUnit) {
+  TempDir tmp;
+  const fs::path res = tmp.path() / "r.json", bl = tmp.path() / "b", junit = tmp.path() / "gate.xml",
+                 md = tmp.path() / "gate.md";
+  json doc = base_results();
+  doc["coverage"] = {{"defined", 3}, {"tested", 2}, {"untested", {{{"function", "luminance"}, {"file", "common/brdf.glsl"}, {"line", 9}}}}};
+  std::ofstream(res) << doc.dump();
+  ASSERT_EQ(run_tool("baseline update " + res.string() + " --baseline " + bl.string()).rc, 0);
+  doc["coverage"]["untested"].push_back({{"function", "new_fn"}, {"file", "common/brdf.glsl"}, {"line", 40}});
+  std::ofstream(res) << doc.dump();
+  const ToolRun r = run_tool("gate " + res.string() + " --baseline " + bl.string() + " --untested --junit " +
+                             junit.string() + " --markdown " + md.string());
+  ASSERT_EQ(r.rc, 1) << r.output;
+  const std::string x = read_text(junit);
+  const std::string suite = x.substr(x.find("<testsuite "), x.find('>', x.find("<testsuite ")) - x.find("<testsuite "));
+  EXPECT_GE(std::stoi(attribute(suite, "failures")), 1) << x;
+  const std::string tc = testcase_of(x, "new_fn");
+  ASSERT_FALSE(tc.empty()) << x;
+  const size_t f = tc.find("<failure message=\"");
+  ASSERT_NE(f, std::string::npos) << tc;
+  const std::string message = tc.substr(f, tc.find('"', f + 18) - f);
+  EXPECT_NE(message.find("no test"), std::string::npos) << message;
+  EXPECT_NE(message.find("common/brdf.glsl:40"), std::string::npos) << message;
+  EXPECT_EQ(attribute(tc, "file"), "common/brdf.glsl") << tc;
+  EXPECT_EQ(attribute(tc, "line"), "40") << tc;
+  // The baseline's own untested function is not gated; the functions under test pass.
+  EXPECT_TRUE(testcase_of(x, "luminance").empty()) << x;
+  EXPECT_EQ(testcase_of(x, "D_GGX").find("<failure"), std::string::npos) << x;
+  const std::string comment = read_text(md);
+  EXPECT_EQ(comment.substr(0, comment.find('\n')), "### shaderconf gate failed: 1 function got worse (new\\_fn)") << comment;
+  // It has no records to compare: where it is defined, not "- -> untested" and a table of dashes.
+  EXPECT_NE(comment.find("#### new\\_fn in `common/brdf.glsl`\n\n- **no test**: defined at common/brdf.glsl:40 and no function "
+                         "under test covers it"),
+            std::string::npos)
+      << comment;
+}
+
+// Issue 28: no case carried a line. The gate indexes the library (the results' library_root,
+// else --library-root) and gives each case the file, relative to the repository, and the
+// line of the function's definition as it is now: a function that moved to another file since
+// the baseline is reported where it is, not where the baseline saw it.
+TEST(GateTool, JUnitCasesCarryTheFileAndLineOfTheCurrentDefinition) {
+  TempDir tmp;
+  const fs::path repo = tmp.path() / "renderer", lib = repo / "shaders";
+  fs::create_directories(repo / ".git");
+  write_library_file(lib / "common" / "brdf.glsl",
+                     "// Specular terms.\n#define PI 3.14159265\n\nfloat D_GGX(float NdotH, float roughness) {\n"
+                     "    float a2 = roughness * roughness;\n    float d = NdotH * NdotH * (a2 - 1.0) + 1.0;\n"
+                     "    return a2 / (PI * d * d);\n}\n");
+  write_library_file(lib / "common" / "diffuse.glsl",
+                     "// Moved here from brdf.glsl.\n\nfloat Fd_Lambert() {\n    return 1.0 / 3.14159265;\n}\n");
+  const fs::path res = tmp.path() / "r.json", bl = tmp.path() / "b", junit = tmp.path() / "gate.xml";
+  std::ofstream(res) << base_results().dump();  // both functions in common/brdf.glsl
+  ASSERT_EQ(run_tool("baseline update " + res.string() + " --baseline " + bl.string()).rc, 0);
+  json doc = results({record("D_GGX", "pass", 2807, 1736)});
+  doc["selection"] = {{"functions", {"D_GGX"}}};
+  doc["library_root"] = lib.string();
+  std::ofstream(res) << doc.dump();
+  const ToolRun r = run_tool("gate " + res.string() + " --baseline " + bl.string() + " --junit " + junit.string());
+  ASSERT_EQ(r.rc, 0) << r.output;
+  const std::string x = read_text(junit);
+  const std::string ggx = testcase_of(x, "D_GGX"), lambert = testcase_of(x, "Fd_Lambert");
+  EXPECT_EQ(attribute(ggx, "file"), "shaders/common/brdf.glsl") << x;
+  EXPECT_EQ(attribute(ggx, "line"), "4") << x;
+  EXPECT_EQ(attribute(lambert, "file"), "shaders/common/diffuse.glsl") << x;
+  EXPECT_EQ(attribute(lambert, "line"), "3") << x;
+  EXPECT_NE(lambert.find("<skipped"), std::string::npos) << x;
+}
+
+// Issue 28: `gate --since` that found nothing affected exited 0 and wrote nothing, so the
+// failing comment of an earlier push stayed up on the pull request. Now the Markdown, the
+// JUnit and the results of "nothing affected: passed" replace the earlier ones; the results
+// are a run that selected nothing (with its driver, commit and coverage), and --untested
+// still finds a function added without a test in a file no kernel includes.
+TEST(GateTool, NothingAffectedSinceARevisionStillWritesEveryOutput) {
+  ScratchLibrary lib;
+  TempDir tmp;
+  ASSERT_TRUE(commit_all(lib, "base", true));
+  const std::string common = " --library-root " + lib.root().string() + " --baseline " + (tmp.path() / "b").string() +
+                             " --history off";
+  const ToolRun made = run_tool("baseline update" + common + " --filter Fd_Lambert");
+  ASSERT_EQ(made.rc, 0) << made.output;
+  lib.write("common/unrelated.glsl", "float unrelated() { return 1.0; }\n");
+  ASSERT_TRUE(commit_all(lib, "change"));
+
+  const fs::path md = tmp.path() / "gate.md", junit = tmp.path() / "gate.xml", res = tmp.path() / "r.json";
+  for (const auto& p : {md, junit, res}) std::ofstream(p) << "### shaderconf gate failed: an earlier push\n";
+  const ToolRun r = run_tool("gate --since HEAD~1 -o " + res.string() + " --markdown " + md.string() + " --junit " +
+                             junit.string() + common);
+  ASSERT_EQ(r.rc, 0) << r.output;
+  EXPECT_NE(r.output.find("nothing affected"), std::string::npos) << r.output;
+  const std::string comment = read_text(md);
+  EXPECT_EQ(comment.substr(0, comment.find('\n')), "### shaderconf gate passed: nothing affected since HEAD~1") << comment;
+  const std::string x = read_text(junit);
+  EXPECT_NE(x.find("failures=\"0\" errors=\"0\""), std::string::npos) << x;
+  const std::string lambert = testcase_of(x, "Fd_Lambert");
+  EXPECT_NE(lambert.find("<skipped message=\"not run: not affected by the changes since HEAD~1"), std::string::npos) << x;
+  const json doc = json::parse(read_text(res));
+  EXPECT_EQ(doc["format"], "shaderconf-results");
+  EXPECT_TRUE(doc["functions"].empty()) << doc.dump(1).substr(0, 1000);
+  EXPECT_EQ(doc["selection"]["functions"], json::array());
+  EXPECT_FALSE(doc["driver"].value("driver_name", "").empty()) << doc.dump(1).substr(0, 1000);
+  EXPECT_TRUE(doc.contains("coverage"));
+
+  const fs::path junit2 = tmp.path() / "untested.xml";
+  const ToolRun u = run_tool("gate --since HEAD~1 --untested --junit " + junit2.string() + common);
+  EXPECT_EQ(u.rc, 1) << u.output;
+  const std::string tc = testcase_of(read_text(junit2), "unrelated");
+  EXPECT_NE(tc.find("<failure message=\"no test"), std::string::npos) << read_text(junit2);
+  EXPECT_NE(tc.find("common/unrelated.glsl:1"), std::string::npos) << tc;
 }
 
 }  // namespace

@@ -5,11 +5,15 @@
 #include <cstdio>
 #include <memory>
 
+#include "harness/compile/compiler.h"
 #include "harness/core/error.h"
+#include "harness/registry/registry.h"
 #include "harness/report/affected.h"
+#include "harness/report/coverage.h"
 #include "harness/report/gate.h"
 #include "harness/report/results.h"
 #include "harness/report/schema.h"
+#include "harness/vulkan/context.h"
 #include "tools/commands.h"
 
 namespace sc::tool {
@@ -26,19 +30,73 @@ struct GateOptions {
   bool untested = false;  // --untested: fail on a library function added without a test
 };
 
+// Whether the run would select no function: --since found none affected, or none of its
+// --filter.
+bool selects_nothing(const RunOptions& o) {
+  if (!o.only) return false;
+  for (const auto* f : Registry::global().match(o.filter))
+    if (std::find(o.only_ids.begin(), o.only_ids.end(), f->name()) != o.only_ids.end()) return false;
+  return true;
+}
+
+// gate --since with nothing affected: the results of a run that judged nothing, with what a
+// run records beside its functions (driver, commit, coverage), written to --output like any
+// run's. A CI job reads the same files on every push, and --untested still sees the library
+// (a function added without a test in a file no kernel includes affects nothing). The device
+// is made only for its driver, whose baseline the gate reads; nothing is dispatched, and the
+// history records no run (its dashboard would show one that judged nothing as the latest).
+json results_of_nothing(const RunOptions& o) {
+  check_filter(o.filter);
+  Compiler compiler(o.library_root, {}, as_paths(o.include_dirs));
+  RunInfo info;
+  info.library_root = compiler.library_root().string();
+  info.started = iso_time_now();
+  const DeviceInfo device = Context::shared(ContextOptions{o.device, o.validation}).info();
+  json doc = results_document(info, device, {});
+  doc["selection"] = {{"filter", o.filter}, {"functions", json::array()}, {"max_samples", o.max_samples}};
+  const GitInfo git = git_info(compiler.library_root());
+  doc["git"] = {{"commit", git.commit}, {"branch", git.branch}, {"dirty", git.dirty}};
+  doc["summary"]["flaky"] = 0;
+  doc["coverage"] = coverage_of(compiler.library_index(), Registry::global().functions()).to_json();
+  make_utf8(doc);
+  if (!o.output.empty()) {
+    write_file_atomically(o.output, doc.dump(2) + "\n");
+    std::printf("results: %s (nothing run)\n", o.output.c_str());
+  }
+  return doc;
+}
+
+// The library the functions are placed in for their file and line: --library-root, else the
+// results' own library where it is on this machine; none (the records' files, no lines) when
+// it cannot be read, which changes no verdict.
+void place_functions(GateReport& rep, const RunOptions& o) {
+  std::error_code ec;
+  const std::string root = !o.library_root.empty()                              ? o.library_root
+                           : fs::is_directory(rep.library_root, ec) && !ec ? rep.library_root
+                                                                            : std::string();
+  if (root.empty()) return;
+  try {
+    const Compiler compiler(root, {}, as_paths(o.include_dirs));
+    rep.place(compiler.library_index(), compiler.library_root());
+  } catch (const Error& e) {
+    std::fprintf(stderr, "shaderconf: the functions' lines are not known: %s\n", e.what());
+  }
+}
+
 int gate_command(GateOptions& o) {
   if (!o.since.empty()) {
     const Affected a = affected_of(o.since, {}, o.run.library_root, o.run.include_dirs, true);
     std::printf("affected: %s\n\n", a.ids.empty() ? "(none)" : a.filter().c_str());
-    if (a.ids.empty()) {
-      std::printf("gate: no function under test is affected since %s: nothing to gate\n", o.since.c_str());
-      return 0;
-    }
     o.run.only = true;
     o.run.only_ids = a.ids;
   }
   json results;
-  if (const int rc = results_of(o.files, o.run, &results); rc != 0) return rc;
+  if (o.files.empty() && selects_nothing(o.run)) {
+    std::printf("gate: no function under test is affected since %s: nothing affected, nothing run\n", o.since.c_str());
+    results = results_of_nothing(o.run);
+  } else if (const int rc = results_of(o.files, o.run, &results); rc != 0) {
+    return rc;
+  }
   if (!o.files.empty() && o.run.only) {
     // A given file, restricted to the affected functions.
     json kept = json::array(), ids = json::array();
@@ -55,15 +113,12 @@ int gate_command(GateOptions& o) {
     throw Error("no baseline for driver " + driver_key(results) + " at " + bpath.string() +
                 "; create it with `shaderconf baseline update` (and commit it)");
   const std::string rpath = o.files.empty() ? "the fresh run" : o.files.front();
-  GateReport rep = gate(read_baseline_file(bpath), results, bpath.string(), rpath);
-  if (o.files.size() == 2) {
-    const auto fl = flakes(results, read_results_file(o.files[1]), rpath, o.files[1]);
-    rep.changes.insert(rep.changes.begin(), fl.begin(), fl.end());
-  }
-  if (o.untested) {
-    const auto u = new_untested(read_baseline_file(bpath), results);
-    rep.changes.insert(rep.changes.end(), u.begin(), u.end());
-  }
+  GateReport rep = gate(read_baseline_file(bpath), results, bpath.string(), rpath, o.since);
+  if (o.files.size() == 2) rep.add(flakes(results, read_results_file(o.files[1]), rpath, o.files[1]));
+  if (o.untested) rep.add(new_untested(read_baseline_file(bpath), results));
+  place_functions(rep, o.run);
+  // Every output is written whatever the verdict, "nothing affected" included: a CI job's
+  // sticky comment and test report of an earlier push are replaced, never left standing.
   std::printf("\n%s", rep.table().c_str());
   if (!o.markdown.empty()) {
     write_file_atomically(o.markdown, rep.markdown(o.dashboard_url));

@@ -10,6 +10,7 @@
 #include <set>
 #include <sstream>
 
+#include "harness/compile/library_index.h"
 #include "harness/report/anchor.h"
 #include "harness/core/error.h"
 #include "harness/report/schema.h"
@@ -156,6 +157,35 @@ std::string md_url(const std::string& s) {
 }
 
 std::string opt_num(const std::optional<uint64_t>& x) { return x ? num(*x) : "-"; }
+
+// A library file as a reader of the repository names it (the JUnit's `file`).
+std::string repository_path(const std::string& library_root, const std::string& file) {
+  if (file.empty() || library_root.empty()) return file;
+  return repository_relative(std::filesystem::path(library_root) / file, file);
+}
+
+// Every function a change names is one of the report's functions: a JUnit built from them
+// alone had no testcase for an unknown name or an untested function, and showed a failing
+// gate green. One that neither side records keeps the change's file, line and verdicts.
+void name_every_changed_function(GateReport& rep) {
+  for (const auto& c : rep.changes) {
+    if (rep.functions.count(c.id)) continue;
+    GateFunction& g = rep.functions[c.id];
+    g.id = c.id;
+    if (c.what == "untested") g.function = c.id;
+    g.file = c.file;
+    g.path = repository_path(rep.library_root, c.file);
+    g.line = c.line;
+    g.verdict_before = c.before;
+    g.verdict_after = c.after;
+  }
+}
+
+// Where a function is defined, for a message: "glsl/common/brdf.glsl:40".
+std::string where(const GateFunction& g) {
+  const std::string& file = g.path.empty() ? g.file : g.path;
+  return file.empty() ? std::string("an unknown place") : file + (g.line > 0 ? ":" + std::to_string(g.line) : "");
+}
 
 }  // namespace
 
@@ -360,7 +390,7 @@ std::vector<std::string> describe_baseline_update(const json& previous, const js
 }
 
 GateReport gate(const json& baseline, const json& results, const std::string& baseline_path,
-                const std::string& results_path) {
+                const std::string& results_path, const std::string& since) {
   validate_baseline(baseline, name_of(baseline_path, "baseline"));
   validate_results(results, name_of(results_path, "results"));
   GateReport rep;
@@ -369,6 +399,9 @@ GateReport gate(const json& baseline, const json& results, const std::string& ba
   rep.driver_key = driver_key(results);
   rep.baseline_path = baseline_path;
   if (!baseline_path.empty()) rep.baseline_display = repository_relative(baseline_path);
+  rep.library_root = results.value("library_root", "");
+  rep.since = since;
+  rep.selected_nothing = has_selection(results) && selected_ids(results).empty();
   if (const auto g = results.find("git"); g != results.end() && g->is_object()) {
     if (const auto c = g->find("commit"); c != g->end() && c->is_string()) rep.commit = c->get<std::string>();
     if (const auto d = g->find("dirty"); d != g->end() && d->is_boolean()) rep.dirty = d->get<bool>();
@@ -394,6 +427,7 @@ GateReport gate(const json& baseline, const json& results, const std::string& ba
   for (const auto& [id, b] : base_fns.items()) {
     GateFunction& g = rep.functions[id];
     g.id = id;
+    g.function = b.value("function", "");
     g.file = b.value("file", "");
     g.verdict_before = verdict_of(b);
     if (!judged(b)) continue;  // no numbers ("-"): a missing function's zeros are not its error
@@ -404,7 +438,10 @@ GateReport gate(const json& baseline, const json& results, const std::string& ba
   for (const auto& a : results["functions"]) {
     GateFunction& g = rep.functions[a["id"].get<std::string>()];
     g.id = a["id"].get<std::string>();
-    if (g.file.empty()) g.file = a.value("file", "");
+    if (a.contains("function")) g.function = a.value("function", "");
+    // Where the function is now: a file renamed since the baseline is reported at its new path.
+    if (!a.value("file", "").empty()) g.file = a.value("file", "");
+    if (const auto t = a.find("wall_s"); t != a.end() && t->is_number()) g.wall_s = t->get<double>();
     g.verdict_after = a.value("flaky", false) ? "flaky" : verdict_of(a);
     if (judged(a)) {
       g.max_after = stat(a, "max_ulp");
@@ -414,9 +451,11 @@ GateReport gate(const json& baseline, const json& results, const std::string& ba
     if (auto w = worst_samples(a, 1); !w.empty()) g.worst = std::move(w.front());
   }
 
+  for (auto& [id, g] : rep.functions) g.path = repository_path(rep.library_root, g.file);
+
   std::vector<GateChange> worse, better;
   for (const auto& [id, b] : base_fns.items()) {
-    const std::string file = b.value("file", "");
+    const std::string file = rep.functions[id].file;
     if (has_selection(results) && !selected.count(id)) {
       rep.not_run.push_back(id);
       continue;
@@ -488,12 +527,15 @@ GateReport gate(const json& baseline, const json& results, const std::string& ba
     if (!now.count(id) && !base_fns.contains(id))
       worse.push_back({id, "", "function", "-", "missing",
                        "selected, but in neither the results nor the baseline (an unknown function?)", true});
-  if (rep.compared.empty())
+  // An empty selection of gate --since is the changes' verdict, not a gate that lost its
+  // functions: nothing they touch is judged, so nothing can be worse.
+  if (rep.compared.empty() && !rep.nothing_affected())
     rep.failures.push_back("no function of the results was compared against the baseline (" +
                            std::to_string(base_fns.size()) + " functions in it, " +
                            std::to_string(results["functions"].size()) + " in the results): a gate that compares nothing passes nothing");
   rep.changes = std::move(worse);
   rep.changes.insert(rep.changes.end(), better.begin(), better.end());
+  name_every_changed_function(rep);
   return rep;
 }
 
@@ -514,10 +556,11 @@ std::vector<GateChange> new_untested(const json& baseline, const json& results) 
     if (!u.is_object() || !u.contains("function") || !u["function"].is_string()) continue;
     const std::string name = u["function"], file = u.value("file", "");
     if (before.count(name)) continue;
+    const int line = u.value("line", 0);
     out.push_back({name, file, "untested", "-", "untested",
-                   "defined at " + file + ":" + std::to_string(u.value("line", 0)) +
+                   "defined at " + file + ":" + std::to_string(line) +
                        " and no function under test covers it (not untested in the baseline)",
-                   true});
+                   true, line});
   }
   return out;
 }
@@ -578,12 +621,44 @@ size_t GateReport::worse() const {
 }
 size_t GateReport::better() const { return changes.size() - worse(); }
 
+void GateReport::add(const std::vector<GateChange>& more) {
+  auto at = std::find_if(changes.begin(), changes.end(), [](const GateChange& c) { return !c.worse; });
+  for (const auto& c : more)
+    if (c.worse) at = std::next(changes.insert(at, c));
+  for (const auto& c : more)
+    if (!c.worse) changes.push_back(c);
+  name_every_changed_function(*this);
+}
+
+void GateReport::place(const LibraryIndex& index, const std::filesystem::path& root) {
+  for (auto& [id, g] : functions) {
+    if (g.function.empty()) continue;
+    const auto defs = index.definitions(g.function);
+    const auto here = std::find_if(defs.begin(), defs.end(), [&](const LibraryIndex::Definition& d) { return d.file == g.file; });
+    if (here != defs.end()) {
+      g.line = here->line;
+    } else if (defs.size() == 1) {
+      g.file = defs.front().file;
+      g.line = defs.front().line;
+    } else {
+      continue;
+    }
+    g.path = repository_relative(root / g.file, g.file);
+    for (auto& c : changes)
+      if (c.id == id) {
+        c.file = g.file;
+        c.line = g.line;
+      }
+  }
+}
+
 std::string GateReport::table() const {
   std::ostringstream s;
   s << "gate: " << driver << " (" << driver_key << ") against " << (baseline_path.empty() ? "the baseline" : baseline_path)
     << "\n      slack on max and p99.9: " << slack.describe() << "\n";
   for (const auto& n : notes) s << "note: " << n << "\n";
   for (const auto& f : failures) s << "FAILED: " << f << "\n";
+  if (nothing_affected()) s << "nothing affected since " << since << ": no function under test to judge\n";
   size_t wid = 8, wfile = 4, wwhat = 4, wb = 8, wa = 3;
   for (const auto& c : changes) {
     wid = std::max(wid, c.id.size());
@@ -609,7 +684,7 @@ std::string GateReport::table() const {
     s << "\n";
   }
   if (!not_run.empty()) {
-    s << "\nnot run (outside this run's selection):";
+    s << "\nnot run (" << (since.empty() ? "outside this run's selection" : "not affected by the changes since " + since) << "):";
     for (const auto& id : not_run) s << " " << id;
     s << "\n";
   }
@@ -624,16 +699,27 @@ std::string GateReport::junit(const std::string& timestamp) const {
                     {"baseline", baseline_display.empty() ? baseline_path : baseline_display}}};
   std::vector<JUnitCase> cases;
   for (const auto& [id, g] : functions) {
-    JUnitCase c{junit_classname(g.file), id, 0, "pass", "", "", g.file, 0};
+    JUnitCase c{junit_classname(g.file), id, g.wall_s, "pass", "", "", g.path.empty() ? g.file : g.path, g.line};
     std::string what;
+    bool against_baseline = false;
     for (const auto& ch : changes)
       if (ch.worse && ch.id == id) {
-        what += (what.empty() ? "" : "; ") + ch.what + " " + ch.before + " -> " + ch.after;
-        c.details += ch.what + ": " + ch.before + " -> " + ch.after + (ch.note.empty() ? "" : " (" + ch.note + ")") + "\n";
+        const bool untested = ch.what == "untested";
+        against_baseline = against_baseline || !untested;
+        what += what.empty() ? "" : "; ";
+        // A function without a test has no "before" and "after", only where it is.
+        if (untested && !g.function.empty())
+          what += "no test: " + id + " is defined at " + where(g) + " and no function under test covers it";
+        else if (untested)
+          what += ch.note;
+        else
+          what += ch.what + " " + ch.before + " -> " + ch.after;
+        c.details += untested ? "no test: " + ch.note + "\n"
+                              : ch.what + ": " + ch.before + " -> " + ch.after + (ch.note.empty() ? "" : " (" + ch.note + ")") + "\n";
       }
     if (!what.empty()) {
       c.outcome = "fail";
-      c.message = "worse than the baseline: " + what;
+      c.message = (against_baseline ? "worse than the baseline: " : "") + what;
       if (g.worst) {
         const GateSample& w = *g.worst;
         std::string in;
@@ -645,7 +731,8 @@ std::string GateReport::junit(const std::string& timestamp) const {
       }
     } else if (std::find(not_run.begin(), not_run.end(), id) != not_run.end()) {
       c.outcome = "skipped";
-      c.message = "not run: outside this run's selection (in the baseline)";
+      c.message = since.empty() ? "not run: outside this run's selection (in the baseline)"
+                                : "not run: not affected by the changes since " + since + " (in the baseline)";
     }
     cases.push_back(std::move(c));
   }
@@ -665,7 +752,12 @@ std::string GateReport::markdown(const std::string& dashboard_url) const {
 
   // The first line: what a reviewer needs from the notification alone.
   s << "### shaderconf gate ";
-  if (!failed()) {
+  if (!failed() && nothing_affected()) {
+    // The same comment replaces a failing one of an earlier push: it must say why it passes.
+    s << "passed: nothing affected since " << md_escape(since) << "\n\n"
+      << "No function under test is affected by the changes since " << md_escape(since)
+      << ": none was run, and the baseline's are unchanged.\n\n";
+  } else if (!failed()) {
     s << "passed: " << count(compared.size(), "function") << " compared, none worse\n\n";
   } else if (!worse_ids.empty()) {
     s << "failed: " << count(worse_ids.size(), "function") << " got worse (";
@@ -698,7 +790,11 @@ std::string GateReport::markdown(const std::string& dashboard_url) const {
     if (g && !g->file.empty()) s << " in " << md_code(g->file);
     if (!dashboard_url.empty()) s << ": " << link(id, "dashboard panel");
     s << "\n\n";
-    if (g) {
+    // A function without a test has no records to compare, only where it is defined.
+    const bool under_test = std::any_of(changes.begin(), changes.end(), [&](const GateChange& c) {
+      return c.worse && c.id == id && c.what != "untested";
+    });
+    if (g && under_test) {
       // Changed cells in bold.
       const auto row = [&](const char* label, const std::string& before, const std::string& after) {
         s << "| " << label << " | " << md_escape(before) << " | "
@@ -712,7 +808,9 @@ std::string GateReport::markdown(const std::string& dashboard_url) const {
       s << "\n";
     }
     for (const auto& c : changes)
-      if (c.worse && c.id == id)
+      if (c.worse && c.id == id && c.what == "untested")
+        s << "- **no test**: " << md_escape(c.note) << "\n";
+      else if (c.worse && c.id == id)
         s << "- **" << md_escape(c.what) << "** " << md_escape(c.before) << " -> " << md_escape(c.after)
           << (c.note.empty() ? "" : ": " + md_escape(c.note)) << "\n";
     if (g && g->worst) {
@@ -751,7 +849,8 @@ std::string GateReport::markdown(const std::string& dashboard_url) const {
     s << "\n</details>\n\n";
   }
   if (!not_run.empty()) {
-    s << "<details><summary>" << count(not_run.size(), "function") << " not run (outside this run's selection)</summary>\n\n";
+    s << "<details><summary>" << count(not_run.size(), "function") << " not run ("
+      << (since.empty() ? "outside this run's selection" : "not affected by the changes since the revision gated") << ")</summary>\n\n";
     for (const auto& id : not_run) s << "- " << md_escape(id) << "\n";
     s << "\n</details>\n";
   }

@@ -15,7 +15,7 @@
 // every function that does not pass, in the baseline or not: a function the baseline lacks
 // ("new") is judged by its own verdict, one the baseline records failing (--accept-failures)
 // still fails, so an empty or partial baseline cannot pass a failure. A gate that compares no
-// function fails. Both documents are validated first (harness/report/schema.h), and a baseline of
+// function fails, unless `gate --since` found no function affected (and so selected none). Both documents are validated first (harness/report/schema.h), and a baseline of
 // another driver than the results' is an error, not a comparison. The numbers (samples,
 // non-finite, max, p99.9, time) are compared only where both records judged values (pass or
 // fail): a missing, skipped or error record has its verdict compared and nothing else, so it is
@@ -57,6 +57,8 @@
 
 namespace sc {
 
+class LibraryIndex;  // harness/compile/library_index.h
+
 inline constexpr int kBaselineVersion = 1;
 inline constexpr double kDefaultRelativeSlack = 1.0 / 64;
 inline constexpr double kTimeFactor = 8, kTimeAllowanceS = 0.5, kBaselineTimeKeep = 2;
@@ -79,6 +81,7 @@ struct GateChange {
   std::string after;   // this run's value
   std::string note;    // "+2193 ULP, slack 44", "missing from the results", ...
   bool worse = false;
+  int line = 0;  // of the function's definition, where known (an untested one's, from the coverage)
 };
 
 // One value of a function's worst input, for the pull-request comment, the first that the
@@ -100,11 +103,20 @@ struct GateSample {
 // GateSample names that has one (the comment quotes the first, the dashboard a few).
 std::vector<GateSample> worst_samples(const nlohmann::json& record, size_t most);
 
-// Both sides of one function, for the pull-request comment's per-function change. A side the
-// function is absent from has verdict "missing" (results) or "new" (baseline) and no numbers;
-// so has a side that judged nothing (missing, skipped, error), whose zeros measure nothing.
+// Both sides of one function, for the pull-request comment's per-function change and its JUnit
+// testcase. A side the function is absent from has verdict "missing" (results) or "new"
+// (baseline) and no numbers; so has a side that judged nothing (missing, skipped, error),
+// whose zeros measure nothing.
 struct GateFunction {
-  std::string id, file;
+  std::string id;
+  std::string function;  // its name in the library, where a record gives it
+  // Where it is defined now: `file` relative to the library (the results' file over the
+  // baseline's: a renamed file is reported where it is), `path` the same file relative to its
+  // repository (repository_relative; the library-relative file where the library is not on
+  // this machine), `line` 0 for unknown. GateReport::place sets them from the library itself.
+  std::string file, path;
+  int line = 0;
+  double wall_s = 0;  // its wall time in this run (0: not run)
   std::string verdict_before = "new", verdict_after = "missing";
   std::optional<uint64_t> max_before, max_after, p999_before, p999_after, failed_before, failed_after;
   std::optional<GateSample> worst;  // this run's
@@ -119,7 +131,13 @@ struct GateReport {
   std::string baseline_display;
   std::string commit;        // the results' git.commit ("" when not recorded)
   bool dirty = false;        // the results' git.dirty
-  std::map<std::string, GateFunction> functions;  // every function of either side, by id
+  std::string library_root;  // the results' library_root ("" when not recorded)
+  // gate --since REV: the results selected the functions affected by the changes since REV.
+  std::string since;
+  bool selected_nothing = false;  // the results' selection is recorded, and empty
+  // Every function of either side, and every one a change names (an untested function, an
+  // unknown name), by id.
+  std::map<std::string, GateFunction> functions;
   GateSlack slack;
   std::vector<GateChange> changes;   // worse ones first, then better, each in function order
   std::vector<std::string> compared;  // ids compared against the baseline
@@ -131,14 +149,30 @@ struct GateReport {
   size_t worse() const;
   size_t better() const;
   bool failed() const { return worse() > 0 || !failures.empty(); }
+  // gate --since found no function under test affected: the results selected none, and the
+  // gate passes on that alone (a failure of its own, --untested's, still fails it).
+  bool nothing_affected() const { return !since.empty() && selected_nothing; }
+
+  // More changes of other checks (flakes, --untested): worse ones after the worse ones so far,
+  // better ones last; a function they name that neither side has becomes one of `functions`,
+  // so that every artefact (table, comment, JUnit) lists it.
+  void add(const std::vector<GateChange>& more);
+  // Each function where the library now defines it (file and line of its definition, its file
+  // relative to the repository): the results' file where the index finds it there, else the
+  // index's one definition (a function moved to another file since the record), else the
+  // record's file without a line (gone from the library, or defined twice).
+  void place(const LibraryIndex& index, const std::filesystem::path& library_root);
   // The table on the terminal: what got worse, what got better, a one-line verdict.
   std::string table() const;
   // JUnit XML of the gate (harness/report/junit.h), one suite "shaderconf gate <driver>" with
-  // the driver, commit and baseline as properties: each function of either side a testcase, a
-  // failure where it got worse than the baseline (the message says what changed, baseline ->
-  // now; the text adds every rule broken and this run's worst input in hex), skipped where
-  // this run did not select it, a pass otherwise; a gate that fails beyond one function (no
-  // function compared) an error case of its own.
+  // the driver, commit and baseline as properties: each function of the report a testcase
+  // (either side's, and those other checks added: an untested one, an unknown name) with its
+  // wall time in this run, its file relative to the repository and its line; a failure where
+  // it got worse (the message says what changed, baseline -> now, or that it has no test and
+  // where it is defined; the text adds every rule broken and this run's worst input in hex),
+  // skipped where this run did not select it, a pass otherwise; a gate that fails beyond one
+  // function (no function compared) an error case of its own. Its failures and errors are
+  // none exactly when failed() is false.
   std::string junit(const std::string& timestamp) const;
   // The same as Markdown for a pull-request comment, what got worse first: a heading that says
   // pass or how many functions got worse; the driver, the commit and the baseline; per worse
@@ -147,8 +181,10 @@ struct GateReport {
   // dashboard panel (dashboard_url + "#" + dashboard_anchor(id)); what got better, what is new
   // and what did not run folded in <details> blocks. An empty dashboard_url writes no links
   // but a line saying that they need `--dashboard-url`: a relative link resolves against the
-  // code host's page, not the CI artifact, and would be broken. Everything from the documents
-  // is escaped (md_escape).
+  // code host's page, not the CI artifact, and would be broken. A function without a test is
+  // listed with where it is defined, and "nothing affected" (gate --since) heads a comment that
+  // passes, so that it can replace the failing one of an earlier push. Everything from the
+  // documents is escaped (md_escape).
   std::string markdown(const std::string& dashboard_url) const;
 };
 
@@ -179,8 +215,11 @@ std::vector<std::string> describe_baseline_update(const nlohmann::json& previous
 // Results against a baseline. Throws sc::Error for a document that is not a valid results
 // file or baseline (harness/report/schema.h), or when they are of different drivers. The paths name
 // the documents in messages.
+// `since` (gate --since REV): the results' selection is what the changes since REV affect; an
+// empty one is "nothing affected", which passes where a gate comparing nothing would not.
 GateReport gate(const nlohmann::json& baseline, const nlohmann::json& results,
-                const std::string& baseline_path = {}, const std::string& results_path = {});
+                const std::string& baseline_path = {}, const std::string& results_path = {},
+                const std::string& since = {});
 // Two results files of one commit, device and library: each function whose verdict differs is
 // flaky (worse), and so is one whose statistics differ, since the grid is deterministic.
 // gate --untested: each library function that no declaration covers (the results'
