@@ -28,6 +28,10 @@ std::vector<uint32_t> inlined_ssa(const std::vector<uint32_t>& spirv) {
   // an expression may be rounded differently on a driver, and one register for both would
   // let x * x of them be taken as a square).
   spvtools::Optimizer opt(SPV_ENV_VULKAN_1_2);
+  // The passes report through the consumer, and call it unchecked: without one, the inliner's
+  // note on a call it leaves alone (a function with an early return inside a loop, for one) is
+  // a std::bad_function_call. A call left alone is refused by the Builder as not derivable.
+  opt.SetMessageConsumer([](spv_message_level_t, const char*, const spv_position_t&, const char*) {});
   opt.RegisterPass(spvtools::CreateInlineExhaustivePass());
   opt.RegisterPass(spvtools::CreateEliminateDeadFunctionsPass());
   opt.RegisterPass(spvtools::CreatePrivateToLocalPass());
@@ -120,8 +124,11 @@ std::vector<RawInst> instructions_of(const std::vector<uint32_t>& words) {
   return out;
 }
 
-// The key of an unmodelled instruction: its opcode, or 0x10000 + the GLSL.std.450 number.
+// The key of an unmodelled instruction: its opcode, or 0x10000 + the GLSL.std.450 number, or
+// 0x100000 + the id of a variable read or written (the library's buffers keep their ids
+// through inlining).
 constexpr uint32_t kExtKey = 0x10000;
+constexpr uint32_t kVarKey = 0x100000;
 
 // Where each kind of instruction first appears in the module before inlining: the library
 // function that holds it (its GLSL name, from glslang's mangled "name(f1;f1;").
@@ -137,6 +144,8 @@ std::map<uint32_t, std::string> first_function_of(const std::vector<uint32_t>& w
     } else if (!current.empty()) {
       const uint32_t key = in.op == spv::OpExtInst && in.n >= 4 ? kExtKey + in.w[3] : in.op;
       first.emplace(key, current);
+      if ((in.op == spv::OpAccessChain || in.op == spv::OpInBoundsAccessChain || in.op == spv::OpLoad) && in.n >= 3)
+        first.emplace(kVarKey + in.w[2], current);
     }
   }
   return first;
@@ -145,13 +154,22 @@ std::map<uint32_t, std::string> first_function_of(const std::vector<uint32_t>& w
 enum class Kind : uint8_t { none, boolean, integer, floating, pointer, composite };
 enum Tri : int8_t { kNo = 0, kYes = 1, kMaybe = 2 };
 
+enum class Shape : uint8_t { scalar, vector, matrix, array, runtime_array, structure, other };
+
 struct TypeInfo {
   Kind kind = Kind::none;   // of the components, for scalars and vectors
   uint8_t n = 1;            // vector components
   bool vector = false;
   bool signed_int = false;
+  Shape shape = Shape::other;
   std::vector<uint32_t> members;  // composite: member type ids (an array repeats its element)
+  uint32_t element = 0;           // array, runtime array, matrix (the column type)
   uint32_t storage = 0, pointee = 0;  // pointer
+  // The explicit layout of a type in a buffer (SPIR-V's Offset, ArrayStride, MatrixStride,
+  // RowMajor decorations; 0 / false where undecorated).
+  uint32_t array_stride = 0;
+  std::vector<uint32_t> offsets, matrix_stride;  // structure: per member
+  std::vector<uint8_t> row_major;                // structure: per member
 };
 
 struct Value {
@@ -180,7 +198,7 @@ struct Block {
   uint32_t merge = 0;  // OpSelectionMerge's merge block, 0 if none
 };
 
-enum class VarRole { function, input_builtin, push, harness_in, harness_out, other };
+enum class VarRole { function, input_builtin, push, harness_in, harness_out, uploaded, other };
 
 struct Variable {
   VarRole role = VarRole::other;
@@ -188,6 +206,15 @@ struct Variable {
   std::string name;
   uint32_t builtin = UINT32_MAX;
   std::optional<uint32_t> set, binding;
+  uint32_t storage = 0;
+  size_t buffer = 0;  // uploaded: the index in ProgramData::uploaded
+
+  // "global (set 0, binding 0)" for a reader of a message.
+  std::string what() const {
+    std::string s = name.empty() ? std::string("a buffer") : name;
+    if (set) s += " (set " + std::to_string(*set) + ", binding " + std::to_string(binding.value_or(0)) + ")";
+    return s;
+  }
 };
 
 // Raised inside evaluate: this sample cannot be derived.
@@ -205,6 +232,7 @@ struct ProgramData {
   std::vector<Value> initial;           // registers with the constants set
   uint32_t bound = 0, glsl_set = 0;
   int in_width = 0, out_width = 0;
+  std::vector<UploadedBuffer> uploaded;
 
   Value undefined(uint32_t type) const;
 };
@@ -479,13 +507,139 @@ class Evaluator {
         (void)result_type;
         return r;
       }
+      case VarRole::uploaded: return read_uploaded(var, ptr);
       default:
-        throw NotDerivable{"a read of " + (var.name.empty() ? std::string("a buffer") : var.name) +
-                           (var.set ? " (set " + std::to_string(*var.set) + ", binding " +
-                                          std::to_string(var.binding.value_or(0)) + ")"
-                                    : std::string()) +
-                           ", which the evaluator does not model yet"};
+        throw NotDerivable{"a read of " + var.what() + ", which the evaluator does not model yet"};
     }
+  }
+
+  // Where a chain of indices lands in a buffer with an explicit layout: a byte offset, the
+  // type there, and the strides its components take.
+  struct Place {
+    size_t offset = 0;
+    uint32_t type = 0;
+    uint32_t matrix_stride = 0;  // of the struct member that holds the matrix (or arrays of it)
+    bool row_major = false;
+    uint32_t component_stride = 4;  // a column of a row-major matrix has its rows MatrixStride apart
+  };
+
+  // The place of ptr's chain in an uploaded buffer (Vulkan's "Offset and Stride Assignment":
+  // Offset of each member, ArrayStride of each array, MatrixStride and RowMajor / ColMajor of
+  // each matrix member; the decorations glslang writes from std140 / std430).
+  Place place_of(const Variable& var, const Value& ptr, size_t size) const {
+    Place pl{.type = var.type};
+    for (int d = 0; d < ptr.depth; ++d) {
+      const uint32_t k = ptr.chain[size_t(d)];
+      const TypeInfo& t = type(pl.type);
+      auto out_of_range = [&](size_t count) {
+        return NotDerivable{"an index " + std::to_string(int32_t(k)) + " out of range (" + std::to_string(count) +
+                            " elements) in a read of " + var.what()};
+      };
+      switch (t.shape) {
+        case Shape::structure:
+          if (k >= t.members.size()) throw out_of_range(t.members.size());
+          pl.offset += t.offsets[k];
+          pl.matrix_stride = t.matrix_stride[k];
+          pl.row_major = t.row_major[k] != 0;
+          pl.component_stride = 4;
+          pl.type = t.members[k];
+          break;
+        case Shape::array: case Shape::runtime_array: {
+          if (t.array_stride == 0) throw NotDerivable{"an array without ArrayStride in " + var.what()};
+          // A runtime array holds as many elements as the uploaded bytes do.
+          const size_t count =
+              t.shape == Shape::array ? t.members.size() : (size > pl.offset ? (size - pl.offset) / t.array_stride : 0);
+          if (k >= count) throw out_of_range(count);
+          pl.offset += size_t(k) * t.array_stride;
+          pl.type = t.element;
+          break;
+        }
+        case Shape::matrix:
+          if (k >= t.members.size()) throw out_of_range(t.members.size());
+          if (pl.matrix_stride == 0) throw NotDerivable{"a matrix without MatrixStride in " + var.what()};
+          pl.offset += pl.row_major ? size_t(k) * 4 : size_t(k) * pl.matrix_stride;
+          pl.component_stride = pl.row_major ? pl.matrix_stride : 4;
+          pl.type = t.element;
+          break;
+        case Shape::vector:
+          if (k >= t.n) throw out_of_range(t.n);
+          pl.offset += size_t(k) * pl.component_stride;
+          pl.type = t.element;
+          break;
+        default:
+          throw NotDerivable{"an index into a scalar in a read of " + var.what()};
+      }
+    }
+    return pl;
+  }
+
+  uint32_t word_at(const Variable& var, const std::vector<std::byte>& bytes, size_t offset) const {
+    if (offset + 4 > bytes.size())
+      throw NotDerivable{"a read of " + var.what() + " at byte " + std::to_string(offset) + ", beyond its " +
+                         std::to_string(bytes.size()) + " uploaded bytes"};
+    uint32_t w;
+    std::memcpy(&w, bytes.data() + offset, 4);
+    return w;
+  }
+
+  // The value of type pl.type at pl, from the uploaded bytes. A float read is the float the
+  // buffer holds: exact, except that a denormal one may be read as 0 ("Denormals may be
+  // flushed to zero on input", precision.md), which Interval(double) allows.
+  Value read_at(const Variable& var, const std::vector<std::byte>& bytes, const Place& pl) const {
+    const TypeInfo& t = type(pl.type);
+    Value r;
+    auto scalar = [&](size_t c, size_t offset) {
+      const uint32_t w = word_at(var, bytes, offset);
+      if (t.kind == Kind::floating) r.f[c] = Interval(double(std::bit_cast<float>(w)));
+      else if (t.kind == Kind::integer) r.i[c] = w;
+      else throw NotDerivable{"a read of a non-numeric value from " + var.what()};
+    };
+    switch (t.shape) {
+      case Shape::scalar: case Shape::vector:
+        r.kind = t.kind;
+        r.n = t.n;
+        for (size_t c = 0; c < t.n; ++c) scalar(c, pl.offset + c * pl.component_stride);
+        return r;
+      case Shape::matrix: {
+        r.kind = Kind::composite;
+        for (size_t c = 0; c < t.members.size(); ++c) {
+          Place col = pl;
+          if (pl.matrix_stride == 0) throw NotDerivable{"a matrix without MatrixStride in " + var.what()};
+          col.offset += pl.row_major ? c * 4 : c * pl.matrix_stride;
+          col.component_stride = pl.row_major ? pl.matrix_stride : 4;
+          col.type = t.element;
+          r.members.push_back(read_at(var, bytes, col));
+        }
+        return r;
+      }
+      case Shape::array: {
+        if (t.array_stride == 0) throw NotDerivable{"an array without ArrayStride in " + var.what()};
+        r.kind = Kind::composite;
+        for (size_t k = 0; k < t.members.size(); ++k) {
+          Place e = pl;
+          e.offset += k * t.array_stride;
+          e.type = t.element;
+          r.members.push_back(read_at(var, bytes, e));
+        }
+        return r;
+      }
+      case Shape::structure: {
+        r.kind = Kind::composite;
+        for (size_t k = 0; k < t.members.size(); ++k) {
+          Place m{.offset = pl.offset + t.offsets[k], .type = t.members[k], .matrix_stride = t.matrix_stride[k],
+                  .row_major = t.row_major[k] != 0};
+          r.members.push_back(read_at(var, bytes, m));
+        }
+        return r;
+      }
+      default:
+        throw NotDerivable{"a read of a whole runtime array or of an opaque value from " + var.what()};
+    }
+  }
+
+  Value read_uploaded(const Variable& var, const Value& ptr) const {
+    const std::vector<std::byte>& bytes = p_.uploaded[var.buffer].bytes;
+    return read_at(var, bytes, place_of(var, ptr, bytes.size()));
   }
 
   void store(const Value& ptr, const Value& val) {
@@ -1064,7 +1218,10 @@ struct Builder {
   HarnessBindings io;
   std::map<uint32_t, std::string> names;
   std::map<uint32_t, uint32_t> builtin_of;
-  std::map<uint32_t, uint32_t> set_of, binding_of;
+  std::map<uint32_t, uint32_t> set_of, binding_of, array_stride_of;
+  std::map<std::pair<uint32_t, uint32_t>, uint32_t> member_offset, member_matrix_stride;
+  std::set<std::pair<uint32_t, uint32_t>> member_row_major;
+  std::map<uint32_t, uint32_t> base_of;  // a pointer -> the variable its access chain starts from
   std::set<uint32_t> precise;
   uint32_t unmodelled_key = 0;  // the first instruction refused (opcode or kExtKey + GLSL number)
   std::string why;
@@ -1084,6 +1241,29 @@ struct Builder {
     if (t.kind == Kind::floating) v.f[0] = Interval(double(std::bit_cast<float>(bits)));
     else v.i[0] = bits;
     return v;
+  }
+
+  // A load or store of a variable the evaluator has no contents for is refused when the
+  // program is read, not per sample: a buffer with no uploaded data, a write to one.
+  bool check_memory_access(const Inst& i) {
+    auto base = [&](uint32_t id) {
+      const auto it = base_of.find(id);
+      return it != base_of.end() ? it->second : id;
+    };
+    if (i.op == spv::OpAccessChain || i.op == spv::OpInBoundsAccessChain) base_of[i.result] = base(i.a[0]);
+    if (i.op != spv::OpLoad && i.op != spv::OpStore) return true;
+    const uint32_t b = base(i.a[0]);
+    const auto it = p.vars.find(b);
+    if (it == p.vars.end()) return true;  // not a variable: the evaluator says so per sample
+    const Variable& v = it->second;
+    if (i.op == spv::OpStore && (v.role == VarRole::uploaded || v.role == VarRole::harness_in))
+      return refuse(kVarKey + b, "a write to " + v.what());
+    if (v.role != VarRole::other) return true;
+    // A texture or sampler: the image instruction that takes it is what is refused.
+    if (v.storage == spv::StorageClassUniformConstant) return true;
+    const bool buffer = v.storage == spv::StorageClassUniform || v.storage == spv::StorageClassStorageBuffer;
+    return refuse(kVarKey + b, (i.op == spv::OpLoad ? "a read of " : "a write to ") + v.what() +
+                                   (buffer ? ", for which no uploaded data was given" : ", which the evaluator does not model"));
   }
 
   bool build(const std::vector<uint32_t>& words) {
@@ -1107,46 +1287,69 @@ struct Builder {
           else if (w[1] == spv::DecorationDescriptorSet) set_of[w[0]] = w[2];
           else if (w[1] == spv::DecorationBinding) binding_of[w[0]] = w[2];
           else if (w[1] == spv::DecorationNoContraction) precise.insert(w[0]);
+          else if (w[1] == spv::DecorationArrayStride) array_stride_of[w[0]] = w[2];
+          continue;
+        case spv::OpMemberDecorate:
+          if (w[2] == spv::DecorationOffset) member_offset[{w[0], w[1]}] = w[3];
+          else if (w[2] == spv::DecorationMatrixStride) member_matrix_stride[{w[0], w[1]}] = w[3];
+          else if (w[2] == spv::DecorationRowMajor) member_row_major.insert({w[0], w[1]});
           continue;
         case spv::OpTypeVoid: case spv::OpTypeFunction:
           p.types[w[0]] = TypeInfo{};
           continue;
-        case spv::OpTypeBool: p.types[w[0]] = TypeInfo{.kind = Kind::boolean}; continue;
+        case spv::OpTypeBool: p.types[w[0]] = TypeInfo{.kind = Kind::boolean, .shape = Shape::scalar}; continue;
         case spv::OpTypeInt:
           if (w[1] != 32) return refuse(in.op, "a " + std::to_string(w[1]) + "-bit integer type");
-          p.types[w[0]] = TypeInfo{.kind = Kind::integer, .signed_int = w[2] != 0};
+          p.types[w[0]] = TypeInfo{.kind = Kind::integer, .signed_int = w[2] != 0, .shape = Shape::scalar};
           continue;
         case spv::OpTypeFloat:
           if (w[1] != 32) return refuse(in.op, "a " + std::to_string(w[1]) + "-bit float type");
-          p.types[w[0]] = TypeInfo{.kind = Kind::floating};
+          p.types[w[0]] = TypeInfo{.kind = Kind::floating, .shape = Shape::scalar};
           continue;
         case spv::OpTypeVector: {
           TypeInfo t = p.types.at(w[1]);
           t.n = uint8_t(w[2]);
           t.vector = true;
+          t.shape = Shape::vector;
+          t.element = w[1];
           p.types[w[0]] = t;
           continue;
         }
         case spv::OpTypeMatrix: case spv::OpTypeArray: {
-          TypeInfo t{.kind = Kind::composite};
+          TypeInfo t{.kind = Kind::composite, .shape = in.op == spv::OpTypeMatrix ? Shape::matrix : Shape::array};
           uint32_t count = w[2];
           if (in.op == spv::OpTypeArray) {
             const Value& len = p.initial.at(w[2]);
             if (len.kind != Kind::integer) return refuse(in.op, "an array whose length is not a constant");
             count = len.i[0];
+            if (const auto it = array_stride_of.find(w[0]); it != array_stride_of.end()) t.array_stride = it->second;
           }
           if (count > 4096) return refuse(in.op, "an array of " + std::to_string(count) + " elements");
           t.members.assign(count, w[1]);
+          t.element = w[1];
           p.types[w[0]] = t;
           continue;
         }
         case spv::OpTypeStruct: {
-          TypeInfo t{.kind = Kind::composite};
+          TypeInfo t{.kind = Kind::composite, .shape = Shape::structure};
           t.members.assign(w + 1, w + in.n);
+          for (uint32_t m = 0; m < t.members.size(); ++m) {
+            const auto o = member_offset.find({w[0], m});
+            const auto ms = member_matrix_stride.find({w[0], m});
+            t.offsets.push_back(o != member_offset.end() ? o->second : 0);
+            t.matrix_stride.push_back(ms != member_matrix_stride.end() ? ms->second : 0);
+            t.row_major.push_back(member_row_major.count({w[0], m}) ? 1 : 0);
+          }
           p.types[w[0]] = t;
           continue;
         }
-        case spv::OpTypeRuntimeArray: case spv::OpTypeImage: case spv::OpTypeSampler:
+        case spv::OpTypeRuntimeArray: {
+          TypeInfo t{.shape = Shape::runtime_array, .element = w[1]};
+          if (const auto it = array_stride_of.find(w[0]); it != array_stride_of.end()) t.array_stride = it->second;
+          p.types[w[0]] = t;
+          continue;
+        }
+        case spv::OpTypeImage: case spv::OpTypeSampler:
         case spv::OpTypeSampledImage: case spv::OpTypeAccelerationStructureKHR: case spv::OpTypeRayQueryKHR:
           p.types[w[0]] = TypeInfo{};
           continue;
@@ -1223,7 +1426,15 @@ struct Builder {
             v.role = VarRole::harness_in;
           } else if (sc == spv::StorageClassStorageBuffer && v.set == io.set && v.binding == io.out) {
             v.role = VarRole::harness_out;
+          } else if ((sc == spv::StorageClassUniform || sc == spv::StorageClassStorageBuffer) && v.set && v.binding) {
+            for (size_t k = 0; k < p.uploaded.size(); ++k)
+              if (p.uploaded[k].set == *v.set && p.uploaded[k].binding == *v.binding &&
+                  p.uploaded[k].uniform == (sc == spv::StorageClassUniform)) {
+                v.role = VarRole::uploaded;
+                v.buffer = k;
+              }
           }
+          v.storage = sc;
           p.vars[w[1]] = v;
           if (!in_function) {
             Value ptr;
@@ -1263,7 +1474,7 @@ struct Builder {
         case spv::OpSource: case spv::OpSourceExtension: case spv::OpSourceContinued: case spv::OpMemberName:
         case spv::OpString: case spv::OpLine: case spv::OpNoLine: case spv::OpCapability: case spv::OpExtension:
         case spv::OpMemoryModel: case spv::OpEntryPoint: case spv::OpExecutionMode: case spv::OpExecutionModeId:
-        case spv::OpMemberDecorate: case spv::OpDecorationGroup: case spv::OpGroupDecorate: case spv::OpModuleProcessed:
+        case spv::OpDecorationGroup: case spv::OpGroupDecorate: case spv::OpModuleProcessed:
           continue;
         default: break;
       }
@@ -1292,6 +1503,7 @@ struct Builder {
       } else if (!modelled(in.op)) {
         return refuse(in.op, op_name(in.op));
       }
+      if (!check_memory_access(i)) return false;
       cur->body.push_back(std::move(i));
     }
     if (p.blocks.empty()) return refuse(spv::OpFunction, "a module without a function body");
@@ -1306,10 +1518,11 @@ struct Builder {
 // GCC 12's -Wrestrict on "%" + std::to_string(...) of first_function_of, inlined here.
 SC_GCC12_FALSE_POSITIVES_BEGIN
 Program::Program(const std::vector<uint32_t>& spirv, HarnessBindings io, int in_width, int out_width,
-                 const LibraryIndex* where)
+                 const LibraryIndex* where, std::vector<UploadedBuffer> uploaded)
     : data_(std::make_unique<ProgramData>()), in_width_(in_width), out_width_(out_width) {
   data_->in_width = in_width;
   data_->out_width = out_width;
+  data_->uploaded = std::move(uploaded);
   const std::vector<uint32_t> ssa = inlined_ssa(spirv);
   Builder b{*data_, io};
   if (b.build(ssa)) return;

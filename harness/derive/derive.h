@@ -21,13 +21,19 @@
 // push constants' base 0 and count 1, the input buffer holds the sample's floats, and the
 // stores into the output buffer are the result.
 //
+// Reads of the library's own uniform and storage buffers (GlobalUBO, the light and material
+// arrays) come from the bytes the harness uploads there (UploadedBuffer), laid out by the
+// module's Offset, ArrayStride, MatrixStride and RowMajor/ColMajor decorations: each float
+// read is the one float the buffer holds, each integer its bits.
+//
 // Anything not modelled (texture and image operations, derivatives, ray queries, loops in this
-// slice, reads of the library's own buffers, matrices, a built-in without an interval rule)
+// slice, a buffer with no uploaded data, matrices, a built-in without an interval rule)
 // makes the program "not derivable: <what> in <function> (<file>:<line>)". The compile keeps
 // no OpLine debug information, so the place is the library function the instruction was in
 // before inlining, and where the library defines it. Never a silent wrong set.
 #pragma once
 
+#include <cstddef>
 #include <cstdint>
 #include <memory>
 #include <optional>
@@ -45,13 +51,23 @@ namespace derive {
 
 struct ProgramData;  // the decoded instructions (derive.cpp)
 
+// The contents of one buffer that the library declares and the harness fills before the
+// dispatch (FunctionUnderTest::bound: GlobalUBO at set 0, binding 0, ...). `uniform`: a
+// uniform buffer (Uniform storage class), else a storage buffer.
+struct UploadedBuffer {
+  uint32_t set = 0, binding = 0;
+  bool uniform = true;
+  std::vector<std::byte> bytes;
+};
+
 class Program {
  public:
   // spirv: the kernel as Compiler::compile returns it. io: where the kernel binds its inputs
   // and outputs. in_width / out_width: floats per sample read and written. where: the
-  // library's index, to place a function in its file (may be null).
+  // library's index, to place a function in its file (may be null). uploaded: the buffers the
+  // harness fills for the function (a read of any other buffer is not derivable).
   Program(const std::vector<uint32_t>& spirv, HarnessBindings io, int in_width, int out_width,
-          const LibraryIndex* where = nullptr);
+          const LibraryIndex* where = nullptr, std::vector<UploadedBuffer> uploaded = {});
   ~Program();
   Program(Program&&) noexcept;
   Program& operator=(Program&&) noexcept;

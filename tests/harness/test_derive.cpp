@@ -14,17 +14,25 @@
 #include <chrono>
 #include <cmath>
 #include <cstdio>
+#include <cstring>
 #include <functional>
+#include <type_traits>
 
 #include "harness/derive/derive.h"
 #include "harness/judge/stats.h"
 #include "reference/common/brdf.h"
+#include "suite/scenes/shadow_scene.h"
 #include "tests/gpu_test.h"
 
 namespace sc::testing {
 namespace {
 
 using ref::vec3;
+using scene::LightFrame;
+using scene::shadow_global;
+// The scalar of FunctionUnderTest::values (long double since the derived reference holds the
+// port's value against its sets, double before).
+using ValueScalar = std::conditional_t<std::is_invocable_v<ValueFn, const float*, double*>, double, long double>;
 
 // The port's allowed sets of one sample (the Interval instantiation the judge runs).
 using PortFn = std::function<void(const float*, Interval*)>;
@@ -47,10 +55,19 @@ const std::map<std::string, PortFn>& ports() {
   return p;
 }
 
-derive::Program derived(const FunctionUnderTest& f, Compiler& c = compiler()) {
+// The buffers the suite fills for f (FunctionUnderTest::bound), as the derived reference takes
+// them: the runner converts its BoundData the same way.
+std::vector<derive::UploadedBuffer> uploaded_of(const FunctionUnderTest& f) {
+  std::vector<derive::UploadedBuffer> u;
+  if (f.bound)
+    for (const BoundData& b : f.bound()) u.push_back({b.set, b.binding, b.uniform, b.bytes});
+  return u;
+}
+
+derive::Program derived(const FunctionUnderTest& f, Compiler& c = compiler(), bool with_uploads = true) {
   const HarnessBindings io = harness_bindings(f, c);
   return derive::Program(c.compile(kernel_shader(f, false, io)), io, f.input_width(), f.output_width(),
-                         &c.library_index());
+                         &c.library_index(), with_uploads ? uploaded_of(f) : std::vector<derive::UploadedBuffer>{});
 }
 
 // n samples spread over the whole domain (a stride coprime with its 2^20 points, so every
@@ -110,7 +127,7 @@ TEST_F(Derive, BrdfSetsHoldThePortsExactValueAndTheGpuValues) {
       const auto why = p.evaluate(x, d);
       ASSERT_FALSE(why) << *why << " at sample " << i;
       port(x, q);
-      double exact[4];
+      ValueScalar exact[4];
       f.values(x, exact);
       for (int c = 0; c < nout; ++c) {
         const AllowedFloats a = allowed_floats(d[c]), b = allowed_floats(q[c]);
@@ -157,7 +174,7 @@ TEST_F(Derive, ALibraryWhoseMathsDifferFromThePortIsCaught) {
   size_t constrained = 0, outside = 0;
   for (size_t i = 0; i < kSamples; ++i) {
     Interval d;
-    double exact;
+    ValueScalar exact;
     ASSERT_FALSE(p.evaluate(&in[2 * i], &d));
     f.values(&in[2 * i], &exact);
     const AllowedFloats a = allowed_floats(d);
@@ -250,6 +267,126 @@ TEST_F(Derive, AnUndecidedBranchJoinsBothWays) {
   ASSERT_FALSE(p.evaluate(&decided, &out));
   const AllowedFloats b = allowed_floats(out);
   EXPECT_TRUE(holds(b, 1.0) && !holds(b, 0.5)) << b.first << " .. " << b.last;
+}
+
+// ---- Reads of the library's own buffers ----------------------------------------------------
+
+// Holds every sample's derived sets against the exact values and the GPU's: the count of
+// values checked, and a failure (at most five reported) for each one outside.
+struct Checked {
+  size_t values = 0, unsound = 0, gpu_outside = 0, underived = 0;
+};
+Checked check_sets(const std::string& name, const derive::Program& p, const FunctionUnderTest& f,
+                   const std::vector<float>& in, const std::function<void(const float*, long double*)>& exact) {
+  const int win = f.input_width(), nout = f.output_width();
+  const size_t n = in.size() / size_t(win);
+  const std::vector<float> gpu = evaluate(f, in);
+  Checked c;
+  std::vector<Interval> d(static_cast<size_t>(nout));
+  std::vector<long double> e(static_cast<size_t>(nout));
+  for (size_t i = 0; i < n; ++i) {
+    const float* x = &in[i * size_t(win)];
+    if (const auto why = p.evaluate(x, d.data())) {
+      if (++c.underived <= 5) ADD_FAILURE() << name << " sample " << i << ": " << *why;
+      continue;
+    }
+    exact(x, e.data());
+    for (int k = 0; k < nout; ++k) {
+      ++c.values;
+      const AllowedFloats a = allowed_floats(d[size_t(k)]);
+      const float g = gpu[i * size_t(nout) + size_t(k)];
+      const long double v = e[size_t(k)];
+      // The exact value against the float line: in the set when the floats either side of it are.
+      const bool in_set = a.any || (!std::isnan(double(v)) && (long double)a.first <= v && v <= (long double)a.last);
+      if (!in_set && ++c.unsound <= 5)
+        ADD_FAILURE() << name << " sample " << i << " component " << k << " (" << x[0] << ", " << x[1] << ", ...): "
+                      << "the exact value " << double(v) << " is outside the derived set [" << a.first << ", " << a.last
+                      << "]";
+      if (!(a.any || (!std::isnan(g) && a.first <= g && g <= a.last)) && ++c.gpu_outside <= 5)
+        ADD_FAILURE() << name << " sample " << i << " component " << k << ": lavapipe's " << hex(g) << " (" << g
+                      << ") is outside the derived set [" << a.first << ", " << a.last << "]";
+    }
+  }
+  return c;
+}
+
+
+// A declaration of a shadow.glsl function that takes a cascade index: the index is passed as
+// a float (the kernel's inputs are floats) and converted in a wrapper.
+FunctionUnderTest shadow_function(const std::string& name, std::vector<Param> params, const std::string& args) {
+  const GlobalUniformData g = shadow_global(4, LightFrame());
+  std::vector<std::byte> bytes(sizeof g);
+  std::memcpy(bytes.data(), &g, sizeof g);
+  std::string decl, call;
+  for (size_t k = 0; k < params.size(); ++k) {
+    decl += (k ? ", " : "") + params[k].type + " " + params[k].name;
+    call += (k ? ", " : "") + params[k].name;
+  }
+  params.push_back({"float", "cascade"});
+  return FunctionUnderTest{
+      .function = name,
+      .file = "common/shadow.glsl",
+      .params = params,
+      .result = "vec3",
+      .includes = {"common/bindings.glsl"},
+      .call = "sc_" + name + "(" + call + ", cascade)",
+      .preamble = "vec3 sc_" + name + "(" + decl + ", float c) { return " + name + "(" + args + ", int(c)); }",
+      .bound = [bytes] { return std::vector<BoundData>{{0, 0, true, bytes}}; },
+      .id = "derive_" + name,
+      .defines = {{"HIMALAYA_STAGE_FREE", ""}},
+  };
+}
+
+// World positions around the light frame's centre, each in one of the four cascades' boxes.
+std::vector<float> shadow_samples(size_t n, int floats_per_sample, bool with_normal) {
+  const LightFrame light;
+  std::vector<float> in;
+  uint32_t state = 12345;
+  auto next = [&] {
+    state = state * 1664525u + 1013904223u;
+    return double(state >> 8) / double(1u << 24);
+  };
+  for (size_t i = 0; i < n; ++i) {
+    const int cascade = int(i % 4);
+    const glm::dvec3 w = light.world_of(cascade, next(), next(), next());
+    for (int c = 0; c < 3; ++c) in.push_back(float(w[c]));
+    if (with_normal) {
+      glm::dvec3 nrm(next() - 0.5, next() - 0.5, next() - 0.5);
+      nrm = glm::normalize(nrm);
+      for (int c = 0; c < 3; ++c) in.push_back(float(nrm[c]));
+    }
+    in.push_back(float(cascade));
+    EXPECT_EQ(in.size(), (i + 1) * size_t(floats_per_sample));
+  }
+  return in;
+}
+
+// shadow_offset_position: world_pos + world_normal * (shadow_normal_offset *
+// cascade_texel_world_size[cascade]), a vec4 of GlobalUBO indexed by the sample's cascade.
+TEST_F(Derive, AnIndexedReadOfGlobalUboHoldsTheExactValueAndTheGpuValues) {
+  const FunctionUnderTest f = shadow_function("shadow_offset_position", {{"vec3", "world_pos"}, {"vec3", "world_normal"}},
+                                              "world_pos, world_normal");
+  const derive::Program p = derived(f);
+  ASSERT_TRUE(p.derivable()) << p.not_derivable();
+  const GlobalUniformData g = shadow_global(4, LightFrame());
+  const std::vector<float> in = shadow_samples(kSamples, 7, true);
+  const Checked c = check_sets("shadow_offset_position", p, f, in, [&](const float* x, long double* o) {
+    const int cascade = int(x[6]);
+    const long double k = (long double)g.shadow_normal_offset * (long double)g.cascade_texel_world_size[cascade];
+    for (int i = 0; i < 3; ++i) o[i] = (long double)x[i] + (long double)x[3 + i] * k;
+  });
+  EXPECT_EQ(c.values, kSamples * 3);
+  EXPECT_EQ(c.unsound + c.gpu_outside + c.underived, 0u);
+  // A cascade past the four of the array: not derivable for that sample, with the index.
+  const float outside[7] = {1, 2, 3, 0, 0, 1, 4};
+  Interval out[3];
+  EXPECT_EQ(p.evaluate(outside, out).value_or(""),
+            "not derivable: an index 4 out of range (4 elements) in a read of global (set 0, binding 0)");
+  // Without the uploaded bytes the same kernel is not derivable, and says which buffer it
+  // reads and where.
+  const derive::Program bare = derived(f, compiler(), false);
+  EXPECT_EQ(bare.not_derivable(), "not derivable: a read of global (set 0, binding 0), for which no uploaded data "
+                                  "was given in shadow_offset_position (common/shadow.glsl:196)");
 }
 
 }  // namespace
