@@ -317,6 +317,16 @@ Interval dot_of(const Value& x, const Value& y) {
   }
 }
 
+// sum_k a(k) * b(k), as math::dot adds its products: one open segment (precise: each operand
+// and the sum rounded on their own).
+template <class A, class B>
+Interval sum_of_products(size_t n, A a, B b, bool precise) {
+  auto term = [&](size_t k) { return precise ? a(k).closed() * b(k).closed() : a(k) * b(k); };
+  Interval s = term(0);
+  for (size_t k = 1; k < n; ++k) s = s + term(k);
+  return precise ? s.closed() : s;
+}
+
 Tri compare(uint32_t op, const Interval& an, const Interval& bn) {
   const Interval a = an.closed(), b = bn.closed();
   // A set that holds NaN holds anything: no comparison of it is decided.
@@ -790,6 +800,77 @@ class Evaluator {
         if (in.precise) r.f[0] = r.f[0].closed();
         break;
       }
+      // Matrices are composites of their column vectors. Each component of a product is
+      // "matrix x vector | as sum_j M_ij v_j" (precision.md), with "dot(x, y) | as sum x_i y_i,
+      // in any order": one polynomial segment of products per component, whose any-order bound
+      // covers every summation order and every fusion. NoContraction (precise) rounds each
+      // operand and each component on its own.
+      case spv::OpMatrixTimesVector: {
+        const Value &m = arg(0), &v = arg(1);
+        r = float_result(in.type);
+        for (int i = 0; i < r.n; ++i)
+          r.f[size_t(i)] = sum_of_products(m.members.size(), [&](size_t j) -> const Interval& { return m.members[j].f[size_t(i)]; },
+                                           [&](size_t j) -> const Interval& { return v.f[j]; }, in.precise);
+        break;
+      }
+      case spv::OpVectorTimesMatrix: {
+        const Value &v = arg(0), &m = arg(1);
+        r = float_result(in.type);
+        for (int j = 0; j < r.n; ++j)
+          r.f[size_t(j)] = sum_of_products(v.n, [&](size_t i) -> const Interval& { return v.f[i]; },
+                                           [&](size_t i) -> const Interval& { return m.members[size_t(j)].f[i]; }, in.precise);
+        break;
+      }
+      case spv::OpMatrixTimesMatrix: {
+        const Value &a = arg(0), &b = arg(1);
+        r.kind = Kind::composite;
+        for (const Value& col : b.members) {
+          Value c;
+          c.kind = Kind::floating;
+          c.n = a.members.at(0).n;
+          for (int i = 0; i < c.n; ++i)
+            c.f[size_t(i)] = sum_of_products(a.members.size(), [&](size_t k) -> const Interval& { return a.members[k].f[size_t(i)]; },
+                                             [&](size_t k) -> const Interval& { return col.f[k]; }, in.precise);
+          r.members.push_back(c);
+        }
+        break;
+      }
+      case spv::OpMatrixTimesScalar: {
+        // Each component a product: "correctly rounded" (precision.md's `*`).
+        const Value &m = arg(0), &k = arg(1);
+        r = m;
+        for (Value& col : r.members)
+          for (int i = 0; i < col.n; ++i)
+            col.f[size_t(i)] = in.precise ? (col.f[size_t(i)].closed() * k.f[0].closed()).closed() : col.f[size_t(i)] * k.f[0];
+        break;
+      }
+      case spv::OpOuterProduct: {
+        // Column j is c1 * c2[j]: products, each correctly rounded.
+        const Value &c1 = arg(0), &c2 = arg(1);
+        r.kind = Kind::composite;
+        for (int j = 0; j < c2.n; ++j) {
+          Value c = c1;
+          for (int i = 0; i < c.n; ++i)
+            c.f[size_t(i)] = in.precise ? (c1.f[size_t(i)].closed() * c2.f[size_t(j)].closed()).closed()
+                                        : c1.f[size_t(i)] * c2.f[size_t(j)];
+          r.members.push_back(c);
+        }
+        break;
+      }
+      case spv::OpTranspose: {
+        // A rearrangement: exact.
+        const Value& m = arg(0);
+        r.kind = Kind::composite;
+        const int rows = m.members.at(0).n;
+        for (int i = 0; i < rows; ++i) {
+          Value c;
+          c.kind = Kind::floating;
+          c.n = uint8_t(m.members.size());
+          for (size_t j = 0; j < m.members.size(); ++j) c.f[j] = m.members[j].f[size_t(i)];
+          r.members.push_back(c);
+        }
+        break;
+      }
       case spv::OpFOrdEqual: case spv::OpFOrdNotEqual: case spv::OpFOrdLessThan: case spv::OpFOrdGreaterThan:
       case spv::OpFOrdLessThanEqual: case spv::OpFOrdGreaterThanEqual: case spv::OpFUnordEqual:
       case spv::OpFUnordNotEqual: case spv::OpFUnordLessThan: case spv::OpFUnordGreaterThan:
@@ -1171,7 +1252,9 @@ bool modelled(uint32_t op) {
     case spv::OpSNegate: case spv::OpNot: case spv::OpIEqual: case spv::OpINotEqual: case spv::OpULessThan:
     case spv::OpULessThanEqual: case spv::OpUGreaterThan: case spv::OpUGreaterThanEqual:
     case spv::OpSLessThan: case spv::OpSLessThanEqual: case spv::OpSGreaterThan:
-    case spv::OpSGreaterThanEqual: case spv::OpExtInst:
+    case spv::OpSGreaterThanEqual: case spv::OpExtInst: case spv::OpMatrixTimesVector:
+    case spv::OpVectorTimesMatrix: case spv::OpMatrixTimesMatrix: case spv::OpMatrixTimesScalar:
+    case spv::OpOuterProduct: case spv::OpTranspose:
       return true;
   }
   return false;

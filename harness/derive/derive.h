@@ -21,13 +21,14 @@
 // push constants' base 0 and count 1, the input buffer holds the sample's floats, and the
 // stores into the output buffer are the result.
 //
+// Matrices are composites of their columns; their products take the dot rule per component.
 // Reads of the library's own uniform and storage buffers (GlobalUBO, the light and material
 // arrays) come from the bytes the harness uploads there (UploadedBuffer), laid out by the
 // module's Offset, ArrayStride, MatrixStride and RowMajor/ColMajor decorations: each float
 // read is the one float the buffer holds, each integer its bits.
 //
 // Anything not modelled (texture and image operations, derivatives, ray queries, loops in this
-// slice, a buffer with no uploaded data, matrices, a built-in without an interval rule)
+// slice, a buffer with no uploaded data, a built-in without an interval rule)
 // makes the program "not derivable: <what> in <function> (<file>:<line>)". The compile keeps
 // no OpLine debug information, so the place is the library function the instruction was in
 // before inlining, and where the library defines it. Never a silent wrong set.

@@ -389,5 +389,79 @@ TEST_F(Derive, AnIndexedReadOfGlobalUboHoldsTheExactValueAndTheGpuValues) {
                                   "was given in shadow_offset_position (common/shadow.glsl:196)");
 }
 
+// ---- Matrices -------------------------------------------------------------------------------
+
+// shadow_project and shadow_project_direction: GlobalUBO's cascade_view_proj[cascade] (a mat4
+// of an array, column-major at MatrixStride 16) times vec4(p, 1) or vec4(d, 0), then the
+// clip-to-UV scale. Matrix x vector is "as sum_j M_ij v_j" (precision.md): the derived sets
+// hold the exact value of the same float matrix and lavapipe's.
+TEST_F(Derive, MatrixProductsOfGlobalUboHoldTheExactValueAndTheGpuValues) {
+  const GlobalUniformData g = shadow_global(4, LightFrame());
+  for (const bool direction : {false, true}) {
+    const std::string name = direction ? "shadow_project_direction" : "shadow_project";
+    SCOPED_TRACE(name);
+    const FunctionUnderTest f = shadow_function(name, {{"vec3", direction ? "world_dir" : "world_pos"}},
+                                                direction ? "world_dir" : "world_pos");
+    const derive::Program p = derived(f);
+    ASSERT_TRUE(p.derivable()) << p.not_derivable();
+    const std::vector<float> in = shadow_samples(kSamples, 4, false);
+    const Checked c = check_sets(name, p, f, in, [&](const float* x, long double* o) {
+      const glm::mat4& m = g.cascade_view_proj[int(x[3])];
+      const long double w = direction ? 0 : 1;
+      long double clip[3];
+      for (int i = 0; i < 3; ++i)
+        clip[i] = (long double)m[0][i] * x[0] + (long double)m[1][i] * x[1] + (long double)m[2][i] * x[2] +
+                  (long double)m[3][i] * w;
+      const long double offset = direction ? 0 : 0.5L;
+      o[0] = clip[0] * 0.5L + offset;
+      o[1] = clip[1] * 0.5L + offset;
+      o[2] = clip[2];
+    });
+    EXPECT_EQ(c.values, kSamples * 3);
+    EXPECT_EQ(c.unsound + c.gpu_outside + c.underived, 0u);
+  }
+}
+
+// The matrix instructions on a scratch function: M * v, v * M, M * M, M * s, transpose and a
+// column of a constructed matrix, against the same products in long double. Each output is
+// one component of one of them.
+TEST_F(Derive, EveryMatrixInstructionHoldsTheExactValue) {
+  ScratchLibrary lib;
+  const derive::Program p = derived_from(lib, "common/derive_matrix.glsl",
+                                         "float matrices(float a, float b, float c, float d) {\n"
+                                         "    mat2 m = mat2(a, b, c, d);\n"          // columns (a, b), (c, d)
+                                         "    vec2 v = vec2(d, a);\n"
+                                         "    vec2 mv = m * v;\n"
+                                         "    vec2 vm = v * m;\n"
+                                         "    mat2 mm = m * transpose(m);\n"
+                                         "    mat2 ms = m * b;\n"
+                                         "    return mv.x + 2.0 * vm.y + 4.0 * mm[1][0] + 8.0 * ms[1][1];\n"
+                                         "}\n",
+                                         "matrices", 4);
+  ASSERT_TRUE(p.derivable()) << p.not_derivable();
+  uint32_t state = 7;
+  size_t outside = 0, unconstrained = 0;
+  for (int i = 0; i < 2000; ++i) {
+    float x[4];
+    for (float& v : x) {
+      state = state * 1664525u + 1013904223u;
+      v = float(int32_t(state) >> 8) / float(1 << 20);
+    }
+    Interval out;
+    ASSERT_FALSE(p.evaluate(x, &out));
+    const long double a = x[0], b = x[1], c = x[2], d = x[3];
+    const long double mv_x = a * d + c * a;       // row 0 of m times v
+    const long double vm_y = d * c + a * d;       // v times column 1
+    const long double mm_10 = a * b + c * d;      // (m * m^T)[1][0]: row 0 of m times column 1 of m^T, row 1 of m
+    const long double ms_11 = d * b;
+    const long double exact = mv_x + 2 * vm_y + 4 * mm_10 + 8 * ms_11;
+    const AllowedFloats s = allowed_floats(out);
+    unconstrained += s.any;
+    outside += !(s.any || ((long double)s.first <= exact && exact <= (long double)s.last));
+  }
+  EXPECT_EQ(outside, 0u);
+  EXPECT_EQ(unconstrained, 0u);
+}
+
 }  // namespace
 }  // namespace sc::testing
