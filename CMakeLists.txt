@@ -118,7 +118,7 @@ endif()
 set(shaderconf_exported_names
   shaderconf_core core  shaderconf_reference reference  shaderconf_compile compile
   shaderconf_mutate mutate  shaderconf_judge judge  shaderconf_registry registry
-  shaderconf_vulkan vulkan  shaderconf_run run  shaderconf_report report
+  shaderconf_derive derive  shaderconf_vulkan vulkan  shaderconf_run run  shaderconf_report report
   shaderconf_harness harness  shaderconf_suite suite  shaderconf_cli cli  shaderconf shaderconf)
 set(shaderconf_exported_targets)
 while(shaderconf_exported_names)

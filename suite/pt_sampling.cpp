@@ -114,10 +114,10 @@ SC_REGISTER_FUNCTION(PcgHash::declare({
       e[0] = float(h >> 16);
       e[1] = float(h & 0xffffu);
     }),
-    .values = [](const float* x, double* out) {
+    .values = [](const float* x, Real* out) {
       const uint32_t h = ref::pcg_hash((uint32_t(x[0]) << 16) | uint32_t(x[1]));
-      out[0] = double(h >> 16);
-      out[1] = double(h & 0xffffu);
+      out[0] = Real(h >> 16);
+      out[1] = Real(h & 0xffffu);
     },
 }, {"v_hi", "v_lo"}));
 
@@ -132,7 +132,7 @@ SC_REGISTER_FUNCTION(SobolSample::declare({
     .judge = SobolSample::exact([](const float* x, float* e) {
       e[0] = ref::sobol_sample(sobol_table(), uint32_t(x[0]), uint32_t(x[1]));
     }),
-    .values = [](const float* x, double* out) { out[0] = ref::sobol_sample(sobol_table(), uint32_t(x[0]), uint32_t(x[1])); },
+    .values = [](const float* x, Real* out) { out[0] = ref::sobol_sample(sobol_table(), uint32_t(x[0]), uint32_t(x[1])); },
 }, {"dim", "sample_index"}));
 
 // sobol_bits on its own: all 32 bits, which sobol_sample keeps only the top 24 of (a change
@@ -153,10 +153,10 @@ SC_REGISTER_FUNCTION(PcgHash::declare({
       e[0] = float(b >> 16);
       e[1] = float(b & 0xffffu);
     }),
-    .values = [](const float* x, double* out) {
+    .values = [](const float* x, Real* out) {
       const uint32_t b = ref::sobol_bits(sobol_table(), uint32_t(x[0]), uint32_t(x[1]));
-      out[0] = double(b >> 16);
-      out[1] = double(b & 0xffffu);
+      out[0] = Real(b >> 16);
+      out[1] = Real(b & 0xffffu);
     },
 }, {"dim", "sample_index"}));
 

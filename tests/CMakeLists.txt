@@ -65,7 +65,7 @@ add_test(NAME Layering.IncludesGoOnlyDownward
   COMMAND /usr/bin/python3 ${CMAKE_CURRENT_SOURCE_DIR}/layering/check_layers.py --root ${PROJECT_SOURCE_DIR})
 add_test(NAME Layering.JudgeRegistryAndReportNeedNoVulkan
   COMMAND /usr/bin/python3 ${CMAKE_CURRENT_SOURCE_DIR}/layering/check_layers.py --root ${PROJECT_SOURCE_DIR}
-          --nm ${SHADERCONF_NM} --vulkan-archive $<TARGET_FILE:shaderconf_vulkan> --no-vulkan $<TARGET_FILE:shaderconf_judge> $<TARGET_FILE:shaderconf_registry>
+          --nm ${SHADERCONF_NM} --vulkan-archive $<TARGET_FILE:shaderconf_vulkan> --no-vulkan $<TARGET_FILE:shaderconf_judge> $<TARGET_FILE:shaderconf_derive> $<TARGET_FILE:shaderconf_registry>
           $<TARGET_FILE:shaderconf_report>)
 add_test(NAME Layering.TheCheckCatchesPlantedSlips
   COMMAND /usr/bin/python3 ${CMAKE_CURRENT_SOURCE_DIR}/layering/check_layers.py --self-test)

@@ -476,6 +476,41 @@ TEST(Gate, MarkdownLeadsWithTheWorseFunctionsAndTheirWorstInput) {
   EXPECT_NE(ok.find("- baseline: given in memory;"), std::string::npos) << ok;
 }
 
+// Issue 27: a D_GGX whose code and port compute different maths (the run's derived reference)
+// is named as that in the comment, before the port's count it causes, with the input where
+// they differ; a driver outside the code's own sets is named as the driver's.
+TEST(Gate, TheCommentSaysWhetherTheCodeAndItsPortOrTheDriverDisagreed) {
+  json doc = results({record("D_GGX", "fail", 9000, 1736), record("Fd_Lambert", "pass", 0, 0)});
+  doc["functions"][0]["failed"] = 7;
+  doc["functions"][0]["derived"] = {
+      {"verdict", "pass"}, {"values", 4096}, {"failed", 0}, {"worst", json::array()},
+      {"port",
+       {{"verdict", "fail"}, {"values", 4096}, {"failed", 2952},
+        {"worst", json::array({{{"sample", 77}, {"component", 0},
+                                {"inputs", {{"NdotH", "0x3f7ff000"}, {"roughness", "0x3e800000"}}},
+                                {"gpu", "0x40a00000"}, {"reference", 5.0}, {"allowed", {"0x40a00800", "0x40a00900"}},
+                                {"ulps_from_reference", 0}, {"ulps_outside", 2048}}})}}}};
+  const std::string md = gate(base(), doc).markdown("");
+  const size_t maths = md.find("the code and its port compute different maths on 2952 of 4096 values");
+  const size_t port = md.find("7 of ");
+  EXPECT_NE(maths, std::string::npos) << md;
+  EXPECT_LT(maths, port) << md;
+  EXPECT_NE(md.find("Worst input where the code and its port differ (\"GPU\" is the port's value): "
+                    "D\\_GGX(NdotH=`0x3f7ff000`, roughness=`0x3e800000`)"),
+            std::string::npos)
+      << md;
+  EXPECT_EQ(md.find("the driver is outside the rules"), std::string::npos) << md;
+
+  doc["functions"][0]["derived"]["port"] = {{"verdict", "pass"}, {"values", 4096}, {"failed", 0}};
+  doc["functions"][0]["derived"]["verdict"] = "fail";
+  doc["functions"][0]["derived"]["failed"] = 12;
+  const std::string md2 = gate(base(), doc).markdown("");
+  EXPECT_NE(md2.find("12 of 4096 values outside the sets derived from the code (the driver is outside the rules"),
+            std::string::npos)
+      << md2;
+  EXPECT_EQ(md2.find("compute different maths"), std::string::npos) << md2;
+}
+
 // Issue 16: the gate's JUnit (gate --junit) carries the gate's verdicts: a function worse than
 // its baseline is a failure that says what changed and gives the worst input, even where the
 // run's own verdict would be a pass; what the run did not select is skipped; the suite is

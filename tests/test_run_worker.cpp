@@ -131,6 +131,13 @@ TEST(RunWorker, AResultCrossesThePipeWhole) {
   r.spec_verdict = Verdict::pass;
   r.strict_verdict = Verdict::fail;
   r.strict_note = "a note";
+  r.derived.verdict = Verdict::pass;
+  r.derived.note = "not derivable: OpLoopMerge in a (f.glsl:3) on 2 samples";
+  r.derived.samples = 4096;
+  r.derived.underived = 2;
+  r.derived.gpu = full_judgement(2);
+  r.derived.port = Verdict::fail;
+  r.derived.port_values = full_judgement(3);
   r.error = std::string("an error with a NUL \0 inside", 28);
   r.wall_s = 1.25;
   r.compile_s = 0.125;
@@ -157,6 +164,13 @@ TEST(RunWorker, AResultCrossesThePipeWhole) {
   EXPECT_EQ(back.spec_verdict, r.spec_verdict);
   EXPECT_EQ(back.strict_verdict, r.strict_verdict);
   EXPECT_EQ(back.strict_note, r.strict_note);
+  EXPECT_EQ(back.derived.verdict, r.derived.verdict);
+  EXPECT_EQ(back.derived.note, r.derived.note);
+  EXPECT_EQ(back.derived.samples, r.derived.samples);
+  EXPECT_EQ(back.derived.underived, r.derived.underived);
+  expect_same(r.derived.gpu, back.derived.gpu, "derived.gpu");
+  EXPECT_EQ(back.derived.port, r.derived.port);
+  expect_same(r.derived.port_values, back.derived.port_values, "derived.port_values");
   EXPECT_EQ(back.error, r.error);
   EXPECT_EQ(back.wall_s, r.wall_s);
   EXPECT_EQ(back.compile_s, r.compile_s);
@@ -172,6 +186,8 @@ TEST(RunWorker, AResultCrossesThePipeWhole) {
   const FunctionResult empty_back = result_from_bytes(result_to_bytes(empty));
   EXPECT_FALSE(empty_back.spec_verdict.has_value());
   EXPECT_FALSE(empty_back.strict_verdict.has_value());
+  EXPECT_FALSE(empty_back.derived.verdict.has_value());
+  EXPECT_FALSE(empty_back.derived.port.has_value());
   EXPECT_EQ(to_json(empty_back, f).dump(), to_json(empty, f).dump());
 
   // Bytes cut short (a worker killed while it wrote) are an error, never a result.

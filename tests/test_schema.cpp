@@ -148,6 +148,19 @@ TEST(Schema, AVerdictThatContradictsTheCountsIsAnError) {
   doc["functions"][0]["strict"]["verdict"] = "fail";
   doc["functions"][0]["strict"]["failed"] = 5;
   EXPECT_NE(results_error(doc).find("functions[0].verdict: \"pass\" while the strict judge failed"), std::string::npos);
+  // The derived reference's two verdicts: the driver against the code, the port against it.
+  doc = lavapipe();
+  doc["functions"][0]["derived"] = {{"verdict", "fail"}, {"values", 4096}, {"failed", 3}};
+  EXPECT_NE(results_error(doc).find("functions[0].verdict: \"pass\" while the derived reference failed"),
+            std::string::npos);
+  doc = lavapipe();
+  doc["functions"][0]["derived"] = {{"verdict", "pass"}, {"port", {{"verdict", "fail"}, {"values", 9}, {"failed", 9}}}};
+  EXPECT_NE(results_error(doc).find("functions[0].verdict: \"pass\" while the port disagrees with the code"),
+            std::string::npos);
+  doc = lavapipe();
+  doc["functions"][0]["derived"] = {{"verdict", "fail"}, {"values", 4}, {"failed", 5}};
+  doc["functions"][0]["verdict"] = "fail";
+  EXPECT_NE(results_error(doc).find("functions[0].derived.failed: 5 failed values of 4 judged"), std::string::npos);
   doc = lavapipe();
   doc["functions"][0]["spec_verdict"] = "fail";
   EXPECT_NE(results_error(doc).find("\"pass\" while spec_verdict is \"fail\""), std::string::npos);

@@ -13,6 +13,8 @@
 
 #include <nlohmann/json.hpp>
 
+#include "harness/run/derived_judge.h"
+
 namespace sc {
 struct Affected;  // harness/report/affected.h
 }  // namespace sc
@@ -24,6 +26,8 @@ struct RunOptions {
   std::string output, library_root, device, filter, junit, history;
   std::vector<std::string> include_dirs;  // --include-dir, searched after the library root
   size_t max_samples = 0;
+  // Samples of each function judged by the derived reference as well (harness/run/derived_judge.h).
+  size_t derived_samples = kDerivedSamples;
   bool validation = true;
   bool timings = false;  // --timings: where the start-up went
   int repeat = 1;
@@ -35,6 +39,7 @@ void add_run_options(CLI::App* cmd, RunOptions& o);
 // A count on the command line: digits only (CLI11 would wrap "-1" around to 2^64 - 1), at
 // least 1 (0 would judge nothing, and pass), at most `max`.
 CLI::Validator positive_count(uint64_t max);
+CLI::Validator count_from(uint64_t min, uint64_t max);  // the same from `min` (0: none is a choice)
 
 // Refuses an option given with an empty value ("--library-root ''", an unset shell variable):
 // a mistake, not a request for the default, which is the option left out.

@@ -35,17 +35,20 @@ void check_filter(const std::string& filter) {
     throw Error("--filter pattern '" + missing.front() + "' matches no function under test (see `shaderconf list`)");
 }
 
-CLI::Validator positive_count(uint64_t max) {
+CLI::Validator count_from(uint64_t min, uint64_t max) {
   return CLI::Validator(
-      [max](std::string& s) -> std::string {
-        const std::string why = "'" + s + "' is not a count: give a whole number from 1 to " + std::to_string(max);
+      [min, max](std::string& s) -> std::string {
+        const std::string why = "'" + s + "' is not a count: give a whole number from " + std::to_string(min) +
+                                " to " + std::to_string(max);
         if (s.empty() || s.size() > 20 || s.find_first_not_of("0123456789") != std::string::npos) return why;
         errno = 0;
         const unsigned long long v = std::strtoull(s.c_str(), nullptr, 10);
-        return errno == ERANGE || v == 0 || v > max ? why : std::string();
+        return errno == ERANGE || v < min || v > max ? why : std::string();
       },
-      "N>0", "COUNT");
+      min ? "N>0" : "N>=0", "COUNT");
 }
+
+CLI::Validator positive_count(uint64_t max) { return count_from(1, max); }
 
 CLI::Validator non_empty() {
   return CLI::Validator(
@@ -112,6 +115,10 @@ void add_run_options(CLI::App* cmd, RunOptions& o) {
       ->check(non_empty());
   cmd->add_option("--max-samples", o.max_samples, "judge N samples of each domain, spread evenly over it (quick runs; N >= 1)")
       ->check(positive_count(uint64_t(std::numeric_limits<int64_t>::max())));
+  cmd->add_option("--derived-samples", o.derived_samples,
+                  "judge N samples of each function, spread evenly, by the sets derived from its own code as well "
+                  "(0: not at all)")
+      ->check(count_from(0, uint64_t(std::numeric_limits<int64_t>::max())));
   cmd->add_flag("--no-validation", [&o](int64_t) { o.validation = false; }, "do not load the validation layer");
   cmd->add_flag("--timings", o.timings,
                 "print where the time to the first result went (process, library, Vulkan, the first function's stages)");

@@ -77,20 +77,29 @@ int id_width = 16;  // widened to the longest function id of the run
 
 // Columns: the distance from the reference (max, p99.9), the allowed set's width (median and
 // p99, in ULP), how much of it the driver used (p99, percent of the way to the edge), the
-// failures of the spec judge, the strict judge's verdict, and the overall verdict.
+// failures of the spec judge, the strict judge's verdict, the derived reference's (`code`:
+// the GPU against the sets derived from the code; "port!" where the port's own value lies
+// outside them, the code and its port computing different maths; "n/d" not derivable), and
+// the overall verdict.
 void print_header() {
-  std::printf("%-*s %-20s %8s %8s %7s %13s %6s %8s %-7s %-7s %6s\n", id_width, "function", "file", "samples",
-              "max ULP", "p99.9", "width p50/99", "used", "failed", "strict", "verdict", "time");
+  std::printf("%-*s %-20s %8s %8s %7s %13s %6s %8s %-7s %-7s %-7s %6s\n", id_width, "function", "file", "samples",
+              "max ULP", "p99.9", "width p50/99", "used", "failed", "strict", "code", "verdict", "time");
+}
+
+const char* code_column(const FunctionResult& r) {
+  if (r.derived.port == Verdict::fail) return "port!";
+  if (r.derived.verdict == Verdict::skipped) return r.derived.note.rfind("not derivable", 0) == 0 ? "n/d" : "skipped";
+  return to_string(r.derived.verdict);
 }
 
 void print_row(const FunctionResult& r) {
   const auto& j = r.judgement;
   const std::string width = compact(j.width.percentile(0.5)) + "/" + compact(j.width.percentile(0.99));
   const std::string used = std::to_string(j.usage.percentile(0.99)) + "%";
-  std::printf("%-*s %-20s %8llu %8s %7s %13s %6s %8llu %-7s %-7s %5.2fs\n", id_width, r.id.c_str(), r.file.c_str(),
-              (unsigned long long)r.samples, compact(j.stats.max_ulp()).c_str(),
-              compact(j.stats.percentile(0.999)).c_str(), width.c_str(), used.c_str(),
-              (unsigned long long)j.failed, to_string(r.strict_verdict), to_string(r.verdict), r.wall_s);
+  std::printf("%-*s %-20s %8llu %8s %7s %13s %6s %8llu %-7s %-7s %-7s %5.2fs\n", id_width, r.id.c_str(),
+              r.file.c_str(), (unsigned long long)r.samples, compact(j.stats.max_ulp()).c_str(),
+              compact(j.stats.percentile(0.999)).c_str(), width.c_str(), used.c_str(), (unsigned long long)j.failed,
+              to_string(r.strict_verdict), code_column(r), to_string(r.verdict), r.wall_s);
   std::fflush(stdout);
 }
 
@@ -207,6 +216,7 @@ int run_worker(int fd, size_t first_index, const std::vector<const FunctionUnder
                const RunOptions& o, int repeat) {
   SuiteOptions options;
   options.max_samples = o.max_samples;
+  options.derived_samples = o.derived_samples;
   // The Vulkan instance and device take ~0.1 s, most of it the loader and the driver's and the
   // validation layer's libraries being loaded and initialised, on one core (issue 17). The
   // first function's work that needs no device (placement, domain, kernels, the judges'
@@ -519,7 +529,7 @@ std::string junit_of_run(const SuiteRun& run, const json& doc, const std::vector
       c.message = "flaky: the verdict differs between " + std::to_string(run.repeat) + " identical runs";
       for (const auto& rep : run.repeats[i]) c.details += std::string(to_string(rep.verdict)) + "\n";
     } else if (!r.passed()) {
-      c.message = r.verdict == Verdict::error ? r.error : std::to_string(r.judgement.failed) + " values outside the allowed set";
+      c.message = r.summary();
       c.details = r.report(*f);
     }
     cases.push_back(std::move(c));

@@ -158,8 +158,16 @@ using JudgeFn = std::function<void(const float* in, const float* gpu, uint64_t f
 using PrepareFn = std::function<JudgeFn(const float* in, size_t n, const std::function<bool()>& more)>;
 inline constexpr size_t kMaxPreparedValues = size_t(1) << 22;  // ~80 MB of tables
 inline constexpr size_t kPrepareBlock = 4096;                  // 0.2-0.5 ms of work on one core
-// The double reference alone for one sample, for tools that only need values.
-using ValueFn = std::function<void(const float* in, double* out)>;
+// The scalar the reference value is computed in. The formulas cancel: D_GGX's
+// NdotH^2 (a2 - 1) + 1 at NdotH = 1 loses all of a2 < 2^-53 in double, and the "reference"
+// would then be off by a factor of 3 at roughness 1e-4. x87 extended precision (64-bit
+// significand) pushes that limit to a2 < 2^-64, below which the rules leave the result
+// unconstrained anyway (d may round to 0 in float).
+using Real = long double;
+
+// The port's value of one sample, in Real: the derived reference (harness/derive) holds it
+// against the sets derived from the code (issue 27), where a double would cancel as above.
+using ValueFn = std::function<void(const float* in, Real* out)>;
 
 
 namespace detail {
@@ -214,13 +222,6 @@ template <class T, int... W, class F, size_t... I>
 }
 
 }  // namespace detail
-
-// The scalar the reference value is computed in. The formulas cancel: D_GGX's
-// NdotH^2 (a2 - 1) + 1 at NdotH = 1 loses all of a2 < 2^-53 in double, and the "reference"
-// would then be off by a factor of 3 at roughness 1e-4. x87 extended precision (64-bit
-// significand) pushes that limit to a2 < 2^-64, below which the rules leave the result
-// unconstrained anyway (d may round to 0 in float).
-using Real = long double;
 
 namespace detail {
 // One sample's verdicts, shared by the judges and the judges made ahead of them (PrepareFn), so
@@ -433,12 +434,9 @@ PrepareFn prepare_strict_with(F f) {
 
 template <int... W, class F>
 ValueFn values_of(F f) {
-  return [f](const float* in, double* out) {
+  return [f](const float* in, Real* out) {
     using Seq = std::make_index_sequence<sizeof...(W)>;
-    const auto r = detail::call<Real, W...>(f, in, Seq{});
-    Real tmp[detail::result_width_of<Real, decltype(r)>()];
-    detail::store(r, tmp);
-    for (int c = 0; c < detail::result_width_of<Real, decltype(r)>(); ++c) out[c] = double(tmp[c]);
+    detail::store(detail::call<Real, W...>(f, in, Seq{}), out);
   };
 }
 

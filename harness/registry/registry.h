@@ -70,7 +70,7 @@ struct FunctionUnderTest {
   // Optional, lavapipe only: the float port in the written order against a kernel built with
   // SignedZeroInfNanPreserve (strict_with in harness/judge/judge.h).
   JudgeFn strict;
-  ValueFn values;                       // the double reference of one sample
+  ValueFn values;                       // the port's value of one sample, in Real
   // Optional: the work of `judge` and `strict` that needs no GPU value, done ahead (PrepareFn
   // in harness/judge/judge.h; reference_function sets both). The run's first function is
   // prepared while the Vulkan instance and device are made.

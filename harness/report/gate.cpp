@@ -93,19 +93,48 @@ json baseline_record(const json& f) {
   if (f.contains("strict") && f["strict"].is_object())
     for (const char* k : {"verdict", "failed", "values"})
       if (f["strict"].contains(k)) r["strict"][k] = f["strict"][k];
+  if (f.contains("derived") && f["derived"].is_object()) {
+    const json& d = f["derived"];
+    for (const char* k : {"verdict", "failed", "values"})
+      if (d.contains(k)) r["derived"][k] = d[k];
+    if (d.contains("port") && d["port"].is_object())
+      for (const char* k : {"verdict", "failed", "values"})
+        if (d["port"].contains(k)) r["derived"]["port"][k] = d["port"][k];
+  }
+  if (f.contains("judged_by")) r["judged_by"] = f["judged_by"];
   if (f.value("flaky", false)) r["flaky"] = true;
   if (const auto t = dispatch_of(f)) r["dispatch_s"] = *t;
   return r;
+}
+
+// The derived reference's part of a record (issue 27): "derived" and "derived.port", or null.
+const json* derived_part(const json& a, bool port) {
+  const auto d = a.find("derived");
+  if (d == a.end() || !d->is_object()) return nullptr;
+  if (!port) return &*d;
+  const auto q = d->find("port");
+  return q != d->end() && q->is_object() ? &*q : nullptr;
 }
 
 // Why a verdict is what it is: the spec judge's count, the strict judge's where it ran.
 std::string verdict_note(const json& a) {
   if (verdict_of(a) == "error") return "error: " + a.value("error", std::string());
   if (is_missing(a)) return verdict_of(a) + ": " + a.value("error", std::string());
-  std::string s = num(u64(a, "failed")) + " of " + num(u64(a, "values")) + " values outside the allowed set";
+  // Which maths disagreed comes first: the code with its port (then the port's judge fails a
+  // faithful driver too), the driver with the code's own rules, the driver with the port's.
+  std::string s;
+  const auto add = [&](const std::string& part) { s += (s.empty() ? "" : "; ") + part; };
+  if (const json* q = derived_part(a, true); q && q->value("verdict", "") == "fail")
+    add("the code and its port compute different maths on " + num(u64(*q, "failed")) + " of " +
+        num(u64(*q, "values")) + " values");
+  if (const json* d = derived_part(a, false); d && d->value("verdict", "") == "fail")
+    add(num(u64(*d, "failed")) + " of " + num(u64(*d, "values")) +
+        " values outside the sets derived from the code (the driver is outside the rules for this code)");
+  if (a.contains("spec_verdict") || !a.contains("derived") || u64(a, "failed") > 0)
+    add(num(u64(a, "failed")) + " of " + num(u64(a, "values")) + " values outside the allowed set");
   if (a.contains("strict") && a["strict"].is_object() && a["strict"].value("verdict", "") == "fail")
-    s += "; strict judge: " + num(u64(a["strict"], "failed")) + " of " + num(u64(a["strict"], "values")) +
-         " values differ from the formula evaluated as written";
+    add("strict judge: " + num(u64(a["strict"], "failed")) + " of " + num(u64(a["strict"], "values")) +
+        " values differ from the formula evaluated as written");
   return s;
 }
 
@@ -198,8 +227,15 @@ std::vector<GateSample> worst_samples(const json& record, size_t most) {
     const auto it = record.find(key);
     return it != record.end() ? *it : none;
   };
+  const auto worst_of = [&](const json* part) -> const json& {
+    return part && part->contains("worst") ? (*part)["worst"] : none;
+  };
   std::vector<GateSample> out;
-  for (const auto& [source, l] : {std::pair<const char*, const json*>{"worst", &list("worst")},
+  // The port-against-code list first: where the code's maths differ from the port's, that is
+  // the input to look at, and the others follow from it.
+  for (const auto& [source, l] : {std::pair<const char*, const json*>{"port", &worst_of(derived_part(record, true))},
+                                  std::pair<const char*, const json*>{"derived", &worst_of(derived_part(record, false))},
+                                  std::pair<const char*, const json*>{"worst", &list("worst")},
                                   std::pair<const char*, const json*>{"strict", &strict_worst},
                                   std::pair<const char*, const json*>{"largest_errors", &list("largest_errors")}}) {
     if (!l->is_array() || l->empty()) continue;
@@ -816,9 +852,11 @@ std::string GateReport::markdown(const std::string& dashboard_url) const {
     if (g && g->worst) {
       const GateSample& w = *g->worst;
       s << "\n"
-        << (w.source == "worst"    ? "Worst input (outside the allowed set): "
-            : w.source == "strict" ? "Worst input of the strict judge (differs from the formula as written): "
-                                   : "Largest error (no value failed): ")
+        << (w.source == "port"      ? "Worst input where the code and its port differ (\"GPU\" is the port's value): "
+            : w.source == "derived" ? "Worst input outside the sets derived from the code: "
+            : w.source == "worst"   ? "Worst input (outside the allowed set): "
+            : w.source == "strict"  ? "Worst input of the strict judge (differs from the formula as written): "
+                                    : "Largest error (no value failed): ")
         << md_escape(id) << "(";
       for (size_t i = 0; i < w.inputs.size(); ++i)
         s << (i ? ", " : "") << md_escape(w.inputs[i].first) << "=" << md_code(w.inputs[i].second);

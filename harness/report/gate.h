@@ -90,7 +90,7 @@ struct GateChange {
 // largest_errors[0] (nothing failed, e.g. a max error that grew inside the allowed set; the
 // record keeps no allowed set for it).
 struct GateSample {
-  std::string source;  // "worst", "strict", "largest_errors"
+  std::string source;  // "port" (derived.port.worst), "derived" (derived.worst), "worst", "strict", "largest_errors"
   std::vector<std::pair<std::string, std::string>> inputs;  // name, hex ("0x3f800000"), as recorded (by name)
   std::string gpu;                     // hex
   std::string reference;               // the double reference in decimal

@@ -182,6 +182,23 @@ class Checker {
     }
   }
 
+  // A judge's verdict and counts (strict, derived, derived.port), its worst values checked.
+  struct Judge {
+    std::optional<std::string> verdict;
+    std::optional<uint64_t> failed;
+  };
+  Judge judge(const json& j, const std::string& path) const {
+    Judge r;
+    r.verdict = one_of(j, path, "verdict", false, {"", "pass", "fail", "skipped"});
+    const auto values = count(j, path, "values", false);
+    r.failed = count(j, path, "failed", false);
+    if (values && r.failed && *r.failed > *values)
+      fail(key_path(path, "failed"), std::to_string(*r.failed) + " failed values of " + std::to_string(*values) +
+                                         " judged: more than were judged");
+    sample_list(j, path, "worst");
+    return r;
+  }
+
   // worst, largest_errors, strict.worst: the inputs of single values, in hex.
   void sample_list(const json& f, const std::string& path, const char* key) const {
     const json* list = array_member(f, path, key, false);
@@ -252,19 +269,21 @@ class Checker {
     if (const json* u = object_member(f, p, "used", false)) counts(*u, key_path(p, "used"), {"p50_pct", "p99_pct", "max_pct"});
     // "" where the function did not get as far as the judge (an error record).
     const auto spec = one_of(f, p, "spec_verdict", false, {"", "pass", "fail"});
-    std::optional<std::string> strict_verdict;
-    std::optional<uint64_t> strict_failed;
+    // The judges besides the spec judge: the strict judge, the derived reference (issue 27:
+    // the GPU against the code's sets) and the port against the code's sets.
+    Judge strict, derived, port;
     if (const json* s = object_member(f, p, "strict", false)) {
-      const std::string tp = key_path(p, "strict");
-      strict_verdict = one_of(*s, tp, "verdict", false, {"", "pass", "fail", "skipped"});
-      string(*s, tp, "note", false);
-      const auto sv = count(*s, tp, "values", false);
-      strict_failed = count(*s, tp, "failed", false);
-      if (sv && strict_failed && *strict_failed > *sv)
-        fail(key_path(tp, "failed"), std::to_string(*strict_failed) + " failed values of " + std::to_string(*sv) +
-                                         " judged: more than were judged");
-      sample_list(*s, tp, "worst");
+      strict = judge(*s, key_path(p, "strict"));
+      string(*s, key_path(p, "strict"), "note", false);
     }
+    if (const json* d = object_member(f, p, "derived", false)) {
+      const std::string dp = key_path(p, "derived");
+      derived = judge(*d, dp);
+      string(*d, dp, "note", false);
+      counts(*d, dp, {"samples", "underived", "unconstrained", "width_p50_ulp", "width_p99_ulp"});
+      if (const json* q = object_member(*d, dp, "port", false)) port = judge(*q, key_path(dp, "port"));
+    }
+    one_of(f, p, "judged_by", false, {"", "port", "code", "port and code"});
     sample_list(f, p, "worst");
     sample_list(f, p, "largest_errors");
     for (const char* k : {"wall_s", "compile_s", "setup_s", "dispatch_s", "judge_s"}) non_negative(f, p, k, false);
@@ -284,10 +303,13 @@ class Checker {
       if (failed > 0)
         fail(key_path(p, "verdict"), "\"pass\" with " + std::to_string(failed) + " failed values (failed must be 0)");
       if (spec == "fail") fail(key_path(p, "verdict"), "\"pass\" while spec_verdict is \"fail\"");
-      if (strict_verdict == "fail" || (strict_failed && *strict_failed > 0))
-        fail(key_path(p, "verdict"), "\"pass\" while the strict judge failed (strict.verdict \"" +
-                                         strict_verdict.value_or("") + "\", " +
-                                         std::to_string(strict_failed.value_or(0)) + " values)");
+      for (const auto& [j, what, key] : {std::tuple{&strict, "the strict judge failed", "strict.verdict"},
+                                         std::tuple{&derived, "the derived reference failed", "derived.verdict"},
+                                         std::tuple{&port, "the port disagrees with the code", "derived.port.verdict"}})
+        if (j->verdict == "fail" || (j->failed && *j->failed > 0))
+          fail(key_path(p, "verdict"), std::string("\"pass\" while ") + what + " (" + key + " \"" +
+                                           j->verdict.value_or("") + "\", " + std::to_string(j->failed.value_or(0)) +
+                                           " values)");
     }
 
     // run --repeat: the record is the worst of the repeats, flaky when their verdicts differ.

@@ -152,11 +152,33 @@ void get(WireReader& r, Judgement& j) {
   get(r, j.findings);
 }
 
+void put(WireWriter& w, const DerivedJudgement& d) {
+  const auto& [verdict, note, samples, underived, gpu, port, port_values] = d;
+  put(w, verdict);
+  w.text(note);
+  w.u64(samples);
+  w.u64(underived);
+  put(w, gpu);
+  put(w, port);
+  put(w, port_values);
+}
+
+void get(WireReader& r, DerivedJudgement& d) {
+  auto& [verdict, note, samples, underived, gpu, port, port_values] = d;
+  get(r, verdict);
+  note = r.text();
+  samples = r.u64();
+  underived = r.u64();
+  get(r, gpu);
+  get(r, port);
+  get(r, port_values);
+}
+
 void put(WireWriter& w, const FunctionResult& f) {
   // Named as a whole: a member added to FunctionResult makes this binding fail to compile
   // until it travels too.
   const auto& [id, function, file, device, samples, judgement, strict, verdict, spec_verdict, strict_verdict,
-               strict_note, error, wall_s, compile_s, setup_s, dispatch_s, judge_s] = f;
+               strict_note, derived, error, wall_s, compile_s, setup_s, dispatch_s, judge_s] = f;
   for (const auto* s : {&id, &function, &file}) w.text(*s);
   put(w, device);
   w.u64(samples);
@@ -166,13 +188,14 @@ void put(WireWriter& w, const FunctionResult& f) {
   put(w, spec_verdict);
   put(w, strict_verdict);
   w.text(strict_note);
+  put(w, derived);
   w.text(error);
   for (const double t : {wall_s, compile_s, setup_s, dispatch_s, judge_s}) w.f64(t);
 }
 
 void get(WireReader& r, FunctionResult& f) {
   auto& [id, function, file, device, samples, judgement, strict, verdict, spec_verdict, strict_verdict, strict_note,
-         error, wall_s, compile_s, setup_s, dispatch_s, judge_s] = f;
+         derived, error, wall_s, compile_s, setup_s, dispatch_s, judge_s] = f;
   for (auto* s : {&id, &function, &file}) *s = r.text();
   get(r, device);
   samples = r.u64();
@@ -182,6 +205,7 @@ void get(WireReader& r, FunctionResult& f) {
   get(r, spec_verdict);
   get(r, strict_verdict);
   strict_note = r.text();
+  get(r, derived);
   error = r.text();
   for (double* t : {&wall_s, &compile_s, &setup_s, &dispatch_s, &judge_s}) *t = r.f64();
 }

@@ -13,6 +13,7 @@
 #include "harness/core/error.h"
 #include "harness/core/parallel.h"
 #include "harness/registry/placement.h"
+#include "harness/run/derived_judge.h"
 #include "harness/vulkan/compute.h"
 
 namespace sc {
@@ -33,8 +34,8 @@ struct Push {
 struct BoundBuffers {
   std::vector<Buffer> owned;
   std::vector<BufferBinding> bindings;
+  std::vector<BoundData> data;  // what they hold (the derived reference reads it too)
   BoundBuffers(Context& ctx, const FunctionUnderTest& f, const Buffer* in, const Buffer* out, HarnessBindings io) {
-    std::vector<BoundData> data;
     if (f.bound) data = f.bound();
     owned.reserve(data.size());
     for (const auto& d : data) {
@@ -162,6 +163,8 @@ FunctionResult SuiteRunner::run_scene(const FunctionUnderTest& f) {
     r.spec_verdict = r.judgement.passed() ? Verdict::pass : Verdict::fail;
     r.strict_verdict = Verdict::skipped;
     r.strict_note = "a scene function: judged by its reference's allowed sets alone";
+    r.derived.verdict = r.derived.port = Verdict::skipped;
+    r.derived.note = "a scene function: its own kernels are not derived";
     r.verdict = *r.spec_verdict;
   } catch (...) {
     record_error(r, f, limit);
@@ -322,6 +325,20 @@ void SuiteRunner::execute(const FunctionUnderTest& f, uint64_t n, const InputFil
   dispatch_and_judge(kernel, in, out, win, wout, n, judge, r.judgement, r, options_.chunk);
   r.spec_verdict = r.judgement.passed() ? Verdict::pass : Verdict::fail;
 
+  // The derived reference, on the outputs just read back (the strict kernel below writes over
+  // them): the sets derived from this very module's SPIR-V.
+  if (options_.derived_samples == 0) {
+    r.derived.verdict = r.derived.port = Verdict::skipped;
+    r.derived.note = "not asked for (--derived-samples 0)";
+  } else {
+    const auto tj = Clock::now();
+    std::vector<derive::UploadedBuffer> uploaded;
+    for (const BoundData& d : bound.data) uploaded.push_back({d.set, d.binding, d.uniform, d.bytes});
+    const derive::Program program(spirv, io, win, wout, &compiler_.library_index(), std::move(uploaded));
+    judge_derived(program, f, inp, outp, n, options_.derived_samples, r.derived);
+    r.judge_s += seconds_since(tj);
+  }
+
   // The strict judge: lavapipe's evaluation as written, against the float port.
   r.strict_verdict = Verdict::skipped;
   if (!f.strict) r.strict_note = "no strict model declared";
@@ -338,7 +355,9 @@ void SuiteRunner::execute(const FunctionUnderTest& f, uint64_t n, const InputFil
     dispatch_and_judge(strict_kernel, in, out, win, wout, n, strict, r.strict, r, options_.chunk);
     r.strict_verdict = r.strict.passed() ? Verdict::pass : Verdict::fail;
   }
-  r.verdict = (r.spec_verdict == Verdict::pass && r.strict_verdict != Verdict::fail) ? Verdict::pass : Verdict::fail;
+  const bool derived_ok = r.derived.verdict != Verdict::fail && r.derived.port != Verdict::fail;
+  r.verdict = (r.spec_verdict == Verdict::pass && r.strict_verdict != Verdict::fail && derived_ok) ? Verdict::pass
+                                                                                                 : Verdict::fail;
 }
 
 std::vector<float> SuiteRunner::evaluate(const FunctionUnderTest& f, const std::vector<float>& inputs) {

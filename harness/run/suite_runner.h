@@ -16,6 +16,7 @@
 #include "harness/registry/placement.h"
 #include "harness/registry/registry.h"
 #include "harness/registry/result.h"
+#include "harness/run/derived_judge.h"
 
 namespace sc {
 
@@ -25,6 +26,9 @@ struct SuiteOptions {
   size_t chunk = size_t(1) << 18;  // samples per dispatch; judged while the next one runs
   size_t max_samples = 0;     // 0: the whole domain; else max_samples of it, spread evenly (quick runs)
   bool spec_only = false;     // skip the strict judge
+  // Samples judged by the derived reference (harness/run/derived_judge.h), spread over the
+  // run's; 0: none.
+  size_t derived_samples = kDerivedSamples;
 };
 
 

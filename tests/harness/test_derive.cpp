@@ -127,7 +127,7 @@ TEST_F(Derive, BrdfSetsHoldThePortsExactValueAndTheGpuValues) {
       const auto why = p.evaluate(x, d);
       ASSERT_FALSE(why) << *why << " at sample " << i;
       port(x, q);
-      ValueScalar exact[4];
+      Real exact[4];  // the port in Real (ValueFn)
       f.values(x, exact);
       for (int c = 0; c < nout; ++c) {
         const AllowedFloats a = allowed_floats(d[c]), b = allowed_floats(q[c]);
@@ -174,7 +174,7 @@ TEST_F(Derive, ALibraryWhoseMathsDifferFromThePortIsCaught) {
   size_t constrained = 0, outside = 0;
   for (size_t i = 0; i < kSamples; ++i) {
     Interval d;
-    ValueScalar exact;
+    Real exact;
     ASSERT_FALSE(p.evaluate(&in[2 * i], &d));
     f.values(&in[2 * i], &exact);
     const AllowedFloats a = allowed_floats(d);

@@ -18,8 +18,8 @@ import subprocess
 import sys
 
 REFERENCE = ["reference/numerics", "reference/texture", "reference/common", "reference/rt"]
-HARNESS = ["harness/core", "harness/compile", "harness/mutate", "harness/judge", "harness/registry",
-           "harness/vulkan", "harness/run", "harness/report"]
+HARNESS = ["harness/core", "harness/compile", "harness/mutate", "harness/judge", "harness/derive",
+           "harness/registry", "harness/vulkan", "harness/run", "harness/report"]
 
 # Layer -> the layers its files may include (besides its own).
 ALLOWED = {
@@ -34,7 +34,8 @@ ALLOWED = {
     "harness/derive": ["harness/core", "harness/compile"] + REFERENCE,
     "harness/registry": ["harness/core", "harness/compile", "harness/judge"] + REFERENCE,
     "harness/vulkan": ["harness/core", "harness/compile"],
-    "harness/run": ["harness/core", "harness/compile", "harness/judge", "harness/registry", "harness/vulkan"] + REFERENCE,
+    "harness/run": ["harness/core", "harness/compile", "harness/judge", "harness/derive", "harness/registry",
+                    "harness/vulkan"] + REFERENCE,
     "harness/report": ["harness/core", "harness/compile", "harness/judge", "harness/registry", "harness/mutate"]
                       + REFERENCE,
     "suite": HARNESS + REFERENCE + ["suite/scenes", "generated"],
@@ -43,7 +44,7 @@ ALLOWED = {
     "tools": HARNESS + REFERENCE + ["suite", "suite/scenes", "imaging", "generated"],
     "tools/generators": REFERENCE,
 }
-NO_VULKAN = REFERENCE + ["harness/core", "harness/compile", "harness/mutate", "harness/judge",
+NO_VULKAN = REFERENCE + ["harness/core", "harness/compile", "harness/mutate", "harness/judge", "harness/derive",
                          "harness/registry", "harness/report"]
 SOURCES = (".h", ".cpp")
 INCLUDE = re.compile(r'^\s*#\s*include\s*([<"])([^>"]+)[>"]')

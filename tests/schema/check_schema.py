@@ -62,6 +62,10 @@ def mutations(doc):
     out += [
         mutated("pass with 1047066 failed", lambda d: fn(d).__setitem__("failed", 1047066)),
         mutated("pass with a failing strict judge", lambda d: fn(d)["strict"].__setitem__("verdict", "fail")),
+        mutated("pass with a failing derived reference",
+                lambda d: fn(d).__setitem__("derived", {"verdict": "fail", "values": 4096, "failed": 3})),
+        mutated("pass with a port that disagrees with the code",
+                lambda d: fn(d).__setitem__("derived", {"verdict": "pass", "port": {"verdict": "fail", "failed": 2}})),
         mutated("verdict passed", lambda d: fn(d).__setitem__("verdict", "passed")),
         mutated("driver_id ../../escaped", lambda d: d["driver"].__setitem__("driver_id", "../../escaped")),
         mutated("driver x", lambda d: d.__setitem__("driver", "x")),
