@@ -21,7 +21,8 @@
 namespace sc::derive {
 
 std::vector<uint32_t> inlined_ssa(const std::vector<uint32_t>& spirv) {
-  // Only passes that move values and memory, never arithmetic: inlining, dead functions and
+  // Only passes that move values and memory, never arithmetic: one return per function,
+  // inlining, dead functions and
   // code, private variables made function-local, structs and vectors in variables split into
   // scalars, loads and stores to SSA values. No constant folding (a driver may fold
   // differently from the rules' "each operation rounded"), no value numbering (two copies of
@@ -32,6 +33,9 @@ std::vector<uint32_t> inlined_ssa(const std::vector<uint32_t>& spirv) {
   // note on a call it leaves alone (a function with an early return inside a loop, for one) is
   // a std::bad_function_call. A call left alone is refused by the Builder as not derivable.
   opt.SetMessageConsumer([](spv_message_level_t, const char*, const spv_position_t&, const char*) {});
+  // A function with an early return is not inlined as it is: merge-return gives it one exit
+  // (a flag and, where the returns are nested in constructs, a loop run once around its body).
+  opt.RegisterPass(spvtools::CreateMergeReturnPass());
   opt.RegisterPass(spvtools::CreateInlineExhaustivePass());
   opt.RegisterPass(spvtools::CreateEliminateDeadFunctionsPass());
   opt.RegisterPass(spvtools::CreatePrivateToLocalPass());
@@ -196,7 +200,17 @@ struct Block {
   std::vector<Inst> phis, body;
   Inst end;           // the terminator
   uint32_t merge = 0;  // OpSelectionMerge's merge block, 0 if none
+  uint32_t loop_merge = 0, continue_target = 0;  // OpLoopMerge's, 0 if not a loop header
 };
+
+// Iterations of one loop that a sample may run before it is "not derivable". The judge has no
+// loop cap of its own (no port loops over data); the library's longest loop is the PCSS PCF's
+// 49 taps (shadow.glsl, kPCFSamples), lavapipe ends any loop after 65,535 iterations, and the
+// walk costs about a microsecond per iteration, so 1024 keeps every loop of the library and a
+// sample's evaluation under a millisecond.
+constexpr uint32_t kLoopIterationCap = 1024;
+// Blocks one sample may enter in all (nested loops multiply): a guard, not a rule.
+constexpr size_t kBlockEntryCap = size_t(1) << 22;
 
 enum class VarRole { function, input_builtin, push, harness_in, harness_out, uploaded, other };
 
@@ -283,14 +297,24 @@ Value join(const Value& x, const Value& y) {
   return r;
 }
 
+// A loop the walk is inside: its header, merge and continue blocks and the iteration it is in.
+struct ActiveLoop {
+  uint32_t header = 0, merge = 0, cont = 0, iteration = 0;
+  bool operator==(const ActiveLoop&) const = default;
+};
+
 struct State {
   std::vector<Value> reg;                    // SSA values, by id
   std::map<uint32_t, Value> mem;             // function variables, by id
   std::vector<Interval> out;                 // the output buffer
   std::vector<bool> written;
+  std::vector<ActiveLoop> loops;             // innermost last
 };
 
 void join_into(State& s, const State& o) {
+  // Both ways of a selection stay inside the loops around it (Evaluator::enter refuses a way
+  // that leaves one), so they reach the merge block in the same iterations.
+  if (s.loops != o.loops) throw NotDerivable{"the two ways of an undecided branch in different loop iterations"};
   for (size_t k = 0; k < s.reg.size(); ++k) s.reg[k] = join(s.reg[k], o.reg[k]);
   for (auto& [id, v] : s.mem)
     if (const auto it = o.mem.find(id); it != o.mem.end()) v = join(v, it->second);
@@ -408,12 +432,41 @@ class Evaluator {
   // Runs from block `label` (entered from `pred`) until the next block would be `stop`
   // (then true, `arrived` the block that branches there) or every way has returned (false,
   // the returned states in `finished`). skip_phis: the phis of `label` are set already.
+  // Loop bookkeeping as the walk enters block b: a loop's merge block ends it, its header
+  // starts it or begins its next iteration. floor: the loops (outermost first) that enclose an
+  // undecided selection whose one way this walk is; reaching one of their merge, continue or
+  // header blocks means that way breaks out of the selection (a break or continue), where the
+  // two ways cannot be joined at the selection's merge.
+  void enter(const Block& b, State& s, size_t floor) {
+    for (size_t k = s.loops.size(); k-- > 0;) {
+      const ActiveLoop& l = s.loops[k];
+      if (l.merge == b.label || l.cont == b.label || l.header == b.label) {
+        if (k < floor) throw NotDerivable{"an undecided branch whose one way leaves its loop (a break or continue)"};
+        if (l.merge == b.label) s.loops.resize(k);
+        break;
+      }
+    }
+    if (b.loop_merge == 0) return;
+    if (!s.loops.empty() && s.loops.back().header == b.label) {
+      // The back edge: "loops are bounded by the same caps as the judge" (issue 27); the
+      // judge has none, kLoopIterationCap says why this one.
+      if (++s.loops.back().iteration > kLoopIterationCap)
+        throw NotDerivable{"a loop that runs more than " + std::to_string(kLoopIterationCap) + " iterations"};
+      return;
+    }
+    s.loops.push_back({b.label, b.loop_merge, b.continue_target, 1});
+  }
+
   bool run(uint32_t label, uint32_t pred, uint32_t stop, State& s, uint32_t& arrived,
-           std::vector<State>& finished, bool skip_phis) {
-    for (size_t steps = 0;; ++steps) {
-      if (steps > p_.blocks.size() + 1) throw NotDerivable{"a block is entered twice (a loop)"};
+           std::vector<State>& finished, bool skip_phis, size_t floor = 0) {
+    for (;;) {
+      if (++entries_ > kBlockEntryCap)
+        throw NotDerivable{"more than " + std::to_string(kBlockEntryCap) + " blocks entered in one sample"};
       const Block& b = p_.blocks[p_.block_of.at(label)];
-      if (!skip_phis) enter_phis(b, pred, s);
+      if (!skip_phis) {
+        enter(b, s, floor);
+        enter_phis(b, pred, s);
+      }
       skip_phis = false;
       for (const Inst& in : b.body) exec(in, s);
       const Inst& t = b.end;
@@ -425,16 +478,31 @@ class Evaluator {
         if (c != kMaybe) {
           next = c == kYes ? t.a[1] : t.a[2];
         } else {
+          // A loop's condition (or a break without a selection of its own) that the intervals
+          // do not decide: the iterations of the two ways cannot be joined.
+          // (enter() has pushed a header's own loop already.)
+          if (b.merge == 0 && !s.loops.empty())
+            throw NotDerivable{"a loop whose condition is undecided (iteration " +
+                               std::to_string(s.loops.back().iteration) + ")"};
           if (b.merge == 0) throw NotDerivable{"an undecided branch outside a selection construct"};
           // Both ways, each to the merge block (or to a return), then joined there.
           State other = s;
           uint32_t p1 = 0, p2 = 0;
-          const bool r1 = t.a[1] == b.merge ? (p1 = b.label, true) : run(t.a[1], b.label, b.merge, s, p1, finished, false);
-          const bool r2 =
-              t.a[2] == b.merge ? (p2 = b.label, true) : run(t.a[2], b.label, b.merge, other, p2, finished, false);
+          const size_t inside = s.loops.size();
+          const bool r1 =
+              t.a[1] == b.merge ? (p1 = b.label, true) : run(t.a[1], b.label, b.merge, s, p1, finished, false, inside);
+          const bool r2 = t.a[2] == b.merge ? (p2 = b.label, true)
+                                            : run(t.a[2], b.label, b.merge, other, p2, finished, false, inside);
           const Block& m = p_.blocks[p_.block_of.at(b.merge)];
-          if (r1) enter_phis(m, p1, s);
-          if (r2) enter_phis(m, p2, other);
+          // The merge block is where this walk goes on: its own floor.
+          if (r1) {
+            enter(m, s, floor);
+            enter_phis(m, p1, s);
+          }
+          if (r2) {
+            enter(m, other, floor);
+            enter_phis(m, p2, other);
+          }
           if (r1 && r2) join_into(s, other);
           else if (r2) s = std::move(other);
           else if (!r1) return false;
@@ -448,6 +516,13 @@ class Evaluator {
           skip_phis = true;
           continue;
         }
+      } else if (t.op == spv::OpSwitch) {
+        // The selector is an integer, and integers are concrete here: always decided.
+        // (merge-return makes one of a single default around a body with early returns.)
+        const uint32_t sel = get(s, t.a[0]).i[0];
+        next = t.a[1];
+        for (size_t k = 2; k + 1 < t.a.size(); k += 2)
+          if (t.a[k] == sel) next = t.a[k + 1];
       } else if (t.op == spv::OpReturn) {
         finished.push_back(s);
         return false;
@@ -1219,6 +1294,42 @@ class Evaluator {
           return Interval::range(x.lo > 0 ? 1.0 : x.lo < 0 ? -1.0 : 0.0, x.hi > 0 ? 1.0 : x.hi < 0 ? -1.0 : 0.0, 0);
         });
         break;
+      // Integer built-ins: "integer and bit operations are exact" (issue 27, on concrete values).
+      case GLSLstd450SAbs: case GLSLstd450SSign: case GLSLstd450SMin: case GLSLstd450SMax: case GLSLstd450SClamp:
+      case GLSLstd450UMin: case GLSLstd450UMax: case GLSLstd450UClamp: {
+        const Value& x = arg(0);
+        r.kind = Kind::integer;
+        r.n = x.n;
+        auto at_i = [](const Value& v, size_t c) { return v.i[v.n > 1 ? c : 0]; };
+        for (size_t c = 0; c < x.n; ++c) {
+          const uint32_t u = x.i[c];
+          const int32_t v = int32_t(u);
+          uint32_t o = 0;
+          switch (in.a[1]) {
+            case GLSLstd450SAbs: o = v < 0 ? 0u - u : u; break;
+            case GLSLstd450SSign: o = uint32_t(v > 0 ? 1 : v < 0 ? -1 : 0); break;
+            case GLSLstd450SMin: o = uint32_t(std::min(v, int32_t(at_i(arg(1), c)))); break;
+            case GLSLstd450SMax: o = uint32_t(std::max(v, int32_t(at_i(arg(1), c)))); break;
+            case GLSLstd450SClamp: {
+              // GLSL: min(max(x, lo), hi); undefined for lo > hi.
+              const int32_t lo = int32_t(at_i(arg(1), c)), hi = int32_t(at_i(arg(2), c));
+              if (lo > hi) throw NotDerivable{"clamp of an integer with min > max (undefined)"};
+              o = uint32_t(std::min(std::max(v, lo), hi));
+              break;
+            }
+            case GLSLstd450UMin: o = std::min(u, at_i(arg(1), c)); break;
+            case GLSLstd450UMax: o = std::max(u, at_i(arg(1), c)); break;
+            case GLSLstd450UClamp: {
+              const uint32_t lo = at_i(arg(1), c), hi = at_i(arg(2), c);
+              if (lo > hi) throw NotDerivable{"clamp of an integer with min > max (undefined)"};
+              o = std::min(std::max(u, lo), hi);
+              break;
+            }
+          }
+          r.i[c] = o;
+        }
+        break;
+      }
       default:
         throw NotDerivable{std::string("GLSL.std.450 ") + glsl_std_450_name(in.a[1])};
     }
@@ -1228,6 +1339,7 @@ class Evaluator {
   const float* in_;
   State* cur_ = nullptr;
   std::map<uint32_t, Value>* mem_ = nullptr;
+  size_t entries_ = 0;
   std::map<uint32_t, Value> builtins_;
 };
 
@@ -1268,7 +1380,8 @@ bool modelled_ext(uint32_t e) {
     case GLSLstd450NMax: case GLSLstd450FClamp: case GLSLstd450NClamp: case GLSLstd450FMix:
     case GLSLstd450SmoothStep: case GLSLstd450Step: case GLSLstd450Fma: case GLSLstd450Length:
     case GLSLstd450Distance: case GLSLstd450Normalize: case GLSLstd450Cross: case GLSLstd450Reflect:
-    case GLSLstd450FSign:
+    case GLSLstd450FSign: case GLSLstd450SAbs: case GLSLstd450SSign: case GLSLstd450SMin: case GLSLstd450SMax:
+    case GLSLstd450SClamp: case GLSLstd450UMin: case GLSLstd450UMax: case GLSLstd450UClamp:
       return true;
   }
   return false;
@@ -1547,11 +1660,13 @@ struct Builder {
           cur->merge = w[0];
           continue;
         case spv::OpLoopMerge:
-          return refuse(in.op, "a loop (OpLoopMerge)");
-        case spv::OpBranch: case spv::OpBranchConditional: case spv::OpReturn:
+          cur->loop_merge = w[0];
+          cur->continue_target = w[1];
+          continue;
+        case spv::OpBranch: case spv::OpBranchConditional: case spv::OpReturn: case spv::OpSwitch:
           cur->end = Inst{.op = in.op, .a = std::vector<uint32_t>(w, w + in.n)};
           continue;
-        case spv::OpSwitch: case spv::OpKill: case spv::OpUnreachable: case spv::OpReturnValue:
+        case spv::OpKill: case spv::OpUnreachable: case spv::OpReturnValue:
         case spv::OpTerminateInvocation:
           return refuse(in.op, op_name(in.op));
         case spv::OpSource: case spv::OpSourceExtension: case spv::OpSourceContinued: case spv::OpMemberName:

@@ -27,8 +27,13 @@
 // module's Offset, ArrayStride, MatrixStride and RowMajor/ColMajor decorations: each float
 // read is the one float the buffer holds, each integer its bits.
 //
-// Anything not modelled (texture and image operations, derivatives, ray queries, loops in this
-// slice, a buffer with no uploaded data, a built-in without an interval rule)
+// A loop runs iteration by iteration while its condition is decided, up to a cap
+// (kLoopIterationCap in derive.cpp); an undecided loop condition or break, or more iterations,
+// make that sample not derivable. Early returns are merged into one exit (SPIRV-Tools'
+// merge-return) so that every function inlines.
+//
+// Anything not modelled (texture and image operations, derivatives, ray queries, a buffer
+// with no uploaded data, a built-in without an interval rule)
 // makes the program "not derivable: <what> in <function> (<file>:<line>)". The compile keeps
 // no OpLine debug information, so the place is the library function the instruction was in
 // before inlining, and where the library defines it. Never a silent wrong set.

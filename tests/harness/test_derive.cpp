@@ -127,7 +127,7 @@ TEST_F(Derive, BrdfSetsHoldThePortsExactValueAndTheGpuValues) {
       const auto why = p.evaluate(x, d);
       ASSERT_FALSE(why) << *why << " at sample " << i;
       port(x, q);
-      Real exact[4];  // the port in Real (ValueFn)
+      ValueScalar exact[4];
       f.values(x, exact);
       for (int c = 0; c < nout; ++c) {
         const AllowedFloats a = allowed_floats(d[c]), b = allowed_floats(q[c]);
@@ -174,7 +174,7 @@ TEST_F(Derive, ALibraryWhoseMathsDifferFromThePortIsCaught) {
   size_t constrained = 0, outside = 0;
   for (size_t i = 0; i < kSamples; ++i) {
     Interval d;
-    Real exact;
+    ValueScalar exact;
     ASSERT_FALSE(p.evaluate(&in[2 * i], &d));
     f.values(&in[2 * i], &exact);
     const AllowedFloats a = allowed_floats(d);
@@ -224,8 +224,10 @@ TEST_F(Derive, ATextureLookupIsNotDerivableAndSaysWhere) {
   EXPECT_EQ(p.evaluate(in, &out).value_or(""), p.not_derivable());
 }
 
-// Loops are not modelled in this slice: not derivable, never a set made of one iteration.
-TEST_F(Derive, ALoopIsNotDerivableInThisSlice) {
+// A bounded loop is evaluated iteration by iteration: four additions of x, one open segment
+// through the loop's phi (a driver may unroll and re-associate it), whose set holds the exact
+// 4x and is a few ULP wide.
+TEST_F(Derive, ABoundedLoopIsDerivedIterationByIteration) {
   ScratchLibrary lib;
   const derive::Program p = derived_from(lib, "common/derive_loop.glsl",
                                          "float repeat4(float x) {\n"
@@ -234,9 +236,79 @@ TEST_F(Derive, ALoopIsNotDerivableInThisSlice) {
                                          "    return s;\n"
                                          "}\n",
                                          "repeat4", 1);
-  EXPECT_NE(p.not_derivable().find("not derivable: a loop (OpLoopMerge) in repeat4 (common/derive_loop.glsl:1)"),
-            std::string::npos)
-      << p.not_derivable();
+  ASSERT_TRUE(p.derivable()) << p.not_derivable();
+  for (const float x : {0.1f, 1.0f, -3.5f, 1e-3f}) {
+    Interval out;
+    ASSERT_FALSE(p.evaluate(&x, &out));
+    const AllowedFloats a = allowed_floats(out);
+    EXPECT_TRUE(holds(a, 4.0 * double(x))) << x << ": " << a.first << " .. " << a.last;
+    EXPECT_LE(ulp_distance(a.first, a.last), 8u) << x;  // three roundings of ~4x, not anything
+  }
+}
+
+// A loop whose condition depends on a rounded value: divide by 3 while s * 3 > 1. From 0.2 or 2
+// every comparison is decided (0 and 2 divisions); from 9, after three divisions s is a range
+// around 1/3 whose triple may or may not exceed 1: the iteration count is not known, and the
+// sample is not derivable, with the reason.
+TEST_F(Derive, ALoopWhoseConditionIsUndecidedIsNotDerivable) {
+  ScratchLibrary lib;
+  const derive::Program p = derived_from(lib, "common/derive_loop.glsl",
+                                         "float thirds(float x) {\n"
+                                         "    float s = x;\n"
+                                         "    float n = 0.0;\n"
+                                         "    while (s * 3.0 > 1.0) {\n"
+                                         "        s = s / 3.0;\n"
+                                         "        n += 1.0;\n"
+                                         "    }\n"
+                                         "    return n;\n"
+                                         "}\n",
+                                         "thirds", 1);
+  ASSERT_TRUE(p.derivable()) << p.not_derivable();
+  for (const auto& [x, n] : {std::pair{0.2f, 0.0}, std::pair{2.0f, 2.0}}) {
+    Interval out;
+    ASSERT_FALSE(p.evaluate(&x, &out)) << x;
+    const AllowedFloats a = allowed_floats(out);
+    EXPECT_TRUE(a.first == float(n) && a.last == float(n)) << x << ": " << a.first << " .. " << a.last;
+  }
+  const float nine = 9.0f;
+  Interval out;
+  EXPECT_EQ(p.evaluate(&nine, &out).value_or(""), "not derivable: a loop whose condition is undecided (iteration 4)");
+  // A break whose condition is undecided leaves the loop on one way only: the ways cannot be
+  // joined at the selection's merge.
+  ScratchLibrary lib2;
+  const derive::Program q = derived_from(lib2, "common/derive_loop.glsl",
+                                         "float breaks(float x) {\n"
+                                         "    float s = x;\n"
+                                         "    for (int k = 0; k < 8; ++k) {\n"
+                                         "        if (s * 3.0 > 1.0) break;\n"
+                                         "        s = s * 3.0;\n"
+                                         "    }\n"
+                                         "    return s;\n"
+                                         "}\n",
+                                         "breaks", 1);
+  ASSERT_TRUE(q.derivable()) << q.not_derivable();
+  const float third = 1.0f / 3.0f;  // times 3 is 1 + 2^-25 exactly: either 1 or the float above
+  EXPECT_EQ(q.evaluate(&third, &out).value_or(""),
+            "not derivable: an undecided branch whose one way leaves its loop (a break or continue)");
+  const float small = 0.01f;  // 0.03, 0.09, 0.27, 0.81, then 2.43 > 1: decided each time
+  ASSERT_FALSE(q.evaluate(&small, &out));
+  EXPECT_TRUE(holds(allowed_floats(out), double(small) * 81));
+}
+
+// A loop longer than the cap is not derivable, never cut short.
+TEST_F(Derive, ALoopPastTheIterationCapIsNotDerivable) {
+  ScratchLibrary lib;
+  const derive::Program p = derived_from(lib, "common/derive_loop.glsl",
+                                         "float repeat2000(float x) {\n"
+                                         "    float s = 0.0;\n"
+                                         "    for (int k = 0; k < 2000; ++k) s += x;\n"
+                                         "    return s;\n"
+                                         "}\n",
+                                         "repeat2000", 1);
+  ASSERT_TRUE(p.derivable()) << p.not_derivable();
+  const float x = 1.0f;
+  Interval out;
+  EXPECT_EQ(p.evaluate(&x, &out).value_or(""), "not derivable: a loop that runs more than 1024 iterations");
 }
 
 // A branch the intervals cannot decide is taken both ways and joined: x * x > t with t the
@@ -387,6 +459,31 @@ TEST_F(Derive, AnIndexedReadOfGlobalUboHoldsTheExactValueAndTheGpuValues) {
   const derive::Program bare = derived(f, compiler(), false);
   EXPECT_EQ(bare.not_derivable(), "not derivable: a read of global (set 0, binding 0), for which no uploaded data "
                                   "was given in shadow_offset_position (common/shadow.glsl:196)");
+}
+
+// ---- Loops over the library's buffers ------------------------------------------------------
+
+// shadow_distance_fade (early returns, merged into one exit) and select_cascade (a loop over
+// the cascade splits with a break) read GlobalUBO: derived from the bytes the suite uploads,
+// their sets hold the port's value and lavapipe's on the suite's own domains (with the runs of
+// floats at every split and band edge), for every registered variant.
+TEST_F(Derive, LoopsAndEarlyReturnsOverGlobalUboHoldThePortsValueAndTheGpuValues) {
+  for (const char* id : {"shadow_distance_fade", "shadow_distance_fade_hard_cut", "shadow_distance_fade_negative_width",
+                         "select_cascade_1_cascade", "select_cascade_2_cascades", "select_cascade_3_cascades",
+                         "select_cascade_4_cascades", "select_cascade_count_0_as_1", "select_cascade_count_7_as_4"}) {
+    SCOPED_TRACE(id);
+    const FunctionUnderTest& f = function(id);
+    const derive::Program p = derived(f);
+    ASSERT_TRUE(p.derivable()) << p.not_derivable();
+    const std::vector<float> in = spread_samples(f, kSamples);
+    const Checked c = check_sets(id, p, f, in, [&](const float* x, long double* o) {
+      ValueScalar v[2];
+      f.values(x, v);
+      for (int k = 0; k < f.output_width(); ++k) o[k] = v[k];
+    });
+    EXPECT_EQ(c.values, kSamples * size_t(f.output_width()));
+    EXPECT_EQ(c.unsound + c.gpu_outside + c.underived, 0u);
+  }
 }
 
 // ---- Matrices -------------------------------------------------------------------------------
