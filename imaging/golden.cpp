@@ -178,7 +178,9 @@ Rendered render(Context& ctx, Compiler& compiler, const GoldenImage& g) {
     std::vector<AllowedFloats> allowed;
     j.allowed_log = &allowed;
     f->judge(&in[i * size_t(win)], &out[i * size_t(wout)], 0, 1, j);
-    f->values(&in[i * size_t(win)], &r.reference[i * size_t(wout)]);
+    std::vector<Real> reference(static_cast<size_t>(wout));
+    f->values(&in[i * size_t(win)], reference.data());
+    for (int c = 0; c < wout; ++c) r.reference[i * size_t(wout) + size_t(c)] = double(reference[size_t(c)]);
     r.outside_allowed += j.failed;
     const bool unconstrained = j.unconstrained > 0, nonfinite = j.stats.nonfinite() > 0;
     r.ulp_error.push_back(unconstrained || nonfinite ? NAN : double(j.stats.max_ulp()));

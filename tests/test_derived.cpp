@@ -8,6 +8,7 @@
 
 #include <cstring>
 
+#include "harness/registry/derived_declarations.h"
 #include "harness/run/derived_judge.h"
 #include "tests/gpu_test.h"
 
@@ -112,6 +113,106 @@ TEST_F(DerivedRun, NoSamplesAskedForIsSkippedAndSaysSo) {
   EXPECT_EQ(r.derived.verdict, Verdict::skipped);
   EXPECT_NE(r.derived.note.find("--derived-samples 0"), std::string::npos);
   EXPECT_EQ(r.judged_by(), "port");
+}
+
+}  // namespace
+}  // namespace sc::testing
+
+namespace sc::testing {
+namespace {
+
+std::vector<std::string> names_of(const std::vector<FunctionUnderTest>& fs) {
+  std::vector<std::string> n;
+  for (const auto& f : fs) n.push_back(f.function);
+  std::sort(n.begin(), n.end());
+  return n;
+}
+
+// The eight functions of glsl/ that no port covers are declared from their signatures, and
+// each is judged by the sets derived from its code alone.
+TEST_F(DerivedRun, EveryUntestedFunctionOfThisLibraryIsJudgedFromItsCode) {
+  const DerivedDeclarations d = declarations_from_code(compiler(), Registry::global().functions());
+  EXPECT_EQ(names_of(d.functions),
+            (std::vector<std::string>{"G1_over_NdotV_SmithGGX", "blue_noise_texel", "cranley_patterson", "luminance",
+                                      "shadow_disk_tap", "shadow_offset_position", "shadow_project",
+                                      "shadow_project_direction"}));
+  for (const auto& r : d.refused) ADD_FAILURE() << r.function << ": " << r.why;
+  for (const auto& f : d.functions) {
+    const FunctionResult r = quick_run(f, compiler());
+    SCOPED_TRACE(r.report(f));
+    EXPECT_EQ(r.verdict, Verdict::pass);
+    EXPECT_EQ(r.judged_by(), "code");
+    EXPECT_FALSE(r.spec_verdict.has_value());
+    // Every sample of its domain derived, none refused.
+    EXPECT_EQ(r.derived.samples, r.samples);
+    EXPECT_EQ(r.derived.underived, 0u) << r.derived.note;
+    EXPECT_GT(r.samples, kDerivedOnlySamples / 2);
+    EXPECT_LE(r.samples, kDerivedOnlySamples);
+  }
+  // The names give the domains: NdotV and a2 are cosines and roughness, in [0, 1].
+  const auto g1 = std::find_if(d.functions.begin(), d.functions.end(), [](const auto& f) { return f.function == "G1_over_NdotV_SmithGGX"; });
+  ASSERT_NE(g1, d.functions.end());
+  EXPECT_NE(g1->domain_note.find("NdotV [0, 1] (a cosine, roughness or random number"), std::string::npos) << g1->domain_note;
+  const Domain dom = g1->domain();
+  std::vector<float> x(size_t(dom.width()));
+  for (size_t s = 0; s < dom.size(); s += 97) {
+    dom.fill(s, 1, x);
+    for (float v : x) EXPECT_TRUE(v >= 0 && v <= 1) << v;
+  }
+}
+
+// A driver whose values lie outside the code's sets fails a function that has no port.
+TEST_F(DerivedRun, AFunctionWithNoPortFailsADriverOutsideItsCodesSets) {
+  const DerivedDeclarations d = declarations_from_code(compiler(), Registry::global().functions());
+  const auto lum = std::find_if(d.functions.begin(), d.functions.end(), [](const auto& f) { return f.function == "luminance"; });
+  ASSERT_NE(lum, d.functions.end());
+  const Domain dom = lum->domain();
+  std::vector<float> in(dom.size() * size_t(dom.width()));
+  dom.fill(0, dom.size(), in);
+  std::vector<float> out = evaluate(*lum, in);
+  for (float& g : out)
+    if (std::isfinite(g) && g != 0) g *= 1.001f;
+  const HarnessBindings io = harness_bindings(*lum, compiler());
+  const derive::Program p(compiler().compile(kernel_shader(*lum, false, io)), io, 3, 1, &compiler().library_index());
+  DerivedJudgement j;
+  judge_derived(p, *lum, in.data(), out.data(), dom.size(), dom.size(), j);
+  EXPECT_EQ(j.verdict, Verdict::fail);
+  EXPECT_EQ(j.port, Verdict::skipped);  // no port to hold against the code
+  EXPECT_GT(j.gpu.failed, dom.size() / 2);
+}
+
+// What a generated kernel cannot call is listed with the reason; shaderconf.json's domains set
+// a parameter's inputs, and one that names no parameter is refused, not ignored.
+TEST_F(DerivedRun, SignaturesAKernelCannotCallAreListedAndTheConfigSetsDomains) {
+  ScratchLibrary lib;
+  lib.write("extra/more.glsl",
+            "void split(float x, out float hi, out float lo) { hi = x; lo = 0.0; }\n"
+            "float sum4(float v[4]) { return v[0] + v[1]; }\n"
+            "float tone(vec3 c, float exposure) { return dot(c, vec3(0.3)) * exposure; }\n"
+            "float gain(float x) { return x * 2.0; }\n");
+  lib.write("shaderconf.json",
+            "{\"format\": \"shaderconf-library\", \"version\": 1,\n"
+            " \"domains\": {\"tone\": {\"c\": \"unit\", \"exposure\": [1, 4]}, \"gain\": {\"y\": [0, 1]}}}\n");
+  Compiler c(lib.root(), "off");
+  const DerivedDeclarations d = declarations_from_code(c, Registry::global().functions());
+  std::map<std::string, std::string> refused;
+  for (const auto& r : d.refused) refused[r.function] = r.why;
+  EXPECT_NE(refused["split"].find("an out parameter"), std::string::npos) << refused["split"];
+  EXPECT_NE(refused["sum4"].find("an array parameter"), std::string::npos) << refused["sum4"];
+  EXPECT_NE(refused["gain"].find("names y, which is not a parameter"), std::string::npos) << refused["gain"];
+  const auto tone = std::find_if(d.functions.begin(), d.functions.end(), [](const auto& f) { return f.function == "tone"; });
+  ASSERT_NE(tone, d.functions.end());
+  EXPECT_NE(tone->domain_note.find("exposure [1, 4] (shaderconf.json"), std::string::npos) << tone->domain_note;
+  const Domain dom = tone->domain();
+  std::vector<float> x(4);
+  for (size_t s = 0; s < dom.size(); s += 7) {
+    dom.fill(s, 1, x);
+    for (int k = 0; k < 3; ++k) EXPECT_TRUE(x[size_t(k)] >= 0 && x[size_t(k)] <= 1) << x[size_t(k)];
+    EXPECT_TRUE(x[3] >= 1 && x[3] <= 4) << x[3];
+  }
+  const FunctionResult r = quick_run(*tone, c);
+  EXPECT_EQ(r.verdict, Verdict::pass) << r.report(*tone);
+  EXPECT_EQ(r.judged_by(), "code");
 }
 
 }  // namespace

@@ -47,10 +47,10 @@ Rejudged rejudge(const json& results) {
     for (const auto& v : rec["closest_to_edge"]) {
       std::vector<float> in;
       for (const auto& n : names) in.push_back(from_hex(v["inputs"].at(n).get<std::string>()));
-      std::vector<double> ref(static_cast<size_t>(nout));
+      std::vector<Real> ref(static_cast<size_t>(nout));
       f->values(in.data(), ref.data());
       std::vector<float> gpu(static_cast<size_t>(nout));
-      for (int c = 0; c < nout; ++c) gpu[size_t(c)] = nearest_float(ref[size_t(c)]);
+      for (int c = 0; c < nout; ++c) gpu[size_t(c)] = nearest_float(double(ref[size_t(c)]));
       const int c = v["component"].get<int>();
       gpu[size_t(c)] = from_hex(v["gpu"].get<std::string>());
       Judgement j;

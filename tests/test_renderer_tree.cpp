@@ -132,11 +132,12 @@ TEST(RendererTree, FunctionsAreJudgedWhereTheyLiveAndAbsentOnesAreMissing) {
   }
   for (const auto& [id, f] : fns)
     EXPECT_TRUE(f["verdict"] == "pass" || f["verdict"] == "missing") << id << ": " << f["verdict"] << " " << f.value("error", "");
-  // Coverage: the function the suite does not know is listed, with its file and line.
-  bool listed = false;
-  for (const auto& u : results["coverage"]["untested"])
-    listed = listed || (u["function"] == "probe_weight" && u["file"] == "common/probe_grid.glsl" && u["line"] == 3);
-  EXPECT_TRUE(listed) << results["coverage"].dump(1);
+  // The function the suite does not know is judged from its own code (issue 27), where the
+  // tree defines it, and so is not untested.
+  ASSERT_TRUE(fns.count("probe_weight")) << r.output;
+  EXPECT_EQ(fns.at("probe_weight")["judged_by"], "code") << r.output;
+  EXPECT_EQ(fns.at("probe_weight")["file"], "common/probe_grid.glsl");
+  for (const auto& u : results["coverage"]["untested"]) EXPECT_NE(u["function"], "probe_weight") << results["coverage"].dump(1);
   EXPECT_NE(r.output.find("probe_weight"), std::string::npos) << r.output;
 
   // The JUnit report skips the missing function with the reason.
@@ -178,11 +179,13 @@ TEST(RendererTree, AFunctionDefinedInTwoFilesIsAnErrorNamingBoth) {
 }
 
 // gate --untested: the baseline records the library's untested functions; a change that adds
-// one more without a test fails the gate, naming it, and one that adds none passes.
+// one more without a test fails the gate, naming it, and one that adds none passes. Without
+// derivation (--derived-samples 0): with it, the new function is judged from its code.
 TEST(RendererTree, GateUntestedFailsOnAFunctionAddedWithoutATest) {
   TempDir dir;
   const fs::path root = renderer_tree(dir.path());
-  const std::string lib = " --library-root " + root.string() + " --filter 'common/brdf.glsl' --max-samples 4096 --history off";
+  const std::string lib = " --library-root " + root.string() +
+                          " --filter 'common/brdf.glsl' --max-samples 4096 --history off --derived-samples 0";
   const fs::path r1 = dir.path() / "r1.json", r2 = dir.path() / "r2.json", base = dir.path() / "base.json";
   ASSERT_EQ(run_tool("run" + lib + " --output " + r1.string()).rc, 0);
   const ToolRun b = run_tool("baseline update " + r1.string() + " --baseline " + base.string());
@@ -198,6 +201,16 @@ TEST(RendererTree, GateUntestedFailsOnAFunctionAddedWithoutATest) {
   EXPECT_NE(added.output.find("sh_irradiance"), std::string::npos) << added.output;
   EXPECT_NE(added.output.find("common/irradiance.glsl:1"), std::string::npos) << added.output;
   EXPECT_EQ(run_tool("gate " + r2.string() + " --baseline " + base.string()).rc, 0) << "without --untested";
+  // With derivation the new function has a test the day it is written: its code's sets.
+  const fs::path r3 = dir.path() / "r3.json";
+  const ToolRun derived = run_tool("run --library-root " + root.string() +
+                                   " --filter 'sh_irradiance' --history off --output " + r3.string());
+  ASSERT_EQ(derived.rc, 0) << derived.output;
+  const json d3 = json::parse(read_text(r3));
+  ASSERT_EQ(d3["functions"].size(), 1u) << derived.output;
+  EXPECT_EQ(d3["functions"][0]["judged_by"], "code");
+  EXPECT_EQ(d3["functions"][0]["file"], "common/irradiance.glsl");
+  for (const auto& u : d3["coverage"]["untested"]) EXPECT_NE(u["function"], "sh_irradiance") << d3["coverage"].dump();
 }
 
 // The library's shaderconf.json holds what cannot be inferred: a file that needs a define and

@@ -108,12 +108,13 @@ TEST(NonUtf8Paths, ARunWritesItsResultsJUnitAndHistory) {
   fs::copy(fs::path(SHADERCONF_SOURCE_DIR) / "glsl", root, fs::copy_options::recursive);
   // rotate_y is judged where the library defines it: in a file whose name is not UTF-8.
   fs::rename(root / "common/transform.glsl", root / ("common/transform" + ff + ".glsl"));
-  // An untested function in another such file: coverage lists its file.
+  // An untested function in another such file: coverage lists its file (--derived-samples 0:
+  // else it is judged from its code, and untested no more).
   std::ofstream(root / ("common/probe" + ff + ".glsl"))
       << "#ifndef PROBE_GLSL\n#define PROBE_GLSL\nfloat probe_weight(float x) { return x; }\n#endif\n";
   fs::create_directory(out);
   const fs::path results = out / "r.json", junit = out / "j.xml", history = out / "h.sqlite";
-  const ToolRun r = run_tool("run --library-root '" + root.string() + "' --filter rotate_y --max-samples 4096 --output '" +
+  const ToolRun r = run_tool("run --library-root '" + root.string() + "' --filter rotate_y --max-samples 4096 --derived-samples 0 --output '" +
                              results.string() + "' --junit '" + junit.string() + "' --history '" + history.string() + "'");
   EXPECT_EQ(r.rc, 0) << r.output;  // rotate_y passes: the verdict, not a write, sets the status
 

@@ -22,6 +22,7 @@
 #include "harness/report/coverage.h"
 #include "harness/report/gate.h"
 #include "harness/report/history.h"
+#include "harness/registry/derived_declarations.h"
 #include "harness/report/junit.h"
 #include "harness/report/results.h"
 #include "harness/report/schema.h"
@@ -93,7 +94,9 @@ const char* code_column(const FunctionResult& r) {
 }
 
 void print_row(const FunctionResult& r) {
-  const auto& j = r.judgement;
+  // A function with no port: its statistics are the derived judge's (the reference the code
+  // in double, the widths the derived sets').
+  const auto& j = r.spec_verdict || !r.derived.verdict ? r.judgement : r.derived.gpu;
   const std::string width = compact(j.width.percentile(0.5)) + "/" + compact(j.width.percentile(0.99));
   const std::string used = std::to_string(j.usage.percentile(0.99)) + "%";
   std::printf("%-*s %-20s %8llu %8s %7s %13s %6s %8llu %-7s %-7s %-7s %5.2fs\n", id_width, r.id.c_str(),
@@ -130,7 +133,9 @@ bool same_file(const fs::path& a, const fs::path& b) {
 // line, never a run that judges something else than what was asked.
 void check_run_options(const RunOptions& o) {
   time_limit_seconds();  // SHADERCONF_TIMEOUT_S: the kernel's own rule, checked before the run
-  check_filter(o.filter);
+  // A pattern may name a function of the library that only derivation judges: checked once the
+  // library is open (run_suite).
+  if (!o.filter.empty() && o.filter.find_first_not_of(',') == std::string::npos) check_filter(o.filter);
   const fs::path history = history_path(o.history, default_history());
   if (history.empty()) return;
   // The results file written over the history would replace every recorded run with JSON
@@ -152,7 +157,7 @@ struct SuiteRun {
   std::vector<std::string> flaky;
   int bad = 0;      // functions that did not pass, or are flaky
   int missing = 0;  // declared, but the library does not define them (not a failure)
-  int skipped = 0;  // use a built-in of a stage the kernels lack (not a failure)
+  int skipped = 0;  // a built-in of a stage the kernels lack, or no port and not derivable (not a failure)
   int repeat = 1;
   // Where the start-up goes (issue 17), in seconds since the process started: the run's
   // options parsed and its functions selected, the library opened (root, shaderconf.json),
@@ -180,10 +185,34 @@ std::string startup_breakdown(const SuiteRun& run) {
   return buf;
 }
 
-std::vector<const FunctionUnderTest*> selected_functions(const RunOptions& o) {
+// The functions of the library no declaration covers, declared from their signatures and
+// judged by derivation alone (harness/registry/derived_declarations.h); none where the run
+// derives nothing (--derived-samples 0). Kept for the process: the results point at them.
+const Registry& code_declared(const Compiler& compiler, const RunOptions& o, DerivedDeclarations* made = nullptr) {
+  static Registry registry;
+  static DerivedDeclarations declarations;
+  static bool done = false;
+  if (!done && o.derived_samples > 0) {
+    declarations = declarations_from_code(compiler, Registry::global().functions());
+    for (const auto& f : declarations.functions) registry.add(f);
+  }
+  done = true;
+  if (made) *made = declarations;
+  return registry;
+}
+
+std::vector<const FunctionUnderTest*> selected_functions(const RunOptions& o, const Registry& code) {
+  // A pattern must select something from the declared functions or the code-declared ones.
+  if (!o.filter.empty()) {
+    const auto not_in_code = code.unmatched(o.filter);
+    for (const auto& pattern : Registry::global().unmatched(o.filter))
+      if (std::find(not_in_code.begin(), not_in_code.end(), pattern) != not_in_code.end())
+        throw Error("--filter pattern '" + pattern + "' matches no function under test (see `shaderconf list`)");
+  }
   std::vector<const FunctionUnderTest*> selected;
-  for (const auto* f : Registry::global().match(o.filter))
-    if (!o.only || std::find(o.only_ids.begin(), o.only_ids.end(), f->name()) != o.only_ids.end()) selected.push_back(f);
+  for (const Registry* r : {static_cast<const Registry*>(&Registry::global()), &code})
+    for (const auto* f : r->match(o.filter))
+      if (!o.only || std::find(o.only_ids.begin(), o.only_ids.end(), f->name()) != o.only_ids.end()) selected.push_back(f);
   return selected;
 }
 
@@ -468,7 +497,7 @@ void print_summary(const SuiteRun& run) {
   std::printf("\n%zu functions, %zu passed, %d not%s%s; %.2f s (first result %.2f s after start)\n", run.results.size(),
               run.results.size() - size_t(run.bad + run.missing + run.skipped), run.bad,
               run.missing ? (", " + std::to_string(run.missing) + " missing from the library").c_str() : "",
-              run.skipped ? (", " + std::to_string(run.skipped) + " skipped (another stage)").c_str() : "",
+              run.skipped ? (", " + std::to_string(run.skipped) + " skipped (another stage, or not derivable)").c_str() : "",
               run.info.wall_s, run.info.startup_s);
 }
 
@@ -566,12 +595,13 @@ int run_suite(const RunOptions& o, json* doc_out) {
   check_run_options(o);
   const auto t0 = std::chrono::steady_clock::now();
   const std::string started = iso_time_now();
-  const auto selected = selected_functions(o);
+  Compiler compiler(o.library_root, {}, as_paths(o.include_dirs));
+  DerivedDeclarations from_code;
+  const auto selected = selected_functions(o, code_declared(compiler, o, &from_code));
   if (selected.empty()) {
     std::fprintf(stderr, "shaderconf: no function matches '%s' (see `shaderconf list`)\n", o.filter.c_str());
     return 2;
   }
-  Compiler compiler(o.library_root, {}, as_paths(o.include_dirs));
   const double at_library = seconds_since_start();
   // The commit is only written at the end, but asking git for it takes a shell and two git
   // processes (~15 ms): asked here while the first worker makes the Vulkan instance, rather
@@ -585,7 +615,20 @@ int run_suite(const RunOptions& o, json* doc_out) {
   print_summary(run);
   if (o.timings) std::printf("%s\n", startup_breakdown(run).c_str());
 
-  const Coverage coverage = coverage_of(compiler.library_index(), Registry::global().functions());
+  // Judged by derivation counts as tested; what could not be declared, or was not derivable,
+  // stays untested with the reason.
+  std::vector<FunctionUnderTest> covering = Registry::global().functions();
+  for (const auto& f : from_code.functions) {
+    const auto it = std::find_if(run.results.begin(), run.results.end(), [&](const auto& p) { return p.first->name() == f.name(); });
+    if (it == run.results.end() || it->second.verdict != Verdict::skipped) covering.push_back(f);
+  }
+  Coverage coverage = coverage_of(compiler.library_index(), covering);
+  for (auto& u : coverage.untested) {
+    for (const auto& r : from_code.refused)
+      if (r.function == u.function) u.why = r.why;
+    for (const auto& [f, r] : run.results)
+      if (f->function == u.function && r.verdict == Verdict::skipped) u.why = r.error;
+  }
   std::printf("%s\n", coverage.summary().c_str());
   json doc = results_of_run(run, selected, o, git);
   doc["coverage"] = coverage.to_json();

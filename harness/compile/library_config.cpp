@@ -57,7 +57,7 @@ LibraryConfig LibraryConfig::read(const fs::path& root) {
     throw Error(p.string() + " is not JSON: " + e.what());
   }
   const Reader r(p.string());
-  r.only(doc, "", {"format", "version", "include_dirs", "files", "functions", "exclude"});
+  r.only(doc, "", {"format", "version", "include_dirs", "files", "functions", "exclude", "domains"});
   if (doc.value("format", "") != "shaderconf-library") r.fail("format", "expected \"shaderconf-library\"");
   if (!doc.contains("version") || !doc["version"].is_number_integer() || doc["version"].get<int>() != kVersion)
     r.fail("version", "expected " + std::to_string(kVersion) + " (the version this shaderconf reads)");
@@ -86,6 +86,27 @@ LibraryConfig LibraryConfig::read(const fs::path& root) {
   }
   for (const auto& [fn, why] : r.member(doc, "exclude", "", json::value_t::object).items())
     c.excluded[fn] = r.text(why, "exclude." + fn + " (the reason)");
+  for (const auto& [fn, params] : r.member(doc, "domains", "", json::value_t::object).items()) {
+    if (!params.is_object()) r.fail("domains." + fn, "expected an object of parameters, got " + params.dump());
+    for (const auto& [param, spec] : params.items()) {
+      const std::string where = "domains." + fn + "." + param;
+      ParamDomain d;
+      if (spec.is_array()) {
+        if (spec.size() != 2 || !spec[0].is_number() || !spec[1].is_number() || !(spec[0].get<double>() <= spec[1].get<double>()))
+          r.fail(where, "expected [lo, hi] with lo <= hi, got " + spec.dump());
+        d = {ParamDomain::range, spec[0].get<double>(), spec[1].get<double>()};
+      } else if (spec == "unit") {
+        d = {ParamDomain::range, 0, 1};
+      } else if (spec == "unit-vector") {
+        d.kind = ParamDomain::unit_vector;
+      } else if (spec == "full") {
+        d.kind = ParamDomain::full;
+      } else {
+        r.fail(where, "expected [lo, hi], \"unit\", \"unit-vector\" or \"full\", got " + spec.dump());
+      }
+      c.domains[fn][param] = d;
+    }
+  }
   return c;
 }
 

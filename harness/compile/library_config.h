@@ -10,12 +10,17 @@
 //                             "includes": ["common/bindings.glsl"]}   included before it
 //     },
 //     "functions": {"rotate_y": {"file": "common/math_utils.glsl"}},   where to judge it
-//     "exclude": {"Fd_Lambert": "written inline in forward.frag"}      not judged, and why
+//     "exclude": {"Fd_Lambert": "written inline in forward.frag"},     not judged, and why
+//     "domains": {"shadow_disk_tap": {"sample_point": [-1, 1], "rotation_cs": "unit-vector"}}
 //   }
 //
 // include_dirs are searched after the command line's --include-dir; a file's defines and
 // includes apply to every kernel of a function judged in it; an excluded function's verdict
-// is `missing`, with the reason.
+// is `missing`, with the reason. `domains` sets the inputs of a function judged by the sets
+// derived from its code alone (one without a port: harness/registry/derived_declarations.h),
+// per parameter: [lo, hi] (every component), "unit" ([0, 1]), "unit-vector" (directions of
+// the unit sphere, or circle for a vec2) or "full" (the float line with its special values);
+// a parameter left out keeps the domain its type and name give it.
 #pragma once
 
 #include <filesystem>
@@ -39,6 +44,11 @@ struct LibraryConfig {
   std::map<std::string, File> files;
   std::map<std::string, std::string> function_files;  // function -> file
   std::map<std::string, std::string> excluded;        // function -> reason
+  struct ParamDomain {
+    enum Kind { range, unit_vector, full } kind = full;
+    double lo = 0, hi = 0;  // range
+  };
+  std::map<std::string, std::map<std::string, ParamDomain>> domains;  // function -> parameter -> domain
 
   // <root>/shaderconf.json, or an empty configuration; a malformed one is an sc::Error.
   static LibraryConfig read(const std::filesystem::path& root);

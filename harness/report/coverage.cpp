@@ -27,7 +27,10 @@ Coverage coverage_of(const LibraryIndex& index, const std::vector<FunctionUnderT
 
 nlohmann::json Coverage::to_json() const {
   nlohmann::json list = nlohmann::json::array();
-  for (const auto& u : untested) list.push_back({{"function", u.function}, {"file", u.file}, {"line", u.line}});
+  for (const auto& u : untested) {
+    list.push_back({{"function", u.function}, {"file", u.file}, {"line", u.line}});
+    if (!u.why.empty()) list.back()["why"] = u.why;
+  }
   nlohmann::json out = {{"defined", defined}, {"tested", tested}, {"untested", list}};
   make_utf8(out);  // the files are paths: bytes, written as valid UTF-8 (schema.h, utf8_text)
   return out;

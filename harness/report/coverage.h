@@ -21,6 +21,7 @@ struct Coverage {
   struct Untested {
     std::string function, file;
     int line = 0;
+    std::string why;  // why it has no test: no port, and not declarable or not derivable
   };
   std::vector<Untested> untested;  // by file, then line
 

@@ -71,6 +71,7 @@ void dispatch_and_judge(ComputeKernel& kernel, const Buffer& in, const Buffer& o
     kernel.wait(p.ticket, default_timeout_seconds());
     r.dispatch_s += seconds_since(td);
     if (next < n) { launch(next); next = std::min(next + chunk, n); }
+    if (!judge) continue;  // a function with no port: the derived reference judges it after the dispatches
     const auto tj = Clock::now();
     judge_parallel(judge, inp, outp, win, wout, p.first, p.count, into);
     r.judge_s += seconds_since(tj);
@@ -323,11 +324,13 @@ void SuiteRunner::execute(const FunctionUnderTest& f, uint64_t n, const InputFil
 
   r.judgement.abs_floor = f.abs_floor;
   dispatch_and_judge(kernel, in, out, win, wout, n, judge, r.judgement, r, options_.chunk);
-  r.spec_verdict = r.judgement.passed() ? Verdict::pass : Verdict::fail;
+  if (judge) r.spec_verdict = r.judgement.passed() ? Verdict::pass : Verdict::fail;
 
   // The derived reference, on the outputs just read back (the strict kernel below writes over
-  // them): the sets derived from this very module's SPIR-V.
-  if (options_.derived_samples == 0) {
+  // them): the sets derived from this very module's SPIR-V. A function with no port is judged
+  // by it alone, on every sample of its (smaller) domain.
+  const size_t derived_samples = judge ? options_.derived_samples : (options_.derived_samples ? size_t(n) : 0);
+  if (derived_samples == 0) {
     r.derived.verdict = r.derived.port = Verdict::skipped;
     r.derived.note = "not asked for (--derived-samples 0)";
   } else {
@@ -335,7 +338,7 @@ void SuiteRunner::execute(const FunctionUnderTest& f, uint64_t n, const InputFil
     std::vector<derive::UploadedBuffer> uploaded;
     for (const BoundData& d : bound.data) uploaded.push_back({d.set, d.binding, d.uniform, d.bytes});
     const derive::Program program(spirv, io, win, wout, &compiler_.library_index(), std::move(uploaded));
-    judge_derived(program, f, inp, outp, n, options_.derived_samples, r.derived);
+    judge_derived(program, f, inp, outp, n, derived_samples, r.derived);
     r.judge_s += seconds_since(tj);
   }
 
@@ -356,8 +359,14 @@ void SuiteRunner::execute(const FunctionUnderTest& f, uint64_t n, const InputFil
     r.strict_verdict = r.strict.passed() ? Verdict::pass : Verdict::fail;
   }
   const bool derived_ok = r.derived.verdict != Verdict::fail && r.derived.port != Verdict::fail;
-  r.verdict = (r.spec_verdict == Verdict::pass && r.strict_verdict != Verdict::fail && derived_ok) ? Verdict::pass
-                                                                                                 : Verdict::fail;
+  if (!judge && r.derived.verdict != Verdict::pass && r.derived.verdict != Verdict::fail) {
+    // Nothing judged it: not a pass, and not a failure of the library either.
+    r.verdict = Verdict::skipped;
+    r.error = "no port, and the derived reference did not judge it: " + r.derived.note;
+    return;
+  }
+  const bool port_ok = !judge || r.spec_verdict == Verdict::pass;
+  r.verdict = port_ok && r.strict_verdict != Verdict::fail && derived_ok ? Verdict::pass : Verdict::fail;
 }
 
 std::vector<float> SuiteRunner::evaluate(const FunctionUnderTest& f, const std::vector<float>& inputs) {

@@ -159,12 +159,12 @@ std::vector<float> gpu_values_around(const FunctionUnderTest& f, const std::vect
   const int width = f.input_width(), nout = f.output_width();
   std::mt19937 rng(7);
   std::vector<float> gpu(n * size_t(nout));
-  std::vector<double> value(static_cast<size_t>(nout));
+  std::vector<Real> value(static_cast<size_t>(nout));
   for (size_t i = 0; i < n; ++i) {
     f.values(&in[i * size_t(width)], value.data());
     for (int c = 0; c < nout; ++c) {
       const uint32_t r = rng();
-      float g = nearest_float(value[size_t(c)]);
+      float g = nearest_float(double(value[size_t(c)]));
       if (r % 1000 == 0) g = std::nanf("");
       else if (r % 1000 == 1) g = g * 1.5f + 1.0f;
       else if (std::isfinite(g)) g = std::bit_cast<float>(std::bit_cast<uint32_t>(g) + (r >> 8) % 9 - 4);
