@@ -13,6 +13,7 @@
 #include <nlohmann/json.hpp>
 
 #include "harness/compile/compiler.h"
+#include "harness/derive/derive.h"
 #include "harness/vulkan/context.h"
 #include "harness/judge/judge_lanes.h"
 #include "harness/vulkan/compute.h"
@@ -159,6 +160,39 @@ BENCHMARK(BM_IntervalEvalLanes_D_GGX);
 BENCHMARK(BM_IntervalEvalLanes_V_SmithGGX);
 BENCHMARK(BM_IntervalEvalLanes_F_Schlick);
 BENCHMARK(BM_IntervalEvalLanes_Fd_Lambert);
+
+// The derived reference (harness/derive, issue 27) of the same functions over the same
+// samples: the sets computed from the SPIR-V of the generated kernel, through the batch
+// evaluation (the lowered program on IntervalLanes, slow lanes on the scalar). Issue 27, 6
+// asks for at most twice the port's interval judge per sample (BM_ReferenceInterval, and the
+// interval evaluation alone above).
+void derived_eval(benchmark::State& state, const char* id) {
+  const FunctionUnderTest& f = *Registry::global().find(id);
+  const HarnessBindings io = harness_bindings(f, compiler());
+  std::vector<derive::UploadedBuffer> up;
+  if (f.bound)
+    for (const BoundData& b : f.bound()) up.push_back({b.set, b.binding, b.uniform, b.bytes});
+  const derive::Program p(compiler().compile(kernel_shader(f, false, io)), io, f.input_width(), f.output_width(),
+                          &compiler().library_index(), up);
+  if (!p.derivable()) {
+    state.SkipWithError(p.not_derivable().c_str());
+    return;
+  }
+  const size_t n = 1 << 16;
+  std::vector<float> in(n * size_t(f.input_width()));
+  f.domain().fill(0, n, in);
+  std::vector<Interval> out(n * size_t(f.output_width()));
+  for (auto _ : state) {
+    benchmark::DoNotOptimize(p.evaluate(in.data(), n, out.data()));
+    benchmark::ClobberMemory();
+  }
+  state.SetItemsProcessed(int64_t(state.iterations() * n));
+  state.counters["lanes"] = p.on_lanes() ? IntervalLanes::kLanes : p.lowered() ? 1 : 0;
+}
+BENCHMARK_CAPTURE(derived_eval, D_GGX, "D_GGX")->Name("BM_Derived/D_GGX");
+BENCHMARK_CAPTURE(derived_eval, V_SmithGGX, "V_SmithGGX")->Name("BM_Derived/V_SmithGGX");
+BENCHMARK_CAPTURE(derived_eval, F_Schlick, "F_Schlick")->Name("BM_Derived/F_Schlick");
+BENCHMARK_CAPTURE(derived_eval, Fd_Lambert, "Fd_Lambert")->Name("BM_Derived/Fd_Lambert");
 
 void BM_ReferenceInterval(benchmark::State& state, const char* id) {
   const FunctionUnderTest& f = *Registry::global().find(id);

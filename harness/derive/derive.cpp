@@ -13,8 +13,10 @@
 #include <map>
 #include <set>
 #include <sstream>
+#include <type_traits>
 
 #include "harness/compile/library_index.h"
+#include "reference/numerics/interval_lanes.h"
 #include "harness/core/error.h"
 #include "harness/core/warnings.h"
 
@@ -179,7 +181,7 @@ struct TypeInfo {
 struct Value {
   Kind kind = Kind::none;
   uint8_t n = 0;
-  std::array<Interval, 4> f;
+  std::array<Interval, 4> f{};  // zeroed: GCC 12 sees a copy of unset components as uninitialised
   std::array<uint32_t, 4> i{};
   std::array<Tri, 4> b{};
   // pointer: a variable and a chain of concrete indices
@@ -238,7 +240,39 @@ struct NotDerivable {
 
 }  // namespace
 
+// The program lowered once to straight-line register operations on floats (issue 27, 6: "not
+// a walk of the instruction list for every sample"): where every branch, loop condition,
+// index and integer of the kernel is the same for all samples (they depend only on constants,
+// the invocation id and the uploaded data), the walk is done once, when the program is read,
+// and what is left is the float work of the path it takes, on numbered registers. Each
+// operation is the Interval operation Evaluator::exec applies to the same operands (the same
+// registers, so that x * x of one register is still a square and a copy is still another
+// operand), so a sample's sets are the walk's, bit for bit (tests/harness/test_derive.cpp holds
+// them to it). A kernel with float-dependent control flow is not lowered and keeps the walk.
+enum class TOp : uint8_t {
+  leaf, constant, copy, add, sub, neg, mul, mul_distinct, div, closed,
+  sqrt, inversesqrt, max, pow,  // the last operation IntervalLanes has (lanes_ok below)
+  min, clamp, abs, floor, ceil, fract, sin, cos, exp2, log2, mix, smoothstep, fmod
+};
+inline constexpr TOp kLastLaneOp = TOp::pow;
+
+struct TapeOp {
+  TOp op;
+  uint32_t d, a, b, c;  // registers (leaf: a is the input index; constant: a is the constant's)
+};
+
+struct Tape {
+  bool valid = false;     // lowered: evaluate runs it instead of the walk
+  bool lanes_ok = false;  // every operation has an IntervalLanes form
+  uint32_t registers = 0;
+  std::vector<TapeOp> ops;
+  std::vector<Interval> constants;
+  std::vector<uint32_t> out;  // the register of each output
+  std::string why_not;        // why it was not lowered (for a reader of instructions())
+};
+
 struct ProgramData {
+  Tape tape;
   std::map<uint32_t, TypeInfo> types;
   std::map<uint32_t, Variable> vars;
   std::vector<Block> blocks;
@@ -405,6 +439,10 @@ class Evaluator {
       if (!r.written[size_t(k)]) throw NotDerivable{"output " + std::to_string(k) + " is not written"};
     out = r.out;
   }
+
+  // For the lowering (Lowerer): one instruction or a block's phis on a state whose values do
+  // not depend on the sample.
+  void exec_static(const Inst& in, State& s) { exec(in, s); }
 
  private:
   const Value& get(const State& s, uint32_t id) const {
@@ -1343,6 +1381,471 @@ class Evaluator {
   std::map<uint32_t, Value> builtins_;
 };
 
+
+// Lowers ProgramData's blocks to its Tape (see Tape). A value is either "static" (the same for
+// every sample: constants, the invocation's builtins and push constants, uploaded data, and
+// everything computed only from those, evaluated once here by Evaluator::exec) or held in
+// registers of the tape (the inputs and what is computed from them). Anything that would let a
+// register decide control flow, an index or an integer stops the lowering.
+class Lowerer {
+ public:
+  explicit Lowerer(const ProgramData& p) : p_(p), e_(p, nullptr) {}
+
+  Tape lower() {
+    Tape t;
+    try {
+      run();
+      t.valid = true;
+      t.registers = next_;
+      t.ops = std::move(ops_);
+      t.constants = std::move(constants_);
+      t.out = std::move(out_);
+      t.lanes_ok = std::all_of(t.ops.begin(), t.ops.end(), [](const TapeOp& o) { return o.op <= kLastLaneOp; });
+    } catch (const NotDerivable& n) {
+      t.why_not = n.why;
+    }
+    return t;
+  }
+
+ private:
+  struct Regs {
+    std::array<uint32_t, 4> r{};
+    uint8_t n = 0;
+  };
+
+  static NotDerivable stop(const std::string& why) { return NotDerivable{why}; }
+
+  bool in_tape(uint32_t id) const { return tape_of_.count(id) != 0; }
+  void forget(uint32_t id) {
+    tape_of_.erase(id);
+    const_of_.erase(id);
+  }
+  uint32_t fresh() { return next_++; }
+  uint32_t emit(TOp op, uint32_t a, uint32_t b = 0, uint32_t c = 0) {
+    const uint32_t d = fresh();
+    ops_.push_back({op, d, a, b, c});
+    return d;
+  }
+
+  // The registers of a float scalar or vector operand: its own, or a static value's components
+  // as constants (one register per component and id, so that the same operand is the same
+  // register, as it is the same Value in the walk).
+  const Regs& regs(uint32_t id) {
+    if (const auto it = tape_of_.find(id); it != tape_of_.end()) return it->second;
+    if (const auto it = const_of_.find(id); it != const_of_.end()) return it->second;
+    const Value& v = st_.reg[id];
+    if (v.kind != Kind::floating) throw stop("a non-float operand of a float instruction");
+    Regs r;
+    r.n = v.n;
+    for (int c = 0; c < v.n; ++c) {
+      constants_.push_back(v.f[size_t(c)]);
+      r.r[size_t(c)] = emit(TOp::constant, uint32_t(constants_.size() - 1));
+    }
+    return const_of_[id] = r;
+  }
+
+  void define(uint32_t id, const Regs& r) {
+    const_of_.erase(id);
+    tape_of_[id] = r;
+    st_.reg[id] = Value{};  // no static value any more (a loop's next iteration redefines it)
+  }
+
+  // The walk, once: the branches and loop conditions must be static.
+  void run() {
+    st_.reg = p_.initial;
+    st_.out.assign(size_t(p_.out_width), Interval(0.0));
+    st_.written.assign(size_t(p_.out_width), false);
+    out_.assign(size_t(p_.out_width), 0);
+    std::vector<bool> written(size_t(p_.out_width), false);
+    uint32_t label = p_.blocks.front().label, pred = 0;
+    for (size_t entries = 0;; ++entries) {
+      if (entries > 65536) throw stop("more than 65536 blocks on the lowered path");
+      const Block& b = p_.blocks[p_.block_of.at(label)];
+      // The walk refuses a loop past kLoopIterationCap iterations; entries of its header
+      // counted over the whole path are at least that, so the lowering never runs a sample
+      // the walk would refuse (it leaves such a kernel to the walk and its message).
+      if (b.loop_merge && ++header_entries_[b.label] > kLoopIterationCap) throw stop("a long loop");
+      phis(b, pred);
+      for (const Inst& in : b.body) inst(in, written);
+      const Inst& t = b.end;
+      if (t.op == spv::OpReturn) break;
+      uint32_t next = 0;
+      if (t.op == spv::OpBranch) {
+        next = t.a[0];
+      } else if (t.op == spv::OpBranchConditional) {
+        if (in_tape(t.a[0])) throw stop("a branch on a sample's value");
+        const Tri c = st_.reg[t.a[0]].b[0];
+        if (c == kMaybe) throw stop("an undecided branch");
+        next = c == kYes ? t.a[1] : t.a[2];
+      } else if (t.op == spv::OpSwitch) {
+        if (in_tape(t.a[0])) throw stop("a switch on a sample's value");
+        const uint32_t sel = st_.reg[t.a[0]].i[0];
+        next = t.a[1];
+        for (size_t k = 2; k + 1 < t.a.size(); ++k, ++k)
+          if (t.a[k] == sel) next = t.a[k + 1];
+      } else {
+        throw stop("a terminator the lowering does not take");
+      }
+      pred = b.label;
+      label = next;
+    }
+    for (size_t k = 0; k < written.size(); ++k)
+      if (!written[k]) throw stop("an output not written");
+  }
+
+  void phis(const Block& b, uint32_t pred) {
+    // All phis read the values before any is set (they are parallel).
+    std::vector<std::pair<uint32_t, Regs>> tape;
+    std::vector<std::pair<uint32_t, Value>> fixed;
+    for (const Inst& in : b.phis) {
+      uint32_t from = 0;
+      for (size_t k = 0; k + 1 < in.a.size(); k += 2)
+        if (in.a[k + 1] == pred) from = in.a[k];
+      if (from == 0) throw stop("a phi without the edge taken");
+      if (in_tape(from)) {
+        // A copy, not the same registers: the walk copies the Value into the phi's own.
+        const Regs& src = regs(from);
+        Regs r;
+        r.n = src.n;
+        for (int c = 0; c < src.n; ++c) r.r[size_t(c)] = emit(TOp::copy, src.r[size_t(c)]);
+        tape.emplace_back(in.result, r);
+      } else {
+        fixed.emplace_back(in.result, st_.reg[from]);
+      }
+    }
+    for (auto& [id, r] : tape) define(id, r);
+    for (auto& [id, v] : fixed) {
+      forget(id);
+      st_.reg[id] = std::move(v);
+    }
+  }
+
+  bool any_tape_operand(const Inst& in) const {
+    const size_t from = in.op == spv::OpExtInst ? 2 : 0;
+    for (size_t k = from; k < in.a.size(); ++k)
+      if (in_tape(in.a[k])) return true;
+    return false;
+  }
+
+  const TypeInfo& type(uint32_t id) const { return p_.types.at(id); }
+
+  void inst(const Inst& in, std::vector<bool>& written) {
+    // A read of the sample's input: sc_in[k] at a static index.
+    if (in.op == spv::OpLoad && !in_tape(in.a[0])) {
+      const Value& ptr = st_.reg[in.a[0]];
+      if (ptr.kind == Kind::pointer && p_.vars.at(ptr.var).role == VarRole::harness_in) {
+        if (ptr.depth != 2 || ptr.chain[1] >= uint32_t(p_.in_width))
+          throw stop("a read of the input buffer outside the sample's floats");
+        Regs r;
+        r.n = 1;
+        r.r[0] = emit(TOp::leaf, ptr.chain[1]);
+        define(in.result, r);
+        return;
+      }
+    }
+    if (in.op == spv::OpStore && !in_tape(in.a[0])) {
+      const Value& ptr = st_.reg[in.a[0]];
+      if (ptr.kind == Kind::pointer && p_.vars.at(ptr.var).role == VarRole::harness_out) {
+        if (ptr.depth != 2 || ptr.chain[1] >= uint32_t(p_.out_width))
+          throw stop("a write to the output buffer outside the sample's floats");
+        const Regs& v = regs(in.a[1]);
+        if (v.n != 1) throw stop("a vector written to one output");
+        out_[ptr.chain[1]] = v.r[0];
+        written[ptr.chain[1]] = true;
+        return;
+      }
+    }
+    if (function_memory(in)) return;
+    if (!any_tape_operand(in)) {
+      // Static: the walk's own exec, once.
+      e_.exec_static(in, st_);
+      if (in.result) forget(in.result);
+      return;
+    }
+    if (!in.type || type(in.type).kind != Kind::floating)
+      throw stop(op_name(in.op) + ", whose result is not a float (a comparison, a conversion, a pointer, a "
+                 "composite), on a sample's value");
+    const uint8_t n = type(in.type).n;
+    Regs r;
+    r.n = n;
+    auto each = [&](auto f) {
+      for (int c = 0; c < n; ++c) r.r[size_t(c)] = f(size_t(c));
+    };
+    const bool precise = in.precise;
+    // exec's precise(): operands closed before, the result after.
+    auto cl = [&](uint32_t reg) { return precise ? emit(TOp::closed, reg) : reg; };
+    auto at = [&](const Regs& v, size_t c) { return v.r[v.n > 1 ? c : 0]; };
+    switch (in.op) {
+      case spv::OpFAdd: case spv::OpFSub: {
+        const Regs &x = regs(in.a[0]), &y = regs(in.a[1]);
+        const TOp op = in.op == spv::OpFAdd ? TOp::add : TOp::sub;
+        each([&](size_t c) { return cl(emit(op, cl(x.r[c]), cl(y.r[c]))); });
+        break;
+      }
+      case spv::OpFMul: {
+        const Regs &x = regs(in.a[0]), &y = regs(in.a[1]);
+        each([&](size_t c) {
+          if (!precise) return emit(TOp::mul, x.r[c], y.r[c]);
+          const uint32_t a = emit(TOp::closed, x.r[c]);
+          return emit(TOp::closed, in.a[0] == in.a[1] ? emit(TOp::mul, a, a) : emit(TOp::mul, a, emit(TOp::closed, y.r[c])));
+        });
+        break;
+      }
+      case spv::OpFDiv: {
+        const Regs &x = regs(in.a[0]), &y = regs(in.a[1]);
+        each([&](size_t c) { return emit(TOp::div, x.r[c], y.r[c]); });
+        break;
+      }
+      case spv::OpFNegate: {
+        const Regs& x = regs(in.a[0]);
+        each([&](size_t c) { return emit(TOp::neg, x.r[c]); });
+        break;
+      }
+      case spv::OpFMod: {
+        const Regs &x = regs(in.a[0]), &y = regs(in.a[1]);
+        each([&](size_t c) { return emit(TOp::fmod, x.r[c], y.r[c]); });
+        break;
+      }
+      case spv::OpVectorTimesScalar: {
+        const Regs &x = regs(in.a[0]), &k = regs(in.a[1]);
+        each([&](size_t c) {
+          if (!precise) return emit(TOp::mul, x.r[c], k.r[0]);
+          return emit(TOp::closed, emit(TOp::mul, emit(TOp::closed, x.r[c]), emit(TOp::closed, k.r[0])));
+        });
+        break;
+      }
+      case spv::OpDot: {
+        uint32_t d = dot(regs(in.a[0]), regs(in.a[1]));
+        if (precise) d = emit(TOp::closed, d);
+        r.r[0] = d;
+        break;
+      }
+      case spv::OpCopyObject: {
+        const Regs& x = regs(in.a[0]);
+        each([&](size_t c) { return emit(TOp::copy, x.r[c]); });
+        break;
+      }
+      case spv::OpCompositeConstruct: {
+        if (!type(in.type).vector) throw stop("a composite of a sample's values");
+        uint8_t k = 0;
+        for (size_t j = 0; j < in.a.size(); ++j) {
+          const Regs& x = regs(in.a[j]);
+          for (int c = 0; c < x.n; ++c) r.r[k++] = emit(TOp::copy, x.r[size_t(c)]);
+        }
+        break;
+      }
+      case spv::OpCompositeExtract: {
+        if (in.a.size() != 2) throw stop("an extract from a composite of a sample's values");
+        const Regs& x = regs(in.a[0]);
+        r.r[0] = emit(TOp::copy, x.r[in.a[1]]);
+        break;
+      }
+      case spv::OpCompositeInsert: {
+        if (in.a.size() != 3) throw stop("an insert into a composite of a sample's values");
+        const Regs &obj = regs(in.a[0]), &x = regs(in.a[1]);
+        each([&](size_t c) { return emit(TOp::copy, c == in.a[2] ? obj.r[0] : x.r[c]); });
+        break;
+      }
+      case spv::OpVectorShuffle: {
+        const Regs &x = regs(in.a[0]), &y = regs(in.a[1]);
+        uint8_t k = 0;
+        for (size_t j = 2; j < in.a.size(); ++j) {
+          const uint32_t c = in.a[j];
+          if (c == 0xffffffffu) throw stop("an undefined component of a shuffle");
+          r.r[k++] = emit(TOp::copy, c < x.n ? x.r[c] : y.r[c - x.n]);
+        }
+        break;
+      }
+      case spv::OpExtInst: ext(in, r, at); break;
+      default:
+        throw stop(op_name(in.op) + " on a sample's value");
+    }
+    define(in.result, r);
+  }
+
+  // A function variable of a float scalar or vector that holds a sample's values: its
+  // components' registers. A store writes them, a load copies them (the walk's load copies
+  // the Value: other registers). True when the instruction was taken here.
+  bool function_memory(const Inst& in) {
+    if ((in.op != spv::OpLoad && in.op != spv::OpStore) || in_tape(in.a[0])) return false;
+    const Value& ptr = st_.reg[in.a[0]];
+    if (ptr.kind != Kind::pointer || p_.vars.at(ptr.var).role != VarRole::function || ptr.depth > 1) return false;
+    const TypeInfo& vt = type(p_.vars.at(ptr.var).type);
+    if (vt.kind != Kind::floating || vt.shape == Shape::other) return false;
+    auto it = mem_.find(ptr.var);
+    if (in.op == spv::OpLoad) {
+      if (it == mem_.end()) return false;  // static contents: exec reads them
+      Regs r;
+      if (ptr.depth == 0) {
+        r.n = it->second.n;
+        for (int c = 0; c < r.n; ++c) r.r[size_t(c)] = emit(TOp::copy, it->second.r[size_t(c)]);
+      } else {
+        if (ptr.chain[0] >= it->second.n) throw stop("a vector component out of range");
+        r.n = 1;
+        r.r[0] = emit(TOp::copy, it->second.r[ptr.chain[0]]);
+      }
+      define(in.result, r);
+      return true;
+    }
+    if (!in_tape(in.a[1]) && it == mem_.end()) return false;  // static into static: exec
+    if (it == mem_.end()) {
+      // The variable's static contents so far, as constants, then the store.
+      const auto m = st_.mem.find(ptr.var);
+      if (m == st_.mem.end()) throw stop("a variable written before it is declared");
+      Regs cur;
+      cur.n = m->second.n;
+      for (int c = 0; c < cur.n; ++c) {
+        constants_.push_back(m->second.f[size_t(c)]);
+        cur.r[size_t(c)] = emit(TOp::constant, uint32_t(constants_.size() - 1));
+      }
+      it = mem_.emplace(ptr.var, cur).first;
+    }
+    // The walk stores the Value itself; the registers are the stored value's, read by copies.
+    const Regs& v = regs(in.a[1]);
+    if (ptr.depth == 0) {
+      it->second = v;
+    } else {
+      if (ptr.chain[0] >= it->second.n || v.n != 1) throw stop("a vector component out of range");
+      it->second.r[ptr.chain[0]] = v.r[0];
+    }
+    return true;
+  }
+
+  // dot_of: as_glm copies both operands, so no product is a square of one register.
+  uint32_t dot(const Regs& x, const Regs& y) {
+    if (x.n == 1) return emit(TOp::mul, x.r[0], y.r[0]);  // dot_of of scalars: x.f[0] * y.f[0]
+    uint32_t s = emit(TOp::mul_distinct, x.r[0], y.r[0]);
+    for (int c = 1; c < x.n; ++c) s = emit(TOp::add, s, emit(TOp::mul_distinct, x.r[size_t(c)], y.r[size_t(c)]));
+    return s;
+  }
+
+  template <class At>
+  void ext(const Inst& in, Regs& r, At at) {
+    auto arg = [&](size_t k) -> const Regs& { return regs(in.a[k + 2]); };
+    auto each = [&](auto f) {
+      for (int c = 0; c < r.n; ++c) r.r[size_t(c)] = f(size_t(c));
+    };
+    auto unary = [&](TOp op) {
+      const Regs& x = arg(0);
+      each([&](size_t c) { return emit(op, x.r[c]); });
+    };
+    switch (in.a[1]) {
+      case GLSLstd450FAbs: unary(TOp::abs); break;
+      case GLSLstd450Floor: unary(TOp::floor); break;
+      case GLSLstd450Ceil: unary(TOp::ceil); break;
+      case GLSLstd450Fract: unary(TOp::fract); break;
+      case GLSLstd450Sin: unary(TOp::sin); break;
+      case GLSLstd450Cos: unary(TOp::cos); break;
+      case GLSLstd450Exp2: unary(TOp::exp2); break;
+      case GLSLstd450Log2: unary(TOp::log2); break;
+      case GLSLstd450Sqrt: unary(TOp::sqrt); break;
+      case GLSLstd450InverseSqrt: unary(TOp::inversesqrt); break;
+      case GLSLstd450Pow: {
+        const Regs &x = arg(0), &y = arg(1);
+        each([&](size_t c) { return emit(TOp::pow, x.r[c], y.r[c]); });
+        break;
+      }
+      case GLSLstd450FMin: case GLSLstd450NMin: case GLSLstd450FMax: case GLSLstd450NMax: {
+        const bool mx = in.a[1] == GLSLstd450FMax || in.a[1] == GLSLstd450NMax;
+        const Regs &x = arg(0), &y = arg(1);
+        each([&](size_t c) { return emit(mx ? TOp::max : TOp::min, x.r[c], at(y, c)); });
+        break;
+      }
+      case GLSLstd450FClamp: case GLSLstd450NClamp: {
+        const Regs &x = arg(0), &lo = arg(1), &hi = arg(2);
+        each([&](size_t c) { return emit(TOp::clamp, x.r[c], at(lo, c), at(hi, c)); });
+        break;
+      }
+      case GLSLstd450FMix: {
+        const Regs &x = arg(0), &y = arg(1), &a = arg(2);
+        each([&](size_t c) { return emit(TOp::mix, x.r[c], y.r[c], at(a, c)); });
+        break;
+      }
+      case GLSLstd450SmoothStep: {
+        const Regs &e0 = arg(0), &e1 = arg(1), &x = arg(2);
+        each([&](size_t c) { return emit(TOp::smoothstep, at(e0, c), at(e1, c), x.r[c]); });
+        break;
+      }
+      case GLSLstd450Fma: {  // exec: a * b + c, the product of the two registers as they are
+        const Regs &a = arg(0), &b = arg(1), &c3 = arg(2);
+        each([&](size_t c) { return emit(TOp::add, emit(TOp::mul, a.r[c], b.r[c]), c3.r[c]); });
+        break;
+      }
+      case GLSLstd450Length: r.r[0] = emit(TOp::sqrt, dot(arg(0), arg(0))); break;
+      case GLSLstd450Normalize: {
+        const Regs& x = arg(0);
+        const uint32_t k = emit(TOp::inversesqrt, dot(x, x));
+        each([&](size_t c) { return emit(TOp::mul, x.r[c], k); });
+        break;
+      }
+      default:
+        throw stop(std::string("GLSL.std.450 ") + glsl_std_450_name(in.a[1]) + " in the lowering");
+    }
+  }
+
+  const ProgramData& p_;
+  Evaluator e_;
+  State st_;
+  std::map<uint32_t, Regs> tape_of_, const_of_;  // a sample's registers; a static float's constants
+  std::map<uint32_t, uint32_t> header_entries_;
+  std::map<uint32_t, Regs> mem_;  // function variables that hold a sample's values
+  std::vector<TapeOp> ops_;
+  std::vector<Interval> constants_;
+  std::vector<uint32_t> out_;
+  uint32_t next_ = 0;
+};
+
+// One run of the tape on T (Interval, or IntervalLanes for kLanes samples). leaf(k) gives
+// input k as a T. The operations are those of Evaluator::exec on the same registers.
+template <class T, class Leaf>
+void run_tape(const Tape& t, T* r, Leaf leaf) {
+  for (const TapeOp& o : t.ops) {
+    switch (o.op) {
+      case TOp::leaf: r[o.d] = leaf(o.a); break;
+      case TOp::constant:
+        if constexpr (std::is_same_v<T, Interval>) r[o.d] = t.constants[o.a];
+        else r[o.d] = T::broadcast(t.constants[o.a]);
+        break;
+      case TOp::copy: r[o.d] = r[o.a]; break;
+      case TOp::add: r[o.d] = r[o.a] + r[o.b]; break;
+      case TOp::sub: r[o.d] = r[o.a] - r[o.b]; break;
+      case TOp::neg: r[o.d] = -r[o.a]; break;
+      case TOp::mul: r[o.d] = r[o.a] * r[o.b]; break;
+      case TOp::mul_distinct: {
+        const T y = r[o.b];
+        r[o.d] = r[o.a] * y;
+        break;
+      }
+      case TOp::div: r[o.d] = r[o.a] / r[o.b]; break;
+      case TOp::closed: r[o.d] = r[o.a].closed(); break;
+      case TOp::sqrt: r[o.d] = math::sqrt(r[o.a]); break;
+      case TOp::inversesqrt: r[o.d] = math::inversesqrt(r[o.a]); break;
+      case TOp::max: r[o.d] = math::max(r[o.a], r[o.b]); break;
+      case TOp::pow: r[o.d] = math::pow(r[o.a], r[o.b]); break;
+      default:
+        if constexpr (std::is_same_v<T, Interval>) {
+          switch (o.op) {
+            case TOp::min: r[o.d] = math::min(r[o.a], r[o.b]); break;
+            case TOp::clamp: r[o.d] = math::clamp(r[o.a], r[o.b], r[o.c]); break;
+            case TOp::abs: r[o.d] = math::abs(r[o.a]); break;
+            case TOp::floor: r[o.d] = math::floor(r[o.a]); break;
+            case TOp::ceil: r[o.d] = -math::floor(-r[o.a]); break;
+            case TOp::fract: r[o.d] = math::fract(r[o.a]); break;
+            case TOp::sin: r[o.d] = math::sin(r[o.a]); break;
+            case TOp::cos: r[o.d] = math::cos(r[o.a]); break;
+            case TOp::exp2: r[o.d] = math::exp2(r[o.a]); break;
+            case TOp::log2: r[o.d] = math::log2(r[o.a]); break;
+            case TOp::mix: r[o.d] = math::mix(r[o.a], r[o.b], r[o.c]); break;
+            case TOp::smoothstep: r[o.d] = math::smoothstep(r[o.a], r[o.b], r[o.c]); break;
+            case TOp::fmod: r[o.d] = r[o.a] - r[o.b] * math::floor(r[o.a] / r[o.b]); break;
+            default: break;
+          }
+        }
+        break;
+    }
+  }
+}
+
 // The opcodes Evaluator::exec models (the build refuses the others, with their place).
 bool modelled(uint32_t op) {
   switch (op) {
@@ -1723,7 +2226,10 @@ Program::Program(const std::vector<uint32_t>& spirv, HarnessBindings io, int in_
   data_->uploaded = std::move(uploaded);
   const std::vector<uint32_t> ssa = inlined_ssa(spirv);
   Builder b{*data_, io};
-  if (b.build(ssa)) return;
+  if (b.build(ssa)) {
+    data_->tape = Lowerer(*data_).lower();
+    return;
+  }
   // The place: the library function that held the first refused instruction before
   // inlining, and where the library defines it.
   std::string place;
@@ -1748,7 +2254,74 @@ size_t Program::instructions() const {
   return n;
 }
 
+bool Program::lowered() const { return data_->tape.valid; }
+bool Program::on_lanes() const { return data_->tape.valid && data_->tape.lanes_ok; }
+const std::string& Program::not_lowered() const { return data_->tape.why_not; }
+
+namespace {
+// The tape on the scalar for one sample, its registers on the stack where they fit.
+void run_scalar(const Tape& t, const float* in, Interval* out) {
+  constexpr size_t kStack = 512;
+  Interval stack[kStack];
+  std::vector<Interval> heap;
+  Interval* r = stack;
+  if (t.registers > kStack) {
+    heap.resize(t.registers);
+    r = heap.data();
+  }
+  run_tape(t, r, [in](uint32_t k) { return Interval(double(in[k])); });
+  for (size_t k = 0; k < t.out.size(); ++k) out[k] = r[t.out[k]];
+}
+}  // namespace
+
+size_t Program::evaluate(const float* in, size_t n, Interval* out, std::string* why) const {
+  const size_t win = size_t(in_width_), wout = size_t(out_width_);
+  size_t failed = 0;
+  auto one = [&](size_t i) {
+    const auto w = evaluate(in + i * win, out + i * wout);
+    if (why) why[i] = w.value_or(std::string());
+    failed += w.has_value();
+  };
+  size_t i = 0;
+  if (derivable() && on_lanes()) {
+    // kLanes samples at a time on IntervalLanes; a lane that leaves the lanes' mirrored path
+    // (IntervalLanes::slow) takes the scalar tape, which it then equals.
+    const Tape& t = data_->tape;
+    constexpr int L = IntervalLanes::kLanes;
+    std::vector<IntervalLanes> r(t.registers);
+    for (; i + L <= n; i += L) {
+      const float* x = in + i * win;
+      run_tape(t, r.data(), [x, win](uint32_t k) {
+        lanes::F64 v;
+        for (int l = 0; l < L; ++l) v[l] = double(x[size_t(l) * win + k]);
+        return IntervalLanes::leaves(v);
+      });
+      for (int l = 0; l < L; ++l) {
+        bool slow = false;
+        for (size_t k = 0; k < wout; ++k) slow |= r[t.out[k]].is_slow(l);
+        if (slow) {
+          one(i + size_t(l));
+          continue;
+        }
+        for (size_t k = 0; k < wout; ++k) out[(i + size_t(l)) * wout + k] = r[t.out[k]].lane(l);
+        if (why) why[i + size_t(l)].clear();
+      }
+    }
+  }
+  for (; i < n; ++i) one(i);
+  return failed;
+}
+
 std::optional<std::string> Program::evaluate(const float* in, Interval* out) const {
+  if (!derivable()) return why_;
+  if (data_->tape.valid) {
+    run_scalar(data_->tape, in, out);
+    return std::nullopt;
+  }
+  return evaluate_walked(in, out);
+}
+
+std::optional<std::string> Program::evaluate_walked(const float* in, Interval* out) const {
   if (!derivable()) return why_;
   try {
     Evaluator e(*data_, in);

@@ -6,7 +6,8 @@
 // merge two evaluations a driver may round differently). What is left is read ONCE into a
 // Program: blocks of decoded instructions over numbered registers. Program::evaluate then runs
 // it per sample on the Interval scalar (reference/numerics/interval.h) under
-// ../shared/docs/precision.md:
+// ../shared/docs/precision.md (and, where the control flow is the same for every sample, a
+// lowering of that walk to register operations runs instead, also on IntervalLanes):
 //   - +, -, * extend the open polynomial segment of the Interval type, which covers every
 //     re-association, commutation, distribution and fusion (a*b + c) of the segment; an
 //     instruction decorated NoContraction (GLSL `precise`) closes its operands before and its
@@ -91,6 +92,19 @@ class Program {
   // the rules make a set where the evaluator needs a concrete one, e.g. an integer converted
   // from an interval, or branches that leave by different exits).
   std::optional<std::string> evaluate(const float* in, Interval* out) const;
+  // n samples at once (in: n * in_width floats, out: n * out_width sets). why, if not null,
+  // gets n strings: empty where the sample was derived, else why not. Returns the number of
+  // samples not derivable. A lowered program runs kLanes samples at a time on IntervalLanes.
+  size_t evaluate(const float* in, size_t n, Interval* out, std::string* why = nullptr) const;
+  // The walk of the decoded instructions, which a lowered program replaces with its register
+  // operations (the same sets, bit for bit; kept for the tests that hold them to it).
+  std::optional<std::string> evaluate_walked(const float* in, Interval* out) const;
+  // Whether the program was lowered once to straight-line register operations (its control
+  // flow, indices and integers the same for every sample), and whether those run on
+  // IntervalLanes; else why not.
+  bool lowered() const;
+  bool on_lanes() const;
+  const std::string& not_lowered() const;
 
  private:
   std::unique_ptr<ProgramData> data_;

@@ -11,6 +11,7 @@
 // The derived sets' widths are printed beside the port's (median and p99, ULP).
 #include <gtest/gtest.h>
 
+#include <bit>
 #include <chrono>
 #include <cmath>
 #include <cstdio>
@@ -109,11 +110,14 @@ TEST_F(Derive, BrdfSetsHoldThePortsExactValueAndTheGpuValues) {
     // Per-sample cost, both on the scalar Interval (a rough figure: the issue's benchmark and
     // IntervalLanes come later).
     using clock = std::chrono::steady_clock;
-    const auto t0 = clock::now();
+    const auto tw = clock::now();
     for (size_t i = 0; i < kSamples; ++i) {
       Interval d[4];
-      (void)p.evaluate(&in[i * size_t(win)], d);
+      (void)p.evaluate_walked(&in[i * size_t(win)], d);
     }
+    const auto t0 = clock::now();
+    std::vector<Interval> batch(kSamples * size_t(nout));
+    EXPECT_EQ(p.evaluate(in.data(), kSamples, batch.data()), 0u);
     const auto t1 = clock::now();
     for (size_t i = 0; i < kSamples; ++i) {
       Interval q[4];
@@ -151,11 +155,13 @@ TEST_F(Derive, BrdfSetsHoldThePortsExactValueAndTheGpuValues) {
     // The figures for the README (issue 27, 5): width of the finite sets, in ULP.
     std::printf("[ derive ] %-10s %zu values: derived width median %llu p99 %llu ULP (%zu unconstrained); "
                 "port median %llu p99 %llu ULP (%zu unconstrained); the same set as the port's on %zu; "
-                "%zu instructions, %.0f ns a sample derived, %.0f ns the port (std::function, not inlined)\n",
+                "%zu instructions, %.0f ns a sample derived (%s), %.0f walked, %.0f ns the port (std::function, not "
+                "inlined)\n",
                 name.c_str(), kSamples * size_t(nout), (unsigned long long)derived_width.percentile(0.5),
                 (unsigned long long)derived_width.percentile(0.99), unconstrained,
                 (unsigned long long)port_width.percentile(0.5), (unsigned long long)port_width.percentile(0.99),
-                port_unconstrained, same_as_port, p.instructions(), ns(t1 - t0), ns(t2 - t1));
+                port_unconstrained, same_as_port, p.instructions(), ns(t1 - t0),
+                p.on_lanes() ? "lowered, on lanes" : p.lowered() ? "lowered" : "walked", ns(t0 - tw), ns(t2 - t1));
   }
 }
 
@@ -227,15 +233,19 @@ TEST_F(Derive, ATextureLookupIsNotDerivableAndSaysWhere) {
 // A bounded loop is evaluated iteration by iteration: four additions of x, one open segment
 // through the loop's phi (a driver may unroll and re-associate it), whose set holds the exact
 // 4x and is a few ULP wide.
+derive::Program repeat4(ScratchLibrary& lib) {
+  return derived_from(lib, "common/derive_loop.glsl",
+                      "float repeat4(float x) {\n"
+                      "    float s = 0.0;\n"
+                      "    for (int k = 0; k < 4; ++k) s += x;\n"
+                      "    return s;\n"
+                      "}\n",
+                      "repeat4", 1);
+}
+
 TEST_F(Derive, ABoundedLoopIsDerivedIterationByIteration) {
   ScratchLibrary lib;
-  const derive::Program p = derived_from(lib, "common/derive_loop.glsl",
-                                         "float repeat4(float x) {\n"
-                                         "    float s = 0.0;\n"
-                                         "    for (int k = 0; k < 4; ++k) s += x;\n"
-                                         "    return s;\n"
-                                         "}\n",
-                                         "repeat4", 1);
+  const derive::Program p = repeat4(lib);
   ASSERT_TRUE(p.derivable()) << p.not_derivable();
   for (const float x : {0.1f, 1.0f, -3.5f, 1e-3f}) {
     Interval out;
@@ -558,6 +568,83 @@ TEST_F(Derive, EveryMatrixInstructionHoldsTheExactValue) {
   }
   EXPECT_EQ(outside, 0u);
   EXPECT_EQ(unconstrained, 0u);
+}
+
+// ---- The lowering ---------------------------------------------------------------------------
+
+bool same_bits(const Interval& a, const Interval& b) {
+  auto bits = [](double x) { return std::bit_cast<uint64_t>(x); };
+  return bits(a.v) == bits(b.v) && bits(a.lo) == bits(b.lo) && bits(a.hi) == bits(b.hi) &&
+         bits(a.mag) == bits(b.mag) && bits(a.gmag) == bits(b.gmag) && a.ops == b.ops && a.terms == b.terms &&
+         a.nan == b.nan && a.nonneg == b.nonneg;
+}
+
+// The BRDF kernels have no control flow that depends on a sample: they are lowered once to
+// register operations, which run on IntervalLanes. Their sets (one sample at a time and in a
+// batch, whose lanes that leave the mirrored path take the scalar operations) are the walk's,
+// every field bit for bit, over 4096 samples of each domain plus its edges (0, 1, roughness 0,
+// where lanes go slow).
+TEST_F(Derive, TheLoweredProgramGivesTheWalksSetsBitForBit) {
+  for (const char* id : {"D_GGX", "V_SmithGGX", "F_Schlick", "Fd_Lambert"}) {
+    SCOPED_TRACE(id);
+    const FunctionUnderTest& f = function(id);
+    const derive::Program p = derived(f);
+    ASSERT_TRUE(p.derivable()) << p.not_derivable();
+    EXPECT_TRUE(p.lowered()) << p.not_lowered();
+    EXPECT_TRUE(p.on_lanes());
+    const int win = f.input_width(), nout = f.output_width();
+    std::vector<float> in = spread_samples(f, kSamples);
+    for (const float edge : {0.0f, 1.0f, 0x1p-126f, 0x1p-149f, 0.5f})
+      for (int k = 0; k < win; ++k) in[size_t(k) + size_t(win) * size_t(edge == 0.0f ? 3 : edge == 1.0f ? 9 : 17)] = edge;
+    const size_t n = in.size() / size_t(win);
+    std::vector<Interval> batch(n * size_t(nout));
+    std::vector<std::string> why(n);
+    EXPECT_EQ(p.evaluate(in.data(), n, batch.data(), why.data()), 0u);
+    size_t differ = 0;
+    for (size_t i = 0; i < n; ++i) {
+      Interval walked[4], one[4];
+      ASSERT_FALSE(p.evaluate_walked(&in[i * size_t(win)], walked));
+      ASSERT_FALSE(p.evaluate(&in[i * size_t(win)], one));
+      EXPECT_TRUE(why[i].empty()) << why[i];
+      for (int c = 0; c < nout; ++c) {
+        const bool same = same_bits(walked[c], one[c]) && same_bits(walked[c], batch[i * size_t(nout) + size_t(c)]);
+        if (!same && ++differ <= 5)
+          ADD_FAILURE() << id << " sample " << i << " component " << c << ": walked [" << walked[c].lo << ", "
+                        << walked[c].hi << "] ops " << walked[c].ops << ", lowered [" << one[c].lo << ", " << one[c].hi
+                        << "] ops " << one[c].ops << ", batch [" << batch[i * size_t(nout) + size_t(c)].lo << ", "
+                        << batch[i * size_t(nout) + size_t(c)].hi << "]";
+      }
+    }
+    EXPECT_EQ(differ, 0u);
+  }
+}
+
+// What the lowering leaves to the walk: a sample's value that decides a branch, or an index
+// (the cascade of shadow_project is a float input converted to int). Those keep the walk and
+// its reasons; a loop with a static count is unrolled into the registers.
+TEST_F(Derive, TheLoweringLeavesSampleDependentControlFlowToTheWalk) {
+  const FunctionUnderTest f = shadow_function("shadow_project", {{"vec3", "world_pos"}}, "world_pos");
+  const derive::Program p = derived(f);
+  ASSERT_TRUE(p.derivable()) << p.not_derivable();
+  EXPECT_FALSE(p.lowered());
+  EXPECT_NE(p.not_lowered().find("not a float"), std::string::npos) << p.not_lowered();
+  ScratchLibrary lib;
+  const derive::Program loop = repeat4(lib);
+  ASSERT_TRUE(loop.lowered()) << loop.not_lowered();
+  for (const float x : {0.1f, 3.0f, -7.25f}) {
+    Interval a, b;
+    ASSERT_FALSE(loop.evaluate(&x, &a));
+    ASSERT_FALSE(loop.evaluate_walked(&x, &b));
+    EXPECT_TRUE(same_bits(a, b)) << x;
+  }
+  ScratchLibrary lib2;
+  const derive::Program branchy = derived_from(lib2, "common/derive_branch.glsl",
+                                               "float branchy(float x) {\n"
+                                               "    return x > 0.5 ? x * 2.0 : 1.0 - x;\n"
+                                               "}\n",
+                                               "branchy", 1);
+  ASSERT_TRUE(branchy.derivable()) << branchy.not_derivable();
+  EXPECT_FALSE(branchy.lowered());
 }
 
 }  // namespace
