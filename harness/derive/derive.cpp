@@ -224,6 +224,7 @@ struct Variable {
   std::optional<uint32_t> set, binding;
   uint32_t storage = 0;
   size_t buffer = 0;  // uploaded: the index in ProgramData::uploaded
+  bool declared = false;
 
   // "global (set 0, binding 0)" for a reader of a message.
   std::string what() const {
@@ -273,10 +274,11 @@ struct Tape {
 
 struct ProgramData {
   Tape tape;
-  std::map<uint32_t, TypeInfo> types;
-  std::map<uint32_t, Variable> vars;
+  // By id (the module's bound): no map lookups while a sample is walked.
+  std::vector<TypeInfo> types;
+  std::vector<Variable> vars;
   std::vector<Block> blocks;
-  std::map<uint32_t, size_t> block_of;  // label -> index
+  std::vector<uint32_t> block_of;  // label -> index
   std::vector<Value> initial;           // registers with the constants set
   uint32_t bound = 0, glsl_set = 0;
   int in_width = 0, out_width = 0;
@@ -1556,6 +1558,9 @@ class Lowerer {
       }
     }
     if (function_memory(in)) return;
+    // A variable declared again (in a loop's next iteration) starts from its initializer, as
+    // exec sets it: the registers it held are not its contents any more.
+    if (in.op == spv::OpVariable) mem_.erase(in.result);
     if (!any_tape_operand(in)) {
       // Static: the walk's own exec, once.
       e_.exec_static(in, st_);
@@ -1952,9 +1957,8 @@ struct Builder {
     if (i.op == spv::OpAccessChain || i.op == spv::OpInBoundsAccessChain) base_of[i.result] = base(i.a[0]);
     if (i.op != spv::OpLoad && i.op != spv::OpStore) return true;
     const uint32_t b = base(i.a[0]);
-    const auto it = p.vars.find(b);
-    if (it == p.vars.end()) return true;  // not a variable: the evaluator says so per sample
-    const Variable& v = it->second;
+    if (b >= p.vars.size() || !p.vars[b].declared) return true;  // not a variable: the evaluator says so
+    const Variable& v = p.vars[b];
     if (i.op == spv::OpStore && (v.role == VarRole::uploaded || v.role == VarRole::harness_in))
       return refuse(kVarKey + b, "a write to " + v.what());
     if (v.role != VarRole::other) return true;
@@ -1969,6 +1973,9 @@ struct Builder {
     const auto insts = instructions_of(words);
     p.bound = words[3];
     p.initial.assign(p.bound, Value{});
+    p.types.assign(p.bound, TypeInfo{});
+    p.vars.assign(p.bound, Variable{});
+    p.block_of.assign(p.bound, UINT32_MAX);
     Block* cur = nullptr;
     bool in_function = false;
     int functions = 0;
@@ -2134,6 +2141,7 @@ struct Builder {
               }
           }
           v.storage = sc;
+          v.declared = true;
           p.vars[w[1]] = v;
           if (!in_function) {
             Value ptr;
