@@ -105,6 +105,7 @@ SC_REGISTER_FUNCTION(Noise::declare({
     .strict = Noise::strict(noise),
     .values = Noise::values(noise),
     .id = "interleaved_gradient_noise",
+    .circular = true,
 }, {"screen_pos"}));
 
 SC_REGISTER_FUNCTION(TemporalNoise::declare({
@@ -117,6 +118,7 @@ SC_REGISTER_FUNCTION(TemporalNoise::declare({
     .judge = circular_judge(true),
     .values = TemporalNoise::values(temporal_noise),
     .id = "interleaved_gradient_noise_temporal",
+    .circular = true,
 }, {"screen_pos", "frame"}));
 
 }  // namespace

@@ -7,6 +7,7 @@
 #include <gtest/gtest.h>
 
 #include <cstring>
+#include <set>
 
 #include "harness/registry/derived_declarations.h"
 #include "harness/run/derived_judge.h"
@@ -102,9 +103,16 @@ TEST(DerivedSamples, SpreadEvenlyOverTheRun) {
   EXPECT_EQ(derived_sample_count(100, 4096), 100u);
   EXPECT_EQ(derived_sample_count(1 << 20, 4096), 4096u);
   for (uint64_t k = 0; k < 100; ++k) EXPECT_EQ(derived_sample(k, 100, 100), k);
-  EXPECT_EQ(derived_sample(0, 1 << 20, 4096), 0u);
-  EXPECT_EQ(derived_sample(1, 1 << 20, 4096), 256u);
-  EXPECT_EQ(derived_sample(4095, 1 << 20, 4096), (1u << 20) - 256);
+  // One in each bucket of 256, in order, and not at a fixed offset of it: a fixed stride would
+  // hold a domain factor whose radix divides it at one value.
+  std::set<uint64_t> offsets;
+  for (uint64_t k = 0; k < 4096; ++k) {
+    const uint64_t s = derived_sample(k, 1 << 20, 4096);
+    EXPECT_GE(s, k * 256);
+    EXPECT_LT(s, (k + 1) * 256);
+    offsets.insert(s % 32);
+  }
+  EXPECT_EQ(offsets.size(), 32u);
 }
 
 TEST_F(DerivedRun, NoSamplesAskedForIsSkippedAndSaysSo) {
@@ -213,6 +221,101 @@ TEST_F(DerivedRun, SignaturesAKernelCannotCallAreListedAndTheConfigSetsDomains) 
   const FunctionResult r = quick_run(*tone, c);
   EXPECT_EQ(r.verdict, Verdict::pass) << r.report(*tone);
   EXPECT_EQ(r.judged_by(), "code");
+}
+
+}  // namespace
+}  // namespace sc::testing
+
+namespace sc::testing {
+namespace {
+
+// The differential judge (run --against, gate --since): a changed library's GPU values against
+// the sets derived from the unchanged library's code.
+FunctionResult against_original(const std::string& id, const std::string& file, const std::string& from,
+                                const std::string& to) {
+  ScratchLibrary lib;
+  lib.replace(file, from, to);
+  Compiler now(lib.root(), "off");
+  SuiteOptions o;
+  o.max_samples = size_t(1) << 16;
+  o.against = &compiler();
+  o.against_rev = "main";
+  SuiteRunner runner(gpu(), now, o);
+  return runner.run(function(id));
+}
+
+struct Edit {
+  const char *id, *file, *from, *to, *what;
+};
+
+// Three refactors a conformant driver could have produced from the old code: each is within
+// its rules, on every derived value.
+TEST_F(DerivedRun, ARefactorIsWithinTheRulesOfTheOldCode) {
+  for (const Edit& e : {
+           Edit{"D_GGX", "common/brdf.glsl", "float d  = NdotH * NdotH * (a2 - 1.0) + 1.0;",
+                "float d  = (a2 - 1.0) * (NdotH * NdotH) + 1.0;", "re-associated"},
+           Edit{"F_Schlick", "common/brdf.glsl", "pow(1.0 - VdotH, 5.0)",
+                "((1.0 - VdotH) * (1.0 - VdotH) * (1.0 - VdotH) * (1.0 - VdotH) * (1.0 - VdotH))",
+                "pow(x, 5.0) as products"},
+           Edit{"V_SmithGGX", "common/brdf.glsl",
+                "float ggxV = NdotL * sqrt(NdotV * NdotV * (1.0 - a2) + a2);\n"
+                "    float ggxL = NdotV * sqrt(NdotL * NdotL * (1.0 - a2) + a2);",
+                "float k = 1.0 - a2;\n    float ggxV = NdotL * sqrt(NdotV * NdotV * k + a2);\n"
+                "    float ggxL = NdotV * sqrt(NdotL * NdotL * k + a2);",
+                "a constant hoisted"},
+       }) {
+    const FunctionResult r = against_original(e.id, e.file, e.from, e.to);
+    SCOPED_TRACE(std::string(e.what) + "\n" + r.report(function(e.id)));
+    EXPECT_EQ(r.verdict, Verdict::pass);
+    EXPECT_EQ(r.against.verdict, Verdict::pass) << r.against.note;
+    EXPECT_EQ(r.against.note, "within the rules of main's code");
+    EXPECT_EQ(r.against.gpu.values, kDerivedSamples * uint64_t(function(e.id).output_width()));
+  }
+}
+
+// A scaled constant, a flipped comparison and a dropped clamp each change the maths: values
+// outside the old code's sets, with the worst input and both sets.
+TEST_F(DerivedRun, AChangeOfMathsIsNamedWithItsWorstInputAndBothSets) {
+  for (const Edit& e : {
+           Edit{"D_GGX", "common/brdf.glsl", "return a2 / (PI * d * d);", "return a2 / (PI * 1.001 * d * d);",
+                "a constant scaled by 1.001"},
+           Edit{"pdf_ggx_vndf", "rt/pt_sampling.glsl", "if (VdotH <= 0.0 ||", "if (VdotH >= 0.0 ||",
+                "a flipped comparison"},
+           Edit{"russian_roulette", "rt/pt_sampling.glsl", "float p = clamp(luminance(throughput), 0.05, 0.95);",
+                "float p = luminance(throughput);", "a dropped clamp"},
+       }) {
+    const FunctionResult r = against_original(e.id, e.file, e.from, e.to);
+    const std::string report = r.report(function(e.id));
+    SCOPED_TRACE(std::string(e.what) + "\n" + report);
+    EXPECT_EQ(r.against.verdict, Verdict::fail) << r.against.note;
+    EXPECT_EQ(r.against.note, "changes the maths of main's code");
+    EXPECT_GT(r.against.gpu.failed, 0u);
+    ASSERT_FALSE(r.against.gpu.worst.empty());
+    ASSERT_EQ(r.against.current_sets.size(), r.against.gpu.worst.size());
+    // The GPU value lies in the current code's set, outside the old code's.
+    const SampleFailure& w = r.against.gpu.worst.front();
+    const AllowedFloats& now = r.against.current_sets.front();
+    EXPECT_TRUE(now.any || (now.first <= w.gpu && w.gpu <= now.last)) << hex(w.gpu);
+    EXPECT_GT(w.ulps_outside, 0u);
+    EXPECT_NE(report.find("changes the maths of main's code: "), std::string::npos);
+    EXPECT_NE(report.find("the current code allows "), std::string::npos);
+  }
+}
+
+// A function the old library did not define is new, not a change.
+TEST_F(DerivedRun, AFunctionTheOldLibraryLacksIsNew) {
+  ScratchLibrary before;
+  before.replace("common/brdf.glsl", "float D_GGX(", "float D_GGX_old(");
+  Compiler old(before.root(), "off");
+  SuiteOptions o;
+  o.max_samples = size_t(1) << 12;
+  o.against = &old;
+  o.against_rev = "main";
+  SuiteRunner runner(gpu(), compiler(), o);
+  const FunctionResult r = runner.run(function("D_GGX"));
+  EXPECT_EQ(r.verdict, Verdict::pass);
+  EXPECT_EQ(r.against.verdict, Verdict::skipped);
+  EXPECT_EQ(r.against.note, "new since main: the old library does not define it");
 }
 
 }  // namespace

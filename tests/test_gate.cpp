@@ -860,6 +860,47 @@ bool commit_all(const ScratchLibrary& lib, const std::string& message, bool firs
   return std::system(((first ? git + "init -q && " : "") + git + "add -A && " + git + "commit -qm " + message).c_str()) == 0;
 }
 
+// Issue 27, the differential gate: `gate --since HEAD` on a change that writes F_Schlick's
+// pow(x, 5.0) as products and scales D_GGX's PI by 1.001 says, function by function in the
+// comment and the results, that the first is within the rules of the old code and the second
+// changes the maths, with its worst input and both sets. Neither is a failure of the gate by
+// itself; D_GGX fails it against the baseline, as before.
+TEST(GateTool, SinceTellsARefactorFromAChangeOfTheMaths) {
+  ScratchLibrary lib;
+  TempDir tmp;
+  ASSERT_TRUE(commit_all(lib, "base", true));
+  const std::string common = " --library-root " + lib.root().string() + " --baseline " + (tmp.path() / "b").string() +
+                             " --history off --max-samples 4096";
+  const ToolRun made = run_tool("baseline update" + common + " --filter common/brdf.glsl");
+  ASSERT_EQ(made.rc, 0) << made.output;
+  lib.replace("common/brdf.glsl", "pow(1.0 - VdotH, 5.0)",
+              "((1.0 - VdotH) * (1.0 - VdotH) * (1.0 - VdotH) * (1.0 - VdotH) * (1.0 - VdotH))");
+  lib.replace("common/brdf.glsl", "return a2 / (PI * d * d);", "return a2 / (PI * 1.001 * d * d);");
+  const fs::path md = tmp.path() / "c.md", out = tmp.path() / "r.json";
+  const ToolRun r = run_tool("gate --since HEAD --markdown " + md.string() + " -o " + out.string() + common);
+  EXPECT_EQ(r.rc, 1) << r.output;  // D_GGX is worse than its baseline
+  const std::string text = read_text(md);
+  EXPECT_NE(text.find("#### Against the code at HEAD\n"), std::string::npos) << text;
+  EXPECT_NE(text.find("- `F_Schlick`: within the rules of the old code"), std::string::npos) << text;
+  EXPECT_NE(text.find("- `D_GGX`: **changes the maths**: "), std::string::npos) << text;
+  EXPECT_NE(text.find("old code's set ["), std::string::npos) << text;
+  EXPECT_NE(text.find("current code's ["), std::string::npos) << text;
+  const json doc = json::parse(read_text(out));
+  std::map<std::string, json> fns;
+  for (const auto& f : doc["functions"]) fns[f["id"].get<std::string>()] = f;
+  ASSERT_TRUE(fns.count("F_Schlick") && fns.count("D_GGX")) << doc.dump();
+  EXPECT_EQ(fns["F_Schlick"]["against"]["verdict"], "pass") << fns["F_Schlick"]["against"].dump();
+  EXPECT_EQ(fns["F_Schlick"]["verdict"], "pass");
+  EXPECT_EQ(fns["D_GGX"]["against"]["verdict"], "fail") << fns["D_GGX"]["against"].dump();
+  // run --against names the same revision the same way.
+  const ToolRun ra = run_tool("run --against HEAD --filter F_Schlick --max-samples 4096 --history off --library-root " +
+                              lib.root().string() + " -o " + (tmp.path() / "ra.json").string());
+  ASSERT_EQ(ra.rc, 0) << ra.output;
+  const json rd = json::parse(read_text(tmp.path() / "ra.json"));
+  EXPECT_EQ(rd["functions"][0]["against"]["note"].get<std::string>().rfind("within the rules of HEAD (", 0), 0u)
+      << rd["functions"][0]["against"].dump();
+}
+
 // `gate --since HEAD~1` in a checkout whose last commit changed only brdf.glsl (a comment)
 // and added a file no kernel includes: it runs exactly the functions whose kernels include
 // brdf.glsl, and they pass.

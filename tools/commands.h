@@ -31,6 +31,10 @@ struct RunOptions {
   bool validation = true;
   bool timings = false;  // --timings: where the start-up went
   int repeat = 1;
+  // run --against REV (and gate --since REV): each function's GPU values are held against
+  // the sets derived from REV's version of its code as well (the differential judge).
+  std::string against;
+  std::string against_root;  // set by run_suite: REV's library, extracted
   // Set by the caller when the selection is not the user's filter (gate --since).
   std::vector<std::string> only_ids;
   bool only = false;

@@ -89,6 +89,8 @@ int gate_command(GateOptions& o) {
     std::printf("affected: %s\n\n", a.ids.empty() ? "(none)" : a.filter().c_str());
     o.run.only = true;
     o.run.only_ids = a.ids;
+    // The differential gate: each affected function against its code at REV as well.
+    if (o.run.against.empty()) o.run.against = o.since;
   }
   json results;
   if (o.files.empty() && selects_nothing(o.run)) {

@@ -119,6 +119,10 @@ void add_run_options(CLI::App* cmd, RunOptions& o) {
                   "judge N samples of each function, spread evenly, by the sets derived from its own code as well "
                   "(0: not at all)")
       ->check(count_from(0, uint64_t(std::numeric_limits<int64_t>::max())));
+  cmd->add_option("--against", o.against,
+                  "also judge each function's GPU values against the sets derived from its code at this git revision "
+                  "(where the branch left it): within the rules of the old code, or a change of its maths")
+      ->check(non_empty());
   cmd->add_flag("--no-validation", [&o](int64_t) { o.validation = false; }, "do not load the validation layer");
   cmd->add_flag("--timings", o.timings,
                 "print where the time to the first result went (process, library, Vulkan, the first function's stages)");

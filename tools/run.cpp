@@ -19,6 +19,7 @@
 #include "harness/core/error.h"
 #include "harness/registry/registry.h"
 #include "harness/report/affected.h"
+#include <optional>
 #include "harness/report/coverage.h"
 #include "harness/report/gate.h"
 #include "harness/report/history.h"
@@ -246,6 +247,12 @@ int run_worker(int fd, size_t first_index, const std::vector<const FunctionUnder
   SuiteOptions options;
   options.max_samples = o.max_samples;
   options.derived_samples = o.derived_samples;
+  std::optional<Compiler> against;
+  if (!o.against_root.empty()) {
+    against.emplace(o.against_root, fs::path(), as_paths(o.include_dirs));
+    options.against = &*against;
+    options.against_rev = o.against;
+  }
   // The Vulkan instance and device take ~0.1 s, most of it the loader and the driver's and the
   // validation layer's libraries being loaded and initialised, on one core (issue 17). The
   // first function's work that needs no device (placement, domain, kernels, the judges'
@@ -596,6 +603,14 @@ int run_suite(const RunOptions& o, json* doc_out) {
   const auto t0 = std::chrono::steady_clock::now();
   const std::string started = iso_time_now();
   Compiler compiler(o.library_root, {}, as_paths(o.include_dirs));
+  // run --against REV: REV's library, extracted for the run (removed at its end).
+  std::optional<RevisionTree> revision;
+  RunOptions with_revision = o;
+  if (!o.against.empty()) {
+    revision.emplace(o.against, compiler.library_root());
+    with_revision.against_root = revision->library_root().string();
+    with_revision.against = o.against + " (" + revision->commit().substr(0, 12) + ")";
+  }
   DerivedDeclarations from_code;
   const auto selected = selected_functions(o, code_declared(compiler, o, &from_code));
   if (selected.empty()) {
@@ -607,7 +622,7 @@ int run_suite(const RunOptions& o, json* doc_out) {
   // processes (~15 ms): asked here while the first worker makes the Vulkan instance, rather
   // than on a thread (the worker is forked from a process without threads).
   GitInfo git;
-  SuiteRun run = run_functions(selected, compiler, o, [&] { git = git_info(compiler.library_root()); });
+  SuiteRun run = run_functions(selected, compiler, with_revision, [&] { git = git_info(compiler.library_root()); });
   run.at_run = at_run;
   run.at_library = at_library;
   run.info.started = started;

@@ -101,6 +101,10 @@ struct FunctionUnderTest {
   // A contract row (suite/bindings.cpp): `function` names the block or struct it checks
   // against the C++ side, and it is judged in the file that declares it.
   bool contract = false;
+  // Results that are fractions of a turn (fract of a phase, noise.glsl): x and x + 1 are the
+  // same value. The derived reference does not hold such a port against the code's sets
+  // (harness/run/derived_judge.cpp says why); its judge compares on the circle.
+  bool circular = false;
 };
 
 class Registry {

@@ -108,6 +108,23 @@ std::string FunctionResult::report(const FunctionUnderTest& f) const {
       << " values (\"GPU\" below is the port's value rounded to float)\n";
     listed(derived.port_values, "disagree");
   }
+  if (against.verdict) {
+    s << "against the old code: " << (against.note.empty() ? to_string(against.verdict) : against.note);
+    if (against.verdict == Verdict::fail)
+      s << ": " << against.gpu.failed << " of " << against.gpu.values
+        << " values outside the old code's sets (allowed below; the current code's set after it)";
+    s << "\n";
+    if (against.verdict == Verdict::fail)
+      for (size_t i = 0; i < against.gpu.worst.size(); ++i) {
+        s << "  " << i + 1 << ". " << describe_failure(function, names, against.gpu.worst[i]) << "\n";
+        if (i < against.current_sets.size()) {
+          const AllowedFloats& c = against.current_sets[i];
+          s << "      the current code allows ";
+          if (c.any) s << "anything\n";
+          else s << "[" << hex(c.first) << ", " << hex(c.last) << "]\n";
+        }
+      }
+  }
   if (strict_verdict == Verdict::fail) {
     // The kernel built with SignedZeroInfNanPreserve evaluates the GLSL as written; its values
     // differ from the float port in the written order: the GLSL changed in a way the reference

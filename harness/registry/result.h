@@ -47,6 +47,9 @@ struct DerivedJudgement {
   // no port (the function is judged by derivation alone) or nothing derived.
   std::optional<Verdict> port;
   Judgement port_values;    // the port's exact values, rounded to float, against the same sets
+  // The differential judge (`against`): at each of gpu.worst's values, the set the function's
+  // current code allows there, beside the old code's set that the value left (allowed).
+  std::vector<AllowedFloats> current_sets;
 };
 
 struct FunctionResult {
@@ -62,6 +65,13 @@ struct FunctionResult {
   std::optional<Verdict> strict_verdict;  // pass / fail / skipped; none: did not run
   std::string strict_note;    // why skipped
   DerivedJudgement derived;
+  // The differential judge (run --against REV, gate --since REV): the GPU's values of the
+  // current code against the sets derived from REV's version of it. pass: within the rules of
+  // the old code (a refactor some conformant driver could have produced from it); fail: the
+  // change alters the maths (not a failure of the function: a change may mean to). note
+  // names the revision; skipped where the old library has no such function or its kernel is
+  // not derivable.
+  DerivedJudgement against;
   std::string error;          // for "error"
   double wall_s = 0, compile_s = 0, setup_s = 0, dispatch_s = 0, judge_s = 0;
 

@@ -213,6 +213,33 @@ std::pair<fs::path, std::string> repo_of(const fs::path& library_root) {
 
 }  // namespace
 
+RevisionTree::RevisionTree(const std::string& rev, const fs::path& library_root) : rev_(rev) {
+  const auto [top, prefix] = repo_of(library_root);
+  int rc = 0;
+  git(top, "rev-parse --verify --quiet " + shell_quote(rev + "^{commit}"), &rc);
+  if (rc != 0) throw Error("git does not know the revision '" + rev + "' in " + top.string());
+  commit_ = trim(git(top, "merge-base " + shell_quote(rev) + " HEAD", &rc));
+  if (rc != 0 || commit_.empty())
+    throw Error("'" + rev + "' and HEAD have no common ancestor in " + top.string() +
+                " (a shallow clone? fetch the history, e.g. actions/checkout's fetch-depth: 0)");
+  std::string tmpl = (fs::temp_directory_path() / "shaderconf-rev-XXXXXX").string();
+  if (!mkdtemp(tmpl.data())) throw Error("cannot make a directory for " + rev + "'s tree in " + fs::temp_directory_path().string());
+  dir_ = tmpl;
+  const std::string cmd = "git -C " + shell_quote(top.string()) + " archive --format=tar " + shell_quote(commit_) +
+                          " | tar -x -C " + shell_quote(dir_.string()) + " 2>&1";
+  if (std::system(cmd.c_str()) != 0) {
+    std::error_code ec;
+    fs::remove_all(dir_, ec);
+    throw Error("cannot extract " + rev + " (" + commit_ + ") with git archive into " + dir_.string());
+  }
+  library_root_ = prefix.empty() ? dir_ : dir_ / prefix;
+}
+
+RevisionTree::~RevisionTree() {
+  std::error_code ec;
+  if (!dir_.empty()) fs::remove_all(dir_, ec);
+}
+
 std::vector<ChangedPath> changed_since(const std::string& rev, const fs::path& library_root) {
   const auto [top, prefix] = repo_of(library_root);
   int rc = 0;

@@ -63,6 +63,25 @@ std::vector<ChangedPath> changed_since(const std::string& rev, const std::filesy
 // file in the library or the repository.
 std::vector<ChangedPath> classify_paths(const std::vector<std::string>& paths, const std::filesystem::path& library_root);
 
+// The library as it was where this branch left `rev` (the merge-base of `rev` and HEAD, as
+// changed_since compares against): the repository's tree at that commit, extracted by `git
+// archive` into a temporary directory, removed with this object. The differential judge
+// (`run --against`, `gate --since`) derives the sets of each function's old code from it.
+class RevisionTree {
+ public:
+  RevisionTree(const std::string& rev, const std::filesystem::path& library_root);
+  ~RevisionTree();
+  RevisionTree(const RevisionTree&) = delete;
+  RevisionTree& operator=(const RevisionTree&) = delete;
+  const std::filesystem::path& library_root() const { return library_root_; }  // in the extracted tree
+  const std::string& commit() const { return commit_; }                        // the merge-base
+  const std::string& rev() const { return rev_; }                              // as given
+
+ private:
+  std::filesystem::path dir_, library_root_;
+  std::string commit_, rev_;
+};
+
 struct GitInfo {
   std::string commit, branch;  // empty outside a git checkout
   bool dirty = false;

@@ -456,6 +456,28 @@ GateReport gate(const json& baseline, const json& results, const std::string& ba
 
   std::map<std::string, const json*> now;
   for (const auto& f : results["functions"]) now[f["id"].get<std::string>()] = &f;
+  for (const auto& f : results["functions"]) {
+    const auto a = f.find("against");
+    if (a == f.end() || !a->is_object()) continue;
+    GateReport::Against d;
+    d.id = f["id"].get<std::string>();
+    d.verdict = a->value("verdict", "");
+    d.note = a->value("note", "");
+    d.failed = u64(*a, "failed");
+    d.values = u64(*a, "values");
+    if (const auto w = a->find("worst"); w != a->end() && w->is_array() && !w->empty() && (*w)[0].is_object()) {
+      d.worst = sample_from((*w)[0], "against");
+      if (const auto c = (*w)[0].find("current_allowed"); c != (*w)[0].end()) {
+        if (c->is_array() && c->size() == 2 && (*c)[0].is_string() && (*c)[1].is_string()) {
+          d.current_lo = (*c)[0].get<std::string>();
+          d.current_hi = (*c)[1].get<std::string>();
+        } else {
+          d.current_lo = d.current_hi = "any";
+        }
+      }
+    }
+    rep.against.push_back(std::move(d));
+  }
   std::set<std::string> selected;
   for (const auto& id : selected_ids(results)) selected.insert(id);
   const json& base_fns = baseline["functions"];
@@ -864,6 +886,34 @@ std::string GateReport::markdown(const std::string& dashboard_url) const {
       if (!w.allowed_lo.empty() || !w.allowed_hi.empty())
         s << ", allowed [" << md_code(w.allowed_lo) << ", " << md_code(w.allowed_hi) << "]";
       s << ", reference " << md_escape(w.reference) << ", " << w.ulps_from_reference << " ULP from the reference\n";
+    }
+    s << "\n";
+  }
+
+  // The differential judge, function by function: a refactor or a change of the maths.
+  if (!against.empty()) {
+    s << "#### Against the code at " << md_escape(since.empty() ? std::string("the old revision") : since) << "\n\n";
+    for (const auto& a : against) {
+      s << "- " << md_code(a.id) << ": ";
+      if (a.verdict == "pass") {
+        s << "within the rules of the old code (a refactor some conformant driver could have produced from it)\n";
+      } else if (a.verdict == "fail") {
+        s << "**changes the maths**: " << a.failed << " of " << a.values << " values outside the old code's sets";
+        if (a.worst) {
+          const GateSample& w = *a.worst;
+          s << "; worst input (";
+          for (size_t i = 0; i < w.inputs.size(); ++i)
+            s << (i ? ", " : "") << md_escape(w.inputs[i].first) << "=" << md_code(w.inputs[i].second);
+          s << "): GPU " << md_code(w.gpu) << ", old code's set [" << md_code(w.allowed_lo) << ", "
+            << md_code(w.allowed_hi) << "]";
+          if (!a.current_lo.empty())
+            s << ", current code's " << (a.current_lo == "any" ? std::string("anything")
+                                                             : "[" + md_code(a.current_lo) + ", " + md_code(a.current_hi) + "]");
+        }
+        s << "\n";
+      } else {
+        s << "not compared: " << md_escape(a.note) << "\n";
+      }
     }
     s << "\n";
   }

@@ -145,6 +145,16 @@ struct GateReport {
   std::vector<std::string> added;     // in the results, not yet in the baseline
   std::vector<std::string> notes;     // e.g. the driver version differs from the baseline's
   std::vector<std::string> failures;  // why the gate fails beyond one function: "no function compared"
+  // The differential judge (gate --since REV, run --against REV), per function that has one:
+  // its GPU values against the sets derived from REV's version of its code. Information, not a
+  // verdict: a change of maths may be what the pull request means.
+  struct Against {
+    std::string id, verdict, note;  // verdict: pass (within the old code's rules), fail (changes the maths), skipped
+    uint64_t failed = 0, values = 0;
+    std::optional<GateSample> worst;   // allowed_lo/hi: the old code's set
+    std::string current_lo, current_hi;  // the current code's set at that input ("any": anything)
+  };
+  std::vector<Against> against;
 
   size_t worse() const;
   size_t better() const;

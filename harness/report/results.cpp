@@ -66,6 +66,17 @@ nlohmann::json record_of(const FunctionResult& r, const FunctionUnderTest& f) {
   }
   return worst;
   };
+  // The differential judge: only where it ran (run --against, gate --since).
+  const auto against_json = [&](const DerivedJudgement& a) -> nlohmann::json {
+    if (!a.verdict) return nullptr;
+    nlohmann::json worst = samples_json(a.gpu.worst);
+    for (size_t i = 0; i < worst.size() && i < a.current_sets.size(); ++i)
+      worst[i]["current_allowed"] = a.current_sets[i].any
+                                        ? nlohmann::json("any")
+                                        : nlohmann::json({hex(a.current_sets[i].first), hex(a.current_sets[i].last)});
+    return {{"verdict", to_string(a.verdict)}, {"note", a.note},          {"samples", a.samples},
+            {"values", a.gpu.values},         {"failed", a.gpu.failed}, {"worst", worst}};
+  };
   return {{"function", r.function},
           {"id", r.id},
           {"file", r.file},
@@ -114,6 +125,7 @@ nlohmann::json record_of(const FunctionResult& r, const FunctionUnderTest& f) {
               {"failed", r.derived.port_values.failed},
               {"worst", samples_json(r.derived.port_values.worst)}}}}},
           {"judged_by", r.judged_by()},
+          {"against", against_json(r.against)},
           {"worst", samples_json(j.worst)},
           {"largest_errors", samples_json(j.largest)},
           {"closest_to_edge", samples_json(j.closest, true)},

@@ -284,6 +284,11 @@ class Checker {
       if (const json* q = object_member(*d, dp, "port", false)) port = judge(*q, key_path(dp, "port"));
     }
     one_of(f, p, "judged_by", false, {"", "port", "code", "port and code"});
+    if (const json* a = member(f, p, "against", false); a && !a->is_null()) {
+      object(*a, key_path(p, "against"));
+      judge(*a, key_path(p, "against"));
+      string(*a, key_path(p, "against"), "note", false);
+    }
     sample_list(f, p, "worst");
     sample_list(f, p, "largest_errors");
     for (const char* k : {"wall_s", "compile_s", "setup_s", "dispatch_s", "judge_s"}) non_negative(f, p, k, false);

@@ -10,12 +10,27 @@ namespace sc {
 uint64_t derived_sample_count(uint64_t n, uint64_t most) { return std::min(n, most); }
 
 uint64_t derived_sample(uint64_t k, uint64_t n, uint64_t count) {
-  return count >= n ? k : uint64_t((unsigned __int128)k * n / count);
+  if (count >= n) return k;
+  // Sample k lies in the k-th of `count` equal buckets of the run, at a point of it that moves
+  // by the golden ratio from one bucket to the next. The bucket's start alone is a stride, and a
+  // stride that is a multiple of a domain factor's radix holds that factor still: pdf_ggx_vndf's
+  // 4096 of 65536 (stride 16 over a grid of 32^4) all had roughness 0, where the flipped
+  // comparison under test changes nothing.
+  const uint64_t begin = uint64_t((unsigned __int128)k * n / count);
+  const uint64_t end = uint64_t((unsigned __int128)(k + 1) * n / count);
+  const uint64_t phase = (k * 0x9E3779B97F4A7C15ull) >> 32;  // frac(k * golden ratio), 32 bits
+  return begin + uint64_t(((unsigned __int128)(end - begin) * phase) >> 32);
 }
 
 void judge_derived(const derive::Program& program, const FunctionUnderTest& f, const float* in, const float* gpu,
                    uint64_t n, uint64_t most, DerivedJudgement& into) {
   const int win = f.input_width(), wout = f.output_width();
+  // A circular function's port is not held against the code: its exact value takes fract of
+  // an exact phase, the code fract of a float one, and next to a whole turn the two lie one
+  // float of the phase apart on either side of the wrap (interleaved_gradient_noise: the port's
+  // 0.9999993 where the code's floats stop at 0.9999962). The circular judge holds them on the
+  // circle already.
+  const bool holds_port = f.values && !f.circular;
   into.gpu.abs_floor = f.abs_floor;
   into.port_values.abs_floor = f.abs_floor;
   if (!program.derivable()) {
@@ -35,26 +50,40 @@ void judge_derived(const derive::Program& program, const FunctionUnderTest& f, c
   // 64 samples a part at least: a few hundred microseconds of derivation, worth a thread.
   parallel_parts(size_t(count), 64, [&](unsigned t, size_t a, size_t b) {
     Part& part = parts[t];
-    std::vector<Interval> sets(static_cast<size_t>(wout));
+    // Blocks of samples gathered into one array: the program's batch evaluation runs a
+    // lowered program kLanes samples at a time.
+    constexpr size_t kBlock = 64;
+    std::vector<float> xs(kBlock * size_t(win));
+    std::vector<Interval> sets(kBlock * size_t(wout));
+    std::vector<std::string> why(kBlock);
     std::vector<Real> port(static_cast<size_t>(wout));
-    for (size_t k = a; k < b; ++k) {
-      const uint64_t s = derived_sample(k, n, count);
-      const float* x = in + s * uint64_t(win);
-      const float* g = gpu + s * uint64_t(wout);
-      if (const auto why = program.evaluate(x, sets.data())) {
-        if (part.underived++ == 0) part.first_why = *why;
-        continue;
+    for (size_t k0 = a; k0 < b; k0 += kBlock) {
+      const size_t m = std::min(kBlock, b - k0);
+      for (size_t i = 0; i < m; ++i) {
+        const uint64_t s = derived_sample(k0 + i, n, count);
+        std::copy(in + s * uint64_t(win), in + (s + 1) * uint64_t(win), xs.begin() + long(i * size_t(win)));
       }
-      if (f.values) f.values(x, port.data());
-      for (int c = 0; c < wout; ++c) {
-        const AllowedFloats allowed = allowed_floats(sets[size_t(c)]);
-        // The port's exact value stands for what was meant: its nearest float lies in the
-        // allowed floats [float_down(lo), float_up(hi)] of every set that holds the exact
-        // value, since rounding to nearest is monotone; outside, the code computes other maths.
-        const double reference = f.values ? double(port[size_t(c)]) : sets[size_t(c)].closed().v;
-        part.gpu.add_width(allowed);
-        part.gpu.record(s, c, x, win, g[c], reference, allowed);
-        if (f.values) part.port.record(s, c, x, win, float(port[size_t(c)]), reference, allowed);
+      program.evaluate(xs.data(), m, sets.data(), why.data());
+      for (size_t i = 0; i < m; ++i) {
+        const uint64_t s = derived_sample(k0 + i, n, count);
+        const float* x = in + s * uint64_t(win);
+        const float* g = gpu + s * uint64_t(wout);
+        if (!why[i].empty()) {
+          if (part.underived++ == 0) part.first_why = why[i];
+          continue;
+        }
+        if (f.values) f.values(x, port.data());
+        for (int c = 0; c < wout; ++c) {
+          const Interval& set = sets[i * size_t(wout) + size_t(c)];
+          const AllowedFloats allowed = allowed_floats(set);
+          // The port's exact value stands for what was meant: its nearest float lies in the
+          // allowed floats [float_down(lo), float_up(hi)] of every set that holds the exact
+          // value, since rounding to nearest is monotone; outside, the code computes other maths.
+          const double reference = f.values ? double(port[size_t(c)]) : set.closed().v;
+          part.gpu.add_width(allowed);
+          part.gpu.record(s, c, x, win, g[c], reference, allowed);
+          if (holds_port) part.port.record(s, c, x, win, float(port[size_t(c)]), reference, allowed);
+        }
       }
     }
   });
@@ -70,7 +99,7 @@ void judge_derived(const derive::Program& program, const FunctionUnderTest& f, c
     return;
   }
   into.verdict = into.gpu.passed() ? Verdict::pass : Verdict::fail;
-  into.port = !f.values ? Verdict::skipped : into.port_values.passed() ? Verdict::pass : Verdict::fail;
+  into.port = !holds_port ? Verdict::skipped : into.port_values.passed() ? Verdict::pass : Verdict::fail;
 }
 
 }  // namespace sc

@@ -16,10 +16,10 @@ namespace sc {
 // 0.1-0.2 s (the derivation is not yet compiled over IntervalLanes: issue 27).
 inline constexpr size_t kDerivedSamples = 4096;
 
-// The samples derived of a run of n: all of them up to `most`, else `most` spread evenly, the
-// run's samples floor(k * n / most) (the derivation costs microseconds per sample where the
-// port's judge costs tens of nanoseconds: a subsample keeps the run's time, and the spread
-// keeps every region of the domain in it). 0: none.
+// The samples derived of a run of n: all of them up to `most`, else one in each of `most` equal
+// buckets of the run, at a golden-ratio phase within it (derived_judge.cpp says why not at the
+// bucket's start). A subsample keeps the run's time, and the spread keeps every region of the
+// domain in it. 0: none.
 uint64_t derived_sample_count(uint64_t n, uint64_t most);
 uint64_t derived_sample(uint64_t k, uint64_t n, uint64_t count);
 

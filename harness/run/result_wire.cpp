@@ -153,7 +153,7 @@ void get(WireReader& r, Judgement& j) {
 }
 
 void put(WireWriter& w, const DerivedJudgement& d) {
-  const auto& [verdict, note, samples, underived, gpu, port, port_values] = d;
+  const auto& [verdict, note, samples, underived, gpu, port, port_values, current_sets] = d;
   put(w, verdict);
   w.text(note);
   w.u64(samples);
@@ -161,10 +161,13 @@ void put(WireWriter& w, const DerivedJudgement& d) {
   put(w, gpu);
   put(w, port);
   put(w, port_values);
+  static_assert(std::is_trivially_copyable_v<AllowedFloats>);
+  w.u64(current_sets.size());
+  w.raw(current_sets.data(), current_sets.size() * sizeof(AllowedFloats));
 }
 
 void get(WireReader& r, DerivedJudgement& d) {
-  auto& [verdict, note, samples, underived, gpu, port, port_values] = d;
+  auto& [verdict, note, samples, underived, gpu, port, port_values, current_sets] = d;
   get(r, verdict);
   note = r.text();
   samples = r.u64();
@@ -172,13 +175,17 @@ void get(WireReader& r, DerivedJudgement& d) {
   get(r, gpu);
   get(r, port);
   get(r, port_values);
+  const uint64_t sets = r.u64();
+  if (sets > (uint64_t(1) << 20)) throw Error("a worker's result has a list of " + std::to_string(sets) + " sets");
+  current_sets.resize(size_t(sets));
+  r.raw(current_sets.data(), current_sets.size() * sizeof(AllowedFloats));
 }
 
 void put(WireWriter& w, const FunctionResult& f) {
   // Named as a whole: a member added to FunctionResult makes this binding fail to compile
   // until it travels too.
   const auto& [id, function, file, device, samples, judgement, strict, verdict, spec_verdict, strict_verdict,
-               strict_note, derived, error, wall_s, compile_s, setup_s, dispatch_s, judge_s] = f;
+               strict_note, derived, against, error, wall_s, compile_s, setup_s, dispatch_s, judge_s] = f;
   for (const auto* s : {&id, &function, &file}) w.text(*s);
   put(w, device);
   w.u64(samples);
@@ -189,13 +196,14 @@ void put(WireWriter& w, const FunctionResult& f) {
   put(w, strict_verdict);
   w.text(strict_note);
   put(w, derived);
+  put(w, against);
   w.text(error);
   for (const double t : {wall_s, compile_s, setup_s, dispatch_s, judge_s}) w.f64(t);
 }
 
 void get(WireReader& r, FunctionResult& f) {
   auto& [id, function, file, device, samples, judgement, strict, verdict, spec_verdict, strict_verdict, strict_note,
-         derived, error, wall_s, compile_s, setup_s, dispatch_s, judge_s] = f;
+         derived, against, error, wall_s, compile_s, setup_s, dispatch_s, judge_s] = f;
   for (auto* s : {&id, &function, &file}) *s = r.text();
   get(r, device);
   samples = r.u64();
@@ -206,6 +214,7 @@ void get(WireReader& r, FunctionResult& f) {
   get(r, strict_verdict);
   strict_note = r.text();
   get(r, derived);
+  get(r, against);
   error = r.text();
   for (double* t : {&wall_s, &compile_s, &setup_s, &dispatch_s, &judge_s}) *t = r.f64();
 }

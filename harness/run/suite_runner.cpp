@@ -337,8 +337,9 @@ void SuiteRunner::execute(const FunctionUnderTest& f, uint64_t n, const InputFil
     const auto tj = Clock::now();
     std::vector<derive::UploadedBuffer> uploaded;
     for (const BoundData& d : bound.data) uploaded.push_back({d.set, d.binding, d.uniform, d.bytes});
-    const derive::Program program(spirv, io, win, wout, &compiler_.library_index(), std::move(uploaded));
+    const derive::Program program(spirv, io, win, wout, &compiler_.library_index(), uploaded);
     judge_derived(program, f, inp, outp, n, derived_samples, r.derived);
+    if (options_.against) judge_against(f, n, derived_samples, inp, outp, program, uploaded, r);
     r.judge_s += seconds_since(tj);
   }
 
@@ -367,6 +368,49 @@ void SuiteRunner::execute(const FunctionUnderTest& f, uint64_t n, const InputFil
   }
   const bool port_ok = !judge || r.spec_verdict == Verdict::pass;
   r.verdict = port_ok && r.strict_verdict != Verdict::fail && derived_ok ? Verdict::pass : Verdict::fail;
+}
+
+void SuiteRunner::judge_against(const FunctionUnderTest& f, uint64_t n, size_t samples, const float* in,
+                                const float* gpu, const derive::Program& current,
+                                const std::vector<derive::UploadedBuffer>& uploaded, FunctionResult& r) {
+  DerivedJudgement& a = r.against;
+  const std::string rev = options_.against_rev.empty() ? std::string("the old revision") : options_.against_rev;
+  // Where the old library defines it, as it placed it then: a function moved to another
+  // file is the same function.
+  const Placement old = place(f, *options_.against);
+  if (old.kind != Placement::judged) {
+    a.verdict = a.port = Verdict::skipped;
+    a.note = old.kind == Placement::missing ? "new since " + rev + ": the old library does not define it"
+                                           : rev + ": " + old.why;
+    return;
+  }
+  try {
+    const HarnessBindings io = harness_bindings(old.f, *options_.against);
+    const auto spirv = options_.against->compile(kernel_shader(old.f, false, io));
+    const derive::Program program(spirv, io, f.input_width(), f.output_width(), &options_.against->library_index(),
+                                  uploaded);
+    // The old code's sets judge the GPU's values; its own value in double is the reference
+    // (the port says what was meant, and is held against the current code already).
+    FunctionUnderTest without_port = f;
+    without_port.values = nullptr;
+    judge_derived(program, without_port, in, gpu, n, samples, a);
+  } catch (const Error& e) {
+    a = DerivedJudgement{};
+    a.verdict = a.port = Verdict::skipped;
+    a.note = rev + "'s kernel of " + f.name() + " did not compile: " + std::string(e.what()).substr(0, 400);
+    return;
+  }
+  a.port = Verdict::skipped;
+  a.note = (a.verdict == Verdict::pass   ? "within the rules of " + rev + "'s code"
+            : a.verdict == Verdict::fail ? "changes the maths of " + rev + "'s code"
+                                         : rev + ": " + a.note);
+  // Both sets at each worst value: the current code's beside the old one's that it left.
+  std::vector<Interval> sets(static_cast<size_t>(f.output_width()));
+  for (const SampleFailure& w : a.gpu.worst) {
+    AllowedFloats now{0, 0, true};
+    if (!current.evaluate(w.inputs.v.data(), sets.data())) now = allowed_floats(sets[size_t(w.component)]);
+    a.current_sets.push_back(now);
+  }
 }
 
 std::vector<float> SuiteRunner::evaluate(const FunctionUnderTest& f, const std::vector<float>& inputs) {

@@ -29,6 +29,11 @@ struct SuiteOptions {
   // Samples judged by the derived reference (harness/run/derived_judge.h), spread over the
   // run's; 0: none.
   size_t derived_samples = kDerivedSamples;
+  // The differential judge: the library as it was at `against_rev` (harness/report/affected.h,
+  // RevisionTree). Each function's GPU values are held against the sets derived from that
+  // library's version of its code too (FunctionResult::against). Null: not judged so.
+  Compiler* against = nullptr;
+  std::string against_rev;
 };
 
 
@@ -80,6 +85,10 @@ class SuiteRunner {
                const HarnessBindings& io, const std::vector<uint32_t>& spirv, const JudgeFn& judge,
                std::vector<uint32_t> strict_spirv, const JudgeFn& strict, FunctionResult& r);
   double limit_seconds() const;
+  // The differential judge of a run's outputs (see SuiteOptions::against).
+  void judge_against(const FunctionUnderTest& f, uint64_t n, size_t samples, const float* in, const float* gpu,
+                     const derive::Program& current, const std::vector<derive::UploadedBuffer>& uploaded,
+                     FunctionResult& r);
   void record_error(FunctionResult& r, const FunctionUnderTest& f, double limit) const;
   Context& ctx_;
   Compiler& compiler_;

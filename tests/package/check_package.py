@@ -14,8 +14,9 @@ the gate"):
   4. examples/consumer configured and built against the prefix alone (find_package(shaderconf
      CONFIG)), compiling only its own file;
   5. its tool on examples/consumer/shaders: its own reinhard_luma passes, the project's D_GGX
-     (which that tree does not define) is missing and the run exits 0, coverage lists the
-     tree's untested *.glsl functions and nothing of the stage file forward.frag;
+     (which that tree does not define) is missing and the run exits 0; the tree's functions
+     with no port (luminance, desaturate) are judged from their code, and nothing of the
+     stage file forward.frag is read;
   6. the same tree with one constant of reinhard_luma changed: the run reports fail and exits
      non-zero;
   7. the gate as a renderer's CI runs it: a baseline made from the passing run, which then
@@ -221,8 +222,8 @@ def main():
     step("the consumer's tool on its tree: its function passes")
     shaders = source / "examples" / "consumer" / "shaders"
     passing = work / "pass.json"
-    r = run([tool, "run", "--library-root", shaders, "--filter", FUNCTION + ",D_GGX", "--history", "off",
-             "--output", passing], cwd=work, env=env, check=False)
+    r = run([tool, "run", "--library-root", shaders, "--filter", FUNCTION + ",D_GGX,luminance,desaturate",
+             "--history", "off", "--output", passing], cwd=work, env=env, check=False)
     if r.returncode != 0:
         problem("the run of the example tree exited %d, not 0" % r.returncode)
     if passing.is_file():
@@ -232,12 +233,17 @@ def main():
         # The project's own suite is linked in too: its functions the tree lacks are missing.
         if fns.get("D_GGX", {}).get("verdict") != "missing":
             problem("D_GGX: verdict %s, not missing" % fns.get("D_GGX", {}).get("verdict"))
+        # The tree's functions with no port are judged from their own code, where they live.
+        for name, file in (("luminance", "common/luma.glsl"), ("desaturate", "post/grade.glsl")):
+            got = fns.get(name, {})
+            if (got.get("verdict"), got.get("judged_by"), got.get("file")) != ("pass", "code", file):
+                problem("%s: %s, judged by %r in %r, not a pass judged by its code in %s" %
+                        (name, got.get("verdict"), got.get("judged_by"), got.get("file"), file))
         untested = {(u["function"], u["file"]) for u in doc.get("coverage", {}).get("untested", [])}
-        for expected in (("luminance", "common/luma.glsl"), ("desaturate", "post/grade.glsl")):
-            if expected not in untested:
-                problem("coverage does not list %s of %s as untested: %s" % (expected + (sorted(untested),)))
-        if any(f.endswith(".frag") or fn == "shade" for fn, f in untested):
-            problem("coverage read the stage file forward.frag: %s" % sorted(untested))
+        if untested:
+            problem("coverage lists untested functions although every one is judged: %s" % sorted(untested))
+        if any(f.get("file", "").endswith(".frag") or name == "shade" for name, f in fns.items()):
+            problem("the run read the stage file forward.frag: %s" % sorted(fns))
     else:
         problem("no results file from the passing run")
 
