@@ -485,3 +485,63 @@ TEST(HarnessBindings, TheKernelsBuffersAvoidTheLibrarysBindings) {
 
 }  // namespace
 }  // namespace sc::testing
+
+namespace sc::testing {
+namespace {
+
+// Issue 27, done when: a renderer's tree whose maths differ from this repository's ports in
+// three functions (a sampling mapping mirrored, a distance fade of the other sense, a new
+// function with no port) is judged whole. The two that differ fail as the code and its port
+// computing different maths, with the GPU inside the code's own sets (not a driver failure);
+// the new one is judged from its code; nothing is left untested or an error.
+TEST(RendererTree, ItsOwnMathsAreFindingsAgainstThePortsNotDriverFailures) {
+  TempDir dir;
+  const fs::path root = renderer_tree(dir.path());
+  write(root / "rt/pt_sampling.glsl", replaced(read_text(root / "rt/pt_sampling.glsl"),
+                                               "float phi = PT_PI_BELOW * (2.0 * xi.y - 1.0);",
+                                               "float phi = PT_PI_BELOW * (1.0 - 2.0 * xi.y);"));
+  write(root / "common/shadow.glsl", replaced(read_text(root / "common/shadow.glsl"),
+                                              "return clamp((view_depth - start) / (max_distance * width), 0.0, 1.0);",
+                                              "return 1.0 - clamp((view_depth - start) / (max_distance * width), 0.0, 1.0);"));
+  const fs::path out = dir.path() / "results.json", junit = dir.path() / "junit.xml";
+  const ToolRun r = run_tool("run --library-root " + root.string() + " --output " + out.string() + " --junit " +
+                             junit.string() + " --max-samples 4096 --history off");
+  EXPECT_EQ(r.rc, 1) << r.output;
+  const json results = json::parse(read_text(out));
+  const auto fns = by_id(results);
+  for (const char* id : {"sample_cosine_hemisphere", "shadow_distance_fade"}) {
+    ASSERT_TRUE(fns.count(id)) << id;
+    const json& f = fns.at(id);
+    EXPECT_EQ(f["verdict"], "fail") << id;
+    EXPECT_EQ(f["judged_by"], "port and code") << id;
+    EXPECT_EQ(f["derived"]["verdict"], "pass") << id << ": the driver computes the tree's code within the rules";
+    EXPECT_EQ(f["derived"]["port"]["verdict"], "fail") << id << ": the tree's maths are not the port's";
+    EXPECT_NE(testcase_of(read_text(junit), id).find("the code and its port compute different maths"), std::string::npos)
+        << testcase_of(read_text(junit), id);
+  }
+  ASSERT_TRUE(fns.count("probe_weight"));
+  EXPECT_EQ(fns.at("probe_weight")["judged_by"], "code");
+  EXPECT_EQ(fns.at("probe_weight")["verdict"], "pass");
+  for (const auto& [id, f] : fns) {
+    EXPECT_NE(f["verdict"], "error") << id << ": " << f.value("error", "");
+    // No driver failure anywhere: every failure is the tree's maths against a port.
+    if (f.contains("derived") && f["derived"].is_object()) {
+      EXPECT_NE(f["derived"]["verdict"], "fail") << id;
+    }
+    // A failure is the tree's maths against a port: found by the derived reference, or, for
+    // a scene function (its kernels are not derived), by the port alone where the scene calls
+    // a changed function (blend_cascade_shadow fades with shadow_distance_fade).
+    if (f["verdict"] == "fail" && f["judged_by"] == "port") {
+      EXPECT_EQ(id, "blend_cascade_shadow");
+    } else if (f["verdict"] == "fail") {
+      EXPECT_EQ(f["derived"]["port"]["verdict"], "fail") << id;
+    }
+    if (f["verdict"] != "missing") {
+      EXPECT_NE(f["judged_by"], "") << id;
+    }
+  }
+  EXPECT_TRUE(results["coverage"]["untested"].empty()) << results["coverage"].dump(1);
+}
+
+}  // namespace
+}  // namespace sc::testing
