@@ -57,6 +57,13 @@ add_test(NAME SchemaFile.ResultsAndBaselinesOfRealRuns
           ${schema_baseline_args} ${golden_results})
 set_tests_properties(SchemaFile.ResultsAndBaselinesOfRealRuns PROPERTIES LABELS schema TIMEOUT 300)
 
+# The README's table of derived widths is the one tools/derived-widths makes from the committed
+# lavapipe results: a measurement in the README is generated, never typed.
+add_test(NAME Readme.DerivedWidthsTableIsGenerated
+  COMMAND /usr/bin/python3 ${PROJECT_SOURCE_DIR}/tools/derived-widths ${PROJECT_SOURCE_DIR}/golden/results/MESA_LLVMPIPE.json
+          --check ${PROJECT_SOURCE_DIR}/README.md)
+set_tests_properties(Readme.DerivedWidthsTableIsGenerated PROPERTIES LABELS readme)
+
 # The layering of the tree (README, "Layout"): no include crosses a layer upward or sideways
 # (tests/layering/check_layers.py over every #include line), and the archives of the layers
 # that must not need Vulkan (judge, registry, report) reference no vk* symbol.
