@@ -125,8 +125,16 @@ def main():
                     check(baseline_v, "baseline of the fresh run", load(made[0]))
 
     first = load(args.results[0])
-    if "coverage" not in first or not first["coverage"].get("untested"):
-        problems.append(f"{args.results[0]} records no untested function: the coverage mutations would test nothing")
+    if "coverage" not in first:
+        problems.append(f"{args.results[0]} records no coverage: the coverage mutations would test nothing")
+    elif not first["coverage"].get("untested"):
+        # Every function of this library is judged (by its port or its code): an untested one,
+        # with the reason the run gives, is planted so that the coverage mutations below break
+        # an entry that the schema accepts.
+        first["coverage"]["untested"] = [{"function": "planted_fn", "file": "x.glsl", "line": 3,
+                                          "why": "an out parameter (a declaration with a wrapper can judge it)"}]
+        if errors_of(results_v, first):
+            problems.append("the schema refuses a valid untested entry: %s" % errors_of(results_v, first))
     for name, doc in mutations(first):
         if not errors_of(results_v, doc):
             problems.append(f"the schema accepts a wrong document: {name}")
