@@ -321,9 +321,16 @@ TEST(Schema, NestingTooDeepNamesThePathOfTheValue) {
 // --untested` with a new untested function (the gate's loop skipped its members), and a line
 // that is a string gave nlohmann's type_error naming no file.
 TEST(Schema, CoverageIsValidated) {
-  const json good = lavapipe();
+  json good = lavapipe();
   ASSERT_TRUE(good.contains("coverage")) << "the committed results record coverage";
-  ASSERT_FALSE(good["coverage"]["untested"].empty());
+  // Every function of this library is judged now (by its port or its code): two valid
+  // untested entries, with the reason a run gives, are planted to be broken below.
+  if (good["coverage"]["untested"].empty()) {
+    good["coverage"]["untested"] = json::array({{{"function", "split"}, {"file", "x.glsl"}, {"line", 3}, {"why", "an out parameter"}},
+                                                {{"function", "sum4"}, {"file", "x.glsl"}, {"line", 9}, {"why", "an array parameter"}}});
+    good["coverage"]["defined"] = good["coverage"]["defined"].get<uint64_t>() + 2;
+    ASSERT_EQ(results_error(good), "");
+  }
   auto error_with = [&](const std::function<void(json&)>& change) {
     json doc = good;
     change(doc["coverage"]);
@@ -344,7 +351,8 @@ TEST(Schema, CoverageIsValidated) {
   EXPECT_EQ(error_with([](json& c) { c.erase("untested"); }), "results.json: coverage.untested: missing (a required field)");
   EXPECT_EQ(error_with([](json& c) { c["tested"] = -1; }), "results.json: coverage.tested: expected a non-negative integer, got -1");
   EXPECT_EQ(error_with([](json& c) { c["tested"] = 99; }),
-            "results.json: coverage.tested: 99 tested of 36 defined functions: more than the library defines");
+            "results.json: coverage.tested: 99 tested of " + std::to_string(good["coverage"]["defined"].get<uint64_t>()) +
+                " defined functions: more than the library defines");
   json doc = good;
   doc["coverage"] = json::array();
   EXPECT_EQ(results_error(doc), "results.json: coverage: expected an object, got an array");

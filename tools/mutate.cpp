@@ -61,6 +61,12 @@ struct MutateOptions {
   size_t max = 0, max_samples = 0;
   double min_score = -1;
   bool validation = true;
+  // "port": a mutant is killed by a function under test that fails on it (its port's judges
+  // and the derived reference). "derived": by the derived reference alone, the gate of a tree
+  // with no ports: the mutant's GPU values against the sets derived from the unmutated code
+  // (the differential judge, harness/run/suite_runner.h), on kDerivedSamples samples of each
+  // function unless --max-samples says otherwise.
+  std::string reference = "port";
 };
 
 std::string read_text(const fs::path& p) {
@@ -213,6 +219,24 @@ int run_mutate(const MutateOptions& o) {
   // reaches (its own, what its `call` and preamble name, and what those call).
   std::vector<const FunctionUnderTest*> selected = Registry::global().match(o.filter);
   if (selected.empty()) throw Error("no function under test matches '" + o.filter + "'");
+  const bool derived_only = o.reference == "derived";
+  // --reference derived: the generated kernels' declarations without their ports (a scene's
+  // kernels are not derived). Kept for the run: the observers point at them.
+  static std::vector<FunctionUnderTest> portless;
+  if (derived_only) {
+    portless.reserve(selected.size());
+    for (const auto* f : selected) {
+      if (f->scene || f->contract) continue;
+      FunctionUnderTest g = *f;
+      g.judge = g.strict = nullptr;
+      g.prepare = g.prepare_strict = nullptr;
+      g.values = nullptr;
+      portless.push_back(std::move(g));
+    }
+    selected.clear();
+    for (const auto& g : portless) selected.push_back(&g);
+    if (selected.empty()) throw Error("no generated kernel matches '" + o.filter + "': --reference derived judges no scene");
+  }
   std::map<std::string, std::vector<const FunctionUnderTest*>> observers;
   for (const auto* f : selected) {
     for (const auto& g : graph.reachable(f->kernel_roots())) observers[g].push_back(f);
@@ -282,6 +306,18 @@ int run_mutate(const MutateOptions& o) {
     Compiler compiler(scratch.library(), scratch.dir() / "spirv-cache", as_paths(o.include_dirs));
     SuiteOptions options;
     options.max_samples = o.max_samples;
+    // --reference derived: the unmutated library's code is the reference.
+    std::optional<Compiler> unmutated;
+    if (derived_only) {
+      unmutated.emplace(library, scratch.dir() / "spirv-cache-unmutated", as_paths(o.include_dirs));
+      options.against = &*unmutated;
+      options.against_rev = "the unmutated library";
+      if (!options.max_samples) options.max_samples = kDerivedSamples;
+    }
+    // What kills: a failure, or (derived) values outside the unmutated code's sets.
+    const auto fails = [&](const FunctionResult& r) {
+      return !r.passed() || (derived_only && r.against.verdict == Verdict::fail);
+    };
     auto runner = std::make_unique<SuiteRunner>(*ctx, compiler, options);
     auto renew_after_timeout = [&] {
       if (!ctx->poisoned()) return;
@@ -295,9 +331,13 @@ int run_mutate(const MutateOptions& o) {
     for (const auto* f : selected) {
       if (!judging.count(f)) continue;
       runner->options().timeout_s = 0;
-      const FunctionResult r = runner->run(*f);
+      FunctionResult r = runner->run(*f);
       ctx->take_validation_messages();
-      if (!r.passed()) {
+      if (derived_only && r.passed() && r.against.verdict != Verdict::pass) {
+        r.verdict = Verdict::skipped;  // not judged by the unmutated code's sets: it cannot kill
+        r.error = "the derived reference does not judge it: " + r.against.note;
+      }
+      if (fails(r)) {
         send({"B", f->name(), std::string(to_string(r.verdict)), failure_detail(r)});
         judging.erase(f);
         renew_after_timeout();
@@ -345,10 +385,12 @@ int run_mutate(const MutateOptions& o) {
               r.error += "validation layer: " + msg + "\n";
             }
             renew_after_timeout();
-            if (r.passed()) continue;
+            if (!fails(r)) continue;
             out.outcome = "killed";
             out.by = f->name();
-            out.detail = failure_detail(r);
+            out.detail = r.passed() ? r.against.note + ": " + std::to_string(r.against.gpu.failed) + " of " +
+                                          std::to_string(r.against.gpu.values) + " values outside its sets"
+                                    : failure_detail(r);
             break;
           }
           if (out.outcome == "survived") {
@@ -524,7 +566,7 @@ int run_mutate(const MutateOptions& o) {
                 {"git", {{"commit", git.commit}, {"branch", git.branch}, {"dirty", git.dirty}}},
                 {"selection",
                  {{"filter", o.filter}, {"seed", o.seed}, {"max", o.max}, {"shard", o.shard.empty() ? "1/1" : o.shard},
-                  {"max_samples", o.max_samples}, {"candidates", candidates.size()}}},
+                  {"max_samples", o.max_samples}, {"reference", o.reference}, {"candidates", candidates.size()}}},
                 {"summary", summary},
                 {"wall_s", wall},
                 {"functions", functions},
@@ -622,6 +664,10 @@ Command add_mutate_command(CLI::App& app) {
           },
           "PERCENT", "PERCENT"));
   cmd->add_option("--device", o->device, "Vulkan device: name substring or index (as `run`)")->check(non_empty());
+  cmd->add_option("--reference", o->reference,
+                  "what kills a mutant: 'port' (the ports' judges and the derived reference, default) or 'derived' "
+                  "(the sets derived from the unmutated code alone: the power of a tree with no ports)")
+      ->check(CLI::IsMember({"port", "derived"}));
   cmd->add_flag("--no-validation", [o](int64_t) { o->validation = false; }, "do not load the validation layer");
   return {cmd, [o]() -> int { return run_mutate(*o); }};
 }

@@ -128,4 +128,12 @@ Factor unit_rows(int width, size_t n, uint32_t seed) {
 
 Factor scalar_factor(std::vector<float> values) { return Factor{1, std::move(values)}; }
 
+uint64_t spread_index(uint64_t k, uint64_t count, uint64_t size) {
+  if (count >= size) return k;
+  const uint64_t begin = uint64_t((unsigned __int128)k * size / count);
+  const uint64_t end = uint64_t((unsigned __int128)(k + 1) * size / count);
+  const uint64_t phase = (k * 0x9E3779B97F4A7C15ull) >> 32;  // frac(k * golden ratio), 32 bits
+  return begin + uint64_t(((unsigned __int128)(end - begin) * phase) >> 32);
+}
+
 }  // namespace sc

@@ -54,4 +54,11 @@ Factor unit_rows(int width, size_t n, uint32_t seed);
 
 Factor scalar_factor(std::vector<float> values);
 
+// The k-th of `count` samples spread over `size` (count < size): one in each of `count` equal
+// buckets, at a point that moves by the golden ratio from one bucket to the next. A bucket's
+// start alone is a stride, and a stride that is a multiple of a factor's radix holds that factor
+// still: 4096 of V_SmithGGX's 2^20 at stride 256 all had roughness 0, where half its mutants
+// change nothing; 4096 of pdf_ggx_vndf's 65536 at stride 16 the same.
+uint64_t spread_index(uint64_t k, uint64_t count, uint64_t size);
+
 }  // namespace sc

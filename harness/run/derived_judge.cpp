@@ -9,18 +9,7 @@ namespace sc {
 
 uint64_t derived_sample_count(uint64_t n, uint64_t most) { return std::min(n, most); }
 
-uint64_t derived_sample(uint64_t k, uint64_t n, uint64_t count) {
-  if (count >= n) return k;
-  // Sample k lies in the k-th of `count` equal buckets of the run, at a point of it that moves
-  // by the golden ratio from one bucket to the next. The bucket's start alone is a stride, and a
-  // stride that is a multiple of a domain factor's radix holds that factor still: pdf_ggx_vndf's
-  // 4096 of 65536 (stride 16 over a grid of 32^4) all had roughness 0, where the flipped
-  // comparison under test changes nothing.
-  const uint64_t begin = uint64_t((unsigned __int128)k * n / count);
-  const uint64_t end = uint64_t((unsigned __int128)(k + 1) * n / count);
-  const uint64_t phase = (k * 0x9E3779B97F4A7C15ull) >> 32;  // frac(k * golden ratio), 32 bits
-  return begin + uint64_t(((unsigned __int128)(end - begin) * phase) >> 32);
-}
+uint64_t derived_sample(uint64_t k, uint64_t n, uint64_t count) { return spread_index(k, count, n); }
 
 void judge_derived(const derive::Program& program, const FunctionUnderTest& f, const float* in, const float* gpu,
                    uint64_t n, uint64_t most, DerivedJudgement& into) {

@@ -17,8 +17,7 @@ namespace sc {
 inline constexpr size_t kDerivedSamples = 4096;
 
 // The samples derived of a run of n: all of them up to `most`, else one in each of `most` equal
-// buckets of the run, at a golden-ratio phase within it (derived_judge.cpp says why not at the
-// bucket's start). A subsample keeps the run's time, and the spread keeps every region of the
+// buckets of the run, at a golden-ratio phase within it (spread_index, harness/judge/domain.h). A subsample keeps the run's time, and the spread keeps every region of the
 // domain in it. 0: none.
 uint64_t derived_sample_count(uint64_t n, uint64_t most);
 uint64_t derived_sample(uint64_t k, uint64_t n, uint64_t count);

@@ -79,10 +79,11 @@ void dispatch_and_judge(ComputeKernel& kernel, const Buffer& in, const Buffer& o
 }
 
 // Samples [first, first + count) of a run of n samples of `d`. A run shorter than the domain
-// (--max-samples) takes the domain's samples floor(i * size / n), spread evenly over it, not
-// its first n: a product domain varies its last factor fastest, so its first n samples hold
-// the first factor at its first few values, a corner. D_GGX's first 65,536 are NdotH near 0,
-// where a D_GGX with `a2 + 1.0` for `a2 - 1.0` passed (issue 28).
+// (--max-samples) takes n of the domain's samples spread over it (spread_index), not its first
+// n: a product domain varies its last factor fastest, so its first n samples hold the first
+// factor at its first few values, a corner. D_GGX's first 65,536 are NdotH near 0, where a
+// D_GGX with `a2 + 1.0` for `a2 - 1.0` passed (issue 28); and not at a fixed stride either,
+// which holds a factor whose radix divides it still.
 void fill_run(const Domain& d, uint64_t n, size_t first, size_t count, std::span<float> out) {
   if (n >= d.size()) {
     d.fill(first, count, out);
@@ -90,7 +91,7 @@ void fill_run(const Domain& d, uint64_t n, size_t first, size_t count, std::span
   }
   const size_t w = size_t(d.width());
   for (size_t k = 0; k < count; ++k) {
-    const auto at = size_t((unsigned __int128)(first + k) * d.size() / n);
+    const auto at = size_t(spread_index(first + k, n, d.size()));
     d.fill(at, 1, out.subspan(k * w, w));
   }
 }

@@ -4,6 +4,8 @@
 // --max-samples. Each ends in a correct result or one clear error, never a lost run.
 #include <gtest/gtest.h>
 
+#include <set>
+
 #include <algorithm>
 #include <cstdlib>
 #include <optional>
@@ -196,6 +198,21 @@ TEST(MaxSamples, AreSpreadOverTheDomainNotItsCorner) {
   // The unchanged library still passes the same spread.
   const ToolRun ok = run_tool("run --filter D_GGX --max-samples 65536 --history off");
   EXPECT_EQ(ok.rc, 0) << ok.output;
+}
+
+// Nor at a fixed stride: 4096 of V_SmithGGX's 2^20 samples at stride 256 all had roughness 0
+// (its fastest factor has a radix that divides 256), where `(1.0 + a2)` for `(1.0 - a2)`
+// changes nothing, and the wrong V_SmithGGX passed (found by `mutate --reference derived`).
+TEST(MaxSamples, AreNotAFixedStrideThatHoldsAFactorStill) {
+  ScratchLibrary lib;
+  lib.replace("common/brdf.glsl", "float ggxV = NdotL * sqrt(NdotV * NdotV * (1.0 - a2) + a2);",
+              "float ggxV = NdotL * sqrt(NdotV * NdotV * (1.0 + a2) + a2);");
+  const ToolRun r = run_tool("run --library-root " + lib.root().string() +
+                             " --filter V_SmithGGX --max-samples 4096 --history off");
+  EXPECT_EQ(r.rc, 1) << "a wrong V_SmithGGX passed 4096 samples:\n" << r.output;
+  std::set<uint64_t> offsets;
+  for (uint64_t k = 0; k < 4096; ++k) offsets.insert(spread_index(k, 4096, 1 << 20) % 128);
+  EXPECT_EQ(offsets.size(), 128u);
 }
 
 }  // namespace
