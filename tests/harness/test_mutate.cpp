@@ -129,11 +129,12 @@ TEST(MutateTool, TheSeededSampleOfTheLibraryKeepsItsCommittedFloor) {
   EXPECT_EQ(r.rc, 0) << "the suite lets more wrong changes through than golden/mutants/floor.json allows:\n" << r.output;
 }
 
-// A judge that cannot see the change: judged only on the first 256 samples (the smallest NdotH
-// of D_GGX's grid, where every mutant of the roughness terms is within the set), D_GGX's
-// mutants survive and the floor fails the run. This is what the score is for.
+// A judge that cannot see the change: judged on one sample (the domain's first: NdotH 0 and
+// roughness 0, where D_GGX is 0 whatever its roughness terms do), D_GGX's mutants survive and
+// the floor fails the run. This is what the score is for. (256 samples were weak enough while
+// --max-samples took a fixed stride, which held roughness at 0; spread, they kill all 13.)
 TEST(MutateTool, AWeakerJudgeFailsTheFloor) {
-  const ToolRun r = run_tool("mutate --filter D_GGX --max-samples 256 --min-score 95");
+  const ToolRun r = run_tool("mutate --filter D_GGX --max-samples 1 --min-score 95");
   EXPECT_EQ(r.rc, 1) << r.output;
   EXPECT_NE(r.output.find("SURVIVED common/brdf.glsl:"), std::string::npos) << r.output;
   EXPECT_NE(r.output.find("is below the floor of 95.0%"), std::string::npos) << r.output;
