@@ -121,17 +121,20 @@ ParamKind kind_of(const Shape& shape, const std::string& original_name) {
   return {ParamKind::full, 0, 0, "a float"};
 }
 
-// n floats of the float line: 0, the denormals' and normals' edges, 1, and a geometric sweep
-// over the binades of 2^-40 .. 2^40, each with both signs. Not up to the largest float: the
-// Interval type bounds the rounding of a re-associated product but not the overflow of its
-// partial products, so a*b*c with a*b past the largest float and c = 0 gets the set {0}
-// where a driver may return NaN (shadow_disk_tap at sample_point.x = -FLT_MAX, found by this
-// domain). A product of three values of this axis stays below 2^120.
+// n floats of the float line: 0, 1 and a geometric sweep over the binades of 2^-20 .. 2^20,
+// each with both signs. Not the whole line: the Interval type bounds the rounding of a
+// re-associated product, but neither the overflow nor the flush to zero of its partial
+// products. At sample_point.x = -FLT_MAX, shadow_disk_tap's a*b overflowed with c = 0 and the
+// set was {0} where lavapipe returned NaN; at sample_point.y = 2^-126, the partial product
+// 2^-126 * 0.99 is a denormal that the H100 flushed before the multiplication by the radius
+// (8e7), and returned -0 where the set was [9.34e-31, 9.35e-31] (the type charges a flushed
+// intermediate 2^-126 absolute, not that times what multiplies it later). A product of six
+// values of this axis stays within 2^-120 .. 2^120: normal, finite.
 std::vector<float> wide_axis(size_t n) {
-  std::vector<float> v = {0.0f, 0x1p-149f, 0x1p-126f, 1.0f};
+  std::vector<float> v = {0.0f, 1.0f};
   const size_t sweep = n > 2 * v.size() ? (n - 2 * v.size()) / 2 : 0;
   for (size_t k = 0; k < sweep; ++k) {
-    const double e = -40.0 + 80.0 * (double(k) + 0.5) / double(sweep);  // 2^-40 .. 2^40
+    const double e = -20.0 + 40.0 * (double(k) + 0.5) / double(sweep);  // 2^-20 .. 2^20
     v.push_back(float(std::exp2(e) * 0.75));
   }
   std::vector<float> out;
