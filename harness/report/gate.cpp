@@ -689,7 +689,11 @@ void GateReport::add(const std::vector<GateChange>& more) {
 }
 
 void GateReport::place(const LibraryIndex& index, const std::filesystem::path& root) {
-  for (auto& [id, g] : functions) {
+  for (auto& entry : functions) {
+    // Not a structured binding: a lambda may not capture one before C++20 (clang, the fuzz
+    // build, refuses it).
+    const std::string& id = entry.first;
+    GateFunction& g = entry.second;
     if (g.function.empty()) continue;
     const auto defs = index.definitions(g.function);
     const auto here = std::find_if(defs.begin(), defs.end(), [&](const LibraryIndex::Definition& d) { return d.file == g.file; });
