@@ -98,16 +98,14 @@ TEST_F(DerivedRun, ADriverOutsideTheCodesRulesIsTheDriversFailure) {
             std::string::npos) << r.summary();
 }
 
-// The subsample spreads over the run: its first and last samples are the run's, its steps even.
+// The subsample spreads over the run (spread_index): all of a short run, in order.
 TEST(DerivedSamples, SpreadEvenlyOverTheRun) {
-  EXPECT_EQ(derived_sample_count(100, 4096), 100u);
-  EXPECT_EQ(derived_sample_count(1 << 20, 4096), 4096u);
-  for (uint64_t k = 0; k < 100; ++k) EXPECT_EQ(derived_sample(k, 100, 100), k);
+  for (uint64_t k = 0; k < 100; ++k) EXPECT_EQ(spread_index(k, 100, 100), k);
   // One in each bucket of 256, in order, and not at a fixed offset of it: a fixed stride would
   // hold a domain factor whose radix divides it at one value.
   std::set<uint64_t> offsets;
   for (uint64_t k = 0; k < 4096; ++k) {
-    const uint64_t s = derived_sample(k, 1 << 20, 4096);
+    const uint64_t s = spread_index(k, 4096, 1 << 20);
     EXPECT_GE(s, k * 256);
     EXPECT_LT(s, (k + 1) * 256);
     offsets.insert(s % 32);

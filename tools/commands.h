@@ -17,6 +17,7 @@
 
 namespace sc {
 struct Affected;  // harness/report/affected.h
+class Registry;  // harness/registry/registry.h
 }  // namespace sc
 
 namespace sc::tool {
@@ -76,8 +77,9 @@ Command add_dashboard_command(CLI::App& app);              // dashboard
 Command add_mutate_command(CLI::App& app);                 // mutate
 Command add_coverage_command(CLI::App& app);               // coverage
 
-// The filter's patterns must each select something (see `shaderconf list`).
-void check_filter(const std::string& filter);
+// The filter's patterns must each select something (see `shaderconf list`): from the
+// registered functions, or from `also` (run's functions declared from the library's code).
+void check_filter(const std::string& filter, const Registry* also = nullptr);
 
 // Shared by gate, baseline update and affected (tools/options.cpp).
 // The baseline of the results' driver: --baseline FILE.json as given, else <dir>/<DRIVER>.json.

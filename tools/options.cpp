@@ -4,6 +4,7 @@
 #include <fcntl.h>
 #include <unistd.h>
 
+#include <algorithm>
 #include <cerrno>
 #include <cstdio>
 #include <cstring>
@@ -26,13 +27,14 @@ using nlohmann::json;
 
 // The filter's patterns must each select something: a typo beside good patterns would
 // otherwise run (and pass) fewer functions than asked for.
-void check_filter(const std::string& filter) {
+void check_filter(const std::string& filter, const Registry* also) {
   // Only commas: no pattern at all, which Registry::match reads as "every function".
   if (!filter.empty() && filter.find_first_not_of(',') == std::string::npos)
     throw Error("--filter '" + filter + "' names no pattern: give comma-separated globs (or leave it out for every function)");
-  const auto missing = Registry::global().unmatched(filter);
-  if (!missing.empty())
-    throw Error("--filter pattern '" + missing.front() + "' matches no function under test (see `shaderconf list`)");
+  const auto nowhere = also ? also->unmatched(filter) : std::vector<std::string>{};
+  for (const auto& pattern : Registry::global().unmatched(filter))
+    if (!also || std::find(nowhere.begin(), nowhere.end(), pattern) != nowhere.end())
+      throw Error("--filter pattern '" + pattern + "' matches no function under test (see `shaderconf list`)");
 }
 
 CLI::Validator count_from(uint64_t min, uint64_t max) {

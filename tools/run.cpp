@@ -13,13 +13,13 @@
 #include <future>
 #include <map>
 #include <memory>
+#include <optional>
 #include <sstream>
 
 #include "harness/compile/compiler.h"
 #include "harness/core/error.h"
 #include "harness/registry/registry.h"
 #include "harness/report/affected.h"
-#include <optional>
 #include "harness/report/coverage.h"
 #include "harness/report/gate.h"
 #include "harness/report/history.h"
@@ -134,9 +134,8 @@ bool same_file(const fs::path& a, const fs::path& b) {
 // line, never a run that judges something else than what was asked.
 void check_run_options(const RunOptions& o) {
   time_limit_seconds();  // SHADERCONF_TIMEOUT_S: the kernel's own rule, checked before the run
-  // A pattern may name a function of the library that only derivation judges: checked once the
-  // library is open (run_suite).
-  if (!o.filter.empty() && o.filter.find_first_not_of(',') == std::string::npos) check_filter(o.filter);
+  // The filter is checked once the library is open (selected_functions): a pattern may name a
+  // function of the library that only derivation judges.
   const fs::path history = history_path(o.history, default_history());
   if (history.empty()) return;
   // The results file written over the history would replace every recorded run with JSON
@@ -187,29 +186,25 @@ std::string startup_breakdown(const SuiteRun& run) {
 }
 
 // The functions of the library no declaration covers, declared from their signatures and
-// judged by derivation alone (harness/registry/derived_declarations.h); none where the run
-// derives nothing (--derived-samples 0). Kept for the process: the results point at them.
-const Registry& code_declared(const Compiler& compiler, const RunOptions& o, DerivedDeclarations* made = nullptr) {
-  static Registry registry;
-  static DerivedDeclarations declarations;
-  static bool done = false;
-  if (!done && o.derived_samples > 0) {
-    declarations = declarations_from_code(compiler, Registry::global().functions());
-    for (const auto& f : declarations.functions) registry.add(f);
-  }
-  done = true;
-  if (made) *made = declarations;
-  return registry;
+// judged by derivation alone (harness/registry/derived_declarations.h), with the registry a
+// filter selects them from; none where the run derives nothing (--derived-samples 0). Made
+// once and kept for the process: the results point at them.
+struct CodeDeclared {
+  DerivedDeclarations made;
+  Registry registry;
+};
+const CodeDeclared& code_declared(const Compiler& compiler, const RunOptions& o) {
+  static const CodeDeclared code = [&] {
+    CodeDeclared c;
+    if (o.derived_samples > 0) c.made = declarations_from_code(compiler, Registry::global().functions());
+    for (const auto& f : c.made.functions) c.registry.add(f);
+    return c;
+  }();
+  return code;
 }
 
 std::vector<const FunctionUnderTest*> selected_functions(const RunOptions& o, const Registry& code) {
-  // A pattern must select something from the declared functions or the code-declared ones.
-  if (!o.filter.empty()) {
-    const auto not_in_code = code.unmatched(o.filter);
-    for (const auto& pattern : Registry::global().unmatched(o.filter))
-      if (std::find(not_in_code.begin(), not_in_code.end(), pattern) != not_in_code.end())
-        throw Error("--filter pattern '" + pattern + "' matches no function under test (see `shaderconf list`)");
-  }
+  check_filter(o.filter, &code);  // a pattern may select a code-declared function alone
   std::vector<const FunctionUnderTest*> selected;
   for (const Registry* r : {static_cast<const Registry*>(&Registry::global()), &code})
     for (const auto* f : r->match(o.filter))
@@ -611,8 +606,9 @@ int run_suite(const RunOptions& o, json* doc_out) {
     with_revision.against_root = revision->library_root().string();
     with_revision.against = o.against + " (" + revision->commit().substr(0, 12) + ")";
   }
-  DerivedDeclarations from_code;
-  const auto selected = selected_functions(o, code_declared(compiler, o, &from_code));
+  const CodeDeclared& code = code_declared(compiler, o);
+  const DerivedDeclarations& from_code = code.made;
+  const auto selected = selected_functions(o, code.registry);
   if (selected.empty()) {
     std::fprintf(stderr, "shaderconf: no function matches '%s' (see `shaderconf list`)\n", o.filter.c_str());
     return 2;

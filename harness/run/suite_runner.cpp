@@ -392,9 +392,7 @@ void SuiteRunner::judge_against(const FunctionUnderTest& f, uint64_t n, size_t s
                                   uploaded);
     // The old code's sets judge the GPU's values; its own value in double is the reference
     // (the port says what was meant, and is held against the current code already).
-    FunctionUnderTest without_port = f;
-    without_port.values = nullptr;
-    judge_derived(program, without_port, in, gpu, n, samples, a);
+    judge_derived(program, f, in, gpu, n, samples, a, /*with_port=*/false);
   } catch (const Error& e) {
     a = DerivedJudgement{};
     a.verdict = a.port = Verdict::skipped;
