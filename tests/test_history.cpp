@@ -12,6 +12,7 @@
 #include <cstdlib>
 #include <fstream>
 #include <functional>
+#include <map>
 
 #include "harness/core/error.h"
 #include "harness/report/history.h"
@@ -558,6 +559,128 @@ TEST(HistoryTool, ARunWithACorruptHistoryWritesItsResults) {
       << r.output;
   EXPECT_TRUE(json::parse(read_text(out)).is_object());
   EXPECT_EQ(bytes_of(db), before);
+}
+
+
+// --- where a run comes from: branch, pull request, commit links (issue 28) --------------
+
+// A history as version 1 wrote it: runs without the origin columns of version 2.
+fs::path version_1_history(const fs::path& dir) {
+  const fs::path db = dir / "v1.sqlite";
+  {
+    History h(db);
+    h.record(run_doc("2026-12-12T10:00:00Z", 2807), "run");
+  }
+  sqlite3* raw = nullptr;
+  EXPECT_EQ(sqlite3_open(db.c_str(), &raw), SQLITE_OK);
+  EXPECT_EQ(sqlite3_exec(raw,
+                         "ALTER TABLE runs DROP COLUMN commit_link; ALTER TABLE runs DROP COLUMN change_request; "
+                         "PRAGMA user_version=1",
+                         nullptr, nullptr, nullptr),
+            SQLITE_OK)
+      << sqlite3_errmsg(raw);
+  sqlite3_close(raw);
+  return db;
+}
+
+int user_version(const fs::path& db) {
+  sqlite3* raw = nullptr;
+  sqlite3_open(db.c_str(), &raw);
+  sqlite3_stmt* s = nullptr;
+  sqlite3_prepare_v2(raw, "PRAGMA user_version", -1, &s, nullptr);
+  const int v = sqlite3_step(s) == SQLITE_ROW ? sqlite3_column_int(s, 0) : -1;
+  sqlite3_finalize(s);
+  sqlite3_close(raw);
+  return v;
+}
+
+// A history written before runs had an origin is read as it is (a reader never writes it), and
+// the next writer adds the columns: its old runs keep their branch and get no link.
+TEST(History, AVersion1HistoryIsReadAndMigratedByTheNextWriter) {
+  TempDir tmp;
+  const fs::path db = version_1_history(tmp.path());
+  ASSERT_EQ(user_version(db), 1);
+  {
+    const History reader(db, History::Mode::read_only);
+    const auto runs = reader.runs();
+    ASSERT_EQ(runs.size(), 1u);
+    EXPECT_EQ(runs[0].branch, "main");
+    EXPECT_EQ(runs[0].commit_link, "");
+  }
+  EXPECT_EQ(user_version(db), 1) << "a reader migrated the file";
+  History writer(db);
+  EXPECT_EQ(user_version(db), 2);
+  RunOrigin origin;
+  origin.branch = "feature";
+  origin.change_request = "7";
+  origin.commit_link = "https://example.org/r/commit/{commit}";
+  writer.record(run_doc("2026-12-12T11:00:00Z", 2900), "run", origin);
+  const auto runs = writer.runs();
+  ASSERT_EQ(runs.size(), 2u);
+  EXPECT_EQ(runs[0].branch, "main");
+  EXPECT_EQ(commit_url(runs[0]), "") << "recorded before links were";
+  EXPECT_EQ(runs[1].branch, "feature");
+  EXPECT_EQ(runs[1].change_request, "7");
+  EXPECT_EQ(commit_url(runs[1]), "https://example.org/r/commit/0123456789abcdef");
+  EXPECT_EQ(writer.integrity_check(), "ok");
+}
+
+// The CI's branch over git's: a pull request's checkout is a detached merge commit.
+TEST(History, TheOriginComesFromTheOptionThenTheCIsEnvironment) {
+  using Env = std::map<std::string, std::string>;
+  auto from = [](const Env& env, const std::string& option = {}) {
+    return run_origin(option, [&env](const char* name) -> const char* {
+      const auto it = env.find(name);
+      return it == env.end() ? nullptr : it->second.c_str();
+    });
+  };
+  const RunOrigin pr = from({{"GITHUB_ACTIONS", "true"}, {"GITHUB_HEAD_REF", "fix-ggx"}, {"GITHUB_REF_NAME", "12/merge"},
+                             {"GITHUB_REF", "refs/pull/12/merge"}, {"GITHUB_REPOSITORY", "o/renderer"},
+                             {"GITHUB_SERVER_URL", "https://github.com"}});
+  EXPECT_EQ(pr.branch, "fix-ggx");
+  EXPECT_EQ(pr.change_request, "12");
+  EXPECT_EQ(pr.commit_link, "https://github.com/o/renderer/commit/{commit}");
+  const RunOrigin push = from({{"GITHUB_ACTIONS", "true"}, {"GITHUB_HEAD_REF", ""}, {"GITHUB_REF_NAME", "main"},
+                               {"GITHUB_REF", "refs/heads/main"}, {"GITHUB_REPOSITORY", "o/renderer"}});
+  EXPECT_EQ(push.branch, "main");
+  EXPECT_EQ(push.change_request, "");
+  EXPECT_EQ(push.commit_link, "https://github.com/o/renderer/commit/{commit}");
+  const RunOrigin mr = from({{"GITLAB_CI", "true"}, {"CI_MERGE_REQUEST_SOURCE_BRANCH_NAME", "fix-ggx"},
+                             {"CI_COMMIT_REF_NAME", "fix-ggx"}, {"CI_MERGE_REQUEST_IID", "3"},
+                             {"CI_PROJECT_URL", "https://gitlab.example.org/g/renderer/"}});
+  EXPECT_EQ(mr.branch, "fix-ggx");
+  EXPECT_EQ(mr.change_request, "3");
+  EXPECT_EQ(mr.commit_link, "https://gitlab.example.org/g/renderer/-/commit/{commit}");
+  EXPECT_EQ(from({{"GITLAB_CI", "true"}, {"CI_COMMIT_REF_NAME", "main"}}).branch, "main");
+  EXPECT_EQ(from(Env{}).branch, "") << "no CI: the document's branch stands";
+  EXPECT_EQ(from(Env{}).commit_link, "");
+  EXPECT_EQ(from({{"GITHUB_ACTIONS", "true"}, {"GITHUB_REF_NAME", "main"}}, "release").branch, "release")
+      << "--branch wins";
+}
+
+// A detached checkout's git branch ("HEAD") is no branch; the origin's branch is recorded over
+// the document's, and `history import --branch` and `history list` carry it.
+TEST(HistoryTool, ImportRecordsTheBranchGivenAndListShowsIt) {
+  TempDir tmp;
+  const fs::path a = tmp.path() / "a.json", b = tmp.path() / "b.json", db = tmp.path() / "h.sqlite";
+  json detached = run_doc("2026-12-12T10:00:00Z", 2807);
+  detached["git"]["branch"] = "HEAD";
+  std::ofstream(a) << detached.dump();
+  std::ofstream(b) << run_doc("2026-12-12T11:00:00Z", 2808).dump();
+  {
+    History h(db);
+    h.record(detached, "a.json");
+  }
+  EXPECT_EQ(History(db).runs().at(0).branch, "");
+  const ToolRun r = run_command("env -u GITHUB_ACTIONS -u GITHUB_REPOSITORY -u GITLAB_CI -u CI_PROJECT_URL " +
+                                tool_path().string() + " history --history " + db.string() + " import --branch release-2 " +
+                                b.string());
+  ASSERT_EQ(r.rc, 0) << r.output;
+  const auto runs = History(db).runs();
+  ASSERT_EQ(runs.size(), 2u);
+  EXPECT_EQ(runs[1].branch, "release-2") << "over the file's main";
+  const ToolRun list = run_tool("history --history " + db.string() + " list");
+  EXPECT_NE(list.output.find("release-2"), std::string::npos) << list.output;
 }
 
 }  // namespace

@@ -25,6 +25,7 @@ namespace sc::tool {
 // Options of one suite run, shared by `run`, `gate` and `baseline update`.
 struct RunOptions {
   std::string output, library_root, device, filter, junit, history;
+  std::string branch;  // --branch: recorded with the run in the history (default: the CI's, else git's)
   std::vector<std::string> include_dirs;  // --include-dir, searched after the library root
   size_t max_samples = 0;
   // Samples of each function judged by the derived reference as well (harness/run/derived_judge.h).

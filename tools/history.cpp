@@ -22,7 +22,7 @@ History open_history(const std::string& option, History::Mode mode) {
 
 std::vector<Command> add_history_commands(CLI::App& app) {
   struct Opts {
-    std::string history;
+    std::string history, branch;
     std::vector<std::string> files;
   };
   auto o = std::make_shared<Opts>();
@@ -32,6 +32,10 @@ std::vector<Command> add_history_commands(CLI::App& app) {
       ->check(non_empty());
   auto* imp = hist->add_subcommand("import", "record results files from other machines");
   imp->add_option("files", o->files, "results files")->required();
+  imp->add_option("--branch", o->branch,
+                  "the branch to record them under (default: the CI's, GITHUB_HEAD_REF/GITHUB_REF_NAME or "
+                  "CI_MERGE_REQUEST_SOURCE_BRANCH_NAME/CI_COMMIT_REF_NAME, else each file's git branch)")
+      ->check(non_empty());
   auto* list = hist->add_subcommand("list", "the recorded runs");
   std::vector<Command> out;
   out.push_back({imp, [o]() -> int {
@@ -40,9 +44,10 @@ std::vector<Command> add_history_commands(CLI::App& app) {
                    std::vector<nlohmann::json> docs;
                    for (const auto& f : o->files) docs.push_back(read_results_file(f));
                    History h = open_history(o->history, History::Mode::create);
+                   const RunOrigin origin = run_origin(o->branch);
                    for (size_t i = 0; i < o->files.size(); ++i) {
                      const std::string& f = o->files[i];
-                     const auto rec = h.record(docs[i], f);
+                     const auto rec = h.record(docs[i], f, origin);
                      std::printf("%s: %s run %lld\n", f.c_str(), rec.duplicate ? "already recorded as" : "recorded as",
                                  (long long)rec.run_id);
                    }
@@ -50,12 +55,15 @@ std::vector<Command> add_history_commands(CLI::App& app) {
                  }});
   out.push_back({list, [o]() -> int {
                    History h = open_history(o->history, History::Mode::read_only);
-                   std::printf("%-5s %-21s %-12s %-10s %-16s %-36s %s\n", "run", "created", "commit", "branch", "driver",
+                   std::printf("%-5s %-21s %-12s %-16s %-16s %-36s %s\n", "run", "created", "commit", "branch", "driver",
                                "driver version", "source");
-                   for (const auto& r : h.runs())
-                     std::printf("%-5lld %-21s %-12s %-10s %-16s %-36s %s\n", (long long)r.id, r.created.c_str(),
-                                 (r.commit.substr(0, 10) + (r.dirty ? "+" : "")).c_str(), r.branch.c_str(),
+                   for (const auto& r : h.runs()) {
+                     // A pull request's run: its branch with the request, "feature (!12)".
+                     const std::string branch = r.branch + (r.change_request.empty() ? "" : " (!" + r.change_request + ")");
+                     std::printf("%-5lld %-21s %-12s %-16s %-16s %-36s %s\n", (long long)r.id, r.created.c_str(),
+                                 (r.commit.substr(0, 10) + (r.dirty ? "+" : "")).c_str(), branch.c_str(),
                                  r.driver_key.c_str(), r.driver_info.c_str(), r.source.c_str());
+                   }
                    return 0;
                  }});
   return out;

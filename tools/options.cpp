@@ -132,6 +132,10 @@ void add_run_options(CLI::App* cmd, RunOptions& o) {
   cmd->add_option("--history", o.history,
                   "record the run in this history database (default: SHADERCONF_HISTORY; none: not recorded; 'off': none)")
       ->check(non_empty());
+  cmd->add_option("--branch", o.branch,
+                  "the branch the history records the run under (default: the CI's, GITHUB_HEAD_REF/GITHUB_REF_NAME or "
+                  "CI_MERGE_REQUEST_SOURCE_BRANCH_NAME/CI_COMMIT_REF_NAME, else git's)")
+      ->check(non_empty());
   cmd->add_option("--repeat", o.repeat, "run each function N times; a verdict that differs is reported as flaky")
       ->check(positive_count(1000));
 }

@@ -583,7 +583,7 @@ void record_in_history(const json& doc, const RunOptions& o) {
   if (history.empty()) return;
   try {
     History h(history);
-    const auto rec = h.record(doc, "run");
+    const auto rec = h.record(doc, "run", run_origin(o.branch));
     std::printf("history: %s (run %lld)\n", history.c_str(), (long long)rec.run_id);
   } catch (const Error& e) {
     std::fprintf(stderr, "shaderconf: not recorded in the history: %s\n", e.what());

@@ -17,8 +17,10 @@ using nlohmann::json;
 
 namespace {
 
-// Bumped when the schema changes meaning; tables are only ever added to.
-constexpr int kSchemaVersion = 1;
+// Bumped when the schema changes; tables and columns are only ever added to, so that a
+// history written by an older shaderconf keeps working: 2 added runs.commit_link and
+// runs.change_request (History::migrate adds them to a history of version 1).
+constexpr int kSchemaVersion = 2;
 
 const char* kSchema = R"sql(
 CREATE TABLE IF NOT EXISTS runs (
@@ -35,7 +37,9 @@ CREATE TABLE IF NOT EXISTS runs (
   device TEXT NOT NULL,
   created TEXT NOT NULL,
   recorded TEXT NOT NULL,
-  document TEXT NOT NULL
+  document TEXT NOT NULL,
+  commit_link TEXT NOT NULL DEFAULT '',
+  change_request TEXT NOT NULL DEFAULT ''
 );
 CREATE TABLE IF NOT EXISTS function_results (
   run_id INTEGER NOT NULL REFERENCES runs(id) ON DELETE CASCADE,
@@ -167,7 +171,50 @@ std::string immutable_uri(const fs::path& path) {
   return uri + "?mode=ro&immutable=1";
 }
 
+// git rev-parse --abbrev-ref prints "HEAD" for a detached checkout (every pull request's CI
+// checkout): no branch, rather than a branch named HEAD that every such run would share.
+std::string branch_name(const std::string& b) { return b == "HEAD" ? std::string() : b; }
+
+std::string without_trailing_slash(std::string s) {
+  while (!s.empty() && s.back() == '/') s.pop_back();
+  return s;
+}
+
 }  // namespace
+
+std::string commit_url(const HistoryRun& run) {
+  const auto at = run.commit_link.find("{commit}");
+  if (run.commit.empty() || at == std::string::npos) return {};
+  return run.commit_link.substr(0, at) + run.commit + run.commit_link.substr(at + 8);
+}
+
+RunOrigin run_origin(const std::string& branch_option, const std::function<const char*(const char*)>& env) {
+  auto get = [&](const char* name) -> std::string {
+    const char* v = env ? env(name) : std::getenv(name);
+    return v ? v : "";
+  };
+  RunOrigin o;
+  if (!get("GITHUB_ACTIONS").empty() || !get("GITHUB_REPOSITORY").empty()) {
+    // On pull_request events GITHUB_REF_NAME is "123/merge"; GITHUB_HEAD_REF is the branch.
+    o.branch = get("GITHUB_HEAD_REF");
+    if (o.branch.empty()) o.branch = get("GITHUB_REF_NAME");
+    const std::string ref = get("GITHUB_REF");
+    const std::string pull = "refs/pull/";
+    if (ref.compare(0, pull.size(), pull) == 0) o.change_request = ref.substr(pull.size(), ref.find('/', pull.size()) - pull.size());
+    std::string server = get("GITHUB_SERVER_URL");
+    if (server.empty()) server = "https://github.com";
+    if (const std::string repo = get("GITHUB_REPOSITORY"); !repo.empty())
+      o.commit_link = without_trailing_slash(server) + "/" + repo + "/commit/{commit}";
+  } else if (!get("GITLAB_CI").empty() || !get("CI_PROJECT_URL").empty()) {
+    o.branch = get("CI_MERGE_REQUEST_SOURCE_BRANCH_NAME");
+    if (o.branch.empty()) o.branch = get("CI_COMMIT_REF_NAME");
+    o.change_request = get("CI_MERGE_REQUEST_IID");
+    if (const std::string project = get("CI_PROJECT_URL"); !project.empty())
+      o.commit_link = without_trailing_slash(project) + "/-/commit/{commit}";
+  }
+  if (!branch_option.empty()) o.branch = branch_option;
+  return o;
+}
 
 fs::path history_path(const std::string& option, const fs::path& default_path) {
   std::string p = option;
@@ -217,6 +264,8 @@ History::History(const fs::path& path, Mode mode) : path_(path) {
     const bool has_schema = check_sound();
     if (mode == Mode::read_only) {
       if (!has_schema) throw HistoryCorrupt(path.string() + " is not a shaderconf history (it has no table runs)");
+      // An older history is read as it is (a reader never writes): its runs have no origin.
+      has_origin_ = has_column("runs", "commit_link") && has_column("runs", "change_request");
       return;
     }
     // WAL: readers never block the writer and a writer's commit is one append; the mode is
@@ -226,6 +275,7 @@ History::History(const fs::path& path, Mode mode) : path_(path) {
     exec("PRAGMA synchronous=NORMAL");  // in WAL mode still atomic and consistent after a crash
     exec("BEGIN IMMEDIATE");
     exec(kSchema);
+    migrate();
     exec("PRAGMA user_version=" + std::to_string(kSchemaVersion));
     exec("COMMIT");
   } catch (...) {
@@ -296,6 +346,22 @@ bool History::check_sound() {
   return s.integer(1) > 0;
 }
 
+bool History::has_column(const char* table, const char* column) const {
+  Statement s(db_, "SELECT count(*) FROM pragma_table_info(?) WHERE name = ?");
+  s.bind(1, std::string(table)).bind(2, std::string(column));
+  s.step();
+  return s.integer(0) > 0;
+}
+
+// Inside the schema's transaction: a history of version 1 gains the columns of version 2,
+// empty in its runs (recorded before there was an origin to record).
+void History::migrate() {
+  for (const char* column : {"commit_link", "change_request"})
+    if (!has_column("runs", column))
+      exec(std::string("ALTER TABLE runs ADD COLUMN ") + column + " TEXT NOT NULL DEFAULT ''");
+  has_origin_ = true;
+}
+
 History::~History() {
   // Closing with a transaction open rolls it back.
   if (db_) sqlite3_close(db_);
@@ -311,6 +377,11 @@ void History::exec(const std::string& sql) {
 }
 
 History::Recorded History::record(const json& document, const std::string& source_path,
+                                  const std::function<void(size_t)>& after_function) {
+  return record(document, source_path, RunOrigin{}, after_function);
+}
+
+History::Recorded History::record(const json& document, const std::string& source_path, const RunOrigin& origin,
                                   const std::function<void(size_t)>& after_function) {
   // The history feeds the dashboard and is merged from other machines: a document is checked
   // as strictly as the gate checks it (harness/report/schema.h), never read as zeros.
@@ -339,11 +410,12 @@ History::Recorded History::record(const json& document, const std::string& sourc
     const json g = results.value("git", json::object());
     Statement run(db_,
                   "INSERT INTO runs (digest, source, commit_id, branch, dirty, driver_key, driver_name, driver_info, "
-                  "driver_version, device, created, recorded, document) VALUES (?,?,?,?,?,?,?,?,?,?,?,?,?)");
+                  "driver_version, device, created, recorded, document, commit_link, change_request) "
+                  "VALUES (?,?,?,?,?,?,?,?,?,?,?,?,?,?,?)");
     run.bind(1, digest)
         .bind(2, source)
         .bind(3, g.value("commit", std::string()))
-        .bind(4, g.value("branch", std::string()))
+        .bind(4, utf8_text(origin.branch.empty() ? branch_name(g.value("branch", std::string())) : origin.branch))
         .bind(5, int64_t(g.value("dirty", false)))
         .bind(6, driver_key(results))
         .bind(7, d.value("driver_name", std::string()))
@@ -352,7 +424,9 @@ History::Recorded History::record(const json& document, const std::string& sourc
         .bind(10, d.value("device", std::string()))
         .bind(11, results.value("created", std::string()))
         .bind(12, iso_time_now())
-        .bind(13, results.dump(-1, ' ', false, json::error_handler_t::replace));
+        .bind(13, results.dump(-1, ' ', false, json::error_handler_t::replace))
+        .bind(14, utf8_text(origin.commit_link))
+        .bind(15, utf8_text(origin.change_request));
     run.step();
     const int64_t run_id = sqlite3_last_insert_rowid(db_);
     const std::string sql = std::string("INSERT INTO function_results (") + kFunctionColumns +
@@ -390,9 +464,11 @@ History::Recorded History::record(const json& document, const std::string& sourc
 }
 
 std::vector<HistoryRun> History::runs() const {
-  Statement s(db_,
-              "SELECT id, digest, source, commit_id, branch, dirty, driver_key, driver_name, driver_info, driver_version, "
-              "device, created, recorded FROM runs ORDER BY created, id");
+  const std::string sql = std::string(
+                              "SELECT id, digest, source, commit_id, branch, dirty, driver_key, driver_name, driver_info, "
+                              "driver_version, device, created, recorded, ") +
+                          (has_origin_ ? "commit_link, change_request" : "'', ''") + " FROM runs ORDER BY created, id";
+  Statement s(db_, sql.c_str());
   std::vector<HistoryRun> out;
   while (s.step()) {
     HistoryRun r;
@@ -400,7 +476,7 @@ std::vector<HistoryRun> History::runs() const {
     r.digest = s.text(1);
     r.source = s.text(2);
     r.commit = s.text(3);
-    r.branch = s.text(4);
+    r.branch = branch_name(s.text(4));
     r.dirty = s.integer(5) != 0;
     r.driver_key = s.text(6);
     r.driver_name = s.text(7);
@@ -409,6 +485,8 @@ std::vector<HistoryRun> History::runs() const {
     r.device = s.text(10);
     r.created = s.text(11);
     r.recorded = s.text(12);
+    r.commit_link = s.text(13);
+    r.change_request = s.text(14);
     out.push_back(std::move(r));
   }
   return out;

@@ -46,8 +46,12 @@ inline constexpr int kBusyTimeoutMs = 10000;
 struct HistoryRun {
   int64_t id = 0;
   std::string digest, source;  // source: "run", or the imported file's path
+  // branch: what RunOrigin said, else the document's git branch ("" for a detached HEAD).
   std::string commit, branch;
   bool dirty = false;
+  // Schema 2 (empty in runs recorded before): the URL of a commit of the repository with
+  // "{commit}" for its id, and the pull or merge request the run judged ("" for a push).
+  std::string commit_link, change_request;
   std::string driver_key, driver_name, driver_info, driver_version, device;
   std::string created, recorded;  // ISO 8601 UTC: when the run started, when it was recorded
 };
@@ -63,6 +67,27 @@ struct HistoryFunction {
   std::vector<uint64_t> counts;   // and counts
   uint64_t hist_nonfinite = 0;
 };
+
+// The link to a run's commit: its commit_link with the commit in it; "" where either is missing.
+std::string commit_url(const HistoryRun& run);
+
+// Where a run comes from, beyond what its results document says: the branch the CI judged
+// (a pull request's checkout is a detached merge commit, whose git branch is "HEAD"), the
+// pull or merge request, and how its commits are linked.
+struct RunOrigin {
+  std::string branch;          // empty: the document's git.branch
+  std::string change_request;  // "123": a pull request's run; empty: a push (or no CI)
+  std::string commit_link;     // "https://github.com/o/r/commit/{commit}"; empty: plain text
+};
+
+// The origin from `branch_option` (--branch) and the CI's environment, read through `env`
+// (getenv by default): GitHub Actions (GITHUB_HEAD_REF on a pull request, else
+// GITHUB_REF_NAME; the pull request's number from GITHUB_REF refs/pull/N/merge; links from
+// GITHUB_SERVER_URL and GITHUB_REPOSITORY) or GitLab CI (CI_MERGE_REQUEST_SOURCE_BRANCH_NAME,
+// else CI_COMMIT_REF_NAME; CI_MERGE_REQUEST_IID; links from CI_PROJECT_URL). Nothing set:
+// an empty origin, and the document's own branch stands.
+RunOrigin run_origin(const std::string& branch_option,
+                     const std::function<const char*(const char*)>& env = {});
 
 // A history that cannot be used as it is: not SQLite, corrupt, or not a shaderconf history.
 struct HistoryCorrupt : Error {
@@ -96,6 +121,11 @@ class History {
   // half-way.
   Recorded record(const nlohmann::json& results, const std::string& source,
                   const std::function<void(size_t)>& after_function = {});
+  // The same, with where the run comes from (`origin`'s branch over the document's). The
+  // digest is of the document alone: the same results imported again under another branch
+  // are still one run.
+  Recorded record(const nlohmann::json& results, const std::string& source, const RunOrigin& origin,
+                  const std::function<void(size_t)>& after_function = {});
 
   std::vector<HistoryRun> runs() const;  // oldest first
   std::vector<HistoryFunction> functions(int64_t run_id) const;
@@ -116,9 +146,12 @@ class History {
   bool can_read();
   void exec(const std::string& sql);
   bool check_sound();  // throws HistoryCorrupt; true when the schema is there
+  void migrate();      // create mode: a history of an older schema gains the newer columns
+  bool has_column(const char* table, const char* column) const;
   sqlite3* db_ = nullptr;
   std::filesystem::path path_;
   bool immutable_ = false;
+  bool has_origin_ = true;  // schema 2's columns are there (a read-only open of an older file: not)
 };
 
 // The history path: `option`, else SHADERCONF_HISTORY, else `default_path`; empty for "off".
