@@ -298,7 +298,7 @@ Interval hull(const Interval& an, const Interval& bn) {
 
 bool same(const Interval& a, const Interval& b) {
   return std::memcmp(&a, &b, sizeof(Interval)) == 0 ||
-         (a.v == b.v && a.lo == b.lo && a.hi == b.hi && a.mag == b.mag && a.gmag == b.gmag && a.ops == b.ops &&
+         (a.v == b.v && a.lo == b.lo && a.hi == b.hi && a.mag == b.mag && a.gmag == b.gmag && a.pk == b.pk && a.ops == b.ops &&
           a.terms == b.terms && a.nan == b.nan && a.nonneg == b.nonneg);
 }
 

@@ -41,7 +41,20 @@
 //
 // u = 2^-23: precision.md lets a correctly rounded operation return either neighbour of the
 // exact value, an error below 1 ulp <= 2^-23 |x|. Denormals may be flushed in every
-// intermediate (no DenormPreserve), which adds up to 2^-126 absolute per operation.
+// intermediate (no DenormPreserve): a flushed partial result is off by less than 2^-126, and
+// that error is multiplied by whatever multiplies the partial result afterwards.
+//
+// Partial results. Whatever tree a driver picks, every node's exact value is a sum, over some
+// of the monomials, of a product of some of each one's leaves. So with
+// pk = max_i prod_j max(1, |leaf_ij|) (the largest monomial with every leaf raised to at least
+// 1), every partial result is at most T * pk in magnitude, and what multiplies a partial
+// result on its way to the segment's value (a product of the leaves outside it) at most pk.
+// Hence, for the ops - 1 inner nodes: the flushed denormals add at most
+// (ops - 1) * 2^-126 * pk, and no partial result can overflow while T * pk stays below the
+// largest float. Past that, a driver's re-association may overflow to infinity and then
+// make inf - inf or inf * 0: the set is anything. (A product a*b*c with a*b past the largest
+// float and c = 0 got {0} without this, where lavapipe returned NaN; 2^-126 * 0.99 flushed
+// before the multiplication by 8e7 gave -0 on an H100, outside a set charged 2^-126.)
 //
 // Not covered: rewrites that change the non-polynomial operations themselves (x / c turned
 // into x * (1/c) stays inside the 2.5 ulp of division on every driver we know, but the rules
@@ -149,6 +162,7 @@ class Interval {
   double lo, hi;   // enclosure, rounding of the open segment not yet applied
   double mag;      // sum |m_i| over the monomials of the open segment
   double gmag;     // sum f_i |m_i|: each monomial weighted by its number of leaves
+  double pk;       // max_i prod_j max(1, |leaf_ij|): bounds partial results (top of the file)
   int ops;         // rounded + - * in the open segment (shared operands counted per use)
   int terms;       // T, the number of monomials of the open segment (1: a single product)
   bool nan;        // the allowed set contains NaN: anything goes
@@ -160,7 +174,7 @@ class Interval {
   // does, and returns sample_cosine_hemisphere(2^-149, y) = 0 where the unflushed value is
   // -3.7e-23), so it stands for [min(x, 0), max(x, 0)].
   Interval(double x)  // NOLINT: literals and float inputs convert implicitly, as in GLSL
-      : v(x), lo(x), hi(x), mag(std::fabs(x)), gmag(std::fabs(x)), ops(0), terms(1),
+      : v(x), lo(x), hi(x), mag(std::fabs(x)), gmag(std::fabs(x)), pk(std::max(1.0, std::fabs(x))), ops(0), terms(1),
         nan(std::isnan(x)), nonneg(x >= 0) {
     // Branch-free (zero included: min(0, 0) = 0); it costs a flattened evaluation (as the
     // judge runs it) 1-2 ns per sample of D_GGX or F_Schlick.
@@ -171,6 +185,7 @@ class Interval {
   static Interval range(double lo, double hi, double v) {
     Interval r(v);
     r.lo = lo; r.hi = hi; r.mag = r.gmag = std::max(std::fabs(lo), std::fabs(hi)); r.nonneg = lo >= 0;
+    r.pk = std::max(1.0, r.mag);
     return r;
   }
 
@@ -195,14 +210,18 @@ class Interval {
     // rounding term within ops * 2^-52 mag of its own (u (2 ops + 1) < 2^-1 for ops < 2^21);
     // rnd and lo - rnd, hi + rnd are three more roundings to nearest, below 2^-51 mag. So
     // ops * 2^-50 mag covers them all (ops >= 2). Denormals flushed in the inner operations
-    // add (ops - 1) * 2^-126 (precision.md: in every intermediate).
+    // add (ops - 1) * 2^-126 * pk (precision.md: in every intermediate; top of the file);
+    // the factor 1 + 2^-14 covers what the roundings after a flush (at most ops < 2^7 of
+    // them, (1 + 2^-23)^128 < 1 + 2^-15) and the rounding of pk to nearest add to it, and the
+    // second-order products of two flushed errors (2^-126 smaller).
     double rlo = lo, rhi = hi;
     if (ops > 1) {
       const double w = std::max(0.0, gmag + double(terms - 3) * mag);  // max: 0 for inf - inf
       const double rnd = w * interval_detail::rounding_factor(ops - 1, f) +
-                         (double(ops) * 0x1p-50 * mag + double(ops - 1) * f.underflow);
+                         (double(ops) * 0x1p-50 * mag + double(ops - 1) * f.underflow * pk * (1 + 0x1p-14));
       rlo = lo - rnd;
       rhi = hi + rnd;
+      if (may_overflow(f)) [[unlikely]] return anything(v);
     }
     Interval r;
     r.v = v;
@@ -217,10 +236,19 @@ class Interval {
     }
     if (nonneg) r.lo = std::max(r.lo, 0.0);  // sums and products of non-negative terms stay >= 0
     r.mag = r.gmag = std::max(std::fabs(r.lo), std::fabs(r.hi));
+    r.pk = std::max(1.0, r.mag);
     r.ops = 0;
     r.terms = 1;
     r.nonneg = r.lo >= 0;
     return r;
+  }
+
+  // Some partial result of the open segment may overflow in some evaluation order: T * pk
+  // (top of the file), grown by the roundings on its way ((1 + 2^-23)^128 < 1 + 2^-15), may
+  // pass the largest float. A one-operation segment has no partial result but its own, which
+  // closing rounds outward to infinity where it overflows.
+  SC_HOT bool may_overflow(const FloatFormat& f = kVulkanFloat32) const {
+    return (ops > 1) & (double(terms) * pk > f.max_finite * (1 - 0x1p-14));
   }
 
   // Outward to the float line where a bound is zero, denormal, beyond the largest float or
@@ -437,6 +465,7 @@ class Interval {
     // The monomials of both, as they were (magnitudes to nearest: see closed()).
     r.mag = a.mag + b.mag;
     r.gmag = a.gmag + b.gmag;
+    r.pk = std::max(a.pk, b.pk);
     r.ops = a.ops + b.ops + 1;
     r.terms = a.terms + b.terms;
     r.nan = a.nan | b.nan | std::isnan(r.lo) | std::isnan(r.hi);
@@ -512,6 +541,7 @@ class Interval {
     if (closed_operands) {
       r.mag = a.mag * b.mag;  // 0 * inf: see product_counts
       r.gmag = 2 * r.mag;  // one monomial of two leaves
+      r.pk = a.pk * b.pk;
       r.terms = 1;
     } else {
       product_counts(a, b, r);
@@ -530,7 +560,9 @@ class Interval {
     return r;
   }
   SC_HOT static bool exact_zero(const Interval& x) { return (x.ops == 0) & (x.lo == 0) & (x.hi == 0) & !x.nan; }
-  SC_HOT static bool finite_operand(const Interval& x) { return !x.nan & (x.mag <= 0x1p127); }
+  // Finite in every evaluation: no partial result of its open segment can overflow either
+  // (0 * inf is NaN).
+  SC_HOT static bool finite_operand(const Interval& x) { return !x.nan & (x.mag <= 0x1p127) & !x.may_overflow(); }
   // An operand that straddles 0 (rare in the library): all four products of bounds.
   [[gnu::noinline]] static Bounds nearest_hull(double alo, double ahi, double blo, double bhi) {
     // Rounding to nearest is monotone: the extreme rounded products are the rounded
@@ -550,6 +582,7 @@ class Interval {
     // an infinite magnitude, where `nan` is set already or the set is beyond double anyway.
     r.mag = a.mag * b.mag;
     r.gmag = a.gmag * b.mag + a.mag * b.gmag;
+    r.pk = a.pk * b.pk;
     r.terms = a.terms * b.terms;
   }
   SC_HOT static bool floats_only(const Interval& a, const Interval& b) {

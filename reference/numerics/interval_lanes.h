@@ -101,7 +101,7 @@ class IntervalLanes {
   // The fields of Interval, one vector lane per sample; ops and terms depend only on the
   // formula, so they are shared. No default member initialisers (glm keeps components in
   // unions).
-  F64 v, lo, hi, mag, gmag;
+  F64 v, lo, hi, mag, gmag, pk;
   I64 nan, nonneg;
   I64 slow;  // the lane left the mirrored path: its sample takes the scalar Interval
   int ops, terms;
@@ -114,6 +114,7 @@ class IntervalLanes {
     IntervalLanes r;
     r.v = x;
     r.mag = r.gmag = lanes::fabs(x);
+    r.pk = lanes::max(lanes::splat(1), r.mag);  // std::max(1.0, |x|)
     r.nan = lanes::isnan(x);
     r.nonneg = x >= 0;
     const I64 tiny = r.mag < 0x1p-126;  // std::min(x, 0.0) and std::max(x, 0.0) below
@@ -131,6 +132,7 @@ class IntervalLanes {
     r.hi = lanes::splat(s.hi);
     r.mag = lanes::splat(s.mag);
     r.gmag = lanes::splat(s.gmag);
+    r.pk = lanes::splat(s.pk);
     r.nan = I64{} - int64_t(s.nan);
     r.nonneg = I64{} - int64_t(s.nonneg);
     r.slow = I64{};
@@ -146,6 +148,7 @@ class IntervalLanes {
     s.hi = hi[i];
     s.mag = mag[i];
     s.gmag = gmag[i];
+    s.pk = pk[i];
     s.ops = ops;
     s.terms = terms;
     s.nan = nan[i] != 0;
@@ -162,6 +165,7 @@ class IntervalLanes {
     r.lo = lo;
     r.hi = hi;
     r.mag = r.gmag = lanes::max(lanes::fabs(lo), lanes::fabs(hi));
+    r.pk = lanes::max(lanes::splat(1), r.mag);
     r.nonneg = lo >= 0;
     r.slow = slow;
     r.ops = 0;
@@ -174,32 +178,37 @@ class IntervalLanes {
     hi = m ? lanes::splat(lanes::kInf) : hi;
     mag = m ? lanes::fabs(v) : mag;
     gmag = m ? lanes::fabs(v) : gmag;
+    pk = m ? lanes::max(lanes::splat(1), lanes::fabs(v)) : pk;
     nan = nan | m;
     nonneg = m ? I64{} : nonneg;
   }
 
   // Interval::closed() with the default float format, on its fast path: the lanes where
-  // outward_fast fails are slow.
+  // outward_fast fails are slow, and so are those where a partial result may overflow
+  // (Interval::may_overflow: the scalar closing makes them anything).
   SC_HOT IntervalLanes closed() const {
     if (ops == 0) return *this;
     F64 rlo = lo, rhi = hi;
+    I64 overflow = I64{};
     if (ops > 1) {
       const F64 g = gmag + double(terms - 3) * mag;
       const F64 w = 0.0 < g ? g : lanes::splat(0);  // std::max(0.0, g)
       const double factor = interval_detail::rounding_factor(ops - 1, kVulkanFloat32);
       const double per_mag = double(ops) * 0x1p-50, flush = double(ops - 1) * kVulkanFloat32.underflow;
-      const F64 rnd = w * factor + (per_mag * mag + flush);
+      const F64 rnd = w * factor + (per_mag * mag + flush * pk * (1 + 0x1p-14));
       rlo = lo - rnd;
       rhi = hi + rnd;
+      overflow = double(terms) * pk > kVulkanFloat32.max_finite * (1 - 0x1p-14);
     }
     IntervalLanes r;
     r.v = v;
     r.nan = nan | lanes::isnan(rlo) | lanes::isnan(rhi);
     r.lo = lanes::float_down_bits(rlo);
     r.hi = lanes::float_up_bits(rhi);
-    r.slow = slow | ~(lanes::in_float_normal_range(rlo) & lanes::in_float_normal_range(rhi));
+    r.slow = slow | overflow | ~(lanes::in_float_normal_range(rlo) & lanes::in_float_normal_range(rhi));
     r.lo = nonneg ? (r.lo < 0.0 ? lanes::splat(0) : r.lo) : r.lo;  // std::max(r.lo, 0.0)
     r.mag = r.gmag = lanes::max(lanes::fabs(r.lo), lanes::fabs(r.hi));
+    r.pk = lanes::max(lanes::splat(1), r.mag);
     r.ops = 0;
     r.terms = 1;
     r.nonneg = r.lo >= 0;
@@ -238,6 +247,7 @@ class IntervalLanes {
     }
     r.mag = a.mag + b.mag;
     r.gmag = a.gmag + b.gmag;
+    r.pk = lanes::max(a.pk, b.pk);
     r.ops = a.ops + b.ops + 1;
     r.terms = a.terms + b.terms;
     r.nan = a.nan | b.nan | lanes::isnan(r.lo) | lanes::isnan(r.hi);
@@ -319,6 +329,8 @@ class IntervalLanes {
     // A closed zero times a finite operand is a closed zero in Interval::multiply, a result
     // with no operation to round: `ops`, shared by the lanes, cannot say so per lane, so those
     // lanes take the scalar path.
+    // (Interval::finite_operand also asks may_overflow: left out here, since every lane this
+    // test passes goes slow and the scalar path decides.)
     const auto finite = [](const IntervalLanes& x) { return ~x.nan & (x.mag <= 0x1p127); };
     r.slow |= (exact_zero(a) & finite(b)) | (exact_zero(b) & finite(a));
     if (same) {
@@ -341,6 +353,7 @@ class IntervalLanes {
       r.nonneg = a.nonneg & b.nonneg;
     }
     r.mag = a.mag * b.mag;
+    r.pk = a.pk * b.pk;
     if (closed_operands) {
       r.gmag = 2 * r.mag;
       r.terms = 1;

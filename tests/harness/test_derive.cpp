@@ -575,7 +575,7 @@ TEST_F(Derive, EveryMatrixInstructionHoldsTheExactValue) {
 bool same_bits(const Interval& a, const Interval& b) {
   auto bits = [](double x) { return std::bit_cast<uint64_t>(x); };
   return bits(a.v) == bits(b.v) && bits(a.lo) == bits(b.lo) && bits(a.hi) == bits(b.hi) &&
-         bits(a.mag) == bits(b.mag) && bits(a.gmag) == bits(b.gmag) && a.ops == b.ops && a.terms == b.terms &&
+         bits(a.mag) == bits(b.mag) && bits(a.gmag) == bits(b.gmag) && bits(a.pk) == bits(b.pk) && a.ops == b.ops && a.terms == b.terms &&
          a.nan == b.nan && a.nonneg == b.nonneg;
 }
 

@@ -156,6 +156,38 @@ TEST(Interval, DenormalResultsMayBeFlushed) {
   EXPECT_EQ(a.last, 0x1p-145f);
 }
 
+// A partial result a driver forms by re-associating may overflow although neither the value
+// written nor any product in the written order does: 1e30 * 1e-30 * 1e30 evaluated as
+// (1e30 * 1e30) * 1e-30 is inf * 1e-30 = inf, and with a fourth factor 0 it is inf * 0 = NaN.
+TEST(Interval, APartialProductOfAnotherOrderMayOverflow) {
+  const Interval a(double(1e30f)), b(double(1e-30f));
+  const AllowedFloats reassociated = allowed((a * b * a).closed());
+  EXPECT_TRUE(contains(reassociated, kInf)) << "the set [" << reassociated.first << ", " << reassociated.last
+                                           << "] leaves out the overflow of (a * a) * b";
+  // With an exact zero last: a*b overflows in the written order too; 0 * inf is NaN.
+  EXPECT_TRUE(allowed((a * a * Interval(0.0)).closed()).any);
+  // Far below the largest float, nothing of the kind: the set stays a narrow one.
+  const AllowedFloats small = allowed((Interval(double(1e10f)) * Interval(double(1e-10f)) * Interval(double(1e10f))).closed());
+  EXPECT_FALSE(small.any);
+  EXPECT_LT(small.last, 1.0001e10f);
+}
+
+// A flushed denormal partial result is off by up to 2^-126 times whatever multiplies it
+// afterwards, not 2^-126: 2^-126 * 0.99 is a denormal, which an H100 flushed before the
+// multiplication by 8e7 and returned 0 for the product (9.3e-31 exactly).
+TEST(Interval, AFlushedPartialProductCarriesWhatMultipliesItLater) {
+  const Interval x(0x1p-126), y(double(0.99f)), r(double(8e7f));
+  const AllowedFloats a = allowed((x * y * r).closed());
+  EXPECT_TRUE(contains(a, 0.0f)) << "the set [" << a.first << ", " << a.last << "] leaves out the flushed 0";
+  EXPECT_TRUE(contains(a, float(0x1p-126 * double(0.99f) * double(8e7f))));
+  // In the normal range the flush term (2^-126 * 8e7) is nothing beside the rounding: the set
+  // of 0.5 * 0.25 * 8e7 = 1e7 is the one rounding before the last (2^-23 * 1e7 = 1.19, the
+  // floats there 1 apart) rounded outward: 1e7 - 2 .. 1e7 + 2.
+  const AllowedFloats n = allowed((Interval(0.5) * Interval(0.25) * Interval(double(8e7f))).closed());
+  EXPECT_EQ(n.first, 1e7f - 2);
+  EXPECT_EQ(n.last, 1e7f + 2);
+}
+
 TEST(Interval, MinMaxClampAreExact) {
   const auto a = allowed(math::max(Interval(0.25), Interval(0.5)));
   EXPECT_EQ(a.first, 0.5f);

@@ -42,6 +42,7 @@ std::string mismatch(const Interval& s, const Interval& l) {
   field("hi", s.hi, l.hi);
   field("mag", s.mag, l.mag);
   field("gmag", s.gmag, l.gmag);
+  field("pk", s.pk, l.pk);
   if (s.ops != l.ops || s.terms != l.terms) out += " ops/terms differ;";
   if (s.nan != l.nan) out += " nan differs;";
   if (s.nonneg != l.nonneg) out += " nonneg differs;";
