@@ -57,14 +57,15 @@ add_test(NAME SchemaFile.ResultsAndBaselinesOfRealRuns
           ${schema_baseline_args} ${golden_results})
 set_tests_properties(SchemaFile.ResultsAndBaselinesOfRealRuns PROPERTIES LABELS schema TIMEOUT 300)
 
-# The README's table of derived widths is the one tools/derived-widths makes from the committed
-# lavapipe results: a measurement in the README is generated, never typed.
-add_test(NAME Readme.DerivedWidthsTableIsGenerated
+# The documentation (README.md, docs/): a measurement in it is generated, never typed. The
+# derived-widths table of docs/derived-reference.md is the one tools/derived-widths makes from
+# the committed lavapipe results.
+add_test(NAME Docs.DerivedWidthsTableIsGenerated
   COMMAND /usr/bin/python3 ${PROJECT_SOURCE_DIR}/tools/derived-widths ${PROJECT_SOURCE_DIR}/golden/results/MESA_LLVMPIPE.json
-          --check ${PROJECT_SOURCE_DIR}/README.md)
-set_tests_properties(Readme.DerivedWidthsTableIsGenerated PROPERTIES LABELS readme)
+          --check ${PROJECT_SOURCE_DIR}/docs/derived-reference.md)
+set_tests_properties(Docs.DerivedWidthsTableIsGenerated PROPERTIES LABELS docs)
 
-# The layering of the tree (README, "Layout"): no include crosses a layer upward or sideways
+# The layering of the tree (docs/development.md, "Layout"): no include crosses a layer upward or sideways
 # (tests/layering/check_layers.py over every #include line), and the archives of the layers
 # that must not need Vulkan (judge, registry, report) reference no vk* symbol.
 find_program(SHADERCONF_NM nm REQUIRED)
@@ -91,7 +92,7 @@ add_test(NAME CiWorkflow.AMistypedCommandIsCaught
           --expect-problem "takes no option --untestd" ${CMAKE_CURRENT_SOURCE_DIR}/ci/wrong-workflow.yml)
 set_tests_properties(CiWorkflow.AMistypedCommandIsCaught PROPERTIES LABELS ci)
 
-# The installed package (README, "From find_package to the gate"): `cmake --install` of this
+# The installed package (docs/your-tree.md, "Your own functions and ports"): `cmake --install` of this
 # tree into build/package-test/prefix, no source or build path in any installed file, and
 # examples/consumer built against the prefix alone, its tool passing its own function on its
 # own tree, and the run and the gate failing a wrong version of it. The consumer compiles its
