@@ -401,6 +401,216 @@ TEST(Dashboard, DriversHistogramsShareOneScaleAndListTheirWorstInputs) {
   EXPECT_NE(nv.find("<div class=\"worst\" data-worst=\"0\">"), std::string::npos) << nv;
 }
 
+
+// --- triage: worst first, the run list, branches, run against run (issue 28) -----------
+
+// A run of `fns` at `commit` on `branch`.
+json at(json d, const std::string& commit, const std::string& branch) {
+  d["git"] = {{"commit", commit}, {"branch", branch}, {"dirty", false}};
+  return d;
+}
+
+RunOrigin origin(const std::string& branch, const std::string& change_request = {}) {
+  RunOrigin o;
+  o.branch = branch;
+  o.change_request = change_request;
+  o.commit_link = "https://github.com/o/renderer/commit/{commit}";
+  return o;
+}
+
+// Ids in the order the page lists them, by a pattern whose first group is the id.
+std::vector<std::string> ids_in(const std::string& html, const std::string& pattern) {
+  std::vector<std::string> out;
+  const std::regex re(pattern);
+  for (auto it = std::sregex_iterator(html.begin(), html.end(), re); it != std::sregex_iterator(); ++it)
+    out.push_back((*it)[1]);
+  return out;
+}
+
+// Everywhere: what fails first, then what got worse than its baseline, the most worse first,
+// then what is new, then what passes (largest error first), each tie by name.
+TEST(Dashboard, WorseFunctionsComeFirstInTheSummaryThePanelsAndTheSection) {
+  TempDir tmp;
+  json before = doc("MESA_LLVMPIPE", "2026-12-12T10:00:00Z",
+                    {{"a_same", 5}, {"b_bit_worse", 2807}, {"c_much_worse", 12}, {"d_fails", 3}, {"z_same", 90}});
+  write_baseline(tmp.path() / "baseline", before);
+  json now = doc("MESA_LLVMPIPE", "2026-12-12T11:00:00Z",
+                 {{"a_same", 5}, {"b_bit_worse", 3100}, {"c_much_worse", 900}, {"d_fails", 3}, {"e_new", 1}, {"z_same", 90}});
+  regress(now, "d_fails");
+  History h(tmp.path() / "h.sqlite");
+  h.record(now, "run");
+  DashboardOptions o{tmp.path() / "no-golden"};
+  o.baseline_dir = tmp.path() / "baseline";
+  const DashboardModel m = dashboard_model(h, o);
+  std::vector<std::string> order;
+  for (const auto& f : m.functions) order.push_back(f.id);
+  const std::vector<std::string> expected = {"d_fails", "c_much_worse", "b_bit_worse", "e_new", "z_same", "a_same"};
+  EXPECT_EQ(order, expected);
+  ASSERT_EQ(m.functions.size(), 6u);
+  EXPECT_EQ(m.functions[0].severity, 0);
+  EXPECT_EQ(m.functions[1].severity, 1);
+  EXPECT_GT(m.functions[1].worse_by, m.functions[2].worse_by) << "12 -> 900 is worse than 2807 -> 3100";
+
+  const std::string html = read_text(render_dashboard(m, tmp.path() / "out", o));
+  EXPECT_EQ(ids_in(html, "<tr data-function=\"([^\"]+)\"><td data-v="), expected) << "the summary";
+  EXPECT_EQ(ids_in(html, "<section class=\"panel\" id=\"fn-[^\"]+\" data-function=\"([^\"]+)\""), expected) << "the panels";
+  // d_fails failed before and after its regression's verdict change: worse, and first.
+  EXPECT_EQ(ids_in(html, "<li class=\"change worse\" data-function=\"([^\"]+)\""),
+            (std::vector<std::string>{"d_fails", "c_much_worse", "b_bit_worse"}))
+      << "the section";
+}
+
+// The run list: newest first, each with its pass and fail counts, its branch, and its commit
+// linked where the run recorded how (plain text where not: a run from before, or outside CI).
+TEST(Dashboard, TheRunListCountsEachRunAndLinksItsCommit) {
+  TempDir tmp;
+  History h(tmp.path() / "h.sqlite");
+  h.record(at(doc("MESA_LLVMPIPE", "2026-12-12T10:00:00Z", {{"D_GGX", 2807}, {"F", 3}}), "1111111aaaa", "main"), "run");
+  json second = at(doc("MESA_LLVMPIPE", "2026-12-12T11:00:00Z", {{"D_GGX", 2807}, {"F", 3}, {"G", 1}}), "2222222bbbb", "HEAD");
+  regress(second, "F");
+  h.record(second, "run", origin("fix-ggx", "12"));
+  const std::string html = read_text(write_dashboard(h, tmp.path() / "out", {tmp.path() / "no-golden"}));
+  const std::string list = between(html, "<table class=\"run-list\">", "</table>");
+  ASSERT_FALSE(list.empty()) << html;
+  const size_t newer = list.find("<tr data-run=\"2\""), older = list.find("<tr data-run=\"1\"");
+  ASSERT_NE(newer, std::string::npos) << list;
+  ASSERT_NE(older, std::string::npos) << list;
+  EXPECT_LT(newer, older) << "newest first";
+  const std::string row2 = between(list, "<tr data-run=\"2\"", "</tr>"), row1 = between(list, "<tr data-run=\"1\"", "</tr>");
+  EXPECT_NE(row2.find("<a class=\"commit\" href=\"https://github.com/o/renderer/commit/2222222bbbb\"><code>2222222</code></a>"),
+            std::string::npos)
+      << row2;
+  EXPECT_NE(row2.find("fix-ggx <small>(pull request 12)</small>"), std::string::npos) << row2;
+  EXPECT_NE(row2.find("<td class=\"pass\">2</td><td class=\"fail\">1</td><td>0</td>"), std::string::npos) << row2;
+  EXPECT_NE(row1.find("<code class=\"commit\">1111111</code>"), std::string::npos) << "no link recorded: " << row1;
+  EXPECT_NE(row1.find("<td class=\"pass\">2</td><td class=\"\">0</td>"), std::string::npos) << row1;
+  EXPECT_NE(html.find("<select id=\"branch-select\">"), std::string::npos) << "two branches: a select";
+}
+
+// --branch: that branch's runs only; a pull request's run, even of a head branch with the same
+// name (a fork's main), never becomes the branch's latest. A branch judged only in pull
+// requests shows those.
+TEST(Dashboard, TheBranchFilterKeepsPullRequestsOutOfTheBranchsLatest) {
+  TempDir tmp;
+  History h(tmp.path() / "h.sqlite");
+  h.record(at(doc("MESA_LLVMPIPE", "2026-12-12T10:00:00Z", {{"D_GGX", 2807}}), "1111111aaaa", "main"), "run", origin("main"));
+  h.record(at(doc("MESA_LLVMPIPE", "2026-12-12T11:00:00Z", {{"D_GGX", 9999}}), "2222222bbbb", "HEAD"), "run",
+           origin("main", "7"));  // a fork's pull request from its main
+  h.record(at(doc("MESA_LLVMPIPE", "2026-12-12T12:00:00Z", {{"D_GGX", 7777}}), "3333333cccc", "HEAD"), "run",
+           origin("fix-ggx", "8"));
+  DashboardOptions o{tmp.path() / "no-golden"};
+  o.branch = "main";
+  const DashboardModel main = dashboard_model(h, o);
+  ASSERT_EQ(main.history_runs.size(), 1u);
+  EXPECT_EQ(main.history_runs[0].id, 1);
+  EXPECT_EQ(main.other_branches_left_out, 2u);
+  const std::string html = read_text(render_dashboard(main, tmp.path() / "main", o));
+  EXPECT_NE(html.find("max 2807 ULP"), std::string::npos);
+  EXPECT_EQ(html.find("9999"), std::string::npos) << "the pull request's run is main's latest";
+  EXPECT_NE(html.find("Branch <b class=\"branch\">main</b> (2 runs of other branches and pull requests left out)"),
+            std::string::npos)
+      << html;
+  o.branch = "fix-ggx";
+  const DashboardModel pr = dashboard_model(h, o);
+  ASSERT_EQ(pr.history_runs.size(), 1u);
+  EXPECT_EQ(pr.history_runs[0].id, 3);
+  o.branch.clear();
+  EXPECT_EQ(dashboard_model(h, o).history_runs.size(), 3u) << "no filter: every branch";
+}
+
+// Run against run: the latest against the previous run of its branch (a run of another branch
+// between them is not its previous) and against the baseline, as function, before, now, change.
+TEST(Dashboard, TheLatestRunIsComparedWithThePreviousOnItsBranchAndWithTheBaseline) {
+  TempDir tmp;
+  json first = at(doc("MESA_LLVMPIPE", "2026-12-12T10:00:00Z", {{"D_GGX", 2807}, {"V_SmithGGX", 12}, {"F", 3}, {"old", 1}}),
+                  "1111111aaaa", "main");
+  write_baseline(tmp.path() / "baseline", first);
+  History h(tmp.path() / "h.sqlite");
+  h.record(first, "run", origin("main"));
+  h.record(at(doc("MESA_LLVMPIPE", "2026-12-12T11:00:00Z", {{"D_GGX", 1}, {"V_SmithGGX", 1}, {"F", 3}}), "2222222bbbb",
+              "feature"),
+           "run", origin("feature"));
+  json latest = at(doc("MESA_LLVMPIPE", "2026-12-12T12:00:00Z", {{"D_GGX", 2700}, {"V_SmithGGX", 12}, {"F", 3}, {"G", 4}}),
+                   "3333333cccc", "main");
+  regress(latest, "V_SmithGGX");
+  h.record(latest, "run", origin("main"));
+  DashboardOptions o{tmp.path() / "no-golden"};
+  o.baseline_dir = tmp.path() / "baseline";
+  const DashboardModel m = dashboard_model(h, o);
+  ASSERT_EQ(m.drivers.size(), 1u);
+  const RunComparison& prev = m.drivers[0].previous;
+  ASSERT_TRUE(prev.problem.empty()) << prev.problem;
+  ASSERT_TRUE(prev.before_run);
+  EXPECT_EQ(prev.before_run->run.id, 1) << "the previous run on main, not feature's";
+  std::vector<std::string> rows;
+  for (const auto& d : prev.changed) rows.push_back(d.id + " " + d.change);
+  EXPECT_EQ(rows, (std::vector<std::string>{"V_SmithGGX worse", "G new", "D_GGX better"}));
+  EXPECT_EQ(prev.same, 1u);
+  EXPECT_EQ(prev.not_run, 1u) << "old: in the previous run only";
+  const RunComparison& base = m.drivers[0].baseline;
+  ASSERT_TRUE(base.problem.empty()) << base.problem;
+  rows.clear();
+  for (const auto& d : base.changed) rows.push_back(d.id + " " + d.change);
+  EXPECT_EQ(rows, (std::vector<std::string>{"V_SmithGGX worse", "G new", "D_GGX better"}));
+
+  const std::string html = read_text(render_dashboard(m, tmp.path() / "out", o));
+  const std::string table = between(html, "<div class=\"versus\" data-driver=\"MESA_LLVMPIPE\" data-versus=\"previous\">", "</div>");
+  ASSERT_FALSE(table.empty()) << html;
+  EXPECT_NE(table.find("<th>function</th><th>previous</th><th>now</th><th>change</th>"), std::string::npos) << table;
+  EXPECT_NE(table.find("against run 1 (1111111, 2026-12-12T10:00:00Z), the previous on branch main"), std::string::npos) << table;
+  const std::string v = between(table, "<tr class=\"delta-worse\" data-function=\"V_SmithGGX\">", "</tr>");
+  EXPECT_NE(v.find("<span class=\"pass\">pass</span>, max 12, p99.9 6</td><td><span class=\"fail\">fail</span>, max 40000, "
+                   "p99.9 9000</td><td class=\"change-worse\">pass → fail; max +39988 ULP; p99.9 +8994 ULP</td>"),
+            std::string::npos)
+      << v;
+  EXPECT_NE(table.find("3 changed, 1 unchanged, 1 not in the latest run"), std::string::npos) << table;
+  EXPECT_NE(html.find("data-versus=\"baseline\"><h4>Latest results <small>against the baseline "), std::string::npos);
+}
+
+// The page names no absolute path (the history by its name), titles the library by its own
+// name, and a failing function's panel shows this run's render beside the committed one,
+// each labelled.
+TEST(Dashboard, NoAbsolutePathTheLibrarysNameAndThisRunsHeatmapBesideTheCommittedOne) {
+  TempDir tmp;
+  auto heatmap = [](const fs::path& dir) {
+    fs::create_directories(dir / "images");
+    std::ofstream(dir / "images" / "V_heat_ulp.png") << "png";
+    std::ofstream(dir / "images" / "V_heat.json") << json{
+        {"format", "shaderconf-golden-image"}, {"name", "V_heat"}, {"function", "V_SmithGGX"}, {"caption", "NdotV by roughness"},
+        {"views", {{{"file", "V_heat_ulp.png"}, {"kind", "ulp"}, {"mapping", "log(1 + ulp)"}, {"lo", 0}, {"hi", 9}}}}}.dump();
+  };
+  heatmap(tmp.path() / "golden");
+  heatmap(tmp.path() / "current");
+  json now = doc("MESA_LLVMPIPE", "2026-12-12T11:00:00Z", {{"V_SmithGGX", 12}, {"F_Schlick", 3}});
+  now["library_root"] = (tmp.path() / "renderer" / "shaders").string();
+  regress(now, "V_SmithGGX");
+  History h(tmp.path() / "h.sqlite");
+  h.record(now, "run");
+  DashboardOptions o{tmp.path() / "golden"};
+  o.current_golden_dir = tmp.path() / "current";
+  o.baseline_dir = tmp.path() / "no-baseline";
+  const std::string html = read_text(write_dashboard(h, tmp.path() / "out", o));
+  EXPECT_EQ(html.find(tmp.path().string()), std::string::npos) << "an absolute path in the page: " << html;
+  EXPECT_NE(html.find("from <code>h.sqlite</code>"), std::string::npos);
+  EXPECT_NE(html.find("<h1>shaderconf: error histograms of shaders</h1>"), std::string::npos) << "the library root's name";
+  o.library_name = "renderer/shaders";
+  EXPECT_NE(read_text(write_dashboard(h, tmp.path() / "out", o)).find("<title>shaderconf: error histograms of renderer/shaders</title>"),
+            std::string::npos);
+  const std::string failing = between(html, "<section class=\"panel\" id=\"fn-V_SmithGGX\"", "</section>");
+  const std::string committed = between(failing, "<figure data-origin=\"committed\">", "</figure>");
+  const std::string current = between(failing, "<figure data-origin=\"current\">", "</figure>");
+  EXPECT_NE(committed.find("<img src=\"golden/images/V_heat_ulp.png\""), std::string::npos) << failing;
+  EXPECT_NE(committed.find("<b class=\"origin\">committed (golden/images/V_heat_ulp.png)</b>"), std::string::npos) << committed;
+  EXPECT_NE(current.find("<img src=\"current/images/V_heat_ulp.png\""), std::string::npos) << failing;
+  EXPECT_NE(current.find("<b class=\"origin\">this run</b>"), std::string::npos) << current;
+  EXPECT_LT(failing.find("data-origin=\"committed\""), failing.find("data-origin=\"current\"")) << "side by side";
+  EXPECT_TRUE(fs::exists(tmp.path() / "out" / "current" / "images" / "V_heat_ulp.png"));
+  // Without this run's render the failing panel says how to get one.
+  o.current_golden_dir.clear();
+  const std::string without = read_text(write_dashboard(h, tmp.path() / "out2", o));
+  EXPECT_NE(without.find("data-no-current=\"V_heat\""), std::string::npos);
+}
+
 // --- headless Chromium -----------------------------------------------------------------
 
 std::string chromium_binary() {
@@ -493,6 +703,20 @@ const char* kLayoutProbe = R"js(
     var r = entry.getBoundingClientRect();
     out.entry = {top: r.top, bottom: r.bottom, left: r.left, right: r.right, text: entry.innerText};
   }
+  // Every worse function of the first driver, in the page's order, where it is laid out.
+  out.worse = [];
+  document.querySelectorAll('section.changes .driver-changes[data-driver="MESA_LLVMPIPE"] li.change.worse').forEach(function (e) {
+    var r = e.getBoundingClientRect();
+    out.worse.push({id: e.dataset.function, top: r.top, bottom: r.bottom});
+  });
+  // The commit links, and whether one is on the first screen.
+  out.commitLinks = [];
+  document.querySelectorAll('a.commit').forEach(function (a) {
+    var r = a.getBoundingClientRect();
+    out.commitLinks.push({href: a.href, top: r.top, bottom: r.bottom, right: r.right, inChanges: !!a.closest('section.changes')});
+  });
+  out.firstRow = document.querySelector('table.summary tbody tr').dataset.function;
+  out.firstPanel = document.querySelector('section.panel').dataset.function;
   // Anything that reaches past the right edge of the window, and any chart text outside its chart.
   out.wide = [];
   document.querySelectorAll('body *').forEach(function (e) {
@@ -544,9 +768,14 @@ TEST_F(DashboardInChromium, AtALaptopWidthTheFirstScreenNamesTheRegressionAndNot
   now["created"] = "2026-12-13T10:00:00Z";
   now["git"]["commit"] = "2222222bbbbbbbbbbbbbbbbbbbbbbbbbbbbbbbbb";
   regress(now, "V_SmithGGX");
+  // A second, smaller regression: 2807 -> 3100 ULP, still passing. It comes after V_SmithGGX's.
+  record(now, "D_GGX")["stats"]["max_ulp"] = 3100;
+  RunOrigin main;
+  main.branch = "main";
+  main.commit_link = "https://github.com/o/renderer/commit/{commit}";
   History h(tmp.path() / "h.sqlite");
-  h.record(before, "run");
-  h.record(now, "run");
+  h.record(before, "run", main);
+  h.record(now, "run", main);
   h.record(doc("NVIDIA_PROPRIETARY", "2026-12-13T10:05:00Z", fns), "nvidia.json");
   DashboardOptions o{tmp.path() / "no-golden"};
   o.baseline_dir = tmp.path() / "baseline";
@@ -583,15 +812,32 @@ TEST_F(DashboardInChromium, AtALaptopWidthTheFirstScreenNamesTheRegressionAndNot
                            "failed 0 → 1234", "NdotV=0x3f000000", "GPU 0x3f100000", "allowed [0x3f000000, 0x3f000004]"})
     EXPECT_NE(text.find(what), std::string::npos) << what << " is not in the first screen's entry: " << text;
 
-  // The drivers readable: side by side, each chart at its full 440 px.
+  // Issue 28's "done when": the first screen lists the worse functions, worst first, with
+  // commit links.
+  ASSERT_EQ(layout["worse"].size(), 2u) << layout["worse"].dump(2);
+  EXPECT_EQ(layout["worse"][0]["id"], "V_SmithGGX") << "the worst first: " << layout["worse"].dump(2);
+  EXPECT_EQ(layout["worse"][1]["id"], "D_GGX");
+  for (const auto& w : layout["worse"]) EXPECT_LE(w["bottom"].get<double>(), screen) << "below the first screen: " << w.dump();
+  bool linked = false;
+  for (const auto& a : layout["commitLinks"])
+    linked = linked || (a["inChanges"].get<bool>() && a["bottom"].get<double>() <= screen &&
+                        a["href"] == "https://github.com/o/renderer/commit/2222222bbbbbbbbbbbbbbbbbbbbbbbbbbbbbbbbb");
+  EXPECT_TRUE(linked) << "no link to the latest run's commit on the first screen: " << layout["commitLinks"].dump(2);
+  EXPECT_EQ(layout["firstRow"], "V_SmithGGX") << "the summary, before any click, worst first";
+  EXPECT_EQ(layout["firstPanel"], "V_SmithGGX") << "the panels worst first";
+
+  // The drivers readable: side by side, each chart at least its drawn 440 px (the columns share
+  // the window's width: a chart grows with its column).
   ASSERT_EQ(layout["drivers"].size(), 2u) << layout.dump(2);
   const json& d0 = layout["drivers"][0];
   const json& d1 = layout["drivers"][1];
   EXPECT_EQ(d0["top"], d1["top"]) << "the drivers are not side by side: " << layout["drivers"].dump(2);
   EXPECT_LE(d0["right"].get<double>(), d1["left"].get<double>());
   EXPECT_LE(d1["right"].get<double>(), 1366);
-  EXPECT_EQ(d0["chart"], 440);
-  EXPECT_EQ(d1["chart"], 440);
+  EXPECT_GE(d0["chart"].get<double>(), 440);
+  EXPECT_GE(d1["chart"].get<double>(), 440);
+  // The page's width used: the two columns fill the window, no narrow column beside blank space.
+  EXPECT_GE(d1["right"].get<double>(), 1366 - 80) << layout["drivers"].dump(2);
 
   // The summary sorts by a click on a header.
   EXPECT_EQ(layout["sortedFirst"], "V_SmithGGX") << "lavapipe's max ULP, descending";

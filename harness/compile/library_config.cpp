@@ -57,10 +57,11 @@ LibraryConfig LibraryConfig::read(const fs::path& root) {
     throw Error(p.string() + " is not JSON: " + e.what());
   }
   const Reader r(p.string());
-  r.only(doc, "", {"format", "version", "include_dirs", "files", "functions", "exclude", "domains"});
+  r.only(doc, "", {"format", "version", "name", "include_dirs", "files", "functions", "exclude", "domains"});
   if (doc.value("format", "") != "shaderconf-library") r.fail("format", "expected \"shaderconf-library\"");
   if (!doc.contains("version") || !doc["version"].is_number_integer() || doc["version"].get<int>() != kVersion)
     r.fail("version", "expected " + std::to_string(kVersion) + " (the version this shaderconf reads)");
+  if (doc.contains("name")) c.name = r.text(doc["name"], "name");
   const json& dirs = r.member(doc, "include_dirs", "", json::value_t::array);
   for (size_t i = 0; i < dirs.size(); ++i) {
     const std::string where = "include_dirs[" + std::to_string(i) + "]";

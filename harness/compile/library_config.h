@@ -4,6 +4,7 @@
 //
 //   {
 //     "format": "shaderconf-library", "version": 1,
+//     "name": "Himalaya common shader library",               the dashboard's title
 //     "include_dirs": ["../third_party/shaders"],            relative to the root
 //     "files": {                                             per library file
 //       "rt/pt_common.glsl": {"defines": {"HIMALAYA_RT": "1"},
@@ -40,6 +41,7 @@ struct LibraryConfig {
     std::vector<std::string> includes;
   };
   std::filesystem::path path;  // empty: the library has none
+  std::string name;  // "name": what the dashboard calls the library (empty: its root's place)
   std::vector<std::filesystem::path> include_dirs;  // absolute
   std::map<std::string, File> files;
   std::map<std::string, std::string> function_files;  // function -> file

@@ -327,15 +327,22 @@ std::string legend_html(const GoldenView& v) {
 const char* kStyle = R"css(
 body{font:14px/1.4 system-ui,sans-serif;margin:1.5em;color:#222;background:#fafafa}
 h1{font-size:1.4em} h2{font-size:1.15em;margin:0 0 .3em} h3{font-size:1em;margin:.2em 0}
-table.summary{border-collapse:collapse;margin-bottom:1.5em} .summary td,.summary th{border:1px solid #ccc;padding:2px 8px;text-align:right}
+table.summary{border-collapse:collapse;margin-bottom:1.5em;max-width:100%;display:block;overflow-x:auto} .summary td,.summary th{border:1px solid #ccc;padding:2px 8px;text-align:right}
 .summary td:first-child,.summary th:first-child{text-align:left}
 .panel{background:#fff;border:1px solid #ddd;border-radius:6px;padding:1em;margin:0 0 1.2em}
 .panel:target{outline:3px solid #e8a33d}
 .findings{font-size:.9em;margin:.3em 0;padding-left:1.2em;overflow-wrap:anywhere}
-.drivers{display:flex;flex-wrap:wrap;gap:1.2em}
-.driver{border-left:3px solid #9ab;padding-left:.8em;flex:0 1 450px;min-width:0} .driver:target{outline:3px solid #e8a33d}
+.drivers{display:grid;grid-template-columns:repeat(auto-fit,minmax(460px,1fr));gap:1.2em}
+.driver{border-left:3px solid #9ab;padding-left:.8em;min-width:0} .driver:target{outline:3px solid #e8a33d}
+.driver svg{width:100%;max-width:880px;height:auto}
+.top{display:grid;grid-template-columns:repeat(auto-fit,minmax(min(100%,560px),1fr));gap:1.2em;align-items:start;margin:0 0 1.2em}
+.top section{margin:0 0 1.2em} .side{min-width:0} .changes{min-width:0}
+section.versus,section.runs{background:#fff;border:1px solid #ddd;border-radius:6px;padding:.6em 1em;overflow-x:auto}
+table.versus,table.run-list{border-collapse:collapse;font-size:.88em;width:100%} .versus td,.versus th,.run-list td,.run-list th{border-bottom:1px solid #e4e4e4;padding:2px 6px;text-align:left;vertical-align:top}
+.run-list td:nth-child(n+6){text-align:right} .versus h4 small{font-weight:normal;color:#555} .latest-run{margin:.1em 0;font-size:.92em}
+td.change-gone{color:#805b00} #branch-select{margin:0 0 .4em}
 code{font-size:.92em;overflow-wrap:anywhere}
-section.changes{background:#fff;border:1px solid #ddd;border-left:4px solid #b3261e;border-radius:6px;padding:.6em 1em;margin:0 0 1.2em}
+section.changes{background:#fff;border:1px solid #ddd;border-left:4px solid #b3261e;border-radius:6px;padding:.6em 1em}
 .changes h3{margin:.4em 0 .1em} .changes h4{margin:.5em 0 .1em;font-size:.95em} .changes ul{margin:.1em 0;padding-left:1.2em}
 .change{margin:.1em 0 .45em;overflow-wrap:anywhere} .change .delta b{color:#b3261e} .change.better .delta b{color:#17702a}
 .change .rules,.change .worst-input{font-size:.9em;color:#333} .against{margin:.1em 0;font-size:.9em}
@@ -349,8 +356,9 @@ svg{display:block;background:#fff} .axis{stroke:#444} .tick{font-size:9px;fill:#
 .series{fill:none;stroke-width:1.5} .series.max{stroke:#b3261e} .series.p999{stroke:#4a78b0;stroke-dasharray:4 3}
 .pt.max{fill:#b3261e} .pt.p999{fill:#4a78b0} .legend text{font-size:10px}
 .grid{stroke:#eee} .baseline{stroke:#222;stroke-width:1;stroke-dasharray:2 2}
-.golden img{max-width:320px;border:1px solid #ccc;margin-right:.5em;image-rendering:pixelated} .none{color:#777;font-style:italic}
-.golden figure{display:inline-block;vertical-align:top;margin:0 1em .8em 0;max-width:340px} .golden .set{margin-bottom:.6em}
+.golden img{max-width:min(100%,320px);border:1px solid #ccc;margin-right:.5em;image-rendering:pixelated} .none{color:#777;font-style:italic}
+.golden figure{display:inline-block;vertical-align:top;margin:0 1em .8em 0;max-width:340px} .golden .origin{color:#333}
+.golden figure[data-origin=current] .origin{color:#b3261e} .golden .set{margin-bottom:.6em}
 .golden .comparison{border-left:3px solid #b3261e;padding-left:.6em;margin:.3em 0}
 .legend-bar{font-size:11px;display:flex;align-items:center;gap:4px;flex-wrap:wrap} .legend-bar i{display:inline-block;width:120px;height:10px;border:1px solid #999}
 #filter{margin-bottom:1em;padding:3px 6px}
@@ -397,6 +405,13 @@ const char* kPanelScript = R"js(
   var drawn = 0;
   panels.forEach(function (p) { if (p.querySelector('svg.histogram') && p.querySelector('svg.trend')) drawn++; });
   document.documentElement.setAttribute('data-panels-drawn', String(drawn));
+  // The run list's branch select: only the runs of the branch chosen.
+  var select = document.getElementById('branch-select');
+  if (select) select.addEventListener('change', function () {
+    document.querySelectorAll('table.run-list tbody tr').forEach(function (r) {
+      r.style.display = select.value === '*' || r.dataset.branch === select.value ? '' : 'none';
+    });
+  });
   var box = document.getElementById('filter');
   box.addEventListener('input', function () {
     var q = box.value.toLowerCase();
@@ -444,20 +459,6 @@ nlohmann::json latest_results(const nlohmann::json& latest_document, const std::
 }
 
 // One driver against its baseline, by the gate's comparison (harness/report/gate.h).
-struct BaselineComparison {
-  std::string problem;  // why nothing was compared; empty when it was
-  std::optional<GateReport> report;
-  nlohmann::json baseline;
-  std::vector<std::string> worse, better, added, missing;  // ids in the gate's order
-  std::map<std::string, std::string> change;              // id -> "worse", "better", "new"
-
-  std::optional<uint64_t> baseline_max(const std::string& id) const {
-    if (!baseline.is_object() || !baseline["functions"].contains(id)) return std::nullopt;
-    const auto& st = baseline["functions"][id].value("stats", nlohmann::json::object());
-    return st.contains("max_ulp") ? std::optional<uint64_t>(st["max_ulp"].get<uint64_t>()) : std::nullopt;
-  }
-};
-
 BaselineComparison compare_with_baseline(const fs::path& dir, const std::string& driver, const nlohmann::json& latest) {
   BaselineComparison c;
   if (dir.empty()) {
@@ -528,9 +529,16 @@ std::string change_html(const std::string& id, const std::string& driver, const 
 }
 
 // The section for one driver: what got worse, better, what is new, what has no result.
-std::string changes_html(const std::string& driver, const std::string& title, const BaselineComparison& c) {
+std::string commit_html(const DashboardRun& r);
+std::string branch_html(const HistoryRun& r);
+
+std::string changes_html(const std::string& driver, const std::string& title, const BaselineComparison& c,
+                         const DashboardRun& latest) {
   std::ostringstream s;
-  s << "<div class=\"driver-changes\" data-driver=\"" << esc(driver) << "\"><h3>" << esc(title) << "</h3>\n";
+  s << "<div class=\"driver-changes\" data-driver=\"" << esc(driver) << "\"><h3>" << esc(title) << "</h3>\n"
+    << "<p class=\"latest-run\">latest run " << latest.run.id << " at " << commit_html(latest) << " on "
+    << branch_html(latest.run) << ", " << esc(latest.run.created) << ": " << latest.passed << " passed, " << latest.failed
+    << " failed" << (latest.other ? ", " + std::to_string(latest.other) + " other" : std::string()) << "</p>\n";
   if (!c.report) {
     s << "<p class=\"none\" data-not-compared=\"" << esc(driver) << "\">" << esc(c.problem) << "</p></div>\n";
     return s.str();
@@ -574,42 +582,167 @@ std::string changes_html(const std::string& driver, const std::string& title, co
 
 }  // namespace
 
-fs::path write_dashboard(const History& history, const fs::path& out_dir, const DashboardOptions& options) {
+std::optional<uint64_t> BaselineComparison::baseline_max(const std::string& id) const {
+  if (!baseline.is_object() || !baseline.contains("functions") || !baseline["functions"].contains(id)) return std::nullopt;
+  const auto& st = baseline["functions"][id].value("stats", nlohmann::json::object());
+  return st.contains("max_ulp") ? std::optional<uint64_t>(st["max_ulp"].get<uint64_t>()) : std::nullopt;
+}
+
+bool worse_first(const DashboardFunction& a, const DashboardFunction& b) {
+  return std::make_tuple(a.severity, -a.worse_by, -double(a.max_ulp), a.id) <
+         std::make_tuple(b.severity, -b.worse_by, -double(b.max_ulp), b.id);
+}
+
+namespace {
+
+// How bad a verdict is, for run against run: a verdict that moves up this scale got worse.
+int verdict_rank(const std::string& v) {
+  if (v == "pass") return 0;
+  if (v == "missing" || v == "skipped") return 1;
+  if (v == "fail" || v == "flaky") return 2;
+  return v.empty() ? -1 : 3;  // error, or a verdict this version does not know
+}
+
+std::string verdict_of(const HistoryFunction& f) { return f.flaky ? "flaky" : f.verdict; }
+
+bool judged(const std::string& v) { return v == "pass" || v == "fail" || v == "flaky"; }
+
+// Before and now of one function: worse where the verdict moved up verdict_rank or, both
+// judged, an error statistic grew (the grids are deterministic: run-to-run noise is zero, so
+// any growth is a change of the code or the driver); better the other way; worse wins a mix.
+std::string delta_change(const RunDelta& d) {
+  if (d.verdict_before.empty()) return "new";
+  if (d.verdict_after.empty()) return "gone";
+  const int vb = verdict_rank(d.verdict_before), va = verdict_rank(d.verdict_after);
+  bool worse = va > vb, better = va < vb;
+  if (judged(d.verdict_before) && judged(d.verdict_after))
+    for (const auto& [b, a] : {std::pair{d.max_before, d.max_after}, std::pair{d.p999_before, d.p999_after}}) {
+      if (!a || !b) continue;
+      worse = worse || *a > *b;
+      better = better || *a < *b;
+    }
+  return worse ? "worse" : better ? "better" : "same";
+}
+
+RunDelta delta_of(const std::string& id, const HistoryFunction* before, const HistoryFunction* now) {
+  RunDelta d;
+  d.id = id;
+  if (before) {
+    d.verdict_before = verdict_of(*before);
+    d.max_before = before->max_ulp;
+    d.p999_before = before->p999_ulp;
+  }
+  if (now) {
+    d.verdict_after = verdict_of(*now);
+    d.max_after = now->max_ulp;
+    d.p999_after = now->p999_ulp;
+  }
+  d.change = delta_change(d);
+  return d;
+}
+
+// Worse, new, gone, better; each in the page's function order (worst first).
+void order_deltas(std::vector<RunDelta>& rows, const std::map<std::string, size_t>& position) {
+  static const std::map<std::string, int> kOrder = {{"worse", 0}, {"new", 1}, {"gone", 2}, {"better", 3}, {"same", 4}};
+  auto pos = [&](const std::string& id) {
+    const auto it = position.find(id);
+    return it == position.end() ? position.size() : it->second;
+  };
+  std::stable_sort(rows.begin(), rows.end(), [&](const RunDelta& a, const RunDelta& b) {
+    return std::make_tuple(kOrder.at(a.change), pos(a.id), a.id) < std::make_tuple(kOrder.at(b.change), pos(b.id), b.id);
+  });
+}
+
+std::string short_commit(const HistoryRun& r) {
+  return r.commit.empty() ? std::string("no commit") : r.commit.substr(0, 7) + (r.dirty ? "+" : "");
+}
+
+DashboardRun run_line(const HistoryRun& r, const std::vector<const HistoryFunction*>& rows) {
+  DashboardRun l;
+  l.run = r;
+  l.commit_url = commit_url(r);
+  for (const auto* f : rows) {
+    const std::string v = verdict_of(*f);
+    ++l.functions;
+    if (v == "pass") ++l.passed;
+    else if (v == "fail" || v == "error" || v == "flaky") ++l.failed;
+    else ++l.other;
+  }
+  return l;
+}
+
+// The name of the library a run judged, where the caller gave none: its root's directory name.
+std::string library_name_of(const nlohmann::json& doc) {
+  if (!doc.is_object()) return {};
+  const fs::path root = fs::path(doc.value("library_root", "")).lexically_normal();
+  const fs::path name = root.has_filename() ? root.filename() : root.parent_path().filename();
+  return name.string();
+}
+
+}  // namespace
+
+DashboardModel dashboard_model(const History& history, const DashboardOptions& options) {
+  DashboardModel m;
+  m.generated = iso_time_now();
+  m.branch = options.branch;
+  m.history_name = options.history_name.empty() ? history.path().filename().string() : options.history_name;
   std::vector<HistoryRun> runs = history.runs();
-  const size_t recorded = runs.size();
-  if (options.committed_only)
+  m.recorded = runs.size();
+  if (options.committed_only) {
+    const size_t before = runs.size();
     std::erase_if(runs, [](const HistoryRun& r) { return r.dirty || r.commit.empty(); });
-  const size_t left_out = recorded - runs.size();
+    m.uncommitted_left_out = before - runs.size();
+  }
+  if (!options.branch.empty()) {
+    // The branch's own runs (pushes): a pull request's run, even one whose head branch has the
+    // same name (a fork's main), is not the branch's. A branch with no run of its own (one
+    // judged only in pull requests) shows its pull requests' runs.
+    const bool own = std::any_of(runs.begin(), runs.end(), [&](const HistoryRun& r) {
+      return r.branch == options.branch && r.change_request.empty();
+    });
+    const size_t before = runs.size();
+    std::erase_if(runs, [&](const HistoryRun& r) {
+      return r.branch != options.branch || (own && !r.change_request.empty());
+    });
+    m.other_branches_left_out = before - runs.size();
+  }
+  m.history_runs = runs;
+  std::set<std::string> branches;
+  for (const auto& r : runs) branches.insert(r.branch);
+  m.branches.assign(branches.begin(), branches.end());
+
   const std::vector<HistoryFunction> rows = history.all_functions();
   std::map<int64_t, std::vector<const HistoryFunction*>> by_run;
   for (const auto& f : rows) by_run[f.run_id].push_back(&f);
 
   // Drivers in order of first appearance; each one's runs oldest first.
-  std::vector<std::string> drivers;
-  std::map<std::string, std::vector<const HistoryRun*>> runs_of;
-  for (const auto& r : runs) {
-    if (!runs_of.count(r.driver_key)) drivers.push_back(r.driver_key);
-    runs_of[r.driver_key].push_back(&r);
+  std::map<std::string, size_t> driver_at;
+  for (size_t i = 0; i < runs.size(); ++i) {
+    auto [it, fresh] = driver_at.emplace(runs[i].driver_key, m.drivers.size());
+    if (fresh) {
+      DashboardDriver d;
+      d.key = runs[i].driver_key;
+      m.drivers.push_back(std::move(d));
+    }
+    m.drivers[it->second].runs.push_back(i);
   }
-  // Functions: those of the latest run first, in its order, then those of every earlier run,
-  // newest first. A run filtered to a few functions must not hide the others: each keeps its
-  // latest result, marked with the run it comes from when that is not the driver's latest.
+  for (auto& d : m.drivers) {
+    const HistoryRun& r = runs[d.runs.back()];
+    d.title = r.driver_name + " " + r.driver_info + " (" + d.key + ")";
+  }
+  // Functions: those of the latest run first, then those of every earlier run, newest first.
+  // A run filtered to a few functions must not hide the others: each keeps its latest result.
   std::vector<std::string> ids;
   std::map<std::string, std::string> file_of;
   for (auto it = runs.rbegin(); it != runs.rend(); ++it)
     for (const auto* f : by_run[it->id])
       if (file_of.emplace(f->id, f->file).second) ids.push_back(f->id);
 
-  auto latest_of = [&](const std::string& driver, const std::string& id) -> const HistoryFunction* {
-    const auto& rs = runs_of[driver];
-    for (auto it = rs.rbegin(); it != rs.rend(); ++it)
-      for (const auto* f : by_run[(*it)->id])
+  auto latest_of = [&](const DashboardDriver& d, const std::string& id) -> const HistoryFunction* {
+    for (auto it = d.runs.rbegin(); it != d.runs.rend(); ++it)
+      for (const auto* f : by_run[runs[*it].id])
         if (f->id == id) return f;
     return nullptr;
-  };
-  auto driver_title = [&](const std::string& d) {
-    const HistoryRun* r = runs_of[d].back();
-    return r->driver_name + " " + r->driver_info + " (" + d + ")";
   };
   // The results documents, read once each and only those that hold a latest result: the
   // worst inputs and findings are in them, not in the rows.
@@ -628,18 +761,225 @@ fs::path write_dashboard(const History& history, const fs::path& out_dir, const 
   };
 
   // Each driver's latest result of every function against its baseline.
-  std::map<std::string, BaselineComparison> against;
-  for (const auto& d : drivers) {
+  for (auto& d : m.drivers) {
     std::vector<const nlohmann::json*> records;
     for (const auto& id : ids)
       if (const HistoryFunction* f = latest_of(d, id))
         if (const nlohmann::json* r = record_of(f)) records.push_back(r);
-    against[d] = compare_with_baseline(options.baseline_dir, d, latest_results(document_of(runs_of[d].back()->id), records));
+    d.against = compare_with_baseline(options.baseline_dir, d.key,
+                                      latest_results(document_of(runs[d.runs.back()].id), records));
   }
 
+  for (const auto& id : ids) {
+    DashboardFunction fn;
+    fn.id = id;
+    fn.file = file_of[id];
+    for (const auto& d : m.drivers) {
+      DashboardCell c;
+      if (const HistoryFunction* f = latest_of(d, id)) {
+        c.latest = *f;
+        if (const nlohmann::json* r = record_of(f)) c.record = *r;
+      }
+      if (const auto ch = d.against.change.find(id); ch != d.against.change.end()) c.change = ch->second;
+      for (size_t i : d.runs)
+        for (const auto* g : by_run[runs[i].id])
+          if (g->id == id) c.trend.push_back({i, *g});
+      int severity = 5;
+      if (c.latest) {
+        const std::string v = verdict_of(*c.latest);
+        severity = v == "fail" || v == "error" || v == "flaky" ? 0
+                   : c.change == "worse"                       ? 1
+                   : v == "missing" || v == "skipped"          ? 2
+                   : c.change == "new"                         ? 3
+                                                               : 4;
+        fn.max_ulp = std::max(fn.max_ulp, c.latest->max_ulp);
+        if (const auto b = d.against.baseline_max(id))
+          fn.worse_by = std::max(fn.worse_by, std::log2(double(c.latest->max_ulp) + 1) - std::log2(double(*b) + 1));
+      }
+      fn.severity = std::min(fn.severity, severity);
+      fn.cells.push_back(std::move(c));
+    }
+    m.functions.push_back(std::move(fn));
+  }
+  std::sort(m.functions.begin(), m.functions.end(), worse_first);
+  std::map<std::string, size_t> position;
+  for (size_t i = 0; i < m.functions.size(); ++i) position[m.functions[i].id] = i;
+  auto by_position = [&](std::vector<std::string>& list) {
+    std::stable_sort(list.begin(), list.end(), [&](const std::string& a, const std::string& b) {
+      const auto pa = position.find(a), pb = position.find(b);
+      return (pa == position.end() ? position.size() : pa->second) < (pb == position.end() ? position.size() : pb->second);
+    });
+  };
+
+  for (auto& d : m.drivers) {
+    for (auto* list : {&d.against.worse, &d.against.better, &d.against.added}) by_position(*list);
+    // The latest run against the previous one of its driver on its branch.
+    const HistoryRun& latest = runs[d.runs.back()];
+    const HistoryRun* previous = nullptr;
+    for (size_t k = d.runs.size() - 1; k-- > 0;)
+      if (runs[d.runs[k]].branch == latest.branch) {
+        previous = &runs[d.runs[k]];
+        break;
+      }
+    const std::string branch = latest.branch.empty() ? std::string("no branch") : "branch " + latest.branch;
+    if (!previous) {
+      d.previous.problem = "no earlier run of this driver on " + branch;
+    } else {
+      d.previous.before_run = run_line(*previous, by_run[previous->id]);
+      d.previous.before = "run " + std::to_string(previous->id) + " (" + short_commit(*previous) + ", " + previous->created +
+                          "), the previous on " + branch;
+      std::map<std::string, const HistoryFunction*> before;
+      for (const auto* f : by_run[previous->id]) before[f->id] = f;
+      for (const auto* f : by_run[latest.id]) {
+        const auto it = before.find(f->id);
+        RunDelta delta = delta_of(f->id, it == before.end() ? nullptr : it->second, f);
+        if (it != before.end()) before.erase(it);
+        if (delta.change == "same") ++d.previous.same;
+        else d.previous.changed.push_back(std::move(delta));
+      }
+      // What the previous run had and the latest did not run: a filtered run selects fewer, so
+      // these are not results that went away; counted, not listed.
+      d.previous.not_run = before.size();
+      order_deltas(d.previous.changed, position);
+    }
+    // The latest results against the baseline, as the same table.
+    if (!d.against.report) {
+      d.baseline.problem = d.against.problem;
+    } else {
+      const GateReport& rep = *d.against.report;
+      d.baseline.before = "the baseline " + rep.baseline_display;
+      std::vector<std::string> listed = rep.compared;
+      listed.insert(listed.end(), rep.added.begin(), rep.added.end());
+      for (const auto& id : listed) {
+        const auto g = rep.functions.find(id);
+        if (g == rep.functions.end()) continue;
+        RunDelta delta;
+        delta.id = id;
+        delta.verdict_before = g->second.verdict_before == "new" ? "" : g->second.verdict_before;
+        delta.verdict_after = g->second.verdict_after;
+        delta.max_before = g->second.max_before;
+        delta.max_after = g->second.max_after;
+        delta.p999_before = g->second.p999_before;
+        delta.p999_after = g->second.p999_after;
+        // The gate's word, so that the table and the section above it agree.
+        const auto ch = d.against.change.find(id);
+        delta.change = ch == d.against.change.end() ? "same" : ch->second;
+        if (delta.change == "same") ++d.baseline.same;
+        else d.baseline.changed.push_back(std::move(delta));
+      }
+      order_deltas(d.baseline.changed, position);
+    }
+  }
+
+  for (auto it = runs.rbegin(); it != runs.rend() && m.run_list.size() < options.run_list_most; ++it)
+    m.run_list.push_back(run_line(*it, by_run[it->id]));
+
+  m.library_name = options.library_name;
+  if (m.library_name.empty() && !runs.empty()) m.library_name = library_name_of(document_of(runs.back().id));
+  m.title = "shaderconf: error histograms of " + (m.library_name.empty() ? std::string("the shader library") : m.library_name);
+  return m;
+}
+
+namespace {
+
+// A run's commit: a link where the run recorded how its repository links commits, else text.
+std::string commit_html(const DashboardRun& r) {
+  const std::string text = esc(short_commit(r.run));
+  if (r.commit_url.empty()) return "<code class=\"commit\">" + text + "</code>";
+  return "<a class=\"commit\" href=\"" + esc(r.commit_url) + "\"><code>" + text + "</code></a>";
+}
+
+std::string branch_html(const HistoryRun& r) {
+  std::string b = r.branch.empty() ? "<i>none</i>" : esc(r.branch);
+  if (!r.change_request.empty()) b += " <small>(pull request " + esc(r.change_request) + ")</small>";
+  return b;
+}
+
+std::string opt_text(const std::optional<uint64_t>& x) { return x ? compact(*x) : std::string("-"); }
+
+// "pass, 12" for one side of a run-versus-run row.
+std::string side_html(const std::string& verdict, const std::optional<uint64_t>& max, const std::optional<uint64_t>& p999) {
+  if (verdict.empty()) return "<span class=\"none\">-</span>";
+  return "<span class=\"" + esc(verdict) + "\">" + esc(verdict) + "</span>, max " + opt_text(max) + ", p99.9 " +
+         opt_text(p999);
+}
+
+// What moved: the verdict, then max and p99.9 with their signed difference.
+std::string change_text(const RunDelta& d) {
+  if (d.change == "new") return "new";
+  if (d.change == "gone") return "no result now";
+  std::string out;
+  if (d.verdict_before != d.verdict_after) out = esc(d.verdict_before) + " → " + esc(d.verdict_after);
+  for (const auto& [label, b, a] : {std::tuple{"max", d.max_before, d.max_after}, std::tuple{"p99.9", d.p999_before, d.p999_after}}) {
+    if (!a || !b || *a == *b) continue;
+    const int64_t diff = int64_t(*a) - int64_t(*b);
+    out += (out.empty() ? "" : "; ") + std::string(label) + " " + (diff > 0 ? "+" : "") + std::to_string(diff) + " ULP";
+  }
+  return out.empty() ? esc(d.change) : out;
+}
+
+// The run-versus-run table (LNT's and piglit's): function, before, now, change; the rows that
+// changed, worst first, and how many did not.
+std::string comparison_table(const std::string& driver, const char* kind, const std::string& heading,
+                             const RunComparison& c, size_t most) {
+  std::ostringstream s;
+  s << "<div class=\"versus\" data-driver=\"" << esc(driver) << "\" data-versus=\"" << kind << "\"><h4>" << heading;
+  if (!c.problem.empty()) {
+    s << "</h4><p class=\"none\">" << esc(c.problem) << "</p></div>";
+    return s.str();
+  }
+  s << " <small>against " << esc(c.before) << "</small></h4>";
+  if (c.changed.empty()) {
+    s << "<p class=\"pass\">No function changed (" << c.same << " compared)";
+  } else {
+    s << "<table class=\"versus\"><thead><tr><th>function</th><th>" << (std::string(kind) == "baseline" ? "baseline" : "previous")
+      << "</th><th>now</th><th>change</th></tr></thead><tbody>";
+    for (size_t i = 0; i < c.changed.size() && i < most; ++i) {
+      const RunDelta& d = c.changed[i];
+      s << "<tr class=\"delta-" << esc(d.change) << "\" data-function=\"" << esc(d.id) << "\"><td><a href=\"#"
+        << dashboard_anchor(d.id) << "--" << esc(driver) << "\">" << esc(d.id) << "</a></td><td>"
+        << side_html(d.verdict_before, d.max_before, d.p999_before) << "</td><td>"
+        << side_html(d.verdict_after, d.max_after, d.p999_after) << "</td><td class=\"change-" << esc(d.change) << "\">"
+        << change_text(d) << "</td></tr>";
+    }
+    s << "</tbody></table><p class=\"against\">" << c.changed.size() << " changed";
+    if (c.changed.size() > most) s << " (the first " << most << " listed)";
+    s << ", " << c.same << " unchanged";
+  }
+  if (c.not_run) s << ", " << c.not_run << " not in the latest run";
+  s << "</p></div>";
+  return s.str();
+}
+
+std::string run_list_html(const DashboardModel& m) {
+  std::ostringstream s;
+  s << "<section class=\"runs\" id=\"runs\"><h2>Runs <small>newest first</small></h2>";
+  if (m.branches.size() > 1) {
+    s << "<label>branch <select id=\"branch-select\"><option value=\"*\">all</option>";
+    for (const auto& b : m.branches)
+      s << "<option value=\"" << esc(b) << "\">" << (b.empty() ? "(none)" : esc(b)) << "</option>";
+    s << "</select></label>";
+  }
+  s << "<table class=\"run-list\"><thead><tr><th>run</th><th>date</th><th>commit</th><th>branch</th><th>driver</th>"
+       "<th>passed</th><th>failed</th><th>other</th></tr></thead><tbody>";
+  for (const auto& r : m.run_list)
+    s << "<tr data-run=\"" << r.run.id << "\" data-branch=\"" << esc(r.run.branch) << "\"><td>" << r.run.id << "</td><td>"
+      << esc(r.run.created.substr(0, 16)) << "</td><td>" << commit_html(r) << "</td><td>" << branch_html(r.run)
+      << "</td><td>" << esc(r.run.driver_key) << "</td><td class=\"" << (r.passed ? "pass" : "") << "\">" << r.passed
+      << "</td><td class=\"" << (r.failed ? "fail" : "") << "\">" << r.failed << "</td><td>" << r.other << "</td></tr>";
+  s << "</tbody></table>";
+  if (m.history_runs.size() > m.run_list.size())
+    s << "<p class=\"against\">" << m.history_runs.size() - m.run_list.size() << " older runs not listed</p>";
+  s << "</section>\n";
+  return s.str();
+}
+
+}  // namespace
+
+fs::path render_dashboard(const DashboardModel& m, const fs::path& out_dir, const DashboardOptions& options) {
   const std::vector<GoldenSidecar> sidecars = golden_sidecars(options.golden_dir, "shaderconf-golden-image");
-  const std::vector<GoldenSidecar> comparisons =
-      golden_sidecars(options.golden_output_dir, "shaderconf-golden-comparison");
+  const std::vector<GoldenSidecar> comparisons = golden_sidecars(options.golden_output_dir, "shaderconf-golden-comparison");
+  const std::vector<GoldenSidecar> current = golden_sidecars(options.current_golden_dir, "shaderconf-golden-image");
   std::set<fs::path> claimed;
   for (const auto& sc : sidecars)
     for (const auto& v : sc.views) claimed.insert(v.file);
@@ -648,56 +988,79 @@ fs::path write_dashboard(const History& history, const fs::path& out_dir, const 
   fs::create_directories(out_dir, ec);
   if (ec) throw Error("cannot create the dashboard directory " + out_dir.string() + ": " + ec.message());
 
+  // The latest run of each driver, for the first screen's commit links.
+  auto latest_line = [&](const DashboardDriver& d) {
+    const HistoryRun& r = m.history_runs[d.runs.back()];
+    for (const auto& l : m.run_list)
+      if (l.run.id == r.id) return l;
+    DashboardRun l;
+    l.run = r;
+    l.commit_url = commit_url(r);
+    return l;
+  };
+
   std::ostringstream h;
   h << "<!DOCTYPE html>\n<html lang=\"en\"><head><meta charset=\"utf-8\">"
-    << "<meta name=\"viewport\" content=\"width=device-width, initial-scale=1\"><title>" << esc(options.title)
+    << "<meta name=\"viewport\" content=\"width=device-width, initial-scale=1\"><title>" << esc(m.title)
     << "</title>\n<script>" << kErrorCapture << "</script>\n<style>" << kStyle << "</style></head>\n<body>\n<h1>"
-    << esc(options.title) << "</h1>\n<p>" << runs.size() << " recorded runs on " << drivers.size() << " drivers; "
-    << (left_out ? std::to_string(left_out) + " runs of uncommitted trees left out (--committed-only); " : std::string())
-    << ids.size() << " functions. Generated " << esc(iso_time_now()) << " by <code>shaderconf dashboard</code>"
-    << " from <code>" << esc(history.path().string()) << "</code>.</p>\n";
-  if (runs.empty()) h << "<p class=\"none\">The history is empty: run <code>shaderconf run</code> first.</p>\n";
+    << esc(m.title) << "</h1>\n<p class=\"header\">" << m.history_runs.size() << " recorded runs on " << m.drivers.size()
+    << " drivers; "
+    << (m.uncommitted_left_out
+            ? std::to_string(m.uncommitted_left_out) + " runs of uncommitted trees left out (--committed-only); "
+            : std::string())
+    << m.functions.size() << " functions. "
+    << (m.branch.empty() ? std::string("Every branch") : "Branch <b class=\"branch\">" + esc(m.branch) + "</b>")
+    << (m.other_branches_left_out ? " (" + std::to_string(m.other_branches_left_out) + " runs of other branches and pull requests left out)"
+                                  : std::string())
+    << ". Generated " << esc(m.generated) << " by <code>shaderconf dashboard</code> from <code>" << esc(m.history_name)
+    << "</code>.</p>\n";
+  if (m.history_runs.empty()) h << "<p class=\"none\">The history is empty: run <code>shaderconf run</code> first.</p>\n";
 
-  // First what changed: a person who opens the page after a red CI run starts here.
-  h << "<section class=\"changes\" id=\"changes\"><h2>Changed since the baseline</h2>\n";
-  if (drivers.empty()) h << "<p class=\"none\">No run recorded: nothing to compare.</p>\n";
-  for (const auto& d : drivers) h << changes_html(d, driver_title(d), against[d]);
-  h << "</section>\n";
+  // First what changed: a person who opens the page after a red CI run starts here; beside it
+  // (on a wide window) the latest run against the previous one and the run list.
+  h << "<div class=\"top\"><section class=\"changes\" id=\"changes\"><h2>Changed since the baseline</h2>\n";
+  if (m.drivers.empty()) h << "<p class=\"none\">No run recorded: nothing to compare.</p>\n";
+  for (const auto& d : m.drivers) h << changes_html(d.key, d.title, d.against, latest_line(d));
+  h << "</section>\n<div class=\"side\"><section class=\"versus\" id=\"versus\"><h2>Run against run</h2>\n";
+  for (const auto& d : m.drivers)
+    h << "<div class=\"driver-versus\" data-driver=\"" << esc(d.key) << "\"><h3>" << esc(d.title) << "</h3>"
+      << comparison_table(d.key, "previous", "Latest run", d.previous, 20)
+      << comparison_table(d.key, "baseline", "Latest results", d.baseline, 20) << "</div>\n";
+  h << "</section>\n" << run_list_html(m) << "</div></div>\n";
 
-  // Summary: every function, its change, latest verdict and errors per driver, linked to its
-  // panel; sortable by every column (data-v is the key the page's script sorts by).
+  // Summary: every function, worst first, its change, latest verdict and errors per driver,
+  // linked to its panel; sortable by every column (data-v is the key the page's script sorts by).
   static const std::map<std::string, int> kChangeRank = {{"worse", 0}, {"better", 1}, {"new", 2}};
   static const std::map<std::string, int> kVerdictRank = {{"error", 0}, {"flaky", 1}, {"fail", 2}, {"missing", 3},
                                                            {"skipped", 4}, {"pass", 5}};
   h << "<table class=\"summary\"><thead><tr><th></th>";
-  for (const auto& d : drivers) h << "<th colspan=\"4\">" << esc(driver_title(d)) << "</th>";
+  for (const auto& d : m.drivers) h << "<th colspan=\"4\">" << esc(d.title) << "</th>";
   h << "</tr><tr><th class=\"sortable\" data-col=\"0\" title=\"click to sort\">function</th>";
-  for (size_t i = 0; i < drivers.size(); ++i) {
+  for (size_t i = 0; i < m.drivers.size(); ++i) {
     int col = int(1 + 4 * i);
     for (const char* name : {"change", "verdict", "max ULP", "p99.9"})
       h << "<th class=\"sortable\" data-col=\"" << col++ << "\" title=\"click to sort\">" << name << "</th>";
   }
   h << "</tr></thead><tbody>\n";
-  for (const auto& id : ids) {
-    h << "<tr data-function=\"" << esc(id) << "\"><td data-v=\"" << esc(id) << "\"><a href=\"#" << dashboard_anchor(id)
-      << "\">" << esc(id) << "</a></td>";
-    for (const auto& d : drivers) {
-      const BaselineComparison& c = against[d];
-      const auto ch = c.change.find(id);
-      const std::string change = ch != c.change.end() ? ch->second : "";
-      h << "<td class=\"change-" << (change.empty() ? "none" : change) << "\" data-v=\""
-        << (change.empty() ? (c.report ? 3 : 4) : kChangeRank.at(change)) << "\">"
-        << (change.empty() ? (c.report ? "" : "no baseline") : change) << "</td>";
-      const HistoryFunction* f = latest_of(d, id);
-      if (!f) {
+  for (const auto& fn : m.functions) {
+    h << "<tr data-function=\"" << esc(fn.id) << "\"><td data-v=\"" << esc(fn.id) << "\"><a href=\"#"
+      << dashboard_anchor(fn.id) << "\">" << esc(fn.id) << "</a></td>";
+    for (size_t di = 0; di < m.drivers.size(); ++di) {
+      const BaselineComparison& c = m.drivers[di].against;
+      const DashboardCell& cell = fn.cells[di];
+      h << "<td class=\"change-" << (cell.change.empty() ? "none" : cell.change) << "\" data-v=\""
+        << (cell.change.empty() ? (c.report ? 3 : 4) : kChangeRank.at(cell.change)) << "\">"
+        << (cell.change.empty() ? (c.report ? "" : "no baseline") : cell.change) << "</td>";
+      if (!cell.latest) {
         h << "<td class=\"none\" data-v=\"9\">not run</td><td data-v=\"-1\"></td><td data-v=\"-1\"></td>";
         continue;
       }
-      const std::string v = f->flaky ? "flaky" : f->verdict;
+      const HistoryFunction& f = *cell.latest;
+      const std::string v = verdict_of(f);
       const auto rank = kVerdictRank.find(v);
       h << "<td class=\"" << esc(v) << "\" data-v=\"" << (rank != kVerdictRank.end() ? rank->second : 6) << "\">" << esc(v)
-        << "</td><td data-v=\"" << f->max_ulp << "\">" << compact(f->max_ulp) << "</td><td data-v=\"" << f->p999_ulp
-        << "\">" << compact(f->p999_ulp) << "</td>";
+        << "</td><td data-v=\"" << f.max_ulp << "\">" << compact(f.max_ulp) << "</td><td data-v=\"" << f.p999_ulp << "\">"
+        << compact(f.p999_ulp) << "</td>";
     }
     h << "</tr>\n";
   }
@@ -707,77 +1070,82 @@ fs::path write_dashboard(const History& history, const fs::path& out_dir, const 
     const fs::path dst = out_dir / into / rel;
     fs::create_directories(dst.parent_path(), ec);
     fs::copy_file(root / rel, dst, fs::copy_options::overwrite_existing, ec);
-    if (ec) throw Error("cannot copy the image " + (root / rel).string() + ": " + ec.message());
+    if (ec) throw Error("cannot copy the image " + (root / rel).generic_string() + ": " + ec.message());
     return (into / rel).generic_string();
   };
-  auto figure = [&](const fs::path& root, const fs::path& into, const GoldenView& v, const std::string& caption) {
-    return "<figure><img src=\"" + esc(copy_in(root, v.file, into)) + "\" alt=\"" + esc(v.file.generic_string()) +
-           "\"><figcaption>" + esc(caption) + ": " + esc(v.file.filename().string()) + legend_html(v) +
-           "</figcaption></figure>";
+  // Each image says where it comes from: the committed record, this run's render, or this
+  // build's failed comparison.
+  auto figure = [&](const fs::path& root, const fs::path& into, const GoldenView& v, const std::string& origin,
+                    const std::string& caption) {
+    return "<figure data-origin=\"" + esc(origin) + "\"><img src=\"" + esc(copy_in(root, v.file, into)) + "\" alt=\"" +
+           esc(v.file.generic_string()) + "\"><figcaption><b class=\"origin\">" +
+           esc(origin == "committed" ? "committed (golden/" + v.file.generic_string() + ")"
+               : origin == "current" ? std::string("this run")
+                                     : origin) +
+           "</b> " + esc(caption) + ": " + esc(v.file.filename().string()) + legend_html(v) + "</figcaption></figure>";
   };
-  // This build's failed comparison of a golden image: expected, actual, difference.
   auto comparison_html = [&](const GoldenSidecar& c) {
     std::string out = "<div class=\"comparison\" data-comparison=\"" + esc(c.name) +
                       "\"><p class=\"fail\">This build's comparison failed: " + esc(c.summary) + "</p>";
     for (const auto& v : c.views)
       out += figure(options.golden_output_dir, "this-run", v,
-                    v.kind == "expected" ? "expected (committed)" : v.kind == "actual" ? "actual (this build)" : "difference");
+                    v.kind == "expected" ? "expected (committed)" : v.kind == "actual" ? "actual (this build)" : "difference",
+                    v.kind == "difference" ? "ULP distance per pixel" : "render");
     return out + "</div>";
   };
+  auto view_caption = [](const GoldenView& v) { return v.kind == "ulp" ? std::string("ULP error per pixel") : "value"; };
 
-  for (const auto& id : ids) {
+  for (const auto& fn : m.functions) {
+    const std::string& id = fn.id;
     h << "<section class=\"panel\" id=\"" << dashboard_anchor(id) << "\" data-function=\"" << esc(id) << "\" data-file=\""
-      << esc(file_of[id]) << "\">\n<h2><a href=\"#" << dashboard_anchor(id) << "\">" << esc(id) << "</a> <small>"
-      << esc(file_of[id]) << "</small></h2>\n<div class=\"drivers\">\n";
+      << esc(fn.file) << "\" data-severity=\"" << fn.severity << "\">\n<h2><a href=\"#" << dashboard_anchor(id) << "\">"
+      << esc(id) << "</a> <small>" << esc(fn.file) << "</small></h2>\n<div class=\"drivers\">\n";
     // One scale per function for every driver, so that two drivers compare by eye.
     std::vector<const HistoryFunction*> latest;
-    std::map<std::string, std::vector<TrendPoint>> points;
     double trend_top = 0;
-    for (const auto& d : drivers) {
-      if (const HistoryFunction* f = latest_of(d, id)) latest.push_back(f);
-      for (const auto* r : runs_of[d])
-        for (const auto* g : by_run[r->id])
-          if (g->id == id) {
-            points[d].push_back({r, g});
-            trend_top = std::max({trend_top, double(g->max_ulp), double(g->p999_ulp)});
-          }
-      if (const auto b = against[d].baseline_max(id)) trend_top = std::max(trend_top, double(*b));
+    for (size_t di = 0; di < m.drivers.size(); ++di) {
+      const DashboardCell& c = fn.cells[di];
+      if (c.latest) latest.push_back(&*c.latest);
+      for (const auto& [run, g] : c.trend) trend_top = std::max({trend_top, double(g.max_ulp), double(g.p999_ulp)});
+      if (const auto b = m.drivers[di].against.baseline_max(id)) trend_top = std::max(trend_top, double(*b));
     }
     const HistogramScale hist_scale = histogram_scale(latest);
     const LogAxis trend_axis = log_axis(trend_top);
-    for (const auto& d : drivers) {
-      const HistoryFunction* f = latest_of(d, id);
-      h << "<div class=\"driver\" id=\"" << dashboard_anchor(id) << "--" << esc(d) << "\"><h3>" << esc(driver_title(d))
+    for (size_t di = 0; di < m.drivers.size(); ++di) {
+      const DashboardDriver& d = m.drivers[di];
+      const DashboardCell& c = fn.cells[di];
+      h << "<div class=\"driver\" id=\"" << dashboard_anchor(id) << "--" << esc(d.key) << "\"><h3>" << esc(d.title)
         << "</h3>\n";
-      if (!f) {
+      if (!c.latest) {
         h << "<p class=\"none\">never run on this driver</p></div>\n";
         continue;
       }
-      if (f->run_id != runs_of[d].back()->id) {
+      const HistoryFunction& f = *c.latest;
+      const HistoryRun& newest = m.history_runs[d.runs.back()];
+      if (f.run_id != newest.id) {
         const HistoryRun* from = nullptr;
-        for (const auto* r : runs_of[d])
-          if (r->id == f->run_id) from = r;
-        h << "<p class=\"stale\">not in this driver's latest run (" << runs_of[d].back()->id << "); the latest result is run "
-          << f->run_id << " of " << esc(from ? from->created : std::string("?")) << "</p>\n";
+        for (size_t i : d.runs)
+          if (m.history_runs[i].id == f.run_id) from = &m.history_runs[i];
+        h << "<p class=\"stale\">not in this driver's latest run (" << newest.id << "); the latest result is run " << f.run_id
+          << " of " << esc(from ? from->created : std::string("?")) << "</p>\n";
       }
-      const std::string v = f->flaky ? "flaky" : f->verdict;
-      const auto ch = against[d].change.find(id);
+      const std::string v = verdict_of(f);
       h << "<p><span class=\"" << esc(v) << "\">" << esc(v) << "</span>"
-        << (ch != against[d].change.end() ? " (" + ch->second + " than the baseline)" : std::string()) << ", " << f->samples
-        << " samples, " << f->values << " values; max " << f->max_ulp << " ULP, p99.9 " << f->p999_ulp << ", mean "
-        << fmt(f->mean_ulp) << "; non-finite mismatches " << f->nonfinite << "; " << f->failed << " failed</p>\n";
+        << (c.change.empty() ? std::string() : " (" + c.change + " than the baseline)") << ", " << f.samples << " samples, "
+        << f.values << " values; max " << f.max_ulp << " ULP, p99.9 " << f.p999_ulp << ", mean " << fmt(f.mean_ulp)
+        << "; non-finite mismatches " << f.nonfinite << "; " << f.failed << " failed</p>\n";
       // What the record found beside its statistics (a contract row's differences, a driver's
       // measured BC4 palette): its findings in the results document.
-      const nlohmann::json* record = record_of(f);
-      if (record && record->contains("findings") && (*record)["findings"].is_array() && !(*record)["findings"].empty()) {
+      const nlohmann::json& record = c.record;
+      if (record.is_object() && record.contains("findings") && record["findings"].is_array() && !record["findings"].empty()) {
         h << "<ul class=\"findings\">";
-        for (const auto& x : (*record)["findings"])
+        for (const auto& x : record["findings"])
           if (x.is_string()) h << "<li>" << esc(x.get<std::string>()) << "</li>";
         h << "</ul>\n";
       }
-      h << "<h3>Histogram of the latest result</h3>\n" << histogram_svg(*f, d, hist_scale) << "\n";
+      h << "<h3>Histogram of the latest result</h3>\n" << histogram_svg(f, d.key, hist_scale) << "\n";
       // The worst inputs of that result, as the terminal and the gate's comment quote them.
-      const std::vector<GateSample> worst = record ? worst_samples(*record, 3) : std::vector<GateSample>{};
+      const std::vector<GateSample> worst = record.is_object() ? worst_samples(record, 3) : std::vector<GateSample>{};
       h << "<div class=\"worst\" data-worst=\"" << worst.size() << "\">";
       if (worst.empty()) {
         h << "<p class=\"none\">no worst input recorded: no value failed or differed from the reference</p>";
@@ -786,14 +1154,23 @@ fs::path write_dashboard(const History& history, const fs::path& out_dir, const 
         for (const auto& w : worst) h << "<li>" << sample_html(id, w) << "</li>";
         h << "</ol>";
       }
+      std::vector<TrendPoint> points;
+      for (const auto& [run, g] : c.trend) points.push_back({&m.history_runs[run], &g});
       h << "</div>\n<h3>Max and p99.9 over the history</h3>\n"
-        << trend_svg(id, d, points[d], trend_axis, against[d].baseline_max(id)) << "\n</div>\n";
+        << trend_svg(id, d.key, points, trend_axis, d.against.baseline_max(id)) << "\n</div>\n";
     }
     std::vector<const GoldenSidecar*> sets, failed;
     for (const auto& sc : sidecars)
       if (sc.function == id) sets.push_back(&sc);
     for (const auto& c : comparisons)
       if (c.function == id) failed.push_back(&c);
+    // A function that fails or got worse shows this run's renders beside the committed ones.
+    const bool beside = fn.severity <= 1;
+    auto current_of = [&](const std::string& name) -> const GoldenSidecar* {
+      for (const auto& c : current)
+        if (c.name == name) return &c;
+      return nullptr;
+    };
     const auto images = golden_images(options.golden_dir, id, claimed);
     size_t shown = images.size();
     for (const auto* sc : sets) shown += sc->views.size();
@@ -804,8 +1181,17 @@ fs::path write_dashboard(const History& history, const fs::path& out_dir, const 
     std::set<const GoldenSidecar*> placed;
     for (const auto* sc : sets) {
       h << "<div class=\"set\" data-golden=\"" << esc(sc->name) << "\"><p>" << esc(sc->caption) << "</p>";
-      for (const auto& v : sc->views)
-        h << figure(options.golden_dir, "golden", v, v.kind == "ulp" ? "ULP error per pixel" : "value");
+      const GoldenSidecar* now = beside ? current_of(sc->name) : nullptr;
+      for (const auto& v : sc->views) {
+        h << figure(options.golden_dir, "golden", v, "committed", view_caption(v));
+        if (!now) continue;
+        for (const auto& w : now->views)
+          if (w.kind == v.kind) h << figure(options.current_golden_dir, "current", w, "current", view_caption(w));
+      }
+      if (beside && !now)
+        h << "<p class=\"none\" data-no-current=\"" << esc(sc->name)
+          << "\">no render of this run beside the committed one (<code>shaderconf-golden --output DIR</code>, then "
+             "<code>dashboard --current-golden DIR</code>)</p>";
       // Beside the committed image, this build's, where its comparison failed.
       for (const auto* c : failed)
         if (c->name == sc->name && placed.insert(c).second) h << comparison_html(*c);
@@ -817,8 +1203,8 @@ fs::path write_dashboard(const History& history, const fs::path& out_dir, const 
           << comparison_html(*c) << "</div>";
     for (const auto& rel : images) {
       const std::string src = copy_in(options.golden_dir, rel, "golden");
-      h << "<figure><img src=\"" << esc(src) << "\" alt=\"" << esc(rel.generic_string()) << "\"><figcaption>"
-        << esc(rel.generic_string()) << "</figcaption></figure>";
+      h << "<figure data-origin=\"committed\"><img src=\"" << esc(src) << "\" alt=\"" << esc(rel.generic_string())
+        << "\"><figcaption><b class=\"origin\">committed</b> " << esc(rel.generic_string()) << "</figcaption></figure>";
     }
     h << "</div>\n</section>\n";
   }
@@ -826,6 +1212,10 @@ fs::path write_dashboard(const History& history, const fs::path& out_dir, const 
   const fs::path page = out_dir / "index.html";
   write_file_atomically(page, h.str());
   return page;
+}
+
+fs::path write_dashboard(const History& history, const fs::path& out_dir, const DashboardOptions& options) {
+  return render_dashboard(dashboard_model(history, options), out_dir, options);
 }
 
 }  // namespace sc
