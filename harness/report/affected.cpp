@@ -240,7 +240,7 @@ RevisionTree::~RevisionTree() {
   if (!dir_.empty()) fs::remove_all(dir_, ec);
 }
 
-std::vector<ChangedPath> changed_since(const std::string& rev, const fs::path& library_root) {
+std::vector<ChangedPath> changed_since(const std::string& rev, const fs::path& library_root, bool committed_only) {
   const auto [top, prefix] = repo_of(library_root);
   int rc = 0;
   git(top, "rev-parse --verify --quiet " + shell_quote(rev + "^{commit}"), &rc);
@@ -253,10 +253,12 @@ std::vector<ChangedPath> changed_since(const std::string& rev, const fs::path& l
     throw Error("'" + rev + "' and HEAD have no common ancestor in " + top.string() +
                 " (a shallow clone? fetch the history, e.g. actions/checkout's fetch-depth: 0)");
   std::set<std::string> paths;
-  for (const auto& l : lines_of(git(top, "diff --name-only --no-renames " + shell_quote(base) + " --", &rc)))
+  const std::string against = committed_only ? shell_quote(base) + " HEAD" : shell_quote(base);
+  for (const auto& l : lines_of(git(top, "diff --name-only --no-renames " + against + " --", &rc)))
     paths.insert(l);
   if (rc != 0) throw Error("git diff " + base + " (the merge-base of " + rev + " and HEAD) failed in " + top.string());
-  for (const auto& l : lines_of(git(top, "ls-files --others --exclude-standard", &rc))) paths.insert(l);
+  if (!committed_only)
+    for (const auto& l : lines_of(git(top, "ls-files --others --exclude-standard", &rc))) paths.insert(l);
   std::vector<ChangedPath> out;
   for (const auto& p : paths) {
     out.push_back(classify_repo_path(p, prefix));

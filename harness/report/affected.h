@@ -57,8 +57,12 @@ Affected affected_by(const std::vector<KernelIncludes>& graph, const std::vector
 // The files changed on this branch since it left `rev`, in the git checkout holding
 // `library_root`: against the merge-base of `rev` and HEAD (committed changes, the working tree
 // and untracked files), classified; `--since main` is what the branch changed, whatever main
-// did since. Throws sc::Error when git fails or the two share no history.
-std::vector<ChangedPath> changed_since(const std::string& rev, const std::filesystem::path& library_root);
+// did since. `committed_only`: the commits alone, not the working tree nor untracked files (a
+// CI job's workspace holds the tool's checkout and the job's outputs, which no commit has; its
+// CMakeLists.txt would read as a harness change). Throws sc::Error when git fails or the two
+// share no history.
+std::vector<ChangedPath> changed_since(const std::string& rev, const std::filesystem::path& library_root,
+                                       bool committed_only = false);
 // Paths given on the command line: library-relative ("common/brdf.glsl"), or a path to a
 // file in the library or the repository.
 std::vector<ChangedPath> classify_paths(const std::vector<std::string>& paths, const std::filesystem::path& library_root);
