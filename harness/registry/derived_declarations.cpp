@@ -1,9 +1,11 @@
 #include "harness/registry/derived_declarations.h"
 
 #include <algorithm>
+#include <bit>
 #include <cctype>
 #include <cmath>
 #include <fstream>
+#include <limits>
 #include <map>
 #include <optional>
 #include <set>
@@ -121,29 +123,31 @@ ParamKind kind_of(const Shape& shape, const std::string& original_name) {
   return {ParamKind::full, 0, 0, "a float"};
 }
 
-// n floats of the float line: 0, 1 and a geometric sweep over the binades of 2^-20 .. 2^20,
-// each with both signs. Not the whole line: the Interval type bounds the rounding of a
-// re-associated product, but neither the overflow nor the flush to zero of its partial
-// products. At sample_point.x = -FLT_MAX, shadow_disk_tap's a*b overflowed with c = 0 and the
-// set was {0} where lavapipe returned NaN; at sample_point.y = 2^-126, the partial product
-// 2^-126 * 0.99 is a denormal that the H100 flushed before the multiplication by the radius
-// (8e7), and returned -0 where the set was [9.34e-31, 9.35e-31] (the type charges a flushed
-// intermediate 2^-126 absolute, not that times what multiplies it later). A product of six
-// values of this axis stays within 2^-120 .. 2^120: normal, finite.
+// n floats of the whole finite float line, each with both signs: the special values (0, 1,
+// the smallest denormal, a denormal, the smallest and largest normal floats) and a geometric
+// sweep over every binade, 2^-149 .. 2^128. No infinity or NaN: precision.md guarantees them
+// only for core operations under SignedZeroInfNanPreserve, and for no built-in. Sets there are sound since the
+// Interval type bounds what a re-associated product's partial results may do (interval.h,
+// "Partial results"): overflow, where possible, makes the set anything, and a flushed
+// denormal partial product is charged 2^-126 times what multiplies it later. (With the
+// axis at the whole line and without those two rules, shadow_disk_tap's a*b at
+// sample_point.x = -FLT_MAX overflowed before * 0 and lavapipe returned NaN where the set
+// was {0}; at sample_point.y = 2^-126 the H100 flushed 2^-126 * 0.99 before * 8e7.)
 std::vector<float> wide_axis(size_t n) {
-  std::vector<float> v = {0.0f, 1.0f};
+  std::vector<float> v = {0.0f, 1.0f, 0x1p-149f, 0x1p-130f, 0x1p-126f, std::numeric_limits<float>::max()};
   const size_t sweep = n > 2 * v.size() ? (n - 2 * v.size()) / 2 : 0;
   for (size_t k = 0; k < sweep; ++k) {
-    const double e = -20.0 + 40.0 * (double(k) + 0.5) / double(sweep);  // 2^-20 .. 2^20
-    v.push_back(float(std::exp2(e) * 0.75));
+    const double e = -149.0 + 277.0 * (double(k) + 0.5) / double(sweep);  // 2^-149 .. 2^128
+    v.push_back(float(std::exp2(e) * 0.75));  // < 2^128 * 0.75: finite
   }
   std::vector<float> out;
   for (float x : v) {
     out.push_back(x);
-    if (x != 0) out.push_back(-x);
+    out.push_back(-x);  // -0 too: a sign a function may read (copysign, atan2)
   }
-  std::sort(out.begin(), out.end());
-  out.erase(std::unique(out.begin(), out.end()), out.end());
+  auto bits = [](float x) { return std::bit_cast<uint32_t>(x); };
+  std::sort(out.begin(), out.end(), [&](float a, float b) { return a < b || (a == b && bits(a) > bits(b)); });
+  out.erase(std::unique(out.begin(), out.end(), [&](float a, float b) { return bits(a) == bits(b); }), out.end());
   return out;
 }
 

@@ -8,10 +8,10 @@
 //     points of the unit sphere (a vec3), of the unit circle (a vec2);
 //   - a float or vector named like a cosine, a roughness or a random number (NdotV, *cos*,
 //     *rough*, alpha, a2, metallic, u, xi, *rand*, offset): [0, 1];
-//   - other floats: both signs, the binades of 2^-20 .. 2^20, with 0 and 1 (no infinity or
-//     NaN: precision.md leaves those results undefined; no magnitudes near the largest float or
-//     the denormals: the Interval type does not model the overflow or the flush of a partial
-//     product, see wide_axis in the .cpp);
+//   - other floats: both signs, every binade of the finite float line (2^-149 .. 2^128), with
+//     0, 1, denormals, the smallest and the largest float (no infinity or NaN: precision.md
+//     guarantees them for no built-in, and for core operations only under
+//     SignedZeroInfNanPreserve);
 //   - an int or uint named like an index (*cascade*, *index*, layer, level, lod): 0 to 3;
 //     *pixel*, *texel*, *coord*: 0 to 1023; others: integers spread over [0, 2^24) (uint) or
 //     [-2^23, 2^23] (int), the integers a float input carries exactly;
