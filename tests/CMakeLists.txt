@@ -57,13 +57,33 @@ add_test(NAME SchemaFile.ResultsAndBaselinesOfRealRuns
           ${schema_baseline_args} ${golden_results})
 set_tests_properties(SchemaFile.ResultsAndBaselinesOfRealRuns PROPERTIES LABELS schema TIMEOUT 300)
 
-# The documentation (README.md, docs/): a measurement in it is generated, never typed. The
-# derived-widths table of docs/derived-reference.md is the one tools/derived-widths makes from
-# the committed lavapipe results.
+# The documentation (README.md, docs/): a measurement in it is generated, never typed, and a
+# command it shows exists. The derived-widths table is the one tools/derived-widths makes from
+# the committed lavapipe results. Every `shaderconf ...` of a fenced block or code span
+# names a subcommand and options of the built tool's live --help (tests/docs/check_commands.py),
+# a planted wrong page is refused, and docs/command-line.md names every option the tool has.
 add_test(NAME Docs.DerivedWidthsTableIsGenerated
   COMMAND /usr/bin/python3 ${PROJECT_SOURCE_DIR}/tools/derived-widths ${PROJECT_SOURCE_DIR}/golden/results/MESA_LLVMPIPE.json
           --check ${PROJECT_SOURCE_DIR}/docs/derived-reference.md)
-set_tests_properties(Docs.DerivedWidthsTableIsGenerated PROPERTIES LABELS docs)
+file(GLOB docs_pages CONFIGURE_DEPENDS ${PROJECT_SOURCE_DIR}/docs/*.md)
+add_test(NAME Docs.CommandsInTheDocsExist
+  COMMAND /usr/bin/python3 ${CMAKE_CURRENT_SOURCE_DIR}/docs/check_commands.py --tool $<TARGET_FILE:shaderconf>
+          --bootstrap ${PROJECT_SOURCE_DIR}/tools/bootstrap ${PROJECT_SOURCE_DIR}/README.md ${docs_pages})
+add_test(NAME Docs.CommandLinePageNamesEveryOption
+  COMMAND /usr/bin/python3 ${CMAKE_CURRENT_SOURCE_DIR}/docs/check_commands.py --tool $<TARGET_FILE:shaderconf>
+          --bootstrap ${PROJECT_SOURCE_DIR}/tools/bootstrap --reference ${PROJECT_SOURCE_DIR}/docs/command-line.md
+          ${PROJECT_SOURCE_DIR}/docs/command-line.md)
+add_test(NAME Docs.AWrongCommandIsCaught
+  COMMAND /usr/bin/python3 ${CMAKE_CURRENT_SOURCE_DIR}/docs/check_commands.py --tool $<TARGET_FILE:shaderconf>
+          --bootstrap ${PROJECT_SOURCE_DIR}/tools/bootstrap
+          --expect-problem "no subcommand 'rnu'" --expect-problem "takes no option --untestd"
+          --expect-problem "baseline update` takes no option --acept-failures"
+          --expect-problem "history import` takes no option --brnach" --expect-problem "no command ['bild']"
+          --expect-problem "takes no option --max-sample" --expect-problem "takes no option --min-scor"
+          --reference ${CMAKE_CURRENT_SOURCE_DIR}/docs/wrong-commands.md --expect-problem "names no --timings of `shaderconf run`"
+          ${CMAKE_CURRENT_SOURCE_DIR}/docs/wrong-commands.md)
+set_tests_properties(Docs.DerivedWidthsTableIsGenerated Docs.CommandsInTheDocsExist
+                     Docs.CommandLinePageNamesEveryOption Docs.AWrongCommandIsCaught PROPERTIES LABELS docs)
 
 # The layering of the tree (docs/development.md, "Layout"): no include crosses a layer upward or sideways
 # (tests/layering/check_layers.py over every #include line), and the archives of the layers
@@ -80,17 +100,43 @@ add_test(NAME Layering.TheCheckCatchesPlantedSlips
 set_tests_properties(Layering.IncludesGoOnlyDownward Layering.JudgeRegistryAndReportNeedNoVulkan
                      Layering.TheCheckCatchesPlantedSlips PROPERTIES LABELS layering)
 
-# The example CI workflow a renderer repository copies (examples/ci/): it parses, and names
-# only subcommands and options the built tool has and commands the bootstrap has.
+# The example CI workflows a renderer repository copies (examples/ci/): they parse, and name
+# only subcommands and options the built tool has and commands the bootstrap has; a planted
+# mistyped copy of each is refused.
 add_test(NAME CiWorkflow.GithubActionsNamesOnlyCommandsThatExist
   COMMAND /usr/bin/python3 ${CMAKE_CURRENT_SOURCE_DIR}/ci/check_workflow.py --tool $<TARGET_FILE:shaderconf>
           --bootstrap ${PROJECT_SOURCE_DIR}/tools/bootstrap ${PROJECT_SOURCE_DIR}/examples/ci/github-actions.yml)
-set_tests_properties(CiWorkflow.GithubActionsNamesOnlyCommandsThatExist PROPERTIES LABELS ci)
+add_test(NAME CiWorkflow.GitlabCiNamesOnlyCommandsThatExist
+  COMMAND /usr/bin/python3 ${CMAKE_CURRENT_SOURCE_DIR}/ci/check_workflow.py --tool $<TARGET_FILE:shaderconf>
+          --bootstrap ${PROJECT_SOURCE_DIR}/tools/bootstrap ${PROJECT_SOURCE_DIR}/examples/ci/gitlab-ci.yml)
 add_test(NAME CiWorkflow.AMistypedCommandIsCaught
   COMMAND /usr/bin/python3 ${CMAKE_CURRENT_SOURCE_DIR}/ci/check_workflow.py --tool $<TARGET_FILE:shaderconf>
           --bootstrap ${PROJECT_SOURCE_DIR}/tools/bootstrap --expect-problem "no command ['bild']"
           --expect-problem "takes no option --untestd" ${CMAKE_CURRENT_SOURCE_DIR}/ci/wrong-workflow.yml)
-set_tests_properties(CiWorkflow.AMistypedCommandIsCaught PROPERTIES LABELS ci)
+add_test(NAME CiWorkflow.AMistypedGitlabCommandIsCaught
+  COMMAND /usr/bin/python3 ${CMAKE_CURRENT_SOURCE_DIR}/ci/check_workflow.py --tool $<TARGET_FILE:shaderconf>
+          --bootstrap ${PROJECT_SOURCE_DIR}/tools/bootstrap --expect-problem "takes no option --output-dri"
+          --expect-problem "takes no option --dashbord-url" ${CMAKE_CURRENT_SOURCE_DIR}/ci/wrong-gitlab-ci.yml)
+# The same workflows run (tests/ci/run_workflow.py): their steps in order with the CI's
+# environment, in a scratch renderer repository, through a regression, an untested function,
+# a stage file alone, the baseline alone, a branch behind main and a second run; exit code,
+# JUnit, comment and results must agree (about 25 s here). A planted broken copy (the gate's
+# status swallowed, no --untested, no history kept) must be caught.
+add_test(NAME CiWorkflow.TheExampleWorkflowsRunInARendererRepository
+  COMMAND /usr/bin/python3 ${CMAKE_CURRENT_SOURCE_DIR}/ci/run_workflow.py --tool $<TARGET_FILE:shaderconf>
+          --source-dir ${PROJECT_SOURCE_DIR} --work-dir ${CMAKE_BINARY_DIR}/ci-workflow-test/examples
+          --github ${PROJECT_SOURCE_DIR}/examples/ci/github-actions.yml
+          --github-publish ${PROJECT_SOURCE_DIR}/examples/ci/github-actions-publish.yml
+          --gitlab ${PROJECT_SOURCE_DIR}/examples/ci/gitlab-ci.yml)
+add_test(NAME CiWorkflow.ABrokenWorkflowIsCaught
+  COMMAND /usr/bin/python3 ${CMAKE_CURRENT_SOURCE_DIR}/ci/run_workflow.py --tool $<TARGET_FILE:shaderconf>
+          --source-dir ${PROJECT_SOURCE_DIR} --work-dir ${CMAKE_BINARY_DIR}/ci-workflow-test/broken
+          --github ${CMAKE_CURRENT_SOURCE_DIR}/ci/broken-github-actions.yml
+          --cases regression --cases untested --expect-broken regression --expect-broken untested)
+set_tests_properties(CiWorkflow.GithubActionsNamesOnlyCommandsThatExist CiWorkflow.GitlabCiNamesOnlyCommandsThatExist
+                     CiWorkflow.AMistypedCommandIsCaught CiWorkflow.AMistypedGitlabCommandIsCaught
+                     CiWorkflow.TheExampleWorkflowsRunInARendererRepository CiWorkflow.ABrokenWorkflowIsCaught
+                     PROPERTIES LABELS ci TIMEOUT 300)
 
 # The installed package (docs/your-tree.md, "Your own functions and ports"): `cmake --install` of this
 # tree into build/package-test/prefix, no source or build path in any installed file, and
