@@ -1,94 +1,24 @@
-// Compute kernels: typed std430 buffers, a uniform buffer, push constants, any dispatch size,
-// readback, and a fence wait with a time limit.
-//
-// Memory is host-visible and mapped for the buffer's lifetime: lavapipe has a single memory
-// type (device-local, host-visible, coherent, cached), so a staging copy would only add time
-// (../shared/docs/lavapipe.md). On a discrete GPU the same code reads device memory over the
-// bus, which is slower but keeps one code path.
+// Compute kernels: typed std430 buffers (harness/vulkan/buffer.h), a uniform buffer, push
+// constants, any dispatch size, readback, and a fence wait with a time limit
+// (harness/vulkan/time_limit.h).
 #pragma once
 
 #include <vulkan/vulkan.h>
 
 #include <array>
+#include <functional>
 #include <cstdint>
 #include <span>
 #include <string>
 #include <vector>
 
+#include "harness/vulkan/buffer.h"
 #include "harness/vulkan/context.h"
 #include "harness/vulkan/image.h"
+#include "harness/vulkan/submission.h"
+#include "harness/vulkan/time_limit.h"
 
 namespace sc {
-
-class Buffer {
- public:
-  Buffer() = default;
-  // host_visible = false: device-local memory, never mapped (data() is null), for what only
-  // the device touches: acceleration structures and their build scratch (harness/vulkan/raytracing.h).
-  Buffer(Context& ctx, VkDeviceSize bytes, VkBufferUsageFlags usage, bool host_visible = true);
-  ~Buffer();
-  Buffer(Buffer&& o) noexcept { *this = std::move(o); }
-  Buffer& operator=(Buffer&& o) noexcept;
-  Buffer(const Buffer&) = delete;
-  Buffer& operator=(const Buffer&) = delete;
-
-  VkBuffer handle() const { return buffer_; }
-  VkDeviceSize size() const { return size_; }
-  void* data() const { return mapped_; }
-  template <class T>
-  std::span<T> as() const {
-    return {static_cast<T*>(mapped_), size_t(size_ / sizeof(T))};
-  }
-  VkDeviceAddress device_address() const;
-
- private:
-  void release();
-  Context* ctx_ = nullptr;
-  VkBuffer buffer_ = VK_NULL_HANDLE;
-  VkDeviceMemory memory_ = VK_NULL_HANDLE;
-  VkDeviceSize size_ = 0;
-  void* mapped_ = nullptr;
-};
-
-// Creates a storage buffer of `count` elements of T (std430: T's layout must match).
-template <class T>
-Buffer storage_buffer(Context& ctx, size_t count) {
-  return Buffer(ctx, VkDeviceSize(count ? count : 1) * sizeof(T),
-                VK_BUFFER_USAGE_STORAGE_BUFFER_BIT);
-}
-Buffer uniform_buffer(Context& ctx, size_t bytes);
-
-struct BufferBinding {
-  uint32_t binding;
-  const Buffer* buffer;
-  bool uniform = false;         // uniform buffer instead of storage buffer
-  uint32_t set = 0;
-};
-
-// The time limit of one function under test: SHADERCONF_TIMEOUT_S seconds, else (unset or
-// empty) 30 s. A value that is not a number of seconds in (0, 86400] throws sc::Error naming
-// the variable (a typo must not silently give the default).
-double time_limit_seconds();
-
-// While a TimeLimit lives, every dispatch of this thread shares its one deadline: a function
-// that dispatches many chunks (or a scene function that dispatches many kernels) gets
-// `seconds` in all, not per dispatch. A loop that lavapipe ends after 65,535 iterations would
-// otherwise finish each chunk within a per-chunk limit and pass, only slower.
-class TimeLimit {
- public:
-  explicit TimeLimit(double seconds);
-  ~TimeLimit();
-  TimeLimit(const TimeLimit&) = delete;
-  TimeLimit& operator=(const TimeLimit&) = delete;
-  static bool active();
-
- private:
-  double previous_deadline_;
-};
-
-// How long a dispatch may wait now: what is left of the active TimeLimit (at least 0), else
-// time_limit_seconds().
-double default_timeout_seconds();
 
 // An image descriptor of any kind: a combined image sampler or a storage image, in the
 // layout the kernel finds it in.
@@ -138,6 +68,15 @@ class DescriptorSets {
 VkPipelineLayout create_pipeline_layout(Context& ctx, const DescriptorSets& sets, VkShaderStageFlags stages,
                                         uint32_t push_constant_bytes);
 
+// Commands recorded around one dispatch, in its command buffer: `before` runs ahead of the
+// pipeline's binding (uploads into images), `after` behind the dispatch (readback copies,
+// whose transfer writes the closing barrier then makes visible to the host as well).
+struct AroundDispatch {
+  std::function<void(VkCommandBuffer)> before, after;
+};
+
+// The one compute pipeline of the harness: generated kernels, scene kernels and image kernels
+// (host_image.h) all dispatch through it.
 class ComputeKernel {
  public:
   // `local_size_x` must equal the shader's; invocations are numbered
@@ -145,24 +84,33 @@ class ComputeKernel {
   // so any count fits under the device's per-dimension workgroup limit.
   ComputeKernel(Context& ctx, std::string name, const std::vector<uint32_t>& spirv,
                 std::vector<BufferBinding> bindings, uint32_t push_constant_bytes = 0,
-                uint32_t local_size_x = 256, std::vector<ImageBinding> images = {});
+                uint32_t local_size_x = 256, std::vector<ImageBinding> images = {})
+      : ComputeKernel(ctx, std::move(name), spirv, bindings, descriptors_of(images), push_constant_bytes,
+                      local_size_x) {}
+  // Images of any kind (storage images, images in GENERAL layout).
+  ComputeKernel(Context& ctx, std::string name, const std::vector<uint32_t>& spirv,
+                const std::vector<BufferBinding>& bindings, const std::vector<ImageDescriptor>& images,
+                uint32_t push_constant_bytes, uint32_t local_size_x);
   ~ComputeKernel();
   ComputeKernel(const ComputeKernel&) = delete;
   ComputeKernel& operator=(const ComputeKernel&) = delete;
 
   // Records and submits one dispatch of `invocations`; returns a ticket for wait().
   // At most kInFlight submissions may be outstanding.
-  int submit(uint64_t invocations, std::span<const std::byte> push = {});
+  int submit(uint64_t invocations, std::span<const std::byte> push = {}, const AroundDispatch& around = {});
   // Waits for a submission; throws TimeoutError after `timeout_s`.
   void wait(int ticket, double timeout_s = default_timeout_seconds());
   // submit + wait.
   void run(uint64_t invocations, std::span<const std::byte> push = {},
-           double timeout_s = default_timeout_seconds());
+           double timeout_s = default_timeout_seconds(), const AroundDispatch& around = {});
 
   const std::string& name() const { return name_; }
   static constexpr int kInFlight = 2;
 
  private:
+  // The dispatch grid of `invocations`: x up to the device's limit, then rows of it.
+  std::array<uint32_t, 2> grid(uint64_t invocations) const;
+
   Context& ctx_;
   std::string name_;
   uint32_t local_size_x_, push_bytes_;
@@ -170,12 +118,12 @@ class ComputeKernel {
   DescriptorSets sets_;
   VkPipelineLayout layout_ = VK_NULL_HANDLE;
   VkPipeline pipeline_ = VK_NULL_HANDLE;
-  VkCommandPool command_pool_ = VK_NULL_HANDLE;
-  std::array<VkCommandBuffer, kInFlight> commands_{};
-  std::array<VkFence, kInFlight> fences_{};
-  std::array<bool, kInFlight> busy_{};
+  Submission submission_;
   std::array<uint64_t, kInFlight> sizes_{};
 };
+
+// A shader module of `spirv` (its words), destroyed by the caller.
+VkShaderModule create_shader_module(Context& ctx, const std::vector<uint32_t>& spirv);
 
 // Push-constant bytes of a trivially copyable value.
 template <class T>

@@ -153,25 +153,33 @@ std::string Context::prepare_environment(const ContextOptions& options) {
 
 Context::Context(const ContextOptions& options) {
   const std::string selector = prepare_environment(options);
-
   validation_ = options.validation && !env_false("SHADERCONF_VALIDATION") &&
                 layer_available(kValidationLayer);
   bool debug_utils = false;
   instance_ = create_instance(validation_, &debug_utils);
+  if (debug_utils) create_messenger();
+  choose_device(selector);
+  choose_queue_family();
+  create_device(options);
+}
 
-  if (debug_utils) {
-    auto create = reinterpret_cast<PFN_vkCreateDebugUtilsMessengerEXT>(
-        vkGetInstanceProcAddr(instance_, "vkCreateDebugUtilsMessengerEXT"));
-    VkDebugUtilsMessengerCreateInfoEXT mi{VK_STRUCTURE_TYPE_DEBUG_UTILS_MESSENGER_CREATE_INFO_EXT};
-    mi.messageSeverity = VK_DEBUG_UTILS_MESSAGE_SEVERITY_WARNING_BIT_EXT |
-                         VK_DEBUG_UTILS_MESSAGE_SEVERITY_ERROR_BIT_EXT;
-    mi.messageType = VK_DEBUG_UTILS_MESSAGE_TYPE_VALIDATION_BIT_EXT |
-                     VK_DEBUG_UTILS_MESSAGE_TYPE_GENERAL_BIT_EXT;
-    mi.pfnUserCallback = &Context::on_message;
-    mi.pUserData = this;
-    if (create) vk_check(create(instance_, &mi, nullptr, &messenger_), "debug messenger");
-  }
+// Validation messages into messages_ (take_validation_messages).
+void Context::create_messenger() {
+  auto create = reinterpret_cast<PFN_vkCreateDebugUtilsMessengerEXT>(
+      vkGetInstanceProcAddr(instance_, "vkCreateDebugUtilsMessengerEXT"));
+  VkDebugUtilsMessengerCreateInfoEXT mi{VK_STRUCTURE_TYPE_DEBUG_UTILS_MESSENGER_CREATE_INFO_EXT};
+  mi.messageSeverity = VK_DEBUG_UTILS_MESSAGE_SEVERITY_WARNING_BIT_EXT |
+                       VK_DEBUG_UTILS_MESSAGE_SEVERITY_ERROR_BIT_EXT;
+  mi.messageType = VK_DEBUG_UTILS_MESSAGE_TYPE_VALIDATION_BIT_EXT |
+                   VK_DEBUG_UTILS_MESSAGE_TYPE_GENERAL_BIT_EXT;
+  mi.pfnUserCallback = &Context::on_message;
+  mi.pUserData = this;
+  if (create) vk_check(create(instance_, &mi, nullptr, &messenger_), "debug messenger");
+}
 
+// The device `selector` names (an index or a substring of its name or driver); empty:
+// lavapipe, else a NoDriverError listing what the loader offers.
+void Context::choose_device(const std::string& selector) {
   const auto devices = physical_devices(instance_);
   if (devices.empty()) {
     vkDestroyInstance(instance_, nullptr);
@@ -215,7 +223,10 @@ Context::Context(const ContextOptions& options) {
   vkGetPhysicalDeviceProperties(physical_, &props);
   limits_ = props.limits;
   vkGetPhysicalDeviceMemoryProperties(physical_, &memory_);
+}
 
+// A queue family with both graphics and compute (fragment and compute kernels share it).
+void Context::choose_queue_family() {
   uint32_t nq = 0;
   vkGetPhysicalDeviceQueueFamilyProperties(physical_, &nq, nullptr);
   std::vector<VkQueueFamilyProperties> families(nq);
@@ -228,7 +239,9 @@ Context::Context(const ContextOptions& options) {
       found = true;
     }
   if (!found) throw Error("device " + info_.name + " has no graphics+compute queue");
+}
 
+void Context::create_device(const ContextOptions& options) {
   // Enable what the library's kernels may use, where the device has it.
   VkPhysicalDeviceVulkan12Features f12{VK_STRUCTURE_TYPE_PHYSICAL_DEVICE_VULKAN_1_2_FEATURES};
   VkPhysicalDeviceFeatures2 f2{VK_STRUCTURE_TYPE_PHYSICAL_DEVICE_FEATURES_2, &f12};
@@ -340,21 +353,6 @@ VkDeviceMemory Context::bind_image_memory(VkImage image, const std::string& what
   if (bound != VK_SUCCESS) vkFreeMemory(device_, memory, nullptr);
   vk_check(bound, "vkBindImageMemory");
   return memory;
-}
-
-void Context::submit_and_wait(VkCommandBuffer cb, VkFence fence, double timeout_s, const std::string& what) {
-  VkSubmitInfo si{VK_STRUCTURE_TYPE_SUBMIT_INFO};
-  si.commandBufferCount = 1;
-  si.pCommandBuffers = &cb;
-  vk_check(vkQueueSubmit(queue_, 1, &si, fence), "vkQueueSubmit");
-  const VkResult r = vkWaitForFences(device_, 1, &fence, VK_TRUE, uint64_t(std::max(0.0, timeout_s) * 1e9));
-  if (r == VK_TIMEOUT) {
-    poison();
-    char buf[32];
-    std::snprintf(buf, sizeof buf, "%.3g", timeout_s);
-    throw TimeoutError(what + " did not finish within its time limit of " + buf + " s");
-  }
-  vk_check(r, "vkWaitForFences");
 }
 
 std::vector<std::string> Context::take_validation_messages() {

@@ -82,11 +82,6 @@ class Context {
   // UINT32_MAX as the type index fails obscurely or crashes (the image, fragment and texture
   // code each had a copy of this, and two of them did not check).
   VkDeviceMemory bind_image_memory(VkImage image, const std::string& what);
-  // Submits one command buffer with `fence` and waits at most `timeout_s` for it. A timeout
-  // poisons the context (the device may still be running it: nothing it uses may be
-  // destroyed) and throws TimeoutError naming `what` and the limit.
-  void submit_and_wait(VkCommandBuffer cb, VkFence fence, double timeout_s, const std::string& what);
-
   // Validation messages (warnings and errors) since the last call.
   std::vector<std::string> take_validation_messages();
 
@@ -100,6 +95,11 @@ class Context {
   static std::vector<std::string> list_devices();
 
  private:
+  // The constructor's steps, in order.
+  void create_messenger();
+  void choose_device(const std::string& selector);
+  void choose_queue_family();
+  void create_device(const ContextOptions& options);
   static VKAPI_ATTR VkBool32 VKAPI_CALL on_message(VkDebugUtilsMessageSeverityFlagBitsEXT,
                                                    VkDebugUtilsMessageTypeFlagsEXT,
                                                    const VkDebugUtilsMessengerCallbackDataEXT*,

@@ -26,15 +26,6 @@ uint32_t components(VkFormat f) {
   }
 }
 
-VkShaderModule make_module(VkDevice dev, const std::vector<uint32_t>& spirv) {
-  VkShaderModuleCreateInfo mi{VK_STRUCTURE_TYPE_SHADER_MODULE_CREATE_INFO};
-  mi.codeSize = spirv.size() * 4;
-  mi.pCode = spirv.data();
-  VkShaderModule m;
-  vk_check(vkCreateShaderModule(dev, &mi, nullptr, &m), "vkCreateShaderModule");
-  return m;
-}
-
 }  // namespace
 
 FragmentKernel::FragmentKernel(Context& ctx, std::string name, const std::vector<uint32_t>& vertex_spirv,
@@ -42,12 +33,17 @@ FragmentKernel::FragmentKernel(Context& ctx, std::string name, const std::vector
                                std::vector<VkFormat> targets, std::vector<BufferBinding> buffers,
                                std::vector<ImageBinding> images, uint32_t push_constant_bytes)
     : ctx_(ctx), name_(std::move(name)), width_(width), height_(height), push_bytes_(push_constant_bytes),
-      formats_(std::move(targets)), sets_(ctx, buffers, images, VK_SHADER_STAGE_FRAGMENT_BIT) {
-  VkDevice dev = ctx.device();
-  vs_ = make_module(dev, vertex_spirv);
-  fs_ = make_module(dev, fragment_spirv);
+      formats_(std::move(targets)), sets_(ctx, buffers, images, VK_SHADER_STAGE_FRAGMENT_BIT), submission_(ctx) {
+  vs_ = create_shader_module(ctx, vertex_spirv);
+  fs_ = create_shader_module(ctx, fragment_spirv);
+  create_render_pass();
+  create_targets();
+  layout_ = create_pipeline_layout(ctx, sets_, VK_SHADER_STAGE_FRAGMENT_BIT, push_constant_bytes);
+  create_pipeline();
+}
 
-  // Colour attachments, left in TRANSFER_SRC for the readback copy.
+// Colour attachments, cleared, left in TRANSFER_SRC for the readback copy.
+void FragmentKernel::create_render_pass() {
   std::vector<VkAttachmentDescription> att;
   std::vector<VkAttachmentReference> refs;
   for (size_t i = 0; i < formats_.size(); ++i) {
@@ -81,20 +77,25 @@ FragmentKernel::FragmentKernel(Context& ctx, std::string name, const std::vector
   rp.pSubpasses = &sub;
   rp.dependencyCount = 1;
   rp.pDependencies = &dep;
-  vk_check(vkCreateRenderPass(dev, &rp, nullptr, &pass_), "vkCreateRenderPass");
+  vk_check(vkCreateRenderPass(ctx_.device(), &rp, nullptr, &pass_), "vkCreateRenderPass");
+}
 
+// One image, view and readback buffer per target, and the framebuffer over the views.
+void FragmentKernel::create_targets() {
+  VkDevice dev = ctx_.device();
   for (VkFormat f : formats_) {
     VkImageCreateInfo ci{VK_STRUCTURE_TYPE_IMAGE_CREATE_INFO};
     ci.imageType = VK_IMAGE_TYPE_2D;
     ci.format = f;
-    ci.extent = {width, height, 1};
+    ci.extent = {width_, height_, 1};
     ci.mipLevels = ci.arrayLayers = 1;
     ci.samples = VK_SAMPLE_COUNT_1_BIT;
     ci.tiling = VK_IMAGE_TILING_OPTIMAL;
     ci.usage = VK_IMAGE_USAGE_COLOR_ATTACHMENT_BIT | VK_IMAGE_USAGE_TRANSFER_SRC_BIT;
     VkImage img;
     vk_check(vkCreateImage(dev, &ci, nullptr, &img), "vkCreateImage");
-    VkDeviceMemory mem = ctx.bind_image_memory(img, "a fragment kernel's target");
+    images_.push_back(img);
+    memories_.push_back(ctx_.bind_image_memory(img, "a fragment kernel's target"));
     VkImageViewCreateInfo vi{VK_STRUCTURE_TYPE_IMAGE_VIEW_CREATE_INFO};
     vi.image = img;
     vi.viewType = VK_IMAGE_VIEW_TYPE_2D;
@@ -102,22 +103,22 @@ FragmentKernel::FragmentKernel(Context& ctx, std::string name, const std::vector
     vi.subresourceRange = {VK_IMAGE_ASPECT_COLOR_BIT, 0, 1, 0, 1};
     VkImageView view;
     vk_check(vkCreateImageView(dev, &vi, nullptr, &view), "vkCreateImageView");
-    images_.push_back(img);
-    memories_.push_back(mem);
     views_.push_back(view);
-    readback_.emplace_back(ctx, VkDeviceSize(width) * height * components(f) * 4, VK_BUFFER_USAGE_TRANSFER_DST_BIT);
+    readback_.emplace_back(ctx_, VkDeviceSize(width_) * height_ * components(f) * 4, VK_BUFFER_USAGE_TRANSFER_DST_BIT);
   }
   VkFramebufferCreateInfo fb{VK_STRUCTURE_TYPE_FRAMEBUFFER_CREATE_INFO};
   fb.renderPass = pass_;
   fb.attachmentCount = uint32_t(views_.size());
   fb.pAttachments = views_.data();
-  fb.width = width;
-  fb.height = height;
+  fb.width = width_;
+  fb.height = height_;
   fb.layers = 1;
   vk_check(vkCreateFramebuffer(dev, &fb, nullptr, &framebuffer_), "vkCreateFramebuffer");
+}
 
-  layout_ = create_pipeline_layout(ctx, sets_, VK_SHADER_STAGE_FRAGMENT_BIT, push_constant_bytes);
-
+// The full-screen triangle's pipeline: no vertex input, no culling, the viewport the targets'
+// size, every component of every target written.
+void FragmentKernel::create_pipeline() {
   VkPipelineShaderStageCreateInfo stages[2] = {{VK_STRUCTURE_TYPE_PIPELINE_SHADER_STAGE_CREATE_INFO},
                                                {VK_STRUCTURE_TYPE_PIPELINE_SHADER_STAGE_CREATE_INFO}};
   stages[0].stage = VK_SHADER_STAGE_VERTEX_BIT;
@@ -129,8 +130,8 @@ FragmentKernel::FragmentKernel(Context& ctx, std::string name, const std::vector
   VkPipelineVertexInputStateCreateInfo vin{VK_STRUCTURE_TYPE_PIPELINE_VERTEX_INPUT_STATE_CREATE_INFO};
   VkPipelineInputAssemblyStateCreateInfo ia{VK_STRUCTURE_TYPE_PIPELINE_INPUT_ASSEMBLY_STATE_CREATE_INFO};
   ia.topology = VK_PRIMITIVE_TOPOLOGY_TRIANGLE_LIST;
-  VkViewport vp{0, 0, float(width), float(height), 0, 1};
-  VkRect2D sc{{0, 0}, {width, height}};
+  VkViewport vp{0, 0, float(width_), float(height_), 0, 1};
+  VkRect2D sc{{0, 0}, {width_, height_}};
   VkPipelineViewportStateCreateInfo vs{VK_STRUCTURE_TYPE_PIPELINE_VIEWPORT_STATE_CREATE_INFO};
   vs.viewportCount = 1;
   vs.pViewports = &vp;
@@ -159,26 +160,13 @@ FragmentKernel::FragmentKernel(Context& ctx, std::string name, const std::vector
   gp.pColorBlendState = &cb;
   gp.layout = layout_;
   gp.renderPass = pass_;
-  vk_check(vkCreateGraphicsPipelines(dev, VK_NULL_HANDLE, 1, &gp, nullptr, &pipeline_), "vkCreateGraphicsPipelines");
-
-  VkCommandPoolCreateInfo cpi{VK_STRUCTURE_TYPE_COMMAND_POOL_CREATE_INFO};
-  cpi.flags = VK_COMMAND_POOL_CREATE_RESET_COMMAND_BUFFER_BIT;
-  cpi.queueFamilyIndex = ctx.queue_family();
-  vk_check(vkCreateCommandPool(dev, &cpi, nullptr, &pool_), "vkCreateCommandPool");
-  VkCommandBufferAllocateInfo cai{VK_STRUCTURE_TYPE_COMMAND_BUFFER_ALLOCATE_INFO};
-  cai.commandPool = pool_;
-  cai.level = VK_COMMAND_BUFFER_LEVEL_PRIMARY;
-  cai.commandBufferCount = 1;
-  vk_check(vkAllocateCommandBuffers(dev, &cai, &cb_), "vkAllocateCommandBuffers");
-  VkFenceCreateInfo fi{VK_STRUCTURE_TYPE_FENCE_CREATE_INFO};
-  vk_check(vkCreateFence(dev, &fi, nullptr, &fence_), "vkCreateFence");
+  vk_check(vkCreateGraphicsPipelines(ctx_.device(), VK_NULL_HANDLE, 1, &gp, nullptr, &pipeline_),
+           "vkCreateGraphicsPipelines");
 }
 
 FragmentKernel::~FragmentKernel() {
   if (ctx_.poisoned()) return;
   VkDevice dev = ctx_.device();
-  vkDestroyFence(dev, fence_, nullptr);
-  vkDestroyCommandPool(dev, pool_, nullptr);
   vkDestroyPipeline(dev, pipeline_, nullptr);
   vkDestroyPipelineLayout(dev, layout_, nullptr);
   vkDestroyFramebuffer(dev, framebuffer_, nullptr);
@@ -192,11 +180,7 @@ FragmentKernel::~FragmentKernel() {
 
 void FragmentKernel::run(std::span<const std::byte> push, double timeout_s) {
   if (push.size() != push_bytes_) throw Error("fragment kernel " + name_ + ": wrong push-constant size");
-  VkDevice dev = ctx_.device();
-  vk_check(vkResetCommandBuffer(cb_, 0), "vkResetCommandBuffer");
-  VkCommandBufferBeginInfo bi{VK_STRUCTURE_TYPE_COMMAND_BUFFER_BEGIN_INFO};
-  bi.flags = VK_COMMAND_BUFFER_USAGE_ONE_TIME_SUBMIT_BIT;
-  vk_check(vkBeginCommandBuffer(cb_, &bi), "vkBeginCommandBuffer");
+  VkCommandBuffer cb = submission_.begin();
   std::vector<VkClearValue> clears(formats_.size());
   for (auto& c : clears) c.color = {{0, 0, 0, 0}};
   VkRenderPassBeginInfo rb{VK_STRUCTURE_TYPE_RENDER_PASS_BEGIN_INFO};
@@ -205,25 +189,23 @@ void FragmentKernel::run(std::span<const std::byte> push, double timeout_s) {
   rb.renderArea = {{0, 0}, {width_, height_}};
   rb.clearValueCount = uint32_t(clears.size());
   rb.pClearValues = clears.data();
-  vkCmdBeginRenderPass(cb_, &rb, VK_SUBPASS_CONTENTS_INLINE);
-  vkCmdBindPipeline(cb_, VK_PIPELINE_BIND_POINT_GRAPHICS, pipeline_);
-  sets_.bind(cb_, VK_PIPELINE_BIND_POINT_GRAPHICS, layout_);
-  if (push_bytes_) vkCmdPushConstants(cb_, layout_, VK_SHADER_STAGE_FRAGMENT_BIT, 0, push_bytes_, push.data());
-  vkCmdDraw(cb_, 3, 1, 0, 0);
-  vkCmdEndRenderPass(cb_);
+  vkCmdBeginRenderPass(cb, &rb, VK_SUBPASS_CONTENTS_INLINE);
+  vkCmdBindPipeline(cb, VK_PIPELINE_BIND_POINT_GRAPHICS, pipeline_);
+  sets_.bind(cb, VK_PIPELINE_BIND_POINT_GRAPHICS, layout_);
+  if (push_bytes_) vkCmdPushConstants(cb, layout_, VK_SHADER_STAGE_FRAGMENT_BIT, 0, push_bytes_, push.data());
+  vkCmdDraw(cb, 3, 1, 0, 0);
+  vkCmdEndRenderPass(cb);
   for (size_t i = 0; i < images_.size(); ++i) {
     VkBufferImageCopy region{};
     region.imageSubresource = {VK_IMAGE_ASPECT_COLOR_BIT, 0, 0, 1};
     region.imageExtent = {width_, height_, 1};
-    vkCmdCopyImageToBuffer(cb_, images_[i], VK_IMAGE_LAYOUT_TRANSFER_SRC_OPTIMAL, readback_[i].handle(), 1, &region);
+    vkCmdCopyImageToBuffer(cb, images_[i], VK_IMAGE_LAYOUT_TRANSFER_SRC_OPTIMAL, readback_[i].handle(), 1, &region);
   }
   VkMemoryBarrier mb{VK_STRUCTURE_TYPE_MEMORY_BARRIER};
   mb.srcAccessMask = VK_ACCESS_TRANSFER_WRITE_BIT;
   mb.dstAccessMask = VK_ACCESS_HOST_READ_BIT;
-  vkCmdPipelineBarrier(cb_, VK_PIPELINE_STAGE_TRANSFER_BIT, VK_PIPELINE_STAGE_HOST_BIT, 0, 1, &mb, 0, nullptr, 0, nullptr);
-  vk_check(vkEndCommandBuffer(cb_), "vkEndCommandBuffer");
-  ctx_.submit_and_wait(cb_, fence_, timeout_s, "fragment kernel " + name_);
-  vk_check(vkResetFences(dev, 1, &fence_), "vkResetFences");
+  vkCmdPipelineBarrier(cb, VK_PIPELINE_STAGE_TRANSFER_BIT, VK_PIPELINE_STAGE_HOST_BIT, 0, 1, &mb, 0, nullptr, 0, nullptr);
+  submission_.run(0, timeout_s, "fragment kernel " + name_);
 }
 
 std::span<const float> FragmentKernel::target(size_t i) const { return readback_.at(i).as<const float>(); }

@@ -8,6 +8,7 @@
 #include <vector>
 
 #include "harness/vulkan/compute.h"
+#include "harness/vulkan/submission.h"
 
 namespace sc {
 
@@ -33,6 +34,11 @@ class FragmentKernel {
   uint32_t height() const { return height_; }
 
  private:
+  // The constructor's steps, in order (the layout between the targets and the pipeline).
+  void create_render_pass();
+  void create_targets();
+  void create_pipeline();
+
   Context& ctx_;
   std::string name_;
   uint32_t width_, height_, push_bytes_;
@@ -47,9 +53,7 @@ class FragmentKernel {
   std::vector<VkDeviceMemory> memories_;
   std::vector<VkImageView> views_;
   std::vector<Buffer> readback_;
-  VkCommandPool pool_ = VK_NULL_HANDLE;
-  VkCommandBuffer cb_ = VK_NULL_HANDLE;
-  VkFence fence_ = VK_NULL_HANDLE;
+  Submission submission_;
 };
 
 }  // namespace sc

@@ -1,12 +1,7 @@
 #include "harness/vulkan/host_image.h"
 
-#include <memory>
-
-#include <algorithm>
-#include <functional>
-#include <map>
-
 #include "harness/core/error.h"
+#include "harness/vulkan/image.h"
 
 namespace sc {
 
@@ -57,74 +52,9 @@ void barrier(VkCommandBuffer cb, VkImage image, VkImageLayout from, VkImageLayou
   vkCmdPipelineBarrier(cb, src_stage, dst_stage, 0, 0, nullptr, 0, nullptr, 1, &b);
 }
 
-}  // namespace
-
-void run_image_kernel(Context& ctx, const std::string& name, const std::vector<uint32_t>& spirv,
-                      const std::vector<BufferBinding>& buffers, const std::vector<HostImageBinding>& images,
-                      uint64_t invocations, std::span<const std::byte> push, double timeout_s) {
-  VkDevice dev = ctx.device();
-  // Everything created here is destroyed at the end of the call, in reverse order.
-  std::vector<std::function<void()>> cleanup;
-  struct Cleanup {
-    std::vector<std::function<void()>>& c;
-    ~Cleanup() { for (auto it = c.rbegin(); it != c.rend(); ++it) (*it)(); }
-  } guard{cleanup};
-
-  VkShaderModuleCreateInfo mi{VK_STRUCTURE_TYPE_SHADER_MODULE_CREATE_INFO};
-  mi.codeSize = spirv.size() * 4;
-  mi.pCode = spirv.data();
-  VkShaderModule module;
-  vk_check(vkCreateShaderModule(dev, &mi, nullptr, &module), "vkCreateShaderModule");
-  cleanup.push_back([=] { vkDestroyShaderModule(dev, module, nullptr); });
-
-  VkSamplerCreateInfo si{VK_STRUCTURE_TYPE_SAMPLER_CREATE_INFO};
-  si.magFilter = si.minFilter = VK_FILTER_NEAREST;
-  si.addressModeU = si.addressModeV = si.addressModeW = VK_SAMPLER_ADDRESS_MODE_CLAMP_TO_EDGE;
-  VkSampler sampler;
-  vk_check(vkCreateSampler(dev, &si, nullptr, &sampler), "vkCreateSampler");
-  cleanup.push_back([=] { vkDestroySampler(dev, sampler, nullptr); });
-
-  // Storage images, or sampled ones read with texelFetch, all in GENERAL (they are uploaded
-  // and read back around the dispatch).
-  std::vector<ImageDescriptor> descriptors;
-  for (const auto& b : images)
-    descriptors.push_back({b.set, b.binding,
-                           b.sampled ? VK_DESCRIPTOR_TYPE_COMBINED_IMAGE_SAMPLER : VK_DESCRIPTOR_TYPE_STORAGE_IMAGE,
-                           b.image->view(), b.sampled ? sampler : VK_NULL_HANDLE, VK_IMAGE_LAYOUT_GENERAL, b.element});
-  auto sets = std::make_unique<DescriptorSets>(ctx, buffers, descriptors, VK_SHADER_STAGE_COMPUTE_BIT);
-  VkPushConstantRange pr{VK_SHADER_STAGE_COMPUTE_BIT, 0, uint32_t(push.size())};
-  VkPipelineLayoutCreateInfo pli{VK_STRUCTURE_TYPE_PIPELINE_LAYOUT_CREATE_INFO};
-  pli.setLayoutCount = uint32_t(sets->layouts().size());
-  pli.pSetLayouts = sets->layouts().data();
-  pli.pushConstantRangeCount = push.empty() ? 0 : 1;
-  pli.pPushConstantRanges = &pr;
-  VkPipelineLayout pipeline_layout;
-  vk_check(vkCreatePipelineLayout(dev, &pli, nullptr, &pipeline_layout), "vkCreatePipelineLayout");
-  cleanup.push_back([=] { vkDestroyPipelineLayout(dev, pipeline_layout, nullptr); });
-  VkComputePipelineCreateInfo ci{VK_STRUCTURE_TYPE_COMPUTE_PIPELINE_CREATE_INFO};
-  ci.stage = {VK_STRUCTURE_TYPE_PIPELINE_SHADER_STAGE_CREATE_INFO};
-  ci.stage.stage = VK_SHADER_STAGE_COMPUTE_BIT;
-  ci.stage.module = module;
-  ci.stage.pName = "main";
-  ci.layout = pipeline_layout;
-  VkPipeline pipeline;
-  vk_check(vkCreateComputePipelines(dev, VK_NULL_HANDLE, 1, &ci, nullptr, &pipeline), "vkCreateComputePipelines");
-  cleanup.push_back([=] { vkDestroyPipeline(dev, pipeline, nullptr); });
-
-  VkCommandPoolCreateInfo cpi{VK_STRUCTURE_TYPE_COMMAND_POOL_CREATE_INFO};
-  cpi.queueFamilyIndex = ctx.queue_family();
-  VkCommandPool cmd_pool;
-  vk_check(vkCreateCommandPool(dev, &cpi, nullptr, &cmd_pool), "vkCreateCommandPool");
-  cleanup.push_back([=] { vkDestroyCommandPool(dev, cmd_pool, nullptr); });
-  VkCommandBufferAllocateInfo cai{VK_STRUCTURE_TYPE_COMMAND_BUFFER_ALLOCATE_INFO};
-  cai.commandPool = cmd_pool;
-  cai.level = VK_COMMAND_BUFFER_LEVEL_PRIMARY;
-  cai.commandBufferCount = 1;
-  VkCommandBuffer cb;
-  vk_check(vkAllocateCommandBuffers(dev, &cai, &cb), "vkAllocateCommandBuffers");
-  VkCommandBufferBeginInfo bi{VK_STRUCTURE_TYPE_COMMAND_BUFFER_BEGIN_INFO};
-  bi.flags = VK_COMMAND_BUFFER_USAGE_ONE_TIME_SUBMIT_BIT;
-  vk_check(vkBeginCommandBuffer(cb, &bi), "vkBeginCommandBuffer");
+// Each image's host copy into the image, in GENERAL for the dispatch (storage images and
+// sampled ones read with texelFetch alike).
+void upload(VkCommandBuffer cb, const std::vector<HostImageBinding>& images) {
   for (const auto& b : images) {
     const HostImage& im = *b.image;
     barrier(cb, im.handle(), VK_IMAGE_LAYOUT_UNDEFINED, VK_IMAGE_LAYOUT_TRANSFER_DST_OPTIMAL, 0,
@@ -137,13 +67,10 @@ void run_image_kernel(Context& ctx, const std::string& name, const std::vector<u
             VK_ACCESS_TRANSFER_WRITE_BIT, VK_ACCESS_SHADER_READ_BIT | VK_ACCESS_SHADER_WRITE_BIT,
             VK_PIPELINE_STAGE_TRANSFER_BIT, VK_PIPELINE_STAGE_COMPUTE_SHADER_BIT);
   }
-  vkCmdBindPipeline(cb, VK_PIPELINE_BIND_POINT_COMPUTE, pipeline);
-  sets->bind(cb, VK_PIPELINE_BIND_POINT_COMPUTE, pipeline_layout);
-  if (!push.empty()) vkCmdPushConstants(cb, pipeline_layout, VK_SHADER_STAGE_COMPUTE_BIT, 0, uint32_t(push.size()), push.data());
-  const uint64_t groups = (invocations + 255) / 256;
-  const uint64_t max_x = ctx.limits().maxComputeWorkGroupCount[0];
-  const uint64_t gx = std::max<uint64_t>(1, std::min(groups, max_x)), gy = (groups + gx - 1) / gx;
-  if (invocations) vkCmdDispatch(cb, uint32_t(gx), uint32_t(gy), 1);
+}
+
+// What the dispatch left in each image, back into its host copy.
+void read_back(VkCommandBuffer cb, const std::vector<HostImageBinding>& images) {
   for (const auto& b : images) {
     const HostImage& im = *b.image;
     barrier(cb, im.handle(), VK_IMAGE_LAYOUT_GENERAL, VK_IMAGE_LAYOUT_TRANSFER_SRC_OPTIMAL,
@@ -154,24 +81,26 @@ void run_image_kernel(Context& ctx, const std::string& name, const std::vector<u
     copy.imageExtent = {im.width(), im.height(), 1};
     vkCmdCopyImageToBuffer(cb, im.handle(), VK_IMAGE_LAYOUT_TRANSFER_SRC_OPTIMAL, im.staging().handle(), 1, &copy);
   }
-  VkMemoryBarrier mb{VK_STRUCTURE_TYPE_MEMORY_BARRIER};
-  mb.srcAccessMask = VK_ACCESS_SHADER_WRITE_BIT | VK_ACCESS_TRANSFER_WRITE_BIT;
-  mb.dstAccessMask = VK_ACCESS_HOST_READ_BIT;
-  vkCmdPipelineBarrier(cb, VK_PIPELINE_STAGE_COMPUTE_SHADER_BIT | VK_PIPELINE_STAGE_TRANSFER_BIT,
-                       VK_PIPELINE_STAGE_HOST_BIT, 0, 1, &mb, 0, nullptr, 0, nullptr);
-  vk_check(vkEndCommandBuffer(cb), "vkEndCommandBuffer");
+}
 
-  VkFenceCreateInfo fi{VK_STRUCTURE_TYPE_FENCE_CREATE_INFO};
-  VkFence fence;
-  vk_check(vkCreateFence(dev, &fi, nullptr, &fence), "vkCreateFence");
-  cleanup.push_back([=] { vkDestroyFence(dev, fence, nullptr); });
-  try {
-    ctx.submit_and_wait(cb, fence, timeout_s, "kernel " + name);
-  } catch (const TimeoutError&) {
-    cleanup.clear();  // nothing may be destroyed while the device still runs the kernel
-    (void)sets.release();
-    throw;
-  }
+}  // namespace
+
+void run_image_kernel(Context& ctx, const std::string& name, const std::vector<uint32_t>& spirv,
+                      const std::vector<BufferBinding>& buffers, const std::vector<HostImageBinding>& images,
+                      uint64_t invocations, std::span<const std::byte> push, double timeout_s) {
+  // Sampled images are read with texelFetch: nearest, clamped, as a sampler must be given.
+  Sampler nearest(ctx, {VK_FILTER_NEAREST});
+  std::vector<ImageDescriptor> descriptors;
+  for (const auto& b : images)
+    descriptors.push_back({b.set, b.binding,
+                           b.sampled ? VK_DESCRIPTOR_TYPE_COMBINED_IMAGE_SAMPLER : VK_DESCRIPTOR_TYPE_STORAGE_IMAGE,
+                           b.image->view(), b.sampled ? nearest.handle() : VK_NULL_HANDLE, VK_IMAGE_LAYOUT_GENERAL,
+                           b.element});
+  // On a timeout the kernel, its descriptors and the sampler are left to the poisoned context
+  // (their destructors skip it): the device may still be running the dispatch.
+  ComputeKernel kernel(ctx, name, spirv, buffers, descriptors, uint32_t(push.size()), 256);
+  kernel.run(invocations, push, timeout_s,
+             {[&](VkCommandBuffer cb) { upload(cb, images); }, [&](VkCommandBuffer cb) { read_back(cb, images); }});
 }
 
 }  // namespace sc

@@ -2,11 +2,11 @@
 // texel, the driver's float-to-UNORM conversion included) and sampled images read with
 // texelFetch (the blue-noise texture of rand_pt).
 //
-// kernel.h's ComputeKernel binds buffers and sampled images (texture.h) that stay on the device;
+// ComputeKernel (compute.h) binds buffers and sampled images (image.h) that stay on the device;
 // run_image_kernel is the flow for kernels that write or read images the host must see: each
-// image's host copy (a mapped staging buffer) is copied into the image
-// before the dispatch and back after it, in one command buffer, so a test writes texels,
-// dispatches, and reads texels.
+// image's host copy (a mapped staging buffer) is copied into the image before the dispatch and
+// back after it, in the dispatch's own command buffer (AroundDispatch), so a test writes
+// texels, dispatches, and reads texels.
 #pragma once
 
 #include <vulkan/vulkan.h>
@@ -55,8 +55,8 @@ struct HostImageBinding {
   uint32_t element = 0;  // of an array binding (ImageDescriptor::element)
 };
 
-// Compiles nothing: runs `spirv` once over `invocations` (local size 256, the index as in
-// ComputeKernel) with buffers and images bound, images uploaded before and read back after.
+// Compiles nothing: runs `spirv` once over `invocations` through a ComputeKernel (local size
+// 256) with buffers and images bound, images uploaded before and read back after.
 void run_image_kernel(Context& ctx, const std::string& name, const std::vector<uint32_t>& spirv,
                       const std::vector<BufferBinding>& buffers, const std::vector<HostImageBinding>& images,
                       uint64_t invocations, std::span<const std::byte> push = {},

@@ -3,7 +3,8 @@
 #include <cstring>
 
 #include "harness/core/error.h"
-#include "harness/vulkan/compute.h"
+#include "harness/vulkan/buffer.h"
+#include "harness/vulkan/submission.h"
 
 namespace sc {
 
@@ -34,8 +35,7 @@ struct Upload {
   VkImageAspectFlags aspect;
 };
 
-void record_upload(VkCommandBuffer cb, void* user) {
-  const auto& u = *static_cast<Upload*>(user);
+void record_upload(VkCommandBuffer cb, const Upload& u) {
   VkImageMemoryBarrier b{VK_STRUCTURE_TYPE_IMAGE_MEMORY_BARRIER};
   b.srcQueueFamilyIndex = b.dstQueueFamilyIndex = VK_QUEUE_FAMILY_IGNORED;
   b.image = u.image;
@@ -59,32 +59,6 @@ void record_upload(VkCommandBuffer cb, void* user) {
 }
 
 }  // namespace
-
-void submit_and_wait(Context& ctx, void (*record)(VkCommandBuffer, void*), void* user, const std::string& what,
-                     double timeout_s) {
-  VkCommandPoolCreateInfo pi{VK_STRUCTURE_TYPE_COMMAND_POOL_CREATE_INFO};
-  pi.queueFamilyIndex = ctx.queue_family();
-  VkCommandPool pool;
-  vk_check(vkCreateCommandPool(ctx.device(), &pi, nullptr, &pool), "vkCreateCommandPool");
-  VkCommandBufferAllocateInfo ai{VK_STRUCTURE_TYPE_COMMAND_BUFFER_ALLOCATE_INFO};
-  ai.commandPool = pool;
-  ai.level = VK_COMMAND_BUFFER_LEVEL_PRIMARY;
-  ai.commandBufferCount = 1;
-  VkCommandBuffer cb;
-  vk_check(vkAllocateCommandBuffers(ctx.device(), &ai, &cb), "vkAllocateCommandBuffers");
-  VkCommandBufferBeginInfo bi{VK_STRUCTURE_TYPE_COMMAND_BUFFER_BEGIN_INFO};
-  bi.flags = VK_COMMAND_BUFFER_USAGE_ONE_TIME_SUBMIT_BIT;
-  vkBeginCommandBuffer(cb, &bi);
-  record(cb, user);
-  vkEndCommandBuffer(cb);
-  VkFenceCreateInfo fi{VK_STRUCTURE_TYPE_FENCE_CREATE_INFO};
-  VkFence fence;
-  vk_check(vkCreateFence(ctx.device(), &fi, nullptr, &fence), "vkCreateFence");
-  if (timeout_s <= 0) timeout_s = default_timeout_seconds();
-  ctx.submit_and_wait(cb, fence, timeout_s, what);
-  vkDestroyFence(ctx.device(), fence, nullptr);
-  vkDestroyCommandPool(ctx.device(), pool, nullptr);
-}
 
 Image::Image(Context& ctx, const ImageDesc& desc, std::span<const std::byte> texels) : ctx_(ctx), desc_(desc) {
   const bool depth = format_is_depth(desc.format);
@@ -116,8 +90,8 @@ Image::Image(Context& ctx, const ImageDesc& desc, std::span<const std::byte> tex
 
   Buffer staging(ctx, texels.size(), VK_BUFFER_USAGE_TRANSFER_SRC_BIT);
   std::memcpy(staging.data(), texels.data(), texels.size());
-  Upload u{image_, staging.handle(), &desc_, aspect};
-  submit_and_wait(ctx, &record_upload, &u);
+  const Upload u{image_, staging.handle(), &desc_, aspect};
+  submit_and_wait(ctx, [&](VkCommandBuffer cb) { record_upload(cb, u); });
 }
 
 Image::~Image() {

@@ -72,9 +72,4 @@ struct ImageBinding {
   uint32_t element = 0;  // of an array binding (ImageDescriptor::element)
 };
 
-// Runs `record` in a one-time command buffer and waits for it, at most timeout_s (0: the
-// default time limit); on a timeout the context is poisoned and TimeoutError names `what`.
-void submit_and_wait(Context& ctx, void (*record)(VkCommandBuffer, void*), void* user,
-                     const std::string& what = "an upload", double timeout_s = 0);
-
 }  // namespace sc

@@ -2,9 +2,9 @@
 
 #include <algorithm>
 #include <cstring>
-#include <functional>
 
 #include "harness/core/error.h"
+#include "harness/vulkan/submission.h"
 
 namespace sc {
 
@@ -45,16 +45,6 @@ namespace {
 
 VkDeviceAddress align_up(VkDeviceAddress x, VkDeviceSize alignment) {
   return alignment > 1 ? (x + alignment - 1) / alignment * alignment : x;
-}
-
-// Records `record` into a one-time command buffer, submits it and waits (texture.h's
-// submit_and_wait: a timeout poisons the context and throws TimeoutError naming `what`).
-void record_and_wait(Context& ctx, const std::function<void(VkCommandBuffer)>& record, const std::string& what,
-                     double timeout_s) {
-  using Record = std::function<void(VkCommandBuffer)>;
-  submit_and_wait(
-      ctx, [](VkCommandBuffer cb, void* user) { (*static_cast<const Record*>(user))(cb); },
-      const_cast<Record*>(&record), what, timeout_s);
 }
 
 void memory_barrier(VkCommandBuffer cb, VkPipelineStageFlags src_stage, VkAccessFlags src,
@@ -99,16 +89,37 @@ RayTracingShaders compile_ray_tracing(Compiler& compiler, const RayTracingSource
 
 // ---- Acceleration structures -------------------------------------------------------------
 
+// What the builds of one scene need until their submission finished: the build infos, their
+// geometries and ranges, the scratch and the instance array.
+struct RayTracingScene::Build {
+  VkDeviceSize scratch_alignment = 0;
+  std::vector<AlignedBuffer> scratch;
+  std::vector<std::vector<VkAccelerationStructureGeometryKHR>> geometries;
+  std::vector<std::vector<VkAccelerationStructureBuildRangeInfoKHR>> ranges;
+  std::vector<VkAccelerationStructureBuildGeometryInfoKHR> bottom;
+  std::unique_ptr<AlignedBuffer> instances;
+  VkAccelerationStructureGeometryKHR top_geometry{VK_STRUCTURE_TYPE_ACCELERATION_STRUCTURE_GEOMETRY_KHR};
+  VkAccelerationStructureBuildGeometryInfoKHR top{VK_STRUCTURE_TYPE_ACCELERATION_STRUCTURE_BUILD_GEOMETRY_INFO_KHR};
+  VkAccelerationStructureBuildRangeInfoKHR top_range{};
+};
+
 RayTracingScene::RayTracingScene(Context& ctx, const std::vector<std::vector<RtGeometry>>& blases,
                                  const std::vector<RtInstance>& instances, double timeout_s)
     : ctx_(ctx), api_(std::make_unique<RtApi>(ctx)) {
-  VkDevice dev = ctx.device();
-  const RayTracingSupport support = query_ray_tracing(ctx.physical_device());
-  const VkDeviceSize scratch_alignment = support.structures.minAccelerationStructureScratchOffsetAlignment;
   if (blases.empty() || instances.empty()) throw Error("a ray-tracing scene needs a BLAS and an instance");
+  Build build;
+  build.scratch_alignment =
+      query_ray_tracing(ctx.physical_device()).structures.minAccelerationStructureScratchOffsetAlignment;
+  build.scratch.reserve(blases.size() + 1);
+  upload_geometries(blases);
+  add_bottom_levels(build, blases);
+  add_top_level(build, instances);
+  submit(build, timeout_s);
+}
 
-  // Vertex and index buffers (read by the BLAS build and, through GeometryInfo's device
-  // addresses, by interpolate_hit).
+// Vertex and index buffers (read by the BLAS build and, through GeometryInfo's device
+// addresses, by interpolate_hit).
+void RayTracingScene::upload_geometries(const std::vector<std::vector<RtGeometry>>& blases) {
   const VkBufferUsageFlags input_usage = VK_BUFFER_USAGE_ACCELERATION_STRUCTURE_BUILD_INPUT_READ_ONLY_BIT_KHR |
                                          VK_BUFFER_USAGE_SHADER_DEVICE_ADDRESS_BIT;
   uint32_t geometry_count = 0;
@@ -124,45 +135,51 @@ RayTracingScene::RayTracingScene(Context& ctx, const std::vector<std::vector<RtG
       const size_t vertex_count = g.vertices.size() / g.vertex_stride;
       for (uint32_t i : g.indices)
         if (i >= vertex_count) throw Error(where + ": index " + std::to_string(i) + " past the vertices");
-      geometry_buffers_.emplace_back(ctx, g.vertices.size(), input_usage);
+      geometry_buffers_.emplace_back(ctx_, g.vertices.size(), input_usage);
       std::memcpy(geometry_buffers_.back().data(), g.vertices.data(), g.vertices.size());
-      geometry_buffers_.emplace_back(ctx, g.indices.size() * sizeof(uint32_t), input_usage);
+      geometry_buffers_.emplace_back(ctx_, g.indices.size() * sizeof(uint32_t), input_usage);
       std::memcpy(geometry_buffers_.back().data(), g.indices.data(), g.indices.size() * sizeof(uint32_t));
       ++geometry_count;
     }
   }
+}
 
-  // Creates the structure of `info` (its sizes from the primitive counts) and its scratch.
-  std::vector<AlignedBuffer> scratch;
-  scratch.reserve(blases.size() + 1);
-  const auto create = [&](VkAccelerationStructureBuildGeometryInfoKHR& info, const std::vector<uint32_t>& counts) {
-    VkAccelerationStructureBuildSizesInfoKHR sizes{VK_STRUCTURE_TYPE_ACCELERATION_STRUCTURE_BUILD_SIZES_INFO_KHR};
-    api_->build_sizes(dev, VK_ACCELERATION_STRUCTURE_BUILD_TYPE_DEVICE_KHR, &info, counts.data(), &sizes);
-    structure_buffers_.emplace_back(ctx, sizes.accelerationStructureSize,
-                                    VK_BUFFER_USAGE_ACCELERATION_STRUCTURE_STORAGE_BIT_KHR |
-                                        VK_BUFFER_USAGE_SHADER_DEVICE_ADDRESS_BIT,
-                                    false);
-    VkAccelerationStructureCreateInfoKHR ci{VK_STRUCTURE_TYPE_ACCELERATION_STRUCTURE_CREATE_INFO_KHR};
-    ci.buffer = structure_buffers_.back().handle();
-    ci.offset = 0;
-    ci.size = sizes.accelerationStructureSize;
-    ci.type = info.type;
-    VkAccelerationStructureKHR handle = VK_NULL_HANDLE;
-    vk_check(api_->create_structure(dev, &ci, nullptr, &handle), "vkCreateAccelerationStructureKHR");
-    // Scratch: device-local storage, its address aligned to
-    // minAccelerationStructureScratchOffsetAlignment. One per build, so that the BLAS builds
-    // of one command never share scratch memory.
-    scratch.emplace_back(ctx, sizes.buildScratchSize, VK_BUFFER_USAGE_STORAGE_BUFFER_BIT, scratch_alignment, false);
-    info.dstAccelerationStructure = handle;
-    info.scratchData.deviceAddress = scratch.back().address;
-    return handle;
-  };
+// Creates the structure of `info` (its sizes from the primitive counts) and its scratch.
+VkAccelerationStructureKHR RayTracingScene::create_structure(Build& build, VkAccelerationStructureBuildGeometryInfoKHR& info,
+                                                             const std::vector<uint32_t>& counts) {
+  VkDevice dev = ctx_.device();
+  VkAccelerationStructureBuildSizesInfoKHR sizes{VK_STRUCTURE_TYPE_ACCELERATION_STRUCTURE_BUILD_SIZES_INFO_KHR};
+  api_->build_sizes(dev, VK_ACCELERATION_STRUCTURE_BUILD_TYPE_DEVICE_KHR, &info, counts.data(), &sizes);
+  structure_buffers_.emplace_back(ctx_, sizes.accelerationStructureSize,
+                                  VK_BUFFER_USAGE_ACCELERATION_STRUCTURE_STORAGE_BIT_KHR |
+                                      VK_BUFFER_USAGE_SHADER_DEVICE_ADDRESS_BIT,
+                                  false);
+  VkAccelerationStructureCreateInfoKHR ci{VK_STRUCTURE_TYPE_ACCELERATION_STRUCTURE_CREATE_INFO_KHR};
+  ci.buffer = structure_buffers_.back().handle();
+  ci.offset = 0;
+  ci.size = sizes.accelerationStructureSize;
+  ci.type = info.type;
+  VkAccelerationStructureKHR handle = VK_NULL_HANDLE;
+  vk_check(api_->create_structure(dev, &ci, nullptr, &handle), "vkCreateAccelerationStructureKHR");
+  // Scratch: device-local storage, its address aligned to
+  // minAccelerationStructureScratchOffsetAlignment. One per build, so that the BLAS builds
+  // of one command never share scratch memory.
+  build.scratch.emplace_back(ctx_, sizes.buildScratchSize, VK_BUFFER_USAGE_STORAGE_BUFFER_BIT, build.scratch_alignment,
+                             false);
+  info.dstAccelerationStructure = handle;
+  info.scratchData.deviceAddress = build.scratch.back().address;
+  return handle;
+}
 
-  // Bottom level: one triangle geometry per RtGeometry, positions at offset 0 of the 56-byte
-  // vertex, uint indices, no transform.
-  std::vector<std::vector<VkAccelerationStructureGeometryKHR>> geometries(blases.size());
-  std::vector<std::vector<VkAccelerationStructureBuildRangeInfoKHR>> ranges(blases.size());
-  std::vector<VkAccelerationStructureBuildGeometryInfoKHR> builds(blases.size());
+// Bottom level: one triangle geometry per RtGeometry, positions at offset 0 of the 56-byte
+// vertex, uint indices, no transform.
+void RayTracingScene::add_bottom_levels(Build& build, const std::vector<std::vector<RtGeometry>>& blases) {
+  auto& geometries = build.geometries;
+  auto& ranges = build.ranges;
+  auto& builds = build.bottom;
+  geometries.resize(blases.size());
+  ranges.resize(blases.size());
+  builds.resize(blases.size());
   size_t next = 0;
   for (size_t b = 0; b < blases.size(); ++b) {
     std::vector<uint32_t> counts;
@@ -192,12 +209,17 @@ RayTracingScene::RayTracingScene(Context& ctx, const std::vector<std::vector<RtG
     info.mode = VK_BUILD_ACCELERATION_STRUCTURE_MODE_BUILD_KHR;
     info.geometryCount = uint32_t(geometries[b].size());
     info.pGeometries = geometries[b].data();
-    blas_.push_back(create(info, counts));
+    blas_.push_back(create_structure(build, info, counts));
   }
+}
 
-  // Top level: the instance array, 16-byte aligned (VkAccelerationStructureGeometryInstancesDataKHR).
-  AlignedBuffer instance_buffer(ctx, instances.size() * sizeof(VkAccelerationStructureInstanceKHR),
-                                VK_BUFFER_USAGE_ACCELERATION_STRUCTURE_BUILD_INPUT_READ_ONLY_BIT_KHR, 16, true);
+// Top level: the instance array, 16-byte aligned (VkAccelerationStructureGeometryInstancesDataKHR).
+void RayTracingScene::add_top_level(Build& build, const std::vector<RtInstance>& instances) {
+  VkDevice dev = ctx_.device();
+  build.instances = std::make_unique<AlignedBuffer>(ctx_, instances.size() * sizeof(VkAccelerationStructureInstanceKHR),
+                                                    VK_BUFFER_USAGE_ACCELERATION_STRUCTURE_BUILD_INPUT_READ_ONLY_BIT_KHR,
+                                                    16, true);
+  AlignedBuffer& instance_buffer = *build.instances;
   for (size_t i = 0; i < instances.size(); ++i) {
     const RtInstance& in = instances[i];
     if (in.blas >= blas_.size()) throw Error("instance " + std::to_string(i) + " names BLAS " + std::to_string(in.blas));
@@ -213,32 +235,34 @@ RayTracingScene::RayTracingScene(Context& ctx, const std::vector<std::vector<RtG
     vi.accelerationStructureReference = api_->structure_address(dev, &ai);
     std::memcpy(instance_buffer.data() + i * sizeof vi, &vi, sizeof vi);
   }
-  VkAccelerationStructureGeometryKHR top{VK_STRUCTURE_TYPE_ACCELERATION_STRUCTURE_GEOMETRY_KHR};
+  VkAccelerationStructureGeometryKHR& top = build.top_geometry;
   top.geometryType = VK_GEOMETRY_TYPE_INSTANCES_KHR;
   top.geometry.instances.sType = VK_STRUCTURE_TYPE_ACCELERATION_STRUCTURE_GEOMETRY_INSTANCES_DATA_KHR;
   top.geometry.instances.arrayOfPointers = VK_FALSE;
   top.geometry.instances.data.deviceAddress = instance_buffer.address;
-  VkAccelerationStructureBuildGeometryInfoKHR top_info{VK_STRUCTURE_TYPE_ACCELERATION_STRUCTURE_BUILD_GEOMETRY_INFO_KHR};
+  VkAccelerationStructureBuildGeometryInfoKHR& top_info = build.top;
   top_info.type = VK_ACCELERATION_STRUCTURE_TYPE_TOP_LEVEL_KHR;
   top_info.flags = VK_BUILD_ACCELERATION_STRUCTURE_PREFER_FAST_TRACE_BIT_KHR;
   top_info.mode = VK_BUILD_ACCELERATION_STRUCTURE_MODE_BUILD_KHR;
   top_info.geometryCount = 1;
   top_info.pGeometries = &top;
-  tlas_ = create(top_info, {uint32_t(instances.size())});
-  const VkAccelerationStructureBuildRangeInfoKHR top_range{uint32_t(instances.size()), 0, 0, 0};
+  tlas_ = create_structure(build, top_info, {uint32_t(instances.size())});
+  build.top_range = {uint32_t(instances.size()), 0, 0, 0};
+}
 
-  // One submission: every BLAS, a barrier (the TLAS build reads them), the TLAS, a barrier
-  // that makes it visible to the ray-tracing stages of later submissions.
+// One submission: every BLAS, a barrier (the TLAS build reads them), the TLAS, a barrier
+// that makes it visible to the ray-tracing stages of later submissions.
+void RayTracingScene::submit(Build& build, double timeout_s) {
   std::vector<const VkAccelerationStructureBuildRangeInfoKHR*> range_pointers;
-  for (const auto& r : ranges) range_pointers.push_back(r.data());
-  const VkAccelerationStructureBuildRangeInfoKHR* top_range_pointer = &top_range;
-  record_and_wait(ctx, [&](VkCommandBuffer cb) {
-    api_->cmd_build(cb, uint32_t(builds.size()), builds.data(), range_pointers.data());
+  for (const auto& r : build.ranges) range_pointers.push_back(r.data());
+  const VkAccelerationStructureBuildRangeInfoKHR* top_range_pointer = &build.top_range;
+  submit_and_wait(ctx_, [&](VkCommandBuffer cb) {
+    api_->cmd_build(cb, uint32_t(build.bottom.size()), build.bottom.data(), range_pointers.data());
     memory_barrier(cb, VK_PIPELINE_STAGE_ACCELERATION_STRUCTURE_BUILD_BIT_KHR,
                    VK_ACCESS_ACCELERATION_STRUCTURE_WRITE_BIT_KHR,
                    VK_PIPELINE_STAGE_ACCELERATION_STRUCTURE_BUILD_BIT_KHR,
                    VK_ACCESS_ACCELERATION_STRUCTURE_READ_BIT_KHR);
-    api_->cmd_build(cb, 1, &top_info, &top_range_pointer);
+    api_->cmd_build(cb, 1, &build.top, &top_range_pointer);
     memory_barrier(cb, VK_PIPELINE_STAGE_ACCELERATION_STRUCTURE_BUILD_BIT_KHR,
                    VK_ACCESS_ACCELERATION_STRUCTURE_WRITE_BIT_KHR, VK_PIPELINE_STAGE_RAY_TRACING_SHADER_BIT_KHR,
                    VK_ACCESS_ACCELERATION_STRUCTURE_READ_BIT_KHR);
@@ -384,7 +408,7 @@ void RayTracingKernel::run(uint32_t width, uint32_t height, std::span<const std:
   if (width > max_width_ || height > max_height_ || uint64_t(width) * height > max_invocations_)
     throw Error("ray-tracing kernel " + name_ + ": a launch of " + std::to_string(width) + " x " +
                 std::to_string(height) + " exceeds the device's limits");
-  record_and_wait(ctx_, [&](VkCommandBuffer cb) {
+  submit_and_wait(ctx_, [&](VkCommandBuffer cb) {
     vkCmdBindPipeline(cb, VK_PIPELINE_BIND_POINT_RAY_TRACING_KHR, pipeline_);
     sets_.bind(cb, VK_PIPELINE_BIND_POINT_RAY_TRACING_KHR, layout_);
     if (push_bytes_) vkCmdPushConstants(cb, layout_, stages_, 0, push_bytes_, push.data());

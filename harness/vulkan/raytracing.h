@@ -81,6 +81,15 @@ class RayTracingScene {
   uint32_t geometry_count() const { return uint32_t(geometry_buffers_.size() / 2); }
 
  private:
+  // The constructor's steps, in order; Build holds what the submission reads.
+  struct Build;
+  void upload_geometries(const std::vector<std::vector<RtGeometry>>& blases);
+  VkAccelerationStructureKHR create_structure(Build& build, VkAccelerationStructureBuildGeometryInfoKHR& info,
+                                              const std::vector<uint32_t>& counts);
+  void add_bottom_levels(Build& build, const std::vector<std::vector<RtGeometry>>& blases);
+  void add_top_level(Build& build, const std::vector<RtInstance>& instances);
+  void submit(Build& build, double timeout_s);
+
   Context& ctx_;
   std::unique_ptr<RtApi> api_;
   std::vector<Buffer> geometry_buffers_;  // vertex, index, vertex, index, ...
