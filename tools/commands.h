@@ -13,6 +13,7 @@
 
 #include <nlohmann/json.hpp>
 
+#include "harness/report/gate.h"
 #include "harness/run/derived_judge.h"
 
 namespace sc {
@@ -61,6 +62,29 @@ CLI::Validator writable_output();
 // history. *doc receives the results document. Returns the exit status of `run`.
 int run_suite(const RunOptions& o, nlohmann::json* doc);
 
+// Options of `gate` (tools/gate.cpp), which `ci` (tools/ci.cpp) fills in for the same work.
+struct GateOptions {
+  RunOptions run;
+  std::vector<std::string> files;
+  // No default URL: a relative one breaks in a comment on a code host (GateReport::markdown).
+  std::string baseline, markdown, dashboard_url, since;
+  bool untested = false;  // --untested: fail on a library function added without a test
+  // Set by `ci`: --since counts committed changes only (changed_since's committed_only), and
+  // these functions are selected beside the affected ones (a change of the baseline), with why.
+  bool committed_only = false;
+  std::vector<std::string> also_ids, also_reasons;
+};
+// What the gate found: the report, the results it judged (a fresh run's, or the given file's
+// restricted to the selection) and the functions --since selected.
+struct GateOutcome {
+  GateReport report;
+  nlohmann::json results;
+  std::vector<std::string> selected;
+};
+// The gate's work short of its outputs (the table, --markdown, --junit): 0 with *out filled,
+// or the exit status of a run that could not be judged (2). Prints what it selects and runs.
+int gate_results(GateOptions& o, GateOutcome* out);
+
 struct Command {
   CLI::App* app = nullptr;
   std::function<int()> run;
@@ -77,6 +101,7 @@ std::vector<Command> add_history_commands(CLI::App& app);  // history import, hi
 Command add_dashboard_command(CLI::App& app);              // dashboard
 Command add_mutate_command(CLI::App& app);                 // mutate
 Command add_coverage_command(CLI::App& app);               // coverage
+Command add_ci_command(CLI::App& app);                     // ci
 
 // The filter's patterns must each select something (see `shaderconf list`): from the
 // registered functions, or from `also` (run's functions declared from the library's code).
@@ -85,9 +110,10 @@ void check_filter(const std::string& filter, const Registry* also = nullptr);
 // Shared by gate, baseline update and affected (tools/options.cpp).
 // The baseline of the results' driver: --baseline FILE.json as given, else <dir>/<DRIVER>.json.
 std::filesystem::path baseline_file(const std::string& option, const nlohmann::json& results);
-// The functions affected by `paths` or by the changes since `since`, printed with the reasons.
+// The functions affected by `paths` or by the changes since `since` (its commits alone where
+// `committed_only`, harness/report/affected.h), printed with the reasons.
 Affected affected_of(const std::string& since, const std::vector<std::string>& paths, const std::string& library_root,
-                     const std::vector<std::string>& include_dirs, bool print_reasons);
+                     const std::vector<std::string>& include_dirs, bool print_reasons, bool committed_only = false);
 // Results: the given file, or a fresh run (which prints its table and records its history).
 int results_of(const std::vector<std::string>& files, RunOptions& run, nlohmann::json* doc);
 

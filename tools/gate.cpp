@@ -22,14 +22,6 @@ namespace {
 namespace fs = std::filesystem;
 using nlohmann::json;
 
-struct GateOptions {
-  RunOptions run;
-  std::vector<std::string> files;
-  // No default URL: a relative one breaks in a comment on a code host (GateReport::markdown).
-  std::string baseline, markdown, dashboard_url, since;
-  bool untested = false;  // --untested: fail on a library function added without a test
-};
-
 // Whether the run would select no function: --since found none affected, or none of its
 // --filter.
 bool selects_nothing(const RunOptions& o) {
@@ -83,16 +75,21 @@ void place_functions(GateReport& rep, const RunOptions& o) {
   }
 }
 
-int gate_command(GateOptions& o) {
+}  // namespace
+
+int gate_results(GateOptions& o, GateOutcome* out) {
   if (!o.since.empty()) {
-    const Affected a = affected_of(o.since, {}, o.run.library_root, o.run.include_dirs, true);
+    Affected a = affected_of(o.since, {}, o.run.library_root, o.run.include_dirs, true, o.committed_only);
+    for (const auto& r : o.also_reasons) std::printf("  %s\n", r.c_str());
+    for (const auto& id : o.also_ids)
+      if (std::find(a.ids.begin(), a.ids.end(), id) == a.ids.end()) a.ids.push_back(id);
     std::printf("affected: %s\n\n", a.ids.empty() ? "(none)" : a.filter().c_str());
     o.run.only = true;
     o.run.only_ids = a.ids;
     // The differential gate: each affected function against its code at REV as well.
     if (o.run.against.empty()) o.run.against = o.since;
   }
-  json results;
+  json& results = out->results;
   if (o.files.empty() && selects_nothing(o.run)) {
     std::printf("gate: no function under test is affected since %s: nothing affected, nothing run\n", o.since.c_str());
     results = results_of_nothing(o.run);
@@ -110,15 +107,26 @@ int gate_command(GateOptions& o) {
     results["functions"] = kept;
     results["selection"] = {{"functions", ids}};
   }
+  out->selected = o.run.only_ids;
   const fs::path bpath = baseline_file(o.baseline, results);
   if (!fs::exists(bpath))
     throw Error("no baseline for driver " + driver_key(results) + " at " + bpath.string() +
                 "; create it with `shaderconf baseline update` (and commit it)");
   const std::string rpath = o.files.empty() ? "the fresh run" : o.files.front();
-  GateReport rep = gate(read_baseline_file(bpath), results, bpath.string(), rpath, o.since);
+  GateReport& rep = out->report;
+  rep = gate(read_baseline_file(bpath), results, bpath.string(), rpath, o.since);
   if (o.files.size() == 2) rep.add(flakes(results, read_results_file(o.files[1]), rpath, o.files[1]));
   if (o.untested) rep.add(new_untested(read_baseline_file(bpath), results));
   place_functions(rep, o.run);
+  return 0;
+}
+
+namespace {
+
+int gate_command(GateOptions& o) {
+  GateOutcome out;
+  if (const int rc = gate_results(o, &out); rc != 0) return rc;
+  const GateReport& rep = out.report;
   // Every output is written whatever the verdict, "nothing affected" included: a CI job's
   // sticky comment and test report of an earlier push are replaced, never left standing.
   std::printf("\n%s", rep.table().c_str());
@@ -129,7 +137,7 @@ int gate_command(GateOptions& o) {
   // --junit: the gate's verdict per function replaces the run's (a function can pass the run
   // and still be worse than its baseline), with what changed and the worst input.
   if (!o.run.junit.empty()) {
-    write_file_atomically(o.run.junit, rep.junit(results.value("created", std::string())));
+    write_file_atomically(o.run.junit, rep.junit(out.results.value("created", std::string())));
     std::printf("junit: %s (the gate's verdicts)\n", o.run.junit.c_str());
   }
   return rep.failed() ? 1 : 0;

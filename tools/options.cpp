@@ -177,10 +177,10 @@ fs::path baseline_file(const std::string& option, const json& results) {
 
 // The functions affected by `paths` or by the changes since `since`, printed with the reasons.
 Affected affected_of(const std::string& since, const std::vector<std::string>& paths, const std::string& library_root,
-                     const std::vector<std::string>& include_dirs, bool print_reasons) {
+                     const std::vector<std::string>& include_dirs, bool print_reasons, bool committed_only) {
   const Compiler compiler(library_root, {}, as_paths(include_dirs));
-  std::vector<ChangedPath> changed =
-      since.empty() ? classify_paths(paths, compiler.library_root()) : changed_since(since, compiler.library_root());
+  std::vector<ChangedPath> changed = since.empty() ? classify_paths(paths, compiler.library_root())
+                                                   : changed_since(since, compiler.library_root(), committed_only);
   std::vector<const FunctionUnderTest*> all;
   for (const auto& f : Registry::global().functions()) all.push_back(&f);
   Affected a = affected_by(include_graph(compiler, all), changed);
