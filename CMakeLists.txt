@@ -21,29 +21,27 @@ if(SHADERCONF_WERROR)
 endif()
 # Build-tree only: the warnings and -march are how this project builds, not usage requirements
 # of the installed package (a static library's private link items are exported, and would
-# otherwise drag this target into shaderconf::; the installed reference carries the one option
-# a consumer needs, reference/CMakeLists.txt).
+# otherwise drag this target into shaderconf::; the installed reference carries the options a
+# consumer needs, reference/CMakeLists.txt).
 function(shaderconf_target_options target)
   target_link_libraries(${target} PRIVATE $<BUILD_INTERFACE:shaderconf_options>)
 endfunction()
-# The instruction set: by default the highest x86-64 level this machine runs, for the interval
-# judge's lanes (reference/numerics/interval_lanes.h: 8 samples at once with AVX-512, 4 with AVX2). The
-# results do not depend on it (no contraction, libm picks its code at run time either way).
-# A build for another machine names a level it has: -DSHADERCONF_ARCH=x86-64-v3 (or x86-64).
-set(SHADERCONF_ARCH "auto" CACHE STRING "-march of the build: auto (this machine's x86-64 level) or a level")
-if(SHADERCONF_ARCH STREQUAL "auto")
-  try_run(arch_run arch_compiled ${CMAKE_BINARY_DIR}/arch-probe ${CMAKE_SOURCE_DIR}/cmake/arch_level.cpp
-          RUN_OUTPUT_VARIABLE arch_level)
-  string(STRIP "${arch_level}" arch_level)
-  set(SHADERCONF_ARCH_LEVEL "${arch_level}")
-else()
-  set(SHADERCONF_ARCH_LEVEL "${SHADERCONF_ARCH}")
+# The instruction set of the code: x86-64-v2 (SSE4.2), which every x86-64 CPU of the last
+# fifteen years runs. The interval judge's lanes take AVX2 or AVX-512 where the CPU has them,
+# chosen when the program runs (reference/numerics/lanes_level.h): their code for those levels
+# is compiled in beside the baseline's, so one build, and the installed package, run on any
+# machine from x86-64-v2 and as fast as a -march=native build where AVX-512 is. The results do
+# not depend on the level (no contraction; libm picks its code at run time either way).
+# -DSHADERCONF_ARCH=native (or a level) builds for one machine's instruction set instead.
+set(SHADERCONF_ARCH "x86-64-v2" CACHE STRING "-march of the build's code (the lanes' levels above it are chosen at run time)")
+if(SHADERCONF_ARCH STREQUAL "auto")  # the former default: this machine's level for everything
+  set_property(CACHE SHADERCONF_ARCH PROPERTY VALUE "x86-64-v2")
+  set(SHADERCONF_ARCH "x86-64-v2")
 endif()
-if(SHADERCONF_ARCH_LEVEL)
-  target_compile_options(shaderconf_options INTERFACE -march=${SHADERCONF_ARCH_LEVEL})
-  message(STATUS "shaderconf: -march=${SHADERCONF_ARCH_LEVEL}")
+if(SHADERCONF_ARCH)
+  target_compile_options(shaderconf_options INTERFACE -march=${SHADERCONF_ARCH})
+  message(STATUS "shaderconf: -march=${SHADERCONF_ARCH}, lanes up to AVX-512 at run time")
 endif()
-set(SHADERCONF_ARCH_LEVEL "${SHADERCONF_ARCH_LEVEL}" CACHE INTERNAL "the -march the build uses (tools/device-pack)")
 
 # AddressSanitizer and UndefinedBehaviorSanitizer, for a build tree of their own
 # (tools/bootstrap sanitize, build-sanitize/). -fno-sanitize-recover=all: a UBSan report ends

@@ -121,22 +121,28 @@ void interval_eval(benchmark::State& state, const char* id, F port) {
   state.SetItemsProcessed(int64_t(state.iterations() * n));
 }
 // The same on IntervalLanes, kLanes samples per evaluation, as judge_lanes calls it (the
-// judge of the BRDF functions): the cost per sample.
+// judge of the BRDF functions): the cost per sample, at the lanes level the judges run at
+// (lanes::level(): the CPU's, or SHADERCONF_LANES=v2|v3|v4).
 template <int... W, class F>
 void interval_eval_lanes(benchmark::State& state, const char* id, F port) {
   const FunctionUnderTest& f = *Registry::global().find(id);
   const size_t n = 1 << 16, width = size_t(f.input_width());
-  constexpr int L = IntervalLanes::kLanes;
   std::vector<float> in(n * width);
   f.domain().fill(0, n, in);
-  for (auto _ : state)
-    for (size_t i = 0; i < n; i += L) {
-      const float* x[L];
-      for (int l = 0; l < L; ++l) x[l] = &in[(i + size_t(l)) * width];
-      benchmark::DoNotOptimize(detail::call_lanes<W...>(port, x, std::make_index_sequence<sizeof...(W)>{}));
-    }
+  int lanes = 0;
+  lanes::run([&](auto level) {
+    constexpr int L = decltype(level)::IntervalLanes::kLanes;
+    lanes = L;
+    for (auto _ : state)
+      for (size_t i = 0; i < n; i += L) {
+        const float* x[L];
+        for (int l = 0; l < L; ++l) x[l] = &in[(i + size_t(l)) * width];
+        benchmark::DoNotOptimize(detail::LanesJudge<decltype(level)::value>::template call_lanes<W...>(
+            port, x, std::make_index_sequence<sizeof...(W)>{}));
+      }
+  });
   state.SetItemsProcessed(int64_t(state.iterations() * n));
-  state.counters["lanes"] = L;
+  state.counters["lanes"] = lanes;
 }
 constexpr auto d_ggx_port = [](auto x, auto r) { return ref::D_GGX(x, r); };
 constexpr auto v_smith_port = [](auto v, auto l, auto r) { return ref::V_SmithGGX(v, l, r); };
@@ -187,7 +193,7 @@ void derived_eval(benchmark::State& state, const char* id) {
     benchmark::ClobberMemory();
   }
   state.SetItemsProcessed(int64_t(state.iterations() * n));
-  state.counters["lanes"] = p.on_lanes() ? IntervalLanes::kLanes : p.lowered() ? 1 : 0;
+  state.counters["lanes"] = p.on_lanes() ? lanes::lane_count(lanes::level()) : p.lowered() ? 1 : 0;
 }
 BENCHMARK_CAPTURE(derived_eval, D_GGX, "D_GGX")->Name("BM_Derived/D_GGX");
 BENCHMARK_CAPTURE(derived_eval, V_SmithGGX, "V_SmithGGX")->Name("BM_Derived/V_SmithGGX");

@@ -13,11 +13,12 @@ target_link_libraries(shaderconf_reference INTERFACE glm::glm)
 # the error-free transformations the interval code rounds with (TwoSum, Dekker's product:
 # numerics/interval.h).
 target_compile_options(shaderconf_reference INTERFACE -ffp-contract=off)
-# The installed package's consumers compile with the -march this build's libraries were compiled
-# with (the build tree's own targets have it from shaderconf_options): the lane count of
-# numerics/interval_lanes.h follows the instruction set (8 with AVX-512, 4 with AVX2), and a
-# consumer's reference port instantiates the same inline lane code as the installed judge, which
-# must not have two layouts in one program.
-if(SHADERCONF_ARCH_LEVEL)
-  target_compile_options(shaderconf_reference INTERFACE $<INSTALL_INTERFACE:-march=${SHADERCONF_ARCH_LEVEL}>)
+# The lanes of numerics/interval_lanes.h are compiled for AVX2 and AVX-512 beside the
+# consumer's own instruction set (target pragmas, numerics/lanes_each_level.h): nothing of
+# this machine's goes to the installed package, whose consumers build with their own -march.
+# GCC notes at every 32- and 64-byte vector of those levels that its argument ABI differs from
+# the baseline's; no such vector crosses from one level to another (lanes_each_level.h), and
+# the note would be a warning in every file that judges on lanes.
+if(CMAKE_CXX_COMPILER_ID STREQUAL "GNU")
+  target_compile_options(shaderconf_reference INTERFACE -Wno-psabi)
 endif()

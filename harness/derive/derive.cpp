@@ -2292,29 +2292,35 @@ size_t Program::evaluate(const float* in, size_t n, Interval* out, std::string* 
   };
   size_t i = 0;
   if (derivable() && on_lanes()) {
-    // kLanes samples at a time on IntervalLanes; a lane that leaves the lanes' mirrored path
-    // (IntervalLanes::slow) takes the scalar tape, which it then equals.
+    // kLanes samples at a time on IntervalLanes, at the CPU's lanes level (lanes::run); a
+    // lane that leaves the lanes' mirrored path (IntervalLanes::slow) takes the scalar tape,
+    // which it then equals, once the lanes are done: out of the level's inlined code.
     const Tape& t = data_->tape;
-    constexpr int L = IntervalLanes::kLanes;
-    std::vector<IntervalLanes> r(t.registers);
-    for (; i + L <= n; i += L) {
-      const float* x = in + i * win;
-      run_tape(t, r.data(), [x, win](uint32_t k) {
-        lanes::F64 v;
-        for (int l = 0; l < L; ++l) v[l] = double(x[size_t(l) * win + k]);
-        return IntervalLanes::leaves(v);
-      });
-      for (int l = 0; l < L; ++l) {
-        bool slow = false;
-        for (size_t k = 0; k < wout; ++k) slow |= r[t.out[k]].is_slow(l);
-        if (slow) {
-          one(i + size_t(l));
-          continue;
+    std::vector<size_t> slow_samples;
+    lanes::run([&](auto level) {
+      using IntervalLanes = typename decltype(level)::IntervalLanes;
+      constexpr int L = IntervalLanes::kLanes;
+      std::vector<IntervalLanes> r(t.registers);
+      for (; i + L <= n; i += L) {
+        const float* x = in + i * win;
+        run_tape(t, r.data(), [x, win](uint32_t k) {
+          typename decltype(level)::F64 v;
+          for (int l = 0; l < L; ++l) v[l] = double(x[size_t(l) * win + k]);
+          return IntervalLanes::leaves(v);
+        });
+        for (int l = 0; l < L; ++l) {
+          bool slow = false;
+          for (size_t k = 0; k < wout; ++k) slow |= r[t.out[k]].is_slow(l);
+          if (slow) {
+            slow_samples.push_back(i + size_t(l));
+            continue;
+          }
+          for (size_t k = 0; k < wout; ++k) out[(i + size_t(l)) * wout + k] = r[t.out[k]].lane(l);
+          if (why) why[i + size_t(l)].clear();
         }
-        for (size_t k = 0; k < wout; ++k) out[(i + size_t(l)) * wout + k] = r[t.out[k]].lane(l);
-        if (why) why[i + size_t(l)].clear();
       }
-    }
+    });
+    for (const size_t s : slow_samples) one(s);
   }
   for (; i < n; ++i) one(i);
   return failed;

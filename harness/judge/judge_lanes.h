@@ -2,8 +2,15 @@
 // intervals evaluated several samples at once. Apart from judge.h so that only the
 // translation units that judge on lanes compile the vector code (suite/brdf.cpp,
 // suite/normal.cpp, the bench and its test).
-#pragma once
+//
+// The lanes' part of the judge is compiled once per lanes level (lanes_each_level.h: this
+// header's body below, in sc::lanes_v2, _v3 and _v4), and judge_lanes' judge runs the level
+// of the moment (lanes::level(): the CPU's, or SHADERCONF_LANES) at each call.
+#if !defined(SC_LANES_LEVEL)
+#ifndef SC_HARNESS_JUDGE_JUDGE_LANES_H
+#define SC_HARNESS_JUDGE_JUDGE_LANES_H
 
+#include <array>
 #include <cstddef>
 #include <utility>
 
@@ -13,7 +20,50 @@
 #include "reference/numerics/interval_lanes.h"
 
 namespace sc {
+namespace detail {
+// A level's LaneIntervals and call_lanes, by the level's number (specialised in each body).
+template <int Level>
+struct LanesJudge;
+}  // namespace detail
+}  // namespace sc
 
+#define SC_LANES_BODY "harness/judge/judge_lanes.h"
+#include "reference/numerics/lanes_each_level.h"
+
+namespace sc {
+
+namespace detail {
+// One JudgeFn or PrepareFn per level, made by make(level tag); the one of lanes::level() runs.
+template <class Fn, class Make>
+Fn by_level(Make make) {
+  std::array<Fn, 3> by;
+  for (int l = lanes::kBaseLevel; l <= 4; ++l) by[size_t(l - lanes::kBaseLevel)] = lanes::with_level(l, make);
+  return [by](auto&&... a) { return by[size_t(lanes::level() - lanes::kBaseLevel)](std::forward<decltype(a)>(a)...); };
+}
+}  // namespace detail
+
+// judge_with's verdicts, the intervals evaluated several samples at once (IntervalLanes):
+// for ports whose built-ins interval_lanes.h has (the BRDF functions, decode_normal).
+template <int... W, class F>
+JudgeFn judge_lanes(F f) {
+  return detail::by_level<JudgeFn>([f](auto level) -> JudgeFn {
+    return detail::judge_by<W...>(f, typename detail::LanesJudge<decltype(level)::value>::template Intervals<W...>{});
+  });
+}
+template <int... W, class F>
+PrepareFn prepare_lanes(F f) {
+  return detail::by_level<PrepareFn>([f](auto level) -> PrepareFn {
+    return detail::prepare_by<W...>(f, typename detail::LanesJudge<decltype(level)::value>::template Intervals<W...>{});
+  });
+}
+
+}  // namespace sc
+
+#endif  // SC_HARNESS_JUDGE_JUDGE_LANES_H
+#else   // a level's body, in sc::SC_LANES_NS (lanes_each_level.h)
+
+namespace sc {
+namespace SC_LANES_NS {
 namespace detail {
 // The lanes' form of make_arg: component c of parameter p of sample l is x[l][offset + c].
 template <int W>
@@ -30,9 +80,10 @@ auto make_lanes_arg(const float* const* x, int offset) {
     return v;
   }
 }
+// The port on lanes, everything it calls inlined into this level's code.
 template <int... W, class F, size_t... I>
 [[gnu::flatten]] auto call_lanes(const F& f, const float* const* x, std::index_sequence<I...>) {
-  constexpr auto offsets = offsets_of<W...>();
+  constexpr auto offsets = sc::detail::offsets_of<W...>();
   return f(make_lanes_arg<W>(x, offsets[I])...);
 }
 
@@ -52,12 +103,12 @@ struct LaneIntervals {
       const float* x[L];
       for (int l = 0; l < L; ++l) x[l] = in + index[l < count ? l : 0] * width;  // idle lanes repeat the first
       IntervalLanes out[nout];
-      store(call_lanes<W...>(f, x, Seq{}), out);
+      sc::detail::store(call_lanes<W...>(f, x, Seq{}), out);
       for (int l = 0; l < count; ++l) {
         bool slow = false;
         for (int c = 0; c < nout; ++c) slow |= out[c].is_slow(l);
         Interval ivs[nout];
-        if (slow) store(call_inlined<Interval, W...>(f, x[l], Seq{}), ivs);
+        if (slow) sc::detail::store(sc::detail::call_inlined<Interval, W...>(f, x[l], Seq{}), ivs);
         else
           for (int c = 0; c < nout; ++c) ivs[c] = out[c].lane(l);
         verdict(index[l], ref[l], ivs);
@@ -73,18 +124,20 @@ struct LaneIntervals {
     if (count > 0) flush();
   }
 };
-
 }  // namespace detail
+}  // namespace SC_LANES_NS
 
-// judge_with's verdicts, the intervals evaluated several samples at once (IntervalLanes):
-// for ports whose built-ins interval_lanes.h has (the BRDF functions, decode_normal).
-template <int... W, class F>
-JudgeFn judge_lanes(F f) {
-  return detail::judge_by<W...>(f, detail::LaneIntervals<W...>{});
-}
-template <int... W, class F>
-PrepareFn prepare_lanes(F f) {
-  return detail::prepare_by<W...>(f, detail::LaneIntervals<W...>{});
-}
-
+namespace detail {
+template <>
+struct LanesJudge<SC_LANES_LEVEL> {
+  template <int... W>
+  using Intervals = SC_LANES_NS::detail::LaneIntervals<W...>;
+  template <int... W, class F, class Seq>
+  static auto call_lanes(const F& f, const float* const* x, Seq s) {
+    return SC_LANES_NS::detail::call_lanes<W...>(f, x, s);
+  }
+};
+}  // namespace detail
 }  // namespace sc
+
+#endif

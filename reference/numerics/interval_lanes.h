@@ -20,7 +20,15 @@
 // The operations are those of the BRDF ports (+, -, *, /, sqrt, max, pow, constants and
 // float inputs). A port that uses another built-in does not compile on IntervalLanes; it
 // stays on the scalar judge.
-#pragma once
+//
+// Levels. The lanes are compiled once per x86-64 level (lanes_level.h, lanes_each_level.h):
+// this file's body below, in sc::lanes_v2 (2 lanes, the baseline), sc::lanes_v3 (4, AVX2) and
+// sc::lanes_v4 (8, AVX-512), each with the same operations in the same order, so the same
+// bits at every level. lanes::run(fn) calls fn(level tag) with the level of the moment, in
+// that level's code; the math built-ins are overloaded in sc::math for each level's type.
+#if !defined(SC_LANES_LEVEL)
+#ifndef SC_REFERENCE_NUMERICS_INTERVAL_LANES_H
+#define SC_REFERENCE_NUMERICS_INTERVAL_LANES_H
 
 #include <cmath>
 #include <cstdint>
@@ -32,22 +40,53 @@
 #endif
 
 #include "reference/numerics/interval.h"
+#include "reference/numerics/lanes_level.h"
+
+#define SC_LANES_BODY "reference/numerics/interval_lanes.h"
+#include "reference/numerics/lanes_each_level.h"
+
+namespace sc::lanes {
+// make(tag) with the tag of `level` (its IntervalLanes, its number as value), in the caller's
+// code: to build what runs later at that level (judge_lanes' judges), not to run lanes.
+template <class Make>
+decltype(auto) with_level(int level, Make&& make) {
+#if SC_LANES_DISPATCH
+  if (level >= 4) return make(lanes_v4::Level{});
+  if (level == 3) return make(lanes_v3::Level{});
+#endif
+  (void)level;
+  return make(lanes_v2::Level{});
+}
+// fn(tag) at the level of the moment (level()), fn and everything it calls inlined into that
+// level's code ([[gnu::flatten]]): where lanes run outside a judge (the derived reference, the
+// bench). What fn calls that must stay out of line (the scalar fallback of slow lanes,
+// another translation unit's functions) is best called after it returns.
+template <class Fn>
+void run(Fn&& fn) {
+#if SC_LANES_DISPATCH
+  switch (level()) {
+    case 4: lanes_v4::run_flat(fn); return;
+    case 3: lanes_v3::run_flat(fn); return;
+    default: break;
+  }
+#endif
+  lanes_v2::run_flat(fn);
+}
+}  // namespace sc::lanes
+
+#endif  // SC_REFERENCE_NUMERICS_INTERVAL_LANES_H
+#else   // a level's body, in sc::SC_LANES_NS (lanes_each_level.h)
 
 namespace sc {
+namespace SC_LANES_NS {
 
 namespace lanes {
-// As many lanes as the widest vector registers the build targets hold (CMakeLists.txt picks
-// the x86-64 level of the machine): 8 with AVX-512, 4 with AVX2, 2 on the SSE2 baseline.
+// As many lanes as the level's widest vector registers hold: 8 with AVX-512 (v4), 4 with
+// AVX2 (v3), 2 on the baseline (v2, SSE).
 // Measured (bench_shaderconf, BM_IntervalEvalLanes against BM_IntervalEval): V_SmithGGX
 // 89 -> 30 ns per sample with 8 lanes, 43 with 4; on SSE2, 2 lanes gain ~10% (no blend
 // instruction, two-operand forms: the selects cost what the branches did).
-#if defined(__AVX512F__)
-inline constexpr int kLaneCount = 8;
-#elif defined(__AVX__)
-inline constexpr int kLaneCount = 4;
-#else
-inline constexpr int kLaneCount = 2;
-#endif
+inline constexpr int kLaneCount = sc::lanes::lane_count(SC_LANES_LEVEL);
 using F64 = double __attribute__((vector_size(8 * kLaneCount)));
 using I64 = int64_t __attribute__((vector_size(8 * kLaneCount)));  // masks: -1 true, 0 false
 using U64 = uint64_t __attribute__((vector_size(8 * kLaneCount)));
@@ -65,9 +104,9 @@ SC_HOT F64 max(F64 a, F64 b) { return a < b ? b : a; }
 SC_HOT F64 min(F64 a, F64 b) { return b < a ? b : a; }
 // std::sqrt is correctly rounded, and so are the vector square roots: the same bits.
 SC_HOT F64 sqrt(F64 x) {
-#if defined(__AVX512F__)
+#if SC_LANES_LEVEL == 4
   return (F64)_mm512_maskz_sqrt_pd(0xff, (__m512d)x);  // _mm512_sqrt_pd trips GCC 12 -Wuninitialized
-#elif defined(__AVX__)
+#elif SC_LANES_LEVEL == 3
   return (F64)_mm256_sqrt_pd((__m256d)x);
 #elif defined(__SSE2__)
   return (F64)_mm_sqrt_pd((__m128d)x);
@@ -227,7 +266,7 @@ class IntervalLanes {
   }
   SC_HOT static F64 add_up(F64 a, F64 b) { return -add_down(-a, -b); }
 
-  SC_HOT friend IntervalLanes operator-(const IntervalLanes& a) {
+  SC_HOT static IntervalLanes negate(const IntervalLanes& a) {
     IntervalLanes r = a;
     r.v = -a.v;
     r.lo = -a.hi;
@@ -235,7 +274,7 @@ class IntervalLanes {
     r.nonneg = (a.lo == 0) & (a.hi == 0);
     return r;
   }
-  SC_HOT friend IntervalLanes operator+(const IntervalLanes& a, const IntervalLanes& b) {
+  SC_HOT static IntervalLanes plus(const IntervalLanes& a, const IntervalLanes& b) {
     IntervalLanes r;
     r.v = a.v + b.v;
     if (a.ops + b.ops == 0) {
@@ -258,8 +297,8 @@ class IntervalLanes {
     r.slow = a.slow | b.slow | exact_zero(a) | exact_zero(b);
     return r;
   }
-  SC_HOT friend IntervalLanes operator-(const IntervalLanes& a, const IntervalLanes& b) { return a + (-b); }
-  SC_HOT friend IntervalLanes operator*(const IntervalLanes& an, const IntervalLanes& bn) {
+  SC_HOT static IntervalLanes minus(const IntervalLanes& a, const IntervalLanes& b) { return plus(a, negate(b)); }
+  SC_HOT static IntervalLanes times(const IntervalLanes& an, const IntervalLanes& bn) {
     const bool same = &an == &bn;
     if ((an.terms > 1) & (bn.terms > 1)) {
       const IntervalLanes a = an.closed();
@@ -267,7 +306,7 @@ class IntervalLanes {
     }
     return multiply(an, bn, same);
   }
-  SC_HOT friend IntervalLanes operator/(const IntervalLanes& an, const IntervalLanes& bn) {
+  SC_HOT static IntervalLanes divide(const IntervalLanes& an, const IntervalLanes& bn) {
     const IntervalLanes a = an.closed(), b = bn.closed();
     const F64 v = a.v / b.v;
     // Interval::divisor_in_range and isinf(a): elsewhere the set is anything.
@@ -369,6 +408,15 @@ class IntervalLanes {
     return r;
   }
 };
+
+// Not friends defined in the class: GCC compiles those with the baseline's vector masks under
+// a level's target pragma (every comparison scalarised, lane by lane); static members it
+// compiles for the level.
+SC_HOT IntervalLanes operator-(const IntervalLanes& a) { return IntervalLanes::negate(a); }
+SC_HOT IntervalLanes operator+(const IntervalLanes& a, const IntervalLanes& b) { return IntervalLanes::plus(a, b); }
+SC_HOT IntervalLanes operator-(const IntervalLanes& a, const IntervalLanes& b) { return IntervalLanes::minus(a, b); }
+SC_HOT IntervalLanes operator*(const IntervalLanes& a, const IntervalLanes& b) { return IntervalLanes::times(a, b); }
+SC_HOT IntervalLanes operator/(const IntervalLanes& a, const IntervalLanes& b) { return IntervalLanes::divide(a, b); }
 
 namespace math {
 
@@ -501,7 +549,7 @@ SC_HOT IntervalLanes exp2_of(const IntervalLanes& x, lanes::F64 v) {
 SC_HOT IntervalLanes pow(const IntervalLanes& x, const IntervalLanes& y) {
   const IntervalLanes yc = y.closed();
   lanes::F64 v;
-  for (int i = 0; i < lanes::kLaneCount; ++i) v[i] = math::detail::pow_value(x.v[i], y.v[i]);
+  for (int i = 0; i < lanes::kLaneCount; ++i) v[i] = sc::math::detail::pow_value(x.v[i], y.v[i]);
   const IntervalLanes xc = x.closed();
   IntervalLanes r = detail::exp2_of((yc * detail::log2_of(xc, lanes::F64{})).closed(), v);
   const lanes::I64 bad = (xc.lo <= 0) & (yc.lo <= 0);
@@ -511,4 +559,33 @@ SC_HOT IntervalLanes pow(const IntervalLanes& x, const IntervalLanes& y) {
 }
 
 }  // namespace math
+
+// This level, for lanes::with_level and lanes::run.
+struct Level {
+  static constexpr int value = SC_LANES_LEVEL;
+  using IntervalLanes = SC_LANES_NS::IntervalLanes;
+  using F64 = lanes::F64;
+};
+template <class Fn>
+[[gnu::flatten]] void run_flat(Fn& fn) {
+  fn(Level{});
+}
+}  // namespace SC_LANES_NS
+
+template <>
+struct lanes::At<SC_LANES_LEVEL> {
+  using type = SC_LANES_NS::Level;
+};
+
+// The built-ins on this level's lanes beside those on the scalar, for the ports' math:: calls.
+namespace math {
+using SC_LANES_NS::math::dot;
+using SC_LANES_NS::math::inversesqrt;
+using SC_LANES_NS::math::max;
+using SC_LANES_NS::math::normalize;
+using SC_LANES_NS::math::pow;
+using SC_LANES_NS::math::sqrt;
+}  // namespace math
 }  // namespace sc
+
+#endif

@@ -2,10 +2,13 @@
 // it does not hand back as slow must hold the scalar Interval's fields bit for bit, on every
 // sample of the BRDF domains and on inputs chosen to leave the fast path (zeros, denormals,
 // infinities, NaN, negatives, huge values); and the judge on lanes (judge_lanes) must reach
-// the same judgement as the judge on the scalar (judge_with) for the same GPU values.
+// the same judgement as the judge on the scalar (judge_with) for the same GPU values. At
+// every lanes level this CPU runs (reference/numerics/lanes_level.h: 2, 4 and 8 lanes), so
+// that a judgement does not depend on the machine that made it.
 #include <gtest/gtest.h>
 
 #include <bit>
+#include <cstdlib>
 #include <cmath>
 #include <cstdio>
 #include <limits>
@@ -16,6 +19,7 @@
 #include "harness/judge/judge.h"
 #include "harness/judge/judge_lanes.h"
 #include "harness/registry/registry.h"
+#include "harness/run/result_wire.h"
 #include "reference/common/brdf.h"
 #include "reference/common/normal.h"
 #include "reference/numerics/interval_lanes.h"
@@ -23,7 +27,18 @@
 namespace sc {
 namespace {
 
-constexpr int L = IntervalLanes::kLanes;
+// fn(level tag) at each lanes level this CPU runs, lowest first, with the judges set to it.
+template <class Fn>
+void at_each_level(Fn fn) {
+  ASSERT_GE(lanes::cpu_level(), lanes::kBaseLevel);
+  for (int level = lanes::kBaseLevel; level <= lanes::cpu_level(); ++level) {
+    SCOPED_TRACE(std::string("lanes ") + lanes::level_name(level));
+    const int was = lanes::set_level(level);
+    EXPECT_EQ(lanes::level(), level);
+    lanes::with_level(level, fn);
+    lanes::set_level(was);
+  }
+}
 
 uint64_t dbits(double x) { return std::bit_cast<uint64_t>(x); }
 bool same_double(double a, double b) { return dbits(a) == dbits(b) || (std::isnan(a) && std::isnan(b)); }
@@ -59,10 +74,13 @@ struct Coverage {
   size_t compared = 0, slow = 0, failures = 0;
 };
 
-// Evaluates `n` samples of `in` (width floats each) L at a time on lanes and one at a time on
-// the scalar Interval, and compares every lane that is not slow.
-template <int... W, class F>
+// Evaluates `n` samples of `in` (width floats each) L at a time on the lanes of `Level` and one
+// at a time on the scalar Interval, and compares every lane that is not slow.
+template <int Level, int... W, class F>
 Coverage compare(const char* name, F f, const std::vector<float>& in) {
+  constexpr int L = lanes::lane_count(Level);
+  using IntervalLanes = typename lanes::At<Level>::type::IntervalLanes;
+  static_assert(IntervalLanes::kLanes == L);
   constexpr int width = (W + ...);
   using Seq = std::make_index_sequence<sizeof...(W)>;
   using R = decltype(detail::call<Interval, W...>(f, in.data(), Seq{}));
@@ -73,7 +91,7 @@ Coverage compare(const char* name, F f, const std::vector<float>& in) {
     const float* x[L];
     for (int l = 0; l < L; ++l) x[l] = &in[std::min(i + l, n - 1) * width];
     IntervalLanes out[nout];
-    detail::store(detail::call_lanes<W...>(f, x, Seq{}), out);
+    detail::store(detail::LanesJudge<Level>::template call_lanes<W...>(f, x, Seq{}), out);
     for (int l = 0; l < L && i + l < n; ++l) {
       bool slow = false;
       for (int k = 0; k < nout; ++k) slow |= out[k].is_slow(l);
@@ -133,25 +151,31 @@ void expect_mostly_lanes(const char* name, const Coverage& c) {
 }
 
 TEST(IntervalLanes, EqualsTheScalarIntervalOnTheDomainsJudgedOnLanes) {
-  expect_mostly_lanes("D_GGX", compare<1, 1>("D_GGX", d_ggx, domain_inputs("D_GGX")));
-  expect_mostly_lanes("V_SmithGGX", compare<1, 1, 1>("V_SmithGGX", v_smith, domain_inputs("V_SmithGGX")));
-  expect_mostly_lanes("F_Schlick", compare<1, 3>("F_Schlick", f_schlick, domain_inputs("F_Schlick")));
-  expect_mostly_lanes("Fd_Lambert", compare<3>("Fd_Lambert", fd_lambert, domain_inputs("Fd_Lambert")));
-  expect_mostly_lanes("decode_normal_r10g10b10a2",
-                      compare<4>("decode_normal_r10g10b10a2", decode, domain_inputs("decode_normal_r10g10b10a2")));
+  at_each_level([](auto level) {
+    constexpr int V = decltype(level)::value;
+    expect_mostly_lanes("D_GGX", compare<V, 1, 1>("D_GGX", d_ggx, domain_inputs("D_GGX")));
+    expect_mostly_lanes("V_SmithGGX", compare<V, 1, 1, 1>("V_SmithGGX", v_smith, domain_inputs("V_SmithGGX")));
+    expect_mostly_lanes("F_Schlick", compare<V, 1, 3>("F_Schlick", f_schlick, domain_inputs("F_Schlick")));
+    expect_mostly_lanes("Fd_Lambert", compare<V, 3>("Fd_Lambert", fd_lambert, domain_inputs("Fd_Lambert")));
+    expect_mostly_lanes("decode_normal_r10g10b10a2", compare<V, 4>("decode_normal_r10g10b10a2", decode,
+                                                                     domain_inputs("decode_normal_r10g10b10a2")));
+  });
 }
 
 TEST(IntervalLanes, EqualsTheScalarIntervalWhereInputsLeaveTheFastPath) {
-  const Coverage d = compare<1, 1>("D_GGX", d_ggx, edge_inputs(2));
-  const Coverage v = compare<1, 1, 1>("V_SmithGGX", v_smith, edge_inputs(3));
-  const Coverage f = compare<1, 3>("F_Schlick", f_schlick, edge_inputs(4));
-  const Coverage c = compare<3>("Fd_Lambert", fd_lambert, edge_inputs(3));
-  const Coverage e = compare<4>("decode_normal_r10g10b10a2", decode, edge_inputs(4));
-  // Both kinds occur: lanes that stay (compared) and lanes handed back (slow).
-  for (const Coverage& k : {d, v, f, c, e}) {
-    EXPECT_GT(k.compared, 0u);
-    EXPECT_GT(k.slow, 0u);
-  }
+  at_each_level([](auto level) {
+    constexpr int V = decltype(level)::value;
+    const Coverage d = compare<V, 1, 1>("D_GGX", d_ggx, edge_inputs(2));
+    const Coverage v = compare<V, 1, 1, 1>("V_SmithGGX", v_smith, edge_inputs(3));
+    const Coverage f = compare<V, 1, 3>("F_Schlick", f_schlick, edge_inputs(4));
+    const Coverage c = compare<V, 3>("Fd_Lambert", fd_lambert, edge_inputs(3));
+    const Coverage e = compare<V, 4>("decode_normal_r10g10b10a2", decode, edge_inputs(4));
+    // Both kinds occur: lanes that stay (compared) and lanes handed back (slow).
+    for (const Coverage& k : {d, v, f, c, e}) {
+      EXPECT_GT(k.compared, 0u);
+      EXPECT_GT(k.slow, 0u);
+    }
+  });
 }
 
 // GPU values a few ULP around the reference for every sample of `f`'s first n, some far off
@@ -222,10 +246,96 @@ void expect_same_judgement(const char* id, const JudgeFn& scalar) {
 }
 
 TEST(IntervalLanes, JudgeOnLanesReachesTheScalarJudgement) {
-  expect_same_judgement("D_GGX", judge_with<1, 1>(d_ggx));
-  expect_same_judgement("V_SmithGGX", judge_with<1, 1, 1>(v_smith));
-  expect_same_judgement("F_Schlick", judge_with<1, 3>(f_schlick));
-  expect_same_judgement("Fd_Lambert", judge_with<3>(fd_lambert));
+  at_each_level([](auto) {
+    expect_same_judgement("D_GGX", judge_with<1, 1>(d_ggx));
+    expect_same_judgement("V_SmithGGX", judge_with<1, 1, 1>(v_smith));
+    expect_same_judgement("F_Schlick", judge_with<1, 3>(f_schlick));
+    expect_same_judgement("Fd_Lambert", judge_with<3>(fd_lambert));
+  });
+}
+
+// Two judgements identical in every statistic's buckets (as the worker process hands them to
+// its parent, harness/run/result_wire.h) and in every field of every kept sample.
+void expect_identical_judgements(const Judgement& a, const Judgement& b) {
+  EXPECT_EQ(a.values, b.values);
+  EXPECT_EQ(a.failed, b.failed);
+  EXPECT_EQ(a.failed_nonfinite, b.failed_nonfinite);
+  EXPECT_EQ(a.unconstrained, b.unconstrained);
+  EXPECT_EQ(a.width_values, b.width_values);
+  EXPECT_TRUE(ErrorStatsWire::identical(a.stats, b.stats));
+  EXPECT_TRUE(ErrorStatsWire::identical(a.width, b.width));
+  EXPECT_TRUE(ErrorStatsWire::identical(a.usage, b.usage));
+  for (const auto& [x, y] : {std::pair{&a.worst, &b.worst}, {&a.closest, &b.closest}, {&a.largest, &b.largest}}) {
+    ASSERT_EQ(x->size(), y->size());
+    for (size_t k = 0; k < x->size(); ++k) {
+      const SampleFailure &p = (*x)[k], &q = (*y)[k];
+      EXPECT_EQ(p.sample, q.sample);
+      EXPECT_EQ(p.component, q.component);
+      EXPECT_EQ(dbits(p.gpu), dbits(q.gpu));
+      EXPECT_EQ(dbits(p.reference), dbits(q.reference));
+      EXPECT_EQ(dbits(p.allowed.first), dbits(q.allowed.first));
+      EXPECT_EQ(dbits(p.allowed.last), dbits(q.allowed.last));
+      EXPECT_EQ(p.allowed.any, q.allowed.any);
+      EXPECT_EQ(p.ulps_from_reference, q.ulps_from_reference);
+      EXPECT_EQ(p.ulps_outside, q.ulps_outside);
+      EXPECT_EQ(p.used_pct, q.used_pct);
+    }
+  }
+}
+
+// The registered judges of every function judged on lanes, at each level this CPU runs, on
+// the same GPU values: identical judgements, and the same allowed set for every sample of
+// the width subsample. A CPU with one level compares nothing, and says so.
+TEST(LanesLevels, EveryLevelReachesTheSameJudgementBitForBit) {
+  if (lanes::cpu_level() == lanes::kBaseLevel) GTEST_SKIP() << "this CPU runs one lanes level only";
+  for (const char* id : {"D_GGX", "V_SmithGGX", "F_Schlick", "Fd_Lambert", "decode_normal_r10g10b10a2"}) {
+    const FunctionUnderTest& f = *Registry::global().find(id);
+    const Domain d = f.domain();
+    const size_t first = d.size() / 5, n = 1 << 16;
+    std::vector<float> in(n * size_t(d.width()));
+    d.fill(first, n, in);
+    const std::vector<float> gpu = gpu_values_around(f, in, n);
+    Judgement base;
+    std::vector<AllowedFloats> base_sets;
+    at_each_level([&](auto level) {
+      std::vector<AllowedFloats> sets;
+      Judgement j;
+      j.allowed_log = &sets;
+      f.judge(in.data(), gpu.data(), first, n, j);
+      j.allowed_log = nullptr;
+      EXPECT_GT(j.failed, 0u) << id;
+      EXPECT_EQ(sets.size(), n / Judgement::kWidthStride * size_t(f.output_width())) << id;
+      if (decltype(level)::value == lanes::kBaseLevel) {
+        base = std::move(j);
+        base_sets = std::move(sets);
+        return;
+      }
+      SCOPED_TRACE(std::string(id) + " against the baseline level's judgement");
+      expect_identical_judgements(j, base);
+      ASSERT_EQ(sets.size(), base_sets.size()) << id;
+      size_t differ = 0;
+      for (size_t k = 0; k < sets.size(); ++k)
+        differ += sets[k].first != base_sets[k].first || sets[k].last != base_sets[k].last;
+      EXPECT_EQ(differ, 0u) << id << ": allowed sets that differ from the baseline level's";
+    });
+  }
+}
+
+// SHADERCONF_LANES names a level, or nothing the judges then follow.
+TEST(LanesLevels, TheEnvironmentVariableNamesALevel) {
+  const char* was = std::getenv("SHADERCONF_LANES");
+  const std::string saved = was ? was : "";
+  for (const auto& [value, level] : std::vector<std::pair<const char*, int>>{
+           {"v2", 2}, {"v3", 3}, {"v4", 4}, {"3", 3}, {"V4", 4}, {"", 0}, {"v5", 0}, {"avx512", 0}, {"v", 0}}) {
+    setenv("SHADERCONF_LANES", value, 1);
+    EXPECT_EQ(lanes::requested_level(), level) << value;
+  }
+  if (was) setenv("SHADERCONF_LANES", saved.c_str(), 1);
+  else unsetenv("SHADERCONF_LANES");
+  // A level above the CPU's is the CPU's: it would die of an illegal instruction.
+  const int old = lanes::set_level(4);
+  EXPECT_EQ(lanes::level(), lanes::cpu_level());
+  lanes::set_level(old);
 }
 
 // The judges made ahead (FunctionUnderTest::prepare, prepare_strict: their tables built from
