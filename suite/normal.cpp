@@ -99,19 +99,7 @@ SC_REGISTER_FUNCTION({
                    "components [0-2] the normal, [3-4] the decoded RG, judged as a conformant decoder may return it",
     .id = "get_shading_normal_bc5_texture",
     .scene =
-        [](const SceneRun& run) {
-          const auto r = scene::check_bc5_normals(run.ctx, run.compiler, [&](const std::string& name,
-                                                                             const std::string& body) {
-            return run.kernel(name, body);
-          });
-          run.into.merge(r.judgement);
-          for (const auto& p : r.palette) run.into.findings.push_back(p);
-          // A palette out of order (or two values for one code) fails the row, with its reason.
-          if (r.bad_blocks > 0) {
-            run.into.findings.insert(run.into.findings.end(), r.failures.begin(), r.failures.end());
-            run.into.failed += r.bad_blocks;
-          }
-        },
+        [](const SceneRun& run) { scene::check_bc5_normals(run); },
     .defines = {{"HIMALAYA_BINDLESS_CAPACITY", "1"}},
 });
 

@@ -26,7 +26,7 @@
 
 #include "harness/registry/declare.h"
 #include "reference/common/shadow.h"
-#include "suite/scenes/shadow_scene.h"
+#include "suite/scenes/shadow_checks.h"
 #include "harness/core/warnings.h"
 
 namespace sc {
@@ -162,7 +162,7 @@ const bool registered [[maybe_unused]] = [] {
 // ---- The texture and fragment-stage functions, on shadow maps ------------------------------------
 //
 // glsl/common/shadow.glsl's texture and fragment-stage functions in the main job's table:
-// each runs the checks of suite/scenes/shadow_scene.h on its synthetic scenes and records every value
+// each runs the checks of suite/scenes/shadow_checks.h on its synthetic scenes and records every value
 // with its allowed set (reference/common/shadow.h), so that the table and the results file
 // list them beside the grid-domain functions, with their value count, error and verdict.
 // tests/test_shadow.cpp (ShadowMaps) runs the same checks over more configurations, with the
@@ -187,16 +187,6 @@ using namespace scene;
 
 std::vector<std::string> shadow_includes() { return {"common/bindings.glsl"}; }
 
-// The statistics and the verdict of the table are the Judgement's; a Report's messages are
-// for a test's failure, so only its judgement is kept.
-void keep(const SceneRun& run, const Report& r) { run.into.merge(r.judgement); }
-
-// The scenes' kernels as the run's library places the function (SceneRun::kernel): its file,
-// prerequisites and defines, keeping only what each kernel reaches.
-KernelOf kernels(const SceneRun& run) {
-  return [&run](const std::string& name, const std::string& body) { return run.kernel(name, body); };
-}
-
 SC_REGISTER_FUNCTION({
     .function = "sample_shadow_pcf",
     .abs_floor = 1,
@@ -212,8 +202,7 @@ SC_REGISTER_FUNCTION({
           for (MapKind kind : {MapKind::step_edge, MapKind::tilted_plane, MapKind::random_field, MapKind::occluder})
             for (int cascades : {1, 4})
               for (int radius = 0; radius <= 3; ++radius)
-                keep(run, check_pcf(run.ctx, run.compiler, kind, cascades, radius, 256,
-                                    uint32_t(101 + cascades * 4 + radius), kernels(run)));
+                check_pcf(run, kind, cascades, radius, 256, uint32_t(101 + cascades * 4 + radius));
         },
     .defines = {{"HIMALAYA_STAGE_FREE", "1"}},
 });
@@ -229,13 +218,11 @@ SC_REGISTER_FUNCTION({
                    "shadow_uv.x [1] shadow_uv.y [2] dz_du [3] dz_dv [4] ref_depth",
     .scene =
         [](const SceneRun& run) {
-          const KernelOf k = kernels(run);
-          for (const auto& plane : gradient_planes())
-            keep(run, check_gradients(run.ctx, run.compiler, plane, false, nullptr, k));
-          keep(run, check_gradients(run.ctx, run.compiler, steep_plane(), true, nullptr, k));
+          for (const auto& plane : gradient_planes()) check_gradients(run, plane);
+          check_gradients(run, steep_plane(), true);
           const glm::mat4 identity(1.0f), threshold = threshold_light();
-          keep(run, check_gradients(run.ctx, run.compiler, edge_on_plane(), false, &identity, k));
-          keep(run, check_gradients(run.ctx, run.compiler, threshold_plane(), false, &threshold, k));
+          check_gradients(run, edge_on_plane(), false, &identity);
+          check_gradients(run, threshold_plane(), false, &threshold);
         },
 });
 
@@ -255,11 +242,10 @@ SC_REGISTER_FUNCTION({
           for (MapKind kind : {MapKind::occluder, MapKind::random_field, MapKind::step_edge})
             for (int cascades : {1, 4})
               for (uint32_t taps : {32u, 16u})
-                keep(run, check_blockers(run.ctx, run.compiler, kind, cascades, taps, 512,
-                                         23 + taps + uint32_t(cascades), kernels(run)));
+                check_blockers(run, kind, cascades, taps, 512, 23 + taps + uint32_t(cascades));
           // Tap counts the library clamps to [1, 32]: 1, and 0 and 40 (read as 1 and 32).
           for (uint32_t taps : {1u, 0u, 40u})
-            keep(run, check_blockers(run.ctx, run.compiler, MapKind::step_edge, 4, taps, 512, 29 + taps, kernels(run)));
+            check_blockers(run, MapKind::step_edge, 4, taps, 512, 29 + taps);
         },
     .defines = {{"HIMALAYA_STAGE_FREE", "1"}},
 });
@@ -268,12 +254,13 @@ SC_REGISTER_FUNCTION({
 // search's allowed counts and average, the penumbra they give, and the filter's taps, per arc
 // of the rotation's noise.
 void pcss_scenes(const SceneRun& run) {
-  Report rep;
-  rep.judgement.abs_floor = 1;
+  // One judgement over every scene, its samples numbered on from scene to scene; each scene's
+  // name is for the reader of this list.
+  Judgement J = check_judgement(run);
   uint64_t base = 0;
-  auto scene = [&](const std::string& what, const ref::Texture2DArray& map, const GlobalUniformData& g,
+  auto scene = [&](const std::string&, const ref::Texture2DArray& map, const GlobalUniformData& g,
                    const Plane& plane = flat_receiver()) {
-    judge_pcss(run.ctx, render_pcss(run.ctx, run.compiler, map, g, plane, kernels(run)), map, g, plane, rep, base, what);
+    judge_pcss(run.ctx, render_pcss(run, map, g, plane), map, g, plane, J, base);
     base += kPcssW * kPcssH;
   };
   const double texel = 1.0 / kMapSize;
@@ -317,7 +304,7 @@ void pcss_scenes(const SceneRun& run) {
               " filter taps)",
           edge, g);
   }
-  run.into.merge(rep.judgement);
+  run.into.merge(J);
 }
 
 SC_REGISTER_FUNCTION({
@@ -349,7 +336,7 @@ SC_REGISTER_FUNCTION({
     .scene =
         [](const SceneRun& run) {
           for (uint32_t mode : {SHADOW_MODE_PCF, SHADOW_MODE_PCSS})
-            run.into.merge(check_continuity(run.ctx, run.compiler, mode, kernels(run)).rep.judgement);
+            check_continuity(run, mode);
         },
 });
 

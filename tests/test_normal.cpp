@@ -269,13 +269,12 @@ TEST_F(NormalProperty, averaged_encodings_decode_to_the_normalised_mean) {
 // ---- get_shading_normal from a real BC5 texture ---------------------------------------
 
 TEST_F(NormalProperty, get_shading_normal_from_a_bc5_texture_sampled_on_the_device) {
-  const auto r = scene::check_bc5_normals(gpu(), compiler(), [](const std::string& name, const std::string& body) {
-    return ShaderSource{name,
-                        "#version 460\n#include \"common/bindings.glsl\"\n#include \"common/normal.glsl\"\n" + body,
-                        Stage::compute,
-                        {{"HIMALAYA_BINDLESS_CAPACITY", "1"}}};
-  });
-  for (const auto& m : r.failures) ADD_FAILURE() << m;
+  // As the main job runs it: the registered row's kernel (its file, prerequisites and defines).
+  const FunctionUnderTest& f = function("get_shading_normal_bc5_texture");
+  Judgement judgement;
+  const auto r = scene::check_bc5_normals(SceneRun{gpu(), compiler(), judgement, f});
+  for (const auto& w : judgement.worst) ADD_FAILURE() << describe_failure(f.function, f.input_names(), w);
+  for (size_t i = 2; i < judgement.findings.size(); ++i) ADD_FAILURE() << judgement.findings[i];
   EXPECT_EQ(r.bad_decode, 0u) << r.bad_decode << " decoded channels outside what a conformant decoder may return";
   EXPECT_EQ(r.bad_blocks, 0u) << r.bad_blocks << " block channels whose palette is out of order or not one value per code";
   EXPECT_EQ(r.bad, 0u) << r.bad << " normal components outside the allowed set";
@@ -284,7 +283,8 @@ TEST_F(NormalProperty, get_shading_normal_from_a_bc5_texture_sampled_on_the_devi
               "normal components up to %.3g (%.0f ulp(1)) from the exact texel's reference, using up to %.1f %% of "
               "the allowed set\n",
               r.worst_decode * 255, r.beyond_one_code, r.worst_abs, r.worst_abs / 0x1p-24, 100 * r.worst_use);
-  for (const auto& p : r.palette) std::printf("%s\n", p.c_str());
+  // The measured palette: the first two findings, one per BC4 mode.
+  for (size_t i = 0; i < 2 && i < judgement.findings.size(); ++i) std::printf("%s\n", judgement.findings[i].c_str());
 }
 
 }  // namespace

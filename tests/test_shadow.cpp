@@ -13,7 +13,7 @@
 #include "harness/compile/spirv_reflect.h"
 #include "harness/core/error.h"
 #include "reference/common/shadow.h"
-#include "suite/scenes/shadow_scene.h"
+#include "suite/scenes/shadow_checks.h"
 #include "tests/gpu_test.h"
 
 SC_TEST_LIBRARY_FILE("common/shadow.glsl", "Shadow");
@@ -311,6 +311,24 @@ using namespace sc::scene;
 
 class ShadowMaps : public GpuTest {};
 
+// A check run as the main job runs it: the registered scene function `id` (the kernels from its
+// file, prerequisites and defines), on `with` (a mutated copy of the library in the wrong-change
+// tests), recording into a Judgement of the test's own.
+struct Check {
+  Judgement judgement;
+  SceneRun run;
+  explicit Check(const std::string& id, Compiler& with = compiler())
+      : run{gpu(), with, judgement, function(id)} {}
+  // The count and the worst values, as a run's report lists them, for a failure's message.
+  std::string summary() const {
+    std::string s = run.f.name() + ": " + std::to_string(judgement.failed) + " of " +
+                    std::to_string(judgement.values) + " values outside the allowed set\n";
+    for (const auto& line : judgement.findings) s += "  " + line + "\n";
+    for (const auto& w : judgement.worst) s += "  " + describe_failure(run.f.function, run.f.input_names(), w) + "\n";
+    return s;
+  }
+};
+
 // Every map, radius 0 to 3, 1 to 4 cascades: each GPU value inside the allowed set of
 // reference/common/shadow.h (the tolerance is derived there: Interval projection, the
 // subTexelPrecisionBits weight box, 4 x 2^-24 of hardware summation per tap, gamma_(n-1) for
@@ -320,9 +338,11 @@ TEST_F(ShadowMaps, sample_shadow_pcf_lies_in_the_reference_range) {
   for (MapKind kind : {MapKind::step_edge, MapKind::tilted_plane, MapKind::random_field, MapKind::occluder})
     for (int cascades = 1; cascades <= 4; ++cascades)
       for (int radius = 0; radius <= 3; ++radius) {
-        const Report r = check_pcf(gpu(), compiler(), kind, cascades, radius, 384, uint32_t(17 + cascades * 4 + radius));
-        total += r.checked;
-        EXPECT_EQ(r.failed, 0u) << r.summary("sample_shadow_pcf");
+        Check c("sample_shadow_pcf");
+        check_pcf(c.run, kind, cascades, radius, 384, uint32_t(17 + cascades * 4 + radius));
+        total += c.judgement.values;
+        EXPECT_EQ(c.judgement.failed, 0u) << name_of(kind) << " map, " << cascades << " cascades, radius " << radius
+                                          << ": " << c.summary();
       }
   EXPECT_GT(total, 0u);
 }
@@ -334,9 +354,10 @@ TEST_F(ShadowMaps, a_one_texel_shift_of_the_pcf_grid_fails) {
   lib.replace("common/shadow.glsl", "vec2 uv = p.xy + vec2(x, y) * texel;", "vec2 uv = p.xy + vec2(x + 1, y) * texel;");
   Compiler mutated(lib.root());
   for (int radius = 1; radius <= 3; ++radius) {
-    const Report r = check_pcf(gpu(), mutated, MapKind::random_field, 2, radius, 384, 5);
-    EXPECT_GT(r.failed, r.checked / 4) << "radius " << radius << ": a shifted PCF grid went unnoticed";
-    std::printf("shifted PCF grid, radius %d: %s\n", radius, r.summary("sample_shadow_pcf").c_str());
+    Check c("sample_shadow_pcf", mutated);
+    check_pcf(c.run, MapKind::random_field, 2, radius, 384, 5);
+    EXPECT_GT(c.judgement.failed, c.judgement.values / 4) << "radius " << radius << ": a shifted PCF grid went unnoticed";
+    std::printf("shifted PCF grid, radius %d: %s\n", radius, c.summary().c_str());
   }
 }
 
@@ -348,15 +369,17 @@ TEST_F(ShadowMaps, a_one_texel_shift_of_the_pcf_grid_fails) {
 // there is that cascade's slope, not garbage and not zero (see the report).
 TEST_F(ShadowMaps, prepare_shadow_proj_gradients_match_the_analytic_slopes) {
   for (const auto& plane : gradient_planes()) {
-    const Report r = check_gradients(gpu(), compiler(), plane);
-    EXPECT_EQ(r.failed, 0u) << r.summary("prepare_shadow_proj");
+    Check c("prepare_shadow_proj");
+    check_gradients(c.run, plane);
+    EXPECT_EQ(c.judgement.failed, 0u) << "the " << plane.name << " plane: " << c.summary();
   }
 }
 
 // Slopes beyond SHADOW_MAX_RECEIVER_PLANE_GRADIENT come back as exactly +-0.01 (clamp is exact).
 TEST_F(ShadowMaps, prepare_shadow_proj_clamps_gradients_at_0_01) {
-  const Report r = check_gradients(gpu(), compiler(), steep_plane(), true);
-  EXPECT_EQ(r.failed, 0u) << r.summary("prepare_shadow_proj");
+  Check c("prepare_shadow_proj");
+  check_gradients(c.run, steep_plane(), true);
+  EXPECT_EQ(c.judgement.failed, 0u) << c.summary();
 }
 
 // A wrong sign in the solve (the u numerator negated) fails, naming the pixel and the miss.
@@ -364,9 +387,10 @@ TEST_F(ShadowMaps, a_wrong_sign_in_the_receiver_plane_solve_fails) {
   ScratchLibrary lib;
   lib.replace("common/shadow.glsl", "grad = vec2(dy.y * dx.z - dx.y * dy.z,", "grad = vec2(dx.y * dy.z - dy.y * dx.z,");
   Compiler mutated(lib.root());
-  const Report r = check_gradients(gpu(), mutated, gradient_planes()[0]);
-  EXPECT_GT(r.failed, r.checked / 10) << "a sign error in the receiver-plane solve went unnoticed";
-  std::printf("receiver-plane sign error: %s\n", r.summary("prepare_shadow_proj").c_str());
+  Check c("prepare_shadow_proj", mutated);
+  check_gradients(c.run, gradient_planes()[0]);
+  EXPECT_GT(c.judgement.failed, c.judgement.values / 10) << "a sign error in the receiver-plane solve went unnoticed";
+  std::printf("receiver-plane sign error: %s\n", c.summary().c_str());
 }
 
 // The count is exact (a float integer) and equal to the reference's wherever every tap's
@@ -375,11 +399,13 @@ TEST_F(ShadowMaps, blocker_search_counts_and_averages_the_blockers) {
   for (MapKind kind : {MapKind::occluder, MapKind::random_field, MapKind::step_edge})
     for (int cascades : {1, 4})
       for (uint32_t taps : {32u, 16u}) {
-        const Report r = check_blockers(gpu(), compiler(), kind, cascades, taps, 1024, 11 + taps + uint32_t(cascades));
+        Check c("blocker_search");
+        const BlockerCoverage r = check_blockers(c.run, kind, cascades, taps, 1024, 11 + taps + uint32_t(cascades));
         // The check must see blockers (and mostly unambiguous taps) to mean anything.
         EXPECT_GT(r.with_blockers, 1024u / 4) << name_of(kind) << ": too few receivers with blockers";
         EXPECT_GT(r.unambiguous, 1024u / 2) << name_of(kind) << ": too many taps decided by rounding";
-        EXPECT_EQ(r.failed, 0u) << r.summary("blocker_search");
+        EXPECT_EQ(c.judgement.failed, 0u) << name_of(kind) << " map, " << cascades << " cascades, " << taps
+                                          << " taps: " << c.summary();
       }
 }
 
@@ -388,14 +414,16 @@ TEST_F(ShadowMaps, an_inverted_blocker_test_fails) {
   ScratchLibrary lib;
   lib.replace("common/shadow.glsl", "if (stored > receiver) {", "if (stored <= receiver) {");
   Compiler mutated(lib.root());
-  const Report r = check_blockers(gpu(), mutated, MapKind::occluder, 4, 32, 512, 3);
-  EXPECT_GT(r.failed, r.checked / 8) << "an inverted blocker test went unnoticed";
-  std::printf("inverted blocker test: %s\n", r.summary("blocker_search").c_str());
+  Check c("blocker_search", mutated);
+  check_blockers(c.run, MapKind::occluder, 4, 32, 512, 3);
+  EXPECT_GT(c.judgement.failed, c.judgement.values / 8) << "an inverted blocker test went unnoticed";
+  std::printf("inverted blocker test: %s\n", c.summary().c_str());
 }
 
 // No texel nearer the light than the receiver: no blocker, exactly 1 (lit) everywhere.
 TEST_F(ShadowMaps, sample_shadow_pcss_without_blockers_is_lit) {
-  const auto img = render_pcss(gpu(), compiler(), column_map(0, 0, 0), pcss_global(0.3f, 0));
+  Check pcss("sample_shadow_pcss");
+  const auto img = render_pcss(pcss.run, column_map(0, 0, 0), pcss_global(0.3f, 0));
   for (size_t i = 0; i < img.size(); ++i)
     ASSERT_EQ(img[i], 1.0f) << "sample_shadow_pcss at pixel (" << i % kPcssW << ", " << i / kPcssW
                             << ") with no blocker in the map: GPU " << img[i] << ", expected exactly 1";
@@ -407,9 +435,10 @@ TEST_F(ShadowMaps, sample_shadow_pcss_without_blockers_is_lit) {
 // PCF reaches the lit floor beside the strip and the result is well above 0 -- so the flag
 // is what made it 0.
 TEST_F(ShadowMaps, sample_shadow_pcss_early_out_when_every_tap_is_a_blocker) {
+  Check pcss("sample_shadow_pcss");
   const auto map = column_map(120, 136, 0.9f);
-  const auto with = render_pcss(gpu(), compiler(), map, pcss_global(2.0f / kMapSize, kPcssFlagBlockerEarlyOut));
-  const auto without = render_pcss(gpu(), compiler(), map, pcss_global(2.0f / kMapSize, 0));
+  const auto with = render_pcss(pcss.run, map, pcss_global(2.0f / kMapSize, kPcssFlagBlockerEarlyOut));
+  const auto without = render_pcss(pcss.run, map, pcss_global(2.0f / kMapSize, 0));
   for (uint32_t y = 0; y < kPcssH; ++y)
     for (uint32_t x = 124; x < 132; ++x) {
       const size_t i = size_t(y) * kPcssW + x;
@@ -427,11 +456,12 @@ TEST_F(ShadowMaps, sample_shadow_pcss_early_out_when_every_tap_is_a_blocker) {
 // above 64 texels to 64 (heights 0.4 and 0.6, 102 and 154 texels, give the same image, and the
 // transition stays within 65 texels).
 TEST_F(ShadowMaps, sample_shadow_pcss_penumbra_grows_with_the_blocker_distance_and_is_clamped) {
+  Check pcss("sample_shadow_pcss");
   const GlobalUniformData g = pcss_global(0.3f, 0);
   const double texel = 1.0 / kMapSize;
   double previous = -1;
   for (double h : {0.01, 0.03, 0.08, 0.15}) {  // 2.6, 7.7, 20.5, 38.4 texels
-    const auto img = render_pcss(gpu(), compiler(), column_map(0, 128, float(kReceiver + h)), g);
+    const auto img = render_pcss(pcss.run, column_map(0, 128, float(kReceiver + h)), g);
     const double p = std::clamp(h, texel, 64 * texel) / texel;
     const auto t = transition(img, p);
     EXPECT_EQ(t.beyond, 0u) << "sample_shadow_pcss, occluder " << h << " above the receiver: " << t.first_beyond;
@@ -444,8 +474,8 @@ TEST_F(ShadowMaps, sample_shadow_pcss_penumbra_grows_with_the_blocker_distance_a
     previous = t.half_width;
   }
   auto same_image = [&](double h1, double h2, const char* what) {
-    const auto a = render_pcss(gpu(), compiler(), column_map(0, 128, float(kReceiver + h1)), g);
-    const auto b = render_pcss(gpu(), compiler(), column_map(0, 128, float(kReceiver + h2)), g);
+    const auto a = render_pcss(pcss.run, column_map(0, 128, float(kReceiver + h1)), g);
+    const auto b = render_pcss(pcss.run, column_map(0, 128, float(kReceiver + h2)), g);
     size_t differ = 0, first = 0;
     for (size_t i = 0; i < a.size(); ++i)
       if (a[i] != b[i] && differ++ == 0) first = i;
@@ -465,9 +495,9 @@ TEST_F(ShadowMaps, sample_shadow_pcss_penumbra_grows_with_the_blocker_distance_a
 
 TEST_F(ShadowMaps, blend_cascade_shadow_is_continuous_across_every_split_and_fades_to_lit) {
   for (uint32_t mode : {SHADOW_MODE_PCF, SHADOW_MODE_PCSS}) {
-    const auto r = check_continuity(gpu(), compiler(), mode);
-    EXPECT_EQ(r.rep.failed, 0u) << r.rep.summary(mode == SHADOW_MODE_PCSS ? "blend_cascade_shadow (PCSS)"
-                                                                          : "blend_cascade_shadow (PCF)");
+    Check c("blend_cascade_shadow");
+    const Continuity r = check_continuity(c.run, mode);
+    EXPECT_EQ(c.judgement.failed, 0u) << (mode == SHADOW_MODE_PCSS ? "PCSS: " : "PCF: ") << c.summary();
     EXPECT_GT(r.lit_checked, 0u);
     // The sweep must see the cascades disagree, or continuity is not being tested.
     EXPECT_GT(r.largest_step, 0.005) << "the cascades' shadows never differed";
@@ -480,9 +510,10 @@ TEST_F(ShadowMaps, a_reversed_cascade_cross_fade_fails) {
   lib.replace("common/shadow.glsl", "shadow = mix(shadow, shadow_next, blend);", "shadow = mix(shadow_next, shadow, blend);");
   Compiler mutated(lib.root());
   for (uint32_t mode : {SHADOW_MODE_PCF, SHADOW_MODE_PCSS}) {
-    const auto r = check_continuity(gpu(), mutated, mode);
-    EXPECT_GT(r.rep.failed, 0u) << "a reversed cross-fade went unnoticed";
-    std::printf("reversed cross-fade: %s\n", r.rep.summary("blend_cascade_shadow").c_str());
+    Check c("blend_cascade_shadow", mutated);
+    check_continuity(c.run, mode);
+    EXPECT_GT(c.judgement.failed, 0u) << "a reversed cross-fade went unnoticed";
+    std::printf("reversed cross-fade: %s\n", c.summary().c_str());
   }
 }
 

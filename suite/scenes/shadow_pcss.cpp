@@ -1,0 +1,75 @@
+// sample_shadow_pcss on the PCSS scenes; see suite/scenes/shadow_checks.h.
+#include "suite/scenes/shadow_checks.h"
+
+#include <algorithm>
+#include <cmath>
+#include <sstream>
+
+#include "harness/core/parallel.h"
+#include "harness/vulkan/fragment.h"
+
+namespace sc::scene {
+
+std::vector<float> render_pcss(const SceneRun& run, const ref::Texture2DArray& map, const GlobalUniformData& g,
+                               const Plane& plane) {
+  ShadowMapGpu scene(run.ctx, map, g);
+  const PlanePush push = push_of(plane);
+  const auto fs = compile_fragment(run, "sample_shadow_pcss", std::string(kPlaneGlsl) + "layout(location = 0) out float o;",
+                                   "  ShadowProjData proj = prepare_shadow_proj(plane_world(), plane.normal.xyz, 0);\n"
+                                   "  o = sample_shadow_pcss(proj, 0);");
+  FragmentKernel k(run.ctx, "sample_shadow_pcss", vertex_spirv(run.compiler), fs, kPcssW, kPcssH, {VK_FORMAT_R32_SFLOAT},
+                   {{0, &scene.ubo, true, 0}}, scene.images(), uint32_t(sizeof push));
+  k.run(push_bytes(push));
+  const auto t = k.target(0);
+  return {t.begin(), t.end()};
+}
+
+void judge_pcss(const Context& ctx, const std::vector<float>& img, const ref::Texture2DArray& map,
+                const GlobalUniformData& g, const Plane& plane, Judgement& into, uint64_t first_sample) {
+  const int bits = sub_texel_bits(ctx);
+  // The allowed sets on every core (the reference is the cost: 49 taps of box lookups per
+  // pixel), then judged in pixel order.
+  std::vector<Interval> sets(size_t(kPcssW) * kPcssH);
+  parallel_parts(sets.size(), 256, [&](unsigned, size_t a, size_t b) {
+    for (size_t i = a; i < b; ++i) {
+      const uint32_t x = uint32_t(i % kPcssW), y = uint32_t(i / kPcssW);
+      sets[i] = ref::sample_shadow_pcss(map, g, plane_proj(g, plane, x, y, 0), 0,
+                                        glm::vec2(float(x) + 0.5f, float(y) + 0.5f), bits);
+    }
+  });
+  for (uint32_t y = 0; y < kPcssH; ++y)
+    for (uint32_t x = 0; x < kPcssW; ++x) {
+      const Interval& allowed = sets[size_t(y) * kPcssW + x];
+      judge_value(into, first_sample + uint64_t(y) * kPcssW + x, 0, {float(x), float(y)}, img[size_t(y) * kPcssW + x],
+                  allowed.v, allowed.lo, allowed.hi);
+    }
+}
+
+// The transition across a step edge (occluder at columns < 128) for an occluder at height h
+// above the receiver: pixels (0 < value < 1) at most P + 1 texels from the edge, where P is
+// the clamped penumbra (the Poisson disk lies inside the unit circle, and the bilinear
+// footprint adds one texel); beyond that exactly 0 under the occluder and 1 beside it.
+Transition transition(const std::vector<float>& img, double penumbra_texels, Judgement* into, uint64_t first_sample) {
+  Transition t;
+  for (uint32_t y = 0; y < kPcssH; ++y)
+    for (uint32_t x = 0; x < kPcssW; ++x) {
+      const float v = img[size_t(y) * kPcssW + x];
+      const double d = std::fabs(x + 0.5 - 128.0);
+      const bool partial = v > 0.0f && v < 1.0f;
+      if (partial) t.half_width = std::max(t.half_width, d);
+      const float expected = x < 128 ? 0.0f : 1.0f;
+      const bool outside_penumbra = d > penumbra_texels + 1.0 + 1e-3;
+      if (into && outside_penumbra)
+        judge_value(*into, first_sample + y * kPcssW + x, 0, {float(x), float(y), float(penumbra_texels)}, v, expected,
+                    expected, expected);
+      if (outside_penumbra && v != expected && t.beyond++ == 0) {
+        std::ostringstream m;
+        m << "pixel (" << x << ", " << y << "), " << d << " texels from the edge: GPU " << v << ", expected exactly "
+          << expected << " beyond the penumbra of " << penumbra_texels << " texels + 1";
+        t.first_beyond = m.str();
+      }
+    }
+  return t;
+}
+
+}  // namespace sc::scene
