@@ -3,9 +3,11 @@
 
 Every project include ("dir/file.h") of a file must name a file in its own layer or in one
 the layer is allowed to use: the stages of a test go bottom to top (reference maths, the
-harness's core, compile, judge, registry, vulkan, run, report, then the suite, the golden
-images, the tools), and nothing includes upward or sideways. The layers that must not need
-Vulkan do not include its headers either.
+harness's core, compile, judge, registry, vulkan, run, report, then the scenes, the suite, the
+golden images, the tools, and over all of them the benchmarks and the tests), and nothing
+includes upward or sideways. The allowances form an order: no two layers may use each other
+(the check refuses to run on a table that lets them), so a dependency has one direction. The
+layers that must not need Vulkan do not include its headers either.
 
 With --no-vulkan ARCHIVE...: each archive (judge, registry, report) may reference no symbol of
 the Vulkan loader (vk*) nor any symbol that the Vulkan layer's archive (--vulkan-archive)
@@ -25,7 +27,8 @@ HARNESS = ["harness/core", "harness/compile", "harness/mutate", "harness/judge",
 ALLOWED = {
     "reference/numerics": [],
     "reference/texture": ["reference/numerics"],
-    "reference/common": ["reference/numerics", "reference/texture", "reference/rt"],
+    "reference/common": ["reference/numerics", "reference/texture"],
+    # The path tracer's maths builds on the shading maths (pt_sampling's BRDF), never back.
     "reference/rt": ["reference/numerics", "reference/texture", "reference/common"],
     "harness/core": [],
     "harness/compile": ["harness/core"],
@@ -38,32 +41,48 @@ ALLOWED = {
                     "harness/vulkan"] + REFERENCE,
     "harness/report": ["harness/core", "harness/compile", "harness/judge", "harness/registry", "harness/mutate"]
                       + REFERENCE,
+    # The scenes are the suite's toolkit: the suite's files declare functions that run them.
+    "suite/scenes": HARNESS + REFERENCE + ["generated"],
     "suite": HARNESS + REFERENCE + ["suite/scenes", "generated"],
-    "suite/scenes": HARNESS + REFERENCE + ["suite", "generated"],
     "imaging": HARNESS + REFERENCE + ["suite", "suite/scenes"],
     "tools": HARNESS + REFERENCE + ["suite", "suite/scenes", "imaging", "generated"],
     "tools/generators": REFERENCE,
+    # The benchmarks and the tests stand over everything they measure or test; the tests'
+    # folders share their helpers (tests/gpu_test.h), and nothing below includes them.
+    "bench": HARNESS + REFERENCE + ["suite", "suite/scenes", "imaging", "generated"],
+    "tests": HARNESS + REFERENCE + ["suite", "suite/scenes", "imaging", "tools", "generated"],
+    "tests/harness": HARNESS + REFERENCE + ["suite", "suite/scenes", "imaging", "tools", "generated", "tests"],
+    "tests/fuzz": HARNESS + REFERENCE,
 }
+TOPS = ["reference", "harness", "suite", "imaging", "tools", "bench", "tests"]
 NO_VULKAN = REFERENCE + ["harness/core", "harness/compile", "harness/mutate", "harness/judge", "harness/derive",
                          "harness/registry", "harness/report"]
 SOURCES = (".h", ".cpp")
 INCLUDE = re.compile(r'^\s*#\s*include\s*([<"])([^>"]+)[>"]')
 
 
-def layer_of(rel):
+def table_problems(allowed):
+    """Pairs of layers that may include each other: a table with one is not an order."""
+    pairs = sorted({tuple(sorted((a, b))) for a, uses in allowed.items() for b in uses
+                    if b != a and a in allowed.get(b, [])})
+    return [f"the table lets {a} and {b} include each other: a dependency has one direction" for a, b in pairs]
+
+
+def layer_of(rel, allowed):
     d = os.path.dirname(rel)
-    return d if d in ALLOWED else None
+    return d if d in allowed else None
 
 
-def include_problems(root):
-    problems, checked = [], 0
-    for top in ["reference", "harness", "suite", "imaging", "tools"]:
+def include_problems(root, allowed=None):
+    allowed = ALLOWED if allowed is None else allowed
+    problems, checked = table_problems(allowed), 0
+    for top in TOPS:
         for dirpath, _, files in os.walk(os.path.join(root, top)):
             for name in sorted(files):
                 if not name.endswith(SOURCES):
                     continue
                 rel = os.path.relpath(os.path.join(dirpath, name), root)
-                layer = layer_of(rel)
+                layer = layer_of(rel, allowed)
                 if layer is None:
                     problems.append(f"{rel}: in no layer (a new folder needs its place in tests/layering/check_layers.py)")
                     continue
@@ -83,9 +102,9 @@ def include_problems(root):
                         target = os.path.dirname(path)
                         if target == layer:
                             pass
-                        elif target not in ALLOWED.get(layer, []) and not (target == "generated" and "generated" in ALLOWED[layer]):
+                        elif target not in allowed.get(layer, []):
                             problems.append(f"{rel}:{n}: includes {path}: {layer} may not include {target or '(the root)'} "
-                                            f"(allowed: {', '.join(ALLOWED[layer]) or 'its own folder only'})")
+                                            f"(allowed: {', '.join(allowed[layer]) or 'its own folder only'})")
                             continue
                         if target != "generated" and not os.path.isfile(os.path.join(root, path)):
                             problems.append(f"{rel}:{n}: includes {path}, which does not exist")
@@ -122,8 +141,11 @@ def vulkan_problems(nm, archives, vulkan_archive):
 
 
 def self_test():
-    """The check must fail on the slips it exists for: an upward include, a sideways one (report
-    -> vulkan), Vulkan's header in the judge, a folder in no layer."""
+    """The check must fail on the slips it exists for: an upward include (the maths into the
+    judge, the scenes into the suite that runs them, the shading maths into the path tracer's,
+    the harness into the tests), a sideways one (report -> vulkan), a benchmark into the tools,
+    Vulkan's header in the judge, a folder in no layer, and a table whose layers may include
+    each other."""
     import tempfile
     with tempfile.TemporaryDirectory() as root:
         def write(rel, text):
@@ -132,15 +154,34 @@ def self_test():
                 f.write(text)
         write("harness/vulkan/context.h", "")
         write("harness/registry/registry.h", "")
+        write("suite/domains.h", "")
+        write("reference/rt/pt_sampling.h", "")
+        write("tests/gpu_test.h", "")
+        write("tools/commands.h", "")
         write("reference/numerics/interval.h", '#include "harness/judge/judge.h"\n')
         write("harness/judge/judge.h", "#include <vulkan/vulkan.h>\n")
         write("harness/report/results.h", '#include "harness/vulkan/context.h"\n#include "harness/registry/registry.h"\n')
         write("harness/misc/x.h", "")
+        write("suite/scenes/scene.h", '#include "suite/domains.h"\n')
+        write("reference/common/brdf.h", '#include "reference/rt/pt_sampling.h"\n')
+        write("harness/run/runner.h", '#include "tests/gpu_test.h"\n')
+        write("bench/bench.cpp", '#include "tools/commands.h"\n')
+        # Allowed, and must stay quiet: the tests over the tools and the suite over the scenes.
+        write("tests/test_cli.cpp", '#include "tools/commands.h"\n#include "suite/scenes/scene.h"\n')
+        write("suite/shadow.cpp", '#include "suite/scenes/scene.h"\n')
         problems, _ = include_problems(root)
         expected = ["reference/numerics/interval.h:1: includes harness/judge/judge.h",
                     "harness/judge/judge.h:1: includes <vulkan/vulkan.h>",
                     "harness/report/results.h:1: includes harness/vulkan/context.h",
-                    "harness/misc/x.h: in no layer"]
+                    "harness/misc/x.h: in no layer",
+                    "suite/scenes/scene.h:1: includes suite/domains.h",
+                    "reference/common/brdf.h:1: includes reference/rt/pt_sampling.h",
+                    "harness/run/runner.h:1: includes tests/gpu_test.h",
+                    "bench/bench.cpp:1: includes tools/commands.h"]
+        # A table that lets the suite and its scenes include each other is refused as a whole.
+        both_ways = dict(ALLOWED, **{"suite/scenes": ALLOWED["suite/scenes"] + ["suite"]})
+        problems += table_problems(both_ways)
+        expected.append("the table lets suite and suite/scenes include each other")
         missed = [e for e in expected if not any(p.startswith(e) for p in problems)]
         extra = [p for p in problems if not any(p.startswith(e) for e in expected)]
         for m in missed:
