@@ -19,6 +19,7 @@
 #include <nlohmann/json.hpp>
 
 #include "harness/registry/registry.h"
+#include "harness/report/gate.h"
 #include "reference/numerics/ulp.h"
 #include "tests/tool_run.h"
 
@@ -45,8 +46,15 @@ Rejudged rejudge(const json& results) {
     const auto names = f->input_names();
     const int nout = f->output_width();
     for (const auto& v : rec["closest_to_edge"]) {
+      // In the signature's order (results version 2), each named as the declaration names it.
+      const auto recorded = recorded_inputs(v);
+      EXPECT_EQ(recorded.size(), names.size()) << driver << ": " << f->name() << ": the inputs of a closest_to_edge value";
       std::vector<float> in;
-      for (const auto& n : names) in.push_back(from_hex(v["inputs"].at(n).get<std::string>()));
+      for (size_t i = 0; i < names.size() && i < recorded.size(); ++i) {
+        EXPECT_EQ(recorded[i].first, names[i]) << driver << ": " << f->name() << ": input " << i << " out of order";
+        in.push_back(from_hex(recorded[i].second));
+      }
+      if (in.size() != names.size()) continue;
       std::vector<Real> ref(static_cast<size_t>(nout));
       f->values(in.data(), ref.data());
       std::vector<float> gpu(static_cast<size_t>(nout));
@@ -58,7 +66,7 @@ Rejudged rejudge(const json& results) {
       ++out.values;
       if (j.failed) {
         std::string inputs;
-        for (size_t i = 0; i < names.size(); ++i) inputs += (i ? ", " : "") + names[i] + "=" + v["inputs"][names[i]].get<std::string>();
+        for (size_t i = 0; i < names.size(); ++i) inputs += (i ? ", " : "") + names[i] + "=" + recorded[i].second;
         out.rejected.push_back(driver + ": " + f->name() + "(" + inputs + ")[" + std::to_string(c) + "] = " +
                                v["gpu"].get<std::string>() + ", which used " + std::to_string(v.value("used_pct", 0)) +
                                " % of its allowed set [" + v["allowed"][0].get<std::string>() + ", " +

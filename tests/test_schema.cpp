@@ -121,8 +121,8 @@ TEST(Schema, OptionalFieldsHaveTheirTypesWhenPresent) {
   doc["functions"][0]["histogram"]["counts"][5] = -3;
   EXPECT_EQ(results_error(doc), "results.json: functions[0].histogram.counts[5]: expected a non-negative integer, got -3");
   doc = lavapipe();
-  doc["functions"][0]["largest_errors"][0]["inputs"]["NdotH"] = 0.5;
-  EXPECT_EQ(results_error(doc), "results.json: functions[0].largest_errors[0].inputs.NdotH: expected a string (hex), got 0.5");
+  doc["functions"][0]["largest_errors"][0]["inputs"][0]["bits"] = 0.5;
+  EXPECT_EQ(results_error(doc), "results.json: functions[0].largest_errors[0].inputs[0].bits: expected a string, got 0.5");
   doc = lavapipe();
   doc["summary"]["passed"] = "all";
   EXPECT_EQ(results_error(doc), "results.json: summary.passed: expected a non-negative integer, got \"all\"");
@@ -231,10 +231,66 @@ TEST(Schema, DocumentsOfTheWrongShapeAreErrors) {
   doc["format"] = "shaderconf-baseline";
   EXPECT_NE(results_error(doc).find("format: expected \"shaderconf-results\""), std::string::npos);
   doc = lavapipe();
-  doc["version"] = 2;
-  EXPECT_EQ(results_error(doc), "results.json: version: unknown version 2 (this shaderconf reads version 1)");
+  doc["version"] = 3;
+  EXPECT_EQ(results_error(doc), "results.json: version: unknown version 3 (this shaderconf reads version 1 to 2)");
+  doc["version"] = 0;
+  EXPECT_EQ(results_error(doc), "results.json: version: unknown version 0 (this shaderconf reads version 1 to 2)");
   doc["version"] = "1";
   EXPECT_EQ(results_error(doc), "results.json: version: expected a non-negative integer, got \"1\"");
+}
+
+// Issue 28: the inputs of a value are a list in the signature's order (version 2); version 1's
+// object by name, whose keys the JSON library sorted, is read from version 1 documents only.
+TEST(Schema, InputsAreAnOrderedListAndVersionOnesObjectIsReadFromVersionOne) {
+  json doc = lavapipe();
+  json& in = doc["functions"][0]["largest_errors"][0]["inputs"];
+  ASSERT_TRUE(in.is_array());
+  ASSERT_EQ(in.size(), 2u);
+  EXPECT_EQ(in[0]["name"], "NdotH");  // D_GGX(NdotH, roughness)
+  EXPECT_EQ(in[1]["name"], "roughness");
+  EXPECT_EQ(results_error(doc), "");
+  const json list = in;
+  // Version 1's form in a version 2 document: a reader would get the sorted order back.
+  in = {{"roughness", list[1]["bits"]}, {"NdotH", list[0]["bits"]}};
+  EXPECT_EQ(results_error(doc),
+            "results.json: functions[0].largest_errors[0].inputs: expected a list of {\"name\", \"bits\", \"value\"} in the "
+            "signature's order (results version 2; an object of inputs by name is version 1's), got an object");
+  // ... which a version 1 document may have, and nothing else.
+  doc["version"] = 1;
+  for (auto& f : doc["functions"])
+    for (const char* k : {"worst", "largest_errors", "closest_to_edge"})
+      if (f.contains(k))
+        for (auto& v : f[k])
+          if (v["inputs"].is_array()) {
+            json by_name = json::object();
+            for (const auto& i : v["inputs"]) by_name[i["name"].get<std::string>()] = i["bits"];
+            v["inputs"] = by_name;
+          }
+  for (auto& f : doc["functions"])
+    for (const char* part : {"strict", "derived", "against"})
+      if (f.contains(part) && f[part].is_object()) f[part].erase("worst");
+  for (auto& f : doc["functions"])
+    if (f.contains("derived") && f["derived"].contains("port")) f["derived"]["port"].erase("worst");
+  EXPECT_EQ(results_error(doc), "");
+  doc["functions"][0]["largest_errors"][0]["inputs"] = list;
+  EXPECT_EQ(results_error(doc),
+            "results.json: functions[0].largest_errors[0].inputs: expected an object of hex strings by name (results "
+            "version 1), got an array");
+  // Each entry of the list: a name, the bits in hex, the value a number (or null: not finite).
+  doc = lavapipe();
+  json& first = doc["functions"][0]["largest_errors"][0]["inputs"][0];
+  first.erase("name");
+  EXPECT_EQ(results_error(doc), "results.json: functions[0].largest_errors[0].inputs[0].name: missing (a required field)");
+  first["name"] = "NdotH";
+  first["bits"] = "0.5";
+  EXPECT_EQ(results_error(doc),
+            "results.json: functions[0].largest_errors[0].inputs[0].bits: expected the float's bits in hex (\"0x3f800000\"), "
+            "got \"0.5\"");
+  first["bits"] = "0x3f000000";
+  first["value"] = "0.5";
+  EXPECT_EQ(results_error(doc), "results.json: functions[0].largest_errors[0].inputs[0].value: expected a number or null, got \"0.5\"");
+  first["value"] = nullptr;
+  EXPECT_EQ(results_error(doc), "");
 }
 
 TEST(Schema, BaselinesAreValidatedToo) {

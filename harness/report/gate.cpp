@@ -150,8 +150,7 @@ std::string str_of(const json& j, const char* key) {
 GateSample sample_from(const json& w, const char* source) {
   GateSample g;
   g.source = source;
-  if (const auto in = w.find("inputs"); in != w.end() && in->is_object())
-    for (const auto& [name, v] : in->items()) g.inputs.emplace_back(name, v.is_string() ? v.get<std::string>() : quoted(v));
+  g.inputs = recorded_inputs(w);
   g.gpu = str_of(w, "gpu");
   if (const auto r = w.find("reference"); r != w.end() && r->is_number()) {
     char buf[40];
@@ -217,6 +216,21 @@ std::string where(const GateFunction& g) {
 }
 
 }  // namespace
+
+std::vector<std::pair<std::string, std::string>> recorded_inputs(const json& value) {
+  std::vector<std::pair<std::string, std::string>> out;
+  const auto in = value.find("inputs");
+  if (in == value.end()) return out;
+  const auto text = [](const json& v) { return v.is_string() ? v.get<std::string>() : quoted(v); };
+  if (in->is_array()) {
+    for (const auto& i : *in)
+      if (i.is_object()) out.emplace_back(i.contains("name") ? text(i["name"]) : "?", i.contains("bits") ? text(i["bits"]) : "?");
+  } else if (in->is_object()) {
+    // Version 1: by name, sorted; the signature's order is not in the document.
+    for (const auto& [name, v] : in->items()) out.emplace_back(name, text(v));
+  }
+  return out;
+}
 
 std::vector<GateSample> worst_samples(const json& record, size_t most) {
   const json none;

@@ -91,13 +91,19 @@ struct GateChange {
 // record keeps no allowed set for it).
 struct GateSample {
   std::string source;  // "port" (derived.port.worst), "derived" (derived.worst), "worst", "strict", "largest_errors"
-  std::vector<std::pair<std::string, std::string>> inputs;  // name, hex ("0x3f800000"), as recorded (by name)
+  std::vector<std::pair<std::string, std::string>> inputs;  // name, hex ("0x3f800000"), in the signature's order
   std::string gpu;                     // hex
   std::string reference;               // the double reference in decimal
   std::string allowed_lo, allowed_hi;  // hex; empty for largest_errors
   uint64_t ulps_from_reference = 0;
   uint64_t component = 0;
 };
+
+// The inputs of one recorded value (an entry of worst, largest_errors, closest_to_edge,
+// strict.worst, derived.worst, ...) as (name, hex bits), in the signature's order: the one
+// reader of that field, for the comment, the JUnit, the dashboard and the tests. A version 1
+// document's object form comes back in its (sorted) key order, the only order it kept.
+std::vector<std::pair<std::string, std::string>> recorded_inputs(const nlohmann::json& value);
 
 // Up to `most` values of a results record's worst inputs, all from the first of the lists
 // GateSample names that has one (the comment quotes the first, the dashboard a few).

@@ -52,8 +52,13 @@ nlohmann::json record_of(const FunctionResult& r, const FunctionUnderTest& f) {
   auto samples_json = [&](const std::vector<SampleFailure>& list, bool with_usage = false) {
   nlohmann::json worst = nlohmann::json::array();
   for (const auto& w : list) {
-    nlohmann::json in = nlohmann::json::object();
-    for (size_t i = 0; i < w.inputs.size() && i < names.size(); ++i) in[names[i]] = hex(w.inputs[i]);
+    // A list, in the order of the signature: an object's keys come back sorted from the JSON
+    // library, and a comment that quoted V_SmithGGX(NdotL=..., NdotV=...) in that order named
+    // the arguments in an order the function does not take them in (issue 28). `bits` is the
+    // value exactly; `value` the same in decimal for a reader (null where not finite).
+    nlohmann::json in = nlohmann::json::array();
+    for (size_t i = 0; i < w.inputs.size() && i < names.size(); ++i)
+      in.push_back({{"name", names[i]}, {"bits", hex(w.inputs[i])}, {"value", w.inputs[i]}});
     worst.push_back({{"sample", w.sample},
                      {"component", w.component},
                      {"inputs", in},

@@ -13,7 +13,10 @@
 
 namespace sc {
 
-inline constexpr int kResultsVersion = 1;
+// 2: the inputs of a recorded value (worst[].inputs, ...) are a list of {name, bits, value} in
+// the signature's order, where version 1 had an object keyed by name, which came back sorted.
+// Readers take both (harness/report/schema.h).
+inline constexpr int kResultsVersion = 2;
 
 struct RunInfo {
   std::string library_root;

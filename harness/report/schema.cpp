@@ -130,7 +130,8 @@ class Checker {
     for (const char* k : keys) count(obj, path, k, false);
   }
 
-  void format_and_version(const json& doc, const char* format, int version) const {
+  // Returns the version, one of [oldest, version].
+  int format_and_version(const json& doc, const char* format, int version, int oldest) {
     if (!doc.is_object())
       expected("", std::string("an object (a ") + (format == std::string(kResultsFormat) ? "results file" : "baseline") +
                        ", \"format\": \"" + format + "\")",
@@ -139,9 +140,11 @@ class Checker {
     if (!f->is_string() || f->get<std::string>() != format)
       expected("format", json(format).dump() + " (this is not a " + format + " document)", *f);
     const uint64_t v = *count(doc, "", "version", true);
-    if (v != uint64_t(version))
+    if (v < uint64_t(oldest) || v > uint64_t(version))
       fail("version", "unknown version " + std::to_string(v) + " (this shaderconf reads version " +
-                          std::to_string(version) + ")");
+                          (oldest == version ? "" : std::to_string(oldest) + " to ") + std::to_string(version) + ")");
+    version_ = int(v);
+    return version_;
   }
 
   void driver(const json& doc) const {
@@ -210,9 +213,7 @@ class Checker {
       object(w, p);
       counts(w, p, {"sample", "component", "ulps_from_reference", "ulps_outside"});
       string(w, p, "gpu", false);
-      if (const json* in = object_member(w, p, "inputs", false))
-        for (const auto& [name, v] : in->items())
-          if (!v.is_string()) expected(key_path(key_path(p, "inputs"), name), "a string (hex)", v);
+      if (const json* in = member(w, p, "inputs", false)) inputs(*in, key_path(p, "inputs"));
       // The reference is a long double written as a number; one that is not finite (an
       // overflowing reference) is written as null.
       if (const json* r = member(w, p, "reference", false); r && !r->is_number() && !r->is_null())
@@ -220,6 +221,33 @@ class Checker {
       if (const json* a = array_member(w, p, "allowed", false))
         for (size_t k = 0; k < a->size(); ++k)
           if (!(*a)[k].is_string()) expected(index_path(key_path(p, "allowed"), k), "a string (hex)", (*a)[k]);
+    }
+  }
+
+  // The inputs of one value. Version 2: a list of {name, bits, value} in the signature's
+  // order (harness/report/results.h). Version 1: an object of hex strings by name, whose order
+  // was lost (the JSON library sorts keys); taken from documents of that version only, so that
+  // a version 2 document cannot hand a reader the alphabetical order again.
+  void inputs(const json& in, const std::string& p) const {
+    if (version_ == 1) {
+      if (!in.is_object()) expected(p, "an object of hex strings by name (results version 1)", in);
+      for (const auto& [name, v] : in.items())
+        if (!v.is_string()) expected(key_path(p, name), "a string (hex)", v);
+      return;
+    }
+    if (!in.is_array())
+      expected(p, std::string("a list of {\"name\", \"bits\", \"value\"} in the signature's order (results version ") +
+                      std::to_string(version_) + "; an object of inputs by name is version 1's)",
+               in);
+    for (size_t i = 0; i < in.size(); ++i) {
+      const std::string ip = index_path(p, i);
+      object(in[i], ip);
+      string(in[i], ip, "name", true);
+      if (const auto bits = string(in[i], ip, "bits", true); !hex_bits(*bits))
+        expected(key_path(ip, "bits"), "the float's bits in hex (\"0x3f800000\")", json(*bits));
+      // Where the value is not finite JSON has no number for it: null.
+      if (const json* v = member(in[i], ip, "value", false); v && !v->is_number() && !v->is_null())
+        expected(key_path(ip, "value"), "a number or null", *v);
     }
   }
 
@@ -291,6 +319,7 @@ class Checker {
     }
     sample_list(f, p, "worst");
     sample_list(f, p, "largest_errors");
+    sample_list(f, p, "closest_to_edge");
     for (const char* k : {"wall_s", "compile_s", "setup_s", "dispatch_s", "judge_s"}) non_negative(f, p, k, false);
 
     // Counts that contradict each other or the verdict: the gate reads the verdict, so a
@@ -341,7 +370,13 @@ class Checker {
   }
 
  private:
+  // "0x" and 1 to 8 hex digits: the bits of a float, as the writer prints them.
+  static bool hex_bits(const std::string& s) {
+    return s.size() > 2 && s.size() <= 10 && s[0] == '0' && s[1] == 'x' &&
+           std::all_of(s.begin() + 2, s.end(), [](char c) { return std::isxdigit((unsigned char)c); });
+  }
   std::string source_;
+  int version_ = 0;  // of the document being checked (format_and_version)
 };
 
 }  // namespace
@@ -353,8 +388,8 @@ bool valid_driver_id(const std::string& id) {
 }
 
 void validate_results(const json& doc, const std::string& source) {
-  const Checker c(source);
-  c.format_and_version(doc, kResultsFormat, kResultsFormatVersion);
+  Checker c(source);
+  c.format_and_version(doc, kResultsFormat, kResultsFormatVersion, kOldestResultsVersion);
   c.strings(doc, "", {"created", "library_root", "glslang"});
   if (const auto r = c.count(doc, "", "repeat", false); r && *r == 0) c.fail("repeat", "expected a count >= 1, got 0");
   c.driver(doc);
@@ -393,8 +428,8 @@ void validate_results(const json& doc, const std::string& source) {
 }
 
 void validate_baseline(const json& doc, const std::string& source) {
-  const Checker c(source);
-  c.format_and_version(doc, kBaselineFormat, kBaselineVersion);
+  Checker c(source);
+  c.format_and_version(doc, kBaselineFormat, kBaselineVersion, kBaselineVersion);
   c.driver(doc);
   if (const json* from = c.object_member(doc, "", "from_results", false)) {
     c.strings(*from, "from_results", {"created", "glslang"});

@@ -27,7 +27,11 @@ inline constexpr const char* kResultsFormat = "shaderconf-results";
 inline constexpr const char* kBaselineFormat = "shaderconf-baseline";
 // kResultsVersion of harness/report/results.h (not included here: it pulls in Vulkan, and the fuzz
 // target links this file alone); tests/test_schema.cpp checks that the two agree.
-inline constexpr int kResultsFormatVersion = 1;
+inline constexpr int kResultsFormatVersion = 2;
+// The oldest version still read: version 1 differs only in the form of a value's inputs (an
+// object by name, where 2 has a list in the signature's order), and the history keeps its
+// documents, so the dashboard and `history import` read both.
+inline constexpr int kOldestResultsVersion = 1;
 
 // Throws sc::Error "<source>: <path>: <what>, got <value>" for the first violation, e.g.
 // `results.json: functions[3].stats.max_ulp: expected a non-negative integer, got "abc"`.

@@ -50,6 +50,10 @@ def mutations(doc):
     def fn(d):
         return d["functions"][0]
 
+    def valued(d):
+        """The first recorded value with inputs (largest_errors[0] of the first function that has one)."""
+        return next(f["largest_errors"][0] for f in d["functions"] if f.get("largest_errors") and f["largest_errors"][0].get("inputs"))
+
     out = [("top-level array", []), ("top-level string", "shaderconf-results")]
     for key in ("max_ulp", "p999_ulp", "nonfinite"):
         for bad in ("abc", None, True, -1, 1e30):
@@ -71,7 +75,14 @@ def mutations(doc):
         mutated("driver x", lambda d: d.__setitem__("driver", "x")),
         mutated("selection listed twice", lambda d: d["selection"]["functions"].append(d["selection"]["functions"][0])),
         mutated("selection of a number", lambda d: d["selection"]["functions"].append(7)),
-        mutated("version 2", lambda d: d.__setitem__("version", 2)),
+        mutated("version 3", lambda d: d.__setitem__("version", 3)),
+        # Issue 28: version 1's inputs by name (the JSON library sorted them) in a version 2
+        # document, and the reverse.
+        mutated("version 2 with inputs by name", lambda d: valued(d).__setitem__(
+            "inputs", {i["name"]: i["bits"] for i in valued(d)["inputs"]})),
+        mutated("version 1 with inputs as a list", lambda d: d.__setitem__("version", 1)),
+        mutated("an input without bits", lambda d: valued(d)["inputs"][0].pop("bits")),
+        mutated("an input's bits in decimal", lambda d: valued(d)["inputs"][0].__setitem__("bits", "0.5")),
         mutated("another format", lambda d: d.__setitem__("format", "shaderconf-baseline")),
         mutated("dispatch_s negative", lambda d: fn(d).__setitem__("dispatch_s", -0.5)),
         # Issue 26, item 7: an `untested` object passed `gate --untested` with a new function.
