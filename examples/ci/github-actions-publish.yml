@@ -20,6 +20,11 @@ on:
     workflows: [shader conformance]
     types: [completed]
 
+# One publisher at a time: two pushes to gh-pages at once would refuse the second.
+concurrency:
+  group: shaderconf-publish
+  cancel-in-progress: false
+
 permissions:
   actions: read         # the gate's artifact
   checks: write         # the test report
