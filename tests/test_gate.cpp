@@ -5,13 +5,17 @@
 #include <gtest/gtest.h>
 
 #include <algorithm>
+#include <bit>
 #include <cstdio>
 #include <fstream>
 #include <sstream>
 
+#include "harness/registry/registry.h"
 #include "harness/report/affected.h"
 #include "harness/core/error.h"
 #include "harness/report/gate.h"
+#include "harness/report/results.h"
+#include "harness/report/schema.h"
 #include "tests/gpu_test.h"
 #include "tests/tool_run.h"
 
@@ -153,7 +157,7 @@ TEST(GateMissing, AFunctionThatJudgedNothingIsNeverBetter) {
     ASSERT_NE(c, nullptr) << r.table();
     EXPECT_EQ(c->after, v);
     EXPECT_TRUE(r.failed());
-    EXPECT_EQ(r.table().find("better ("), std::string::npos) << r.table();
+    EXPECT_EQ(r.table().find("\nbetter: "), std::string::npos) << r.table();
     // The comment's table shows no number for the side that judged nothing.
     EXPECT_NE(r.markdown("").find("| max ULP | 2807 | **-** |"), std::string::npos) << r.markdown("");
   }
@@ -207,7 +211,9 @@ TEST(Gate, ImprovementsAreListedAndDoNotFail) {
   const GateReport r = gate(b, base_results());
   EXPECT_FALSE(r.failed()) << r.table();
   EXPECT_EQ(r.better(), 3u) << r.table();  // verdict, max, p99.9
-  EXPECT_NE(r.table().find("better (3)"), std::string::npos) << r.table();
+  // Counted in functions, with the changes beside.
+  EXPECT_NE(r.table().find("better: 1 function, 3 changes\n"), std::string::npos) << r.table();
+  EXPECT_NE(r.table().find("2 functions compared: 0 worse, 1 better: gate passed"), std::string::npos) << r.table();
   // Folded: a reviewer looks at what got worse first.
   EXPECT_NE(r.markdown("d.html").find("<details><summary>3 changes better (update the baseline to keep them)</summary>\n\n"
                                       "| function | file | what | baseline | now | change |\n|---|---|---|---|---|---|\n"
@@ -422,7 +428,9 @@ TEST(Gate, MarkdownEscapesTextFromTheResults) {
   EXPECT_EQ(md.find("\n# title"), std::string::npos) << md;
   EXPECT_NE(md.find("llvm\\`pipe"), std::string::npos) << md;
   EXPECT_NE(md.find("#### F\\_new in common/x\\`\\|y.glsl: [dashboard panel](d.html#fn-F_new)\n"), std::string::npos) << md;
-  EXPECT_NE(md.find("F\\_new(a\\|b=0x1\\`): GPU \\<b\\>"), std::string::npos) << md;
+  // A call holding a backtick cannot be a code span: escaped text. A GPU value without one is a
+  // code span, where nothing is read as Markdown.
+  EXPECT_NE(md.find("- input: F\\_new(a\\|b=0x1\\`)\n- GPU: `<b>`"), std::string::npos) << md;
   EXPECT_NE(md.find("(`MESA_LLVMPIPE`)"), std::string::npos) << md;
 }
 
@@ -459,9 +467,15 @@ TEST(Gate, MarkdownLeadsWithTheWorseFunctionsAndTheirWorstInput) {
                     "| failed values | 0 | **7** |\n"),
             std::string::npos)
       << md;
-  EXPECT_NE(md.find("Worst input (outside the allowed set): D\\_GGX(NdotH=`0x39a3ebf2`, roughness=`0x33800000`): GPU "
-                    "`0x26a2f986`, allowed [`0x0ea2f900`, `0x0ea2fa00`], reference 4.01763627e-30, 402653185 ULP from "
-                    "the reference"),
+  // Each value in hex and decimal, the rule it broke, the set it left, how to reproduce it.
+  EXPECT_NE(md.find("Worst input (outside the allowed set):\n\n"
+                    "- input: `D_GGX(NdotH=0x39a3ebf2 (0.000312655757), roughness=0x33800000 (5.96046448e-08))`\n"
+                    "- GPU: `0x26a2f986 (1.13086416e-15)`, allowed set [`0x0ea2f900 (4.01758616e-30)`, "
+                    "`0x0ea2fa00 (4.01768246e-30)`]; reference 4.01763627e-30, 402653185 ULP from the reference\n"
+                    "- rule broken: the GPU value lies outside the allowed set of the port's reference under precision.md\n"
+                    "- reproduce this input: `shaderconf run --filter D_GGX --inputs "
+                    "NdotH=0x39a3ebf2,roughness=0x33800000`\n"
+                    "- the whole function: `shaderconf run --filter D_GGX`\n"),
             std::string::npos)
       << md;
   EXPECT_NE(md.find("<details><summary>1 function not run (outside this run's selection)</summary>\n\n- V\\_SmithGGX\n"),
@@ -495,8 +509,12 @@ TEST(Gate, TheCommentSaysWhetherTheCodeAndItsPortOrTheDriverDisagreed) {
   const size_t port = md.find("7 of ");
   EXPECT_NE(maths, std::string::npos) << md;
   EXPECT_LT(maths, port) << md;
-  EXPECT_NE(md.find("Worst input where the code and its port differ (\"GPU\" is the port's value): "
-                    "D\\_GGX(NdotH=`0x3f7ff000`, roughness=`0x3e800000`)"),
+  EXPECT_NE(md.find("Worst input where the code and its port differ (\"GPU\" is the port's value):\n\n"
+                    "- input: `D_GGX(NdotH=0x3f7ff000 (0.999755859), roughness=0x3e800000 (0.25))`\n"),
+            std::string::npos)
+      << md;
+  EXPECT_NE(md.find("- rule broken: the port's exact value (\"GPU\" here) lies outside the set derived from the code's "
+                    "SPIR-V: the code and its port compute different maths\n"),
             std::string::npos)
       << md;
   EXPECT_EQ(md.find("the driver is outside the rules"), std::string::npos) << md;
@@ -535,7 +553,13 @@ TEST(Gate, JUnitOfTheGateNamesTheWorseFunctionWhatChangedAndItsWorstInput) {
   ASSERT_NE(at, std::string::npos) << x;
   const std::string d = x.substr(at, x.find("</testcase>", at) - at);
   EXPECT_NE(d.find("<failure message=\"worse than the baseline: max ULP 2807 -&gt; 9000"), std::string::npos) << d;
-  EXPECT_NE(d.find("worst input: D_GGX(NdotH=0x39a3ebf2, roughness=0x33800000): GPU 0x26a2f986"), std::string::npos) << d;
+  EXPECT_NE(d.find("worst input: D_GGX(NdotH=0x39a3ebf2 (0.000312655757), roughness=0x33800000 (5.96046448e-08)): GPU "
+                   "0x26a2f986 (1.13086416e-15)"),
+            std::string::npos)
+      << d;
+  EXPECT_NE(d.find("reproduce: shaderconf run --filter D_GGX --inputs NdotH=0x39a3ebf2,roughness=0x33800000\n"),
+            std::string::npos)
+      << d;
   EXPECT_NE(x.find("classname=\"common.brdf\" name=\"D_GGX\""), std::string::npos) << x;
   const size_t v = x.find("name=\"V_SmithGGX\"");
   ASSERT_NE(v, std::string::npos) << x;
@@ -625,7 +649,8 @@ TEST(GateArtefacts, FilesAreTheCurrentOnesRelativeToTheRepository) {
   EXPECT_EQ(c->file, "common/brdf.glsl");
   EXPECT_EQ(r.table().find("old_brdf"), std::string::npos) << r.table();
   const std::string md = r.markdown("");
-  EXPECT_NE(md.find("#### D\\_GGX in `common/brdf.glsl`"), std::string::npos) << md;
+  // The comment names the file as the repository has it, as its link does (issue 28).
+  EXPECT_NE(md.find("#### D\\_GGX in `shaders/common/brdf.glsl`"), std::string::npos) << md;
   EXPECT_EQ(md.find("old_brdf"), std::string::npos) << md;
   const std::string x = r.junit("t");
   const std::string ggx = testcase_of(x, "D_GGX");
@@ -810,9 +835,11 @@ TEST(GateTool, WorseningDGgxMaxErrorInBrdfGlslFailsTheGate) {
   const std::string markdown = read_text(md);
   EXPECT_EQ(markdown.substr(0, markdown.find('\n')), "### shaderconf gate failed: 1 function got worse (D\\_GGX)")
       << markdown;
-  EXPECT_NE(markdown.find("#### D\\_GGX in `common/brdf.glsl`: [dashboard panel](dash/index.html#fn-D_GGX)"),
-            std::string::npos)
-      << markdown;
+  // The file and the line of the definition (the scratch library has no repository: its path
+  // in the library; no CI environment here: no link).
+  const size_t heading = markdown.find("#### D\\_GGX in `common/brdf.glsl:");
+  ASSERT_NE(heading, std::string::npos) << markdown;
+  EXPECT_NE(markdown.find("`: [dashboard panel](dash/index.html#fn-D_GGX)\n", heading), std::string::npos) << markdown;
   EXPECT_NE(markdown.find("| verdict | pass | **fail** |"), std::string::npos) << markdown;
   EXPECT_NE(markdown.find("| max ULP | 2807 | **"), std::string::npos) << markdown;
   EXPECT_NE(markdown.find("- **max ULP** 2807 -> "), std::string::npos) << markdown;
@@ -823,11 +850,16 @@ TEST(GateTool, WorseningDGgxMaxErrorInBrdfGlslFailsTheGate) {
   ASSERT_TRUE(doc["functions"][0]["worst"].empty()) << doc["functions"][0].dump().substr(0, 2000);
   ASSERT_FALSE(doc["functions"][0]["strict"]["worst"].empty()) << doc["functions"][0].dump().substr(0, 2000);
   const json& big = doc["functions"][0]["strict"]["worst"][0];
-  const std::string input = "Worst input of the strict judge (differs from the formula as written): D\\_GGX(NdotH=`" +
-                            big["inputs"]["NdotH"].get<std::string>() + "`, roughness=`" +
-                            big["inputs"]["roughness"].get<std::string>() + "`): GPU `" + big["gpu"].get<std::string>() +
-                            "`, allowed [`" + big["allowed"][0].get<std::string>() + "`, `" +
-                            big["allowed"][1].get<std::string>() + "`]";
+  // In the signature's order, D_GGX(NdotH, roughness), each value in hex and decimal.
+  const auto in = recorded_inputs(big);
+  ASSERT_EQ(in.size(), 2u) << big.dump();
+  EXPECT_EQ(in[0].first, "NdotH");
+  EXPECT_EQ(in[1].first, "roughness");
+  const std::string input = "Worst input of the strict judge (differs from the formula as written):\n\n- input: `D_GGX(NdotH=" +
+                            hex_and_decimal(in[0].second) + ", roughness=" + hex_and_decimal(in[1].second) +
+                            ")`\n- GPU: `" + hex_and_decimal(big["gpu"].get<std::string>()) + "`, allowed set [`" +
+                            hex_and_decimal(big["allowed"][0].get<std::string>()) + "`, `" +
+                            hex_and_decimal(big["allowed"][1].get<std::string>()) + "`]";
   EXPECT_NE(markdown.find(input), std::string::npos) << input << "\n" << markdown;
   EXPECT_NE(markdown.find(std::to_string(big["ulps_from_reference"].get<uint64_t>()) + " ULP from the reference"),
             std::string::npos)
@@ -1114,10 +1146,14 @@ TEST(GateTool, AFunctionAddedWithoutATestIsAFailingTestcaseOfTheJUnit) {
   const std::string comment = read_text(md);
   EXPECT_EQ(comment.substr(0, comment.find('\n')), "### shaderconf gate failed: 1 function got worse (new\\_fn)") << comment;
   // It has no records to compare: where it is defined, not "- -> untested" and a table of dashes.
-  EXPECT_NE(comment.find("#### new\\_fn in `common/brdf.glsl`\n\n- **no test**: defined at common/brdf.glsl:40 and no function "
-                         "under test covers it"),
+  EXPECT_NE(comment.find("#### new\\_fn in `common/brdf.glsl:40`\n\n- **no test**: new\\_fn is defined at "
+                         "`common/brdf.glsl:40`, new since the baseline; no declaration of the suite covers it and it was "
+                         "not judged from its code. To judge it: add a declaration (a port) to the suite, or where only "
+                         "the ranges of its inputs are wanting, a \"domains\" entry in the library's shaderconf.json"),
             std::string::npos)
       << comment;
+  EXPECT_EQ(comment.find("-> untested"), std::string::npos) << comment;
+  EXPECT_EQ(comment.find("| baseline | now |"), std::string::npos) << comment;
 }
 
 // Issue 28: no case carried a line. The gate indexes the library (the results' library_root,
@@ -1193,6 +1229,207 @@ TEST(GateTool, NothingAffectedSinceARevisionStillWritesEveryOutput) {
   const std::string tc = testcase_of(read_text(junit2), "unrelated");
   EXPECT_NE(tc.find("<failure message=\"no test"), std::string::npos) << read_text(junit2);
   EXPECT_NE(tc.find("common/unrelated.glsl:1"), std::string::npos) << tc;
+}
+
+}  // namespace
+}  // namespace sc::testing
+
+namespace sc::testing {
+namespace {
+
+// Issue 28: V_SmithGGX(NdotV, NdotL, roughness) was quoted V_SmithGGX(NdotL=..., NdotV=...): the
+// results kept a value's inputs in a JSON object, whose keys the JSON library sorts. From the
+// writer (results.cpp) through the reader (recorded_inputs) to the comment, the JUnit and the
+// dashboard's data (worst_samples), the inputs keep the order of the signature.
+TEST(GateInputs, TheSignaturesOrderHoldsFromTheWriterToEveryArtefact) {
+  const FunctionUnderTest* f = Registry::global().find("V_SmithGGX");
+  ASSERT_NE(f, nullptr);
+  ASSERT_EQ(f->input_names(), (std::vector<std::string>{"NdotV", "NdotL", "roughness"}));
+  FunctionResult r;
+  r.id = r.function = "V_SmithGGX";
+  r.file = "common/brdf.glsl";
+  r.device.name = "llvmpipe";
+  r.device.driver_id = "MESA_LLVMPIPE";
+  r.samples = 4;
+  r.judgement.values = 4;
+  r.judgement.failed = 1;
+  r.verdict = Verdict::fail;
+  r.spec_verdict = Verdict::fail;
+  SampleFailure w;
+  const float in[3] = {0.5f, 0.25f, 0.75f};  // NdotV, NdotL, roughness
+  w.inputs.assign(in, in + 3);
+  w.gpu = 2.0f;
+  w.reference = 1.0;
+  w.allowed = {0.9f, 1.1f};
+  w.ulps_from_reference = 8388608;
+  w.ulps_outside = 7549747;
+  r.judgement.worst.push_back(w);
+  const json doc = results_document(RunInfo{}, r.device, {{f, r}});
+  const json& inputs = doc["functions"][0]["worst"][0]["inputs"];
+  ASSERT_TRUE(inputs.is_array()) << inputs.dump();
+  EXPECT_EQ(inputs, json::parse(R"([{"bits": "0x3f000000", "name": "NdotV", "value": 0.5},
+                                    {"bits": "0x3e800000", "name": "NdotL", "value": 0.25},
+                                    {"bits": "0x3f400000", "name": "roughness", "value": 0.75}])"));
+  // Through text, as a file is read back: an array keeps its order where an object did not.
+  const json back = parse_json_strictly(doc.dump(2), "results.json");
+  EXPECT_EQ(doc["version"], 2);
+  EXPECT_NO_THROW(validate_results(back, "results.json"));
+  const std::vector<std::pair<std::string, std::string>> order = {
+      {"NdotV", "0x3f000000"}, {"NdotL", "0x3e800000"}, {"roughness", "0x3f400000"}};
+  EXPECT_EQ(recorded_inputs(back["functions"][0]["worst"][0]), order);
+  // The dashboard's data is this reader's (harness/report/dashboard.cpp reads worst_samples).
+  const auto samples = worst_samples(back["functions"][0], 3);
+  ASSERT_EQ(samples.size(), 1u);
+  EXPECT_EQ(samples[0].inputs, order);
+
+  json b = make_baseline(results({record("V_SmithGGX", "pass", 1, 1)}), json());
+  b["functions"]["V_SmithGGX"]["file"] = "common/brdf.glsl";
+  const GateReport rep = gate(b, back);
+  const std::string call = "V_SmithGGX(NdotV=0x3f000000 (0.5), NdotL=0x3e800000 (0.25), roughness=0x3f400000 (0.75))";
+  const std::string md = rep.markdown("");
+  EXPECT_NE(md.find("- input: `" + call + "`\n"), std::string::npos) << md;
+  EXPECT_NE(md.find("--inputs NdotV=0x3f000000,NdotL=0x3e800000,roughness=0x3f400000`"), std::string::npos) << md;
+  EXPECT_NE(md.find("- GPU: `0x40000000 (2)`, allowed set [`0x3f666666 (0.899999976)`, `0x3f8ccccd (1.10000002)`]"),
+            std::string::npos)
+      << md;
+  const std::string x = rep.junit("2026-12-20T10:00:00Z");
+  EXPECT_NE(x.find("worst input: " + call + ": GPU 0x40000000 (2)"), std::string::npos) << x;
+}
+
+// A results file of version 1 (the history keeps them, `history import` reads them) still
+// reads: its inputs come back in the only order it kept.
+TEST(GateInputs, AVersionOneDocumentStillReads) {
+  json doc = results({record("D_GGX", "fail", 9000, 1736)});
+  ASSERT_EQ(doc["version"], 1);
+  doc["functions"][0]["worst"] = json::array({{{"inputs", {{"roughness", "0x33800000"}, {"NdotH", "0x39a3ebf2"}}},
+                                               {"gpu", "0x26a2f986"}, {"reference", 1.0}, {"allowed", {"0x0", "0x1"}}}});
+  EXPECT_NO_THROW(validate_results(doc, "old.json"));
+  EXPECT_EQ(recorded_inputs(doc["functions"][0]["worst"][0]),
+            (std::vector<std::pair<std::string, std::string>>{{"NdotH", "0x39a3ebf2"}, {"roughness", "0x33800000"}}));
+}
+
+TEST(GateInputs, HexAndDecimal) {
+  EXPECT_EQ(hex_and_decimal("0x3f000000"), "0x3f000000 (0.5)");
+  EXPECT_EQ(hex_and_decimal("0x80000000"), "0x80000000 (-0)");
+  EXPECT_EQ(hex_and_decimal("0x7f800000"), "0x7f800000 (inf)");
+  EXPECT_EQ(hex_and_decimal("0x00000001"), "0x00000001 (1.40129846e-45)");
+  EXPECT_EQ(hex_and_decimal("<b>"), "<b>");        // not bits: as it is
+  EXPECT_EQ(hex_and_decimal("0x1234567890"), "0x1234567890");  // more than 32 bits
+  EXPECT_EQ(hex_and_decimal(""), "");
+}
+
+// run --inputs: what a reproduce command gives, back to the floats judged.
+TEST(GateInputs, InputsFromTextTakeNamesInAnyOrderOrPositions) {
+  const std::vector<std::string> names = {"NdotV", "NdotL", "roughness"};
+  EXPECT_EQ(inputs_from_text("NdotV=0x3f000000,NdotL=0x3e800000,roughness=0x3f400000", names),
+            (std::vector<float>{0.5f, 0.25f, 0.75f}));
+  EXPECT_EQ(inputs_from_text("roughness=0.75,NdotV=0.5,NdotL=0x3e800000", names), (std::vector<float>{0.5f, 0.25f, 0.75f}));
+  EXPECT_EQ(inputs_from_text("0.5,0.25,0x3f400000", names), (std::vector<float>{0.5f, 0.25f, 0.75f}));
+  // -0 and a denormal keep their bits.
+  const auto z = inputs_from_text("0x80000000,0x00000001,1", names);
+  EXPECT_EQ(std::bit_cast<uint32_t>(z[0]), 0x80000000u);
+  EXPECT_EQ(std::bit_cast<uint32_t>(z[1]), 1u);
+  const auto error = [&](const std::string& text) {
+    try {
+      inputs_from_text(text, names);
+    } catch (const Error& e) {
+      return std::string(e.what());
+    }
+    return std::string();
+  };
+  EXPECT_EQ(error("0.5,0.25"), "--inputs gives 2 values, the function takes 3 inputs (NdotV, NdotL, roughness)");
+  EXPECT_EQ(error("NdotV=0.5,NdotL=0.25,rough=1"), "--inputs: the function has no input 'rough'; it takes (NdotV, NdotL, roughness)");
+  EXPECT_EQ(error("NdotV=0.5,NdotV=0.25,roughness=1"), "--inputs: NdotV is given twice");
+  EXPECT_NE(error("NdotV=0.5,0.25,1").find("names some values and not others"), std::string::npos);
+  EXPECT_NE(error("0.5,0.25,abc").find("roughness='abc' is not a float"), std::string::npos);
+  EXPECT_NE(error("0.5,0.25,0x1g").find("roughness='0x1g' is not a float"), std::string::npos);
+  EXPECT_NE(error("0.5,0.25,1e99").find("is not a float"), std::string::npos);  // out of float range
+  EXPECT_NE(error("0.5,,1").find("NdotL='' is not a float"), std::string::npos);
+}
+
+TEST(GateInputs, TheReproduceCommandQuotesWordsAndNamesAnotherDriversDevice) {
+  const std::vector<std::pair<std::string, std::string>> in = {{"NdotH", "0x3f000000"}, {"roughness", "0x3e800000"}};
+  EXPECT_EQ(reproduce_command("", "MESA_LLVMPIPE", "llvmpipe (LLVM 15.0.6, 256 bits)", "D_GGX", in),
+            "shaderconf run --filter D_GGX --inputs NdotH=0x3f000000,roughness=0x3e800000");
+  EXPECT_EQ(reproduce_command("", "NVIDIA_PROPRIETARY", "NVIDIA H100 80GB HBM3", "D_GGX", {}),
+            "shaderconf run --device 'NVIDIA H100 80GB HBM3' --filter D_GGX");
+  EXPECT_EQ(reproduce_command("", "OTHER_x", "it's", "f", {}), "shaderconf run --device 'it'\\''s' --filter f");
+  // The library root relative to its repository, "." where it is the repository's top.
+  TempDir tmp;
+  fs::create_directories(tmp.path() / "renderer" / ".git");
+  fs::create_directories(tmp.path() / "renderer" / "shaders");
+  EXPECT_EQ(reproduce_command((tmp.path() / "renderer" / "shaders").string(), "MESA_LLVMPIPE", "", "f", {}),
+            "shaderconf run --library-root shaders --filter f");
+  EXPECT_EQ(reproduce_command((tmp.path() / "renderer").string(), "MESA_LLVMPIPE", "", "f", {}),
+            "shaderconf run --library-root . --filter f");
+}
+
+// The file and line at the change's head commit, and the commit, linked where the CI's
+// environment says where they are; plain text where it does not.
+TEST(GateInputs, TheCommentLinksTheFileLineAndCommitAtTheHead) {
+  json doc = results({record("D_GGX", "fail", 9000, 1736), record("Fd_Lambert", "pass", 0, 0)});
+  doc["git"] = {{"commit", "0123456789abcdef0123456789abcdef01234567"}, {"branch", "HEAD"}, {"dirty", false}};
+  GateReport rep = gate(base(), doc);
+  rep.functions["D_GGX"].path = "glsl/common/brdf.glsl";
+  rep.functions["D_GGX"].line = 40;
+  const std::string head = "fedcba9876543210fedcba9876543210fedcba98";
+  CodeHost host;
+  host.kind = CodeHost::Kind::github;
+  host.web = "https://github.com/owner/renderer";
+  host.head_sha = head;
+  const std::string md = rep.markdown("", host);
+  EXPECT_NE(md.find("- commit: [`fedcba987654`](https://github.com/owner/renderer/commit/" + head +
+                    ") (the change's head; the job judged its checkout `0123456789ab`, the merge of the change into its "
+                    "target)\n"),
+            std::string::npos)
+      << md;
+  EXPECT_NE(md.find("#### D\\_GGX in [`glsl/common/brdf.glsl:40`](https://github.com/owner/renderer/blob/" + head +
+                    "/glsl/common/brdf.glsl#L40)\n"),
+            std::string::npos)
+      << md;
+  host.kind = CodeHost::Kind::gitlab;
+  host.web = "https://gitlab.example/group/renderer";
+  const std::string gl = rep.markdown("", host);
+  EXPECT_NE(gl.find("(https://gitlab.example/group/renderer/-/blob/" + head + "/glsl/common/brdf.glsl#L40)"), std::string::npos)
+      << gl;
+  EXPECT_NE(gl.find("(https://gitlab.example/group/renderer/-/commit/" + head + ")"), std::string::npos) << gl;
+  // No CI: plain text, no link.
+  const std::string plain = rep.markdown("");
+  EXPECT_EQ(plain.find("](http"), std::string::npos) << plain;
+  EXPECT_NE(plain.find("- commit: `0123456789ab`\n"), std::string::npos) << plain;
+  EXPECT_NE(plain.find("#### D\\_GGX in `glsl/common/brdf.glsl:40`\n"), std::string::npos) << plain;
+  // A CI environment that could not say where: plain text, and why.
+  CodeHost broken;
+  broken.kind = CodeHost::Kind::github;
+  broken.note = "no commit in the GitHub environment: nothing is linked";
+  EXPECT_NE(rep.markdown("", broken).find("- links: none (no commit in the GitHub environment: nothing is linked)\n"),
+            std::string::npos);
+}
+
+// Issue 28: the terminal printed "WORSE (3)" for one function that broke three rules.
+TEST(GateInputs, TheTerminalCountsFunctionsAndFitsLongNames) {
+  json b = make_baseline(results({record("a_function_name_longer_than_any_column_of_the_table", "pass", 10, 10),
+                                  record("D_GGX", "pass", 2807, 1736)}),
+                         json());
+  json now = results({record("a_function_name_longer_than_any_column_of_the_table", "fail", 900, 900),
+                      record("D_GGX", "pass", 2807, 1736)});
+  const GateReport r = gate(b, now);
+  ASSERT_EQ(r.worse(), 3u) << r.table();  // verdict, max, p99.9
+  const std::string t = r.table();
+  EXPECT_NE(t.find("WORSE: 1 function, 3 rules broken\n"), std::string::npos) << t;
+  EXPECT_EQ(t.find("WORSE (3)"), std::string::npos) << t;
+  EXPECT_NE(t.find("2 functions compared: 1 worse, 0 better: GATE FAILED"), std::string::npos) << t;
+  // The header's columns start where the rows' do.
+  const size_t h = t.find("  function");
+  ASSERT_NE(h, std::string::npos) << t;
+  const std::string header = t.substr(h, t.find('\n', h) - h);
+  const size_t row_at = t.find("\n  a_function_name_longer", h) + 1;
+  const std::string row = t.substr(row_at, t.find('\n', row_at) - row_at);
+  EXPECT_EQ(header.find("file"), row.find("common/brdf.glsl")) << t;
+  EXPECT_EQ(header.find("what"), row.find("verdict")) << t;
+  // One rule broken is "1 rule broken"; nothing better is no better line.
+  const GateReport one = gate(base(), results({record("D_GGX", "pass", 9000, 1736), record("Fd_Lambert", "pass", 0, 0)}));
+  EXPECT_NE(one.table().find("WORSE: 1 function, 1 rule broken\n"), std::string::npos) << one.table();
 }
 
 }  // namespace

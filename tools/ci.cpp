@@ -90,10 +90,10 @@ int ci_job(CiOptions& o, const CiEnvironment& env, const CiOutputs& out) {
   const std::string commit = res.results["git"].value("commit", std::string());
   if (!env.head_sha.empty() && !commit.empty() && commit != env.head_sha)
     std::printf("ci: judged %s, the checkout; the change's head is %s\n", commit.c_str(), env.head_sha.c_str());
-  std::printf("\n%s", rep.table().c_str());
+  std::printf("\n%s", rep.table(terminal_style()).c_str());
   const int rc = rep.failed() ? 1 : 0;
   write_text(out.results, res.results.dump(2) + "\n", "results");
-  const std::string markdown = rep.markdown(g.dashboard_url);
+  const std::string markdown = rep.markdown(g.dashboard_url, code_host_from_environment());
   write_text(out.comment, markdown, "comment");
   write_text(out.junit, rep.junit(res.results.value("created", std::string())), "junit");
   const bool dashboard = history_and_dashboard(o, out, res.results, !rep.nothing_affected());

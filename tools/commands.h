@@ -14,6 +14,7 @@
 #include <nlohmann/json.hpp>
 
 #include "harness/report/gate.h"
+#include "harness/report/terminal.h"
 #include "harness/run/derived_judge.h"
 
 namespace sc {
@@ -41,8 +42,17 @@ struct RunOptions {
   // Set by the caller when the selection is not the user's filter (gate --since).
   std::vector<std::string> only_ids;
   bool only = false;
+  // run --inputs: one sample of the one selected function, judged alone (what a report's
+  // "reproduce" command gives); parsed by run_suite into input_values.
+  std::string inputs;
+  std::vector<float> input_values;
 };
 void add_run_options(CLI::App* cmd, RunOptions& o);
+
+// --color=never|always|auto on a subcommand that prints verdicts (harness/report/terminal.h),
+// and the style the choice gives the terminal. The documents written are never styled.
+void add_color_option(CLI::App* cmd);
+const TerminalStyle& terminal_style();
 // A count on the command line: digits only (CLI11 would wrap "-1" around to 2^64 - 1), at
 // least 1 (0 would judge nothing, and pass), at most `max`.
 CLI::Validator positive_count(uint64_t max);
@@ -102,6 +112,7 @@ Command add_dashboard_command(CLI::App& app);              // dashboard
 Command add_mutate_command(CLI::App& app);                 // mutate
 Command add_coverage_command(CLI::App& app);               // coverage
 Command add_ci_command(CLI::App& app);                     // ci
+Command add_watch_command(CLI::App& app);                  // watch
 
 // The filter's patterns must each select something (see `shaderconf list`): from the
 // registered functions, or from `also` (run's functions declared from the library's code).

@@ -129,9 +129,9 @@ int gate_command(GateOptions& o) {
   const GateReport& rep = out.report;
   // Every output is written whatever the verdict, "nothing affected" included: a CI job's
   // sticky comment and test report of an earlier push are replaced, never left standing.
-  std::printf("\n%s", rep.table().c_str());
+  std::printf("\n%s", rep.table(terminal_style()).c_str());
   if (!o.markdown.empty()) {
-    write_file_atomically(o.markdown, rep.markdown(o.dashboard_url));
+    write_file_atomically(o.markdown, rep.markdown(o.dashboard_url, code_host_from_environment()));
     std::printf("markdown: %s\n", o.markdown.c_str());
   }
   // --junit: the gate's verdict per function replaces the run's (a function can pass the run

@@ -106,7 +106,30 @@ std::vector<std::filesystem::path> as_paths(const std::vector<std::string>& dirs
   return {dirs.begin(), dirs.end()};
 }
 
+namespace {
+// One choice for the process: one subcommand runs, and its --color says it.
+ColorChoice color_choice = ColorChoice::automatic;
+}  // namespace
+
+void add_color_option(CLI::App* cmd) {
+  cmd->add_option_function<std::string>(
+         "--color",
+         [](const std::string& v) {
+           if (const auto c = color_choice_named(v)) color_choice = *c;
+         },
+         "colour the verdicts: never, always, or auto (the default: where standard output is a terminal, "
+         "NO_COLOR is unset or empty and TERM is not dumb)")
+      ->check(CLI::IsMember({"never", "always", "auto"}));
+}
+
+const TerminalStyle& terminal_style() {
+  // Decided when first asked, after the command line is parsed.
+  static const TerminalStyle style{color_wanted(color_choice, isatty(STDOUT_FILENO) == 1)};
+  return style;
+}
+
 void add_run_options(CLI::App* cmd, RunOptions& o) {
+  add_color_option(cmd);
   cmd->add_option("--library-root", o.library_root,
                   "root of the library to judge (default: SHADERCONF_LIBRARY_ROOT, then the glsl/ of the checkout you stand in)")
       ->check(non_empty());

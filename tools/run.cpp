@@ -75,7 +75,9 @@ std::string compact(uint64_t x) {
   return fmt("%.3g", double(x));
 }
 
-int id_width = 16;  // widened to the longest function id of the run
+// The function and file columns: as wide as the longest id and file of the run (set before
+// the first row, from the selected functions), so that a long name keeps its row in line.
+int id_width = 16, file_width = 20;
 
 // Columns: the distance from the reference (max, p99.9), the allowed set's width (median and
 // p99, in ULP), how much of it the driver used (p99, percent of the way to the edge), the
@@ -84,7 +86,7 @@ int id_width = 16;  // widened to the longest function id of the run
 // outside them, the code and its port computing different maths; "n/d" not derivable), and
 // the overall verdict.
 void print_header() {
-  std::printf("%-*s %-20s %8s %8s %7s %13s %6s %8s %-7s %-7s %-7s %6s\n", id_width, "function", "file", "samples",
+  std::printf("%-*s %-*s %8s %8s %7s %13s %6s %8s %-7s %-7s %-7s %6s\n", id_width, "function", file_width, "file", "samples",
               "max ULP", "p99.9", "width p50/99", "used", "failed", "strict", "code", "verdict", "time");
 }
 
@@ -100,10 +102,13 @@ void print_row(const FunctionResult& r) {
   const auto& j = r.spec_verdict || !r.derived.verdict ? r.judgement : r.derived.gpu;
   const std::string width = compact(j.width.percentile(0.5)) + "/" + compact(j.width.percentile(0.99));
   const std::string used = std::to_string(j.usage.percentile(0.99)) + "%";
-  std::printf("%-*s %-20s %8llu %8s %7s %13s %6s %8llu %-7s %-7s %-7s %5.2fs\n", id_width, r.id.c_str(),
+  // The verdict columns coloured (terminal_style), padded outside the colour.
+  const TerminalStyle& style = terminal_style();
+  std::printf("%-*s %-*s %8llu %8s %7s %13s %6s %8llu %s %s %s %5.2fs\n", id_width, r.id.c_str(), file_width,
               r.file.c_str(), (unsigned long long)r.samples, compact(j.stats.max_ulp()).c_str(),
               compact(j.stats.percentile(0.999)).c_str(), width.c_str(), used.c_str(), (unsigned long long)j.failed,
-              to_string(r.strict_verdict), code_column(r), to_string(r.verdict), r.wall_s);
+              style.verdict(to_string(r.strict_verdict), 7).c_str(), style.verdict(code_column(r), 7).c_str(),
+              style.verdict(to_string(r.verdict), 7).c_str(), r.wall_s);
   std::fflush(stdout);
 }
 
@@ -241,6 +246,7 @@ int run_worker(int fd, size_t first_index, const std::vector<const FunctionUnder
                const RunOptions& o, int repeat) {
   SuiteOptions options;
   options.max_samples = o.max_samples;
+  options.only_inputs = o.input_values;
   options.derived_samples = o.derived_samples;
   std::optional<Compiler> against;
   if (!o.against_root.empty()) {
@@ -327,7 +333,10 @@ SuiteRun run_functions(const std::vector<const FunctionUnderTest*>& selected, Co
   SuiteRun run;
   run.repeat = std::max(1, o.repeat);
   run.info.library_root = compiler.library_root().string();
-  for (const auto* f : selected) id_width = std::max(id_width, int(f->name().size()));
+  for (const auto* f : selected) {
+    id_width = std::max(id_width, int(f->name().size()));
+    file_width = std::max(file_width, int(f->file.size()));
+  }
   const double limit = time_limit_seconds();
   const bool tty = isatty(fileno(stderr));
 
@@ -438,7 +447,7 @@ SuiteRun run_functions(const std::vector<const FunctionUnderTest*>& selected, Co
             run.at_prepared = in.f64();
             have_device = true;
             const DeviceInfo& device = run.device;
-            std::printf("shaderconf run: %zu functions on %s (%s), library %s%s\n", selected.size(), device.name.c_str(),
+            std::printf("shaderconf run: %s on %s (%s), library %s%s\n", count_of(selected.size(), "function").c_str(), device.name.c_str(),
                         (device.driver_name + " " + device.driver_info).c_str(), run.info.library_root.c_str(),
                         run.repeat > 1 ? (", each run " + std::to_string(run.repeat) + " times").c_str() : "");
             print_header();
@@ -485,22 +494,24 @@ SuiteRun run_functions(const std::vector<const FunctionUnderTest*>& selected, Co
 }
 
 void print_summary(const SuiteRun& run) {
+  const TerminalStyle& style = terminal_style();
   for (const auto& [f, r] : run.results)
-    if (!r.passed() && !r.not_judged()) std::printf("\nFAILED %s\n", r.report(*f).c_str());
+    if (!r.passed() && !r.not_judged()) std::printf("\n%s %s\n", style.verdict("FAILED").c_str(), r.report(*f).c_str());
   for (const auto& [f, r] : run.results)
-    if (r.verdict == Verdict::missing) std::printf("MISSING %s: %s\n", r.id.c_str(), r.error.c_str());
+    if (r.verdict == Verdict::missing) std::printf("%s %s: %s\n", style.verdict("MISSING").c_str(), r.id.c_str(), r.error.c_str());
   for (const auto& [f, r] : run.results)
-    if (r.verdict == Verdict::skipped) std::printf("SKIPPED %s: %s\n", r.id.c_str(), r.error.c_str());
+    if (r.verdict == Verdict::skipped) std::printf("%s %s: %s\n", style.verdict("SKIPPED").c_str(), r.id.c_str(), r.error.c_str());
   for (const auto& id : run.flaky)
-    std::printf("\nFLAKY %s: its verdict differs between %d identical runs (never counted as a pass)\n", id.c_str(),
-                run.repeat);
+    std::printf("\n%s %s: its verdict differs between %d identical runs (never counted as a pass)\n",
+                style.verdict("FLAKY").c_str(), id.c_str(), run.repeat);
   if (!run.results.empty() && run.results.front().second.strict_verdict == Verdict::skipped)
     std::printf("\nstrict judge skipped: %s\n", run.results.front().second.strict_note.c_str());
-  std::printf("\n%zu functions, %zu passed, %d not%s%s; %.2f s (first result %.2f s after start)\n", run.results.size(),
-              run.results.size() - size_t(run.bad + run.missing + run.skipped), run.bad,
-              run.missing ? (", " + std::to_string(run.missing) + " missing from the library").c_str() : "",
-              run.skipped ? (", " + std::to_string(run.skipped) + " skipped (another stage, or not derivable)").c_str() : "",
-              run.info.wall_s, run.info.startup_s);
+  const size_t passed = run.results.size() - size_t(run.bad + run.missing + run.skipped);
+  std::string line = count_of(run.results.size(), "function") + ", " + std::to_string(passed) + " passed, " +
+                     std::to_string(run.bad) + " not";
+  if (run.missing) line += ", " + std::to_string(run.missing) + " missing from the library";
+  if (run.skipped) line += ", " + std::to_string(run.skipped) + " skipped (another stage, or not derivable)";
+  std::printf("\n%s; %.2f s (first result %.2f s after start)\n", line.c_str(), run.info.wall_s, run.info.startup_s);
 }
 
 // The results document, with the keys added since its first version (the file's keys only
@@ -512,6 +523,7 @@ json results_of_run(const SuiteRun& run, const std::vector<const FunctionUnderTe
   json ids = json::array();
   for (const auto* f : selected) ids.push_back(f->name());
   doc["selection"] = {{"filter", o.filter}, {"functions", ids}, {"max_samples", o.max_samples}};
+  if (!o.inputs.empty()) doc["selection"]["inputs"] = o.inputs;  // one given sample, not the domain
   doc["git"] = {{"commit", git.commit}, {"branch", git.branch}, {"dirty", git.dirty}};
   doc["repeat"] = run.repeat;
   doc["summary"]["flaky"] = run.flaky.size();
@@ -613,6 +625,21 @@ int run_suite(const RunOptions& o, json* doc_out) {
     std::fprintf(stderr, "shaderconf: no function matches '%s' (see `shaderconf list`)\n", o.filter.c_str());
     return 2;
   }
+  if (!o.inputs.empty()) {
+    // One input of one function: the command a report gives to reproduce a value.
+    if (selected.size() != 1) {
+      std::string names;
+      for (size_t i = 0; i < selected.size() && i < 5; ++i) names += (i ? ", " : "") + selected[i]->name();
+      throw Error("--inputs judges one function, and --filter '" + o.filter + "' selects " +
+                  count_of(selected.size(), "function") + " (" + names + (selected.size() > 5 ? ", ..." : "") +
+                  "): name the one function");
+    }
+    const FunctionUnderTest& f = *selected.front();
+    if (f.scene)
+      throw Error("--inputs: " + f.name() + " runs its own scenes, whose values come from a rendered image rather than "
+                  "inputs: run it whole (--filter " + f.name() + " without --inputs)");
+    with_revision.input_values = inputs_from_text(o.inputs, f.input_names());
+  }
   const double at_library = seconds_since_start();
   // The commit is only written at the end, but asking git for it takes a shell and two git
   // processes (~15 ms): asked here while the first worker makes the Vulkan instance, rather
@@ -652,7 +679,10 @@ int run_suite(const RunOptions& o, json* doc_out) {
     write_file_atomically(o.junit, junit_of_run(run, doc, selected, compiler, o, git));
     std::printf("junit: %s\n", o.junit.c_str());
   }
-  record_in_history(doc, o);
+  // One given input is a probe, not a run of the suite: the dashboard's latest would show a
+  // function judged on one sample.
+  if (o.inputs.empty()) record_in_history(doc, o);
+  else if (!history_path(o.history, default_history()).empty()) std::printf("history: not recorded (a run of --inputs)\n");
   if (doc_out) *doc_out = std::move(doc);
   return run.bad ? 1 : 0;
 }
@@ -661,6 +691,12 @@ Command add_run_command(CLI::App& app) {
   auto o = std::make_shared<RunOptions>();
   auto* cmd = app.add_subcommand("run", "run every function under test, print the table, write the results file");
   cmd->add_option("--output,-o", o->output, "results file (JSON)")->check(writable_output());
+  // Only on `run`: a gate or a baseline of one sample would compare nothing that matters.
+  cmd->add_option("--inputs", o->inputs,
+                  "judge one sample of the one function --filter selects: NAME=VALUE,... (or the values in the "
+                  "order of `shaderconf list --inputs`), each a float's bits in hex (0x3f000000) or a number; what a "
+                  "report's \"reproduce\" command gives")
+      ->check(non_empty());
   add_run_options(cmd, *o);
   return {cmd, [o] { return run_suite(*o, nullptr); }};
 }

@@ -57,7 +57,10 @@ std::string FunctionResult::report(const FunctionUnderTest& f) const {
   const auto listed = [&](const Judgement& j, const char* others) {
     for (size_t i = 0; i < j.worst.size(); ++i)
       s << "  " << i + 1 << ". " << describe_failure(function, names, j.worst[i]) << "\n";
-    if (j.failed > j.worst.size()) s << "and " << j.failed - j.worst.size() << " other values " << others << "\n";
+    if (j.failed > j.worst.size()) {
+      const uint64_t more = j.failed - j.worst.size();
+      s << "and " << more << (more == 1 ? " other value " : " other values ") << others << "\n";
+    }
   };
   const Judgement& j = judgement;
   if (spec_verdict) {

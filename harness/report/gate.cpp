@@ -2,7 +2,10 @@
 #include "harness/report/junit.h"
 
 #include <algorithm>
+#include <bit>
+#include <cerrno>
 #include <cmath>
+#include <cstdlib>
 #include <cstdint>
 #include <cstdio>
 #include <map>
@@ -215,6 +218,67 @@ std::string where(const GateFunction& g) {
   return file.empty() ? std::string("an unknown place") : file + (g.line > 0 ? ":" + std::to_string(g.line) : "");
 }
 
+// Text as one Markdown code span where it can be one (no backtick, no line break: nothing in
+// it is then read as Markdown), else escaped text.
+std::string md_span(const std::string& s) {
+  const std::string t = utf8_text(s);
+  if (t.empty() || t.find_first_of("`\n\r") != std::string::npos) return md_escape(t);
+  return "`" + t + "`";
+}
+
+// The call of one recorded value, every input in hex and decimal, in the signature's order:
+// "D_GGX(NdotH=0x39a3ebf2 (0.000312655757), roughness=0x33800000 (5.96046448e-08))".
+std::string call_of(const std::string& id, const GateSample& w) {
+  std::string in;
+  for (size_t i = 0; i < w.inputs.size(); ++i)
+    in += (i ? ", " : "") + w.inputs[i].first + "=" + hex_and_decimal(w.inputs[i].second);
+  return id + "(" + in + ")" + (w.component ? "[" + num(w.component) + "]" : "");
+}
+
+// What the value broke, by the list it comes from (worst_samples): which rule and whose set.
+std::string rule_of(const GateSample& w) {
+  if (w.source == "port")
+    return "the port's exact value (\"GPU\" here) lies outside the set derived from the code's SPIR-V: the code and "
+           "its port compute different maths";
+  if (w.source == "derived")
+    return "the GPU value lies outside the set derived from the code's own SPIR-V under precision.md: the driver is "
+           "outside the rules for this code";
+  if (w.source == "worst") return "the GPU value lies outside the allowed set of the port's reference under precision.md";
+  if (w.source == "strict")
+    return "strict judge: the value of the formula as written (lavapipe, SignedZeroInfNanPreserve) differs from the "
+           "float port's";
+  if (w.source == "against") return "the GPU value lies outside the set derived from the old code";
+  return "no value left its allowed set; this is the value farthest from the reference, what the max and p99.9 ULP "
+         "rules measure";
+}
+
+// A word for a POSIX shell: as it is where it holds only characters no shell treats
+// specially, else in single quotes (a quote inside as '\'').
+std::string shell_word(const std::string& w) {
+  const bool plain = !w.empty() && std::all_of(w.begin(), w.end(), [](char c) {
+    return std::isalnum((unsigned char)c) || std::string_view("_./=,:+-@%").find(c) != std::string_view::npos;
+  });
+  if (plain) return w;
+  std::string out = "'";
+  for (char c : w) out += c == '\'' ? std::string("'\\''") : std::string(1, c);
+  return out + "'";
+}
+
+// Why an untested function has no test and what would give it one, for the comment, the
+// table and the JUnit.
+std::string untested_advice(const std::string& why) {
+  std::string s;
+  if (why.empty())
+    s = "no declaration of the suite covers it and it was not judged from its code";
+  else if (why.rfind("not derivable", 0) == 0)
+    s = "declared from its signature, but its code is " + why;
+  else
+    s = "it cannot be declared from its signature: " + why;
+  return s + ". To judge it: add a declaration (a port) to the suite, or where only the ranges of its inputs are "
+             "wanting, a \"domains\" entry in the library's shaderconf.json; to accept it untested for now, "
+             "shaderconf baseline update lists it in the baseline";
+}
+
 }  // namespace
 
 std::vector<std::pair<std::string, std::string>> recorded_inputs(const json& value) {
@@ -258,6 +322,87 @@ std::vector<GateSample> worst_samples(const json& record, size_t most) {
     for (const auto& w : *l)
       if (w.is_object() && out.size() < most) out.push_back(sample_from(w, source));
     if (!out.empty()) break;
+  }
+  return out;
+}
+
+std::string hex_and_decimal(const std::string& bits) {
+  const bool hex = bits.size() > 2 && bits.size() <= 10 && bits[0] == '0' && bits[1] == 'x' &&
+                   std::all_of(bits.begin() + 2, bits.end(), [](char c) { return std::isxdigit((unsigned char)c); });
+  if (!hex) return bits;
+  const float f = std::bit_cast<float>(uint32_t(std::stoul(bits.substr(2), nullptr, 16)));
+  char buf[48];
+  std::snprintf(buf, sizeof buf, "%.9g", double(f));
+  return bits + " (" + buf + ")";
+}
+
+std::string reproduce_command(const std::string& library_root, const std::string& driver_key, const std::string& device,
+                              const std::string& id, const std::vector<std::pair<std::string, std::string>>& inputs) {
+  std::string cmd = "shaderconf run";
+  if (!library_root.empty()) {
+    // The library at the top of its repository is "." (repository_relative looks for the
+    // repository above the path, and would name the directory itself).
+    std::error_code ec;
+    const std::string root = std::filesystem::exists(std::filesystem::path(library_root) / ".git", ec)
+                                 ? "."
+                                 : repository_relative(library_root, std::filesystem::path(library_root).filename().string());
+    cmd += " --library-root " + shell_word(root.empty() ? "." : root);
+  }
+  // lavapipe is the default device; another driver's value is reproduced on that driver.
+  if (driver_key != "MESA_LLVMPIPE" && !device.empty()) cmd += " --device " + shell_word(device);
+  cmd += " --filter " + shell_word(id);
+  if (!inputs.empty()) {
+    std::string in;
+    for (size_t i = 0; i < inputs.size(); ++i) in += (i ? "," : "") + inputs[i].first + "=" + inputs[i].second;
+    cmd += " --inputs " + shell_word(in);
+  }
+  return cmd;
+}
+
+std::vector<float> inputs_from_text(const std::string& text, const std::vector<std::string>& names) {
+  std::string takes;
+  for (const auto& n : names) takes += (takes.empty() ? "" : ", ") + n;
+  takes = "(" + takes + ")";
+  std::vector<std::string> items;
+  for (size_t at = 0;;) {
+    const size_t comma = text.find(',', at);
+    items.push_back(text.substr(at, comma == std::string::npos ? std::string::npos : comma - at));
+    if (comma == std::string::npos) break;
+    at = comma + 1;
+  }
+  if (items.size() != names.size())
+    throw Error("--inputs gives " + count_of(items.size(), "value") + ", the function takes " +
+                count_of(names.size(), "input") + " " + takes);
+  const auto value = [&](const std::string& v, const std::string& name) {
+    const std::string why = "--inputs: " + name + "='" + v + "' is not a float: give its bits in hex (0x3f000000) or a number (0.5)";
+    if (v.size() > 2 && v[0] == '0' && (v[1] == 'x' || v[1] == 'X')) {
+      if (v.size() > 10 || !std::all_of(v.begin() + 2, v.end(), [](char c) { return std::isxdigit((unsigned char)c); }))
+        throw Error(why);
+      return std::bit_cast<float>(uint32_t(std::stoul(v.substr(2), nullptr, 16)));
+    }
+    char* end = nullptr;
+    errno = 0;
+    const float f = std::strtof(v.c_str(), &end);
+    if (v.empty() || end != v.c_str() + v.size() || errno == ERANGE) throw Error(why);
+    return f;
+  };
+  const size_t named = size_t(std::count_if(items.begin(), items.end(), [](const std::string& i) { return i.find('=') != std::string::npos; }));
+  if (named != 0 && named != items.size())
+    throw Error("--inputs '" + text + "' names some values and not others: give all as NAME=VALUE " + takes + ", or none");
+  std::vector<float> out(names.size());
+  std::vector<bool> given(names.size(), false);
+  for (size_t i = 0; i < items.size(); ++i) {
+    if (!named) {
+      out[i] = value(items[i], names[i]);
+      continue;
+    }
+    const std::string name = items[i].substr(0, items[i].find('='));
+    const auto at = std::find(names.begin(), names.end(), name);
+    if (at == names.end()) throw Error("--inputs: the function has no input '" + name + "'; it takes " + takes);
+    const size_t k = size_t(at - names.begin());
+    if (given[k]) throw Error("--inputs: " + name + " is given twice");
+    given[k] = true;
+    out[k] = value(items[i].substr(items[i].find('=') + 1), name);
   }
   return out;
 }
@@ -447,6 +592,7 @@ GateReport gate(const json& baseline, const json& results, const std::string& ba
   const json drv = results.value("driver", json::object());
   rep.driver = drv.value("driver_name", "") + " " + drv.value("driver_info", "");
   rep.driver_key = driver_key(results);
+  rep.device = drv.value("device", "");
   rep.baseline_path = baseline_path;
   if (!baseline_path.empty()) rep.baseline_display = repository_relative(baseline_path);
   rep.library_root = results.value("library_root", "");
@@ -629,10 +775,10 @@ std::vector<GateChange> new_untested(const json& baseline, const json& results) 
     const std::string name = u["function"], file = u.value("file", "");
     if (before.count(name)) continue;
     const int line = u.value("line", 0);
+    const std::string why = u.contains("why") && u["why"].is_string() ? u["why"].get<std::string>() : "";
     out.push_back({name, file, "untested", "-", "untested",
-                   "defined at " + file + ":" + std::to_string(line) +
-                       " and no function under test covers it (not untested in the baseline)",
-                   true, line});
+                   "defined at " + file + ":" + std::to_string(line) + ", new since the baseline; " + untested_advice(why),
+                   true, line, why});
   }
   return out;
 }
@@ -728,31 +874,58 @@ void GateReport::place(const LibraryIndex& index, const std::filesystem::path& r
   }
 }
 
-std::string GateReport::table() const {
+std::vector<std::string> GateReport::worse_functions() const {
+  std::vector<std::string> ids;
+  for (const auto& c : changes)
+    if (c.worse && std::find(ids.begin(), ids.end(), c.id) == ids.end()) ids.push_back(c.id);
+  return ids;
+}
+
+std::string GateReport::table(const TerminalStyle& style) const {
   std::ostringstream s;
   s << "gate: " << driver << " (" << driver_key << ") against " << (baseline_path.empty() ? "the baseline" : baseline_path)
     << "\n      slack on max and p99.9: " << slack.describe() << "\n";
   for (const auto& n : notes) s << "note: " << n << "\n";
-  for (const auto& f : failures) s << "FAILED: " << f << "\n";
+  for (const auto& f : failures) s << style.verdict("FAILED") << ": " << f << "\n";
   if (nothing_affected()) s << "nothing affected since " << since << ": no function under test to judge\n";
+  // An untested function has no baseline and no value now: its row says "no test".
+  const auto before_of = [](const GateChange& c) { return c.what == "untested" ? std::string() : c.before; };
+  const auto after_of = [](const GateChange& c) { return c.what == "untested" ? std::string("no test") : c.after; };
+  // Every column as wide as its longest cell, the header's included: a long function name
+  // (get_shading_normal_bc5_texture, a renderer's longer ones) would push the rest out of line.
   size_t wid = 8, wfile = 4, wwhat = 4, wb = 8, wa = 3;
   for (const auto& c : changes) {
     wid = std::max(wid, c.id.size());
     wfile = std::max(wfile, c.file.size());
     wwhat = std::max(wwhat, c.what.size());
-    wb = std::max(wb, c.before.size());
-    wa = std::max(wa, c.after.size());
+    wb = std::max(wb, before_of(c).size());
+    wa = std::max(wa, after_of(c).size());
   }
+  // A verdict cell in its colour (the word alone; the padding outside the colour).
+  const auto cell = [&](const GateChange& c, const std::string& text, size_t w) {
+    return c.what == "verdict" || c.what == "flaky" || c.what == "untested" || c.what == "function" ? style.verdict(text, w)
+                                                                                                    : pad(text, w);
+  };
+  std::vector<std::string> better_ids;
+  for (const auto& c : changes)
+    if (!c.worse && std::find(better_ids.begin(), better_ids.end(), c.id) == better_ids.end()) better_ids.push_back(c.id);
+  const size_t worse_count = worse_functions().size();
   for (const bool want_worse : {true, false}) {
-    const size_t n = want_worse ? worse() : better();
-    if (n == 0) continue;
-    s << "\n" << (want_worse ? "WORSE" : "better") << " (" << n << "):\n  " << pad("function", wid) << "  "
-      << pad("file", wfile) << "  " << pad("what", wwhat) << "  " << pad("baseline", wb) << "  " << pad("now", wa)
-      << "  change\n";
+    const size_t rules = want_worse ? worse() : better();
+    if (rules == 0) continue;
+    // Counted in functions, the rules they broke beside: "WORSE (3)" for one function that
+    // broke three read as three functions.
+    s << "\n"
+      << (want_worse ? style.verdict("WORSE") + ": " + count_of(worse_count, "function") + ", " +
+                           count_of(rules, "rule broken", "rules broken")
+                     : style.verdict("better") + ": " + count_of(better_ids.size(), "function") + ", " +
+                           count_of(rules, "change"))
+      << "\n  " << pad("function", wid) << "  " << pad("file", wfile) << "  " << pad("what", wwhat) << "  "
+      << pad("baseline", wb) << "  " << pad("now", wa) << "  change\n";
     for (const auto& c : changes)
       if (c.worse == want_worse)
         s << "  " << pad(c.id, wid) << "  " << pad(c.file, wfile) << "  " << pad(c.what, wwhat) << "  "
-          << pad(c.before, wb) << "  " << pad(c.after, wa) << "  " << c.note << "\n";
+          << cell(c, before_of(c), wb) << "  " << cell(c, after_of(c), wa) << "  " << c.note << "\n";
   }
   if (!added.empty()) {
     s << "\nnew, not in the baseline (`shaderconf baseline update` adds them):";
@@ -764,8 +937,8 @@ std::string GateReport::table() const {
     for (const auto& id : not_run) s << " " << id;
     s << "\n";
   }
-  s << "\n" << compared.size() << " functions compared, " << worse() << " worse, " << better() << " better: "
-    << (failed() ? "GATE FAILED" : "gate passed") << "\n";
+  s << "\n" << count_of(compared.size(), "function") << " compared: " << worse_count << " worse, " << better_ids.size()
+    << " better: " << style.verdict(failed() ? "GATE FAILED" : "gate passed") << "\n";
   return s.str();
 }
 
@@ -783,27 +956,31 @@ std::string GateReport::junit(const std::string& timestamp) const {
         const bool untested = ch.what == "untested";
         against_baseline = against_baseline || !untested;
         what += what.empty() ? "" : "; ";
-        // A function without a test has no "before" and "after", only where it is.
+        // A function without a test has no "before" and "after", only where it is and why
+        // nothing judges it.
         if (untested && !g.function.empty())
-          what += "no test: " + id + " is defined at " + where(g) + " and no function under test covers it";
+          what += "no test: " + id + " is defined at " + where(g) + "; " + untested_advice(ch.why);
         else if (untested)
           what += ch.note;
         else
           what += ch.what + " " + ch.before + " -> " + ch.after;
-        c.details += untested ? "no test: " + ch.note + "\n"
+        c.details += untested ? "no test: " + (g.function.empty() ? ch.note : id + " is defined at " + where(g) + "; " +
+                                                                            untested_advice(ch.why)) + "\n"
                               : ch.what + ": " + ch.before + " -> " + ch.after + (ch.note.empty() ? "" : " (" + ch.note + ")") + "\n";
       }
     if (!what.empty()) {
       c.outcome = "fail";
       c.message = (against_baseline ? "worse than the baseline: " : "") + what;
       if (g.worst) {
+        // As the comment gives it: inputs in the signature's order, hex and decimal.
         const GateSample& w = *g.worst;
-        std::string in;
-        for (size_t i = 0; i < w.inputs.size(); ++i) in += (i ? ", " : "") + w.inputs[i].first + "=" + w.inputs[i].second;
-        c.details += "worst input: " + id + "(" + in + ")" + (w.component ? " component " + num(w.component) : "") +
-                     ": GPU " + w.gpu +
-                     (w.allowed_lo.empty() && w.allowed_hi.empty() ? "" : ", allowed [" + w.allowed_lo + ", " + w.allowed_hi + "]") +
-                     ", reference " + w.reference + ", " + num(w.ulps_from_reference) + " ULP from the reference\n";
+        c.details += "worst input: " + call_of(id, w) + ": GPU " + hex_and_decimal(w.gpu) +
+                     (w.allowed_lo.empty() && w.allowed_hi.empty()
+                          ? ""
+                          : ", allowed [" + hex_and_decimal(w.allowed_lo) + ", " + hex_and_decimal(w.allowed_hi) + "]") +
+                     ", reference " + w.reference + ", " + num(w.ulps_from_reference) + " ULP from the reference\n" +
+                     "rule broken there: " + rule_of(w) + "\n" +
+                     "reproduce: " + reproduce_command(library_root, driver_key, device, id, w.inputs) + "\n";
       }
     } else if (std::find(not_run.begin(), not_run.end(), id) != not_run.end()) {
       c.outcome = "skipped";
@@ -816,15 +993,21 @@ std::string GateReport::junit(const std::string& timestamp) const {
   return junit_xml(suite, cases);
 }
 
-std::string GateReport::markdown(const std::string& dashboard_url) const {
+std::string GateReport::markdown(const std::string& dashboard_url, const CodeHost& host) const {
   std::ostringstream s;
   const auto link = [&](const std::string& id, const std::string& text) {
     return dashboard_url.empty() ? text : "[" + text + "](" + md_url(dashboard_url) + "#" + dashboard_anchor(id) + ")";
   };
-  const auto count = [](size_t n, const char* what) { return std::to_string(n) + " " + what + (n == 1 ? "" : "s"); };
-  std::vector<std::string> worse_ids;  // in the order of the changes: worse ones come first
-  for (const auto& c : changes)
-    if (c.worse && std::find(worse_ids.begin(), worse_ids.end(), c.id) == worse_ids.end()) worse_ids.push_back(c.id);
+  const auto count = [](size_t n, const char* what) { return count_of(n, what); };
+  // A file and line as a reader of the repository names it, linked at the change's head
+  // commit where the CI's environment says where that is.
+  const auto file_link = [&](const GateFunction& g) {
+    const std::string& file = g.path.empty() ? g.file : g.path;
+    const std::string text = file + (g.line > 0 ? ":" + std::to_string(g.line) : "");
+    const std::string url = host.file_url(file, g.line);
+    return url.empty() ? md_span(text) : "[" + md_span(text) + "](" + md_url(url) + ")";
+  };
+  const std::vector<std::string> worse_ids = worse_functions();
 
   // The first line: what a reviewer needs from the notification alone.
   s << "### shaderconf gate ";
@@ -844,9 +1027,20 @@ std::string GateReport::markdown(const std::string& dashboard_url) const {
   }
 
   s << "- driver: " << md_escape(driver) << " (" << md_code(driver_key) << ")\n";
-  // A short commit, as code hosts abbreviate and link it.
-  s << "- commit: " << (commit.empty() ? std::string("not recorded") : md_code(commit.substr(0, 12)))
-    << (dirty ? " with uncommitted changes (a dirty tree)" : "") << "\n";
+  // A short commit, as code hosts abbreviate it; linked where the CI says where. Under a pull
+  // request the job checks out the merge of the branch into its base, whose lines need not be
+  // the branch's: the links go to the head the reviewer reads, and the line says both.
+  s << "- commit: ";
+  if (host.linked()) {
+    s << "[" << md_code(host.head_sha.substr(0, 12)) << "](" << md_url(host.commit_url()) << ")";
+    if (!commit.empty() && commit != host.head_sha)
+      s << " (the change's head; the job judged its checkout " << md_code(commit.substr(0, 12))
+        << ", the merge of the change into its target)";
+  } else {
+    s << (commit.empty() ? std::string("not recorded") : md_code(commit.substr(0, 12)));
+  }
+  s << (dirty ? " with uncommitted changes (a dirty tree)" : "") << "\n";
+  if (!host.linked() && !host.note.empty()) s << "- links: none (" << md_escape(host.note) << ")\n";
   s << "- baseline: " << (baseline_display.empty() ? std::string("given in memory") : md_code(baseline_display))
     << "; slack on max and p99.9: " << md_escape(slack.describe()) << "\n";
   s << "- " << count(compared.size(), "function") << " compared: " << worse_ids.size() << " worse, "
@@ -863,7 +1057,7 @@ std::string GateReport::markdown(const std::string& dashboard_url) const {
     const auto it = functions.find(id);
     const GateFunction* g = it == functions.end() ? nullptr : &it->second;
     s << "#### " << md_escape(id);
-    if (g && !g->file.empty()) s << " in " << md_code(g->file);
+    if (g && !(g->path.empty() && g->file.empty())) s << " in " << file_link(*g);
     if (!dashboard_url.empty()) s << ": " << link(id, "dashboard panel");
     s << "\n\n";
     // A function without a test has no records to compare, only where it is defined.
@@ -885,25 +1079,33 @@ std::string GateReport::markdown(const std::string& dashboard_url) const {
     }
     for (const auto& c : changes)
       if (c.worse && c.id == id && c.what == "untested")
-        s << "- **no test**: " << md_escape(c.note) << "\n";
+        // Where it is, why nothing judges it and what would, never "- -> untested".
+        s << "- **no test**: " << (g && !g->function.empty() ? md_escape(id) + " is defined at " +
+                                                                 (g->path.empty() && g->file.empty() ? "an unknown place" : file_link(*g)) +
+                                                                 ", new since the baseline; " + md_escape(untested_advice(c.why))
+                                                           : md_escape(c.note))
+          << "\n";
       else if (c.worse && c.id == id)
         s << "- **" << md_escape(c.what) << "** " << md_escape(c.before) << " -> " << md_escape(c.after)
           << (c.note.empty() ? "" : ": " + md_escape(c.note)) << "\n";
     if (g && g->worst) {
       const GateSample& w = *g->worst;
       s << "\n"
-        << (w.source == "port"      ? "Worst input where the code and its port differ (\"GPU\" is the port's value): "
-            : w.source == "derived" ? "Worst input outside the sets derived from the code: "
-            : w.source == "worst"   ? "Worst input (outside the allowed set): "
-            : w.source == "strict"  ? "Worst input of the strict judge (differs from the formula as written): "
-                                    : "Largest error (no value failed): ")
-        << md_escape(id) << "(";
-      for (size_t i = 0; i < w.inputs.size(); ++i)
-        s << (i ? ", " : "") << md_escape(w.inputs[i].first) << "=" << md_code(w.inputs[i].second);
-      s << ")" << (w.component ? " component " + num(w.component) : "") << ": GPU " << md_code(w.gpu);
+        << (w.source == "port"      ? "Worst input where the code and its port differ (\"GPU\" is the port's value):"
+            : w.source == "derived" ? "Worst input outside the sets derived from the code:"
+            : w.source == "worst"   ? "Worst input (outside the allowed set):"
+            : w.source == "strict"  ? "Worst input of the strict judge (differs from the formula as written):"
+                                    : "Largest error (no value failed):")
+        << "\n\n"
+        << "- input: " << md_span(call_of(id, w)) << "\n"
+        << "- GPU: " << md_span(hex_and_decimal(w.gpu));
       if (!w.allowed_lo.empty() || !w.allowed_hi.empty())
-        s << ", allowed [" << md_code(w.allowed_lo) << ", " << md_code(w.allowed_hi) << "]";
-      s << ", reference " << md_escape(w.reference) << ", " << w.ulps_from_reference << " ULP from the reference\n";
+        s << ", allowed set [" << md_span(hex_and_decimal(w.allowed_lo)) << ", " << md_span(hex_and_decimal(w.allowed_hi))
+          << "]";
+      s << "; reference " << md_escape(w.reference) << ", " << w.ulps_from_reference << " ULP from the reference\n"
+        << "- rule broken: " << md_escape(rule_of(w)) << "\n"
+        << "- reproduce this input: " << md_span(reproduce_command(library_root, driver_key, device, id, w.inputs)) << "\n"
+        << "- the whole function: " << md_span(reproduce_command(library_root, driver_key, device, id, {})) << "\n";
     }
     s << "\n";
   }
@@ -919,11 +1121,9 @@ std::string GateReport::markdown(const std::string& dashboard_url) const {
         s << "**changes the maths**: " << a.failed << " of " << a.values << " values outside the old code's sets";
         if (a.worst) {
           const GateSample& w = *a.worst;
-          s << "; worst input (";
-          for (size_t i = 0; i < w.inputs.size(); ++i)
-            s << (i ? ", " : "") << md_escape(w.inputs[i].first) << "=" << md_code(w.inputs[i].second);
-          s << "): GPU " << md_code(w.gpu) << ", old code's set [" << md_code(w.allowed_lo) << ", "
-            << md_code(w.allowed_hi) << "]";
+          s << "; worst input " << md_span(call_of(a.id, w)) << ": GPU " << md_span(hex_and_decimal(w.gpu))
+            << ", old code's set [" << md_span(hex_and_decimal(w.allowed_lo)) << ", " << md_span(hex_and_decimal(w.allowed_hi))
+            << "]";
           if (!a.current_lo.empty())
             s << ", current code's " << (a.current_lo == "any" ? std::string("anything")
                                                              : "[" + md_code(a.current_lo) + ", " + md_code(a.current_hi) + "]");

@@ -55,6 +55,9 @@
 
 #include <nlohmann/json.hpp>
 
+#include "harness/report/code_host.h"
+#include "harness/report/terminal.h"
+
 namespace sc {
 
 class LibraryIndex;  // harness/compile/library_index.h
@@ -82,6 +85,9 @@ struct GateChange {
   std::string note;    // "+2193 ULP, slack 44", "missing from the results", ...
   bool worse = false;
   int line = 0;  // of the function's definition, where known (an untested one's, from the coverage)
+  // An untested function: why nothing judges it, as the run's coverage says ("an out
+  // parameter (a declaration with a wrapper can judge it)"); "" where it does not say.
+  std::string why;
 };
 
 // One value of a function's worst input, for the pull-request comment, the first that the
@@ -131,6 +137,7 @@ struct GateFunction {
 struct GateReport {
   std::string driver;        // "llvmpipe Mesa 22.3.6 (LLVM 15.0.6)"
   std::string driver_key;    // "MESA_LLVMPIPE"
+  std::string device;        // the results' driver.device ("llvmpipe (LLVM 15.0.6, 256 bits)"), for --device
   std::string baseline_path; // for the reader (the terminal prints it as given)
   // The baseline's path as the pull-request comment prints it: relative to the repository top
   // (repository_relative); set by gate() from baseline_path.
@@ -178,8 +185,13 @@ struct GateReport {
   // index's one definition (a function moved to another file since the record), else the
   // record's file without a line (gone from the library, or defined twice).
   void place(const LibraryIndex& index, const std::filesystem::path& library_root);
-  // The table on the terminal: what got worse, what got better, a one-line verdict.
-  std::string table() const;
+  // The ids of the functions that got worse, in the order of the changes (worse ones come
+  // first): what "N functions worse" counts, a function that broke three rules once.
+  std::vector<std::string> worse_functions() const;
+  // The table on the terminal: what got worse, what got better, a one-line verdict; counts
+  // in functions ("WORSE: 1 function, 3 rules broken"), columns as wide as their longest
+  // cell, verdict words coloured where `style` says so (harness/report/terminal.h).
+  std::string table(const TerminalStyle& style = {}) const;
   // JUnit XML of the gate (harness/report/junit.h), one suite "shaderconf gate <driver>" with
   // the driver, commit and baseline as properties: each function of the report a testcase
   // (either side's, and those other checks added: an untested one, an unknown name) with its
@@ -201,7 +213,15 @@ struct GateReport {
   // listed with where it is defined, and "nothing affected" (gate --since) heads a comment that
   // passes, so that it can replace the failing one of an earlier push. Everything from the
   // documents is escaped (md_escape).
-  std::string markdown(const std::string& dashboard_url) const;
+  //
+  // Per worse function also: its file and line linked at the change's head commit, and the
+  // commit linked, where `host` knows the code host (harness/report/code_host.h: the CI's
+  // environment; plain text without); its worst input with each value in hex and decimal
+  // (`0x3f000000 (0.5)`), in the signature's order, the rule that value broke and the set it
+  // left (the allowed range, the reference); and the commands that reproduce it locally, the
+  // one input alone (`shaderconf run --filter ID --inputs NAME=BITS,...`) and the whole
+  // function. An untested function says why nothing judges it and what would.
+  std::string markdown(const std::string& dashboard_url, const CodeHost& host = {}) const;
 };
 
 // A path for a reader on another machine: relative to the top of the git checkout that holds
@@ -214,6 +234,24 @@ std::string repository_relative(const std::filesystem::path& path, const std::st
 // reduced to [A-Za-z0-9_] (at most 64 characters of it). Only ever [A-Za-z0-9_]+, so that it can
 // name a file in the baseline directory: a driver_id of another form is an sc::Error.
 std::string driver_key(const nlohmann::json& results);
+
+// A float's hex bits as the documents record them ("0x3f000000") with the value in decimal:
+// "0x3f000000 (0.5)"; a string that is not such bits comes back as it is.
+std::string hex_and_decimal(const std::string& bits);
+
+// The command that judges one recorded input again, locally: `shaderconf run` with the
+// library root (relative to the repository, where it is in one), the device where it is not
+// the default (lavapipe), the function and its inputs by name. Words are quoted for a POSIX
+// shell where they need it.
+std::string reproduce_command(const std::string& library_root, const std::string& driver_key, const std::string& device,
+                              const std::string& id, const std::vector<std::pair<std::string, std::string>>& inputs);
+
+// `run --inputs TEXT`: one sample of a function whose inputs are `names` (in the signature's
+// order, FunctionUnderTest::input_names), from comma-separated values, either all by name
+// (NAME=VALUE, in any order, each once) or all by position; each VALUE a float's bits in hex
+// ("0x3f000000": exact, as the reports quote them) or a decimal number ("0.5"). Throws
+// sc::Error naming what is wrong and the inputs the function takes.
+std::vector<float> inputs_from_text(const std::string& text, const std::vector<std::string>& names);
 
 // Markdown text: the characters that would open a link, emphasis, code, an HTML tag or a table
 // cell are escaped, line breaks become spaces.

@@ -78,6 +78,12 @@ void dispatch_and_judge(ComputeKernel& kernel, const Buffer& in, const Buffer& o
   }
 }
 
+// The function's domain, or the one sample `run --inputs` gives (one factor of one row).
+Domain domain_of(const FunctionUnderTest& f, const SuiteOptions& options) {
+  if (options.only_inputs.empty()) return f.domain();
+  return Domain({Factor{int(options.only_inputs.size()), options.only_inputs}});
+}
+
 // Samples [first, first + count) of a run of n samples of `d`. A run shorter than the domain
 // (--max-samples) takes n of the domain's samples spread over it (spread_index), not its first
 // n: a product domain varies its last factor fastest, so its first n samples hold the first
@@ -204,7 +210,7 @@ FunctionResult SuiteRunner::run(const FunctionUnderTest& declared) {
   try {
     limit = limit_seconds();
     const TimeLimit scope(limit);  // the domain's generation counts too
-    const Domain domain = f.domain();
+    const Domain domain = domain_of(f, options_);
     FunctionResult r = run(f, domain, f.judge);
     r.wall_s = seconds_since(t0);
     return r;
@@ -253,7 +259,7 @@ std::optional<PreparedRun> SuiteRunner::prepare(const FunctionUnderTest& declare
     if (p.placed.kind != Placement::judged || f.scene || !f.prepare) return std::nullopt;
     if (!compiler.library_index().calls().stage_only_uses(f.kernel_roots()).empty()) return std::nullopt;
     const TimeLimit scope(options.timeout_s > 0 ? options.timeout_s : time_limit_seconds());
-    const Domain domain = f.domain();
+    const Domain domain = domain_of(f, options);
     if (domain.width() != f.input_width()) return std::nullopt;
     p.n = domain.size();
     if (options.max_samples && p.n > options.max_samples) p.n = options.max_samples;

@@ -25,6 +25,9 @@ struct SuiteOptions {
   double timeout_s = 0;       // per function (TimeLimit); 0: time_limit_seconds()
   size_t chunk = size_t(1) << 18;  // samples per dispatch; judged while the next one runs
   size_t max_samples = 0;     // 0: the whole domain; else max_samples of it, spread evenly (quick runs)
+  // One sample (input_width floats) judged alone in place of the domain: `run --inputs`, which
+  // reproduces a value a report quotes (harness/report/gate.h, reproduce_command).
+  std::vector<float> only_inputs;
   bool spec_only = false;     // skip the strict judge
   // Samples judged by the derived reference (harness/run/derived_judge.h), spread over the
   // run's; 0: none.
