@@ -80,6 +80,7 @@ add_test(NAME Docs.AWrongCommandIsCaught
           --expect-problem "baseline update` takes no option --acept-failures"
           --expect-problem "history import` takes no option --brnach" --expect-problem "no command ['bild']"
           --expect-problem "takes no option --max-sample" --expect-problem "takes no option --min-scor"
+          --expect-problem "dashboard` takes no option --ouput"
           --reference ${CMAKE_CURRENT_SOURCE_DIR}/docs/wrong-commands.md --expect-problem "names no --timings of `shaderconf run`"
           ${CMAKE_CURRENT_SOURCE_DIR}/docs/wrong-commands.md)
 set_tests_properties(Docs.DerivedWidthsTableIsGenerated Docs.CommandsInTheDocsExist

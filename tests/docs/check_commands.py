@@ -1,8 +1,8 @@
 #!/usr/bin/python3
 """Every shaderconf command the README and the guides show exists in the built tool.
 
-Each `shaderconf SUB [SUB2] --option ...` in a fenced block or an inline code span of the given
-Markdown files is held to the tool's live --help: SUB must be one of its subcommands, SUB2
+Each `shaderconf SUB [SUB2] --option ...` in a code block (fenced or indented) or an inline code
+span of the given Markdown files is held to the tool's live --help: SUB must be one of its subcommands, SUB2
 (where SUB has subcommands of its own: `baseline update`, `history list`) one of SUB's, and
 each -o/--option one that the (sub)command lists. Each `tools/bootstrap CMD` must be one of
 the bootstrap's commands. The help is read from the built tool at every run, so an option
@@ -51,7 +51,7 @@ def parse_help(text):
 
 def commands_in(path):
     """(line number, text, from a code span) of every candidate command line of a Markdown file."""
-    out, fenced, pending = [], False, None
+    out, fenced, pending, indented = [], False, None, False
     with open(path, encoding="utf-8") as f:
         lines = f.read().splitlines()
     for n, line in enumerate(lines, 1):
@@ -71,9 +71,25 @@ def commands_in(path):
             if pending:
                 out.append(pending)
             pending = (n, stripped, False)
+        elif re.match(r"^( {4,}|\t)\S", line) and (indented or not lines[n - 2].strip() if n > 1 else True):
+            # An indented code block (docs/ci.md writes its commands so): a command line, or the
+            # continuation of one after a trailing backslash.
+            stripped = line.strip()
+            if pending and pending[1].endswith("\\"):
+                pending = (pending[0], pending[1].rstrip("\\") + " " + stripped, False)
+            else:
+                if pending:
+                    out.append(pending)
+                pending = (n, stripped, False)
+            indented = True
+            continue
         else:
             for m in SPAN.finditer(line):
                 out.append((n, m.group(2).strip(), True))
+        if pending and not fenced:
+            out.append(pending)
+            pending = None
+        indented = False
     if pending:
         out.append(pending)
     return out
