@@ -137,7 +137,7 @@ void interval_eval_lanes(benchmark::State& state, const char* id, F port) {
       for (size_t i = 0; i < n; i += L) {
         const float* x[L];
         for (int l = 0; l < L; ++l) x[l] = &in[(i + size_t(l)) * width];
-        benchmark::DoNotOptimize(detail::LanesJudge<decltype(level)::value>::template call_lanes<W...>(
+        benchmark::DoNotOptimize(detail::LanesJudge<decltype(level)::value>::Calls::template call_lanes<W...>(
             port, x, std::make_index_sequence<sizeof...(W)>{}));
       }
   });

@@ -124,6 +124,13 @@ struct LaneIntervals {
     if (count > 0) flush();
   }
 };
+// call_lanes for code outside the level (the bench, the tests), through LanesJudge.
+struct Calls {
+  template <int... W, class F, class Seq>
+  static auto call_lanes(const F& f, const float* const* x, Seq s) {
+    return detail::call_lanes<W...>(f, x, s);
+  }
+};
 }  // namespace detail
 }  // namespace SC_LANES_NS
 
@@ -132,10 +139,7 @@ template <>
 struct LanesJudge<SC_LANES_LEVEL> {
   template <int... W>
   using Intervals = SC_LANES_NS::detail::LaneIntervals<W...>;
-  template <int... W, class F, class Seq>
-  static auto call_lanes(const F& f, const float* const* x, Seq s) {
-    return SC_LANES_NS::detail::call_lanes<W...>(f, x, s);
-  }
+  using Calls = SC_LANES_NS::detail::Calls;
 };
 }  // namespace detail
 }  // namespace sc

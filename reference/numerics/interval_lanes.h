@@ -45,6 +45,12 @@
 #define SC_LANES_BODY "reference/numerics/interval_lanes.h"
 #include "reference/numerics/lanes_each_level.h"
 
+#if SC_LANES_DISPATCH
+// The baseline's code sees the levels' types as their own code does (F64's alignment says why).
+static_assert(alignof(sc::lanes_v4::IntervalLanes) == 64 && alignof(sc::lanes_v3::IntervalLanes) == 32);
+static_assert(sizeof(sc::lanes_v4::IntervalLanes) % 64 == 0 && sizeof(sc::lanes_v3::IntervalLanes) % 32 == 0);
+#endif
+
 namespace sc::lanes {
 // make(tag) with the tag of `level` (its IntervalLanes, its number as value), in the caller's
 // code: to build what runs later at that level (judge_lanes' judges), not to run lanes.
@@ -87,9 +93,12 @@ namespace lanes {
 // 89 -> 30 ns per sample with 8 lanes, 43 with 4; on SSE2, 2 lanes gain ~10% (no blend
 // instruction, two-operand forms: the selects cost what the branches did).
 inline constexpr int kLaneCount = sc::lanes::lane_count(SC_LANES_LEVEL);
-using F64 = double __attribute__((vector_size(8 * kLaneCount)));
-using I64 = int64_t __attribute__((vector_size(8 * kLaneCount)));  // masks: -1 true, 0 false
-using U64 = uint64_t __attribute__((vector_size(8 * kLaneCount)));
+// Aligned to their size explicitly: GCC otherwise aligns a vector type as the ISA of the code
+// that uses it allows, and the same IntervalLanes would have another alignment and size in
+// the baseline's code (a std::vector of them) than in its level's (aligned loads).
+using F64 = double __attribute__((vector_size(8 * kLaneCount), aligned(8 * kLaneCount)));
+using I64 = int64_t __attribute__((vector_size(8 * kLaneCount), aligned(8 * kLaneCount)));  // masks: -1 true, 0 false
+using U64 = uint64_t __attribute__((vector_size(8 * kLaneCount), aligned(8 * kLaneCount)));
 
 inline constexpr double kInf = std::numeric_limits<double>::infinity();
 

@@ -28,6 +28,11 @@
 // functions it compiles for the level: the bodies' operators are static members, with the
 // operator forms defined after the class.
 //
+// GCC also aligns a vector type as the ISA of the code at hand allows (16 bytes without AVX):
+// the levels' vector types are aligned to their size explicitly, or an IntervalLanes of v4
+// would be 16-aligned and 528 bytes in the baseline's std::vector and 64-aligned and 576
+// bytes in the level's code (interval_lanes.h checks both views agree).
+//
 // A raw vector (lanes::F64) must not cross from code of one level to another's by value:
 // GCC passes a 32- or 64-byte vector in registers only where AVX or AVX-512 is on. Objects
 // that hold vectors (IntervalLanes, glm vectors of them) are passed in memory, whatever the

@@ -91,7 +91,7 @@ Coverage compare(const char* name, F f, const std::vector<float>& in) {
     const float* x[L];
     for (int l = 0; l < L; ++l) x[l] = &in[std::min(i + l, n - 1) * width];
     IntervalLanes out[nout];
-    detail::store(detail::LanesJudge<Level>::template call_lanes<W...>(f, x, Seq{}), out);
+    detail::store(detail::LanesJudge<Level>::Calls::template call_lanes<W...>(f, x, Seq{}), out);
     for (int l = 0; l < L && i + l < n; ++l) {
       bool slow = false;
       for (int k = 0; k < nout; ++k) slow |= out[k].is_slow(l);
