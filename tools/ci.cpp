@@ -122,7 +122,10 @@ int ci_command(CiOptions& o) {
     std::fprintf(stderr, "shaderconf ci: %s\n", e.what());
     write_text(out.comment, ci_error_markdown(e.what()), "comment");
     write_text(out.junit, ci_error_junit(e.what(), iso_time_now()), "junit");
+    // The dashboard of the runs so far still goes where earlier comments link.
+    const bool dashboard = history_and_dashboard(o, out, nullptr, false);
     json job = ci_job_record(env, o.gate.since, out, 2, 0, false, {}, o.gate.dashboard_url);
+    if (!dashboard) job["outputs"]["dashboard"] = nullptr;
     job["error"] = e.what();
     write_text(out.job, job.dump(2) + "\n", "job");
     append_summary(o.step_summary, ci_error_markdown(e.what()));

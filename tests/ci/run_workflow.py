@@ -640,16 +640,17 @@ def check_outputs(result, expect, provider):
         problem(f"`shaderconf ci` exited {rc}, expected {expect['rc']}:\n{result['output'][-3000:]}")
     if result["failed"] != (expect["rc"] != 0):
         problem(f"the job {'failed' if result['failed'] else 'passed'}, but the gate's verdict is exit {expect['rc']}")
-    for name in ("comment.md", "junit.xml", "results.json", "ci.json", "dashboard/index.html"):
+    # A job that could not judge writes no results, and says so in the rest.
+    for name in ("comment.md", "junit.xml", "ci.json", "dashboard/index.html") + (("results.json",) if rc != 2 else ()):
         if not (out / name).exists():
             problem(f"no {name} among the job's outputs")
             return
     comment = (out / "comment.md").read_text()
     first = comment.splitlines()[0] if comment else ""
     cases, fails = testcases((out / "junit.xml").read_text())
-    results = json.loads((out / "results.json").read_text())
+    results = json.loads((out / "results.json").read_text()) if rc != 2 else {"functions": []}
     job = json.loads((out / "ci.json").read_text())
-    verdict_words = "passed" if rc == 0 else "failed"
+    verdict_words = {0: "passed", 1: "failed"}.get(rc, "could not judge")
     # The four agree: the exit code, the comment's first line, the JUnit counts, ci.json.
     if verdict_words not in first:
         problem(f"exit {rc} but the comment begins {first!r}")
@@ -657,6 +658,8 @@ def check_outputs(result, expect, provider):
         problem(f"exit {rc} but the JUnit has {fails} failures and errors")
     if job["exit_code"] != rc:
         problem(f"exit {rc} but ci.json says {job['exit_code']}")
+    if expect.get("message") and expect["message"] not in comment:
+        problem(f"the comment does not say {expect['message']!r}: {comment[:300]!r}")
     for fn in expect.get("fail", []):
         if cases.get(fn) != "failure":
             problem(f"{fn} is no JUnit failure ({cases.get(fn)}); cases: {cases}")
@@ -790,6 +793,12 @@ def run_cases(scratch, args):
         job("a stage file only", provider, "pr/stage", "main", 13, {"rc": 0, "nothing_affected": True})
         job("the baseline only", provider, "pr/baseline", "main", 14,
             {"rc": 1, "fail": ["V_SmithGGX"], "selected": ["V_SmithGGX"], "not_selected": ["D_GGX", "F_Schlick"]})
+        if provider == "github":
+            # A target branch the clone does not have: no verdict (exit 2), and every output
+            # says so rather than standing green. (GitLab's script fetches the target first,
+            # and that fetch fails the job.)
+            job("a target branch the clone lacks", provider, "pr/stage", "release/9", 16,
+                {"rc": 2, "message": "fetch it"})
         job("a branch behind main", provider, "pr/behind", "main", 15,
             {"rc": 0, "selected": brdf, "not_selected": ["interleaved_gradient_noise"]})
     return timings
