@@ -15,42 +15,57 @@ std::vector<ImageDescriptor> descriptors_of(const std::vector<ImageBinding>& ima
   return d;
 }
 
+namespace {
+
+VkDescriptorType buffer_type(const BufferBinding& b) {
+  return b.uniform ? VK_DESCRIPTOR_TYPE_UNIFORM_BUFFER : VK_DESCRIPTOR_TYPE_STORAGE_BUFFER;
+}
+
+}  // namespace
+
 DescriptorSets::DescriptorSets(Context& ctx, const std::vector<BufferBinding>& buffers,
                                const std::vector<ImageDescriptor>& images, VkShaderStageFlags stages,
                                const std::vector<AccelerationStructureDescriptor>& structures)
     : ctx_(ctx) {
-  VkDevice dev = ctx.device();
-  uint32_t n_sets = 0, n_storage = 0, n_uniform = 0;
-  for (const auto& b : buffers) {
-    n_sets = std::max(n_sets, b.set + 1);
-    (b.uniform ? n_uniform : n_storage)++;
-  }
+  uint32_t n_sets = 0;
+  for (const auto& b : buffers) n_sets = std::max(n_sets, b.set + 1);
   for (const auto& i : images) n_sets = std::max(n_sets, i.set + 1);
   for (const auto& a : structures) n_sets = std::max(n_sets, a.set + 1);
-  auto buffer_type = [](const BufferBinding& b) {
-    return b.uniform ? VK_DESCRIPTOR_TYPE_UNIFORM_BUFFER : VK_DESCRIPTOR_TYPE_STORAGE_BUFFER;
-  };
-  for (uint32_t set = 0; set < n_sets; ++set) {
-    std::vector<VkDescriptorSetLayoutBinding> lb;
-    for (const auto& b : buffers)
-      if (b.set == set) lb.push_back({b.binding, buffer_type(b), 1, stages, nullptr});
-    for (const auto& i : images) {
-      if (i.set != set) continue;
-      // The elements of one array binding share its layout binding.
-      const auto same = std::find_if(lb.begin(), lb.end(), [&](const auto& l) { return l.binding == i.binding; });
-      if (same == lb.end()) lb.push_back({i.binding, i.type, i.element + 1, stages, nullptr});
-      else same->descriptorCount = std::max(same->descriptorCount, i.element + 1);
-    }
-    for (const auto& a : structures)
-      if (a.set == set) lb.push_back({a.binding, VK_DESCRIPTOR_TYPE_ACCELERATION_STRUCTURE_KHR, 1, stages, nullptr});
-    VkDescriptorSetLayoutCreateInfo li{VK_STRUCTURE_TYPE_DESCRIPTOR_SET_LAYOUT_CREATE_INFO};
-    li.bindingCount = uint32_t(lb.size());
-    li.pBindings = lb.data();
-    VkDescriptorSetLayout layout = VK_NULL_HANDLE;
-    vk_check(vkCreateDescriptorSetLayout(dev, &li, nullptr, &layout), "vkCreateDescriptorSetLayout");
-    layouts_.push_back(layout);
-  }
+  for (uint32_t set = 0; set < n_sets; ++set) create_layout(set, buffers, images, structures, stages);
   if (n_sets == 0) return;
+  allocate(buffers, images, structures);
+  write(buffers, images, structures);
+}
+
+void DescriptorSets::create_layout(uint32_t set, const std::vector<BufferBinding>& buffers,
+                                   const std::vector<ImageDescriptor>& images,
+                                   const std::vector<AccelerationStructureDescriptor>& structures,
+                                   VkShaderStageFlags stages) {
+  std::vector<VkDescriptorSetLayoutBinding> lb;
+  for (const auto& b : buffers)
+    if (b.set == set) lb.push_back({b.binding, buffer_type(b), 1, stages, nullptr});
+  for (const auto& i : images) {
+    if (i.set != set) continue;
+    // The elements of one array binding share its layout binding.
+    const auto same = std::find_if(lb.begin(), lb.end(), [&](const auto& l) { return l.binding == i.binding; });
+    if (same == lb.end()) lb.push_back({i.binding, i.type, i.element + 1, stages, nullptr});
+    else same->descriptorCount = std::max(same->descriptorCount, i.element + 1);
+  }
+  for (const auto& a : structures)
+    if (a.set == set) lb.push_back({a.binding, VK_DESCRIPTOR_TYPE_ACCELERATION_STRUCTURE_KHR, 1, stages, nullptr});
+  VkDescriptorSetLayoutCreateInfo li{VK_STRUCTURE_TYPE_DESCRIPTOR_SET_LAYOUT_CREATE_INFO};
+  li.bindingCount = uint32_t(lb.size());
+  li.pBindings = lb.data();
+  VkDescriptorSetLayout layout = VK_NULL_HANDLE;
+  vk_check(vkCreateDescriptorSetLayout(ctx_.device(), &li, nullptr, &layout), "vkCreateDescriptorSetLayout");
+  layouts_.push_back(layout);
+}
+
+// A pool sized for exactly these descriptors, and one set per layout from it.
+void DescriptorSets::allocate(const std::vector<BufferBinding>& buffers, const std::vector<ImageDescriptor>& images,
+                              const std::vector<AccelerationStructureDescriptor>& structures) {
+  const auto n_uniform = uint32_t(std::count_if(buffers.begin(), buffers.end(), [](const auto& b) { return b.uniform; }));
+  const auto n_storage = uint32_t(buffers.size()) - n_uniform;
   std::vector<VkDescriptorPoolSize> sizes;
   if (n_storage) sizes.push_back({VK_DESCRIPTOR_TYPE_STORAGE_BUFFER, n_storage});
   if (n_uniform) sizes.push_back({VK_DESCRIPTOR_TYPE_UNIFORM_BUFFER, n_uniform});
@@ -60,17 +75,22 @@ DescriptorSets::DescriptorSets(Context& ctx, const std::vector<BufferBinding>& b
   }
   if (!structures.empty())
     sizes.push_back({VK_DESCRIPTOR_TYPE_ACCELERATION_STRUCTURE_KHR, uint32_t(structures.size())});
+  const auto n_sets = uint32_t(layouts_.size());
   VkDescriptorPoolCreateInfo dpi{VK_STRUCTURE_TYPE_DESCRIPTOR_POOL_CREATE_INFO};
   dpi.maxSets = n_sets;
   dpi.poolSizeCount = uint32_t(sizes.size());
   dpi.pPoolSizes = sizes.data();
-  vk_check(vkCreateDescriptorPool(dev, &dpi, nullptr, &pool_), "vkCreateDescriptorPool");
+  vk_check(vkCreateDescriptorPool(ctx_.device(), &dpi, nullptr, &pool_), "vkCreateDescriptorPool");
   sets_.resize(n_sets);
   VkDescriptorSetAllocateInfo dai{VK_STRUCTURE_TYPE_DESCRIPTOR_SET_ALLOCATE_INFO};
   dai.descriptorPool = pool_;
   dai.descriptorSetCount = n_sets;
   dai.pSetLayouts = layouts_.data();
-  vk_check(vkAllocateDescriptorSets(dev, &dai, sets_.data()), "vkAllocateDescriptorSets");
+  vk_check(vkAllocateDescriptorSets(ctx_.device(), &dai, sets_.data()), "vkAllocateDescriptorSets");
+}
+
+void DescriptorSets::write(const std::vector<BufferBinding>& buffers, const std::vector<ImageDescriptor>& images,
+                           const std::vector<AccelerationStructureDescriptor>& structures) {
   std::vector<VkDescriptorBufferInfo> binfo(buffers.size());
   std::vector<VkDescriptorImageInfo> iinfo(images.size());
   std::vector<VkWriteDescriptorSetAccelerationStructureKHR> ainfo(structures.size());
@@ -105,7 +125,7 @@ DescriptorSets::DescriptorSets(Context& ctx, const std::vector<BufferBinding>& b
     w.descriptorType = VK_DESCRIPTOR_TYPE_ACCELERATION_STRUCTURE_KHR;
     writes.push_back(w);
   }
-  vkUpdateDescriptorSets(dev, uint32_t(writes.size()), writes.data(), 0, nullptr);
+  vkUpdateDescriptorSets(ctx_.device(), uint32_t(writes.size()), writes.data(), 0, nullptr);
 }
 
 DescriptorSets::~DescriptorSets() {

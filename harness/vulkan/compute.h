@@ -57,6 +57,14 @@ class DescriptorSets {
   void bind(VkCommandBuffer cb, VkPipelineBindPoint point, VkPipelineLayout layout) const;
 
  private:
+  // The constructor's steps: a layout per set index, then the pool and sets, then the writes.
+  void create_layout(uint32_t set, const std::vector<BufferBinding>& buffers, const std::vector<ImageDescriptor>& images,
+                     const std::vector<AccelerationStructureDescriptor>& structures, VkShaderStageFlags stages);
+  void allocate(const std::vector<BufferBinding>& buffers, const std::vector<ImageDescriptor>& images,
+                const std::vector<AccelerationStructureDescriptor>& structures);
+  void write(const std::vector<BufferBinding>& buffers, const std::vector<ImageDescriptor>& images,
+             const std::vector<AccelerationStructureDescriptor>& structures);
+
   Context& ctx_;
   std::vector<VkDescriptorSetLayout> layouts_;
   VkDescriptorPool pool_ = VK_NULL_HANDLE;

@@ -301,21 +301,25 @@ RayTracingKernel::RayTracingKernel(Context& ctx, std::string name, const RayTrac
                                    uint32_t push_constant_bytes)
     : ctx_(ctx), name_(std::move(name)), api_(std::make_unique<RtApi>(ctx)), push_bytes_(push_constant_bytes),
       stages_(stages_of(shaders)), sets_(ctx, buffers, std::vector<ImageDescriptor>{}, stages_, structures) {
-  VkDevice dev = ctx.device();
-  const RayTracingSupport support = query_ray_tracing(ctx.physical_device());
-  const auto& props = support.pipeline;
+  layout_ = create_pipeline_layout(ctx, sets_, stages_, push_constant_bytes);
+  const uint32_t groups = create_pipeline(shaders);
+  create_binding_table(groups, !shaders.miss.empty(), !shaders.closest_hit.empty());
+  const auto& lim = ctx.limits();
+  max_width_ = uint32_t(std::min<uint64_t>(uint64_t(lim.maxComputeWorkGroupCount[0]) * lim.maxComputeWorkGroupSize[0], UINT32_MAX));
+  max_height_ = uint32_t(std::min<uint64_t>(uint64_t(lim.maxComputeWorkGroupCount[1]) * lim.maxComputeWorkGroupSize[1], UINT32_MAX));
+  max_invocations_ = query_ray_tracing(ctx.physical_device()).pipeline.maxRayDispatchInvocationCount;
+}
 
+// The stages' modules and the pipeline; returns its group count. Groups: 0 ray generation,
+// then the miss shader, then the triangle hit group.
+uint32_t RayTracingKernel::create_pipeline(const RayTracingShaders& shaders) {
+  VkDevice dev = ctx_.device();
   std::vector<VkPipelineShaderStageCreateInfo> stages;
   const auto add_stage = [&](const std::vector<uint32_t>& code, VkShaderStageFlagBits stage) {
-    VkShaderModuleCreateInfo mi{VK_STRUCTURE_TYPE_SHADER_MODULE_CREATE_INFO};
-    mi.codeSize = code.size() * 4;
-    mi.pCode = code.data();
-    VkShaderModule module = VK_NULL_HANDLE;
-    vk_check(vkCreateShaderModule(dev, &mi, nullptr, &module), "vkCreateShaderModule");
-    modules_.push_back(module);
+    modules_.push_back(create_shader_module(ctx_, code));
     VkPipelineShaderStageCreateInfo si{VK_STRUCTURE_TYPE_PIPELINE_SHADER_STAGE_CREATE_INFO};
     si.stage = stage;
-    si.module = module;
+    si.module = modules_.back();
     si.pName = "main";
     stages.push_back(si);
     return uint32_t(stages.size() - 1);
@@ -329,7 +333,6 @@ RayTracingKernel::RayTracingKernel(Context& ctx, std::string name, const RayTrac
     g.intersectionShader = VK_SHADER_UNUSED_KHR;
     return g;
   };
-  // Groups: 0 ray generation, then the miss shader, then the triangle hit group.
   std::vector<VkRayTracingShaderGroupCreateInfoKHR> groups;
   groups.push_back(group(VK_RAY_TRACING_SHADER_GROUP_TYPE_GENERAL_KHR,
                          add_stage(shaders.raygen, VK_SHADER_STAGE_RAYGEN_BIT_KHR), VK_SHADER_UNUSED_KHR));
@@ -341,8 +344,6 @@ RayTracingKernel::RayTracingKernel(Context& ctx, std::string name, const RayTrac
     groups.push_back(group(VK_RAY_TRACING_SHADER_GROUP_TYPE_TRIANGLES_HIT_GROUP_KHR, VK_SHADER_UNUSED_KHR,
                            add_stage(shaders.closest_hit, VK_SHADER_STAGE_CLOSEST_HIT_BIT_KHR)));
 
-  layout_ = create_pipeline_layout(ctx, sets_, stages_, push_constant_bytes);
-
   VkRayTracingPipelineCreateInfoKHR ci{VK_STRUCTURE_TYPE_RAY_TRACING_PIPELINE_CREATE_INFO_KHR};
   ci.stageCount = uint32_t(stages.size());
   ci.pStages = stages.data();
@@ -352,23 +353,28 @@ RayTracingKernel::RayTracingKernel(Context& ctx, std::string name, const RayTrac
   ci.layout = layout_;
   vk_check(api_->create_pipelines(dev, VK_NULL_HANDLE, VK_NULL_HANDLE, 1, &ci, nullptr, &pipeline_),
            "vkCreateRayTracingPipelinesKHR");
+  return uint32_t(groups.size());
+}
 
-  // The shader binding table. Each region starts at a multiple of shaderGroupBaseAlignment;
-  // records inside a region are shaderGroupHandleSize rounded up to
-  // shaderGroupHandleAlignment apart; the ray-generation region's size equals its stride.
+// The shader binding table. Each region starts at a multiple of shaderGroupBaseAlignment;
+// records inside a region are shaderGroupHandleSize rounded up to shaderGroupHandleAlignment
+// apart; the ray-generation region's size equals its stride.
+void RayTracingKernel::create_binding_table(uint32_t groups, bool has_miss, bool has_hit) {
+  VkDevice dev = ctx_.device();
+  const auto props = query_ray_tracing(ctx_.physical_device()).pipeline;
   const uint32_t handle_size = props.shaderGroupHandleSize;
   const VkDeviceSize base_alignment = std::max<VkDeviceSize>(props.shaderGroupBaseAlignment, 1);
   const VkDeviceSize record = align_up(handle_size, std::max<VkDeviceSize>(props.shaderGroupHandleAlignment, 1));
   const VkDeviceSize raygen_stride = align_up(record, base_alignment);
   if (raygen_stride > props.maxShaderGroupStride)
     throw Error("shader binding table: a stride of " + std::to_string(raygen_stride) + " exceeds maxShaderGroupStride");
-  std::vector<uint8_t> handles(groups.size() * handle_size);
-  vk_check(api_->group_handles(dev, pipeline_, 0, uint32_t(groups.size()), handles.size(), handles.data()),
+  std::vector<uint8_t> handles(size_t(groups) * handle_size);
+  vk_check(api_->group_handles(dev, pipeline_, 0, groups, handles.size(), handles.data()),
            "vkGetRayTracingShaderGroupHandlesKHR");
   const VkDeviceSize miss_offset = raygen_stride;
   const VkDeviceSize hit_offset = miss_offset + (has_miss ? align_up(record, base_alignment) : 0);
   const VkDeviceSize total = hit_offset + (has_hit ? record : 0);
-  AlignedBuffer table(ctx, total, VK_BUFFER_USAGE_SHADER_BINDING_TABLE_BIT_KHR, base_alignment, true);
+  AlignedBuffer table(ctx_, total, VK_BUFFER_USAGE_SHADER_BINDING_TABLE_BIT_KHR, base_alignment, true);
   std::memset(table.data(), 0, total);
   uint32_t next_group = 0;
   const auto put = [&](VkDeviceSize offset) {
@@ -385,11 +391,6 @@ RayTracingKernel::RayTracingKernel(Context& ctx, std::string name, const RayTrac
     hit_ = {table.address + hit_offset, record, record};
   }
   sbt_ = std::move(table.buffer);
-
-  const auto& lim = ctx.limits();
-  max_width_ = uint32_t(std::min<uint64_t>(uint64_t(lim.maxComputeWorkGroupCount[0]) * lim.maxComputeWorkGroupSize[0], UINT32_MAX));
-  max_height_ = uint32_t(std::min<uint64_t>(uint64_t(lim.maxComputeWorkGroupCount[1]) * lim.maxComputeWorkGroupSize[1], UINT32_MAX));
-  max_invocations_ = props.maxRayDispatchInvocationCount;
 }
 
 RayTracingKernel::~RayTracingKernel() {

@@ -132,6 +132,10 @@ class RayTracingKernel {
   const std::string& name() const { return name_; }
 
  private:
+  // The constructor's steps after the layout.
+  uint32_t create_pipeline(const RayTracingShaders& shaders);
+  void create_binding_table(uint32_t groups, bool has_miss, bool has_hit);
+
   Context& ctx_;
   std::string name_;
   std::unique_ptr<RtApi> api_;
