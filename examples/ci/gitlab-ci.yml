@@ -78,12 +78,21 @@ shaderconf:
     reports:
       junit: shaderconf-out/junit.xml
 
+# The dashboard, whatever the gate's verdict (`when` in the rules: GitLab refuses a job-level
+# `when` beside `rules`).
 pages:
   stage: publish
   image: debian:12
-  rules: *shaderconf-rules
+  rules:
+    - if: $CI_PIPELINE_SOURCE == "merge_request_event"
+      variables:
+        PAGES_PREFIX: mr-$CI_MERGE_REQUEST_IID
+      when: always
+    - if: $CI_COMMIT_BRANCH == $CI_DEFAULT_BRANCH
+      variables:
+        PAGES_PREFIX: ""
+      when: always
   needs: [shaderconf]
-  when: always
   script:
     - mkdir -p public && cp -R shaderconf-out/dashboard/. public/
   pages:
@@ -97,10 +106,10 @@ comment:
   stage: publish
   image: debian:12
   needs: [shaderconf]
-  when: always
   allow_failure: true
   rules:
     - if: $CI_PIPELINE_SOURCE == "merge_request_event" && $SHADERCONF_NOTE_TOKEN
+      when: always
   script:
     - apt-get update -qq && apt-get install -y -qq curl python3 ca-certificates
     - |

@@ -507,13 +507,16 @@ def expand(value, variables):
 
 
 def gitlab_job_variables(doc, job, predefined):
+    if "rules" in job and "when" in job:
+        # GitLab's lint: "config key may not be used with `rules`: when".
+        problem("a GitLab job has both rules and a job-level when, which GitLab refuses")
     variables = dict(predefined)
     for k, v in (doc.get("variables") or {}).items():
         variables[k] = expand(v, variables)
     for k, v in (job.get("variables") or {}).items():
         variables[k] = expand(v, variables)
     for rule in job.get("rules") or []:
-        if gitlab_rule_matches(rule["if"], variables):
+        if gitlab_rule_matches(rule["if"], variables) and rule.get("when", "on_success") != "never":
             for k, v in (rule.get("variables") or {}).items():
                 variables[k] = expand(v, variables)
             return variables
