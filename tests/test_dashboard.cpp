@@ -611,6 +611,44 @@ TEST(Dashboard, NoAbsolutePathTheLibrarysNameAndThisRunsHeatmapBesideTheCommitte
   EXPECT_NE(without.find("data-no-current=\"V_heat\""), std::string::npos);
 }
 
+
+// The run's own render, kept in the history (history import --renders), beside the committed
+// one in a failing function's panel, labelled with the run and its commit.
+TEST(Dashboard, AFailingPanelShowsTheRunsRecordedHeatmapBesideTheCommittedOne) {
+  TempDir tmp;
+  for (const char* dir : {"golden", "renders"})
+    for (const auto& [name, function] : {std::pair<std::string, std::string>{"V_heat", "V_SmithGGX"}, {"F_heat", "F_Schlick"}}) {
+      fs::create_directories(tmp.path() / dir / "images");
+      std::ofstream(tmp.path() / dir / "images" / (name + "_ulp.png")) << dir;
+      std::ofstream(tmp.path() / dir / "images" / (name + ".json")) << json{
+          {"format", "shaderconf-golden-image"}, {"name", name}, {"function", function}, {"caption", "x by y"},
+          {"views", {{{"file", name + "_ulp.png"}, {"kind", "ulp"}, {"mapping", "log(1 + ulp)"}, {"lo", 0}, {"hi", 9}}}}}.dump();
+    }
+  json now = at(doc("MESA_LLVMPIPE", "2026-12-12T11:00:00Z", {{"V_SmithGGX", 12}, {"F_Schlick", 3}}), "4444444dddd", "main");
+  regress(now, "V_SmithGGX");
+  const fs::path db = tmp.path() / "h.sqlite", results = tmp.path() / "r.json";
+  std::ofstream(results) << now.dump();
+  const ToolRun imp = run_tool("history --history " + db.string() + " import " + results.string() + " --renders " +
+                               (tmp.path() / "renders").string());
+  ASSERT_EQ(imp.rc, 0) << imp.output;
+  EXPECT_NE(imp.output.find("2 rendered images"), std::string::npos) << imp.output;
+  const History h(db, History::Mode::read_only);
+  const fs::path out = tmp.path() / "out";
+  const std::string html = read_text(write_dashboard(h, out, {tmp.path() / "golden"}));
+  const std::string failing = between(html, "<section class=\"panel\" id=\"fn-V_SmithGGX\"", "</section>");
+  const std::string current = between(failing, "<figure data-origin=\"current\">", "</figure>");
+  EXPECT_NE(current.find("<img src=\"current/MESA_LLVMPIPE/run-1/V_heat_ulp.png\""), std::string::npos) << failing;
+  EXPECT_NE(current.find("<b class=\"origin\">this run (run 1, 4444444, MESA_LLVMPIPE)</b>"), std::string::npos) << current;
+  EXPECT_NE(current.find("<span>9 ULP</span>"), std::string::npos) << "its legend from the recorded sidecar: " << current;
+  EXPECT_EQ(read_text(out / "current" / "MESA_LLVMPIPE" / "run-1" / "V_heat_ulp.png"), "renders");
+  EXPECT_EQ(read_text(out / "golden" / "images" / "V_heat_ulp.png"), "golden");
+  EXPECT_EQ(failing.find("data-no-current"), std::string::npos);
+  // A passing function shows the committed image alone, though the run's render is recorded.
+  const std::string passing = between(html, "<section class=\"panel\" id=\"fn-F_Schlick\"", "</section>");
+  EXPECT_NE(passing.find("<img src=\"golden/images/F_heat_ulp.png\""), std::string::npos) << passing;
+  EXPECT_EQ(passing.find("data-origin=\"current\""), std::string::npos) << passing;
+}
+
 // --- headless Chromium -----------------------------------------------------------------
 
 std::string chromium_binary() {

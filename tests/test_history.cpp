@@ -27,7 +27,10 @@ namespace fs = std::filesystem;
 json run_doc(const std::string& created, uint64_t ggx_max, int functions = 4) {
   json fns = json::array();
   for (int i = 0; i < functions; ++i) {
-    const std::string id = i == 0 ? "D_GGX" : "F" + std::to_string(i);
+    // Names from a table: GCC 12 misreads "F" + std::to_string(i), inlined here, as an
+    // overlapping memcpy (-Werror=restrict, GCC bug 105329).
+    static const char* const kIds[] = {"D_GGX", "F1", "F2", "F3", "F4", "F5", "F6", "F7"};
+    const std::string id = kIds[size_t(i) % std::size(kIds)];
     fns.push_back({{"id", id},
                    {"function", id},
                    {"file", "common/brdf.glsl"},
@@ -681,6 +684,39 @@ TEST(HistoryTool, ImportRecordsTheBranchGivenAndListShowsIt) {
   EXPECT_EQ(runs[1].branch, "release-2") << "over the file's main";
   const ToolRun list = run_tool("history --history " + db.string() + " list");
   EXPECT_NE(list.output.find("release-2"), std::string::npos) << list.output;
+}
+
+
+// A run's rendered golden images are kept with it, bytes as they were; a run that is not
+// recorded takes none, and a history from before the table reads as having none.
+TEST(History, ARunKeepsItsRenderedImages) {
+  TempDir tmp;
+  History h(tmp.path() / "h.sqlite");
+  const auto rec = h.record(run_doc("2026-12-12T10:00:00Z", 2807), "run");
+  HistoryImage im;
+  im.name = "D_GGX_heatmap";
+  im.function = "D_GGX";
+  im.sidecar = {{"format", "shaderconf-golden-image"}, {"name", "D_GGX_heatmap"}, {"views", json::array()}};
+  im.file = "D_GGX_heatmap_ulp.png";
+  im.bytes = std::string("\x89PNG\r\n\x1a\n\0\0\xff", 11);
+  h.record_images(rec.run_id, {im});
+  h.record_images(rec.run_id, {im});  // again: replaced, not doubled
+  const auto back = h.images(rec.run_id);
+  ASSERT_EQ(back.size(), 1u);
+  EXPECT_EQ(back[0].bytes, im.bytes) << "every byte, the NULs included";
+  EXPECT_EQ(back[0].function, "D_GGX");
+  EXPECT_EQ(back[0].sidecar["name"], "D_GGX_heatmap");
+  EXPECT_TRUE(h.images(rec.run_id + 1).empty());
+  EXPECT_THROW(h.record_images(rec.run_id + 1, {im}), Error);
+  EXPECT_EQ(h.integrity_check(), "ok");
+
+  const fs::path old = version_1_history(tmp.path());
+  sqlite3* raw = nullptr;
+  ASSERT_EQ(sqlite3_open(old.c_str(), &raw), SQLITE_OK);
+  ASSERT_EQ(sqlite3_exec(raw, "DROP TABLE run_images", nullptr, nullptr, nullptr), SQLITE_OK);
+  sqlite3_close(raw);
+  EXPECT_TRUE(History(old, History::Mode::read_only).images(1).empty());
+  EXPECT_TRUE(History(old).images(1).empty()) << "the writer created the table";
 }
 
 }  // namespace

@@ -2,6 +2,7 @@
 #include <cstdio>
 
 #include "harness/core/error.h"
+#include "harness/report/dashboard.h"
 #include "harness/report/history.h"
 #include "harness/report/schema.h"
 #include "tools/commands.h"
@@ -22,7 +23,7 @@ History open_history(const std::string& option, History::Mode mode) {
 
 std::vector<Command> add_history_commands(CLI::App& app) {
   struct Opts {
-    std::string history, branch;
+    std::string history, branch, renders;
     std::vector<std::string> files;
   };
   auto o = std::make_shared<Opts>();
@@ -36,6 +37,10 @@ std::vector<Command> add_history_commands(CLI::App& app) {
                   "the branch to record them under (default: the CI's, GITHUB_HEAD_REF/GITHUB_REF_NAME or "
                   "CI_MERGE_REQUEST_SOURCE_BRANCH_NAME/CI_COMMIT_REF_NAME, else each file's git branch)")
       ->check(non_empty());
+  imp->add_option("--renders", o->renders,
+                  "the run's renders of the golden images (shaderconf-golden --output DIR), kept with it: the dashboard "
+                  "shows a failing function's heatmap as this run drew it (one results file)")
+      ->check(CLI::ExistingDirectory);
   auto* list = hist->add_subcommand("list", "the recorded runs");
   std::vector<Command> out;
   out.push_back({imp, [o]() -> int {
@@ -43,6 +48,10 @@ std::vector<Command> add_history_commands(CLI::App& app) {
                    // several leaves the history as it was.
                    std::vector<nlohmann::json> docs;
                    for (const auto& f : o->files) docs.push_back(read_results_file(f));
+                   if (!o->renders.empty() && o->files.size() != 1)
+                     throw Error("history import --renders: name one results file, the run the renders are of");
+                   const std::vector<HistoryImage> renders =
+                       o->renders.empty() ? std::vector<HistoryImage>{} : golden_renders(o->renders);
                    History h = open_history(o->history, History::Mode::create);
                    const RunOrigin origin = run_origin(o->branch);
                    for (size_t i = 0; i < o->files.size(); ++i) {
@@ -50,6 +59,10 @@ std::vector<Command> add_history_commands(CLI::App& app) {
                      const auto rec = h.record(docs[i], f, origin);
                      std::printf("%s: %s run %lld\n", f.c_str(), rec.duplicate ? "already recorded as" : "recorded as",
                                  (long long)rec.run_id);
+                     if (!renders.empty()) {
+                       h.record_images(rec.run_id, renders);
+                       std::printf("%s: %zu rendered images\n", o->renders.c_str(), renders.size());
+                     }
                    }
                    return 0;
                  }});

@@ -252,7 +252,15 @@ struct GoldenSidecar {
   std::string name, function, caption;
   std::string summary;  // a comparison's: how many pixels failed, and the worst
   std::vector<GoldenView> views;
+  nlohmann::json document;  // the sidecar as written
 };
+
+// One view of a sidecar ("views": [{"file", "kind", "mapping", "ramp", "lo", "hi"}]), its file
+// relative to `dir`.
+GoldenView view_of(const nlohmann::json& v, const fs::path& dir) {
+  return {dir / v.value("file", ""), v.value("kind", ""), v.value("mapping", ""), v.value("ramp", ""), v.value("lo", 0.0),
+          v.value("hi", 0.0)};
+}
 
 bool under_baseline(const fs::path& rel) { return rel.begin() != rel.end() && *rel.begin() == "baseline"; }
 
@@ -271,10 +279,9 @@ std::vector<GoldenSidecar> golden_sidecars(const fs::path& golden, const std::st
     std::ifstream in(it->path());
     const nlohmann::json j = nlohmann::json::parse(in, nullptr, false);
     if (j.is_discarded() || !j.is_object() || j.value("format", "") != format) continue;
-    GoldenSidecar s{j.value("name", ""), j.value("function", ""), j.value("caption", ""), j.value("summary", ""), {}};
+    GoldenSidecar s{j.value("name", ""), j.value("function", ""), j.value("caption", ""), j.value("summary", ""), {}, j};
     for (const auto& v : j.value("views", nlohmann::json::array())) {
-      GoldenView gv{rel.parent_path() / v.value("file", ""), v.value("kind", ""), v.value("mapping", ""),
-                    v.value("ramp", ""), v.value("lo", 0.0), v.value("hi", 0.0)};
+      GoldenView gv = view_of(v, rel.parent_path());
       if (!fs::is_regular_file(golden / gv.file, ec))
         throw Error("golden sidecar " + (golden / rel).string() + " names " + gv.file.string() + ", which is missing");
       s.views.push_back(std::move(gv));
@@ -334,7 +341,7 @@ table.summary{border-collapse:collapse;margin-bottom:1.5em;max-width:100%;displa
 .findings{font-size:.9em;margin:.3em 0;padding-left:1.2em;overflow-wrap:anywhere}
 .drivers{display:grid;grid-template-columns:repeat(auto-fit,minmax(460px,1fr));gap:1.2em}
 .driver{border-left:3px solid #9ab;padding-left:.8em;min-width:0} .driver:target{outline:3px solid #e8a33d}
-.driver svg{width:100%;max-width:880px;height:auto}
+.driver svg{width:100%;max-width:660px;height:auto}
 .top{display:grid;grid-template-columns:repeat(auto-fit,minmax(min(100%,560px),1fr));gap:1.2em;align-items:start;margin:0 0 1.2em}
 .top section{margin:0 0 1.2em} .side{min-width:0} .changes{min-width:0}
 section.versus,section.runs{background:#fff;border:1px solid #ddd;border-radius:6px;padding:.6em 1em;overflow-x:auto}
@@ -588,6 +595,24 @@ std::optional<uint64_t> BaselineComparison::baseline_max(const std::string& id) 
   return st.contains("max_ulp") ? std::optional<uint64_t>(st["max_ulp"].get<uint64_t>()) : std::nullopt;
 }
 
+std::vector<HistoryImage> golden_renders(const fs::path& dir) {
+  std::vector<HistoryImage> out;
+  for (const auto& sc : golden_sidecars(dir, "shaderconf-golden-image"))
+    for (const auto& v : sc.views) {
+      HistoryImage im;
+      im.name = sc.name;
+      im.function = sc.function;
+      im.sidecar = sc.document;
+      im.file = v.file.filename().string();
+      std::ifstream in(dir / v.file, std::ios::binary);
+      im.bytes.assign(std::istreambuf_iterator<char>(in), std::istreambuf_iterator<char>());
+      if (!in.good() && !in.eof()) throw Error("cannot read " + (dir / v.file).string());
+      out.push_back(std::move(im));
+    }
+  if (out.empty()) throw Error("no rendered golden image in " + dir.string() + " (`shaderconf-golden --output DIR` writes them)");
+  return out;
+}
+
 bool worse_first(const DashboardFunction& a, const DashboardFunction& b) {
   return std::make_tuple(a.severity, -a.worse_by, -double(a.max_ulp), a.id) <
          std::make_tuple(b.severity, -b.worse_by, -double(b.max_ulp), b.id);
@@ -797,6 +822,10 @@ DashboardModel dashboard_model(const History& history, const DashboardOptions& o
           fn.worse_by = std::max(fn.worse_by, std::log2(double(c.latest->max_ulp) + 1) - std::log2(double(*b) + 1));
       }
       fn.severity = std::min(fn.severity, severity);
+      // What fails or got worse shows the run's own renders, where the history keeps them.
+      if (severity <= 1)
+        for (auto& im : history.images(c.latest->run_id))
+          if (im.function == id) c.renders.push_back(std::move(im));
       fn.cells.push_back(std::move(c));
     }
     m.functions.push_back(std::move(fn));
@@ -1075,14 +1104,33 @@ fs::path render_dashboard(const DashboardModel& m, const fs::path& out_dir, cons
   };
   // Each image says where it comes from: the committed record, this run's render, or this
   // build's failed comparison.
+  auto figure_at = [&](const std::string& src, const GoldenView& v, const std::string& origin, const std::string& label,
+                       const std::string& caption) {
+    return "<figure data-origin=\"" + esc(origin) + "\"><img src=\"" + esc(src) + "\" alt=\"" +
+           esc(v.file.generic_string()) + "\"><figcaption><b class=\"origin\">" + esc(label) + "</b> " + esc(caption) +
+           ": " + esc(v.file.filename().string()) + legend_html(v) + "</figcaption></figure>";
+  };
   auto figure = [&](const fs::path& root, const fs::path& into, const GoldenView& v, const std::string& origin,
                     const std::string& caption) {
-    return "<figure data-origin=\"" + esc(origin) + "\"><img src=\"" + esc(copy_in(root, v.file, into)) + "\" alt=\"" +
-           esc(v.file.generic_string()) + "\"><figcaption><b class=\"origin\">" +
-           esc(origin == "committed" ? "committed (golden/" + v.file.generic_string() + ")"
-               : origin == "current" ? std::string("this run")
-                                     : origin) +
-           "</b> " + esc(caption) + ": " + esc(v.file.filename().string()) + legend_html(v) + "</figcaption></figure>";
+    const std::string label = origin == "committed" ? "committed (golden/" + v.file.generic_string() + ")"
+                              : origin == "current" ? std::string("this run")
+                                                    : origin;
+    return figure_at(copy_in(root, v.file, into), v, origin, label, caption);
+  };
+  // A run's render the history keeps, written beside the page: current/<driver>/run-<id>/<file>.
+  auto render_figure = [&](const DashboardDriver& d, const HistoryImage& im, const std::string& caption_of_kind) {
+    GoldenView v;
+    for (const auto& j : im.sidecar.value("views", nlohmann::json::array()))
+      if (j.value("file", "") == im.file) v = view_of(j, {});
+    v.file = im.file;
+    const fs::path rel = fs::path("current") / d.key / ("run-" + std::to_string(im.run_id)) / fs::path(im.file).filename();
+    fs::create_directories((out_dir / rel).parent_path(), ec);
+    write_file_atomically(out_dir / rel, im.bytes);
+    std::string label = "this run (run " + std::to_string(im.run_id);
+    for (const auto& r : m.history_runs)
+      if (r.id == im.run_id) label += ", " + short_commit(r);
+    return figure_at(rel.generic_string(), v, "current", label + ", " + d.key + ")",
+                     caption_of_kind.empty() ? (v.kind == "ulp" ? "ULP error per pixel" : "value") : caption_of_kind);
   };
   auto comparison_html = [&](const GoldenSidecar& c) {
     std::string out = "<div class=\"comparison\" data-comparison=\"" + esc(c.name) +
@@ -1182,13 +1230,23 @@ fs::path render_dashboard(const DashboardModel& m, const fs::path& out_dir, cons
     for (const auto* sc : sets) {
       h << "<div class=\"set\" data-golden=\"" << esc(sc->name) << "\"><p>" << esc(sc->caption) << "</p>";
       const GoldenSidecar* now = beside ? current_of(sc->name) : nullptr;
+      bool recorded = false;
       for (const auto& v : sc->views) {
         h << figure(options.golden_dir, "golden", v, "committed", view_caption(v));
-        if (!now) continue;
+        // Beside it, the run's own render of the same view: each driver's latest run's, as the
+        // history keeps them; else the renders given with --current-golden.
+        const std::string kind_file = v.file.filename().string();
+        for (size_t di = 0; di < m.drivers.size(); ++di)
+          for (const auto& im : fn.cells[di].renders)
+            if (im.name == sc->name && im.file == kind_file) {
+              h << render_figure(m.drivers[di], im, view_caption(v));
+              recorded = true;
+            }
+        if (!now || recorded) continue;
         for (const auto& w : now->views)
           if (w.kind == v.kind) h << figure(options.current_golden_dir, "current", w, "current", view_caption(w));
       }
-      if (beside && !now)
+      if (beside && !now && !recorded)
         h << "<p class=\"none\" data-no-current=\"" << esc(sc->name)
           << "\">no render of this run beside the committed one (<code>shaderconf-golden --output DIR</code>, then "
              "<code>dashboard --current-golden DIR</code>)</p>";

@@ -144,6 +144,9 @@ struct DashboardCell {
   nlohmann::json record;                  // its record in the results document (null: none)
   std::string change;                     // against the baseline: "worse", "better", "new", ""
   std::vector<std::pair<size_t, HistoryFunction>> trend;  // (history_runs index, result), oldest first
+  // The latest result's run's renders of the function's golden images (History::images), for
+  // a function that fails or got worse; none otherwise.
+  std::vector<HistoryImage> renders;
 };
 
 struct DashboardFunction {
@@ -167,6 +170,10 @@ struct DashboardModel {
   std::vector<DashboardDriver> drivers;
   std::vector<DashboardFunction> functions;  // worst first
 };
+
+// The renders `shaderconf-golden --output DIR` wrote into `dir` (every sidecar of format
+// "shaderconf-golden-image" and its views), for History::record_images. None is an error.
+std::vector<HistoryImage> golden_renders(const std::filesystem::path& dir);
 
 // Worst first: the ordering of DashboardFunction (and of the run-versus-run rows).
 bool worse_first(const DashboardFunction& a, const DashboardFunction& b);

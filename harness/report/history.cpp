@@ -19,7 +19,8 @@ namespace {
 
 // Bumped when the schema changes; tables and columns are only ever added to, so that a
 // history written by an older shaderconf keeps working: 2 added runs.commit_link and
-// runs.change_request (History::migrate adds them to a history of version 1).
+// runs.change_request (History::migrate adds them to a history of version 1) and the table
+// run_images (kSchema creates it in any history).
 constexpr int kSchemaVersion = 2;
 
 const char* kSchema = R"sql(
@@ -61,6 +62,15 @@ CREATE TABLE IF NOT EXISTS function_results (
   PRIMARY KEY (run_id, id)
 );
 CREATE INDEX IF NOT EXISTS function_results_by_id ON function_results(id, run_id);
+CREATE TABLE IF NOT EXISTS run_images (
+  run_id INTEGER NOT NULL REFERENCES runs(id) ON DELETE CASCADE,
+  name TEXT NOT NULL,
+  function TEXT NOT NULL,
+  sidecar TEXT NOT NULL,
+  file TEXT NOT NULL,
+  bytes BLOB NOT NULL,
+  PRIMARY KEY (run_id, name, file)
+);
 )sql";
 
 // FNV-1a, 64 bits, of the document as nlohmann dumps it (keys sorted, so stable).
@@ -91,6 +101,14 @@ class Statement {
   Statement& bind(int i, int64_t v) {
     sqlite3_bind_int64(s_, i, v);
     return *this;
+  }
+  Statement& blob(int i, const std::string& v) {
+    sqlite3_bind_blob(s_, i, v.data(), int(v.size()), SQLITE_TRANSIENT);
+    return *this;
+  }
+  std::string blob(int i) const {
+    const auto* p = static_cast<const char*>(sqlite3_column_blob(s_, i));
+    return p ? std::string(p, size_t(sqlite3_column_bytes(s_, i))) : std::string();
   }
   Statement& bind(int i, double v) {
     sqlite3_bind_double(s_, i, v);
@@ -266,6 +284,7 @@ History::History(const fs::path& path, Mode mode) : path_(path) {
       if (!has_schema) throw HistoryCorrupt(path.string() + " is not a shaderconf history (it has no table runs)");
       // An older history is read as it is (a reader never writes): its runs have no origin.
       has_origin_ = has_column("runs", "commit_link") && has_column("runs", "change_request");
+      has_images_ = has_column("run_images", "bytes");
       return;
     }
     // WAL: readers never block the writer and a writer's commit is one append; the mode is
@@ -461,6 +480,50 @@ History::Recorded History::record(const json& document, const std::string& sourc
     sqlite3_exec(db_, "ROLLBACK", nullptr, nullptr, nullptr);
     throw;
   }
+}
+
+void History::record_images(int64_t run_id, const std::vector<HistoryImage>& images) {
+  exec("BEGIN IMMEDIATE");
+  try {
+    {
+      Statement run(db_, "SELECT count(*) FROM runs WHERE id = ?");
+      run.bind(1, run_id).step();
+      if (run.integer(0) == 0) throw Error("history " + path_.string() + ": no run " + std::to_string(run_id) + " to add images to");
+    }
+    for (const auto& im : images) {
+      Statement row(db_,
+                    "INSERT OR REPLACE INTO run_images (run_id, name, function, sidecar, file, bytes) VALUES (?,?,?,?,?,?)");
+      row.bind(1, run_id)
+          .bind(2, utf8_text(im.name))
+          .bind(3, utf8_text(im.function))
+          .bind(4, im.sidecar.dump(-1, ' ', false, json::error_handler_t::replace))
+          .bind(5, utf8_text(im.file))
+          .blob(6, im.bytes);
+      row.step();
+    }
+    exec("COMMIT");
+  } catch (...) {
+    sqlite3_exec(db_, "ROLLBACK", nullptr, nullptr, nullptr);
+    throw;
+  }
+}
+
+std::vector<HistoryImage> History::images(int64_t run_id) const {
+  std::vector<HistoryImage> out;
+  if (!has_images_) return out;
+  Statement s(db_, "SELECT name, function, sidecar, file, bytes FROM run_images WHERE run_id = ? ORDER BY name, file");
+  s.bind(1, run_id);
+  while (s.step()) {
+    HistoryImage im;
+    im.run_id = run_id;
+    im.name = s.text(0);
+    im.function = s.text(1);
+    im.sidecar = json::parse(s.text(2), nullptr, false);
+    im.file = s.text(3);
+    im.bytes = s.blob(4);
+    out.push_back(std::move(im));
+  }
+  return out;
 }
 
 std::vector<HistoryRun> History::runs() const {

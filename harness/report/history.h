@@ -89,6 +89,18 @@ struct RunOrigin {
 RunOrigin run_origin(const std::string& branch_option,
                      const std::function<const char*(const char*)>& env = {});
 
+// A rendered golden image of a run (`shaderconf-golden --output DIR` beside it): its sidecar
+// (the function it shows, the caption, each view's kind and scale) and one view's bytes. The
+// committed golden images are of the commit that last updated them; these are of the run, so
+// the dashboard shows a failing function's heatmap as the run drew it beside the committed one.
+struct HistoryImage {
+  int64_t run_id = 0;
+  std::string name, function;  // the sidecar's "name" (the image's stem) and "function"
+  nlohmann::json sidecar;      // the whole sidecar document
+  std::string file;            // the view's file name as the sidecar names it ("D_GGX_heatmap_ulp.png")
+  std::string bytes;           // the file's contents
+};
+
 // A history that cannot be used as it is: not SQLite, corrupt, or not a shaderconf history.
 struct HistoryCorrupt : Error {
   using Error::Error;
@@ -127,6 +139,14 @@ class History {
   Recorded record(const nlohmann::json& results, const std::string& source, const RunOrigin& origin,
                   const std::function<void(size_t)>& after_function = {});
 
+  // Records a run's rendered images (replacing any it had under the same name and file), in
+  // one transaction; `run_id` must be recorded. A 256 x 256 heatmap's PNG is ~50-150 KB: a
+  // history that keeps the renders of every run grows by megabytes a run, so a CI job records
+  // them where it wants the panel to show them (issue 28).
+  void record_images(int64_t run_id, const std::vector<HistoryImage>& images);
+  // A run's images, by name then file; none for a history written before there were any.
+  std::vector<HistoryImage> images(int64_t run_id) const;
+
   std::vector<HistoryRun> runs() const;  // oldest first
   std::vector<HistoryFunction> functions(int64_t run_id) const;
   std::vector<HistoryFunction> all_functions() const;  // every run's, by run then function
@@ -152,6 +172,7 @@ class History {
   std::filesystem::path path_;
   bool immutable_ = false;
   bool has_origin_ = true;  // schema 2's columns are there (a read-only open of an older file: not)
+  bool has_images_ = true;  // and its table run_images
 };
 
 // The history path: `option`, else SHADERCONF_HISTORY, else `default_path`; empty for "off".
