@@ -137,6 +137,7 @@ TEST(Terminal, VerdictsInTheirColoursAndPaddingOutsideTheColour) {
   EXPECT_EQ(on.verdict("untested"), "\033[33muntested\033[0m");
   EXPECT_EQ(on.verdict("GATE FAILED"), "\033[31mGATE FAILED\033[0m");
   EXPECT_EQ(on.verdict("gate passed"), "\033[32mgate passed\033[0m");
+  EXPECT_EQ(on.verdict("SURVIVED"), "\033[31mSURVIVED\033[0m");  // a mutant no test kills
   EXPECT_EQ(on.verdict("1234"), "1234");  // not a verdict: plain
   EXPECT_EQ(on.verdict("pass", 7), "\033[32mpass\033[0m   ");
   EXPECT_EQ(off.verdict("pass", 7), "pass   ");
@@ -210,9 +211,12 @@ TEST(TerminalTool, GateColoursItsTableAndNeverItsDocuments) {
   EXPECT_NE(always.output.find("\033[31mGATE FAILED\033[0m"), std::string::npos) << always.output;
   EXPECT_TRUE(has_escape(run_command("NO_COLOR=1 " + tool_path().string() + " " + gate + " --color=always").output));
   EXPECT_FALSE(has_escape(run_command("NO_COLOR=1 " + tool_path().string() + " " + gate).output));
-  const ToolRun wrong = run_tool(gate + " --color=sometimes");
-  EXPECT_EQ(wrong.rc, 2) << wrong.output;
-  EXPECT_NE(wrong.output.find("--color"), std::string::npos) << wrong.output;
+  // Every subcommand that prints verdicts takes it, and refuses another word.
+  for (const std::string& cmd : {gate, std::string("run"), std::string("baseline update")}) {
+    const ToolRun wrong = run_tool(cmd + " --color=sometimes");
+    EXPECT_EQ(wrong.rc, 2) << wrong.output;
+    EXPECT_NE(wrong.output.find("--color: sometimes not in {never,always,auto}"), std::string::npos) << wrong.output;
+  }
   // The comment quotes the inputs in the signature's order, with the command that reproduces it.
   const std::string comment = read_text(md);
   EXPECT_NE(comment.find("`V_SmithGGX(NdotV=0x3f000000 (0.5), NdotL=0x3e800000 (0.25), roughness=0x3f400000 (0.75))`"),

@@ -15,8 +15,10 @@ const char* colour_of(const std::string& word) {
     if (word == w) return kGreen;
   for (const char* w : {"fail", "error", "flaky", "FAILED", "GATE FAILED", "port!"})
     if (word == w) return kRed;
-  for (const char* w : {"WORSE", "untested", "skipped", "missing", "n/d", "MISSING", "SKIPPED", "FLAKY"})
-    if (word == w) return w == std::string("FLAKY") ? kRed : kYellow;
+  for (const char* w : {"FLAKY", "SURVIVED"})  // a flaky verdict, a mutant no test kills
+    if (word == w) return kRed;
+  for (const char* w : {"WORSE", "untested", "skipped", "missing", "n/d", "MISSING", "SKIPPED"})
+    if (word == w) return kYellow;
   return nullptr;
 }
 

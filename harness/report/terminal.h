@@ -29,8 +29,9 @@ struct TerminalStyle {
 
   // The word in the colour of what it says, for verdicts and their kin: green for a pass
   // ("pass", "passed", "gate passed", "better"), red for a failure ("fail", "error", "flaky",
-  // "FAILED", "GATE FAILED", "port!"), yellow for what needs a look without being a failure
-  // of the driver ("WORSE", "untested", "skipped", "missing", "n/d"); anything else plain.
+  // "FAILED", "GATE FAILED", "port!", "FLAKY", "SURVIVED": a mutant no test kills), yellow
+  // for what needs a look without being a failure of the driver ("WORSE", "untested",
+  // "skipped", "missing", "n/d"); anything else plain.
   std::string verdict(const std::string& word) const;
   // The same padded to `width` columns (the padding outside the colour, so that columns line
   // up whether or not there is colour).
