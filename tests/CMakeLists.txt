@@ -59,12 +59,18 @@ set_tests_properties(SchemaFile.ResultsAndBaselinesOfRealRuns PROPERTIES LABELS 
 
 # The documentation (README.md, docs/): a measurement in it is generated, never typed, and a
 # command it shows exists. The derived-widths table is the one tools/derived-widths makes from
-# the committed lavapipe results. Every `shaderconf ...` of a fenced block or code span
-# names a subcommand and options of the built tool's live --help (tests/docs/check_commands.py),
-# a planted wrong page is refused, and docs/command-line.md names every option the tool has.
+# the committed lavapipe results, the performance table of docs/performance.md the one
+# tools/bench-table makes from the committed benchmark runs (bench/results/). Every
+# `shaderconf ...` of a code block or span names a subcommand and options of the built tool's
+# live --help (tests/docs/check_commands.py), a planted wrong page is refused, and
+# docs/command-line.md names every option the tool has.
 add_test(NAME Docs.DerivedWidthsTableIsGenerated
   COMMAND /usr/bin/python3 ${PROJECT_SOURCE_DIR}/tools/derived-widths ${PROJECT_SOURCE_DIR}/golden/results/MESA_LLVMPIPE.json
           --check ${PROJECT_SOURCE_DIR}/docs/derived-reference.md)
+file(GLOB bench_results CONFIGURE_DEPENDS ${PROJECT_SOURCE_DIR}/bench/results/*.json)
+add_test(NAME Docs.PerformanceTableIsGenerated
+  COMMAND /usr/bin/python3 ${PROJECT_SOURCE_DIR}/tools/bench-table table ${bench_results}
+          --check ${PROJECT_SOURCE_DIR}/docs/performance.md)
 file(GLOB docs_pages CONFIGURE_DEPENDS ${PROJECT_SOURCE_DIR}/docs/*.md)
 add_test(NAME Docs.CommandsInTheDocsExist
   COMMAND /usr/bin/python3 ${CMAKE_CURRENT_SOURCE_DIR}/docs/check_commands.py --tool $<TARGET_FILE:shaderconf>
@@ -83,7 +89,7 @@ add_test(NAME Docs.AWrongCommandIsCaught
           --expect-problem "dashboard` takes no option --ouput"
           --reference ${CMAKE_CURRENT_SOURCE_DIR}/docs/wrong-commands.md --expect-problem "names no --timings of `shaderconf run`"
           ${CMAKE_CURRENT_SOURCE_DIR}/docs/wrong-commands.md)
-set_tests_properties(Docs.DerivedWidthsTableIsGenerated Docs.CommandsInTheDocsExist
+set_tests_properties(Docs.DerivedWidthsTableIsGenerated Docs.PerformanceTableIsGenerated Docs.CommandsInTheDocsExist
                      Docs.CommandLinePageNamesEveryOption Docs.AWrongCommandIsCaught PROPERTIES LABELS docs)
 
 # The layering of the tree (docs/development.md, "Layout"): no include crosses a layer upward or sideways
