@@ -140,13 +140,7 @@ SC_HOT F64 float_up_bits(F64 x) { return from_bits(interval_detail::float_up_u(b
 SC_HOT I64 low29_clear(U64 u) { return (u & kLow29) == 0; }
 }  // namespace lanes
 
-// alignas: GCC gives a vector type the alignment the translation unit's own target allows
-// (16 bytes at the x86-64-v2 baseline) even where the type is declared under a level's target
-// pragma, while that level's code loads it with aligned instructions (vmovapd of 64 bytes at
-// v4). A std::vector<IntervalLanes> made in baseline code (the derived reference's registers)
-// was 16-aligned, and the v4 code faulted on it. Declared here, every object of the type,
-// on the heap or the stack, is aligned for its level's widest load.
-class alignas(8 * lanes::kLaneCount < 16 ? 16 : 8 * lanes::kLaneCount) IntervalLanes {
+class IntervalLanes {
  public:
   using F64 = lanes::F64;
   using I64 = lanes::I64;
