@@ -214,6 +214,7 @@ TEST(Gate, ImprovementsAreListedAndDoNotFail) {
   // Counted in functions, with the changes beside.
   EXPECT_NE(r.table().find("better: 1 function, 3 changes\n"), std::string::npos) << r.table();
   EXPECT_NE(r.table().find("2 functions compared: 0 worse, 1 better: gate passed"), std::string::npos) << r.table();
+  EXPECT_NE(r.markdown("").find("- 2 functions compared: 0 worse, 1 better\n"), std::string::npos) << r.markdown("");
   // Folded: a reviewer looks at what got worse first.
   EXPECT_NE(r.markdown("d.html").find("<details><summary>3 changes better (update the baseline to keep them)</summary>\n\n"
                                       "| function | file | what | baseline | now | change |\n|---|---|---|---|---|---|\n"

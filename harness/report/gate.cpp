@@ -881,6 +881,13 @@ std::vector<std::string> GateReport::worse_functions() const {
   return ids;
 }
 
+std::vector<std::string> GateReport::better_functions() const {
+  std::vector<std::string> ids;
+  for (const auto& c : changes)
+    if (!c.worse && std::find(ids.begin(), ids.end(), c.id) == ids.end()) ids.push_back(c.id);
+  return ids;
+}
+
 std::string GateReport::table(const TerminalStyle& style) const {
   std::ostringstream s;
   s << "gate: " << driver << " (" << driver_key << ") against " << (baseline_path.empty() ? "the baseline" : baseline_path)
@@ -906,9 +913,7 @@ std::string GateReport::table(const TerminalStyle& style) const {
     return c.what == "verdict" || c.what == "flaky" || c.what == "untested" || c.what == "function" ? style.verdict(text, w)
                                                                                                     : pad(text, w);
   };
-  std::vector<std::string> better_ids;
-  for (const auto& c : changes)
-    if (!c.worse && std::find(better_ids.begin(), better_ids.end(), c.id) == better_ids.end()) better_ids.push_back(c.id);
+  const std::vector<std::string> better_ids = better_functions();
   const size_t worse_count = worse_functions().size();
   for (const bool want_worse : {true, false}) {
     const size_t rules = want_worse ? worse() : better();
@@ -1043,8 +1048,9 @@ std::string GateReport::markdown(const std::string& dashboard_url, const CodeHos
   if (!host.linked() && !host.note.empty()) s << "- links: none (" << md_escape(host.note) << ")\n";
   s << "- baseline: " << (baseline_display.empty() ? std::string("given in memory") : md_code(baseline_display))
     << "; slack on max and p99.9: " << md_escape(slack.describe()) << "\n";
+  // In functions, as the heading counts them.
   s << "- " << count(compared.size(), "function") << " compared: " << worse_ids.size() << " worse, "
-    << count(better(), "change") << " better\n";
+    << better_functions().size() << " better\n";
   // The default is no URL: a relative link in a pull-request comment resolves against the code
   // host's page, never the CI artifact, so it would be broken.
   if (dashboard_url.empty())

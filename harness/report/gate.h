@@ -188,6 +188,7 @@ struct GateReport {
   // The ids of the functions that got worse, in the order of the changes (worse ones come
   // first): what "N functions worse" counts, a function that broke three rules once.
   std::vector<std::string> worse_functions() const;
+  std::vector<std::string> better_functions() const;  // the same of the better changes
   // The table on the terminal: what got worse, what got better, a one-line verdict; counts
   // in functions ("WORSE: 1 function, 3 rules broken"), columns as wide as their longest
   // cell, verdict words coloured where `style` says so (harness/report/terminal.h).
