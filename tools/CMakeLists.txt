@@ -11,7 +11,8 @@ add_custom_target(shaderconf_version
 # (examples/consumer/). Objects, as the suite is, so that every subcommand and main() reach the
 # executable whole. commands.h, installed with it, includes CLI11 and nlohmann_json: public.
 add_library(shaderconf_cli OBJECT main.cpp options.cpp run.cpp list.cpp devices.cpp gate.cpp baseline.cpp affected.cpp
-                                  drivers.cpp history.cpp dashboard.cpp mutate.cpp coverage.cpp ci.cpp)
+                                  drivers.cpp history.cpp dashboard.cpp mutate.cpp coverage.cpp ci.cpp
+                                  watch.cpp)
 shaderconf_target_options(shaderconf_cli)
 add_dependencies(shaderconf_cli shaderconf_version)
 # generated/version.h (main.cpp), in the build tree only: the objects are compiled already.

@@ -2,7 +2,7 @@
 // parses the command line and turns every error into a message and exit 2.
 //
 //   shaderconf run | list | devices | gate | baseline update | affected | drivers | history |
-//              dashboard | mutate | coverage | ci     (shaderconf SUBCOMMAND --help)
+//              dashboard | mutate | coverage | ci | watch     (shaderconf SUBCOMMAND --help)
 //   shaderconf --version
 #include <CLI/CLI.hpp>
 #include <algorithm>
@@ -49,7 +49,7 @@ int run_main(int argc, char** argv) {
   std::vector<Command> commands;
   for (auto add : {add_run_command, add_list_command, add_devices_command, add_gate_command, add_baseline_command,
                    add_affected_command, add_drivers_command, add_dashboard_command, add_mutate_command, add_coverage_command,
-                   add_ci_command})
+                   add_ci_command, add_watch_command})
     commands.push_back(add(app));
   for (auto& c : add_history_commands(app)) commands.push_back(std::move(c));
 

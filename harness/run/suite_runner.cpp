@@ -304,6 +304,37 @@ FunctionResult SuiteRunner::run(PreparedRun p) {
   return r;
 }
 
+FunctionResult SuiteRunner::rerun(const FunctionUnderTest& declared, const PreparedRun& kept) {
+  const auto t0 = Clock::now();
+  const Placement placed = place(declared, compiler_);
+  const FunctionUnderTest& f = placed.f;
+  // Whatever the prepared run cannot stand for (the function moved out of reach of a kernel,
+  // a built-in of another stage now used) is judged, or refused, as run(f) does.
+  if (placed.kind != Placement::judged || f.scene ||
+      !compiler_.library_index().calls().stage_only_uses(f.kernel_roots()).empty())
+    return run(declared);
+  FunctionResult r = result_of(f);
+  double limit = 0;
+  try {
+    limit = limit_seconds();
+    const TimeLimit scope(limit);
+    const auto tc = Clock::now();
+    const HarnessBindings io = harness_bindings(f, compiler_);
+    const auto spirv = compiler_.compile(kernel_shader(f, false, io));
+    std::vector<uint32_t> strict_spirv;
+    if (f.strict && !options_.spec_only) strict_spirv = compiler_.compile(kernel_shader(f, true, io));
+    r.compile_s = seconds_since(tc);
+    const size_t width = size_t(f.input_width());
+    execute(f, kept.n, [&](size_t first, size_t count, float* in) {
+      std::copy(kept.inputs.begin() + long(first * width), kept.inputs.begin() + long((first + count) * width), in);
+    }, io, spirv, kept.judge ? kept.judge : f.judge, std::move(strict_spirv), kept.strict ? kept.strict : f.strict, r);
+  } catch (...) {
+    record_error(r, f, limit);
+  }
+  r.wall_s = seconds_since(t0);
+  return r;
+}
+
 void SuiteRunner::execute(const FunctionUnderTest& f, uint64_t n, const InputFill& fill,
                           const HarnessBindings& io, const std::vector<uint32_t>& spirv, const JudgeFn& judge,
                           std::vector<uint32_t> strict_spirv, const JudgeFn& strict, FunctionResult& r) {

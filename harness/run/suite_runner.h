@@ -73,6 +73,11 @@ class SuiteRunner {
                                             const SuiteOptions& options,
                                             const std::function<bool()>& more = [] { return true; });
   FunctionResult run(PreparedRun prepared);  // prepared.placed.f: the placed declaration
+  // `declared` judged again on the inputs and judges' tables of `kept` (prepared from it with
+  // the same options), on the library as this runner's compiler reads it now: placed and its
+  // kernels compiled anew. The tables hold for any library: they come from the declaration's
+  // port and the inputs, never from the library's code. `shaderconf watch` (harness/run/watch.h).
+  FunctionResult rerun(const FunctionUnderTest& declared, const PreparedRun& kept);
   SuiteOptions& options() { return options_; }  // e.g. a time limit per function run
 
  private:
