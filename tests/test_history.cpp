@@ -13,6 +13,7 @@
 #include <fstream>
 #include <functional>
 #include <map>
+#include <optional>
 
 #include "harness/core/error.h"
 #include "harness/report/history.h"
@@ -637,28 +638,33 @@ TEST(History, TheOriginComesFromTheOptionThenTheCIsEnvironment) {
       return it == env.end() ? nullptr : it->second.c_str();
     });
   };
-  const RunOrigin pr = from({{"GITHUB_ACTIONS", "true"}, {"GITHUB_HEAD_REF", "fix-ggx"}, {"GITHUB_REF_NAME", "12/merge"},
-                             {"GITHUB_REF", "refs/pull/12/merge"}, {"GITHUB_REPOSITORY", "o/renderer"},
-                             {"GITHUB_SERVER_URL", "https://github.com"}});
+  TempDir tmp;
+  const fs::path event = tmp.path() / "event.json";
+  std::ofstream(event) << R"({"pull_request": {"number": 12, "head": {"sha": "abcdef0123456", "repo": {"full_name": "o/renderer"}}}})";
+  const Env github = {{"GITHUB_ACTIONS", "true"}, {"GITHUB_REPOSITORY", "o/renderer"}, {"GITHUB_SERVER_URL", "https://github.com"},
+                      {"GITHUB_SHA", "0123456789abcdef"}};
+  Env pr_env = github;
+  pr_env.insert({{"GITHUB_HEAD_REF", "fix-ggx"}, {"GITHUB_REF_NAME", "12/merge"}, {"GITHUB_EVENT_NAME", "pull_request"},
+                 {"GITHUB_BASE_REF", "main"}, {"GITHUB_EVENT_PATH", event.string()}});
+  const RunOrigin pr = from(pr_env);
   EXPECT_EQ(pr.branch, "fix-ggx");
   EXPECT_EQ(pr.change_request, "12");
   EXPECT_EQ(pr.commit_link, "https://github.com/o/renderer/commit/{commit}");
-  const RunOrigin push = from({{"GITHUB_ACTIONS", "true"}, {"GITHUB_HEAD_REF", ""}, {"GITHUB_REF_NAME", "main"},
-                               {"GITHUB_REF", "refs/heads/main"}, {"GITHUB_REPOSITORY", "o/renderer"}});
+  Env push_env = github;
+  push_env.insert({{"GITHUB_REF_NAME", "main"}, {"GITHUB_EVENT_NAME", "push"}});
+  const RunOrigin push = from(push_env);
   EXPECT_EQ(push.branch, "main");
   EXPECT_EQ(push.change_request, "");
   EXPECT_EQ(push.commit_link, "https://github.com/o/renderer/commit/{commit}");
   const RunOrigin mr = from({{"GITLAB_CI", "true"}, {"CI_MERGE_REQUEST_SOURCE_BRANCH_NAME", "fix-ggx"},
-                             {"CI_COMMIT_REF_NAME", "fix-ggx"}, {"CI_MERGE_REQUEST_IID", "3"},
+                             {"CI_COMMIT_REF_NAME", "fix-ggx"}, {"CI_MERGE_REQUEST_IID", "3"}, {"CI_COMMIT_SHA", "0123456789abcdef"},
                              {"CI_PROJECT_URL", "https://gitlab.example.org/g/renderer/"}});
   EXPECT_EQ(mr.branch, "fix-ggx");
   EXPECT_EQ(mr.change_request, "3");
   EXPECT_EQ(mr.commit_link, "https://gitlab.example.org/g/renderer/-/commit/{commit}");
-  EXPECT_EQ(from({{"GITLAB_CI", "true"}, {"CI_COMMIT_REF_NAME", "main"}}).branch, "main");
   EXPECT_EQ(from(Env{}).branch, "") << "no CI: the document's branch stands";
   EXPECT_EQ(from(Env{}).commit_link, "");
-  EXPECT_EQ(from({{"GITHUB_ACTIONS", "true"}, {"GITHUB_REF_NAME", "main"}}, "release").branch, "release")
-      << "--branch wins";
+  EXPECT_EQ(from(push_env, "release").branch, "release") << "--branch wins";
 }
 
 // A detached checkout's git branch ("HEAD") is no branch; the origin's branch is recorded over

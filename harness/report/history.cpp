@@ -6,6 +6,8 @@
 #include <cstdlib>
 
 #include "harness/core/error.h"
+#include "harness/report/ci_env.h"
+#include "harness/report/code_host.h"
 #include "harness/report/schema.h"
 #include "harness/report/gate.h"
 #include "harness/report/results.h"
@@ -193,11 +195,6 @@ std::string immutable_uri(const fs::path& path) {
 // checkout): no branch, rather than a branch named HEAD that every such run would share.
 std::string branch_name(const std::string& b) { return b == "HEAD" ? std::string() : b; }
 
-std::string without_trailing_slash(std::string s) {
-  while (!s.empty() && s.back() == '/') s.pop_back();
-  return s;
-}
-
 }  // namespace
 
 std::string commit_url(const HistoryRun& run) {
@@ -207,30 +204,19 @@ std::string commit_url(const HistoryRun& run) {
 }
 
 RunOrigin run_origin(const std::string& branch_option, const std::function<const char*(const char*)>& env) {
-  auto get = [&](const char* name) -> std::string {
-    const char* v = env ? env(name) : std::getenv(name);
-    return v ? v : "";
-  };
+  const CiEnvironment ci = ci_environment(env);
   RunOrigin o;
-  if (!get("GITHUB_ACTIONS").empty() || !get("GITHUB_REPOSITORY").empty()) {
-    // On pull_request events GITHUB_REF_NAME is "123/merge"; GITHUB_HEAD_REF is the branch.
-    o.branch = get("GITHUB_HEAD_REF");
-    if (o.branch.empty()) o.branch = get("GITHUB_REF_NAME");
-    const std::string ref = get("GITHUB_REF");
-    const std::string pull = "refs/pull/";
-    if (ref.compare(0, pull.size(), pull) == 0) o.change_request = ref.substr(pull.size(), ref.find('/', pull.size()) - pull.size());
-    std::string server = get("GITHUB_SERVER_URL");
-    if (server.empty()) server = "https://github.com";
-    if (const std::string repo = get("GITHUB_REPOSITORY"); !repo.empty())
-      o.commit_link = without_trailing_slash(server) + "/" + repo + "/commit/{commit}";
-  } else if (!get("GITLAB_CI").empty() || !get("CI_PROJECT_URL").empty()) {
-    o.branch = get("CI_MERGE_REQUEST_SOURCE_BRANCH_NAME");
-    if (o.branch.empty()) o.branch = get("CI_COMMIT_REF_NAME");
-    o.change_request = get("CI_MERGE_REQUEST_IID");
-    if (const std::string project = get("CI_PROJECT_URL"); !project.empty())
-      o.commit_link = without_trailing_slash(project) + "/-/commit/{commit}";
-  }
-  if (!branch_option.empty()) o.branch = branch_option;
+  o.branch = branch_option.empty() ? ci.branch : branch_option;
+  o.change_request = ci.change_request;
+  // The code host's own commit URL, with a placeholder where the commit goes: one rule for
+  // the comment's links and the dashboard's.
+  CodeHost host = code_host_from_environment([&env](const std::string& name) -> std::optional<std::string> {
+    const char* v = env ? env(name.c_str()) : std::getenv(name.c_str());
+    if (!v || !*v) return std::nullopt;
+    return std::string(v);
+  });
+  host.head_sha = "{commit}";
+  o.commit_link = host.commit_url();
   return o;
 }
 

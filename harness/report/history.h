@@ -80,14 +80,14 @@ struct RunOrigin {
   std::string commit_link;     // "https://github.com/o/r/commit/{commit}"; empty: plain text
 };
 
-// The origin from `branch_option` (--branch) and the CI's environment, read through `env`
-// (getenv by default): GitHub Actions (GITHUB_HEAD_REF on a pull request, else
-// GITHUB_REF_NAME; the pull request's number from GITHUB_REF refs/pull/N/merge; links from
+// The origin from `branch_option` (--branch) and the CI's environment as ci_environment reads
+// it (harness/report/ci_env.h): GitHub Actions (GITHUB_HEAD_REF on a pull request, else
+// GITHUB_REF_NAME; the pull request's number from the event payload; links from
 // GITHUB_SERVER_URL and GITHUB_REPOSITORY) or GitLab CI (CI_MERGE_REQUEST_SOURCE_BRANCH_NAME,
 // else CI_COMMIT_REF_NAME; CI_MERGE_REQUEST_IID; links from CI_PROJECT_URL). Nothing set:
 // an empty origin, and the document's own branch stands.
-RunOrigin run_origin(const std::string& branch_option,
-                     const std::function<const char*(const char*)>& env = {});
+// `env` as ci_environment takes it: getenv unless given (tests hand in a map).
+RunOrigin run_origin(const std::string& branch_option, const std::function<const char*(const char*)>& env = {});
 
 // A rendered golden image of a run (`shaderconf-golden --output DIR` beside it): its sidecar
 // (the function it shows, the caption, each view's kind and scale) and one view's bytes. The
