@@ -12,7 +12,9 @@ if(NOT CMAKE_BUILD_TYPE)
 endif()
 
 # The package brings the C++ standard, the include paths and the compile options its headers
-# need (-ffp-contract=off, the -march of its judge's lanes) with its targets.
+# need (-ffp-contract=off) with its targets, and nothing of the machine that built it: this
+# file's -march is the renderer's choice (the judge's lanes take AVX2 or AVX-512 at run time
+# where the CPU has them, whatever it is).
 find_package(shaderconf 0.5 CONFIG REQUIRED)
 
 add_executable(consumer-shaderconf tonemap.cpp)

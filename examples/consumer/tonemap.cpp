@@ -4,6 +4,10 @@
 // The port is written once over the scalar type T and instantiated by the harness for long
 // double (the reference value) and the Interval scalar (the set of results the Vulkan precision
 // rules allow: dot as a sum of products in any order, fused or not, then the 2.5-ulp division).
+// by_lanes evaluates those sets several samples at once (IntervalLanes: its built-ins are
+// those of the BRDF, dot and division among them), with the scalar's results bit for bit, on
+// the widest vectors the CPU running the tool has: this file compiled for x86-64-v2 still gets
+// AVX2 and AVX-512 code for its port, chosen at run time.
 // with_strict adds the strict judge (lavapipe, under SignedZeroInfNanPreserve, against the
 // float port in the shader's written order). The built-ins are sc::math's, named with their
 // namespace: glm's own dot, which argument-dependent lookup also finds, takes only
@@ -45,7 +49,7 @@ Domain hdr_colours() {
   return Domain({hdr});
 }
 
-SC_REGISTER_FUNCTION(reference_function<glm::vec3(glm::vec3), with_strict>(
+SC_REGISTER_FUNCTION(reference_function<glm::vec3(glm::vec3), by_lanes | with_strict>(
     {"rgb"}, reinhard, FunctionUnderTest{
     .function = "reinhard_luma",
     .file = "common/tonemap.glsl",

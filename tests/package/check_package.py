@@ -12,11 +12,16 @@ the gate"):
      planted copy of the installed tool, which it must catch, so that a scan that finds
      nothing is known to be able to find something;
   4. examples/consumer configured and built against the prefix alone (find_package(shaderconf
-     CONFIG)), compiling only its own file;
+     CONFIG)), compiling only its own file, for x86-64-v2 (-march=x86-64-v2: no AVX); the
+     package's exported options name no -march of their own, and the built tool's AVX and
+     AVX-512 instructions are all in the interval lanes' level code (sc::lanes_v3, _v4), which
+     runs only where the CPU has them: the rest of the tool, the package's code and the
+     consumer's own, runs on a CPU without AVX;
   5. its tool on examples/consumer/shaders: its own reinhard_luma passes, the project's D_GGX
      (which that tree does not define) is missing and the run exits 0; the tree's functions
      with no port (luminance, desaturate) are judged from their code, and nothing of the
-     stage file forward.frag is read;
+     stage file forward.frag is read; the same run on the lanes of x86-64-v2
+     (SHADERCONF_LANES=v2: 2 lanes, no AVX) reaches the same results, bit for bit;
   6. the same tree with one constant of reinhard_luma changed: the run reports fail and exits
      non-zero;
   7. the gate as a renderer's CI runs it: a baseline made from the passing run, which then
@@ -148,6 +153,72 @@ def check_no_tree_paths(prefix, work, needles):
         print("   no file of %s holds any of %s" % (prefix, needles))
 
 
+# Mnemonics of VEX- and EVEX-encoded instructions (AVX, AVX2, FMA, AVX-512) begin with v;
+# verr and verw are older. AVX-512 is told by its registers: zmm, the mask registers k0-k7,
+# or xmm16-31 and ymm16-31.
+VEX = re.compile(r"^v(?!err|erw)[a-z0-9]+")
+AVX512 = re.compile(r"%(zmm\d+|k[0-7]\b|[xy]mm(1[6-9]|2\d|3[01])\b)")
+
+
+def check_instruction_levels(binary, own=None):
+    """Every function of `binary` holding AVX instructions is of the lanes' v3 or v4 level, and
+    every one holding AVX-512 of v4; and the lanes of both levels are there, those of the port
+    named `own` among them (else the check would pass on a tool without run-time lanes)."""
+    # Mangled names: a function is of a level when it is declared in that level's namespace
+    # (sc::lanes_v4::..., a lambda local to such a function), not merely of its types.
+    prefixes = {level: tuple("_Z%sN%s2sc8%s" % (z, k, level) for z in ("", "Z") for k in ("", "K"))
+                for level in ("lanes_v3", "lanes_v4")}
+    r = subprocess.run(["objdump", "-d", "--no-show-raw-insn", str(binary)], stdout=subprocess.PIPE,
+                       stderr=subprocess.STDOUT, text=True)
+    if r.returncode != 0:
+        problem("objdump -d %s exited %d" % (binary, r.returncode))
+        return
+    func, outside, levels = None, {}, {"lanes_v3": 0, "lanes_v4": 0}
+    own_v4 = False
+    for line in r.stdout.splitlines():
+        m = re.match(r"^[0-9a-f]+ <(.*)>:$", line)
+        if m:
+            func = m.group(1)
+            continue
+        parts = line.split("\t")
+        if func is None or len(parts) < 2:
+            continue
+        ins = parts[1].strip()
+        if not VEX.match(ins):
+            continue
+        level = next((lv for lv, p in prefixes.items() if func.startswith(p)), None)
+        if level:
+            levels[level] += 1
+            own_v4 |= level == "lanes_v4" and own is not None and own in func
+        if level is None or (level == "lanes_v3" and AVX512.search(ins)):
+            outside.setdefault(func, ins)
+    for func, ins in sorted(outside.items())[:10]:
+        problem("%s runs %r outside the lanes of its level: a CPU without it would die there" % (demangled(func)[:160], ins))
+    if len(outside) > 10:
+        problem("%d more functions likewise" % (len(outside) - 10))
+    for level, n in levels.items():
+        if n == 0:
+            problem("no instruction of the %s lanes in %s: the run-time lanes are not compiled in" % (level, binary.name))
+    if own is not None and not own_v4:
+        problem("the port %s has no AVX-512 lanes in %s" % (own, binary.name))
+    if not outside:
+        print("   AVX and AVX-512 only in the lanes' level code (%d and %d instructions in lanes_v3 and lanes_v4)"
+              % (levels["lanes_v3"], levels["lanes_v4"]))
+
+
+def demangled(name):
+    r = subprocess.run(["c++filt", name], stdout=subprocess.PIPE, text=True)
+    return r.stdout.strip() or name
+
+
+def same_results(a, b):
+    """The functions of two results files, their timings aside."""
+    def strip(f):
+        return {k: v for k, v in f.items() if not k.endswith("_s")}
+    (_, fa), (_, fb) = results_of(a), results_of(b)
+    return {k: strip(v) for k, v in fa.items()} == {k: strip(v) for k, v in fb.items()}
+
+
 def results_of(path):
     doc = json.loads(Path(path).read_text())
     return doc, {f["id"]: f for f in doc["functions"]}
@@ -192,6 +263,8 @@ def main():
     consumer_build = work / "consumer-build"
     run([a.cmake, "-S", source / "examples" / "consumer", "-B", consumer_build, "-G", a.generator,
          "-DCMAKE_BUILD_TYPE=Release", "-DCMAKE_CXX_COMPILER=" + a.cxx_compiler,
+         # A CI runner's CPU: no AVX, whatever this machine has.
+         "-DCMAKE_CXX_FLAGS=-march=x86-64-v2",
          "-DCMAKE_PREFIX_PATH=" + str(prefix),
          # Only the prefix: not a build tree some user package registry remembers.
          "-DCMAKE_FIND_PACKAGE_NO_PACKAGE_REGISTRY=ON", "-DCMAKE_FIND_PACKAGE_NO_SYSTEM_PACKAGE_REGISTRY=ON"])
@@ -205,6 +278,14 @@ def main():
     if objects != ["tonemap.cpp.o"]:
         problem("the consumer's build compiled %s, where only tonemap.cpp.o belongs" % objects)
     tool = consumer_build / "consumer-shaderconf"
+    # The package's own options: nothing of the machine that built it.
+    targets = (prefix / "lib" / "cmake" / "shaderconf" / "shaderconfTargets.cmake").read_text()
+    if "-march" in targets or "-mavx" in targets:
+        problem("the installed targets pass on an instruction set: %s" %
+                sorted(set(re.findall(r"-m(?:arch=\S+|avx\S*)", targets))))
+    step("the consumer's tool runs on a CPU without AVX, but for the lanes' level code")
+    check_instruction_levels(tool, own="reinhard")
+    check_instruction_levels(prefix / "bin" / "shaderconf")
 
     # The runs' environment: the SPIR-V cache inside the work dir (fresh, and not the user's
     # ~/.cache), no history, nothing the caller's environment would add to the library. The
@@ -244,6 +325,16 @@ def main():
             problem("coverage lists untested functions although every one is judged: %s" % sorted(untested))
         if any(f.get("file", "").endswith(".frag") or name == "shade" for name, f in fns.items()):
             problem("the run read the stage file forward.frag: %s" % sorted(fns))
+        # The lanes of x86-64-v2, the ones a CPU without AVX runs: the same results.
+        on_v2 = work / "pass-v2.json"
+        r = run([tool, "run", "--library-root", shaders, "--filter", FUNCTION + ",D_GGX,luminance,desaturate",
+                 "--history", "off", "--output", on_v2], cwd=work, env=dict(env, SHADERCONF_LANES="v2"), check=False)
+        if r.returncode != 0 or not on_v2.is_file():
+            problem("the run on the lanes of x86-64-v2 exited %d" % r.returncode)
+        elif not same_results(passing, on_v2):
+            problem("the run on the lanes of x86-64-v2 reached other results than the run on this CPU's")
+        else:
+            print("   the same results on the lanes of x86-64-v2 (SHADERCONF_LANES=v2) as on this CPU's")
     else:
         problem("no results file from the passing run")
 
