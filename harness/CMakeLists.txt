@@ -3,13 +3,13 @@
 #
 #   core      errors, the device description (header-only)
 #   compile   includes, glslang, the SPIR-V cache and reflection, generated kernel text
-#   mutate    the source mutations of `shaderconf mutate`
 #   judge     interval, strict and exact judges, statistics, domains            (no Vulkan)
 #   derive    allowed sets derived from a kernel's SPIR-V (issue 27; not yet in `run`) (no Vulkan)
 #   registry  what a function under test is, and what came of it                 (no Vulkan)
 #   vulkan    context, buffers and images, compute / fragment / ray-tracing kernels
 #   run       the suite runner: domain -> dispatch -> readback -> judge
 #   report    results files, gate, history, dashboard, JUnit, drivers, affected  (no Vulkan)
+#   mutate    the mutation campaign of `shaderconf mutate`: source mutations, each judged by the suite
 #
 # judge, registry and report never link Vulkan: tests/layering checks that their archives
 # reference no vk* symbol.

@@ -3,7 +3,7 @@
 // wrong as one that fails a conformant driver, and the share of changes it rejects (the
 // mutation score) measures it. This part is text only (no Vulkan): finding function bodies,
 // generating the changes, and which functions under test can observe each one;
-// tools/mutate.cpp runs them.
+// the campaign (campaign.h) runs them.
 //
 // The operators, each a change a slip of the keyboard or of the mind makes in shader code:
 //   arith      + <-> -, * <-> / (binary operators and their compound assignments)

@@ -20,8 +20,8 @@ import subprocess
 import sys
 
 REFERENCE = ["reference/numerics", "reference/texture", "reference/common", "reference/rt"]
-HARNESS = ["harness/core", "harness/compile", "harness/mutate", "harness/judge", "harness/derive",
-           "harness/registry", "harness/vulkan", "harness/run", "harness/report"]
+HARNESS = ["harness/core", "harness/compile", "harness/judge", "harness/derive", "harness/registry",
+           "harness/vulkan", "harness/run", "harness/report", "harness/mutate"]
 
 # Layer -> the layers its files may include (besides its own).
 ALLOWED = {
@@ -32,15 +32,16 @@ ALLOWED = {
     "reference/rt": ["reference/numerics", "reference/texture", "reference/common"],
     "harness/core": [],
     "harness/compile": ["harness/core"],
-    "harness/mutate": ["harness/core", "harness/compile"],
     "harness/judge": ["harness/core"] + REFERENCE,
     "harness/derive": ["harness/core", "harness/compile"] + REFERENCE,
     "harness/registry": ["harness/core", "harness/compile", "harness/judge"] + REFERENCE,
     "harness/vulkan": ["harness/core", "harness/compile"],
     "harness/run": ["harness/core", "harness/compile", "harness/judge", "harness/derive", "harness/registry",
                     "harness/vulkan"] + REFERENCE,
-    "harness/report": ["harness/core", "harness/compile", "harness/judge", "harness/registry", "harness/mutate"]
-                      + REFERENCE,
+    "harness/report": ["harness/core", "harness/compile", "harness/judge", "harness/registry"] + REFERENCE,
+    # The mutation campaign runs the suite and writes its results: it stands over run and report.
+    "harness/mutate": ["harness/core", "harness/compile", "harness/judge", "harness/derive", "harness/registry",
+                       "harness/vulkan", "harness/run", "harness/report"] + REFERENCE,
     # The scenes are the suite's toolkit: the suite's files declare functions that run them.
     "suite/scenes": HARNESS + REFERENCE + ["generated"],
     "suite": HARNESS + REFERENCE + ["suite/scenes", "generated"],
@@ -55,7 +56,7 @@ ALLOWED = {
     "tests/fuzz": HARNESS + REFERENCE,
 }
 TOPS = ["reference", "harness", "suite", "imaging", "tools", "bench", "tests"]
-NO_VULKAN = REFERENCE + ["harness/core", "harness/compile", "harness/mutate", "harness/judge", "harness/derive",
+NO_VULKAN = REFERENCE + ["harness/core", "harness/compile", "harness/judge", "harness/derive",
                          "harness/registry", "harness/report"]
 SOURCES = (".h", ".cpp")
 INCLUDE = re.compile(r'^\s*#\s*include\s*([<"])([^>"]+)[>"]')
