@@ -86,8 +86,9 @@ void BM_WatchSaveToFirstVerdict(benchmark::State& state) {
 BENCHMARK(BM_WatchSaveToFirstVerdict)->ArgName("validation")->Arg(0)->Arg(1)->Unit(benchmark::kMillisecond)
     ->Iterations(10)->UseManualTime();
 
-// The floor of a quick verdict of D_GGX: its kernels (range 0: the spec kernel alone, 1: with
-// the strict kernel a quick verdict also runs) compiled past the SPIR-V cache, their pipelines
+// The floor of a quick verdict of D_GGX: its kernel (range 0: the spec kernel, the quick
+// verdict's one; 1: with the strict kernel too, which watch leaves to the full verdict because
+// it costs as much again) compiled past the SPIR-V cache, their pipelines
 // made from a module no earlier pipeline had (an OpModuleProcessed of the iteration's number
 // before the first annotation: Mesa's cache is keyed by the module's bytes), one dispatch of
 // the quick verdict's samples each. No placement, judge, derived reference or inotify.

@@ -49,10 +49,12 @@ void print_verdict(const WatchVerdict& v, int id_width, bool timings, double sel
   } else {
     const auto& j = r.spec_verdict || !r.derived.verdict ? r.judgement : r.derived.gpu;
     const char* code = r.derived.port == Verdict::fail ? "port!" : to_string(r.derived.verdict);
-    std::printf("%-5s %-*s %s %llu samples, max %.0f ULP, %llu outside, strict %s, code %s: %s %.0f ms\n", phase, id_width,
+    // The quick verdict has no strict judge (harness/run/watch.h): its column is the full line's.
+    const std::string strict = v.phase == WatchVerdict::quick ? "" : ", strict " + style.verdict(to_string(r.strict_verdict));
+    std::printf("%-5s %-*s %s %llu samples, max %.0f ULP, %llu outside%s, code %s: %s %.0f ms\n", phase, id_width,
                 r.id.c_str(), r.file.c_str(), (unsigned long long)r.samples, double(j.stats.max_ulp()),
-                (unsigned long long)j.failed, style.verdict(to_string(r.strict_verdict)).c_str(),
-                style.verdict(code).c_str(), style.verdict(to_string(r.verdict)).c_str(), ms);
+                (unsigned long long)j.failed, strict.c_str(), style.verdict(code).c_str(),
+                style.verdict(to_string(r.verdict)).c_str(), ms);
   }
   if (timings)
     std::printf("    selected %.1f ms after the save; compile %.1f ms, set-up (buffers, pipelines) %.1f, dispatch %.1f, "
@@ -84,10 +86,12 @@ int watch_main(const WatchCommandOptions& o) {
   for (const auto* f : functions) id_width = std::max(id_width, int(f->name().size()));
 
   Context& ctx = Context::shared({o.device, o.validation});
-  const AffectedFn affected = [&functions](const Compiler& compiler, const std::vector<std::string>& paths) {
-    std::vector<ChangedPath> changed;
-    for (const auto& p : paths) changed.push_back({ChangedPath::library, p, {}, (compiler.library_root() / p).generic_string()});
-    return affected_by(include_graph(compiler, functions), changed).ids;
+  const AffectedFn affected = [&functions](const Compiler& compiler) -> AffectedSelection {
+    return [graph = include_graph(compiler, functions), root = compiler.library_root()](const std::vector<std::string>& paths) {
+      std::vector<ChangedPath> changed;
+      for (const auto& p : paths) changed.push_back({ChangedPath::library, p, {}, (root / p).generic_string()});
+      return affected_by(graph, changed).ids;
+    };
   };
   WatchSession session(ctx, functions, affected, options);
   LibraryWatcher watcher(session.library_root(), options);

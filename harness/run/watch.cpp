@@ -24,6 +24,7 @@ SuiteOptions quick_options(const WatchOptions& o) {
   SuiteOptions s;
   s.max_samples = o.quick_samples;
   s.derived_samples = o.quick_derived_samples;
+  s.spec_only = true;  // the strict kernel in the full verdict (watch.h)
   return s;
 }
 
@@ -50,6 +51,7 @@ WatchSession::WatchSession(Context& ctx, std::vector<const FunctionUnderTest*> f
   const auto t0 = Clock::now();
   Compiler compiler(options_.library_root, {}, options_.include_dirs);
   root_ = fs::weakly_canonical(compiler.library_root());
+  select_ = affected_(compiler);
   const SuiteOptions quick = quick_options(options_);
   // The tables of the quick verdict, made whole (more() always true): a save must not wait for
   // them. A function prepare() refuses (a scene, no port, a kernel that does not compile yet)
@@ -85,25 +87,47 @@ void WatchSession::judge(const std::vector<std::string>& paths, const WatchSink&
     if (!rel.empty()) change.paths.push_back(rel);
   }
   if (change.paths.empty()) return;
-  change.ids = affected_(compiler, change.paths);
-  std::vector<const FunctionUnderTest*> selected;
-  for (const FunctionUnderTest* f : functions_)
-    if (std::find(change.ids.begin(), change.ids.end(), f->name()) != change.ids.end()) selected.push_back(f);
+  change.ids = select_(change.paths);
+  const auto selected_of = [&](const std::vector<std::string>& ids) {
+    std::vector<const FunctionUnderTest*> out;
+    for (const FunctionUnderTest* f : functions_)
+      if (std::find(ids.begin(), ids.end(), f->name()) != ids.end()) out.push_back(f);
+    return out;
+  };
+  std::vector<const FunctionUnderTest*> selected = selected_of(change.ids);
   change.selected_s = seconds_between(saved, Clock::now());
   if (sink.change) sink.change(change);
-  if (selected.empty()) return;
 
   std::set<std::string> failed_to_compile;
-  {
-    SuiteRunner runner(ctx_, compiler, quick_options(options_));
-    for (const FunctionUnderTest* f : selected) {
-      WatchVerdict v{WatchVerdict::quick, f, {}, 0};
-      const auto kept = quick_.find(f->name());
-      v.result = kept != quick_.end() ? runner.rerun(*f, kept->second) : runner.run(*f);
-      v.since_save_s = seconds_between(saved, Clock::now());
-      if (v.result.verdict == Verdict::error) failed_to_compile.insert(f->name());
-      if (sink.verdict) sink.verdict(v);
-    }
+  SuiteRunner quick(ctx_, compiler, quick_options(options_));
+  const auto judge_quick = [&](const FunctionUnderTest* f) {
+    const auto kept = quick_.find(f->name());
+    WatchVerdict v{WatchVerdict::quick, f, kept != quick_.end() ? quick.rerun(*f, kept->second) : quick.run(*f), 0};
+    v.since_save_s = seconds_between(saved, Clock::now());
+    if (v.result.verdict == Verdict::error) failed_to_compile.insert(f->name());
+    if (sink.verdict) sink.verdict(v);
+  };
+  for (const FunctionUnderTest* f : selected) judge_quick(f);
+  // The graph as this save left it: the next change's selection, and this one's newcomers.
+  try {
+    select_ = affected_(compiler);
+  } catch (const Error& e) {  // an include the walk cannot follow: the old graph stands
+    if (sink.note) sink.note(std::string("the include graph was not read again: ") + e.what());
+  }
+  const std::vector<const FunctionUnderTest*> now = selected_of(select_(change.paths));
+  std::vector<const FunctionUnderTest*> added;
+  for (const FunctionUnderTest* f : now)
+    if (std::find(selected.begin(), selected.end(), f) == selected.end()) added.push_back(f);
+  if (!added.empty()) {
+    std::string names;
+    for (const auto* f : added) names += (names.empty() ? "" : ", ") + f->name();
+    if (sink.note) sink.note("the save brought " + names + " into its include graph");
+    for (const FunctionUnderTest* f : added) judge_quick(f);
+    selected = selected_of([&] {
+      std::vector<std::string> ids = change.ids;
+      for (const auto* f : added) ids.push_back(f->name());
+      return ids;
+    }());
   }
   if (!options_.full) return;
   SuiteRunner runner(ctx_, compiler, full_options(options_));

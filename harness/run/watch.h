@@ -4,11 +4,18 @@
 //
 // Each affected function is judged twice, its verdicts handed on as they come:
 //   - quick: WatchOptions::quick_samples samples spread evenly over its domain (the spread of
-//     `run --max-samples`), every judge on (spec, strict, derived), on the judges' tables made
-//     when watch started: a save costs the kernels' compile, their pipelines and one dispatch
-//     each. Every quick verdict of a change comes before any full one.
+//     `run --max-samples`), judged by the spec judge on the tables made when watch started and
+//     by the derived reference on quick_derived_samples of them: a save costs one kernel's
+//     compile, its pipeline (lavapipe's LLVM compile, at its first dispatch) and one dispatch.
+//     The strict judge, a second kernel and a second LLVM compile, waits for the full verdict.
+//     Every quick verdict of a change comes before any full one.
 //   - full: the run `shaderconf run` gives it (WatchOptions::full_samples, 0: the whole
-//     domain), as a second line. A later save stops the full runs still to come and starts over.
+//     domain), every judge on, as a second line. A later save stops the full runs still to
+//     come and starts over.
+// The quick verdicts are selected by the include graph as the previous change left it (read
+// after that change's quick verdicts, off the path of this one); the graph is then read again
+// from the saved library, and a function the save newly brought in (an #include added) gets
+// its quick verdict too before the full ones.
 // A kernel that does not compile is a verdict "error" whose text is the compiler's message
 // (file:line of the library); watch goes on, and the next save re-judges.
 //
@@ -79,11 +86,12 @@ struct WatchSink {
   std::function<void(const std::string&)> note;  // a full run stopped by a later save, a watch error
 };
 
-// The ids of the functions that changed library files (library-relative) affect, as the
-// compiler of the changed library sees them: `affected`'s include graph
-// (harness/report/affected.h, include_graph and affected_by), which the layering keeps out of
-// harness/run; the caller hands it in.
-using AffectedFn = std::function<std::vector<std::string>(const Compiler& compiler, const std::vector<std::string>& paths)>;
+// `affected`'s include graph (harness/report/affected.h, include_graph and affected_by), which
+// the layering keeps out of harness/run; the caller hands it in. Given the library as a
+// compiler sees it, it reads the graph once and returns the selection over it: the ids of the
+// functions that changed library files (library-relative) affect.
+using AffectedSelection = std::function<std::vector<std::string>(const std::vector<std::string>& paths)>;
+using AffectedFn = std::function<AffectedSelection(const Compiler& compiler)>;
 
 // The judging part, without inotify: tests and benchmarks drive it with paths.
 class WatchSession {
@@ -107,6 +115,7 @@ class WatchSession {
   AffectedFn affected_;
   WatchOptions options_;
   std::filesystem::path root_;
+  AffectedSelection select_;  // over the graph as the last change left the library
   std::map<std::string, PreparedRun> quick_;  // by id: the inputs and tables of the quick verdict
   double startup_s_ = 0;
 };
