@@ -10,6 +10,7 @@
 #include <fstream>
 #include <sstream>
 
+#include "harness/registry/derived_declarations.h"
 #include "harness/registry/registry.h"
 #include "harness/report/affected.h"
 #include "harness/core/error.h"
@@ -947,7 +948,8 @@ TEST(GateTool, SinceRunsOnlyTheFunctionsWhoseKernelsIncludeTheChangedFile) {
   ASSERT_EQ(made.rc, 0) << made.output;
 
   lib.replace("common/brdf.glsl", "float D_GGX(", "// A comment.\nfloat D_GGX(");
-  lib.write("common/unrelated.glsl", "float unrelated() { return 1.0; }\n");
+  // No function in it: a function would be declared from its code, and its kernel include it.
+  lib.write("common/unrelated.glsl", "const float UNRELATED = 1.0;\n");
   ASSERT_TRUE(commit_all(lib, "change"));
 
   const ToolRun aff = run_tool("affected --since HEAD~1 --library-root " + lib.root().string());
@@ -964,12 +966,40 @@ TEST(GateTool, SinceRunsOnlyTheFunctionsWhoseKernelsIncludeTheChangedFile) {
   for (const auto& f : doc["functions"]) ran.push_back(f["id"]);
   std::vector<std::string> expected;
   Compiler c(lib.root());
-  for (const auto& f : Registry::global().functions()) {
+  std::vector<FunctionUnderTest> all = Registry::global().functions();
+  for (auto& f : declarations_from_code(c, Registry::global().functions()).functions) all.push_back(std::move(f));
+  for (const auto& f : all) {
     const auto inc = c.includes_of(kernel_source(f));
     if (std::find(inc.begin(), inc.end(), "common/brdf.glsl") != inc.end()) expected.push_back(f.name());
   }
   EXPECT_FALSE(expected.empty());
   EXPECT_EQ(ran, expected) << r.output;
+}
+
+// A function with no port is judged by its code's sets; a change to it is affected like any
+// other's, and the gate judges it (by its code, and against the code at the revision).
+TEST(GateTool, SinceJudgesAChangedFunctionThatHasNoPort) {
+  ScratchLibrary lib;
+  TempDir tmp;
+  ASSERT_TRUE(commit_all(lib, "base", true));
+  const std::string common = " --library-root " + lib.root().string() + " --baseline " + (tmp.path() / "b").string() +
+                             " --history off";
+  const ToolRun made = run_tool("baseline update" + common + " --filter luminance,D_GGX");
+  ASSERT_EQ(made.rc, 0) << made.output;
+  lib.replace("rt/pt_sampling.glsl", "vec3(0.2126, 0.7152, 0.0722)", "vec3(0.2126, 0.7152 * 1.001, 0.0722)");
+  const ToolRun aff = run_tool("affected --since HEAD --library-root " + lib.root().string());
+  ASSERT_EQ(aff.rc, 0) << aff.output;
+  EXPECT_NE(aff.output.find("luminance"), std::string::npos) << aff.output;
+  const fs::path out = tmp.path() / "r.json";
+  const ToolRun r = run_tool("gate --since HEAD -o " + out.string() + common);
+  EXPECT_EQ(r.output.find("nothing affected"), std::string::npos) << r.output;
+  const json doc = json::parse(read_text(out));
+  const json* lum = nullptr;
+  for (const auto& f : doc["functions"])
+    if (f["id"] == "luminance") lum = &f;
+  ASSERT_NE(lum, nullptr) << r.output;
+  EXPECT_EQ((*lum)["judged_by"], "code") << lum->dump();
+  EXPECT_EQ((*lum)["against"]["verdict"], "fail") << (*lum)["against"].dump();  // 0.7152 * 1.001 changes the maths
 }
 
 TEST(GateTool, WithoutABaselineForTheDriverItSaysHowToMakeOne) {

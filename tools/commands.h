@@ -20,6 +20,7 @@
 namespace sc {
 struct Affected;  // harness/report/affected.h
 class Registry;  // harness/registry/registry.h
+class Compiler;  // harness/compile/compiler.h
 }  // namespace sc
 
 namespace sc::tool {
@@ -117,6 +118,9 @@ Command add_watch_command(CLI::App& app);                  // watch
 // The filter's patterns must each select something (see `shaderconf list`): from the
 // registered functions, or from `also` (run's functions declared from the library's code).
 void check_filter(const std::string& filter, const Registry* also = nullptr);
+// The functions of the library that no declaration covers, declared from their code (none
+// where the run derives nothing, --derived-samples 0); made once per process (tools/run.cpp).
+const Registry& code_declared_functions(const Compiler& compiler, const RunOptions& o);
 
 // Shared by gate, baseline update and affected (tools/options.cpp).
 // The baseline of the results' driver: --baseline FILE.json as given, else <dir>/<DRIVER>.json.

@@ -23,11 +23,13 @@ namespace fs = std::filesystem;
 using nlohmann::json;
 
 // Whether the run would select no function: --since found none affected, or none of its
-// --filter.
+// --filter. The functions declared from their code count as the run selects them.
 bool selects_nothing(const RunOptions& o) {
   if (!o.only) return false;
-  for (const auto* f : Registry::global().match(o.filter))
-    if (std::find(o.only_ids.begin(), o.only_ids.end(), f->name()) != o.only_ids.end()) return false;
+  const Compiler compiler(o.library_root, {}, as_paths(o.include_dirs));
+  for (const Registry* r : {static_cast<const Registry*>(&Registry::global()), &code_declared_functions(compiler, o)})
+    for (const auto* f : r->match(o.filter))
+      if (std::find(o.only_ids.begin(), o.only_ids.end(), f->name()) != o.only_ids.end()) return false;
   return true;
 }
 

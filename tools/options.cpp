@@ -14,6 +14,7 @@
 #include "harness/compile/compiler.h"
 #include "harness/core/checkout.h"
 #include "harness/core/error.h"
+#include "harness/registry/derived_declarations.h"
 #include "harness/registry/registry.h"
 #include "harness/report/affected.h"
 #include "harness/report/gate.h"
@@ -204,8 +205,12 @@ Affected affected_of(const std::string& since, const std::vector<std::string>& p
   const Compiler compiler(library_root, {}, as_paths(include_dirs));
   std::vector<ChangedPath> changed = since.empty() ? classify_paths(paths, compiler.library_root())
                                                    : changed_since(since, compiler.library_root(), committed_only);
+  // The functions declared from their code too: a change to a function with no port is judged
+  // by its derived sets, so it must be affected like any other.
+  const DerivedDeclarations from_code = declarations_from_code(compiler, Registry::global().functions());
   std::vector<const FunctionUnderTest*> all;
   for (const auto& f : Registry::global().functions()) all.push_back(&f);
+  for (const auto& f : from_code.functions) all.push_back(&f);
   Affected a = affected_by(include_graph(compiler, all), changed);
   if (print_reasons) {
     std::printf("changed%s (%zu paths, library %s):\n", since.empty() ? "" : (" since " + since).c_str(), changed.size(),

@@ -208,6 +208,14 @@ const CodeDeclared& code_declared(const Compiler& compiler, const RunOptions& o)
   return code;
 }
 
+}  // namespace
+
+const Registry& code_declared_functions(const Compiler& compiler, const RunOptions& o) {
+  return code_declared(compiler, o).registry;
+}
+
+namespace {
+
 std::vector<const FunctionUnderTest*> selected_functions(const RunOptions& o, const Registry& code) {
   check_filter(o.filter, &code);  // a pattern may select a code-declared function alone
   std::vector<const FunctionUnderTest*> selected;
