@@ -93,7 +93,7 @@ include(GNUInstallDirs)
 set(SHADERCONF_INSTALL_INCLUDEDIR ${CMAKE_INSTALL_INCLUDEDIR}/shaderconf)
 set(SHADERCONF_INSTALL_CMAKEDIR ${CMAKE_INSTALL_LIBDIR}/cmake/shaderconf)
 
-# The route of one test, bottom to top (README, "Layout"): the reference maths, the harness's
+# The route of one test, bottom to top (docs/development.md, "Layout"): the reference maths, the harness's
 # stages, the suite's declarations of the library's functions, the golden images, the tools.
 add_subdirectory(reference)
 add_subdirectory(harness)
@@ -106,7 +106,7 @@ if(BUILD_TESTING)
   add_subdirectory(tests)
 endif()
 
-# The installed package (README, "From find_package to the gate"): the tool, the harness's
+# The installed package (docs/your-tree.md, "Your own functions and ports"): the tool, the harness's
 # libraries, their headers and the reference port's, and find_package(shaderconf CONFIG) with
 # the targets shaderconf::harness, ::reference, ::suite and ::cli, so that a renderer builds its
 # own `shaderconf` with its own functions under test beside this suite (examples/consumer/,

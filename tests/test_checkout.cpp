@@ -1,4 +1,4 @@
-// One checkout at a time (README, "Judging your renderer's shaders"): with no --library-root,
+// One checkout at a time (docs/your-tree.md, "Which tree is judged"): with no --library-root,
 // every subcommand acts on the checkout it is started in (or the one `-C DIR` names), never on
 // the tree the tool was built from. Each test starts the tool with SHADERCONF_LIBRARY_ROOT
 // cleared, so only the checkout decides.

@@ -1,4 +1,4 @@
-// The command line (README: exit 0 when every function passes, 1 when one fails, 2 on a usage
+// The command line (docs/command-line.md, "Exit status": exit 0 when every function passes, 1 when one fails, 2 on a usage
 // or driver error): every usage error, bad number or bad environment variable is exit 2 with
 // one line naming what is wrong, and is found before anything runs. Each command below is
 // given a quick selection, so that, were it accepted, it would run and exit 0 rather than

@@ -30,7 +30,7 @@ inline std::filesystem::path current_checkout() {
   return checkout_of(ec ? std::filesystem::path(".") : cwd);
 }
 
-// A SHADERCONF_ variable's value; an empty one is as if unset (README, "Environment").
+// A SHADERCONF_ variable's value; an empty one is as if unset (docs/command-line.md, "Environment").
 inline std::string environment(const char* name) {
   const char* e = std::getenv(name);
   return e ? e : "";

@@ -30,7 +30,7 @@ std::string driver_label(const nlohmann::json& doc) {
   return d.value("driver_id", std::string("?")) + " " + md_escape(d.value("driver_info", std::string()));
 }
 
-// A function id as a table cell: an identifier as it is (the README's table), anything else
+// A function id as a table cell: an identifier as it is (the table `shaderconf drivers` prints), anything else
 // escaped.
 std::string id_cell(const std::string& id) {
   const bool identifier = std::all_of(id.begin(), id.end(), [](char c) { return std::isalnum((unsigned char)c) || c == '_'; });

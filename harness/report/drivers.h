@@ -1,7 +1,7 @@
 // The same functions on several drivers, side by side: per function, the maximum and p99.9
 // distance from the reference in ULP and the share of the allowed set each driver used (p99
 // of the per-value usage, percent of the way from the reference to the edge of the set), from
-// their results files. `shaderconf drivers` prints it as Markdown; the README's table of the
+// their results files. `shaderconf drivers` prints it as Markdown (docs/other-drivers.md); the table of the
 // two drivers is its output.
 #pragma once
 

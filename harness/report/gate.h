@@ -34,7 +34,7 @@
 // and setup), and the gate flags a function as worse when
 //     now > 8 x baseline x max(1, samples now / samples in the baseline) + 0.5 s.
 // The noise it must absorb: on this project's loaded 2-core machines the same dispatch varies
-// by up to 2-3x (README: the whole suite 4.1 s quiet, 4.9-8.5 s with builds beside it), and a
+// by up to 2-3x, and a
 // baseline recorded on a quiet machine may be gated on a loaded one; 8x leaves a margin of
 // more than 2.5 over the worst of that. Most dispatches take 3-50 ms, where one scheduler
 // slice or the first touch of a fresh buffer is a multiple of the time, hence the absolute

@@ -12,7 +12,7 @@
 // What is required is what the gate reads (id, file, verdict, samples, values, failed,
 // stats.max_ulp, stats.p999_ulp, stats.nonfinite); every other field the results file
 // documents is optional, but of its documented type when present. Unknown keys are allowed:
-// the results file's keys only ever grow (README, "The results file").
+// the results file's keys only ever grow (docs/results-format.md).
 #pragma once
 
 #include <filesystem>

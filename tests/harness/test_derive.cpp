@@ -152,7 +152,7 @@ TEST_F(Derive, BrdfSetsHoldThePortsExactValueAndTheGpuValues) {
     }
     EXPECT_EQ(unsound, 0u);
     EXPECT_EQ(gpu_outside, 0u);
-    // The figures for the README (issue 27, 5): width of the finite sets, in ULP.
+    // The figures for docs/derived-reference.md (issue 27, 5): width of the finite sets, in ULP.
     std::printf("[ derive ] %-10s %zu values: derived width median %llu p99 %llu ULP (%zu unconstrained); "
                 "port median %llu p99 %llu ULP (%zu unconstrained); the same set as the port's on %zu; "
                 "%zu instructions, %.0f ns a sample derived (%s), %.0f walked, %.0f ns the port (std::function, not "

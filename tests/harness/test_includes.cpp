@@ -232,7 +232,7 @@ TEST(AffectedCompanions, ASuiteFileNamedAfterALibraryFileDeclaresOnlyItsFunction
   EXPECT_FALSE(contains(a.ids, "interpolate_hit"));
 }
 
-// The tree mirrors the library (README, "Layout"): every file of suite/ and every port of
+// The tree mirrors the library (docs/development.md, "Layout"): every file of suite/ and every port of
 // reference/common and reference/rt is named after a library file that has functions under
 // test, and every such library file has both. A file named after nothing (the old
 // suite/shadow_maps.cpp) is a companion `affected` maps to no function.

@@ -1,5 +1,5 @@
 #!/usr/bin/python3
-"""The layering of shaderconf's tree, checked (README, "Layout").
+"""The layering of shaderconf's tree, checked (docs/development.md, "Layout").
 
 Every project include ("dir/file.h") of a file must name a file in its own layer or in one
 the layer is allowed to use: the stages of a test go bottom to top (reference maths, the

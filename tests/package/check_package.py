@@ -1,6 +1,6 @@
 #!/usr/bin/env python3
-"""The installed package, as a renderer's repository uses it (README, "From find_package to
-the gate"):
+"""The installed package, as a renderer's repository uses it (docs/your-tree.md, "Your own functions
+and ports"):
 
   1. `cmake --install` of this build tree into a prefix inside the build tree;
   2. what is there: the tool, the harness's libraries, the suite's and the cli's objects, the
