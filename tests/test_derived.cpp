@@ -195,7 +195,8 @@ TEST_F(DerivedRun, SignaturesAKernelCannotCallAreListedAndTheConfigSetsDomains) 
             "void split(float x, out float hi, out float lo) { hi = x; lo = 0.0; }\n"
             "float sum4(float v[4]) { return v[0] + v[1]; }\n"
             "float tone(vec3 c, float exposure) { return dot(c, vec3(0.3)) * exposure; }\n"
-            "float gain(float x) { return x * 2.0; }\n");
+            "float gain(float x) { return x * 2.0; }\n"
+            "float unity() { return 1.0; }\n");
   lib.write("shaderconf.json",
             "{\"format\": \"shaderconf-library\", \"version\": 1,\n"
             " \"domains\": {\"tone\": {\"c\": \"unit\", \"exposure\": [1, 4]}, \"gain\": {\"y\": [0, 1]}}}\n");
@@ -206,6 +207,9 @@ TEST_F(DerivedRun, SignaturesAKernelCannotCallAreListedAndTheConfigSetsDomains) 
   EXPECT_NE(refused["split"].find("an out parameter"), std::string::npos) << refused["split"];
   EXPECT_NE(refused["sum4"].find("an array parameter"), std::string::npos) << refused["sum4"];
   EXPECT_NE(refused["gain"].find("names y, which is not a parameter"), std::string::npos) << refused["gain"];
+  // A kernel of no inputs has no input buffer to bind (the validation layer refused its null
+  // descriptor when it was declared).
+  EXPECT_NE(refused["unity"].find("no parameters"), std::string::npos) << refused["unity"];
   const auto tone = std::find_if(d.functions.begin(), d.functions.end(), [](const auto& f) { return f.function == "tone"; });
   ASSERT_NE(tone, d.functions.end());
   EXPECT_NE(tone->domain_note.find("exposure [1, 4] (shaderconf.json"), std::string::npos) << tone->domain_note;

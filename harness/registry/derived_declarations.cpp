@@ -260,6 +260,12 @@ DerivedDeclarations declarations_from_code(const Compiler& compiler, const std::
       continue;
     }
     const Signature& sig = std::get<Signature>(parsed);
+    if (sig.params.empty()) {
+      // Nothing for the inputs to vary, and a kernel with no input buffer to bind: a constant
+      // is left to a declaration that says what it should be.
+      refuse("no parameters (a constant)");
+      continue;
+    }
     const auto result = shape_of(sig.result);
     if (!result) {
       refuse(sig.result == "void" ? "no result (void)" : "a result of type " + sig.result);
