@@ -199,13 +199,18 @@ std::vector<float> gpu_values_around(const FunctionUnderTest& f, const std::vect
   return gpu;
 }
 
-// Two judgements of the same values, field by field.
-void expect_equal_judgements(const Judgement& a, const Judgement& b) {
+// The counters of two judgements of the same values.
+void expect_equal_counts(const Judgement& a, const Judgement& b) {
   EXPECT_EQ(a.values, b.values);
   EXPECT_EQ(a.failed, b.failed);
   EXPECT_EQ(a.failed_nonfinite, b.failed_nonfinite);
   EXPECT_EQ(a.unconstrained, b.unconstrained);
   EXPECT_EQ(a.width_values, b.width_values);
+}
+
+// Two judgements of the same values, field by field.
+void expect_equal_judgements(const Judgement& a, const Judgement& b) {
+  expect_equal_counts(a, b);
   for (const auto& [x, y] : {std::pair{&a.stats, &b.stats}, {&a.width, &b.width}, {&a.usage, &b.usage}}) {
     EXPECT_EQ(x->count(), y->count());
     EXPECT_EQ(x->max_ulp(), y->max_ulp());
@@ -257,11 +262,7 @@ TEST(IntervalLanes, JudgeOnLanesReachesTheScalarJudgement) {
 // Two judgements identical in every statistic's buckets (as the worker process hands them to
 // its parent, harness/run/result_wire.h) and in every field of every kept sample.
 void expect_identical_judgements(const Judgement& a, const Judgement& b) {
-  EXPECT_EQ(a.values, b.values);
-  EXPECT_EQ(a.failed, b.failed);
-  EXPECT_EQ(a.failed_nonfinite, b.failed_nonfinite);
-  EXPECT_EQ(a.unconstrained, b.unconstrained);
-  EXPECT_EQ(a.width_values, b.width_values);
+  expect_equal_counts(a, b);
   EXPECT_TRUE(ErrorStatsWire::identical(a.stats, b.stats));
   EXPECT_TRUE(ErrorStatsWire::identical(a.width, b.width));
   EXPECT_TRUE(ErrorStatsWire::identical(a.usage, b.usage));
