@@ -5,23 +5,6 @@
 
 namespace sc {
 
-const char* to_string(Verdict v) {
-  switch (v) {
-    case Verdict::pass: return "pass";
-    case Verdict::fail: return "fail";
-    case Verdict::error: return "error";
-    case Verdict::skipped: return "skipped";
-    case Verdict::missing: return "missing";
-  }
-  return "?";
-}
-
-std::optional<Verdict> verdict_named(std::string_view name) {
-  for (Verdict v : {Verdict::pass, Verdict::fail, Verdict::error, Verdict::skipped, Verdict::missing})
-    if (name == to_string(v)) return v;
-  return std::nullopt;
-}
-
 std::string FunctionResult::judged_by() const {
   const bool port = spec_verdict.has_value();
   const bool code = derived.verdict == Verdict::pass || derived.verdict == Verdict::fail;

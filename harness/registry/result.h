@@ -12,20 +12,11 @@
 #include "harness/core/device_info.h"
 #include "harness/judge/judge.h"
 #include "harness/registry/registry.h"
+#include "harness/registry/verdict.h"
 
 namespace sc {
 
-// A judge's or a function's verdict. The results file writes each as its name ("pass",
-// "fail", "error", "skipped", "missing"): a function's verdict is pass, fail, error, or missing
-// (the library judged defines no such function: harness/compile/library_index.h); the spec
-// judge's pass or fail; the strict judge's pass, fail or skipped (not run: another driver, or
-// --spec-only).
-enum class Verdict { pass, fail, error, skipped, missing };
-const char* to_string(Verdict v);
-std::optional<Verdict> verdict_named(std::string_view name);
-inline std::ostream& operator<<(std::ostream& os, Verdict v) { return os << to_string(v); }
-// A judge's verdict where it may not have run at all (an error before it): "" then.
-inline const char* to_string(const std::optional<Verdict>& v) { return v ? to_string(*v) : ""; }
+// Verdict, to_string and verdict_named: harness/registry/verdict.h.
 
 // The derived reference (harness/derive, issue 27): the allowed sets derived from the code of
 // the kernel the run dispatched, under precision.md, with no port. Two questions, kept apart:
