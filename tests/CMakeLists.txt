@@ -60,7 +60,8 @@ set_tests_properties(SchemaFile.ResultsAndBaselinesOfRealRuns PROPERTIES LABELS 
 # The documentation (README.md, docs/): a measurement in it is generated, never typed, and a
 # command it shows exists. The derived-widths table is the one tools/derived-widths makes from
 # the committed lavapipe results, the performance table of docs/performance.md the one
-# tools/bench-table makes from the committed benchmark runs (bench/results/). Every
+# tools/bench-table makes from the committed benchmark runs (bench/results/), the mutation
+# scores the ones tools/mutation-table makes from the recorded mutate runs. Every
 # `shaderconf ...` of a code block or span names a subcommand and options of the built tool's
 # live --help (tests/docs/check_commands.py), a planted wrong page is refused, and
 # docs/command-line.md names every option the tool has.
@@ -71,6 +72,14 @@ file(GLOB bench_results CONFIGURE_DEPENDS ${PROJECT_SOURCE_DIR}/bench/results/*.
 add_test(NAME Docs.PerformanceTableIsGenerated
   COMMAND /usr/bin/python3 ${PROJECT_SOURCE_DIR}/tools/bench-table table ${bench_results}
           --check ${PROJECT_SOURCE_DIR}/docs/performance.md)
+# The mutation scores (ports, derived reference alone) from the newest recorded pair of runs.
+file(GLOB mutation_port CONFIGURE_DEPENDS ${PROJECT_SOURCE_DIR}/bench/results/mutate/*-port.json)
+list(SORT mutation_port)
+list(GET mutation_port -1 mutation_port)
+string(REGEX REPLACE "-port[.]json$" "-derived.json" mutation_derived ${mutation_port})
+add_test(NAME Docs.MutationTableIsGenerated
+  COMMAND /usr/bin/python3 ${PROJECT_SOURCE_DIR}/tools/mutation-table table ${mutation_port} ${mutation_derived}
+          --check ${PROJECT_SOURCE_DIR}/docs/mutation-testing.md)
 file(GLOB docs_pages CONFIGURE_DEPENDS ${PROJECT_SOURCE_DIR}/docs/*.md)
 add_test(NAME Docs.CommandsInTheDocsExist
   COMMAND /usr/bin/python3 ${CMAKE_CURRENT_SOURCE_DIR}/docs/check_commands.py --tool $<TARGET_FILE:shaderconf>
@@ -89,7 +98,7 @@ add_test(NAME Docs.AWrongCommandIsCaught
           --expect-problem "dashboard` takes no option --ouput"
           --reference ${CMAKE_CURRENT_SOURCE_DIR}/docs/wrong-commands.md --expect-problem "names no --timings of `shaderconf run`"
           ${CMAKE_CURRENT_SOURCE_DIR}/docs/wrong-commands.md)
-set_tests_properties(Docs.DerivedWidthsTableIsGenerated Docs.PerformanceTableIsGenerated Docs.CommandsInTheDocsExist
+set_tests_properties(Docs.DerivedWidthsTableIsGenerated Docs.PerformanceTableIsGenerated Docs.MutationTableIsGenerated Docs.CommandsInTheDocsExist
                      Docs.CommandLinePageNamesEveryOption Docs.AWrongCommandIsCaught PROPERTIES LABELS docs)
 
 # The layering of the tree (docs/development.md, "Layout"): no include crosses a layer upward or sideways
