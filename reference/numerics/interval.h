@@ -1,10 +1,17 @@
 // The interval scalar: the set of results a conformant Vulkan driver may return.
 //
-// A reference port run on `Interval` instead of `double` computes, for one input, an enclosure
-// [lo, hi] of every value the library's formula may produce on a driver that follows
-// ../shared/docs/precision.md, plus a flag for "the set contains NaN" (then any result is
-// allowed, precision.md: "If that set contains NaN, any result is allowed"). It also carries
-// `v`, the formula evaluated in double: the reference value the ULP statistics are taken from.
+// A reference port run on `Interval` instead of `Real` (long double, harness/judge/judge.h: the
+// reference value) computes, for one input, an enclosure [lo, hi] of every value the library's
+// formula may produce on a driver that follows ../shared/docs/precision.md, plus a flag for
+// "the set contains NaN" (then any result is allowed, precision.md: "If that set contains NaN,
+// any result is allowed"). It also carries `v`, the formula evaluated in double. The ULP
+// statistics are taken from the port's value in Real, where double would cancel (judge.h says
+// where); `v` stands in for it only where no port gives one (the derived judge of a function
+// declared from its code, harness/run/derived_judge.cpp).
+//
+// Layout: the float format and the rounding to its float line are in float_format.h, the
+// class (the operations + - * / and the segment bound) here, the GLSL built-ins in
+// interval_builtins.h (included at the end of this file), the lanes in interval_lanes.h.
 //
 // How rewrites are covered. A driver may re-associate, commute, distribute and contract (fuse
 // a*b + c) any expression not marked `precise`. Covered here: every order of the terms of a
@@ -39,11 +46,6 @@
 // operands' own intervals) and the rounding term is applied once, when the segment ends
 // (`close()`), at a non-polynomial operation or at the result.
 //
-// u = 2^-23: precision.md lets a correctly rounded operation return either neighbour of the
-// exact value, an error below 1 ulp <= 2^-23 |x|. Denormals may be flushed in every
-// intermediate (no DenormPreserve): a flushed partial result is off by less than 2^-126, and
-// that error is multiplied by whatever multiplies the partial result afterwards.
-//
 // Partial results. Whatever tree a driver picks, every node's exact value is a sum, over some
 // of the monomials, of a product of some of each one's leaves. So with
 // pk = max_i prod_j max(1, |leaf_ij|) (the largest monomial with every leaf raised to at least
@@ -75,9 +77,7 @@
 #include <limits>
 #include <utility>
 
-#include <glm/glm.hpp>
-
-#include "reference/numerics/ulp.h"
+#include "reference/numerics/float_format.h"
 
 // The operations are small and called once per operation of a formula per sample: inlining
 // them into the port lets the compiler keep the fields in registers (2x on D_GGX).
@@ -85,80 +85,94 @@
 
 namespace sc {
 
-// What the float format allows, as dEQP's tcu::FloatFormat describes it: binary32, results
-// either neighbour of the exact value, denormals possibly flushed, overflow to infinity or to
-// the largest float.
-struct FloatFormat {
-  double unit = 0x1p-23;         // relative error of one correctly rounded operation
-  double underflow = 0x1p-126;   // absolute error one operation may add (denormal flush)
-  double max_finite = 0x1.fffffep127;
-};
-inline constexpr FloatFormat kVulkanFloat32{};
+// The rules of the segment bound (the top of this file), once for the scalar Interval and the
+// lanes (interval_lanes.h). F is double or a vector of doubles (GCC's vector extension, where
+// comparisons give masks and `c ? a : b` selects lane by lane); I is Interval or IntervalLanes,
+// which name their fields alike. Each is written with the operations, in the order, the scalar
+// code used before they were shared, so that both types keep the same bits (the lanes' slow
+// lanes fall back to the scalar: tests/harness/test_interval_lanes.cpp holds them equal). Inlined
+// always: a level's code (lanes_each_level.h) passes its own vectors by value, which only
+// inlining keeps inside that level.
+namespace interval_rule {
+// A float input or constant of the library: "Denormals may be flushed to zero on input"
+// (precision.md; NVIDIA does, and returns sample_cosine_hemisphere(2^-149, y) = 0 where the
+// unflushed value is -3.7e-23), so a denormal x stands for [min(x, 0), max(x, 0)]. Zero
+// included (min(0, 0) = 0), without a branch; the selects are std::min's and std::max's.
+template <class F>
+[[gnu::always_inline]] inline F input_lo(F x, F mag) {
+  return mag < 0x1p-126 ? (0.0 < x ? F{} : x) : x;
+}
+template <class F>
+[[gnu::always_inline]] inline F input_hi(F x, F mag) {
+  return mag < 0x1p-126 ? (x < 0.0 ? F{} : x) : x;
+}
+// pk of a closed operand of magnitude mag: max(1, |x|), std::max(1.0, mag) as a select.
+template <class F>
+[[gnu::always_inline]] inline F closed_pk(F mag) {
+  return 1.0 < mag ? mag : F{} + 1.0;
+}
 
-namespace interval_detail {
-// u / (1 - k u): gamma_k / k, the factor of sum k_i |m_i| when no monomial of a segment
-// passes through more than k roundings (see the top of this file). For binary32 and
-// k <= 128, k u <= 2^-16 and the factor is below u (1 + 2^-15): one constant for the
-// segments of the library, which are far shorter.
-constexpr double unit_gamma(int k, double unit) { return unit / (1 - k * unit); }
-// double(float_down(x)) and double(float_up(x)) on the bits of x: a double with the low 29
-// bits of its significand clear is a float, so in the normal float range rounding to the float
-// line towards zero is clearing them, and away from zero is adding 2^29 - 1 first (a carry
-// into the exponent gives the next binade's first float, still <= the largest float for
-// |x| <= the largest float, a float itself). The sign bit is untouched, so for negative x
-// "down" is away from zero. Branch-free there; zero, denormal, overflowing, infinite and NaN
-// x take ulp.h's functions.
-inline constexpr uint64_t kLow29 = (uint64_t(1) << 29) - 1;
-inline constexpr uint64_t kFloatMinBits = 0x3810000000000000;  // 2^-126
-inline constexpr uint64_t kFloatMaxBits = 0x47efffffe0000000;  // 0x1.fffffep127
-[[gnu::always_inline]] inline bool in_float_normal_range(uint64_t u) {
-  return (u & ~(uint64_t(1) << 63)) - kFloatMinBits <= kFloatMaxBits - kFloatMinBits;
+// The any-order rounding term a segment's closing adds to both bounds (closed() says why each
+// term is there): sum (k_i - 1) |m_i| = gmag + (T - 3) mag times gamma's unit, the
+// double-rounding slack ops * 2^-50 mag, and (ops - 1) * 2^-126 * pk for flushed denormals.
+// The max with 0 (std::max(0.0, g), a NaN g included) gives 0 for inf - inf.
+template <class F>
+[[gnu::always_inline]] inline F segment_rounding(F gmag, F mag, F pk, int ops, int terms, const FloatFormat& f) {
+  const F g = gmag + double(terms - 3) * mag;
+  const F w = 0.0 < g ? g : F{};
+  return w * float_line::rounding_factor(ops - 1, f) +
+         (double(ops) * 0x1p-50 * mag + double(ops - 1) * f.underflow * pk * (1 + 0x1p-14));
 }
-// The rare paths stay out of line: inlined everywhere they made D_GGX's interval evaluation
-// 43 KB of code, more than the instruction cache holds.
-[[gnu::noinline, gnu::cold]] inline double to_float_down_slow(double x) { return double(float_down(x)); }
-[[gnu::noinline, gnu::cold]] inline double to_float_up_slow(double x) { return double(float_up(x)); }
-// In the normal range only: negative x (sign bit set) rounds away from zero. On the bits, for
-// uint64_t and for the lanes' vectors of them alike (interval_lanes.h).
-template <class U>
-[[gnu::always_inline]] inline U float_down_u(U u) {
-  return (u + (kLow29 & (uint64_t(0) - (u >> 63)))) & ~kLow29;
+// Some partial result of a segment of two or more operations may overflow in some evaluation
+// order: T * pk (top of the file), grown by the roundings on its way ((1 + 2^-23)^128 < 1 +
+// 2^-15), may pass the largest float.
+template <class F>
+[[gnu::always_inline]] inline auto partial_may_overflow(F pk, int terms, const FloatFormat& f) {
+  return double(terms) * pk > f.max_finite * (1 - 0x1p-14);
 }
-template <class U>
-[[gnu::always_inline]] inline U float_up_u(U u) {
-  return (u + (kLow29 & ((u >> 63) - 1))) & ~kLow29;
+
+// The monomials of a + b are those of both, as they were (magnitudes to nearest: closed()).
+template <class I>
+[[gnu::always_inline]] inline void sum_counts(const I& a, const I& b, I& r) {
+  r.mag = a.mag + b.mag;
+  r.gmag = a.gmag + b.gmag;
+  r.pk = a.pk < b.pk ? b.pk : a.pk;  // std::max(a.pk, b.pk)
+  r.ops = a.ops + b.ops + 1;
+  r.terms = a.terms + b.terms;
 }
-[[gnu::always_inline]] inline double float_down_bits(uint64_t u) { return std::bit_cast<double>(float_down_u(u)); }
-[[gnu::always_inline]] inline double float_up_bits(uint64_t u) { return std::bit_cast<double>(float_up_u(u)); }
-[[gnu::always_inline]] inline double to_float_down(double x) {
-  const uint64_t u = std::bit_cast<uint64_t>(x);
-  if (!in_float_normal_range(u)) [[unlikely]] return to_float_down_slow(x);
-  return float_down_bits(u);
+// The monomials of a * b are the products m_i n_j, of f_i + f_j leaves:
+// sum (f_i + f_j) |m_i n_j| = gmag_a mag_b + mag_a gmag_b (to nearest: see closed()); for two
+// closed operands, one monomial of two leaves. 0 * inf gives a NaN magnitude, and closed() a
+// NaN bound and `nan` (anything): it needs an infinite magnitude, where `nan` is set already
+// or the set is beyond double anyway.
+template <class I>
+[[gnu::always_inline]] inline void product_counts(const I& a, const I& b, I& r) {
+  r.mag = a.mag * b.mag;
+  r.pk = a.pk * b.pk;
+  if (a.ops + b.ops == 0) {
+    r.gmag = 2 * r.mag;
+    r.terms = 1;
+  } else {
+    r.gmag = a.gmag * b.mag + a.mag * b.gmag;
+    r.terms = a.terms * b.terms;
+  }
+  r.ops = a.ops + b.ops + 1;
 }
-[[gnu::always_inline]] inline double to_float_up(double x) {
-  const uint64_t u = std::bit_cast<uint64_t>(x);
-  if (!in_float_normal_range(u)) [[unlikely]] return to_float_up_slow(x);
-  return float_up_bits(u);
+
+// x / y: 2.5 ulp for |y| in [2^-126, 2^126] (precision.md); outside that, nothing is promised,
+// so the divisor's whole interval must be inside.
+inline constexpr double kDivisionUlp = 2.5;
+template <class F>
+[[gnu::always_inline]] inline auto divisor_in_range(F lo, F hi) {
+  return ((lo >= 0x1p-126) & (hi <= 0x1p126)) | ((hi <= -0x1p-126) & (lo >= -0x1p126));
 }
-// Both ends at once with one test, for [lo, hi] rounded outward: true (and the bounds set)
-// when both are in the normal float range, where no flush to zero and no overflow can follow.
-[[gnu::always_inline]] inline bool outward_fast(double lo, double hi, double& flo, double& fhi) {
-  const uint64_t ul = std::bit_cast<uint64_t>(lo), uh = std::bit_cast<uint64_t>(hi);
-  flo = float_down_bits(ul);
-  fhi = float_up_bits(uh);
-  return in_float_normal_range(ul) & in_float_normal_range(uh);
-}
-[[gnu::always_inline]] inline double rounding_factor(int k, const FloatFormat& f) {
-  if ((k <= 128) & (f.unit == kVulkanFloat32.unit)) [[likely]] return kVulkanFloat32.unit * (1 + 0x1p-15);
-  return unit_gamma(k, f.unit);
-}
-}  // namespace interval_detail
+}  // namespace interval_rule
 
 class Interval {
  public:
   // No default member initialisers: GLM keeps vector components in unions, which need a
   // trivially constructible T. Every constructor below sets every field.
-  double v;        // the formula in double
+  double v;        // the formula in double (not the reference: that is the port in Real)
   double lo, hi;   // enclosure, rounding of the open segment not yet applied
   double mag;      // sum |m_i| over the monomials of the open segment
   double gmag;     // sum f_i |m_i|: each monomial weighted by its number of leaves
@@ -169,23 +183,19 @@ class Interval {
   bool nonneg;     // every monomial of the open segment is >= 0
 
   Interval() = default;
-  // An exactly known operand (a float input or a float constant of the library). A denormal
-  // one may be read as zero: "Denormals may be flushed to zero on input" (precision.md; NVIDIA
-  // does, and returns sample_cosine_hemisphere(2^-149, y) = 0 where the unflushed value is
-  // -3.7e-23), so it stands for [min(x, 0), max(x, 0)].
+  // An exactly known operand (a float input or a float constant of the library); a denormal
+  // one may be read as zero (interval_rule::input_lo). Branch-free: the flush costs a
+  // flattened evaluation (as the judge runs it) 1-2 ns per sample of D_GGX or F_Schlick.
   Interval(double x)  // NOLINT: literals and float inputs convert implicitly, as in GLSL
-      : v(x), lo(x), hi(x), mag(std::fabs(x)), gmag(std::fabs(x)), pk(std::max(1.0, std::fabs(x))), ops(0), terms(1),
-        nan(std::isnan(x)), nonneg(x >= 0) {
-    // Branch-free (zero included: min(0, 0) = 0); it costs a flattened evaluation (as the
-    // judge runs it) 1-2 ns per sample of D_GGX or F_Schlick.
-    const bool tiny = mag < 0x1p-126;
-    lo = tiny ? std::min(x, 0.0) : x;
-    hi = tiny ? std::max(x, 0.0) : x;
+      : v(x), lo(x), hi(x), mag(std::fabs(x)), gmag(std::fabs(x)), pk(interval_rule::closed_pk(std::fabs(x))), ops(0),
+        terms(1), nan(std::isnan(x)), nonneg(x >= 0) {
+    lo = interval_rule::input_lo(x, mag);
+    hi = interval_rule::input_hi(x, mag);
   }
   static Interval range(double lo, double hi, double v) {
     Interval r(v);
     r.lo = lo; r.hi = hi; r.mag = r.gmag = std::max(std::fabs(lo), std::fabs(hi)); r.nonneg = lo >= 0;
-    r.pk = std::max(1.0, r.mag);
+    r.pk = interval_rule::closed_pk(r.mag);
     return r;
   }
 
@@ -216,9 +226,7 @@ class Interval {
     // second-order products of two flushed errors (2^-126 smaller).
     double rlo = lo, rhi = hi;
     if (ops > 1) {
-      const double w = std::max(0.0, gmag + double(terms - 3) * mag);  // max: 0 for inf - inf
-      const double rnd = w * interval_detail::rounding_factor(ops - 1, f) +
-                         (double(ops) * 0x1p-50 * mag + double(ops - 1) * f.underflow * pk * (1 + 0x1p-14));
+      const double rnd = interval_rule::segment_rounding(gmag, mag, pk, ops, terms, f);
       rlo = lo - rnd;
       rhi = hi + rnd;
       if (may_overflow(f)) [[unlikely]] return anything(v);
@@ -228,7 +236,7 @@ class Interval {
     // A NaN bound comes from inf - inf or 0 * inf in the bounds or magnitudes, where `nan` is
     // normally set already; where it is not (a magnitude that overflowed double), anything.
     r.nan = nan | (rlo != rlo) | (rhi != rhi);
-    if (!interval_detail::outward_fast(rlo, rhi, r.lo, r.hi) || f.max_finite != kVulkanFloat32.max_finite)
+    if (!float_line::outward_fast(rlo, rhi, r.lo, r.hi) || f.max_finite != kVulkanFloat32.max_finite)
         [[unlikely]] {
       const Bounds b = outward_slow(rlo, rhi, f);
       r.lo = b.lo;
@@ -236,19 +244,18 @@ class Interval {
     }
     if (nonneg) r.lo = std::max(r.lo, 0.0);  // sums and products of non-negative terms stay >= 0
     r.mag = r.gmag = std::max(std::fabs(r.lo), std::fabs(r.hi));
-    r.pk = std::max(1.0, r.mag);
+    r.pk = interval_rule::closed_pk(r.mag);
     r.ops = 0;
     r.terms = 1;
     r.nonneg = r.lo >= 0;
     return r;
   }
 
-  // Some partial result of the open segment may overflow in some evaluation order: T * pk
-  // (top of the file), grown by the roundings on its way ((1 + 2^-23)^128 < 1 + 2^-15), may
-  // pass the largest float. A one-operation segment has no partial result but its own, which
-  // closing rounds outward to infinity where it overflows.
+  // Some partial result of the open segment may overflow in some evaluation order
+  // (interval_rule::partial_may_overflow). A one-operation segment has no partial result but
+  // its own, which closing rounds outward to infinity where it overflows.
   SC_HOT bool may_overflow(const FloatFormat& f = kVulkanFloat32) const {
-    return (ops > 1) & (double(terms) * pk > f.max_finite * (1 - 0x1p-14));
+    return (ops > 1) & interval_rule::partial_may_overflow(pk, terms, f);
   }
 
   // Outward to the float line where a bound is zero, denormal, beyond the largest float or
@@ -259,7 +266,7 @@ class Interval {
     double lo, hi;
   };
   [[gnu::noinline]] static Bounds outward_slow(double rlo, double rhi, const FloatFormat& f) {
-    Bounds r{interval_detail::to_float_down(rlo), interval_detail::to_float_up(rhi)};
+    Bounds r{float_line::to_float_down(rlo), float_line::to_float_up(rhi)};
     // A denormal result may be flushed to zero (no DenormPreserve).
     if (r.lo > 0 && r.lo < 0x1p-126) r.lo = 0;
     if (r.hi < 0 && r.hi > -0x1p-126) r.hi = 0;
@@ -386,8 +393,9 @@ class Interval {
   // more than the exact bound would, at an edge that falls within 2^-51 of a float: a
   // superset, never a subset. Far from 1 (where the scaled terms could underflow) and at 0
   // and inf, the residual-directed sqrt and division.
-  SC_HOT static double rsqrt_down(double x) { return rsqrt_bound(x, -0x1p-51); }
-  SC_HOT static double rsqrt_up(double x) { return rsqrt_bound(x, 0x1p-51); }
+  static constexpr double kRsqrtSide = 0x1p-51;
+  SC_HOT static double rsqrt_down(double x) { return rsqrt_bound(x, -kRsqrtSide); }
+  SC_HOT static double rsqrt_up(double x) { return rsqrt_bound(x, kRsqrtSide); }
   SC_HOT static double rsqrt_bound(double x, double side) {
     if ((x >= 0x1p-1000) & (x <= 0x1p1000)) [[likely]] {
       const double y = 1 / std::sqrt(x);
@@ -406,7 +414,7 @@ class Interval {
   SC_HOT static std::pair<double, double> widen(double lo, double hi, double n) {
     const double m = std::max(std::fabs(lo), std::fabs(hi));
     const uint64_t mb = std::bit_cast<uint64_t>(m);
-    if ((mb > interval_detail::kFloatMinBits) & (mb < 0x47f0000000000000)) [[likely]] {
+    if ((mb > float_line::kFloatMinBits) & (mb < 0x47f0000000000000)) [[likely]] {
       // m in (2^-126, 2^128), both bounds finite: ulp_of(m) = 2^(e - 23) for m in [2^e, 2^(e+1)),
       // the gap below (2^(e - 24)) at a power of two, on the exponent bits.
       const uint64_t pow2 = (mb & ((uint64_t(1) << 52) - 1)) == 0;
@@ -462,12 +470,7 @@ class Interval {
       r.lo = a.lo + b.lo;
       r.hi = a.hi + b.hi;
     }
-    // The monomials of both, as they were (magnitudes to nearest: see closed()).
-    r.mag = a.mag + b.mag;
-    r.gmag = a.gmag + b.gmag;
-    r.pk = std::max(a.pk, b.pk);
-    r.ops = a.ops + b.ops + 1;
-    r.terms = a.terms + b.terms;
+    interval_rule::sum_counts(a, b, r);
     r.nan = a.nan | b.nan | std::isnan(r.lo) | std::isnan(r.hi);
     r.nonneg = a.nonneg & b.nonneg;
     return r;
@@ -538,15 +541,7 @@ class Interval {
       }
       r.nonneg = a.nonneg & b.nonneg;
     }
-    if (closed_operands) {
-      r.mag = a.mag * b.mag;  // 0 * inf: see product_counts
-      r.gmag = 2 * r.mag;  // one monomial of two leaves
-      r.pk = a.pk * b.pk;
-      r.terms = 1;
-    } else {
-      product_counts(a, b, r);
-    }
-    r.ops = a.ops + b.ops + 1;
+    interval_rule::product_counts(a, b, r);
     // 0 * inf may be in the set: an infinite magnitude (a superset of an infinite bound) times
     // an operand containing 0.
     constexpr double inf = std::numeric_limits<double>::infinity();
@@ -575,19 +570,9 @@ class Interval {
     return {std::min(std::min(mul_down(alo, blo), mul_down(alo, bhi)), std::min(mul_down(ahi, blo), mul_down(ahi, bhi))),
             std::max(std::max(mul_up(alo, blo), mul_up(alo, bhi)), std::max(mul_up(ahi, blo), mul_up(ahi, bhi)))};
   }
-  // The monomials of a product are the products m_i n_j, of f_i + f_j leaves:
-  // sum (f_i + f_j) |m_i n_j| = gmag_a mag_b + mag_a gmag_b (to nearest: see closed()).
-  SC_HOT static void product_counts(const Interval& a, const Interval& b, Interval& r) {
-    // 0 * inf gives a NaN magnitude, and closed() a NaN bound and `nan` (anything): it needs
-    // an infinite magnitude, where `nan` is set already or the set is beyond double anyway.
-    r.mag = a.mag * b.mag;
-    r.gmag = a.gmag * b.mag + a.mag * b.gmag;
-    r.pk = a.pk * b.pk;
-    r.terms = a.terms * b.terms;
-  }
   SC_HOT static bool floats_only(const Interval& a, const Interval& b) {
     const uint64_t low = (std::bit_cast<uint64_t>(a.lo) | std::bit_cast<uint64_t>(a.hi) |
-                          std::bit_cast<uint64_t>(b.lo) | std::bit_cast<uint64_t>(b.hi)) & interval_detail::kLow29;
+                          std::bit_cast<uint64_t>(b.lo) | std::bit_cast<uint64_t>(b.hi)) & float_line::kLow29;
     return (low == 0) & (a.mag <= 0x1.fffffep127) & (b.mag <= 0x1.fffffep127);
   }
   // One product of closed operands that are not all floats: bounds rounded outward exactly.
@@ -604,11 +589,11 @@ class Interval {
   }
 
  public:
-  // x / y: 2.5 ulp for |y| in [2^-126, 2^126] (precision.md); outside that, nothing is promised.
+  // x / y: interval_rule::kDivisionUlp for a divisor in range (interval_rule::divisor_in_range).
   SC_HOT friend Interval operator/(const Interval& an, const Interval& bn) {
     const Interval a = an.closed(), b = bn.closed();
     const double v = a.v / b.v;
-    if (a.nan || b.nan || !divisor_in_range(b) || isinf(a)) return anything(v);
+    if (a.nan || b.nan || !interval_rule::divisor_in_range(b.lo, b.hi) || isinf(a)) return anything(v);
     double lo, hi;
     if (a.lo >= 0 && b.lo > 0) {  // both positive
       if (floats_only(a, b)) [[likely]] {
@@ -624,7 +609,7 @@ class Interval {
       lo = h.lo;
       hi = h.hi;
     }
-    const auto [wlo, whi] = widen(lo, hi, 2.5);
+    const auto [wlo, whi] = widen(lo, hi, interval_rule::kDivisionUlp);
     return finish(v, wlo, whi, true);
   }
   // Why a quotient of two floats, rounded to nearest, gives the same allowed floats as the
@@ -668,8 +653,8 @@ class Interval {
     {
       // Inward in the normal float range: lo up, hi down; nothing to flush or clamp there.
       const uint64_t ul = std::bit_cast<uint64_t>(lo), uh = std::bit_cast<uint64_t>(hi);
-      const double flo = interval_detail::float_up_bits(ul), fhi = interval_detail::float_down_bits(uh);
-      if (interval_detail::in_float_normal_range(ul) & interval_detail::in_float_normal_range(uh) & (flo <= fhi))
+      const double flo = float_line::float_up_bits(ul), fhi = float_line::float_down_bits(uh);
+      if (float_line::in_float_normal_range(ul) & float_line::in_float_normal_range(uh) & (flo <= fhi))
           [[likely]]
         return range(flo, fhi, v);
     }
@@ -679,11 +664,11 @@ class Interval {
   [[gnu::noinline]] static Bounds finish_slow(double lo, double hi, bool may_underflow) {
     constexpr double inf = std::numeric_limits<double>::infinity();
     constexpr double big = 0x1.fffffep127;
-    double flo = lo < -big ? -inf : interval_detail::to_float_up(lo);
-    double fhi = hi > big ? inf : interval_detail::to_float_down(hi);
+    double flo = lo < -big ? -inf : float_line::to_float_up(lo);
+    double fhi = hi > big ? inf : float_line::to_float_down(hi);
     if (flo > fhi) [[unlikely]] {  // no float inside: keep the two around it
-      flo = interval_detail::to_float_down(lo);
-      fhi = interval_detail::to_float_up(hi);
+      flo = float_line::to_float_down(lo);
+      fhi = float_line::to_float_up(hi);
     }
     if (may_underflow) {
       if (flo > 0 && flo < 0x1p-126) flo = 0;
@@ -702,143 +687,7 @@ class Interval {
     const double p = x * y;
     return p == p ? p : 0.0;
   }
-  // The division rule holds for |y| in [2^-126, 2^126]: the divisor's whole interval must be.
-  static bool divisor_in_range(const Interval& b) {
-    return (b.lo >= 0x1p-126 && b.hi <= 0x1p126) || (b.hi <= -0x1p-126 && b.lo >= -0x1p126);
-  }
 };
-
-// GLSL built-ins on intervals, each with its precision.md rule.
-namespace math {
-
-inline Interval abs(const Interval& xn) {
-  const Interval x = xn.closed();
-  if (x.lo >= 0) return x;
-  if (x.hi <= 0) return -x;
-  Interval r = Interval::range(0, std::max(-x.lo, x.hi), std::fabs(x.v));
-  r.nan = x.nan;
-  return r;
-}
-// min, max, clamp are exact.
-inline Interval min(const Interval& an, const Interval& bn) {
-  const Interval a = an.closed(), b = bn.closed();
-  Interval r = Interval::range(std::min(a.lo, b.lo), std::min(a.hi, b.hi), std::fmin(a.v, b.v));
-  r.nan = a.nan || b.nan;
-  return r;
-}
-inline Interval max(const Interval& an, const Interval& bn) {
-  const Interval a = an.closed(), b = bn.closed();
-  Interval r = Interval::range(std::max(a.lo, b.lo), std::max(a.hi, b.hi), std::fmax(a.v, b.v));
-  r.nan = a.nan || b.nan;
-  return r;
-}
-inline Interval clamp(const Interval& x, const Interval& lo, const Interval& hi) {
-  return min(max(x, lo), hi);
-}
-
-// inversesqrt: 2 ulp. Undefined for x < 0 (NaN allowed); inversesqrt(0) is +inf.
-// inversesqrt_of(closed x, v) gives the bounds with v as the value carried: sqrt passes its
-// own and spares the division and square root of an inner value it never reads.
-namespace detail {
-SC_HOT Interval inversesqrt_of(const Interval& x, double v) {
-  if (x.nan || x.lo < 0) return Interval::anything(v);
-  const double lo = Interval::rsqrt_down(x.hi), hi = Interval::rsqrt_up(x.lo);
-  const auto [wlo, whi] = Interval::widen(lo, hi, 2);
-  return Interval::finish(v, wlo, whi, true);
-}
-}  // namespace detail
-inline Interval inversesqrt(const Interval& xn) {
-  const Interval x = xn.closed();
-  return detail::inversesqrt_of(x, 1 / std::sqrt(x.v));
-}
-
-// sqrt: as 1.0 / inversesqrt(x), i.e. inversesqrt's 2 ulp, then a division's 2.5 ulp. The
-// division by inversesqrt(0) = +inf is outside the 2.5-ulp range of the rule; it is taken as
-// IEEE's 1 / inf = 0, the value every driver returns for sqrt(0).
-inline Interval sqrt(const Interval& xn) {
-  const double v = std::sqrt(xn.v);
-  const Interval y = detail::inversesqrt_of(xn.closed(), v);
-  if (y.nan) return Interval::anything(v);
-  // y's bounds are normal floats (finish flushes denormals): their reciprocals to nearest
-  // are as good as exact here (Interval::quotient_hull's comment says why).
-  const double lo = std::isinf(y.hi) ? 0.0 : 1 / y.hi;
-  const double hi = std::isinf(y.lo) ? 0.0 : 1 / y.lo;
-  const auto [wlo, whi] = Interval::widen(lo, hi, 2.5);
-  // 1 / inf is taken as exactly 0 (see above); a finite reciprocal gets the 2.5 ulp.
-  return Interval::finish(v, std::isinf(y.hi) ? 0.0 : wlo, std::isinf(y.lo) ? 0.0 : whi, true);
-}
-
-// exp2: 3 + 2|x| ulp. A result whose exact value is below 2^-126 may be flushed to 0; at
-// x = -inf the rule's bound is infinite, and the IEEE and GLSL value 0 is taken instead.
-// The bounds of each rule are computed by *_of(closed x, v), v being the value the result
-// carries: pow passes its own and skips the libm calls of the inner values.
-namespace detail {
-inline Interval exp2_of(const Interval& x, double v) {
-  if (x.nan) return Interval::anything(v);
-  // libm's exp2 is within a double ulp, and exact at integers (a power of two).
-  auto exact_lo = [](double t) { return t == std::floor(t) ? std::exp2(t) : Interval::down(std::exp2(t)); };
-  auto exact_hi = [](double t) { return t == std::floor(t) ? std::exp2(t) : Interval::up(std::exp2(t)); };
-  const double lo0 = exact_lo(x.lo), hi0 = exact_hi(x.hi);
-  // The rule's 3 + 2|x| ulp, at the larger |x| of the interval; at x = -inf the result is 0.
-  const double far = std::max(std::isinf(x.lo) ? 0 : std::fabs(x.lo), std::isinf(x.hi) ? 0 : std::fabs(x.hi));
-  auto [lo, hi] = Interval::widen(lo0, hi0, 3 + 2 * far);
-  if (std::isinf(x.lo) && x.lo < 0) lo = 0;
-  if (std::isinf(x.hi) && x.hi < 0) hi = 0;
-  if (lo < 0) lo = 0;  // exp2 is never negative; a rounded result keeps the sign
-  return Interval::finish(v, lo, hi, true);
-}
-inline Interval log2_of(const Interval& x, double v) {
-  if (x.nan || x.lo < 0) return Interval::anything(v);
-  const double lo0 = std::log2(x.lo), hi0 = x.hi == x.lo ? lo0 : std::log2(x.hi);
-  double err = 0;
-  if (x.lo <= 2 && x.hi >= 0.5) err = 0x1p-21;
-  const double far = std::max(std::isinf(lo0) ? 0 : std::fabs(lo0), std::fabs(hi0));
-  if (x.lo < 0.5 || x.hi > 2) err = std::max(err, 3 * ulp_of(far));
-  const double lo = std::isinf(lo0) ? lo0 : Interval::down(lo0 - err - std::fabs(lo0) * 0x1p-50);
-  const double hi = std::isinf(hi0) ? hi0 : Interval::up(hi0 + err + std::fabs(hi0) * 0x1p-50);
-  return Interval::finish(v, lo, hi, false);
-}
-}  // namespace detail
-
-inline Interval exp2(const Interval& xn) {
-  const Interval x = xn.closed();
-  return detail::exp2_of(x, std::exp2(x.v));
-}
-
-// log2: absolute error < 2^-21 for x in [0.5, 2], 3 ulp outside. Undefined for x < 0;
-// log2(0) = -inf.
-inline Interval log2(const Interval& xn) {
-  const Interval x = xn.closed();
-  return detail::log2_of(x, std::log2(x.v));
-}
-
-// pow: as exp2(y * log2(x)). Undefined for x < 0, and for x = 0 with y <= 0.
-namespace detail {
-// The value of pow in double (the interval's v) and in long double (the reference, through
-// math.h's pow): for the exponent the library writes (pow(1 - VdotH, 5)), by squaring. Three
-// roundings, within 4 units of the type's last place relative, where libm's pow has one:
-// at a tenth of pow's cost in double and 1/200 of powl's (490 ns a call) in long double, and
-// never visible at float resolution. NaN, infinities, signed zeros and negative x come out as
-// pow's.
-template <class T>
-T pow_value(T x, T y) {
-  if (y == 5) {
-    const T x2 = x * x;
-    return x2 * x2 * x;
-  }
-  return std::pow(x, y);
-}
-}  // namespace detail
-inline Interval pow(const Interval& x, const Interval& y) {
-  const Interval yc = y.closed();
-  const double v = detail::pow_value(x.v, y.v);
-  const Interval xc = x.closed();
-  if (xc.lo <= 0 && yc.lo <= 0) return Interval::anything(v);
-  // The inner values are never read (the result carries v): 0 spares their libm calls.
-  return detail::exp2_of((yc * detail::log2_of(xc, 0)).closed(), v);
-}
-
-}  // namespace math
 
 // Turns an interval into the set of floats it allows: [first, last] on the float line.
 struct AllowedFloats {
@@ -852,161 +701,7 @@ inline AllowedFloats allowed_floats(const Interval& xn) {
   return {float_down(x.lo), float_up(x.hi), false};
 }
 
-
-// ---------------------------------------------------------------------------------------------
-// Built-ins of the rest of the library (normal, noise, transform, path-tracing sampling), each
-// with its precision.md rule. Vector forms take glm::vec<N, Interval, defaultp>, the type the
-// ports and the judge use (fixing the qualifier keeps them more specialised than glm's own
-// dot/cross/..., which argument-dependent lookup also finds).
-namespace math {
-
-// floor: correctly rounded, and floor of a float is a float, so exact. Monotone: the bounds'
-// floors bound the set.
-inline Interval floor(const Interval& xn) {
-  const Interval x = xn.closed();
-  Interval r = Interval::range(std::floor(x.lo), std::floor(x.hi), std::floor(x.v));
-  r.nan = x.nan;
-  return r;
-}
-
-// fract(x) = x - floor(x), correctly rounded (either float neighbour of the exact value).
-// For x >= 0 the exact value is a float; for x < 0 it may not be (fract(-2^-30) = 1 - 2^-30),
-// and rounding up can then give 1.0, so 1.0 is a possible result.
-//
-// fract is discontinuous at every integer. Over an interval [lo, hi] with no integer in
-// (lo, hi] the allowed set is one range; with one integer n in (lo, hi] it is the union
-// [fract(lo), fract(largest float < n)] U [0, hi - n] of two ranges that an interval cannot
-// hold. `fract_pieces` returns the pieces, so a judge that knows its value is circular (noise)
-// keeps both; `fract` returns their hull, which is honest (a superset) but loose. An interval
-// spanning two or more integers gives the whole [0, 1].
-struct FractPieces {
-  Interval piece[2];
-  int count;  // 1 or 2
-};
-inline FractPieces fract_pieces(const Interval& xn) {
-  const Interval x = xn.closed();
-  const double v = x.v - std::floor(x.v);
-  FractPieces p;
-  p.count = 1;
-  if (x.nan || isinf(x)) {  // fract(inf) is NaN
-    p.piece[0] = Interval::anything(v);
-    return p;
-  }
-  // The exact fract of a float bound, computed in double: exact, since a float's fraction
-  // bits fit a double's significand. Rounded outward to the float line (either neighbour).
-  auto piece = [v](double a, double b) {
-    Interval r = Interval::range(double(float_down(a)), double(float_up(b)), v);
-    return r;
-  };
-  const double fl = std::floor(x.lo), fh = std::floor(x.hi);
-  if (fl == fh) {
-    p.piece[0] = piece(x.lo - fl, x.hi - fl);
-  } else if (fh == fl + 1) {
-    // The floats of [lo, fh) and of [fh, hi]; the largest float below fh is the step below it.
-    const double below = double(float_next_down(float(fh)));
-    p.piece[0] = piece(x.lo - fl, below - fl);
-    p.piece[1] = piece(0.0, x.hi - fh);
-    p.count = 2;
-  } else {
-    p.piece[0] = Interval::range(0.0, 1.0, v);
-  }
-  return p;
-}
-inline Interval fract(const Interval& x) {
-  const FractPieces p = fract_pieces(x);
-  if (p.count == 1) return p.piece[0];
-  Interval r = Interval::range(std::min(p.piece[0].lo, p.piece[1].lo),
-                               std::max(p.piece[0].hi, p.piece[1].hi), p.piece[0].v);
-  return r;
-}
-
-// sin, cos: absolute error <= 2^-11, and only for arguments in [-pi, pi]; outside, nothing is
-// promised (anything). The float nearest pi, 3.14159274, is above pi, so sin(float(PI)) is
-// already unconstrained: the library keeps its angles inside with the float below pi.
-// The exact range over [lo, hi] comes from the endpoints and the extrema inside (double libm
-// within a double ulp, widened by `down`/`up`), then 2^-11 either side. The result is not
-// clamped to [-1, 1]: the rule allows 1 + 2^-11.
-namespace detail {
-inline bool in_sin_domain(const Interval& x) {
-  // Floats are never within 1e-7 of pi, so double pi (below the real pi by 1.2e-16) decides
-  // membership of every float exactly.
-  return !x.nan && x.lo >= -3.141592653589793 && x.hi <= 3.141592653589793;
-}
-inline Interval trig_finish(double v, double lo, double hi) {
-  return Interval::finish(v, Interval::down(lo) - 0x1p-11, Interval::up(hi) + 0x1p-11, false);
-}
-}  // namespace detail
-inline Interval sin(const Interval& xn) {
-  const Interval x = xn.closed();
-  const double v = std::sin(x.v);
-  if (!detail::in_sin_domain(x)) return Interval::anything(v);
-  constexpr double half_pi = 1.5707963267948966;
-  double lo = std::min(std::sin(x.lo), std::sin(x.hi)), hi = std::max(std::sin(x.lo), std::sin(x.hi));
-  if (x.lo <= half_pi && x.hi >= half_pi) hi = 1;
-  if (x.lo <= -half_pi && x.hi >= -half_pi) lo = -1;
-  return detail::trig_finish(v, lo, hi);
-}
-inline Interval cos(const Interval& xn) {
-  const Interval x = xn.closed();
-  const double v = std::cos(x.v);
-  if (!detail::in_sin_domain(x)) return Interval::anything(v);
-  double lo = std::min(std::cos(x.lo), std::cos(x.hi)), hi = std::max(std::cos(x.lo), std::cos(x.hi));
-  if (x.lo <= 0 && x.hi >= 0) hi = 1;
-  return detail::trig_finish(v, lo, hi);
-}
-
-// mix(x, y, a): as x * (1 - a) + y * a, a polynomial: the segment bound covers every order
-// and the lerp forms a driver may rewrite it to.
-inline Interval mix(const Interval& x, const Interval& y, const Interval& a) {
-  return x * (Interval(1.0) - a) + y * a;
-}
-
-// smoothstep(e0, e1, x): as t * t * (3 - 2 t) with t = clamp((x - e0) / (e1 - e0), 0, 1);
-// undefined for e0 >= e1 (anything). t appears in both factors: interval arithmetic loses that
-// correlation, so the set is a superset of the reachable values (wider, never narrower).
-inline Interval smoothstep(const Interval& e0, const Interval& e1, const Interval& x) {
-  const Interval a = e0.closed(), b = e1.closed();
-  const double v = [&] {
-    const double t = std::clamp((x.v - a.v) / (b.v - a.v), 0.0, 1.0);
-    return t * t * (3 - 2 * t);
-  }();
-  if (a.nan || b.nan || a.hi >= b.lo) return Interval::anything(v);
-  const Interval t = clamp((x - a) / (b - a), Interval(0.0), Interval(1.0));
-  Interval r = t * t * (Interval(3.0) - Interval(2.0) * t);
-  r.v = v;
-  return r;
-}
-
-// dot(x, y): as the sum of x_i * y_i in any order: one polynomial segment of N monomials of
-// two leaves, each through at most 1 + (N - 1) roundings in any summation order or fusion
-// (the bound at the top of this file: 2 before the last for N = 3). dot(x, x) squares
-// each component (the same operand), so its monomials are known non-negative.
-template <int N>
-Interval dot(const glm::vec<N, Interval, glm::defaultp>& x, const glm::vec<N, Interval, glm::defaultp>& y) {
-  Interval s = x[0] * y[0];
-  for (int i = 1; i < N; ++i) s = s + x[i] * y[i];
-  return s;
-}
-// length(x): as sqrt(dot(x, x)).
-template <int N>
-Interval length(const glm::vec<N, Interval, glm::defaultp>& x) {
-  return sqrt(dot(x, x));
-}
-// normalize(x): as x * inversesqrt(dot(x, x)); undefined at x = 0 (inversesqrt(0) = inf,
-// times 0: the product's NaN flag says anything).
-template <int N>
-glm::vec<N, Interval, glm::defaultp> normalize(const glm::vec<N, Interval, glm::defaultp>& x) {
-  const Interval r = inversesqrt(dot(x, x));
-  glm::vec<N, Interval, glm::defaultp> out;
-  for (int i = 0; i < N; ++i) out[i] = x[i] * r;
-  return out;
-}
-// cross(x, y): as differences of products, x.y * y.z - y.y * x.z, ...
-inline glm::vec<3, Interval, glm::defaultp> cross(const glm::vec<3, Interval, glm::defaultp>& x,
-                                                  const glm::vec<3, Interval, glm::defaultp>& y) {
-  return {x.y * y.z - y.y * x.z, x.z * y.x - y.z * x.x, x.x * y.y - y.x * x.y};
-}
-
-}  // namespace math
-
 }  // namespace sc
+
+// The GLSL built-ins on Interval: whoever includes the class gets them, as before the split.
+#include "reference/numerics/interval_builtins.h"  // IWYU pragma: export

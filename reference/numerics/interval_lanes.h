@@ -126,16 +126,16 @@ SC_HOT F64 sqrt(F64 x) {
 #endif
 }
 
-// interval_detail's rounding to the float line on the bits, for the normal float range.
-inline constexpr uint64_t kLow29 = interval_detail::kLow29;
+// float_line's rounding to the float line on the bits, for the normal float range.
+inline constexpr uint64_t kLow29 = float_line::kLow29;
 SC_HOT I64 in_float_normal_range(F64 x) {
   // The scalar test on the bits, (|u| - min) <= (max - min) unsigned, is this one: NaN and
   // infinity have larger bits and compare false here.
   const F64 m = fabs(x);
   return (m >= 0x1p-126) & (m <= 0x1.fffffep127);
 }
-SC_HOT F64 float_down_bits(F64 x) { return from_bits(interval_detail::float_down_u(bits(x))); }
-SC_HOT F64 float_up_bits(F64 x) { return from_bits(interval_detail::float_up_u(bits(x))); }
+SC_HOT F64 float_down_bits(F64 x) { return from_bits(float_line::float_down_u(bits(x))); }
+SC_HOT F64 float_up_bits(F64 x) { return from_bits(float_line::float_up_u(bits(x))); }
 // Interval::floats_only's test of bounds: their low 29 bits clear.
 SC_HOT I64 low29_clear(U64 u) { return (u & kLow29) == 0; }
 }  // namespace lanes
@@ -162,12 +162,11 @@ class IntervalLanes {
     IntervalLanes r;
     r.v = x;
     r.mag = r.gmag = lanes::fabs(x);
-    r.pk = lanes::max(lanes::splat(1), r.mag);  // std::max(1.0, |x|)
+    r.pk = interval_rule::closed_pk(r.mag);
     r.nan = lanes::isnan(x);
     r.nonneg = x >= 0;
-    const I64 tiny = r.mag < 0x1p-126;  // std::min(x, 0.0) and std::max(x, 0.0) below
-    r.lo = tiny ? (0.0 < x ? lanes::splat(0) : x) : x;
-    r.hi = tiny ? (x < 0.0 ? lanes::splat(0) : x) : x;
+    r.lo = interval_rule::input_lo(x, r.mag);
+    r.hi = interval_rule::input_hi(x, r.mag);
     r.slow = I64{};
     r.ops = 0;
     r.terms = 1;
@@ -213,7 +212,7 @@ class IntervalLanes {
     r.lo = lo;
     r.hi = hi;
     r.mag = r.gmag = lanes::max(lanes::fabs(lo), lanes::fabs(hi));
-    r.pk = lanes::max(lanes::splat(1), r.mag);
+    r.pk = interval_rule::closed_pk(r.mag);
     r.nonneg = lo >= 0;
     r.slow = slow;
     r.ops = 0;
@@ -226,7 +225,7 @@ class IntervalLanes {
     hi = m ? lanes::splat(lanes::kInf) : hi;
     mag = m ? lanes::fabs(v) : mag;
     gmag = m ? lanes::fabs(v) : gmag;
-    pk = m ? lanes::max(lanes::splat(1), lanes::fabs(v)) : pk;
+    pk = m ? interval_rule::closed_pk(lanes::fabs(v)) : pk;
     nan = nan | m;
     nonneg = m ? I64{} : nonneg;
   }
@@ -239,14 +238,10 @@ class IntervalLanes {
     F64 rlo = lo, rhi = hi;
     I64 overflow = I64{};
     if (ops > 1) {
-      const F64 g = gmag + double(terms - 3) * mag;
-      const F64 w = 0.0 < g ? g : lanes::splat(0);  // std::max(0.0, g)
-      const double factor = interval_detail::rounding_factor(ops - 1, kVulkanFloat32);
-      const double per_mag = double(ops) * 0x1p-50, flush = double(ops - 1) * kVulkanFloat32.underflow;
-      const F64 rnd = w * factor + (per_mag * mag + flush * pk * (1 + 0x1p-14));
+      const F64 rnd = interval_rule::segment_rounding(gmag, mag, pk, ops, terms, kVulkanFloat32);
       rlo = lo - rnd;
       rhi = hi + rnd;
-      overflow = double(terms) * pk > kVulkanFloat32.max_finite * (1 - 0x1p-14);
+      overflow = interval_rule::partial_may_overflow(pk, terms, kVulkanFloat32);
     }
     IntervalLanes r;
     r.v = v;
@@ -256,7 +251,7 @@ class IntervalLanes {
     r.slow = slow | overflow | ~(lanes::in_float_normal_range(rlo) & lanes::in_float_normal_range(rhi));
     r.lo = nonneg ? (r.lo < 0.0 ? lanes::splat(0) : r.lo) : r.lo;  // std::max(r.lo, 0.0)
     r.mag = r.gmag = lanes::max(lanes::fabs(r.lo), lanes::fabs(r.hi));
-    r.pk = lanes::max(lanes::splat(1), r.mag);
+    r.pk = interval_rule::closed_pk(r.mag);
     r.ops = 0;
     r.terms = 1;
     r.nonneg = r.lo >= 0;
@@ -293,11 +288,7 @@ class IntervalLanes {
       r.lo = a.lo + b.lo;
       r.hi = a.hi + b.hi;
     }
-    r.mag = a.mag + b.mag;
-    r.gmag = a.gmag + b.gmag;
-    r.pk = lanes::max(a.pk, b.pk);
-    r.ops = a.ops + b.ops + 1;
-    r.terms = a.terms + b.terms;
+    interval_rule::sum_counts(a, b, r);
     r.nan = a.nan | b.nan | lanes::isnan(r.lo) | lanes::isnan(r.hi);
     r.nonneg = a.nonneg & b.nonneg;
     // A closed zero added is no operation in Interval::operator+ (the other operand comes
@@ -318,12 +309,11 @@ class IntervalLanes {
   SC_HOT static IntervalLanes divide(const IntervalLanes& an, const IntervalLanes& bn) {
     const IntervalLanes a = an.closed(), b = bn.closed();
     const F64 v = a.v / b.v;
-    // Interval::divisor_in_range and isinf(a): elsewhere the set is anything.
-    const I64 in_range = ((b.lo >= 0x1p-126) & (b.hi <= 0x1p126)) | ((b.hi <= -0x1p-126) & (b.lo >= -0x1p126));
-    const I64 bad = a.nan | b.nan | ~in_range | lanes::isinf(a.lo) | lanes::isinf(a.hi);
+    // interval_rule::divisor_in_range and isinf(a): elsewhere the set is anything.
+    const I64 bad = a.nan | b.nan | ~interval_rule::divisor_in_range(b.lo, b.hi) | lanes::isinf(a.lo) | lanes::isinf(a.hi);
     // Both positive and floats: quotients to nearest (Interval::quotient_hull says why).
     const I64 fast = (a.lo >= 0) & (b.lo > 0) & floats_only(a, b);
-    IntervalLanes r = finish(v, widen(a.lo / b.hi, a.hi / b.lo, lanes::splat(2.5), ~fast));
+    IntervalLanes r = finish(v, widen(a.lo / b.hi, a.hi / b.lo, lanes::splat(interval_rule::kDivisionUlp), ~fast));
     r.slow = (r.slow & ~bad) | a.slow | b.slow;
     r.make_anything(bad);
     return r;
@@ -400,16 +390,7 @@ class IntervalLanes {
       r.hi = c1 ? p11 : c2 ? p01 : c3 ? p10 : hhi;
       r.nonneg = a.nonneg & b.nonneg;
     }
-    r.mag = a.mag * b.mag;
-    r.pk = a.pk * b.pk;
-    if (closed_operands) {
-      r.gmag = 2 * r.mag;
-      r.terms = 1;
-    } else {
-      r.gmag = a.gmag * b.mag + a.mag * b.gmag;
-      r.terms = a.terms * b.terms;
-    }
-    r.ops = a.ops + b.ops + 1;
+    interval_rule::product_counts(a, b, r);
     const F64 m = lanes::max(a.mag, b.mag);
     const I64 contains0_a = (a.lo <= 0) & (a.hi >= 0), contains0_b = (b.lo <= 0) & (b.hi >= 0);
     r.nan = a.nan | b.nan |
@@ -444,9 +425,10 @@ namespace detail {
 // detail::inversesqrt_of: 2 ulp around the directed 1/sqrt of the bounds.
 SC_HOT IntervalLanes inversesqrt_of(const IntervalLanes& x, lanes::F64 v) {
   lanes::I64 slow = x.slow;
-  const lanes::F64 lo = IntervalLanes::rsqrt_bound(x.hi, -0x1p-51, slow);
-  const lanes::F64 hi = IntervalLanes::rsqrt_bound(x.lo, 0x1p-51, slow);
-  IntervalLanes r = IntervalLanes::finish(v, IntervalLanes::widen(lo, hi, lanes::splat(2), slow));
+  const lanes::F64 lo = IntervalLanes::rsqrt_bound(x.hi, -Interval::kRsqrtSide, slow);
+  const lanes::F64 hi = IntervalLanes::rsqrt_bound(x.lo, Interval::kRsqrtSide, slow);
+  IntervalLanes r =
+      IntervalLanes::finish(v, IntervalLanes::widen(lo, hi, lanes::splat(builtin_rule::kInversesqrtUlp), slow));
   const lanes::I64 bad = x.nan | (x.lo < 0);
   r.slow = (r.slow & ~bad) | x.slow;
   r.make_anything(bad);
@@ -459,7 +441,7 @@ SC_HOT IntervalLanes inversesqrt_of(const IntervalLanes& x, lanes::F64 v) {
 SC_HOT IntervalLanes sqrt(const IntervalLanes& xn) {
   const lanes::F64 v = lanes::sqrt(xn.v);
   const IntervalLanes y = detail::inversesqrt_of(xn.closed(), v);
-  IntervalLanes r = IntervalLanes::finish(v, IntervalLanes::widen(1.0 / y.hi, 1.0 / y.lo, lanes::splat(2.5), y.slow));
+  IntervalLanes r = IntervalLanes::finish(v, IntervalLanes::widen(1.0 / y.hi, 1.0 / y.lo, lanes::splat(interval_rule::kDivisionUlp), y.slow));
   r.slow = (r.slow & ~y.nan) | y.slow | (~y.nan & (lanes::isinf(y.lo) | lanes::isinf(y.hi)));
   r.make_anything(y.nan);
   return r;
@@ -514,13 +496,14 @@ SC_HOT IntervalLanes log2_of(const IntervalLanes& x, lanes::F64 v) {
     lo0[i] = std::log2(x.lo[i]);
     hi0[i] = x.hi[i] == x.lo[i] ? lo0[i] : std::log2(x.hi[i]);
   }
-  F64 err = (x.lo <= 2) & (x.hi >= 0.5) ? lanes::splat(0x1p-21) : lanes::splat(0);
+  F64 err = builtin_rule::log2_abs_applies(x.lo, x.hi) ? lanes::splat(builtin_rule::kLog2AbsError) : lanes::splat(0);
   const F64 far = lanes::max(lanes::isinf(lo0) ? lanes::splat(0) : lanes::fabs(lo0), lanes::fabs(hi0));
-  const I64 outside = (x.lo < 0.5) | (x.hi > 2);
+  const I64 outside = builtin_rule::log2_ulp_applies(x.lo, x.hi);
   for (int i = 0; i < lanes::kLaneCount; ++i)
-    if (outside[i]) err[i] = std::max(err[i], 3 * ulp_of(far[i]));
-  const F64 lo = lanes::isinf(lo0) ? lo0 : down(lo0 - err - lanes::fabs(lo0) * 0x1p-50);
-  const F64 hi = lanes::isinf(hi0) ? hi0 : up(hi0 + err + lanes::fabs(hi0) * 0x1p-50);
+    if (outside[i]) err[i] = std::max(err[i], builtin_rule::kLog2Ulp * ulp_of(far[i]));
+  const double slack = builtin_rule::kLibmLog2Slack;
+  const F64 lo = lanes::isinf(lo0) ? lo0 : down(lo0 - err - lanes::fabs(lo0) * slack);
+  const F64 hi = lanes::isinf(hi0) ? hi0 : up(hi0 + err + lanes::fabs(hi0) * slack);
   IntervalLanes r = IntervalLanes::finish(v, {lo, hi, x.slow});
   const I64 bad = x.nan | (x.lo < 0);
   r.slow = (r.slow & ~bad) | x.slow;
@@ -543,7 +526,7 @@ SC_HOT IntervalLanes exp2_of(const IntervalLanes& x, lanes::F64 v) {
   }
   const I64 lo_inf = lanes::isinf(x.lo), hi_inf = lanes::isinf(x.hi);
   const F64 far = lanes::max(lo_inf ? lanes::splat(0) : lanes::fabs(x.lo), hi_inf ? lanes::splat(0) : lanes::fabs(x.hi));
-  IntervalLanes::Pair p = IntervalLanes::widen(lo0, hi0, 3 + 2 * far, x.slow);
+  IntervalLanes::Pair p = IntervalLanes::widen(lo0, hi0, builtin_rule::exp2_ulp(far), x.slow);
   p.lo = lo_inf & (x.lo < 0) ? lanes::splat(0) : p.lo;
   p.hi = hi_inf & (x.hi < 0) ? lanes::splat(0) : p.hi;
   p.lo = p.lo < 0 ? lanes::splat(0) : p.lo;
