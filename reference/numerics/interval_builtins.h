@@ -41,6 +41,15 @@ template <class F>
 inline constexpr double kSinCosAbsError = 0x1p-11;
 }  // namespace builtin_rule
 
+// The interval types the built-ins below that are formulas of other operations take: Interval,
+// and each level's IntervalLanes (interval_lanes.h sets its own).
+template <class T>
+inline constexpr bool kIntervalType = false;
+template <>
+inline constexpr bool kIntervalType<Interval> = true;
+template <class T>
+concept IntervalType = kIntervalType<T>;
+
 // GLSL built-ins on intervals, each with its precision.md rule.
 namespace math {
 
@@ -303,9 +312,14 @@ inline Interval smoothstep(const Interval& e0, const Interval& e1, const Interva
 // two leaves, each through at most 1 + (N - 1) roundings in any summation order or fusion
 // (the bound at the top of this file: 2 before the last for N = 3). dot(x, x) squares
 // each component (the same operand), so its monomials are known non-negative.
-template <int N>
-Interval dot(const glm::vec<N, Interval, glm::defaultp>& x, const glm::vec<N, Interval, glm::defaultp>& y) {
-  Interval s = x[0] * y[0];
+//
+// dot and normalize are one template for Interval and the lanes (IntervalType): both are
+// formulas of operations whose own rules the type carries. A level's lanes are found by
+// argument-dependent lookup in their namespace (interval_lanes.h); the template is compiled
+// where it is instantiated into a level's flattened code, as a port's is (lanes_each_level.h).
+template <IntervalType T, int N>
+T dot(const glm::vec<N, T, glm::defaultp>& x, const glm::vec<N, T, glm::defaultp>& y) {
+  T s = x[0] * y[0];
   for (int i = 1; i < N; ++i) s = s + x[i] * y[i];
   return s;
 }
@@ -316,10 +330,10 @@ Interval length(const glm::vec<N, Interval, glm::defaultp>& x) {
 }
 // normalize(x): as x * inversesqrt(dot(x, x)); undefined at x = 0 (inversesqrt(0) = inf,
 // times 0: the product's NaN flag says anything).
-template <int N>
-glm::vec<N, Interval, glm::defaultp> normalize(const glm::vec<N, Interval, glm::defaultp>& x) {
-  const Interval r = inversesqrt(dot(x, x));
-  glm::vec<N, Interval, glm::defaultp> out;
+template <IntervalType T, int N>
+glm::vec<N, T, glm::defaultp> normalize(const glm::vec<N, T, glm::defaultp>& x) {
+  const T r = inversesqrt(dot(x, x));
+  glm::vec<N, T, glm::defaultp> out;
   for (int i = 0; i < N; ++i) out[i] = x[i] * r;
   return out;
 }

@@ -447,25 +447,12 @@ SC_HOT IntervalLanes sqrt(const IntervalLanes& xn) {
   return r;
 }
 
-// inversesqrt, dot and normalize as interval.h's, the same operations in the same order (the
-// normal's decode judges on lanes). The value is 1 / sqrt, both correctly rounded on
+// inversesqrt as math::inversesqrt (the normal's decode judges on lanes, dot and normalize
+// through interval_builtins.h's templates). The value is 1 / sqrt, both correctly rounded on
 // vectors as in scalar code: the same bits.
 SC_HOT IntervalLanes inversesqrt(const IntervalLanes& xn) {
   const IntervalLanes x = xn.closed();
   return detail::inversesqrt_of(x, 1.0 / lanes::sqrt(x.v));
-}
-template <int N>
-IntervalLanes dot(const glm::vec<N, IntervalLanes, glm::defaultp>& x, const glm::vec<N, IntervalLanes, glm::defaultp>& y) {
-  IntervalLanes s = x[0] * y[0];
-  for (int i = 1; i < N; ++i) s = s + x[i] * y[i];
-  return s;
-}
-template <int N>
-glm::vec<N, IntervalLanes, glm::defaultp> normalize(const glm::vec<N, IntervalLanes, glm::defaultp>& x) {
-  const IntervalLanes r = inversesqrt(dot(x, x));
-  glm::vec<N, IntervalLanes, glm::defaultp> out;
-  for (int i = 0; i < N; ++i) out[i] = x[i] * r;
-  return out;
 }
 
 namespace detail {
@@ -552,6 +539,10 @@ SC_HOT IntervalLanes pow(const IntervalLanes& x, const IntervalLanes& y) {
 
 }  // namespace math
 
+// Found by argument-dependent lookup from interval_builtins.h's normalize, which is defined
+// before the lanes.
+using math::inversesqrt;
+
 // This level, for lanes::with_level and lanes::run.
 struct Level {
   static constexpr int value = SC_LANES_LEVEL;
@@ -568,13 +559,14 @@ template <>
 struct lanes::At<SC_LANES_LEVEL> {
   using type = SC_LANES_NS::Level;
 };
+// dot and normalize of interval_builtins.h take this level's lanes.
+template <>
+inline constexpr bool kIntervalType<SC_LANES_NS::IntervalLanes> = true;
 
 // The built-ins on this level's lanes beside those on the scalar, for the ports' math:: calls.
 namespace math {
-using SC_LANES_NS::math::dot;
 using SC_LANES_NS::math::inversesqrt;
 using SC_LANES_NS::math::max;
-using SC_LANES_NS::math::normalize;
 using SC_LANES_NS::math::pow;
 using SC_LANES_NS::math::sqrt;
 }  // namespace math
