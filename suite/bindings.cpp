@@ -232,23 +232,19 @@ const char* const kContractNote =
     "GlobalUBO (std140) and the lights, materials and instances buffers (std430, two elements each) of set 0, "
     "against reference/common/bindings.h; one exact value per checked quantity, findings name what differs";
 
-SC_REGISTER_FUNCTION(Signature<float(float)>::declare({
+constexpr LibraryFile bindings{"common/bindings.glsl"};
+
+SC_REGISTER_FUNCTION(bindings.declare<float(float)>({"check"}, contract_row(layout_row), {
     .function = "GlobalUBO",
-    .file = "common/bindings.glsl",
     .domain_note = kContractNote,
     .id = "contract_layout",
-    .scene = layout_row,
-    .contract = true,
-}, {"check"}));
+}));
 
-SC_REGISTER_FUNCTION(Signature<float(float)>::declare({
+SC_REGISTER_FUNCTION(bindings.declare<float(float)>({"word"}, contract_row(round_trip_row), {
     .function = "GlobalUBO",
-    .file = "common/bindings.glsl",
     .domain_note = kContractNote,
     .id = "contract_round_trip",
-    .scene = round_trip_row,
-    .contract = true,
-}, {"word"}));
+}));
 
 }  // namespace
 }  // namespace sc

@@ -36,23 +36,23 @@ namespace {
 
 // The reference of each function, once: instantiated for long double (the value), Interval
 // and IntervalLanes (the spec judge) and StrictFloat (the strict judge).
+constexpr LibraryFile brdf{"common/brdf.glsl"};
+
 constexpr auto d_ggx = [](auto NdotH, auto r) { return ref::D_GGX(NdotH, r); };
 constexpr auto v_smith = [](auto v, auto l, auto r) { return ref::V_SmithGGX(v, l, r); };
 constexpr auto f_schlick = [](auto v, auto F0) { return ref::F_Schlick(v, F0); };
 constexpr auto fd_lambert = [](auto c) { return ref::Fd_Lambert(c); };
 
-SC_REGISTER_FUNCTION(reference_function<float(float, float), by_lanes | with_strict>(
-    {"NdotH", "roughness"}, d_ggx, FunctionUnderTest{
+SC_REGISTER_FUNCTION(brdf.declare<float(float, float), with_strict>(
+    {"NdotH", "roughness"}, d_ggx, {
     .function = "D_GGX",
-    .file = "common/brdf.glsl",
     .domain_note = "NdotH x roughness, 1024 x 1024 points of [0, 1] each",
     .domain = [] { return Domain({scalar_factor(unit_axis(1024)), scalar_factor(unit_axis(1024))}); },
 }));
 
-SC_REGISTER_FUNCTION(reference_function<float(float, float, float), by_lanes | with_strict>(
-    {"NdotV", "NdotL", "roughness"}, v_smith, FunctionUnderTest{
+SC_REGISTER_FUNCTION(brdf.declare<float(float, float, float), with_strict>(
+    {"NdotV", "NdotL", "roughness"}, v_smith, {
     .function = "V_SmithGGX",
-    .file = "common/brdf.glsl",
     .domain_note = "NdotV x NdotL x roughness, 128 x 128 x 64 points of [0, 1]",
     .domain = [] {
       return Domain({scalar_factor(unit_axis(128)), scalar_factor(unit_axis(128)),
@@ -60,18 +60,16 @@ SC_REGISTER_FUNCTION(reference_function<float(float, float, float), by_lanes | w
     },
 }));
 
-SC_REGISTER_FUNCTION(reference_function<glm::vec3(float, glm::vec3), by_lanes | with_strict>(
-    {"VdotH", "F0"}, f_schlick, FunctionUnderTest{
+SC_REGISTER_FUNCTION(brdf.declare<glm::vec3(float, glm::vec3), with_strict>(
+    {"VdotH", "F0"}, f_schlick, {
     .function = "F_Schlick",
-    .file = "common/brdf.glsl",
     .domain_note = "VdotH (1024 points of [0, 1]) x F0 (1024 rows, each channel a shuffle of [0, 1])",
     .domain = [] { return Domain({scalar_factor(unit_axis(1024)), unit_rows(3, 1024, 7)}); },
 }));
 
-SC_REGISTER_FUNCTION(reference_function<glm::vec3(glm::vec3), by_lanes | with_strict>(
-    {"diffuse_color"}, fd_lambert, FunctionUnderTest{
+SC_REGISTER_FUNCTION(brdf.declare<glm::vec3(glm::vec3), with_strict>(
+    {"diffuse_color"}, fd_lambert, {
     .function = "Fd_Lambert",
-    .file = "common/brdf.glsl",
     .domain_note = "diffuse_color: 1024 (x, y) rows x 1024 z values of [0, 1]",
     .domain = [] { return Domain({unit_rows(2, 1024, 11), scalar_factor(unit_axis(1024))}); },
 }));

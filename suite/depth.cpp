@@ -80,6 +80,8 @@ const std::vector<float>& domain_depths() {
   return depths;
 }
 
+constexpr LibraryFile depth{"common/depth.glsl"};
+
 constexpr float kFovY = 1.0471975512f;  // 60 degrees
 constexpr float kAspect = 16.0f / 9.0f;
 
@@ -92,9 +94,8 @@ FunctionUnderTest linearize_depth_for(const std::string& id, const std::string& 
     using T = decltype(d);
     return ref::linearize_depth(d, T(P32), T(P22));
   };
-  return reference_function<float(float), with_strict>({"d"}, f, FunctionUnderTest{
+  return depth.declare<float(float), by_intervals | with_strict>({"d"}, f, {
       .function = "linearize_depth",
-      .file = "common/depth.glsl",
       .includes = {"common/bindings.glsl"},
       .domain_note = "d: 2^20 Reverse-Z depths of (0, 1]; " + camera,
       .domain = [] { return Domain({scalar_factor(domain_depths())}); },
@@ -117,16 +118,18 @@ constexpr Camera kCameras[] = {
     {"linearize_depth_near_0_01_infinite", 0.01f, 0.0f},
 };
 
-const bool registered [[maybe_unused]] = [] {
+std::vector<FunctionUnderTest> linearize_depth_cameras() {
+  std::vector<FunctionUnderTest> out;
   for (const Camera& c : kCameras) {
     const std::string camera = "near " + std::to_string(c.n) +
                                (c.f > 0 ? ", far " + std::to_string(c.f) : std::string(", infinite far plane"));
     const glm::mat4 P = c.f > 0 ? ref::reverse_z_perspective(kFovY, kAspect, c.n, c.f)
                                 : ref::reverse_z_infinite_perspective(kFovY, kAspect, c.n);
-    Registry::global().add(linearize_depth_for(c.id, camera, P));
+    out.push_back(linearize_depth_for(c.id, camera, P));
   }
-  return true;
-}();
+  return out;
+}
+SC_REGISTER_FUNCTIONS(linearize_depth_cameras());
 
 }  // namespace
 }  // namespace sc

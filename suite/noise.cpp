@@ -86,12 +86,13 @@ Factor frames() {
 
 constexpr auto noise = [](auto p) { return ref::interleaved_gradient_noise(p); };
 constexpr auto temporal_noise = [](auto p, auto frame) { return ref::interleaved_gradient_noise(p, uint32_t(frame)); };
-using Noise = Signature<float(glm::vec2)>;
-using TemporalNoise = Signature<float(glm::vec2, float)>;
+constexpr LibraryFile noise_glsl{"common/noise.glsl"};
 
-SC_REGISTER_FUNCTION(Noise::declare({
+// As written (SignedZeroInfNanPreserve) lavapipe's noise is the float port bit for bit
+// (../shared/docs/lavapipe.md): the strict judge needs no circular distance for equality.
+SC_REGISTER_FUNCTION(noise_glsl.declare<float(glm::vec2), with_strict>(
+    {"screen_pos"}, judged_by(circular_judge(false), noise), {
     .function = "interleaved_gradient_noise",
-    .file = "common/noise.glsl",
     .domain_note = "screen_pos: 1024 x 1024 pixel centres over a 4K screen, plus 0 and the 4K/8K edges; "
                    "values shown on the circle as u = 1.5 + wrap(x - reference), in units of 2^-23",
     .domain = [] {
@@ -99,27 +100,20 @@ SC_REGISTER_FUNCTION(Noise::declare({
       const Factor ys = screen_axis(2.1f, {0.0f, 2159.5f, 4319.5f});
       return Domain({xs, ys});
     },
-    .judge = circular_judge(false),
-    // As written (SignedZeroInfNanPreserve) lavapipe's noise is the float port bit for bit
-    // (../shared/docs/lavapipe.md): no circular distance is needed for equality.
-    .strict = Noise::strict(noise),
-    .values = Noise::values(noise),
     .id = "interleaved_gradient_noise",
     .circular = true,
-}, {"screen_pos"}));
+}));
 
-SC_REGISTER_FUNCTION(TemporalNoise::declare({
+SC_REGISTER_FUNCTION(noise_glsl.declare<float(glm::vec2, float)>(
+    {"screen_pos", "frame"}, judged_by(circular_judge(true), temporal_noise), {
     .function = "interleaved_gradient_noise",
-    .file = "common/noise.glsl",
     .call = "interleaved_gradient_noise(screen_pos, uint(frame))",
     .domain_note = "screen_pos: 1024 pixel centres over a 4K screen x frame 0..1019 and 65535, 2^20-1, 2^22-1, "
                    "2^24-1; values shown on the circle as u = 1.5 + wrap(x - reference), in units of 2^-23",
     .domain = [] { return Domain({positions(), frames()}); },
-    .judge = circular_judge(true),
-    .values = TemporalNoise::values(temporal_noise),
     .id = "interleaved_gradient_noise_temporal",
     .circular = true,
-}, {"screen_pos", "frame"}));
+}));
 
 }  // namespace
 }  // namespace sc

@@ -69,15 +69,16 @@ Factor unorm_values(size_t n) {  // every 10-bit code value c / 1023, then the u
   return f;
 }
 
+constexpr LibraryFile normal{"common/normal.glsl"};
+
 auto shading = [](auto N, auto t, auto rg, auto s) { return ref::get_shading_normal(N, t, rg, s); };
 auto encode = [](auto n) { return ref::encode_normal_r10g10b10a2(n); };
 auto decode = [](auto e) { return ref::decode_normal_r10g10b10a2(e); };
 
-SC_REGISTER_FUNCTION(reference_function<glm::vec3(glm::vec3, glm::vec4, glm::vec2, float)>(
-    {"N", "tangent", "normal_rg", "normal_scale"}, shading, FunctionUnderTest{
+SC_REGISTER_FUNCTION(normal.declare<glm::vec3(glm::vec3, glm::vec4, glm::vec2, float), by_intervals>(
+    {"N", "tangent", "normal_rg", "normal_scale"}, shading, {
     .function = "get_shading_normal",
     .abs_floor = 1.0,  // unit-vector components / [0, 1] values: absolute error near 0
-    .file = "common/normal.glsl",
     .domain_note = "N (64 directions) x tangent (64: zero, tiny, axes, unit and non-unit, w = +-1) x "
                    "normal_rg (64 BC5 texels incl. corners and the disk's rim) x normal_scale {0, 0.5, 1, 2}",
     .domain = [] { return Domain({normals(), tangents(), bc5_texels(), scalar_factor({0.0f, 0.5f, 1.0f, 2.0f})}); },
@@ -87,35 +88,30 @@ SC_REGISTER_FUNCTION(reference_function<glm::vec3(glm::vec3, glm::vec4, glm::vec
 // driver decodes (suite/scenes/bc5_scene.h), each decoded texel judged as a conformant decoder
 // may return it and the normal against the set over that decode range; the driver's measured
 // BC4 palette goes into the row's findings.
-SC_REGISTER_FUNCTION({
+// Components [0-2] the normal, [3-4] the decoded RG.
+SC_REGISTER_FUNCTION(normal.declare<glm::vec3(float, float)>(
+    {"texel_x", "texel_y"}, scene_function(scene::check_bc5_normals), {
     .function = "get_shading_normal",
     .abs_floor = 1.0,
-    .file = "common/normal.glsl",
-    .params = {{"float", "texel_x"}, {"float", "texel_y"}},
-    .result = "vec3",  // components [0-2] the normal, [3-4] the decoded RG
     .includes = {"common/bindings.glsl"},
     .domain_note = "a 32 x 32 BC5_UNORM normal map decoded by the driver (both BC4 modes, a smooth field, extremes, "
                    "random blocks), one frame per texel (N on a spiral, non-unit tangents, w = +-1, scale 0.5 / 1 / 2); "
                    "components [0-2] the normal, [3-4] the decoded RG, judged as a conformant decoder may return it",
     .id = "get_shading_normal_bc5_texture",
-    .scene =
-        [](const SceneRun& run) { scene::check_bc5_normals(run); },
     .defines = {{"HIMALAYA_BINDLESS_CAPACITY", "1"}},
-});
+}));
 
-SC_REGISTER_FUNCTION(reference_function<glm::vec4(glm::vec3)>(
-    {"n"}, encode, FunctionUnderTest{
+SC_REGISTER_FUNCTION(normal.declare<glm::vec4(glm::vec3), by_intervals>(
+    {"n"}, encode, {
     .function = "encode_normal_r10g10b10a2",
-    .file = "common/normal.glsl",
     .domain_note = "n: 1024 (x, y) rows of [-1, 1] x 1024 z values of [-1, 1]",
     .domain = [] { return Domain({rows_of(signed_axis(1024), 2, 5), signed_axis(1024)}); },
 }));
 
-SC_REGISTER_FUNCTION(reference_function<glm::vec3(glm::vec4), by_lanes>(
-    {"encoded"}, decode, FunctionUnderTest{
+SC_REGISTER_FUNCTION(normal.declare<glm::vec3(glm::vec4)>(
+    {"encoded"}, decode, {
     .function = "decode_normal_r10g10b10a2",
     .abs_floor = 1.0,  // unit-vector components / [0, 1] values: absolute error near 0
-    .file = "common/normal.glsl",
     .domain_note = "encoded: 1024 (x, y) rows x 1024 (z, w) rows; 10-bit code values c / 1023 and [0, 1]",
     .domain = [] { return Domain({rows_of(unorm_values(1024), 2, 9), rows_of(unorm_values(1024), 2, 13)}); },
 }));

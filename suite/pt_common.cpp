@@ -22,7 +22,7 @@
 
 #include "harness/compile/compiler.h"
 #include "harness/vulkan/compute.h"
-#include "harness/registry/registry.h"
+#include "harness/registry/declare.h"
 #include "suite/pt_common.h"
 #include "reference/rt/pt_common.h"
 #include "reference/common/bindings.h"
@@ -140,20 +140,19 @@ void interpolate_hit_scene(const SceneRun& run) {
   }
 }
 
-SC_REGISTER_FUNCTION({
+// Components [0-2] position [3-5] normal [6-8] face_normal [9-12] tangent [13-14] uv0 [15-16] uv1.
+SC_REGISTER_FUNCTION(LibraryFile{"rt/pt_common.glsl"}.declare<
+                     GlslStruct<"HitAttributes", ref::HitAttributes<float>::kScalars>(float, float, glm::vec2)>(
+    {"geometry", "primitive", "bary"}, scene_function(interpolate_hit_scene), {
     .function = "interpolate_hit",
     .abs_floor = 1,
-    .file = "rt/pt_common.glsl",
-    .params = {{"float", "geometry"}, {"float", "primitive"}, {"vec2", "bary"}},
-    .result = "HitAttributes",  // [0-2] position [3-5] normal [6-8] face_normal [9-12] tangent [13-14] uv0 [15-16] uv1
     .includes = {"common/bindings.glsl"},
     .domain_note = "compute kernel through real buffer device addresses (GeometryInfo at set 0 binding 5): 3 "
                    "geometries x 42 triangles (both windings, two degenerate) x 64 barycentrics (corners, edge "
                    "midpoints, centroid, random); components [0-2] position [3-5] normal [6-8] face_normal [9-12] "
                    "tangent [13-14] uv0 [15-16] uv1",
-    .scene = interpolate_hit_scene,
     .defines = {{"HIMALAYA_RT", "1"}, {"HIMALAYA_BINDLESS_CAPACITY", "1"}},
-});
+}));
 
 }  // namespace
 }  // namespace sc

@@ -95,12 +95,15 @@ Domain sobol_domain() {
   return Domain({scalar_factor(dims), sobol_indices()});
 }
 
-using PcgHash = Signature<glm::vec2(float, float)>;
-using SobolSample = Signature<float(float, float)>;
+constexpr LibraryFile pt_sampling{"rt/pt_sampling.glsl"};
 
-SC_REGISTER_FUNCTION(PcgHash::declare({
+SC_REGISTER_FUNCTION(pt_sampling.declare<glm::vec2(float, float)>(
+    {"v_hi", "v_lo"}, exactly([](const float* x, float* e) {
+      const uint32_t h = ref::pcg_hash((uint32_t(x[0]) << 16) | uint32_t(x[1]));
+      e[0] = float(h >> 16);
+      e[1] = float(h & 0xffffu);
+    }), {
     .function = "pcg_hash",
-    .file = "rt/pt_sampling.glsl",
     .call = "sc_pcg_hash(v_hi, v_lo)",
     .preamble = "vec2 sc_pcg_hash(float hi, float lo) {\n"
                 "    uint h = pcg_hash((uint(hi) << 16u) | uint(lo));\n"
@@ -109,37 +112,29 @@ SC_REGISTER_FUNCTION(PcgHash::declare({
                    "result as (high, low) 16-bit halves, compared bit for bit",
     .domain = [] { return Domain({halves(), halves()}); },
     .bound = [] { return std::vector<BoundData>{sobol_buffer()}; },
-    .judge = PcgHash::exact([](const float* x, float* e) {
-      const uint32_t h = ref::pcg_hash((uint32_t(x[0]) << 16) | uint32_t(x[1]));
-      e[0] = float(h >> 16);
-      e[1] = float(h & 0xffffu);
-    }),
-    .values = [](const float* x, Real* out) {
-      const uint32_t h = ref::pcg_hash((uint32_t(x[0]) << 16) | uint32_t(x[1]));
-      out[0] = Real(h >> 16);
-      out[1] = Real(h & 0xffffu);
-    },
-}, {"v_hi", "v_lo"}));
+}));
 
-SC_REGISTER_FUNCTION(SobolSample::declare({
+SC_REGISTER_FUNCTION(pt_sampling.declare<float(float, float)>(
+    {"dim", "sample_index"}, exactly([](const float* x, float* e) {
+      e[0] = ref::sobol_sample(sobol_table(), uint32_t(x[0]), uint32_t(x[1]));
+    }), {
     .function = "sobol_sample",
-    .file = "rt/pt_sampling.glsl",
     .call = "sobol_sample(uint(dim), uint(sample_index))",
     .domain_note = "dim 0..131 (128.. take the PCG fallback) x sample_index 0..8179 and 12 large indices; "
                    "compared bit for bit",
     .domain = sobol_domain,
     .bound = [] { return std::vector<BoundData>{sobol_buffer()}; },
-    .judge = SobolSample::exact([](const float* x, float* e) {
-      e[0] = ref::sobol_sample(sobol_table(), uint32_t(x[0]), uint32_t(x[1]));
-    }),
-    .values = [](const float* x, Real* out) { out[0] = ref::sobol_sample(sobol_table(), uint32_t(x[0]), uint32_t(x[1])); },
-}, {"dim", "sample_index"}));
+}));
 
 // sobol_bits on its own: all 32 bits, which sobol_sample keeps only the top 24 of (a change
 // of the low 8, e.g. the XOR's starting value, is invisible through it and through rand_pt).
-SC_REGISTER_FUNCTION(PcgHash::declare({
+SC_REGISTER_FUNCTION(pt_sampling.declare<glm::vec2(float, float)>(
+    {"dim", "sample_index"}, exactly([](const float* x, float* e) {
+      const uint32_t b = ref::sobol_bits(sobol_table(), uint32_t(x[0]), uint32_t(x[1]));
+      e[0] = float(b >> 16);
+      e[1] = float(b & 0xffffu);
+    }), {
     .function = "sobol_bits",
-    .file = "rt/pt_sampling.glsl",
     .call = "sc_sobol_bits(dim, sample_index)",
     .preamble = "vec2 sc_sobol_bits(float dim, float sample_index) {\n"
                 "    uint b = sobol_bits(uint(dim), uint(sample_index));\n"
@@ -148,32 +143,20 @@ SC_REGISTER_FUNCTION(PcgHash::declare({
                    "result as (high, low) 16-bit halves, compared bit for bit",
     .domain = sobol_domain,
     .bound = [] { return std::vector<BoundData>{sobol_buffer()}; },
-    .judge = PcgHash::exact([](const float* x, float* e) {
-      const uint32_t b = ref::sobol_bits(sobol_table(), uint32_t(x[0]), uint32_t(x[1]));
-      e[0] = float(b >> 16);
-      e[1] = float(b & 0xffffu);
-    }),
-    .values = [](const float* x, Real* out) {
-      const uint32_t b = ref::sobol_bits(sobol_table(), uint32_t(x[0]), uint32_t(x[1]));
-      out[0] = Real(b >> 16);
-      out[1] = Real(b & 0xffffu);
-    },
-}, {"dim", "sample_index"}));
+}));
 
-SC_REGISTER_FUNCTION(reference_function<glm::vec3(glm::vec2)>(
-    {"xi"}, cosine, FunctionUnderTest{
+SC_REGISTER_FUNCTION(pt_sampling.declare<glm::vec3(glm::vec2), by_intervals>(
+    {"xi"}, cosine, {
     .function = "sample_cosine_hemisphere",
     .abs_floor = 1.0,  // unit-vector components / [0, 1] values: absolute error near 0
-    .file = "rt/pt_sampling.glsl",
     .domain_note = "xi: 1024 x 1024 points of [0, 1]^2 (unit axes: edges, ramps to 0 and 1)",
     .domain = [] { return Domain({scalar_factor(unit_axis(1024)), scalar_factor(unit_axis(1024))}); },
     .bound = [] { return std::vector<BoundData>{sobol_buffer()}; },
 }));
 
-SC_REGISTER_FUNCTION(reference_function<float(float)>(
-    {"NdotL"}, cosine_pdf, FunctionUnderTest{
+SC_REGISTER_FUNCTION(pt_sampling.declare<float(float), by_intervals>(
+    {"NdotL"}, cosine_pdf, {
     .function = "pdf_cosine_hemisphere",
-    .file = "rt/pt_sampling.glsl",
     .domain_note = "NdotL: 2^20 uniform points of [0, 1] and the 4096 of unit_axis (edges, ramps)",
     .domain = [] {
       std::vector<float> v = uniform_axis(0.0f, 1.0f, 1 << 20);
@@ -183,21 +166,19 @@ SC_REGISTER_FUNCTION(reference_function<float(float)>(
     .bound = [] { return std::vector<BoundData>{sobol_buffer()}; },
 }));
 
-SC_REGISTER_FUNCTION(reference_function<glm::vec3(glm::vec3, float, glm::vec2)>(
-    {"Ve", "roughness", "xi"}, vndf, FunctionUnderTest{
+SC_REGISTER_FUNCTION(pt_sampling.declare<glm::vec3(glm::vec3, float, glm::vec2), by_intervals>(
+    {"Ve", "roughness", "xi"}, vndf, {
     .function = "sample_ggx_vndf",
     .abs_floor = 1.0,  // unit-vector components / [0, 1] values: absolute error near 0
-    .file = "rt/pt_sampling.glsl",
     .domain_note = "Ve: 64 upper-hemisphere directions (normal, grazing, spiral) x roughness: 16 of [0, 1] x "
                    "xi: 32 x 32 of [0, 1]^2",
     .domain = [] { return Domain({hemisphere_views(), scalar_factor(unit_axis(16)), xi_grid()}); },
     .bound = [] { return std::vector<BoundData>{sobol_buffer()}; },
 }));
 
-SC_REGISTER_FUNCTION(reference_function<float(float, float, float, float)>(
-    {"NdotH", "NdotV", "VdotH", "roughness"}, vndf_pdf, FunctionUnderTest{
+SC_REGISTER_FUNCTION(pt_sampling.declare<float(float, float, float, float), by_intervals>(
+    {"NdotH", "NdotV", "VdotH", "roughness"}, vndf_pdf, {
     .function = "pdf_ggx_vndf",
-    .file = "rt/pt_sampling.glsl",
     .domain_note = "NdotH x NdotV x VdotH x roughness, 32 points of [0, 1] each",
     .domain = [] {
       return Domain({scalar_factor(unit_axis(32)), scalar_factor(unit_axis(32)), scalar_factor(unit_axis(32)),
@@ -206,10 +187,9 @@ SC_REGISTER_FUNCTION(reference_function<float(float, float, float, float)>(
     .bound = [] { return std::vector<BoundData>{sobol_buffer()}; },
 }));
 
-SC_REGISTER_FUNCTION(reference_function<glm::vec2(glm::vec3, float, float)>(
-    {"throughput", "bounce", "rand_val"}, roulette, FunctionUnderTest{
+SC_REGISTER_FUNCTION(pt_sampling.declare<glm::vec2(glm::vec3, float, float), by_intervals>(
+    {"throughput", "bounce", "rand_val"}, roulette, {
     .function = "russian_roulette",
-    .file = "rt/pt_sampling.glsl",
     .call = "sc_russian_roulette(throughput, bounce, rand_val)",
     .preamble = "vec2 sc_russian_roulette(vec3 t, float bounce, float r) {\n"
                 "    bool survive;\n"
@@ -230,10 +210,9 @@ SC_REGISTER_FUNCTION(reference_function<glm::vec2(glm::vec3, float, float)>(
     .bound = [] { return std::vector<BoundData>{sobol_buffer()}; },
 }));
 
-SC_REGISTER_FUNCTION(reference_function<float(float, float)>(
-    {"pdf_a", "pdf_b"}, mis, FunctionUnderTest{
+SC_REGISTER_FUNCTION(pt_sampling.declare<float(float, float), by_intervals>(
+    {"pdf_a", "pdf_b"}, mis, {
     .function = "mis_power_heuristic",
-    .file = "rt/pt_sampling.glsl",
     .domain_note = "pdf_a x pdf_b: 1024 x 1024 values of [0, 1e6] (unit axis and reciprocals)",
     .domain = [] { return Domain({pdf_values(), pdf_values()}); },
     .bound = [] { return std::vector<BoundData>{sobol_buffer()}; },
@@ -307,16 +286,15 @@ void rand_pt_scene(const SceneRun& run) {
 }
 
 // A scene function: its own kernels; the signature names what each recorded value carries.
-SC_REGISTER_FUNCTION(Signature<float(float, float, float, float)>::declare({
+SC_REGISTER_FUNCTION(pt_sampling.declare<float(float, float, float, float)>(
+    {"dim", "pixel_x", "pixel_y", "frame_seed"}, scene_function(rand_pt_scene), {
     .function = "rand_pt",
-    .file = "rt/pt_sampling.glsl",
     .includes = {"common/bindings.glsl"},
     .domain_note = "dimensions 0-7 (sample index 5 + dim) at every pixel of a 256 x 256 screen, frame seeds 0 and 77, "
                    "the blue-noise texture in a real R32_SFLOAT image read with texelFetch: exactly fract of either "
                    "float neighbour of sobol + noise",
-    .scene = rand_pt_scene,
     .defines = {{"HIMALAYA_BINDLESS_CAPACITY", std::to_string(kBindlessElements)}},
-}, {"dim", "pixel_x", "pixel_y", "frame_seed"}));
+}));
 
 }  // namespace
 }  // namespace sc

@@ -32,6 +32,8 @@
 namespace sc {
 namespace {
 
+constexpr LibraryFile shadow{"common/shadow.glsl"};
+
 constexpr float kMaxDistance = 100.0f;
 
 // Splits of a practical split scheme (Zhang et al. 2006, "Parallel-Split Shadow Maps"):
@@ -109,10 +111,9 @@ FunctionUnderTest select_cascade_for(int count, int stored = -1) {
                      (stored >= 0 ? " (the UBO holds " + std::to_string(stored) + ", which the library clamps to that)" : "") + ", splits";
   for (int i = 0; i < count; ++i) note += " " + std::to_string(s[i]);
   note += ", blend width 0.1; result (cascade, blend_factor)";
-  return reference_function<glm::vec2(float)>({"view_depth"}, f, FunctionUnderTest{
+  return shadow.declare<glm::vec2(float), by_intervals>({"view_depth"}, f, {
       .function = "select_cascade",
-    .abs_floor = 1.0,  // unit-vector components / [0, 1] values: absolute error near 0
-      .file = "common/shadow.glsl",
+      .abs_floor = 1.0,  // (cascade, blend): the blend factor is a [0, 1] value, absolute error near 0
       .includes = {"common/bindings.glsl"},
       .call = "sc_select_cascade(view_depth)",
       .preamble = "vec2 sc_select_cascade(float d) { float b; int c = select_cascade(d, b); return vec2(float(c), b); }",
@@ -129,10 +130,9 @@ SC_GCC12_FALSE_POSITIVES_END
 FunctionUnderTest shadow_distance_fade_for(const std::string& id, float fade_width) {
   const GlobalUniformData g = shadow_global(4, 0.1f, fade_width);
   auto f = [g](auto d) { return ref::shadow_distance_fade(d, g); };
-  return reference_function<float(float)>({"view_depth"}, f, FunctionUnderTest{
+  return shadow.declare<float(float), by_intervals>({"view_depth"}, f, {
       .function = "shadow_distance_fade",
-    .abs_floor = 1.0,  // unit-vector components / [0, 1] values: absolute error near 0
-      .file = "common/shadow.glsl",
+      .abs_floor = 1.0,  // a [0, 1] fade factor: absolute error near 0
       .includes = {"common/bindings.glsl"},
       .domain_note = "view_depth: 2^20 depths of [0, 125]; shadow_max_distance 100, fade width " +
                      std::to_string(fade_width),
@@ -143,18 +143,21 @@ FunctionUnderTest shadow_distance_fade_for(const std::string& id, float fade_wid
   });
 }
 
-const bool registered [[maybe_unused]] = [] {
-  for (int count = 1; count <= int(MAX_SHADOW_CASCADES); ++count) Registry::global().add(select_cascade_for(count));
+std::vector<FunctionUnderTest> select_cascade_counts() {
+  std::vector<FunctionUnderTest> out;
+  for (int count = 1; count <= int(MAX_SHADOW_CASCADES); ++count) out.push_back(select_cascade_for(count));
   // Counts outside [1, MAX_SHADOW_CASCADES], which the library clamps: 0 and 7.
-  Registry::global().add(select_cascade_for(1, 0));
-  Registry::global().add(select_cascade_for(int(MAX_SHADOW_CASCADES), 7));
-  Registry::global().add(shadow_distance_fade_for("shadow_distance_fade", 0.1f));
-  Registry::global().add(shadow_distance_fade_for("shadow_distance_fade_hard_cut", 0.0f));
-  // A negative width is no fade band (the `!(width > 0.0)` guard): a hard cut, not a ramp
-  // running backwards from 1.1 x the maximum distance.
-  Registry::global().add(shadow_distance_fade_for("shadow_distance_fade_negative_width", -0.1f));
-  return true;
-}();
+  out.push_back(select_cascade_for(1, 0));
+  out.push_back(select_cascade_for(int(MAX_SHADOW_CASCADES), 7));
+  return out;
+}
+SC_REGISTER_FUNCTIONS(select_cascade_counts());
+
+SC_REGISTER_FUNCTION(shadow_distance_fade_for("shadow_distance_fade", 0.1f));
+SC_REGISTER_FUNCTION(shadow_distance_fade_for("shadow_distance_fade_hard_cut", 0.0f));
+// A negative width is no fade band (the `!(width > 0.0)` guard): a hard cut, not a ramp
+// running backwards from 1.1 x the maximum distance.
+SC_REGISTER_FUNCTION(shadow_distance_fade_for("shadow_distance_fade_negative_width", -0.1f));
 
 }  // namespace
 }  // namespace sc
@@ -187,68 +190,57 @@ using namespace scene;
 
 std::vector<std::string> shadow_includes() { return {"common/bindings.glsl"}; }
 
-SC_REGISTER_FUNCTION({
+SC_REGISTER_FUNCTION(shadow.declare<float(glm::vec3, glm::vec3, float)>(
+    {"world_pos", "world_normal", "cascade"}, scene_function([](const SceneRun& run) {
+      for (MapKind kind : {MapKind::step_edge, MapKind::tilted_plane, MapKind::random_field, MapKind::occluder})
+        for (int cascades : {1, 4})
+          for (int radius = 0; radius <= 3; ++radius)
+            check_pcf(run, kind, cascades, radius, 256, uint32_t(101 + cascades * 4 + radius));
+    }), {
     .function = "sample_shadow_pcf",
     .abs_floor = 1,
-    .file = "common/shadow.glsl",
-    .params = {{"vec3", "world_pos"}, {"vec3", "world_normal"}, {"float", "cascade"}},
-    .result = "float",
     .includes = shadow_includes(),
     .domain_note = "receivers at random (u, v, depth) of a random cascade with normals facing the light, on a step "
                    "edge, a tilted plane, a random field and a floating occluder (D32 arrays, 256 texels), 1 and 4 "
                    "cascades, radius 0-3",
-    .scene =
-        [](const SceneRun& run) {
-          for (MapKind kind : {MapKind::step_edge, MapKind::tilted_plane, MapKind::random_field, MapKind::occluder})
-            for (int cascades : {1, 4})
-              for (int radius = 0; radius <= 3; ++radius)
-                check_pcf(run, kind, cascades, radius, 256, uint32_t(101 + cascades * 4 + radius));
-        },
     .defines = {{"HIMALAYA_STAGE_FREE", "1"}},
-});
+}));
 
-SC_REGISTER_FUNCTION({
+// Components [0] shadow_uv.x [1] shadow_uv.y [2] dz_du [3] dz_dv [4] ref_depth.
+SC_REGISTER_FUNCTION(shadow.declare<GlslStruct<"ShadowProjData", 5>(float, float, float)>(
+    {"pixel_x", "pixel_y", "cascade"}, scene_function([](const SceneRun& run) {
+      for (const auto& plane : gradient_planes()) check_gradients(run, plane);
+      check_gradients(run, steep_plane(), true);
+      const glm::mat4 identity(1.0f), threshold = threshold_light();
+      check_gradients(run, edge_on_plane(), false, &identity);
+      check_gradients(run, threshold_plane(), false, &threshold);
+    }), {
     .function = "prepare_shadow_proj",
-    .file = "common/shadow.glsl",
-    .params = {{"float", "pixel_x"}, {"float", "pixel_y"}, {"float", "cascade"}},
-    .result = "ShadowProjData",  // [0] shadow_uv.x [1] shadow_uv.y [2] dz_du [3] dz_dv [4] ref_depth
     .includes = shadow_includes(),
     .domain_note = "fragment stage, 64 x 16 pixels of tilted planes (two gentle, one steep: gradients clamped to "
                    "+-0.01), four cascades by column, quads spanning two cascades included; components [0] "
                    "shadow_uv.x [1] shadow_uv.y [2] dz_du [3] dz_dv [4] ref_depth",
-    .scene =
-        [](const SceneRun& run) {
-          for (const auto& plane : gradient_planes()) check_gradients(run, plane);
-          check_gradients(run, steep_plane(), true);
-          const glm::mat4 identity(1.0f), threshold = threshold_light();
-          check_gradients(run, edge_on_plane(), false, &identity);
-          check_gradients(run, threshold_plane(), false, &threshold);
-        },
-});
+}));
 
-SC_REGISTER_FUNCTION({
+// Components [0] avg_blocker [1] num_blockers.
+SC_REGISTER_FUNCTION(shadow.declare<glm::vec2(glm::vec2, float, float, float, float, float)>(
+    {"shadow_uv", "ref_depth", "dz_du", "dz_dv", "rotation", "cascade"}, scene_function([](const SceneRun& run) {
+      for (MapKind kind : {MapKind::occluder, MapKind::random_field, MapKind::step_edge})
+        for (int cascades : {1, 4})
+          for (uint32_t taps : {32u, 16u})
+            check_blockers(run, kind, cascades, taps, 512, 23 + taps + uint32_t(cascades));
+      // Tap counts the library clamps to [1, 32]: 1, and 0 and 40 (read as 1 and 32).
+      for (uint32_t taps : {1u, 0u, 40u})
+        check_blockers(run, MapKind::step_edge, 4, taps, 512, 29 + taps);
+    }), {
     .function = "blocker_search",
     .abs_floor = 1,
-    .file = "common/shadow.glsl",
-    .params = {{"vec2", "shadow_uv"}, {"float", "ref_depth"}, {"float", "dz_du"}, {"float", "dz_dv"},
-               {"float", "rotation"}, {"float", "cascade"}},
-    .result = "vec2",  // [0] avg_blocker [1] num_blockers
     .includes = shadow_includes(),
     .domain_note = "receivers at random (u, v, depth, receiver-plane gradient), rotations in [-pi, pi], on the "
                    "occluder, random-field and step-edge maps, 1 and 4 cascades, 32 and 16 taps; components [0] "
                    "avg_blocker [1] num_blockers (reference value: the middle of the allowed set)",
-    .scene =
-        [](const SceneRun& run) {
-          for (MapKind kind : {MapKind::occluder, MapKind::random_field, MapKind::step_edge})
-            for (int cascades : {1, 4})
-              for (uint32_t taps : {32u, 16u})
-                check_blockers(run, kind, cascades, taps, 512, 23 + taps + uint32_t(cascades));
-          // Tap counts the library clamps to [1, 32]: 1, and 0 and 40 (read as 1 and 32).
-          for (uint32_t taps : {1u, 0u, 40u})
-            check_blockers(run, MapKind::step_edge, 4, taps, 512, 29 + taps);
-        },
     .defines = {{"HIMALAYA_STAGE_FREE", "1"}},
-});
+}));
 
 // Every pixel of each PCSS scene judged against its allowed set (judge_pcss): the blocker
 // search's allowed counts and average, the penumbra they give, and the filter's taps, per arc
@@ -307,38 +299,30 @@ void pcss_scenes(const SceneRun& run) {
   run.into.merge(J);
 }
 
-SC_REGISTER_FUNCTION({
+SC_REGISTER_FUNCTION(shadow.declare<float(float, float, float)>(
+    {"pixel_x", "pixel_y", "penumbra_texels"}, scene_function(pcss_scenes), {
     .function = "sample_shadow_pcss",
     .abs_floor = 1,
-    .file = "common/shadow.glsl",
-    .params = {{"float", "pixel_x"}, {"float", "pixel_y"}, {"float", "penumbra_texels"}},
-    .result = "float",
     .includes = shadow_includes(),
     .domain_note = "fragment stage, 256 x 32 pixels of 14 scenes (identity light frame): a flat receiver under "
                    "no occluder, a strip (with and without the early-out flag), step edges at six heights (one with "
                    "a one-texel search) and at clamped tap counts (1/1, 40/60, 0/0, 32/49); a tilted receiver over "
                    "its own plane +- 2^-12 (penumbra scale 256, v scale 0.75); every pixel against the set its "
                    "blocker search, penumbra and filter allow",
-    .scene = pcss_scenes,
-});
+}));
 
-SC_REGISTER_FUNCTION({
+SC_REGISTER_FUNCTION(shadow.declare<float(float, float, float, float)>(
+    {"pixel_x", "pixel_y", "view_depth_before", "view_depth"}, scene_function([](const SceneRun& run) {
+      for (uint32_t mode : {SHADOW_MODE_PCF, SHADOW_MODE_PCSS}) check_continuity(run, mode);
+    }), {
     .function = "blend_cascade_shadow",
     .abs_floor = 1,
-    .file = "common/shadow.glsl",
-    .params = {{"float", "pixel_x"}, {"float", "pixel_y"}, {"float", "view_depth_before"}, {"float", "view_depth"}},
-    .result = "float",
     .includes = shadow_includes(),
     .domain_note = "fragment stage, 64 x 32 pixels, four cascades with different random fields, each pixel's view "
                    "depth swept over 48 draws across a split's blend band or the distance fade, PCF then PCSS: "
                    "the value against the previous draw's (the reference) +- the step the ramps allow; exactly 1 "
                    "past the maximum distance",
-    .scene =
-        [](const SceneRun& run) {
-          for (uint32_t mode : {SHADOW_MODE_PCF, SHADOW_MODE_PCSS})
-            check_continuity(run, mode);
-        },
-});
+}));
 
 }  // namespace
 }  // namespace sc

@@ -24,13 +24,14 @@ Factor yaws() {
   return f;
 }
 
+constexpr LibraryFile transform{"common/transform.glsl"};
+
 auto rotate = [](auto d, auto s, auto c) { return ref::rotate_y(d, s, c); };
 
-SC_REGISTER_FUNCTION(reference_function<glm::vec3(glm::vec3, float, float), with_strict>(
-    {"d", "s", "c"}, rotate, FunctionUnderTest{
+SC_REGISTER_FUNCTION(transform.declare<glm::vec3(glm::vec3, float, float), by_intervals | with_strict>(
+    {"d", "s", "c"}, rotate, {
     .function = "rotate_y",
     .abs_floor = 1.0,  // unit-vector components / [0, 1] values: absolute error near 0
-    .file = "common/transform.glsl",
     .domain_note = "d: 1024 rows of [-1, 1]^3 x (s, c): sine and cosine of 1020 angles over [-pi, pi] "
                    "and the four exact quarter turns",
     .domain = [] { return Domain({domains::rows_of(domains::signed_axis(1024), 3, 17), yaws()}); },

@@ -1,21 +1,36 @@
-// A function under test declared once, with its GLSL signature written as the GLM types of
-// C++ (`float(float, glm::vec3)`), from which follow its parameter list, its result type, and
-// the three ways its reference port is read: the value reader (the double reference of one
-// sample), the spec judge (interval arithmetic, scalar or in lanes) and the strict judge.
-// The widths of the judges' template arguments (1 for float, 3 for vec3) come from the same
-// signature, so they cannot disagree with `params`; the number of parameter names and the
-// width of the port's result are checked against it at compile time.
+// A function under test declared once, in one form: the library file it is tested for, its
+// GLSL signature written as the GLM types of C++ (`float(float, glm::vec3)`), one name per
+// parameter, what judges it, and the rest of the declaration:
 //
-//   SC_REGISTER_FUNCTION(reference_function<float(float, float), by_lanes | with_strict>(
-//       {"NdotH", "roughness"}, d_ggx,
-//       {.function = "D_GGX", .file = "common/brdf.glsl", .domain = ...}));
+//   constexpr LibraryFile brdf{"common/brdf.glsl"};
+//   SC_REGISTER_FUNCTION(brdf.declare<float(float, float), with_strict>(
+//       {"NdotH", "roughness"}, d_ggx, {.function = "D_GGX", .domain = ...}));
+//
+// What judges it is one of
+//   - a reference port (a generic lambda), read three ways: the value reader (the reference
+//     of one sample), the spec judge (interval arithmetic, in lanes unless `by_intervals`) and,
+//     with `with_strict`, the strict judge;
+//   - judged_by(judge, port): a judge of its own (the noise's circular one), the values and
+//     the strict judge from the port;
+//   - exactly(expected): one right value per sample (integer maths), its values the same floats;
+//   - scene_function(fn) and contract_row(fn): a scene function or a contract row (SceneRun), whose
+//     signature names what each recorded value carries.
+// The parameter list and result type follow from the signature, and so do the widths of the
+// judges' template arguments (1 for float, 3 for vec3), so they cannot disagree with `params`;
+// the number of names and the width of the port's result are checked against it at compile
+// time. The file is written once per suite file: a run judges the function where the judged
+// library defines it (harness/registry/placement.h), this path only names the file of this
+// repository the declaration is listed and ctest-ed under.
 #pragma once
 
 #include <glm/glm.hpp>
 
+#include <algorithm>
 #include <array>
 #include <cstddef>
+#include <type_traits>
 #include <utility>
+#include <vector>
 
 #include "harness/judge/exact.h"
 #include "harness/judge/judge.h"
@@ -48,11 +63,27 @@ struct GlslType<glm::vec4> {
   static constexpr const char* name = "vec4";
 };
 
+// A GLSL struct result of a scene function, e.g. GlslStruct<"HitAttributes", 17>: its name and
+// the number of floats each recorded value has.
+template <size_t N>
+struct GlslName {
+  char text[N];
+  constexpr GlslName(const char (&s)[N]) { std::copy_n(s, N, text); }  // NOLINT: a literal converts
+};
+template <GlslName name, int components>
+struct GlslStruct {};
+template <GlslName glsl_name, int components>
+struct GlslType<GlslStruct<glsl_name, components>> {
+  static constexpr int width = components;
+  static constexpr const char* name = glsl_name.text;
+};
+
 template <class Sig>
 struct Signature;
 
 template <class R, class... P>
 struct Signature<R(P...)> {
+  using Result = R;
   static constexpr size_t arity = sizeof...(P);
   static constexpr int input_width = (0 + ... + GlslType<P>::width);
 
@@ -115,31 +146,113 @@ struct Signature<R(P...)> {
   }
 };
 
-// How reference_function judges: the spec judge on the scalar Interval (by_intervals) or in
-// lanes (by_lanes: the same verdicts, several samples at once), and whether the strict judge
-// runs (with_strict: lavapipe as written against the float port; left out where the port is
-// not the library's written order).
-enum JudgeHow : unsigned { by_intervals = 0, by_lanes = 1, with_strict = 2 };
+// How a reference port judges: the spec judge in lanes (the default: the verdicts of the scalar
+// Interval, several samples at once) or on the scalar Interval (by_intervals: a port that does
+// not compile for IntervalLanes), and whether the strict judge runs (with_strict: lavapipe as
+// written against the float port; left out where the port is not the library's written order).
+enum JudgeHow : unsigned { by_lanes = 0, by_intervals = 1, with_strict = 2 };
 
-// The common case: a generic reference port `ref` (instantiated for Real, Interval and
-// StrictFloat) gives the function its values, spec judge and, with `strict`, strict judge.
-template <class Sig, unsigned how = by_intervals, size_t N, class F>
+// The kinds of judge besides a reference port (see the top of this file).
+template <class F>
+struct JudgedBy {
+  JudgeFn judge;
+  F port;
+};
+template <class F>
+JudgedBy<F> judged_by(JudgeFn judge, F port) {
+  return {std::move(judge), std::move(port)};
+}
+template <class F>
+struct Exactly {
+  F expected;  // expected(inputs, out) writes the result's floats
+};
+template <class F>
+Exactly<F> exactly(F expected) {
+  return {std::move(expected)};
+}
+using SceneFn = std::function<void(const SceneRun&)>;
+struct SceneFunction {
+  SceneFn run;
+};
+inline SceneFunction scene_function(SceneFn run) { return {std::move(run)}; }
+struct ContractRow {
+  SceneFn run;
+};
+inline ContractRow contract_row(SceneFn run) { return {std::move(run)}; }
+
+namespace detail {
+template <class T>
+struct IsJudgedBy : std::false_type {};
+template <class F>
+struct IsJudgedBy<JudgedBy<F>> : std::true_type {};
+template <class T>
+struct IsExactly : std::false_type {};
+template <class F>
+struct IsExactly<Exactly<F>> : std::true_type {};
+}  // namespace detail
+
+// The one form, for the files of a library: `file` as a kernel includes it.
+struct LibraryFile {
+  const char* path;
+
+  template <class Sig, unsigned how = by_lanes, size_t N, class Judged>
+  FunctionUnderTest declare(const char* const (&names)[N], Judged judged, FunctionUnderTest f) const {
+    using S = Signature<Sig>;
+    f.file = path;
+    f = S::declare(std::move(f), names);
+    constexpr bool port = !detail::IsJudgedBy<Judged>::value && !detail::IsExactly<Judged>::value &&
+                          !std::is_same_v<Judged, SceneFunction> && !std::is_same_v<Judged, ContractRow>;
+    static_assert(port || detail::IsJudgedBy<Judged>::value || how == by_lanes,
+                  "by_intervals and with_strict choose how a reference port judges");
+    if constexpr (std::is_same_v<Judged, SceneFunction> || std::is_same_v<Judged, ContractRow>) {
+      f.scene = std::move(judged.run);
+      f.contract = std::is_same_v<Judged, ContractRow>;
+    } else if constexpr (detail::IsExactly<Judged>::value) {
+      f.judge = S::exact(judged.expected);
+      f.values = [expected = judged.expected](const float* in, Real* out) {
+        float e[GlslType<typename S::Result>::width];
+        expected(in, e);
+        for (int c = 0; c < GlslType<typename S::Result>::width; ++c) out[c] = Real(e[c]);
+      };
+    } else if constexpr (detail::IsJudgedBy<Judged>::value) {
+      static_assert((how & by_intervals) == 0, "a judge of its own is neither in lanes nor on intervals");
+      f.judge = std::move(judged.judge);
+      if constexpr ((how & with_strict) != 0) f.strict = S::strict(judged.port);
+      f.values = S::values(judged.port);
+    } else {
+      if constexpr ((how & by_intervals) != 0) {
+        f.judge = S::intervals(judged);
+        f.prepare = S::prepare_intervals(judged);
+      } else {
+        f.judge = S::interval_lanes(judged);
+        f.prepare = S::prepare_interval_lanes(judged);
+      }
+      if constexpr ((how & with_strict) != 0) {
+        f.strict = S::strict(judged);
+        f.prepare_strict = S::prepare_strict(judged);
+      }
+      f.values = S::values(judged);
+    }
+    return f;
+  }
+};
+
+// The form of docs/adding-a-function.md and an installed consumer (examples/consumer): a
+// reference port with the file among the fields. The same as LibraryFile::declare.
+template <class Sig, unsigned how = by_lanes, size_t N, class F>
 FunctionUnderTest reference_function(const char* const (&names)[N], F ref, FunctionUnderTest f) {
-  using S = Signature<Sig>;
-  f = S::declare(std::move(f), names);
-  if constexpr ((how & by_lanes) != 0) {
-    f.judge = S::interval_lanes(ref);
-    f.prepare = S::prepare_interval_lanes(ref);
-  } else {
-    f.judge = S::intervals(ref);
-    f.prepare = S::prepare_intervals(ref);
-  }
-  if constexpr ((how & with_strict) != 0) {
-    f.strict = S::strict(ref);
-    f.prepare_strict = S::prepare_strict(ref);
-  }
-  f.values = S::values(ref);
-  return f;
+  const std::string file = f.file;
+  FunctionUnderTest g = LibraryFile{file.c_str()}.declare<Sig, how>(names, ref, std::move(f));
+  return g;
+}
+
+// Registers every declaration of a table (cameras, cascade counts) at static initialisation.
+inline bool register_all(std::vector<FunctionUnderTest> fs) {
+  for (auto& f : fs) Registry::global().add(std::move(f));
+  return true;
 }
 
 }  // namespace sc
+
+#define SC_REGISTER_FUNCTIONS(...) \
+  static const bool SC_CONCAT(sc_registered_all_, __LINE__) [[maybe_unused]] = ::sc::register_all(__VA_ARGS__)
