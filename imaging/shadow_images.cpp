@@ -3,6 +3,8 @@
 #include <cmath>
 #include <cstring>
 
+#include "harness/core/error.h"
+#include "harness/registry/placement.h"
 #include "harness/vulkan/fragment.h"
 #include "reference/numerics/ulp.h"
 #include "reference/common/noise.h"
@@ -55,13 +57,25 @@ void add_pixel(Rendered& r, float gpu, double reference, double lo, double hi) {
   r.outside_allowed += !(gpu >= flo && gpu <= fhi);
 }
 
-std::vector<uint32_t> fragment(Compiler& c, const std::string& name, const std::string& decls, const std::string& body) {
-  return c.compile({name,
-                    "#version 460\n#include \"common/bindings.glsl\"\n#include \"common/shadow.glsl\"\n" + decls +
-                        "\nvoid main() {\n" + body + "\n}\n",
-                    Stage::fragment,
-                    {}});
-}
+// A golden image's kernels are made as its function's scene makes them: the declaration placed
+// in the library `c` judges (its file, prerequisites and defines there, not paths written
+// here), the shader through SceneRun::kernel (scene::compile_fragment), its own buffers at the
+// library's free bindings. The image judges its pixels itself: nothing is recorded into
+// `unused`, which a SceneRun must name.
+struct GoldenRun {
+  FunctionUnderTest f;
+  Judgement unused;
+  SceneRun run;
+  GoldenRun(Context& ctx, Compiler& c, const std::string& id) : f(placed(id, c)), run{ctx, c, unused, f} {}
+
+  static FunctionUnderTest placed(const std::string& id, const Compiler& c) {
+    const FunctionUnderTest* declared = Registry::global().find(id);
+    if (!declared) throw Error("golden image of " + id + ": no such function under test");
+    Placement p = place(*declared, c);
+    if (p.kind != Placement::judged) throw Error("golden image of " + id + ": " + p.why);
+    return std::move(p.f);
+  }
+};
 
 }  // namespace
 
@@ -81,15 +95,18 @@ Rendered shadow_pcf_image(Context& ctx, Compiler& c, int radius) {
       float* w = &positions.as<float>()[(size_t(y) * kSide + size_t(x)) * 4];
       w[0] = p.x, w[1] = p.y, w[2] = p.z, w[3] = 0;
     }
-  const auto vs = c.compile({"fullscreen triangle", fullscreen_triangle_vertex_source(), Stage::vertex, {}});
-  const auto fs = fragment(c, "sample_shadow_pcf golden",
-                           "layout(std430, set = 3, binding = 0) readonly buffer W { vec4 wp[]; };\n"
-                           "layout(push_constant) uniform N { vec4 normal; } n;\n"
-                           "layout(location = 0) out float o;",
-                           "  uint i = uint(gl_FragCoord.y) * " + std::to_string(kSide) + "u + uint(gl_FragCoord.x);\n"
-                           "  o = sample_shadow_pcf(wp[i].xyz, n.normal.xyz, 0);");
-  FragmentKernel k(ctx, "sample_shadow_pcf golden", vs, fs, kSide, kSide, {VK_FORMAT_R32_SFLOAT},
-                   {{0, &gpu_scene.ubo, true, 0}, {0, &positions, false, 3}}, gpu_scene.images(), 16);
+  const GoldenRun golden(ctx, c, "sample_shadow_pcf");
+  const HarnessBindings io = scene::free_bindings(golden.run, Stage::fragment);
+  const auto fs = scene::compile_fragment(golden.run, "sample_shadow_pcf golden",
+                                          "layout(std430, set = " + std::to_string(io.set) + ", binding = " +
+                                              std::to_string(io.in) + ") readonly buffer W { vec4 wp[]; };\n"
+                                              "layout(push_constant) uniform N { vec4 normal; } n;\n"
+                                              "layout(location = 0) out float o;",
+                                          "  uint i = uint(gl_FragCoord.y) * " + std::to_string(kSide) +
+                                              "u + uint(gl_FragCoord.x);\n"
+                                              "  o = sample_shadow_pcf(wp[i].xyz, n.normal.xyz, 0);");
+  FragmentKernel k(ctx, "sample_shadow_pcf golden", scene::vertex_spirv(c), fs, kSide, kSide, {VK_FORMAT_R32_SFLOAT},
+                   {{0, &gpu_scene.ubo, true, 0}, {io.in, &positions, false, io.set}}, gpu_scene.images(), 16);
   const glm::vec4 push(normal, 0.0f);
   k.run(push_bytes(push));
   const auto out = k.target(0);
@@ -120,15 +137,16 @@ Rendered shadow_pcss_image(Context& ctx, Compiler& c) {
   const scene::PlanePush push = scene::push_of({glm::vec3(o), glm::vec3(receiver_at(light, 1, 0) - o),
                                                  glm::vec3(receiver_at(light, 0, 1) - o),
                                                  glm::vec3(glm::normalize(-light.f)), "golden receiver"});
-  const auto vs = c.compile({"fullscreen triangle", fullscreen_triangle_vertex_source(), Stage::vertex, {}});
-  const auto fs = fragment(c, "sample_shadow_pcss golden",
-                           std::string(scene::kPlaneGlsl) +
-                               "layout(location = 0) out float o; layout(location = 1) out vec4 proj_out;\n"
-                               "layout(location = 2) out float depth_out;",
-                           "  ShadowProjData proj = prepare_shadow_proj(plane_world(), plane.normal.xyz, 0);\n"
-                           "  o = sample_shadow_pcss(proj, 0);\n"
-                           "  proj_out = vec4(proj.shadow_uv, proj.dz_du, proj.dz_dv); depth_out = proj.ref_depth;");
-  FragmentKernel k(ctx, "sample_shadow_pcss golden", vs, fs, kSide, kSide,
+  const GoldenRun golden(ctx, c, "sample_shadow_pcss");
+  const auto fs = scene::compile_fragment(
+      golden.run, "sample_shadow_pcss golden",
+      std::string(scene::kPlaneGlsl) +
+          "layout(location = 0) out float o; layout(location = 1) out vec4 proj_out;\n"
+          "layout(location = 2) out float depth_out;",
+      "  ShadowProjData proj = prepare_shadow_proj(plane_world(), plane.normal.xyz, 0);\n"
+      "  o = sample_shadow_pcss(proj, 0);\n"
+      "  proj_out = vec4(proj.shadow_uv, proj.dz_du, proj.dz_dv); depth_out = proj.ref_depth;");
+  FragmentKernel k(ctx, "sample_shadow_pcss golden", scene::vertex_spirv(c), fs, kSide, kSide,
                    {VK_FORMAT_R32_SFLOAT, VK_FORMAT_R32G32B32A32_SFLOAT, VK_FORMAT_R32_SFLOAT},
                    {{0, &gpu_scene.ubo, true, 0}}, gpu_scene.images(), uint32_t(sizeof push));
   k.run(push_bytes(push));
