@@ -87,7 +87,7 @@ int ci_job(CiOptions& o, const CiEnvironment& env, const CiOutputs& out) {
   if (const int rc = gate_results(g, &res); rc != 0) throw Error("the run could not be judged (exit " + std::to_string(rc) + ")");
   const GateReport& rep = res.report;
   stamp_ci_origin(res.results, env);
-  const std::string commit = res.results["git"].value("commit", std::string());
+  const std::string& commit = rep.commit;
   if (!env.head_sha.empty() && !commit.empty() && commit != env.head_sha)
     std::printf("ci: judged %s, the checkout; the change's head is %s\n", commit.c_str(), env.head_sha.c_str());
   std::printf("\n%s", rep.table(terminal_style()).c_str());
@@ -95,7 +95,7 @@ int ci_job(CiOptions& o, const CiEnvironment& env, const CiOutputs& out) {
   write_text(out.results, res.results.dump(2) + "\n", "results");
   const std::string markdown = rep.markdown(g.dashboard_url, code_host_from_environment());
   write_text(out.comment, markdown, "comment");
-  write_text(out.junit, rep.junit(res.results.value("created", std::string())), "junit");
+  write_text(out.junit, rep.junit(rep.created), "junit");
   const bool dashboard = history_and_dashboard(o, out, res.results, !rep.nothing_affected());
   json job = ci_job_record(env, g.since, out, rc, rep.worse(), rep.nothing_affected(), res.selected, g.dashboard_url);
   if (!dashboard) job["outputs"]["dashboard"] = nullptr;

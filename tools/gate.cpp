@@ -98,17 +98,8 @@ int gate_results(GateOptions& o, GateOutcome* out) {
   } else if (const int rc = results_of(o.files, o.run, &results); rc != 0) {
     return rc;
   }
-  if (!o.files.empty() && o.run.only) {
-    // A given file, restricted to the affected functions.
-    json kept = json::array(), ids = json::array();
-    for (const auto& f : results["functions"])
-      if (std::find(o.run.only_ids.begin(), o.run.only_ids.end(), f.value("id", "")) !=
-          o.run.only_ids.end())
-        kept.push_back(f);
-    for (const auto& id : o.run.only_ids) ids.push_back(id);
-    results["functions"] = kept;
-    results["selection"] = {{"functions", ids}};
-  }
+  // A given file, restricted to the affected functions.
+  if (!o.files.empty() && o.run.only) restrict_results(results, o.run.only_ids);
   out->selected = o.run.only_ids;
   const fs::path bpath = baseline_file(o.baseline, results);
   if (!fs::exists(bpath))
@@ -139,7 +130,7 @@ int gate_command(GateOptions& o) {
   // --junit: the gate's verdict per function replaces the run's (a function can pass the run
   // and still be worse than its baseline), with what changed and the worst input.
   if (!o.run.junit.empty()) {
-    write_file_atomically(o.run.junit, rep.junit(out.results.value("created", std::string())));
+    write_file_atomically(o.run.junit, rep.junit(rep.created));
     std::printf("junit: %s (the gate's verdicts)\n", o.run.junit.c_str());
   }
   return rep.failed() ? 1 : 0;

@@ -454,19 +454,20 @@ std::string sample_kind(const std::string& source) {
 // with the records of the functions later runs did not select taken from the runs that last
 // had them, and a selection of exactly those. The gate then compares each function's latest
 // result, and reports the baseline's functions that no run recorded as not run, never as gone.
-nlohmann::json latest_results(const nlohmann::json& latest_document, const std::vector<const nlohmann::json*>& records) {
-  nlohmann::json doc = latest_document, fns = nlohmann::json::array(), ids = nlohmann::json::array();
+// Records of documents of either version mix here: each was read by its own document's rules.
+ResultsDocument latest_results(const ResultsDocument& latest_document, const std::vector<const FunctionRecord*>& records) {
+  ResultsDocument doc = latest_document;
+  doc.functions.clear();
+  doc.selection.emplace();
   for (const auto* r : records) {
-    fns.push_back(*r);
-    ids.push_back((*r)["id"]);
+    doc.functions.push_back(*r);
+    doc.selection->push_back(r->id);
   }
-  doc["functions"] = std::move(fns);
-  doc["selection"] = {{"functions", std::move(ids)}};
   return doc;
 }
 
 // One driver against its baseline, by the gate's comparison (harness/report/gate.h).
-BaselineComparison compare_with_baseline(const fs::path& dir, const std::string& driver, const nlohmann::json& latest) {
+BaselineComparison compare_with_baseline(const fs::path& dir, const std::string& driver, const ResultsDocument* latest) {
   BaselineComparison c;
   if (dir.empty()) {
     c.problem = "no baseline directory was given: nothing compared";
@@ -480,8 +481,9 @@ BaselineComparison compare_with_baseline(const fs::path& dir, const std::string&
     return c;
   }
   try {
-    c.baseline = read_baseline_file(path);
-    c.report = gate(c.baseline, latest, path.string(), "the latest results of " + driver);
+    c.baseline = parse_baseline(read_baseline_file(path), path.string());
+    if (!latest) throw Error("the latest results of " + driver + " cannot be read back from the history");
+    c.report = gate(*c.baseline, *latest, path.string(), "the latest results of " + driver);
   } catch (const Error& e) {
     c.problem = std::string("the baseline cannot be compared: ") + e.what();
     c.report.reset();
@@ -552,8 +554,7 @@ std::string changes_html(const std::string& driver, const std::string& title, co
   }
   const GateReport& rep = *c.report;
   s << "<p class=\"against\">against <code>" << esc(rep.baseline_display) << "</code>";
-  if (c.baseline.contains("from_results") && c.baseline["from_results"].contains("git"))
-    s << " (recorded at " << esc(c.baseline["from_results"]["git"].value("commit", "").substr(0, 7)) << ")";
+  if (c.baseline && c.baseline->from_git) s << " (recorded at " << esc(c.baseline->from_git->commit.substr(0, 7)) << ")";
   s << ", by the gate's rules (slack " << esc(rep.slack.describe()) << "): " << rep.compared.size() << " compared, "
     << c.worse.size() << " worse, " << c.better.size() << " better, " << c.added.size() << " new, " << c.missing.size()
     << " in the baseline with no result recorded</p>\n";
@@ -590,9 +591,9 @@ std::string changes_html(const std::string& driver, const std::string& title, co
 }  // namespace
 
 std::optional<uint64_t> BaselineComparison::baseline_max(const std::string& id) const {
-  if (!baseline.is_object() || !baseline.contains("functions") || !baseline["functions"].contains(id)) return std::nullopt;
-  const auto& st = baseline["functions"][id].value("stats", nlohmann::json::object());
-  return st.contains("max_ulp") ? std::optional<uint64_t>(st["max_ulp"].get<uint64_t>()) : std::nullopt;
+  if (!baseline) return std::nullopt;
+  const auto it = baseline->functions.find(id);
+  return it == baseline->functions.end() ? std::nullopt : std::optional<uint64_t>(it->second.stats.max_ulp);
 }
 
 std::vector<HistoryImage> golden_renders(const fs::path& dir) {
@@ -697,9 +698,9 @@ DashboardRun run_line(const HistoryRun& r, const std::vector<const HistoryFuncti
 }
 
 // The name of the library a run judged, where the caller gave none: its root's directory name.
-std::string library_name_of(const nlohmann::json& doc) {
-  if (!doc.is_object()) return {};
-  const fs::path root = fs::path(doc.value("library_root", "")).lexically_normal();
+std::string library_name_of(const ResultsDocument* doc) {
+  if (!doc) return {};
+  const fs::path root = fs::path(doc->library_root).lexically_normal();
   const fs::path name = root.has_filename() ? root.filename() : root.parent_path().filename();
   return name.string();
 }
@@ -771,28 +772,35 @@ DashboardModel dashboard_model(const History& history, const DashboardOptions& o
   };
   // The results documents, read once each and only those that hold a latest result: the
   // worst inputs and findings are in them, not in the rows.
-  std::map<int64_t, nlohmann::json> documents;
-  auto document_of = [&](int64_t run) -> const nlohmann::json& {
+  // The history validated each when it recorded it; one that no longer reads (a database
+  // written by hand) has no records here, and its driver no comparison.
+  std::map<int64_t, std::optional<ResultsDocument>> documents;
+  auto document_of = [&](int64_t run) -> const ResultsDocument* {
     auto it = documents.find(run);
-    if (it == documents.end()) it = documents.emplace(run, history.document(run)).first;
-    return it->second;
+    if (it == documents.end()) {
+      std::optional<ResultsDocument> doc;
+      try {
+        doc = parse_results(history.document(run), "history run " + std::to_string(run));
+      } catch (const Error&) {
+      }
+      it = documents.emplace(run, std::move(doc)).first;
+    }
+    return it->second ? &*it->second : nullptr;
   };
-  auto record_of = [&](const HistoryFunction* f) -> const nlohmann::json* {
-    const nlohmann::json& doc = document_of(f->run_id);
-    if (!doc.is_object() || !doc.contains("functions") || !doc["functions"].is_array()) return nullptr;
-    for (const auto& r : doc["functions"])
-      if (r.is_object() && r.value("id", "") == f->id) return &r;
-    return nullptr;
+  auto record_of = [&](const HistoryFunction* f) -> const FunctionRecord* {
+    const ResultsDocument* doc = document_of(f->run_id);
+    return doc ? doc->find(f->id) : nullptr;
   };
 
   // Each driver's latest result of every function against its baseline.
   for (auto& d : m.drivers) {
-    std::vector<const nlohmann::json*> records;
+    std::vector<const FunctionRecord*> records;
     for (const auto& id : ids)
       if (const HistoryFunction* f = latest_of(d, id))
-        if (const nlohmann::json* r = record_of(f)) records.push_back(r);
-    d.against = compare_with_baseline(options.baseline_dir, d.key,
-                                      latest_results(document_of(runs[d.runs.back()].id), records));
+        if (const FunctionRecord* r = record_of(f)) records.push_back(r);
+    const ResultsDocument* latest = document_of(runs[d.runs.back()].id);
+    const std::optional<ResultsDocument> merged = latest ? std::optional(latest_results(*latest, records)) : std::nullopt;
+    d.against = compare_with_baseline(options.baseline_dir, d.key, merged ? &*merged : nullptr);
   }
 
   for (const auto& id : ids) {
@@ -803,7 +811,7 @@ DashboardModel dashboard_model(const History& history, const DashboardOptions& o
       DashboardCell c;
       if (const HistoryFunction* f = latest_of(d, id)) {
         c.latest = *f;
-        if (const nlohmann::json* r = record_of(f)) c.record = *r;
+        if (const FunctionRecord* r = record_of(f)) c.record = *r;
       }
       if (const auto ch = d.against.change.find(id); ch != d.against.change.end()) c.change = ch->second;
       for (size_t i : d.runs)
@@ -1184,16 +1192,15 @@ fs::path render_dashboard(const DashboardModel& m, const fs::path& out_dir, cons
         << "; non-finite mismatches " << f.nonfinite << "; " << f.failed << " failed</p>\n";
       // What the record found beside its statistics (a contract row's differences, a driver's
       // measured BC4 palette): its findings in the results document.
-      const nlohmann::json& record = c.record;
-      if (record.is_object() && record.contains("findings") && record["findings"].is_array() && !record["findings"].empty()) {
+      if (c.record && !c.record->findings.empty()) {
         h << "<ul class=\"findings\">";
-        for (const auto& x : record["findings"])
+        for (const auto& x : c.record->findings)
           if (x.is_string()) h << "<li>" << esc(x.get<std::string>()) << "</li>";
         h << "</ul>\n";
       }
       h << "<h3>Histogram of the latest result</h3>\n" << histogram_svg(f, d.key, hist_scale) << "\n";
       // The worst inputs of that result, as the terminal and the gate's comment quote them.
-      const std::vector<GateSample> worst = record.is_object() ? worst_samples(record, 3) : std::vector<GateSample>{};
+      const std::vector<GateSample> worst = c.record ? worst_samples(*c.record, 3) : std::vector<GateSample>{};
       h << "<div class=\"worst\" data-worst=\"" << worst.size() << "\">";
       if (worst.empty()) {
         h << "<p class=\"none\">no worst input recorded: no value failed or differed from the reference</p>";

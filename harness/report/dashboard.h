@@ -98,7 +98,7 @@ struct DashboardOptions {
 struct BaselineComparison {
   std::string problem;  // why nothing was compared; empty when it was
   std::optional<GateReport> report;
-  nlohmann::json baseline;
+  std::optional<BaselineDocument> baseline;
   std::vector<std::string> worse, better, added, missing;  // ids, worst first
   std::map<std::string, std::string> change;              // id -> "worse", "better", "new"
   std::optional<uint64_t> baseline_max(const std::string& id) const;
@@ -141,7 +141,7 @@ struct DashboardDriver {
 // One function on one driver.
 struct DashboardCell {
   std::optional<HistoryFunction> latest;  // none: never run on this driver
-  nlohmann::json record;                  // its record in the results document (null: none)
+  std::optional<FunctionRecord> record;   // its record in the results document (none: none)
   std::string change;                     // against the baseline: "worse", "better", "new", ""
   std::vector<std::pair<size_t, HistoryFunction>> trend;  // (history_runs index, result), oldest first
   // The latest result's run's renders of the function's golden images (History::images), for

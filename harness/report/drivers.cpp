@@ -9,6 +9,7 @@
 
 #include "harness/core/error.h"
 #include "harness/report/gate.h"
+#include "harness/report/results_model.h"
 #include "harness/report/schema.h"
 
 namespace sc {
@@ -25,9 +26,8 @@ std::string compact(double v) {
 // The driver's short name: the results file's driver_id ("MESA_LLVMPIPE", "NVIDIA_PROPRIETARY";
 // validated as [A-Z0-9_]+, which needs no escaping: GitHub's Markdown takes no underscore inside
 // a word for emphasis) and its version, which is what distinguishes two runs of one device.
-std::string driver_label(const nlohmann::json& doc) {
-  const auto d = doc.value("driver", nlohmann::json::object());
-  return d.value("driver_id", std::string("?")) + " " + md_escape(d.value("driver_info", std::string()));
+std::string driver_label(const ResultsDocument& doc) {
+  return doc.driver.driver_id.value_or("?") + " " + md_escape(doc.driver.driver_info);
 }
 
 // A function id as a table cell: an identifier as it is (the table `shaderconf drivers` prints), anything else
@@ -43,18 +43,17 @@ std::string driver_table_markdown(const std::vector<nlohmann::json>& results) {
   if (results.empty()) throw Error("drivers: no results files");
   std::vector<std::string> ids;  // first-seen order
   std::set<std::string> seen;
-  std::vector<std::map<std::string, const nlohmann::json*>> by_id(results.size());
-  for (size_t k = 0; k < results.size(); ++k) {
-    validate_results(results[k], "drivers: document " + std::to_string(k + 1));
-    for (const auto& f : results[k].at("functions")) {
-      const std::string id = f.at("id").get<std::string>();
-      if (seen.insert(id).second) ids.push_back(id);
-      by_id[k][id] = &f;
+  std::vector<ResultsDocument> docs;
+  for (size_t k = 0; k < results.size(); ++k) docs.push_back(parse_results(results[k], "drivers: document " + std::to_string(k + 1)));
+  std::vector<std::map<std::string, const FunctionRecord*>> by_id(docs.size());
+  for (size_t k = 0; k < docs.size(); ++k)
+    for (const auto& f : docs[k].functions) {
+      if (seen.insert(f.id).second) ids.push_back(f.id);
+      by_id[k][f.id] = &f;
     }
-  }
   std::ostringstream s;
   s << "| function |";
-  for (const auto& doc : results) {
+  for (const auto& doc : docs) {
     const std::string l = driver_label(doc);
     s << " " << l << " max | " << l << " p99.9 | " << l << " used |";
   }
@@ -69,16 +68,12 @@ std::string driver_table_markdown(const std::vector<nlohmann::json>& results) {
         s << " - | - | - |";
         continue;
       }
-      const auto& f = *it->second;
-      const std::string verdict = f.value("verdict", std::string("?"));
-      const std::string mark = verdict == "pass" ? "" : " (" + verdict + ")";
-      if (!f.contains("stats")) {
-        s << " -" << mark << " | - | - |";
-        continue;
-      }
-      const auto& st = f.at("stats");
-      s << " " << compact(st.value("max_ulp", 0.0)) << mark << " | " << compact(st.value("p999_ulp", 0.0)) << " | ";
-      if (f.contains("used")) s << f.at("used").value("p99_pct", 0.0) << "%";
+      const FunctionRecord& f = *it->second;
+      const std::string mark = f.verdict == Verdict::pass ? "" : std::string(" (") + to_string(f.verdict) + ")";
+      // stats is required of every record (schema.h): a table cell without one is no longer
+      // possible.
+      s << " " << compact(double(f.stats.max_ulp)) << mark << " | " << compact(double(f.stats.p999_ulp)) << " | ";
+      if (f.used_p99_pct) s << *f.used_p99_pct << "%";
       else s << "-";
       s << " |";
     }

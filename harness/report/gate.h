@@ -56,6 +56,7 @@
 #include <nlohmann/json.hpp>
 
 #include "harness/report/code_host.h"
+#include "harness/report/results_model.h"
 #include "harness/report/terminal.h"
 
 namespace sc {
@@ -106,14 +107,15 @@ struct GateSample {
 };
 
 // The inputs of one recorded value (an entry of worst, largest_errors, closest_to_edge,
-// strict.worst, derived.worst, ...) as (name, hex bits), in the signature's order: the one
-// reader of that field, for the comment, the JUnit, the dashboard and the tests. A version 1
-// document's object form comes back in its (sorted) key order, the only order it kept.
+// strict.worst, derived.worst, ...) as (name, hex bits), in the signature's order: the
+// model's RecordedValue::inputs (results_model.h), for the tests. A version 1 document's
+// object form comes back in its (sorted) key order, the only order it kept.
 std::vector<std::pair<std::string, std::string>> recorded_inputs(const nlohmann::json& value);
 
 // Up to `most` values of a results record's worst inputs, all from the first of the lists
 // GateSample names that has one (the comment quotes the first, the dashboard a few).
-std::vector<GateSample> worst_samples(const nlohmann::json& record, size_t most);
+std::vector<GateSample> worst_samples(const FunctionRecord& record, size_t most);
+std::vector<GateSample> worst_samples(const nlohmann::json& record, size_t most);  // parse_record first
 
 // Both sides of one function, for the pull-request comment's per-function change and its JUnit
 // testcase. A side the function is absent from has verdict "missing" (results) or "new"
@@ -143,6 +145,7 @@ struct GateReport {
   // (repository_relative); set by gate() from baseline_path.
   std::string baseline_display;
   std::string commit;        // the results' git.commit ("" when not recorded)
+  std::string created;       // the results' `created` (the JUnit's timestamp)
   bool dirty = false;        // the results' git.dirty
   std::string library_root;  // the results' library_root ("" when not recorded)
   // gate --since REV: the results selected the functions affected by the changes since REV.
@@ -162,7 +165,8 @@ struct GateReport {
   // its GPU values against the sets derived from REV's version of its code. Information, not a
   // verdict: a change of maths may be what the pull request means.
   struct Against {
-    std::string id, verdict, note;  // verdict: pass (within the old code's rules), fail (changes the maths), skipped
+    std::string id, note;
+    std::optional<Verdict> verdict;  // pass (within the old code's rules), fail (changes the maths), skipped
     uint64_t failed = 0, values = 0;
     std::optional<GateSample> worst;   // allowed_lo/hi: the old code's set
     std::string current_lo, current_hi;  // the current code's set at that input ("any": anything)
@@ -267,6 +271,10 @@ nlohmann::json make_baseline(const nlohmann::json& results, const nlohmann::json
 // What an update from `previous` to `next` changes, one line each ("D_GGX: max ULP 2807 -> 2900").
 std::vector<std::string> describe_baseline_update(const nlohmann::json& previous, const nlohmann::json& next);
 
+// Why an untested function has no test and what would give it one, for the comment, the
+// table and the JUnit.
+std::string untested_advice(const std::string& why);
+
 // Results against a baseline. Throws sc::Error for a document that is not a valid results
 // file or baseline (harness/report/schema.h), or when they are of different drivers. The paths name
 // the documents in messages.
@@ -275,6 +283,9 @@ std::vector<std::string> describe_baseline_update(const nlohmann::json& previous
 GateReport gate(const nlohmann::json& baseline, const nlohmann::json& results,
                 const std::string& baseline_path = {}, const std::string& results_path = {},
                 const std::string& since = {});
+// The same on documents already read (and so validated): the computation itself.
+GateReport gate(const BaselineDocument& baseline, const ResultsDocument& results, const std::string& baseline_path = {},
+                const std::string& results_path = {}, const std::string& since = {});
 // Two results files of one commit, device and library: each function whose verdict differs is
 // flaky (worse), and so is one whose statistics differ, since the grid is deterministic.
 // gate --untested: each library function that no declaration covers (the results'
@@ -291,10 +302,5 @@ std::vector<GateChange> flakes(const nlohmann::json& first, const nlohmann::json
 // "repeat_verdicts" lists them. Statistics are those of the worst run.
 nlohmann::json merge_repeats(const std::vector<nlohmann::json>& records);
 
-// The ids a results document selected: its "selection" when recorded, else every function in
-// it. A document without a selection (written before it was recorded) ran every function.
-// Both expect a validated document.
-bool has_selection(const nlohmann::json& results);
-std::vector<std::string> selected_ids(const nlohmann::json& results);
 
 }  // namespace sc

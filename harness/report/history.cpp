@@ -11,6 +11,7 @@
 #include "harness/report/schema.h"
 #include "harness/report/gate.h"
 #include "harness/report/results.h"
+#include "harness/report/results_model.h"
 
 namespace sc {
 
@@ -194,6 +195,14 @@ std::string immutable_uri(const fs::path& path) {
 // git rev-parse --abbrev-ref prints "HEAD" for a detached checkout (every pull request's CI
 // checkout): no branch, rather than a branch named HEAD that every such run would share.
 std::string branch_name(const std::string& b) { return b == "HEAD" ? std::string() : b; }
+
+// The histogram column: the record's histogram as JSON text, which function_row reads back
+// ("{}" for a record without one).
+std::string histogram_text(const std::optional<RecordHistogram>& h) {
+  if (!h) return "{}";
+  return json{{"bins", h->bins}, {"counts", h->counts}, {"nonfinite", h->nonfinite}}.dump(-1, ' ', false,
+                                                                                         json::error_handler_t::replace);
+}
 
 }  // namespace
 
@@ -388,17 +397,16 @@ History::Recorded History::record(const json& document, const std::string& sourc
 
 History::Recorded History::record(const json& document, const std::string& source_path, const RunOrigin& origin,
                                   const std::function<void(size_t)>& after_function) {
-  // The history feeds the dashboard and is merged from other machines: a document is checked
-  // as strictly as the gate checks it (harness/report/schema.h), never read as zeros.
-  validate_results(document, "history: " + source_path);
   // Stored as valid UTF-8 (schema.h, utf8_text): a path in a fresh run's document (the library
   // root, a file) or the imported file's own name may be bytes that are not, which dump()
   // would throw on, losing the record; and the dashboard reads the text back as JSON.
   json results = document;
   make_utf8(results);
+  // The history feeds the dashboard and is merged from other machines: a document is checked
+  // as strictly as the gate checks it (harness/report/schema.h), never read as zeros; the
+  // rows are the model's fields of the text stored.
+  const ResultsDocument doc = parse_results(results, "history: " + source_path);
   const std::string source = utf8_text(source_path);
-  for (const auto& f : results.value("functions", json::array()))
-    if (!f.is_object()) throw Error("history: " + source + ": an element of \"functions\" is not an object");
   const std::string digest = digest_of(results);
   exec("BEGIN IMMEDIATE");
   try {
@@ -411,23 +419,22 @@ History::Recorded History::record(const json& document, const std::string& sourc
         return {id, true};
       }
     }
-    const json d = results.value("driver", json::object());
-    const json g = results.value("git", json::object());
+    const DocumentGit g = doc.git.value_or(DocumentGit{});
     Statement run(db_,
                   "INSERT INTO runs (digest, source, commit_id, branch, dirty, driver_key, driver_name, driver_info, "
                   "driver_version, device, created, recorded, document, commit_link, change_request) "
                   "VALUES (?,?,?,?,?,?,?,?,?,?,?,?,?,?,?)");
     run.bind(1, digest)
         .bind(2, source)
-        .bind(3, g.value("commit", std::string()))
-        .bind(4, utf8_text(origin.branch.empty() ? branch_name(g.value("branch", std::string())) : origin.branch))
-        .bind(5, int64_t(g.value("dirty", false)))
-        .bind(6, driver_key(results))
-        .bind(7, d.value("driver_name", std::string()))
-        .bind(8, d.value("driver_info", std::string()))
-        .bind(9, d.value("driver_version", std::string()))
-        .bind(10, d.value("device", std::string()))
-        .bind(11, results.value("created", std::string()))
+        .bind(3, g.commit)
+        .bind(4, utf8_text(origin.branch.empty() ? branch_name(g.branch) : origin.branch))
+        .bind(5, int64_t(g.dirty))
+        .bind(6, driver_key(doc.driver))
+        .bind(7, doc.driver.driver_name)
+        .bind(8, doc.driver.driver_info)
+        .bind(9, doc.driver.driver_version)
+        .bind(10, doc.driver.device)
+        .bind(11, doc.created)
         .bind(12, iso_time_now())
         .bind(13, results.dump(-1, ' ', false, json::error_handler_t::replace))
         .bind(14, utf8_text(origin.commit_link))
@@ -437,25 +444,24 @@ History::Recorded History::record(const json& document, const std::string& sourc
     const std::string sql = std::string("INSERT INTO function_results (") + kFunctionColumns +
                             ") VALUES (?,?,?,?,?,?,?,?,?,?,?,?,?,?,?,?)";
     size_t n = 0;
-    for (const auto& f : results.value("functions", json::array())) {
+    for (const FunctionRecord& f : doc.functions) {
       Statement row(db_, sql.c_str());
-      const json st = f.value("stats", json::object());
       row.bind(1, run_id)
-          .bind(2, f.value("id", std::string()))
-          .bind(3, f.value("function", std::string()))
-          .bind(4, f.value("file", std::string()))
-          .bind(5, f.value("verdict", std::string()))
-          .bind(6, int64_t(f.value("flaky", false)))
-          .bind(7, int64_t(u64(f, "samples")))
-          .bind(8, int64_t(u64(f, "values")))
-          .bind(9, int64_t(u64(f, "failed")))
-          .bind(10, int64_t(u64(st, "nonfinite")))
-          .bind(11, int64_t(u64(st, "max_ulp")))
-          .bind(12, int64_t(u64(st, "p50_ulp")))
-          .bind(13, int64_t(u64(st, "p99_ulp")))
-          .bind(14, int64_t(u64(st, "p999_ulp")))
-          .bind(15, st.value("mean_ulp", 0.0))
-          .bind(16, f.value("histogram", json::object()).dump(-1, ' ', false, json::error_handler_t::replace));
+          .bind(2, f.id)
+          .bind(3, f.function)
+          .bind(4, f.file)
+          .bind(5, std::string(to_string(f.verdict)))
+          .bind(6, int64_t(f.flaky))
+          .bind(7, int64_t(f.samples))
+          .bind(8, int64_t(f.values))
+          .bind(9, int64_t(f.failed))
+          .bind(10, int64_t(f.stats.nonfinite))
+          .bind(11, int64_t(f.stats.max_ulp))
+          .bind(12, int64_t(f.stats.p50_ulp))
+          .bind(13, int64_t(f.stats.p99_ulp))
+          .bind(14, int64_t(f.stats.p999_ulp))
+          .bind(15, f.stats.mean_ulp)
+          .bind(16, histogram_text(f.histogram));
       row.step();
       if (after_function) after_function(n);
       ++n;

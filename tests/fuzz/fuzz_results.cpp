@@ -6,8 +6,8 @@
 // AddressSanitizer and UndefinedBehaviorSanitizer (float-to-integer overflow included) report
 // the rest. Built and run by `tools/bootstrap fuzz` from tests/fuzz/corpus/ (real results
 // files and baselines, and wrong-shaped ones made by hand); it links harness/report/gate.cpp,
-// schema.cpp, drivers.cpp and junit.cpp only (the gate's JUnit reads the documents too): no
-// Vulkan, no SQLite.
+// gate_render.cpp, results_model.cpp, schema.cpp, drivers.cpp and junit.cpp only (the gate's
+// JUnit reads the documents too): no Vulkan, no SQLite.
 #include <cstddef>
 #include <cstdint>
 #include <string>
@@ -17,6 +17,7 @@
 #include "harness/report/drivers.h"
 #include "harness/core/error.h"
 #include "harness/report/gate.h"
+#include "harness/report/results_model.h"
 #include "harness/report/schema.h"
 
 namespace {
@@ -86,8 +87,9 @@ extern "C" int LLVMFuzzerTestOneInput(const uint8_t* data, size_t size) {
 
   // A valid results file: everything that reads one, against itself and the reference.
   refused_or_done([&] {
-    sc::validate_results(doc, "input");
-    sc::selected_ids(doc);
+    const sc::ResultsDocument read = sc::parse_results(doc, "input");
+    read.selected_ids();
+    for (const auto& f : read.functions) sc::worst_samples(f, 3);
     const json own = sc::make_baseline(doc, json());
     const sc::GateReport r = sc::gate(own, doc, "own.json", "input");
     r.table();
@@ -103,7 +105,7 @@ extern "C" int LLVMFuzzerTestOneInput(const uint8_t* data, size_t size) {
 
   // A valid baseline: the gate and an update from it.
   refused_or_done([&] {
-    sc::validate_baseline(doc, "input");
+    sc::parse_baseline(doc, "input");
     const json res = with_driver_of(reference_results(), doc);
     const sc::GateReport r = sc::gate(doc, res, "input");
     r.table();
