@@ -13,6 +13,7 @@
 #include "harness/compile/spirv_reflect.h"
 #include "harness/core/error.h"
 #include "reference/common/shadow.h"
+#include "suite/scenes/set_memo.h"
 #include "suite/scenes/shadow_checks.h"
 #include "tests/gpu_test.h"
 
@@ -22,6 +23,43 @@ namespace sc::testing {
 namespace {
 
 class ShadowProperty : public GpuTest {};
+
+// The scenes' sets are kept per process (mutate runs the same scenes for every mutant), found
+// by every byte they come from: the same inputs give the kept sets, a map that differs in one
+// texel (or in the sign of a zero) computes them again, never another scene's.
+TEST(SetMemo, KeepsSetsOnlyForTheSameBytes) {
+  ref::Texture2DArray map;
+  map.width = 2;
+  map.texels = {0.25f, 0.5f};
+  int computed = 0;
+  auto sets_of = [&](const ref::Texture2DArray& m, int bits) {
+    return scene::memo_sets<Interval>(scene::SetKey("SetMemo.test").add(m).add(bits), [&] {
+      ++computed;
+      return std::vector<Interval>{Interval(m.texels[0])};
+    });
+  };
+  const auto first = sets_of(map, 8);
+  EXPECT_EQ(sets_of(map, 8), first);
+  EXPECT_EQ(computed, 1);
+  EXPECT_NE(sets_of(map, 4), first);  // another part of the key
+  EXPECT_EQ(computed, 2);
+  ref::Texture2DArray other = map;
+  other.texels[1] = std::nextafter(0.5f, 1.0f);
+  EXPECT_NE(sets_of(other, 8), first);
+  other = map;
+  other.texels[0] = 0.0f;
+  const auto plus = sets_of(other, 8);
+  other.texels[0] = -0.0f;
+  EXPECT_NE(sets_of(other, 8), plus);
+  EXPECT_EQ(computed, 5);
+  // What a key names is part of it: another scene with the same inputs has its own sets.
+  const auto elsewhere = scene::memo_sets<Interval>(scene::SetKey("SetMemo.other").add(map).add(8), [&] {
+    ++computed;
+    return std::vector<Interval>{};
+  });
+  EXPECT_TRUE(elsewhere->empty());
+  EXPECT_EQ(computed, 6);
+}
 
 GlobalUniformData global_of(const FunctionUnderTest& f) {
   GlobalUniformData g;

@@ -9,6 +9,7 @@
 
 #include "harness/core/parallel.h"
 #include "harness/vulkan/fragment.h"
+#include "suite/scenes/set_memo.h"
 
 namespace sc::scene {
 namespace {
@@ -68,19 +69,27 @@ Continuity check_continuity(const SceneRun& run, uint32_t mode) {
                    uint32_t(sizeof push));
   // Each pixel's shadow in each cascade (its position does not move between draws): the
   // allowed sets blend_cascade_shadow's reference combines per view depth.
+  // Once per process for a scene (suite/scenes/set_memo.h); `mode` is in g.
   const int bits = sub_texel_bits(run.ctx);
-  std::vector<std::array<Interval, 4>> shadow_of(kBlendW * kBlendH);
-  parallel_parts(shadow_of.size(), 64, [&](unsigned, size_t a, size_t b) {
-    for (size_t i = a; i < b; ++i) {
-      const uint32_t x = uint32_t(i % kBlendW), y = uint32_t(i / kBlendW);
-      for (int cascade = 0; cascade < 4; ++cascade)
-        shadow_of[i][size_t(cascade)] =
-            mode == SHADOW_MODE_PCSS
-                ? ref::sample_shadow_pcss(map, g, plane_proj(g, plane, x, y, cascade), cascade,
-                                          glm::vec2(float(x) + 0.5f, float(y) + 0.5f), bits)
-                : ref::sample_shadow_pcf(map, g, plane_world(plane, x, y), ref::point(plane.normal), cascade, bits);
-    }
-  });
+  const auto shadow_of_kept = memo_sets<std::array<Interval, 4>>(
+      SetKey("blend_cascade_shadow").add(map).add(g).add(plane.origin).add(plane.ax).add(plane.ay).add(plane.normal)
+          .add(bits),
+      [&] {
+        std::vector<std::array<Interval, 4>> s(kBlendW * kBlendH);
+        parallel_parts(s.size(), 64, [&](unsigned, size_t a, size_t b) {
+          for (size_t i = a; i < b; ++i) {
+            const uint32_t x = uint32_t(i % kBlendW), y = uint32_t(i / kBlendW);
+            for (int cascade = 0; cascade < 4; ++cascade)
+              s[i][size_t(cascade)] =
+                  mode == SHADOW_MODE_PCSS
+                      ? ref::sample_shadow_pcss(map, g, plane_proj(g, plane, x, y, cascade), cascade,
+                                                glm::vec2(float(x) + 0.5f, float(y) + 0.5f), bits)
+                      : ref::sample_shadow_pcf(map, g, plane_world(plane, x, y), ref::point(plane.normal), cascade, bits);
+          }
+        });
+        return s;
+      });
+  const auto& shadow_of = *shadow_of_kept;
   // Rows in four blocks of 8: the bands of splits 0, 1, 2 and the distance fade; each swept
   // from a quarter band before its start to a quarter band past its end.
   auto sweep = [&](uint32_t x, uint32_t y, uint32_t draw) {

@@ -7,6 +7,7 @@
 
 #include "harness/core/parallel.h"
 #include "harness/vulkan/fragment.h"
+#include "suite/scenes/set_memo.h"
 
 namespace sc::scene {
 
@@ -28,18 +29,23 @@ void judge_pcss(const Context& ctx, const std::vector<float>& img, const ref::Te
                 const GlobalUniformData& g, const Plane& plane, Judgement& into, uint64_t first_sample) {
   const int bits = sub_texel_bits(ctx);
   // The allowed sets on every core (the reference is the cost: 49 taps of box lookups per
-  // pixel), then judged in pixel order.
-  std::vector<Interval> sets(size_t(kPcssW) * kPcssH);
-  parallel_parts(sets.size(), 256, [&](unsigned, size_t a, size_t b) {
-    for (size_t i = a; i < b; ++i) {
-      const uint32_t x = uint32_t(i % kPcssW), y = uint32_t(i / kPcssW);
-      sets[i] = ref::sample_shadow_pcss(map, g, plane_proj(g, plane, x, y, 0), 0,
-                                        glm::vec2(float(x) + 0.5f, float(y) + 0.5f), bits);
-    }
-  });
+  // pixel), once per process for a scene (suite/scenes/set_memo.h), then judged in pixel order.
+  const auto sets = memo_sets<Interval>(
+      SetKey("sample_shadow_pcss").add(map).add(g).add(plane.origin).add(plane.ax).add(plane.ay).add(plane.normal).add(bits),
+      [&] {
+        std::vector<Interval> s(size_t(kPcssW) * kPcssH);
+        parallel_parts(s.size(), 256, [&](unsigned, size_t a, size_t b) {
+          for (size_t i = a; i < b; ++i) {
+            const uint32_t x = uint32_t(i % kPcssW), y = uint32_t(i / kPcssW);
+            s[i] = ref::sample_shadow_pcss(map, g, plane_proj(g, plane, x, y, 0), 0,
+                                           glm::vec2(float(x) + 0.5f, float(y) + 0.5f), bits);
+          }
+        });
+        return s;
+      });
   for (uint32_t y = 0; y < kPcssH; ++y)
     for (uint32_t x = 0; x < kPcssW; ++x) {
-      const Interval& allowed = sets[size_t(y) * kPcssW + x];
+      const Interval& allowed = (*sets)[size_t(y) * kPcssW + x];
       judge_value(into, first_sample + uint64_t(y) * kPcssW + x, 0, {float(x), float(y)}, img[size_t(y) * kPcssW + x],
                   allowed.v, allowed.lo, allowed.hi);
     }

@@ -1,0 +1,102 @@
+// Whole processes people wait for (issue 30), timed from outside as a user or CI sees them:
+// the whole suite's `run`, and the pull-request gate of a change to common/brdf.glsl. Each has
+// the floor beside it in bench-table (BM_ProcessVulkanInstanceFloor, of the same run). The
+// validation layer is on where installed, as in a user's run. One untimed run first, so that
+// the SPIR-V cache and Mesa's shader cache are warm, as in a CI job that keeps them.
+#include <benchmark/benchmark.h>
+#include <sys/wait.h>
+#include <unistd.h>
+
+#include <cstdlib>
+#include <filesystem>
+#include <fstream>
+#include <nlohmann/json.hpp>
+#include <string>
+#include <vector>
+
+namespace {
+
+namespace fs = std::filesystem;
+
+// Runs the tool with `args` in `dir`, its output to /dev/null; its exit status, or -1.
+int run_tool(const std::vector<std::string>& args, const fs::path& dir = fs::current_path()) {
+  const pid_t pid = fork();
+  if (pid == 0) {
+    if (chdir(dir.c_str()) != 0) _exit(126);
+    if (!freopen("/dev/null", "w", stdout) || !freopen("/dev/null", "w", stderr)) _exit(126);
+    std::vector<char*> argv{const_cast<char*>(SHADERCONF_TOOL)};
+    for (const auto& a : args) argv.push_back(const_cast<char*>(a.c_str()));
+    argv.push_back(nullptr);
+    execv(SHADERCONF_TOOL, argv.data());
+    _exit(127);
+  }
+  int status = 0;
+  waitpid(pid, &status, 0);
+  return WIFEXITED(status) ? WEXITSTATUS(status) : -1;
+}
+
+int sh(const std::string& cmd) { return std::system(cmd.c_str()); }
+
+struct Scratch {
+  fs::path dir;
+  Scratch() {
+    char t[] = "/tmp/shaderconf-bench-XXXXXX";
+    dir = mkdtemp(t);
+  }
+  ~Scratch() { fs::remove_all(dir); }
+};
+
+double seconds_field(const fs::path& results, const char* key) {
+  std::ifstream f(results);
+  return nlohmann::json::parse(f)["summary"][key].get<double>();
+}
+
+// `shaderconf run` of the whole suite (every function of glsl/, ported and code-declared), as
+// the README's main job runs it; counters: the run's own wall time and its first result.
+void BM_ProcessWholeSuite(benchmark::State& state) {
+  Scratch s;
+  const std::string out = (s.dir / "r.json").string();
+  const std::vector<std::string> args{"run", "--library-root", SHADERCONF_SOURCE_DIR "/glsl", "--output", out,
+                                      "--history", "off"};
+  if (run_tool(args) != 0) return state.SkipWithError("the warm-up run did not pass");
+  double first = 0;
+  for (auto _ : state) {
+    if (run_tool(args) != 0) return state.SkipWithError("the whole suite did not pass");
+    first += seconds_field(out, "startup_s");
+  }
+  state.counters["start_to_first_result_s"] = first / double(state.iterations());
+}
+BENCHMARK(BM_ProcessWholeSuite)->Unit(benchmark::kMillisecond)->Iterations(3)->UseRealTime();
+
+// The pull request of one BRDF change: a renderer-like checkout (glsl/ committed in a scratch
+// git repository) whose common/brdf.glsl gains a comment, and `gate --since HEAD` against the
+// committed lavapipe baseline, outputs included (results, JUnit, Markdown comment). Every
+// function whose kernel includes brdf.glsl is affected (15 on this repository).
+void BM_ProcessGateSinceBrdfChange(benchmark::State& state) {
+  Scratch s;
+  const fs::path repo = s.dir / "renderer";
+  fs::create_directories(repo);
+  fs::copy(SHADERCONF_SOURCE_DIR "/glsl", repo / "glsl", fs::copy_options::recursive);
+  const std::string git = "git -C " + repo.string() + " -c user.name=bench -c user.email=bench@localhost ";
+  if (sh(git + "init -q") || sh(git + "add -A") || sh(git + "commit -q -m base"))
+    return state.SkipWithError("git could not make the scratch repository");
+  {
+    std::ofstream brdf(repo / "glsl" / "common" / "brdf.glsl", std::ios::app);
+    brdf << "\n// A comment: the pull request's change.\n";
+  }
+  const fs::path out = s.dir / "out";
+  fs::create_directories(out);
+  const std::vector<std::string> args{"gate", "--since", "HEAD", "--library-root", (repo / "glsl").string(),
+                                      "--baseline", SHADERCONF_SOURCE_DIR "/golden/baseline", "--history", "off",
+                                      "--output", (out / "results.json").string(), "--junit",
+                                      (out / "gate.xml").string(), "--markdown", (out / "comment.md").string()};
+  if (run_tool(args, repo) != 0) return state.SkipWithError("the warm-up gate did not pass");
+  for (auto _ : state) {
+    if (run_tool(args, repo) != 0) return state.SkipWithError("the gate did not pass");
+  }
+  std::ifstream f(out / "results.json");
+  state.counters["functions"] = double(nlohmann::json::parse(f)["functions"].size());
+}
+BENCHMARK(BM_ProcessGateSinceBrdfChange)->Unit(benchmark::kMillisecond)->Iterations(5)->UseRealTime();
+
+}  // namespace
