@@ -85,88 +85,9 @@
 
 namespace sc {
 
-// The rules of the segment bound (the top of this file), once for the scalar Interval and the
-// lanes (interval_lanes.h). F is double or a vector of doubles (GCC's vector extension, where
-// comparisons give masks and `c ? a : b` selects lane by lane); I is Interval or IntervalLanes,
-// which name their fields alike. Each is written with the operations, in the order, the scalar
-// code used before they were shared, so that both types keep the same bits (the lanes' slow
-// lanes fall back to the scalar: tests/harness/test_interval_lanes.cpp holds them equal). Inlined
-// always: a level's code (lanes_each_level.h) passes its own vectors by value, which only
-// inlining keeps inside that level.
-namespace interval_rule {
-// A float input or constant of the library: "Denormals may be flushed to zero on input"
-// (precision.md; NVIDIA does, and returns sample_cosine_hemisphere(2^-149, y) = 0 where the
-// unflushed value is -3.7e-23), so a denormal x stands for [min(x, 0), max(x, 0)]. Zero
-// included (min(0, 0) = 0), without a branch; the selects are std::min's and std::max's.
-template <class F>
-[[gnu::always_inline]] inline F input_lo(F x, F mag) {
-  return mag < 0x1p-126 ? (0.0 < x ? F{} : x) : x;
-}
-template <class F>
-[[gnu::always_inline]] inline F input_hi(F x, F mag) {
-  return mag < 0x1p-126 ? (x < 0.0 ? F{} : x) : x;
-}
-// pk of a closed operand of magnitude mag: max(1, |x|), std::max(1.0, mag) as a select.
-template <class F>
-[[gnu::always_inline]] inline F closed_pk(F mag) {
-  return 1.0 < mag ? mag : F{} + 1.0;
-}
-
-// The any-order rounding term a segment's closing adds to both bounds (closed() says why each
-// term is there): sum (k_i - 1) |m_i| = gmag + (T - 3) mag times gamma's unit, the
-// double-rounding slack ops * 2^-50 mag, and (ops - 1) * 2^-126 * pk for flushed denormals.
-// The max with 0 (std::max(0.0, g), a NaN g included) gives 0 for inf - inf.
-template <class F>
-[[gnu::always_inline]] inline F segment_rounding(F gmag, F mag, F pk, int ops, int terms, const FloatFormat& f) {
-  const F g = gmag + double(terms - 3) * mag;
-  const F w = 0.0 < g ? g : F{};
-  return w * float_line::rounding_factor(ops - 1, f) +
-         (double(ops) * 0x1p-50 * mag + double(ops - 1) * f.underflow * pk * (1 + 0x1p-14));
-}
-// Some partial result of a segment of two or more operations may overflow in some evaluation
-// order: T * pk (top of the file), grown by the roundings on its way ((1 + 2^-23)^128 < 1 +
-// 2^-15), may pass the largest float.
-template <class F>
-[[gnu::always_inline]] inline auto partial_may_overflow(F pk, int terms, const FloatFormat& f) {
-  return double(terms) * pk > f.max_finite * (1 - 0x1p-14);
-}
-
-// The monomials of a + b are those of both, as they were (magnitudes to nearest: closed()).
-template <class I>
-[[gnu::always_inline]] inline void sum_counts(const I& a, const I& b, I& r) {
-  r.mag = a.mag + b.mag;
-  r.gmag = a.gmag + b.gmag;
-  r.pk = a.pk < b.pk ? b.pk : a.pk;  // std::max(a.pk, b.pk)
-  r.ops = a.ops + b.ops + 1;
-  r.terms = a.terms + b.terms;
-}
-// The monomials of a * b are the products m_i n_j, of f_i + f_j leaves:
-// sum (f_i + f_j) |m_i n_j| = gmag_a mag_b + mag_a gmag_b (to nearest: see closed()); for two
-// closed operands, one monomial of two leaves. 0 * inf gives a NaN magnitude, and closed() a
-// NaN bound and `nan` (anything): it needs an infinite magnitude, where `nan` is set already
-// or the set is beyond double anyway.
-template <class I>
-[[gnu::always_inline]] inline void product_counts(const I& a, const I& b, I& r) {
-  r.mag = a.mag * b.mag;
-  r.pk = a.pk * b.pk;
-  if (a.ops + b.ops == 0) {
-    r.gmag = 2 * r.mag;
-    r.terms = 1;
-  } else {
-    r.gmag = a.gmag * b.mag + a.mag * b.gmag;
-    r.terms = a.terms * b.terms;
-  }
-  r.ops = a.ops + b.ops + 1;
-}
-
-// x / y: 2.5 ulp for |y| in [2^-126, 2^126] (precision.md); outside that, nothing is promised,
-// so the divisor's whole interval must be inside.
-inline constexpr double kDivisionUlp = 2.5;
-template <class F>
-[[gnu::always_inline]] inline auto divisor_in_range(F lo, F hi) {
-  return ((lo >= 0x1p-126) & (hi <= 0x1p126)) | ((hi <= -0x1p-126) & (lo >= -0x1p126));
-}
-}  // namespace interval_rule
+// The rules of the segment bound (interval_rule::) and of the built-ins (builtin_rule::), once
+// for the scalar Interval and the lanes.
+#include "reference/numerics/interval_rules.h"
 
 class Interval {
  public:
@@ -415,10 +336,8 @@ class Interval {
     const double m = std::max(std::fabs(lo), std::fabs(hi));
     const uint64_t mb = std::bit_cast<uint64_t>(m);
     if ((mb > float_line::kFloatMinBits) & (mb < 0x47f0000000000000)) [[likely]] {
-      // m in (2^-126, 2^128), both bounds finite: ulp_of(m) = 2^(e - 23) for m in [2^e, 2^(e+1)),
-      // the gap below (2^(e - 24)) at a power of two, on the exponent bits.
-      const uint64_t pow2 = (mb & ((uint64_t(1) << 52) - 1)) == 0;
-      const double u = n * std::bit_cast<double>(((mb >> 52) - 23 - pow2) << 52);
+      // m in (2^-126, 2^128), both bounds finite: ulp_of(m) on the bits.
+      const double u = n * interval_rule::float_ulp(m, mb);
       return {lo - u, hi + u};
     }
     const double u = std::isinf(m) ? 0 : n * ulp_of(m);

@@ -12,35 +12,6 @@
 
 namespace sc {
 
-// The error bounds of the built-ins, as precision.md's table gives them, once for the scalar
-// (below) and the lanes (interval_lanes.h): F is double or a vector of doubles, as in
-// interval_rule (interval.h).
-namespace builtin_rule {
-// inversesqrt: 2 ulp. sqrt: as 1.0 / inversesqrt(x), inversesqrt's 2 ulp then a division's
-// (interval_rule::kDivisionUlp).
-inline constexpr double kInversesqrtUlp = 2;
-// exp2: 3 + 2|x| ulp, at the larger finite |x| of the operand's interval.
-template <class F>
-[[gnu::always_inline]] inline F exp2_ulp(F far) {
-  return 3 + 2 * far;
-}
-// log2: absolute error < 2^-21 for x in [0.5, 2], 3 ulp outside; an interval that reaches both
-// takes the larger. libm's log2 is within a double ulp: 2^-50 relative covers it.
-inline constexpr double kLog2AbsError = 0x1p-21;
-inline constexpr double kLog2Ulp = 3;
-inline constexpr double kLibmLog2Slack = 0x1p-50;
-template <class F>
-[[gnu::always_inline]] inline auto log2_abs_applies(F lo, F hi) {
-  return (lo <= 2) & (hi >= 0.5);
-}
-template <class F>
-[[gnu::always_inline]] inline auto log2_ulp_applies(F lo, F hi) {
-  return (lo < 0.5) | (hi > 2);
-}
-// sin, cos: absolute error <= 2^-11, for arguments in [-pi, pi] only.
-inline constexpr double kSinCosAbsError = 0x1p-11;
-}  // namespace builtin_rule
-
 // The interval types the built-ins below that are formulas of other operations take: Interval,
 // and each level's IntervalLanes (interval_lanes.h sets its own).
 template <class T>
@@ -176,7 +147,7 @@ inline Interval pow(const Interval& x, const Interval& y) {
   const Interval yc = y.closed();
   const double v = detail::pow_value(x.v, y.v);
   const Interval xc = x.closed();
-  if (xc.lo <= 0 && yc.lo <= 0) return Interval::anything(v);
+  if (builtin_rule::pow_undefined(xc.lo, yc.lo)) return Interval::anything(v);
   // The inner values are never read (the result carries v): 0 spares their libm calls.
   return detail::exp2_of((yc * detail::log2_of(xc, 0)).closed(), v);
 }
@@ -310,7 +281,7 @@ inline Interval smoothstep(const Interval& e0, const Interval& e1, const Interva
 
 // dot(x, y): as the sum of x_i * y_i in any order: one polynomial segment of N monomials of
 // two leaves, each through at most 1 + (N - 1) roundings in any summation order or fusion
-// (the bound at the top of this file: 2 before the last for N = 3). dot(x, x) squares
+// (the bound at the top of interval.h: 2 before the last for N = 3). dot(x, x) squares
 // each component (the same operand), so its monomials are known non-negative.
 //
 // dot and normalize are one template for Interval and the lanes (IntervalType): both are

@@ -9,13 +9,19 @@
 //
 // What it must be: the scalar Interval, exactly. Every operation here mirrors the path that
 // interval.h takes in the common case, field by field and rounding by rounding (the same
-// double operations in the same order, so the same bits), and only that path. Where a lane
-// would leave it (a bound that is zero, denormal or beyond the float range, an operand that
-// is not a float, a divisor around zero, ...), the lane is marked `slow` and its sample is
-// evaluated again on the scalar Interval (judge_lanes in harness/judge/judge_lanes.h does that). So
-// the allowed set of every sample is the scalar one, bit for bit (and so is `v`, the value
-// carried: max's goes through std::fmax lane by lane); tests/harness/test_interval_lanes.cpp
-// checks every field over the BRDF domains and over inputs that take the slow paths.
+// double operations in the same order, so the same bits), and only that path. The rules
+// themselves are not written here again: the segment bound's terms and counts
+// (interval_rule::) and the built-ins' error bounds (builtin_rule::) are interval_rules.h's
+// templates, which each level compiles for itself, the float line's rounding is
+// float_format.h's (float_line::), and dot and normalize are interval_builtins.h's own.
+// What stays here is the control flow: selects and `slow` where the scalar branches.
+// Where a lane would leave that path (a bound that is zero, denormal or beyond the float
+// range, an operand that is not a float, a divisor around zero, ...), the lane is marked
+// `slow` and its sample is evaluated again on the scalar Interval (judge_lanes in
+// harness/judge/judge_lanes.h does that). So the allowed set of every sample is the scalar
+// one, bit for bit (and so is `v`, the value carried: max's goes through std::fmax lane by
+// lane); tests/harness/test_interval_lanes.cpp checks every field over the BRDF domains and
+// over inputs that take the slow paths.
 //
 // The operations are those of the BRDF ports (+, -, *, /, sqrt, max, pow, constants and
 // float inputs). A port that uses another built-in does not compile on IntervalLanes; it
@@ -85,6 +91,9 @@ void run(Fn&& fn) {
 
 namespace sc {
 namespace SC_LANES_NS {
+
+// The rules shared with the scalar, compiled for this level (interval_rules.h says why).
+#include "reference/numerics/interval_rules.h"
 
 namespace lanes {
 // As many lanes as the level's widest vector registers hold: 8 with AVX-512 (v4), 4 with
@@ -327,10 +336,7 @@ class IntervalLanes {
   SC_HOT static Pair widen(F64 lo, F64 hi, F64 n, I64 slow) {
     const F64 m = lanes::max(lanes::fabs(lo), lanes::fabs(hi));
     const I64 fast = (m > 0x1p-126) & (m < 0x1p128);
-    // ulp_of(m) = 2^(e - 23) for m in [2^e, 2^(e+1)), the gap below at a power of two: from
-    // the exponent bits, 2^e, as the scalar code takes it (exact products of powers of two).
-    const F64 e = lanes::from_bits(lanes::bits(m) & 0x7ff0000000000000);
-    const F64 u = n * (e * (m == e ? lanes::splat(0x1p-24) : lanes::splat(0x1p-23)));
+    const F64 u = n * interval_rule::float_ulp(m, lanes::bits(m));
     return {lo - u, hi + u, slow | ~fast};
   }
   // Interval::finish on its fast path (inward to the float line, both bounds normal floats).
@@ -483,7 +489,8 @@ SC_HOT IntervalLanes log2_of(const IntervalLanes& x, lanes::F64 v) {
     lo0[i] = std::log2(x.lo[i]);
     hi0[i] = x.hi[i] == x.lo[i] ? lo0[i] : std::log2(x.hi[i]);
   }
-  F64 err = builtin_rule::log2_abs_applies(x.lo, x.hi) ? lanes::splat(builtin_rule::kLog2AbsError) : lanes::splat(0);
+  F64 err =
+      builtin_rule::log2_abs_applies(x.lo, x.hi) ? lanes::splat(builtin_rule::kLog2AbsError) : lanes::splat(0);
   const F64 far = lanes::max(lanes::isinf(lo0) ? lanes::splat(0) : lanes::fabs(lo0), lanes::fabs(hi0));
   const I64 outside = builtin_rule::log2_ulp_applies(x.lo, x.hi);
   for (int i = 0; i < lanes::kLaneCount; ++i)
@@ -531,7 +538,7 @@ SC_HOT IntervalLanes pow(const IntervalLanes& x, const IntervalLanes& y) {
   for (int i = 0; i < lanes::kLaneCount; ++i) v[i] = sc::math::detail::pow_value(x.v[i], y.v[i]);
   const IntervalLanes xc = x.closed();
   IntervalLanes r = detail::exp2_of((yc * detail::log2_of(xc, lanes::F64{})).closed(), v);
-  const lanes::I64 bad = (xc.lo <= 0) & (yc.lo <= 0);
+  const lanes::I64 bad = builtin_rule::pow_undefined(xc.lo, yc.lo);
   r.slow = (r.slow & ~bad) | xc.slow | yc.slow;
   r.make_anything(bad);
   return r;

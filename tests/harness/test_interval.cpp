@@ -3,6 +3,7 @@
 // library's formulas always lie inside the allowed set.
 #include <gtest/gtest.h>
 
+#include <bit>
 #include <cfenv>
 #include <cmath>
 #include <limits>
@@ -35,6 +36,22 @@ TEST(Interval, OneRoundedOperationOnExactOperandsIsEitherNeighbour) {
   EXPECT_EQ(ulp_distance(a.first, a.last), 1u);
   EXPECT_LE(double(a.first), double(0.1f) * 3);
   EXPECT_GE(double(a.last), double(0.1f) * 3);
+}
+
+// The ulp that every widening of the interval scalar and of the lanes takes on the bits
+// (interval_rule::float_ulp) is ulp.h's ulp_of, precision.md's: at and beside each power of two
+// of the normal float range (where the smaller gap is the one below), and between them.
+TEST(Interval, UlpOnTheBitsIsPrecisionMdsUlp) {
+  for (int e = -125; e <= 127; ++e) {
+    const double p = std::ldexp(1.0, e);
+    for (const double m : {p, std::nextafter(p, 0.0), std::nextafter(p, 1e300), p * 1.5, p * 1.9999999}) {
+      if (!(m > 0x1p-126 && m < 0x1p128)) continue;
+      EXPECT_EQ(interval_rule::float_ulp(m, std::bit_cast<uint64_t>(m)), ulp_of(m)) << m;
+    }
+  }
+  // A power of two takes the gap below, half the one above.
+  EXPECT_EQ(interval_rule::float_ulp(1.0, std::bit_cast<uint64_t>(1.0)), 0x1p-24);
+  EXPECT_EQ(interval_rule::float_ulp(1.5, std::bit_cast<uint64_t>(1.5)), 0x1p-23);
 }
 
 // 0 * x is exactly 0 for a finite x ("the exact value when representable"): a closed zero
