@@ -1,10 +1,10 @@
 // Verdicts per value, independent of Vulkan.
 //
-// For every input the reference runs twice: in double (the value the ULP statistics are taken
-// from) and on the Interval scalar (the set of results a conformant driver may return, see
-// reference/numerics/interval.h). A GPU value passes when it lies in that set; NaN or infinity passes
-// only where the set allows it. The statistics of the distance from the double value are kept
-// for every value whatever the verdict.
+// For every input the reference runs twice: in Real, long double (the value the ULP statistics
+// are taken from; Real below says why not double) and on the Interval scalar (the set of results
+// a conformant driver may return, see reference/numerics/interval.h). A GPU value passes when it
+// lies in that set; NaN or infinity passes only where the set allows it. The statistics of the
+// distance from the reference value are kept for every value whatever the verdict.
 #pragma once
 
 #include <algorithm>
@@ -45,7 +45,7 @@ struct SampleFailure {
   int component = 0;     // of a vector result
   InputValues inputs;
   float gpu = 0;
-  double reference = 0;  // the double value
+  double reference = 0;  // the reference value (Real) to the nearest double
   AllowedFloats allowed{};
   uint64_t ulps_from_reference = 0;  // UINT64_MAX when either side is not finite
   uint64_t ulps_outside = 0;         // from the nearest allowed float; UINT64_MAX: non-finite

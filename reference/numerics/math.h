@@ -1,8 +1,8 @@
 // GLSL built-ins for the plain scalar types the reference ports run on.
 //
-// `double` is the value a GPU result is measured against; `float` mirrors a GPU that evaluates
-// the library as written. The interval scalar (interval.h) overloads the same names, so a port
-// written once against these names runs on all three.
+// `long double` (Real, harness/judge/judge.h) is the value a GPU result is measured against;
+// `float` mirrors a GPU that evaluates the library as written. The interval scalar (interval.h)
+// overloads the same names, so a port written once against these names runs on all of them.
 #pragma once
 
 #include <algorithm>
