@@ -8,6 +8,7 @@
 #include <algorithm>
 #include <set>
 #include <fstream>
+#include <regex>
 #include <stdexcept>
 #include <thread>
 
@@ -205,23 +206,29 @@ TEST(TimeLimit, AMalformedEnvironmentVariableIsAnError) {
 // declares another's functions selects the wrong ones: suite/pt_common.cpp held the nine
 // sampling functions of rt/pt_sampling.glsl, so a change to it selected interpolate_hit and
 // `gate --since` skipped the nine. Every declaration in suite/<stem>.cpp whose stem is a
-// library file's must be of a file with that stem.
+// library file's must be of a file with that stem. A suite file names its library file once,
+// `LibraryFile name{"common/brdf.glsl"}` (harness/registry/declare.h), or per declaration in the
+// `.file = "..."` of reference_function's fields: both are read.
 TEST(AffectedCompanions, ASuiteFileNamedAfterALibraryFileDeclaresOnlyItsFunctions) {
   const fs::path suite = fs::path(SHADERCONF_SOURCE_DIR) / "suite";
   std::set<std::string> library_stems;
   for (const auto& f : Registry::global().functions()) library_stems.insert(fs::path(f.file).stem().string());
-  size_t checked = 0;
+  static const std::regex named(R"re((?:LibraryFile\s*\w*\s*\{|\.file = )\s*"([^"]+)")re");
+  size_t checked = 0, companions = 0;
   for (const auto& e : fs::directory_iterator(suite)) {
     if (e.path().extension() != ".cpp" || !library_stems.count(e.path().stem().string())) continue;
+    ++companions;
     const std::string text = read_text(e.path());
-    for (size_t at = text.find(".file = \""); at != std::string::npos; at = text.find(".file = \"", at + 1)) {
-      const size_t begin = at + 9, end = text.find('"', begin);
-      const std::string file = text.substr(begin, end - begin);
+    size_t here = 0;
+    for (std::sregex_iterator it(text.begin(), text.end(), named), end; it != end; ++it, ++here) {
+      const std::string file = (*it)[1].str();
       EXPECT_EQ(fs::path(file).stem(), e.path().stem()) << e.path().filename() << " declares a function of " << file;
-      ++checked;
     }
+    EXPECT_GT(here, 0u) << e.path().filename() << " names no library file: the pattern above no longer reads it";
+    checked += here;
   }
-  EXPECT_GT(checked, 10u);
+  EXPECT_GE(companions, 8u);
+  EXPECT_GE(checked, companions);
   // And the mapping itself: the sampling functions' companion selects them, and only them.
   const auto c = classify_repo_path("suite/pt_sampling.cpp", "glsl");
   ASSERT_EQ(c.kind, ChangedPath::companion);
