@@ -707,75 +707,27 @@ std::string library_name_of(const ResultsDocument* doc) {
 
 }  // namespace
 
-DashboardModel dashboard_model(const History& history, const DashboardOptions& options) {
+namespace {
+
+// dashboard_model's steps, over the state they share: the runs shown, their rows by run and the
+// results documents read back from the history.
+struct ModelBuild {
+  const History& history;
+  const DashboardOptions& options;
   DashboardModel m;
-  m.generated = iso_time_now();
-  m.branch = options.branch;
-  m.history_name = options.history_name.empty() ? history.path().filename().string() : options.history_name;
-  std::vector<HistoryRun> runs = history.runs();
-  m.recorded = runs.size();
-  if (options.committed_only) {
-    const size_t before = runs.size();
-    std::erase_if(runs, [](const HistoryRun& r) { return r.dirty || r.commit.empty(); });
-    m.uncommitted_left_out = before - runs.size();
-  }
-  if (!options.branch.empty()) {
-    // The branch's own runs (pushes): a pull request's run, even one whose head branch has the
-    // same name (a fork's main), is not the branch's. A branch with no run of its own (one
-    // judged only in pull requests) shows its pull requests' runs.
-    const bool own = std::any_of(runs.begin(), runs.end(), [&](const HistoryRun& r) {
-      return r.branch == options.branch && r.change_request.empty();
-    });
-    const size_t before = runs.size();
-    std::erase_if(runs, [&](const HistoryRun& r) {
-      return r.branch != options.branch || (own && !r.change_request.empty());
-    });
-    m.other_branches_left_out = before - runs.size();
-  }
-  m.history_runs = runs;
-  std::set<std::string> branches;
-  for (const auto& r : runs) branches.insert(r.branch);
-  m.branches.assign(branches.begin(), branches.end());
-
-  const std::vector<HistoryFunction> rows = history.all_functions();
+  std::vector<HistoryRun> runs;
+  std::vector<HistoryFunction> rows;
   std::map<int64_t, std::vector<const HistoryFunction*>> by_run;
-  for (const auto& f : rows) by_run[f.run_id].push_back(&f);
-
-  // Drivers in order of first appearance; each one's runs oldest first.
-  std::map<std::string, size_t> driver_at;
-  for (size_t i = 0; i < runs.size(); ++i) {
-    auto [it, fresh] = driver_at.emplace(runs[i].driver_key, m.drivers.size());
-    if (fresh) {
-      DashboardDriver d;
-      d.key = runs[i].driver_key;
-      m.drivers.push_back(std::move(d));
-    }
-    m.drivers[it->second].runs.push_back(i);
-  }
-  for (auto& d : m.drivers) {
-    const HistoryRun& r = runs[d.runs.back()];
-    d.title = r.driver_name + " " + r.driver_info + " (" + d.key + ")";
-  }
-  // Functions: those of the latest run first, then those of every earlier run, newest first.
-  // A run filtered to a few functions must not hide the others: each keeps its latest result.
-  std::vector<std::string> ids;
+  std::vector<std::string> ids;  // the latest run's functions first, then every earlier run's
   std::map<std::string, std::string> file_of;
-  for (auto it = runs.rbegin(); it != runs.rend(); ++it)
-    for (const auto* f : by_run[it->id])
-      if (file_of.emplace(f->id, f->file).second) ids.push_back(f->id);
-
-  auto latest_of = [&](const DashboardDriver& d, const std::string& id) -> const HistoryFunction* {
-    for (auto it = d.runs.rbegin(); it != d.runs.rend(); ++it)
-      for (const auto* f : by_run[runs[*it].id])
-        if (f->id == id) return f;
-    return nullptr;
-  };
   // The results documents, read once each and only those that hold a latest result: the
-  // worst inputs and findings are in them, not in the rows.
-  // The history validated each when it recorded it; one that no longer reads (a database
-  // written by hand) has no records here, and its driver no comparison.
+  // worst inputs and findings are in them, not in the rows. The history validated each when
+  // it recorded it; one that no longer reads (a database written by hand) has no records
+  // here, and its driver no comparison.
   std::map<int64_t, std::optional<ResultsDocument>> documents;
-  auto document_of = [&](int64_t run) -> const ResultsDocument* {
+  std::map<std::string, size_t> position;  // of each function in the page's order
+
+  const ResultsDocument* document_of(int64_t run) {
     auto it = documents.find(run);
     if (it == documents.end()) {
       std::optional<ResultsDocument> doc;
@@ -786,71 +738,135 @@ DashboardModel dashboard_model(const History& history, const DashboardOptions& o
       it = documents.emplace(run, std::move(doc)).first;
     }
     return it->second ? &*it->second : nullptr;
-  };
-  auto record_of = [&](const HistoryFunction* f) -> const FunctionRecord* {
+  }
+  const FunctionRecord* record_of(const HistoryFunction* f) {
     const ResultsDocument* doc = document_of(f->run_id);
     return doc ? doc->find(f->id) : nullptr;
-  };
+  }
+  const HistoryFunction* latest_of(const DashboardDriver& d, const std::string& id) {
+    for (auto it = d.runs.rbegin(); it != d.runs.rend(); ++it)
+      for (const auto* f : by_run[runs[*it].id])
+        if (f->id == id) return f;
+    return nullptr;
+  }
+
+  void select_runs() {
+    runs = history.runs();
+    m.recorded = runs.size();
+    if (options.committed_only) {
+      const size_t before = runs.size();
+      std::erase_if(runs, [](const HistoryRun& r) { return r.dirty || r.commit.empty(); });
+      m.uncommitted_left_out = before - runs.size();
+    }
+    if (!options.branch.empty()) {
+      // The branch's own runs (pushes): a pull request's run, even one whose head branch has
+      // the same name (a fork's main), is not the branch's. A branch with no run of its own
+      // (one judged only in pull requests) shows its pull requests' runs.
+      const bool own = std::any_of(runs.begin(), runs.end(), [&](const HistoryRun& r) {
+        return r.branch == options.branch && r.change_request.empty();
+      });
+      const size_t before = runs.size();
+      std::erase_if(runs, [&](const HistoryRun& r) {
+        return r.branch != options.branch || (own && !r.change_request.empty());
+      });
+      m.other_branches_left_out = before - runs.size();
+    }
+    m.history_runs = runs;
+    std::set<std::string> branches;
+    for (const auto& r : runs) branches.insert(r.branch);
+    m.branches.assign(branches.begin(), branches.end());
+    rows = history.all_functions();
+    for (const auto& f : rows) by_run[f.run_id].push_back(&f);
+  }
+
+  // Drivers in order of first appearance; each one's runs oldest first. Functions: those of the
+  // latest run first, then those of every earlier run, newest first. A run filtered to a few
+  // functions must not hide the others: each keeps its latest result.
+  void drivers_and_functions() {
+    std::map<std::string, size_t> driver_at;
+    for (size_t i = 0; i < runs.size(); ++i) {
+      auto [it, fresh] = driver_at.emplace(runs[i].driver_key, m.drivers.size());
+      if (fresh) {
+        DashboardDriver d;
+        d.key = runs[i].driver_key;
+        m.drivers.push_back(std::move(d));
+      }
+      m.drivers[it->second].runs.push_back(i);
+    }
+    for (auto& d : m.drivers) {
+      const HistoryRun& r = runs[d.runs.back()];
+      d.title = r.driver_name + " " + r.driver_info + " (" + d.key + ")";
+    }
+    for (auto it = runs.rbegin(); it != runs.rend(); ++it)
+      for (const auto* f : by_run[it->id])
+        if (file_of.emplace(f->id, f->file).second) ids.push_back(f->id);
+  }
 
   // Each driver's latest result of every function against its baseline.
-  for (auto& d : m.drivers) {
-    std::vector<const FunctionRecord*> records;
-    for (const auto& id : ids)
-      if (const HistoryFunction* f = latest_of(d, id))
-        if (const FunctionRecord* r = record_of(f)) records.push_back(r);
-    const ResultsDocument* latest = document_of(runs[d.runs.back()].id);
-    const std::optional<ResultsDocument> merged = latest ? std::optional(latest_results(*latest, records)) : std::nullopt;
-    d.against = compare_with_baseline(options.baseline_dir, d.key, merged ? &*merged : nullptr);
+  void compare_with_baselines() {
+    for (auto& d : m.drivers) {
+      std::vector<const FunctionRecord*> records;
+      for (const auto& id : ids)
+        if (const HistoryFunction* f = latest_of(d, id))
+          if (const FunctionRecord* r = record_of(f)) records.push_back(r);
+      const ResultsDocument* latest = document_of(runs[d.runs.back()].id);
+      const std::optional<ResultsDocument> merged = latest ? std::optional(latest_results(*latest, records)) : std::nullopt;
+      d.against = compare_with_baseline(options.baseline_dir, d.key, merged ? &*merged : nullptr);
+    }
   }
 
-  for (const auto& id : ids) {
-    DashboardFunction fn;
-    fn.id = id;
-    fn.file = file_of[id];
-    for (const auto& d : m.drivers) {
-      DashboardCell c;
-      if (const HistoryFunction* f = latest_of(d, id)) {
-        c.latest = *f;
-        if (const FunctionRecord* r = record_of(f)) c.record = *r;
-      }
-      if (const auto ch = d.against.change.find(id); ch != d.against.change.end()) c.change = ch->second;
-      for (size_t i : d.runs)
-        for (const auto* g : by_run[runs[i].id])
-          if (g->id == id) c.trend.push_back({i, *g});
-      int severity = 5;
-      if (c.latest) {
-        const std::string v = verdict_of(*c.latest);
-        severity = v == "fail" || v == "error" || v == "flaky" ? 0
-                   : c.change == "worse"                       ? 1
-                   : v == "missing" || v == "skipped"          ? 2
-                   : c.change == "new"                         ? 3
-                                                               : 4;
-        fn.max_ulp = std::max(fn.max_ulp, c.latest->max_ulp);
-        if (const auto b = d.against.baseline_max(id))
-          fn.worse_by = std::max(fn.worse_by, std::log2(double(c.latest->max_ulp) + 1) - std::log2(double(*b) + 1));
-      }
-      fn.severity = std::min(fn.severity, severity);
-      // What fails or got worse shows the run's own renders, where the history keeps them.
-      if (severity <= 1)
-        for (auto& im : history.images(c.latest->run_id))
-          if (im.function == id) c.renders.push_back(std::move(im));
-      fn.cells.push_back(std::move(c));
+  // One function on one driver, and how it moves the function's place in the ordering.
+  DashboardCell cell(const DashboardDriver& d, const std::string& id, DashboardFunction& fn) {
+    DashboardCell c;
+    if (const HistoryFunction* f = latest_of(d, id)) {
+      c.latest = *f;
+      if (const FunctionRecord* r = record_of(f)) c.record = *r;
     }
-    m.functions.push_back(std::move(fn));
+    if (const auto ch = d.against.change.find(id); ch != d.against.change.end()) c.change = ch->second;
+    for (size_t i : d.runs)
+      for (const auto* g : by_run[runs[i].id])
+        if (g->id == id) c.trend.push_back({i, *g});
+    int severity = 5;
+    if (c.latest) {
+      const std::string v = verdict_of(*c.latest);
+      severity = v == "fail" || v == "error" || v == "flaky" ? 0
+                 : c.change == "worse"                       ? 1
+                 : v == "missing" || v == "skipped"          ? 2
+                 : c.change == "new"                         ? 3
+                                                             : 4;
+      fn.max_ulp = std::max(fn.max_ulp, c.latest->max_ulp);
+      if (const auto b = d.against.baseline_max(id))
+        fn.worse_by = std::max(fn.worse_by, std::log2(double(c.latest->max_ulp) + 1) - std::log2(double(*b) + 1));
+    }
+    fn.severity = std::min(fn.severity, severity);
+    // What fails or got worse shows the run's own renders, where the history keeps them.
+    if (severity <= 1)
+      for (auto& im : history.images(c.latest->run_id))
+        if (im.function == id) c.renders.push_back(std::move(im));
+    return c;
   }
-  std::sort(m.functions.begin(), m.functions.end(), worse_first);
-  std::map<std::string, size_t> position;
-  for (size_t i = 0; i < m.functions.size(); ++i) position[m.functions[i].id] = i;
-  auto by_position = [&](std::vector<std::string>& list) {
+
+  void functions() {
+    for (const auto& id : ids) {
+      DashboardFunction fn;
+      fn.id = id;
+      fn.file = file_of[id];
+      for (const auto& d : m.drivers) fn.cells.push_back(cell(d, id, fn));
+      m.functions.push_back(std::move(fn));
+    }
+    std::sort(m.functions.begin(), m.functions.end(), worse_first);
+    for (size_t i = 0; i < m.functions.size(); ++i) position[m.functions[i].id] = i;
+  }
+
+  void by_position(std::vector<std::string>& list) const {
     std::stable_sort(list.begin(), list.end(), [&](const std::string& a, const std::string& b) {
       const auto pa = position.find(a), pb = position.find(b);
       return (pa == position.end() ? position.size() : pa->second) < (pb == position.end() ? position.size() : pb->second);
     });
-  };
+  }
 
-  for (auto& d : m.drivers) {
-    for (auto* list : {&d.against.worse, &d.against.better, &d.against.added}) by_position(*list);
-    // The latest run against the previous one of its driver on its branch.
+  // The latest run against the previous one of its driver on its branch.
+  void against_previous(DashboardDriver& d) {
     const HistoryRun& latest = runs[d.runs.back()];
     const HistoryRun* previous = nullptr;
     for (size_t k = d.runs.size() - 1; k-- > 0;)
@@ -861,60 +877,80 @@ DashboardModel dashboard_model(const History& history, const DashboardOptions& o
     const std::string branch = latest.branch.empty() ? std::string("no branch") : "branch " + latest.branch;
     if (!previous) {
       d.previous.problem = "no earlier run of this driver on " + branch;
-    } else {
-      d.previous.before_run = run_line(*previous, by_run[previous->id]);
-      d.previous.before = "run " + std::to_string(previous->id) + " (" + short_commit(*previous) + ", " + previous->created +
-                          "), the previous on " + branch;
-      std::map<std::string, const HistoryFunction*> before;
-      for (const auto* f : by_run[previous->id]) before[f->id] = f;
-      for (const auto* f : by_run[latest.id]) {
-        const auto it = before.find(f->id);
-        RunDelta delta = delta_of(f->id, it == before.end() ? nullptr : it->second, f);
-        if (it != before.end()) before.erase(it);
-        if (delta.change == "same") ++d.previous.same;
-        else d.previous.changed.push_back(std::move(delta));
-      }
-      // What the previous run had and the latest did not run: a filtered run selects fewer, so
-      // these are not results that went away; counted, not listed.
-      d.previous.not_run = before.size();
-      order_deltas(d.previous.changed, position);
+      return;
     }
-    // The latest results against the baseline, as the same table.
-    if (!d.against.report) {
-      d.baseline.problem = d.against.problem;
-    } else {
-      const GateReport& rep = *d.against.report;
-      d.baseline.before = "the baseline " + rep.baseline_display;
-      std::vector<std::string> listed = rep.compared;
-      listed.insert(listed.end(), rep.added.begin(), rep.added.end());
-      for (const auto& id : listed) {
-        const auto g = rep.functions.find(id);
-        if (g == rep.functions.end()) continue;
-        RunDelta delta;
-        delta.id = id;
-        delta.verdict_before = g->second.verdict_before == "new" ? "" : g->second.verdict_before;
-        delta.verdict_after = g->second.verdict_after;
-        delta.max_before = g->second.max_before;
-        delta.max_after = g->second.max_after;
-        delta.p999_before = g->second.p999_before;
-        delta.p999_after = g->second.p999_after;
-        // The gate's word, so that the table and the section above it agree.
-        const auto ch = d.against.change.find(id);
-        delta.change = ch == d.against.change.end() ? "same" : ch->second;
-        if (delta.change == "same") ++d.baseline.same;
-        else d.baseline.changed.push_back(std::move(delta));
-      }
-      order_deltas(d.baseline.changed, position);
+    d.previous.before_run = run_line(*previous, by_run[previous->id]);
+    d.previous.before = "run " + std::to_string(previous->id) + " (" + short_commit(*previous) + ", " + previous->created +
+                        "), the previous on " + branch;
+    std::map<std::string, const HistoryFunction*> before;
+    for (const auto* f : by_run[previous->id]) before[f->id] = f;
+    for (const auto* f : by_run[latest.id]) {
+      const auto it = before.find(f->id);
+      RunDelta delta = delta_of(f->id, it == before.end() ? nullptr : it->second, f);
+      if (it != before.end()) before.erase(it);
+      if (delta.change == "same") ++d.previous.same;
+      else d.previous.changed.push_back(std::move(delta));
     }
+    // What the previous run had and the latest did not run: a filtered run selects fewer, so
+    // these are not results that went away; counted, not listed.
+    d.previous.not_run = before.size();
+    order_deltas(d.previous.changed, position);
   }
 
-  for (auto it = runs.rbegin(); it != runs.rend() && m.run_list.size() < options.run_list_most; ++it)
-    m.run_list.push_back(run_line(*it, by_run[it->id]));
+  // The latest results against the baseline, as the same table.
+  void against_baseline(DashboardDriver& d) const {
+    if (!d.against.report) {
+      d.baseline.problem = d.against.problem;
+      return;
+    }
+    const GateReport& rep = *d.against.report;
+    d.baseline.before = "the baseline " + rep.baseline_display;
+    std::vector<std::string> listed = rep.compared;
+    listed.insert(listed.end(), rep.added.begin(), rep.added.end());
+    for (const auto& id : listed) {
+      const auto g = rep.functions.find(id);
+      if (g == rep.functions.end()) continue;
+      RunDelta delta;
+      delta.id = id;
+      delta.verdict_before = g->second.verdict_before == "new" ? "" : g->second.verdict_before;
+      delta.verdict_after = g->second.verdict_after;
+      delta.max_before = g->second.max_before;
+      delta.max_after = g->second.max_after;
+      delta.p999_before = g->second.p999_before;
+      delta.p999_after = g->second.p999_after;
+      // The gate's word, so that the table and the section above it agree.
+      const auto ch = d.against.change.find(id);
+      delta.change = ch == d.against.change.end() ? "same" : ch->second;
+      if (delta.change == "same") ++d.baseline.same;
+      else d.baseline.changed.push_back(std::move(delta));
+    }
+    order_deltas(d.baseline.changed, position);
+  }
+};
 
+}  // namespace
+
+DashboardModel dashboard_model(const History& history, const DashboardOptions& options) {
+  ModelBuild b{history, options, {}, {}, {}, {}, {}, {}, {}, {}};
+  DashboardModel& m = b.m;
+  m.generated = iso_time_now();
+  m.branch = options.branch;
+  m.history_name = options.history_name.empty() ? history.path().filename().string() : options.history_name;
+  b.select_runs();
+  b.drivers_and_functions();
+  b.compare_with_baselines();
+  b.functions();
+  for (auto& d : m.drivers) {
+    for (auto* list : {&d.against.worse, &d.against.better, &d.against.added}) b.by_position(*list);
+    b.against_previous(d);
+    b.against_baseline(d);
+  }
+  for (auto it = b.runs.rbegin(); it != b.runs.rend() && m.run_list.size() < options.run_list_most; ++it)
+    m.run_list.push_back(run_line(*it, b.by_run[it->id]));
   m.library_name = options.library_name;
-  if (m.library_name.empty() && !runs.empty()) m.library_name = library_name_of(document_of(runs.back().id));
+  if (m.library_name.empty() && !b.runs.empty()) m.library_name = library_name_of(b.document_of(b.runs.back().id));
   m.title = "shaderconf: error histograms of " + (m.library_name.empty() ? std::string("the shader library") : m.library_name);
-  return m;
+  return std::move(m);
 }
 
 namespace {

@@ -204,6 +204,63 @@ std::string histogram_text(const std::optional<RecordHistogram>& h) {
                                                                                          json::error_handler_t::replace);
 }
 
+// The run's row: where it comes from and the whole document, stored as its text.
+int64_t insert_run(sqlite3* db, const json& results, const ResultsDocument& doc, const std::string& source,
+                   const std::string& digest, const RunOrigin& origin) {
+  const DocumentGit g = doc.git.value_or(DocumentGit{});
+  Statement run(db,
+                "INSERT INTO runs (digest, source, commit_id, branch, dirty, driver_key, driver_name, driver_info, "
+                "driver_version, device, created, recorded, document, commit_link, change_request) "
+                "VALUES (?,?,?,?,?,?,?,?,?,?,?,?,?,?,?)");
+  run.bind(1, digest)
+      .bind(2, source)
+      .bind(3, g.commit)
+      .bind(4, utf8_text(origin.branch.empty() ? branch_name(g.branch) : origin.branch))
+      .bind(5, int64_t(g.dirty))
+      .bind(6, driver_key(doc.driver))
+      .bind(7, doc.driver.driver_name)
+      .bind(8, doc.driver.driver_info)
+      .bind(9, doc.driver.driver_version)
+      .bind(10, doc.driver.device)
+      .bind(11, doc.created)
+      .bind(12, iso_time_now())
+      .bind(13, results.dump(-1, ' ', false, json::error_handler_t::replace))
+      .bind(14, utf8_text(origin.commit_link))
+      .bind(15, utf8_text(origin.change_request));
+  run.step();
+  return sqlite3_last_insert_rowid(db);
+}
+
+// One row per function record, the model's fields.
+void insert_functions(sqlite3* db, int64_t run_id, const ResultsDocument& doc,
+                      const std::function<void(size_t)>& after_function) {
+  const std::string sql = std::string("INSERT INTO function_results (") + kFunctionColumns +
+                          ") VALUES (?,?,?,?,?,?,?,?,?,?,?,?,?,?,?,?)";
+  size_t n = 0;
+  for (const FunctionRecord& f : doc.functions) {
+    Statement row(db, sql.c_str());
+    row.bind(1, run_id)
+        .bind(2, f.id)
+        .bind(3, f.function)
+        .bind(4, f.file)
+        .bind(5, std::string(to_string(f.verdict)))
+        .bind(6, int64_t(f.flaky))
+        .bind(7, int64_t(f.samples))
+        .bind(8, int64_t(f.values))
+        .bind(9, int64_t(f.failed))
+        .bind(10, int64_t(f.stats.nonfinite))
+        .bind(11, int64_t(f.stats.max_ulp))
+        .bind(12, int64_t(f.stats.p50_ulp))
+        .bind(13, int64_t(f.stats.p99_ulp))
+        .bind(14, int64_t(f.stats.p999_ulp))
+        .bind(15, f.stats.mean_ulp)
+        .bind(16, histogram_text(f.histogram));
+    row.step();
+    if (after_function) after_function(n);
+    ++n;
+  }
+}
+
 }  // namespace
 
 std::string commit_url(const HistoryRun& run) {
@@ -419,53 +476,8 @@ History::Recorded History::record(const json& document, const std::string& sourc
         return {id, true};
       }
     }
-    const DocumentGit g = doc.git.value_or(DocumentGit{});
-    Statement run(db_,
-                  "INSERT INTO runs (digest, source, commit_id, branch, dirty, driver_key, driver_name, driver_info, "
-                  "driver_version, device, created, recorded, document, commit_link, change_request) "
-                  "VALUES (?,?,?,?,?,?,?,?,?,?,?,?,?,?,?)");
-    run.bind(1, digest)
-        .bind(2, source)
-        .bind(3, g.commit)
-        .bind(4, utf8_text(origin.branch.empty() ? branch_name(g.branch) : origin.branch))
-        .bind(5, int64_t(g.dirty))
-        .bind(6, driver_key(doc.driver))
-        .bind(7, doc.driver.driver_name)
-        .bind(8, doc.driver.driver_info)
-        .bind(9, doc.driver.driver_version)
-        .bind(10, doc.driver.device)
-        .bind(11, doc.created)
-        .bind(12, iso_time_now())
-        .bind(13, results.dump(-1, ' ', false, json::error_handler_t::replace))
-        .bind(14, utf8_text(origin.commit_link))
-        .bind(15, utf8_text(origin.change_request));
-    run.step();
-    const int64_t run_id = sqlite3_last_insert_rowid(db_);
-    const std::string sql = std::string("INSERT INTO function_results (") + kFunctionColumns +
-                            ") VALUES (?,?,?,?,?,?,?,?,?,?,?,?,?,?,?,?)";
-    size_t n = 0;
-    for (const FunctionRecord& f : doc.functions) {
-      Statement row(db_, sql.c_str());
-      row.bind(1, run_id)
-          .bind(2, f.id)
-          .bind(3, f.function)
-          .bind(4, f.file)
-          .bind(5, std::string(to_string(f.verdict)))
-          .bind(6, int64_t(f.flaky))
-          .bind(7, int64_t(f.samples))
-          .bind(8, int64_t(f.values))
-          .bind(9, int64_t(f.failed))
-          .bind(10, int64_t(f.stats.nonfinite))
-          .bind(11, int64_t(f.stats.max_ulp))
-          .bind(12, int64_t(f.stats.p50_ulp))
-          .bind(13, int64_t(f.stats.p99_ulp))
-          .bind(14, int64_t(f.stats.p999_ulp))
-          .bind(15, f.stats.mean_ulp)
-          .bind(16, histogram_text(f.histogram));
-      row.step();
-      if (after_function) after_function(n);
-      ++n;
-    }
+    const int64_t run_id = insert_run(db_, results, doc, source, digest, origin);
+    insert_functions(db_, run_id, doc, after_function);
     exec("COMMIT");
     return {run_id, false};
   } catch (...) {
