@@ -1,7 +1,7 @@
 // The subcommands of `shaderconf`, one file each (tools/<subcommand>.cpp), and what they share
-// (tools/options.cpp). Their logic lives in harness/ (the runner, gate, affected, history,
-// dashboard, junit), where the tests reach it; these files only parse options, read and write
-// files and print. tools/main.cpp parses the command line and turns every error into exit 2.
+// (tools/options.cpp). Their logic lives in harness/ (the run session, gate, affected, history,
+// dashboard, the results and JUnit of a run), where the tests reach it; these files only parse
+// options, read and write files and print. tools/main.cpp parses the command line and turns every error into exit 2.
 #pragma once
 
 #include <CLI/CLI.hpp>
@@ -16,6 +16,7 @@
 #include "harness/report/gate.h"
 #include "harness/report/terminal.h"
 #include "harness/run/derived_judge.h"
+#include "harness/run/run_session.h"
 
 namespace sc {
 struct Affected;  // harness/report/affected.h
@@ -115,12 +116,14 @@ Command add_coverage_command(CLI::App& app);               // coverage
 Command add_ci_command(CLI::App& app);                     // ci
 Command add_watch_command(CLI::App& app);                  // watch
 
-// The filter's patterns must each select something (see `shaderconf list`): from the
-// registered functions, or from `also` (run's functions declared from the library's code).
-void check_filter(const std::string& filter, const Registry* also = nullptr);
+// The filter's patterns must each select something (harness/run/run_session.h).
+using sc::check_filter;
 // The functions of the library that no declaration covers, declared from their code (none
-// where the run derives nothing, --derived-samples 0); made once per process (tools/run.cpp).
-const Registry& code_declared_functions(const Compiler& compiler, const RunOptions& o);
+// where the run derives nothing, --derived-samples 0); made once per library root and process
+// (harness/run/run_session.h), so that the gate's affected functions and its run share them.
+inline const Registry& code_declared_functions(const Compiler& compiler, const RunOptions& o) {
+  return code_declared_for_run(compiler, o.derived_samples).registry;
+}
 
 // Shared by gate, baseline update and affected (tools/options.cpp).
 // The baseline of the results' driver: --baseline FILE.json as given, else <dir>/<DRIVER>.json.

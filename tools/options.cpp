@@ -1,7 +1,6 @@
 // What the subcommands share: the run options, the checks of option values, where things are
 // by default, reading JSON, and the results, baseline and affected functions several of them
 // work from (tools/commands.h).
-#include <fcntl.h>
 #include <unistd.h>
 
 #include <algorithm>
@@ -18,6 +17,7 @@
 #include "harness/registry/registry.h"
 #include "harness/report/affected.h"
 #include "harness/report/gate.h"
+#include "harness/report/run_results.h"
 #include "harness/report/schema.h"
 #include "tools/commands.h"
 
@@ -25,18 +25,6 @@ namespace sc::tool {
 
 namespace fs = std::filesystem;
 using nlohmann::json;
-
-// The filter's patterns must each select something: a typo beside good patterns would
-// otherwise run (and pass) fewer functions than asked for.
-void check_filter(const std::string& filter, const Registry* also) {
-  // Only commas: no pattern at all, which Registry::match reads as "every function".
-  if (!filter.empty() && filter.find_first_not_of(',') == std::string::npos)
-    throw Error("--filter '" + filter + "' names no pattern: give comma-separated globs (or leave it out for every function)");
-  const auto nowhere = also ? also->unmatched(filter) : std::vector<std::string>{};
-  for (const auto& pattern : Registry::global().unmatched(filter))
-    if (!also || std::find(nowhere.begin(), nowhere.end(), pattern) != nowhere.end())
-      throw Error("--filter pattern '" + pattern + "' matches no function under test (see `shaderconf list`)");
-}
 
 CLI::Validator count_from(uint64_t min, uint64_t max) {
   return CLI::Validator(
@@ -60,38 +48,7 @@ CLI::Validator non_empty() {
 }
 
 CLI::Validator writable_output() {
-  return CLI::Validator(
-      [](std::string& s) -> std::string {
-        if (s.empty()) return "an empty value: leave the option out for the default";
-        const fs::path p = s;
-        std::error_code ec;
-        const fs::file_status st = fs::status(p, ec);
-        if (fs::is_directory(st)) return "'" + s + "' is a directory: name a file";
-        // The file is replaced whole (write_file_atomically): a device or a pipe would be replaced too.
-        if (fs::exists(st) && !fs::is_regular_file(st)) return "'" + s + "' is not a regular file";
-        // write_file_atomically makes the missing directories, writes <file>.tmp.PID beside the
-        // file and renames it: tried here, in the file's directory where it exists, else the
-        // nearest one above that must take the new directories.
-        const fs::path dir = p.has_parent_path() ? p.parent_path() : fs::path(".");
-        if (fs::is_directory(dir, ec)) {
-          const std::string probe = s + ".tmp." + std::to_string(getpid());
-          const int fd = open(probe.c_str(), O_WRONLY | O_CREAT | O_EXCL | O_CLOEXEC, 0666);
-          const int err = errno;  // read before the message is built, which may change it
-          if (fd < 0) return "cannot write '" + s + "': cannot create a file in " + dir.string() + ": " + std::strerror(err);
-          close(fd);
-          unlink(probe.c_str());
-          return {};
-        }
-        fs::path above = dir;
-        while (!fs::exists(above, ec) && above.has_parent_path() && above != above.parent_path()) above = above.parent_path();
-        if (!fs::is_directory(above, ec)) return "cannot write '" + s + "': " + above.string() + " is not a directory";
-        if (access(above.c_str(), W_OK | X_OK) != 0) {
-          const int err = errno;
-          return "cannot write '" + s + "': cannot make directories in " + above.string() + ": " + std::strerror(err);
-        }
-        return {};
-      },
-      "", "WRITABLE");
+  return CLI::Validator([](std::string& s) { return why_not_writable(s); }, "", "WRITABLE");
 }
 
 void add_include_dir_option(CLI::App* cmd, std::vector<std::string>& dirs) {
@@ -206,8 +163,9 @@ Affected affected_of(const std::string& since, const std::vector<std::string>& p
   std::vector<ChangedPath> changed = since.empty() ? classify_paths(paths, compiler.library_root())
                                                    : changed_since(since, compiler.library_root(), committed_only);
   // The functions declared from their code too: a change to a function with no port is judged
-  // by its derived sets, so it must be affected like any other.
-  const DerivedDeclarations from_code = declarations_from_code(compiler, Registry::global().functions());
+  // by its derived sets, so it must be affected like any other. Declared once per library for
+  // the process: the gate's run after this selects from the same (code_declared).
+  const DerivedDeclarations& from_code = code_declared(compiler).made;
   std::vector<const FunctionUnderTest*> all;
   for (const auto& f : Registry::global().functions()) all.push_back(&f);
   for (const auto& f : from_code.functions) all.push_back(&f);
