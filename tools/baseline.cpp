@@ -28,11 +28,9 @@ int baseline_update_command(BaselineOptions& o) {
   json results;
   if (const int rc = results_of(o.files, o.run, &results); rc != 0) return rc;
   std::vector<std::string> bad;
-  for (const auto& f : results.value("functions", json::array())) {
-    // A function the library does not define is recorded as missing: not a failure of it.
-    const std::string v = f.value("verdict", "");
-    if ((v != "pass" && v != "missing" && v != "skipped") || f.value("flaky", false)) bad.push_back(f.value("id", ""));
-  }
+  // A function the library does not define is recorded as missing: not a failure of it.
+  for (const FunctionRecord& f : parse_results(results, "results").functions)
+    if ((f.verdict != Verdict::pass && !f.not_judged()) || f.flaky) bad.push_back(f.id);
   if (!bad.empty() && !o.accept_failures) {
     std::string list;
     for (const auto& id : bad) list += " " + id;

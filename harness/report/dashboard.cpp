@@ -1049,20 +1049,21 @@ std::string run_list_html(const DashboardModel& m) {
 
 }  // namespace
 
-fs::path render_dashboard(const DashboardModel& m, const fs::path& out_dir, const DashboardOptions& options) {
-  const std::vector<GoldenSidecar> sidecars = golden_sidecars(options.golden_dir, "shaderconf-golden-image");
-  const std::vector<GoldenSidecar> comparisons = golden_sidecars(options.golden_output_dir, "shaderconf-golden-comparison");
-  const std::vector<GoldenSidecar> current = golden_sidecars(options.current_golden_dir, "shaderconf-golden-image");
-  std::set<fs::path> claimed;
-  for (const auto& sc : sidecars)
-    for (const auto& v : sc.views) claimed.insert(v.file);
+namespace {
 
+// render_dashboard's parts, in the page's order, over what they share: the model, the golden
+// images found and the page being written.
+struct PageWriter {
+  const DashboardModel& m;
+  const fs::path& out_dir;
+  const DashboardOptions& options;
+  std::ostringstream& h;
+  std::vector<GoldenSidecar> sidecars, comparisons, current;
+  std::set<fs::path> claimed;  // the images a sidecar names
   std::error_code ec;
-  fs::create_directories(out_dir, ec);
-  if (ec) throw Error("cannot create the dashboard directory " + out_dir.string() + ": " + ec.message());
 
   // The latest run of each driver, for the first screen's commit links.
-  auto latest_line = [&](const DashboardDriver& d) {
+  DashboardRun latest_line(const DashboardDriver& d) const {
     const HistoryRun& r = m.history_runs[d.runs.back()];
     for (const auto& l : m.run_list)
       if (l.run.id == r.id) return l;
@@ -1070,52 +1071,60 @@ fs::path render_dashboard(const DashboardModel& m, const fs::path& out_dir, cons
     l.run = r;
     l.commit_url = commit_url(r);
     return l;
-  };
+  }
 
-  std::ostringstream h;
-  h << "<!DOCTYPE html>\n<html lang=\"en\"><head><meta charset=\"utf-8\">"
-    << "<meta name=\"viewport\" content=\"width=device-width, initial-scale=1\"><title>" << esc(m.title)
-    << "</title>\n<script>" << kErrorCapture << "</script>\n<style>" << kStyle << "</style></head>\n<body>\n<h1>"
-    << esc(m.title) << "</h1>\n<p class=\"header\">" << m.history_runs.size() << " recorded runs on " << m.drivers.size()
-    << " drivers; "
-    << (m.uncommitted_left_out
-            ? std::to_string(m.uncommitted_left_out) + " runs of uncommitted trees left out (--committed-only); "
-            : std::string())
-    << m.functions.size() << " functions. "
-    << (m.branch.empty() ? std::string("Every branch") : "Branch <b class=\"branch\">" + esc(m.branch) + "</b>")
-    << (m.other_branches_left_out ? " (" + std::to_string(m.other_branches_left_out) + " runs of other branches and pull requests left out)"
-                                  : std::string())
-    << ". Generated " << esc(m.generated) << " by <code>shaderconf dashboard</code> from <code>" << esc(m.history_name)
-    << "</code>.</p>\n";
-  if (m.history_runs.empty()) h << "<p class=\"none\">The history is empty: run <code>shaderconf run</code> first.</p>\n";
+  void header() {
+    h << "<!DOCTYPE html>\n<html lang=\"en\"><head><meta charset=\"utf-8\">"
+      << "<meta name=\"viewport\" content=\"width=device-width, initial-scale=1\"><title>" << esc(m.title)
+      << "</title>\n<script>" << kErrorCapture << "</script>\n<style>" << kStyle << "</style></head>\n<body>\n<h1>"
+      << esc(m.title) << "</h1>\n<p class=\"header\">" << m.history_runs.size() << " recorded runs on " << m.drivers.size()
+      << " drivers; "
+      << (m.uncommitted_left_out
+              ? std::to_string(m.uncommitted_left_out) + " runs of uncommitted trees left out (--committed-only); "
+              : std::string())
+      << m.functions.size() << " functions. "
+      << (m.branch.empty() ? std::string("Every branch") : "Branch <b class=\"branch\">" + esc(m.branch) + "</b>")
+      << (m.other_branches_left_out ? " (" + std::to_string(m.other_branches_left_out) + " runs of other branches and pull requests left out)"
+                                    : std::string())
+      << ". Generated " << esc(m.generated) << " by <code>shaderconf dashboard</code> from <code>" << esc(m.history_name)
+      << "</code>.</p>\n";
+    if (m.history_runs.empty()) h << "<p class=\"none\">The history is empty: run <code>shaderconf run</code> first.</p>\n";
+  }
 
   // First what changed: a person who opens the page after a red CI run starts here; beside it
   // (on a wide window) the latest run against the previous one and the run list.
-  h << "<div class=\"top\"><section class=\"changes\" id=\"changes\"><h2>Changed since the baseline</h2>\n";
-  if (m.drivers.empty()) h << "<p class=\"none\">No run recorded: nothing to compare.</p>\n";
-  for (const auto& d : m.drivers) h << changes_html(d.key, d.title, d.against, latest_line(d));
-  h << "</section>\n<div class=\"side\"><section class=\"versus\" id=\"versus\"><h2>Run against run</h2>\n";
-  for (const auto& d : m.drivers)
-    h << "<div class=\"driver-versus\" data-driver=\"" << esc(d.key) << "\"><h3>" << esc(d.title) << "</h3>"
-      << comparison_table(d.key, "previous", "Latest run", d.previous, 20)
-      << comparison_table(d.key, "baseline", "Latest results", d.baseline, 20) << "</div>\n";
-  h << "</section>\n" << run_list_html(m) << "</div></div>\n";
+  void changes() {
+    h << "<div class=\"top\"><section class=\"changes\" id=\"changes\"><h2>Changed since the baseline</h2>\n";
+    if (m.drivers.empty()) h << "<p class=\"none\">No run recorded: nothing to compare.</p>\n";
+    for (const auto& d : m.drivers) h << changes_html(d.key, d.title, d.against, latest_line(d));
+    h << "</section>\n<div class=\"side\"><section class=\"versus\" id=\"versus\"><h2>Run against run</h2>\n";
+    for (const auto& d : m.drivers)
+      h << "<div class=\"driver-versus\" data-driver=\"" << esc(d.key) << "\"><h3>" << esc(d.title) << "</h3>"
+        << comparison_table(d.key, "previous", "Latest run", d.previous, 20)
+        << comparison_table(d.key, "baseline", "Latest results", d.baseline, 20) << "</div>\n";
+    h << "</section>\n" << run_list_html(m) << "</div></div>\n";
+  }
 
   // Summary: every function, worst first, its change, latest verdict and errors per driver,
   // linked to its panel; sortable by every column (data-v is the key the page's script sorts by).
-  static const std::map<std::string, int> kChangeRank = {{"worse", 0}, {"better", 1}, {"new", 2}};
-  static const std::map<std::string, int> kVerdictRank = {{"error", 0}, {"flaky", 1}, {"fail", 2}, {"missing", 3},
-                                                           {"skipped", 4}, {"pass", 5}};
-  h << "<table class=\"summary\"><thead><tr><th></th>";
-  for (const auto& d : m.drivers) h << "<th colspan=\"4\">" << esc(d.title) << "</th>";
-  h << "</tr><tr><th class=\"sortable\" data-col=\"0\" title=\"click to sort\">function</th>";
-  for (size_t i = 0; i < m.drivers.size(); ++i) {
-    int col = int(1 + 4 * i);
-    for (const char* name : {"change", "verdict", "max ULP", "p99.9"})
-      h << "<th class=\"sortable\" data-col=\"" << col++ << "\" title=\"click to sort\">" << name << "</th>";
+  void summary() {
+    h << "<table class=\"summary\"><thead><tr><th></th>";
+    for (const auto& d : m.drivers) h << "<th colspan=\"4\">" << esc(d.title) << "</th>";
+    h << "</tr><tr><th class=\"sortable\" data-col=\"0\" title=\"click to sort\">function</th>";
+    for (size_t i = 0; i < m.drivers.size(); ++i) {
+      int col = int(1 + 4 * i);
+      for (const char* name : {"change", "verdict", "max ULP", "p99.9"})
+        h << "<th class=\"sortable\" data-col=\"" << col++ << "\" title=\"click to sort\">" << name << "</th>";
+    }
+    h << "</tr></thead><tbody>\n";
+    for (const auto& fn : m.functions) summary_row(fn);
+    h << "</tbody></table>\n<input id=\"filter\" type=\"search\" placeholder=\"filter functions\">\n";
   }
-  h << "</tr></thead><tbody>\n";
-  for (const auto& fn : m.functions) {
+
+  void summary_row(const DashboardFunction& fn) {
+    static const std::map<std::string, int> kChangeRank = {{"worse", 0}, {"better", 1}, {"new", 2}};
+    static const std::map<std::string, int> kVerdictRank = {{"error", 0}, {"flaky", 1}, {"fail", 2}, {"missing", 3},
+                                                             {"skipped", 4}, {"pass", 5}};
     h << "<tr data-function=\"" << esc(fn.id) << "\"><td data-v=\"" << esc(fn.id) << "\"><a href=\"#"
       << dashboard_anchor(fn.id) << "\">" << esc(fn.id) << "</a></td>";
     for (size_t di = 0; di < m.drivers.size(); ++di) {
@@ -1137,32 +1146,31 @@ fs::path render_dashboard(const DashboardModel& m, const fs::path& out_dir, cons
     }
     h << "</tr>\n";
   }
-  h << "</tbody></table>\n<input id=\"filter\" type=\"search\" placeholder=\"filter functions\">\n";
 
-  auto copy_in = [&](const fs::path& root, const fs::path& rel, const fs::path& into) {
+  std::string copy_in(const fs::path& root, const fs::path& rel, const fs::path& into) {
     const fs::path dst = out_dir / into / rel;
     fs::create_directories(dst.parent_path(), ec);
     fs::copy_file(root / rel, dst, fs::copy_options::overwrite_existing, ec);
     if (ec) throw Error("cannot copy the image " + (root / rel).generic_string() + ": " + ec.message());
     return (into / rel).generic_string();
-  };
+  }
   // Each image says where it comes from: the committed record, this run's render, or this
   // build's failed comparison.
-  auto figure_at = [&](const std::string& src, const GoldenView& v, const std::string& origin, const std::string& label,
-                       const std::string& caption) {
+  static std::string figure_at(const std::string& src, const GoldenView& v, const std::string& origin,
+                               const std::string& label, const std::string& caption) {
     return "<figure data-origin=\"" + esc(origin) + "\"><img src=\"" + esc(src) + "\" alt=\"" +
            esc(v.file.generic_string()) + "\"><figcaption><b class=\"origin\">" + esc(label) + "</b> " + esc(caption) +
            ": " + esc(v.file.filename().string()) + legend_html(v) + "</figcaption></figure>";
-  };
-  auto figure = [&](const fs::path& root, const fs::path& into, const GoldenView& v, const std::string& origin,
-                    const std::string& caption) {
+  }
+  std::string figure(const fs::path& root, const fs::path& into, const GoldenView& v, const std::string& origin,
+                     const std::string& caption) {
     const std::string label = origin == "committed" ? "committed (golden/" + v.file.generic_string() + ")"
                               : origin == "current" ? std::string("this run")
                                                     : origin;
     return figure_at(copy_in(root, v.file, into), v, origin, label, caption);
-  };
+  }
   // A run's render the history keeps, written beside the page: current/<driver>/run-<id>/<file>.
-  auto render_figure = [&](const DashboardDriver& d, const HistoryImage& im, const std::string& caption_of_kind) {
+  std::string render_figure(const DashboardDriver& d, const HistoryImage& im, const std::string& caption_of_kind) {
     GoldenView v;
     for (const auto& j : im.sidecar.value("views", nlohmann::json::array()))
       if (j.value("file", "") == im.file) v = view_of(j, {});
@@ -1175,8 +1183,8 @@ fs::path render_dashboard(const DashboardModel& m, const fs::path& out_dir, cons
       if (r.id == im.run_id) label += ", " + short_commit(r);
     return figure_at(rel.generic_string(), v, "current", label + ", " + d.key + ")",
                      caption_of_kind.empty() ? (v.kind == "ulp" ? "ULP error per pixel" : "value") : caption_of_kind);
-  };
-  auto comparison_html = [&](const GoldenSidecar& c) {
+  }
+  std::string comparison_html(const GoldenSidecar& c) {
     std::string out = "<div class=\"comparison\" data-comparison=\"" + esc(c.name) +
                       "\"><p class=\"fail\">This build's comparison failed: " + esc(c.summary) + "</p>";
     for (const auto& v : c.views)
@@ -1184,10 +1192,127 @@ fs::path render_dashboard(const DashboardModel& m, const fs::path& out_dir, cons
                     v.kind == "expected" ? "expected (committed)" : v.kind == "actual" ? "actual (this build)" : "difference",
                     v.kind == "difference" ? "ULP distance per pixel" : "render");
     return out + "</div>";
-  };
-  auto view_caption = [](const GoldenView& v) { return v.kind == "ulp" ? std::string("ULP error per pixel") : "value"; };
+  }
+  static std::string view_caption(const GoldenView& v) { return v.kind == "ulp" ? std::string("ULP error per pixel") : "value"; }
+  const GoldenSidecar* current_of(const std::string& name) const {
+    for (const auto& c : current)
+      if (c.name == name) return &c;
+    return nullptr;
+  }
 
-  for (const auto& fn : m.functions) {
+  // One driver's part of a function's panel: its latest result, findings, histogram, worst
+  // inputs and trend.
+  void driver_part(const DashboardFunction& fn, size_t di, const HistogramScale& hist_scale, const LogAxis& trend_axis) {
+    const std::string& id = fn.id;
+    const DashboardDriver& d = m.drivers[di];
+    const DashboardCell& c = fn.cells[di];
+    h << "<div class=\"driver\" id=\"" << dashboard_anchor(id) << "--" << esc(d.key) << "\"><h3>" << esc(d.title)
+      << "</h3>\n";
+    if (!c.latest) {
+      h << "<p class=\"none\">never run on this driver</p></div>\n";
+      return;
+    }
+    const HistoryFunction& f = *c.latest;
+    const HistoryRun& newest = m.history_runs[d.runs.back()];
+    if (f.run_id != newest.id) {
+      const HistoryRun* from = nullptr;
+      for (size_t i : d.runs)
+        if (m.history_runs[i].id == f.run_id) from = &m.history_runs[i];
+      h << "<p class=\"stale\">not in this driver's latest run (" << newest.id << "); the latest result is run " << f.run_id
+        << " of " << esc(from ? from->created : std::string("?")) << "</p>\n";
+    }
+    const std::string v = verdict_of(f);
+    h << "<p><span class=\"" << esc(v) << "\">" << esc(v) << "</span>"
+      << (c.change.empty() ? std::string() : " (" + c.change + " than the baseline)") << ", " << f.samples << " samples, "
+      << f.values << " values; max " << f.max_ulp << " ULP, p99.9 " << f.p999_ulp << ", mean " << fmt(f.mean_ulp)
+      << "; non-finite mismatches " << f.nonfinite << "; " << f.failed << " failed</p>\n";
+    // What the record found beside its statistics (a contract row's differences, a driver's
+    // measured BC4 palette): its findings in the results document.
+    if (c.record && !c.record->findings.empty()) {
+      h << "<ul class=\"findings\">";
+      for (const auto& x : c.record->findings)
+        if (x.is_string()) h << "<li>" << esc(x.get<std::string>()) << "</li>";
+      h << "</ul>\n";
+    }
+    h << "<h3>Histogram of the latest result</h3>\n" << histogram_svg(f, d.key, hist_scale) << "\n";
+    // The worst inputs of that result, as the terminal and the gate's comment quote them.
+    const std::vector<GateSample> worst = c.record ? worst_samples(*c.record, 3) : std::vector<GateSample>{};
+    h << "<div class=\"worst\" data-worst=\"" << worst.size() << "\">";
+    if (worst.empty()) {
+      h << "<p class=\"none\">no worst input recorded: no value failed or differed from the reference</p>";
+    } else {
+      h << "<h4>Worst inputs of the latest result (" << esc(sample_kind(worst.front().source)) << ")</h4><ol>";
+      for (const auto& w : worst) h << "<li>" << sample_html(id, w) << "</li>";
+      h << "</ol>";
+    }
+    std::vector<TrendPoint> points;
+    for (const auto& [run, g] : c.trend) points.push_back({&m.history_runs[run], &g});
+    h << "</div>\n<h3>Max and p99.9 over the history</h3>\n"
+      << trend_svg(id, d.key, points, trend_axis, d.against.baseline_max(id)) << "\n</div>\n";
+  }
+
+  // One set of golden images of a function: each committed view, beside it the run's own
+  // render (the history's, else --current-golden's) and this build's failed comparison.
+  void golden_set(const DashboardFunction& fn, const GoldenSidecar& sc, const std::vector<const GoldenSidecar*>& failed,
+                  std::set<const GoldenSidecar*>& placed) {
+    // A function that fails or got worse shows this run's renders beside the committed ones.
+    const bool beside = fn.severity <= 1;
+    h << "<div class=\"set\" data-golden=\"" << esc(sc.name) << "\"><p>" << esc(sc.caption) << "</p>";
+    const GoldenSidecar* now = beside ? current_of(sc.name) : nullptr;
+    bool recorded = false;
+    for (const auto& v : sc.views) {
+      h << figure(options.golden_dir, "golden", v, "committed", view_caption(v));
+      // Beside it, the run's own render of the same view: each driver's latest run's, as the
+      // history keeps them; else the renders given with --current-golden.
+      const std::string kind_file = v.file.filename().string();
+      for (size_t di = 0; di < m.drivers.size(); ++di)
+        for (const auto& im : fn.cells[di].renders)
+          if (im.name == sc.name && im.file == kind_file) {
+            h << render_figure(m.drivers[di], im, view_caption(v));
+            recorded = true;
+          }
+      if (!now || recorded) continue;
+      for (const auto& w : now->views)
+        if (w.kind == v.kind) h << figure(options.current_golden_dir, "current", w, "current", view_caption(w));
+    }
+    if (beside && !now && !recorded)
+      h << "<p class=\"none\" data-no-current=\"" << esc(sc.name)
+        << "\">no render of this run beside the committed one (<code>shaderconf-golden --output DIR</code>, then "
+           "<code>dashboard --current-golden DIR</code>)</p>";
+    // Beside the committed image, this build's, where its comparison failed.
+    for (const auto* c : failed)
+      if (c->name == sc.name && placed.insert(c).second) h << comparison_html(*c);
+    h << "</div>";
+  }
+
+  void golden(const DashboardFunction& fn) {
+    const std::string& id = fn.id;
+    std::vector<const GoldenSidecar*> sets, failed;
+    for (const auto& sc : sidecars)
+      if (sc.function == id) sets.push_back(&sc);
+    for (const auto& c : comparisons)
+      if (c.function == id) failed.push_back(&c);
+    const auto images = golden_images(options.golden_dir, id, claimed);
+    size_t shown = images.size();
+    for (const auto* sc : sets) shown += sc->views.size();
+    h << "</div>\n<div class=\"golden\" data-golden-images=\"" << shown << "\" data-failed-comparisons=\"" << failed.size()
+      << "\"><h3>Golden images and heatmaps</h3>";
+    if (shown == 0 && failed.empty())
+      h << "<p class=\"none\">none yet (golden/" << esc(id) << "/*.png or golden/**/" << esc(id) << "_*.png)</p>";
+    std::set<const GoldenSidecar*> placed;
+    for (const auto* sc : sets) golden_set(fn, *sc, failed, placed);
+    for (const auto* c : failed)
+      if (!placed.count(c))
+        h << "<div class=\"set\" data-golden=\"" << esc(c->name) << "\"><p>" << esc(c->caption) << "</p>"
+          << comparison_html(*c) << "</div>";
+    for (const auto& rel : images) {
+      const std::string src = copy_in(options.golden_dir, rel, "golden");
+      h << "<figure data-origin=\"committed\"><img src=\"" << esc(src) << "\" alt=\"" << esc(rel.generic_string())
+        << "\"><figcaption><b class=\"origin\">committed</b> " << esc(rel.generic_string()) << "</figcaption></figure>";
+    }
+  }
+
+  void panel(const DashboardFunction& fn) {
     const std::string& id = fn.id;
     h << "<section class=\"panel\" id=\"" << dashboard_anchor(id) << "\" data-function=\"" << esc(id) << "\" data-file=\""
       << esc(fn.file) << "\" data-severity=\"" << fn.severity << "\">\n<h2><a href=\"#" << dashboard_anchor(id) << "\">"
@@ -1203,116 +1328,35 @@ fs::path render_dashboard(const DashboardModel& m, const fs::path& out_dir, cons
     }
     const HistogramScale hist_scale = histogram_scale(latest);
     const LogAxis trend_axis = log_axis(trend_top);
-    for (size_t di = 0; di < m.drivers.size(); ++di) {
-      const DashboardDriver& d = m.drivers[di];
-      const DashboardCell& c = fn.cells[di];
-      h << "<div class=\"driver\" id=\"" << dashboard_anchor(id) << "--" << esc(d.key) << "\"><h3>" << esc(d.title)
-        << "</h3>\n";
-      if (!c.latest) {
-        h << "<p class=\"none\">never run on this driver</p></div>\n";
-        continue;
-      }
-      const HistoryFunction& f = *c.latest;
-      const HistoryRun& newest = m.history_runs[d.runs.back()];
-      if (f.run_id != newest.id) {
-        const HistoryRun* from = nullptr;
-        for (size_t i : d.runs)
-          if (m.history_runs[i].id == f.run_id) from = &m.history_runs[i];
-        h << "<p class=\"stale\">not in this driver's latest run (" << newest.id << "); the latest result is run " << f.run_id
-          << " of " << esc(from ? from->created : std::string("?")) << "</p>\n";
-      }
-      const std::string v = verdict_of(f);
-      h << "<p><span class=\"" << esc(v) << "\">" << esc(v) << "</span>"
-        << (c.change.empty() ? std::string() : " (" + c.change + " than the baseline)") << ", " << f.samples << " samples, "
-        << f.values << " values; max " << f.max_ulp << " ULP, p99.9 " << f.p999_ulp << ", mean " << fmt(f.mean_ulp)
-        << "; non-finite mismatches " << f.nonfinite << "; " << f.failed << " failed</p>\n";
-      // What the record found beside its statistics (a contract row's differences, a driver's
-      // measured BC4 palette): its findings in the results document.
-      if (c.record && !c.record->findings.empty()) {
-        h << "<ul class=\"findings\">";
-        for (const auto& x : c.record->findings)
-          if (x.is_string()) h << "<li>" << esc(x.get<std::string>()) << "</li>";
-        h << "</ul>\n";
-      }
-      h << "<h3>Histogram of the latest result</h3>\n" << histogram_svg(f, d.key, hist_scale) << "\n";
-      // The worst inputs of that result, as the terminal and the gate's comment quote them.
-      const std::vector<GateSample> worst = c.record ? worst_samples(*c.record, 3) : std::vector<GateSample>{};
-      h << "<div class=\"worst\" data-worst=\"" << worst.size() << "\">";
-      if (worst.empty()) {
-        h << "<p class=\"none\">no worst input recorded: no value failed or differed from the reference</p>";
-      } else {
-        h << "<h4>Worst inputs of the latest result (" << esc(sample_kind(worst.front().source)) << ")</h4><ol>";
-        for (const auto& w : worst) h << "<li>" << sample_html(id, w) << "</li>";
-        h << "</ol>";
-      }
-      std::vector<TrendPoint> points;
-      for (const auto& [run, g] : c.trend) points.push_back({&m.history_runs[run], &g});
-      h << "</div>\n<h3>Max and p99.9 over the history</h3>\n"
-        << trend_svg(id, d.key, points, trend_axis, d.against.baseline_max(id)) << "\n</div>\n";
-    }
-    std::vector<const GoldenSidecar*> sets, failed;
-    for (const auto& sc : sidecars)
-      if (sc.function == id) sets.push_back(&sc);
-    for (const auto& c : comparisons)
-      if (c.function == id) failed.push_back(&c);
-    // A function that fails or got worse shows this run's renders beside the committed ones.
-    const bool beside = fn.severity <= 1;
-    auto current_of = [&](const std::string& name) -> const GoldenSidecar* {
-      for (const auto& c : current)
-        if (c.name == name) return &c;
-      return nullptr;
-    };
-    const auto images = golden_images(options.golden_dir, id, claimed);
-    size_t shown = images.size();
-    for (const auto* sc : sets) shown += sc->views.size();
-    h << "</div>\n<div class=\"golden\" data-golden-images=\"" << shown << "\" data-failed-comparisons=\"" << failed.size()
-      << "\"><h3>Golden images and heatmaps</h3>";
-    if (shown == 0 && failed.empty())
-      h << "<p class=\"none\">none yet (golden/" << esc(id) << "/*.png or golden/**/" << esc(id) << "_*.png)</p>";
-    std::set<const GoldenSidecar*> placed;
-    for (const auto* sc : sets) {
-      h << "<div class=\"set\" data-golden=\"" << esc(sc->name) << "\"><p>" << esc(sc->caption) << "</p>";
-      const GoldenSidecar* now = beside ? current_of(sc->name) : nullptr;
-      bool recorded = false;
-      for (const auto& v : sc->views) {
-        h << figure(options.golden_dir, "golden", v, "committed", view_caption(v));
-        // Beside it, the run's own render of the same view: each driver's latest run's, as the
-        // history keeps them; else the renders given with --current-golden.
-        const std::string kind_file = v.file.filename().string();
-        for (size_t di = 0; di < m.drivers.size(); ++di)
-          for (const auto& im : fn.cells[di].renders)
-            if (im.name == sc->name && im.file == kind_file) {
-              h << render_figure(m.drivers[di], im, view_caption(v));
-              recorded = true;
-            }
-        if (!now || recorded) continue;
-        for (const auto& w : now->views)
-          if (w.kind == v.kind) h << figure(options.current_golden_dir, "current", w, "current", view_caption(w));
-      }
-      if (beside && !now && !recorded)
-        h << "<p class=\"none\" data-no-current=\"" << esc(sc->name)
-          << "\">no render of this run beside the committed one (<code>shaderconf-golden --output DIR</code>, then "
-             "<code>dashboard --current-golden DIR</code>)</p>";
-      // Beside the committed image, this build's, where its comparison failed.
-      for (const auto* c : failed)
-        if (c->name == sc->name && placed.insert(c).second) h << comparison_html(*c);
-      h << "</div>";
-    }
-    for (const auto* c : failed)
-      if (!placed.count(c))
-        h << "<div class=\"set\" data-golden=\"" << esc(c->name) << "\"><p>" << esc(c->caption) << "</p>"
-          << comparison_html(*c) << "</div>";
-    for (const auto& rel : images) {
-      const std::string src = copy_in(options.golden_dir, rel, "golden");
-      h << "<figure data-origin=\"committed\"><img src=\"" << esc(src) << "\" alt=\"" << esc(rel.generic_string())
-        << "\"><figcaption><b class=\"origin\">committed</b> " << esc(rel.generic_string()) << "</figcaption></figure>";
-    }
+    for (size_t di = 0; di < m.drivers.size(); ++di) driver_part(fn, di, hist_scale, trend_axis);
+    golden(fn);
     h << "</div>\n</section>\n";
   }
+};
+
+}  // namespace
+
+fs::path render_dashboard(const DashboardModel& m, const fs::path& out_dir, const DashboardOptions& options) {
+  std::ostringstream h;
+  PageWriter page{m, out_dir, options, h, {}, {}, {}, {}, {}};
+  page.sidecars = golden_sidecars(options.golden_dir, "shaderconf-golden-image");
+  page.comparisons = golden_sidecars(options.golden_output_dir, "shaderconf-golden-comparison");
+  page.current = golden_sidecars(options.current_golden_dir, "shaderconf-golden-image");
+  for (const auto& sc : page.sidecars)
+    for (const auto& v : sc.views) page.claimed.insert(v.file);
+
+  std::error_code ec;
+  fs::create_directories(out_dir, ec);
+  if (ec) throw Error("cannot create the dashboard directory " + out_dir.string() + ": " + ec.message());
+
+  page.header();
+  page.changes();
+  page.summary();
+  for (const auto& fn : m.functions) page.panel(fn);
   h << "<script>" << kPanelScript << "</script>\n</body></html>\n";
-  const fs::path page = out_dir / "index.html";
-  write_file_atomically(page, h.str());
-  return page;
+  const fs::path index = out_dir / "index.html";
+  write_file_atomically(index, h.str());
+  return index;
 }
 
 fs::path write_dashboard(const History& history, const fs::path& out_dir, const DashboardOptions& options) {
