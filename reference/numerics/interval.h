@@ -319,10 +319,7 @@ class Interval {
   SC_HOT static double rsqrt_up(double x) { return rsqrt_bound(x, kRsqrtSide); }
   SC_HOT static double rsqrt_bound(double x, double side) {
     if ((x >= 0x1p-1000) & (x <= 0x1p1000)) [[likely]] {
-      const double y = 1 / std::sqrt(x);
-      const uint64_t u = std::bit_cast<uint64_t>(x);
-      const bool power_of_4 = ((u & ((uint64_t(1) << 52) - 1)) == 0) & (((u >> 52) & 1) == 1);
-      return power_of_4 ? y : y + y * side;
+      return interval_rule::rsqrt_side(1 / std::sqrt(x), std::bit_cast<uint64_t>(x), side);
     }
     return rsqrt_slow(x, side);
   }

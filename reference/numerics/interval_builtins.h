@@ -86,18 +86,15 @@ inline Interval sqrt(const Interval& xn) {
 // The bounds of each rule are computed by *_of(closed x, v), v being the value the result
 // carries: pow passes its own and skips the libm calls of the inner values.
 namespace detail {
+// libm's exp2 bounded below and above: within a double ulp, and exact at integers (a power of
+// two). The lanes take them lane by lane.
+inline double exp2_down(double t) { return t == std::floor(t) ? std::exp2(t) : Interval::down(std::exp2(t)); }
+inline double exp2_up(double t) { return t == std::floor(t) ? std::exp2(t) : Interval::up(std::exp2(t)); }
 inline Interval exp2_of(const Interval& x, double v) {
   if (x.nan) return Interval::anything(v);
-  // libm's exp2 is within a double ulp, and exact at integers (a power of two).
-  auto exact_lo = [](double t) { return t == std::floor(t) ? std::exp2(t) : Interval::down(std::exp2(t)); };
-  auto exact_hi = [](double t) { return t == std::floor(t) ? std::exp2(t) : Interval::up(std::exp2(t)); };
-  const double lo0 = exact_lo(x.lo), hi0 = exact_hi(x.hi);
-  // The rule's 3 + 2|x| ulp, at the larger |x| of the interval; at x = -inf the result is 0.
-  const double far = std::max(std::isinf(x.lo) ? 0 : std::fabs(x.lo), std::isinf(x.hi) ? 0 : std::fabs(x.hi));
-  auto [lo, hi] = Interval::widen(lo0, hi0, builtin_rule::exp2_ulp(far));
-  if (std::isinf(x.lo) && x.lo < 0) lo = 0;
-  if (std::isinf(x.hi) && x.hi < 0) hi = 0;
-  if (lo < 0) lo = 0;  // exp2 is never negative; a rounded result keeps the sign
+  const double far = builtin_rule::exp2_far(std::fabs(x.lo), std::fabs(x.hi));
+  auto [lo, hi] = Interval::widen(exp2_down(x.lo), exp2_up(x.hi), builtin_rule::exp2_ulp(far));
+  builtin_rule::exp2_clamp(x.lo, x.hi, lo, hi);
   return Interval::finish(v, lo, hi, true);
 }
 inline Interval log2_of(const Interval& x, double v) {

@@ -348,10 +348,7 @@ class IntervalLanes {
   // Interval::rsqrt_bound on its fast path.
   SC_HOT static F64 rsqrt_bound(F64 x, double side, I64& slow) {
     slow |= ~((x >= 0x1p-1000) & (x <= 0x1p1000));
-    const F64 y = 1.0 / lanes::sqrt(x);
-    const lanes::U64 u = lanes::bits(x);
-    const I64 power_of_4 = ((u & ((uint64_t(1) << 52) - 1)) == 0) & (((u >> 52) & 1) == 1);
-    return power_of_4 ? y : y + y * side;
+    return interval_rule::rsqrt_side(1.0 / lanes::sqrt(x), lanes::bits(x), side);
   }
 
  private:
@@ -514,16 +511,12 @@ SC_HOT IntervalLanes exp2_of(const IntervalLanes& x, lanes::F64 v) {
       hi0[i] = hi0[i - 1];
       continue;
     }
-    const double a = x.lo[i], b = x.hi[i];
-    lo0[i] = a == std::floor(a) ? std::exp2(a) : Interval::down(std::exp2(a));
-    hi0[i] = b == std::floor(b) ? std::exp2(b) : Interval::up(std::exp2(b));
+    lo0[i] = sc::math::detail::exp2_down(x.lo[i]);
+    hi0[i] = sc::math::detail::exp2_up(x.hi[i]);
   }
-  const I64 lo_inf = lanes::isinf(x.lo), hi_inf = lanes::isinf(x.hi);
-  const F64 far = lanes::max(lo_inf ? lanes::splat(0) : lanes::fabs(x.lo), hi_inf ? lanes::splat(0) : lanes::fabs(x.hi));
+  const F64 far = builtin_rule::exp2_far(lanes::fabs(x.lo), lanes::fabs(x.hi));
   IntervalLanes::Pair p = IntervalLanes::widen(lo0, hi0, builtin_rule::exp2_ulp(far), x.slow);
-  p.lo = lo_inf & (x.lo < 0) ? lanes::splat(0) : p.lo;
-  p.hi = hi_inf & (x.hi < 0) ? lanes::splat(0) : p.hi;
-  p.lo = p.lo < 0 ? lanes::splat(0) : p.lo;
+  builtin_rule::exp2_clamp(x.lo, x.hi, p.lo, p.hi);
   IntervalLanes r = IntervalLanes::finish(v, p);
   r.slow = (r.slow & ~x.nan) | x.slow;
   r.make_anything(x.nan);

@@ -91,6 +91,15 @@ SC_HOT auto divisor_in_range(F lo, F hi) {
   return ((lo >= 0x1p-126) & (hi <= 0x1p126)) | ((hi <= -0x1p-126) & (lo >= -0x1p126));
 }
 
+// 1 / sqrt(x) bounded on one side (Interval::rsqrt_bound says why), from y = 1 / sqrt(x) in
+// double and x's bits: y where the exact value is a double (x an even power of two), else y
+// moved by `side` relative.
+template <class F, class U>
+SC_HOT F rsqrt_side(F y, U xbits, double side) {
+  const auto power_of_4 = ((xbits & ((uint64_t(1) << 52) - 1)) == 0) & (((xbits >> 52) & 1) == 1);
+  return power_of_4 ? y : y + y * side;
+}
+
 // The float ulp, ulp_of(m) (ulp.h: precision.md's ulp), for m in (2^-126, 2^128), from m's bits
 // (uint64_t, or the lanes' vector of them with F their vector of doubles): 2^(e - 23) for m in
 // [2^e, 2^(e+1)), the gap below, 2^(e - 24), at a power of two. 2^e is m with its significand
@@ -108,10 +117,26 @@ namespace builtin_rule {
 // inversesqrt: 2 ulp. sqrt: as 1.0 / inversesqrt(x), inversesqrt's 2 ulp then a division's
 // (interval_rule::kDivisionUlp).
 inline constexpr double kInversesqrtUlp = 2;
-// exp2: 3 + 2|x| ulp, at the larger finite |x| of the operand's interval.
+// exp2: 3 + 2|x| ulp, at the larger finite |x| of the operand's interval (exp2_far, from the
+// bounds' magnitudes: an infinite bound counts 0, exp2_clamp gives its result).
 template <class F>
 SC_HOT F exp2_ulp(F far) {
   return 3 + 2 * far;
+}
+template <class F>
+SC_HOT F exp2_far(F abs_lo, F abs_hi) {
+  constexpr double inf = std::numeric_limits<double>::infinity();
+  const F a = abs_lo == inf ? F{} : abs_lo, b = abs_hi == inf ? F{} : abs_hi;
+  return a < b ? b : a;  // std::max(a, b)
+}
+// At x = -inf the rule's bound is infinite, and the IEEE and GLSL value 0 is taken instead; exp2
+// is never negative, while a bound widened by the ulp can be.
+template <class F>
+SC_HOT void exp2_clamp(F xlo, F xhi, F& lo, F& hi) {
+  constexpr double inf = std::numeric_limits<double>::infinity();
+  lo = xlo == -inf ? F{} : lo;
+  hi = xhi == -inf ? F{} : hi;
+  lo = lo < 0 ? F{} : lo;
 }
 // log2: absolute error < 2^-21 for x in [0.5, 2], 3 ulp outside; an interval that reaches both
 // takes the larger. libm's log2 is within a double ulp: 2^-50 relative covers it.
