@@ -463,16 +463,15 @@ TEST(HarnessBindings, TheKernelsBuffersAvoidTheLibrarysBindings) {
     std::memcpy(b.data(), &v, sizeof v);
     return b;
   };
-  const FunctionUnderTest f = Signature<float(float)>::declare(
+  constexpr LibraryFile settings{"pass/settings.glsl"};
+  // x * 2 + 0.5 is exact for these x: one right value.
+  const FunctionUnderTest f = settings.declare<float(float)>(
+      {"x"}, exactly([](const float* in, float* out) { out[0] = in[0] * 2.0f + 0.5f; }),
       {.function = "scaled",
-       .file = "pass/settings.glsl",
        .domain = [] { return Domain(std::vector<Factor>{scalar_factor(uniform_axis(0.0f, 1023.0f, 1024))}); },
        .bound = [=] {
          return std::vector<BoundData>{{3, 0, false, bytes_of(2.0f)}, {3, 1, false, bytes_of(0.5f)}};
-       },
-       // x * 2 + 0.5 is exact for these x: one right value.
-       .judge = Signature<float(float)>::exact([](const float* in, float* out) { out[0] = in[0] * 2.0f + 0.5f; })},
-      {"x"});
+       }});
   Compiler c(root, "off");
   const HarnessBindings io = harness_bindings(f, c);
   EXPECT_EQ(io.in, 2u);

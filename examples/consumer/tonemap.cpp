@@ -4,7 +4,7 @@
 // The port is written once over the scalar type T and instantiated by the harness for long
 // double (the reference value) and the Interval scalar (the set of results the Vulkan precision
 // rules allow: dot as a sum of products in any order, fused or not, then the 2.5-ulp division).
-// by_lanes evaluates those sets several samples at once (IntervalLanes: its built-ins are
+// The judge evaluates those sets several samples at once (IntervalLanes: its built-ins are
 // those of the BRDF, dot and division among them), with the scalar's results bit for bit, on
 // the widest vectors the CPU running the tool has: this file compiled for x86-64-v2 still gets
 // AVX2 and AVX-512 code for its port, chosen at run time.
@@ -49,10 +49,11 @@ Domain hdr_colours() {
   return Domain({hdr});
 }
 
-SC_REGISTER_FUNCTION(reference_function<glm::vec3(glm::vec3), by_lanes | with_strict>(
-    {"rgb"}, reinhard, FunctionUnderTest{
+constexpr LibraryFile tonemap{"common/tonemap.glsl"};
+
+SC_REGISTER_FUNCTION(tonemap.declare<glm::vec3(glm::vec3), with_strict>(
+    {"rgb"}, reinhard, {
     .function = "reinhard_luma",
-    .file = "common/tonemap.glsl",
     .domain_note = "rgb: 4096 rows of [0, 1]^3 at exposures 1, 4, 16 and 64",
     .domain = hdr_colours,
 }));

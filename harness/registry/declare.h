@@ -237,15 +237,6 @@ struct LibraryFile {
   }
 };
 
-// The form of docs/adding-a-function.md and an installed consumer (examples/consumer): a
-// reference port with the file among the fields. The same as LibraryFile::declare.
-template <class Sig, unsigned how = by_lanes, size_t N, class F>
-FunctionUnderTest reference_function(const char* const (&names)[N], F ref, FunctionUnderTest f) {
-  const std::string file = f.file;
-  FunctionUnderTest g = LibraryFile{file.c_str()}.declare<Sig, how>(names, ref, std::move(f));
-  return g;
-}
-
 // Registers every declaration of a table (cameras, cascade counts) at static initialisation.
 inline bool register_all(std::vector<FunctionUnderTest> fs) {
   for (auto& f : fs) Registry::global().add(std::move(f));

@@ -72,7 +72,7 @@ struct FunctionUnderTest {
   JudgeFn strict;
   ValueFn values;                       // the port's value of one sample, in Real
   // Optional: the work of `judge` and `strict` that needs no GPU value, done ahead (PrepareFn
-  // in harness/judge/judge.h; reference_function sets both). The run's first function is
+  // in harness/judge/judge.h; a port's declaration sets both). The run's first function is
   // prepared while the Vulkan instance and device are made.
   PrepareFn prepare, prepare_strict;
 

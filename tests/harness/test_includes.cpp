@@ -207,8 +207,8 @@ TEST(TimeLimit, AMalformedEnvironmentVariableIsAnError) {
 // sampling functions of rt/pt_sampling.glsl, so a change to it selected interpolate_hit and
 // `gate --since` skipped the nine. Every declaration in suite/<stem>.cpp whose stem is a
 // library file's must be of a file with that stem. A suite file names its library file once,
-// `LibraryFile name{"common/brdf.glsl"}` (harness/registry/declare.h), or per declaration in the
-// `.file = "..."` of reference_function's fields: both are read.
+// `LibraryFile name{"common/brdf.glsl"}` (harness/registry/declare.h), or a raw declaration its
+// `.file = "..."`: both are read.
 TEST(AffectedCompanions, ASuiteFileNamedAfterALibraryFileDeclaresOnlyItsFunctions) {
   const fs::path suite = fs::path(SHADERCONF_SOURCE_DIR) / "suite";
   std::set<std::string> library_stems;
