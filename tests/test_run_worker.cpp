@@ -1,4 +1,4 @@
-// `shaderconf run` does its device work in a worker process (tools/run.cpp,
+// `shaderconf run` does its device work in a worker process (harness/run/run_session.h,
 // harness/run/worker_process.h) that is killed when a function passes its time limit: a
 // dispatch abandoned in the process kept computing on lavapipe's threads and slowed every
 // function after it (issue 26, item 9). The results come back whole through the pipe

@@ -1,5 +1,5 @@
 // A FunctionResult in bytes and back, whole: how `shaderconf run`'s worker process (the one
-// that owns the Vulkan device, tools/run.cpp) hands each result to its parent, which prints
+// that owns the Vulkan device, harness/run/run_session.h) hands each result to its parent, which prints
 // the row, writes the results file, the JUnit and the history from it exactly as from a result
 // made in its own process. Every field travels, the statistics' buckets included, so that no
 // reader downstream (percentiles, histograms, the worst and closest values, report()) can tell

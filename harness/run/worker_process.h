@@ -1,5 +1,5 @@
 // A forked worker process that reports on a pipe, and can be stopped: `shaderconf run` does
-// its device work in one (tools/run.cpp). A dispatch that passes its time limit cannot be
+// its device work in one (harness/run/run_session.h). A dispatch that passes its time limit cannot be
 // cancelled in Vulkan, and a device abandoned in the process kept computing on the driver's
 // threads (lavapipe: six timeouts, 8 -> 50 threads at 190 % CPU, and the functions after them
 // slower, into failures of the dispatch-time gate); a worker killed with SIGKILL takes its
