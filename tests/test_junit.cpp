@@ -106,7 +106,7 @@ TEST(JUnitTool, RunWritesOneSuitePerDriverWithPropertiesFileLineAndSkipped) {
   EXPECT_EQ(attribute(ggx, "line"), std::to_string(line)) << ggx;
   EXPECT_EQ(ggx.find("<failure"), std::string::npos) << ggx;
   const std::string other = testcase_of(xml, "F_Schlick");
-  EXPECT_NE(other.find("<skipped message=\"not run: not selected by --filter &apos;D_GGX&apos;\"/>"), std::string::npos)
+  EXPECT_NE(other.find("<skipped message=\"not run: not selected by --filter &#39;D_GGX&#39;\"/>"), std::string::npos)
       << other;
   EXPECT_NE(xml.find("failures=\"0\" errors=\"0\" skipped=\""), std::string::npos) << xml.substr(0, 400);
   EXPECT_EQ(xml.find("classname=\"common/brdf.glsl\""), std::string::npos) << xml.substr(0, 2000);

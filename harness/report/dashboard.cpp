@@ -13,6 +13,7 @@
 
 #include "harness/core/error.h"
 #include "harness/report/gate.h"
+#include "harness/report/junit.h"
 #include "harness/report/results.h"
 #include "harness/report/schema.h"
 
@@ -22,21 +23,9 @@ namespace fs = std::filesystem;
 
 namespace {
 
-std::string esc(const std::string& s) {
-  std::string out;
-  // The page is UTF-8; a golden file's name or a recorded path may not be (schema.h, utf8_text).
-  for (char c : utf8_text(s)) {
-    switch (c) {
-      case '&': out += "&amp;"; break;
-      case '<': out += "&lt;"; break;
-      case '>': out += "&gt;"; break;
-      case '"': out += "&quot;"; break;
-      case '\'': out += "&#39;"; break;
-      default: out += c;
-    }
-  }
-  return out;
-}
+// The page's text is escaped as the JUnit's is (one escaper: they had come to differ, &#39;
+// against &apos;), HTML5 reading XML's character references the same.
+std::string esc(const std::string& s) { return xml_escape(s); }
 
 std::string fmt(double x) {
   char buf[32];

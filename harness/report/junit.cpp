@@ -16,7 +16,7 @@ std::string xml_escape(const std::string& s) {
       case '<': out += "&lt;"; break;
       case '>': out += "&gt;"; break;
       case '"': out += "&quot;"; break;
-      case '\'': out += "&apos;"; break;
+      case '\'': out += "&#39;"; break;  // HTML 4 has no &apos;: the dashboard escapes with this too
       case '\n': case '\t': out += char(c); break;
       case '\r': out += "&#13;"; break;
       default:

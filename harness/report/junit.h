@@ -44,6 +44,8 @@ struct JUnitSuite {
 std::string junit_xml(const JUnitSuite& suite, const std::vector<JUnitCase>& cases);
 // A suite without properties.
 std::string junit_xml(const std::string& suite, const std::vector<JUnitCase>& cases, const std::string& timestamp);
+// Text for XML and HTML alike: the five markup characters as references, invalid UTF-8 as
+// text, XML 1.0's forbidden control characters dropped (JUnit and the dashboard).
 std::string xml_escape(const std::string& s);
 // "common/brdf.glsl" -> "common.brdf"; other dots become '_' so that only directories split.
 std::string junit_classname(const std::string& library_file);
