@@ -100,7 +100,7 @@ struct GateSample {
   std::string source;  // "port" (derived.port.worst), "derived" (derived.worst), "worst", "strict", "largest_errors"
   std::vector<std::pair<std::string, std::string>> inputs;  // name, hex ("0x3f800000"), in the signature's order
   std::string gpu;                     // hex
-  std::string reference;               // the double reference in decimal
+  std::string reference;               // the reference (the port in long double) in decimal
   std::string allowed_lo, allowed_hi;  // hex; empty for largest_errors
   uint64_t ulps_from_reference = 0;
   uint64_t component = 0;
