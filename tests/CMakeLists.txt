@@ -73,12 +73,8 @@ add_test(NAME Docs.PerformanceTableIsGenerated
   COMMAND /usr/bin/python3 ${PROJECT_SOURCE_DIR}/tools/bench-table table ${bench_results}
           --check ${PROJECT_SOURCE_DIR}/docs/performance.md)
 # The mutation scores (ports, derived reference alone) from the newest recorded pair of runs.
-file(GLOB mutation_port CONFIGURE_DEPENDS ${PROJECT_SOURCE_DIR}/bench/results/mutate/*-port.json)
-list(SORT mutation_port)
-list(GET mutation_port -1 mutation_port)
-string(REGEX REPLACE "-port[.]json$" "-derived.json" mutation_derived ${mutation_port})
 add_test(NAME Docs.MutationTableIsGenerated
-  COMMAND /usr/bin/python3 ${PROJECT_SOURCE_DIR}/tools/mutation-table table ${mutation_port} ${mutation_derived}
+  COMMAND /usr/bin/python3 ${PROJECT_SOURCE_DIR}/tools/mutation-table table --latest ${PROJECT_SOURCE_DIR}/bench/results/mutate
           --check ${PROJECT_SOURCE_DIR}/docs/mutation-testing.md)
 file(GLOB docs_pages CONFIGURE_DEPENDS ${PROJECT_SOURCE_DIR}/docs/*.md)
 add_test(NAME Docs.CommandsInTheDocsExist
