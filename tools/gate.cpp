@@ -12,6 +12,7 @@
 #include "harness/report/coverage.h"
 #include "harness/report/gate.h"
 #include "harness/report/results.h"
+#include "harness/report/run_results.h"
 #include "harness/report/schema.h"
 #include "harness/vulkan/context.h"
 #include "tools/commands.h"
@@ -42,17 +43,13 @@ bool selects_nothing(const RunOptions& o) {
 json results_of_nothing(const RunOptions& o) {
   check_filter(o.filter);
   Compiler compiler(o.library_root, {}, as_paths(o.include_dirs));
-  RunInfo info;
-  info.library_root = compiler.library_root().string();
-  info.started = iso_time_now();
-  const DeviceInfo device = Context::shared(ContextOptions{o.device, o.validation}).info();
-  json doc = results_document(info, device, {});
-  doc["selection"] = {{"filter", o.filter}, {"functions", json::array()}, {"max_samples", o.max_samples}};
-  const GitInfo git = git_info(compiler.library_root());
-  doc["git"] = {{"commit", git.commit}, {"branch", git.branch}, {"dirty", git.dirty}};
-  doc["summary"]["flaky"] = 0;
-  doc["coverage"] = coverage_of(compiler.library_index(), Registry::global().functions()).to_json();
-  make_utf8(doc);
+  RunRecord nothing;
+  nothing.info.library_root = compiler.library_root().string();
+  nothing.info.started = iso_time_now();
+  nothing.device = Context::shared(ContextOptions{o.device, o.validation}).info();
+  const Coverage coverage = coverage_of(compiler.library_index(), Registry::global().functions());
+  const json doc = results_of_run(nothing, {.filter = o.filter, .max_samples = o.max_samples},
+                                  git_info(compiler.library_root()), &coverage);
   if (!o.output.empty()) {
     write_file_atomically(o.output, doc.dump(2) + "\n");
     std::printf("results: %s (nothing run)\n", o.output.c_str());
