@@ -25,9 +25,19 @@
 #include <glm/glm.hpp>
 
 #include "harness/registry/registry.h"
+#include "suite/scenes/set_memo.h"
 #include "suite/scenes/shadow_scene.h"
 
 namespace sc::scene {
+
+// The key of a shadow scene's kept sets (set_memo.h): everything its reference reads, the map,
+// the uniform block (the shadow mode among it), the receiver plane and the sub-texel bits.
+inline SetKey scene_key(const char* what, const ref::Texture2DArray& map, const GlobalUniformData& g, const Plane& plane,
+                        int bits) {
+  SetKey k(what);
+  k.add(map).add(g).add(plane.origin).add(plane.ax).add(plane.ay).add(plane.normal).add(bits);
+  return k;
+}
 
 // sample_shadow_pcf at n receivers at random (u, v) of a random cascade, at depths across the
 // map's range, with random normals facing the light; inputs (world_pos, world_normal, cascade).

@@ -9,7 +9,6 @@
 
 #include "harness/core/parallel.h"
 #include "harness/vulkan/fragment.h"
-#include "suite/scenes/set_memo.h"
 
 namespace sc::scene {
 namespace {
@@ -69,11 +68,10 @@ Continuity check_continuity(const SceneRun& run, uint32_t mode) {
                    uint32_t(sizeof push));
   // Each pixel's shadow in each cascade (its position does not move between draws): the
   // allowed sets blend_cascade_shadow's reference combines per view depth.
-  // Once per process for a scene (suite/scenes/set_memo.h); `mode` is in g.
+  // Once per process for a scene (scene_key); `mode` is in g.
   const int bits = sub_texel_bits(run.ctx);
   const auto shadow_of_kept = memo_sets<std::array<Interval, 4>>(
-      SetKey("blend_cascade_shadow").add(map).add(g).add(plane.origin).add(plane.ax).add(plane.ay).add(plane.normal)
-          .add(bits),
+      scene_key("blend_cascade_shadow", map, g, plane, bits),
       [&] {
         std::vector<std::array<Interval, 4>> s(kBlendW * kBlendH);
         parallel_parts(s.size(), 64, [&](unsigned, size_t a, size_t b) {

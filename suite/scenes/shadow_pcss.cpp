@@ -7,7 +7,6 @@
 
 #include "harness/core/parallel.h"
 #include "harness/vulkan/fragment.h"
-#include "suite/scenes/set_memo.h"
 
 namespace sc::scene {
 
@@ -31,7 +30,7 @@ void judge_pcss(const Context& ctx, const std::vector<float>& img, const ref::Te
   // The allowed sets on every core (the reference is the cost: 49 taps of box lookups per
   // pixel), once per process for a scene (suite/scenes/set_memo.h), then judged in pixel order.
   const auto sets = memo_sets<Interval>(
-      SetKey("sample_shadow_pcss").add(map).add(g).add(plane.origin).add(plane.ax).add(plane.ay).add(plane.normal).add(bits),
+      scene_key("sample_shadow_pcss", map, g, plane, bits),
       [&] {
         std::vector<Interval> s(size_t(kPcssW) * kPcssH);
         parallel_parts(s.size(), 256, [&](unsigned, size_t a, size_t b) {
