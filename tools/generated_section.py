@@ -5,6 +5,12 @@ tools/mutation-table."""
 import sys
 
 
+def shown(path, root):
+    """A record's path as the page names it: relative to the checkout where it lies inside it
+    (the same text on every machine), else as given."""
+    return str(path.relative_to(root)) if path.is_absolute() and root in path.parents else str(path)
+
+
 def place(target, begin, end, text, check, what, regenerate):
     """Writes `text` between `begin` and `end` of `target`, or with `check` only compares.
     Returns the exit status: 0 done or equal, 1 the page differs (with the command that
