@@ -226,18 +226,30 @@ inline IVec3 point(const glm::vec3& v) { return IVec3(Interval(v.x), Interval(v.
 
 // Positions at which to evaluate sampling.h inside [lo, hi] along an axis of `size` texels:
 // the ends, and both sides of every texel-centre line (k + 0.5) / size inside (there the 2x2
-// footprint moves by one texel).
-inline std::vector<double> footprint_candidates(double lo, double hi, int size) {
-  std::vector<double> c{lo, hi};
-  for (int k = int(std::floor(lo * size - 0.5)); k <= int(std::ceil(hi * size - 0.5)); ++k) {
-    const double b = (k + 0.5) / size;
-    if (b > lo && b <= hi) {
-      c.push_back(b);
-      c.push_back(std::nextafter(b, -1.0));
+// footprint moves by one texel). In place: shadow_linear_box asks for them on a box that
+// spans at most 9 texels along an axis (at most 8 lines inside, 18 positions).
+struct FootprintCandidates {
+  static constexpr int kMax = 24;
+  double at[kMax];
+  int n = 0;
+  FootprintCandidates(double lo, double hi, int size) {
+    push(lo);
+    push(hi);
+    for (int k = int(std::floor(lo * size - 0.5)); k <= int(std::ceil(hi * size - 0.5)); ++k) {
+      const double b = (k + 0.5) / size;
+      if (b > lo && b <= hi) {
+        push(b);
+        push(std::nextafter(b, -1.0));
+      }
     }
   }
-  return c;
-}
+  void push(double x) {
+    if (n == kMax) throw std::logic_error("FootprintCandidates: a box wider than shadow_linear_box searches");
+    at[n++] = x;
+  }
+  const double* begin() const { return at; }
+  const double* end() const { return at + n; }
+};
 
 // texture(sampler2DArrayShadow, vec4(s, t, layer, ref)), linear, clamp to edge,
 // GREATER_OR_EQUAL, at Interval coordinates and reference: [lo, hi] without the hardware slack.
@@ -272,16 +284,13 @@ inline SampleRange shadow_linear_box(const Texture2DArray& tex, const Interval& 
                                   Address::clamp_to_edge)};
   }
   SampleRange r{INFINITY, -INFINITY};
-  const bool one_ref = float(ref.lo) == float(ref.hi);
-  for (double s0 : footprint_candidates(s.lo, s.hi, tex.width))
-    for (double t0 : footprint_candidates(t.lo, t.hi, tex.height)) {
-      const auto lo = shadow_linear(tex, s0, t0, float(layer), float(ref.lo), Compare::greater_or_equal,
-                                    Address::clamp_to_edge, sub_texel_bits);
-      const auto hi = one_ref ? lo
-                              : shadow_linear(tex, s0, t0, float(layer), float(ref.hi), Compare::greater_or_equal,
-                                              Address::clamp_to_edge, sub_texel_bits);
-      r.lo = std::min(r.lo, lo.lo);
-      r.hi = std::max(r.hi, hi.hi);
+  const FootprintCandidates ss(s.lo, s.hi, tex.width), ts(t.lo, t.hi, tex.height);
+  for (double s0 : ss)
+    for (double t0 : ts) {
+      const auto [lo, hi] = shadow_linear_lo_hi(tex, s0, t0, float(layer), float(ref.lo), float(ref.hi),
+                                                Compare::greater_or_equal, Address::clamp_to_edge, sub_texel_bits);
+      r.lo = std::min(r.lo, lo);
+      r.hi = std::max(r.hi, hi);
     }
   // The reference value: exact weights at the coordinates and depth evaluated in double.
   r.exact = shadow_linear_exact(tex, s.v, t.v, float(layer), float(ref.v), Compare::greater_or_equal,
@@ -321,16 +330,14 @@ inline Interval sample_shadow_pcf(const Texture2DArray& tex, const GlobalUniform
 
 // ---- blocker_search -------------------------------------------------------------------------
 
-// textureLod(sampler2DArray, ...) with nearest filtering at Interval coordinates: every texel
-// value the box can select (i = floor(s * width), clamped to the edge).
-inline std::vector<float> nearest_candidates(const Texture2DArray& tex, const Interval& s_in, const Interval& t_in,
-                                             int layer) {
+// textureLod(sampler2DArray, ...) with nearest filtering at Interval coordinates: f(value) of
+// every texel the box can select (i = floor(s * width), clamped to the edge), rows first.
+template <class F>
+void nearest_candidates(const Texture2DArray& tex, const Interval& s_in, const Interval& t_in, int layer, F&& f) {
   const Interval s = s_in.closed(), t = t_in.closed();
-  std::vector<float> v;
   for (int j = int(std::floor(t.lo * tex.height)); j <= int(std::floor(t.hi * tex.height)); ++j)
     for (int i = int(std::floor(s.lo * tex.width)); i <= int(std::floor(s.hi * tex.width)); ++i)
-      v.push_back(tex.fetch(i, j, layer, Address::clamp_to_edge));
-  return v;
+      f(tex.fetch(i, j, layer, Address::clamp_to_edge));
 }
 
 struct ShadowProjInput {  // ShadowProjData as the test passes it in (exact floats)
@@ -375,22 +382,24 @@ inline BlockerRange blocker_search(const Texture2DArray& tex, const GlobalUnifor
     const Interval px(disk[size_t(i)].x), py(disk[size_t(i)].y);
     const Interval ox = (px * c - py * s) * radius, oy = (px * s + py * c) * radius * scale_y;
     const Interval receiver = (proj.ref_depth + proj.dz_du * ox + proj.dz_dv * oy).closed();
-    const auto stored = nearest_candidates(tex, proj.u + ox, proj.v + oy, cascade);
-    bool can_block = false, can_miss = false;
-    for (float d : stored) {
+    bool can_block = false, can_miss = false, single_texel = true, first = true;
+    float stored = 0;  // the first texel the box can select
+    nearest_candidates(tex, proj.u + ox, proj.v + oy, cascade, [&](float d) {
+      if (first) stored = d;
+      single_texel = single_texel && d == stored;
+      first = false;
       if (d > receiver.lo) {
         can_block = true;
         possible_lo = std::min(possible_lo, double(d));
         possible_hi = std::max(possible_hi, double(d));
       }
       if (!(d > receiver.hi)) can_miss = true;
-    }
-    const bool single_texel = std::all_of(stored.begin(), stored.end(), [&](float d) { return d == stored[0]; });
+    });
     if (can_block && can_miss) out.ambiguous = true;
     if (can_block && !can_miss && !single_texel) out.ambiguous = true;  // the depth added is not known
     out.count_hi += can_block;
     out.count_lo += can_block && !can_miss;
-    if (can_block && !can_miss && single_texel) sum = sum + Interval(stored[0]);
+    if (can_block && !can_miss && single_texel) sum = sum + Interval(stored);
   }
   if (out.count_hi == 0) return out;  // no blocker possible: avg 0, n 0
   if (!out.ambiguous) {

@@ -125,23 +125,29 @@ inline BilinearWeights bilinear_weights(double al, double be) {
   return {{(1 - al) * (1 - be), al * (1 - be), (1 - al) * be, al * be}};
 }
 
+// fn(weights) at each corner of the allowed (alpha, beta) box of a footprint, and at the
+// exact position: where a bilinear sum over the allowed weights takes its extremes.
+template <class Fn>
+void for_each_allowed_corner(const Footprint& p, int sub_texel_bits, Fn&& fn) {
+  const auto [alo, ahi] = allowed_weight(p.fa, sub_texel_bits);
+  const auto [blo, bhi] = allowed_weight(p.fb, sub_texel_bits);
+  for (double al : {alo, ahi, p.fa})
+    for (double be : {blo, bhi, p.fb}) fn(bilinear_weights(al, be));
+}
+
 // Bilinear filtering of f(texel) over the 2x2 footprint at (s, t), as a range over the allowed
 // weights. f maps a texel value to the filtered quantity (identity, or a depth comparison).
 template <class F>
 SampleRange linear(const Texture2DArray& tex, double s, double t, float layer, Address a,
                    int sub_texel_bits, F f) {
   const Footprint p = footprint(tex, s, t, layer, a, f);
-  const auto [alo, ahi] = allowed_weight(p.fa, sub_texel_bits);
-  const auto [blo, bhi] = allowed_weight(p.fb, sub_texel_bits);
   double lo = INFINITY, hi = -INFINITY;
-  for (double al : {alo, ahi, p.fa})
-    for (double be : {blo, bhi, p.fb}) {
-      const BilinearWeights x = bilinear_weights(al, be);
-      const double r = x.sum(p.c);
-      const auto [wlo, whi] = weighted_range(x.w, p.c, sub_texel_bits);
-      lo = std::min({lo, r, wlo});
-      hi = std::max({hi, r, whi});
-    }
+  for_each_allowed_corner(p, sub_texel_bits, [&](const BilinearWeights& x) {
+    const double r = x.sum(p.c);
+    const auto [wlo, whi] = weighted_range(x.w, p.c, sub_texel_bits);
+    lo = std::min({lo, r, wlo});
+    hi = std::max({hi, r, whi});
+  });
   return {lo, hi, bilinear_weights(p.fa, p.fb).sum(p.c)};
 }
 
@@ -156,6 +162,63 @@ inline SampleRange shadow_linear(const Texture2DArray& tex, double s, double t, 
                                  Compare op, Address a, int sub_texel_bits) {
   return linear(tex, s, t, layer, a, sub_texel_bits, [&](float texel) { return compare(op, ref, texel); });
 }
+// weighted_range for terms that are each 0 or 1 (a depth comparison's), without the sort: the
+// same greedy in closed form. Every quantity it adds is a multiple of 2^-b of magnitude at
+// most 4 (x 2^b, floor and ceil, / 2^b are exact; so are the sums of four of them for b <= 48),
+// so the greedy's order within the weights of one term value does not change a bit: the
+// minimum gives the mass left after the lower ends first to the 0 terms (R0, their room) and
+// the rest, up to R1, to the 1 terms; the maximum gives it to the 1 terms first.
+// `pass` holds the four terms; returns weighted_range's pair, bit for bit.
+struct GridWeights {  // the lower ends and the room of x's four weights, and the mass left
+  double lo_w[4], room[4], mass;
+  GridWeights(const double (&x)[4], double scale) : mass(1) {
+    for (int i = 0; i < 4; ++i) {
+      lo_w[i] = std::floor(x[i] * scale) / scale;
+      room[i] = std::ceil(x[i] * scale) / scale - lo_w[i];
+      mass -= lo_w[i];
+    }
+  }
+  std::pair<double, double> range(const bool (&pass)[4]) const {
+    double base = 0, r0 = 0, r1 = 0;
+    for (int i = 0; i < 4; ++i) {
+      base += pass[i] ? lo_w[i] : 0.0;
+      (pass[i] ? r1 : r0) += room[i];
+    }
+    const double left0 = mass > 0 ? std::max(0.0, mass - r0) : mass;
+    return {base + (left0 > 0 ? std::min(left0, r1) : 0.0), base + (mass > 0 ? std::min(mass, r1) : 0.0)};
+  }
+};
+inline constexpr int kGridWeightsMaxBits = 48;
+
+// shadow_linear at two references at once, as a search over a box of coordinates and an
+// interval of references takes it: the lowest result at ref_lo and the highest at ref_hi,
+// each bit for bit shadow_linear's (.lo at ref_lo, .hi at ref_hi), the footprint, its allowed
+// weights and the bilinear weights of each corner shared.
+inline std::pair<double, double> shadow_linear_lo_hi(const Texture2DArray& tex, double s, double t, float layer,
+                                                     float ref_lo, float ref_hi, Compare op, Address a,
+                                                     int sub_texel_bits) {
+  if (sub_texel_bits > kGridWeightsMaxBits)
+    return {shadow_linear(tex, s, t, layer, ref_lo, op, a, sub_texel_bits).lo,
+            shadow_linear(tex, s, t, layer, ref_hi, op, a, sub_texel_bits).hi};
+  const Footprint p = footprint(tex, s, t, layer, a, [](float texel) { return double(texel); });
+  bool pass_lo[4], pass_hi[4];
+  double c_lo[4], c_hi[4];
+  for (int i = 0; i < 4; ++i) {
+    c_lo[i] = compare(op, ref_lo, p.c[i]);
+    c_hi[i] = compare(op, ref_hi, p.c[i]);
+    pass_lo[i] = c_lo[i] == 1;
+    pass_hi[i] = c_hi[i] == 1;
+  }
+  const double scale = std::ldexp(1.0, sub_texel_bits);
+  double lo = INFINITY, hi = -INFINITY;
+  for_each_allowed_corner(p, sub_texel_bits, [&](const BilinearWeights& x) {
+    const GridWeights grid(x.w, scale);
+    lo = std::min({lo, x.sum(c_lo), grid.range(pass_lo).first});
+    hi = std::max({hi, x.sum(c_hi), grid.range(pass_hi).second});
+  });
+  return {lo, hi};
+}
+
 // Its ideal value alone: the exact weights, no allowed range (SampleRange::exact).
 inline double shadow_linear_exact(const Texture2DArray& tex, double s, double t, float layer, float ref,
                                   Compare op, Address a) {

@@ -115,6 +115,56 @@ TEST(FilterWeights, EachWeightMayTakeEitherGridNeighbourAndTheySumToOne) {
   EXPECT_EQ(exact.second, 0.5);
 }
 
+// The closed form of the grid weights for 0/1 terms (GridWeights, which the shadow-map search
+// uses) is weighted_range's greedy, bit for bit: every pattern of passing texels, at exact
+// bilinear weights of random positions, at positions on the 2^-b grid and at its neighbours
+// (no room, or all of it), for 4 and 8 bits.
+TEST(FilterWeights, TheClosedFormForComparisonsIsTheGreedy) {
+  uint32_t state = 12345;
+  auto unit = [&] { return double((state = state * 1664525u + 1013904223u) >> 8) * 0x1p-24; };
+  size_t compared = 0;
+  for (int bits : {4, 8})
+    for (int k = 0; k < 2000; ++k) {
+      double al = unit(), be = unit();
+      if (k % 4 == 1) al = std::ldexp(std::floor(al * 256), -8);
+      if (k % 4 == 2) be = std::nextafter(std::ldexp(std::floor(be * 16), -4), 1.0);
+      const ref::BilinearWeights x = ref::bilinear_weights(al, be);
+      const ref::GridWeights grid(x.w, std::ldexp(1.0, bits));
+      for (int pattern = 0; pattern < 16; ++pattern) {
+        double c[4];
+        bool pass[4];
+        for (int i = 0; i < 4; ++i) c[i] = (pass[i] = (pattern >> i) & 1) ? 1 : 0;
+        const auto greedy = ref::weighted_range(x.w, c, bits), closed = grid.range(pass);
+        ASSERT_EQ(closed.first, greedy.first) << "al " << al << " be " << be << " pattern " << pattern;
+        ASSERT_EQ(closed.second, greedy.second) << "al " << al << " be " << be << " pattern " << pattern;
+        ++compared;
+      }
+    }
+  EXPECT_EQ(compared, 2u * 2000 * 16);
+}
+
+// shadow_linear at two references at once is shadow_linear's low end at the one and its high
+// end at the other, bit for bit, over positions across texel lines and references at, around
+// and between the stored depths.
+TEST(FilterWeights, TwoReferencesAtOnceAreShadowLinearAtEach) {
+  const auto tex = random_depths(8, 8, 1, 11);
+  uint32_t state = 777;
+  auto unit = [&] { return double((state = state * 1664525u + 1013904223u) >> 8) * 0x1p-24; };
+  for (int k = 0; k < 4000; ++k) {
+    const double s = unit() * 1.2 - 0.1, t = unit() * 1.2 - 0.1;
+    const float d = tex.texels[size_t(k) % tex.texels.size()];
+    const float lo = k % 3 == 0 ? d : float(unit()), hi = k % 5 == 0 ? lo : std::max(lo, float(unit()));
+    for (int bits : {4, 8}) {
+      const auto both = ref::shadow_linear_lo_hi(tex, s, t, 0, lo, hi, ref::Compare::greater_or_equal,
+                                                 ref::Address::clamp_to_edge, bits);
+      ASSERT_EQ(both.first, ref::shadow_linear(tex, s, t, 0, lo, ref::Compare::greater_or_equal,
+                                               ref::Address::clamp_to_edge, bits).lo) << "s " << s << " t " << t;
+      ASSERT_EQ(both.second, ref::shadow_linear(tex, s, t, 0, hi, ref::Compare::greater_or_equal,
+                                                ref::Address::clamp_to_edge, bits).hi) << "s " << s << " t " << t;
+    }
+  }
+}
+
 // A one-texel shift of the lookup must leave the range: the reference is not so loose that it
 // accepts any neighbour.
 TEST_F(Texture, AOneTexelShiftIsCaught) {
