@@ -79,7 +79,7 @@ void BM_EndToEndJudged(benchmark::State& state) {
   SuiteRunner runner(ctx(), compiler());
   double setup = 0, wait = 0, judged = 0;
   for (auto _ : state) {
-    const FunctionResult r = runner.run(d_ggx(), d, d_ggx().judge);
+    const FunctionResult r = runner.run(d_ggx(), d, d_ggx().kernel().judge);
     setup += r.setup_s; wait += r.dispatch_s; judged += r.judge_s;
   }
   // Where the time goes: inputs and outputs set, the waits for the device, the judge.
@@ -114,7 +114,7 @@ void interval_eval(benchmark::State& state, const char* id, F port) {
   const FunctionUnderTest& f = *Registry::global().find(id);
   const size_t n = 1 << 16, width = size_t(f.input_width());
   std::vector<float> in(n * width);
-  f.domain().fill(0, n, in);
+  f.kernel().domain().fill(0, n, in);
   for (auto _ : state)
     for (size_t i = 0; i < n; ++i)
       benchmark::DoNotOptimize(detail::call_inlined<Interval, W...>(port, &in[i * width], std::make_index_sequence<sizeof...(W)>{}));
@@ -128,7 +128,7 @@ void interval_eval_lanes(benchmark::State& state, const char* id, F port) {
   const FunctionUnderTest& f = *Registry::global().find(id);
   const size_t n = 1 << 16, width = size_t(f.input_width());
   std::vector<float> in(n * width);
-  f.domain().fill(0, n, in);
+  f.kernel().domain().fill(0, n, in);
   int lanes = 0;
   lanes::run([&](auto level) {
     constexpr int L = decltype(level)::IntervalLanes::kLanes;
@@ -176,8 +176,8 @@ void derived_eval(benchmark::State& state, const char* id) {
   const FunctionUnderTest& f = *Registry::global().find(id);
   const HarnessBindings io = harness_bindings(f, compiler());
   std::vector<derive::UploadedBuffer> up;
-  if (f.bound)
-    for (const BoundData& b : f.bound()) up.push_back({b.set, b.binding, b.uniform, b.bytes});
+  if (const auto& bound = f.kernel().bound)
+    for (const BoundData& b : bound()) up.push_back({b.set, b.binding, b.uniform, b.bytes});
   const derive::Program p(compiler().compile(kernel_shader(f, false, io)), io, f.input_width(), f.output_width(),
                           &compiler().library_index(), up);
   if (!p.derivable()) {
@@ -186,7 +186,7 @@ void derived_eval(benchmark::State& state, const char* id) {
   }
   const size_t n = 1 << 16;
   std::vector<float> in(n * size_t(f.input_width()));
-  f.domain().fill(0, n, in);
+  f.kernel().domain().fill(0, n, in);
   std::vector<Interval> out(n * size_t(f.output_width()));
   for (auto _ : state) {
     benchmark::DoNotOptimize(p.evaluate(in.data(), n, out.data()));
@@ -202,13 +202,14 @@ BENCHMARK_CAPTURE(derived_eval, Fd_Lambert, "Fd_Lambert")->Name("BM_Derived/Fd_L
 
 void BM_ReferenceInterval(benchmark::State& state, const char* id) {
   const FunctionUnderTest& f = *Registry::global().find(id);
-  const Domain d = f.domain();
+  const GeneratedKernel& k = f.kernel();
+  const Domain d = k.domain();
   const size_t n = 1 << 16;
   std::vector<float> in(n * size_t(f.input_width())), gpu(n * size_t(f.output_width()), -1.0f);
   d.fill(0, n, in);
   for (auto _ : state) {
     Judgement j;  // GPU values of -1 are never exact: every sample takes the interval path
-    f.judge(in.data(), gpu.data(), 0, n, j);
+    k.judge(in.data(), gpu.data(), 0, n, j);
     benchmark::DoNotOptimize(j.failed);
   }
   state.SetItemsProcessed(int64_t(state.iterations() * n));

@@ -177,9 +177,9 @@ Rendered render(Context& ctx, Compiler& compiler, const GoldenImage& g) {
     j.abs_floor = f->abs_floor;
     std::vector<AllowedFloats> allowed;
     j.allowed_log = &allowed;
-    f->judge(&in[i * size_t(win)], &out[i * size_t(wout)], 0, 1, j);
+    f->kernel().judge(&in[i * size_t(win)], &out[i * size_t(wout)], 0, 1, j);
     std::vector<Real> reference(static_cast<size_t>(wout));
-    f->values(&in[i * size_t(win)], reference.data());
+    f->kernel().values(&in[i * size_t(win)], reference.data());
     for (int c = 0; c < wout; ++c) r.reference[i * size_t(wout) + size_t(c)] = double(reference[size_t(c)]);
     r.outside_allowed += j.failed;
     const bool unconstrained = j.unconstrained > 0, nonfinite = j.stats.nonfinite() > 0;

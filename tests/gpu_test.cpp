@@ -64,7 +64,7 @@ class FunctionTest : public GpuTest {
     // The dense-domain requirement: at least 2^20 input points per function. Scene functions
     // (shadow maps, the fragment stage) are judged on the values of their constructed scenes,
     // whose coverage is their own (the second half of suite/shadow.cpp); they must judge something.
-    if (f_->scene) EXPECT_GT(r.samples, 0u) << f_->name() << " judged nothing";
+    if (!f_->generated()) EXPECT_GT(r.samples, 0u) << f_->name() << " judged nothing";
     else EXPECT_GE(r.samples, uint64_t(1) << 20) << f_->name() << " is tested on too few inputs";
   }
 

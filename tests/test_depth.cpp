@@ -30,7 +30,7 @@ std::vector<Registered> cameras() {
   std::vector<Registered> out;
   for (const auto& f : Registry::global().functions()) {
     if (f.file != "common/depth.glsl" || f.function != "linearize_depth") continue;
-    const auto bound = f.bound();
+    const auto bound = f.kernel().bound();
     GlobalUniformData g;
     std::memcpy(static_cast<void*>(&g), bound.at(0).bytes.data(), sizeof g);
     out.push_back({&f, g.projection});
@@ -58,7 +58,7 @@ TEST_F(DepthProperty, every_camera_is_registered) {
 TEST(DepthDomain, TwoToTheTwentyDistinctAscendingDepthsWithTheSpecialValues) {
   const auto all = cameras();
   ASSERT_FALSE(all.empty());
-  const Domain d = all.front().f->domain();
+  const Domain d = all.front().f->kernel().domain();
   ASSERT_EQ(d.size(), size_t(1) << 20);
   std::vector<float> v(d.size());
   d.fill(0, d.size(), v);
@@ -70,7 +70,7 @@ TEST(DepthDomain, TwoToTheTwentyDistinctAscendingDepthsWithTheSpecialValues) {
   // The top-up: the 64 largest depths are the 64 floats just below and at 1.
   for (size_t k = 1; k < 64; ++k) EXPECT_EQ(v[v.size() - 1 - k], std::nextafter(v[v.size() - k], 0.0f)) << k;
   // Every camera reads the same depths.
-  for (const auto& c : all) EXPECT_EQ(c.f->domain().size(), d.size());
+  for (const auto& c : all) EXPECT_EQ(c.f->kernel().domain().size(), d.size());
 }
 
 TEST_F(DepthProperty, linearize_depth_decreases_with_depth) {

@@ -71,7 +71,7 @@ TEST_F(DerivedRun, AWrongLibraryIsTheCodeAgainstItsPortNotTheDriver) {
 // code's sets; the port still agrees with the code: the driver's failure, named as such.
 TEST_F(DerivedRun, ADriverOutsideTheCodesRulesIsTheDriversFailure) {
   const FunctionUnderTest& f = function("D_GGX");
-  const Domain d = f.domain();
+  const Domain d = f.kernel().domain();
   const size_t n = 4096;
   std::vector<float> in(n * 2);
   for (size_t i = 0; i < n; ++i) d.fill((i * 1000003 + 12345) % d.size(), 1, std::span<float>(&in[2 * i], 2));
@@ -159,7 +159,7 @@ TEST_F(DerivedRun, EveryUntestedFunctionOfThisLibraryIsJudgedFromItsCode) {
   const auto g1 = std::find_if(d.functions.begin(), d.functions.end(), [](const auto& f) { return f.function == "G1_over_NdotV_SmithGGX"; });
   ASSERT_NE(g1, d.functions.end());
   EXPECT_NE(g1->domain_note.find("NdotV [0, 1] (a cosine, roughness or random number"), std::string::npos) << g1->domain_note;
-  const Domain dom = g1->domain();
+  const Domain dom = g1->kernel().domain();
   std::vector<float> x(size_t(dom.width()));
   for (size_t s = 0; s < dom.size(); s += 97) {
     dom.fill(s, 1, x);
@@ -172,7 +172,7 @@ TEST_F(DerivedRun, AFunctionWithNoPortFailsADriverOutsideItsCodesSets) {
   const DerivedDeclarations d = declarations_from_code(compiler(), Registry::global().functions());
   const auto lum = std::find_if(d.functions.begin(), d.functions.end(), [](const auto& f) { return f.function == "luminance"; });
   ASSERT_NE(lum, d.functions.end());
-  const Domain dom = lum->domain();
+  const Domain dom = lum->kernel().domain();
   std::vector<float> in(dom.size() * size_t(dom.width()));
   dom.fill(0, dom.size(), in);
   std::vector<float> out = evaluate(*lum, in);
@@ -213,7 +213,7 @@ TEST_F(DerivedRun, SignaturesAKernelCannotCallAreListedAndTheConfigSetsDomains) 
   const auto tone = std::find_if(d.functions.begin(), d.functions.end(), [](const auto& f) { return f.function == "tone"; });
   ASSERT_NE(tone, d.functions.end());
   EXPECT_NE(tone->domain_note.find("exposure [1, 4] (shaderconf.json"), std::string::npos) << tone->domain_note;
-  const Domain dom = tone->domain();
+  const Domain dom = tone->kernel().domain();
   std::vector<float> x(4);
   for (size_t s = 0; s < dom.size(); s += 7) {
     dom.fill(s, 1, x);

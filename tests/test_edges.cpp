@@ -42,7 +42,8 @@ Rejudged rejudge(const json& results) {
   const std::string driver = results["driver"].value("driver_id", std::string("?"));
   for (const auto& rec : results["functions"]) {
     const FunctionUnderTest* f = Registry::global().find(rec.value("id", std::string()));
-    if (!f || f->scene || !f->judge || !f->values || !rec.contains("closest_to_edge")) continue;
+    const GeneratedKernel* k = f ? f->generated() : nullptr;
+    if (!k || !k->judge || !k->values || !rec.contains("closest_to_edge")) continue;
     const auto names = f->input_names();
     const int nout = f->output_width();
     for (const auto& v : rec["closest_to_edge"]) {
@@ -56,13 +57,13 @@ Rejudged rejudge(const json& results) {
       }
       if (in.size() != names.size()) continue;
       std::vector<Real> ref(static_cast<size_t>(nout));
-      f->values(in.data(), ref.data());
+      k->values(in.data(), ref.data());
       std::vector<float> gpu(static_cast<size_t>(nout));
       for (int c = 0; c < nout; ++c) gpu[size_t(c)] = nearest_float(double(ref[size_t(c)]));
       const int c = v["component"].get<int>();
       gpu[size_t(c)] = from_hex(v["gpu"].get<std::string>());
       Judgement j;
-      f->judge(in.data(), gpu.data(), v["sample"].get<uint64_t>(), 1, j);
+      k->judge(in.data(), gpu.data(), v["sample"].get<uint64_t>(), 1, j);
       ++out.values;
       if (j.failed) {
         std::string inputs;

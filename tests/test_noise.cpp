@@ -28,12 +28,12 @@ std::vector<float> screen(int w, int h) {
 // on the circle: the judge must fail it, at a distance of 1e-4 / 2^-23 = 839 circular units,
 // not the 2^30 float steps between 0 and 0.9999 on the float line.
 TEST(NoiseJudge, compares_on_the_circle) {
-  const FunctionUnderTest& f = function("interleaved_gradient_noise");
+  const JudgeFn& judge = function("interleaved_gradient_noise").kernel().judge;
   const float in[2] = {0.0f, 0.0f};
   Judgement wrong, right;
   const float gpu_wrong = 1.0f - 1e-4f, gpu_right = 0.0f;
-  f.judge(in, &gpu_wrong, 1, 1, wrong);  // sample 1: off the width subsample, exercises the fast path
-  f.judge(in, &gpu_right, 1, 1, right);
+  judge(in, &gpu_wrong, 1, 1, wrong);  // sample 1: off the width subsample, exercises the fast path
+  judge(in, &gpu_right, 1, 1, right);
   EXPECT_EQ(right.failed, 0u);
   ASSERT_EQ(wrong.failed, 1u);
   ASSERT_EQ(wrong.worst.size(), 1u);
@@ -42,7 +42,7 @@ TEST(NoiseJudge, compares_on_the_circle) {
   // leniency of the circular coordinate (suite/noise.cpp), so it passes.
   Judgement near;
   const float gpu_near = 1.0f - 0x1p-24f;
-  f.judge(in, &gpu_near, 1, 1, near);
+  judge(in, &gpu_near, 1, 1, near);
   EXPECT_EQ(near.failed, 0u);
 }
 

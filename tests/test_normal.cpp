@@ -232,7 +232,7 @@ TEST_F(NormalProperty, averaged_encodings_decode_to_the_normalised_mean) {
   avg.file = "common/normal.glsl";
   avg.params = {{"vec3", "a"}, {"vec3", "b"}};
   avg.result = "vec3";
-  avg.call = "decode_normal_r10g10b10a2((encode_normal_r10g10b10a2(a) + encode_normal_r10g10b10a2(b)) * 0.5)";
+  avg.kind = GeneratedKernel{.call = "decode_normal_r10g10b10a2((encode_normal_r10g10b10a2(a) + encode_normal_r10g10b10a2(b)) * 0.5)"};
   std::mt19937 rng(6);
   std::vector<float> in;
   std::vector<std::pair<D3, D3>> pairs;

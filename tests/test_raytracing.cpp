@@ -500,7 +500,8 @@ class SamplingInRaygen : public RayTracing {
   void TestBody() override {
     Context& ctx = rt_gpu();
     const FunctionUnderTest& f = *f_;
-    const Domain domain = f.domain();
+    const GeneratedKernel& k = f.kernel();
+    const Domain domain = k.domain();
     const uint64_t n = domain.size();
     const int win = f.input_width(), wout = f.output_width();
     const auto shaders = compile_ray_tracing(compiler(), {"raygen kernel " + f.name(), raygen_kernel_source(f), "", "", {}});
@@ -508,7 +509,7 @@ class SamplingInRaygen : public RayTracing {
     Buffer out = storage_buffer<float>(ctx, size_t(n) * size_t(wout));
     domain.fill(0, size_t(n), in.as<float>());
     // The library-declared data the function reads (the Sobol table), then the harness's I/O.
-    std::vector<BoundData> data = f.bound ? f.bound() : std::vector<BoundData>{};
+    std::vector<BoundData> data = k.bound ? k.bound() : std::vector<BoundData>{};
     std::vector<Buffer> owned;
     owned.reserve(data.size());
     std::vector<BufferBinding> bindings;
@@ -530,7 +531,7 @@ class SamplingInRaygen : public RayTracing {
     r.device = ctx.info();
     r.samples = n;
     r.judgement.abs_floor = f.abs_floor;
-    judge_parallel(f.judge, in.as<float>().data(), out.as<float>().data(), win, wout, 0, n, r.judgement);
+    judge_parallel(k.judge, in.as<float>().data(), out.as<float>().data(), win, wout, 0, n, r.judgement);
     r.verdict = r.judgement.passed() ? Verdict::pass : Verdict::fail;
     r.spec_verdict = r.verdict;
     r.strict_verdict = Verdict::skipped;
@@ -547,7 +548,7 @@ class SamplingInRaygen : public RayTracing {
 std::vector<const FunctionUnderTest*> sampling_functions() {
   std::vector<const FunctionUnderTest*> out;
   for (const auto& f : Registry::global().functions())
-    if (f.file == "rt/pt_sampling.glsl" && !f.scene) out.push_back(&f);  // scene functions run their own kernels
+    if (f.file == "rt/pt_sampling.glsl" && f.generated()) out.push_back(&f);  // scene functions run their own kernels
   return out;
 }
 

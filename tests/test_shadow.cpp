@@ -63,7 +63,7 @@ TEST(SetMemo, KeepsSetsOnlyForTheSameBytes) {
 
 GlobalUniformData global_of(const FunctionUnderTest& f) {
   GlobalUniformData g;
-  std::memcpy(static_cast<void*>(&g), f.bound().at(0).bytes.data(), sizeof g);
+  std::memcpy(static_cast<void*>(&g), f.kernel().bound().at(0).bytes.data(), sizeof g);
   return g;
 }
 

@@ -74,7 +74,7 @@ TEST_F(TransformProperty, rotate_y_preserves_length) {
 // carries the first one's error along unchanged in size.
 TEST_F(TransformProperty, rotating_by_minus_theta_undoes_theta) {
   FunctionUnderTest twice = function("rotate_y");
-  twice.call = "rotate_y(rotate_y(d, s, c), -s, c)";
+  twice.generated()->call = "rotate_y(rotate_y(d, s, c), -s, c)";
   twice.id = "rotate_y_twice";
   const Cases cs = random_cases(1 << 16);
   const auto out = evaluate(twice, cs.in);

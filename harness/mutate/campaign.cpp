@@ -64,11 +64,12 @@ std::vector<const FunctionUnderTest*> portless(const std::vector<const FunctionU
   kept.clear();
   kept.reserve(selected.size());
   for (const auto* f : selected) {
-    if (f->scene || f->contract) continue;
+    if (!f->generated()) continue;
     FunctionUnderTest g = *f;
-    g.judge = g.strict = nullptr;
-    g.prepare = g.prepare_strict = nullptr;
-    g.values = nullptr;
+    GeneratedKernel& k = *g.generated();
+    k.judge = k.strict = nullptr;
+    k.prepare = k.prepare_strict = nullptr;
+    k.values = nullptr;
     kept.push_back(std::move(g));
   }
   std::vector<const FunctionUnderTest*> out;

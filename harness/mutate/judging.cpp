@@ -103,13 +103,15 @@ const PreparedRun* MutantJudge::prepared(const FunctionUnderTest* f) {
 }
 
 FunctionResult MutantJudge::run(const FunctionUnderTest* f, const std::vector<uint32_t>* mutant_spirv) {
-  const PreparedRun* kept = f->scene || derived_only_ ? nullptr : prepared(f);
+  const GeneratedKernel* declared = f->generated();
+  const PreparedRun* kept = !declared || derived_only_ ? nullptr : prepared(f);
   if (!kept) {
-    if (!mutant_spirv || f->scene || !f->judge) return runner_->run(*f);
+    if (!mutant_spirv || !declared || !declared->judge) return runner_->run(*f);
     FunctionUnderTest g = *f;  // judged as declared, stopping at its first failing block
     auto at = std::make_shared<StopPoint>();
-    g.judge = stopping(g.judge, at, 1);
-    if (g.strict) g.strict = stopping(g.strict, at, 2);
+    GeneratedKernel& k = *g.generated();
+    k.judge = stopping(k.judge, at, 1);
+    if (k.strict) k.strict = stopping(k.strict, at, 2);
     return stopped(runner_->run(g), *at);
   }
   PreparedRun p = *kept;
@@ -117,8 +119,9 @@ FunctionResult MutantJudge::run(const FunctionUnderTest* f, const std::vector<ui
     p.spirv = *mutant_spirv;
     p.strict_spirv.clear();  // compiled from the mutant by the run, where it gets that far
     auto at = std::make_shared<StopPoint>();
-    p.judge = stopping(p.judge ? p.judge : p.placed.f.judge, at, 1);
-    if (p.placed.f.strict) p.strict = stopping(p.strict ? p.strict : p.placed.f.strict, at, 2);
+    const GeneratedKernel& placed = p.placed.f.kernel();
+    p.judge = stopping(p.judge ? p.judge : placed.judge, at, 1);
+    if (placed.strict) p.strict = stopping(p.strict ? p.strict : placed.strict, at, 2);
     return stopped(runner_->run(std::move(p)), *at);
   }
   return runner_->run(std::move(p));
@@ -145,9 +148,10 @@ std::optional<std::pair<std::string, std::string>> MutantJudge::admit(const Func
   // its includes; its code runs in its own kernels, fragment ones among them, so the stand-in
   // compiles in the fragment stage, where derivatives exist. Only generated kernels can prove
   // equivalence.
-  const PreparedRun* p = f->scene || derived_only_ ? nullptr : prepared(f);
+  const bool scene = !f->generated();
+  const PreparedRun* p = scene || derived_only_ ? nullptr : prepared(f);
   a.kernel = p ? kernel_shader(p->placed.f, false, p->io) : kernel_shader(*f);
-  if (f->scene) a.kernel.stage = Stage::fragment;
+  if (scene) a.kernel.stage = Stage::fragment;
   else a.optimized = optimized_for_comparison(p ? p->spirv : compiler_.compile(a.kernel));
   admitted_[f] = std::move(a);
   return std::nullopt;
@@ -164,7 +168,7 @@ Outcome MutantJudge::judge(const std::vector<const FunctionUnderTest*>& obs, con
     const FunctionUnderTest* f = obs[k];
     const Admitted& a = admitted_.at(f);
     words[k] = compiler_.compile(a.kernel);
-    same = same && !f->scene && optimized_for_comparison(words[k]) == a.optimized;
+    same = same && f->generated() && optimized_for_comparison(words[k]) == a.optimized;
   }
   if (same) return {"equivalent", "", "every observer's optimised SPIR-V equals the original's", 0};
   for (size_t k = 0; k < obs.size(); ++k) {

@@ -28,6 +28,7 @@
 #include <algorithm>
 #include <array>
 #include <cstddef>
+#include <stdexcept>
 #include <type_traits>
 #include <utility>
 #include <vector>
@@ -170,15 +171,26 @@ template <class F>
 Exactly<F> exactly(F expected) {
   return {std::move(expected)};
 }
-using SceneFn = std::function<void(const SceneRun&)>;
-struct SceneFunction {
-  SceneFn run;
-};
-inline SceneFunction scene_function(SceneFn run) { return {std::move(run)}; }
-struct ContractRow {
-  SceneFn run;
-};
+inline SceneKernels scene_function(SceneFn run) { return {std::move(run)}; }
 inline ContractRow contract_row(SceneFn run) { return {std::move(run)}; }
+
+// The rest of a declaration, as a suite file writes it (designated: `{.function = "D_GGX",
+// .domain = ...}`): the fields of FunctionUnderTest and, for a generated kernel, those of
+// GeneratedKernel that are written rather than made from the port. A scene function or a
+// contract row leaves call, preamble, domain and bound empty.
+struct Declaration {
+  std::string function;
+  double abs_floor = 0;
+  std::vector<std::string> includes;
+  std::string call;
+  std::string preamble;
+  std::string domain_note;
+  std::function<Domain()> domain;
+  std::function<std::vector<BoundData>()> bound;
+  std::string id;
+  std::vector<std::pair<std::string, std::string>> defines;
+  bool circular = false;
+};
 
 namespace detail {
 template <class T>
@@ -196,44 +208,61 @@ struct LibraryFile {
   const char* path;
 
   template <class Sig, unsigned how = by_lanes, size_t N, class Judged>
-  FunctionUnderTest declare(const char* const (&names)[N], Judged judged, FunctionUnderTest f) const {
+  FunctionUnderTest declare(const char* const (&names)[N], Judged judged, Declaration d) const {
     using S = Signature<Sig>;
-    f.file = path;
+    FunctionUnderTest f{.function = std::move(d.function),
+                        .abs_floor = d.abs_floor,
+                        .file = path,
+                        .includes = std::move(d.includes),
+                        .domain_note = std::move(d.domain_note),
+                        .id = std::move(d.id),
+                        .defines = std::move(d.defines),
+                        .circular = d.circular};
     f = S::declare(std::move(f), names);
-    constexpr bool port = !detail::IsJudgedBy<Judged>::value && !detail::IsExactly<Judged>::value &&
-                          !std::is_same_v<Judged, SceneFunction> && !std::is_same_v<Judged, ContractRow>;
+    constexpr bool scene = std::is_same_v<Judged, SceneKernels> || std::is_same_v<Judged, ContractRow>;
+    constexpr bool port = !detail::IsJudgedBy<Judged>::value && !detail::IsExactly<Judged>::value && !scene;
     static_assert(port || detail::IsJudgedBy<Judged>::value || how == by_lanes,
                   "by_intervals and with_strict choose how a reference port judges");
-    if constexpr (std::is_same_v<Judged, SceneFunction> || std::is_same_v<Judged, ContractRow>) {
-      f.scene = std::move(judged.run);
-      f.contract = std::is_same_v<Judged, ContractRow>;
-    } else if constexpr (detail::IsExactly<Judged>::value) {
-      f.judge = S::exact(judged.expected);
-      f.values = [expected = judged.expected](const float* in, Real* out) {
-        float e[GlslType<typename S::Result>::width];
-        expected(in, e);
-        for (int c = 0; c < GlslType<typename S::Result>::width; ++c) out[c] = Real(e[c]);
-      };
-    } else if constexpr (detail::IsJudgedBy<Judged>::value) {
-      static_assert((how & by_intervals) == 0, "a judge of its own is neither in lanes nor on intervals");
-      f.judge = std::move(judged.judge);
-      if constexpr ((how & with_strict) != 0) f.strict = S::strict(judged.port);
-      f.values = S::values(judged.port);
+    if constexpr (scene) {
+      if (!d.call.empty() || !d.preamble.empty() || d.domain || d.bound)
+        throw std::logic_error(f.name() + ": a scene function or contract row makes its own kernels: no call, "
+                               "preamble, domain or bound data");
+      f.kind = std::move(judged);
+      return f;
     } else {
-      if constexpr ((how & by_intervals) != 0) {
-        f.judge = S::intervals(judged);
-        f.prepare = S::prepare_intervals(judged);
+      GeneratedKernel k{.call = std::move(d.call),
+                        .preamble = std::move(d.preamble),
+                        .domain = std::move(d.domain),
+                        .bound = std::move(d.bound)};
+      if constexpr (detail::IsExactly<Judged>::value) {
+        k.judge = S::exact(judged.expected);
+        k.values = [expected = judged.expected](const float* in, Real* out) {
+          float e[GlslType<typename S::Result>::width];
+          expected(in, e);
+          for (int c = 0; c < GlslType<typename S::Result>::width; ++c) out[c] = Real(e[c]);
+        };
+      } else if constexpr (detail::IsJudgedBy<Judged>::value) {
+        static_assert((how & by_intervals) == 0, "a judge of its own is neither in lanes nor on intervals");
+        k.judge = std::move(judged.judge);
+        if constexpr ((how & with_strict) != 0) k.strict = S::strict(judged.port);
+        k.values = S::values(judged.port);
       } else {
-        f.judge = S::interval_lanes(judged);
-        f.prepare = S::prepare_interval_lanes(judged);
+        if constexpr ((how & by_intervals) != 0) {
+          k.judge = S::intervals(judged);
+          k.prepare = S::prepare_intervals(judged);
+        } else {
+          k.judge = S::interval_lanes(judged);
+          k.prepare = S::prepare_interval_lanes(judged);
+        }
+        if constexpr ((how & with_strict) != 0) {
+          k.strict = S::strict(judged);
+          k.prepare_strict = S::prepare_strict(judged);
+        }
+        k.values = S::values(judged);
       }
-      if constexpr ((how & with_strict) != 0) {
-        f.strict = S::strict(judged);
-        f.prepare_strict = S::prepare_strict(judged);
-      }
-      f.values = S::values(judged);
+      f.kind = std::move(k);
+      return f;
     }
-    return f;
   }
 };
 

@@ -316,7 +316,8 @@ DerivedDeclarations declarations_from_code(const Compiler& compiler, const std::
     }
     f.result = float_type(result->width);
     const std::string call = name + "(" + args + ")";
-    f.call = result->scalar == Shape::floating ? call : float_type(result->width) + "(" + call + ")";
+    GeneratedKernel kernel;  // no port: judge, values and prepare stay empty
+    kernel.call = result->scalar == Shape::floating ? call : float_type(result->width) + "(" + call + ")";
     const std::vector<size_t> n = points_per_factor(kinds);
     std::string note = "from the signature:";
     std::vector<Factor> factors;
@@ -330,24 +331,26 @@ DerivedDeclarations declarations_from_code(const Compiler& compiler, const std::
               " (" + k.why + ", " + std::to_string(factors.back().rows()) + " values)";
     }
     f.domain_note = note;
-    f.domain = [factors] { return Domain(factors); };
+    kernel.domain = [factors] { return Domain(factors); };
     // What its file's declarations run with: prerequisites, defines, the bound data; of
     // several, the one whose data sets the most bytes (shadow.glsl's select_cascade_1_cascade
     // uploads one cascade's matrix, shadow_distance_fade four: cascade 0..3 should meet four).
     const FunctionUnderTest* sibling = nullptr;
     size_t richest = 0;
     for (const auto& g : declared) {
-      if (g.file != d.file || g.scene) continue;
+      const GeneratedKernel* k = g.generated();
+      if (g.file != d.file || !k) continue;
       size_t set = 0;
-      if (g.bound)
-        for (const BoundData& b : g.bound()) set += size_t(std::count_if(b.bytes.begin(), b.bytes.end(), [](std::byte x) { return x != std::byte{0}; }));
+      if (k->bound)
+        for (const BoundData& b : k->bound()) set += size_t(std::count_if(b.bytes.begin(), b.bytes.end(), [](std::byte x) { return x != std::byte{0}; }));
       if (!sibling || set > richest) sibling = &g, richest = set;
     }
     if (sibling) {
       f.includes = sibling->includes;
       f.defines = sibling->defines;
-      f.bound = sibling->bound;
+      kernel.bound = sibling->kernel().bound;
     }
+    f.kind = std::move(kernel);
     out.functions.push_back(std::move(f));
   }
   return out;

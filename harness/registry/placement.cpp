@@ -22,8 +22,10 @@ Placement place(const FunctionUnderTest& declared, const Compiler& compiler) {
     }
     p.f.file = over->second;
   } else {
-    const Location where = declared.contract ? locate_declaration(compiler.library_index(), declared.function)
-                                             : locate(compiler.library_index(), declared.function);
+    // A contract row names a block or struct: the file that declares it, not a definition.
+    const LibraryIndex& index = compiler.library_index();
+    const Location where = std::holds_alternative<ContractRow>(declared.kind) ? locate_declaration(index, declared.function)
+                                                                              : locate(index, declared.function);
     if (where.kind != Location::found) {
       p.kind = where.kind == Location::missing ? Placement::missing : Placement::error;
       p.why = where.describe(declared.function, compiler.library_root());

@@ -81,8 +81,23 @@ const FunctionUnderTest* Registry::find(const std::string& id) const {
   return nullptr;
 }
 
+const GeneratedKernel& FunctionUnderTest::kernel() const {
+  if (const GeneratedKernel* k = generated()) return *k;
+  throw Error(name() + " runs its own scenes: it has no generated kernel");
+}
+
+namespace {
+// The kernel text of a scene function or a contract row only stands for its includes.
+const GeneratedKernel& kernel_or_none(const FunctionUnderTest& f) {
+  static const GeneratedKernel none;
+  const GeneratedKernel* k = f.generated();
+  return k ? *k : none;
+}
+}  // namespace
+
 KernelInterface FunctionUnderTest::kernel_interface() const {
-  return {function, file, params, result, includes, call, preamble, defines, bool(scene)};
+  const GeneratedKernel& k = kernel_or_none(*this);
+  return {function, file, params, result, includes, k.call, k.preamble, defines, generated() == nullptr};
 }
 
 ShaderSource SceneRun::kernel(const std::string& name, const std::string& body) const {
@@ -95,7 +110,8 @@ ShaderSource SceneRun::kernel(const std::string& name, const std::string& body) 
 }
 
 std::set<std::string> FunctionUnderTest::kernel_roots() const {
-  std::set<std::string> roots = identifiers_of(call + "\n" + preamble);
+  const GeneratedKernel& k = kernel_or_none(*this);
+  std::set<std::string> roots = identifiers_of(k.call + "\n" + k.preamble);
   roots.insert(function);
   return roots;
 }

@@ -10,6 +10,7 @@
 #include <set>
 #include <string>
 #include <utility>
+#include <variant>
 #include <vector>
 
 #include "harness/compile/compiler.h"
@@ -32,9 +33,9 @@ struct BoundData {
 
 struct FunctionUnderTest;
 
-// What a scene function (FunctionUnderTest::scene) runs with: the device, the compiler (the
-// library root of the run), the Judgement it records every value into, and the function as
-// the judged library places it (its file, prerequisite includes and defines there).
+// What a scene function (SceneKernels::run, ContractRow::run) runs with: the device, the
+// compiler (the library root of the run), the Judgement it records every value into, and the
+// function as the judged library places it (its file, prerequisite includes and defines there).
 struct SceneRun {
   Context& ctx;
   Compiler& compiler;
@@ -48,6 +49,48 @@ struct SceneRun {
   ShaderSource kernel(const std::string& name, const std::string& body) const;
 };
 
+using SceneFn = std::function<void(const SceneRun&)>;
+
+// What only a generated kernel has: a grid of floats through a compute kernel generated from
+// the signature, read back and judged on the CPU.
+struct GeneratedKernel {
+  std::string call;                     // GLSL expression; default function(params...)
+  // GLSL placed after the includes, before main(): wrappers for functions with out
+  // parameters or integer arguments, e.g.
+  //   vec2 sc_select_cascade(float d) { float b; int c = select_cascade(d, b); return vec2(c, b); }
+  // used through `call`. The kernel's inputs and outputs are floats.
+  std::string preamble;
+  std::function<Domain()> domain;
+  std::function<std::vector<BoundData>()> bound;  // optional: buffers the library declares
+  JudgeFn judge;                        // empty: judged by the derived reference alone
+  // Optional, lavapipe only: the float port in the written order against a kernel built with
+  // SignedZeroInfNanPreserve (strict_with in harness/judge/judge.h).
+  JudgeFn strict;
+  ValueFn values;                       // the port's value of one sample, in Real
+  // Optional: the work of `judge` and `strict` that needs no GPU value, done ahead (PrepareFn
+  // in harness/judge/judge.h; a port's declaration sets both). The run's first function is
+  // prepared while the Vulkan instance and device are made.
+  PrepareFn prepare, prepare_strict;
+};
+
+// A function that a grid of floats through a generated compute kernel cannot exercise: one
+// that samples shadow maps or textures, runs in the fragment stage (derivatives,
+// gl_FragCoord) or reads through device addresses. `run` makes its own kernels over its own
+// scenes and judges every value into SceneRun::into, as a generated kernel's judge does; the
+// declaration's `params` then name the inputs each recorded value carries (for the failure
+// message) and `result` its components. The kernel_source of the declaration still stands for
+// the function's includes (affected tests). No domain, no strict judge, nothing derived.
+struct SceneKernels {
+  SceneFn run;
+};
+
+// A contract row (suite/bindings.cpp): the declaration's `function` names the block or struct
+// `run` checks against the C++ side, and it is placed in the file that declares that name
+// rather than one that defines a function of it. Run as a scene is.
+struct ContractRow {
+  SceneFn run;
+};
+
 struct FunctionUnderTest {
   std::string function;                 // the GLSL name, e.g. "D_GGX"
   // Statistics in absolute error below this magnitude (Judgement::abs_floor); verdicts are
@@ -57,54 +100,34 @@ struct FunctionUnderTest {
   std::vector<Param> params;
   std::string result;                   // GLSL result type
   std::vector<std::string> includes;    // prerequisites included before `file`
-  std::string call;                     // GLSL expression; default function(params...)
-  // GLSL placed after the includes, before main(): wrappers for functions with out
-  // parameters or integer arguments, e.g.
-  //   vec2 sc_select_cascade(float d) { float b; int c = select_cascade(d, b); return vec2(c, b); }
-  // used through `call`. The kernel's inputs and outputs are floats.
-  std::string preamble;
   std::string domain_note;              // what the inputs cover, for the reader of a failure
-  std::function<Domain()> domain;
-  std::function<std::vector<BoundData>()> bound;  // optional: buffers the library declares
-  JudgeFn judge;
-  // Optional, lavapipe only: the float port in the written order against a kernel built with
-  // SignedZeroInfNanPreserve (strict_with in harness/judge/judge.h).
-  JudgeFn strict;
-  ValueFn values;                       // the port's value of one sample, in Real
-  // Optional: the work of `judge` and `strict` that needs no GPU value, done ahead (PrepareFn
-  // in harness/judge/judge.h; a port's declaration sets both). The run's first function is
-  // prepared while the Vulkan instance and device are made.
-  PrepareFn prepare, prepare_strict;
+  // A stable identifier for test names: "D_GGX"; overloads get a suffix in `id`.
+  std::string id;
+  // Macros defined at the top of the kernel, before the includes, e.g. HIMALAYA_STAGE_FREE
+  // (shadow.glsl without its fragment-only functions) or HIMALAYA_BINDLESS_CAPACITY
+  // (bindings.glsl's bindless arrays sized for a device without descriptor indexing).
+  std::vector<std::pair<std::string, std::string>> defines;
+  // Results that are fractions of a turn (fract of a phase, noise.glsl): x and x + 1 are the
+  // same value. The derived reference does not hold such a port against the code's sets
+  // (harness/run/derived_judge.cpp says why); its judge compares on the circle.
+  bool circular = false;
+  // What it is, and what only that kind has.
+  std::variant<GeneratedKernel, SceneKernels, ContractRow> kind;
+
+  // The generated kernel's part; null for a scene function or a contract row.
+  const GeneratedKernel* generated() const { return std::get_if<GeneratedKernel>(&kind); }
+  GeneratedKernel* generated() { return std::get_if<GeneratedKernel>(&kind); }
+  // The same where only a generated kernel can go on: throws for the other kinds.
+  const GeneratedKernel& kernel() const;
 
   int input_width() const;
   int output_width() const;
   std::vector<std::string> input_names() const;  // one per float: "NdotH", "F0.x", ...
-  // A stable identifier for test names: "D_GGX"; overloads get a suffix in `id`.
-  std::string id;
   const std::string& name() const { return id.empty() ? function : id; }
   KernelInterface kernel_interface() const;  // what its generated kernel is made of
   // The library functions its generated kernel calls: its own, and what `call` and
   // `preamble` name (ShaderSource::roots; mutate's observers).
   std::set<std::string> kernel_roots() const;
-  // Functions that a grid of floats through a generated compute kernel cannot exercise: those
-  // that sample shadow maps or textures, run in the fragment stage (derivatives,
-  // gl_FragCoord) or read through device addresses. They run their own kernels over their own
-  // scenes and judge every value into SceneRun::into, as a generated kernel's judge does;
-  // `params` then name the inputs each recorded value carries (for the failure message),
-  // `result` its components, and `domain` stays empty. The kernel_source of the declaration
-  // still stands for the function's includes (affected tests). No strict judge.
-  std::function<void(const SceneRun&)> scene;
-  // Macros defined at the top of the kernel, before the includes, e.g. HIMALAYA_STAGE_FREE
-  // (shadow.glsl without its fragment-only functions) or HIMALAYA_BINDLESS_CAPACITY
-  // (bindings.glsl's bindless arrays sized for a device without descriptor indexing).
-  std::vector<std::pair<std::string, std::string>> defines;
-  // A contract row (suite/bindings.cpp): `function` names the block or struct it checks
-  // against the C++ side, and it is judged in the file that declares it.
-  bool contract = false;
-  // Results that are fractions of a turn (fract of a phase, noise.glsl): x and x + 1 are the
-  // same value. The derived reference does not hold such a port against the code's sets
-  // (harness/run/derived_judge.cpp says why); its judge compares on the circle.
-  bool circular = false;
 };
 
 class Registry {

@@ -16,7 +16,8 @@ void judge_derived(const derive::Program& program, const FunctionUnderTest& f, c
   // float of the phase apart on either side of the wrap (interleaved_gradient_noise: the port's
   // 0.9999993 where the code's floats stop at 0.9999962). The circular judge holds them on the
   // circle already.
-  const bool port_value = f.values && with_port;  // the reference of the statistics
+  const ValueFn& values = f.kernel().values;
+  const bool port_value = values && with_port;  // the reference of the statistics
   const bool holds_port = port_value && !f.circular;
   into.gpu.abs_floor = f.abs_floor;
   into.port_values.abs_floor = f.abs_floor;
@@ -60,7 +61,7 @@ void judge_derived(const derive::Program& program, const FunctionUnderTest& f, c
           if (part.underived++ == 0) part.first_why = why[i];
           continue;
         }
-        if (port_value) f.values(x, port.data());
+        if (port_value) values(x, port.data());
         for (int c = 0; c < wout; ++c) {
           const Interval& set = sets[i * size_t(wout) + size_t(c)];
           const AllowedFloats allowed = allowed_floats(set);

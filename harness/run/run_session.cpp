@@ -104,7 +104,7 @@ const FunctionUnderTest& the_one_function(const std::vector<const FunctionUnderT
                 "): name the one function");
   }
   const FunctionUnderTest& f = *selected.front();
-  if (f.scene)
+  if (!f.generated())
     throw Error("--inputs: " + f.name() + " runs its own scenes, whose values come from a rendered image rather than "
                 "inputs: run it whole (--filter " + f.name() + " without --inputs)");
   return f;

@@ -9,6 +9,8 @@
 #include <span>
 #include <sstream>
 #include <thread>
+#include <type_traits>
+#include <variant>
 
 #include "harness/core/error.h"
 #include "harness/core/parallel.h"
@@ -36,7 +38,7 @@ struct BoundBuffers {
   std::vector<BufferBinding> bindings;
   std::vector<BoundData> data;  // what they hold (the derived reference reads it too)
   BoundBuffers(Context& ctx, const FunctionUnderTest& f, const Buffer* in, const Buffer* out, HarnessBindings io) {
-    if (f.bound) data = f.bound();
+    if (const auto& bound = f.kernel().bound) data = bound();
     owned.reserve(data.size());
     for (const auto& d : data) {
       owned.push_back(d.uniform ? uniform_buffer(ctx, d.bytes.size())
@@ -80,7 +82,7 @@ void dispatch_and_judge(ComputeKernel& kernel, const Buffer& in, const Buffer& o
 
 // The function's domain, or the one sample `run --inputs` gives (one factor of one row).
 Domain domain_of(const FunctionUnderTest& f, const SuiteOptions& options) {
-  if (options.only_inputs.empty()) return f.domain();
+  if (options.only_inputs.empty()) return f.kernel().domain();
   return Domain({Factor{int(options.only_inputs.size()), options.only_inputs}});
 }
 
@@ -157,7 +159,7 @@ void SuiteRunner::record_error(FunctionResult& r, const FunctionUnderTest& f, do
   }
 }
 
-FunctionResult SuiteRunner::run_scene(const FunctionUnderTest& f) {
+FunctionResult SuiteRunner::run_scene(const FunctionUnderTest& f, const SceneFn& scene) {
   const auto t0 = Clock::now();
   FunctionResult r = result_of(f);
   double limit = 0;
@@ -165,7 +167,7 @@ FunctionResult SuiteRunner::run_scene(const FunctionUnderTest& f) {
     limit = limit_seconds();
     const TimeLimit scope(limit);
     r.judgement.abs_floor = f.abs_floor;
-    f.scene({ctx_, compiler_, r.judgement, f});
+    scene({ctx_, compiler_, r.judgement, f});
     r.dispatch_s = seconds_since(t0);
     r.samples = r.judgement.values;
     r.spec_verdict = r.judgement.passed() ? Verdict::pass : Verdict::fail;
@@ -194,7 +196,14 @@ FunctionResult SuiteRunner::run(const FunctionUnderTest& declared) {
     return r;
   }
   const FunctionUnderTest& f = placed.f;
-  if (f.scene) return run_scene(f);
+  return std::visit([&](const auto& kind) {
+    if constexpr (std::is_same_v<std::decay_t<decltype(kind)>, GeneratedKernel>) return run_generated(f, kind, t0);
+    else return run_scene(f, kind.run);  // a scene function or a contract row: kernels of its own
+  }, f.kind);
+}
+
+FunctionResult SuiteRunner::run_generated(const FunctionUnderTest& f, const GeneratedKernel& kernel,
+                                          std::chrono::steady_clock::time_point t0) {
   // A function that uses a built-in only some stages have cannot run in a compute kernel:
   // skipped here, with what it uses; the tests of that stage judge it where the device has it.
   if (const auto uses = compiler_.library_index().calls().stage_only_uses(f.kernel_roots()); !uses.empty()) {
@@ -211,7 +220,7 @@ FunctionResult SuiteRunner::run(const FunctionUnderTest& declared) {
     limit = limit_seconds();
     const TimeLimit scope(limit);  // the domain's generation counts too
     const Domain domain = domain_of(f, options_);
-    FunctionResult r = run(f, domain, f.judge);
+    FunctionResult r = run(f, domain, kernel.judge);
     r.wall_s = seconds_since(t0);
     return r;
   } catch (...) {
@@ -229,7 +238,7 @@ FunctionResult SuiteRunner::run(const FunctionUnderTest& f, const Domain& domain
   try {
     limit = limit_seconds();
     const TimeLimit scope(limit);  // nested in run(f)'s: it never extends it
-    if (f.scene) throw Error(f.name() + " runs its own scenes: it has no generated kernel to run on a domain");
+    const GeneratedKernel& kernel = f.kernel();  // a scene function has none to run on a domain
     if (domain.width() != f.input_width())
       throw Error(f.name() + ": domain has " + std::to_string(domain.width()) +
                   " floats per sample, the signature " + std::to_string(f.input_width()));
@@ -242,7 +251,7 @@ FunctionResult SuiteRunner::run(const FunctionUnderTest& f, const Domain& domain
     r.compile_s = seconds_since(tc);
     execute(f, n, [&](size_t first, size_t count, float* in) {
       fill_run(domain, n, first, count, std::span<float>(in, count * size_t(f.input_width())));
-    }, io, spirv, judge, {}, f.strict, r);
+    }, io, spirv, judge, {}, kernel.strict, r);
   } catch (...) {
     record_error(r, f, limit);
   }
@@ -256,7 +265,8 @@ std::optional<PreparedRun> SuiteRunner::prepare(const FunctionUnderTest& declare
   try {
     PreparedRun p{place(declared, compiler)};
     const FunctionUnderTest& f = p.placed.f;
-    if (p.placed.kind != Placement::judged || f.scene || !f.prepare) return std::nullopt;
+    const GeneratedKernel* kernel = f.generated();
+    if (p.placed.kind != Placement::judged || !kernel || !kernel->prepare) return std::nullopt;
     if (!compiler.library_index().calls().stage_only_uses(f.kernel_roots()).empty()) return std::nullopt;
     const TimeLimit scope(options.timeout_s > 0 ? options.timeout_s : time_limit_seconds());
     const Domain domain = domain_of(f, options);
@@ -268,11 +278,11 @@ std::optional<PreparedRun> SuiteRunner::prepare(const FunctionUnderTest& declare
     const auto tc = Clock::now();
     p.io = harness_bindings(f, compiler);
     p.spirv = compiler.compile(kernel_shader(f, false, p.io));
-    if (f.strict && !options.spec_only) p.strict_spirv = compiler.compile(kernel_shader(f, true, p.io));
+    if (kernel->strict && !options.spec_only) p.strict_spirv = compiler.compile(kernel_shader(f, true, p.io));
     p.compile_s = seconds_since(tc);
-    p.judge = f.prepare(p.inputs.data(), size_t(p.n), more);
-    if (f.strict && f.prepare_strict && !options.spec_only)
-      p.strict = f.prepare_strict(p.inputs.data(), size_t(p.n), more);
+    p.judge = kernel->prepare(p.inputs.data(), size_t(p.n), more);
+    if (kernel->strict && kernel->prepare_strict && !options.spec_only)
+      p.strict = kernel->prepare_strict(p.inputs.data(), size_t(p.n), more);
     p.ahead_s = seconds_since(t0);
     return p;
   } catch (...) {
@@ -289,12 +299,13 @@ FunctionResult SuiteRunner::run(PreparedRun p) {
     limit = limit_seconds();
     const TimeLimit scope(limit);
     r.compile_s = p.compile_s;
+    const GeneratedKernel& kernel = f.kernel();
     const HugePageVector<float>& inputs = p.inputs;
     const size_t width = size_t(f.input_width());
     execute(f, p.n, [&](size_t first, size_t count, float* in) {
       std::copy(inputs.begin() + long(first * width), inputs.begin() + long((first + count) * width), in);
     }, p.io, p.spirv,
-            p.judge ? p.judge : f.judge, std::move(p.strict_spirv), p.strict ? p.strict : f.strict, r);
+            p.judge ? p.judge : kernel.judge, std::move(p.strict_spirv), p.strict ? p.strict : kernel.strict, r);
   } catch (...) {
     record_error(r, f, limit);
   }
@@ -310,7 +321,8 @@ FunctionResult SuiteRunner::rerun(const FunctionUnderTest& declared, const Prepa
   const FunctionUnderTest& f = placed.f;
   // Whatever the prepared run cannot stand for (the function moved out of reach of a kernel,
   // a built-in of another stage now used) is judged, or refused, as run(f) does.
-  if (placed.kind != Placement::judged || f.scene ||
+  const GeneratedKernel* kernel = f.generated();
+  if (placed.kind != Placement::judged || !kernel ||
       !compiler_.library_index().calls().stage_only_uses(f.kernel_roots()).empty())
     return run(declared);
   FunctionResult r = result_of(f);
@@ -322,12 +334,12 @@ FunctionResult SuiteRunner::rerun(const FunctionUnderTest& declared, const Prepa
     const HarnessBindings io = harness_bindings(f, compiler_);
     const auto spirv = compiler_.compile(kernel_shader(f, false, io));
     std::vector<uint32_t> strict_spirv;
-    if (f.strict && !options_.spec_only) strict_spirv = compiler_.compile(kernel_shader(f, true, io));
+    if (kernel->strict && !options_.spec_only) strict_spirv = compiler_.compile(kernel_shader(f, true, io));
     r.compile_s = seconds_since(tc);
     const size_t width = size_t(f.input_width());
     execute(f, kept.n, [&](size_t first, size_t count, float* in) {
       std::copy(kept.inputs.begin() + long(first * width), kept.inputs.begin() + long((first + count) * width), in);
-    }, io, spirv, kept.judge ? kept.judge : f.judge, std::move(strict_spirv), kept.strict ? kept.strict : f.strict, r);
+    }, io, spirv, kept.judge ? kept.judge : kernel->judge, std::move(strict_spirv), kept.strict ? kept.strict : kernel->strict, r);
   } catch (...) {
     record_error(r, f, limit);
   }
@@ -383,7 +395,7 @@ void SuiteRunner::execute(const FunctionUnderTest& f, uint64_t n, const InputFil
 
   // The strict judge: lavapipe's evaluation as written, against the float port.
   r.strict_verdict = Verdict::skipped;
-  if (!f.strict) r.strict_note = "no strict model declared";
+  if (!f.kernel().strict) r.strict_note = "no strict model declared";
   else if (!ctx_.info().is_lavapipe()) r.strict_note = "the strict judge is lavapipe's alone (spec judge only on " + ctx_.info().driver_name + ")";
   else if (!ctx_.info().signed_zero_inf_nan_preserve_float32) r.strict_note = "device lacks SignedZeroInfNanPreserve for 32-bit floats";
   else if (options_.spec_only) r.strict_note = "disabled";
@@ -450,7 +462,7 @@ void SuiteRunner::judge_against(const FunctionUnderTest& f, uint64_t n, size_t s
 }
 
 std::vector<float> SuiteRunner::evaluate(const FunctionUnderTest& f, const std::vector<float>& inputs) {
-  if (f.scene) throw Error(f.name() + " runs its own scenes: it has no generated kernel to evaluate");
+  (void)f.kernel();  // throws for a scene function: it has no kernel to evaluate
   const size_t n = inputs.size() / size_t(f.input_width());
   const HarnessBindings io = harness_bindings(f, compiler_);
   const auto spirv = compiler_.compile(kernel_shader(f, false, io));

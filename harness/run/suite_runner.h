@@ -3,6 +3,7 @@
 // while the next one runs, statistics and verdict.
 #pragma once
 
+#include <chrono>
 #include <functional>
 #include <optional>
 #include <string>
@@ -83,7 +84,9 @@ class SuiteRunner {
  private:
   FunctionResult result_of(const FunctionUnderTest& f) const;  // the identity fields filled
   Buffer& reusable(Buffer& b, size_t floats);  // b, grown to hold `floats` where smaller
-  FunctionResult run_scene(const FunctionUnderTest& f);
+  FunctionResult run_scene(const FunctionUnderTest& f, const SceneFn& scene);
+  FunctionResult run_generated(const FunctionUnderTest& f, const GeneratedKernel& kernel,
+                               std::chrono::steady_clock::time_point t0);
   // The device's part of a run, shared by run(f, domain, judge) and run(prepared): buffers,
   // inputs written by `fill` (samples [first, first + count) to `in`, called from several
   // threads on disjoint ranges), the dispatches and both judges. `strict_spirv`: compiled here

@@ -64,7 +64,7 @@ WatchSession::WatchSession(Context& ctx, std::vector<const FunctionUnderTest*> f
   Compiler uncached(options_.library_root, "off", options_.include_dirs);
   for (const FunctionUnderTest* f : functions_) {
     const Placement p = place(*f, uncached);
-    if (p.kind != Placement::judged || p.f.scene) continue;
+    if (p.kind != Placement::judged || !p.f.generated()) continue;
     try {
       uncached.compile(kernel_shader(p.f, false, harness_bindings(p.f, uncached)));
       break;

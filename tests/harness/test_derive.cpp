@@ -60,8 +60,8 @@ const std::map<std::string, PortFn>& ports() {
 // them: the runner converts its BoundData the same way.
 std::vector<derive::UploadedBuffer> uploaded_of(const FunctionUnderTest& f) {
   std::vector<derive::UploadedBuffer> u;
-  if (f.bound)
-    for (const BoundData& b : f.bound()) u.push_back({b.set, b.binding, b.uniform, b.bytes});
+  if (const auto& bound = f.kernel().bound)
+    for (const BoundData& b : bound()) u.push_back({b.set, b.binding, b.uniform, b.bytes});
   return u;
 }
 
@@ -74,7 +74,7 @@ derive::Program derived(const FunctionUnderTest& f, Compiler& c = compiler(), bo
 // n samples spread over the whole domain (a stride coprime with its 2^20 points, so every
 // factor's values mix rather than the first factor standing still).
 std::vector<float> spread_samples(const FunctionUnderTest& f, size_t n) {
-  const Domain d = f.domain();
+  const Domain d = f.kernel().domain();
   const size_t w = size_t(d.width());
   std::vector<float> in(n * w);
   for (size_t i = 0; i < n; ++i) d.fill((i * 1000003 + 12345) % d.size(), 1, std::span<float>(&in[i * w], w));
@@ -132,7 +132,7 @@ TEST_F(Derive, BrdfSetsHoldThePortsExactValueAndTheGpuValues) {
       ASSERT_FALSE(why) << *why << " at sample " << i;
       port(x, q);
       ValueScalar exact[4];
-      f.values(x, exact);
+      f.kernel().values(x, exact);
       for (int c = 0; c < nout; ++c) {
         const AllowedFloats a = allowed_floats(d[c]), b = allowed_floats(q[c]);
         add_width(derived_width, a);
@@ -182,7 +182,7 @@ TEST_F(Derive, ALibraryWhoseMathsDifferFromThePortIsCaught) {
     Interval d;
     ValueScalar exact;
     ASSERT_FALSE(p.evaluate(&in[2 * i], &d));
-    f.values(&in[2 * i], &exact);
+    f.kernel().values(&in[2 * i], &exact);
     const AllowedFloats a = allowed_floats(d);
     if (a.any) continue;
     ++constrained;
@@ -411,11 +411,13 @@ FunctionUnderTest shadow_function(const std::string& name, std::vector<Param> pa
       .params = params,
       .result = "vec3",
       .includes = {"common/bindings.glsl"},
-      .call = "sc_" + name + "(" + call + ", cascade)",
-      .preamble = "vec3 sc_" + name + "(" + decl + ", float c) { return " + name + "(" + args + ", int(c)); }",
-      .bound = [bytes] { return std::vector<BoundData>{{0, 0, true, bytes}}; },
       .id = "derive_" + name,
       .defines = {{"HIMALAYA_STAGE_FREE", ""}},
+      .kind = GeneratedKernel{
+          .call = "sc_" + name + "(" + call + ", cascade)",
+          .preamble = "vec3 sc_" + name + "(" + decl + ", float c) { return " + name + "(" + args + ", int(c)); }",
+          .bound = [bytes] { return std::vector<BoundData>{{0, 0, true, bytes}}; },
+      },
   };
 }
 
@@ -488,7 +490,7 @@ TEST_F(Derive, LoopsAndEarlyReturnsOverGlobalUboHoldThePortsValueAndTheGpuValues
     const std::vector<float> in = spread_samples(f, kSamples);
     const Checked c = check_sets(id, p, f, in, [&](const float* x, long double* o) {
       ValueScalar v[2];
-      f.values(x, v);
+      f.kernel().values(x, v);
       for (int k = 0; k < f.output_width(); ++k) o[k] = v[k];
     });
     EXPECT_EQ(c.values, kSamples * size_t(f.output_width()));

@@ -274,7 +274,7 @@ TEST_F(SuiteErrors, AnExceptionInAJudgeThreadIsTheFunctionsError) {
   const JudgeFn throwing = [](const float*, const float*, uint64_t first, size_t, Judgement&) {
     if (first > 0) throw std::out_of_range("a judge read past its table");
   };
-  const FunctionResult r = runner.run(f, f.domain(), throwing);
+  const FunctionResult r = runner.run(f, f.kernel().domain(), throwing);
   EXPECT_EQ(r.verdict, Verdict::error);
   EXPECT_NE(r.error.find("a judge read past its table"), std::string::npos) << r.error;
 }

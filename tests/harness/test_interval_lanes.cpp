@@ -116,8 +116,7 @@ Coverage compare(const char* name, F f, const std::vector<float>& in) {
 }
 
 std::vector<float> domain_inputs(const char* id) {
-  const FunctionUnderTest& f = *Registry::global().find(id);
-  const Domain d = f.domain();
+  const Domain d = Registry::global().find(id)->kernel().domain();
   std::vector<float> in(d.size() * size_t(d.width()));
   d.fill(0, d.size(), in);
   return in;
@@ -186,7 +185,7 @@ std::vector<float> gpu_values_around(const FunctionUnderTest& f, const std::vect
   std::vector<float> gpu(n * size_t(nout));
   std::vector<Real> value(static_cast<size_t>(nout));
   for (size_t i = 0; i < n; ++i) {
-    f.values(&in[i * size_t(width)], value.data());
+    f.kernel().values(&in[i * size_t(width)], value.data());
     for (int c = 0; c < nout; ++c) {
       const uint32_t r = rng();
       float g = nearest_float(double(value[size_t(c)]));
@@ -234,7 +233,8 @@ void expect_equal_judgements(const Judgement& a, const Judgement& b) {
 // far off and some NaN.
 void expect_same_judgement(const char* id, const JudgeFn& scalar) {
   const FunctionUnderTest& f = *Registry::global().find(id);
-  const Domain d = f.domain();
+  const GeneratedKernel& k = f.kernel();
+  const Domain d = k.domain();
   const int width = d.width();
   for (const size_t first : {size_t(0), d.size() / 3, d.size() - (1 << 15)}) {
     const size_t n = 1 << 15;
@@ -242,7 +242,7 @@ void expect_same_judgement(const char* id, const JudgeFn& scalar) {
     d.fill(first, n, in);
     const std::vector<float> gpu = gpu_values_around(f, in, n);
     Judgement a, b;
-    f.judge(in.data(), gpu.data(), first, n, a);
+    k.judge(in.data(), gpu.data(), first, n, a);
     scalar(in.data(), gpu.data(), first, n, b);
     SCOPED_TRACE(std::string(id) + " from sample " + std::to_string(first));
     expect_equal_judgements(a, b);
@@ -291,7 +291,8 @@ TEST(LanesLevels, EveryLevelReachesTheSameJudgementBitForBit) {
   if (lanes::cpu_level() == lanes::kBaseLevel) GTEST_SKIP() << "this CPU runs one lanes level only";
   for (const char* id : {"D_GGX", "V_SmithGGX", "F_Schlick", "Fd_Lambert", "decode_normal_r10g10b10a2"}) {
     const FunctionUnderTest& f = *Registry::global().find(id);
-    const Domain d = f.domain();
+    const GeneratedKernel& k = f.kernel();
+    const Domain d = k.domain();
     const size_t first = d.size() / 5, n = 1 << 16;
     std::vector<float> in(n * size_t(d.width()));
     d.fill(first, n, in);
@@ -302,7 +303,7 @@ TEST(LanesLevels, EveryLevelReachesTheSameJudgementBitForBit) {
       std::vector<AllowedFloats> sets;
       Judgement j;
       j.allowed_log = &sets;
-      f.judge(in.data(), gpu.data(), first, n, j);
+      k.judge(in.data(), gpu.data(), first, n, j);
       j.allowed_log = nullptr;
       EXPECT_GT(j.failed, 0u) << id;
       EXPECT_EQ(sets.size(), n / Judgement::kWidthStride * size_t(f.output_width())) << id;
@@ -350,8 +351,9 @@ TEST(PreparedJudge, EqualsTheJudgeItWasMadeFrom) {
   for (const char* id : {"D_GGX", "V_SmithGGX", "F_Schlick", "linearize_depth_near_0_1_infinite",
                          "decode_normal_r10g10b10a2"}) {
     const FunctionUnderTest& f = *Registry::global().find(id);
-    ASSERT_TRUE(f.prepare) << id;
-    const Domain d = f.domain();
+    const GeneratedKernel& k = f.kernel();
+    ASSERT_TRUE(k.prepare) << id;
+    const Domain d = k.domain();
     const size_t all = d.size();
     std::vector<float> in(all * size_t(d.width()));
     d.fill(0, all, in);
@@ -359,11 +361,11 @@ TEST(PreparedJudge, EqualsTheJudgeItWasMadeFrom) {
     for (const int blocks : {-1, 3}) {
       int asked = 0;
       const std::function<bool()> more = [&] { return blocks < 0 || asked++ < blocks; };
-      const JudgeFn prepared = f.prepare(in.data(), all, more);
+      const JudgeFn prepared = k.prepare(in.data(), all, more);
       asked = 0;
-      const JudgeFn prepared_strict = f.prepare_strict ? f.prepare_strict(in.data(), all, more) : JudgeFn{};
+      const JudgeFn prepared_strict = k.prepare_strict ? k.prepare_strict(in.data(), all, more) : JudgeFn{};
       ASSERT_TRUE(prepared) << id;
-      ASSERT_EQ(bool(f.strict), bool(prepared_strict)) << id;
+      ASSERT_EQ(bool(k.strict), bool(prepared_strict)) << id;
       for (const size_t first : {size_t(0), all / 3, all - (1 << 15)}) {
         const size_t n = 1 << 15;
         ASSERT_GT(n, 3 * kPrepareBlock);
@@ -372,13 +374,13 @@ TEST(PreparedJudge, EqualsTheJudgeItWasMadeFrom) {
         SCOPED_TRACE(std::string(id) + " from sample " + std::to_string(first) +
                      (blocks < 0 ? ", whole tables" : ", tables of 3 blocks"));
         Judgement a, b;
-        f.judge(x, g, first, n, a);
+        k.judge(x, g, first, n, a);
         prepared(x, g, first, n, b);
         expect_equal_judgements(a, b);
         EXPECT_GT(a.failed, 0u);
-        if (f.strict) {
+        if (k.strict) {
           Judgement sa, sb;
-          f.strict(x, g, first, n, sa);
+          k.strict(x, g, first, n, sa);
           prepared_strict(x, g, first, n, sb);
           expect_equal_judgements(sa, sb);
           EXPECT_GT(sa.failed, 0u);
@@ -391,12 +393,12 @@ TEST(PreparedJudge, EqualsTheJudgeItWasMadeFrom) {
 // Nothing is prepared when more() says no from the start (the device came first); tables stop
 // at kMaxPreparedValues values, whatever more() says.
 TEST(PreparedJudge, StopsWhenToldAndAtItsCap) {
-  const FunctionUnderTest& f = *Registry::global().find("D_GGX");
+  const GeneratedKernel& k = Registry::global().find("D_GGX")->kernel();
   const size_t n = kMaxPreparedValues + 3 * kPrepareBlock;
   std::vector<float> in(2 * n, 0.5f);
-  EXPECT_FALSE(f.prepare(in.data(), n, [] { return false; }));
+  EXPECT_FALSE(k.prepare(in.data(), n, [] { return false; }));
   int asked = 0;
-  EXPECT_TRUE(f.prepare(in.data(), n, [&] {
+  EXPECT_TRUE(k.prepare(in.data(), n, [&] {
     ++asked;
     return true;
   }));

@@ -86,7 +86,7 @@ TEST(RunSelection, InputsNeedOneFunctionThatIsNotAScene) {
     EXPECT_NE(std::string(e.what()).find("selects 2 functions (D_GGX, F_Schlick)"), std::string::npos) << e.what();
   }
   const auto scene = std::find_if(Registry::global().functions().begin(), Registry::global().functions().end(),
-                                  [](const FunctionUnderTest& f) { return bool(f.scene); });
+                                  [](const FunctionUnderTest& f) { return !f.generated(); });
   ASSERT_NE(scene, Registry::global().functions().end());
   EXPECT_THROW(the_one_function({&*scene}, scene->name()), Error);
 }
