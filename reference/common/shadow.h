@@ -17,6 +17,7 @@
 #include "reference/common/bindings.h"
 #include "reference/common/noise.h"
 #include "reference/numerics/interval.h"
+#include "reference/numerics/interval_lanes.h"
 #include "reference/numerics/math.h"
 #include "reference/texture/sampling.h"
 
@@ -340,6 +341,50 @@ void nearest_candidates(const Texture2DArray& tex, const Interval& s_in, const I
       f(tex.fetch(i, j, layer, Address::clamp_to_edge));
 }
 
+// ---- The taps' boxes, several taps at once ----------------------------------------------------
+//
+// The arithmetic of a tap before its lookup (the disk offset rotated, scaled, added to the
+// coordinates, and the receiver plane at the tap) is the same formula for every tap of a
+// pixel with another (px, py): each tap a lane of IntervalLanes (interval_lanes.h), whose sets
+// are the scalar Interval's bit for bit. A lane that leaves the lanes' mirrored path is
+// computed again on the scalar Interval, as the judges do.
+
+// A tap's lookup: its coordinates and the receiver's depth there, each closed.
+template <class T>
+struct TapBox {
+  T s, t, receiver;
+};
+
+// boxes[i] = box(px_i, py_i, lift) for the first `taps` offsets of `disk`: box is generic in
+// the interval type, and lift(Interval) makes an exact or closed operand of that type.
+template <class Box>
+void tap_boxes(const std::vector<glm::vec2>& disk, int taps, const Box& box, TapBox<Interval>* boxes) {
+  constexpr int kMaxTaps = 64;
+  if (taps > kMaxTaps || taps > int(disk.size())) throw std::logic_error("tap_boxes: more taps than the disk holds");
+  bool slow[kMaxTaps] = {};
+  lanes::run([&](auto level) {
+    using L = typename decltype(level)::IntervalLanes;
+    constexpr int kLanes = L::kLanes;
+    const auto lift = [](const Interval& k) { return L::broadcast(k); };
+    for (int first = 0; first < taps; first += kLanes) {
+      typename decltype(level)::F64 px, py;
+      for (int l = 0; l < kLanes; ++l) {  // the last lanes repeat the last tap
+        const size_t i = size_t(std::min(first + l, taps - 1));
+        px[l] = disk[i].x;
+        py[l] = disk[i].y;
+      }
+      const TapBox<L> b = box(L::leaves(px), L::leaves(py), lift);
+      for (int l = 0; l < kLanes && first + l < taps; ++l) {
+        slow[first + l] = b.s.is_slow(l) || b.t.is_slow(l) || b.receiver.is_slow(l);
+        boxes[first + l] = {b.s.lane(l), b.t.lane(l), b.receiver.lane(l)};
+      }
+    }
+  });
+  const auto same = [](const Interval& k) { return k; };
+  for (int i = 0; i < taps; ++i)
+    if (slow[i]) boxes[i] = box(Interval(disk[size_t(i)].x), Interval(disk[size_t(i)].y), same);
+}
+
 struct ShadowProjInput {  // ShadowProjData as the test passes it in (exact floats)
   glm::vec2 shadow_uv;
   float ref_depth, dz_du, dz_dv;
@@ -349,6 +394,28 @@ struct ShadowProjInput {  // ShadowProjData as the test passes it in (exact floa
 struct ShadowProjRange {
   Interval u, v, ref_depth, dz_du, dz_dv;
 };
+// The two taps' formulas, as the GLSL writes them, for tap_boxes: px, py the disk offset in T,
+// lift(x) an Interval operand in T. blocker_search's: the offset rotated by (c, s), scaled by
+// the light size and (1, scale_y), one open segment each (the GLSL closes nothing in between).
+template <class T, class Lift>
+TapBox<T> blocker_tap_box(const T& px, const T& py, const Lift& lift, const Interval& c, const Interval& s,
+                          const Interval& radius, const Interval& scale_y, const ShadowProjRange& proj) {
+  const T ox = (px * lift(c) - py * lift(s)) * lift(radius);
+  const T oy = (px * lift(s) + py * lift(c)) * lift(radius) * lift(scale_y);
+  return {(lift(proj.u) + ox).closed(), (lift(proj.v) + oy).closed(),
+          (lift(proj.ref_depth) + lift(proj.dz_du) * ox + lift(proj.dz_dv) * oy).closed()};
+}
+// sample_shadow_pcss's filter taps: the rotation and the penumbra scaling each closed (a
+// function's result and a float product in the GLSL).
+template <class T, class Lift>
+TapBox<T> pcf_tap_box(const T& px, const T& py, const Lift& lift, const Interval& c, const Interval& s,
+                      const Interval& penumbra, const Interval& scale_y, const ShadowProjRange& proj) {
+  const T ox = ((px * lift(c) - py * lift(s)).closed() * lift(penumbra)).closed();
+  const T oy = ((px * lift(s) + py * lift(c)).closed() * lift(penumbra) * lift(scale_y)).closed();
+  return {(lift(proj.u) + ox).closed(), (lift(proj.v) + oy).closed(),
+          (lift(proj.ref_depth) + lift(proj.dz_du) * ox + lift(proj.dz_dv) * oy).closed()};
+}
+
 inline ShadowProjRange range_of(const ShadowProjInput& p) {
   return {Interval(p.shadow_uv.x), Interval(p.shadow_uv.y), Interval(p.ref_depth), Interval(p.dz_du),
           Interval(p.dz_dv)};
@@ -378,13 +445,15 @@ inline BlockerRange blocker_search(const Texture2DArray& tex, const GlobalUnifor
   BlockerRange out;
   Interval sum(0.0);
   double possible_lo = INFINITY, possible_hi = -INFINITY;
+  TapBox<Interval> boxes[32];
+  tap_boxes(disk, taps, [&](const auto& px, const auto& py, const auto& lift) {
+    return blocker_tap_box(px, py, lift, c, s, radius, scale_y, proj);
+  }, boxes);
   for (int i = 0; i < taps; ++i) {
-    const Interval px(disk[size_t(i)].x), py(disk[size_t(i)].y);
-    const Interval ox = (px * c - py * s) * radius, oy = (px * s + py * c) * radius * scale_y;
-    const Interval receiver = (proj.ref_depth + proj.dz_du * ox + proj.dz_dv * oy).closed();
+    const Interval& receiver = boxes[i].receiver;
     bool can_block = false, can_miss = false, single_texel = true, first = true;
     float stored = 0;  // the first texel the box can select
-    nearest_candidates(tex, proj.u + ox, proj.v + oy, cascade, [&](float d) {
+    nearest_candidates(tex, boxes[i].s, boxes[i].t, cascade, [&](float d) {
       if (first) stored = d;
       single_texel = single_texel && d == stored;
       first = false;
@@ -537,13 +606,12 @@ inline Interval sample_shadow_pcss(const Texture2DArray& tex, const GlobalUnifor
     const Interval c = sc::math::cos(rotation), s = sc::math::sin(rotation);
     const Interval scale_y(g.cascade_uv_scale_y[cascade]);
     Interval sum(0.0);
-    for (int i = 0; i < taps; ++i) {
-      const Interval px(disk[size_t(i)].x), py(disk[size_t(i)].y);
-      const Interval ox = ((px * c - py * s).closed() * penumbra).closed();
-      const Interval oy = ((px * s + py * c).closed() * penumbra * scale_y).closed();
-      const Interval receiver = (proj.ref_depth + proj.dz_du * ox + proj.dz_dv * oy).closed();
-      sum = sum + pcf_tap(tex, proj.u + ox, proj.v + oy, cascade, receiver, sub_texel_bits);
-    }
+    TapBox<Interval> boxes[49];
+    tap_boxes(disk, taps, [&](const auto& px, const auto& py, const auto& lift) {
+      return pcf_tap_box(px, py, lift, c, s, penumbra, scale_y, proj);
+    }, boxes);
+    for (int i = 0; i < taps; ++i)
+      sum = sum + pcf_tap(tex, boxes[i].s, boxes[i].t, cascade, boxes[i].receiver, sub_texel_bits);
     add(sum / Interval(double(taps)));
   }
   return out;

@@ -68,10 +68,15 @@ inline double compare(Compare op, double ref, double texel) {
   return 0;
 }
 
-// The allowed linear weights for a fractional position: [lo, hi].
+// The allowed linear weights for a fractional position: [lo, hi]. With scale = 2^b given (the
+// search of shadow.h asks for millions): k / 2^b and k * 2^-b are the same exact double for
+// the integers k here.
+inline std::pair<double, double> allowed_weight_at(double frac, double scale, double inv_scale) {
+  return {std::floor(frac * scale) * inv_scale, std::min(1.0, std::ceil(frac * scale) * inv_scale)};
+}
 inline std::pair<double, double> allowed_weight(double frac, int sub_texel_bits) {
   const double scale = std::ldexp(1.0, sub_texel_bits);
-  return {std::floor(frac * scale) / scale, std::min(1.0, std::ceil(frac * scale) / scale)};
+  return allowed_weight_at(frac, scale, 1 / scale);
 }
 
 // min and max of sum w_i c_i over weights w_i in [floor(x_i 2^b), ceil(x_i 2^b)] / 2^b with
@@ -128,9 +133,9 @@ inline BilinearWeights bilinear_weights(double al, double be) {
 // fn(weights) at each corner of the allowed (alpha, beta) box of a footprint, and at the
 // exact position: where a bilinear sum over the allowed weights takes its extremes.
 template <class Fn>
-void for_each_allowed_corner(const Footprint& p, int sub_texel_bits, Fn&& fn) {
-  const auto [alo, ahi] = allowed_weight(p.fa, sub_texel_bits);
-  const auto [blo, bhi] = allowed_weight(p.fb, sub_texel_bits);
+void for_each_allowed_corner(const Footprint& p, double scale, double inv_scale, Fn&& fn) {
+  const auto [alo, ahi] = allowed_weight_at(p.fa, scale, inv_scale);
+  const auto [blo, bhi] = allowed_weight_at(p.fb, scale, inv_scale);
   for (double al : {alo, ahi, p.fa})
     for (double be : {blo, bhi, p.fb}) fn(bilinear_weights(al, be));
 }
@@ -142,7 +147,8 @@ SampleRange linear(const Texture2DArray& tex, double s, double t, float layer, A
                    int sub_texel_bits, F f) {
   const Footprint p = footprint(tex, s, t, layer, a, f);
   double lo = INFINITY, hi = -INFINITY;
-  for_each_allowed_corner(p, sub_texel_bits, [&](const BilinearWeights& x) {
+  const double scale = std::ldexp(1.0, sub_texel_bits);
+  for_each_allowed_corner(p, scale, 1 / scale, [&](const BilinearWeights& x) {
     const double r = x.sum(p.c);
     const auto [wlo, whi] = weighted_range(x.w, p.c, sub_texel_bits);
     lo = std::min({lo, r, wlo});
@@ -171,10 +177,10 @@ inline SampleRange shadow_linear(const Texture2DArray& tex, double s, double t, 
 // `pass` holds the four terms; returns weighted_range's pair, bit for bit.
 struct GridWeights {  // the lower ends and the room of x's four weights, and the mass left
   double lo_w[4], room[4], mass;
-  GridWeights(const double (&x)[4], double scale) : mass(1) {
+  GridWeights(const double (&x)[4], double scale, double inv_scale) : mass(1) {
     for (int i = 0; i < 4; ++i) {
-      lo_w[i] = std::floor(x[i] * scale) / scale;
-      room[i] = std::ceil(x[i] * scale) / scale - lo_w[i];
+      lo_w[i] = std::floor(x[i] * scale) * inv_scale;
+      room[i] = std::ceil(x[i] * scale) * inv_scale - lo_w[i];
       mass -= lo_w[i];
     }
   }
@@ -209,10 +215,10 @@ inline std::pair<double, double> shadow_linear_lo_hi(const Texture2DArray& tex, 
     pass_lo[i] = c_lo[i] == 1;
     pass_hi[i] = c_hi[i] == 1;
   }
-  const double scale = std::ldexp(1.0, sub_texel_bits);
+  const double scale = std::ldexp(1.0, sub_texel_bits), inv_scale = 1 / scale;
   double lo = INFINITY, hi = -INFINITY;
-  for_each_allowed_corner(p, sub_texel_bits, [&](const BilinearWeights& x) {
-    const GridWeights grid(x.w, scale);
+  for_each_allowed_corner(p, scale, inv_scale, [&](const BilinearWeights& x) {
+    const GridWeights grid(x.w, scale, inv_scale);
     lo = std::min({lo, x.sum(c_lo), grid.range(pass_lo).first});
     hi = std::max({hi, x.sum(c_hi), grid.range(pass_hi).second});
   });

@@ -7,6 +7,7 @@
 #include "harness/judge/judge.h"
 #include "harness/vulkan/compute.h"
 #include "harness/vulkan/image.h"
+#include "reference/common/shadow.h"
 #include "reference/texture/bc5.h"
 #include "reference/texture/sampling.h"
 #include "tests/gpu_test.h"
@@ -129,7 +130,7 @@ TEST(FilterWeights, TheClosedFormForComparisonsIsTheGreedy) {
       if (k % 4 == 1) al = std::ldexp(std::floor(al * 256), -8);
       if (k % 4 == 2) be = std::nextafter(std::ldexp(std::floor(be * 16), -4), 1.0);
       const ref::BilinearWeights x = ref::bilinear_weights(al, be);
-      const ref::GridWeights grid(x.w, std::ldexp(1.0, bits));
+      const ref::GridWeights grid(x.w, std::ldexp(1.0, bits), std::ldexp(1.0, -bits));
       for (int pattern = 0; pattern < 16; ++pattern) {
         double c[4];
         bool pass[4];
@@ -163,6 +164,55 @@ TEST(FilterWeights, TwoReferencesAtOnceAreShadowLinearAtEach) {
                                                 ref::Address::clamp_to_edge, bits).hi) << "s " << s << " t " << t;
     }
   }
+}
+
+// The shadow taps' boxes on lanes (reference/common/shadow.h, tap_boxes) are the scalar
+// Interval's, every field, at every lanes level the CPU has: both formulas, rotations in
+// [-pi, pi], projections with and without a receiver-plane gradient (a zero gradient takes the
+// exact-zero paths), 1 to 49 taps (a last group of lanes only partly used).
+bool same_interval(const Interval& a, const Interval& b) {
+  return std::memcmp(&a.v, &b.v, sizeof(double)) == 0 && std::memcmp(&a.lo, &b.lo, sizeof(double)) == 0 &&
+         std::memcmp(&a.hi, &b.hi, sizeof(double)) == 0 && std::memcmp(&a.mag, &b.mag, sizeof(double)) == 0 &&
+         std::memcmp(&a.gmag, &b.gmag, sizeof(double)) == 0 && std::memcmp(&a.pk, &b.pk, sizeof(double)) == 0 &&
+         a.ops == b.ops && a.terms == b.terms && a.nan == b.nan && a.nonneg == b.nonneg;
+}
+TEST(ShadowTapBoxes, LanesAreTheScalarTaps) {
+  const auto disk = ref::poisson_disk(ref::kPoissonDisks[1]);
+  uint32_t state = 4242;
+  auto unit = [&] { return float((state = state * 1664525u + 1013904223u) >> 8) * 0x1p-24f; };
+  const int saved = lanes::level();
+  size_t compared = 0;
+  for (int level = lanes::kBaseLevel; level <= lanes::cpu_level(); ++level) {
+    lanes::set_level(level);
+    for (int k = 0; k < 200; ++k) {
+      const Interval rot = (Interval(unit()) - Interval(0.5)) * Interval(6.28318453f);
+      const Interval c = math::cos(rot), s = math::sin(rot);
+      const bool flat = k % 2 == 0;
+      const ref::ShadowProjRange proj{(Interval(unit()) * Interval(0.9) + Interval(0.05)).closed(), Interval(unit()),
+                                      Interval(unit() * 0.5f + 0.25f), Interval(flat ? 0.0f : unit() * 0.02f - 0.01f),
+                                      Interval(flat ? 0.0f : unit() * 0.02f - 0.01f)};
+      const Interval size(unit() * 0.05f), scale_y(0.75f);
+      const int taps = 1 + k % 49;
+      const auto same = [](const Interval& x) { return x; };
+      for (bool filter : {false, true}) {
+        auto box = [&](const auto& px, const auto& py, const auto& lift) {
+          return filter ? ref::pcf_tap_box(px, py, lift, c, s, size, scale_y, proj)
+                        : ref::blocker_tap_box(px, py, lift, c, s, size, scale_y, proj);
+        };
+        ref::TapBox<Interval> boxes[49];
+        ref::tap_boxes(disk, taps, box, boxes);
+        for (int i = 0; i < taps; ++i) {
+          const auto want = box(Interval(disk[size_t(i)].x), Interval(disk[size_t(i)].y), same);
+          ASSERT_TRUE(same_interval(boxes[i].s, want.s) && same_interval(boxes[i].t, want.t) &&
+                      same_interval(boxes[i].receiver, want.receiver))
+              << "level " << level << ", case " << k << ", tap " << i << (filter ? " (filter)" : " (blocker)");
+          ++compared;
+        }
+      }
+    }
+  }
+  lanes::set_level(saved);
+  EXPECT_GT(compared, 0u);
 }
 
 // A one-texel shift of the lookup must leave the range: the reference is not so loose that it
