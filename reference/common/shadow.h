@@ -12,6 +12,7 @@
 #include <cstdio>
 #include <stdexcept>
 #include <string>
+#include <tuple>
 #include <vector>
 
 #include "reference/common/bindings.h"
@@ -285,14 +286,12 @@ inline SampleRange shadow_linear_box(const Texture2DArray& tex, const Interval& 
                                   Address::clamp_to_edge)};
   }
   SampleRange r{INFINITY, -INFINITY};
-  const FootprintCandidates ss(s.lo, s.hi, tex.width), ts(t.lo, t.hi, tex.height);
-  for (double s0 : ss)
-    for (double t0 : ts) {
-      const auto [lo, hi] = shadow_linear_lo_hi(tex, s0, t0, float(layer), float(ref.lo), float(ref.hi),
-                                                Compare::greater_or_equal, Address::clamp_to_edge, sub_texel_bits);
-      r.lo = std::min(r.lo, lo);
-      r.hi = std::max(r.hi, hi);
-    }
+  const double scale = std::ldexp(1.0, sub_texel_bits), inv_scale = 1 / scale;
+  AxisCorners ss(tex.width, scale, inv_scale), ts(tex.height, scale, inv_scale);
+  for (double s0 : FootprintCandidates(s.lo, s.hi, tex.width)) ss.add(s0);
+  for (double t0 : FootprintCandidates(t.lo, t.hi, tex.height)) ts.add(t0);
+  std::tie(r.lo, r.hi) = shadow_linear_lo_hi(tex, ss, ts, float(layer), float(ref.lo), float(ref.hi),
+                                             Compare::greater_or_equal, Address::clamp_to_edge, sub_texel_bits);
   // The reference value: exact weights at the coordinates and depth evaluated in double.
   r.exact = shadow_linear_exact(tex, s.v, t.v, float(layer), float(ref.v), Compare::greater_or_equal,
                                 Address::clamp_to_edge);

@@ -26,6 +26,7 @@
 #include <algorithm>
 #include <cmath>
 #include <iterator>
+#include <stdexcept>
 #include <utility>
 #include <vector>
 
@@ -196,33 +197,112 @@ struct GridWeights {  // the lower ends and the room of x's four weights, and th
 };
 inline constexpr int kGridWeightsMaxBits = 48;
 
-// shadow_linear at two references at once, as a search over a box of coordinates and an
-// interval of references takes it: the lowest result at ref_lo and the highest at ref_hi,
-// each bit for bit shadow_linear's (.lo at ref_lo, .hi at ref_hi), the footprint, its allowed
-// weights and the bilinear weights of each corner shared.
+// The corners of one axis of a search over several positions, each once: for every position
+// (s or t) its cell (the footprint's first texel along the axis) and the weights
+// for_each_allowed_corner takes there (the allowed ends and the fraction itself), duplicates
+// dropped. A position on a texel-centre line has fraction 0 and one weight; two positions of
+// one weight step share their ends. A minimum or maximum over every position's corners is one
+// over these, each evaluated once.
+class AxisCorners {
+ public:
+  static constexpr int kMaxPositions = 24;
+  AxisCorners(int size, double scale, double inv_scale) : size_(size), scale_(scale), inv_scale_(inv_scale) {}
+  void add(double x) {
+    if (positions_ == kMaxPositions) throw std::logic_error("AxisCorners: more positions than a box search has");
+    at_[positions_++] = x;
+    const double u = x * size_ - 0.5;  // footprint()'s
+    const int cell = int(std::floor(u));
+    const double f = u - cell;
+    const auto [lo, hi] = allowed_weight_at(f, scale_, inv_scale_);
+    for (double w : {lo, hi, f}) {
+      bool seen = false;
+      for (int k = 0; k < n_ && !seen; ++k) seen = cell_[k] == cell && w_[k] == w;
+      if (!seen) {
+        cell_[n_] = cell;
+        w_[n_++] = w;
+      }
+    }
+  }
+  int size() const { return n_; }
+  int cell(int k) const { return cell_[k]; }
+  double weight(int k) const { return w_[k]; }
+  // Whether entry k is the first of its cell (the cells to visit, each once).
+  bool first_of_cell(int k) const {
+    for (int j = 0; j < k; ++j)
+      if (cell_[j] == cell_[k]) return false;
+    return true;
+  }
+  int positions() const { return positions_; }
+  double position(int k) const { return at_[k]; }
+
+ private:
+  int size_;
+  double scale_, inv_scale_;
+  int n_ = 0, positions_ = 0;
+  int cell_[3 * kMaxPositions];
+  double w_[3 * kMaxPositions], at_[kMaxPositions];
+};
+
+// shadow_linear at two references at once, over every pair of positions (s, t) of two axes,
+// as a search over a box of coordinates and an interval of references takes it: the lowest
+// result at ref_lo and the highest at ref_hi over the pairs, each bit for bit the minimum of
+// shadow_linear's .lo at ref_lo and the maximum of its .hi at ref_hi. Each cell's texels and
+// comparisons are taken once, and each (cell, alpha, beta) corner evaluated once: every pair's
+// corners are among them, and every one of them is a pair's (a cell's weights come from its
+// positions), so the extremes are the same doubles.
+inline std::pair<double, double> shadow_linear_lo_hi(const Texture2DArray& tex, const AxisCorners& s,
+                                                     const AxisCorners& t, float layer, float ref_lo, float ref_hi,
+                                                     Compare op, Address a, int sub_texel_bits) {
+  double lo = INFINITY, hi = -INFINITY;
+  if (sub_texel_bits > kGridWeightsMaxBits) {  // the general greedy, pair by pair
+    for (int i = 0; i < s.positions(); ++i)
+      for (int j = 0; j < t.positions(); ++j) {
+        lo = std::min(lo, shadow_linear(tex, s.position(i), t.position(j), layer, ref_lo, op, a, sub_texel_bits).lo);
+        hi = std::max(hi, shadow_linear(tex, s.position(i), t.position(j), layer, ref_hi, op, a, sub_texel_bits).hi);
+      }
+    return {lo, hi};
+  }
+  const double scale = std::ldexp(1.0, sub_texel_bits), inv_scale = 1 / scale;
+  const int l = array_layer(tex, layer);
+  for (int ci = 0; ci < s.size(); ++ci) {
+    if (!s.first_of_cell(ci)) continue;
+    for (int cj = 0; cj < t.size(); ++cj) {
+      if (!t.first_of_cell(cj)) continue;
+      const int i0 = s.cell(ci), j0 = t.cell(cj);
+      // footprint()'s texels, in bilinear_weights' order
+      const float texel[4] = {tex.fetch(i0, j0, l, a), tex.fetch(i0 + 1, j0, l, a), tex.fetch(i0, j0 + 1, l, a),
+                              tex.fetch(i0 + 1, j0 + 1, l, a)};
+      bool pass_lo[4], pass_hi[4];
+      double c_lo[4], c_hi[4];
+      for (int k = 0; k < 4; ++k) {
+        c_lo[k] = compare(op, ref_lo, texel[k]);
+        c_hi[k] = compare(op, ref_hi, texel[k]);
+        pass_lo[k] = c_lo[k] == 1;
+        pass_hi[k] = c_hi[k] == 1;
+      }
+      for (int ka = ci; ka < s.size(); ++ka) {
+        if (s.cell(ka) != i0) continue;
+        for (int kb = cj; kb < t.size(); ++kb) {
+          if (t.cell(kb) != j0) continue;
+          const BilinearWeights x = bilinear_weights(s.weight(ka), t.weight(kb));
+          const GridWeights grid(x.w, scale, inv_scale);
+          lo = std::min({lo, x.sum(c_lo), grid.range(pass_lo).first});
+          hi = std::max({hi, x.sum(c_hi), grid.range(pass_hi).second});
+        }
+      }
+    }
+  }
+  return {lo, hi};
+}
+// At one position.
 inline std::pair<double, double> shadow_linear_lo_hi(const Texture2DArray& tex, double s, double t, float layer,
                                                      float ref_lo, float ref_hi, Compare op, Address a,
                                                      int sub_texel_bits) {
-  if (sub_texel_bits > kGridWeightsMaxBits)
-    return {shadow_linear(tex, s, t, layer, ref_lo, op, a, sub_texel_bits).lo,
-            shadow_linear(tex, s, t, layer, ref_hi, op, a, sub_texel_bits).hi};
-  const Footprint p = footprint(tex, s, t, layer, a, [](float texel) { return double(texel); });
-  bool pass_lo[4], pass_hi[4];
-  double c_lo[4], c_hi[4];
-  for (int i = 0; i < 4; ++i) {
-    c_lo[i] = compare(op, ref_lo, p.c[i]);
-    c_hi[i] = compare(op, ref_hi, p.c[i]);
-    pass_lo[i] = c_lo[i] == 1;
-    pass_hi[i] = c_hi[i] == 1;
-  }
   const double scale = std::ldexp(1.0, sub_texel_bits), inv_scale = 1 / scale;
-  double lo = INFINITY, hi = -INFINITY;
-  for_each_allowed_corner(p, scale, inv_scale, [&](const BilinearWeights& x) {
-    const GridWeights grid(x.w, scale, inv_scale);
-    lo = std::min({lo, x.sum(c_lo), grid.range(pass_lo).first});
-    hi = std::max({hi, x.sum(c_hi), grid.range(pass_hi).second});
-  });
-  return {lo, hi};
+  AxisCorners ss(tex.width, scale, inv_scale), ts(tex.height, scale, inv_scale);
+  ss.add(s);
+  ts.add(t);
+  return shadow_linear_lo_hi(tex, ss, ts, layer, ref_lo, ref_hi, op, a, sub_texel_bits);
 }
 
 // Its ideal value alone: the exact weights, no allowed range (SampleRange::exact).

@@ -166,6 +166,40 @@ TEST(FilterWeights, TwoReferencesAtOnceAreShadowLinearAtEach) {
   }
 }
 
+// Over several positions per axis (a box search's candidates: ends, texel-centre lines and
+// the double below them), each corner taken once, the extremes are those of shadow_linear
+// position pair by position pair.
+TEST(FilterWeights, ABoxSearchIsShadowLinearAtEveryPair) {
+  const auto tex = random_depths(8, 8, 1, 13);
+  uint32_t state = 99;
+  auto unit = [&] { return double((state = state * 1664525u + 1013904223u) >> 8) * 0x1p-24; };
+  for (int k = 0; k < 1000; ++k) {
+    for (int bits : {4, 8}) {
+      const double scale = std::ldexp(1.0, bits);
+      ref::AxisCorners ss(tex.width, scale, 1 / scale), ts(tex.height, scale, 1 / scale);
+      std::vector<double> sp, tp;
+      const double s0 = unit(), t0 = unit(), line = (std::floor(s0 * 8) + 0.5) / 8;
+      for (double x : {s0, s0 + unit() * 0x1p-9, line, std::nextafter(line, -1.0)}) sp.push_back(x);
+      for (double x : {t0, t0 + unit() * 0x1p-6}) tp.push_back(x);
+      for (double x : sp) ss.add(x);
+      for (double x : tp) ts.add(x);
+      const float lo = float(unit()), hi = std::max(lo, float(unit()));
+      const auto both = ref::shadow_linear_lo_hi(tex, ss, ts, 0, lo, hi, ref::Compare::greater_or_equal,
+                                                 ref::Address::clamp_to_edge, bits);
+      double want_lo = INFINITY, want_hi = -INFINITY;
+      for (double a : sp)
+        for (double b : tp) {
+          want_lo = std::min(want_lo, ref::shadow_linear(tex, a, b, 0, lo, ref::Compare::greater_or_equal,
+                                                         ref::Address::clamp_to_edge, bits).lo);
+          want_hi = std::max(want_hi, ref::shadow_linear(tex, a, b, 0, hi, ref::Compare::greater_or_equal,
+                                                         ref::Address::clamp_to_edge, bits).hi);
+        }
+      ASSERT_EQ(both.first, want_lo) << "case " << k << ", " << bits << " bits";
+      ASSERT_EQ(both.second, want_hi) << "case " << k << ", " << bits << " bits";
+    }
+  }
+}
+
 // The shadow taps' boxes on lanes (reference/common/shadow.h, tap_boxes) are the scalar
 // Interval's, every field, at every lanes level the CPU has: both formulas, rotations in
 // [-pi, pi], projections with and without a receiver-plane gradient (a zero gradient takes the
