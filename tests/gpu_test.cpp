@@ -61,11 +61,17 @@ class FunctionTest : public GpuTest {
     const FunctionResult r = run_function(*f_);
     EXPECT_EQ(r.verdict, Verdict::pass) << r.report(*f_);
     EXPECT_EQ(r.judgement.stats.count() + r.judgement.unconstrained, r.judgement.values);
-    // The dense-domain requirement: at least 2^20 input points per function. Scene functions
-    // (shadow maps, the fragment stage) are judged on the values of their constructed scenes,
-    // whose coverage is their own (the second half of suite/shadow.cpp); they must judge something.
-    if (!f_->generated()) EXPECT_GT(r.samples, 0u) << f_->name() << " judged nothing";
-    else EXPECT_GE(r.samples, uint64_t(1) << 20) << f_->name() << " is tested on too few inputs";
+    // The dense-domain requirement: every function declares at least 2^20 input points, and a
+    // run judges what the sample rule keeps of them (Domain::thinned; `--all-samples` judges
+    // all). Scene functions (shadow maps, the fragment stage) are judged on the values of their
+    // constructed scenes, whose coverage is their own; they must judge something.
+    if (!f_->generated()) {
+      EXPECT_GT(r.samples, 0u) << f_->name() << " judged nothing";
+    } else {
+      const Domain declared = f_->kernel().domain();
+      EXPECT_GE(declared.size(), uint64_t(1) << 20) << f_->name() << " declares too few inputs";
+      EXPECT_EQ(r.samples, declared.thinned(kRuleSamples).size()) << f_->name() << " is not judged by the sample rule";
+    }
   }
 
  private:

@@ -818,6 +818,10 @@ TEST(GateTool, WorseningDGgxMaxErrorInBrdfGlslFailsTheGate) {
   ASSERT_EQ(made.rc, 0) << made.output;
   EXPECT_NE(made.output.find("D_GGX: added"), std::string::npos) << made.output;
   ASSERT_TRUE(fs::exists(bdir / "MESA_LLVMPIPE.json")) << made.output;
+  // The max error the baseline recorded for the unchanged D_GGX (2616 ULP on lavapipe with the
+  // sample rule's points), which the report quotes as the old value.
+  const std::string base_max =
+      std::to_string(json::parse(read_text(bdir / "MESA_LLVMPIPE.json"))["functions"]["D_GGX"]["stats"]["max_ulp"].get<uint64_t>());
 
   const ToolRun same = run_tool("gate" + common);
   ASSERT_EQ(same.rc, 0) << "the unchanged library must pass its own baseline:\n" << same.output;
@@ -843,8 +847,8 @@ TEST(GateTool, WorseningDGgxMaxErrorInBrdfGlslFailsTheGate) {
   ASSERT_NE(heading, std::string::npos) << markdown;
   EXPECT_NE(markdown.find("`: [dashboard panel](dash/index.html#fn-D_GGX)\n", heading), std::string::npos) << markdown;
   EXPECT_NE(markdown.find("| verdict | pass | **fail** |"), std::string::npos) << markdown;
-  EXPECT_NE(markdown.find("| max ULP | 2807 | **"), std::string::npos) << markdown;
-  EXPECT_NE(markdown.find("- **max ULP** 2807 -> "), std::string::npos) << markdown;
+  EXPECT_NE(markdown.find("| max ULP | " + base_max + " | **"), std::string::npos) << markdown;
+  EXPECT_NE(markdown.find("- **max ULP** " + base_max + " -> "), std::string::npos) << markdown;
   // The worst input of this run's record, in hex, as the results file has it. This change
   // stays inside the allowed sets, so the spec judge's worst[] is empty and the strict judge's
   // (lavapipe as written against the float port) holds the worst value.

@@ -32,6 +32,7 @@ struct RunOptions {
   std::string branch;  // --branch: recorded with the run in the history (default: the CI's, else git's)
   std::vector<std::string> include_dirs;  // --include-dir, searched after the library root
   size_t max_samples = 0;
+  bool all_samples = false;  // --all-samples: every declared point, not the sample rule's
   // Samples of each function judged by the derived reference as well (harness/run/derived_judge.h).
   size_t derived_samples = kDerivedSamples;
   bool validation = true;

@@ -137,6 +137,8 @@ Command add_mutate_command(CLI::App& app) {
           "K/N", "SHARD"));
   cmd->add_option("--max-samples", o->campaign.max_samples, "judge N samples of each domain, spread evenly over it")
       ->check(positive_count(uint64_t(std::numeric_limits<int64_t>::max())));
+  cmd->add_flag("--all-samples", o->campaign.all_samples,
+                "judge every point each domain declares, not the sample rule's thinned grid (docs/judging.md)");
   cmd->add_option("--output,-o", o->output, "results file (JSON, format shaderconf-mutation)")->check(writable_output());
   cmd->add_option("--junit", o->junit, "JUnit XML: one testcase per mutant (a survivor fails)")->check(writable_output());
   cmd->add_option("--equivalent", o->equivalent,

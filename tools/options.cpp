@@ -98,6 +98,9 @@ void add_run_options(CLI::App* cmd, RunOptions& o) {
       ->check(non_empty());
   cmd->add_option("--max-samples", o.max_samples, "judge N samples of each domain, spread evenly over it (quick runs; N >= 1)")
       ->check(positive_count(uint64_t(std::numeric_limits<int64_t>::max())));
+  cmd->add_flag("--all-samples", o.all_samples,
+                "judge every point each domain declares, not the sample rule's thinned grid (docs/judging.md); "
+                "for the full histograms of a nightly run");
   cmd->add_option("--derived-samples", o.derived_samples,
                   "judge N samples of each function, spread evenly, by the sets derived from its own code as well "
                   "(0: not at all)")

@@ -115,6 +115,7 @@ int run_suite(const RunOptions& o, json* doc_out) {
   Compiler compiler(o.library_root, {}, as_paths(o.include_dirs));
   info.library_root = compiler.library_root().string();
   SessionOptions session{o.device, o.validation, o.max_samples, o.derived_samples, {}, {}, {}, as_paths(o.include_dirs), o.repeat};
+  session.all_samples = o.all_samples;
   // run --against REV: REV's library, extracted for the run (removed at its end).
   std::optional<RevisionTree> revision;
   if (!o.against.empty()) {

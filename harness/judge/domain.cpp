@@ -55,6 +55,75 @@ void Domain::fill(size_t first, size_t count, std::span<float> out) const {
   }
 }
 
+namespace {
+
+bool special_row(const Factor& f, size_t row) {
+  static const std::vector<float> special = unit_special_values();
+  for (int c = 0; c < f.width; ++c) {
+    const float x = f.values[row * size_t(f.width) + size_t(c)];
+    if (!std::isfinite(x) || std::find(special.begin(), special.end(), std::fabs(x)) != special.end()) return true;
+  }
+  return false;
+}
+
+// `f` with about `keep` rows, in order: its special rows, both ends, and the rest of `keep` at
+// an even stride (at least 2, so a factor of many special rows still gets a spread between).
+Factor thin(const Factor& f, size_t keep) {
+  const size_t rows = f.rows();
+  if (keep >= rows) return f;
+  size_t special = 0;
+  for (size_t i = 0; i < rows; ++i) special += special_row(f, i) ? 1 : 0;
+  keep = std::max<size_t>(keep > special ? keep - special : 0, 2);
+  Factor out{f.width, {}};
+  size_t next = 0;  // the k-th stride point is floor(k * rows / keep)
+  for (size_t i = 0, k = 0; i < rows; ++i) {
+    bool take = i == 0 || i + 1 == rows || special_row(f, i);
+    if (i == next) {
+      take = true;
+      next = size_t((unsigned __int128)(++k) * rows / keep);
+    }
+    if (take) out.values.insert(out.values.end(), f.values.begin() + long(i * size_t(f.width)),
+                                f.values.begin() + long((i + 1) * size_t(f.width)));
+  }
+  return out;
+}
+
+// A factor of at most 256 rows of whole numbers: an enumeration (Sobol dimensions, counts,
+// modes), where each value may take a branch of its own: sobol_bits' `dim >= SOBOL_DIMS`
+// against `dim > SOBOL_DIMS` differs at dimension 128 alone.
+bool enumeration(const Factor& f) {
+  if (f.rows() > 256) return false;
+  for (float x : f.values)
+    if (x != std::floor(x)) return false;
+  return true;
+}
+
+}  // namespace
+
+Domain Domain::thinned(size_t target) const {
+  if (size_ <= target || (factors_.size() == 1 && factors_[0].width == 1)) return *this;
+  // Enumerations stay whole and take their share of the target first; every other factor keeps
+  // the same share of the rest, rows * (rest / their size)^(1/k), and at least 16 rows (or all
+  // it has): a factor of 64 roughness values is not cut to a handful.
+  double whole = 1, thinned_size = 1;
+  size_t k = 0;
+  for (const Factor& f : factors_)
+    if (enumeration(f)) {
+      whole *= double(f.rows());
+    } else {
+      thinned_size *= double(f.rows());
+      ++k;
+    }
+  if (k == 0) return *this;
+  const double share = std::pow(std::max(double(target) / whole, 1.0) / thinned_size, 1.0 / double(k));
+  std::vector<Factor> kept;
+  for (const Factor& f : factors_)
+    kept.push_back(enumeration(f) ? f
+                                  : thin(f, std::max(size_t(std::ceil(double(f.rows()) * share)),
+                                                     std::min<size_t>(f.rows(), 16))));
+  return Domain(std::move(kept));
+}
+
 std::vector<float> unit_special_values() {
   return {0.0f, 0x1p-149f, 0x1p-126f, 0x1p-24f, 0.5f, 0x1.fffffep-1f, 1.0f};
 }

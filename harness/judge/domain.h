@@ -20,6 +20,11 @@ struct Factor {
   size_t rows() const { return values.size() / size_t(width); }
 };
 
+// How many samples the sample rule (Domain::thinned) aims at for a function of several
+// inputs. 2^16: with every special row kept, the mutation score of the whole library is the
+// one that all 2^20 points of each domain gave (docs/mutation-testing.md records both).
+inline constexpr size_t kRuleSamples = size_t(1) << 16;
+
 class Domain {
  public:
   Domain() = default;
@@ -29,6 +34,14 @@ class Domain {
   // Writes samples [first, first + count) into out (count * width floats).
   void fill(size_t first, size_t count, std::span<float> out) const;
   const std::vector<Factor>& factors() const { return factors_; }
+  // The domain a run judges by default (the sample rule, docs/judging.md): a domain of one
+  // scalar factor whole, every point of a 1-D function's declared axis; any other domain as
+  // the cross product of its factors each thinned to about target^(1/k) rows of its own (k
+  // factors), at an even stride, keeping every row that holds a special value (a component of
+  // magnitude 0, 2^-149, 2^-126, 2^-24, 0.5, 1 - 2^-24 or 1, or not finite) and the first and
+  // last. Thinning factors, not the flat index, keeps every special value of one argument
+  // crossed with a spread of every other: the corners (NdotH = 1 at roughness 0) stay.
+  Domain thinned(size_t target) const;
 
  private:
   std::vector<Factor> factors_;

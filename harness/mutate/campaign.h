@@ -42,6 +42,7 @@ struct CampaignOptions {
   size_t shard_k = 0, shard_n = 1;                 // this run takes the mutants of index k mod n
   uint64_t seed = 1;                               // of the sample `max` draws
   size_t max = 0, max_samples = 0;                 // 0: every mutant; the whole domain
+  bool all_samples = false;                        // SuiteOptions::all_samples
   bool validation = true;
   // false: killed by a function under test that fails (its port's judges and the derived
   // reference). true: by the derived reference alone, the gate of a tree with no ports: the

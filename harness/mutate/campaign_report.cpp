@@ -112,7 +112,7 @@ json campaign_document(const CampaignResult& r, const CampaignOptions& o, const 
               {"git", {{"commit", git.commit}, {"branch", git.branch}, {"dirty", git.dirty}}},
               {"selection",
                {{"filter", o.filter}, {"seed", o.seed}, {"max", o.max}, {"shard", shard.empty() ? "1/1" : shard},
-                {"max_samples", o.max_samples}, {"reference", o.derived_only ? "derived" : "port"},
+                {"max_samples", o.max_samples}, {"all_samples", o.all_samples}, {"reference", o.derived_only ? "derived" : "port"},
                 {"candidates", r.candidates}}},
               {"summary", summary},
               {"wall_s", r.wall_s},

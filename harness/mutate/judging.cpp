@@ -66,6 +66,7 @@ JudgeFn stop_at_first_failure(JudgeFn inner) {
 MutantJudge::MutantJudge(Compiler& compiler, const CampaignOptions& o, Compiler* unmutated)
     : compiler_(compiler), derived_only_(o.derived_only) {
   suite_.max_samples = o.max_samples;
+  suite_.all_samples = o.all_samples;
   if (unmutated) {
     suite_.against = unmutated;
     suite_.against_rev = "the unmutated library";
@@ -108,8 +109,8 @@ FunctionResult MutantJudge::run(const FunctionUnderTest* f, const std::vector<ui
   if (!kept) {
     if (!mutant_spirv || !declared || !declared->judge) return runner_->run(*f);
     FunctionUnderTest g = *f;  // judged as declared, stopping at its first failing block
-    auto at = std::make_shared<StopPoint>();
     GeneratedKernel& k = *g.generated();
+    auto at = std::make_shared<StopPoint>();
     k.judge = stopping(k.judge, at, 1);
     if (k.strict) k.strict = stopping(k.strict, at, 2);
     return stopped(runner_->run(g), *at);

@@ -163,6 +163,7 @@ int run_worker(int fd, size_t first_index, const std::vector<const FunctionUnder
                const SessionOptions& o, int repeat) {
   SuiteOptions options;
   options.max_samples = o.max_samples;
+  options.all_samples = o.all_samples;
   options.only_inputs = o.input_values;
   options.derived_samples = o.derived_samples;
   std::optional<Compiler> against;

@@ -65,6 +65,7 @@ struct SessionOptions {
   std::string against_rev;
   std::vector<std::filesystem::path> include_dirs;  // for the library at that revision
   int repeat = 1;
+  bool all_samples = false;  // SuiteOptions::all_samples
 };
 
 // Where the start-up goes (issue 17), in seconds since the process started: the Vulkan

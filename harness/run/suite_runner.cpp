@@ -82,7 +82,10 @@ void dispatch_and_judge(ComputeKernel& kernel, const Buffer& in, const Buffer& o
 
 // The function's domain, or the one sample `run --inputs` gives (one factor of one row).
 Domain domain_of(const FunctionUnderTest& f, const SuiteOptions& options) {
-  if (options.only_inputs.empty()) return f.kernel().domain();
+  if (options.only_inputs.empty()) {
+    Domain declared = f.kernel().domain();
+    return options.all_samples ? declared : declared.thinned(kRuleSamples);
+  }
   return Domain({Factor{int(options.only_inputs.size()), options.only_inputs}});
 }
 

@@ -26,6 +26,10 @@ struct SuiteOptions {
   double timeout_s = 0;       // per function (TimeLimit); 0: time_limit_seconds()
   size_t chunk = size_t(1) << 18;  // samples per dispatch; judged while the next one runs
   size_t max_samples = 0;     // 0: the whole domain; else max_samples of it, spread evenly (quick runs)
+  // false: each function is judged on its domain thinned by the sample rule
+  // (Domain::thinned(kRuleSamples)); true: on every point it declares (`run --all-samples`,
+  // for the histograms of a nightly run).
+  bool all_samples = false;
   // One sample (input_width floats) judged alone in place of the domain: `run --inputs`, which
   // reproduces a value a report quotes (harness/report/gate.h, reproduce_command).
   std::vector<float> only_inputs;

@@ -190,13 +190,13 @@ TEST(MaxSamples, AreSpreadOverTheDomainNotItsCorner) {
   TempDir t;
   const fs::path out = t.path() / "r.json";
   const ToolRun r = run_tool("run --library-root " + lib.root().string() +
-                             " --filter D_GGX --max-samples 65536 --history off --output " + out.string());
+                             " --filter D_GGX --all-samples --max-samples 65536 --history off --output " + out.string());
   EXPECT_EQ(r.rc, 1) << "a wrong D_GGX passed 65,536 samples:\n" << r.output;
   const nlohmann::json doc = read_results_file(out);
   ASSERT_EQ(doc.at("functions").size(), 1u);
   EXPECT_EQ(doc["functions"][0].at("samples"), 65536);
   // The unchanged library still passes the same spread.
-  const ToolRun ok = run_tool("run --filter D_GGX --max-samples 65536 --history off");
+  const ToolRun ok = run_tool("run --filter D_GGX --all-samples --max-samples 65536 --history off");
   EXPECT_EQ(ok.rc, 0) << ok.output;
 }
 
@@ -208,7 +208,7 @@ TEST(MaxSamples, AreNotAFixedStrideThatHoldsAFactorStill) {
   lib.replace("common/brdf.glsl", "float ggxV = NdotL * sqrt(NdotV * NdotV * (1.0 - a2) + a2);",
               "float ggxV = NdotL * sqrt(NdotV * NdotV * (1.0 + a2) + a2);");
   const ToolRun r = run_tool("run --library-root " + lib.root().string() +
-                             " --filter V_SmithGGX --max-samples 4096 --history off");
+                             " --filter V_SmithGGX --all-samples --max-samples 4096 --history off");
   EXPECT_EQ(r.rc, 1) << "a wrong V_SmithGGX passed 4096 samples:\n" << r.output;
   std::set<uint64_t> offsets;
   for (uint64_t k = 0; k < 4096; ++k) offsets.insert(spread_index(k, 4096, 1 << 20) % 128);
