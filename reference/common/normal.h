@@ -20,7 +20,7 @@ vecn<3, T> get_shading_normal(vecn<3, T> N, vecn<4, T> tangent, vecn<2, T> norma
   const vecn<3, T> t = tx - N * math::dot(N, tx);
   const T t2 = math::dot(t, t);
   switch (less_than(t2, NORMAL_TANGENT_EPSILON2)) {
-    case Branch::yes: return N;
+    case Branch::yes: return decided(N, t2);
     case Branch::either: return undecided_vec<3, T>();
     case Branch::no: break;
   }
@@ -34,7 +34,7 @@ vecn<3, T> get_shading_normal(vecn<3, T> N, vecn<4, T> tangent, vecn<2, T> norma
   const vecn<3, T> n = T_ * xy.x + B * xy.y + N * z;
   const T n2 = math::dot(n, n);
   switch (less_than(n2, NORMAL_TANGENT_EPSILON2)) {
-    case Branch::yes: return N;
+    case Branch::yes: return decided(N, n2);
     case Branch::either: return undecided_vec<3, T>();
     case Branch::no: break;
   }

@@ -32,6 +32,13 @@ inline Branch greater_than(const Interval& xn, double c) {
   return Branch::either;
 }
 
+// The value of a branch a guard took, for the value that the branch takes from elsewhere than
+// the guard's own value (`return N;`, a constant): on the scalar types the value itself. On the
+// lanes (interval_lanes.h) one guard decides for every lane still on the scalar path's mirror,
+// and a lane whose guard value left that path is evaluated again on the scalar Interval, where
+// its guard may go otherwise: the value keeps that lane marked.
+template <class V, class... G> V decided(const V& value, const G&...) { return value; }
+
 // The value of a port where a guard may go either way: anything on Interval; on a plain
 // scalar unreachable (a plain comparison always decides), NaN to make a slip visible.
 template <class T> T undecided() { return T(std::numeric_limits<double>::quiet_NaN()); }

@@ -219,17 +219,14 @@ inline Interval fract(const Interval& x) {
 }
 
 // sin, cos: absolute error <= 2^-11, and only for arguments in [-pi, pi]; outside, nothing is
-// promised (anything). The float nearest pi, 3.14159274, is above pi, so sin(float(PI)) is
-// already unconstrained: the library keeps its angles inside with the float below pi.
-// The exact range over [lo, hi] comes from the endpoints and the extrema inside (double libm
-// within a double ulp, widened by `down`/`up`), then 2^-11 either side. The result is not
-// clamped to [-1, 1]: the rule allows 1 + 2^-11.
+// promised (anything: builtin_rule::sin_cos_domain). The float nearest pi, 3.14159274, is above
+// pi, so sin(float(PI)) is already unconstrained: the library keeps its angles inside with the
+// float below pi. The exact range over [lo, hi] comes from the endpoints and the extrema inside
+// (builtin_rule::sin_extrema, cos_extrema; double libm within a double ulp, widened by
+// `down`/`up`), then 2^-11 either side. The result is not clamped to [-1, 1]: the rule allows
+// 1 + 2^-11. The lanes (interval_lanes.h) take the same steps.
 namespace detail {
-inline bool in_sin_domain(const Interval& x) {
-  // Floats are never within 1e-7 of pi, so double pi (below the real pi by 1.2e-16) decides
-  // membership of every float exactly.
-  return !x.nan && x.lo >= -3.141592653589793 && x.hi <= 3.141592653589793;
-}
+inline bool in_sin_domain(const Interval& x) { return !x.nan && builtin_rule::sin_cos_domain(x.lo, x.hi); }
 inline Interval trig_finish(double v, double lo, double hi) {
   return Interval::finish(v, Interval::down(lo) - builtin_rule::kSinCosAbsError,
                           Interval::up(hi) + builtin_rule::kSinCosAbsError, false);
@@ -239,10 +236,8 @@ inline Interval sin(const Interval& xn) {
   const Interval x = xn.closed();
   const double v = std::sin(x.v);
   if (!detail::in_sin_domain(x)) return Interval::anything(v);
-  constexpr double half_pi = 1.5707963267948966;
   double lo = std::min(std::sin(x.lo), std::sin(x.hi)), hi = std::max(std::sin(x.lo), std::sin(x.hi));
-  if (x.lo <= half_pi && x.hi >= half_pi) hi = 1;
-  if (x.lo <= -half_pi && x.hi >= -half_pi) lo = -1;
+  builtin_rule::sin_extrema(x.lo, x.hi, lo, hi);
   return detail::trig_finish(v, lo, hi);
 }
 inline Interval cos(const Interval& xn) {
@@ -250,7 +245,7 @@ inline Interval cos(const Interval& xn) {
   const double v = std::cos(x.v);
   if (!detail::in_sin_domain(x)) return Interval::anything(v);
   double lo = std::min(std::cos(x.lo), std::cos(x.hi)), hi = std::max(std::cos(x.lo), std::cos(x.hi));
-  if (x.lo <= 0 && x.hi >= 0) hi = 1;
+  builtin_rule::cos_extrema(x.lo, x.hi, hi);
   return detail::trig_finish(v, lo, hi);
 }
 
@@ -305,9 +300,10 @@ glm::vec<N, T, glm::defaultp> normalize(const glm::vec<N, T, glm::defaultp>& x) 
   for (int i = 0; i < N; ++i) out[i] = x[i] * r;
   return out;
 }
-// cross(x, y): as differences of products, x.y * y.z - y.y * x.z, ...
-inline glm::vec<3, Interval, glm::defaultp> cross(const glm::vec<3, Interval, glm::defaultp>& x,
-                                                  const glm::vec<3, Interval, glm::defaultp>& y) {
+// cross(x, y): as differences of products, x.y * y.z - y.y * x.z, ...; one template for Interval
+// and the lanes, as dot.
+template <IntervalType T>
+glm::vec<3, T, glm::defaultp> cross(const glm::vec<3, T, glm::defaultp>& x, const glm::vec<3, T, glm::defaultp>& y) {
   return {x.y * y.z - y.y * x.z, x.z * y.x - y.z * x.x, x.x * y.y - y.x * x.y};
 }
 

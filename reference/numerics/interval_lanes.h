@@ -23,9 +23,10 @@
 // lane); tests/harness/test_interval_lanes.cpp checks every field over the BRDF domains and
 // over inputs that take the slow paths.
 //
-// The operations are those of the BRDF ports (+, -, *, /, sqrt, max, pow, constants and
-// float inputs). A port that uses another built-in does not compile on IntervalLanes; it
-// stays on the scalar judge.
+// The operations are those of the BRDF, normal and path-tracing sampling ports (+, -, *, /,
+// sqrt, inversesqrt, max, pow, sin, cos, dot, normalize, cross, constants and float inputs) and
+// their guards (branch.h's less_than and greater_than, below). A port that uses another
+// built-in does not compile on IntervalLanes; it stays on the scalar judge.
 //
 // Levels. The lanes are compiled once per x86-64 level (lanes_level.h, lanes_each_level.h):
 // this file's body below, in sc::lanes_v2 (2 lanes, the baseline), sc::lanes_v3 (4, AVX2) and
@@ -45,6 +46,7 @@
 #include <immintrin.h>
 #endif
 
+#include "reference/numerics/branch.h"
 #include "reference/numerics/interval.h"
 #include "reference/numerics/lanes_level.h"
 
@@ -147,6 +149,13 @@ SC_HOT F64 float_down_bits(F64 x) { return from_bits(float_line::float_down_u(bi
 SC_HOT F64 float_up_bits(F64 x) { return from_bits(float_line::float_up_u(bits(x))); }
 // Interval::floats_only's test of bounds: their low 29 bits clear.
 SC_HOT I64 low29_clear(U64 u) { return (u & kLow29) == 0; }
+// Whether m holds in every lane: where it does, the lanes may take a branch of the scalar code
+// that changes `ops` or `terms`, which they share.
+SC_HOT bool all(I64 m) {
+  int64_t a = -1;
+  for (int i = 0; i < kLaneCount; ++i) a &= m[i];
+  return a != 0;
+}
 }  // namespace lanes
 
 class IntervalLanes {
@@ -288,6 +297,15 @@ class IntervalLanes {
     return r;
   }
   SC_HOT static IntervalLanes plus(const IntervalLanes& a, const IntervalLanes& b) {
+    // A closed zero added is no operation in Interval::operator+ (the other operand comes back
+    // as it was, with the sum as its value): where that holds in every lane, here too. b is
+    // asked first, as there; a alone where b is nowhere a closed zero (a zero's bounds may be
+    // -0 or +0, so which one comes back shows in the bits).
+    const I64 zero_a = exact_zero(a), zero_b = exact_zero(b);
+    if (lanes::all(zero_b)) [[unlikely]]
+      return with_sum(a, a.v + b.v, a.slow | b.slow);
+    if (lanes::all(zero_a & ~zero_b)) [[unlikely]]
+      return with_sum(b, a.v + b.v, a.slow | b.slow);
     IntervalLanes r;
     r.v = a.v + b.v;
     if (a.ops + b.ops == 0) {
@@ -300,10 +318,15 @@ class IntervalLanes {
     interval_rule::sum_counts(a, b, r);
     r.nan = a.nan | b.nan | lanes::isnan(r.lo) | lanes::isnan(r.hi);
     r.nonneg = a.nonneg & b.nonneg;
-    // A closed zero added is no operation in Interval::operator+ (the other operand comes
-    // back as it was): `ops`, shared by the lanes, cannot say so per lane, so those lanes
-    // take the scalar path.
-    r.slow = a.slow | b.slow | exact_zero(a) | exact_zero(b);
+    // Where only some lanes add a closed zero, `ops`, shared by the lanes, cannot say so per
+    // lane: those lanes take the scalar path.
+    r.slow = a.slow | b.slow | zero_a | zero_b;
+    return r;
+  }
+  SC_HOT static IntervalLanes with_sum(const IntervalLanes& x, F64 v, I64 slow) {
+    IntervalLanes r = x;
+    r.v = v;
+    r.slow = slow;
     return r;
   }
   SC_HOT static IntervalLanes minus(const IntervalLanes& a, const IntervalLanes& b) { return plus(a, negate(b)); }
@@ -356,6 +379,11 @@ class IntervalLanes {
   SC_HOT static I64 exact_zero(const IntervalLanes& x) {
     return x.ops == 0 ? (x.lo == 0) & (x.hi == 0) & ~x.nan : I64{};
   }
+  // Interval::finite_operand, per lane.
+  SC_HOT static I64 finite_operand(const IntervalLanes& x) {
+    const I64 overflow = x.ops > 1 ? interval_rule::partial_may_overflow(x.pk, x.terms, kVulkanFloat32) : I64{};
+    return ~x.nan & (x.mag <= 0x1p127) & ~overflow;
+  }
   SC_HOT static I64 floats_only(const IntervalLanes& a, const IntervalLanes& b) {
     const lanes::U64 low = lanes::bits(a.lo) | lanes::bits(a.hi) | lanes::bits(b.lo) | lanes::bits(b.hi);
     return lanes::low29_clear(low) & (a.mag <= 0x1.fffffep127) & (b.mag <= 0x1.fffffep127);
@@ -368,12 +396,17 @@ class IntervalLanes {
     // Closed operands that are not all floats take directed rounding there: slow here.
     if (closed_operands) r.slow |= ~floats_only(a, b);
     // A closed zero times a finite operand is a closed zero in Interval::multiply, a result
-    // with no operation to round: `ops`, shared by the lanes, cannot say so per lane, so those
-    // lanes take the scalar path.
-    // (Interval::finite_operand also asks may_overflow: left out here, since every lane this
-    // test passes goes slow and the scalar path decides.)
-    const auto finite = [](const IntervalLanes& x) { return ~x.nan & (x.mag <= 0x1p127); };
-    r.slow |= (exact_zero(a) & finite(b)) | (exact_zero(b) & finite(a));
+    // with no operation to round: so here where it holds in every lane (a constant 0, the
+    // third component of a tangent); where only in some, `ops`, shared by the lanes, cannot
+    // say so per lane, and those lanes take the scalar path.
+    const I64 zero = (exact_zero(a) & finite_operand(b)) | (exact_zero(b) & finite_operand(a));
+    if (lanes::all(zero)) [[unlikely]] {
+      IntervalLanes z = broadcast(Interval(0.0));
+      z.v = r.v;
+      z.slow = a.slow | b.slow;
+      return z;
+    }
+    r.slow |= zero;
     if (same) {
       const F64 al = lanes::fabs(a.lo), ah = lanes::fabs(a.hi);
       const F64 small = lanes::min(al, ah), large = lanes::max(al, ah);
@@ -537,11 +570,104 @@ SC_HOT IntervalLanes pow(const IntervalLanes& x, const IntervalLanes& y) {
   return r;
 }
 
+namespace detail {
+// detail::trig_finish and the domain of sin and cos (builtin_rule::sin_cos_domain): the
+// endpoints' range lo <= hi widened by a double ulp and the rule's 2^-11, rounded inward.
+SC_HOT IntervalLanes trig_finish(const IntervalLanes& x, lanes::F64 v, lanes::F64 lo, lanes::F64 hi) {
+  const lanes::F64 e = lanes::splat(builtin_rule::kSinCosAbsError);
+  IntervalLanes r = IntervalLanes::finish(v, {down(lo) - e, up(hi) + e, x.slow});
+  const lanes::I64 bad = x.nan | ~builtin_rule::sin_cos_domain(x.lo, x.hi);
+  r.slow = (r.slow & ~bad) | x.slow;
+  r.make_anything(bad);
+  return r;
+}
+}  // namespace detail
+
+namespace detail {
+// sin or cos: libm's `fn` of the value and the bounds lane by lane, the bounds' range and its
+// extrema inside (`extrema`: builtin_rule::sin_extrema or cos_extrema), then trig_finish.
+template <class Fn, class Extrema>
+SC_HOT IntervalLanes trig(const IntervalLanes& xn, Fn fn, Extrema extrema) {
+  const IntervalLanes x = xn.closed();
+  lanes::F64 v, at_lo, at_hi;
+  for (int i = 0; i < lanes::kLaneCount; ++i) {
+    v[i] = fn(x.v[i]);
+    at_lo[i] = fn(x.lo[i]);
+    at_hi[i] = fn(x.hi[i]);
+  }
+  lanes::F64 lo = lanes::min(at_lo, at_hi), hi = lanes::max(at_lo, at_hi);
+  extrema(x.lo, x.hi, lo, hi);
+  return trig_finish(x, v, lo, hi);
+}
+}  // namespace detail
+
+// sin and cos as math::sin and math::cos, libm's double sin and cos lane by lane (the same
+// calls on the same doubles: the same bits). A lane outside [-pi, pi] computes them too, on
+// arguments whose result it then throws away for anything.
+SC_HOT IntervalLanes sin(const IntervalLanes& x) {
+  return detail::trig(
+      x, [](double a) { return std::sin(a); },
+      [](lanes::F64 xlo, lanes::F64 xhi, lanes::F64& lo, lanes::F64& hi) { builtin_rule::sin_extrema(xlo, xhi, lo, hi); });
+}
+SC_HOT IntervalLanes cos(const IntervalLanes& x) {
+  return detail::trig(
+      x, [](double a) { return std::cos(a); },
+      [](lanes::F64 xlo, lanes::F64 xhi, lanes::F64&, lanes::F64& hi) { builtin_rule::cos_extrema(xlo, xhi, hi); });
+}
+
 }  // namespace math
 
 // Found by argument-dependent lookup from interval_builtins.h's normalize, which is defined
 // before the lanes.
 using math::inversesqrt;
+
+// The guards of the ports (branch.h's less_than and greater_than) on lanes. Every lane still
+// on the mirrored path (not slow once the guard value is closed) decides as the scalar would;
+// where they all take one branch, the lanes take it. Where they differ, or one of them may go
+// either way, the answer is `either`: the port returns undecided(), all lanes slow, and every
+// sample is judged on the scalar Interval. A slow lane does not vote: the port carries the
+// guard into what the branch takes from elsewhere (ref::decided), so that lane stays slow.
+namespace detail {
+SC_HOT ref::Branch agreed(lanes::I64 yes, lanes::I64 no, lanes::I64 slow) {
+  const lanes::I64 fast = ~slow;
+  int64_t any = 0, every_yes = -1, every_no = -1;
+  for (int i = 0; i < lanes::kLaneCount; ++i) {
+    any |= fast[i];
+    every_yes &= yes[i] | slow[i];
+    every_no &= no[i] | slow[i];
+  }
+  if (any == 0) return ref::Branch::either;
+  if (every_yes != 0) return ref::Branch::yes;
+  if (every_no != 0) return ref::Branch::no;
+  return ref::Branch::either;
+}
+}  // namespace detail
+// ref::less_than: yes below c, no at or above, either for NaN or a set across c.
+SC_HOT ref::Branch less_than(const IntervalLanes& xn, double c) {
+  const IntervalLanes x = xn.closed();
+  const lanes::I64 yes = ~x.nan & (x.hi < c);
+  return detail::agreed(yes, ~x.nan & ~yes & (x.lo >= c), x.slow);
+}
+// ref::greater_than: yes above c, no at or below.
+SC_HOT ref::Branch greater_than(const IntervalLanes& xn, double c) {
+  const IntervalLanes x = xn.closed();
+  const lanes::I64 yes = ~x.nan & (x.lo > c);
+  return detail::agreed(yes, ~x.nan & ~yes & (x.hi <= c), x.slow);
+}
+// ref::decided: the value, slow where a guard is (closed, as the guard asked it).
+template <class... G>
+SC_HOT IntervalLanes decided(const IntervalLanes& value, const G&... guards) {
+  IntervalLanes r = value;
+  r.slow = (value.slow | ... | guards.closed().slow);
+  return r;
+}
+template <int N, class... G>
+SC_HOT glm::vec<N, IntervalLanes, glm::defaultp> decided(const glm::vec<N, IntervalLanes, glm::defaultp>& value,
+                                                         const G&... guards) {
+  glm::vec<N, IntervalLanes, glm::defaultp> r = value;
+  for (int i = 0; i < N; ++i) r[i] = decided(value[i], guards...);
+  return r;
+}
 
 // This level, for lanes::with_level and lanes::run.
 struct Level {
@@ -565,11 +691,25 @@ inline constexpr bool kIntervalType<SC_LANES_NS::IntervalLanes> = true;
 
 // The built-ins on this level's lanes beside those on the scalar, for the ports' math:: calls.
 namespace math {
+using SC_LANES_NS::math::cos;
 using SC_LANES_NS::math::inversesqrt;
 using SC_LANES_NS::math::max;
 using SC_LANES_NS::math::pow;
+using SC_LANES_NS::math::sin;
 using SC_LANES_NS::math::sqrt;
 }  // namespace math
+
+// A guard that may go either way on lanes (or that the lanes do not agree on, less_than
+// above): every lane slow, so that the scalar Interval judges each sample, as undecided() of
+// Interval is anything there.
+namespace ref {
+template <>
+inline SC_LANES_NS::IntervalLanes undecided<SC_LANES_NS::IntervalLanes>() {
+  SC_LANES_NS::IntervalLanes r = SC_LANES_NS::IntervalLanes::broadcast(Interval::anything(0));
+  r.slow = SC_LANES_NS::lanes::I64{} - 1;
+  return r;
+}
+}  // namespace ref
 }  // namespace sc
 
 #endif

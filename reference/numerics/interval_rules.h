@@ -158,6 +158,26 @@ template <class F>
 SC_HOT auto pow_undefined(F xlo, F ylo) {
   return (xlo <= 0) & (ylo <= 0);
 }
-// sin, cos: absolute error <= 2^-11, for arguments in [-pi, pi] only.
+// sin, cos: absolute error <= 2^-11, for arguments in [-pi, pi] only; outside, no bound at all
+// (precision.md's undefined inputs). Floats are never within 1e-7 of pi, so double pi (below
+// the real pi by 1.2e-16) decides membership of every float exactly. A NaN bound is outside.
 inline constexpr double kSinCosAbsError = 0x1p-11;
+template <class F>
+SC_HOT auto sin_cos_domain(F lo, F hi) {
+  return (lo >= -3.141592653589793) & (hi <= 3.141592653589793);
+}
+// The exact range over [xlo, xhi] inside [-pi, pi] from the endpoints' values lo <= hi (libm's
+// and widened afterwards) and the extrema inside: sin is monotone between -pi/2 and pi/2 and
+// beyond them, cos between -pi and 0 and between 0 and pi. No float is within 1e-8 of pi/2, so
+// double pi/2 (below the real one by 6e-17) tells the floats on either side apart.
+template <class F>
+SC_HOT void sin_extrema(F xlo, F xhi, F& lo, F& hi) {
+  constexpr double half_pi = 1.5707963267948966;
+  hi = (xlo <= half_pi) & (xhi >= half_pi) ? F{} + 1 : hi;
+  lo = (xlo <= -half_pi) & (xhi >= -half_pi) ? F{} - 1 : lo;
+}
+template <class F>
+SC_HOT void cos_extrema(F xlo, F xhi, F& hi) {
+  hi = (xlo <= 0) & (xhi >= 0) ? F{} + 1 : hi;
+}
 }  // namespace builtin_rule

@@ -65,7 +65,7 @@ v3<T> sample_ggx_vndf(v3<T> Ve, T roughness, v2<T> xi) {
   v3<T> T1;
   switch (greater_than(lensq, 0.0)) {
     case Branch::yes: T1 = v3<T>(-Vh.y, Vh.x, T(0)) * math::inversesqrt(lensq); break;
-    case Branch::no: T1 = v3<T>(T(1), T(0), T(0)); break;
+    case Branch::no: T1 = decided(v3<T>(T(1), T(0), T(0)), lensq); break;
     case Branch::either: return undecided_vec<3, T>();
   }
   const v3<T> T2 = math::cross(Vh, T1);
@@ -88,7 +88,7 @@ template <class T>
 T pdf_ggx_vndf(T NdotH, T NdotV, T VdotH, T roughness) {
   // if (VdotH <= 0 || NdotV <= 0 || NdotH <= 0) return 0
   const Branch fv = greater_than(VdotH, 0.0), fn = greater_than(NdotV, 0.0), fh = greater_than(NdotH, 0.0);
-  if (fv == Branch::no || fn == Branch::no || fh == Branch::no) return T(0);
+  if (fv == Branch::no || fn == Branch::no || fh == Branch::no) return decided(T(0), VdotH, NdotV, NdotH);
   if (fv == Branch::either || fn == Branch::either || fh == Branch::either) return undecided<T>();
   const T alpha = roughness * roughness;
   const T a2 = alpha * alpha;
@@ -121,7 +121,7 @@ T mis_power_heuristic(T pdf_a, T pdf_b) {
   const T d = a2 + pdf_b * pdf_b;
   switch (greater_than(d, 0.0)) {
     case Branch::yes: return a2 / d;
-    case Branch::no: return T(0);
+    case Branch::no: return decided(T(0), d);
     case Branch::either: break;
   }
   return undecided<T>();

@@ -22,6 +22,7 @@
 #include "harness/run/result_wire.h"
 #include "reference/common/brdf.h"
 #include "reference/common/normal.h"
+#include "reference/rt/pt_sampling.h"
 #include "reference/numerics/interval_lanes.h"
 
 namespace sc {
@@ -140,13 +141,88 @@ constexpr auto v_smith = [](auto v, auto l, auto r) { return ref::V_SmithGGX(v, 
 constexpr auto f_schlick = [](auto v, auto F0) { return ref::F_Schlick(v, F0); };
 constexpr auto fd_lambert = [](auto c) { return ref::Fd_Lambert(c); };
 constexpr auto decode = [](auto e) { return ref::decode_normal_r10g10b10a2(e); };
+constexpr auto shading = [](auto N, auto t, auto rg, auto s) { return ref::get_shading_normal(N, t, rg, s); };
+constexpr auto cosine = [](auto xi) { return ref::sample_cosine_hemisphere(xi); };
+constexpr auto vndf = [](auto Ve, auto r, auto xi) { return ref::sample_ggx_vndf(Ve, r, xi); };
+constexpr auto vndf_pdf = [](auto h, auto v, auto vh, auto r) { return ref::pdf_ggx_vndf(h, v, vh, r); };
+constexpr auto mis = [](auto a, auto b) { return ref::mis_power_heuristic(a, b); };
+// sin and cos of a float input, and of computed arguments: a product (one rounding, a set of
+// two floats) and a sum and a difference (sets across the extrema and the domain's ends).
+constexpr auto trig_point = [](auto x) {
+  using T = decltype(x);
+  return glm::vec<2, T, glm::defaultp>(math::sin(x), math::cos(x));
+};
+constexpr auto trig_computed = [](auto x, auto y) {
+  using T = decltype(x);
+  return glm::vec<4, T, glm::defaultp>(math::sin(x * y), math::cos(x * y), math::sin(x + y), math::cos(x - y));
+};
 
 // On a domain nearly every sample must take the lanes: a lanes type that marked everything
 // slow would pass the comparison without comparing anything.
-void expect_mostly_lanes(const char* name, const Coverage& c) {
+void expect_mostly_lanes(const char* name, const Coverage& c, double at_least = 0.95) {
   const double share = double(c.compared) / double(c.compared + c.slow);
   std::printf("%s: %zu samples compared, %zu slow (%.2f%% on lanes)\n", name, c.compared, c.slow, 100 * share);
-  EXPECT_GT(share, 0.95) << name;
+  EXPECT_GT(share, at_least) << name;
+}
+
+// Runs of `run` consecutive samples of a domain, one run starting in every `every` (a prime:
+// a multiple of a factor's radix would hold that factor still, on its edge values): the lanes
+// see neighbours as the judge does (the last factor varies fastest), at a fraction of the cost
+// of the scalar evaluation of every sample.
+std::vector<float> domain_runs(const char* id, size_t run, size_t every) {
+  const Domain d = Registry::global().find(id)->kernel().domain();
+  const size_t w = size_t(d.width());
+  std::vector<float> in, chunk(run * w);
+  for (size_t first = 0; first + run <= d.size(); first += every) {
+    d.fill(first, run, chunk);
+    in.insert(in.end(), chunk.begin(), chunk.end());
+  }
+  return in;
+}
+
+// Inputs that leave the fast path in the ports with guards: `runs` random choices of the edge
+// values of edge_inputs for every component but the last, which takes each edge value in turn
+// (as a domain's last factor does: lanes that disagree on a guard), then the same with each
+// last value 8 times over (lanes that agree, at every level, so that some compare).
+std::vector<float> edge_runs(int width, size_t runs, uint32_t seed) {
+  const std::vector<float> v = edge_inputs(1);
+  std::mt19937 rng(seed);
+  std::vector<float> out;
+  for (const int repeat : {1, 8})
+    for (size_t r = 0; r < runs; ++r) {
+      std::vector<float> prefix(size_t(width - 1));
+      for (float& x : prefix) x = v[rng() % v.size()];
+      for (float last : v)
+        for (int k = 0; k < repeat; ++k) {
+          out.insert(out.end(), prefix.begin(), prefix.end());
+          out.push_back(last);
+        }
+    }
+  return out;
+}
+
+// Arguments of sin and cos at the rule's edges: zeros, denormals (flushed or not), the floats
+// either side of pi/4 and 3 pi/4 (where libm's reduction changes), of pi/2 (the extrema) and of
+// pi (the domain's end: the float below is inside, the float nearest pi above), large
+// arguments, infinities and NaN, with both signs.
+std::vector<float> trig_arguments() {
+  std::vector<float> v;
+  for (float x : {0.0f, 0x1p-149f, 0x1p-140f, 0x1p-127f, 0x1p-126f, 0x1p-30f, 0.25f, 0.5f, 0.78539813f, 0.78539819f,
+                  1.0f, 1.5707963f, 1.57079637f, 2.0f, 2.3561945f, 2.35619473f, 3.0f, 3.14159250f, 3.14159274f,
+                  4.0f, 10.0f, 1e4f, 0x1p24f, 1e30f, std::numeric_limits<float>::infinity(), std::nanf("")}) {
+    v.push_back(x);
+    v.push_back(-x);
+  }
+  return v;
+}
+std::vector<float> trig_pairs() {
+  const std::vector<float> v = trig_arguments();
+  std::vector<float> out;
+  for (float x : v)
+    for (float y : v) out.insert(out.end(), {x, y});
+  // Sums and products across the extrema and the domain's ends from ordinary inputs too.
+  for (int i = -512; i <= 512; ++i) out.insert(out.end(), {float(i) / 163.0f, 0.5f + float(i & 7) / 1024.0f});
+  return out;
 }
 
 TEST(IntervalLanes, EqualsTheScalarIntervalOnTheDomainsJudgedOnLanes) {
@@ -158,6 +234,84 @@ TEST(IntervalLanes, EqualsTheScalarIntervalOnTheDomainsJudgedOnLanes) {
     expect_mostly_lanes("Fd_Lambert", compare<V, 3>("Fd_Lambert", fd_lambert, domain_inputs("Fd_Lambert")));
     expect_mostly_lanes("decode_normal_r10g10b10a2", compare<V, 4>("decode_normal_r10g10b10a2", decode,
                                                                      domain_inputs("decode_normal_r10g10b10a2")));
+    expect_mostly_lanes("sample_cosine_hemisphere", compare<V, 2>("sample_cosine_hemisphere", cosine,
+                                                                   domain_runs("sample_cosine_hemisphere", 64, 509)));
+    expect_mostly_lanes("mis_power_heuristic",
+                        compare<V, 1, 1>("mis_power_heuristic", mis, domain_runs("mis_power_heuristic", 64, 257)));
+    // Shares below 95%, each for a reason of its domain, which keeps every row holding a special
+    // value (measured on this CPU: pdf_ggx_vndf 85% at every level, sample_ggx_vndf 53%, 49%,
+    // 41% at v2, v3, v4, get_shading_normal 49%): roughness 2^-149 and 2^-126 (alpha
+    // underflows); sample_ggx_vndf's xi.y at 2^-149, 2^-126, 2^-24 and near 1 puts phi
+    // around the float beyond pi, outside sin's domain (anything, which the scalar reaches by
+    // its slow paths: infinite bounds), xi.x at 0 and 2^-149 takes sqrt of 0, and the sqrt of
+    // 1 - t1^2 - t2^2 reaches 0 near the rim; get_shading_normal's normal_scale, the last
+    // factor, is 0 in a lane of four, where xy * normal_scale is a closed zero there and not in
+    // its neighbours (`ops` is shared).
+    expect_mostly_lanes("pdf_ggx_vndf", compare<V, 1, 1, 1, 1>("pdf_ggx_vndf", vndf_pdf, domain_inputs("pdf_ggx_vndf")),
+                        0.80);
+    expect_mostly_lanes("sample_ggx_vndf",
+                        compare<V, 3, 1, 2>("sample_ggx_vndf", vndf, domain_runs("sample_ggx_vndf", 64, 509)), 0.35);
+    expect_mostly_lanes("get_shading_normal",
+                        compare<V, 3, 4, 2, 1>("get_shading_normal", shading, domain_runs("get_shading_normal", 64, 509)),
+                        0.40);
+  });
+}
+
+TEST(IntervalLanes, SinAndCosEqualTheScalarIntervalAtTheRulesEdges) {
+  at_each_level([](auto level) {
+    constexpr int V = decltype(level)::value;
+    const Coverage p = compare<V, 1>("sin, cos", trig_point, trig_arguments());
+    const Coverage c = compare<V, 1, 1>("sin, cos of x * y, x + y, x - y", trig_computed, trig_pairs());
+    // A float input stays on the lanes, outside the domain (anything) too; computed arguments
+    // also hand lanes back (denormal or overflowing products, results within a float of 0).
+    EXPECT_EQ(p.compared, trig_arguments().size());
+    EXPECT_GT(c.compared, 0u);
+    EXPECT_GT(c.slow, 0u);
+  });
+}
+
+// The allowed sets of sin and cos on lanes hold every float within 2^-11 of the exact value
+// (precision.md) for float arguments inside [-pi, pi], and anything outside: the scalar rule,
+// which the lanes equal (above), is held to it in test_interval_builtins.cpp; here the lanes'
+// own results, over a dense sweep of the domain and its edges.
+TEST(IntervalLanes, SinAndCosHoldWhatTheRuleAllows) {
+  at_each_level([](auto level) {
+    constexpr int V = decltype(level)::value;
+    using IntervalLanes = typename decltype(level)::IntervalLanes;
+    constexpr int L = IntervalLanes::kLanes;
+    std::vector<float> xs;
+    for (int i = -40000; i <= 40000; ++i) xs.push_back(float(i) * (3.1415925f / 40000));
+    for (float x : trig_arguments()) xs.push_back(x);
+    while (xs.size() % L) xs.push_back(0.0f);
+    size_t checked = 0, anything = 0;
+    for (size_t i = 0; i < xs.size(); i += L) {
+      const float* x[L];
+      for (int l = 0; l < L; ++l) x[l] = &xs[i + size_t(l)];
+      IntervalLanes out[2];  // sin, cos
+      detail::store(detail::LanesJudge<V>::Calls::template call_lanes<1>(trig_point, x, std::make_index_sequence<1>{}),
+                    out);
+      for (int l = 0; l < L; ++l) {
+        const float a = xs[i + size_t(l)];
+        if (out[0].is_slow(l) || out[1].is_slow(l)) continue;
+        const bool inside = std::fabs((long double)a) <= 3.14159265358979323846L;
+        for (const auto& [set, exact] : {std::pair{out[0].lane(l), std::sin((long double)a)},
+                                         std::pair{out[1].lane(l), std::cos((long double)a)}}) {
+          const AllowedFloats allowed = allowed_floats(set);
+          if (!inside) {
+            EXPECT_TRUE(allowed.any) << hex(a);
+            ++anything;
+            continue;
+          }
+          ++checked;
+          // The floats just inside 2^-11 either side of the exact value are allowed.
+          const float lo = float_up(double(exact - 0x1p-11L)), hi = float_down(double(exact + 0x1p-11L));
+          EXPECT_LE(allowed.first, lo) << hex(a);
+          EXPECT_GE(allowed.last, hi) << hex(a);
+        }
+      }
+    }
+    EXPECT_GT(checked, xs.size());
+    EXPECT_GT(anything, 0u);
   });
 }
 
@@ -170,7 +324,12 @@ TEST(IntervalLanes, EqualsTheScalarIntervalWhereInputsLeaveTheFastPath) {
     const Coverage c = compare<V, 3>("Fd_Lambert", fd_lambert, edge_inputs(3));
     const Coverage e = compare<V, 4>("decode_normal_r10g10b10a2", decode, edge_inputs(4));
     // Both kinds occur: lanes that stay (compared) and lanes handed back (slow).
-    for (const Coverage& k : {d, v, f, c, e}) {
+    const Coverage h = compare<V, 2>("sample_cosine_hemisphere", cosine, edge_inputs(2));
+    const Coverage g = compare<V, 3, 1, 2>("sample_ggx_vndf", vndf, edge_runs(6, 3000, 11));
+    const Coverage p = compare<V, 1, 1, 1, 1>("pdf_ggx_vndf", vndf_pdf, edge_inputs(4));
+    const Coverage m = compare<V, 1, 1>("mis_power_heuristic", mis, edge_inputs(2));
+    const Coverage n = compare<V, 3, 4, 2, 1>("get_shading_normal", shading, edge_runs(10, 3000, 12));
+    for (const Coverage& k : {d, v, f, c, e, h, g, p, m, n}) {
       EXPECT_GT(k.compared, 0u);
       EXPECT_GT(k.slow, 0u);
     }
@@ -256,6 +415,10 @@ TEST(IntervalLanes, JudgeOnLanesReachesTheScalarJudgement) {
     expect_same_judgement("V_SmithGGX", judge_with<1, 1, 1>(v_smith));
     expect_same_judgement("F_Schlick", judge_with<1, 3>(f_schlick));
     expect_same_judgement("Fd_Lambert", judge_with<3>(fd_lambert));
+    expect_same_judgement("sample_cosine_hemisphere", judge_with<2>(cosine));
+    expect_same_judgement("pdf_ggx_vndf", judge_with<1, 1, 1, 1>(vndf_pdf));
+    expect_same_judgement("mis_power_heuristic", judge_with<1, 1>(mis));
+    expect_same_judgement("get_shading_normal", judge_with<3, 4, 2, 1>(shading));
   });
 }
 
@@ -289,7 +452,8 @@ void expect_identical_judgements(const Judgement& a, const Judgement& b) {
 // the width subsample. A CPU with one level compares nothing, and says so.
 TEST(LanesLevels, EveryLevelReachesTheSameJudgementBitForBit) {
   if (lanes::cpu_level() == lanes::kBaseLevel) GTEST_SKIP() << "this CPU runs one lanes level only";
-  for (const char* id : {"D_GGX", "V_SmithGGX", "F_Schlick", "Fd_Lambert", "decode_normal_r10g10b10a2"}) {
+  for (const char* id : {"D_GGX", "V_SmithGGX", "F_Schlick", "Fd_Lambert", "decode_normal_r10g10b10a2",
+                         "sample_cosine_hemisphere", "pdf_ggx_vndf", "mis_power_heuristic", "get_shading_normal"}) {
     const FunctionUnderTest& f = *Registry::global().find(id);
     const GeneratedKernel& k = f.kernel();
     const Domain d = k.domain();
