@@ -40,14 +40,6 @@ class SetKey {
     append(t.texels.data(), t.texels.size() * sizeof(float));
     return *this;
   }
-  // A list of inputs (receivers, records): its length, then its elements' bytes.
-  template <class T>
-  SetKey& add(const std::vector<T>& values) {
-    static_assert(std::is_trivially_copyable_v<T>, "a key part is its bytes");
-    add(values.size());
-    append(values.data(), values.size() * sizeof(T));
-    return *this;
-  }
   const std::string& bytes() const { return bytes_; }
 
  private:

@@ -48,18 +48,14 @@ BlockerCoverage check_blockers(const SceneRun& run, MapKind kind, int cascades, 
                                scene, rec, n, 2);
   Judgement J = check_judgement(run);
   BlockerCoverage seen;
-  // The allowed sets on every core, once per process for these receivers (set_memo.h: mutate
-  // runs the check for every mutant), then judged in sample order.
-  const auto kept = memo_sets<ref::BlockerRange>(
-      SetKey("blocker_search").add(map).add(g).add(proj).add(cas).add(rot), [&] {
-        std::vector<ref::BlockerRange> s(n);
-        parallel_parts(n, 64, [&](unsigned, size_t a, size_t b) {
-          for (size_t i = a; i < b; ++i) s[i] = ref::blocker_search(map, g, proj[i], cas[i], rot[i]);
-        });
-        return s;
-      });
+  // The allowed sets on every core, then judged in sample order (not kept per process: see
+  // check_pcf).
+  std::vector<ref::BlockerRange> allowed(n);
+  parallel_parts(n, 64, [&](unsigned, size_t a, size_t b) {
+    for (size_t i = a; i < b; ++i) allowed[i] = ref::blocker_search(map, g, proj[i], cas[i], rot[i]);
+  });
   for (size_t i = 0; i < n; ++i) {
-    const auto& b = (*kept)[i];
+    const auto& b = allowed[i];
     const float avg = out[2 * i], num = out[2 * i + 1];
     seen.with_blockers += b.count_lo > 0;
     seen.unambiguous += !b.ambiguous;

@@ -29,17 +29,13 @@ void check_pcf(const SceneRun& run, MapKind kind, int cascades, int radius, size
                                scene, rec, n, 1);
   Judgement J = check_judgement(run);
   const int bits = sub_texel_bits(run.ctx);
-  // The allowed sets on every core, once per process for these receivers (set_memo.h: mutate
-  // runs the check for every mutant), then judged in sample order.
-  const auto kept = memo_sets<Interval>(
-      SetKey("sample_shadow_pcf").add(map).add(g).add(bits).add(wp).add(nrm).add(cas), [&] {
-        std::vector<Interval> s(n);
-        parallel_parts(n, 64, [&](unsigned, size_t a, size_t b) {
-          for (size_t i = a; i < b; ++i) s[i] = ref::sample_shadow_pcf(map, g, wp[i], nrm[i], cas[i], bits);
-        });
-        return s;
-      });
-  const auto& allowed = *kept;
+  // The allowed sets on every core, then judged in sample order. Not kept per process (as the
+  // PCSS scenes' are): a key holds the map's bytes, and 32 keys of a 1 MiB map cost ~0.1 s of
+  // fresh pages here, more than the sets themselves.
+  std::vector<Interval> allowed(n);
+  parallel_parts(n, 64, [&](unsigned, size_t a, size_t b) {
+    for (size_t i = a; i < b; ++i) allowed[i] = ref::sample_shadow_pcf(map, g, wp[i], nrm[i], cas[i], bits);
+  });
   for (size_t i = 0; i < n; ++i)
     judge_value(J, i, 0, {wp[i].x, wp[i].y, wp[i].z, nrm[i].x, nrm[i].y, nrm[i].z, float(cas[i])}, out[i],
                 allowed[i].v, allowed[i].lo, allowed[i].hi);
