@@ -14,7 +14,7 @@ namespace sc {
 template <class F>
 JudgeFn exact_judge(int width, int nout, F expected) {
   return [=](const float* in, const float* gpu, uint64_t first, size_t n, Judgement& J) {
-    float e[4];
+    float e[4] = {};  // every component is written by expected(); GCC 12 cannot see it
     for (size_t i = 0; i < n; ++i) {
       const float* x = in + i * size_t(width);
       expected(x, e);

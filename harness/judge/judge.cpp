@@ -116,8 +116,11 @@ void Judgement::record(uint64_t sample, int component, const float* inputs, int 
   const uint64_t d_ref = add_stat(sample, component, inputs, n_inputs, gpu, reference, ref);
   uint64_t used = 0;
   if (d_ref != UINT64_MAX && finite(allowed.first) && finite(allowed.last)) {
-    const uint64_t edge = gpu >= ref ? (allowed.last > ref ? ulp_distance(ref, allowed.last) : 0)
-                                     : (allowed.first < ref ? ulp_distance(ref, allowed.first) : 0);
+    // Both edges, then the one on the value's side: which side a GPU value lies on follows
+    // no pattern, and a branch on it was mispredicted about every other value.
+    const uint64_t above = uint64_t(allowed.last > ref) * ulp_distance(ref, allowed.last);
+    const uint64_t below = uint64_t(allowed.first < ref) * ulp_distance(ref, allowed.first);
+    const uint64_t edge = gpu >= ref ? above : below;
     used = used_percent(d_ref, edge);
     usage.add_finite(used);
   }

@@ -61,10 +61,11 @@ class Judgement {
 
   // A GPU value equal to the reference rounded to nearest: always inside the allowed set,
   // which contains the exact value and so both floats around it; needs no interval.
-  void record_exact() {
-    ++values;
-    stats.add_finite(0);
-    usage.add_finite(0);
+  void record_exact() { record_exact(1); }
+  void record_exact(uint64_t k) {  // k such values
+    values += k;
+    stats.add_zeros(k);
+    usage.add_zeros(k);
   }
   // A GPU value against the reference value and its allowed set: statistics and verdict.
   // Values whose allowed set is everything (the rules promise nothing there) are counted in
@@ -229,13 +230,14 @@ namespace detail {
 // reference rounded to nearest (always inside its set, which holds the exact value and so
 // both floats around it) and the sample is not in the width subsample: recorded with no
 // interval, and true.
+// Without a branch on the values (record_exact(k) counts k values at once): whether a value is
+// exact follows no pattern, and a mispredicted branch here costs more than the counting.
 template <int nout, class R>
 bool settled_exactly(Judgement& J, uint64_t s, const float* g, const R* ref) {
-  bool exact = true;
-  for (int c = 0; c < nout; ++c) exact &= std::isfinite(g[c]) && g[c] == nearest_float(double(ref[c]));
-  if (!exact || s % Judgement::kWidthStride == 0) return false;
-  for (int c = 0; c < nout; ++c) J.record_exact();
-  return true;
+  bool exact = s % Judgement::kWidthStride != 0;
+  for (int c = 0; c < nout; ++c) exact &= std::isfinite(g[c]) & (g[c] == nearest_float(double(ref[c])));
+  J.record_exact(exact ? uint64_t(nout) : 0);
+  return exact;
 }
 // Each component against its allowed set, allowed(c); the sets' widths on the subsample.
 template <int nout, class R, class Allowed>
@@ -272,8 +274,8 @@ JudgeFn tables_then(size_t k, int width, int nout, FromTables from_tables, Judge
 // The judge of judge_with and judge_lanes (harness/judge/judge_lanes.h): per sample the reference
 // value; a GPU value equal to it rounded to nearest needs no interval (unless the sample is
 // in the width subsample); the others are handed to `intervals`, which evaluates their
-// intervals and passes them to `verdict(sample index, reference values, intervals)` in sample
-// order.
+// intervals and passes their allowed sets (allowed_floats of each component's interval) to
+// `verdict(sample index, reference values, allowed sets)` in sample order.
 template <int... W, class F, class Intervals>
 JudgeFn judge_by(F f, Intervals intervals) {
   return [f, intervals](const float* in, const float* gpu, uint64_t first, size_t n, Judgement& J) {
@@ -282,9 +284,9 @@ JudgeFn judge_by(F f, Intervals intervals) {
     using RD = decltype(detail::call<Real, W...>(f, in, Seq{}));
     constexpr int nout = detail::result_width_of<Real, RD>();
     auto reference = [&](size_t i, Real* ref) { detail::store(detail::call<Real, W...>(f, in + i * width, Seq{}), ref); };
-    auto verdict = [&](size_t i, const Real* ref, const Interval* ivs) {
+    auto verdict = [&](size_t i, const Real* ref, const AllowedFloats* allowed) {
       record_sample<nout>(J, first + i, in + i * width, width, gpu + i * nout, ref,
-                          [&](int c) { return allowed_floats(ivs[c]); });
+                          [&](int c) { return allowed[c]; });
     };
     auto needs_interval = [&](size_t i, const Real* ref) {
       return !settled_exactly<nout>(J, first + i, gpu + i * nout, ref);
@@ -318,8 +320,8 @@ PrepareFn prepare_by(F f, Intervals intervals) {
       for (int c = 0; c < nout; ++c) t->ref[(base + i) * nout + c] = double(ref[c]);
     };
     auto every = [](size_t, const Real*) { return true; };
-    auto keep = [&](size_t i, const Real*, const Interval* ivs) {
-      for (int c = 0; c < nout; ++c) t->allowed[(base + i) * nout + c] = allowed_floats(ivs[c]);
+    auto keep = [&](size_t i, const Real*, const AllowedFloats* allowed) {
+      for (int c = 0; c < nout; ++c) t->allowed[(base + i) * nout + c] = allowed[c];
     };
     while (base < cap && more()) {
       const size_t m = std::min(kPrepareBlock, cap - base);
@@ -348,7 +350,9 @@ struct ScalarIntervals {
       if (!needs(i, ref)) continue;
       Interval ivs[nout];
       store(call_inlined<Interval, W...>(f, in + i * width, std::make_index_sequence<sizeof...(W)>{}), ivs);
-      verdict(i, ref, ivs);
+      AllowedFloats allowed[nout];
+      for (int c = 0; c < nout; ++c) allowed[c] = allowed_floats(ivs[c]);
+      verdict(i, ref, allowed);
     }
   }
 };

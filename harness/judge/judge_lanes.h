@@ -10,8 +10,10 @@
 #ifndef SC_HARNESS_JUDGE_JUDGE_LANES_H
 #define SC_HARNESS_JUDGE_JUDGE_LANES_H
 
+#include <algorithm>
 #include <array>
 #include <cstddef>
+#include <limits>
 #include <utility>
 
 #include <glm/glm.hpp>
@@ -87,41 +89,77 @@ template <int... W, class F, size_t... I>
   return f(make_lanes_arg<W>(x, offsets[I])...);
 }
 
+// allowed_floats(x.lane(l)), read from the lane's fields where that is all it does. A closed
+// interval (ops == 0: every result of a non-polynomial operation, and the leaves) is its own
+// closed(), so its set is the lane's bounds rounded outward to floats, or anything where the
+// lane may be NaN. Through the Interval that lane() builds, the 64-byte copy closed() returns
+// read fields just written with 8-byte stores, which the CPU cannot forward: a stall per value
+// that was a tenth of D_GGX's judge (perf on BM_JudgeAlone).
+inline AllowedFloats allowed_of_lane(const IntervalLanes& x, int l) {
+  if (x.ops != 0) return allowed_floats(x.lane(l));
+  if (x.nan[l] != 0) return {-std::numeric_limits<float>::infinity(), std::numeric_limits<float>::infinity(), true};
+  return {float_down(x.lo[l]), float_up(x.hi[l]), false};
+}
+
 // The samples that need an interval, IntervalLanes::kLanes at a time (reference/
 // interval_lanes.h); a lane that left the mirrored path is evaluated again on the scalar
 // Interval. Verdicts are recorded in sample order, as ScalarIntervals records them.
 template <int... W>
 struct LaneIntervals {
+  // Samples are taken kBlock at a time: first the reference value of each (long double, on
+  // the x87 unit: a chain of multiplications and a division), then whether each needs its
+  // interval. Asked sample by sample, a mispredicted "needs it" (a third to two thirds of
+  // the values are the reference rounded to nearest, in no pattern) threw away the
+  // references of the samples after it already in flight: the loop was 70 % of D_GGX's judge
+  // outside the lanes' own evaluation (perf on BM_JudgeAlone).
+  static constexpr size_t kBlock = 64;
+
   template <int nout, class F, class Ref, class Needs, class Verdict>
   void run(const F& f, const float* in, int width, size_t n, Ref reference, Needs needs, Verdict verdict) const {
     using Seq = std::make_index_sequence<sizeof...(W)>;
     constexpr int L = IntervalLanes::kLanes;
-    size_t index[L];
-    Real ref[L][nout];
+    // The samples waiting for their lanes, in sample order: a block's, after those left over
+    // from the block before (fewer than L).
+    size_t index[kBlock + L];
+    Real ref[kBlock + L][nout];
+    Real block[kBlock][nout];
     int count = 0;
-    auto flush = [&] {
+    auto flush = [&](int from, int lanes) {
       const float* x[L];
-      for (int l = 0; l < L; ++l) x[l] = in + index[l < count ? l : 0] * width;  // idle lanes repeat the first
+      for (int l = 0; l < L; ++l) x[l] = in + index[from + (l < lanes ? l : 0)] * width;  // idle lanes repeat the first
       IntervalLanes out[nout];
       sc::detail::store(call_lanes<W...>(f, x, Seq{}), out);
-      for (int l = 0; l < count; ++l) {
+      for (int l = 0; l < lanes; ++l) {
         bool slow = false;
         for (int c = 0; c < nout; ++c) slow |= out[c].is_slow(l);
-        Interval ivs[nout];
-        if (slow) sc::detail::store(sc::detail::call_inlined<Interval, W...>(f, x[l], Seq{}), ivs);
-        else
-          for (int c = 0; c < nout; ++c) ivs[c] = out[c].lane(l);
-        verdict(index[l], ref[l], ivs);
+        AllowedFloats allowed[nout];
+        if (slow) {
+          Interval ivs[nout];
+          sc::detail::store(sc::detail::call_inlined<Interval, W...>(f, x[l], Seq{}), ivs);
+          for (int c = 0; c < nout; ++c) allowed[c] = allowed_floats(ivs[c]);
+        } else
+          for (int c = 0; c < nout; ++c) allowed[c] = allowed_of_lane(out[c], l);
+        verdict(index[from + l], ref[from + l], allowed);
       }
-      count = 0;
     };
-    for (size_t i = 0; i < n; ++i) {
-      reference(i, ref[count]);
-      if (!needs(i, ref[count])) continue;
-      index[count++] = i;
-      if (count == L) flush();
+    for (size_t b = 0; b < n; b += kBlock) {
+      const size_t m = std::min(kBlock, n - b);
+      for (size_t k = 0; k < m; ++k) reference(b + k, block[k]);
+      for (size_t k = 0; k < m; ++k) {
+        // Appended whether needed or not, and kept by the count: no branch on the value.
+        index[count] = b + k;
+        for (int c = 0; c < nout; ++c) ref[count][c] = block[k][c];
+        count += needs(b + k, block[k]) ? 1 : 0;
+      }
+      int done = 0;
+      for (; count - done >= L; done += L) flush(done, L);
+      for (int j = done; j < count; ++j) {
+        index[j - done] = index[j];
+        for (int c = 0; c < nout; ++c) ref[j - done][c] = ref[j][c];
+      }
+      count -= done;
     }
-    if (count > 0) flush();
+    if (count > 0) flush(0, count);
   }
 };
 // call_lanes for code outside the level (the bench, the tests), through LanesJudge.

@@ -43,6 +43,11 @@ class ErrorStats {
     if (ulps < kExact) ++fine_[size_t(ulps)];
     else add_large(ulps);
   }
+  // k values at 0 ULP: add_finite(0) k times.
+  void add_zeros(uint64_t k) {
+    count_ += k;
+    fine_[0] += k;
+  }
   void add_nonfinite_mismatch();
   void merge(const ErrorStats& o);
 
