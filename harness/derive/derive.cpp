@@ -6,6 +6,7 @@
 #include <spirv-tools/optimizer.hpp>
 
 #include <algorithm>
+#include <atomic>
 #include <array>
 #include <bit>
 #include <cstring>
@@ -138,6 +139,7 @@ constexpr uint32_t kVarKey = 0x100000;
 
 // Where each kind of instruction first appears in the module before inlining: the library
 // function that holds it (its GLSL name, from glslang's mangled "name(f1;f1;").
+SC_GCC12_FALSE_POSITIVES_BEGIN  // "%" + std::to_string (harness/core/warnings.h)
 std::map<uint32_t, std::string> first_function_of(const std::vector<uint32_t>& words) {
   std::map<uint32_t, std::string> names, first;
   std::string current;
@@ -156,6 +158,7 @@ std::map<uint32_t, std::string> first_function_of(const std::vector<uint32_t>& w
   }
   return first;
 }
+SC_GCC12_FALSE_POSITIVES_END
 
 enum class Kind : uint8_t { none, boolean, integer, floating, pointer, composite };
 enum Tri : int8_t { kNo = 0, kYes = 1, kMaybe = 2 };
@@ -283,8 +286,15 @@ struct ProgramData {
   uint32_t bound = 0, glsl_set = 0;
   int in_width = 0, out_width = 0;
   std::vector<UploadedBuffer> uploaded;
+  // This program among all made in the process: a thread's kept walk state (Evaluator::
+  // fresh_state) is its own program's, never one made later at the same address.
+  uint64_t serial = next_serial();
 
   Value undefined(uint32_t type) const;
+  static uint64_t next_serial() {
+    static std::atomic<uint64_t> n{0};
+    return ++n;
+  }
 };
 
 namespace {
@@ -341,24 +351,48 @@ struct ActiveLoop {
 
 struct State {
   std::vector<Value> reg;                    // SSA values, by id
+  std::vector<uint32_t> touched;             // the ids of `reg` set since the sample began
   std::map<uint32_t, Value> mem;             // function variables, by id
   std::vector<Interval> out;                 // the output buffer
   std::vector<bool> written;
   std::vector<ActiveLoop> loops;             // innermost last
 };
 
-void join_into(State& s, const State& o) {
-  // Both ways of a selection stay inside the loops around it (Evaluator::enter refuses a way
-  // that leaves one), so they reach the merge block in the same iterations.
-  if (s.loops != o.loops) throw NotDerivable{"the two ways of an undecided branch in different loop iterations"};
-  for (size_t k = 0; k < s.reg.size(); ++k) s.reg[k] = join(s.reg[k], o.reg[k]);
-  for (auto& [id, v] : s.mem)
-    if (const auto it = o.mem.find(id); it != o.mem.end()) v = join(v, it->second);
+// What a way that returned leaves: the outputs (and its loops, which join_into checks).
+struct Returned {
+  std::vector<Interval> out;
+  std::vector<bool> written;
+  std::vector<ActiveLoop> loops;
+};
+
+// The outputs of two ways, and the loops they are in; State and Returned alike.
+template <class S>
+void join_outputs(S& s, const S& o) {
   for (size_t k = 0; k < s.out.size(); ++k) {
     if (s.written[k] && o.written[k]) s.out[k] = hull(s.out[k], o.out[k]);
     else if (s.written[k] != o.written[k])
       throw NotDerivable{"output " + std::to_string(k) + " is written on one way of an undecided branch only"};
   }
+}
+
+// Both ways of a selection stay inside the loops around it (Evaluator::enter refuses a way
+// that leaves one), so they reach the merge block in the same iterations.
+void same_loops(const std::vector<ActiveLoop>& a, const std::vector<ActiveLoop>& b) {
+  if (a != b) throw NotDerivable{"the two ways of an undecided branch in different loop iterations"};
+}
+
+void join_into(State& s, const State& o) {
+  same_loops(s.loops, o.loops);
+  for (size_t k = 0; k < s.reg.size(); ++k) s.reg[k] = join(s.reg[k], o.reg[k]);
+  s.touched.insert(s.touched.end(), o.touched.begin(), o.touched.end());
+  for (auto& [id, v] : s.mem)
+    if (const auto it = o.mem.find(id); it != o.mem.end()) v = join(v, it->second);
+  join_outputs(s, o);
+}
+
+void join_into(Returned& s, const Returned& o) {
+  same_loops(s.loops, o.loops);
+  join_outputs(s, o);
 }
 
 template <int N>
@@ -427,15 +461,12 @@ class Evaluator {
   Evaluator(const ProgramData& p, const float* in) : p_(p), in_(in) {}
 
   void run_main(std::vector<Interval>& out) {
-    State s;
-    s.reg = p_.initial;
-    s.out.assign(size_t(p_.out_width), Interval(0.0));
-    s.written.assign(size_t(p_.out_width), false);
-    std::vector<State> finished;
+    State& s = fresh_state();
+    std::vector<Returned> finished;
     uint32_t pred = 0;
     run(p_.blocks.front().label, 0, 0, s, pred, finished, false);
     if (finished.empty()) throw NotDerivable{"the kernel never returns"};
-    State& r = finished.front();
+    Returned& r = finished.front();
     for (size_t k = 1; k < finished.size(); ++k) join_into(r, finished[k]);
     for (int k = 0; k < p_.out_width; ++k)
       if (!r.written[size_t(k)]) throw NotDerivable{"output " + std::to_string(k) + " is not written"};
@@ -447,6 +478,32 @@ class Evaluator {
   void exec_static(const Inst& in, State& s) { exec(in, s); }
 
  private:
+  // The state a sample's walk starts from: the registers `initial`, no variables, no outputs.
+  // A thread keeps the last one it walked of this program and resets only the registers that
+  // sample set: copying all of `initial` (one Value of some 300 bytes per id of the module)
+  // was most of a walked sample's time (shadow_project: 5.5 us a sample, 16,384 samples).
+  State& fresh_state() {
+    struct Kept {
+      uint64_t program = 0;
+      State s;
+    };
+    thread_local Kept kept;
+    State& s = kept.s;
+    if (kept.program != p_.serial) {
+      s = State{};
+      s.reg = p_.initial;
+      kept.program = p_.serial;
+    } else {
+      for (const uint32_t id : s.touched) s.reg[id] = p_.initial[id];
+    }
+    s.touched.clear();
+    s.mem.clear();
+    s.loops.clear();
+    s.out.assign(size_t(p_.out_width), Interval(0.0));
+    s.written.assign(size_t(p_.out_width), false);
+    return s;
+  }
+
   const Value& get(const State& s, uint32_t id) const {
     const Value& v = s.reg[id];
     if (v.kind == Kind::none) throw NotDerivable{"%" + std::to_string(id) + " is read before it is set"};
@@ -466,7 +523,10 @@ class Evaluator {
         }
       if (!found) throw NotDerivable{"a phi without the edge taken"};
     }
-    for (auto& [id, v] : set) s.reg[id] = std::move(v);
+    for (auto& [id, v] : set) {
+      s.reg[id] = std::move(v);
+      s.touched.push_back(id);
+    }
   }
 
   // Runs from block `label` (entered from `pred`) until the next block would be `stop`
@@ -498,7 +558,7 @@ class Evaluator {
   }
 
   bool run(uint32_t label, uint32_t pred, uint32_t stop, State& s, uint32_t& arrived,
-           std::vector<State>& finished, bool skip_phis, size_t floor = 0) {
+           std::vector<Returned>& finished, bool skip_phis, size_t floor = 0) {
     for (;;) {
       if (++entries_ > kBlockEntryCap)
         throw NotDerivable{"more than " + std::to_string(kBlockEntryCap) + " blocks entered in one sample"};
@@ -564,7 +624,7 @@ class Evaluator {
         for (size_t k = 2; k + 1 < t.a.size(); k += 2)
           if (t.a[k] == sel) next = t.a[k + 1];
       } else if (t.op == spv::OpReturn) {
-        finished.push_back(s);
+        finished.push_back({s.out, s.written, s.loops});
         return false;
       } else {
         throw NotDerivable{op_name(t.op) + " ends a block"};
@@ -1251,7 +1311,10 @@ class Evaluator {
       case spv::OpExtInst: ext(in, s, r); break;
       default: throw NotDerivable{op_name(in.op)};  // the build rejects these; kept as a guard
     }
-    if (in.result) s.reg[in.result] = std::move(r);
+    if (in.result) {
+      s.reg[in.result] = std::move(r);
+      s.touched.push_back(in.result);
+    }
   }
 
   void ext(const Inst& in, State& s, Value& r) {
