@@ -75,7 +75,7 @@ auto shading = [](auto N, auto t, auto rg, auto s) { return ref::get_shading_nor
 auto encode = [](auto n) { return ref::encode_normal_r10g10b10a2(n); };
 auto decode = [](auto e) { return ref::decode_normal_r10g10b10a2(e); };
 
-SC_REGISTER_FUNCTION(normal.declare<glm::vec3(glm::vec3, glm::vec4, glm::vec2, float), by_intervals>(
+SC_REGISTER_FUNCTION(normal.declare<glm::vec3(glm::vec3, glm::vec4, glm::vec2, float)>(
     {"N", "tangent", "normal_rg", "normal_scale"}, shading, {
     .function = "get_shading_normal",
     .abs_floor = 1.0,  // unit-vector components / [0, 1] values: absolute error near 0

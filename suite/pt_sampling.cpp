@@ -145,7 +145,7 @@ SC_REGISTER_FUNCTION(pt_sampling.declare<glm::vec2(float, float)>(
     .bound = [] { return std::vector<BoundData>{sobol_buffer()}; },
 }));
 
-SC_REGISTER_FUNCTION(pt_sampling.declare<glm::vec3(glm::vec2), by_intervals>(
+SC_REGISTER_FUNCTION(pt_sampling.declare<glm::vec3(glm::vec2)>(
     {"xi"}, cosine, {
     .function = "sample_cosine_hemisphere",
     .abs_floor = 1.0,  // unit-vector components / [0, 1] values: absolute error near 0
@@ -176,7 +176,7 @@ SC_REGISTER_FUNCTION(pt_sampling.declare<glm::vec3(glm::vec3, float, glm::vec2),
     .bound = [] { return std::vector<BoundData>{sobol_buffer()}; },
 }));
 
-SC_REGISTER_FUNCTION(pt_sampling.declare<float(float, float, float, float), by_intervals>(
+SC_REGISTER_FUNCTION(pt_sampling.declare<float(float, float, float, float)>(
     {"NdotH", "NdotV", "VdotH", "roughness"}, vndf_pdf, {
     .function = "pdf_ggx_vndf",
     .domain_note = "NdotH x NdotV x VdotH x roughness, 32 points of [0, 1] each",
@@ -210,7 +210,7 @@ SC_REGISTER_FUNCTION(pt_sampling.declare<glm::vec2(glm::vec3, float, float), by_
     .bound = [] { return std::vector<BoundData>{sobol_buffer()}; },
 }));
 
-SC_REGISTER_FUNCTION(pt_sampling.declare<float(float, float), by_intervals>(
+SC_REGISTER_FUNCTION(pt_sampling.declare<float(float, float)>(
     {"pdf_a", "pdf_b"}, mis, {
     .function = "mis_power_heuristic",
     .domain_note = "pdf_a x pdf_b: 1024 x 1024 values of [0, 1e6] (unit axis and reciprocals)",
