@@ -90,6 +90,66 @@ void BM_EndToEndJudged(benchmark::State& state) {
 }
 BENCHMARK(BM_EndToEndJudged)->Arg(1 << 20)->Arg(1 << 24)->Unit(benchmark::kMillisecond)->UseRealTime();
 
+// The judges alone, one thread, on lavapipe's own D_GGX values of a 2^22 grid (dispatched once):
+// what the judge costs per value where the end-to-end runs mix it with the dispatch. The
+// spec judge (reference value, statistics, the interval where the value is not the reference
+// rounded to nearest) and the strict one (the float port against the strict kernel). And the
+// spec judge on the reference rounded to nearest in place of every GPU value: the judge where
+// no value needs its interval but the width subsample, the least that an inner bound settling
+// values without their interval could cost; the difference is what the statistics that need
+// every value's allowed set (the share of the set used, the values closest to its edge) cost.
+enum class JudgeAloneValues { gpu, strict, nearest_reference };
+void judge_alone(benchmark::State& state, JudgeAloneValues values) {
+  const bool strict = values == JudgeAloneValues::strict;
+  const size_t n = size_t(1) << 22;
+  const FunctionUnderTest& f = d_ggx();
+  const HarnessBindings io = harness_bindings(f, compiler());
+  const auto spirv = compiler().compile(kernel_shader(f, strict, io));
+  Buffer in = storage_buffer<float>(ctx(), 2 * n), out = storage_buffer<float>(ctx(), n);
+  grid(n).fill(0, n, in.as<float>());
+  ComputeKernel k(ctx(), "D_GGX", spirv, {{io.in, &in, false, io.set}, {io.out, &out, false, io.set}}, 8);
+  const uint32_t push[2] = {0, uint32_t(n)};
+  k.run(n, push_bytes(push));
+  if (values == JudgeAloneValues::nearest_reference) {
+    const float* x = in.as<float>().data();
+    float* g = out.as<float>().data();
+    const auto port = [](auto NdotH, auto r) { return ref::D_GGX(NdotH, r); };
+    for (size_t i = 0; i < n; ++i)
+      g[i] = nearest_float(double(detail::call<Real, 1, 1>(port, x + 2 * i, std::make_index_sequence<2>{})));
+  }
+  const JudgeFn& judge = strict ? f.kernel().strict : f.kernel().judge;
+  uint64_t exact = 0;
+  for (auto _ : state) {
+    Judgement j;
+    judge(in.as<float>().data(), out.as<float>().data(), 0, n, j);
+    exact = j.stats.histogram().finite[0];
+    benchmark::DoNotOptimize(j.values);
+  }
+  state.SetItemsProcessed(int64_t(state.iterations() * n));
+  state.counters["exact_fraction"] = double(exact) / double(n);
+  // The share of samples whose lanes evaluation leaves the mirrored path (judged again on the
+  // scalar Interval, several times the cost of a lane).
+  uint64_t slow = 0;
+  lanes::run([&](auto level) {
+    constexpr int L = decltype(level)::IntervalLanes::kLanes;
+    const float* x = in.as<float>().data();
+    for (size_t i = 0; i + L <= n; i += L) {
+      const float* xs[L];
+      for (int l = 0; l < L; ++l) xs[l] = x + 2 * (i + size_t(l));
+      const auto r = detail::LanesJudge<decltype(level)::value>::Calls::template call_lanes<1, 1>(
+          [](auto a, auto b) { return ref::D_GGX(a, b); }, xs, std::make_index_sequence<2>{});
+      for (int l = 0; l < L; ++l) slow += r.is_slow(l);
+    }
+  });
+  state.counters["slow_fraction"] = double(slow) / double(n);
+}
+void BM_JudgeAlone(benchmark::State& s) { judge_alone(s, JudgeAloneValues::gpu); }
+void BM_StrictJudgeAlone(benchmark::State& s) { judge_alone(s, JudgeAloneValues::strict); }
+void BM_JudgeAloneNearestReference(benchmark::State& s) { judge_alone(s, JudgeAloneValues::nearest_reference); }
+BENCHMARK(BM_JudgeAlone)->Unit(benchmark::kMillisecond);
+BENCHMARK(BM_StrictJudgeAlone)->Unit(benchmark::kMillisecond);
+BENCHMARK(BM_JudgeAloneNearestReference)->Unit(benchmark::kMillisecond);
+
 // The reference alone, per sample, on one core, called as the judge calls it (judge.h:
 // detail::call_inlined, the port inlined into the loop).
 template <class T>
