@@ -336,7 +336,7 @@ void BM_PipelineAndFirstDispatch(benchmark::State& state) {
 BENCHMARK(BM_PipelineAndFirstDispatch)->Unit(benchmark::kMillisecond);
 
 // A whole `shaderconf run --filter D_GGX` process: its own report of the time from process
-// start to the first judged result (a full 2^20 verdict of D_GGX), and the process wall time.
+// start to the first judged result (a full verdict of D_GGX on the sample rule's points), and the process wall time.
 void BM_ProcessStartToFirstResult(benchmark::State& state) {
   const std::string out = "/tmp/shaderconf-bench-" + std::to_string(getpid()) + ".json";
   double startup = 0;
