@@ -57,11 +57,16 @@ void Domain::fill(size_t first, size_t count, std::span<float> out) const {
 
 namespace {
 
-bool special_row(const Factor& f, size_t row) {
+// One of unit_special_values(), or its negation.
+bool special_value(float x) {
   static const std::vector<float> special = unit_special_values();
+  return std::find(special.begin(), special.end(), std::fabs(x)) != special.end();
+}
+
+bool special_row(const Factor& f, size_t row) {
   for (int c = 0; c < f.width; ++c) {
     const float x = f.values[row * size_t(f.width) + size_t(c)];
-    if (!std::isfinite(x) || std::find(special.begin(), special.end(), std::fabs(x)) != special.end()) return true;
+    if (!std::isfinite(x) || special_value(x)) return true;
   }
   return false;
 }
@@ -71,13 +76,14 @@ bool special_row(const Factor& f, size_t row) {
 Factor thin(const Factor& f, size_t keep) {
   const size_t rows = f.rows();
   if (keep >= rows) return f;
-  size_t special = 0;
-  for (size_t i = 0; i < rows; ++i) special += special_row(f, i) ? 1 : 0;
-  keep = std::max<size_t>(keep > special ? keep - special : 0, 2);
+  std::vector<bool> special(rows);
+  for (size_t i = 0; i < rows; ++i) special[i] = special_row(f, i);
+  const size_t specials = size_t(std::count(special.begin(), special.end(), true));
+  keep = std::max<size_t>(keep > specials ? keep - specials : 0, 2);
   Factor out{f.width, {}};
   size_t next = 0;  // the k-th stride point is floor(k * rows / keep)
   for (size_t i = 0, k = 0; i < rows; ++i) {
-    bool take = i == 0 || i + 1 == rows || special_row(f, i);
+    bool take = i == 0 || i + 1 == rows || special[i];
     if (i == next) {
       take = true;
       next = size_t((unsigned __int128)(++k) * rows / keep);
@@ -105,22 +111,23 @@ Domain Domain::thinned(size_t target) const {
   // Enumerations stay whole and take their share of the target first; every other factor keeps
   // the same share of the rest, rows * (rest / their size)^(1/k), and at least 16 rows (or all
   // it has): a factor of 64 roughness values is not cut to a handful.
+  std::vector<bool> whole_kept;
   double whole = 1, thinned_size = 1;
-  size_t k = 0;
-  for (const Factor& f : factors_)
-    if (enumeration(f)) {
-      whole *= double(f.rows());
-    } else {
-      thinned_size *= double(f.rows());
-      ++k;
-    }
+  for (const Factor& f : factors_) {
+    whole_kept.push_back(enumeration(f));
+    if (whole_kept.back()) whole *= double(f.rows());
+    else thinned_size *= double(f.rows());
+  }
+  const auto k = std::count(whole_kept.begin(), whole_kept.end(), false);
   if (k == 0) return *this;
   const double share = std::pow(std::max(double(target) / whole, 1.0) / thinned_size, 1.0 / double(k));
   std::vector<Factor> kept;
-  for (const Factor& f : factors_)
-    kept.push_back(enumeration(f) ? f
-                                  : thin(f, std::max(size_t(std::ceil(double(f.rows()) * share)),
-                                                     std::min<size_t>(f.rows(), 16))));
+  for (size_t i = 0; i < factors_.size(); ++i) {
+    const Factor& f = factors_[i];
+    kept.push_back(whole_kept[i] ? f
+                                 : thin(f, std::max(size_t(std::ceil(double(f.rows()) * share)),
+                                                    std::min<size_t>(f.rows(), 16))));
+  }
   return Domain(std::move(kept));
 }
 
@@ -156,14 +163,12 @@ std::vector<float> unit_axis(size_t n) {
   std::vector<float> v(s.begin(), s.end());
   // Drop the surplus evenly from the interior, keeping both ends and the special values.
   if (v.size() > n) {
-    const auto special = unit_special_values();
     std::vector<float> kept;
     const size_t surplus = v.size() - n;
     const double every = double(v.size()) / double(surplus);
     size_t dropped = 0;
     for (size_t i = 0; i < v.size(); ++i) {
-      const bool is_special = std::find(special.begin(), special.end(), v[i]) != special.end();
-      if (!is_special && dropped < surplus && double(i) + 0.5 >= double(dropped) * every + every / 2) {
+      if (!special_value(v[i]) && dropped < surplus && double(i) + 0.5 >= double(dropped) * every + every / 2) {
         ++dropped;
         continue;
       }
