@@ -59,6 +59,9 @@ struct BaselineChange {
 // Between two documents of one baseline file (null `before`: the file is new, so every
 // function it lists): each function whose record differs, is added or is removed; every
 // function of either when the slack or the driver changed, which re-judges them all.
+// Records are compared as the documents have them, every field, not through the typed model
+// (results_model.h) the gate reads: a field the model does not read (yet) still counts as a
+// change here, so the selection can only grow. It decides what is re-judged, never a verdict.
 BaselineChange baseline_changes(const nlohmann::json& before, const nlohmann::json& after, const std::string& file);
 // The baseline directory (or file) `baseline` now against the same path in `old_library_root`'s
 // tree (the merge-base's, harness/report/affected.h RevisionTree), both placed by their path
