@@ -17,6 +17,7 @@
 #include "harness/vulkan/context.h"
 #include "harness/judge/judge_lanes.h"
 #include "harness/vulkan/compute.h"
+#include "harness/registry/placement.h"
 #include "harness/registry/registry.h"
 #include "harness/report/schema.h"
 #include "harness/run/suite_runner.h"
@@ -31,7 +32,11 @@ Compiler& compiler() {
   static Compiler c;
   return c;
 }
-const FunctionUnderTest& d_ggx() { return *Registry::global().find("D_GGX"); }
+// As the library places it (harness/registry/placement.h): a declaration names no file.
+const FunctionUnderTest& d_ggx() {
+  static const FunctionUnderTest f = place(*Registry::global().find("D_GGX"), compiler()).f;
+  return f;
+}
 
 // n samples of D_GGX's domain: a sqrt(n) x sqrt(n) grid of unit_axis points.
 Domain grid(size_t n) {
@@ -233,7 +238,8 @@ BENCHMARK(BM_IntervalEvalLanes_Fd_Lambert);
 // asks for at most twice the port's interval judge per sample (BM_ReferenceInterval, and the
 // interval evaluation alone above).
 void derived_eval(benchmark::State& state, const char* id) {
-  const FunctionUnderTest& f = *Registry::global().find(id);
+  const Placement placed = place(*Registry::global().find(id), compiler());
+  const FunctionUnderTest& f = placed.f;
   const HarnessBindings io = harness_bindings(f, compiler());
   std::vector<derive::UploadedBuffer> up;
   if (const auto& bound = f.kernel().bound)

@@ -20,6 +20,7 @@
 #include <vector>
 
 #include "harness/compile/compiler.h"
+#include "harness/registry/placement.h"
 #include "harness/registry/registry.h"
 #include "harness/run/watch.h"
 #include "harness/run/watch_process.h"
@@ -100,7 +101,8 @@ void BM_WatchFloorCompileAndDispatch(benchmark::State& state) {
   state.counters["mesa_cache_off"] = fresh;
   Context& ctx = Context::shared({"", false});
   Compiler c({}, "off");
-  const FunctionUnderTest& f = *Registry::global().find("D_GGX");
+  const Placement placed = place(*Registry::global().find("D_GGX"), c);
+  const FunctionUnderTest& f = placed.f;
   const HarnessBindings io = harness_bindings(f, c);
   const size_t n = WatchOptions{}.quick_samples;
   Buffer in = storage_buffer<float>(ctx, n * size_t(f.input_width()));

@@ -232,15 +232,14 @@ const char* const kContractNote =
     "GlobalUBO (std140) and the lights, materials and instances buffers (std430, two elements each) of set 0, "
     "against reference/common/bindings.h; one exact value per checked quantity, findings name what differs";
 
-constexpr LibraryFile bindings{"common/bindings.glsl"};
 
-SC_REGISTER_FUNCTION(bindings.declare<float(float)>({"check"}, contract_row(layout_row), {
+SC_REGISTER_FUNCTION(declare<float(float)>({"check"}, contract_row(layout_row), {
     .function = "GlobalUBO",
     .domain_note = kContractNote,
     .id = "contract_layout",
 }));
 
-SC_REGISTER_FUNCTION(bindings.declare<float(float)>({"word"}, contract_row(round_trip_row), {
+SC_REGISTER_FUNCTION(declare<float(float)>({"word"}, contract_row(round_trip_row), {
     .function = "GlobalUBO",
     .domain_note = kContractNote,
     .id = "contract_round_trip",

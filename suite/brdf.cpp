@@ -36,21 +36,20 @@ namespace {
 
 // The reference of each function, once: instantiated for long double (the value), Interval
 // and IntervalLanes (the spec judge) and StrictFloat (the strict judge).
-constexpr LibraryFile brdf{"common/brdf.glsl"};
 
 constexpr auto d_ggx = [](auto NdotH, auto r) { return ref::D_GGX(NdotH, r); };
 constexpr auto v_smith = [](auto v, auto l, auto r) { return ref::V_SmithGGX(v, l, r); };
 constexpr auto f_schlick = [](auto v, auto F0) { return ref::F_Schlick(v, F0); };
 constexpr auto fd_lambert = [](auto c) { return ref::Fd_Lambert(c); };
 
-SC_REGISTER_FUNCTION(brdf.declare<float(float, float), with_strict>(
+SC_REGISTER_FUNCTION(declare<float(float, float), with_strict>(
     {"NdotH", "roughness"}, d_ggx, {
     .function = "D_GGX",
     .domain_note = "NdotH x roughness, 1024 x 1024 points of [0, 1] each",
     .domain = [] { return Domain({scalar_factor(unit_axis(1024)), scalar_factor(unit_axis(1024))}); },
 }));
 
-SC_REGISTER_FUNCTION(brdf.declare<float(float, float, float), with_strict>(
+SC_REGISTER_FUNCTION(declare<float(float, float, float), with_strict>(
     {"NdotV", "NdotL", "roughness"}, v_smith, {
     .function = "V_SmithGGX",
     .domain_note = "NdotV x NdotL x roughness, 128 x 128 x 64 points of [0, 1]",
@@ -60,14 +59,14 @@ SC_REGISTER_FUNCTION(brdf.declare<float(float, float, float), with_strict>(
     },
 }));
 
-SC_REGISTER_FUNCTION(brdf.declare<glm::vec3(float, glm::vec3), with_strict>(
+SC_REGISTER_FUNCTION(declare<glm::vec3(float, glm::vec3), with_strict>(
     {"VdotH", "F0"}, f_schlick, {
     .function = "F_Schlick",
     .domain_note = "VdotH (1024 points of [0, 1]) x F0 (1024 rows, each channel a shuffle of [0, 1])",
     .domain = [] { return Domain({scalar_factor(unit_axis(1024)), unit_rows(3, 1024, 7)}); },
 }));
 
-SC_REGISTER_FUNCTION(brdf.declare<glm::vec3(glm::vec3), with_strict>(
+SC_REGISTER_FUNCTION(declare<glm::vec3(glm::vec3), with_strict>(
     {"diffuse_color"}, fd_lambert, {
     .function = "Fd_Lambert",
     .domain_note = "diffuse_color: 1024 (x, y) rows x 1024 z values of [0, 1]",

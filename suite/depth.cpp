@@ -80,7 +80,6 @@ const std::vector<float>& domain_depths() {
   return depths;
 }
 
-constexpr LibraryFile depth{"common/depth.glsl"};
 
 constexpr float kFovY = 1.0471975512f;  // 60 degrees
 constexpr float kAspect = 16.0f / 9.0f;
@@ -94,7 +93,7 @@ FunctionUnderTest linearize_depth_for(const std::string& id, const std::string& 
     using T = decltype(d);
     return ref::linearize_depth(d, T(P32), T(P22));
   };
-  return depth.declare<float(float), by_intervals | with_strict>({"d"}, f, {
+  return declare<float(float), by_intervals | with_strict>({"d"}, f, {
       .function = "linearize_depth",
       .includes = {"common/bindings.glsl"},
       .domain_note = "d: 2^20 Reverse-Z depths of (0, 1]; " + camera,

@@ -86,11 +86,10 @@ Factor frames() {
 
 constexpr auto noise = [](auto p) { return ref::interleaved_gradient_noise(p); };
 constexpr auto temporal_noise = [](auto p, auto frame) { return ref::interleaved_gradient_noise(p, uint32_t(frame)); };
-constexpr LibraryFile noise_glsl{"common/noise.glsl"};
 
 // As written (SignedZeroInfNanPreserve) lavapipe's noise is the float port bit for bit
 // (../shared/docs/lavapipe.md): the strict judge needs no circular distance for equality.
-SC_REGISTER_FUNCTION(noise_glsl.declare<float(glm::vec2), with_strict>(
+SC_REGISTER_FUNCTION(declare<float(glm::vec2), with_strict>(
     {"screen_pos"}, judged_by(circular_judge(false), noise), {
     .function = "interleaved_gradient_noise",
     .domain_note = "screen_pos: 1024 x 1024 pixel centres over a 4K screen, plus 0 and the 4K/8K edges; "
@@ -104,7 +103,7 @@ SC_REGISTER_FUNCTION(noise_glsl.declare<float(glm::vec2), with_strict>(
     .circular = true,
 }));
 
-SC_REGISTER_FUNCTION(noise_glsl.declare<float(glm::vec2, float)>(
+SC_REGISTER_FUNCTION(declare<float(glm::vec2, float)>(
     {"screen_pos", "frame"}, judged_by(circular_judge(true), temporal_noise), {
     .function = "interleaved_gradient_noise",
     .call = "interleaved_gradient_noise(screen_pos, uint(frame))",

@@ -69,13 +69,12 @@ Factor unorm_values(size_t n) {  // every 10-bit code value c / 1023, then the u
   return f;
 }
 
-constexpr LibraryFile normal{"common/normal.glsl"};
 
 auto shading = [](auto N, auto t, auto rg, auto s) { return ref::get_shading_normal(N, t, rg, s); };
 auto encode = [](auto n) { return ref::encode_normal_r10g10b10a2(n); };
 auto decode = [](auto e) { return ref::decode_normal_r10g10b10a2(e); };
 
-SC_REGISTER_FUNCTION(normal.declare<glm::vec3(glm::vec3, glm::vec4, glm::vec2, float)>(
+SC_REGISTER_FUNCTION(declare<glm::vec3(glm::vec3, glm::vec4, glm::vec2, float)>(
     {"N", "tangent", "normal_rg", "normal_scale"}, shading, {
     .function = "get_shading_normal",
     .abs_floor = 1.0,  // unit-vector components / [0, 1] values: absolute error near 0
@@ -89,7 +88,7 @@ SC_REGISTER_FUNCTION(normal.declare<glm::vec3(glm::vec3, glm::vec4, glm::vec2, f
 // may return it and the normal against the set over that decode range; the driver's measured
 // BC4 palette goes into the row's findings.
 // Components [0-2] the normal, [3-4] the decoded RG.
-SC_REGISTER_FUNCTION(normal.declare<glm::vec3(float, float)>(
+SC_REGISTER_FUNCTION(declare<glm::vec3(float, float)>(
     {"texel_x", "texel_y"}, scene_function(scene::check_bc5_normals), {
     .function = "get_shading_normal",
     .abs_floor = 1.0,
@@ -101,14 +100,14 @@ SC_REGISTER_FUNCTION(normal.declare<glm::vec3(float, float)>(
     .defines = {{"HIMALAYA_BINDLESS_CAPACITY", "1"}},
 }));
 
-SC_REGISTER_FUNCTION(normal.declare<glm::vec4(glm::vec3), by_intervals>(
+SC_REGISTER_FUNCTION(declare<glm::vec4(glm::vec3), by_intervals>(
     {"n"}, encode, {
     .function = "encode_normal_r10g10b10a2",
     .domain_note = "n: 1024 (x, y) rows of [-1, 1] x 1024 z values of [-1, 1]",
     .domain = [] { return Domain({rows_of(signed_axis(1024), 2, 5), signed_axis(1024)}); },
 }));
 
-SC_REGISTER_FUNCTION(normal.declare<glm::vec3(glm::vec4)>(
+SC_REGISTER_FUNCTION(declare<glm::vec3(glm::vec4)>(
     {"encoded"}, decode, {
     .function = "decode_normal_r10g10b10a2",
     .abs_floor = 1.0,  // unit-vector components / [0, 1] values: absolute error near 0

@@ -141,7 +141,7 @@ void interpolate_hit_scene(const SceneRun& run) {
 }
 
 // Components [0-2] position [3-5] normal [6-8] face_normal [9-12] tangent [13-14] uv0 [15-16] uv1.
-SC_REGISTER_FUNCTION(LibraryFile{"rt/pt_common.glsl"}.declare<
+SC_REGISTER_FUNCTION(declare<
                      GlslStruct<"HitAttributes", ref::HitAttributes<float>::kScalars>(float, float, glm::vec2)>(
     {"geometry", "primitive", "bary"}, scene_function(interpolate_hit_scene), {
     .function = "interpolate_hit",

@@ -95,9 +95,8 @@ Domain sobol_domain() {
   return Domain({scalar_factor(dims), sobol_indices()});
 }
 
-constexpr LibraryFile pt_sampling{"rt/pt_sampling.glsl"};
 
-SC_REGISTER_FUNCTION(pt_sampling.declare<glm::vec2(float, float)>(
+SC_REGISTER_FUNCTION(declare<glm::vec2(float, float)>(
     {"v_hi", "v_lo"}, exactly([](const float* x, float* e) {
       const uint32_t h = ref::pcg_hash((uint32_t(x[0]) << 16) | uint32_t(x[1]));
       e[0] = float(h >> 16);
@@ -114,7 +113,7 @@ SC_REGISTER_FUNCTION(pt_sampling.declare<glm::vec2(float, float)>(
     .bound = [] { return std::vector<BoundData>{sobol_buffer()}; },
 }));
 
-SC_REGISTER_FUNCTION(pt_sampling.declare<float(float, float)>(
+SC_REGISTER_FUNCTION(declare<float(float, float)>(
     {"dim", "sample_index"}, exactly([](const float* x, float* e) {
       e[0] = ref::sobol_sample(sobol_table(), uint32_t(x[0]), uint32_t(x[1]));
     }), {
@@ -128,7 +127,7 @@ SC_REGISTER_FUNCTION(pt_sampling.declare<float(float, float)>(
 
 // sobol_bits on its own: all 32 bits, which sobol_sample keeps only the top 24 of (a change
 // of the low 8, e.g. the XOR's starting value, is invisible through it and through rand_pt).
-SC_REGISTER_FUNCTION(pt_sampling.declare<glm::vec2(float, float)>(
+SC_REGISTER_FUNCTION(declare<glm::vec2(float, float)>(
     {"dim", "sample_index"}, exactly([](const float* x, float* e) {
       const uint32_t b = ref::sobol_bits(sobol_table(), uint32_t(x[0]), uint32_t(x[1]));
       e[0] = float(b >> 16);
@@ -145,7 +144,7 @@ SC_REGISTER_FUNCTION(pt_sampling.declare<glm::vec2(float, float)>(
     .bound = [] { return std::vector<BoundData>{sobol_buffer()}; },
 }));
 
-SC_REGISTER_FUNCTION(pt_sampling.declare<glm::vec3(glm::vec2)>(
+SC_REGISTER_FUNCTION(declare<glm::vec3(glm::vec2)>(
     {"xi"}, cosine, {
     .function = "sample_cosine_hemisphere",
     .abs_floor = 1.0,  // unit-vector components / [0, 1] values: absolute error near 0
@@ -154,7 +153,7 @@ SC_REGISTER_FUNCTION(pt_sampling.declare<glm::vec3(glm::vec2)>(
     .bound = [] { return std::vector<BoundData>{sobol_buffer()}; },
 }));
 
-SC_REGISTER_FUNCTION(pt_sampling.declare<float(float), by_intervals>(
+SC_REGISTER_FUNCTION(declare<float(float), by_intervals>(
     {"NdotL"}, cosine_pdf, {
     .function = "pdf_cosine_hemisphere",
     .domain_note = "NdotL: 2^20 uniform points of [0, 1] and the 4096 of unit_axis (edges, ramps)",
@@ -166,7 +165,7 @@ SC_REGISTER_FUNCTION(pt_sampling.declare<float(float), by_intervals>(
     .bound = [] { return std::vector<BoundData>{sobol_buffer()}; },
 }));
 
-SC_REGISTER_FUNCTION(pt_sampling.declare<glm::vec3(glm::vec3, float, glm::vec2), by_intervals>(
+SC_REGISTER_FUNCTION(declare<glm::vec3(glm::vec3, float, glm::vec2), by_intervals>(
     {"Ve", "roughness", "xi"}, vndf, {
     .function = "sample_ggx_vndf",
     .abs_floor = 1.0,  // unit-vector components / [0, 1] values: absolute error near 0
@@ -176,7 +175,7 @@ SC_REGISTER_FUNCTION(pt_sampling.declare<glm::vec3(glm::vec3, float, glm::vec2),
     .bound = [] { return std::vector<BoundData>{sobol_buffer()}; },
 }));
 
-SC_REGISTER_FUNCTION(pt_sampling.declare<float(float, float, float, float)>(
+SC_REGISTER_FUNCTION(declare<float(float, float, float, float)>(
     {"NdotH", "NdotV", "VdotH", "roughness"}, vndf_pdf, {
     .function = "pdf_ggx_vndf",
     .domain_note = "NdotH x NdotV x VdotH x roughness, 32 points of [0, 1] each",
@@ -187,7 +186,7 @@ SC_REGISTER_FUNCTION(pt_sampling.declare<float(float, float, float, float)>(
     .bound = [] { return std::vector<BoundData>{sobol_buffer()}; },
 }));
 
-SC_REGISTER_FUNCTION(pt_sampling.declare<glm::vec2(glm::vec3, float, float), by_intervals>(
+SC_REGISTER_FUNCTION(declare<glm::vec2(glm::vec3, float, float), by_intervals>(
     {"throughput", "bounce", "rand_val"}, roulette, {
     .function = "russian_roulette",
     .call = "sc_russian_roulette(throughput, bounce, rand_val)",
@@ -210,7 +209,7 @@ SC_REGISTER_FUNCTION(pt_sampling.declare<glm::vec2(glm::vec3, float, float), by_
     .bound = [] { return std::vector<BoundData>{sobol_buffer()}; },
 }));
 
-SC_REGISTER_FUNCTION(pt_sampling.declare<float(float, float)>(
+SC_REGISTER_FUNCTION(declare<float(float, float)>(
     {"pdf_a", "pdf_b"}, mis, {
     .function = "mis_power_heuristic",
     .domain_note = "pdf_a x pdf_b: 1024 x 1024 values of [0, 1e6] (unit axis and reciprocals)",
@@ -286,7 +285,7 @@ void rand_pt_scene(const SceneRun& run) {
 }
 
 // A scene function: its own kernels; the signature names what each recorded value carries.
-SC_REGISTER_FUNCTION(pt_sampling.declare<float(float, float, float, float)>(
+SC_REGISTER_FUNCTION(declare<float(float, float, float, float)>(
     {"dim", "pixel_x", "pixel_y", "frame_seed"}, scene_function(rand_pt_scene), {
     .function = "rand_pt",
     .includes = {"common/bindings.glsl"},

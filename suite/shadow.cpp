@@ -32,7 +32,6 @@
 namespace sc {
 namespace {
 
-constexpr LibraryFile shadow{"common/shadow.glsl"};
 
 constexpr float kMaxDistance = 100.0f;
 
@@ -111,7 +110,7 @@ FunctionUnderTest select_cascade_for(int count, int stored = -1) {
                      (stored >= 0 ? " (the UBO holds " + std::to_string(stored) + ", which the library clamps to that)" : "") + ", splits";
   for (int i = 0; i < count; ++i) note += " " + std::to_string(s[i]);
   note += ", blend width 0.1; result (cascade, blend_factor)";
-  return shadow.declare<glm::vec2(float), by_intervals>({"view_depth"}, f, {
+  return declare<glm::vec2(float), by_intervals>({"view_depth"}, f, {
       .function = "select_cascade",
       .abs_floor = 1.0,  // (cascade, blend): the blend factor is a [0, 1] value, absolute error near 0
       .includes = {"common/bindings.glsl"},
@@ -130,7 +129,7 @@ SC_GCC12_FALSE_POSITIVES_END
 FunctionUnderTest shadow_distance_fade_for(const std::string& id, float fade_width) {
   const GlobalUniformData g = shadow_global(4, 0.1f, fade_width);
   auto f = [g](auto d) { return ref::shadow_distance_fade(d, g); };
-  return shadow.declare<float(float), by_intervals>({"view_depth"}, f, {
+  return declare<float(float), by_intervals>({"view_depth"}, f, {
       .function = "shadow_distance_fade",
       .abs_floor = 1.0,  // a [0, 1] fade factor: absolute error near 0
       .includes = {"common/bindings.glsl"},
@@ -190,7 +189,7 @@ using namespace scene;
 
 std::vector<std::string> shadow_includes() { return {"common/bindings.glsl"}; }
 
-SC_REGISTER_FUNCTION(shadow.declare<float(glm::vec3, glm::vec3, float)>(
+SC_REGISTER_FUNCTION(declare<float(glm::vec3, glm::vec3, float)>(
     {"world_pos", "world_normal", "cascade"}, scene_function([](const SceneRun& run) {
       for (MapKind kind : {MapKind::step_edge, MapKind::tilted_plane, MapKind::random_field, MapKind::occluder})
         for (int cascades : {1, 4})
@@ -207,7 +206,7 @@ SC_REGISTER_FUNCTION(shadow.declare<float(glm::vec3, glm::vec3, float)>(
 }));
 
 // Components [0] shadow_uv.x [1] shadow_uv.y [2] dz_du [3] dz_dv [4] ref_depth.
-SC_REGISTER_FUNCTION(shadow.declare<GlslStruct<"ShadowProjData", 5>(float, float, float)>(
+SC_REGISTER_FUNCTION(declare<GlslStruct<"ShadowProjData", 5>(float, float, float)>(
     {"pixel_x", "pixel_y", "cascade"}, scene_function([](const SceneRun& run) {
       for (const auto& plane : gradient_planes()) check_gradients(run, plane);
       check_gradients(run, steep_plane(), true);
@@ -223,7 +222,7 @@ SC_REGISTER_FUNCTION(shadow.declare<GlslStruct<"ShadowProjData", 5>(float, float
 }));
 
 // Components [0] avg_blocker [1] num_blockers.
-SC_REGISTER_FUNCTION(shadow.declare<glm::vec2(glm::vec2, float, float, float, float, float)>(
+SC_REGISTER_FUNCTION(declare<glm::vec2(glm::vec2, float, float, float, float, float)>(
     {"shadow_uv", "ref_depth", "dz_du", "dz_dv", "rotation", "cascade"}, scene_function([](const SceneRun& run) {
       for (MapKind kind : {MapKind::occluder, MapKind::random_field, MapKind::step_edge})
         for (int cascades : {1, 4})
@@ -242,7 +241,7 @@ SC_REGISTER_FUNCTION(shadow.declare<glm::vec2(glm::vec2, float, float, float, fl
     .defines = {{"HIMALAYA_STAGE_FREE", "1"}},
 }));
 
-// Every pixel of each PCSS scene judged against its allowed set (judge_pcss): the blocker
+// Every pixel of each PCSS scene judged against its allowed set (render_and_judge_pcss): the blocker
 // search's allowed counts and average, the penumbra they give, and the filter's taps, per arc
 // of the rotation's noise.
 void pcss_scenes(const SceneRun& run) {
@@ -252,7 +251,7 @@ void pcss_scenes(const SceneRun& run) {
   uint64_t base = 0;
   auto scene = [&](const std::string&, const ref::Texture2DArray& map, const GlobalUniformData& g,
                    const Plane& plane = flat_receiver()) {
-    judge_pcss(run.ctx, render_pcss(run, map, g, plane), map, g, plane, J, base);
+    render_and_judge_pcss(run, map, g, plane, J, base);
     base += kPcssW * kPcssH;
   };
   const double texel = 1.0 / kMapSize;
@@ -299,7 +298,7 @@ void pcss_scenes(const SceneRun& run) {
   run.into.merge(J);
 }
 
-SC_REGISTER_FUNCTION(shadow.declare<float(float, float, float)>(
+SC_REGISTER_FUNCTION(declare<float(float, float, float)>(
     {"pixel_x", "pixel_y", "penumbra_texels"}, scene_function(pcss_scenes), {
     .function = "sample_shadow_pcss",
     .abs_floor = 1,
@@ -311,7 +310,7 @@ SC_REGISTER_FUNCTION(shadow.declare<float(float, float, float)>(
                    "blocker search, penumbra and filter allow",
 }));
 
-SC_REGISTER_FUNCTION(shadow.declare<float(float, float, float, float)>(
+SC_REGISTER_FUNCTION(declare<float(float, float, float, float)>(
     {"pixel_x", "pixel_y", "view_depth_before", "view_depth"}, scene_function([](const SceneRun& run) {
       for (uint32_t mode : {SHADOW_MODE_PCF, SHADOW_MODE_PCSS}) check_continuity(run, mode);
     }), {

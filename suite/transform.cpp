@@ -24,11 +24,10 @@ Factor yaws() {
   return f;
 }
 
-constexpr LibraryFile transform{"common/transform.glsl"};
 
 auto rotate = [](auto d, auto s, auto c) { return ref::rotate_y(d, s, c); };
 
-SC_REGISTER_FUNCTION(transform.declare<glm::vec3(glm::vec3, float, float), by_intervals | with_strict>(
+SC_REGISTER_FUNCTION(declare<glm::vec3(glm::vec3, float, float), by_intervals | with_strict>(
     {"d", "s", "c"}, rotate, {
     .function = "rotate_y",
     .abs_floor = 1.0,  // unit-vector components / [0, 1] values: absolute error near 0

@@ -37,6 +37,12 @@ const FunctionUnderTest& function(const std::string& id) {
   return *f;
 }
 
+FunctionUnderTest placed(const FunctionUnderTest& f, const Compiler& in) {
+  Placement p = place(f, in);
+  if (p.kind != Placement::judged) throw Error(f.name() + ": " + p.why);
+  return std::move(p.f);
+}
+
 void GpuTest::SetUp() {
   if (Context::shared_exists() && gpu().poisoned())
     FAIL() << "the device is still running a hung dispatch of an earlier test in this process";
@@ -100,7 +106,7 @@ void register_library_file_tests() {
   for (const auto& [file, suite] : library_files()) {
     bool any = false;
     for (const auto& f : Registry::global().functions()) {
-      if (f.file != file) continue;
+      if (placed_file(f, compiler()) != file) continue;
       any = true;
       const FunctionUnderTest* fp = &f;
       ::testing::RegisterTest(suite.c_str(), f.name().c_str(), nullptr, nullptr, __FILE__,

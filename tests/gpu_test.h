@@ -11,6 +11,7 @@
 
 #include "harness/compile/compiler.h"
 #include "harness/vulkan/context.h"
+#include "harness/registry/placement.h"
 #include "harness/registry/registry.h"
 #include "harness/run/suite_runner.h"
 
@@ -22,7 +23,10 @@ FunctionResult run_function(const FunctionUnderTest& f, Compiler& with = compile
 // Runs f's kernel on the given inputs (f.input_width() floats each), returns the GPU outputs.
 std::vector<float> evaluate(const FunctionUnderTest& f, const std::vector<float>& inputs,
                             Compiler& with = compiler());
-const FunctionUnderTest& function(const std::string& id);
+const FunctionUnderTest& function(const std::string& id);  // the registered one
+// `f` as the library `in` places it (its file filled), for a test that makes f's kernel
+// itself; the runner places what it is given. Throws where the library does not judge it.
+FunctionUnderTest placed(const FunctionUnderTest& f, const Compiler& in = compiler());
 
 class GpuTest : public ::testing::Test {
  protected:
@@ -30,8 +34,9 @@ class GpuTest : public ::testing::Test {
   void TearDown() override;  // a validation message is a failure of this test
 };
 
-// Declares that this test binary tests every registered function of `file` (one gtest per
-// function, named <suite>.<function>). Call at namespace scope through SC_TEST_LIBRARY_FILE.
+// Declares that this test binary tests every registered function that the tests' library
+// (compiler()) places in `file` (one gtest per function, named <suite>.<function>). Call at
+// namespace scope through SC_TEST_LIBRARY_FILE.
 bool add_library_file(const std::string& file, const std::string& suite);
 void register_library_file_tests();  // called by main() before RUN_ALL_TESTS
 // Registers a callback that main() runs before RUN_ALL_TESTS, for tests made from data

@@ -29,7 +29,7 @@ struct Registered {
 std::vector<Registered> cameras() {
   std::vector<Registered> out;
   for (const auto& f : Registry::global().functions()) {
-    if (f.file != "common/depth.glsl" || f.function != "linearize_depth") continue;
+    if (placed_file(f, compiler()) != "common/depth.glsl" || f.function != "linearize_depth") continue;
     const auto bound = f.kernel().bound();
     GlobalUniformData g;
     std::memcpy(static_cast<void*>(&g), bound.at(0).bytes.data(), sizeof g);

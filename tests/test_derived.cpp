@@ -78,8 +78,8 @@ TEST_F(DerivedRun, ADriverOutsideTheCodesRulesIsTheDriversFailure) {
   std::vector<float> gpu_values = evaluate(f, in);
   for (float& g : gpu_values)
     if (std::isfinite(g) && g > 0) g = std::bit_cast<float>(std::bit_cast<uint32_t>(g) + 64);
-  const HarnessBindings io = harness_bindings(f, compiler());
-  const derive::Program p(compiler().compile(kernel_shader(f, false, io)), io, f.input_width(), f.output_width(),
+  const HarnessBindings io = harness_bindings(placed(f), compiler());
+  const derive::Program p(compiler().compile(kernel_shader(placed(f), false, io)), io, f.input_width(), f.output_width(),
                           &compiler().library_index());
   DerivedJudgement j;
   judge_derived(p, f, in.data(), gpu_values.data(), n, n, j);

@@ -973,7 +973,9 @@ TEST(GateTool, SinceRunsOnlyTheFunctionsWhoseKernelsIncludeTheChangedFile) {
   std::vector<FunctionUnderTest> all = Registry::global().functions();
   for (auto& f : declarations_from_code(c, Registry::global().functions()).functions) all.push_back(std::move(f));
   for (const auto& f : all) {
-    const auto inc = c.includes_of(kernel_source(f));
+    const Placement p = place(f, c);
+    if (p.kind != Placement::judged) continue;
+    const auto inc = c.includes_of(kernel_source(p.f));
     if (std::find(inc.begin(), inc.end(), "common/brdf.glsl") != inc.end()) expected.push_back(f.name());
   }
   EXPECT_FALSE(expected.empty());

@@ -270,7 +270,7 @@ TEST_F(NormalProperty, averaged_encodings_decode_to_the_normalised_mean) {
 
 TEST_F(NormalProperty, get_shading_normal_from_a_bc5_texture_sampled_on_the_device) {
   // As the main job runs it: the registered row's kernel (its file, prerequisites and defines).
-  const FunctionUnderTest& f = function("get_shading_normal_bc5_texture");
+  const FunctionUnderTest f = placed(function("get_shading_normal_bc5_texture"));
   Judgement judgement;
   const auto r = scene::check_bc5_normals(SceneRun{gpu(), compiler(), judgement, f});
   for (const auto& w : judgement.worst) ADD_FAILURE() << describe_failure(f.function, f.input_names(), w);

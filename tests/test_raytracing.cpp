@@ -499,7 +499,7 @@ class SamplingInRaygen : public RayTracing {
   explicit SamplingInRaygen(const FunctionUnderTest* f) : f_(f) {}
   void TestBody() override {
     Context& ctx = rt_gpu();
-    const FunctionUnderTest& f = *f_;
+    const FunctionUnderTest f = placed(*f_);
     const GeneratedKernel& k = f.kernel();
     const Domain domain = k.domain();
     const uint64_t n = domain.size();
@@ -548,7 +548,7 @@ class SamplingInRaygen : public RayTracing {
 std::vector<const FunctionUnderTest*> sampling_functions() {
   std::vector<const FunctionUnderTest*> out;
   for (const auto& f : Registry::global().functions())
-    if (f.file == "rt/pt_sampling.glsl" && f.generated()) out.push_back(&f);  // scene functions run their own kernels
+    if (placed_file(f, compiler()) == "rt/pt_sampling.glsl" && f.generated()) out.push_back(&f);  // scene functions run their own kernels
   return out;
 }
 
@@ -574,7 +574,7 @@ TEST(RayTracingShaders, compile_and_pass_the_spirv_validator_without_a_ray_traci
   EXPECT_GE(functions.size(), 8u) << "the sampling functions of suite/pt_sampling.cpp";
   for (const FunctionUnderTest* f : functions)
     modules.push_back({f->name() + " raygen",
-                       compile_ray_tracing(compiler(), {"raygen kernel " + f->name(), raygen_kernel_source(*f), "", "", {}}).raygen});
+                       compile_ray_tracing(compiler(), {"raygen kernel " + f->name(), raygen_kernel_source(placed(*f)), "", "", {}}).raygen});
   for (const auto& [name, words] : modules) {
     ASSERT_FALSE(words.empty()) << name;
     EXPECT_EQ(spirv::validate_vulkan_1_2(words), "") << name;

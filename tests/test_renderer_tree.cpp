@@ -463,9 +463,8 @@ TEST(HarnessBindings, TheKernelsBuffersAvoidTheLibrarysBindings) {
     std::memcpy(b.data(), &v, sizeof v);
     return b;
   };
-  constexpr LibraryFile settings{"pass/settings.glsl"};
   // x * 2 + 0.5 is exact for these x: one right value.
-  const FunctionUnderTest f = settings.declare<float(float)>(
+  const FunctionUnderTest f = declare<float(float)>(
       {"x"}, exactly([](const float* in, float* out) { out[0] = in[0] * 2.0f + 0.5f; }),
       {.function = "scaled",
        .domain = [] { return Domain(std::vector<Factor>{scalar_factor(uniform_axis(0.0f, 1023.0f, 1024))}); },
@@ -473,7 +472,7 @@ TEST(HarnessBindings, TheKernelsBuffersAvoidTheLibrarysBindings) {
          return std::vector<BoundData>{{3, 0, false, bytes_of(2.0f)}, {3, 1, false, bytes_of(0.5f)}};
        }});
   Compiler c(root, "off");
-  const HarnessBindings io = harness_bindings(f, c);
+  const HarnessBindings io = harness_bindings(place(f, c).f, c);
   EXPECT_EQ(io.in, 2u);
   EXPECT_EQ(io.out, 3u);
   SuiteRunner runner(gpu(), c);

@@ -70,7 +70,7 @@ GlobalUniformData global_of(const FunctionUnderTest& f) {
 std::vector<const FunctionUnderTest*> registered(const std::string& function) {
   std::vector<const FunctionUnderTest*> out;
   for (const auto& f : Registry::global().functions())
-    if (f.file == "common/shadow.glsl" && f.function == function) out.push_back(&f);
+    if (placed_file(f, compiler()) == "common/shadow.glsl" && f.function == function) out.push_back(&f);
   return out;
 }
 
@@ -354,9 +354,10 @@ class ShadowMaps : public GpuTest {};
 // tests), recording into a Judgement of the test's own.
 struct Check {
   Judgement judgement;
+  FunctionUnderTest f;  // placed in `with`, as a run places it
   SceneRun run;
   explicit Check(const std::string& id, Compiler& with = compiler())
-      : run{gpu(), with, judgement, function(id)} {}
+      : f(placed(function(id), with)), run{gpu(), with, judgement, f} {}
   // The count and the worst values, as a run's report lists them, for a failure's message.
   std::string summary() const {
     std::string s = run.f.name() + ": " + std::to_string(judgement.failed) + " of " +

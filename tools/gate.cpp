@@ -29,7 +29,7 @@ bool selects_nothing(const RunOptions& o) {
   if (!o.only) return false;
   const Compiler compiler(o.library_root, {}, as_paths(o.include_dirs));
   for (const Registry* r : {static_cast<const Registry*>(&Registry::global()), &code_declared_functions(compiler, o)})
-    for (const auto* f : r->match(o.filter))
+    for (const auto* f : r->match(o.filter, compiler))
       if (std::find(o.only_ids.begin(), o.only_ids.end(), f->name()) != o.only_ids.end()) return false;
   return true;
 }
@@ -41,8 +41,8 @@ bool selects_nothing(const RunOptions& o) {
 // is made only for its driver, whose baseline the gate reads; nothing is dispatched, and the
 // history records no run (its dashboard would show one that judged nothing as the latest).
 json results_of_nothing(const RunOptions& o) {
-  check_filter(o.filter);
   Compiler compiler(o.library_root, {}, as_paths(o.include_dirs));
+  check_filter(o.filter, compiler);
   RunRecord nothing;
   nothing.info.library_root = compiler.library_root().string();
   nothing.info.started = iso_time_now();

@@ -1,8 +1,11 @@
-// shaderconf list: the functions under test, their files and what their inputs cover.
+// shaderconf list: the functions under test, the files the library places them in and what
+// their inputs cover. The library is the one `run` judges by default.
 #include <cstdio>
 #include <memory>
 #include <string>
 
+#include "harness/compile/compiler.h"
+#include "harness/registry/placement.h"
 #include "harness/registry/registry.h"
 #include "tools/commands.h"
 
@@ -16,10 +19,17 @@ Command add_list_command(CLI::App& app) {
   // What `run --inputs` takes, in its order: a value's inputs as the results file lists them.
   cmd->add_flag("--inputs", *inputs, "print each function's inputs in the order of its signature (what run --inputs takes)");
   return {cmd, [filter, inputs] {
-            check_filter(*filter);
-            for (const auto* f : Registry::global().match(*filter)) {
+            const Compiler library({}, "off");
+            check_filter(*filter, library);
+            for (const auto* f : Registry::global().match(*filter, library)) {
               if (!*inputs) {
-                std::printf("%-16s %-22s %s\n", f->name().c_str(), f->file.c_str(), f->domain_note.c_str());
+                // A declaration the library does not define is listed with why, as `run` judges it.
+                const Placement p = place(*f, library);
+                const std::string note = p.kind == Placement::judged  ? f->domain_note
+                                         : p.kind == Placement::missing ? "missing: " + p.why
+                                                                        : "error: " + p.why;
+                std::printf("%-16s %-22s %s\n", f->name().c_str(), p.kind == Placement::judged ? p.f.file.c_str() : "-",
+                            note.c_str());
                 continue;
               }
               std::string names;

@@ -45,7 +45,7 @@ int run_mutate(MutateOptions& mo) {
   // The options' values were checked as they were parsed; the filter's patterns are checked
   // here, before any work.
   CampaignOptions& o = mo.campaign;
-  check_filter(o.filter);
+  check_filter(o.filter, Compiler(mo.library_root, "off", as_paths(mo.include_dirs)));
   if (!mo.shard.empty()) std::tie(o.shard_k, o.shard_n) = *parse_shard(mo.shard);
   o.library_root = mo.library_root;
   o.include_dirs = as_paths(mo.include_dirs);

@@ -12,6 +12,7 @@
 #include "harness/core/error.h"
 #include "harness/report/gate.h"
 #include "harness/report/history.h"
+#include "harness/registry/placement.h"
 #include "harness/report/run_results.h"
 #include "harness/run/run_session.h"
 #include "harness/vulkan/time_limit.h"
@@ -124,7 +125,7 @@ int run_suite(const RunOptions& o, json* doc_out) {
     session.against_rev = o.against + " (" + revision->commit().substr(0, 12) + ")";
   }
   const CodeDeclared& code = code_declared_for_run(compiler, o.derived_samples);
-  const RunSelection selection{o.filter, select_functions(o.filter, code.registry, o.only, o.only_ids), o.max_samples,
+  const RunSelection selection{o.filter, select_functions(o.filter, compiler, code.registry, o.only, o.only_ids), o.max_samples,
                                o.inputs, o.only};
   const auto& selected = selection.functions;
   if (selected.empty()) {
@@ -136,7 +137,7 @@ int run_suite(const RunOptions& o, json* doc_out) {
   const double at_library = seconds_since_start();
   for (const auto* f : selected) {
     id_width = std::max(id_width, int(f->name().size()));
-    file_width = std::max(file_width, int(f->file.size()));
+    file_width = std::max(file_width, int(placed_file(*f, compiler).size()));
   }
   const bool tty = isatty(fileno(stderr));
   // The commit is only written at the end, but asking git for it takes a shell and two git
@@ -172,7 +173,7 @@ int run_suite(const RunOptions& o, json* doc_out) {
     std::printf("results: %s\n", o.output.c_str());
   }
   if (!o.junit.empty()) {
-    write_file_atomically(o.junit, junit_of_run(record, doc, selection, compiler.library_index(), compiler.library_root(), git));
+    write_file_atomically(o.junit, junit_of_run(record, doc, selection, compiler, git));
     std::printf("junit: %s\n", o.junit.c_str());
   }
   // One given input is a probe, not a run of the suite: the dashboard's latest would show a

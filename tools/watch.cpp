@@ -73,15 +73,15 @@ int watch_main(const WatchCommandOptions& o) {
   // when watch starts (a function added later is judged after a restart).
   static DerivedDeclarations from_code;
   static Registry code;
+  std::vector<const FunctionUnderTest*> functions;
   {
     Compiler compiler(options.library_root, {}, options.include_dirs);
     if (options.derived_samples > 0) from_code = declarations_from_code(compiler, Registry::global().functions());
     for (const auto& f : from_code.functions) code.add(f);
+    check_filter(o.filter, compiler, &code);
+    for (const Registry* r : {static_cast<const Registry*>(&Registry::global()), static_cast<const Registry*>(&code)})
+      for (const auto* f : r->match(o.filter, compiler)) functions.push_back(f);
   }
-  check_filter(o.filter, &code);
-  std::vector<const FunctionUnderTest*> functions;
-  for (const Registry* r : {static_cast<const Registry*>(&Registry::global()), static_cast<const Registry*>(&code)})
-    for (const auto* f : r->match(o.filter)) functions.push_back(f);
   int id_width = 8;
   for (const auto* f : functions) id_width = std::max(id_width, int(f->name().size()));
 

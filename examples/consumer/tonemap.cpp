@@ -49,9 +49,8 @@ Domain hdr_colours() {
   return Domain({hdr});
 }
 
-constexpr LibraryFile tonemap{"common/tonemap.glsl"};
 
-SC_REGISTER_FUNCTION(tonemap.declare<glm::vec3(glm::vec3), with_strict>(
+SC_REGISTER_FUNCTION(declare<glm::vec3(glm::vec3), with_strict>(
     {"rgb"}, reinhard, {
     .function = "reinhard_luma",
     .domain_note = "rgb: 4096 rows of [0, 1]^3 at exposures 1, 4, 16 and 64",

@@ -16,6 +16,7 @@
 #include "harness/core/error.h"
 #include "harness/mutate/judging.h"
 #include "harness/mutate/scratch.h"
+#include "harness/registry/placement.h"
 #include "harness/registry/registry.h"
 #include "harness/vulkan/context.h"
 
@@ -95,7 +96,7 @@ Selection select(const CampaignOptions& o, const fs::path& library, CampaignResu
   r.library_mutants = all.size();
   // A function under test observes every library function its kernel reaches (its own, what
   // its `call` and preamble name, and what those call).
-  s.selected = Registry::global().match(o.filter);
+  s.selected = Registry::global().match(o.filter, Compiler(library, "off", o.include_dirs));
   if (s.selected.empty()) throw Error("no function under test matches '" + o.filter + "'");
   if (o.derived_only) {
     s.selected = portless(s.selected);
@@ -283,7 +284,7 @@ CampaignResult run_campaign(const CampaignOptions& o, const CampaignEvents& even
   std::map<std::string, const FunctionUnderTest*> by_name;
   for (const auto* f : s.selected) by_name[f->name()] = f;
   for (const auto& [name, why] : broken)
-    r.not_judging.push_back({name, by_name.count(name) ? by_name[name]->file : "", why.first, why.second});
+    r.not_judging.push_back({name, by_name.count(name) ? placed_file(*by_name[name], pristine) : "", why.first, why.second});
   r.wall_s = seconds_since(t0);
   return r;
 }

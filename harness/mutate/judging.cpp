@@ -151,7 +151,7 @@ std::optional<std::pair<std::string, std::string>> MutantJudge::admit(const Func
   // equivalence.
   const bool scene = !f->generated();
   const PreparedRun* p = scene || derived_only_ ? nullptr : prepared(f);
-  a.kernel = p ? kernel_shader(p->placed.f, false, p->io) : kernel_shader(*f);
+  a.kernel = p ? kernel_shader(p->placed.f, false, p->io) : kernel_shader(place(*f, compiler_).f);
   if (scene) a.kernel.stage = Stage::fragment;
   else a.optimized = optimized_for_comparison(p ? p->spirv : compiler_.compile(a.kernel));
   admitted_[f] = std::move(a);

@@ -1,9 +1,8 @@
-// A function under test declared once, in one form: the library file it is tested for, its
-// GLSL signature written as the GLM types of C++ (`float(float, glm::vec3)`), one name per
-// parameter, what judges it, and the rest of the declaration:
+// A function under test declared once, in one form: its GLSL signature written as the GLM
+// types of C++ (`float(float, glm::vec3)`), one name per parameter, what judges it, and the
+// rest of the declaration:
 //
-//   constexpr LibraryFile brdf{"common/brdf.glsl"};
-//   SC_REGISTER_FUNCTION(brdf.declare<float(float, float), with_strict>(
+//   SC_REGISTER_FUNCTION(declare<float(float, float), with_strict>(
 //       {"NdotH", "roughness"}, d_ggx, {.function = "D_GGX", .domain = ...}));
 //
 // What judges it is one of
@@ -18,9 +17,9 @@
 // The parameter list and result type follow from the signature, and so do the widths of the
 // judges' template arguments (1 for float, 3 for vec3), so they cannot disagree with `params`;
 // the number of names and the width of the port's result are checked against it at compile
-// time. The file is written once per suite file: a run judges the function where the judged
-// library defines it (harness/registry/placement.h), this path only names the file of this
-// repository the declaration is listed and ctest-ed under.
+// time. No library file is written: the file of a declaration is the one the library at hand
+// defines it in (place(), harness/registry/placement.h), for a run, `list`, `--filter` by
+// file, `affected` and the ctest cases of a library file alike.
 #pragma once
 
 #include <glm/glm.hpp>
@@ -203,68 +202,63 @@ template <class F>
 struct IsExactly<Exactly<F>> : std::true_type {};
 }  // namespace detail
 
-// The one form, for the files of a library: `file` as a kernel includes it.
-struct LibraryFile {
-  const char* path;
-
-  template <class Sig, unsigned how = by_lanes, size_t N, class Judged>
-  FunctionUnderTest declare(const char* const (&names)[N], Judged judged, Declaration d) const {
-    using S = Signature<Sig>;
-    FunctionUnderTest f{.function = std::move(d.function),
-                        .abs_floor = d.abs_floor,
-                        .file = path,
-                        .includes = std::move(d.includes),
-                        .domain_note = std::move(d.domain_note),
-                        .id = std::move(d.id),
-                        .defines = std::move(d.defines),
-                        .circular = d.circular};
-    f = S::declare(std::move(f), names);
-    constexpr bool scene = std::is_same_v<Judged, SceneKernels> || std::is_same_v<Judged, ContractRow>;
-    constexpr bool port = !detail::IsJudgedBy<Judged>::value && !detail::IsExactly<Judged>::value && !scene;
-    static_assert(port || detail::IsJudgedBy<Judged>::value || how == by_lanes,
-                  "by_intervals and with_strict choose how a reference port judges");
-    if constexpr (scene) {
-      if (!d.call.empty() || !d.preamble.empty() || d.domain || d.bound)
-        throw std::logic_error(f.name() + ": a scene function or contract row makes its own kernels: no call, "
-                               "preamble, domain or bound data");
-      f.kind = std::move(judged);
-      return f;
+// The one form. `file` stays empty: placement fills it.
+template <class Sig, unsigned how = by_lanes, size_t N, class Judged>
+FunctionUnderTest declare(const char* const (&names)[N], Judged judged, Declaration d) {
+  using S = Signature<Sig>;
+  FunctionUnderTest f{.function = std::move(d.function),
+                      .abs_floor = d.abs_floor,
+                      .includes = std::move(d.includes),
+                      .domain_note = std::move(d.domain_note),
+                      .id = std::move(d.id),
+                      .defines = std::move(d.defines),
+                      .circular = d.circular};
+  f = S::declare(std::move(f), names);
+  constexpr bool scene = std::is_same_v<Judged, SceneKernels> || std::is_same_v<Judged, ContractRow>;
+  constexpr bool port = !detail::IsJudgedBy<Judged>::value && !detail::IsExactly<Judged>::value && !scene;
+  static_assert(port || detail::IsJudgedBy<Judged>::value || how == by_lanes,
+                "by_intervals and with_strict choose how a reference port judges");
+  if constexpr (scene) {
+    if (!d.call.empty() || !d.preamble.empty() || d.domain || d.bound)
+      throw std::logic_error(f.name() + ": a scene function or contract row makes its own kernels: no call, "
+                             "preamble, domain or bound data");
+    f.kind = std::move(judged);
+    return f;
+  } else {
+    GeneratedKernel k{.call = std::move(d.call),
+                      .preamble = std::move(d.preamble),
+                      .domain = std::move(d.domain),
+                      .bound = std::move(d.bound)};
+    if constexpr (detail::IsExactly<Judged>::value) {
+      k.judge = S::exact(judged.expected);
+      k.values = [expected = judged.expected](const float* in, Real* out) {
+        float e[GlslType<typename S::Result>::width];
+        expected(in, e);
+        for (int c = 0; c < GlslType<typename S::Result>::width; ++c) out[c] = Real(e[c]);
+      };
+    } else if constexpr (detail::IsJudgedBy<Judged>::value) {
+      static_assert((how & by_intervals) == 0, "a judge of its own is neither in lanes nor on intervals");
+      k.judge = std::move(judged.judge);
+      if constexpr ((how & with_strict) != 0) k.strict = S::strict(judged.port);
+      k.values = S::values(judged.port);
     } else {
-      GeneratedKernel k{.call = std::move(d.call),
-                        .preamble = std::move(d.preamble),
-                        .domain = std::move(d.domain),
-                        .bound = std::move(d.bound)};
-      if constexpr (detail::IsExactly<Judged>::value) {
-        k.judge = S::exact(judged.expected);
-        k.values = [expected = judged.expected](const float* in, Real* out) {
-          float e[GlslType<typename S::Result>::width];
-          expected(in, e);
-          for (int c = 0; c < GlslType<typename S::Result>::width; ++c) out[c] = Real(e[c]);
-        };
-      } else if constexpr (detail::IsJudgedBy<Judged>::value) {
-        static_assert((how & by_intervals) == 0, "a judge of its own is neither in lanes nor on intervals");
-        k.judge = std::move(judged.judge);
-        if constexpr ((how & with_strict) != 0) k.strict = S::strict(judged.port);
-        k.values = S::values(judged.port);
+      if constexpr ((how & by_intervals) != 0) {
+        k.judge = S::intervals(judged);
+        k.prepare = S::prepare_intervals(judged);
       } else {
-        if constexpr ((how & by_intervals) != 0) {
-          k.judge = S::intervals(judged);
-          k.prepare = S::prepare_intervals(judged);
-        } else {
-          k.judge = S::interval_lanes(judged);
-          k.prepare = S::prepare_interval_lanes(judged);
-        }
-        if constexpr ((how & with_strict) != 0) {
-          k.strict = S::strict(judged);
-          k.prepare_strict = S::prepare_strict(judged);
-        }
-        k.values = S::values(judged);
+        k.judge = S::interval_lanes(judged);
+        k.prepare = S::prepare_interval_lanes(judged);
       }
-      f.kind = std::move(k);
-      return f;
+      if constexpr ((how & with_strict) != 0) {
+        k.strict = S::strict(judged);
+        k.prepare_strict = S::prepare_strict(judged);
+      }
+      k.values = S::values(judged);
     }
+    f.kind = std::move(k);
+    return f;
   }
-};
+}
 
 // Registers every declaration of a table (cameras, cascade counts) at static initialisation.
 inline bool register_all(std::vector<FunctionUnderTest> fs) {

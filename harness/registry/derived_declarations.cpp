@@ -14,6 +14,7 @@
 
 #include "harness/compile/glsl_source.h"
 #include "harness/compile/library_index.h"
+#include "harness/registry/placement.h"
 
 namespace sc {
 
@@ -339,7 +340,7 @@ DerivedDeclarations declarations_from_code(const Compiler& compiler, const std::
     size_t richest = 0;
     for (const auto& g : declared) {
       const GeneratedKernel* k = g.generated();
-      if (g.file != d.file || !k) continue;
+      if (!k || placed_file(g, compiler) != d.file) continue;
       size_t set = 0;
       if (k->bound)
         for (const BoundData& b : k->bound()) set += size_t(std::count_if(b.bytes.begin(), b.bytes.end(), [](std::byte x) { return x != std::byte{0}; }));

@@ -46,4 +46,9 @@ Placement place(const FunctionUnderTest& declared, const Compiler& compiler) {
   return p;
 }
 
+std::string placed_file(const FunctionUnderTest& declared, const Compiler& compiler) {
+  Placement p = place(declared, compiler);
+  return p.kind == Placement::judged ? std::move(p.f.file) : std::string();
+}
+
 }  // namespace sc

@@ -7,6 +7,7 @@
 
 #include "harness/compile/glsl_source.h"
 #include "harness/core/error.h"
+#include "harness/registry/placement.h"
 
 namespace sc {
 
@@ -49,28 +50,37 @@ std::vector<std::string> patterns_of(const std::string& filter) {
   return patterns;
 }
 
-bool matches(const std::string& p, const FunctionUnderTest& f) {
-  return fnmatch(p.c_str(), f.name().c_str(), 0) == 0 || fnmatch(p.c_str(), f.function.c_str(), 0) == 0 ||
-         fnmatch(p.c_str(), f.file.c_str(), 0) == 0;
+// A declaration the library does not judge (it lacks it, or places it in error) has no file
+// there, and might have been any file's: a pattern that names a file of the library selects it
+// too, and the run says why it is not judged. So `run --filter common/brdf.glsl` still
+// reports a function removed from that file, and a gate over the file fails on it.
+bool matches(const std::string& p, const FunctionUnderTest& f, const Compiler& library) {
+  if (fnmatch(p.c_str(), f.name().c_str(), 0) == 0 || fnmatch(p.c_str(), f.function.c_str(), 0) == 0) return true;
+  const std::string file = placed_file(f, library);
+  if (!file.empty()) return fnmatch(p.c_str(), file.c_str(), 0) == 0;
+  for (const auto& [name, defs] : library.library_index().all())
+    for (const auto& d : defs)
+      if (fnmatch(p.c_str(), d.file.c_str(), 0) == 0) return true;
+  return false;
 }
 
 }  // namespace
 
-std::vector<const FunctionUnderTest*> Registry::match(const std::string& filter) const {
+std::vector<const FunctionUnderTest*> Registry::match(const std::string& filter, const Compiler& library) const {
   const auto patterns = patterns_of(filter);
   std::vector<const FunctionUnderTest*> out;
   for (const auto& f : functions_) {
     bool hit = patterns.empty();
-    for (const auto& p : patterns) hit = hit || matches(p, f);
+    for (const auto& p : patterns) hit = hit || matches(p, f, library);
     if (hit) out.push_back(&f);
   }
   return out;
 }
 
-std::vector<std::string> Registry::unmatched(const std::string& filter) const {
+std::vector<std::string> Registry::unmatched(const std::string& filter, const Compiler& library) const {
   std::vector<std::string> out;
   for (const auto& p : patterns_of(filter))
-    if (std::none_of(functions_.begin(), functions_.end(), [&](const auto& f) { return matches(p, f); }))
+    if (std::none_of(functions_.begin(), functions_.end(), [&](const auto& f) { return matches(p, f, library); }))
       out.push_back(p);
   return out;
 }
@@ -93,14 +103,23 @@ const GeneratedKernel& kernel_or_none(const FunctionUnderTest& f) {
   const GeneratedKernel* k = f.generated();
   return k ? *k : none;
 }
+
+// A declaration names no file: a kernel is made of the placed declaration.
+void require_placed(const FunctionUnderTest& f) {
+  if (f.file.empty())
+    throw Error(f.name() + " is not placed in a library: its kernels are made from place() (harness/registry/placement.h)");
+}
+
 }  // namespace
 
 KernelInterface FunctionUnderTest::kernel_interface() const {
+  require_placed(*this);
   const GeneratedKernel& k = kernel_or_none(*this);
   return {function, file, params, result, includes, k.call, k.preamble, defines, generated() == nullptr};
 }
 
 ShaderSource SceneRun::kernel(const std::string& name, const std::string& body) const {
+  require_placed(f);
   std::string text = "#version 460\n";
   for (const auto& inc : f.includes) text += "#include \"" + inc + "\"\n";
   text += "#include \"" + f.file + "\"\n" + body;

@@ -96,7 +96,9 @@ struct FunctionUnderTest {
   // Statistics in absolute error below this magnitude (Judgement::abs_floor); verdicts are
   // unaffected. 1 for unit-vector components and [0, 1] quantities.
   double abs_floor = 0;
-  std::string file;                     // library file, relative to the root: "common/brdf.glsl"
+  // The library file, relative to the root ("common/brdf.glsl"): never declared, filled by
+  // place() (harness/registry/placement.h) where the judged library defines the function.
+  std::string file;
   std::vector<Param> params;
   std::string result;                   // GLSL result type
   std::vector<std::string> includes;    // prerequisites included before `file`
@@ -135,10 +137,11 @@ class Registry {
   static Registry& global();
   void add(FunctionUnderTest f);
   const std::vector<FunctionUnderTest>& functions() const { return functions_; }
-  // Comma-separated glob patterns, matched against the id, the GLSL name and the file.
-  std::vector<const FunctionUnderTest*> match(const std::string& filter) const;
+  // Comma-separated glob patterns, matched against the id, the GLSL name and the file the
+  // library `library` judges places it in (placed_file, harness/registry/placement.h).
+  std::vector<const FunctionUnderTest*> match(const std::string& filter, const Compiler& library) const;
   // The patterns of `filter` that select no function (a typo beside good patterns).
-  std::vector<std::string> unmatched(const std::string& filter) const;
+  std::vector<std::string> unmatched(const std::string& filter, const Compiler& library) const;
   const FunctionUnderTest* find(const std::string& id) const;
 
  private:

@@ -73,10 +73,14 @@ std::vector<KernelIncludes> include_graph(const Compiler& compiler, const std::v
   std::vector<KernelIncludes> out;
   for (const auto* f : functions) {
     // The placement the runner judges (the file the library defines it in, that file's
-    // prerequisites); a function the library lacks keeps its declaration's includes.
+    // prerequisites). A function the library lacks has no file there and includes nothing:
+    // a change can only affect it by defining it, which the graph of the changed tree shows.
     const Placement p = place(*f, compiler);
-    const FunctionUnderTest& g = p.kind == Placement::judged ? p.f : *f;
-    out.push_back({f->name(), g.file, compiler.includes_of(kernel_source(g))});
+    if (p.kind != Placement::judged) {
+      out.push_back({f->name(), {}, {}});
+      continue;
+    }
+    out.push_back({f->name(), p.f.file, compiler.includes_of(kernel_source(p.f))});
   }
   return out;
 }
@@ -165,6 +169,7 @@ Affected affected_by(const std::vector<KernelIncludes>& graph, const std::vector
   for (const auto& k : graph) {
     if (!hit.count(k.id)) continue;
     a.ids.push_back(k.id);
+    if (k.file.empty()) continue;  // hit as the harness's, defined nowhere: no file, no label
     if (std::find(a.files.begin(), a.files.end(), k.file) == a.files.end()) a.files.push_back(k.file);
     const std::string label = stem_of(k.file);
     if (std::find(a.labels.begin(), a.labels.end(), label) == a.labels.end()) a.labels.push_back(label);

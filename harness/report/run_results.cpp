@@ -10,6 +10,7 @@
 
 #include "harness/report/gate.h"
 #include "harness/core/error.h"
+#include "harness/registry/placement.h"
 #include "harness/report/history.h"
 #include "harness/report/junit.h"
 #include "harness/report/schema.h"
@@ -38,8 +39,10 @@ json results_of_run(const RunRecord& run, const RunSelection& selection, const G
   return doc;
 }
 
-std::string junit_of_run(const RunRecord& run, const json& doc, const RunSelection& selection, const LibraryIndex& index,
-                         const std::filesystem::path& library_root, const GitInfo& git) {
+std::string junit_of_run(const RunRecord& run, const json& doc, const RunSelection& selection, const Compiler& library,
+                         const GitInfo& git) {
+  const LibraryIndex& index = library.library_index();
+  const std::filesystem::path& library_root = library.library_root();
   const std::string key = driver_key(doc);
   const DeviceInfo& device = run.device;
   JUnitSuite suite{"shaderconf " + key, run.info.started, {}};
@@ -78,8 +81,9 @@ std::string junit_of_run(const RunRecord& run, const json& doc, const RunSelecti
   const auto& chosen = selection.functions;
   for (const auto& f : Registry::global().functions()) {
     if (std::find(chosen.begin(), chosen.end(), &f) != chosen.end()) continue;
-    const auto [file, line] = where(f.function, f.file);
-    cases.push_back({junit_classname(f.file), f.name(), 0, "skipped",
+    const std::string placed = placed_file(f, library);
+    const auto [file, line] = where(f.function, placed);
+    cases.push_back({junit_classname(placed), f.name(), 0, "skipped",
                      selection.only ? "not run: not selected by this run (--filter '" + selection.filter + "', --since)"
                                     : "not run: not selected by --filter '" + selection.filter + "'",
                      "", file, line});

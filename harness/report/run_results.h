@@ -10,6 +10,7 @@
 
 #include <nlohmann/json.hpp>
 
+#include "harness/compile/compiler.h"
 #include "harness/compile/library_index.h"
 #include "harness/core/device_info.h"
 #include "harness/registry/derived_declarations.h"
@@ -50,11 +51,12 @@ nlohmann::json results_of_run(const RunRecord& run, const RunSelection& selectio
                               const Coverage* coverage = nullptr);
 
 // One suite named after the driver (two drivers' reports in one CI view do not collide), file
-// and line for annotations from `index` (the library the run placed the functions by, rooted
-// at `library_root`), flaky as a failure of its own type, and every registered function this
-// run did not select as skipped (harness/report/junit.h). `doc` is results_of_run's.
+// and line for annotations from `library` (the library the run placed the functions in),
+// flaky as a failure of its own type, and every registered function this run did not select
+// as skipped, under the file `library` places it in (harness/report/junit.h). `doc` is
+// results_of_run's.
 std::string junit_of_run(const RunRecord& run, const nlohmann::json& doc, const RunSelection& selection,
-                         const LibraryIndex& index, const std::filesystem::path& library_root, const GitInfo& git);
+                         const Compiler& library, const GitInfo& git);
 
 // The library's coverage after the run: judged by derivation counts as tested; what could not
 // be declared from its code, or was not derivable, stays untested with the reason.

@@ -75,22 +75,22 @@ const CodeDeclared& code_declared_for_run(const Compiler& compiler, size_t deriv
 }
 
 // A typo beside good patterns would otherwise run (and pass) fewer functions than asked for.
-void check_filter(const std::string& filter, const Registry* also) {
+void check_filter(const std::string& filter, const Compiler& library, const Registry* also) {
   // Only commas: no pattern at all, which Registry::match reads as "every function".
   if (!filter.empty() && filter.find_first_not_of(',') == std::string::npos)
     throw Error("--filter '" + filter + "' names no pattern: give comma-separated globs (or leave it out for every function)");
-  const auto nowhere = also ? also->unmatched(filter) : std::vector<std::string>{};
-  for (const auto& pattern : Registry::global().unmatched(filter))
+  const auto nowhere = also ? also->unmatched(filter, library) : std::vector<std::string>{};
+  for (const auto& pattern : Registry::global().unmatched(filter, library))
     if (!also || std::find(nowhere.begin(), nowhere.end(), pattern) != nowhere.end())
       throw Error("--filter pattern '" + pattern + "' matches no function under test (see `shaderconf list`)");
 }
 
-std::vector<const FunctionUnderTest*> select_functions(const std::string& filter, const Registry& code, bool only,
+std::vector<const FunctionUnderTest*> select_functions(const std::string& filter, const Compiler& library, const Registry& code, bool only,
                                                        const std::vector<std::string>& only_ids) {
-  check_filter(filter, &code);  // a pattern may select a code-declared function alone
+  check_filter(filter, library, &code);  // a pattern may select a code-declared function alone
   std::vector<const FunctionUnderTest*> selected;
   for (const Registry* r : {static_cast<const Registry*>(&Registry::global()), &code})
-    for (const auto* f : r->match(filter))
+    for (const auto* f : r->match(filter, library))
       if (!only || std::find(only_ids.begin(), only_ids.end(), f->name()) != only_ids.end()) selected.push_back(f);
   return selected;
 }
@@ -133,11 +133,11 @@ void settle(SessionResult& run, const FunctionUnderTest& f, std::vector<Function
   run.repeats.push_back(std::move(reps));
 }
 
-FunctionResult not_run(const FunctionUnderTest& f, const DeviceInfo& device, const std::string& why) {
+FunctionResult not_run(const FunctionUnderTest& f, const Compiler& library, const DeviceInfo& device, const std::string& why) {
   FunctionResult r;
   r.id = f.name();
   r.function = f.function;
-  r.file = f.file;
+  r.file = placed_file(f, library);  // where the worker would have judged it
   r.device = device;
   r.verdict = Verdict::error;
   r.error = why;
@@ -269,7 +269,7 @@ SessionResult run_session(const std::vector<const FunctionUnderTest*>& selected,
   };
   // A function whose worker was lost: its error, and the line that says the run goes on.
   auto lost = [&](size_t i, const std::string& error, const std::string& what) {
-    add(not_run(*selected[i], run.device, error));
+    add(not_run(*selected[i], compiler, run.device, error));
     notice(what + goes_on(i));
     finish(i);
   };
@@ -278,7 +278,7 @@ SessionResult run_session(const std::vector<const FunctionUnderTest*>& selected,
   while (next < selected.size()) {
     if (!no_device.empty()) {  // every function is still listed, with why it did not run
       for (; next < selected.size(); ++next) {
-        add(not_run(*selected[next], run.device, no_device));
+        add(not_run(*selected[next], compiler, run.device, no_device));
         finish(next);
       }
       break;

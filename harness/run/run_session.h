@@ -43,11 +43,11 @@ const CodeDeclared& code_declared_for_run(const Compiler& compiler, size_t deriv
 // The filter's patterns must each select something (see `shaderconf list`): from the
 // registered functions, or from `also` (the functions declared from the library's code).
 // Only commas is no pattern at all; either is an sc::Error.
-void check_filter(const std::string& filter, const Registry* also = nullptr);
+void check_filter(const std::string& filter, const Compiler& library, const Registry* also = nullptr);
 
 // The functions a run judges, in the registry's order then the code-declared ones': those
 // `filter` matches, and of them only `only_ids` where `only` (gate --since). Checks the filter.
-std::vector<const FunctionUnderTest*> select_functions(const std::string& filter, const Registry& code,
+std::vector<const FunctionUnderTest*> select_functions(const std::string& filter, const Compiler& library, const Registry& code,
                                                        bool only = false, const std::vector<std::string>& only_ids = {});
 // `run --inputs` judges one function on one sample: the one `selected` holds, which must have
 // inputs (not a scene); else an sc::Error that says why.
@@ -95,7 +95,7 @@ size_t worst_of(const std::vector<FunctionResult>& reps);
 // Adds function f's runs to `run`: its worst result, flaky where the verdicts differ, counted.
 void settle(SessionResult& run, const FunctionUnderTest& f, std::vector<FunctionResult> reps);
 // The result of a function that could not run at all, or whose run was lost: an error with why.
-FunctionResult not_run(const FunctionUnderTest& f, const DeviceInfo& device, const std::string& why);
+FunctionResult not_run(const FunctionUnderTest& f, const Compiler& library, const DeviceInfo& device, const std::string& why);
 
 // What the caller is told as the run goes; each may be empty.
 struct SessionCallbacks {

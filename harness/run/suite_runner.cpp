@@ -234,7 +234,10 @@ FunctionResult SuiteRunner::run_generated(const FunctionUnderTest& f, const Gene
   }
 }
 
-FunctionResult SuiteRunner::run(const FunctionUnderTest& f, const Domain& domain, const JudgeFn& judge) {
+FunctionResult SuiteRunner::run(const FunctionUnderTest& declared, const Domain& domain, const JudgeFn& judge) {
+  const Placement placed = place(declared, compiler_);
+  if (placed.kind != Placement::judged) return run(declared);  // missing or in error, as run(f) says
+  const FunctionUnderTest& f = placed.f;
   const auto t0 = Clock::now();
   FunctionResult r = result_of(f);
   double limit = 0;
@@ -464,7 +467,10 @@ void SuiteRunner::judge_against(const FunctionUnderTest& f, uint64_t n, size_t s
   }
 }
 
-std::vector<float> SuiteRunner::evaluate(const FunctionUnderTest& f, const std::vector<float>& inputs) {
+std::vector<float> SuiteRunner::evaluate(const FunctionUnderTest& declared, const std::vector<float>& inputs) {
+  const Placement placed = place(declared, compiler_);  // where the library defines it, as run(f) judges it
+  if (placed.kind != Placement::judged) throw Error(declared.name() + ": " + placed.why);
+  const FunctionUnderTest& f = placed.f;
   (void)f.kernel();  // throws for a scene function: it has no kernel to evaluate
   const size_t n = inputs.size() / size_t(f.input_width());
   const HarnessBindings io = harness_bindings(f, compiler_);

@@ -65,7 +65,8 @@ std::vector<derive::UploadedBuffer> uploaded_of(const FunctionUnderTest& f) {
   return u;
 }
 
-derive::Program derived(const FunctionUnderTest& f, Compiler& c = compiler(), bool with_uploads = true) {
+derive::Program derived(const FunctionUnderTest& declared, Compiler& c = compiler(), bool with_uploads = true) {
+  const FunctionUnderTest f = placed(declared, c);
   const HarnessBindings io = harness_bindings(f, c);
   return derive::Program(c.compile(kernel_shader(f, false, io)), io, f.input_width(), f.output_width(),
                          &c.library_index(), with_uploads ? uploaded_of(f) : std::vector<derive::UploadedBuffer>{});

@@ -97,7 +97,7 @@ TEST_P(IncludeFormChangesTheVerdict, WithTheCacheOn) {
   const FunctionUnderTest& f = function("D_GGX");
   {
     Compiler c(lib.root(), cache.path(), include_dirs);
-    const auto names = c.includes_of(kernel_source(f));
+    const auto names = c.includes_of(kernel_source(placed(f, c)));
     const std::string expected = form.in_include_dir ? fs::weakly_canonical(constants).generic_string()
                                                      : std::string("common/constants.glsl");
     EXPECT_TRUE(contains(names, expected)) << form.name << ": the include graph misses " << expected;
@@ -206,14 +206,15 @@ TEST(TimeLimit, AMalformedEnvironmentVariableIsAnError) {
 // declares another's functions selects the wrong ones: suite/pt_common.cpp held the nine
 // sampling functions of rt/pt_sampling.glsl, so a change to it selected interpolate_hit and
 // `gate --since` skipped the nine. Every declaration in suite/<stem>.cpp whose stem is a
-// library file's must be of a file with that stem. A suite file names its library file once,
-// `LibraryFile name{"common/brdf.glsl"}` (harness/registry/declare.h), or a raw declaration its
-// `.file = "..."`: both are read.
+// library file's must be placed in a file with that stem. A declaration names its function,
+// `.function = "D_GGX"`, and placement its file: the names are read from the source, the
+// files from glsl/.
 TEST(AffectedCompanions, ASuiteFileNamedAfterALibraryFileDeclaresOnlyItsFunctions) {
   const fs::path suite = fs::path(SHADERCONF_SOURCE_DIR) / "suite";
+  const Compiler library(fs::path(SHADERCONF_SOURCE_DIR) / "glsl", "off");
   std::set<std::string> library_stems;
-  for (const auto& f : Registry::global().functions()) library_stems.insert(fs::path(f.file).stem().string());
-  static const std::regex named(R"re((?:LibraryFile\s*\w*\s*\{|\.file = )\s*"([^"]+)")re");
+  for (const auto& f : Registry::global().functions()) library_stems.insert(fs::path(placed_file(f, library)).stem().string());
+  static const std::regex named(R"re(\.function\s*=\s*"([^"]+)")re");
   size_t checked = 0, companions = 0;
   for (const auto& e : fs::directory_iterator(suite)) {
     if (e.path().extension() != ".cpp" || !library_stems.count(e.path().stem().string())) continue;
@@ -221,10 +222,17 @@ TEST(AffectedCompanions, ASuiteFileNamedAfterALibraryFileDeclaresOnlyItsFunction
     const std::string text = read_text(e.path());
     size_t here = 0;
     for (std::sregex_iterator it(text.begin(), text.end(), named), end; it != end; ++it, ++here) {
-      const std::string file = (*it)[1].str();
-      EXPECT_EQ(fs::path(file).stem(), e.path().stem()) << e.path().filename() << " declares a function of " << file;
+      const std::string function = (*it)[1].str();
+      size_t declared = 0;
+      for (const auto& f : Registry::global().functions()) {
+        if (f.function != function) continue;
+        ++declared;
+        const std::string file = placed_file(f, library);
+        EXPECT_EQ(fs::path(file).stem(), e.path().stem()) << e.path().filename() << " declares " << f.name() << ", which glsl/ places in " << file;
+      }
+      EXPECT_GT(declared, 0u) << e.path().filename() << " names " << function << ", which no declaration has";
     }
-    EXPECT_GT(here, 0u) << e.path().filename() << " names no library file: the pattern above no longer reads it";
+    EXPECT_GT(here, 0u) << e.path().filename() << " names no function: the pattern above no longer reads it";
     checked += here;
   }
   EXPECT_GE(companions, 8u);
@@ -233,7 +241,7 @@ TEST(AffectedCompanions, ASuiteFileNamedAfterALibraryFileDeclaresOnlyItsFunction
   const auto c = classify_repo_path("suite/pt_sampling.cpp", "glsl");
   ASSERT_EQ(c.kind, ChangedPath::companion);
   std::vector<KernelIncludes> graph;
-  for (const auto& f : Registry::global().functions()) graph.push_back({f.name(), f.file, {f.file}});
+  for (const auto& f : Registry::global().functions()) graph.push_back({f.name(), placed_file(f, library), {placed_file(f, library)}});
   const Affected a = affected_by(graph, {c});
   EXPECT_TRUE(contains(a.ids, "sample_ggx_vndf"));
   EXPECT_FALSE(contains(a.ids, "interpolate_hit"));
@@ -244,9 +252,13 @@ TEST(AffectedCompanions, ASuiteFileNamedAfterALibraryFileDeclaresOnlyItsFunction
 // test, and every such library file has both. A file named after nothing (the old
 // suite/shadow_maps.cpp) is a companion `affected` maps to no function.
 TEST(AffectedCompanions, EverySuiteFileAndPortIsNamedAfterALibraryFile) {
-  std::set<std::string> library;  // "common/brdf"
-  for (const auto& f : Registry::global().functions()) library.insert((fs::path(f.file).parent_path() / fs::path(f.file).stem()).string());
   const fs::path root(SHADERCONF_SOURCE_DIR);
+  const Compiler glsl(root / "glsl", "off");
+  std::set<std::string> library;  // "common/brdf"
+  for (const auto& f : Registry::global().functions()) {
+    const fs::path file = placed_file(f, glsl);
+    library.insert((file.parent_path() / file.stem()).string());
+  }
   std::set<std::string> suite_stems, ports;
   for (const auto& e : fs::directory_iterator(root / "suite"))
     if (e.path().extension() == ".cpp") suite_stems.insert(e.path().stem().string());

@@ -39,11 +39,11 @@ TEST(RunSelection, ACodeDeclaredFunctionIsSelectedByItsOwnName) {
   ASSERT_FALSE(code.made.functions.empty()) << "the library has no function without a declaration to select";
   const std::string name = code.made.functions.front().name();
   ASSERT_EQ(Registry::global().find(name), nullptr) << name << " is registered: not a code-declared function";
-  EXPECT_EQ(names_of(select_functions(name, code.registry)), std::vector<std::string>{name});
+  EXPECT_EQ(names_of(select_functions(name, compiler(), code.registry)), std::vector<std::string>{name});
   // Without the code-declared registry the same filter selects nothing, and is refused.
-  EXPECT_THROW(select_functions(name, Registry()), Error);
+  EXPECT_THROW(select_functions(name, compiler(), Registry()), Error);
   // Every function: the registered ones first, then the code-declared ones.
-  const auto all = select_functions("", code.registry);
+  const auto all = select_functions("", compiler(), code.registry);
   ASSERT_EQ(all.size(), Registry::global().functions().size() + code.made.functions.size());
   EXPECT_EQ(all.front(), &Registry::global().functions().front());
   EXPECT_EQ(all.back()->name(), code.made.functions.back().name());
@@ -52,17 +52,17 @@ TEST(RunSelection, ACodeDeclaredFunctionIsSelectedByItsOwnName) {
 TEST(RunSelection, OnlyKeepsTheGivenIdsOfTheFilter) {
   const CodeDeclared& code = code_declared(compiler());
   const std::string derived = code.made.functions.front().name();
-  EXPECT_EQ(names_of(select_functions("", code.registry, true, {"F_Schlick", derived, "no_such_function"})),
+  EXPECT_EQ(names_of(select_functions("", compiler(), code.registry, true, {"F_Schlick", derived, "no_such_function"})),
             (std::vector<std::string>{"F_Schlick", derived}));
-  EXPECT_EQ(names_of(select_functions("D_GGX", code.registry, true, {"F_Schlick"})), std::vector<std::string>{});
-  EXPECT_EQ(names_of(select_functions("D_GGX,F_Schlick", code.registry)), (std::vector<std::string>{"D_GGX", "F_Schlick"}));
+  EXPECT_EQ(names_of(select_functions("D_GGX", compiler(), code.registry, true, {"F_Schlick"})), std::vector<std::string>{});
+  EXPECT_EQ(names_of(select_functions("D_GGX,F_Schlick", compiler(), code.registry)), (std::vector<std::string>{"D_GGX", "F_Schlick"}));
 }
 
 TEST(RunSelection, APatternThatSelectsNothingOrOnlyCommasIsRefused) {
   const Registry& code = code_declared(compiler()).registry;
-  EXPECT_THROW(select_functions("D_GGX,no_such_function_*", code), Error);
-  EXPECT_THROW(select_functions(",,", code), Error);
-  EXPECT_NO_THROW(select_functions("D_*", code));
+  EXPECT_THROW(select_functions("D_GGX,no_such_function_*", compiler(), code), Error);
+  EXPECT_THROW(select_functions(",,", compiler(), code), Error);
+  EXPECT_NO_THROW(select_functions("D_*", compiler(), code));
 }
 
 TEST(RunSelection, TheCodeIsDeclaredOncePerLibraryAndNotForARunThatDerivesNothing) {
@@ -98,7 +98,7 @@ FunctionResult result_of(const FunctionUnderTest& f, Verdict v, uint64_t max_ulp
   FunctionResult r;
   r.id = f.name();
   r.function = f.function;
-  r.file = f.file;
+  r.file = placed_file(f, compiler());
   r.verdict = v;
   r.spec_verdict = v;
   r.samples = 16;
@@ -145,9 +145,9 @@ TEST(RunRepeats, ALostFunctionIsAnErrorThatSaysWhy) {
   const FunctionUnderTest& f = function("F_Schlick");
   DeviceInfo device;
   device.driver_id = "MESA_LLVMPIPE";
-  const FunctionResult r = not_run(f, device, "the worker process died");
+  const FunctionResult r = not_run(f, compiler(), device, "the worker process died");
   EXPECT_EQ(r.id, "F_Schlick");
-  EXPECT_EQ(r.file, f.file);
+  EXPECT_EQ(r.file, "common/brdf.glsl");
   EXPECT_EQ(r.verdict, Verdict::error);
   EXPECT_EQ(r.error, "the worker process died");
   EXPECT_EQ(r.device.driver_id, "MESA_LLVMPIPE");
@@ -226,7 +226,7 @@ TEST(RunResults, TheJUnitOfARunAgreesWithItsVerdicts) {
   const GitInfo git{"abc", "main", false};
   const json doc = results_of_run(made.record, made.selection, git);
   const std::string xml =
-      junit_of_run(made.record, doc, made.selection, compiler().library_index(), compiler().library_root(), git);
+      junit_of_run(made.record, doc, made.selection, compiler(), git);
   const size_t registered = Registry::global().functions().size();
   EXPECT_EQ(count(xml, "<testcase "), registered);  // the three run, and every other registered one skipped
   EXPECT_EQ(count(xml, "<failure"), 2u) << xml.substr(0, 3000);  // F_Schlick failed, V_SmithGGX flaky
@@ -244,7 +244,7 @@ TEST(RunResults, TheJUnitOfARunAgreesWithItsVerdicts) {
   // A selection that is not the filter alone (gate --since) says so for the rest.
   RunSelection since = made.selection;
   since.only = true;
-  const std::string xml_since = junit_of_run(made.record, doc, since, compiler().library_index(), compiler().library_root(), git);
+  const std::string xml_since = junit_of_run(made.record, doc, since, compiler(), git);
   EXPECT_EQ(count(xml_since, "--since)"), registered - 3);
 }
 
