@@ -60,15 +60,25 @@ void record_upload(VkCommandBuffer cb, const Upload& u) {
 
 }  // namespace
 
-Image::Image(Context& ctx, const ImageDesc& desc, std::span<const std::byte> texels) : ctx_(ctx), desc_(desc) {
-  const bool depth = format_is_depth(desc.format);
-  const VkImageAspectFlags aspect = depth ? VK_IMAGE_ASPECT_DEPTH_BIT : VK_IMAGE_ASPECT_COLOR_BIT;
+namespace {
+
+VkImageAspectFlags aspect_of(VkFormat f) {
+  return format_is_depth(f) ? VK_IMAGE_ASPECT_DEPTH_BIT : VK_IMAGE_ASPECT_COLOR_BIT;
+}
+
+void check_upload_size(const ImageDesc& desc, size_t bytes) {
   const size_t expected = format_is_block_compressed(desc.format)
                               ? size_t((desc.width + 3) / 4) * ((desc.height + 3) / 4) * desc.layers * 16
                               : size_t(desc.width) * desc.height * desc.layers * format_bytes(desc.format);
-  if (texels.size() != expected)
-    throw Error("image upload of " + std::to_string(texels.size()) + " bytes, the image needs " +
-                std::to_string(expected));
+  if (bytes != expected)
+    throw Error("image upload of " + std::to_string(bytes) + " bytes, the image needs " + std::to_string(expected));
+}
+
+}  // namespace
+
+Image::Image(Context& ctx, const ImageDesc& desc, std::span<const std::byte> texels) : ctx_(ctx), desc_(desc) {
+  const VkImageAspectFlags aspect = aspect_of(desc.format);
+  check_upload_size(desc, texels.size());
   VkImageCreateInfo ci{VK_STRUCTURE_TYPE_IMAGE_CREATE_INFO};
   ci.imageType = VK_IMAGE_TYPE_2D;
   ci.format = desc.format;
@@ -87,11 +97,17 @@ Image::Image(Context& ctx, const ImageDesc& desc, std::span<const std::byte> tex
   vi.format = desc.format;
   vi.subresourceRange = {aspect, 0, 1, 0, desc.layers};
   vk_check(vkCreateImageView(ctx.device(), &vi, nullptr, &view_), "vkCreateImageView");
+  upload(texels);
+}
 
-  Buffer staging(ctx, texels.size(), VK_BUFFER_USAGE_TRANSFER_SRC_BIT);
+void Image::upload(std::span<const std::byte> texels) {
+  check_upload_size(desc_, texels.size());
+  Buffer staging(ctx_, texels.size(), VK_BUFFER_USAGE_TRANSFER_SRC_BIT);
   std::memcpy(staging.data(), texels.data(), texels.size());
-  const Upload u{image_, staging.handle(), &desc_, aspect};
-  submit_and_wait(ctx, [&](VkCommandBuffer cb) { record_upload(cb, u); });
+  // From UNDEFINED: the copy writes every texel of every layer, so nothing of the old contents
+  // needs keeping.
+  const Upload u{image_, staging.handle(), &desc_, aspect_of(desc_.format)};
+  submit_and_wait(ctx_, [&](VkCommandBuffer cb) { record_upload(cb, u); });
 }
 
 Image::~Image() {

@@ -30,6 +30,9 @@ class Image {
   ~Image();
   Image(const Image&) = delete;
   Image& operator=(const Image&) = delete;
+  // The image's texels replaced by `texels` (the constructor's layout and size). The device
+  // must be done with the image: every dispatch or draw that read it waited for.
+  void upload(std::span<const std::byte> texels);
   VkImageView view() const { return view_; }
   const ImageDesc& desc() const { return desc_; }
 

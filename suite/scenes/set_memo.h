@@ -13,14 +13,21 @@
 // where the values do not (padding, -0 against 0) only miss the memo and compute the sets again.
 #pragma once
 
+#include <algorithm>
+#include <atomic>
+#include <cstddef>
 #include <cstring>
+#include <exception>
 #include <functional>
 #include <map>
 #include <memory>
 #include <mutex>
 #include <string>
+#include <thread>
 #include <type_traits>
 #include <vector>
+
+#include "harness/core/parallel.h"
 
 #include "reference/texture/sampling.h"
 
@@ -60,6 +67,46 @@ std::shared_ptr<const std::vector<T>> memo_sets(const SetKey& key, const std::fu
   auto sets = std::make_shared<const std::vector<T>>(compute());
   const std::lock_guard<std::mutex> lock(m);
   return kept.emplace(key.bytes(), std::move(sets)).first->second;
+}
+
+// set(i) for every i in [0, n) on every core (judge_threads()), handed out `block` indices at
+// a time to whichever thread is free. A scene's sets cost very unequally (a PCSS pixel whose
+// taps all lie in one texel region settles at once, one beside an edge searches every
+// footprint), and parallel_parts' fixed halves of a scene leave a core idle while the other
+// finishes the costlier half. Sound for sets: set(i) depends on i alone and is written to its
+// own element, so the order and the thread that computes it change nothing.
+template <class T, class Set>
+std::vector<T> sets_on_every_core(size_t n, size_t block, const Set& set) {
+  block = std::max<size_t>(block, 1);
+  std::vector<T> out(n);
+  std::atomic<size_t> next{0};
+  const auto work = [&] {
+    for (size_t a; (a = next.fetch_add(block, std::memory_order_relaxed)) < n;)
+      for (size_t i = a, b = std::min(n, a + block); i < b; ++i) out[i] = set(i);
+  };
+  const size_t blocks = (n + block - 1) / block;
+  const unsigned helpers = blocks > 1 ? unsigned(std::min<size_t>(judge_threads(), blocks)) - 1 : 0;
+  std::vector<std::thread> pool;
+  std::vector<std::exception_ptr> errors(helpers + 1);
+  for (unsigned t = 0; t < helpers; ++t)
+    pool.emplace_back([&, t] {
+      try {
+        work();
+      } catch (...) {
+        errors[t + 1] = std::current_exception();
+        next.store(n);  // the others stop at their next block
+      }
+    });
+  try {
+    work();
+  } catch (...) {
+    errors[0] = std::current_exception();
+    next.store(n);
+  }
+  for (auto& th : pool) th.join();
+  for (const auto& e : errors)
+    if (e) std::rethrow_exception(e);
+  return out;
 }
 
 }  // namespace sc::scene

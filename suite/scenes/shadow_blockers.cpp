@@ -15,7 +15,6 @@ BlockerCoverage check_blockers(const SceneRun& run, MapKind kind, int cascades, 
   GlobalUniformData g = shadow_global(cascades, light);
   g.pcss_blocker_samples = taps;
   const auto map = make_map(kind, 4, seed);
-  ShadowMapGpu scene(run.ctx, map, g);
   Lcg rng{seed * 31u + 3};
   std::vector<float> rec;
   std::vector<ref::ShadowProjInput> proj(n);
@@ -45,7 +44,7 @@ BlockerCoverage check_blockers(const SceneRun& run, MapKind kind, int cascades, 
                                "pr.shadow_uv = a.xy; pr.ref_depth = a.z; pr.dz_du = a.w; pr.dz_dv = b.x;\n"
                                "float avg, num; blocker_search(pr, int(b.z), b.y, avg, num);\n"
                                "r[2 * i] = avg; r[2 * i + 1] = num;",
-                               scene, rec, n, 2);
+                               map, g, rec, n, 2);
   Judgement J = check_judgement(run);
   BlockerCoverage seen;
   // The allowed sets on every core, then judged in sample order (not kept per process: see

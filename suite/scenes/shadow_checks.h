@@ -8,7 +8,7 @@
 //                                              gradients of tilted planes against their
 //                                              analytic slopes
 //   render_pcss,       shadow_pcss.cpp         fragment stage (gl_FragCoord rotation)
-//   judge_pcss, transition
+//   judge_pcss, render_and_judge_pcss, transition
 //   check_continuity   shadow_continuity.cpp   fragment stage: blend_cascade_shadow across every
 //                                              split and the distance fade, PCF and PCSS
 //
@@ -79,6 +79,9 @@ std::vector<float> render_pcss(const SceneRun& run, const ref::Texture2DArray& m
 // first_sample + y * kPcssW + x; inputs (pixel.x, pixel.y).
 void judge_pcss(const Context& ctx, const std::vector<float>& img, const ref::Texture2DArray& map,
                 const GlobalUniformData& g, const Plane& plane, Judgement& into, uint64_t first_sample);
+// render_pcss then judge_pcss, the allowed sets computed while the image renders.
+void render_and_judge_pcss(const SceneRun& run, const ref::Texture2DArray& map, const GlobalUniformData& g,
+                           const Plane& plane, Judgement& into, uint64_t first_sample);
 
 // The transition across a step edge (occluder at columns < 128) for a penumbra of P texels:
 // pixels (0 < value < 1) at most P + 1 texels from the edge (the Poisson disk lies inside the

@@ -5,9 +5,9 @@
 #include <algorithm>
 #include <array>
 #include <cmath>
+#include <future>
 #include <sstream>
 
-#include "harness/core/parallel.h"
 #include "harness/vulkan/fragment.h"
 
 namespace sc::scene {
@@ -49,12 +49,32 @@ Continuity check_continuity(const SceneRun& run, uint32_t mode) {
   g.cascade_light_size_uv = glm::vec4(4.0f / kMapSize);
   g.cascade_pcss_scale = glm::vec4(0.2f);
   const auto map = make_map(MapKind::random_field, 4, 77);
-  ShadowMapGpu scene(run.ctx, map, g);
-  Buffer depths = storage_buffer<float>(run.ctx, kBlendW * kBlendH);
   // A receiver tilted in depth along x (its receiver-plane gradient clamped to 0.01).
   const Plane plane{glm::vec3(-0.75f, -0.75f, 0.5f), glm::vec3(2.0f / 256, 0.0f, 0.0005f), glm::vec3(0.0f, 2.0f / 256, 0.0f),
                     glm::vec3(0.0f, 0.0f, 1.0f), "blend"};
   const PlanePush push = push_of(plane);
+  // Each pixel's shadow in each cascade (its position does not move between draws): the
+  // allowed sets blend_cascade_shadow's reference combines per view depth.
+  // Once per process for a scene (scene_key); `mode` is in g. Computed while the kernel is
+  // made and every draw renders (the device's work, mostly one core's): they read the map,
+  // the uniform block, the plane and the sub-texel bits, never a GPU value, and the values are
+  // judged against them only after the last draw, in the order one loop over the draws would.
+  const int bits = sub_texel_bits(run.ctx);
+  auto shadow_of_ahead = std::async(std::launch::async, [&] {
+    return memo_sets<std::array<Interval, 4>>(scene_key("blend_cascade_shadow", map, g, plane, bits), [&] {
+      return sets_on_every_core<std::array<Interval, 4>>(kBlendW * kBlendH, 16, [&](size_t i) {
+        const uint32_t x = uint32_t(i % kBlendW), y = uint32_t(i / kBlendW);
+        std::array<Interval, 4> s;
+        for (int cascade = 0; cascade < 4; ++cascade)
+          s[size_t(cascade)] =
+              mode == SHADOW_MODE_PCSS
+                  ? ref::sample_shadow_pcss(map, g, plane_proj(g, plane, x, y, cascade), cascade,
+                                            glm::vec2(float(x) + 0.5f, float(y) + 0.5f), bits)
+                  : ref::sample_shadow_pcf(map, g, plane_world(plane, x, y), ref::point(plane.normal), cascade, bits);
+        return s;
+      });
+    });
+  });
   const HarnessBindings io = free_bindings(run, Stage::fragment);
   const auto fs = compile_fragment(
       run, "blend_cascade_shadow",
@@ -63,31 +83,24 @@ Continuity check_continuity(const SceneRun& run, uint32_t mode) {
           "layout(location = 0) out float o;",
       "  float d = view_depth[uint(gl_FragCoord.y) * " + std::to_string(kBlendW) + "u + uint(gl_FragCoord.x)];\n"
       "  o = blend_cascade_shadow(plane_world(), plane.normal.xyz, d);");
-  FragmentKernel k(run.ctx, "blend_cascade_shadow", vertex_spirv(run.compiler), fs, kBlendW, kBlendH,
-                   {VK_FORMAT_R32_SFLOAT}, {{0, &scene.ubo, true, 0}, {io.in, &depths, false, io.set}}, scene.images(),
-                   uint32_t(sizeof push));
-  // Each pixel's shadow in each cascade (its position does not move between draws): the
-  // allowed sets blend_cascade_shadow's reference combines per view depth.
-  // Once per process for a scene (scene_key); `mode` is in g.
-  const int bits = sub_texel_bits(run.ctx);
-  const auto shadow_of_kept = memo_sets<std::array<Interval, 4>>(
-      scene_key("blend_cascade_shadow", map, g, plane, bits),
-      [&] {
-        std::vector<std::array<Interval, 4>> s(kBlendW * kBlendH);
-        parallel_parts(s.size(), 64, [&](unsigned, size_t a, size_t b) {
-          for (size_t i = a; i < b; ++i) {
-            const uint32_t x = uint32_t(i % kBlendW), y = uint32_t(i / kBlendW);
-            for (int cascade = 0; cascade < 4; ++cascade)
-              s[i][size_t(cascade)] =
-                  mode == SHADOW_MODE_PCSS
-                      ? ref::sample_shadow_pcss(map, g, plane_proj(g, plane, x, y, cascade), cascade,
-                                                glm::vec2(float(x) + 0.5f, float(y) + 0.5f), bits)
-                      : ref::sample_shadow_pcf(map, g, plane_world(plane, x, y), ref::point(plane.normal), cascade, bits);
-          }
-        });
-        return s;
-      });
-  const auto& shadow_of = *shadow_of_kept;
+  // The map, the uniform block, the depths' buffer and the pipeline kept from the PCF run to
+  // the PCSS one (KeptScene: the same map and shader; the mode is in the uniform block).
+  std::unique_lock<std::mutex> lock;
+  std::unique_ptr<KeptScene> fresh;
+  KeptScene& k = kept_scene(run, "blend_cascade_shadow", lock, fresh);
+  k.hold(run.ctx, map, g);
+  k.kernel_of(fs);
+  constexpr size_t kPixels = size_t(kBlendW) * kBlendH;
+  if (k.in.size() != kPixels * sizeof(float)) {
+    k.fragment.reset();  // it bound the old buffer
+    k.in = storage_buffer<float>(run.ctx, kPixels);
+  }
+  if (!k.fragment)
+    k.fragment = std::make_unique<FragmentKernel>(
+        run.ctx, "blend_cascade_shadow", vertex_spirv(run.compiler), fs, kBlendW, kBlendH,
+        std::vector<VkFormat>{VK_FORMAT_R32_SFLOAT},
+        std::vector<BufferBinding>{{0, &k.scene->ubo, true, 0}, {io.in, &k.in, false, io.set}}, k.scene->images(),
+        uint32_t(sizeof push));
   // Rows in four blocks of 8: the bands of splits 0, 1, 2 and the distance fade; each swept
   // from a quarter band before its start to a quarter band past its end.
   auto sweep = [&](uint32_t x, uint32_t y, uint32_t draw) {
@@ -97,36 +110,46 @@ Continuity check_continuity(const SceneRun& run, uint32_t mode) {
     const double lo = end * (1 - 1.25 * w), hi = end * (1 + 0.25 * w);
     return float(lo + (hi - lo) * (draw + (x + 0.5) / kBlendW) / kBlendDraws);
   };
+  // Every draw's view depths and values, draw after draw.
+  std::vector<float> depth(kBlendDraws * kPixels), value(kBlendDraws * kPixels);
+  for (uint32_t draw = 0; draw < kBlendDraws; ++draw) {
+    float* d = depth.data() + draw * kPixels;
+    for (uint32_t y = 0; y < kBlendH; ++y)
+      for (uint32_t x = 0; x < kBlendW; ++x) d[y * kBlendW + x] = sweep(x, y, draw);
+    std::copy(d, d + kPixels, k.in.as<float>().begin());
+    k.fragment->run(push_bytes(push));
+    const auto t = k.fragment->target(0);
+    std::copy(t.begin(), t.begin() + long(kPixels), value.begin() + long(draw * kPixels));
+  }
+  lock = {};
+  const auto shadow_of_kept = shadow_of_ahead.get();
+  const auto& shadow_of = *shadow_of_kept;
+  const std::vector<Interval> sets = sets_on_every_core<Interval>(kBlendDraws * kPixels, 1024, [&](size_t j) {
+    return ref::blend_cascade_shadow(g, depth[j], shadow_of[j % kPixels].data());
+  });
   Judgement J = check_judgement(run);
   Continuity res;
-  std::vector<float> previous(kBlendW * kBlendH), prev_depth(kBlendW * kBlendH);
-  for (uint32_t draw = 0; draw < kBlendDraws; ++draw) {
-    for (uint32_t y = 0; y < kBlendH; ++y)
-      for (uint32_t x = 0; x < kBlendW; ++x) depths.as<float>()[y * kBlendW + x] = sweep(x, y, draw);
-    k.run(push_bytes(push));
-    const auto t = k.target(0);
-    for (uint32_t i = 0; i < kBlendW * kBlendH; ++i) {
-      const float d = depths.as<float>()[i], v = t[i];
+  for (uint32_t draw = 0; draw < kBlendDraws; ++draw)
+    for (uint32_t i = 0; i < kPixels; ++i) {
+      const size_t j = draw * kPixels + i;
+      const float d = depth[j], v = value[j];
       const float px = float(i % kBlendW), py = float(i / kBlendW);
       if (d >= g.shadow_max_distance) ++res.lit_checked;  // fade to fully lit, exactly (the set is {1})
-      const Interval set = ref::blend_cascade_shadow(g, d, shadow_of[i].data());
-      judge_value(J, uint64_t(draw) * kBlendW * kBlendH + i, 0, {px, py, d}, v, set.v, set.lo, set.hi);
+      const Interval& set = sets[j];
+      judge_value(J, uint64_t(draw) * kPixels + i, 0, {px, py, d}, v, set.v, set.lo, set.hi);
       if (draw == 0) continue;
-      const double d0 = prev_depth[i], step = std::fabs(double(v) - previous[i]);
+      const double d0 = depth[j - kPixels], step = std::fabs(double(v) - value[j - kPixels]);
       res.largest_step = std::max(res.largest_step, step);
       const double allowed = allowed_step(g, d, d - d0);
       if (step > allowed) {
         std::ostringstream m;
         m.precision(9);
         m << "blend_cascade_shadow (" << (mode == SHADOW_MODE_PCSS ? "PCSS" : "PCF") << ") at pixel (" << i % kBlendW
-          << ", " << i / kBlendW << "): view depth " << d0 << " -> " << d << " changed the shadow " << previous[i]
-          << " -> " << v << ", a step of " << step << ", the ramps allow " << allowed;
+          << ", " << i / kBlendW << "): view depth " << d0 << " -> " << d << " changed the shadow "
+          << value[j - kPixels] << " -> " << v << ", a step of " << step << ", the ramps allow " << allowed;
         fail_property(J, m.str());
       }
     }
-    std::copy(t.begin(), t.end(), previous.begin());
-    std::copy(depths.as<float>().begin(), depths.as<float>().begin() + long(kBlendW * kBlendH), prev_depth.begin());
-  }
   run.into.merge(J);
   return res;
 }

@@ -12,7 +12,6 @@ void check_pcf(const SceneRun& run, MapKind kind, int cascades, int radius, size
   GlobalUniformData g = shadow_global(cascades, light);
   g.shadow_pcf_radius = uint32_t(radius);
   const auto map = make_map(kind, 4, seed);
-  ShadowMapGpu scene(run.ctx, map, g);
   Lcg rng{seed * 7919u + 1};
   std::vector<float> rec;
   std::vector<glm::vec3> wp(n), nrm(n);
@@ -26,7 +25,7 @@ void check_pcf(const SceneRun& run, MapKind kind, int cascades, int radius, size
   }
   const auto out = run_compute(run, "sample_shadow_pcf on a shadow map",
                                "vec4 a = q[2 * i], b = q[2 * i + 1]; r[i] = sample_shadow_pcf(a.xyz, b.xyz, int(a.w));",
-                               scene, rec, n, 1);
+                               map, g, rec, n, 1);
   Judgement J = check_judgement(run);
   const int bits = sub_texel_bits(run.ctx);
   // The allowed sets on every core, then judged in sample order. Not kept per process (as the

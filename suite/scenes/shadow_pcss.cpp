@@ -3,51 +3,81 @@
 
 #include <algorithm>
 #include <cmath>
+#include <future>
+#include <memory>
 #include <sstream>
 
-#include "harness/core/parallel.h"
 #include "harness/vulkan/fragment.h"
 
 namespace sc::scene {
 
 std::vector<float> render_pcss(const SceneRun& run, const ref::Texture2DArray& map, const GlobalUniformData& g,
                                const Plane& plane) {
-  ShadowMapGpu scene(run.ctx, map, g);
   const PlanePush push = push_of(plane);
   const auto fs = compile_fragment(run, "sample_shadow_pcss", std::string(kPlaneGlsl) + "layout(location = 0) out float o;",
                                    "  ShadowProjData proj = prepare_shadow_proj(plane_world(), plane.normal.xyz, 0);\n"
                                    "  o = sample_shadow_pcss(proj, 0);");
-  FragmentKernel k(run.ctx, "sample_shadow_pcss", vertex_spirv(run.compiler), fs, kPcssW, kPcssH, {VK_FORMAT_R32_SFLOAT},
-                   {{0, &scene.ubo, true, 0}}, scene.images(), uint32_t(sizeof push));
-  k.run(push_bytes(push));
-  const auto t = k.target(0);
+  // The scenes' map, uniform block and pipeline kept from one scene to the next (KeptScene):
+  // every pixel of the target is drawn, after a clear, in every run.
+  std::unique_lock<std::mutex> lock;
+  std::unique_ptr<KeptScene> fresh;
+  KeptScene& k = kept_scene(run, "sample_shadow_pcss", lock, fresh);
+  k.hold(run.ctx, map, g);
+  k.kernel_of(fs);
+  if (!k.fragment)
+    k.fragment = std::make_unique<FragmentKernel>(run.ctx, "sample_shadow_pcss", vertex_spirv(run.compiler), fs, kPcssW,
+                                                  kPcssH, std::vector<VkFormat>{VK_FORMAT_R32_SFLOAT},
+                                                  std::vector<BufferBinding>{{0, &k.scene->ubo, true, 0}},
+                                                  k.scene->images(), uint32_t(sizeof push));
+  k.fragment->run(push_bytes(push));
+  const auto t = k.fragment->target(0);
   return {t.begin(), t.end()};
 }
 
-void judge_pcss(const Context& ctx, const std::vector<float>& img, const ref::Texture2DArray& map,
-                const GlobalUniformData& g, const Plane& plane, Judgement& into, uint64_t first_sample) {
-  const int bits = sub_texel_bits(ctx);
-  // The allowed sets on every core (the reference is the cost: 49 taps of box lookups per
-  // pixel), once per process for a scene (suite/scenes/set_memo.h), then judged in pixel order.
-  const auto sets = memo_sets<Interval>(
-      scene_key("sample_shadow_pcss", map, g, plane, bits),
-      [&] {
-        std::vector<Interval> s(size_t(kPcssW) * kPcssH);
-        parallel_parts(s.size(), 256, [&](unsigned, size_t a, size_t b) {
-          for (size_t i = a; i < b; ++i) {
-            const uint32_t x = uint32_t(i % kPcssW), y = uint32_t(i / kPcssW);
-            s[i] = ref::sample_shadow_pcss(map, g, plane_proj(g, plane, x, y, 0), 0,
-                                           glm::vec2(float(x) + 0.5f, float(y) + 0.5f), bits);
-          }
-        });
-        return s;
-      });
+namespace {
+
+// The allowed set of every pixel of a PCSS scene (the reference is the cost: 49 taps of box
+// lookups per pixel), once per process for a scene (suite/scenes/set_memo.h).
+std::shared_ptr<const std::vector<Interval>> pcss_sets(int bits, const ref::Texture2DArray& map,
+                                                       const GlobalUniformData& g, const Plane& plane) {
+  return memo_sets<Interval>(scene_key("sample_shadow_pcss", map, g, plane, bits), [&] {
+    return sets_on_every_core<Interval>(size_t(kPcssW) * kPcssH, 64, [&](size_t i) {
+      const uint32_t x = uint32_t(i % kPcssW), y = uint32_t(i / kPcssW);
+      return ref::sample_shadow_pcss(map, g, plane_proj(g, plane, x, y, 0), 0, glm::vec2(float(x) + 0.5f, float(y) + 0.5f),
+                                     bits);
+    });
+  });
+}
+
+// Every pixel judged in pixel order against its set.
+void judge_pixels(const std::vector<float>& img, const std::vector<Interval>& sets, Judgement& into,
+                  uint64_t first_sample) {
   for (uint32_t y = 0; y < kPcssH; ++y)
     for (uint32_t x = 0; x < kPcssW; ++x) {
-      const Interval& allowed = (*sets)[size_t(y) * kPcssW + x];
+      const Interval& allowed = sets[size_t(y) * kPcssW + x];
       judge_value(into, first_sample + uint64_t(y) * kPcssW + x, 0, {float(x), float(y)}, img[size_t(y) * kPcssW + x],
                   allowed.v, allowed.lo, allowed.hi);
     }
+}
+
+}  // namespace
+
+void judge_pcss(const Context& ctx, const std::vector<float>& img, const ref::Texture2DArray& map,
+                const GlobalUniformData& g, const Plane& plane, Judgement& into, uint64_t first_sample) {
+  judge_pixels(img, *pcss_sets(sub_texel_bits(ctx), map, g, plane), into, first_sample);
+}
+
+void render_and_judge_pcss(const SceneRun& run, const ref::Texture2DArray& map, const GlobalUniformData& g,
+                           const Plane& plane, Judgement& into, uint64_t first_sample) {
+  // The sets are computed while the scene renders: they need no GPU value (the map, the
+  // uniform block, the plane and the sub-texel bits are all they read), and the render's
+  // pipeline creation and first draw keep one core busy and the other mostly idle. The
+  // judgement is the one of the sets computed after the render: the same sets, the same pixels in
+  // the same order.
+  const int bits = sub_texel_bits(run.ctx);
+  auto sets = std::async(std::launch::async, [&] { return pcss_sets(bits, map, g, plane); });
+  const std::vector<float> img = render_pcss(run, map, g, plane);
+  judge_pixels(img, *sets.get(), into, first_sample);
 }
 
 // The transition across a step edge (occluder at columns < 128) for an occluder at height h

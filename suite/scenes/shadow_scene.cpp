@@ -1,8 +1,12 @@
 // The synthetic shadow scenes; see suite/scenes/shadow_scene.h.
 #include "suite/scenes/shadow_scene.h"
 
+#include <algorithm>
 #include <cmath>
 #include <cstring>
+#include <limits>
+#include <map>
+#include <span>
 
 #include "harness/compile/glsl_source.h"
 #include "harness/compile/kernel_source.h"
@@ -225,9 +229,58 @@ std::vector<uint32_t> compile_fragment(const SceneRun& run, const std::string& n
   return run.compiler.compile(shadow_kernel(run, name, decls + "\nvoid main() {\n" + body + "\n}\n", Stage::fragment));
 }
 
+void KeptScene::hold(Context& c, const ref::Texture2DArray& map, const GlobalUniformData& g) {
+  if (ctx != &c || !scene || width != map.width || height != map.height || layers != map.layers) {
+    compute.reset();  // they bound the old scene's image and uniform buffer
+    fragment.reset();
+    spirv.clear();
+    in = Buffer();
+    out = Buffer();
+    scene = std::make_unique<ShadowMapGpu>(c, map, g);
+    ctx = &c;
+    width = map.width;
+    height = map.height;
+    layers = map.layers;
+    texels = map.texels;
+    return;
+  }
+  // Every texel's bits compared (float == would take -0 for 0 and never match a NaN).
+  if (std::memcmp(texels.data(), map.texels.data(), texels.size() * sizeof(float)) != 0) {
+    scene->image.upload(std::as_bytes(std::span(map.texels)));
+    texels = map.texels;
+  }
+  std::memcpy(scene->ubo.data(), &g, sizeof g);
+}
+
+void KeptScene::kernel_of(const std::vector<uint32_t>& words) {
+  if (words == spirv) return;
+  compute.reset();
+  fragment.reset();
+  spirv = words;
+}
+
+KeptScene& kept_scene(const SceneRun& run, const std::string& name, std::unique_lock<std::mutex>& lock,
+                      std::unique_ptr<KeptScene>& fresh) {
+  // Never erased while the process runs: the shared context outlives them but for its
+  // clean-up at exit, whose handler was registered before this map was made (and so runs after
+  // the map is destroyed). A context renewed after a hung dispatch is another address (the old
+  // one is never freed): hold() then makes everything anew, the old objects skipping their
+  // destruction on the poisoned context.
+  static std::mutex m;
+  static std::map<std::string, std::unique_ptr<KeptScene>> kept;
+  if (!Context::shared_exists() || &Context::shared() != &run.ctx) {
+    fresh = std::make_unique<KeptScene>();
+    return *fresh;
+  }
+  lock = std::unique_lock<std::mutex>(m);
+  auto& slot = kept[name];
+  if (!slot) slot = std::make_unique<KeptScene>();
+  return *slot;
+}
+
 std::vector<float> run_compute(const SceneRun& run, const std::string& name, const std::string& body,
-                               const ShadowMapGpu& scene, const std::vector<float>& records, size_t n,
-                               size_t out_per_sample) {
+                               const ref::Texture2DArray& map, const GlobalUniformData& g,
+                               const std::vector<float>& records, size_t n, size_t out_per_sample) {
   const HarnessBindings io = free_bindings(run, Stage::compute);
   const std::string set = std::to_string(io.set);
   const std::string src = "layout(local_size_x = 64) in;\n"
@@ -238,16 +291,28 @@ std::vector<float> run_compute(const SceneRun& run, const std::string& name, con
                           "layout(push_constant) uniform P { uint n; } p;\n"
                           "void main() { uint i = gl_GlobalInvocationID.x; if (i >= p.n) return;\n" + body + "\n}\n";
   const auto spirv = run.compiler.compile(shadow_kernel(run, name, src, Stage::compute));
-  Buffer in = storage_buffer<float>(run.ctx, records.size());
-  Buffer out = storage_buffer<float>(run.ctx, n * out_per_sample);
-  std::memcpy(in.data(), records.data(), records.size() * sizeof(float));
-  ComputeKernel k(run.ctx, name, spirv,
-                  {{0, &scene.ubo, true, 0}, {io.in, &in, false, io.set}, {io.out, &out, false, io.set}}, 4, 64,
-                  scene.images());
+  std::unique_lock<std::mutex> lock;
+  std::unique_ptr<KeptScene> fresh;
+  KeptScene& k = kept_scene(run, name, lock, fresh);
+  k.hold(run.ctx, map, g);
+  k.kernel_of(spirv);
+  const size_t results = n * out_per_sample;
+  if (k.in.size() != records.size() * sizeof(float) || k.out.size() != results * sizeof(float)) {
+    k.compute.reset();  // it bound the old buffers
+    k.in = storage_buffer<float>(run.ctx, records.size());
+    k.out = storage_buffer<float>(run.ctx, results);
+  }
+  std::memcpy(k.in.data(), records.data(), records.size() * sizeof(float));
+  const auto o = k.out.as<float>();
+  std::fill(o.begin(), o.end(), std::numeric_limits<float>::quiet_NaN());
+  if (!k.compute)
+    k.compute = std::make_unique<ComputeKernel>(
+        run.ctx, name, spirv,
+        std::vector<BufferBinding>{{0, &k.scene->ubo, true, 0}, {io.in, &k.in, false, io.set}, {io.out, &k.out, false, io.set}},
+        4, 64, k.scene->images());
   const uint32_t count = uint32_t(n);
-  k.run(n, push_bytes(count));
-  const auto o = out.as<float>();
-  return {o.begin(), o.begin() + long(n * out_per_sample)};
+  k.compute->run(n, push_bytes(count));
+  return {o.begin(), o.begin() + long(results)};
 }
 
 // prepare_shadow_proj's allowed set at pixel (x, y) of a plane, in `cascade`.

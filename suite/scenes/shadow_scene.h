@@ -9,6 +9,8 @@
 #pragma once
 
 #include <cstdint>
+#include <memory>
+#include <mutex>
 #include <string>
 #include <vector>
 
@@ -18,7 +20,9 @@
 #include "harness/judge/judge.h"
 #include "harness/registry/registry.h"
 #include "harness/vulkan/buffer.h"
+#include "harness/vulkan/compute.h"
 #include "harness/vulkan/context.h"
+#include "harness/vulkan/fragment.h"
 #include "harness/vulkan/image.h"
 #include "reference/common/shadow.h"
 #include "suite/scenes/generators.h"
@@ -115,10 +119,41 @@ std::vector<uint32_t> compile_fragment(const SceneRun& run, const std::string& n
                                        const std::string& body);
 const std::vector<uint32_t>& vertex_spirv(Compiler& c);
 // A compute kernel of `body` over vec4 records q[] (n samples; `i` the sample), its results
-// r[] (out_per_sample floats a sample), with the scene's UBO and shadow map bound.
+// r[] (out_per_sample floats a sample), with the UBO `g` and the shadow map `map` bound.
+// The kernel, its buffers and the map's image are kept from one call of the same `name` to the
+// next on the process's shared context (KeptScene): a check's scenes differ in their map's
+// texels and their records, rarely in their kernel.
 std::vector<float> run_compute(const SceneRun& run, const std::string& name, const std::string& body,
-                               const ShadowMapGpu& scene, const std::vector<float>& records, size_t n,
-                               size_t out_per_sample);
+                               const ref::Texture2DArray& map, const GlobalUniformData& g,
+                               const std::vector<float>& records, size_t n, size_t out_per_sample);
+
+// The GPU side of a check's scenes kept from one scene to the next (issue 30): the shadow
+// map's image (re-uploaded only where the next map's bytes differ: compared whole, never by a
+// hash), its samplers and uniform block, the kernel's buffers and its pipeline (made again only
+// for other SPIR-V). sample_shadow_pcf's 32 scenes made and uploaded it all 32 times; the
+// pipeline and its first dispatch were most of the check's time. Sound: a dispatch then reads
+// exactly the words, texels, uniform bytes and records a freshly made one would, and what a
+// kernel does not write of its outputs reads as NaN (a failure) in both.
+struct KeptScene {
+  Context* ctx = nullptr;
+  std::unique_ptr<ShadowMapGpu> scene;
+  std::vector<float> texels;  // what scene->image holds
+  int width = 0, height = 0, layers = 0;
+  std::vector<uint32_t> spirv;  // of the kernel below
+  Buffer in, out;               // records and results (compute)
+  std::unique_ptr<ComputeKernel> compute;
+  std::unique_ptr<FragmentKernel> fragment;
+  // The map and the uniform block in scene: reused where it has the map's size (the kernels
+  // that bound the old one dropped otherwise).
+  void hold(Context& ctx, const ref::Texture2DArray& map, const GlobalUniformData& g);
+  // The kernel dropped where it is not of `words`.
+  void kernel_of(const std::vector<uint32_t>& words);
+};
+// The kept scene of `name` (locked while `lock` lives); a fresh one, kept by nobody, where
+// run.ctx is not the process's shared context (a test's own context may be destroyed, and
+// another made where it was).
+KeptScene& kept_scene(const SceneRun& run, const std::string& name, std::unique_lock<std::mutex>& lock,
+                      std::unique_ptr<KeptScene>& fresh);
 int sub_texel_bits(const Context& ctx);
 
 // prepare_shadow_proj's allowed set at pixel (x, y) of a plane, in `cascade`.
