@@ -103,29 +103,15 @@ bool add_library_file(const std::string& file, const std::string& suite) {
 
 void register_library_file_tests() {
   for (auto r : registrars()) r();
-  for (const auto& [file, suite] : library_files()) {
-    bool any = false;
+  // A file with functions that no declaration is placed in registers nothing here:
+  // LibraryStubs.EveryLibraryFileWithFunctionsHasADeclaration (tests/harness) names it.
+  for (const auto& [file, suite] : library_files())
     for (const auto& f : Registry::global().functions()) {
       if (placed_file(f, compiler()) != file) continue;
-      any = true;
       const FunctionUnderTest* fp = &f;
       ::testing::RegisterTest(suite.c_str(), f.name().c_str(), nullptr, nullptr, __FILE__,
                               __LINE__, [fp]() -> GpuTest* { return new FunctionTest(fp); });
     }
-    if (!any) {
-      const std::string name = file;
-      ::testing::RegisterTest(suite.c_str(), "has_functions_under_test", nullptr, nullptr,
-                              __FILE__, __LINE__, [name]() -> GpuTest* {
-                                struct Missing : GpuTest {
-                                  std::string n;
-                                  void TestBody() override { FAIL() << "no function of " << n << " is registered"; }
-                                };
-                                auto* t = new Missing;
-                                t->n = name;
-                                return t;
-                              });
-    }
-  }
 }
 
 ScratchLibrary::ScratchLibrary() {

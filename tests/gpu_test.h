@@ -35,8 +35,9 @@ class GpuTest : public ::testing::Test {
 };
 
 // Declares that this test binary tests every registered function that the tests' library
-// (compiler()) places in `file` (one gtest per function, named <suite>.<function>). Call at
-// namespace scope through SC_TEST_LIBRARY_FILE.
+// (compiler()) places in `file`: one gtest per function, named <suite>.<function>. Written by
+// tests/CMakeLists.txt alone, for the binary of each library file (SC_TEST_LIBRARY_FILE in
+// the source it generates): no test source names a library file.
 bool add_library_file(const std::string& file, const std::string& suite);
 void register_library_file_tests();  // called by main() before RUN_ALL_TESTS
 // Registers a callback that main() runs before RUN_ALL_TESTS, for tests made from data

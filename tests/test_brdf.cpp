@@ -9,8 +9,6 @@
 #include "reference/common/brdf.h"
 #include "tests/gpu_test.h"
 
-SC_TEST_LIBRARY_FILE("common/brdf.glsl", "Brdf");
-
 namespace sc::testing {
 namespace {
 

@@ -12,8 +12,6 @@
 #include "reference/common/depth.h"
 #include "tests/gpu_test.h"
 
-SC_TEST_LIBRARY_FILE("common/depth.glsl", "Depth");
-
 namespace sc::testing {
 namespace {
 

@@ -8,8 +8,6 @@
 #include "reference/common/noise.h"
 #include "tests/gpu_test.h"
 
-SC_TEST_LIBRARY_FILE("common/noise.glsl", "Noise");
-
 namespace sc::testing {
 namespace {
 

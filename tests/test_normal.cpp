@@ -18,8 +18,6 @@
 #include "suite/domains.h"
 #include "tests/gpu_test.h"
 
-SC_TEST_LIBRARY_FILE("common/normal.glsl", "Normal");
-
 namespace sc::testing {
 namespace {
 

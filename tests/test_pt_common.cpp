@@ -7,8 +7,6 @@
 #include "harness/core/error.h"
 #include "tests/gpu_test.h"
 
-SC_TEST_LIBRARY_FILE("rt/pt_common.glsl", "PtCommon");
-
 namespace sc::testing {
 namespace {
 

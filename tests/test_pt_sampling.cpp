@@ -19,8 +19,6 @@
 #include "reference/rt/pt_sampling.h"
 #include "tests/gpu_test.h"
 
-SC_TEST_LIBRARY_FILE("rt/pt_sampling.glsl", "PtSampling");
-
 namespace sc::testing {
 namespace {
 

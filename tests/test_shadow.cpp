@@ -17,8 +17,6 @@
 #include "suite/scenes/shadow_checks.h"
 #include "tests/gpu_test.h"
 
-SC_TEST_LIBRARY_FILE("common/shadow.glsl", "Shadow");
-
 namespace sc::testing {
 namespace {
 

@@ -8,8 +8,6 @@
 #include "reference/common/transform.h"
 #include "tests/gpu_test.h"
 
-SC_TEST_LIBRARY_FILE("common/transform.glsl", "Transform");
-
 namespace sc::testing {
 namespace {
 
