@@ -25,6 +25,7 @@
 #include <cstring>
 #include <fstream>
 #include <map>
+#include <regex>
 #include <string>
 
 #include "harness/compile/compiler.h"
@@ -99,6 +100,21 @@ std::map<std::string, json> by_id(const json& results) {
   std::map<std::string, json> m;
   for (const auto& f : results["functions"]) m[f["id"].get<std::string>()] = f;
   return m;
+}
+
+// `list` names the file each declaration is placed in on the tree it is given, not this
+// repository's: rotate_y where the tree moved it, D_GGX where both have it, and Fd_Lambert,
+// which the tree lacks, with no file and why. A file pattern still selects the missing one.
+TEST(RendererTree, ListShowsTheFileOfEachDeclarationInTheTree) {
+  TempDir dir;
+  const fs::path root = renderer_tree(dir.path());
+  const ToolRun r = run_command("SHADERCONF_LIBRARY_ROOT=" + root.string() + " " + tool_path().string() +
+                                " list --filter 'rotate_y,common/brdf.glsl'");
+  ASSERT_EQ(r.rc, 0) << r.output;
+  EXPECT_TRUE(std::regex_search(r.output, std::regex(R"((^|\n)rotate_y +common/math_utils\.glsl )"))) << r.output;
+  EXPECT_TRUE(std::regex_search(r.output, std::regex(R"((^|\n)D_GGX +common/brdf\.glsl )"))) << r.output;
+  EXPECT_TRUE(std::regex_search(r.output, std::regex(R"((^|\n)Fd_Lambert +- +missing: Fd_Lambert is defined by no file)")))
+      << r.output;
 }
 
 TEST(RendererTree, FunctionsAreJudgedWhereTheyLiveAndAbsentOnesAreMissing) {
