@@ -227,7 +227,6 @@ TEST_F(NormalProperty, averaged_encodings_decode_to_the_normalised_mean) {
   FunctionUnderTest avg;
   avg.function = "decode_normal_r10g10b10a2";
   avg.id = "decode_of_average";
-  avg.file = "common/normal.glsl";
   avg.params = {{"vec3", "a"}, {"vec3", "b"}};
   avg.result = "vec3";
   avg.kind = GeneratedKernel{.call = "decode_normal_r10g10b10a2((encode_normal_r10g10b10a2(a) + encode_normal_r10g10b10a2(b)) * 0.5)"};

@@ -1,8 +1,9 @@
 // "Function under test" declarations, read by ctest and by `shaderconf run` alike.
 //
-// A function of the library is declared once: its GLSL signature, the library file it lives
-// in, its input domain and its reference (a generic lambda over the reference port, run in
-// double and on the Interval scalar). The kernel is generated from the signature, so a new
+// A function of the library is declared once: its GLSL signature, its input domain and its
+// reference (a generic lambda over the reference port, run in double and on the Interval
+// scalar); the library file is the one the judged library defines it in (place(),
+// harness/registry/placement.h). The kernel is generated from the signature, so a new
 // function costs a few lines in suite/<file>.cpp and appears in both places.
 #pragma once
 

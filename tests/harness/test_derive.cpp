@@ -408,7 +408,6 @@ FunctionUnderTest shadow_function(const std::string& name, std::vector<Param> pa
   params.push_back({"float", "cascade"});
   return FunctionUnderTest{
       .function = name,
-      .file = "common/shadow.glsl",
       .params = params,
       .result = "vec3",
       .includes = {"common/bindings.glsl"},
