@@ -22,9 +22,11 @@
 // allowed set is wide in ULP there (absolute error ~1e-7 relative to s).
 #include <algorithm>
 #include <cstring>
+#include <functional>
 #include <string>
 
 #include "harness/registry/declare.h"
+#include "harness/run/suite_runner.h"
 #include "reference/common/shadow.h"
 #include "suite/scenes/shadow_checks.h"
 #include "harness/core/warnings.h"
@@ -244,16 +246,11 @@ SC_REGISTER_FUNCTION(declare<glm::vec2(glm::vec2, float, float, float, float, fl
 // Every pixel of each PCSS scene judged against its allowed set (render_and_judge_pcss): the blocker
 // search's allowed counts and average, the penumbra they give, and the filter's taps, per arc
 // of the rotation's noise.
-void pcss_scenes(const SceneRun& run) {
-  // One judgement over every scene, its samples numbered on from scene to scene; each scene's
-  // name is for the reader of this list.
-  Judgement J = check_judgement(run);
-  uint64_t base = 0;
+// Each scene handed to `visit` (its name is for the reader of this list).
+using PcssVisit = std::function<void(const ref::Texture2DArray& map, const GlobalUniformData& g, const Plane& plane)>;
+void for_each_pcss_scene(const PcssVisit& visit) {
   auto scene = [&](const std::string&, const ref::Texture2DArray& map, const GlobalUniformData& g,
-                   const Plane& plane = flat_receiver()) {
-    render_and_judge_pcss(run, map, g, plane, J, base);
-    base += kPcssW * kPcssH;
-  };
+                   const Plane& plane = flat_receiver()) { visit(map, g, plane); };
   const double texel = 1.0 / kMapSize;
   // No texel nearer the light than the receiver: lit everywhere.
   scene("no occluder", column_map(0, 0, 0), pcss_global(0.3f, 0));
@@ -295,8 +292,26 @@ void pcss_scenes(const SceneRun& run) {
               " filter taps)",
           edge, g);
   }
+}
+
+void pcss_scenes(const SceneRun& run) {
+  // One judgement over every scene, its samples numbered on from scene to scene.
+  Judgement J = check_judgement(run);
+  uint64_t base = 0;
+  for_each_pcss_scene([&](const ref::Texture2DArray& map, const GlobalUniformData& g, const Plane& plane) {
+    render_and_judge_pcss(run, map, g, plane, J, base);
+    base += kPcssW * kPcssH;
+  });
   run.into.merge(J);
 }
+
+// The scenes' sets ahead of the run (harness/run/suite_runner.h, WorkAhead).
+const bool pcss_ahead = register_work_ahead("sample_shadow_pcss", [](const Context& ctx) {
+  const int bits = sub_texel_bits(ctx);
+  for_each_pcss_scene([&](const ref::Texture2DArray& map, const GlobalUniformData& g, const Plane& plane) {
+    (void)pcss_sets(bits, map, g, plane);
+  });
+});
 
 SC_REGISTER_FUNCTION(declare<float(float, float, float)>(
     {"pixel_x", "pixel_y", "penumbra_texels"}, scene_function(pcss_scenes), {

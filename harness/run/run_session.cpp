@@ -2,6 +2,7 @@
 // make the device and run the functions, repeats and flakiness.
 #include "harness/run/run_session.h"
 
+#include <sys/resource.h>
 #include <unistd.h>
 
 #include <algorithm>
@@ -16,6 +17,7 @@
 #include <mutex>
 #include <optional>
 #include <sstream>
+#include <thread>
 
 #include "harness/core/error.h"
 #include "harness/run/result_wire.h"
@@ -155,6 +157,39 @@ constexpr char end = 'E';       // every function from the worker's first on has
 constexpr char failed = 'X';    // no device: whether an sc::Error, its message
 }  // namespace message
 
+// The selected functions' work ahead (WorkAhead, harness/run/suite_runner.h) on a thread of
+// the lowest priority, from the moment the device is made: it runs where the functions before
+// them leave a core idle, and yields the core to any of the run's own threads that wants it.
+// Joined when the worker is done with it (or goes), whatever is left of it.
+class WorkAheadThread {
+ public:
+  WorkAheadThread(const std::vector<const FunctionUnderTest*>& selected, const Context& ctx) {
+    std::vector<const WorkAhead*> work;
+    for (const auto* f : selected)
+      if (const WorkAhead* w = work_ahead_of(f->name())) work.push_back(w);
+    if (work.empty()) return;
+    thread_ = std::thread([work, &ctx] {
+      // Per thread on Linux, and inherited by the threads it starts (the sets' own helpers).
+      setpriority(PRIO_PROCESS, pid_t(gettid()), 19);
+      for (const WorkAhead* w : work) {
+        try {
+          (*w)(ctx);
+        } catch (...) {
+          // Nothing lost: the function computes what it needs itself, and reports its errors.
+        }
+      }
+    });
+  }
+  ~WorkAheadThread() {
+    if (thread_.joinable()) thread_.join();
+  }
+  WorkAheadThread(const WorkAheadThread&) = delete;
+  WorkAheadThread& operator=(const WorkAheadThread&) = delete;
+
+ private:
+  std::thread thread_;
+};
+
 // The worker process: makes the device and runs the selected functions from `first_index`
 // on, `repeat` times each, reporting every run on `fd`. A dispatch that passes its time limit
 // cannot be taken back from the device, which keeps computing it: the worker reports the
@@ -214,6 +249,10 @@ int run_worker(int fd, size_t first_index, const std::vector<const FunctionUnder
     w.f64(at_prepared);
     send_message(fd, message::device, w.bytes());
   }
+  // Only the first worker: one restarted after a lost function is forked from the parent,
+  // which keeps no sets, and it goes on where the work ahead would hardly be ahead. Started
+  // once the first result is sent, not to delay it.
+  std::optional<WorkAheadThread> ahead;
   SuiteRunner runner(*ctx, compiler, options);
   for (size_t i = first_index; i < selected.size(); ++i)
     for (int k = 0; k < repeat; ++k) {
@@ -235,6 +274,7 @@ int run_worker(int fd, size_t first_index, const std::vector<const FunctionUnder
       send_message(fd, message::result, w.bytes());
       if (timed_out)
         for (;;) pause();  // the parent kills this process, and the dispatch with it
+      if (first_index == 0 && !ahead) ahead.emplace(selected, *ctx);
     }
   send_message(fd, message::end, {});
   return 0;

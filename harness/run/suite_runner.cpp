@@ -6,6 +6,7 @@
 #include <chrono>
 #include <cstdio>
 #include <limits>
+#include <map>
 #include <span>
 #include <sstream>
 #include <thread>
@@ -109,6 +110,24 @@ void fill_run(const Domain& d, uint64_t n, size_t first, size_t count, std::span
 
 }  // namespace
 
+
+namespace {
+std::map<std::string, WorkAhead>& work_ahead_registry() {
+  static std::map<std::string, WorkAhead> registry;
+  return registry;
+}
+}  // namespace
+
+bool register_work_ahead(const std::string& function_id, WorkAhead work) {
+  work_ahead_registry()[function_id] = std::move(work);
+  return true;
+}
+
+const WorkAhead* work_ahead_of(const std::string& function_id) {
+  const auto& r = work_ahead_registry();
+  const auto it = r.find(function_id);
+  return it == r.end() ? nullptr : &it->second;
+}
 
 Buffer& SuiteRunner::reusable(Buffer& b, size_t floats) {
   if (b.size() < floats * sizeof(float)) {

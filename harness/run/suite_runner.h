@@ -61,6 +61,17 @@ struct PreparedRun {
   double ahead_s = 0;  // all of it: placement, domain, compile, the judges' tables
 };
 
+// Work a run does ahead for a function, on a low-priority thread from the moment the device is
+// made (harness/run/run_session.cpp), in the time the functions before it leave a core idle
+// (issue 30): a scene function's allowed sets, which need no GPU value, only the device's
+// limits, and which the scene then finds kept (suite/scenes/set_memo.h). It changes no result:
+// whatever it leaves undone, or fails at, the function computes itself as before.
+using WorkAhead = std::function<void(const Context& ctx)>;
+// Registered by the function's suite file (at static initialisation), by its id.
+bool register_work_ahead(const std::string& function_id, WorkAhead work);
+// The work ahead of `function_id`, or null.
+const WorkAhead* work_ahead_of(const std::string& function_id);
+
 class SuiteRunner {
  public:
   SuiteRunner(Context& ctx, Compiler& compiler, SuiteOptions options = {})

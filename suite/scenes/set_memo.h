@@ -19,6 +19,7 @@
 #include <cstring>
 #include <exception>
 #include <functional>
+#include <future>
 #include <map>
 #include <memory>
 #include <mutex>
@@ -54,19 +55,39 @@ class SetKey {
   std::string bytes_;
 };
 
-// The sets of `key`, computed by `compute` the first time and kept. Thread-safe; a compute
-// that throws keeps nothing.
+// The sets of `key`, computed by `compute` the first time and kept. Thread-safe: a caller
+// that finds them being computed (by a run's work ahead, harness/run/suite_runner.h) waits for them rather than
+// computing them twice. A compute that throws keeps nothing, and whoever waited for it
+// computes them itself (and meets the same error, on its own thread, under its own limit).
 template <class T>
 std::shared_ptr<const std::vector<T>> memo_sets(const SetKey& key, const std::function<std::vector<T>()>& compute) {
+  using Sets = std::shared_ptr<const std::vector<T>>;
   static std::mutex m;
-  static std::map<std::string, std::shared_ptr<const std::vector<T>>> kept;
+  static std::map<std::string, std::shared_future<Sets>> kept;
+  std::promise<Sets> promise;
+  std::shared_future<Sets> found;
   {
     const std::lock_guard<std::mutex> lock(m);
-    if (const auto it = kept.find(key.bytes()); it != kept.end()) return it->second;
+    if (const auto it = kept.find(key.bytes()); it != kept.end()) found = it->second;
+    else kept.emplace(key.bytes(), promise.get_future().share());
   }
-  auto sets = std::make_shared<const std::vector<T>>(compute());
-  const std::lock_guard<std::mutex> lock(m);
-  return kept.emplace(key.bytes(), std::move(sets)).first->second;
+  if (found.valid()) {
+    try {
+      return found.get();
+    } catch (...) {
+      return std::make_shared<const std::vector<T>>(compute());
+    }
+  }
+  try {
+    Sets sets = std::make_shared<const std::vector<T>>(compute());
+    promise.set_value(sets);
+    return sets;
+  } catch (...) {
+    promise.set_exception(std::current_exception());
+    const std::lock_guard<std::mutex> lock(m);
+    kept.erase(key.bytes());
+    throw;
+  }
 }
 
 // set(i) for every i in [0, n) on every core (judge_threads()), handed out `block` indices at

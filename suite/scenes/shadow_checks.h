@@ -19,6 +19,7 @@
 #pragma once
 
 #include <cstdint>
+#include <memory>
 #include <string>
 #include <vector>
 
@@ -74,6 +75,10 @@ BlockerCoverage check_blockers(const SceneRun& run, MapKind kind, int cascades, 
 // A PCSS image of `map` under `g` (kPcssW x kPcssH, row-major).
 std::vector<float> render_pcss(const SceneRun& run, const ref::Texture2DArray& map, const GlobalUniformData& g,
                                const Plane& plane = flat_receiver());
+// The allowed set of every pixel of a PCSS scene (the reference is the cost: 49 taps of box
+// lookups per pixel), once per process for a scene (set_memo.h): a run computes them ahead.
+std::shared_ptr<const std::vector<Interval>> pcss_sets(int sub_texel_bits, const ref::Texture2DArray& map,
+                                                       const GlobalUniformData& g, const Plane& plane);
 // Every pixel of a PCSS image judged into `into` against reference/common/shadow.h's allowed
 // set (blocker search, penumbra, filter, per arc of the rotation's noise), as samples
 // first_sample + y * kPcssW + x; inputs (pixel.x, pixel.y).

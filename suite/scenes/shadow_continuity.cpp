@@ -2,6 +2,8 @@
 // suite/scenes/shadow_checks.h.
 #include "suite/scenes/shadow_checks.h"
 
+#include "harness/run/suite_runner.h"
+
 #include <algorithm>
 #include <array>
 #include <cmath>
@@ -41,40 +43,65 @@ double allowed_step(const GlobalUniformData& g, double d, double dd) {
 // (d - s (1 - w)) / (s w) cancel to an absolute error of gamma_3 (d + s (1 + w)) / (s w) plus
 // 2.5 ULP, and the two mixes of [0, 1] values add 3 roundings of 2^-23 each.
 
-Continuity check_continuity(const SceneRun& run, uint32_t mode) {
+namespace {
+
+// The scene of `mode`: four cascades, all through the identity matrix, a different random
+// field in each layer, a receiver tilted in depth along x (its receiver-plane gradient
+// clamped to 0.01).
+struct BlendScene {
+  GlobalUniformData g;
+  ref::Texture2DArray map;
+  Plane plane;
+};
+BlendScene blend_scene(uint32_t mode) {
   GlobalUniformData g = shadow_global(4, LightFrame{});
   for (int i = 0; i < 4; ++i) g.cascade_view_proj[i] = glm::mat4(1.0f);
   g.shadow_normal_offset = 0;
   g.shadow_mode = mode;
   g.cascade_light_size_uv = glm::vec4(4.0f / kMapSize);
   g.cascade_pcss_scale = glm::vec4(0.2f);
-  const auto map = make_map(MapKind::random_field, 4, 77);
-  // A receiver tilted in depth along x (its receiver-plane gradient clamped to 0.01).
-  const Plane plane{glm::vec3(-0.75f, -0.75f, 0.5f), glm::vec3(2.0f / 256, 0.0f, 0.0005f), glm::vec3(0.0f, 2.0f / 256, 0.0f),
-                    glm::vec3(0.0f, 0.0f, 1.0f), "blend"};
+  return {g, make_map(MapKind::random_field, 4, 77),
+          Plane{glm::vec3(-0.75f, -0.75f, 0.5f), glm::vec3(2.0f / 256, 0.0f, 0.0005f), glm::vec3(0.0f, 2.0f / 256, 0.0f),
+                glm::vec3(0.0f, 0.0f, 1.0f), "blend"}};
+}
+
+// Each pixel's shadow in each cascade (its position does not move between draws): the
+// allowed sets blend_cascade_shadow's reference combines per view depth. Once per process for
+// a scene (scene_key; the mode is in g), computed ahead by a run (below).
+std::shared_ptr<const std::vector<std::array<Interval, 4>>> blend_sets(const BlendScene& scene, int bits) {
+  const auto& [g, map, plane] = scene;
+  return memo_sets<std::array<Interval, 4>>(scene_key("blend_cascade_shadow", map, g, plane, bits), [&] {
+    return sets_on_every_core<std::array<Interval, 4>>(kBlendW * kBlendH, 16, [&](size_t i) {
+      const uint32_t x = uint32_t(i % kBlendW), y = uint32_t(i / kBlendW);
+      std::array<Interval, 4> s;
+      for (int cascade = 0; cascade < 4; ++cascade)
+        s[size_t(cascade)] =
+            g.shadow_mode == SHADOW_MODE_PCSS
+                ? ref::sample_shadow_pcss(map, g, plane_proj(g, plane, x, y, cascade), cascade,
+                                          glm::vec2(float(x) + 0.5f, float(y) + 0.5f), bits)
+                : ref::sample_shadow_pcf(map, g, plane_world(plane, x, y), ref::point(plane.normal), cascade, bits);
+      return s;
+    });
+  });
+}
+
+// The sets of both modes ahead of the run (harness/run/suite_runner.h, WorkAhead).
+const bool blend_ahead = register_work_ahead("blend_cascade_shadow", [](const Context& ctx) {
+  for (uint32_t mode : {SHADOW_MODE_PCF, SHADOW_MODE_PCSS}) (void)blend_sets(blend_scene(mode), sub_texel_bits(ctx));
+});
+
+}  // namespace
+
+Continuity check_continuity(const SceneRun& run, uint32_t mode) {
+  const BlendScene scene = blend_scene(mode);
+  const auto& [g, map, plane] = scene;
   const PlanePush push = push_of(plane);
-  // Each pixel's shadow in each cascade (its position does not move between draws): the
-  // allowed sets blend_cascade_shadow's reference combines per view depth.
-  // Once per process for a scene (scene_key); `mode` is in g. Computed while the kernel is
-  // made and every draw renders (the device's work, mostly one core's): they read the map,
+  // The sets are computed (or waited for, where the run computes them ahead) while the kernel
+  // is made and every draw renders (the device's work, mostly one core's): they read the map,
   // the uniform block, the plane and the sub-texel bits, never a GPU value, and the values are
   // judged against them only after the last draw, in the order one loop over the draws would.
   const int bits = sub_texel_bits(run.ctx);
-  auto shadow_of_ahead = std::async(std::launch::async, [&] {
-    return memo_sets<std::array<Interval, 4>>(scene_key("blend_cascade_shadow", map, g, plane, bits), [&] {
-      return sets_on_every_core<std::array<Interval, 4>>(kBlendW * kBlendH, 16, [&](size_t i) {
-        const uint32_t x = uint32_t(i % kBlendW), y = uint32_t(i / kBlendW);
-        std::array<Interval, 4> s;
-        for (int cascade = 0; cascade < 4; ++cascade)
-          s[size_t(cascade)] =
-              mode == SHADOW_MODE_PCSS
-                  ? ref::sample_shadow_pcss(map, g, plane_proj(g, plane, x, y, cascade), cascade,
-                                            glm::vec2(float(x) + 0.5f, float(y) + 0.5f), bits)
-                  : ref::sample_shadow_pcf(map, g, plane_world(plane, x, y), ref::point(plane.normal), cascade, bits);
-        return s;
-      });
-    });
-  });
+  auto shadow_of_ahead = std::async(std::launch::async, [&] { return blend_sets(scene, bits); });
   const HarnessBindings io = free_bindings(run, Stage::fragment);
   const auto fs = compile_fragment(
       run, "blend_cascade_shadow",

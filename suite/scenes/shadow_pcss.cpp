@@ -34,10 +34,6 @@ std::vector<float> render_pcss(const SceneRun& run, const ref::Texture2DArray& m
   return {t.begin(), t.end()};
 }
 
-namespace {
-
-// The allowed set of every pixel of a PCSS scene (the reference is the cost: 49 taps of box
-// lookups per pixel), once per process for a scene (suite/scenes/set_memo.h).
 std::shared_ptr<const std::vector<Interval>> pcss_sets(int bits, const ref::Texture2DArray& map,
                                                        const GlobalUniformData& g, const Plane& plane) {
   return memo_sets<Interval>(scene_key("sample_shadow_pcss", map, g, plane, bits), [&] {
@@ -48,6 +44,8 @@ std::shared_ptr<const std::vector<Interval>> pcss_sets(int bits, const ref::Text
     });
   });
 }
+
+namespace {
 
 // Every pixel judged in pixel order against its set.
 void judge_pixels(const std::vector<float>& img, const std::vector<Interval>& sets, Judgement& into,
