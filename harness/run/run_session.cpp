@@ -282,151 +282,200 @@ int run_worker(int fd, size_t first_index, const std::vector<const FunctionUnder
 
 }  // namespace
 
-SessionResult run_session(const std::vector<const FunctionUnderTest*>& selected, Compiler& compiler,
-                          const SessionOptions& o, const SessionCallbacks& callbacks) {
-  SessionResult run;
-  run.repeat = std::max(1, o.repeat);
-  const double limit = time_limit_seconds();
+namespace {
 
-  bool have_device = false;
-  std::string no_device;             // set when a new worker could not make the device
-  std::vector<FunctionResult> reps;  // the runs so far of the function running now
-  auto add = [&](FunctionResult r) {
-    if (run.results.empty() && reps.empty()) run.startup.first_result = seconds_since_start();
-    if (callbacks.result) callbacks.result(r);
-    reps.push_back(std::move(r));
-  };
-  auto finish = [&](size_t i) {
-    settle(run, *selected[i], std::move(reps));
-    reps.clear();
-  };
+// One run of run_session(), in its named steps: workers started one after another, each
+// worker's messages until it ends, is lost or cannot make the device.
+class Session {
+ public:
+  Session(const std::vector<const FunctionUnderTest*>& selected, Compiler& compiler, const SessionOptions& o,
+          const SessionCallbacks& callbacks)
+      : selected_(selected), compiler_(compiler), o_(o), callbacks_(callbacks), limit_(time_limit_seconds()) {
+    run_.repeat = std::max(1, o.repeat);
+  }
+
+  SessionResult run() {
+    while (next_ < selected_.size()) {
+      if (!no_device_.empty()) {  // every function is still listed, with why it did not run
+        list_not_run();
+        break;
+      }
+      run_one_worker();
+    }
+    return std::move(run_);
+  }
+
+ private:
+  static constexpr size_t kNone = SIZE_MAX;
+
+  void add(FunctionResult r) {
+    if (run_.results.empty() && reps_.empty()) run_.startup.first_result = seconds_since_start();
+    if (callbacks_.result) callbacks_.result(r);
+    reps_.push_back(std::move(r));
+  }
+  void finish(size_t i) {
+    settle(run_, *selected_[i], std::move(reps_));
+    reps_.clear();
+  }
   // After function i's loss, whether the run goes on.
-  auto goes_on = [&](size_t i) -> std::string {
-    return i + 1 < selected.size() ? "; the device work is restarted in a new worker process at the next function" : "";
-  };
-  auto notice = [&](const std::string& line) {
-    if (callbacks.notice) callbacks.notice(line);
-  };
+  std::string goes_on(size_t i) const {
+    return i + 1 < selected_.size() ? "; the device work is restarted in a new worker process at the next function" : "";
+  }
+  void notice(const std::string& line) const {
+    if (callbacks_.notice) callbacks_.notice(line);
+  }
   // A function whose worker was lost: its error, and the line that says the run goes on.
-  auto lost = [&](size_t i, const std::string& error, const std::string& what) {
-    add(not_run(*selected[i], compiler, run.device, error));
+  void lost(size_t i, const std::string& error, const std::string& what) {
+    add(not_run(*selected_[i], compiler_, run_.device, error));
     notice(what + goes_on(i));
     finish(i);
-  };
-
-  size_t next = 0;
-  while (next < selected.size()) {
-    if (!no_device.empty()) {  // every function is still listed, with why it did not run
-      for (; next < selected.size(); ++next) {
-        add(not_run(*selected[next], compiler, run.device, no_device));
-        finish(next);
-      }
-      break;
+  }
+  void list_not_run() {
+    for (; next_ < selected_.size(); ++next_) {
+      add(not_run(*selected_[next_], compiler_, run_.device, no_device_));
+      finish(next_);
     }
-    WorkerProcess worker = WorkerProcess::start(
-        [&, first_index = next](int fd) { return run_worker(fd, first_index, selected, compiler, o, run.repeat); });
-    if (next == 0 && callbacks.worker_started) callbacks.worker_started();
-    bool device_made = false;
-    constexpr size_t none = SIZE_MAX;
-    size_t running = none;  // the function whose run the worker has begun
+  }
+
+  // A worker from function next_ on, its messages until it is done with.
+  void run_one_worker() {
+    WorkerProcess worker = WorkerProcess::start([&, first_index = next_](int fd) {
+      return run_worker(fd, first_index, selected_, compiler_, o_, run_.repeat);
+    });
+    if (next_ == 0 && callbacks_.worker_started) callbacks_.worker_started();
+    device_made_ = false;
+    running_ = kNone;
     // The worker is never silent for long: it reports each run's start and result, and its
     // own limit ends every dispatch wait at `limit`. Silent for twice that, it is stuck where
     // nothing else stops it (a compile, a judge, the driver's start-up): it is killed.
-    const auto silence = std::chrono::duration_cast<WorkerProcess::Clock::duration>(std::chrono::duration<double>(2 * limit));
+    const auto silence =
+        std::chrono::duration_cast<WorkerProcess::Clock::duration>(std::chrono::duration<double>(2 * limit_));
     for (bool more = true; more;) {
       WorkerMessage m;
       const auto got = worker.next(m, WorkerProcess::Clock::now() + silence);
-      if (got != WorkerProcess::Got::message) {
-        const bool silent = got == WorkerProcess::Got::deadline;
-        if (silent) worker.kill();
-        char buf[32];
-        std::snprintf(buf, sizeof buf, "%.3g", limit);
-        const std::string how = silent ? std::string("silent for twice the time limit of ") + buf + " s, killed"
-                                       : describe_wait_status(worker.wait());
-        if (!device_made) {
-          if (!have_device) throw Error("the worker process that makes the device ended before it did (" + how + ")");
-          no_device = "not run: the device work was restarted after " + selected[next - 1]->name() +
-                      ", and its new worker process ended before it made the device (" + how + ")";
-          break;
-        }
-        if (running == none && next == selected.size()) break;  // after the last result: nothing lost
-        // Running a function, or between two (its loss is then the next one's): that
-        // function's error, and the run goes on after it.
-        const size_t i = running != none ? running : next;
-        const std::string name = selected[i]->name(), pid = std::to_string(worker.pid());
-        if (silent)
-          lost(i,
-               "time limit: " + name + " did not finish within its time limit of " + buf +
-                   " s (SHADERCONF_TIMEOUT_S; one limit for the whole function, every dispatch of it): its worker "
-                   "process gave no result in twice that time and was killed",
-               name + " did not finish within twice its time limit; its worker process " + pid + " was killed");
-        else
-          lost(i, "the worker process died running " + name + " (" + how + "): a crash of the driver or of the harness",
-               "the worker process " + pid + " died running " + name + " (" + how + ")");
-        next = i + 1;
-        break;
-      }
-      WireReader in(m.payload);
-      switch (m.type) {
-        case message::failed: {
-          const bool harness_error = in.boolean();
-          const std::string why = in.text();
-          worker.wait();
-          if (!have_device) {  // the device cannot be made: the run ends as it always did
-            if (harness_error) throw Error(why);
-            throw std::runtime_error(why);
-          }
-          no_device = "not run: the device work was restarted after " + selected[next - 1]->name() +
-                      ", and a new device could not be made: " + why;
-          more = false;
-          break;
-        }
-        case message::device:
-          get(in, run.device);
-          run.validation_on = in.boolean();
-          device_made = true;
-          if (!have_device) {
-            run.startup.at_device = in.f64();
-            run.startup.at_prepared = in.f64();
-            have_device = true;
-            if (callbacks.device_made) callbacks.device_made(run);
-          }
-          break;
-        case message::started:
-          running = size_t(in.u64());
-          if (callbacks.started) callbacks.started(running);
-          break;
-        case message::result: {
-          const size_t i = size_t(in.u64());
-          const int k = int(in.u64());
-          const bool timed_out = in.boolean();
-          FunctionResult r;
-          get(in, r);
-          running = none;
-          add(std::move(r));
-          if (timed_out) {  // no repeat of a function that hangs: its verdict is already "error"
-            worker.kill();
-            notice(selected[i]->name() + " timed out; its worker process " + std::to_string(worker.pid()) +
-                   " was killed, and its device work with it" + goes_on(i));
-            finish(i);
-            next = i + 1;
-            more = false;
-          } else if (k + 1 == run.repeat) {
-            finish(i);
-            next = i + 1;
-          }
-          break;
-        }
-        case message::end:
-          worker.wait();
-          more = false;
-          break;
-        default:
-          throw Error(std::string("the worker process sent an unknown message '") + m.type + "'");
-      }
+      more = got == WorkerProcess::Got::message ? take(worker, m) : (worker_gone(worker, got), false);
     }
   }
-  return run;
+
+  // The worker ended or stayed silent: the function it was running (or the next one) is lost,
+  // or, before a device, the run ends or lists the rest as not run.
+  void worker_gone(WorkerProcess& worker, WorkerProcess::Got got) {
+    const bool silent = got == WorkerProcess::Got::deadline;
+    if (silent) worker.kill();
+    char buf[32];
+    std::snprintf(buf, sizeof buf, "%.3g", limit_);
+    const std::string how = silent ? std::string("silent for twice the time limit of ") + buf + " s, killed"
+                                   : describe_wait_status(worker.wait());
+    if (!device_made_) {
+      if (!have_device_) throw Error("the worker process that makes the device ended before it did (" + how + ")");
+      no_device_ = "not run: the device work was restarted after " + selected_[next_ - 1]->name() +
+                   ", and its new worker process ended before it made the device (" + how + ")";
+      return;
+    }
+    if (running_ == kNone && next_ == selected_.size()) return;  // after the last result: nothing lost
+    // Running a function, or between two (its loss is then the next one's): that function's
+    // error, and the run goes on after it.
+    const size_t i = running_ != kNone ? running_ : next_;
+    const std::string name = selected_[i]->name(), pid = std::to_string(worker.pid());
+    if (silent)
+      lost(i,
+           "time limit: " + name + " did not finish within its time limit of " + buf +
+               " s (SHADERCONF_TIMEOUT_S; one limit for the whole function, every dispatch of it): its worker "
+               "process gave no result in twice that time and was killed",
+           name + " did not finish within twice its time limit; its worker process " + pid + " was killed");
+    else
+      lost(i, "the worker process died running " + name + " (" + how + "): a crash of the driver or of the harness",
+           "the worker process " + pid + " died running " + name + " (" + how + ")");
+    next_ = i + 1;
+  }
+
+  // One message of the worker; whether more are to come from it.
+  bool take(WorkerProcess& worker, const WorkerMessage& m) {
+    WireReader in(m.payload);
+    switch (m.type) {
+      case message::failed: return device_failed(worker, in);
+      case message::device:
+        device(in);
+        return true;
+      case message::started:
+        running_ = size_t(in.u64());
+        if (callbacks_.started) callbacks_.started(running_);
+        return true;
+      case message::result: return result(worker, in);
+      case message::end:
+        worker.wait();
+        return false;
+      default:
+        throw Error(std::string("the worker process sent an unknown message '") + m.type + "'");
+    }
+  }
+
+  bool device_failed(WorkerProcess& worker, WireReader& in) {
+    const bool harness_error = in.boolean();
+    const std::string why = in.text();
+    worker.wait();
+    if (!have_device_) {  // the device cannot be made: the run ends as it always did
+      if (harness_error) throw Error(why);
+      throw std::runtime_error(why);
+    }
+    no_device_ = "not run: the device work was restarted after " + selected_[next_ - 1]->name() +
+                 ", and a new device could not be made: " + why;
+    return false;
+  }
+
+  void device(WireReader& in) {
+    get(in, run_.device);
+    run_.validation_on = in.boolean();
+    device_made_ = true;
+    if (have_device_) return;
+    run_.startup.at_device = in.f64();
+    run_.startup.at_prepared = in.f64();
+    have_device_ = true;
+    if (callbacks_.device_made) callbacks_.device_made(run_);
+  }
+
+  bool result(WorkerProcess& worker, WireReader& in) {
+    const size_t i = size_t(in.u64());
+    const int k = int(in.u64());
+    const bool timed_out = in.boolean();
+    FunctionResult r;
+    get(in, r);
+    running_ = kNone;
+    add(std::move(r));
+    if (timed_out) {  // no repeat of a function that hangs: its verdict is already "error"
+      worker.kill();
+      notice(selected_[i]->name() + " timed out; its worker process " + std::to_string(worker.pid()) +
+             " was killed, and its device work with it" + goes_on(i));
+      finish(i);
+      next_ = i + 1;
+      return false;
+    }
+    if (k + 1 == run_.repeat) {
+      finish(i);
+      next_ = i + 1;
+    }
+    return true;
+  }
+
+  const std::vector<const FunctionUnderTest*>& selected_;
+  Compiler& compiler_;
+  const SessionOptions& o_;
+  const SessionCallbacks& callbacks_;
+  const double limit_;
+  SessionResult run_;
+  bool have_device_ = false;
+  std::string no_device_;             // set when a new worker could not make the device
+  std::vector<FunctionResult> reps_;  // the runs so far of the function running now
+  size_t next_ = 0;                   // the first function no worker has finished with
+  bool device_made_ = false;          // by the current worker
+  size_t running_ = kNone;            // the function whose run the current worker has begun
+};
+
+}  // namespace
+
+SessionResult run_session(const std::vector<const FunctionUnderTest*>& selected, Compiler& compiler,
+                          const SessionOptions& o, const SessionCallbacks& callbacks) {
+  return Session(selected, compiler, o, callbacks).run();
 }
 
 
