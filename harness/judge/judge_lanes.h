@@ -12,7 +12,9 @@
 
 #include <algorithm>
 #include <array>
+#include <bit>
 #include <cstddef>
+#include <cstdint>
 #include <limits>
 #include <utility>
 
@@ -101,6 +103,21 @@ inline AllowedFloats allowed_of_lane(const IntervalLanes& x, int l) {
   return {float_down(x.lo[l]), float_up(x.hi[l]), false};
 }
 
+// Which of a sample's input components are zeros (+0 or -0), one bit each (component c at
+// bit c mod 64): what most often sends a lane off the mirrored path. An exactly zero operand
+// is no operation in Interval's sum and product, which the lanes, sharing one count of
+// operations, can only follow where every lane has it (IntervalLanes::plus): a lane whose
+// product of an axis' zero component meets lanes without one is evaluated again on the
+// scalar Interval, several times a lane's cost. Only a grouping key: any sample may share
+// lanes with any other, and its allowed set is the same (the lanes mirror the scalar
+// Interval bit for bit, tests/harness/test_interval_lanes.cpp).
+inline uint64_t zero_components(const float* x, int width) {
+  uint64_t key = 0;
+  for (int c = 0; c < width; ++c)
+    if ((std::bit_cast<uint32_t>(x[c]) & 0x7fffffffu) == 0) key |= uint64_t(1) << (c & 63);
+  return key;
+}
+
 // The samples that need an interval, IntervalLanes::kLanes at a time (reference/
 // interval_lanes.h); a lane that left the mirrored path is evaluated again on the scalar
 // Interval. Verdicts are recorded in sample order, as ScalarIntervals records them.
@@ -111,55 +128,54 @@ struct LaneIntervals {
   // interval. Asked sample by sample, a mispredicted "needs it" (a third to two thirds of
   // the values are the reference rounded to nearest, in no pattern) threw away the
   // references of the samples after it already in flight: the loop was 70 % of D_GGX's judge
-  // outside the lanes' own evaluation (perf on BM_JudgeAlone).
-  static constexpr size_t kBlock = 64;
+  // outside the lanes' own evaluation (perf on BM_JudgeAlone). The samples of a block that
+  // need their intervals share lanes with those of the same zero components first
+  // (zero_components): get_shading_normal's axes and zero tangents sent most of its lanes to
+  // the scalar Interval in sample order. Their verdicts are then recorded in sample order.
+  static constexpr size_t kBlock = 256;
 
   template <int nout, class F, class Ref, class Needs, class Verdict>
   void run(const F& f, const float* in, int width, size_t n, Ref reference, Needs needs, Verdict verdict) const {
     using Seq = std::make_index_sequence<sizeof...(W)>;
     constexpr int L = IntervalLanes::kLanes;
-    // The samples waiting for their lanes, in sample order: a block's, after those left over
-    // from the block before (fewer than L).
-    size_t index[kBlock + L];
-    Real ref[kBlock + L][nout];
+    size_t index[kBlock];
+    Real ref[kBlock][nout];
     Real block[kBlock][nout];
-    int count = 0;
+    AllowedFloats allowed[kBlock][nout];
+    std::pair<uint64_t, int> order[kBlock];  // (zero components, position among the needed)
+    // Lanes for the needed samples order[from, from + lanes), their allowed sets into `allowed`.
     auto flush = [&](int from, int lanes) {
       const float* x[L];
-      for (int l = 0; l < L; ++l) x[l] = in + index[from + (l < lanes ? l : 0)] * width;  // idle lanes repeat the first
+      for (int l = 0; l < L; ++l) x[l] = in + index[order[from + (l < lanes ? l : 0)].second] * width;  // idle lanes repeat the first
       IntervalLanes out[nout];
       sc::detail::store(call_lanes<W...>(f, x, Seq{}), out);
       for (int l = 0; l < lanes; ++l) {
+        AllowedFloats* a = allowed[order[from + l].second];
         bool slow = false;
         for (int c = 0; c < nout; ++c) slow |= out[c].is_slow(l);
-        AllowedFloats allowed[nout];
         if (slow) {
           Interval ivs[nout];
           sc::detail::store(sc::detail::call_inlined<Interval, W...>(f, x[l], Seq{}), ivs);
-          for (int c = 0; c < nout; ++c) allowed[c] = allowed_floats(ivs[c]);
+          for (int c = 0; c < nout; ++c) a[c] = allowed_floats(ivs[c]);
         } else
-          for (int c = 0; c < nout; ++c) allowed[c] = allowed_of_lane(out[c], l);
-        verdict(index[from + l], ref[from + l], allowed);
+          for (int c = 0; c < nout; ++c) a[c] = allowed_of_lane(out[c], l);
       }
     };
     for (size_t b = 0; b < n; b += kBlock) {
       const size_t m = std::min(kBlock, n - b);
       for (size_t k = 0; k < m; ++k) reference(b + k, block[k]);
+      int count = 0;
       for (size_t k = 0; k < m; ++k) {
         // Appended whether needed or not, and kept by the count: no branch on the value.
         index[count] = b + k;
         for (int c = 0; c < nout; ++c) ref[count][c] = block[k][c];
         count += needs(b + k, block[k]) ? 1 : 0;
       }
-      int done = 0;
-      for (; count - done >= L; done += L) flush(done, L);
-      for (int j = done; j < count; ++j) {
-        index[j - done] = index[j];
-        for (int c = 0; c < nout; ++c) ref[j - done][c] = ref[j][c];
-      }
-      count -= done;
+      for (int j = 0; j < count; ++j) order[j] = {zero_components(in + index[j] * width, width), j};
+      std::sort(order, order + count);
+      for (int from = 0; from < count; from += L) flush(from, std::min(L, count - from));
+      for (int j = 0; j < count; ++j) verdict(index[j], ref[j], allowed[j]);
     }
-    if (count > 0) flush(0, count);
   }
 };
 // call_lanes for code outside the level (the bench, the tests), through LanesJudge.

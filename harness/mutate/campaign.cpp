@@ -217,6 +217,12 @@ CampaignResult run_campaign(const CampaignOptions& o, const CampaignEvents& even
   // device addresses) and take the process down; the parent then records that mutant as
   // killed (a test run would have crashed), restores its file and starts a new worker at the
   // next mutant. The parent itself never touches Vulkan, so forking it is safe.
+  // A child forked from a process that holds a device inherits it, and Vulkan objects do not
+  // survive fork(): its every run fails, and every mutant would read as unjudged rather than
+  // the campaign as impossible (a test binary that made a device in an earlier test did).
+  if (Context::shared_exists())
+    throw Error("mutate: this process already holds a Vulkan device, which a forked worker cannot use: run the "
+                "campaign from a process that has made none");
   r.outcomes.resize(r.chosen.size());
   std::map<std::string, std::pair<std::string, std::string>> broken;  // function under test -> verdict, why
   size_t next = 0;
