@@ -339,12 +339,14 @@ json read_json(const fs::path& p) { return json::parse(read_text(p)); }
 
 std::string quick_env() { return "SHADERCONF_CACHE_DIR=off "; }
 
-// Three functions hang before a normal one. Each hung worker is killed (gone when the tool
-// says so) and the function after them dispatches in the time it takes alone: before, the
-// three abandoned dispatches kept computing on lavapipe's threads, in the same process, and
-// the normal function's dispatch took 3.6 times as long (0.62 s against 0.17 s here). Its
-// kernel loops 200 times per sample, so that its dispatch is long enough to compare.
-TEST(RunWorker, AfterHangsTheNextFunctionKeepsItsDispatchTime) {
+// Three functions hang before a normal one. Each hung worker is killed, and gone with every
+// thread of it when the tool says so: before, the three abandoned dispatches kept computing
+// on lavapipe's threads, in the same process, and the normal function's dispatch took 3.6
+// times as long. That is checked by the processes, not by the dispatch's time (a timed
+// assertion fails on a loaded machine and passes a slow leak): no hung worker is running when
+// its line comes, and the normal function after them passes with its statistics the same as
+// alone.
+TEST(RunWorker, AfterHangsNoHungWorkerIsLeftAndTheNextFunctionIsJudgedAsAlone) {
   SC_SKIP_UNLESS_LAVAPIPE_ENDS_HANGS();
   ScratchLibrary lib;
   hang_d_ggx(lib);
@@ -386,9 +388,8 @@ TEST(RunWorker, AfterHangsTheNextFunctionKeepsItsDispatchTime) {
   }
   const json after = function_record(doc, "rotate_y"), before = function_record(read_json(out.path() / "alone.json"), "rotate_y");
   EXPECT_EQ(after.value("verdict", ""), "pass") << hung.output();
-  const double slow = after.value("dispatch_s", 0.0), normal = before.value("dispatch_s", 0.0);
-  EXPECT_LT(slow, 2 * normal) << "rotate_y dispatched in " << slow << " s after the hangs, " << normal
-                              << " s alone: the hung dispatches are still computing\n" << hung.output();
+  for (const char* key : {"samples", "stats", "histogram", "strict"})
+    EXPECT_EQ(after.value(key, json()), before.value(key, json())) << "rotate_y's " << key << " after the hangs";
 }
 
 // The tool's worker, once the run has begun (its header printed): the child that runs the
