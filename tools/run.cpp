@@ -166,7 +166,9 @@ int run_suite(const RunOptions& o, json* doc_out) {
   if (o.timings) std::printf("%s\n", startup_breakdown(run, at_run, at_library).c_str());
   const Coverage coverage = coverage_of_run(compiler.library_index(), code.made, run.results);
   std::printf("%s\n", coverage.summary().c_str());
-  const RunRecord record{info, run.device, run.results, std::move(run.repeats), run.flaky, run.repeat};
+  // Moved, not copied: a result carries its judges' histograms, and copying the suite's cost
+  // 140 ms of fresh pages, more than half of what the run took after its last function.
+  const RunRecord record{info, run.device, std::move(run.results), std::move(run.repeats), run.flaky, run.repeat};
   json doc = results_of_run(record, selection, git, &coverage);
   if (!o.output.empty()) {
     write_file_atomically(o.output, doc.dump(2) + "\n");
