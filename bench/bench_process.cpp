@@ -7,6 +7,7 @@
 #include <sys/wait.h>
 #include <unistd.h>
 
+#include <chrono>
 #include <cstdlib>
 #include <filesystem>
 #include <fstream>
@@ -35,6 +36,52 @@ int run_tool(const std::vector<std::string>& args, const fs::path& dir = fs::cur
   return WIFEXITED(status) ? WEXITSTATUS(status) : -1;
 }
 
+// Runs the tool with `args`, its standard output on a pipe read here: its exit status, and
+// the seconds from the fork to the first row of `run`'s table (the line after its header,
+// "function ..."), as the user sees the first result appear; -1 where none came. Timed from
+// outside because the run's own startup_s counts from the process's start time in
+// /proc/self/stat, which is in clock ticks (10 ms here): it overstates by up to a tick.
+struct TimedRun {
+  int rc = -1;
+  double first_row_s = -1;
+};
+TimedRun run_tool_timed(const std::vector<std::string>& args) {
+  int fds[2];
+  if (pipe(fds) != 0) return {};
+  const auto t0 = std::chrono::steady_clock::now();
+  const pid_t pid = fork();
+  if (pid == 0) {
+    close(fds[0]);
+    if (dup2(fds[1], 1) < 0 || !freopen("/dev/null", "w", stderr)) _exit(126);
+    std::vector<char*> argv{const_cast<char*>(SHADERCONF_TOOL)};
+    for (const auto& a : args) argv.push_back(const_cast<char*>(a.c_str()));
+    argv.push_back(nullptr);
+    execv(SHADERCONF_TOOL, argv.data());
+    _exit(127);
+  }
+  close(fds[1]);
+  TimedRun r;
+  std::string line;
+  bool header = false;
+  char buf[4096];
+  for (ssize_t got; (got = read(fds[0], buf, sizeof buf)) > 0;)
+    for (ssize_t i = 0; i < got; ++i) {
+      if (buf[i] != '\n') {
+        line += buf[i];
+        continue;
+      }
+      if (header && r.first_row_s < 0)
+        r.first_row_s = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
+      header = header || line.rfind("function ", 0) == 0;
+      line.clear();
+    }
+  close(fds[0]);
+  int status = 0;
+  waitpid(pid, &status, 0);
+  r.rc = WIFEXITED(status) ? WEXITSTATUS(status) : -1;
+  return r;
+}
+
 int sh(const std::string& cmd) { return std::system(cmd.c_str()); }
 
 struct Scratch {
@@ -52,19 +99,23 @@ double seconds_field(const fs::path& results, const char* key) {
 }
 
 // `shaderconf run` of the whole suite (every function of glsl/, ported and code-declared), as
-// the README's main job runs it; counters: the run's own wall time and its first result.
+// the README's main job runs it; counters: its first result as the run reports it
+// (startup_s) and as its output shows it, timed from the fork (run_tool_timed).
 void BM_ProcessWholeSuite(benchmark::State& state) {
   Scratch s;
   const std::string out = (s.dir / "r.json").string();
   const std::vector<std::string> args{"run", "--library-root", SHADERCONF_SOURCE_DIR "/glsl", "--output", out,
                                       "--history", "off"};
   if (run_tool(args) != 0) return state.SkipWithError("the warm-up run did not pass");
-  double first = 0;
+  double first = 0, row = 0;
   for (auto _ : state) {
-    if (run_tool(args) != 0) return state.SkipWithError("the whole suite did not pass");
+    const TimedRun r = run_tool_timed(args);
+    if (r.rc != 0 || r.first_row_s < 0) return state.SkipWithError("the whole suite did not pass");
     first += seconds_field(out, "startup_s");
+    row += r.first_row_s;
   }
   state.counters["start_to_first_result_s"] = first / double(state.iterations());
+  state.counters["fork_to_first_row_s"] = row / double(state.iterations());
 }
 BENCHMARK(BM_ProcessWholeSuite)->Unit(benchmark::kMillisecond)->Iterations(3)->UseRealTime();
 

@@ -46,8 +46,7 @@ struct Signature {
 
 // The signature of the definition of `function` at `line` of `text`, or why it has none a
 // generated kernel can call.
-std::variant<Signature, std::string> signature_of(const std::string& text, const std::string& function, int line) {
-  const std::vector<GlslToken> t = glsl_tokens(text);
+std::variant<Signature, std::string> signature_of(const std::vector<GlslToken>& t, const std::string& function, int line) {
   for (size_t i = 1; i + 1 < t.size(); ++i) {
     if (t[i].text != function || t[i].line != line || t[i + 1].text != "(") continue;
     Signature s;
@@ -245,6 +244,9 @@ DerivedDeclarations declarations_from_code(const Compiler& compiler, const std::
   std::set<std::string> covered;
   for (const auto& f : declared) covered.insert(f.function);
   const LibraryConfig& config = compiler.library_config();
+  // Each file read and tokenised once, however many of its functions are declared here: a
+  // run's start waits for this (shadow.glsl was read four times, pt_sampling.glsl five).
+  std::map<std::filesystem::path, std::vector<GlslToken>> tokens_of;
   for (const auto& [name, defs] : compiler.library_index().all()) {
     if (covered.count(name) || defs.empty() || config.excluded.count(name)) continue;
     const LibraryIndex::Definition& d = defs.front();
@@ -255,7 +257,9 @@ DerivedDeclarations declarations_from_code(const Compiler& compiler, const std::
       refuse("its file is outside the library root (an include directory)");
       continue;
     }
-    const auto parsed = signature_of(read_text(path), name, d.line);
+    auto tokens = tokens_of.find(path);
+    if (tokens == tokens_of.end()) tokens = tokens_of.emplace(path, glsl_tokens(read_text(path))).first;
+    const auto parsed = signature_of(tokens->second, name, d.line);
     if (const auto* why = std::get_if<std::string>(&parsed)) {
       refuse(*why);
       continue;
