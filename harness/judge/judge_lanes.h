@@ -111,11 +111,54 @@ inline AllowedFloats allowed_of_lane(const IntervalLanes& x, int l) {
 // scalar Interval, several times a lane's cost. Only a grouping key: any sample may share
 // lanes with any other, and its allowed set is the same (the lanes mirror the scalar
 // Interval bit for bit, tests/harness/test_interval_lanes.cpp).
+struct LaneBlock {
+  static constexpr int kSize = 256;  // LaneIntervals::kBlock
+};
 inline uint64_t zero_components(const float* x, int width) {
   uint64_t key = 0;
   for (int c = 0; c < width; ++c)
     if ((std::bit_cast<uint32_t>(x[c]) & 0x7fffffffu) == 0) key |= uint64_t(1) << (c & 63);
   return key;
+}
+
+// The positions offset..offset+count-1 of the samples `index` names, in `order`, those of one
+// set of zero components together (a counting sort over the distinct sets, in order of first
+// appearance, each in sample order; a comparison sort of every block cost D_GGX's judge a
+// tenth). A block of more distinct sets than kGroups keeps the rest in sample order after them.
+// Returns how many sets there were (kGroups + 1: more), and the first one in *first; where
+// there was one, `order` is not written (the samples are in order already).
+inline int group_by_zero_components(const float* in, int width, const size_t* index, int offset, int count, int* order,
+                                    uint64_t* first) {
+  if (count == 0) return 0;
+  // Most blocks hold one set: told without a branch per sample, and `order` left alone.
+  uint64_t key_of[LaneBlock::kSize];
+  const uint64_t k0 = zero_components(in + index[offset] * width, width);
+  uint64_t differ = 0;
+  key_of[0] = k0;
+  for (int j = 1; j < count; ++j) {
+    key_of[j] = zero_components(in + index[offset + j] * width, width);
+    differ |= key_of[j] ^ k0;
+  }
+  *first = k0;
+  if (differ == 0) return 1;
+  constexpr int kGroups = 16;
+  uint64_t keys[kGroups];
+  int groups = 0, count_of[kGroups + 1] = {}, group[LaneBlock::kSize];
+  for (int j = 0; j < count; ++j) {
+    const uint64_t key = key_of[j];
+    int g = 0;
+    while (g < groups && keys[g] != key) ++g;
+    if (g == groups && groups < kGroups) keys[groups++] = key;
+    group[j] = g;  // kGroups where there was no room
+    ++count_of[g];
+  }
+  int start[kGroups + 1], at = offset;
+  for (int g = 0; g <= kGroups; ++g) {
+    start[g] = at;
+    at += count_of[g];
+  }
+  for (int j = 0; j < count; ++j) order[start[group[j]]++] = offset + j;
+  return count_of[kGroups] ? kGroups + 1 : groups;
 }
 
 // The samples that need an interval, IntervalLanes::kLanes at a time (reference/
@@ -132,25 +175,27 @@ struct LaneIntervals {
   // need their intervals share lanes with those of the same zero components first
   // (zero_components): get_shading_normal's axes and zero tangents sent most of its lanes to
   // the scalar Interval in sample order. Their verdicts are then recorded in sample order.
-  static constexpr size_t kBlock = 256;
+  static constexpr size_t kBlock = LaneBlock::kSize;
 
   template <int nout, class F, class Ref, class Needs, class Verdict>
   void run(const F& f, const float* in, int width, size_t n, Ref reference, Needs needs, Verdict verdict) const {
     using Seq = std::make_index_sequence<sizeof...(W)>;
     constexpr int L = IntervalLanes::kLanes;
-    size_t index[kBlock];
-    Real ref[kBlock][nout];
+    // The samples waiting for their lanes, in sample order: those left over from the blocks
+    // before (fewer than L, all of one set of zero components), then this block's.
+    size_t index[kBlock + L];
+    Real ref[kBlock + L][nout];
     Real block[kBlock][nout];
-    AllowedFloats allowed[kBlock][nout];
-    std::pair<uint64_t, int> order[kBlock];  // (zero components, position among the needed)
-    // Lanes for the needed samples order[from, from + lanes), their allowed sets into `allowed`.
+    AllowedFloats allowed[kBlock + L][nout];
+    int order[kBlock + L];  // the positions of the lanes, in the order they are taken
+    // Lanes for the samples at positions order[from, from + lanes), their sets into `allowed`.
     auto flush = [&](int from, int lanes) {
       const float* x[L];
-      for (int l = 0; l < L; ++l) x[l] = in + index[order[from + (l < lanes ? l : 0)].second] * width;  // idle lanes repeat the first
+      for (int l = 0; l < L; ++l) x[l] = in + index[order[from + (l < lanes ? l : 0)]] * width;  // idle lanes repeat the first
       IntervalLanes out[nout];
       sc::detail::store(call_lanes<W...>(f, x, Seq{}), out);
       for (int l = 0; l < lanes; ++l) {
-        AllowedFloats* a = allowed[order[from + l].second];
+        AllowedFloats* a = allowed[order[from + l]];
         bool slow = false;
         for (int c = 0; c < nout; ++c) slow |= out[c].is_slow(l);
         if (slow) {
@@ -161,20 +206,55 @@ struct LaneIntervals {
           for (int c = 0; c < nout; ++c) a[c] = allowed_of_lane(out[c], l);
       }
     };
+    auto in_order = [&](int from, int to) {
+      for (int j = from; j < to; ++j) order[j] = j;
+    };
+    auto record = [&](int from, int to) {
+      for (int j = from; j < to; ++j) verdict(index[j], ref[j], allowed[j]);
+    };
+    int pending = 0;
+    uint64_t pending_key = 0;
     for (size_t b = 0; b < n; b += kBlock) {
       const size_t m = std::min(kBlock, n - b);
       for (size_t k = 0; k < m; ++k) reference(b + k, block[k]);
-      int count = 0;
+      int count = pending;
       for (size_t k = 0; k < m; ++k) {
         // Appended whether needed or not, and kept by the count: no branch on the value.
         index[count] = b + k;
         for (int c = 0; c < nout; ++c) ref[count][c] = block[k][c];
         count += needs(b + k, block[k]) ? 1 : 0;
       }
-      for (int j = 0; j < count; ++j) order[j] = {zero_components(in + index[j] * width, width), j};
-      std::sort(order, order + count);
-      for (int from = 0; from < count; from += L) flush(from, std::min(L, count - from));
-      for (int j = 0; j < count; ++j) verdict(index[j], ref[j], allowed[j]);
+      uint64_t key = 0;
+      const int groups = group_by_zero_components(in, width, index, pending, count - pending, order, &key);
+      if (groups == 0 || (groups == 1 && (pending == 0 || key == pending_key))) {
+        // One set of zero components (most blocks of most functions): in sample order, L at a
+        // time, the rest left for the next block, as when nothing was grouped.
+        in_order(0, count);
+        int done = 0;
+        for (; count - done >= L; done += L) {
+          flush(done, L);
+          record(done, done + L);
+        }
+        for (int j = done; j < count; ++j) {
+          index[j - done] = index[j];
+          for (int c = 0; c < nout; ++c) ref[j - done][c] = ref[j][c];
+        }
+        if (groups == 1) pending_key = key;
+        pending = count - done;
+        continue;
+      }
+      // Several: the leftovers first (they come first in sample order), then the block by its
+      // sets, every sample of it judged before its verdicts are recorded in sample order.
+      in_order(0, pending);
+      if (pending > 0) flush(0, pending);
+      for (int from = pending; from < count; from += L) flush(from, std::min(L, count - from));
+      record(0, count);
+      pending = 0;
+    }
+    if (pending > 0) {
+      in_order(0, pending);
+      flush(0, pending);
+      record(0, pending);
     }
   }
 };
