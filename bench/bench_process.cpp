@@ -4,6 +4,7 @@
 // validation layer is on where installed, as in a user's run. One untimed run first, so that
 // the SPIR-V cache and Mesa's shader cache are warm, as in a CI job that keeps them.
 #include <benchmark/benchmark.h>
+#include <fcntl.h>
 #include <sys/wait.h>
 #include <unistd.h>
 
@@ -19,21 +20,32 @@ namespace {
 
 namespace fs = std::filesystem;
 
-// Runs the tool with `args` in `dir`, its output to /dev/null; its exit status, or -1.
-int run_tool(const std::vector<std::string>& args, const fs::path& dir = fs::current_path()) {
+// Starts the tool with `args` in `dir`, its standard error to /dev/null and its standard
+// output to `out` (a descriptor; -1: /dev/null).
+pid_t start_tool(const std::vector<std::string>& args, const fs::path& dir, int out) {
   const pid_t pid = fork();
   if (pid == 0) {
     if (chdir(dir.c_str()) != 0) _exit(126);
-    if (!freopen("/dev/null", "w", stdout) || !freopen("/dev/null", "w", stderr)) _exit(126);
+    if (!freopen("/dev/null", "w", stderr)) _exit(126);
+    if (out >= 0 ? dup2(out, 1) < 0 : !freopen("/dev/null", "w", stdout)) _exit(126);
     std::vector<char*> argv{const_cast<char*>(SHADERCONF_TOOL)};
     for (const auto& a : args) argv.push_back(const_cast<char*>(a.c_str()));
     argv.push_back(nullptr);
     execv(SHADERCONF_TOOL, argv.data());
     _exit(127);
   }
+  return pid;
+}
+
+int exit_status(pid_t pid) {
   int status = 0;
   waitpid(pid, &status, 0);
   return WIFEXITED(status) ? WEXITSTATUS(status) : -1;
+}
+
+// Runs the tool with `args` in `dir`, its output to /dev/null; its exit status, or -1.
+int run_tool(const std::vector<std::string>& args, const fs::path& dir = fs::current_path()) {
+  return exit_status(start_tool(args, dir, -1));
 }
 
 // Runs the tool with `args`, its standard output on a pipe read here: its exit status, and
@@ -47,18 +59,10 @@ struct TimedRun {
 };
 TimedRun run_tool_timed(const std::vector<std::string>& args) {
   int fds[2];
-  if (pipe(fds) != 0) return {};
+  // Close-on-exec: the tool holds only its standard output (dup2 clears the flag on it).
+  if (pipe2(fds, O_CLOEXEC) != 0) return {};
   const auto t0 = std::chrono::steady_clock::now();
-  const pid_t pid = fork();
-  if (pid == 0) {
-    close(fds[0]);
-    if (dup2(fds[1], 1) < 0 || !freopen("/dev/null", "w", stderr)) _exit(126);
-    std::vector<char*> argv{const_cast<char*>(SHADERCONF_TOOL)};
-    for (const auto& a : args) argv.push_back(const_cast<char*>(a.c_str()));
-    argv.push_back(nullptr);
-    execv(SHADERCONF_TOOL, argv.data());
-    _exit(127);
-  }
+  const pid_t pid = start_tool(args, fs::current_path(), fds[1]);
   close(fds[1]);
   TimedRun r;
   std::string line;
@@ -76,9 +80,7 @@ TimedRun run_tool_timed(const std::vector<std::string>& args) {
       line.clear();
     }
   close(fds[0]);
-  int status = 0;
-  waitpid(pid, &status, 0);
-  r.rc = WIFEXITED(status) ? WEXITSTATUS(status) : -1;
+  r.rc = exit_status(pid);
   return r;
 }
 

@@ -111,9 +111,7 @@ inline AllowedFloats allowed_of_lane(const IntervalLanes& x, int l) {
 // scalar Interval, several times a lane's cost. Only a grouping key: any sample may share
 // lanes with any other, and its allowed set is the same (the lanes mirror the scalar
 // Interval bit for bit, tests/harness/test_interval_lanes.cpp).
-struct LaneBlock {
-  static constexpr int kSize = 256;  // LaneIntervals::kBlock
-};
+inline constexpr int kLaneBlock = 256;  // samples per block: LaneIntervals::kBlock
 inline uint64_t zero_components(const float* x, int width) {
   uint64_t key = 0;
   for (int c = 0; c < width; ++c)
@@ -131,7 +129,7 @@ inline int group_by_zero_components(const float* in, int width, const size_t* in
                                     uint64_t* first) {
   if (count == 0) return 0;
   // Most blocks hold one set: told without a branch per sample, and `order` left alone.
-  uint64_t key_of[LaneBlock::kSize];
+  uint64_t key_of[kLaneBlock];
   const uint64_t k0 = zero_components(in + index[offset] * width, width);
   uint64_t differ = 0;
   key_of[0] = k0;
@@ -143,7 +141,7 @@ inline int group_by_zero_components(const float* in, int width, const size_t* in
   if (differ == 0) return 1;
   constexpr int kGroups = 16;
   uint64_t keys[kGroups];
-  int groups = 0, count_of[kGroups + 1] = {}, group[LaneBlock::kSize];
+  int groups = 0, count_of[kGroups + 1] = {}, group[kLaneBlock];
   for (int j = 0; j < count; ++j) {
     const uint64_t key = key_of[j];
     int g = 0;
@@ -175,7 +173,7 @@ struct LaneIntervals {
   // need their intervals share lanes with those of the same zero components first
   // (zero_components): get_shading_normal's axes and zero tangents sent most of its lanes to
   // the scalar Interval in sample order. Their verdicts are then recorded in sample order.
-  static constexpr size_t kBlock = LaneBlock::kSize;
+  static constexpr size_t kBlock = kLaneBlock;
 
   template <int nout, class F, class Ref, class Needs, class Verdict>
   void run(const F& f, const float* in, int width, size_t n, Ref reference, Needs needs, Verdict verdict) const {
