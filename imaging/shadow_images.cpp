@@ -66,7 +66,7 @@ struct GoldenRun {
   FunctionUnderTest f;
   Judgement unused;
   SceneRun run;
-  GoldenRun(Context& ctx, Compiler& c, const std::string& id) : f(placed(id, c)), run{ctx, c, unused, f} {}
+  GoldenRun(Context& ctx, Compiler& c, const std::string& id) : f(placed(id, c)), run{{c, unused, f}, ctx} {}
 
   static FunctionUnderTest placed(const std::string& id, const Compiler& c) {
     const FunctionUnderTest* declared = Registry::global().find(id);

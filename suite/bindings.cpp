@@ -132,7 +132,7 @@ std::vector<Pair> raster_pairs() {
 // The SPIR-V of the library's own declarations: a kernel that names nothing but the four
 // blocks (so that the included files keep them) and reads no member, so that it compiles
 // whatever the tree calls its members; glslang writes every declared block's layout.
-spirv::Module declarations(const SceneRun& run) {
+spirv::Module declarations(const SceneCheck& run) {
   ShaderSource s = run.kernel("contract layout kernel", "layout(local_size_x = 1) in;\nvoid main() {}\n");
   for (const auto& p : raster_pairs()) s.roots.insert(p.block);
   return spirv::Module(run.compiler.compile(s));
@@ -178,7 +178,7 @@ Raster compare_raster(const spirv::Module& m, const Check& check) {
   return r;
 }
 
-void layout_row(const SceneRun& run) {
+void layout_row(const SceneCheck& run) {
   const spirv::Module m = declarations(run);
   Checks c(run.into);
   compare_raster(m, c.as_check());
@@ -233,7 +233,8 @@ const char* const kContractNote =
     "against reference/common/bindings.h; one exact value per checked quantity, findings name what differs";
 
 
-SC_REGISTER_FUNCTION(declare<float(float)>({"check"}, contract_row(layout_row), {
+// Reflection alone, no device: judged while a run's device is made (contract_check).
+SC_REGISTER_FUNCTION(declare<float(float)>({"check"}, contract_check(layout_row), {
     .function = "GlobalUBO",
     .domain_note = kContractNote,
     .id = "contract_layout",

@@ -305,16 +305,16 @@ void pcss_scenes(const SceneRun& run) {
   run.into.merge(J);
 }
 
-// The scenes' sets ahead of the run (harness/run/suite_runner.h, WorkAhead).
-const bool pcss_ahead = register_work_ahead("sample_shadow_pcss", [](const Context& ctx) {
+// The scenes' sets ahead of the run (WorkAhead, harness/registry/registry.h).
+void pcss_ahead(const Context& ctx) {
   const int bits = sub_texel_bits(ctx);
   for_each_pcss_scene([&](const ref::Texture2DArray& map, const GlobalUniformData& g, const Plane& plane) {
     (void)pcss_sets(bits, map, g, plane);
   });
-});
+}
 
 SC_REGISTER_FUNCTION(declare<float(float, float, float)>(
-    {"pixel_x", "pixel_y", "penumbra_texels"}, scene_function(pcss_scenes), {
+    {"pixel_x", "pixel_y", "penumbra_texels"}, scene_function(pcss_scenes, pcss_ahead), {
     .function = "sample_shadow_pcss",
     .abs_floor = 1,
     .includes = shadow_includes(),
@@ -328,7 +328,7 @@ SC_REGISTER_FUNCTION(declare<float(float, float, float)>(
 SC_REGISTER_FUNCTION(declare<float(float, float, float, float)>(
     {"pixel_x", "pixel_y", "view_depth_before", "view_depth"}, scene_function([](const SceneRun& run) {
       for (uint32_t mode : {SHADOW_MODE_PCF, SHADOW_MODE_PCSS}) check_continuity(run, mode);
-    }), {
+    }, continuity_ahead), {
     .function = "blend_cascade_shadow",
     .abs_floor = 1,
     .includes = shadow_includes(),

@@ -16,6 +16,7 @@
 #include <sstream>
 
 #include "harness/core/error.h"
+#include "harness/run/suite_runner.h"
 #include "harness/vulkan/compute.h"
 #include "harness/compile/spirv_reflect.h"
 #include "reference/common/bindings.h"
@@ -378,6 +379,27 @@ TEST_F(BindingsOnGpu, a_moved_cpp_field_is_caught) {
     // Column 0 of the mat3 sits where both layouts agree; column 1 starts 12 bytes early.
     EXPECT_EQ(msg.rfind("floatBitsToUint(instances[0].normal_matrix[1][0]): GPU read 0x", 0), 0u) << msg;
   }
+}
+
+// contract_layout needs no device (contract_check): a run's first function of that kind is
+// judged while the device is being made (SuiteRunner::prepare), and that result is the one
+// the row gives when it runs after the device. The round trip needs the device: nothing of it
+// is done ahead.
+TEST(ContractRows, TheLayoutRowJudgedAheadIsTheRowRunAfterTheDevice) {
+  const FunctionUnderTest& f = function("contract_layout");
+  auto p = SuiteRunner::prepare(f, compiler(), {}, [] { return true; });
+  ASSERT_TRUE(p && p->checked);
+  SuiteRunner runner(gpu(), compiler());
+  const FunctionResult ahead = runner.run(*std::move(p)), after = runner.run(f);
+  EXPECT_EQ(ahead.verdict, Verdict::pass) << ahead.report(f);
+  EXPECT_EQ(ahead.verdict, after.verdict);
+  EXPECT_EQ(ahead.file, "common/bindings.glsl");
+  EXPECT_GT(ahead.samples, 100u);
+  EXPECT_EQ(ahead.samples, after.samples);
+  EXPECT_EQ(ahead.judgement.values, after.judgement.values);
+  EXPECT_EQ(ahead.judgement.failed, after.judgement.failed);
+  EXPECT_EQ(ahead.judgement.findings, after.judgement.findings);
+  EXPECT_FALSE(SuiteRunner::prepare(function("contract_round_trip"), compiler(), {}, [] { return true; }));
 }
 
 }  // namespace

@@ -898,6 +898,33 @@ bool commit_all(const ScratchLibrary& lib, const std::string& message, bool firs
   return std::system(((first ? git + "init -q && " : "") + git + "add -A && " + git + "commit -qm " + message).c_str()) == 0;
 }
 
+// What a run records of the library's checkout (GitInfoAhead, asked after its first result):
+// the commit and branch, and whether a tracked file differs; nothing outside a checkout.
+TEST(GitInfo, TheCommitBranchAndChangesOfTheLibrarysCheckout) {
+  ScratchLibrary lib;
+  ASSERT_TRUE(commit_all(lib, "base", true));
+  const GitInfo clean = GitInfoAhead(lib.root()).get();
+  EXPECT_EQ(clean.commit.size(), 40u) << clean.commit;
+  EXPECT_FALSE(clean.branch.empty());
+  EXPECT_FALSE(clean.dirty);
+  lib.replace("common/brdf.glsl", "return a2 / (PI * d * d);", "return a2 / (PI * 1.001 * d * d);");
+  GitInfoAhead asked(lib.root());
+  const GitInfo changed = asked.get();
+  EXPECT_EQ(changed.commit, clean.commit);
+  EXPECT_TRUE(changed.dirty);
+  EXPECT_TRUE(asked.get().dirty) << "asked once, answered the same again";
+  TempDir none;
+  EXPECT_TRUE(git_info(none.path()).commit.empty());
+  // And the run's results say so.
+  const fs::path out = none.path() / "r.json";
+  const ToolRun r = run_tool("run --filter F_Schlick --max-samples 256 --history off --library-root " +
+                             lib.root().string() + " -o " + out.string());
+  ASSERT_EQ(r.rc, 0) << r.output;
+  const json doc = json::parse(read_text(out));
+  EXPECT_EQ(doc["git"]["commit"], clean.commit) << doc["git"].dump();
+  EXPECT_EQ(doc["git"]["dirty"], true) << doc["git"].dump();
+}
+
 // Issue 27, the differential gate: `gate --since HEAD` on a change that writes F_Schlick's
 // pow(x, 5.0) as products and scales D_GGX's PI by 1.001 says, function by function in the
 // comment and the results, that the first is within the rules of the old code and the second

@@ -269,7 +269,7 @@ TEST_F(NormalProperty, get_shading_normal_from_a_bc5_texture_sampled_on_the_devi
   // As the main job runs it: the registered row's kernel (its file, prerequisites and defines).
   const FunctionUnderTest f = placed(function("get_shading_normal_bc5_texture"));
   Judgement judgement;
-  const auto r = scene::check_bc5_normals(SceneRun{gpu(), compiler(), judgement, f});
+  const auto r = scene::check_bc5_normals(SceneRun{{compiler(), judgement, f}, gpu()});
   for (const auto& w : judgement.worst) ADD_FAILURE() << describe_failure(f.function, f.input_names(), w);
   for (size_t i = 2; i < judgement.findings.size(); ++i) ADD_FAILURE() << judgement.findings[i];
   EXPECT_EQ(r.bad_decode, 0u) << r.bad_decode << " decoded channels outside what a conformant decoder may return";

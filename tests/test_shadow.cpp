@@ -355,7 +355,7 @@ struct Check {
   FunctionUnderTest f;  // placed in `with`, as a run places it
   SceneRun run;
   explicit Check(const std::string& id, Compiler& with = compiler())
-      : f(placed(function(id), with)), run{gpu(), with, judgement, f} {}
+      : f(placed(function(id), with)), run{{with, judgement, f}, gpu()} {}
   // The count and the worst values, as a run's report lists them, for a failure's message.
   std::string summary() const {
     std::string s = run.f.name() + ": " + std::to_string(judgement.failed) + " of " +

@@ -140,12 +140,12 @@ int run_suite(const RunOptions& o, json* doc_out) {
     file_width = std::max(file_width, int(placed_file(*f, compiler).size()));
   }
   const bool tty = isatty(fileno(stderr));
-  // The commit is only written at the end, but asking git for it takes a shell and two git
-  // processes (~15 ms): asked here while the first worker makes the Vulkan instance, rather
-  // than on a thread (the worker is forked from a process without threads).
-  GitInfo git;
+  // The commit is only written at the end: git is asked once the first result is printed, at
+  // the lowest priority (GitInfoAhead). Asked while the worker made the Vulkan instance, even
+  // at nice 19, its shell and git processes put the first result 10-15 ms later: on this
+  // machine's two cores, anything running beside the instance's making slows it.
+  std::optional<GitInfoAhead> git_ahead;
   SessionCallbacks print;
-  print.worker_started = [&] { git = git_info(compiler.library_root()); };
   print.device_made = [&](const SessionResult& run) {
     const DeviceInfo& d = run.device;
     std::printf("shaderconf run: %s on %s (%s), library %s%s\n", count_of(selected.size(), "function").c_str(), d.name.c_str(),
@@ -157,7 +157,10 @@ int run_suite(const RunOptions& o, json* doc_out) {
   print.started = [&](size_t i) {
     if (tty) std::fprintf(stderr, "[%zu/%zu] %s ...\r", i + 1, selected.size(), selected[i]->name().c_str());
   };
-  print.result = [&](const FunctionResult& r) { print_row(r, tty); };
+  print.result = [&](const FunctionResult& r) {
+    print_row(r, tty);
+    if (!git_ahead) git_ahead.emplace(compiler.library_root());
+  };
   print.notice = [](const std::string& line) { std::fprintf(stderr, "shaderconf: %s\n", line.c_str()); };
   SessionResult run = run_session(selected, compiler, session, print);
   info.startup_s = run.startup.first_result;
@@ -169,6 +172,7 @@ int run_suite(const RunOptions& o, json* doc_out) {
   // Moved, not copied: a result carries its judges' histograms, and copying the suite's cost
   // 140 ms of fresh pages, more than half of what the run took after its last function.
   const RunRecord record{info, run.device, std::move(run.results), std::move(run.repeats), run.flaky, run.repeat};
+  const GitInfo git = git_ahead ? git_ahead->get() : git_info(compiler.library_root());
   json doc = results_of_run(record, selection, git, &coverage);
   if (!o.output.empty()) {
     write_file_atomically(o.output, doc.dump(2) + "\n");

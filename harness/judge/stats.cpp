@@ -50,7 +50,8 @@ void ErrorStats::add_large(uint64_t ulps) {
 
 UlpHistogram ErrorStats::histogram() const {
   UlpHistogram h = hist_;
-  for (uint64_t u = 0; u < kExact; ++u) h.finite[size_t(UlpHistogram::bin_of(u))] += fine_[size_t(u)];
+  if (!fine_.empty())
+    for (uint64_t u = 0; u < kExact; ++u) h.finite[size_t(UlpHistogram::bin_of(u))] += fine_[size_t(u)];
   return h;
 }
 
@@ -63,7 +64,10 @@ void ErrorStats::merge(const ErrorStats& o) {
   count_ += o.count_;
   sum_ += o.sum_;
   if (o.max_ > max_) max_ = o.max_;
-  for (size_t i = 0; i < fine_.size(); ++i) fine_[i] += o.fine_[i];
+  if (!o.fine_.empty()) {
+    if (fine_.empty()) make_fine();
+    for (size_t i = 0; i < fine_.size(); ++i) fine_[i] += o.fine_[i];
+  }
   hist_.merge(o.hist_);
 }
 

@@ -12,8 +12,9 @@
 //   - judged_by(judge, port): a judge of its own (the noise's circular one), the values and
 //     the strict judge from the port;
 //   - exactly(expected): one right value per sample (integer maths), its values the same floats;
-//   - scene_function(fn) and contract_row(fn): a scene function or a contract row (SceneRun), whose
-//     signature names what each recorded value carries.
+//   - scene_function(fn[, ahead]), contract_row(fn) and contract_check(fn): a scene function or
+//     a contract row (SceneRun; SceneCheck for a row that needs no device), whose signature
+//     names what each recorded value carries.
 // The parameter list and result type follow from the signature, and so do the widths of the
 // judges' template arguments (1 for float, 3 for vec3), so they cannot disagree with `params`;
 // the number of names and the width of the port's result are checked against it at compile
@@ -170,8 +171,11 @@ template <class F>
 Exactly<F> exactly(F expected) {
   return {std::move(expected)};
 }
-inline SceneKernels scene_function(SceneFn run) { return {std::move(run)}; }
-inline ContractRow contract_row(SceneFn run) { return {std::move(run)}; }
+// `ahead`: the scene's work that a run may do ahead of it (WorkAhead), or none.
+inline SceneKernels scene_function(SceneFn run, WorkAhead ahead = {}) { return {std::move(run), std::move(ahead)}; }
+inline ContractRow contract_row(SceneFn run) { return {std::move(run), {}}; }
+// A contract row that needs no device.
+inline ContractRow contract_check(CheckFn check) { return {{}, std::move(check)}; }
 
 // The rest of a declaration, as a suite file writes it (designated: `{.function = "D_GGX",
 // .domain = ...}`): the fields of FunctionUnderTest and, for a generated kernel, those of

@@ -118,7 +118,7 @@ KernelInterface FunctionUnderTest::kernel_interface() const {
   return {function, file, params, result, includes, k.call, k.preamble, defines, generated() == nullptr};
 }
 
-ShaderSource SceneRun::kernel(const std::string& name, const std::string& body) const {
+ShaderSource SceneCheck::kernel(const std::string& name, const std::string& body) const {
   require_placed(f);
   std::string text = "#version 460\n";
   for (const auto& inc : f.includes) text += "#include \"" + inc + "\"\n";

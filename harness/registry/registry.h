@@ -34,11 +34,10 @@ struct BoundData {
 
 struct FunctionUnderTest;
 
-// What a scene function (SceneKernels::run, ContractRow::run) runs with: the device, the
-// compiler (the library root of the run), the Judgement it records every value into, and the
-// function as the judged library places it (its file, prerequisite includes and defines there).
-struct SceneRun {
-  Context& ctx;
+// What a check that needs no device (ContractRow::check) runs with: the compiler (the library
+// root of the run), the Judgement it records every value into, and the function as the judged
+// library places it (its file, prerequisite includes and defines there).
+struct SceneCheck {
   Compiler& compiler;
   Judgement& into;
   const FunctionUnderTest& f;
@@ -50,7 +49,21 @@ struct SceneRun {
   ShaderSource kernel(const std::string& name, const std::string& body) const;
 };
 
+// What a scene function (SceneKernels::run, ContractRow::run) runs with: the same, and the
+// device. Made as SceneRun{{compiler, into, f}, ctx}.
+struct SceneRun : SceneCheck {
+  Context& ctx;
+};
+
 using SceneFn = std::function<void(const SceneRun&)>;
+using CheckFn = std::function<void(const SceneCheck&)>;
+
+// Work a run does ahead for a scene function, on a low-priority thread from the moment the
+// device is made (harness/run/run_session.cpp), in the time the functions before it leave a
+// core idle (issue 30): the scenes' allowed sets, which need no GPU value, only the device's
+// limits, and which the scene then finds kept (suite/scenes/set_memo.h). It changes no result:
+// whatever it leaves undone, or fails at, the function computes itself as before.
+using WorkAhead = std::function<void(const Context& ctx)>;
 
 // What only a generated kernel has: a grid of floats through a compute kernel generated from
 // the signature, read back and judged on the CPU.
@@ -83,13 +96,17 @@ struct GeneratedKernel {
 // the function's includes (affected tests). No domain, no strict judge, nothing derived.
 struct SceneKernels {
   SceneFn run;
+  WorkAhead ahead;  // optional
 };
 
 // A contract row (suite/bindings.cpp): the declaration's `function` names the block or struct
 // `run` checks against the C++ side, and it is placed in the file that declares that name
-// rather than one that defines a function of it. Run as a scene is.
+// rather than one that defines a function of it. Run as a scene is; or, where it needs no
+// device (reflection of the SPIR-V alone), as `check`: a run's first function of that kind is
+// then judged while the Vulkan device is made (SuiteRunner::prepare). One of the two is set.
 struct ContractRow {
   SceneFn run;
+  CheckFn check;
 };
 
 struct FunctionUnderTest {

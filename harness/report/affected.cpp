@@ -7,6 +7,7 @@
 #include <cstdlib>
 #include <set>
 #include <sstream>
+#include <utility>
 
 #include "harness/core/error.h"
 #include "harness/registry/placement.h"
@@ -25,9 +26,17 @@ std::string shell_quote(const std::string& s) {
 }
 
 // Runs git in `dir`; stdout, and the exit status in *rc.
-std::string git(const fs::path& dir, const std::string& args, int* rc) {
-  const std::string cmd = "git -C " + shell_quote(dir.string()) + " " + args + " 2>/dev/null";
-  FILE* p = popen(cmd.c_str(), "r");
+// A git command started (through a shell), its output read by git_output. `nice`: at the
+// lowest priority (coreutils' nice, which every system with a shell has).
+FILE* start_git(const fs::path& dir, const std::string& args, bool nice = false) {
+  const std::string cmd =
+      std::string(nice ? "exec nice -n 19 " : "") + "git -C " + shell_quote(dir.string()) + " " + args + " 2>/dev/null";
+  // "e": the pipe is not inherited by the git processes started after this one.
+  return popen(cmd.c_str(), "re");
+}
+
+// Its whole output, and its exit status in *rc (-1 where it could not start or died).
+std::string git_output(FILE* p, int* rc) {
   if (!p) {
     *rc = -1;
     return {};
@@ -39,6 +48,8 @@ std::string git(const fs::path& dir, const std::string& args, int* rc) {
   *rc = WIFEXITED(status) ? WEXITSTATUS(status) : -1;
   return out;
 }
+
+std::string git(const fs::path& dir, const std::string& args, int* rc) { return git_output(start_git(dir, args), rc); }
 
 std::vector<std::string> lines_of(const std::string& s) {
   std::vector<std::string> out;
@@ -308,28 +319,45 @@ std::vector<ChangedPath> classify_paths(const std::vector<std::string>& paths, c
   return out;
 }
 
-GitInfo git_info(const fs::path& dir) {
-  GitInfo g;
+GitInfoAhead::GitInfoAhead(const fs::path& dir) {
   // A tree copied to another machine (the device tool's) may carry no repository, or a stale
   // one: tools/device-pack records the commit the binaries were built from, and device-run
   // hands it over as "COMMIT BRANCH DIRTY(0/1)".
   if (const char* src = std::getenv("SHADERCONF_SOURCE_GIT"); src && *src) {
+    GitInfo g;
     std::istringstream in(src);
     int dirty = 0;
     in >> g.commit >> g.branch >> dirty;
     g.dirty = dirty != 0;
-    return g;
+    done_ = g;
+    return;
   }
-  // Commit and branch from one process (each git through popen is a shell and a git, ~8 ms
-  // here): rev-parse prints one line per argument, in order.
-  int rc = 0;
-  std::istringstream ids(git(dir, "rev-parse HEAD --abbrev-ref HEAD", &rc));
-  if (rc != 0 || !std::getline(ids, g.commit)) return {};
-  g.commit = trim(g.commit);
-  if (!std::getline(ids, g.branch)) g.branch.clear();
-  g.branch = trim(g.branch);
-  g.dirty = !trim(git(dir, "status --porcelain --untracked-files=no", &rc)).empty();
+  // Commit and branch from one process: rev-parse prints one line per argument, in order.
+  // Both started at once; neither waits for the other.
+  ids_ = start_git(dir, "rev-parse HEAD --abbrev-ref HEAD", true);
+  status_ = start_git(dir, "status --porcelain --untracked-files=no", true);
+}
+
+GitInfoAhead::~GitInfoAhead() { get(); }  // never a process left unwaited for
+
+GitInfo GitInfoAhead::get() {
+  if (done_) return *done_;
+  int rc = 0, status_rc = 0;
+  std::istringstream ids(git_output(std::exchange(ids_, nullptr), &rc));
+  const std::string status = git_output(std::exchange(status_, nullptr), &status_rc);
+  GitInfo g;
+  if (rc == 0 && std::getline(ids, g.commit)) {
+    g.commit = trim(g.commit);
+    if (!std::getline(ids, g.branch)) g.branch.clear();
+    g.branch = trim(g.branch);
+    g.dirty = !trim(status).empty();
+  } else {
+    g = {};  // not a git checkout
+  }
+  done_ = g;
   return g;
 }
+
+GitInfo git_info(const fs::path& dir) { return GitInfoAhead(dir).get(); }
 
 }  // namespace sc

@@ -12,7 +12,9 @@
 //   - anything else (docs, tools/, golden/, other tests): affects no kernel.
 #pragma once
 
+#include <cstdio>
 #include <filesystem>
+#include <optional>
 #include <string>
 #include <vector>
 
@@ -91,5 +93,23 @@ struct GitInfo {
   bool dirty = false;
 };
 GitInfo git_info(const std::filesystem::path& dir);
+
+// git_info's questions asked now and answered at get(): the git processes run at the lowest
+// priority (nice 19) beside the caller, who is not blocked. `run` asks after its first result:
+// asked in the parent while the worker made the Vulkan instance, their ~20 ms of shell and git
+// put the first result ~15 ms later.
+class GitInfoAhead {
+ public:
+  explicit GitInfoAhead(const std::filesystem::path& dir);
+  ~GitInfoAhead();
+  GitInfoAhead(const GitInfoAhead&) = delete;
+  GitInfoAhead& operator=(const GitInfoAhead&) = delete;
+  GitInfo get();  // waits for the processes (at most once: later calls return the same)
+
+ private:
+  std::optional<GitInfo> done_;
+  FILE* ids_ = nullptr;     // rev-parse HEAD --abbrev-ref HEAD
+  FILE* status_ = nullptr;  // status --porcelain --untracked-files=no
+};
 
 }  // namespace sc

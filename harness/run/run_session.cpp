@@ -157,7 +157,7 @@ constexpr char end = 'E';       // every function from the worker's first on has
 constexpr char failed = 'X';    // no device: whether an sc::Error, its message
 }  // namespace message
 
-// The selected functions' work ahead (WorkAhead, harness/run/suite_runner.h) on a thread of
+// The selected functions' work ahead (WorkAhead, harness/registry/registry.h) on a thread of
 // the lowest priority, from the moment the device is made: it runs where the functions before
 // them leave a core idle, and yields the core to any of the run's own threads that wants it.
 // Joined when the worker is done with it (or goes), whatever is left of it.
@@ -166,7 +166,7 @@ class WorkAheadThread {
   WorkAheadThread(const std::vector<const FunctionUnderTest*>& selected, const Context& ctx) {
     std::vector<const WorkAhead*> work;
     for (const auto* f : selected)
-      if (const WorkAhead* w = work_ahead_of(f->name())) work.push_back(w);
+      if (const WorkAhead* w = work_ahead_of(*f)) work.push_back(w);
     if (work.empty()) return;
     thread_ = std::thread([work, &ctx] {
       // Per thread on Linux, and inherited by the threads it starts (the sets' own helpers).

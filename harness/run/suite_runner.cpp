@@ -111,22 +111,9 @@ void fill_run(const Domain& d, uint64_t n, size_t first, size_t count, std::span
 }  // namespace
 
 
-namespace {
-std::map<std::string, WorkAhead>& work_ahead_registry() {
-  static std::map<std::string, WorkAhead> registry;
-  return registry;
-}
-}  // namespace
-
-bool register_work_ahead(const std::string& function_id, WorkAhead work) {
-  work_ahead_registry()[function_id] = std::move(work);
-  return true;
-}
-
-const WorkAhead* work_ahead_of(const std::string& function_id) {
-  const auto& r = work_ahead_registry();
-  const auto it = r.find(function_id);
-  return it == r.end() ? nullptr : &it->second;
+const WorkAhead* work_ahead_of(const FunctionUnderTest& f) {
+  const auto* scene = std::get_if<SceneKernels>(&f.kind);
+  return scene && scene->ahead ? &scene->ahead : nullptr;
 }
 
 Buffer& SuiteRunner::reusable(Buffer& b, size_t floats) {
@@ -181,7 +168,7 @@ void SuiteRunner::record_error(FunctionResult& r, const FunctionUnderTest& f, do
   }
 }
 
-FunctionResult SuiteRunner::run_scene(const FunctionUnderTest& f, const SceneFn& scene) {
+FunctionResult SuiteRunner::run_scene(const FunctionUnderTest& f, const std::function<void(Judgement&)>& scene) {
   const auto t0 = Clock::now();
   FunctionResult r = result_of(f);
   double limit = 0;
@@ -189,7 +176,7 @@ FunctionResult SuiteRunner::run_scene(const FunctionUnderTest& f, const SceneFn&
     limit = limit_seconds();
     const TimeLimit scope(limit);
     r.judgement.abs_floor = f.abs_floor;
-    scene({ctx_, compiler_, r.judgement, f});
+    scene(r.judgement);
     r.dispatch_s = seconds_since(t0);
     r.samples = r.judgement.values;
     r.spec_verdict = r.judgement.passed() ? Verdict::pass : Verdict::fail;
@@ -203,6 +190,16 @@ FunctionResult SuiteRunner::run_scene(const FunctionUnderTest& f, const SceneFn&
   }
   r.wall_s = seconds_since(t0);
   return r;
+}
+
+// How a scene function or contract row records its values: its scenes on the device, or a
+// row's check without one (ctx null: only a check can be run).
+template <class Kind>
+std::function<void(Judgement&)> check_of(const FunctionUnderTest& f, const Kind& kind, Context* ctx, Compiler& compiler) {
+  if constexpr (std::is_same_v<Kind, ContractRow>)
+    if (kind.check) return [&](Judgement& into) { kind.check(SceneCheck{compiler, into, f}); };
+  if (!ctx) return {};
+  return [&, ctx](Judgement& into) { kind.run(SceneRun{{compiler, into, f}, *ctx}); };
 }
 
 FunctionResult SuiteRunner::run(const FunctionUnderTest& declared) {
@@ -220,7 +217,7 @@ FunctionResult SuiteRunner::run(const FunctionUnderTest& declared) {
   const FunctionUnderTest& f = placed.f;
   return std::visit([&](const auto& kind) {
     if constexpr (std::is_same_v<std::decay_t<decltype(kind)>, GeneratedKernel>) return run_generated(f, kind, t0);
-    else return run_scene(f, kind.run);  // a scene function or a contract row: kernels of its own
+    else return run_scene(f, check_of(f, kind, &ctx_, compiler_));  // a scene function or a contract row: kernels of its own
   }, f.kind);
 }
 
@@ -290,6 +287,17 @@ std::optional<PreparedRun> SuiteRunner::prepare(const FunctionUnderTest& declare
   try {
     PreparedRun p{place(declared, compiler)};
     const FunctionUnderTest& f = p.placed.f;
+    // A contract row that needs no device is judged here, whole (contract_layout, the whole
+    // suite's first function: its result no longer waits for the device's making).
+    if (const auto* row = std::get_if<ContractRow>(&f.kind); row && row->check && p.placed.kind == Placement::judged) {
+      const TimeLimit scope(options.timeout_s > 0 ? options.timeout_s : time_limit_seconds());
+      Judgement j;
+      j.abs_floor = f.abs_floor;
+      check_of(f, *row, nullptr, compiler)(j);
+      p.checked = std::move(j);
+      p.ahead_s = seconds_since(t0);
+      return p;
+    }
     const GeneratedKernel* kernel = f.generated();
     if (p.placed.kind != Placement::judged || !kernel || !kernel->prepare) return std::nullopt;
     if (!compiler.library_index().calls().stage_only_uses(f.kernel_roots()).empty()) return std::nullopt;
@@ -316,6 +324,11 @@ std::optional<PreparedRun> SuiteRunner::prepare(const FunctionUnderTest& declare
 }
 
 FunctionResult SuiteRunner::run(PreparedRun p) {
+  if (p.checked) {
+    FunctionResult r = run_scene(p.placed.f, [&](Judgement& into) { into = *std::move(p.checked); });
+    r.wall_s += p.ahead_s;
+    return r;
+  }
   const auto t0 = Clock::now();
   const FunctionUnderTest& f = p.placed.f;
   FunctionResult r = result_of(f);

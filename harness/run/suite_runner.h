@@ -52,6 +52,8 @@ struct SuiteOptions {
 // result is the one run(f) gives, but for its timings.
 struct PreparedRun {
   Placement placed;
+  // A contract row that needs no device (ContractRow::check): every value it judged, ahead.
+  std::optional<Judgement> checked;
   uint64_t n = 0;
   HugePageVector<float> inputs;  // n * input_width floats: the domain's first n samples
   HarnessBindings io;
@@ -61,16 +63,8 @@ struct PreparedRun {
   double ahead_s = 0;  // all of it: placement, domain, compile, the judges' tables
 };
 
-// Work a run does ahead for a function, on a low-priority thread from the moment the device is
-// made (harness/run/run_session.cpp), in the time the functions before it leave a core idle
-// (issue 30): a scene function's allowed sets, which need no GPU value, only the device's
-// limits, and which the scene then finds kept (suite/scenes/set_memo.h). It changes no result:
-// whatever it leaves undone, or fails at, the function computes itself as before.
-using WorkAhead = std::function<void(const Context& ctx)>;
-// Registered by the function's suite file (at static initialisation), by its id.
-bool register_work_ahead(const std::string& function_id, WorkAhead work);
-// The work ahead of `function_id`, or null.
-const WorkAhead* work_ahead_of(const std::string& function_id);
+// The work a run may do ahead for f (SceneKernels::ahead), or null.
+const WorkAhead* work_ahead_of(const FunctionUnderTest& f);
 
 class SuiteRunner {
  public:
@@ -99,7 +93,8 @@ class SuiteRunner {
  private:
   FunctionResult result_of(const FunctionUnderTest& f) const;  // the identity fields filled
   Buffer& reusable(Buffer& b, size_t floats);  // b, grown to hold `floats` where smaller
-  FunctionResult run_scene(const FunctionUnderTest& f, const SceneFn& scene);
+  // A scene function or a contract row: `scene` records every value of f into the judgement.
+  FunctionResult run_scene(const FunctionUnderTest& f, const std::function<void(Judgement&)>& scene);
   FunctionResult run_generated(const FunctionUnderTest& f, const GeneratedKernel& kernel,
                                std::chrono::steady_clock::time_point t0);
   // The device's part of a run, shared by run(f, domain, judge) and run(prepared): buffers,

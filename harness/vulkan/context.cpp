@@ -55,16 +55,6 @@ void restrict_loader_to_lavapipe() {
   }
 }
 
-bool layer_available(const char* name) {
-  uint32_t n = 0;
-  if (vkEnumerateInstanceLayerProperties(&n, nullptr) != VK_SUCCESS) return false;
-  std::vector<VkLayerProperties> layers(n);
-  vkEnumerateInstanceLayerProperties(&n, layers.data());
-  for (const auto& l : layers)
-    if (std::strcmp(l.layerName, name) == 0) return true;
-  return false;
-}
-
 std::string version_string(uint32_t v) {
   std::ostringstream s;
   s << VK_API_VERSION_MAJOR(v) << '.' << VK_API_VERSION_MINOR(v) << '.' << VK_API_VERSION_PATCH(v);
@@ -94,7 +84,7 @@ DeviceInfo describe(VkPhysicalDevice pd) {
   return info;
 }
 
-VkInstance create_instance(bool validation, bool* with_debug_utils) {
+VkInstance create_instance_with(bool validation, VkResult* result) {
   VkApplicationInfo app{VK_STRUCTURE_TYPE_APPLICATION_INFO};
   app.pApplicationName = "shaderconf";
   app.apiVersion = VK_API_VERSION_1_2;
@@ -110,12 +100,27 @@ VkInstance create_instance(bool validation, bool* with_debug_utils) {
   ci.enabledExtensionCount = uint32_t(extensions.size());
   ci.ppEnabledExtensionNames = extensions.data();
   VkInstance instance = VK_NULL_HANDLE;
-  const VkResult r = vkCreateInstance(&ci, nullptr, &instance);
+  *result = vkCreateInstance(&ci, nullptr, &instance);
+  return instance;
+}
+
+// With the validation layer where `validation` asks for it and it is installed; whether it is
+// in *with_layer. Asked for and missing, the layer (or the debug-utils extension it brings)
+// makes vkCreateInstance fail, and the instance is made again without: the layer's presence
+// is not asked first (vkEnumerateInstanceLayerProperties), which read every layer manifest
+// once more before the instance and cost the first result ~3 ms.
+VkInstance create_instance(bool validation, bool* with_layer) {
+  VkResult r = VK_SUCCESS;
+  VkInstance instance = create_instance_with(validation, &r);
+  if (validation && (r == VK_ERROR_LAYER_NOT_PRESENT || r == VK_ERROR_EXTENSION_NOT_PRESENT)) {
+    validation = false;
+    instance = create_instance_with(false, &r);
+  }
   if (r == VK_ERROR_INCOMPATIBLE_DRIVER || r == VK_ERROR_INITIALIZATION_FAILED)
     throw NoDriverError(std::string("no Vulkan driver found (vkCreateInstance: ") +
                         vk_result_name(r) + "): " + kInstallHint);
   vk_check(r, "vkCreateInstance");
-  *with_debug_utils = validation;
+  *with_layer = validation;
   return instance;
 }
 
@@ -153,11 +158,8 @@ std::string Context::prepare_environment(const ContextOptions& options) {
 
 Context::Context(const ContextOptions& options) {
   const std::string selector = prepare_environment(options);
-  validation_ = options.validation && !env_false("SHADERCONF_VALIDATION") &&
-                layer_available(kValidationLayer);
-  bool debug_utils = false;
-  instance_ = create_instance(validation_, &debug_utils);
-  if (debug_utils) create_messenger();
+  instance_ = create_instance(options.validation && !env_false("SHADERCONF_VALIDATION"), &validation_);
+  if (validation_) create_messenger();
   choose_device(selector);
   choose_queue_family();
   create_device(options);
@@ -375,8 +377,8 @@ VKAPI_ATTR VkBool32 VKAPI_CALL Context::on_message(
 }
 
 std::vector<std::string> Context::list_devices() {
-  bool debug_utils = false;
-  VkInstance instance = create_instance(false, &debug_utils);
+  bool with_layer = false;
+  VkInstance instance = create_instance(false, &with_layer);
   std::vector<std::string> out;
   const auto devices = physical_devices(instance);
   for (size_t i = 0; i < devices.size(); ++i)

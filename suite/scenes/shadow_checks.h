@@ -113,5 +113,7 @@ struct Continuity {
   double largest_step = 0;
 };
 Continuity check_continuity(const SceneRun& run, uint32_t mode);
+// The sets of both modes, ahead of the run (WorkAhead, harness/registry/registry.h).
+void continuity_ahead(const Context& ctx);
 
 }  // namespace sc::scene

@@ -85,12 +85,11 @@ std::shared_ptr<const std::vector<std::array<Interval, 4>>> blend_sets(const Ble
   });
 }
 
-// The sets of both modes ahead of the run (harness/run/suite_runner.h, WorkAhead).
-const bool blend_ahead = register_work_ahead("blend_cascade_shadow", [](const Context& ctx) {
-  for (uint32_t mode : {SHADOW_MODE_PCF, SHADOW_MODE_PCSS}) (void)blend_sets(blend_scene(mode), sub_texel_bits(ctx));
-});
-
 }  // namespace
+
+void continuity_ahead(const Context& ctx) {
+  for (uint32_t mode : {SHADOW_MODE_PCF, SHADOW_MODE_PCSS}) (void)blend_sets(blend_scene(mode), sub_texel_bits(ctx));
+}
 
 Continuity check_continuity(const SceneRun& run, uint32_t mode) {
   const BlendScene scene = blend_scene(mode);

@@ -43,6 +43,23 @@ TEST(Context, ValidationMessagesAreCollected) {
   EXPECT_NE(msgs[0].find("00912"), std::string::npos) << msgs[0];
 }
 
+// Asked for and not installed, the validation layer is left out (the instance is made again
+// without it), never an error: its presence is not asked before the instance.
+TEST(Context, AValidationLayerThatIsNotInstalledIsLeftOut) {
+  const char* old = std::getenv("VK_LAYER_PATH");
+  const std::string saved = old ? old : "";
+  setenv("VK_LAYER_PATH", "/nonexistent/explicit_layer.d", 1);
+  {
+    Context c({"", true});
+    EXPECT_FALSE(c.validation_enabled());
+    EXPECT_NE(c.device(), VK_NULL_HANDLE);
+  }
+  if (old) setenv("VK_LAYER_PATH", saved.c_str(), 1);
+  else unsetenv("VK_LAYER_PATH");
+  Context again({"", true});
+  EXPECT_EQ(again.validation_enabled(), gpu().validation_enabled()) << "the layer where it is installed";
+}
+
 TEST(Context, NoDriverSaysWhatToInstall) {
   const char* old = std::getenv("VK_DRIVER_FILES");
   const std::string saved = old ? old : "";
