@@ -189,13 +189,12 @@ TEST(RunWorker, AResultCrossesThePipeWhole) {
   EXPECT_FALSE(empty_back.derived.verdict.has_value());
   EXPECT_FALSE(empty_back.derived.port.has_value());
   EXPECT_EQ(to_json(empty_back, f).dump(), to_json(empty, f).dump());
-  // Statistics without buckets (no finite value met) stay so, beside some with.
   expect_same(empty.judgement, empty_back.judgement, "empty judgement");
   FunctionResult half = r;
   half.strict = Judgement{};
   half.strict.stats.add_nonfinite_mismatch();
   const FunctionResult half_back = result_from_bytes(result_to_bytes(half));
-  expect_same(half.strict, half_back.strict, "strict without finite values");
+  expect_same(half.strict, half_back.strict, "strict of non-finite values alone");
   expect_same(half.judgement, half_back.judgement, "judgement beside it");
 
   // Bytes cut short (a worker killed while it wrote) are an error, never a result.

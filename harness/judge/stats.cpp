@@ -50,8 +50,7 @@ void ErrorStats::add_large(uint64_t ulps) {
 
 UlpHistogram ErrorStats::histogram() const {
   UlpHistogram h = hist_;
-  if (!fine_.empty())
-    for (uint64_t u = 0; u < kExact; ++u) h.finite[size_t(UlpHistogram::bin_of(u))] += fine_[size_t(u)];
+  for (uint64_t u = 0; u < kExact; ++u) h.finite[size_t(UlpHistogram::bin_of(u))] += fine_[size_t(u)];
   return h;
 }
 
@@ -64,10 +63,7 @@ void ErrorStats::merge(const ErrorStats& o) {
   count_ += o.count_;
   sum_ += o.sum_;
   if (o.max_ > max_) max_ = o.max_;
-  if (!o.fine_.empty()) {
-    if (fine_.empty()) make_fine();
-    for (size_t i = 0; i < fine_.size(); ++i) fine_[i] += o.fine_[i];
-  }
+  for (size_t i = 0; i < fine_.size(); ++i) fine_[i] += o.fine_[i];
   hist_.merge(o.hist_);
 }
 

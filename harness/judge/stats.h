@@ -40,14 +40,12 @@ class ErrorStats {
     ++count_;
     sum_ += ulps;
     if (ulps > max_) max_ = ulps;
-    if (fine_.empty()) [[unlikely]] make_fine();
     if (ulps < kExact) ++fine_[size_t(ulps)];
     else add_large(ulps);
   }
   // k values at 0 ULP: add_finite(0) k times.
   void add_zeros(uint64_t k) {
     count_ += k;
-    if (fine_.empty()) [[unlikely]] make_fine();
     fine_[0] += k;
   }
   void add_nonfinite_mismatch();
@@ -69,9 +67,6 @@ class ErrorStats {
   static int fine_index(uint64_t ulps);
   static uint64_t fine_upper(int index);
   void add_large(uint64_t ulps);  // kExact ULP or more: a log-linear bucket, and hist_
-  static constexpr size_t kFineBuckets = kExact + 64 * kSubBuckets;
-  void make_fine() { fine_.assign(kFineBuckets, 0); }
-  uint64_t fine(size_t i) const { return fine_.empty() ? 0 : fine_[i]; }
 
   // hist_ counts the values of kExact ULP or more and the non-finite ones. The bins of the
   // smaller values are sums of their exact counts in fine_, added up by histogram() rather
@@ -82,11 +77,7 @@ class ErrorStats {
   // (judge_parallel hands out blocks to whichever thread is free); a double sum was exact
   // only below 2^53 ULP in all.
   unsigned __int128 sum_ = 0;
-  // Empty until the first finite value (then kFineBuckets counts, 64 KB): a result carries a
-  // dozen statistics, most of them of judges that did not run, and zeroed buckets for each
-  // cost the process that made or received a result 3.5 ms of fresh pages before its first
-  // row (the run's first result waited for that twice).
-  std::vector<uint64_t> fine_;
+  std::vector<uint64_t> fine_ = std::vector<uint64_t>(kExact + 64 * kSubBuckets, 0);
   UlpHistogram hist_;
 };
 

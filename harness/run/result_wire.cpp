@@ -99,10 +99,8 @@ void ErrorStatsWire::get(WireReader& r, ErrorStats& s) {
   max = r.u64();
   r.raw(&sum, sizeof sum);
   const uint64_t size = r.u64(), nonzero = r.u64();
-  // No buckets (size 0): statistics that never met a finite value, kept without them.
-  if ((size != 0 && size != ErrorStats::kFineBuckets) || nonzero > size)
-    throw Error("a worker's result holds statistics of another layout");
-  fine.assign(size_t(size), 0);
+  if (size != fine.size() || nonzero > size) throw Error("a worker's result holds statistics of another layout");
+  std::fill(fine.begin(), fine.end(), 0);
   for (uint64_t k = 0; k < nonzero; ++k) {
     const uint64_t i = r.u64();
     if (i >= size) throw Error("a worker's result holds a bucket out of range");
@@ -112,10 +110,7 @@ void ErrorStatsWire::get(WireReader& r, ErrorStats& s) {
 }
 
 bool ErrorStatsWire::identical(const ErrorStats& a, const ErrorStats& b) {
-  // Buckets never made and buckets all zero are the same statistics.
-  bool same_buckets = true;
-  for (size_t i = 0; i < ErrorStats::kFineBuckets && same_buckets; ++i) same_buckets = a.fine(i) == b.fine(i);
-  return a.count_ == b.count_ && a.max_ == b.max_ && a.sum_ == b.sum_ && same_buckets &&
+  return a.count_ == b.count_ && a.max_ == b.max_ && a.sum_ == b.sum_ && a.fine_ == b.fine_ &&
          a.hist_.finite == b.hist_.finite && a.hist_.nonfinite == b.hist_.nonfinite;
 }
 

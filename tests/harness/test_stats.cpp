@@ -11,7 +11,6 @@
 #include "harness/core/parallel.h"
 #include "harness/judge/judge.h"
 #include "harness/judge/stats.h"
-#include "harness/run/result_wire.h"
 #include "reference/numerics/ulp.h"
 
 namespace sc {
@@ -108,39 +107,6 @@ TEST(ErrorStats, PercentilesAboveTheExactRangeAreWithinTheirBucket) {
   const uint64_t p50 = s.percentile(0.5);
   EXPECT_GE(p50, 100000u);
   EXPECT_LE(double(p50), 100000 * (1 + 1.0 / 64));
-}
-
-// Statistics that never met a finite value keep no buckets (a result carries a dozen, most of
-// judges that did not run): they read as zeros, and merge either way as the buckets would.
-TEST(ErrorStats, StatisticsWithoutFiniteValuesMergeAndReadAsZeros) {
-  ErrorStats none, only_nonfinite, some;
-  only_nonfinite.add_nonfinite_mismatch();
-  for (uint64_t d : {0, 1, 1, 7, 9000}) some.add_finite(d);
-  EXPECT_EQ(none.percentile(0.5), 0u);
-  EXPECT_EQ(none.histogram().total(), 0u);
-  EXPECT_EQ(only_nonfinite.percentile(0.99), 0u);
-  EXPECT_EQ(only_nonfinite.histogram().nonfinite, 1u);
-
-  ErrorStats into_some = some;
-  into_some.merge(none);
-  into_some.merge(only_nonfinite);
-  ErrorStats into_none;
-  into_none.merge(some);
-  into_none.merge(only_nonfinite);
-  for (const ErrorStats* s : {&into_some, &into_none}) {
-    EXPECT_EQ(s->count(), 6u);
-    EXPECT_EQ(s->max_ulp(), 9000u);
-    EXPECT_EQ(s->percentile(0.5), 1u);
-    EXPECT_EQ(s->percentile(0.8), 7u);
-    EXPECT_EQ(s->histogram().finite[1], 2u);
-    EXPECT_EQ(s->histogram().nonfinite, 1u);
-  }
-  EXPECT_DOUBLE_EQ(into_none.mean_ulp(), some.mean_ulp());
-  // Buckets made by add_zeros(0) hold nothing more than none at all.
-  ErrorStats zeros;
-  zeros.add_zeros(0);
-  EXPECT_TRUE(ErrorStatsWire::identical(zeros, none));
-  EXPECT_FALSE(ErrorStatsWire::identical(some, none));
 }
 
 // The usage percentage in double (Judgement::used_percent) is the integer ceiling it
