@@ -1,13 +1,16 @@
 // Whole processes people wait for (issue 30), timed from outside as a user or CI sees them:
 // the whole suite's `run`, and the pull-request gate of a change to common/brdf.glsl. Each has
-// the floor beside it in bench-table (BM_ProcessVulkanInstanceFloor, of the same run). The
+// the floor beside it in bench-table (BM_ProcessVulkanInstanceFloor, of the same run; the first
+// row's also in turn with it, BM_ProcessFirstRowBesideFloor). The
 // validation layer is on where installed, as in a user's run. One untimed run first, so that
 // the SPIR-V cache and Mesa's shader cache are warm, as in a CI job that keeps them.
 #include <benchmark/benchmark.h>
 #include <fcntl.h>
+#include <signal.h>
 #include <sys/wait.h>
 #include <unistd.h>
 
+#include <algorithm>
 #include <chrono>
 #include <cstdlib>
 #include <filesystem>
@@ -15,6 +18,8 @@
 #include <nlohmann/json.hpp>
 #include <string>
 #include <vector>
+
+#include "harness/vulkan/context.h"
 
 namespace {
 
@@ -57,7 +62,8 @@ struct TimedRun {
   int rc = -1;
   double first_row_s = -1;
 };
-TimedRun run_tool_timed(const std::vector<std::string>& args) {
+// `stop_at_first_row`: the tool is killed there (its exit status is then not asked for).
+TimedRun run_tool_timed(const std::vector<std::string>& args, bool stop_at_first_row = false) {
   int fds[2];
   // Close-on-exec: the tool holds only its standard output (dup2 clears the flag on it).
   if (pipe2(fds, O_CLOEXEC) != 0) return {};
@@ -74,8 +80,13 @@ TimedRun run_tool_timed(const std::vector<std::string>& args) {
         line += buf[i];
         continue;
       }
-      if (header && r.first_row_s < 0)
+      if (header && r.first_row_s < 0) {
         r.first_row_s = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
+        if (stop_at_first_row) {
+          kill(pid, SIGKILL);
+          break;
+        }
+      }
       header = header || line.rfind("function ", 0) == 0;
       line.clear();
     }
@@ -120,6 +131,48 @@ void BM_ProcessWholeSuite(benchmark::State& state) {
   state.counters["fork_to_first_row_s"] = row / double(state.iterations());
 }
 BENCHMARK(BM_ProcessWholeSuite)->Unit(benchmark::kMillisecond)->Iterations(3)->UseRealTime();
+
+// The whole suite's first row and the instance floor, in turn: each iteration forks the floor
+// (`shaderconf devices`, the loader given lavapipe alone and the validation layer, as
+// BM_ProcessVulkanInstanceFloor) and times it to its exit, then forks the whole suite's `run`
+// and times it to its table's first row, and kills it there (its worker goes with it:
+// PR_SET_PDEATHSIG). In turn, because the floor drifts by more than the figure's margin
+// between benchmarks of one record (101 to 120 ms within one session here), and each process
+// starts from the same state: not after a whole suite's 2.4 s of load, as BM_ProcessWholeSuite's
+// second and third. Counters: the medians of both and of their difference per iteration.
+void BM_ProcessFirstRowBesideFloor(benchmark::State& state) {
+  Scratch s;
+  const std::string out = (s.dir / "r.json").string();
+  const std::vector<std::string> args{"run", "--library-root", SHADERCONF_SOURCE_DIR "/glsl", "--output", out,
+                                      "--history", "off"};
+  if (run_tool(args) != 0) return state.SkipWithError("the warm-up run did not pass");
+  std::vector<double> floor, row, gap;
+  for (auto _ : state) {
+    const auto t0 = std::chrono::steady_clock::now();
+    const pid_t pid = fork();
+    if (pid == 0) {
+      if (!freopen("/dev/null", "w", stdout)) _exit(126);
+      setenv("VK_INSTANCE_LAYERS", "VK_LAYER_KHRONOS_validation", 1);
+      sc::Context::prepare_environment({"", true});  // the loader sees only lavapipe, as in `run`
+      execl(SHADERCONF_TOOL, SHADERCONF_TOOL, "devices", nullptr);
+      _exit(127);
+    }
+    if (exit_status(pid) != 0) return state.SkipWithError("shaderconf devices failed");
+    floor.push_back(std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count());
+    const TimedRun r = run_tool_timed(args, true);
+    if (r.first_row_s < 0) return state.SkipWithError("the whole suite printed no row");
+    row.push_back(r.first_row_s);
+    gap.push_back(row.back() - floor.back());
+  }
+  const auto median = [](std::vector<double> v) {
+    std::sort(v.begin(), v.end());
+    return v.size() % 2 ? v[v.size() / 2] : (v[v.size() / 2 - 1] + v[v.size() / 2]) / 2;
+  };
+  state.counters["floor_s"] = median(floor);
+  state.counters["first_row_s"] = median(row);
+  state.counters["first_row_over_floor_s"] = median(gap);
+}
+BENCHMARK(BM_ProcessFirstRowBesideFloor)->Unit(benchmark::kMillisecond)->Iterations(15)->UseRealTime();
 
 // The pull request of one BRDF change: a renderer-like checkout (glsl/ committed in a scratch
 // git repository) whose common/brdf.glsl gains a comment, and `gate --since HEAD` against the

@@ -25,6 +25,17 @@ namespace {
 namespace fs = std::filesystem;
 using nlohmann::json;
 
+// Whether the loader has the validation layer, asked without making a device (the device
+// tool's machines bring the loader alone, without the layer).
+bool validation_layer_installed() {
+  uint32_t n = 0;
+  if (vkEnumerateInstanceLayerProperties(&n, nullptr) != VK_SUCCESS) return false;
+  std::vector<VkLayerProperties> layers(n);
+  vkEnumerateInstanceLayerProperties(&n, layers.data());
+  return std::any_of(layers.begin(), layers.end(),
+                     [](const VkLayerProperties& l) { return std::string(l.layerName) == "VK_LAYER_KHRONOS_validation"; });
+}
+
 std::vector<std::string> names_of(const std::vector<const FunctionUnderTest*>& fs) {
   std::vector<std::string> out;
   for (const auto* f : fs) out.push_back(f->name());
@@ -310,7 +321,7 @@ TEST(RunSession, TwoFunctionsRunTwiceEachThroughTheWorker) {
   EXPECT_EQ(devices, 1);
   EXPECT_EQ(started, (std::vector<size_t>{0, 0, 1, 1}));
   EXPECT_EQ(seen, (std::vector<std::string>{"D_GGX", "D_GGX", "F_Schlick", "F_Schlick"}));
-  EXPECT_TRUE(run.validation_on) << "the validation layer stays on in tests";
+  EXPECT_EQ(run.validation_on, validation_layer_installed()) << "the validation layer stays on in tests where installed";
   ASSERT_EQ(run.results.size(), 2u);
   for (size_t i = 0; i < 2; ++i) {
     EXPECT_EQ(run.results[i].first, selected[i]);
@@ -324,7 +335,9 @@ TEST(RunSession, TwoFunctionsRunTwiceEachThroughTheWorker) {
   EXPECT_GT(run.startup.at_device, 0);
   const std::string line = startup_breakdown(run, 0, 0);
   EXPECT_NE(line.find("the first function (D_GGX)"), std::string::npos) << line;
-  EXPECT_NE(line.find("(validation layer on)"), std::string::npos) << line;
+  if (run.validation_on) {
+    EXPECT_NE(line.find("(validation layer on)"), std::string::npos) << line;
+  }
 }
 
 }  // namespace
