@@ -19,38 +19,19 @@
 #include <string>
 #include <vector>
 
-#include "harness/vulkan/context.h"
+#include "bench/spawn_tool.h"
 
 namespace {
 
+using sc::bench::exit_status;
+using sc::bench::Spawn;
+using sc::bench::spawn_tool;
+
 namespace fs = std::filesystem;
-
-// Starts the tool with `args` in `dir`, its standard error to /dev/null and its standard
-// output to `out` (a descriptor; -1: /dev/null).
-pid_t start_tool(const std::vector<std::string>& args, const fs::path& dir, int out) {
-  const pid_t pid = fork();
-  if (pid == 0) {
-    if (chdir(dir.c_str()) != 0) _exit(126);
-    if (!freopen("/dev/null", "w", stderr)) _exit(126);
-    if (out >= 0 ? dup2(out, 1) < 0 : !freopen("/dev/null", "w", stdout)) _exit(126);
-    std::vector<char*> argv{const_cast<char*>(SHADERCONF_TOOL)};
-    for (const auto& a : args) argv.push_back(const_cast<char*>(a.c_str()));
-    argv.push_back(nullptr);
-    execv(SHADERCONF_TOOL, argv.data());
-    _exit(127);
-  }
-  return pid;
-}
-
-int exit_status(pid_t pid) {
-  int status = 0;
-  waitpid(pid, &status, 0);
-  return WIFEXITED(status) ? WEXITSTATUS(status) : -1;
-}
 
 // Runs the tool with `args` in `dir`, its output to /dev/null; its exit status, or -1.
 int run_tool(const std::vector<std::string>& args, const fs::path& dir = fs::current_path()) {
-  return exit_status(start_tool(args, dir, -1));
+  return exit_status(spawn_tool({args, dir}));
 }
 
 // Runs the tool with `args`, its standard output on a pipe read here: its exit status, and
@@ -68,7 +49,7 @@ TimedRun run_tool_timed(const std::vector<std::string>& args, bool stop_at_first
   // Close-on-exec: the tool holds only its standard output (dup2 clears the flag on it).
   if (pipe2(fds, O_CLOEXEC) != 0) return {};
   const auto t0 = std::chrono::steady_clock::now();
-  const pid_t pid = start_tool(args, fs::current_path(), fds[1]);
+  const pid_t pid = spawn_tool({args, {}, fds[1]});
   close(fds[1]);
   TimedRun r;
   std::string line;
@@ -132,9 +113,9 @@ void BM_ProcessWholeSuite(benchmark::State& state) {
 }
 BENCHMARK(BM_ProcessWholeSuite)->Unit(benchmark::kMillisecond)->Iterations(3)->UseRealTime();
 
-// The whole suite's first row and the instance floor, in turn: each iteration forks the floor
+// The whole suite's first row and the instance floor, in turn: each iteration starts the floor
 // (`shaderconf devices`, the loader given lavapipe alone and the validation layer, as
-// BM_ProcessVulkanInstanceFloor) and times it to its exit, then forks the whole suite's `run`
+// BM_ProcessVulkanInstanceFloor) and times it to its exit, then starts the whole suite's `run`
 // and times it to its table's first row, and kills it there (its worker goes with it:
 // PR_SET_PDEATHSIG). In turn, because the floor drifts by more than the figure's margin
 // between benchmarks of one record (101 to 120 ms within one session here), and each process
@@ -149,14 +130,7 @@ void BM_ProcessFirstRowBesideFloor(benchmark::State& state) {
   std::vector<double> floor, row, gap;
   for (auto _ : state) {
     const auto t0 = std::chrono::steady_clock::now();
-    const pid_t pid = fork();
-    if (pid == 0) {
-      if (!freopen("/dev/null", "w", stdout)) _exit(126);
-      setenv("VK_INSTANCE_LAYERS", "VK_LAYER_KHRONOS_validation", 1);
-      sc::Context::prepare_environment({"", true});  // the loader sees only lavapipe, as in `run`
-      execl(SHADERCONF_TOOL, SHADERCONF_TOOL, "devices", nullptr);
-      _exit(127);
-    }
+    const pid_t pid = spawn_tool({{"devices"}, {}, -1, Spawn::Layer::on});
     if (exit_status(pid) != 0) return state.SkipWithError("shaderconf devices failed");
     floor.push_back(std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count());
     const TimedRun r = run_tool_timed(args, true);

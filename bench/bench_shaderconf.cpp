@@ -12,6 +12,7 @@
 #include <fstream>
 #include <nlohmann/json.hpp>
 
+#include "bench/spawn_tool.h"
 #include "harness/compile/compiler.h"
 #include "harness/derive/derive.h"
 #include "harness/vulkan/context.h"
@@ -347,14 +348,7 @@ void BM_ProcessStartToFirstResult(benchmark::State& state) {
   const std::string out = "/tmp/shaderconf-bench-" + std::to_string(getpid()) + ".json";
   double startup = 0;
   for (auto _ : state) {
-    const pid_t pid = fork();
-    if (pid == 0) {
-      freopen("/dev/null", "w", stdout);
-      execl(SHADERCONF_TOOL, SHADERCONF_TOOL, "run", "--filter", "D_GGX", "--output", out.c_str(), nullptr);
-      _exit(127);
-    }
-    int status = 0;
-    waitpid(pid, &status, 0);
+    bench::exit_status(bench::spawn_tool({{"run", "--filter", "D_GGX", "--output", out}}));
     std::ifstream f(out);
     startup += nlohmann::json::parse(f)["summary"]["startup_s"].get<double>();
   }
@@ -372,18 +366,8 @@ BENCHMARK(BM_ProcessStartToFirstResult)->Unit(benchmark::kMillisecond)->Iteratio
 void BM_ProcessVulkanInstanceFloor(benchmark::State& state) {
   const bool layer = state.range(0) != 0;
   for (auto _ : state) {
-    const pid_t pid = fork();
-    if (pid == 0) {
-      freopen("/dev/null", "w", stdout);
-      if (layer) setenv("VK_INSTANCE_LAYERS", "VK_LAYER_KHRONOS_validation", 1);
-      else unsetenv("VK_INSTANCE_LAYERS");
-      Context::prepare_environment({"", layer});  // the loader sees only lavapipe, as in `run`
-      execl(SHADERCONF_TOOL, SHADERCONF_TOOL, "devices", nullptr);
-      _exit(127);
-    }
-    int status = 0;
-    waitpid(pid, &status, 0);
-    if (!WIFEXITED(status) || WEXITSTATUS(status) != 0) state.SkipWithError("shaderconf devices failed");
+    const pid_t pid = bench::spawn_tool({{"devices"}, {}, -1, layer ? bench::Spawn::Layer::on : bench::Spawn::Layer::off});
+    if (bench::exit_status(pid) != 0) state.SkipWithError("shaderconf devices failed");
   }
 }
 BENCHMARK(BM_ProcessVulkanInstanceFloor)->ArgName("validation")->Arg(0)->Arg(1)->Unit(benchmark::kMillisecond)
